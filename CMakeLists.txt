@@ -1,0 +1,46 @@
+# Sensorless lead-through programming stack: top-level build.
+#
+# One source tree, two kinds of build tree:
+#   * a host tree (presets `host`, `asan`): host library, simulator, tools, all host tests, and,
+#     unless LTP_TARGET_TESTS is OFF, a nested Cortex-M4 tree whose images are run under QEMU
+#     by this tree's ctest (see cmake/LtpTargetTests.cmake);
+#   * a Cortex-M4 tree (preset `cortex-m4`, toolchain cmake/toolchain-arm-none-eabi-cortex-m4.cmake):
+#     the firmware and board images only.
+cmake_minimum_required(VERSION 3.25)
+project(ltp VERSION 0.1.0 DESCRIPTION "Sensorless lead-through programming" LANGUAGES C CXX ASM)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(LtpCompileOptions)
+
+# The list of portable firmware test programs (built for the host and for the target).
+include(tests/firmware/portable/programs.cmake)
+
+add_subdirectory(firmware)
+add_subdirectory(board)
+
+if(CMAKE_CROSSCOMPILING)
+  # Cortex-M4 tree: test images for QEMU and flashable board images.
+  add_subdirectory(tests/firmware/portable)
+  add_subdirectory(tests/firmware/rules)
+else()
+  # Host programs (ltp, ltpd, ltp-sim, ...) land in one place: build/<preset>/bin.
+  set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+  option(LTP_BUILD_TESTS "Build the test suite" ON)
+  option(LTP_TARGET_TESTS "Build Cortex-M4 test images and run them under QEMU from ctest" ON)
+  if(LTP_BUILD_TESTS)
+    enable_testing()
+  endif()
+  foreach(dir host sim)
+    if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+      add_subdirectory(${dir})
+    endif()
+  endforeach()
+  if(LTP_BUILD_TESTS)
+    add_subdirectory(tests)
+  endif()
+endif()

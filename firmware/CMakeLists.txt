@@ -1,0 +1,20 @@
+# The joint firmware: portable C++ with no OS, no heap, no exceptions, no RTTI. Every library
+# here is built with ltp_firmware_rules, on the host as on the target. One folder a module:
+#   fx/        fixed-point numeric core (header-only)
+#   protocol/  the CAN frame codec, shared with the host
+#   joint/     the per-joint module: friction, dither, observers, PD, modes, watchdog
+
+add_library(ltp_fx INTERFACE)
+target_include_directories(ltp_fx INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/fx/include)
+target_compile_features(ltp_fx INTERFACE cxx_std_20)
+
+# The whole firmware as one library for whoever links it (test programs, boards, host, sim).
+# Each module's CMakeLists adds itself: target_link_libraries(ltp_firmware INTERFACE ltp_<module>).
+add_library(ltp_firmware INTERFACE)
+target_link_libraries(ltp_firmware INTERFACE ltp_fx)
+
+foreach(module protocol joint)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
+    add_subdirectory(${module})
+  endif()
+endforeach()

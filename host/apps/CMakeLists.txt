@@ -1,0 +1,12 @@
+# Host programs. `ltp` is the command-line tool; each subcommand lives in its own
+# ltp/cmd_<name>.cpp and registers itself (see ltp/command.hpp), so adding one touches no
+# other file.
+file(GLOB LTP_CLI_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/ltp/cmd_*.cpp)
+add_library(ltp_cli_commands OBJECT ltp/command.cpp ${LTP_CLI_COMMAND_SOURCES})
+target_include_directories(ltp_cli_commands PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(ltp_cli_commands PUBLIC ltp_firmware $<TARGET_NAME_IF_EXISTS:ltp_host>)
+ltp_project_warnings(ltp_cli_commands)
+
+add_executable(ltp ltp/main.cpp)
+target_link_libraries(ltp PRIVATE ltp_cli_commands)
+ltp_project_warnings(ltp)

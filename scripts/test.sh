@@ -1,0 +1,37 @@
+#!/usr/bin/env bash
+# The README's test command: installs what is missing, builds every configuration and runs
+# every test.
+#   1. host preset:  optimised host build; ctest runs the host tests and, through the nested
+#                    Cortex-M4 tree, the firmware's tests under QEMU (bit-identity against the
+#                    host build, instruction-count benchmarks, forbidden-symbol rule)
+#   2. asan preset:  the host tests again under AddressSanitizer + UndefinedBehaviorSanitizer
+#   3. cortex-m4 preset: the standalone cross build with its size report
+# Exits non-zero on the first failure.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+scripts/setup-deps.sh
+
+step() { printf '\n==== %s\n' "$*"; }
+
+step "host: configure and build"
+cmake --preset host >/dev/null
+cmake --build --preset host
+step "host: tests (including Cortex-M4 target tests under QEMU)"
+ctest --preset host
+step "Cortex-M4 target runs (from the ctest log)"
+grep -hE '^(PLATFORM|OUT|BENCH|bit-identical|deterministic|RESULT)' build/host/Testing/Temporary/LastTest.log \
+  | sort | uniq -c | sort -rn | head -n 60 || true
+
+step "asan: configure and build"
+cmake --preset asan >/dev/null
+cmake --build --preset asan
+step "asan: tests"
+ctest --preset asan
+
+step "cortex-m4: standalone cross build"
+cmake --preset cortex-m4 >/dev/null
+cmake --build --preset cortex-m4
+find build/cortex-m4 -name '*.size.txt' -print0 | sort -z | xargs -0 -r tail -n +1 | grep -v '^$' || true
+
+step "all configurations built and all tests passed"
