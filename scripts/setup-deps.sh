@@ -12,6 +12,9 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   # Cortex-M4 cross build and its test target
   gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib qemu-system-arm
+  # CAN protocol checks: DBC loading (canmatrix), candump log readers (python-can, can-utils),
+  # and clang with libFuzzer for the decoders' fuzz targets
+  python3-canmatrix python3-can can-utils clang libclang-rt-14-dev
 )
 
 missing=()
