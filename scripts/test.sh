@@ -19,9 +19,9 @@ cmake --preset host >/dev/null
 cmake --build --preset host
 step "host: tests (including Cortex-M4 target tests under QEMU)"
 ctest --preset host
-step "Cortex-M4 target runs (from the ctest log)"
-grep -hE '^(PLATFORM|OUT|BENCH|bit-identical|deterministic|RESULT)' build/host/Testing/Temporary/LastTest.log \
-  | sort | uniq -c | sort -rn | head -n 60 || true
+step "what ran on the Cortex-M4 under QEMU (from the ctest log)"
+grep -hE '^(PLATFORM cortex|BENCH|bit-identical|deterministic|.*firmware image\(s\) checked|check detected)' \
+  build/host/Testing/Temporary/LastTest.log | uniq || true
 
 step "asan: configure and build"
 cmake --preset asan >/dev/null
