@@ -15,6 +15,8 @@ packages=(
   # CAN protocol checks: DBC loading (canmatrix), candump log readers (python-can, can-utils),
   # and clang with libFuzzer for the decoders' fuzz targets
   python3-canmatrix python3-can can-utils clang libclang-rt-14-dev
+  # simulation plant: robot, friction and operator parameters from YAML (errors name file:line)
+  libyaml-cpp-dev
 )
 
 missing=()
