@@ -13,7 +13,7 @@ endforeach()
 
 add_subdirectory(firmware)
 
-foreach(dir board host protocol sim fuzz tools)
+foreach(dir board host protocol sim fuzz tools vm)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()
