@@ -1,0 +1,8 @@
+# Host unit tests of the STM32G474 board's register-level logic (board/stm32g474/src and
+# include/), against the layouts RM0440 documents; and, with LTP_TARGET_TESTS, checks of the
+# board image built in the nested Cortex-M4 tree.
+ltp_add_gtest(board_stm32g474_test
+  SOURCES fdcan_message_ram_test.cpp fdcan_bit_timing_test.cpp handoff_test.cpp
+          parameter_store_test.cpp board_interfaces_test.cpp
+  LIBS ltp_stm32g474_logic
+  LABELS "board")
