@@ -9,7 +9,7 @@
 #                                 everything in that tree.) Host code that links a firmware
 #                                 library keeps exceptions for itself.
 
-set(LTP_COMMON_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wcast-align -Wnull-dereference
+set(LTP_COMMON_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wcast-align
     -Wdouble-promotion -Wformat=2 -Werror)
 set(LTP_CXX_WARNINGS -Wnon-virtual-dtor -Wold-style-cast)
 

@@ -1,0 +1,4 @@
+# Teach and replay: crash-safe demonstration files, waypoint reduction, replay trajectories.
+add_library(ltp_teach src/recording_file.cpp src/replay.cpp)
+target_include_directories(ltp_teach PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+ltp_project_warnings(ltp_teach)
