@@ -1,0 +1,60 @@
+// Scaled-integer signals inside a frame's payload.
+//
+// A signal is `bit_count` bits starting at `start_bit`, packed little-endian (Intel order, bit
+// k of the payload is bit k % 8 of byte k / 8), the raw integer standing for raw * 2^lsb_exponent
+// units. Every resolution is a power of two, so a signal converts to and from the firmware's
+// Q16 values by a shift, exactly, and its DBC factor is an exact decimal.
+//
+// Encoding saturates to the signal's range; for signals that can carry "no value", the most
+// negative raw code (signed) or the largest (unsigned) is reserved for it and the range
+// excludes it. In Q16 terms "no value" is Q16::min(), which lies outside every signal's range.
+#pragma once
+
+#include <cstdint>
+
+#include "ltp/fx/q.hpp"
+
+namespace ltp::protocol {
+
+struct SignalSpec {
+  const char* name;
+  const char* unit;         // "" for dimensionless
+  uint16_t start_bit;
+  uint8_t bit_count;        // 1..32
+  bool is_signed;
+  int8_t lsb_exponent;      // one raw step is 2^lsb_exponent units
+  bool has_no_value;        // the reserved code means "no value"
+};
+
+inline constexpr fx::Q16 kNoValue = fx::Q16::min();
+
+// Raw code range of a signal (the "no value" code excluded).
+constexpr int64_t raw_min(const SignalSpec& s) {
+  if (!s.is_signed) return 0;
+  const int64_t lowest = -(int64_t{1} << (s.bit_count - 1));
+  return s.has_no_value ? lowest + 1 : lowest;
+}
+constexpr int64_t raw_max(const SignalSpec& s) {
+  const int64_t highest = s.is_signed ? (int64_t{1} << (s.bit_count - 1)) - 1 : (int64_t{1} << s.bit_count) - 1;
+  return (!s.is_signed && s.has_no_value) ? highest - 1 : highest;
+}
+constexpr int64_t raw_no_value(const SignalSpec& s) {
+  return s.is_signed ? -(int64_t{1} << (s.bit_count - 1)) : (int64_t{1} << s.bit_count) - 1;
+}
+
+// Writes/reads `bit_count` bits at `start_bit` of a payload (two's complement for signed).
+void put_bits(uint8_t* payload, uint16_t start_bit, uint8_t bit_count, uint32_t value);
+uint32_t get_bits(const uint8_t* payload, uint16_t start_bit, uint8_t bit_count);
+
+// Raw code of a Q16 value: rounded half up to the signal's resolution, saturated to its range;
+// kNoValue gives the reserved code (or, for a signal without one, the range's minimum).
+int64_t raw_from_q16(const SignalSpec& s, fx::Q16 value);
+// The Q16 value of a raw code (exact: every signal's LSB is at least 2^-16 and its range fits).
+fx::Q16 q16_from_raw(const SignalSpec& s, int64_t raw);
+
+void encode_q16(uint8_t* payload, const SignalSpec& s, fx::Q16 value);
+fx::Q16 decode_q16(const uint8_t* payload, const SignalSpec& s);
+void encode_uint(uint8_t* payload, const SignalSpec& s, uint32_t value);  // saturating
+uint32_t decode_uint(const uint8_t* payload, const SignalSpec& s);
+
+}  // namespace ltp::protocol

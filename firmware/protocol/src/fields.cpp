@@ -1,0 +1,70 @@
+#include "ltp/protocol/fields.hpp"
+
+namespace ltp::protocol {
+
+void put_bits(uint8_t* payload, uint16_t start_bit, uint8_t bit_count, uint32_t value) {
+  for (uint8_t i = 0; i < bit_count; ++i) {
+    const uint32_t bit = start_bit + i;
+    const uint8_t mask = static_cast<uint8_t>(1u << (bit % 8));
+    if (((value >> i) & 1u) != 0) {
+      payload[bit / 8] = static_cast<uint8_t>(payload[bit / 8] | mask);
+    } else {
+      payload[bit / 8] = static_cast<uint8_t>(payload[bit / 8] & ~mask);
+    }
+  }
+}
+
+uint32_t get_bits(const uint8_t* payload, uint16_t start_bit, uint8_t bit_count) {
+  uint32_t value = 0;
+  for (uint8_t i = 0; i < bit_count; ++i) {
+    const uint32_t bit = start_bit + i;
+    value |= static_cast<uint32_t>((payload[bit / 8] >> (bit % 8)) & 1u) << i;
+  }
+  return value;
+}
+
+int64_t raw_from_q16(const SignalSpec& s, fx::Q16 value) {
+  if (value == kNoValue) return s.has_no_value ? raw_no_value(s) : raw_min(s);
+  // raw = value * 2^-16 / 2^e = value.raw() * 2^-(16 + e), rounded half up.
+  const int shift = 16 + s.lsb_exponent;
+  int64_t raw = value.raw();
+  if (shift > 0) {
+    raw = (raw + (int64_t{1} << (shift - 1))) >> shift;
+  } else if (shift < 0) {
+    raw = raw * (int64_t{1} << -shift);
+  }
+  if (raw < raw_min(s)) return raw_min(s);
+  if (raw > raw_max(s)) return raw_max(s);
+  return raw;
+}
+
+fx::Q16 q16_from_raw(const SignalSpec& s, int64_t raw) {
+  if (s.has_no_value && raw == raw_no_value(s)) return kNoValue;
+  const int shift = 16 + s.lsb_exponent;
+  const int64_t q = shift >= 0 ? raw * (int64_t{1} << shift) : raw >> -shift;
+  return fx::Q16::from_raw(fx::saturate_i32(q));
+}
+
+void encode_q16(uint8_t* payload, const SignalSpec& s, fx::Q16 value) {
+  put_bits(payload, s.start_bit, s.bit_count, static_cast<uint32_t>(raw_from_q16(s, value)));
+}
+
+fx::Q16 decode_q16(const uint8_t* payload, const SignalSpec& s) {
+  const uint32_t bits = get_bits(payload, s.start_bit, s.bit_count);
+  int64_t raw = bits;
+  if (s.is_signed && s.bit_count < 33 && ((bits >> (s.bit_count - 1)) & 1u) != 0) {
+    raw -= int64_t{1} << s.bit_count;  // sign-extend
+  }
+  return q16_from_raw(s, raw);
+}
+
+void encode_uint(uint8_t* payload, const SignalSpec& s, uint32_t value) {
+  const uint32_t top = static_cast<uint32_t>(raw_max(s));
+  put_bits(payload, s.start_bit, s.bit_count, value > top ? top : value);
+}
+
+uint32_t decode_uint(const uint8_t* payload, const SignalSpec& s) {
+  return get_bits(payload, s.start_bit, s.bit_count);
+}
+
+}  // namespace ltp::protocol

@@ -1,0 +1,235 @@
+#include "ltp/protocol/messages.hpp"
+
+namespace ltp::protocol {
+namespace {
+
+constexpr SignalSpec u8_at(uint16_t byte) { return SignalSpec{"", "", static_cast<uint16_t>(8 * byte), 8, false, 0, false}; }
+constexpr SignalSpec u16_at(uint16_t byte) { return SignalSpec{"", "", static_cast<uint16_t>(8 * byte), 16, false, 0, false}; }
+constexpr SignalSpec u32_at(uint16_t byte) { return SignalSpec{"", "", static_cast<uint16_t>(8 * byte), 32, false, 0, false}; }
+
+bool joint_in_range(uint32_t joint) { return joint >= 1 && joint <= kMaxJoints; }
+
+// The FD frame length of a part holding `records` records after its two header bytes.
+uint8_t fd_part_length(uint8_t records) {
+  return fd_length_for_payload(static_cast<uint8_t>(kFdReferenceHeaderBytes + records * kReferenceRecordBytes));
+}
+
+}  // namespace
+
+void DecodeErrors::count(DecodeStatus status) {
+  switch (status) {
+    case DecodeStatus::ok: break;
+    case DecodeStatus::wrong_length: ++wrong_length; break;
+    case DecodeStatus::unknown_identifier: ++unknown_identifier; break;
+    case DecodeStatus::bad_crc: ++bad_crc; break;
+    case DecodeStatus::bad_sequence: ++bad_sequence; break;
+    case DecodeStatus::out_of_range: ++out_of_range; break;
+  }
+}
+
+const char* to_string(DecodeStatus status) {
+  switch (status) {
+    case DecodeStatus::ok: return "ok";
+    case DecodeStatus::wrong_length: return "wrong length";
+    case DecodeStatus::unknown_identifier: return "unknown identifier";
+    case DecodeStatus::bad_crc: return "bad CRC";
+    case DecodeStatus::bad_sequence: return "bad sequence";
+    case DecodeStatus::out_of_range: return "out-of-range value";
+  }
+  return "?";
+}
+
+CanFrame make_frame(Profile profile, uint32_t id, uint8_t length) {
+  CanFrame f;
+  f.id = id;
+  f.fd = profile == Profile::fd;
+  f.bit_rate_switch = f.fd;
+  f.length = f.fd ? fd_length_for_payload(length) : (length > kClassicMaxLength ? kClassicMaxLength : length);
+  return f;
+}
+
+// ---- emergency stop: source u8, reason u8 ----------------------------------------------------
+CanFrame encode(Profile profile, const EmergencyStop& m) {
+  CanFrame f = make_frame(profile, kIdEmergencyStop, 2);
+  f.data[0] = m.source_node;
+  f.data[1] = static_cast<uint8_t>(m.reason);
+  return f;
+}
+
+DecodeStatus decode(const CanFrame& f, EmergencyStop& out) {
+  if (f.extended || f.id != kIdEmergencyStop) return DecodeStatus::unknown_identifier;
+  if (f.length != 2) return DecodeStatus::wrong_length;
+  if (f.data[0] > kMaxJoints || f.data[1] >= kStopReasonCount) return DecodeStatus::out_of_range;
+  out.source_node = f.data[0];
+  out.reason = static_cast<StopReason>(f.data[1]);
+  return DecodeStatus::ok;
+}
+
+// ---- fault report: flags u32, mode u8, detail u8, counter u16 --------------------------------
+CanFrame encode(Profile profile, const FaultReport& m) {
+  CanFrame f = make_frame(profile, kIdFaultReportBase + m.joint, 8);
+  encode_uint(f.data, u32_at(0), m.fault_flags);
+  encode_uint(f.data, u8_at(4), static_cast<uint8_t>(m.mode));
+  encode_uint(f.data, u8_at(5), m.detail_code);
+  encode_uint(f.data, u16_at(6), m.joint_counter);
+  return f;
+}
+
+DecodeStatus decode(const CanFrame& f, FaultReport& out) {
+  if (f.extended || f.id < kIdFaultReportBase || !joint_in_range(f.id - kIdFaultReportBase)) {
+    return DecodeStatus::unknown_identifier;
+  }
+  if (f.length != 8) return DecodeStatus::wrong_length;
+  const uint32_t mode = decode_uint(f.data, u8_at(4));
+  if (mode >= kJointModeCount) return DecodeStatus::out_of_range;
+  out.joint = static_cast<uint8_t>(f.id - kIdFaultReportBase);
+  out.fault_flags = decode_uint(f.data, u32_at(0));
+  out.mode = static_cast<JointMode>(mode);
+  out.detail_code = static_cast<uint8_t>(decode_uint(f.data, u8_at(5)));
+  out.joint_counter = static_cast<uint16_t>(decode_uint(f.data, u16_at(6)));
+  return DecodeStatus::ok;
+}
+
+// ---- mode command: joint u8, kind u8, mode u8 ------------------------------------------------
+CanFrame encode(Profile profile, const ModeCommand& m) {
+  CanFrame f = make_frame(profile, kIdModeCommand, 3);
+  f.data[0] = m.joint;
+  f.data[1] = static_cast<uint8_t>(m.kind);
+  f.data[2] = static_cast<uint8_t>(m.mode);
+  return f;
+}
+
+DecodeStatus decode(const CanFrame& f, ModeCommand& out) {
+  if (f.extended || f.id != kIdModeCommand) return DecodeStatus::unknown_identifier;
+  if (f.length != 3) return DecodeStatus::wrong_length;
+  if (f.data[0] > kMaxJoints || f.data[1] >= kModeCommandKindCount || f.data[2] >= kJointModeCount) {
+    return DecodeStatus::out_of_range;
+  }
+  out.joint = f.data[0];
+  out.kind = static_cast<ModeCommandKind>(f.data[1]);
+  out.mode = static_cast<JointMode>(f.data[2]);
+  return DecodeStatus::ok;
+}
+
+// ---- sync: sequence u8 -----------------------------------------------------------------------
+CanFrame encode(Profile profile, const Sync& m) {
+  CanFrame f = make_frame(profile, kIdSync, 1);
+  f.data[0] = m.sequence;
+  return f;
+}
+
+DecodeStatus decode(const CanFrame& f, Sync& out) {
+  if (f.extended || f.id != kIdSync) return DecodeStatus::unknown_identifier;
+  if (f.length != 1) return DecodeStatus::wrong_length;
+  out.sequence = f.data[0];
+  return DecodeStatus::ok;
+}
+
+// ---- joint state -----------------------------------------------------------------------------
+CanFrame encode(Profile profile, const JointState& m) {
+  CanFrame f = make_frame(profile, kIdStateBase + m.joint, kStateBytes);
+  encode_q16(f.data, kStateQ, m.q_rad);
+  encode_q16(f.data, kStateQd, m.qd_rad_s);
+  encode_q16(f.data, kStateMotorTorque, m.motor_torque_nm);
+  encode_q16(f.data, kStateTauExt, m.tau_ext_nm);
+  encode_uint(f.data, kStateMode, static_cast<uint32_t>(m.mode));
+  encode_uint(f.data, kStateFault, m.fault ? 1u : 0u);
+  encode_uint(f.data, kStateSequenceEcho, m.sequence_echo & 3u);
+  encode_uint(f.data, kStateJointCounter, m.joint_counter & 3u);
+  return f;
+}
+
+DecodeStatus decode(const CanFrame& f, JointState& out) {
+  if (f.extended || f.id < kIdStateBase || !joint_in_range(f.id - kIdStateBase)) {
+    return DecodeStatus::unknown_identifier;
+  }
+  if (f.length != kStateBytes) return DecodeStatus::wrong_length;
+  const uint32_t mode = decode_uint(f.data, kStateMode);
+  if (mode >= kJointModeCount) return DecodeStatus::out_of_range;
+  JointState s;
+  s.joint = static_cast<uint8_t>(f.id - kIdStateBase);
+  s.q_rad = decode_q16(f.data, kStateQ);
+  s.qd_rad_s = decode_q16(f.data, kStateQd);
+  s.motor_torque_nm = decode_q16(f.data, kStateMotorTorque);
+  s.tau_ext_nm = decode_q16(f.data, kStateTauExt);
+  s.mode = static_cast<JointMode>(mode);
+  s.fault = decode_uint(f.data, kStateFault) != 0;
+  s.sequence_echo = static_cast<uint8_t>(decode_uint(f.data, kStateSequenceEcho));
+  s.joint_counter = static_cast<uint8_t>(decode_uint(f.data, kStateJointCounter));
+  out = s;
+  return DecodeStatus::ok;
+}
+
+// ---- references ------------------------------------------------------------------------------
+void encode_reference_record(uint8_t* record, const JointReference& r) {
+  encode_q16(record, kRefQ, r.q_ref_rad);
+  encode_q16(record, kRefQd, r.qd_ref_rad_s);
+  encode_q16(record, kRefGravity, r.gravity_torque_nm);
+  encode_q16(record, kRefModelTorque, r.model_torque_nm);
+  encode_q16(record, kRefInertia, r.inertia_kgm2);
+  encode_q16(record, kRefCoupledMomentum, r.coupled_momentum_nms);
+}
+
+JointReference decode_reference_record(const uint8_t* record) {
+  JointReference r;
+  r.q_ref_rad = decode_q16(record, kRefQ);
+  r.qd_ref_rad_s = decode_q16(record, kRefQd);
+  r.gravity_torque_nm = decode_q16(record, kRefGravity);
+  r.model_torque_nm = decode_q16(record, kRefModelTorque);
+  r.inertia_kgm2 = decode_q16(record, kRefInertia);
+  r.coupled_momentum_nms = decode_q16(record, kRefCoupledMomentum);
+  return r;
+}
+
+uint8_t encode_references(Profile profile, uint8_t sequence, const JointReference* references,
+                          uint8_t joint_count, CanFrame* out) {
+  if (joint_count < 1 || joint_count > kMaxJoints) return 0;
+  if (profile == Profile::fd) {
+    uint8_t parts = 0;
+    for (uint8_t first = 0; first < joint_count; first = static_cast<uint8_t>(first + kReferencesPerFdPart)) {
+      const uint8_t left = static_cast<uint8_t>(joint_count - first);
+      const uint8_t records = left < kReferencesPerFdPart ? left : kReferencesPerFdPart;
+      CanFrame f = make_frame(profile, kIdReferenceFdBase + parts, fd_part_length(records));
+      f.data[0] = sequence;
+      f.data[1] = records;
+      for (uint8_t r = 0; r < records; ++r) {
+        encode_reference_record(&f.data[kFdReferenceHeaderBytes + r * kReferenceRecordBytes], references[first + r]);
+      }
+      out[parts++] = f;
+    }
+    return parts;
+  }
+  uint8_t stream[kClassicReferenceChunks * 8] = {};
+  for (uint8_t j = 0; j < joint_count; ++j) {
+    encode_reference_record(&stream[j * kReferenceRecordBytes], references[j]);
+  }
+  const uint32_t total = uint32_t{joint_count} * kReferenceRecordBytes;
+  uint8_t chunks = 0;
+  for (uint32_t offset = 0; offset < total; offset += 8) {
+    const uint32_t left = total - offset;
+    CanFrame f = make_frame(profile, kIdReferenceClassicBase + chunks, static_cast<uint8_t>(left < 8 ? left : 8));
+    for (uint8_t i = 0; i < f.length; ++i) f.data[i] = stream[offset + i];
+    out[chunks++] = f;
+  }
+  return chunks;
+}
+
+DecodeStatus decode_fd_reference(const CanFrame& f, uint8_t joint, uint8_t& sequence, JointReference& out) {
+  if (f.extended || f.id < kIdReferenceFdBase || f.id >= kIdReferenceFdBase + kFdReferenceParts) {
+    return DecodeStatus::unknown_identifier;
+  }
+  if (!joint_in_range(joint)) return DecodeStatus::out_of_range;
+  const uint8_t part = static_cast<uint8_t>(f.id - kIdReferenceFdBase);
+  if (f.length < kFdReferenceHeaderBytes) return DecodeStatus::wrong_length;
+  const uint8_t records = f.data[1];
+  if (records < 1 || records > kReferencesPerFdPart) return DecodeStatus::out_of_range;
+  if (f.length != fd_part_length(records)) return DecodeStatus::wrong_length;
+  const int index = joint - 1 - part * kReferencesPerFdPart;
+  if (index < 0 || index >= kReferencesPerFdPart) return DecodeStatus::unknown_identifier;
+  if (index >= records) return DecodeStatus::out_of_range;  // the host sends fewer joints
+  sequence = f.data[0];
+  out = decode_reference_record(&f.data[kFdReferenceHeaderBytes + index * kReferenceRecordBytes]);
+  return DecodeStatus::ok;
+}
+
+}  // namespace ltp::protocol
