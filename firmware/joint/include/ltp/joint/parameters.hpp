@@ -1,0 +1,162 @@
+// The joint module's parameter block: every tunable of one joint in one struct of fixed-point
+// fields, its range checks, and a versioned little-endian byte form that the CAN protocol
+// carries as an opaque (chunked, CRC-protected) block.
+//
+// Defaults: a wrist-class joint. From the papers: epsilon = 0.8, dither 15 Hz at 20 % of the
+// Coulomb friction (seed 000); torque constant 0.213 Nm/A, gear 19:1, Coulomb 0.02 Nm with a
+// linear zone below 1 deg/s, viscous 1.50e-3 Nm s/rad (seed 001). Seed 000 publishes the shape
+// of its two-sigmoid model but no numbers: the sigmoid values below are plausible choices for
+// a harmonic-drive wrist, and so are the limits, PD gains and estimator bandwidths (each is
+// commented). The Kalman gains are the closed-form stationary gains of the 2-state filter for
+// the noise intensities given next to them (docs/firmware.md); the host designs real ones.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "ltp/fx/q.hpp"
+
+namespace ltp::joint {
+
+using fx::Q;
+using fx::Q16;
+using fx::Q24;
+using fx::Q30;
+using Q20 = fx::Q<20>;  // velocities [rad/s] (+-2048, step 9.5e-7), inertias [kg m^2]
+using Q12 = fx::Q<12>;  // observer gains [1/s], [1/s^2] (+-524288, step 2.4e-4)
+
+enum class FrictionModel : uint32_t {
+  kNone = 0,
+  kTwoSigmoid = 1,      // seed 000, section II-B
+  kCoulombViscous = 2,  // seed 001, section 2.3: Coulomb with a linear zone, plus viscous
+};
+
+enum class ObserverKind : uint32_t {
+  kKalman = 0,         // seed 000: stationary Kalman filter on the generalized momentum
+  kReactionForce = 1,  // seed 001: low-pass filter with pseudo-differentiator
+};
+
+// X-macro of the fields in serialization order: (name, bad-field error). One list, so the
+// struct, the byte form and the error names cannot disagree.
+#define LTP_JOINT_PARAMETER_FIELDS(X)  \
+  X(tick_rate_hz)                      \
+  X(encoder_counts_per_rev)            \
+  X(encoder_zero_counts)               \
+  X(torque_constant_nm_a)              \
+  X(gear_ratio)                        \
+  X(torque_limit_nm)                   \
+  X(current_limit_a)                   \
+  X(current_fault_a)                   \
+  X(velocity_limit_rad_s)              \
+  X(position_min_rad)                  \
+  X(position_max_rad)                  \
+  X(velocity_bandwidth_rad_s)          \
+  X(friction_model)                    \
+  X(sigmoid_coulomb_min_nm)            \
+  X(sigmoid_coulomb_max_nm)            \
+  X(sigmoid_slope_s_rad)               \
+  X(sigmoid_width_rad_s)               \
+  X(sigmoid_viscous_nms_rad)           \
+  X(coulomb_nm)                        \
+  X(coulomb_linear_zone_rad_s)         \
+  X(viscous_nms_rad)                   \
+  X(friction_feedforward_fraction)     \
+  X(motion_on_velocity_rad_s)          \
+  X(motion_off_velocity_rad_s)         \
+  X(dither_frequency_mhz)              \
+  X(dither_fraction)                   \
+  X(observer)                          \
+  X(kalman_k1_low_speed_per_s)         \
+  X(kalman_k2_low_speed_per_s2)        \
+  X(kalman_k1_high_speed_per_s)        \
+  X(kalman_k2_high_speed_per_s2)       \
+  X(kalman_switch_velocity_rad_s)      \
+  X(rfob_cutoff_rad_s)                 \
+  X(kp_nm_rad)                         \
+  X(kd_nms_rad)                        \
+  X(watchdog_timeout_us)               \
+  X(safe_stop_damping_nms_rad)         \
+  X(safe_stop_torque_limit_nm)
+
+struct JointParameters {
+  uint32_t tick_rate_hz = 4000;                        // 1000 .. 20000
+  uint32_t encoder_counts_per_rev = 16384 * 19;        // joint-side counts per joint turn: 4096-line quadrature on the motor, 19:1
+  int32_t encoder_zero_counts = 0;                     // counts at q = 0
+  Q24 torque_constant_nm_a = Q24::from_real(0.213);    // motor side (seed 001)
+  Q16 gear_ratio = Q16::from_real(19.0);               // seed 001
+  Q16 torque_limit_nm = Q16::from_real(4.0);           // joint side: 0.213 * 19 * 1 A (plausible)
+  Q16 current_limit_a = Q16::from_real(1.0);           // command saturation
+  Q16 current_fault_a = Q16::from_real(1.5);           // measured current above this latches a fault
+  Q20 velocity_limit_rad_s = Q20::from_real(6.98);     // 400 deg/s (YuMi wrist)
+  Q24 position_min_rad = Q24::from_real(-2.94);        // -168.5 deg (YuMi joint 1)
+  Q24 position_max_rad = Q24::from_real(2.94);
+  Q16 velocity_bandwidth_rad_s = Q16::from_real(200.0);  // tracking velocity estimator (plausible)
+  FrictionModel friction_model = FrictionModel::kTwoSigmoid;
+  Q16 sigmoid_coulomb_min_nm = Q16::from_real(-0.30);  // tau_C,min (plausible)
+  Q16 sigmoid_coulomb_max_nm = Q16::from_real(0.30);   // tau_C,max
+  Q16 sigmoid_slope_s_rad = Q16::from_real(150.0);     // A
+  Q20 sigmoid_width_rad_s = Q20::from_real(0.01);      // B
+  Q24 sigmoid_viscous_nms_rad = Q24::from_real(0.05);  // c
+  Q16 coulomb_nm = Q16::from_real(0.02);               // seed 001
+  Q20 coulomb_linear_zone_rad_s = Q20::from_real(0.017453292519943295);  // 1 deg/s, seed 001
+  Q24 viscous_nms_rad = Q24::from_real(1.50e-3);       // 2.62e-5 Nm/(deg/s), seed 001
+  Q30 friction_feedforward_fraction = Q30::from_real(0.8);  // epsilon, seed 000
+  Q20 motion_on_velocity_rad_s = Q20::from_real(0.02);   // "moving" above this ...
+  Q20 motion_off_velocity_rad_s = Q20::from_real(0.01);  // ... until below this (hysteresis)
+  uint32_t dither_frequency_mhz = 15000;                // 15 Hz, seed 000
+  Q30 dither_fraction = Q30::from_real(0.2);            // of the modelled Coulomb friction, seed 000
+  ObserverKind observer = ObserverKind::kKalman;
+  // Closed form (docs/firmware.md) with R = 1e-6 (Nms)^2 s, Q_tau = 1e-3 Nm^2/s:
+  // k2 = sqrt(Q_tau/R), k1 = sqrt(Q_p/R + 2 k2); low speed Q_p = 1e-3, high speed Q_p = 1e-4.
+  Q12 kalman_k1_low_speed_per_s = Q12::from_real(54.772);
+  Q12 kalman_k2_low_speed_per_s2 = Q12::from_real(1000.0);
+  Q12 kalman_k1_high_speed_per_s = Q12::from_real(45.826);
+  Q12 kalman_k2_high_speed_per_s2 = Q12::from_real(1000.0);
+  Q20 kalman_switch_velocity_rad_s = Q20::from_real(0.05);
+  Q16 rfob_cutoff_rad_s = Q16::from_real(50.0);         // g of seed 001's filter (plausible)
+  Q16 kp_nm_rad = Q16::from_real(40.0);                 // plausible for this joint
+  Q16 kd_nms_rad = Q16::from_real(0.8);
+  uint32_t watchdog_timeout_us = 20000;                 // 20 ms
+  Q16 safe_stop_damping_nms_rad = Q16::from_real(1.0);
+  Q16 safe_stop_torque_limit_nm = Q16::from_real(2.0);
+};
+
+// The result of validation or loading: kOk, or the first bad field, or a problem of the
+// byte form or of the moment of loading.
+enum class ParameterError : uint8_t {
+  kOk = 0,
+#define LTP_JOINT_PARAMETER_ERROR(name) k_##name,
+  LTP_JOINT_PARAMETER_FIELDS(LTP_JOINT_PARAMETER_ERROR)
+#undef LTP_JOINT_PARAMETER_ERROR
+  kWrongVersion,   // byte form of another version
+  kWrongLength,    // byte form shorter or longer than this version's
+  kJointActive,    // parameters load only while the joint is off or in safe stop
+  kNotRepresentable,  // a derived constant does not fit its format (validate()'s ranges exclude
+                      // it; the check stays so that a future range change cannot load garbage)
+};
+
+// "ok", the field's name ("tick_rate_hz", ...), or what is wrong with the block.
+const char* parameter_error_name(ParameterError error);
+
+// Range-checks every field, in order; returns the first bad one. Ranges are in
+// docs/firmware.md and next to each check.
+ParameterError validate(const JointParameters& p);
+
+// Byte form: [version u8][field count u8][reserved u16 = 0] then each field as 4 bytes,
+// little-endian (a Q field's raw int32, an unsigned or enum field as uint32).
+inline constexpr uint8_t kParameterFormatVersion = 1;
+inline constexpr size_t kParameterFieldCount = 0
+#define LTP_JOINT_PARAMETER_COUNT(name) +1
+    LTP_JOINT_PARAMETER_FIELDS(LTP_JOINT_PARAMETER_COUNT);
+#undef LTP_JOINT_PARAMETER_COUNT
+inline constexpr size_t kParameterBlockBytes = 4 + 4 * kParameterFieldCount;
+static_assert(kParameterBlockBytes <= 256, "the parameter block must fit the protocol's 256 bytes");
+
+// Writes the block into out (capacity at least kParameterBlockBytes); returns the bytes written,
+// or 0 if out is too small.
+size_t serialize(const JointParameters& p, uint8_t* out, size_t capacity);
+
+// Parses and validates; on success writes *out and returns kOk, otherwise leaves *out untouched.
+ParameterError deserialize(const uint8_t* bytes, size_t length, JointParameters* out);
+
+}  // namespace ltp::joint

@@ -1,0 +1,210 @@
+#include "ltp/joint/joint_module.hpp"
+
+namespace ltp::joint {
+
+namespace {
+
+constexpr int32_t kNoValue = fx::kRawMin;
+
+bool needs_host(Mode m) { return m != Mode::kOff && m != Mode::kSafeStop; }
+bool mode_has_pd(Mode m) {
+  return m == Mode::kActiveLeadThrough || m == Mode::kPositionHold || m == Mode::kTrajectoryReplay;
+}
+bool mode_has_dither(Mode m) { return m == Mode::kPassiveLeadThrough || m == Mode::kActiveLeadThrough; }
+
+template <int F>
+bool magnitude_above(Q<F> v, Q<F> bound) {
+  return v > bound || v < fx::neg(bound);
+}
+
+}  // namespace
+
+JointModule::JointModule() {
+  // The defaults are valid (tests/firmware check it); deriving cannot fail for them.
+  derive_constants(params_, &k_);
+  dither_.reset(k_);
+}
+
+ParameterError JointModule::load_parameters(const JointParameters& p) {
+  if (state_.mode != Mode::kOff && state_.mode != Mode::kSafeStop) return ParameterError::kJointActive;
+  const ParameterError error = validate(p);
+  if (error != ParameterError::kOk) return error;
+  DerivedConstants derived{};
+  if (!derive_constants(p, &derived)) return ParameterError::kNotRepresentable;
+  params_ = p;
+  k_ = derived;
+  velocity_.reset();
+  kalman_.reset();
+  rfob_.reset();
+  dither_.reset(k_);
+  return ParameterError::kOk;
+}
+
+CommandError JointModule::accept_host_command(const HostCommand& c, uint32_t arrival_tick) {
+  CommandError error = CommandError::kOk;
+  if (c.position_ref_rad.raw() == kNoValue || c.velocity_ref_rad_s.raw() == kNoValue ||
+      c.gravity_torque_nm.raw() == kNoValue || c.inertia_kgm2.raw() == kNoValue ||
+      c.coupled_momentum_nms.raw() == kNoValue || c.model_torque_nm.raw() == kNoValue) {
+    error = CommandError::kMissingValue;
+  } else if (c.position_ref_rad < params_.position_min_rad || c.position_ref_rad > params_.position_max_rad) {
+    error = CommandError::kPositionOutOfLimits;
+  } else if (magnitude_above(c.velocity_ref_rad_s, params_.velocity_limit_rad_s)) {
+    error = CommandError::kVelocityOutOfLimits;
+  } else if (magnitude_above(c.gravity_torque_nm, params_.torque_limit_nm)) {
+    error = CommandError::kGravityOutOfLimits;
+  } else if (c.inertia_kgm2 <= Q20::zero()) {
+    error = CommandError::kInertiaNotPositive;
+  }
+  if (error != CommandError::kOk) {
+    state_.fault_flags |= fault::kBadHostCommand;
+    return error;
+  }
+  command_ = c;
+  have_command_ = true;
+  command_tick_ = arrival_tick;
+  state_.host_sequence = c.sequence;
+  return CommandError::kOk;
+}
+
+bool JointModule::host_fresh() const {
+  if (!have_command_) return false;
+  // Before the first tick there is no time base to age the command against.
+  if (!started_) return true;
+  // Signed age: a command stamped a little after the last tick (it arrived between ticks) is
+  // fresh, not 4e9 ticks old.
+  const auto age = static_cast<int32_t>(last_tick_count_ - command_tick_);
+  return age <= static_cast<int32_t>(k_.watchdog_ticks);
+}
+
+uint16_t JointModule::limit_faults(Q24 position, Q20 velocity, Q16 current) const {
+  uint16_t faults = 0;
+  if (magnitude_above(current, params_.current_fault_a)) faults |= fault::kOvercurrent;
+  if (magnitude_above(velocity, params_.velocity_limit_rad_s)) faults |= fault::kOverspeed;
+  if (position < params_.position_min_rad || position > params_.position_max_rad) faults |= fault::kPositionLimit;
+  return faults;
+}
+
+ModeError JointModule::request_mode(Mode mode) {
+  if (mode == Mode::kSafeStop) {
+    enter_safe_stop();
+    return ModeError::kOk;
+  }
+  if (state_.mode == Mode::kSafeStop) return ModeError::kInSafeStop;
+  switch (mode) {
+    case Mode::kOff: state_.mode = mode; return ModeError::kOk;
+    case Mode::kPassiveLeadThrough:
+    case Mode::kActiveLeadThrough:
+    case Mode::kPositionHold:
+    case Mode::kTrajectoryReplay:
+      if (!host_fresh()) return ModeError::kNoFreshHostCommand;
+      state_.mode = mode;
+      return ModeError::kOk;
+    case Mode::kSafeStop: break;
+  }
+  return ModeError::kUnknownMode;
+}
+
+ModeError JointModule::rearm() {
+  if (state_.mode != Mode::kSafeStop && state_.mode != Mode::kOff) return ModeError::kNotInSafeStopOrOff;
+  if (!host_fresh()) return ModeError::kNoFreshHostCommand;
+  if (limit_faults(state_.position_rad, state_.velocity_rad_s, last_measured_current_) != 0) {
+    return ModeError::kFaultPersists;
+  }
+  state_.fault_flags = 0;
+  state_.mode = Mode::kOff;
+  return ModeError::kOk;
+}
+
+Q16 JointModule::tick(const BoardInputs& in) {
+  uint16_t new_faults = 0;
+
+  // Time base: exactly one count per tick. A stalled counter would freeze the watchdog.
+  if (started_) {
+    if (in.tick_count - last_tick_count_ != 1u) new_faults |= fault::kTimeBase;
+    // Unwrap: the difference of two wrapped counters, modulo 2^32, is the signed step.
+    encoder_counts_ += static_cast<int32_t>(static_cast<uint32_t>(in.encoder_counts) -
+                                            static_cast<uint32_t>(last_encoder_counts_));
+  } else {
+    started_ = true;
+    encoder_counts_ = in.encoder_counts;
+  }
+  last_tick_count_ = in.tick_count;
+  last_encoder_counts_ = in.encoder_counts;
+  ++state_.joint_counter;
+
+  // Position relative to the zero, clamped to +-2^31 counts (beyond the soft limits anyway).
+  const int64_t relative = encoder_counts_ - params_.encoder_zero_counts;
+  const int32_t relative_counts = fx::saturate_i32(relative);
+  const Q24 position = Q24::from_raw(k_.position_q24_per_count.apply(relative_counts));
+  const Q20 velocity = velocity_.update(position, k_, params_.tick_rate_hz);
+  const Q16 motor_torque = Q16::from_raw(k_.motor_torque_per_amp.apply(in.motor_current_a.raw()));
+  last_measured_current_ = in.motor_current_a;
+
+  new_faults |= limit_faults(position, velocity, in.motor_current_a);
+  if (needs_host(state_.mode) && !host_fresh()) new_faults |= fault::kWatchdog;
+  state_.fault_flags |= new_faults;
+  if ((new_faults & fault::kStopMask) != 0) enter_safe_stop();
+  const Mode mode = state_.mode;
+
+  // Motion detection with hysteresis: dither off and friction feedforward on once it rotates.
+  const Q20 speed = fx::abs(velocity);
+  const bool was_moving = (state_.status_flags & status::kMoving) != 0;
+  const bool moving = was_moving ? speed > params_.motion_off_velocity_rad_s : speed > params_.motion_on_velocity_rad_s;
+  const bool high_speed = speed > params_.kalman_switch_velocity_rad_s;
+
+  const FrictionEstimate friction = friction_estimate(params_, k_, velocity);
+  const bool dither_positive = dither_.step(k_);
+
+  // Observer input w = tau_motor + model_torque - tau_fric_hat; momentum from the board's own
+  // velocity and the host's inertia terms.
+  const Q24 momentum = fx::add(fx::mul<24>(command_.inertia_kgm2, velocity), fx::convert<24>(command_.coupled_momentum_nms));
+  const Q16 observer_input = fx::sub(fx::add(motor_torque, command_.model_torque_nm), friction.mean_nm);
+  const Q16 external_torque = params_.observer == ObserverKind::kKalman
+                                  ? kalman_.update(momentum, observer_input, high_speed, k_)
+                                  : rfob_.update(momentum, observer_input, params_.rfob_cutoff_rad_s, k_);
+
+  // Torque by mode.
+  TickTerms t{};
+  t.friction_mean_nm = friction.mean_nm;
+  t.friction_uncertainty_nm = friction.uncertainty_nm;
+  t.dither_positive = dither_positive;
+  Q16 torque = Q16::zero();
+  Q16 limit = params_.torque_limit_nm;
+  if (mode == Mode::kSafeStop) {
+    t.gravity_nm = command_.gravity_torque_nm;  // the last accepted: right while the damped joint barely moves
+    t.pd_nm = fx::neg(fx::mul<16>(params_.safe_stop_damping_nms_rad, velocity));
+    torque = fx::add(t.gravity_nm, t.pd_nm);
+    limit = params_.safe_stop_torque_limit_nm;
+  } else if (mode != Mode::kOff) {
+    t.gravity_nm = command_.gravity_torque_nm;
+    if (moving) t.friction_feedforward_nm = fx::mul<16>(params_.friction_feedforward_fraction, friction.mean_nm);
+    if (!moving && mode_has_dither(mode)) {
+      t.dither_nm = dither_positive ? k_.dither_amplitude_nm : fx::neg(k_.dither_amplitude_nm);
+    }
+    if (mode_has_pd(mode)) {
+      const Q16 p_term = fx::mul<16>(params_.kp_nm_rad, fx::sub(command_.position_ref_rad, position));
+      const Q16 d_term = fx::mul<16>(params_.kd_nms_rad, fx::sub(command_.velocity_ref_rad_s, velocity));
+      t.pd_nm = fx::add(p_term, d_term);
+    }
+    torque = fx::add(fx::add(t.gravity_nm, t.friction_feedforward_nm), fx::add(t.dither_nm, t.pd_nm));
+  }
+  uint8_t flags = 0;
+  if (moving) flags |= status::kMoving;
+  if (t.dither_nm != Q16::zero()) flags |= status::kDitherActive;
+  if (high_speed) flags |= status::kHighSpeedGains;
+  if (magnitude_above(torque, limit)) flags |= status::kTorqueLimited;
+  t.torque_command_nm = fx::clamp(torque, fx::neg(limit), limit);
+  const Q16 current = Q16::from_raw(k_.amps_per_torque.apply(t.torque_command_nm.raw()));
+  if (magnitude_above(current, params_.current_limit_a)) flags |= status::kCurrentLimited;
+  t.current_command_a = fx::clamp(current, fx::neg(params_.current_limit_a), params_.current_limit_a);
+
+  state_.position_rad = position;
+  state_.velocity_rad_s = velocity;
+  state_.motor_torque_nm = motor_torque;
+  state_.external_torque_nm = external_torque;
+  state_.status_flags = flags;
+  terms_ = t;
+  return t.current_command_a;
+}
+
+}  // namespace ltp::joint
