@@ -1,6 +1,7 @@
 # The CAN protocol: one codec for the joints and the host (firmware rules, no heap).
 add_library(ltp_protocol STATIC
   src/bit_timing.cpp
+  src/bus_budget.cpp
   src/fields.cpp
   src/links.cpp
   src/messages.cpp
