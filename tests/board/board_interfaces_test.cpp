@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "ltp/board/stm32g474/as5047p.hpp"
+#include "ltp/board/stm32g474/board_parameters.hpp"
 #include "ltp/board/stm32g474/phase_current.hpp"
 #include "ltp/board/stm32g474/tick_divider.hpp"
 #include "ltp/board/stm32g474/torque_command.hpp"
@@ -117,4 +118,25 @@ TEST(TickDivider, ExactRatesFromTheTimerClock) {
   EXPECT_EQ(d.auto_reload, 42499u);
   EXPECT_FALSE(bs::timer_divider_for_rate(170'000'000, 0, d));
   EXPECT_FALSE(bs::timer_divider_for_rate(170'000'000, 7, d));  // not a divisor of the clock
+}
+
+TEST(BoardParameters, DefaultsAreValidAndEachBadFieldIsNamed) {
+  constexpr uint32_t kClock = 170'000'000;
+  const bs::BoardParameters defaults = bs::default_board_parameters();
+  EXPECT_EQ(bs::validate(defaults, kClock, kClock), bs::ParameterError::kNone);
+  auto with = [&](auto change) {
+    bs::BoardParameters p = defaults;
+    change(p);
+    return bs::validate(p, kClock, kClock);
+  };
+  EXPECT_EQ(with([](auto& p) { p.node_id = 0; }), bs::ParameterError::kNodeId);
+  EXPECT_EQ(with([](auto& p) { p.node_id = 64; }), bs::ParameterError::kNodeId);
+  EXPECT_EQ(with([](auto& p) { p.nominal_bit_rate_bps = 3'000'000; }), bs::ParameterError::kNominalBitRate);
+  EXPECT_EQ(with([](auto& p) { p.data_bit_rate_bps = 3'000'000; }), bs::ParameterError::kDataBitRate);
+  EXPECT_EQ(with([](auto& p) { p.data_bit_rate_bps = 500'000; }), bs::ParameterError::kDataBitRate);
+  EXPECT_EQ(with([](auto& p) { p.tick_rate_hz = 7; }), bs::ParameterError::kTickRate);
+  EXPECT_EQ(with([](auto& p) { p.tick_rate_hz = 2'000; }), bs::ParameterError::kNone);
+  EXPECT_EQ(with([](auto& p) { p.tick_rate_hz = 3'000; }), bs::ParameterError::kTickRate);  // 56666.7 clocks
+  EXPECT_EQ(with([](auto& p) { p.current_limit_a_q16 = 0; }), bs::ParameterError::kCurrentScale);
+  EXPECT_EQ(with([](auto& p) { p.command_timeout_ticks = 0; }), bs::ParameterError::kCommandTimeout);
 }

@@ -1,5 +1,5 @@
 // FDCAN bit timing at the board's 170 MHz kernel clock (PCLK1), against the NBTP/DBTP/TDCR
-// layouts of RM0440 44.4.
+// layouts of RM0440.
 #include <gtest/gtest.h>
 
 #include <cstdlib>

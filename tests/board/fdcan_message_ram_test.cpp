@@ -1,4 +1,4 @@
-// FDCAN message RAM element encoding against RM0440 44.3.3 / 44.4 (Tx and Rx buffer elements,
+// FDCAN message RAM element encoding against RM0440 (FDCAN chapter) (Tx and Rx buffer elements,
 // standard and extended ID filter elements) and the fixed G4 layout.
 #include <gtest/gtest.h>
 

@@ -1,5 +1,5 @@
 // Bit timing of the FDCAN for a kernel clock and bit rate, and its register encoding
-// (RM0440 44.4: FDCAN_NBTP nominal phase, FDCAN_DBTP data phase, FDCAN_TDCR transmitter delay
+// (RM0440, FDCAN registers: FDCAN_NBTP nominal phase, FDCAN_DBTP data phase, FDCAN_TDCR transmitter delay
 // compensation).
 //
 // A bit is 1 (sync) + tseg1 + tseg2 time quanta of `prescaler` kernel clocks; the sample point

@@ -1,5 +1,5 @@
 // FDCAN message RAM of the STM32G474: its fixed layout and the encoding of its elements
-// (RM0440 rev 8, section 44.3.3 "Message RAM" and 44.4 "FDCAN registers": Rx/Tx buffer
+// (RM0440, FDCAN chapter, "Message RAM" and "FDCAN registers": Rx/Tx buffer
 // elements, standard and extended message ID filter elements).
 //
 // Unlike the M_CAN of larger parts, the G4's message RAM layout is not configurable: each FDCAN
@@ -32,7 +32,7 @@ inline constexpr uint32_t kTxEventOffset = kRxFifo1Offset + 4 * kBufferElementWo
 inline constexpr uint32_t kTxBufferOffset = kTxEventOffset + 8 * kTxEventElements;
 inline constexpr uint32_t kInstanceBytes = kTxBufferOffset + 4 * kBufferElementWords * kTxBufferElements;
 
-// The start addresses of RM0440's message RAM figure (44.3.3); the asserts tie the sums to it.
+// The start addresses of RM0440's message RAM figure; the asserts tie the sums to it.
 static_assert(kExtendedFilterOffset == 0x070);
 static_assert(kRxFifo0Offset == 0x0B0);
 static_assert(kRxFifo1Offset == 0x188);

@@ -1,5 +1,5 @@
 // Prescaler and auto-reload of a 16-bit timer for an exact tick rate (TIM6 on this board:
-// update event every (PSC + 1) * (ARR + 1) timer clocks, RM0440 29.4).
+// update event every (PSC + 1) * (ARR + 1) timer clocks, RM0440 basic timers).
 #pragma once
 
 #include <cstdint>
