@@ -9,6 +9,7 @@
 #include <limits>
 #include <span>
 #include <sstream>
+#include <vector>
 
 #include <yaml-cpp/yaml.h>
 
@@ -41,8 +42,14 @@ class Reader {
   }
   void check_keys(const YAML::Node& node, const std::string& what,
                   std::span<const std::string_view> allowed) const {
+    std::vector<std::string> seen;
     for (const auto& entry : node) {
       const std::string key = entry.first.as<std::string>();
+      // yaml-cpp keeps duplicate keys silently; which one wins would be a guess.
+      if (std::find(seen.begin(), seen.end(), key) != seen.end()) {
+        fail(entry.first, "key '" + key + "' appears twice in " + what);
+      }
+      seen.push_back(key);
       if (std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {
         std::string list;
         for (std::string_view a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
