@@ -1,0 +1,147 @@
+// The robot model: an immutable description of a kinematic tree of 1-DOF joints, loaded once
+// (see model_loader.hpp) and shared by every algorithm. Per-state results live in a separate,
+// preallocated Data (dynamics.hpp), Pinocchio-style: algo(model, data, q, qd).
+//
+// Coordinates. A fixed-base robot has one coordinate per actuated joint. A floating base adds
+// virtual coordinates in front of them, in this order:
+//   planar  (3): x [m], y [m], yaw [rad] of the base in the world's x-y plane
+//   spatial (6): x, y, z [m], then yaw, pitch, roll [rad] (z-y'-x'' Euler angles), singular at
+//                pitch = +-pi/2: the base must stay away from that attitude
+// The base body's inertia sits on the last virtual coordinate; the arm's joints follow.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "ltp/host/spatial.hpp"
+
+namespace ltp::host {
+
+// Largest number of coordinates any model may have: a dual-arm robot (14 joints) on a spatial
+// floating base (6) with room to spare. Data and the per-cycle algorithms use it as the fixed
+// capacity of every vector and matrix so that nothing is allocated per cycle.
+inline constexpr int kMaxCoordinates = 24;
+
+enum class BaseKind { fixed, planar, spatial };
+enum class JointKind { revolute, prismatic };
+
+// The friction model of one joint, as identified for it. The board evaluates it; the host keeps
+// it for the observer design, the simulator and the parameter download.
+struct FrictionModel {
+  enum class Kind {
+    none,
+    // seed 001: Coulomb torque with a linear zone |qd| < linear_zone_rad_s, plus viscous
+    coulomb_viscous,
+    // seed 000 eqs. (6)-(7): mean of two sigmoids between coulomb_min and coulomb_max, slope
+    // sigmoid_slope_s_rad (A), half width sigmoid_offset_rad_s (B), plus viscous (c)
+    two_sigmoid,
+    // Gaz et al. 2019: phi1 / (1 + exp(-phi2 (qd + phi3))) - phi1 / (1 + exp(-phi2 phi3))
+    gaz_sigmoid,
+  };
+  Kind kind = Kind::none;
+  double coulomb_nm = 0.0;
+  double linear_zone_rad_s = 0.0;
+  double viscous_nm_s_rad = 0.0;
+  double coulomb_min_nm = 0.0;
+  double coulomb_max_nm = 0.0;
+  double sigmoid_slope_s_rad = 0.0;
+  double sigmoid_offset_rad_s = 0.0;
+  double phi1_nm = 0.0;
+  double phi2_s_rad = 0.0;
+  double phi3_rad_s = 0.0;
+
+  // Mean friction torque [Nm] at velocity qd (opposing motion is positive for qd > 0).
+  double torque_nm(double velocity_rad_s) const;
+};
+
+// Which estimator of tau_ext the joint's board runs.
+enum class ObserverKind {
+  kalman,          // seed 000: Kalman filter on the generalized momentum
+  reaction_force,  // seed 001: reaction force observer (low-pass g / (s + g))
+};
+
+// Noise intensities of the seed 000 Kalman filter (continuous time), for the two velocity
+// levels of the friction uncertainty, and the reaction force observer's cut-off.
+struct ObserverDesign {
+  ObserverKind kind = ObserverKind::kalman;
+  double process_noise_still = 1.0;    // Q_p [Nm^2 s] below moving_threshold_rad_s
+  double process_noise_moving = 0.1;   // Q_p [Nm^2 s] above it
+  double torque_noise = 10.0;          // Q_tau [Nm^2 / s]: how fast tau_ext may wander
+  double measurement_noise = 1e-4;     // R [(Nm s)^2 s] of the momentum measurement
+  double moving_threshold_rad_s = 0.02;
+  double cutoff_rad_s = 50.0;          // g of the reaction force observer
+};
+
+// What URDF does not hold about an actuated joint.
+struct ActuatorConfig {
+  int can_node_id = 0;
+  double torque_constant_nm_per_a = 0.1;   // motor side
+  double gear_ratio = 100.0;               // motor turns per joint turn
+  FrictionModel friction;
+  ObserverDesign observer;
+};
+
+struct JointLimits {
+  double position_min_rad = -std::numeric_limits<double>::infinity();
+  double position_max_rad = std::numeric_limits<double>::infinity();
+  double velocity_max_rad_s = std::numeric_limits<double>::infinity();
+  double torque_max_nm = std::numeric_limits<double>::infinity();
+};
+
+// Rigid body carried by a joint (its child link with every link fixed to it), in the joint's
+// own frame.
+struct Body {
+  double mass_kg = 0.0;
+  Vector3 com_m = Vector3::Zero();
+  Matrix3 inertia_com_kgm2 = Matrix3::Zero();
+};
+
+struct Joint {
+  std::string name;
+  JointKind kind = JointKind::revolute;
+  int parent = -1;  // index of the parent joint, -1 for the root (world or fixed base)
+  // Placement of this joint's frame in its parent joint's frame at zero displacement.
+  Matrix3 placement_rotation = Matrix3::Identity();
+  Vector3 placement_translation_m = Vector3::Zero();
+  Vector3 axis = Vector3::UnitZ();  // unit, in this joint's frame
+  Body body;
+  JointLimits limits;
+  bool is_base_coordinate = false;  // a floating base's virtual coordinate
+  ActuatorConfig actuator;          // meaningful for actuated joints only
+};
+
+// A named frame (every URDF link) rigidly attached to a joint's body.
+struct Frame {
+  std::string name;
+  int joint = -1;  // -1: attached to the world (the fixed base's root link)
+  Matrix3 rotation = Matrix3::Identity();  // in the joint's frame
+  Vector3 translation_m = Vector3::Zero();
+  int depth = 0;  // number of URDF joints (fixed ones included) from the root link
+};
+
+struct Model {
+  std::string name;
+  std::string source;  // the file it was loaded from
+  BaseKind base = BaseKind::fixed;
+  int base_coordinates = 0;  // 0, 3 or 6: the first coordinates of q
+  std::vector<Joint> joints;  // topological order: parent index < own index
+  std::vector<Frame> frames;
+  int end_effector_frame = -1;  // the deepest frame (fixed children included)
+  Vector3 gravity_m_s2{0.0, 0.0, -9.81};
+  double board_tick_s = 1e-3;       // the joints' control and observer tick
+  double host_cycle_s = 1e-3;       // the host's admittance cycle
+
+  int coordinates() const { return static_cast<int>(joints.size()); }
+  int actuated_joints() const { return coordinates() - base_coordinates; }
+  const Joint& actuated(int i) const { return joints[static_cast<std::size_t>(base_coordinates + i)]; }
+  // Index of the frame called name, or -1.
+  int find_frame(const std::string& frame_name) const;
+  // True if joint a is joint b or one of its ancestors.
+  bool supports(int a, int b) const;
+  double total_mass_kg() const;
+};
+
+}  // namespace ltp::host

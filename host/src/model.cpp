@@ -1,0 +1,55 @@
+#include <cmath>
+
+#include "ltp/host/model.hpp"
+
+namespace ltp::host {
+namespace {
+
+double sigmoid(double x) { return 1.0 / (1.0 + std::exp(-x)); }
+
+}  // namespace
+
+double FrictionModel::torque_nm(double velocity_rad_s) const {
+  const double qd = velocity_rad_s;
+  switch (kind) {
+    case Kind::none:
+      return 0.0;
+    case Kind::coulomb_viscous: {
+      const double coulomb = std::abs(qd) >= linear_zone_rad_s || linear_zone_rad_s <= 0.0
+                                 ? std::copysign(coulomb_nm, qd)
+                                 : coulomb_nm * qd / linear_zone_rad_s;
+      return coulomb + viscous_nm_s_rad * qd;
+    }
+    case Kind::two_sigmoid: {
+      const double span = coulomb_max_nm - coulomb_min_nm;
+      const double upper = coulomb_min_nm + span * sigmoid(sigmoid_slope_s_rad * (qd + sigmoid_offset_rad_s));
+      const double lower = coulomb_min_nm + span * sigmoid(sigmoid_slope_s_rad * (qd - sigmoid_offset_rad_s));
+      return 0.5 * (upper + lower) + viscous_nm_s_rad * qd;
+    }
+    case Kind::gaz_sigmoid:
+      return phi1_nm * sigmoid(phi2_s_rad * (qd + phi3_rad_s)) - phi1_nm * sigmoid(phi2_s_rad * phi3_rad_s);
+  }
+  return 0.0;
+}
+
+int Model::find_frame(const std::string& frame_name) const {
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    if (frames[i].name == frame_name) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+bool Model::supports(int a, int b) const {
+  for (int j = b; j >= 0; j = joints[static_cast<std::size_t>(j)].parent) {
+    if (j == a) return true;
+  }
+  return false;
+}
+
+double Model::total_mass_kg() const {
+  double mass = 0.0;
+  for (const Joint& j : joints) mass += j.body.mass_kg;
+  return mass;
+}
+
+}  // namespace ltp::host

@@ -1,0 +1,264 @@
+// Rigid-body dynamics: against Orocos KDL on the bundled fixed-base robots, and the properties
+// that hold for any model (Mdot = C + C^T, energy balance, momentum conservation, Hg).
+#include <gtest/gtest.h>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+
+#include <kdl/chaindynparam.hpp>
+#include <kdl/chainfksolverpos_recursive.hpp>
+#include <kdl/chainjnttojacsolver.hpp>
+
+#include "kdl_chain.hpp"
+#include "test_support.hpp"
+
+namespace ltp::host {
+namespace {
+
+using test::random_positions;
+using test::random_vector;
+using test::relative_error;
+
+constexpr int kStates = 50;
+
+class FixedBaseRobot : public ::testing::TestWithParam<const char*> {
+ protected:
+  Model model = test::load(GetParam());
+};
+
+TEST_P(FixedBaseRobot, MatchesKdlOnRandomStates) {
+  const KDL::Chain chain = reference::kdl_chain_to_frame(model, model.end_effector_frame);
+  const int n = model.coordinates();
+  ASSERT_EQ(static_cast<int>(chain.getNrOfJoints()), n);
+  const Vector3& g = model.gravity_m_s2;
+  KDL::ChainDynParam kdl_dynamics(chain, KDL::Vector(g.x(), g.y(), g.z()));
+  KDL::ChainJntToJacSolver kdl_jacobian(chain);
+  KDL::ChainFkSolverPos_recursive kdl_fk(chain);
+  Data data(model);
+  std::mt19937 rng(42);
+  double worst_m = 0, worst_cqd = 0, worst_g = 0, worst_j = 0;
+  for (int s = 0; s < kStates; ++s) {
+    const VectorX q = random_positions(model, rng);
+    const VectorX qd = random_vector(n, 2.0, rng);
+    KDL::JntArray kq(static_cast<unsigned>(n)), kqd(static_cast<unsigned>(n)), kc(static_cast<unsigned>(n)),
+        kg(static_cast<unsigned>(n));
+    kq.data = q;
+    kqd.data = qd;
+    KDL::JntSpaceInertiaMatrix km(static_cast<unsigned>(n));
+    KDL::Jacobian kj(static_cast<unsigned>(n));
+    ASSERT_GE(kdl_dynamics.JntToMass(kq, km), 0);
+    ASSERT_GE(kdl_dynamics.JntToCoriolis(kq, kqd, kc), 0);
+    ASSERT_GE(kdl_dynamics.JntToGravity(kq, kg), 0);
+    ASSERT_GE(kdl_jacobian.JntToJac(kq, kj), 0);
+
+    forward_kinematics(model, data, q);
+    velocities(model, data, qd);
+    mass_matrix(model, data);
+    gravity(model, data);
+    coriolis_times_velocity(model, data);
+    frame_jacobian(model, data, model.end_effector_frame);
+
+    worst_m = std::max(worst_m, relative_error(data.M, km.data));
+    worst_cqd = std::max(worst_cqd, relative_error(data.C_qd, kc.data));
+    worst_g = std::max(worst_g, relative_error(data.G, kg.data));
+    // KDL's Jacobian: reference point at the tip, base-frame coordinates, linear rows first.
+    worst_j = std::max(worst_j, relative_error(data.J, kj.data));
+    KDL::Frame tip;
+    kdl_fk.JntToCart(kq, tip);
+    const Vector3 p = frame_position_m(model, data, model.end_effector_frame);
+    EXPECT_NEAR((p - Vector3(tip.p.x(), tip.p.y(), tip.p.z())).norm(), 0.0, 1e-12);
+  }
+  EXPECT_LT(worst_m, 1e-9);
+  EXPECT_LT(worst_cqd, 1e-9);
+  EXPECT_LT(worst_g, 1e-9);
+  EXPECT_LT(worst_j, 1e-9);
+}
+
+// Central finite difference of M along qd: Mdot = sum_k dM/dq_k qd_k.
+MatrixX mass_matrix_rate(const Model& model, const VectorX& q, const VectorX& qd) {
+  Data d(model);
+  const double h = 1e-6;
+  forward_kinematics(model, d, q + h * qd);
+  mass_matrix(model, d);
+  const MatrixX plus = d.M;
+  forward_kinematics(model, d, q - h * qd);
+  mass_matrix(model, d);
+  return (plus - d.M) / (2 * h);
+}
+
+TEST_P(FixedBaseRobot, CoriolisMatrixSatisfiesMdotEqualsCPlusCTranspose) {
+  const int n = model.coordinates();
+  Data data(model);
+  std::mt19937 rng(7);
+  for (int s = 0; s < 20; ++s) {
+    const VectorX q = random_positions(model, rng);
+    const VectorX qd = random_vector(n, 2.0, rng);
+    forward_kinematics(model, data, q);
+    velocities(model, data, qd);
+    mass_matrix(model, data);
+    coriolis_matrix(model, data);
+    coriolis_times_velocity(model, data);
+    coriolis_transpose_times_velocity(model, data);
+    const MatrixX mdot = mass_matrix_rate(model, q, qd);
+    const MatrixX n_matrix = mdot - 2 * data.C;
+    EXPECT_LT((n_matrix + n_matrix.transpose()).norm(), 1e-6 * std::max(1.0, mdot.norm()));
+    EXPECT_LT(relative_error(MatrixX(data.C + data.C.transpose()), mdot), 1e-6);
+    // C qd from the matrix equals the Newton-Euler one; C^T qd from the recursion equals C^T qd.
+    EXPECT_LT(relative_error(VectorX(data.C * qd), data.C_qd), 1e-10);
+    EXPECT_LT(relative_error(VectorX(data.C.transpose() * qd), data.CT_qd), 1e-10);
+  }
+}
+
+TEST_P(FixedBaseRobot, CoriolisTransposeIsTheKineticEnergyGradient) {
+  const int n = model.coordinates();
+  Data data(model);
+  std::mt19937 rng(9);
+  const VectorX q = random_positions(model, rng);
+  const VectorX qd = random_vector(n, 2.0, rng);
+  forward_kinematics(model, data, q);
+  velocities(model, data, qd);
+  coriolis_transpose_times_velocity(model, data);
+  VectorX gradient(n);
+  Data d(model);
+  const double h = 1e-6;
+  for (int i = 0; i < n; ++i) {
+    VectorX dq = VectorX::Zero(n);
+    dq[i] = h;
+    forward_kinematics(model, d, q + dq);
+    velocities(model, d, qd);
+    const double plus = kinetic_energy_j(model, d);
+    forward_kinematics(model, d, q - dq);
+    velocities(model, d, qd);
+    gradient[i] = (plus - kinetic_energy_j(model, d)) / (2 * h);
+  }
+  EXPECT_LT(relative_error(data.CT_qd, gradient), 1e-7);
+}
+
+// Classic RK4 of free motion (no motor torque) from (q, qd) for steps of dt.
+void integrate_free_motion(const Model& model, VectorX& q, VectorX& qd, double dt, int steps) {
+  Data d(model);
+  const VectorX zero = VectorX::Zero(model.coordinates());
+  auto accel = [&](const VectorX& qq, const VectorX& vv) {
+    forward_kinematics(model, d, qq);
+    velocities(model, d, vv);
+    mass_matrix(model, d);
+    gravity(model, d);
+    coriolis_times_velocity(model, d);
+    return forward_dynamics(model, d, zero);
+  };
+  for (int s = 0; s < steps; ++s) {
+    const VectorX a1 = accel(q, qd);
+    const VectorX v1 = qd;
+    const VectorX a2 = accel(q + 0.5 * dt * v1, qd + 0.5 * dt * a1);
+    const VectorX v2 = qd + 0.5 * dt * a1;
+    const VectorX a3 = accel(q + 0.5 * dt * v2, qd + 0.5 * dt * a2);
+    const VectorX v3 = qd + 0.5 * dt * a2;
+    const VectorX a4 = accel(q + dt * v3, qd + dt * a3);
+    const VectorX v4 = qd + dt * a3;
+    q += dt / 6 * (v1 + 2 * v2 + 2 * v3 + v4);
+    qd += dt / 6 * (a1 + 2 * a2 + 2 * a3 + a4);
+  }
+}
+
+double total_energy(const Model& model, const VectorX& q, const VectorX& qd) {
+  Data d(model);
+  forward_kinematics(model, d, q);
+  velocities(model, d, qd);
+  return kinetic_energy_j(model, d) + potential_energy_j(model, d);
+}
+
+TEST_P(FixedBaseRobot, FreeMotionConservesEnergy) {
+  std::mt19937 rng(3);
+  VectorX q = random_positions(model, rng);
+  VectorX qd = random_vector(model.coordinates(), 1.0, rng);
+  const double e0 = total_energy(model, q, qd);
+  integrate_free_motion(model, q, qd, 1e-4, 2000);  // 0.2 s of falling and swinging
+  const double e1 = total_energy(model, q, qd);
+  EXPECT_NEAR(e1, e0, 1e-7 * std::max(1.0, std::abs(e0)));
+  // The motion was real: the arm fell.
+  EXPECT_GT(qd.norm(), 0.1);
+}
+
+INSTANTIATE_TEST_SUITE_P(BundledRobots, FixedBaseRobot,
+                         ::testing::Values("yumi_arm/yumi_arm.yaml", "panda/panda.yaml", "panda/panda.urdf"));
+
+// ---- floating bases --------------------------------------------------------------------------
+
+// The Panda's URDF on a spatial floating base, no gravity (a free-flying arm in orbit).
+Model spatial_panda() {
+  std::string yaml =
+      "urdf: panda.urdf\nbase: spatial\ngravity_m_s2: [0, 0, 0]\njoints:\n";
+  for (int i = 1; i <= 7; ++i) {
+    yaml += "  panda_joint" + std::to_string(i) + ": {can_node_id: " + std::to_string(i) +
+            ", observer: {kind: reaction_force}}\n";
+  }
+  return load_robot_from_config_text(yaml, "spatial_panda.yaml", test::model_path("panda")).model;
+}
+
+class FloatingBaseRobot : public ::testing::TestWithParam<int> {
+ protected:
+  Model model = GetParam() == 0 ? test::load("air_floating_planar/air_floating_planar.yaml") : spatial_panda();
+};
+
+TEST_P(FloatingBaseRobot, FreeMotionConservesMomentumAndEnergy) {
+  std::mt19937 rng(5);
+  VectorX q = random_positions(model, rng);
+  if (model.base == BaseKind::spatial) q[4] = 0.3;  // pitch well away from the Euler singularity
+  VectorX qd = random_vector(model.coordinates(), 1.0, rng);
+  Data d(model);
+  forward_kinematics(model, d, q);
+  velocities(model, d, qd);
+  const Wrench p0 = total_momentum(model, d);
+  const double e0 = total_energy(model, q, qd);
+  integrate_free_motion(model, q, qd, 1e-4, 2000);
+  forward_kinematics(model, d, q);
+  velocities(model, d, qd);
+  const Wrench p1 = total_momentum(model, d);
+  const double scale = std::max(1.0, p0.stacked().norm());
+  EXPECT_LT((p1.stacked() - p0.stacked()).norm(), 1e-8 * scale);
+  EXPECT_NEAR(total_energy(model, q, qd), e0, 1e-8 * std::max(1.0, e0));
+  EXPECT_GT(p0.stacked().norm(), 0.01);  // there was momentum to conserve
+}
+
+TEST_P(FloatingBaseRobot, GeneralizedInertiaIsSymmetricPositiveDefinite) {
+  std::mt19937 rng(11);
+  Data d(model);
+  const int nm = model.actuated_joints();
+  for (int s = 0; s < 20; ++s) {
+    VectorX q = random_positions(model, rng);
+    if (model.base == BaseKind::spatial) q[4] = 0.3;
+    cycle_terms(model, d, q, random_vector(model.coordinates(), 1.0, rng));
+    EXPECT_LT((d.Hg - d.Hg.transpose()).norm(), 1e-12 * d.Hg.norm());
+    const Eigen::SelfAdjointEigenSolver<MatrixX> eig(d.Hg);
+    EXPECT_GT(eig.eigenvalues().minCoeff(), 0.0);
+    // Removing the base's reaction can only lower the arm's apparent inertia.
+    const Eigen::SelfAdjointEigenSolver<MatrixX> diff(MatrixX(d.M.bottomRightCorner(nm, nm) - d.Hg));
+    EXPECT_GT(diff.eigenvalues().minCoeff(), -1e-12);
+  }
+}
+
+// With zero total momentum the base velocity follows the arm's, qd_b = -Hb^-1 Hbm qd_m, and the
+// end point's twist is Jg qd_m: the defining property of the generalized Jacobian.
+TEST_P(FloatingBaseRobot, GeneralizedJacobianGivesEndPointTwistAtZeroMomentum) {
+  std::mt19937 rng(13);
+  Data d(model);
+  const int nb = model.base_coordinates;
+  const int nm = model.actuated_joints();
+  VectorX q = random_positions(model, rng);
+  if (model.base == BaseKind::spatial) q[4] = 0.3;
+  VectorX qd = VectorX::Zero(model.coordinates());
+  qd.tail(nm) = random_vector(nm, 1.0, rng);
+  cycle_terms(model, d, q, qd);
+  qd.head(nb) = -MatrixX(d.M.topLeftCorner(nb, nb)).llt().solve(MatrixX(d.M.topRightCorner(nb, nm)) * qd.tail(nm));
+  cycle_terms(model, d, q, qd);
+  EXPECT_LT(relative_error(VectorX(d.J * qd), VectorX(d.Jg * qd.tail(nm))), 1e-12);
+  EXPECT_LT((d.M.topRows(nb) * qd).norm(), 1e-12);  // the base coordinates' momentum is zero
+}
+
+INSTANTIATE_TEST_SUITE_P(PlanarAndSpatial, FloatingBaseRobot, ::testing::Values(0, 1),
+                         [](const ::testing::TestParamInfo<int>& param_info) {
+                           return param_info.param == 0 ? std::string("AirFloatingPlanar") : std::string("SpatialPanda");
+                         });
+
+}  // namespace
+}  // namespace ltp::host
