@@ -1,6 +1,7 @@
 # The joint firmware: portable C++ with no OS, no heap, no exceptions, no RTTI. Every library
 # here is built with ltp_firmware_rules, on the host as on the target. One folder a module:
 #   fx/        fixed-point numeric core (header-only)
+#   crc/       the one CRC-32 of the project (CAN parameter transfer, flash, demonstration files)
 #   protocol/  the CAN frame codec, shared with the host
 #   joint/     the per-joint module: friction, dither, observers, PD, modes, watchdog
 
@@ -12,6 +13,11 @@ target_compile_features(ltp_fx INTERFACE cxx_std_20)
 # Each module's CMakeLists adds itself: target_link_libraries(ltp_firmware INTERFACE ltp_<module>).
 add_library(ltp_firmware INTERFACE)
 target_link_libraries(ltp_firmware INTERFACE ltp_fx)
+
+add_library(ltp_crc STATIC crc/src/crc32.cpp)
+target_include_directories(ltp_crc PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/crc/include)
+ltp_firmware_rules(ltp_crc)
+target_link_libraries(ltp_firmware INTERFACE ltp_crc)
 
 foreach(module protocol joint)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)

@@ -27,4 +27,7 @@ target_include_directories(ltp_host_kdl_reference PUBLIC ${CMAKE_CURRENT_SOURCE_
 target_link_libraries(ltp_host_kdl_reference PUBLIC ltp_host ${orocos_kdl_LIBRARIES})
 ltp_project_warnings(ltp_host_kdl_reference)
 
+# Teach and replay: demonstration files, waypoints, replay trajectories (docs/teach.md).
+add_subdirectory(teach)
+
 add_subdirectory(apps)

@@ -7,9 +7,8 @@
 #   target/                              the hardware: registers (RM0440), startup, clock,
 #                                        drivers, main; Cortex-M4 tree only.
 add_library(ltp_stm32g474_logic STATIC
-  src/crc32.cpp
   src/fdcan_bit_timing.cpp
   src/fdcan_message_ram.cpp)
 target_include_directories(ltp_stm32g474_logic PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(ltp_stm32g474_logic PUBLIC ltp_fx)
+target_link_libraries(ltp_stm32g474_logic PUBLIC ltp_fx ltp_crc)
 ltp_firmware_rules(ltp_stm32g474_logic)

@@ -7,6 +7,6 @@ add_library(ltp_protocol STATIC
   src/messages.cpp
   src/parameters.cpp)
 target_include_directories(ltp_protocol PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(ltp_protocol PUBLIC ltp_fx)
+target_link_libraries(ltp_protocol PUBLIC ltp_fx ltp_crc)
 ltp_firmware_rules(ltp_protocol)
 target_link_libraries(ltp_firmware INTERFACE ltp_protocol)

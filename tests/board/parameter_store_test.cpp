@@ -7,7 +7,7 @@
 #include <cstring>
 #include <vector>
 
-#include "ltp/board/stm32g474/crc32.hpp"
+#include "ltp/crc/crc32.hpp"
 #include "ltp/board/stm32g474/parameter_store.hpp"
 
 namespace bs = ltp::board::stm32g474;
@@ -123,11 +123,11 @@ constexpr uint16_t kSize = sizeof(Parameters);
 
 TEST(Crc32, CheckValueAndIncrementalUpdate) {
   const char* text = "123456789";
-  EXPECT_EQ(bs::crc32(reinterpret_cast<const uint8_t*>(text), 9), 0xCBF43926u);
-  uint32_t state = bs::crc32_update(bs::kCrc32Init, reinterpret_cast<const uint8_t*>(text), 4);
-  state = bs::crc32_update(state, reinterpret_cast<const uint8_t*>(text) + 4, 5);
-  EXPECT_EQ(bs::crc32_finish(state), 0xCBF43926u);
-  EXPECT_EQ(bs::crc32(nullptr, 0), 0u);
+  EXPECT_EQ(ltp::crc::crc32(reinterpret_cast<const uint8_t*>(text), 9), 0xCBF43926u);
+  uint32_t state = ltp::crc::crc32_update(ltp::crc::kCrc32Init, reinterpret_cast<const uint8_t*>(text), 4);
+  state = ltp::crc::crc32_update(state, reinterpret_cast<const uint8_t*>(text) + 4, 5);
+  EXPECT_EQ(ltp::crc::crc32_finish(state), 0xCBF43926u);
+  EXPECT_EQ(ltp::crc::crc32(nullptr, 0), 0u);
 }
 
 TEST(ParameterStore, BlankFlashHasNoValidCopyAndKeepsDefaults) {
@@ -228,8 +228,8 @@ TEST(ParameterStore, GenerationCounterWrapsWithoutLosingOrder) {
   // does, then save twice: 0xFFFFFFFE -> 0 (skipping the erased value) -> 1.
   const Parameters old = make(5);
   const uint32_t header[3] = {bs::kParameterMagic, 1u | (uint32_t{kSize} << 16), 0xFFFFFFFEu};
-  uint32_t crc = bs::crc32_update(bs::kCrc32Init, reinterpret_cast<const uint8_t*>(header), 12);
-  crc = bs::crc32_finish(bs::crc32_update(crc, bytes(old), kSize));
+  uint32_t crc = ltp::crc::crc32_update(ltp::crc::kCrc32Init, reinterpret_cast<const uint8_t*>(header), 12);
+  crc = ltp::crc::crc32_finish(ltp::crc::crc32_update(crc, bytes(old), kSize));
   ASSERT_TRUE(flash.program_double_word(kBase, uint64_t{header[0]} | (uint64_t{header[1]} << 32)));
   ASSERT_TRUE(flash.program_double_word(kBase + 8, uint64_t{header[2]} | (uint64_t{crc} << 32)));
   for (uint32_t offset = 0; offset < kSize; offset += 8) {

@@ -5,3 +5,5 @@ ltp_add_gtest(host_dynamics_test
   LIBS ltp_host ltp_host_kdl_reference
   LABELS host)
 target_compile_definitions(host_dynamics_test PRIVATE LTP_MODELS_DIR="${CMAKE_SOURCE_DIR}/models")
+
+add_subdirectory(teach)

@@ -36,20 +36,6 @@ const char* to_string(ParameterStatus status) {
   return "?";
 }
 
-uint32_t crc32(const uint8_t* bytes, uint32_t length) {
-  // Reflected IEEE 802.3 polynomial, a nibble at a time: a 16-entry table, no heap.
-  constexpr uint32_t kTable[16] = {0x00000000, 0x1DB71064, 0x3B6E20C8, 0x26D930AC, 0x76DC4190, 0x6B6B51F4,
-                                   0x4DB26158, 0x5005713C, 0xEDB88320, 0xF00F9344, 0xD6D6A3E8, 0xCB61B38C,
-                                   0x9B64C2B0, 0x86D3D2D4, 0xA00AE278, 0xBDBDF21C};
-  uint32_t crc = 0xFFFFFFFFu;
-  for (uint32_t i = 0; i < length; ++i) {
-    crc ^= bytes[i];
-    crc = (crc >> 4) ^ kTable[crc & 0xFu];
-    crc = (crc >> 4) ^ kTable[crc & 0xFu];
-  }
-  return crc ^ 0xFFFFFFFFu;
-}
-
 CanFrame encode(Profile profile, const ParameterRequest& m) {
   CanFrame f = make_frame(profile, kIdParameterRequestBase + m.joint, kParameterFrameBytes);
   f.data[0] = static_cast<uint8_t>(m.op);
@@ -168,7 +154,7 @@ ParameterResponse ParameterServer::handle(const ParameterRequest& request) {
       if (state_ != State::writing) return reply(request, ParameterStatus::bad_sequence);
       state_ = State::idle;
       if (received_ != length_) return reply(request, ParameterStatus::bad_length);
-      if (crc32(block_, length_) != crc_) return reply(request, ParameterStatus::bad_crc);
+      if (crc::crc32(block_, length_) != crc_) return reply(request, ParameterStatus::bad_crc);
       if (access_.validate_and_apply == nullptr) return reply(request, ParameterStatus::not_allowed);
       const int16_t error = access_.validate_and_apply(access_.context, block_, length_);
       ParameterResponse r = reply(request, error == 0 ? ParameterStatus::ok : ParameterStatus::rejected_by_module);
@@ -184,7 +170,7 @@ ParameterResponse ParameterServer::handle(const ParameterRequest& request) {
       }
       state_ = State::read_ready;
       length_ = n;
-      crc_ = crc32(block_, n);
+      crc_ = crc::crc32(block_, n);
       ParameterResponse r = reply(request, ParameterStatus::ok);
       r.block_length = length_;
       r.block_crc = crc_;

@@ -1,5 +1,7 @@
 #include "ltp/teach/recording_file.hpp"
 
+#include "ltp/crc/crc32.hpp"
+
 #include <fcntl.h>
 #include <unistd.h>
 
@@ -64,26 +66,9 @@ class ByteReader {
   size_t pos_ = 0;
 };
 
-std::array<uint32_t, 256> make_crc_table() {
-  std::array<uint32_t, 256> table{};
-  for (uint32_t i = 0; i < 256; ++i) {
-    uint32_t c = i;
-    for (int k = 0; k < 8; ++k) c = (c & 1u) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
-    table[i] = c;
-  }
-  return table;
-}
-
 std::string errno_text() { return std::strerror(errno); }
 
 }  // namespace
-
-uint32_t crc32(const uint8_t* data, size_t size, uint32_t crc) {
-  static const std::array<uint32_t, 256> kTable = make_crc_table();
-  crc = ~crc;
-  for (size_t i = 0; i < size; ++i) crc = kTable[(crc ^ data[i]) & 0xFFu] ^ (crc >> 8);
-  return ~crc;
-}
 
 size_t record_size_bytes(int joint_count) {
   return kRecordSyncSize + 8 + 3 * 8 * static_cast<size_t>(joint_count) + 6 * 8 + 4;
@@ -119,7 +104,7 @@ RecordingWriter::RecordingWriter(const std::filesystem::path& path, const Demons
   w.bytes(name, sizeof name);
   w.u32(0);
   static_assert(sizeof kMagic + 2 + 2 + 8 + 8 + kRobotNameBytes + 4 + 4 == kHeaderSizeBytes);
-  w.u32(crc32(header.data(), w.pos()));
+  w.u32(crc::crc32(header.data(), w.pos()));
   write_all(header.data(), header.size());
 
   // Room for a full flush interval at the stated rate, plus margin for rate jitter.
@@ -145,7 +130,7 @@ void RecordingWriter::append(const Sample& s) {
   for (int j = 0; j < joint_count_; ++j) w.f64(s.qd_rad_s[j]);
   for (int j = 0; j < joint_count_; ++j) w.f64(s.tau_ext_nm[j]);
   for (double v : s.wrench) w.f64(v);
-  w.u32(crc32(rec, w.pos()));
+  w.u32(crc::crc32(rec, w.pos()));
   buffered_ += size;
   if (s.time_s - last_flush_time_s_ >= options_.flush_interval_s) {
     flush();
@@ -204,7 +189,7 @@ Demonstration read_demonstration(const std::filesystem::path& path, ReadReport* 
   h.u32();
   const size_t crc_offset = sizeof kMagic + h.pos();
   const uint32_t stored_crc = h.u32();
-  if (crc32(bytes.data(), crc_offset) != stored_crc) throw FileError(path.string() + ": header CRC mismatch");
+  if (crc::crc32(bytes.data(), crc_offset) != stored_crc) throw FileError(path.string() + ": header CRC mismatch");
   if (version != kVersion) {
     throw FileError(path.string() + ": format version " + std::to_string(version) + ", this reader knows " +
                     std::to_string(kVersion));
@@ -230,7 +215,7 @@ Demonstration read_demonstration(const std::filesystem::path& path, ReadReport* 
     for (int j = 0; j < n; ++j) s.tau_ext_nm[j] = r.f64();
     for (double& v : s.wrench) v = r.f64();
     const size_t body = r.pos();
-    if (crc32(rec, body) != r.u32()) {
+    if (crc::crc32(rec, body) != r.u32()) {
       local.dropped_reason = "record " + std::to_string(local.records) + ": CRC mismatch";
       break;
     }

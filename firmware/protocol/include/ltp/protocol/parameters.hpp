@@ -17,6 +17,7 @@
 
 #include <cstdint>
 
+#include "ltp/crc/crc32.hpp"
 #include "ltp/protocol/frame.hpp"
 #include "ltp/protocol/messages.hpp"
 
@@ -41,7 +42,6 @@ inline constexpr uint8_t kParameterStatusCount = 7;
 
 const char* to_string(ParameterStatus status);
 
-uint32_t crc32(const uint8_t* bytes, uint32_t length);
 
 struct ParameterRequest {
   uint8_t joint = 1;

@@ -75,9 +75,6 @@ Demonstration read_demonstration(const std::filesystem::path& path, ReadReport* 
 // Writes the samples as CSV: time_s, q1..qn, qd1..qn, tau_ext1..tau_extn, fx, fy, fz, tx, ty, tz.
 void export_csv(const Demonstration& demo, const std::filesystem::path& csv_path);
 
-// CRC-32 (IEEE 802.3, reflected, polynomial 0xEDB88320) as used by the file format.
-uint32_t crc32(const uint8_t* data, size_t size, uint32_t crc = 0);
-
 size_t record_size_bytes(int joint_count);
 inline constexpr size_t kHeaderSizeBytes = 64;
 

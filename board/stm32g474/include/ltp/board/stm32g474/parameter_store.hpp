@@ -24,7 +24,7 @@
 #include <array>
 #include <cstdint>
 
-#include "ltp/board/stm32g474/crc32.hpp"
+#include "ltp/crc/crc32.hpp"
 
 namespace ltp::board::stm32g474 {
 
@@ -81,10 +81,10 @@ class ParameterStore {
     }
     const uint32_t header_word0 = kParameterMagic;
     const uint32_t header_word1 = uint32_t{format_version_} | (uint32_t{bytes} << 16);
-    uint32_t crc = crc32_update(kCrc32Init, reinterpret_cast<const uint8_t*>(&header_word0), 4);
-    crc = crc32_update(crc, reinterpret_cast<const uint8_t*>(&header_word1), 4);
-    crc = crc32_update(crc, reinterpret_cast<const uint8_t*>(&generation), 4);
-    crc = crc32_finish(crc32_update(crc, payload, bytes));
+    uint32_t crc = crc::crc32_update(crc::kCrc32Init, reinterpret_cast<const uint8_t*>(&header_word0), 4);
+    crc = crc::crc32_update(crc, reinterpret_cast<const uint8_t*>(&header_word1), 4);
+    crc = crc::crc32_update(crc, reinterpret_cast<const uint8_t*>(&generation), 4);
+    crc = crc::crc32_finish(crc::crc32_update(crc, payload, bytes));
     if (!flash_.program_double_word(page, uint64_t{header_word0} | (uint64_t{header_word1} << 32))) {
       return SaveStatus::kFlashError;
     }
@@ -125,15 +125,15 @@ class ParameterStore {
     if (header[0] != kParameterMagic) return false;
     if (header[1] != (uint32_t{format_version_} | (uint32_t{bytes} << 16))) return false;
     if (header[2] == kErasedWord) return false;
-    uint32_t crc = crc32_update(kCrc32Init, reinterpret_cast<const uint8_t*>(header.data()), 12);
+    uint32_t crc = crc::crc32_update(crc::kCrc32Init, reinterpret_cast<const uint8_t*>(header.data()), 12);
     // The payload is checked in chunks: no buffer of page size on the stack.
     std::array<uint8_t, 64> chunk{};
     for (uint32_t offset = 0; offset < bytes; offset += chunk.size()) {
       const uint32_t n = bytes - offset < chunk.size() ? bytes - offset : uint32_t{chunk.size()};
       flash_.read(page + kRecordHeaderBytes + offset, chunk.data(), n);
-      crc = crc32_update(crc, chunk.data(), n);
+      crc = crc::crc32_update(crc, chunk.data(), n);
     }
-    if (crc32_finish(crc) != header[3]) return false;
+    if (crc::crc32_finish(crc) != header[3]) return false;
     generation_out = header[2];
     return true;
   }

@@ -1,6 +1,6 @@
-#include "ltp/board/stm32g474/crc32.hpp"
+#include "ltp/crc/crc32.hpp"
 
-namespace ltp::board::stm32g474 {
+namespace ltp::crc {
 
 namespace {
 
@@ -33,4 +33,4 @@ uint32_t crc32_update(uint32_t state, const uint8_t* bytes, size_t count) {
   return state;
 }
 
-}  // namespace ltp::board::stm32g474
+}  // namespace ltp::crc
