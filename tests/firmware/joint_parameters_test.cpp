@@ -90,8 +90,10 @@ TEST(JointParameters, EveryBadFieldIsNamedByItsOwnErrorAndThePreviousBlockStays)
     EXPECT_EQ(joint.load_parameters(p), bad.expected) << bad.what;
     EXPECT_EQ(joint.parameters().kp_nm_rad, active.kp_nm_rad) << bad.what << " replaced the active block";
     covered[static_cast<size_t>(bad.expected)] = true;
-    // The error's name is the field's name.
-    EXPECT_NE(std::string(parameter_error_name(bad.expected)).find('_'), std::string::npos);
+    // The error's name is a field's name (a lower-case identifier), not a generic message.
+    const std::string name = parameter_error_name(bad.expected);
+    EXPECT_TRUE(!name.empty() && name.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789_") == std::string::npos)
+        << bad.what << ": " << name;
   }
   // Every field with a range has a case (encoder_zero_counts accepts any value).
   for (size_t e = 1; e <= kParameterFieldCount; ++e) {
@@ -174,9 +176,9 @@ TEST(JointParameters, ExtremeValidBlocksDeriveEveryConstant) {
       p.encoder_counts_per_rev = counts;
       p.gear_ratio = Q16::from_real(0.01);
       p.torque_constant_nm_a = Q24::from_raw(1);
-      p.velocity_bandwidth_rad_s = Q16::from_real(f / 2.0);
+      p.velocity_bandwidth_rad_s = Q16::from_raw(static_cast<int32_t>(f / 2 * 65536));
       p.coulomb_linear_zone_rad_s = Q20::from_real(1e-4);
-      p.rfob_cutoff_rad_s = Q16::from_real(f);
+      p.rfob_cutoff_rad_s = Q16::from_raw(static_cast<int32_t>(f * 65536));
       p.dither_frequency_mhz = f * 250;
       p.watchdog_timeout_us = 1000000;
       ASSERT_EQ(validate(p), ParameterError::kOk) << parameter_error_name(validate(p));
