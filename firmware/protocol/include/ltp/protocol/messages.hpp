@@ -46,7 +46,19 @@ struct DecodeErrors {
 const char* to_string(DecodeStatus status);
 
 // ---- enumerations ---------------------------------------------------------------------------
-enum class JointMode : uint8_t { off, hold, lead_through, follow, safe_stop, fault };
+// The joint's operating modes as the wire carries them (3 bits in the state frame, one byte in
+// mode commands and fault reports). They mirror the joint module's modes one to one
+// (firmware/joint joint_module.hpp); the protocol does not depend on the joint module, the
+// node (firmware/node) maps between the two. A latched fault is not a mode: it puts the joint
+// in safe_stop and sets the state frame's fault bit; the flags come in a FaultReport.
+enum class JointMode : uint8_t {
+  off = 0,                   // zero current
+  passive_lead_through = 1,  // gravity + friction feedforward + dither, no PD
+  active_lead_through = 2,   // passive + PD on the host's admittance references
+  position_hold = 3,         // gravity + friction feedforward + PD on the references
+  trajectory_replay = 4,     // as position_hold, the references move
+  safe_stop = 5,             // damped, torque-limited; left only by a re-arm
+};
 inline constexpr uint8_t kJointModeCount = 6;
 
 enum class ModeCommandKind : uint8_t { set_mode, rearm };
@@ -72,7 +84,7 @@ struct FaultReport {
 struct ModeCommand {
   uint8_t joint = 0;  // 0 every joint, 1..14 one joint
   ModeCommandKind kind = ModeCommandKind::set_mode;
-  JointMode mode = JointMode::hold;  // for set_mode
+  JointMode mode = JointMode::position_hold;  // for set_mode
 };
 
 struct Sync {
