@@ -87,6 +87,7 @@ class UrdfBuilder {
     }
     add_frame(root->name, holder, Placement{}, 0);
     visit_children(*root, holder, Placement{}, 0);
+    if (holder >= 0) check_base_body(model_.joints[static_cast<std::size_t>(holder)].body, root->name);
     if (model_.actuated_joints() == 0) throw ModelError(source_ + ": the URDF has no movable joint");
     if (model_.coordinates() > kMaxCoordinates) {
       throw ModelError(source_ + ": " + std::to_string(model_.coordinates()) + " coordinates exceed the capacity of " +
@@ -130,6 +131,27 @@ class UrdfBuilder {
     }
     model_.base_coordinates = static_cast<int>(coordinates.size());
     return model_.coordinates() - 1;
+  }
+
+  // A free-floating base body (the root link with every link fixed to it) needs a positive mass
+  // and a rotational inertia that is positive about every axis the base can turn about: with a
+  // massless base, a motion of the base against the first joint costs no kinetic energy, M(q)
+  // and H_g = H_m - H_bm^T H_b^-1 H_bm are singular, and the forward dynamics is undefined.
+  void check_base_body(const Body& body, const std::string& root_name) const {
+    const std::string where = source_ + ": root link '" + root_name + "' (the floating base, with the links fixed to it): ";
+    if (!(body.mass_kg > 0.0)) {
+      throw ModelError(where + "mass is 0 kg; a free-floating base needs a positive mass and inertia (give the root link an <inertial>)");
+    }
+    double smallest_moment = 0.0;
+    if (model_.base == BaseKind::planar) {
+      smallest_moment = body.inertia_com_kgm2(2, 2);  // yaw about the world z axis
+    } else {
+      smallest_moment = Eigen::SelfAdjointEigenSolver<Matrix3>(body.inertia_com_kgm2).eigenvalues().minCoeff();
+    }
+    if (!(smallest_moment > 1e-12 * std::max(1.0, body.inertia_com_kgm2.norm()))) {
+      throw ModelError(where + "rotational inertia about its centre of mass is singular; a free-floating base needs "
+                               "a positive moment of inertia about every axis it can turn about");
+    }
   }
 
   void add_frame(const std::string& name, int joint, const Placement& p, int depth) {

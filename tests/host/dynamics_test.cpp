@@ -2,6 +2,10 @@
 // that hold for any model (Mdot = C + C^T, energy balance, momentum conservation, Hg).
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 
@@ -184,15 +188,53 @@ INSTANTIATE_TEST_SUITE_P(BundledRobots, FixedBaseRobot,
 
 // ---- floating bases --------------------------------------------------------------------------
 
-// The Panda's URDF on a spatial floating base, no gravity (a free-flying arm in orbit).
-Model spatial_panda() {
-  std::string yaml =
-      "urdf: panda.urdf\nbase: spatial\ngravity_m_s2: [0, 0, 0]\njoints:\n";
+// The Panda's URDF with panda_link0 turned into a satellite body (10 kg, centre of mass 0.1 m
+// below the arm's mounting point, principal moments 0.15 / 0.20 / 0.25 kg m^2), on a spatial
+// floating base without gravity: a free-flying arm in orbit. The bundled panda.urdf gives
+// panda_link0 no <inertial> (it is bolted to the world), and a massless floating base makes
+// M(q) and H_g singular, which the loader rejects (see MasslessFloatingBaseIsRejected).
+std::string satellite_panda_urdf() {
+  std::ifstream in(test::model_path("panda/panda.urdf"));
+  std::ostringstream text;
+  text << in.rdbuf();
+  std::string urdf = text.str();
+  const std::string bare = "<link name=\"panda_link0\"/>";
+  const std::size_t at = urdf.find(bare);
+  EXPECT_NE(at, std::string::npos);
+  if (at != std::string::npos) {
+    urdf.replace(at, bare.size(),
+                 "<link name=\"panda_link0\"><inertial><origin xyz=\"0 0 -0.1\" rpy=\"0 0 0\"/>"
+                 "<mass value=\"10.0\"/><inertia ixx=\"0.15\" ixy=\"0\" ixz=\"0\" iyy=\"0.20\" iyz=\"0\" "
+                 "izz=\"0.25\"/></inertial></link>");
+  }
+  return urdf;
+}
+
+std::string spatial_panda_config(const std::string& urdf_name) {
+  std::string yaml = "urdf: " + urdf_name + "\nbase: spatial\ngravity_m_s2: [0, 0, 0]\njoints:\n";
   for (int i = 1; i <= 7; ++i) {
     yaml += "  panda_joint" + std::to_string(i) + ": {can_node_id: " + std::to_string(i) +
             ", observer: {kind: reaction_force}}\n";
   }
-  return load_robot_from_config_text(yaml, "spatial_panda.yaml", test::model_path("panda")).model;
+  return yaml;
+}
+
+Model spatial_panda() {
+  const std::filesystem::path dir = std::filesystem::path(::testing::TempDir()) / "ltp_spatial_panda";
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "satellite_panda.urdf") << satellite_panda_urdf();
+  return load_robot_from_config_text(spatial_panda_config("satellite_panda.urdf"), "spatial_panda.yaml", dir.string())
+      .model;
+}
+
+TEST(FloatingBase, MasslessFloatingBaseIsRejected) {
+  try {
+    load_robot_from_config_text(spatial_panda_config("panda.urdf"), "spatial_panda.yaml", test::model_path("panda"));
+    FAIL() << "a floating base without mass loaded";
+  } catch (const ModelError& e) {
+    EXPECT_NE(std::string(e.what()).find("root link 'panda_link0'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("mass is 0 kg"), std::string::npos) << e.what();
+  }
 }
 
 class FloatingBaseRobot : public ::testing::TestWithParam<int> {
