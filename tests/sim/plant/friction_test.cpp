@@ -1,5 +1,6 @@
 // LuGre friction: the Stribeck curve in steady sliding, breakaway above sliding, the
 // presliding spring, and what dither does to the torque needed to start a joint.
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <memory>
@@ -129,25 +130,42 @@ TEST(PlantFriction, BreakawayTorqueExceedsSlidingTorque) {
 }
 
 TEST(PlantFriction, PresildingBehavesAsABristleSpring) {
+  // LuGre's presliding is a spring with a plastic part, not a pure spring: while the bristles
+  // load, dz/dq = 1 - sigma0 z sgn(v) / g(v), so the joint moves more than z = tau / sigma0;
+  // unloading moves it back by less. For slow (v << vs, g = Fs) monotone loading to tau the
+  // joint travels -(Fs / sigma0) ln(1 - tau / Fs), unloading to zero travels
+  // (Fs / sigma0) ln(1 + tau / Fs) back, and the difference stays (the model's known drift
+  // under sub-breakaway loads, Dupont et al. 2002). The load is ramped so that the joint is
+  // quasi-static and no overshoot adds to it.
   const LuGreParameters f = harmonic_drive_friction();
   auto model = std::make_shared<PlanarChainModel>(std::vector<double>{kLever_m},
                                                   std::vector<double>{1.0}, 0.0);
   Plant plant(model, test::plant_with_joints(1, f), Eigen::VectorXd::Zero(1));
   const double push_nm = 0.3 * f.coulomb_nm;
-  for (int i = 0; i < 5000; ++i) {
-    plant.command_current_a(0, push_nm / 5.0);
+  const double torque_per_a = 5.0;  // the fixture's motor at the joint
+  const int ramp_steps = 5000;      // 0.5 s
+  for (int i = 0; i < 2 * ramp_steps; ++i) {
+    const double ramp = std::min(1.0, static_cast<double>(i + 1) / ramp_steps);
+    plant.command_current_a(0, ramp * push_nm / torque_per_a);
     plant.step();
   }
   const double deflection_rad = plant.position()[0];
-  // The spring of the bristles: tau / sigma0 (0.03 mrad here), and the joint at rest on it.
-  EXPECT_NEAR(deflection_rad, push_nm / f.bristle_stiffness_nm_rad, 0.02 * push_nm / f.bristle_stiffness_nm_rad);
+  const double loaded_rad = -(f.stiction_nm / f.bristle_stiffness_nm_rad) * std::log(1.0 - push_nm / f.stiction_nm);
+  EXPECT_NEAR(deflection_rad, loaded_rad, 0.03 * loaded_rad);
+  // More than the pure spring tau / sigma0 (the plastic part), and at rest on the bristles.
+  EXPECT_GT(deflection_rad, 1.05 * push_nm / f.bristle_stiffness_nm_rad);
   EXPECT_LT(std::abs(plant.velocity()[0]), 1e-6);
-  for (int i = 0; i < 5000; ++i) {
-    plant.command_current_a(0, 0.0);
+  for (int i = 0; i < 2 * ramp_steps; ++i) {
+    const double ramp = std::max(0.0, 1.0 - static_cast<double>(i + 1) / ramp_steps);
+    plant.command_current_a(0, ramp * push_nm / torque_per_a);
     plant.step();
   }
+  const double unloaded_rad = (f.stiction_nm / f.bristle_stiffness_nm_rad) * std::log(1.0 + push_nm / f.stiction_nm);
+  const double residual_rad = plant.position()[0];
+  EXPECT_NEAR(residual_rad, loaded_rad - unloaded_rad, 0.1 * (loaded_rad - unloaded_rad));
   // Released, it springs back: most of the deflection was elastic.
-  EXPECT_LT(std::abs(plant.position()[0]), 0.1 * deflection_rad);
+  EXPECT_LT(residual_rad, 0.25 * deflection_rad);
+  EXPECT_GT(residual_rad, 0.0);
 }
 
 TEST(PlantFriction, DitherLowersTheTorqueNeededToStart) {
