@@ -9,3 +9,5 @@ target_link_libraries(ltp_joint_reference PUBLIC ltp_joint)
 ltp_project_warnings(ltp_joint_reference)
 
 ltp_add_gtest(joint_parameters_test SOURCES joint_parameters_test.cpp LIBS ltp_joint LABELS "firmware")
+ltp_add_gtest(joint_module_test SOURCES joint_module_test.cpp LIBS ltp_joint LABELS "firmware")
+ltp_add_gtest(joint_reference_test SOURCES joint_reference_test.cpp LIBS ltp_joint_reference LABELS "firmware")

@@ -76,11 +76,18 @@ bool JointModule::host_fresh() const {
   return age <= static_cast<int32_t>(k_.watchdog_ticks);
 }
 
-uint16_t JointModule::limit_faults(Q24 position, Q20 velocity, Q16 current) const {
+bool JointModule::inside_position_limits(Q24 position) const {
+  return position >= params_.position_min_rad && position <= params_.position_max_rad;
+}
+
+// Overcurrent and overspeed count in every mode (a joint falling while off is stopped); the
+// soft position limits only in the torque modes, so that a joint beyond them can be re-armed to
+// off and moved back instead of being held in safe stop for ever.
+uint16_t JointModule::limit_faults(Q24 position, Q20 velocity, Q16 current, bool check_position) const {
   uint16_t faults = 0;
   if (magnitude_above(current, params_.current_fault_a)) faults |= fault::kOvercurrent;
   if (magnitude_above(velocity, params_.velocity_limit_rad_s)) faults |= fault::kOverspeed;
-  if (position < params_.position_min_rad || position > params_.position_max_rad) faults |= fault::kPositionLimit;
+  if (check_position && !inside_position_limits(position)) faults |= fault::kPositionLimit;
   return faults;
 }
 
@@ -97,6 +104,7 @@ ModeError JointModule::request_mode(Mode mode) {
     case Mode::kPositionHold:
     case Mode::kTrajectoryReplay:
       if (!host_fresh()) return ModeError::kNoFreshHostCommand;
+      if (started_ && !inside_position_limits(state_.position_rad)) return ModeError::kOutsidePositionLimits;
       state_.mode = mode;
       return ModeError::kOk;
     case Mode::kSafeStop: break;
@@ -107,7 +115,7 @@ ModeError JointModule::request_mode(Mode mode) {
 ModeError JointModule::rearm() {
   if (state_.mode != Mode::kSafeStop && state_.mode != Mode::kOff) return ModeError::kNotInSafeStopOrOff;
   if (!host_fresh()) return ModeError::kNoFreshHostCommand;
-  if (limit_faults(state_.position_rad, state_.velocity_rad_s, last_measured_current_) != 0) {
+  if (limit_faults(state_.position_rad, state_.velocity_rad_s, last_measured_current_, false) != 0) {
     return ModeError::kFaultPersists;
   }
   state_.fault_flags = 0;
@@ -140,7 +148,7 @@ Q16 JointModule::tick(const BoardInputs& in) {
   const Q16 motor_torque = Q16::from_raw(k_.motor_torque_per_amp.apply(in.motor_current_a.raw()));
   last_measured_current_ = in.motor_current_a;
 
-  new_faults |= limit_faults(position, velocity, in.motor_current_a);
+  new_faults |= limit_faults(position, velocity, in.motor_current_a, needs_host(state_.mode));
   if (needs_host(state_.mode) && !host_fresh()) new_faults |= fault::kWatchdog;
   state_.fault_flags |= new_faults;
   if ((new_faults & fault::kStopMask) != 0) enter_safe_stop();

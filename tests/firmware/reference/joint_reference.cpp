@@ -61,11 +61,15 @@ bool JointReference::host_fresh() const {
 void JointReference::request_mode(Mode m) {
   if (m == Mode::kSafeStop) { mode_ = m; return; }
   if (mode_ == Mode::kSafeStop) return;
-  if (m == Mode::kOff || host_fresh()) mode_ = m;
+  if (m == Mode::kOff) { mode_ = m; return; }
+  const bool inside = !started_ || (position_ >= d(p_.position_min_rad) && position_ <= d(p_.position_max_rad));
+  if (host_fresh() && inside) mode_ = m;
 }
 
 void JointReference::rearm() {
-  if ((mode_ == Mode::kSafeStop || mode_ == Mode::kOff) && host_fresh()) {
+  const bool limit_exceeded =
+      std::fabs(motor_current_) > d(p_.current_fault_a) || std::fabs(velocity_) > d(p_.velocity_limit_rad_s);
+  if ((mode_ == Mode::kSafeStop || mode_ == Mode::kOff) && host_fresh() && !limit_exceeded) {
     faults_ = 0;
     mode_ = Mode::kOff;
   }
@@ -104,7 +108,9 @@ void JointReference::begin_tick(int32_t encoder_counts, double motor_current_a, 
 
   if (std::fabs(motor_current_a) > d(p_.current_fault_a)) new_faults |= fault::kOvercurrent;
   if (std::fabs(velocity_) > d(p_.velocity_limit_rad_s)) new_faults |= fault::kOverspeed;
-  if (position_ < d(p_.position_min_rad) || position_ > d(p_.position_max_rad)) new_faults |= fault::kPositionLimit;
+  if (needs_host(mode_) && (position_ < d(p_.position_min_rad) || position_ > d(p_.position_max_rad))) {
+    new_faults |= fault::kPositionLimit;
+  }
   if (needs_host(mode_) && !host_fresh()) new_faults |= fault::kWatchdog;
   faults_ |= new_faults;
   if ((new_faults & fault::kStopMask) != 0) mode_ = Mode::kSafeStop;

@@ -37,7 +37,7 @@ inline constexpr uint16_t kWatchdog = 1u << 0;        // host data older than th
 inline constexpr uint16_t kTimeBase = 1u << 1;        // board tick counter stalled or jumped
 inline constexpr uint16_t kOvercurrent = 1u << 2;     // measured |current| above current_fault_a
 inline constexpr uint16_t kOverspeed = 1u << 3;       // |velocity| above velocity_limit_rad_s
-inline constexpr uint16_t kPositionLimit = 1u << 4;   // position outside the soft limits
+inline constexpr uint16_t kPositionLimit = 1u << 4;   // position outside the soft limits in a torque mode
 inline constexpr uint16_t kBadHostCommand = 1u << 5;  // a host command was rejected (reported only)
 inline constexpr uint16_t kStopMask = kWatchdog | kTimeBase | kOvercurrent | kOverspeed | kPositionLimit;
 }  // namespace fault
@@ -112,6 +112,7 @@ enum class ModeError : uint8_t {
   kNotInSafeStopOrOff,  // rearm() is for safe stop (or off, to clear reported faults)
   kFaultPersists,       // rearm(): a limit is still exceeded
   kUnknownMode,
+  kOutsidePositionLimits,  // a torque mode was requested while the joint is beyond its soft limits
 };
 
 class JointModule {
@@ -128,8 +129,10 @@ class JointModule {
   CommandError accept_host_command(const HostCommand& command, uint32_t arrival_tick);
 
   ModeError request_mode(Mode mode);
-  // Leaves safe stop (to off) and clears the latched faults, if the host data is fresh and no
-  // limit is exceeded now.
+  // Leaves safe stop (to off) and clears the latched faults, if the host data is fresh and
+  // neither the current nor the velocity limit is exceeded now. A joint beyond its soft position
+  // limits may be re-armed (to off, where it applies no torque and can be moved back by hand);
+  // no torque mode can be requested until it is back inside (kOutsidePositionLimits).
   ModeError rearm();
 
   // One control tick: returns the motor current command [A].
@@ -140,7 +143,8 @@ class JointModule {
 
  private:
   bool host_fresh() const;
-  uint16_t limit_faults(Q24 position, Q20 velocity, Q16 current) const;
+  uint16_t limit_faults(Q24 position, Q20 velocity, Q16 current, bool check_position) const;
+  bool inside_position_limits(Q24 position) const;
   void enter_safe_stop() { state_.mode = Mode::kSafeStop; }
 
   JointParameters params_;

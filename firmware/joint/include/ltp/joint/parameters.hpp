@@ -106,8 +106,10 @@ struct JointParameters {
   uint32_t dither_frequency_mhz = 15000;                // 15 Hz, seed 000
   Q30 dither_fraction = Q30::from_real(0.2);            // of the modelled Coulomb friction, seed 000
   ObserverKind observer = ObserverKind::kKalman;
-  // Closed form (docs/firmware.md) with R = 1e-6 (Nms)^2 s, Q_tau = 1e-3 Nm^2/s:
-  // k2 = sqrt(Q_tau/R), k1 = sqrt(Q_p/R + 2 k2); low speed Q_p = 1e-3, high speed Q_p = 1e-4.
+  // Stationary gains of the ARE (19) in closed form (docs/firmware.md): k2 = sqrt(Q_tau / R),
+  // k1 = sqrt(Q_p / R + 2 k2), with R = 1e-6 (Nms)^2 s, Q_tau = 1 Nm^2/s, and Q_p = 1e-3 Nm^2 s
+  // below the switch velocity (friction most uncertain), 1e-4 above: k2 = 1000 1/s^2 (observer
+  // natural frequency 31.6 rad/s), k1 = sqrt(3000) and sqrt(2100) 1/s (damping 0.87 and 0.72).
   Q12 kalman_k1_low_speed_per_s = Q12::from_real(54.772);
   Q12 kalman_k2_low_speed_per_s2 = Q12::from_real(1000.0);
   Q12 kalman_k1_high_speed_per_s = Q12::from_real(45.826);
