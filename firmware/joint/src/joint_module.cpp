@@ -190,9 +190,7 @@ Q16 JointModule::tick(const BoardInputs& in) {
       t.dither_nm = dither_positive ? k_.dither_amplitude_nm : fx::neg(k_.dither_amplitude_nm);
     }
     if (mode_has_pd(mode)) {
-      const Q16 p_term = fx::mul<16>(params_.kp_nm_rad, fx::sub(command_.position_ref_rad, position));
-      const Q16 d_term = fx::mul<16>(params_.kd_nms_rad, fx::sub(command_.velocity_ref_rad_s, velocity));
-      t.pd_nm = fx::add(p_term, d_term);
+      t.pd_nm = pd_torque(params_, command_.position_ref_rad, position, command_.velocity_ref_rad_s, velocity);
     }
     torque = fx::add(fx::add(t.gravity_nm, t.friction_feedforward_nm), fx::add(t.dither_nm, t.pd_nm));
   }

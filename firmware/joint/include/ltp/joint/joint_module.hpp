@@ -17,6 +17,7 @@
 #include "ltp/joint/friction.hpp"
 #include "ltp/joint/observers.hpp"
 #include "ltp/joint/parameters.hpp"
+#include "ltp/joint/pd.hpp"
 #include "ltp/joint/velocity_estimator.hpp"
 
 namespace ltp::joint {
