@@ -1,8 +1,13 @@
 # Host unit tests of the STM32G474 board's register-level logic (board/stm32g474/src and
 # include/), against the layouts RM0440 documents; and, with LTP_TARGET_TESTS, checks of the
-# board image built in the nested Cortex-M4 tree.
+# board image built in the nested Cortex-M4 tree (cmake/Stm32TargetChecks.cmake).
 ltp_add_gtest(board_stm32g474_test
   SOURCES fdcan_message_ram_test.cpp fdcan_bit_timing_test.cpp handoff_test.cpp
-          parameter_store_test.cpp board_interfaces_test.cpp
-  LIBS ltp_stm32g474_logic
+          parameter_store_test.cpp board_interfaces_test.cpp fdcan_config_test.cpp
+          bus_off_recovery_test.cpp clock_config_test.cpp
+  LIBS ltp_stm32g474_logic ltp_protocol
   LABELS "board")
+
+if(LTP_TARGET_TESTS)
+  include(Stm32TargetChecks)
+endif()

@@ -130,7 +130,8 @@ TEST(BoardParameters, DefaultsAreValidAndEachBadFieldIsNamed) {
     return bs::validate(p, kClock, kClock);
   };
   EXPECT_EQ(with([](auto& p) { p.node_id = 0; }), bs::ParameterError::kNodeId);
-  EXPECT_EQ(with([](auto& p) { p.node_id = 64; }), bs::ParameterError::kNodeId);
+  EXPECT_EQ(with([](auto& p) { p.node_id = 15; }), bs::ParameterError::kNodeId);  // protocol: joints 1..14
+  EXPECT_EQ(with([](auto& p) { p.node_id = 14; }), bs::ParameterError::kNone);
   EXPECT_EQ(with([](auto& p) { p.nominal_bit_rate_bps = 3'000'000; }), bs::ParameterError::kNominalBitRate);
   EXPECT_EQ(with([](auto& p) { p.data_bit_rate_bps = 3'000'000; }), bs::ParameterError::kDataBitRate);
   EXPECT_EQ(with([](auto& p) { p.data_bit_rate_bps = 500'000; }), bs::ParameterError::kDataBitRate);

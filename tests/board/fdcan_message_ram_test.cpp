@@ -12,7 +12,7 @@ namespace {
 CanFrame frame_with_bytes(uint32_t id, uint8_t length, bool fd_format) {
   CanFrame f;
   f.id = id;
-  f.fd_format = fd_format;
+  f.fd = fd_format;
   f.length = length;
   for (uint8_t i = 0; i < length; ++i) f.data[i] = static_cast<uint8_t>(0xA0 + i);
   return f;
@@ -43,7 +43,7 @@ TEST(FdcanMessageRam, ClassicStandardFrameHeaderAndData) {
 
 TEST(FdcanMessageRam, ExtendedFdFrameWithBitRateSwitch) {
   CanFrame f = frame_with_bytes(0x1ABCDEF0, 64, true);
-  f.extended_id = true;
+  f.extended = true;
   f.bit_rate_switch = true;
   fd::BufferElement e{};
   ASSERT_EQ(fd::encode_tx_element(f, 0, e), fd::EncodeStatus::kOk);
@@ -69,14 +69,11 @@ TEST(FdcanMessageRam, RejectsInvalidFrames) {
   CanFrame big_standard = frame_with_bytes(0x800, 1, false);
   EXPECT_EQ(fd::encode_tx_element(big_standard, 0, e), fd::EncodeStatus::kIdOutOfRange);
   CanFrame big_extended = frame_with_bytes(0x20000000, 1, false);
-  big_extended.extended_id = true;
+  big_extended.extended = true;
   EXPECT_EQ(fd::encode_tx_element(big_extended, 0, e), fd::EncodeStatus::kIdOutOfRange);
   CanFrame brs_classic = frame_with_bytes(0x10, 1, false);
   brs_classic.bit_rate_switch = true;
   EXPECT_EQ(fd::encode_tx_element(brs_classic, 0, e), fd::EncodeStatus::kInvalidFlags);
-  CanFrame remote_fd = frame_with_bytes(0x10, 1, true);
-  remote_fd.remote = true;
-  EXPECT_EQ(fd::encode_tx_element(remote_fd, 0, e), fd::EncodeStatus::kInvalidFlags);
   EXPECT_EQ(e[0], 0xDEADBEEFu);  // a refused frame leaves the element untouched
 }
 
@@ -90,8 +87,8 @@ TEST(FdcanMessageRam, DecodesRxElementFields) {
   w[4] = 0x0C0B0A09u;
   const fd::RxElement r = fd::decode_rx_element(w);
   EXPECT_EQ(r.frame.id, 0x7FFu);
-  EXPECT_FALSE(r.frame.extended_id);
-  EXPECT_TRUE(r.frame.fd_format);
+  EXPECT_FALSE(r.frame.extended);
+  EXPECT_TRUE(r.frame.fd);
   EXPECT_TRUE(r.frame.bit_rate_switch);
   EXPECT_EQ(r.frame.length, 12);
   for (uint8_t i = 0; i < 12; ++i) EXPECT_EQ(r.frame.data[i], i + 1);
@@ -107,19 +104,19 @@ TEST(FdcanMessageRam, ClassicDlcAbove8MeansEightBytesAndRtrIsKept) {
   w[1] = (1u << 31) | (12u << 16);
   const fd::RxElement r = fd::decode_rx_element(w);
   EXPECT_EQ(r.frame.length, 8);
-  EXPECT_TRUE(r.frame.remote);
+  EXPECT_TRUE(r.remote);
   EXPECT_TRUE(r.accepted_without_filter);
 }
 
 TEST(FdcanMessageRam, TxThenRxRoundTripOfEveryLength) {
   for (uint8_t length : {0, 1, 7, 8, 12, 16, 20, 24, 32, 48, 64}) {
     CanFrame f = frame_with_bytes(0x1234567, length, true);
-    f.extended_id = true;
+    f.extended = true;
     fd::BufferElement e{};
     ASSERT_EQ(fd::encode_tx_element(f, 0, e), fd::EncodeStatus::kOk);
     const fd::RxElement r = fd::decode_rx_element(e);  // Rx word 0/1 share the Tx bit placement
     EXPECT_EQ(r.frame.id, f.id);
-    EXPECT_TRUE(r.frame.extended_id);
+    EXPECT_TRUE(r.frame.extended);
     ASSERT_EQ(r.frame.length, length);
     for (uint8_t i = 0; i < length; ++i) EXPECT_EQ(r.frame.data[i], f.data[i]);
   }

@@ -9,23 +9,20 @@ constexpr uint32_t kDataWordsOffset = 2;
 }  // namespace
 
 EncodeStatus encode_tx_element(const CanFrame& frame, uint8_t message_marker, BufferElement& out) {
-  if (frame.extended_id ? frame.id > kMaxExtendedId : frame.id > kMaxStandardId) {
+  if (frame.extended ? frame.id > kMaxExtendedId : frame.id > kMaxStandardId) {
     return EncodeStatus::kIdOutOfRange;
   }
-  if (frame.length > (frame.fd_format ? kMaxFdLength : kMaxClassicLength)) {
+  if (frame.length > (frame.fd ? kMaxFdLength : kMaxClassicLength)) {
     return EncodeStatus::kLengthTooLong;
   }
-  if ((frame.bit_rate_switch && !frame.fd_format) || (frame.remote && frame.fd_format)) {
-    return EncodeStatus::kInvalidFlags;
-  }
+  if (frame.bit_rate_switch && !frame.fd) return EncodeStatus::kInvalidFlags;
 
-  uint32_t word0 = frame.extended_id ? (frame.id | kWord0Xtd) : (frame.id << kStandardIdShift);
-  if (frame.remote) word0 |= kWord0Rtr;
+  uint32_t word0 = frame.extended ? (frame.id | kWord0Xtd) : (frame.id << kStandardIdShift);
 
   const uint8_t dlc = dlc_for_length(frame.length);
   uint32_t word1 = (uint32_t{message_marker} << kTxWord1MessageMarkerShift) |
                    (uint32_t{dlc} << kWord1DlcShift);
-  if (frame.fd_format) word1 |= kWord1Fdf;
+  if (frame.fd) word1 |= kWord1Fdf;
   if (frame.bit_rate_switch) word1 |= kWord1Brs;
 
   out.fill(0);
@@ -44,12 +41,12 @@ RxElement decode_rx_element(const BufferElement& words) {
   const uint32_t word0 = words[0];
   const uint32_t word1 = words[1];
   CanFrame& frame = element.frame;
-  frame.extended_id = (word0 & kWord0Xtd) != 0;
-  frame.id = frame.extended_id ? (word0 & kMaxExtendedId) : ((word0 >> kStandardIdShift) & kMaxStandardId);
-  frame.fd_format = (word1 & kWord1Fdf) != 0;
-  frame.remote = !frame.fd_format && (word0 & kWord0Rtr) != 0;
-  frame.bit_rate_switch = frame.fd_format && (word1 & kWord1Brs) != 0;
-  frame.length = length_for_dlc(static_cast<uint8_t>((word1 >> kWord1DlcShift) & 0xFu), frame.fd_format);
+  frame.extended = (word0 & kWord0Xtd) != 0;
+  frame.id = frame.extended ? (word0 & kMaxExtendedId) : ((word0 >> kStandardIdShift) & kMaxStandardId);
+  frame.fd = (word1 & kWord1Fdf) != 0;
+  element.remote = !frame.fd && (word0 & kWord0Rtr) != 0;
+  frame.bit_rate_switch = frame.fd && (word1 & kWord1Brs) != 0;
+  frame.length = length_for_dlc(static_cast<uint8_t>((word1 >> kWord1DlcShift) & 0xFu), frame.fd);
   for (uint32_t i = 0; i < frame.length; ++i) {
     frame.data[i] = static_cast<uint8_t>(words[kDataWordsOffset + i / 4] >> (8 * (i % 4)));
   }

@@ -14,6 +14,13 @@ inline volatile uint32_t& reg(uintptr_t base, uint32_t offset) {
   return *reinterpret_cast<volatile uint32_t*>(base + offset);
 }
 
+// One read of a register whose value is not needed: after enabling a peripheral's clock, a
+// read back makes sure the enable has reached the bus before the peripheral is touched.
+inline void read_back(uintptr_t base, uint32_t offset) {
+  const uint32_t value = reg(base, offset);
+  asm volatile("" : : "r"(value));
+}
+
 // ---- core (ARMv7-M) ----------------------------------------------------------------------
 namespace scb {
 inline constexpr uintptr_t kBase = 0xE000ED00;
@@ -207,12 +214,14 @@ inline constexpr uint32_t kCr2 = 0x04;
 inline constexpr uint32_t kSr = 0x08;
 inline constexpr uint32_t kDr = 0x0C;
 inline constexpr uint32_t kCr1Cpha = 1u << 0;
+inline constexpr uint32_t kCr1Cpol = 1u << 1;
 inline constexpr uint32_t kCr1Mstr = 1u << 2;
 inline constexpr uint32_t kCr1BrShift = 3;      // BR 5:3: fPCLK / 2^(BR+1)
 inline constexpr uint32_t kCr1Spe = 1u << 6;
 inline constexpr uint32_t kCr1Ssi = 1u << 8;
 inline constexpr uint32_t kCr1Ssm = 1u << 9;
 inline constexpr uint32_t kCr2DsShift = 8;      // DS 11:8, data size - 1
+inline constexpr uint32_t kCr2Frxth = 1u << 12; // RXNE at 8 bits: off for 16-bit frames
 inline constexpr uint32_t kSrRxne = 1u << 0;
 inline constexpr uint32_t kSrTxe = 1u << 1;
 inline constexpr uint32_t kSrBsy = 1u << 7;
@@ -237,7 +246,11 @@ inline constexpr uint32_t kCrAdvregen = 1u << 28;
 inline constexpr uint32_t kCrDeeppwd = 1u << 29;
 inline constexpr uint32_t kCrAdcal = 1u << 31;
 inline constexpr uint32_t kCcrCkmodeShift = 16;   // CKMODE 17:16: 11 = HCLK / 4
-inline constexpr uint32_t kSqr1Sq1Shift = 6;      // SQ1 10:6
+inline constexpr uint32_t kSqr1Sq1Shift = 6;      // SQ1 10:6 (L 3:0 = 0: one conversion)
+inline constexpr uint32_t kCrAddis = 1u << 1;
+inline constexpr uint32_t kIsrEos = 1u << 3;
+inline constexpr uint32_t kIsrOvr = 1u << 4;
+inline constexpr uint32_t kCfgrOvrmod = 1u << 12;  // overrun: keep the newest sample
 }  // namespace adc1
 
 // ---- IWDG --------------------------------------------------------------------
@@ -296,6 +309,8 @@ inline constexpr uint32_t kIrEp = 1u << 17;    // error passive changed
 inline constexpr uint32_t kIrEw = 1u << 18;    // warning status changed
 inline constexpr uint32_t kIrBo = 1u << 19;    // bus-off status changed
 inline constexpr uint32_t kIrPea = 1u << 21;   // protocol error, arbitration phase
+inline constexpr uint32_t kEcrTecMask = 0xFFu;     // TEC 7:0
+inline constexpr uint32_t kEcrRecShift = 8;        // REC 14:8
 inline constexpr uint32_t kIrPed = 1u << 22;   // protocol error, data phase
 
 // ILS groups (G4): RxFIFO0 bit 0, ..., BERR (EP, EW, BO...) bit 5, PERR bit 6; 1 = line 1.
@@ -313,6 +328,10 @@ inline constexpr uint32_t kRxgfcAnfeReject = 0x2u << 2;  // non-matching extende
 inline constexpr uint32_t kRxgfcRrfs = 1u << 1;          // reject remote standard
 inline constexpr uint32_t kRxgfcRrfe = 1u << 0;          // reject remote extended
 
+inline constexpr uint32_t kRxf1s = 0x098;
+inline constexpr uint32_t kRxf1a = 0x09C;
+inline constexpr uint32_t kIrRf1n = 1u << 3;   // Rx FIFO 1 new message
+inline constexpr uint32_t kIrRf1l = 1u << 5;   // Rx FIFO 1 message lost
 inline constexpr uint32_t kRxf0sFillMask = 0xFu;   // F0FL 3:0
 inline constexpr uint32_t kRxf0sGetShift = 8;      // F0GI 9:8
 inline constexpr uint32_t kTxfqsPutShift = 16;     // TFQPI 17:16

@@ -8,6 +8,7 @@
 #include "ltp/board/stm32g474/fdcan_bit_timing.hpp"
 #include "ltp/board/stm32g474/tick_divider.hpp"
 #include "ltp/fx/q.hpp"
+#include "ltp/protocol/messages.hpp"
 
 namespace ltp::board::stm32g474 {
 
@@ -19,7 +20,7 @@ struct BoardParameters {
   uint32_t data_bit_rate_bps;        // CAN FD data phase; equal to nominal: no bit-rate switch
   uint32_t tick_rate_hz;             // control tick (the joint module's rate)
   uint16_t encoder_zero_counts;      // raw AS5047P angle at q = 0
-  uint8_t node_id;                   // 1..63: the joint's address on the bus
+  uint8_t node_id;                   // 1..protocol::kMaxJoints (14): the joint's number on the bus
   uint8_t encoder_reversed;          // 1: q grows as the raw angle falls
   int32_t amps_per_count_q24;        // ADC current scale
   int32_t amps_per_joint_nm_q24;     // 1 / (torque constant * gear ratio)
@@ -53,7 +54,7 @@ enum class ParameterError : uint8_t {
 
 // Checks a block against the board's clocks; the image uses defaults for a block that fails.
 constexpr ParameterError validate(const BoardParameters& p, uint32_t can_clock_hz, uint32_t timer_clock_hz) {
-  if (p.node_id < 1 || p.node_id > 63) return ParameterError::kNodeId;
+  if (p.node_id < 1 || p.node_id > protocol::kMaxJoints) return ParameterError::kNodeId;
   fdcan::BitTiming timing;
   if (fdcan::compute_bit_timing(can_clock_hz, p.nominal_bit_rate_bps, 800, fdcan::kNominalLimits, timing) !=
       fdcan::TimingStatus::kOk) {

@@ -1,26 +1,24 @@
-// A CAN or CAN FD frame as the board's driver and its queues carry it. Plain data, copyable,
-// no constructor: it lives in statically allocated queues.
+// The CAN frame the board's driver and queues carry is the protocol's (firmware/protocol
+// frame.hpp): one frame type from the message RAM to the codec, no conversion copy in the
+// interrupt paths. The protocol sends no remote frames; the driver's filters reject them
+// (RXGFC RRFS/RRFE), and a decoded element reports RTR separately (RxElement::remote).
+//
+// What this file adds is the DLC arithmetic the message RAM needs: the encoder pads an FD
+// length between DLC steps up to the next step, and a classic DLC above 8 means 8 bytes.
 #pragma once
 
-#include <array>
 #include <cstdint>
+
+#include "ltp/protocol/frame.hpp"
 
 namespace ltp::board::stm32g474 {
 
-inline constexpr uint32_t kMaxStandardId = 0x7FFu;
-inline constexpr uint32_t kMaxExtendedId = 0x1FFFFFFFu;
-inline constexpr uint8_t kMaxClassicLength = 8;
-inline constexpr uint8_t kMaxFdLength = 64;
+using CanFrame = protocol::CanFrame;
 
-struct CanFrame {
-  uint32_t id = 0;              // 11-bit (standard) or 29-bit (extended) identifier
-  bool extended_id = false;
-  bool fd_format = false;       // CAN FD frame (FDF); else classic CAN
-  bool bit_rate_switch = false; // FD only: data phase at the data bit rate (BRS)
-  bool remote = false;          // classic only: remote frame (RTR)
-  uint8_t length = 0;           // data bytes: 0..8 classic; 0..8,12,16,20,24,32,48,64 FD
-  std::array<uint8_t, kMaxFdLength> data{};
-};
+inline constexpr uint32_t kMaxStandardId = protocol::kMaxStandardId;
+inline constexpr uint32_t kMaxExtendedId = protocol::kMaxExtendedId;
+inline constexpr uint8_t kMaxClassicLength = protocol::kClassicMaxLength;
+inline constexpr uint8_t kMaxFdLength = protocol::kFdMaxLength;
 
 // Data length code of a byte count: the smallest DLC whose length holds `length` bytes (FD
 // lengths between the steps are padded by the encoder). Returns 0xFF for length > 64.

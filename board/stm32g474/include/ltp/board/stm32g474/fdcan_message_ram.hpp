@@ -63,7 +63,7 @@ enum class EncodeStatus : uint8_t {
   kOk,
   kIdOutOfRange,          // standard ID above 0x7FF or extended above 0x1FFFFFFF
   kLengthTooLong,         // more than 8 bytes classic or 64 bytes FD
-  kInvalidFlags,          // BRS without FD, or a remote frame in FD format
+  kInvalidFlags,          // BRS without FD
 };
 
 // Encodes a frame as a Tx buffer element. An FD length between DLC steps is padded with zero
@@ -77,6 +77,7 @@ struct RxElement {
   uint8_t filter_index = 0;         // FIDX: which filter accepted it (if matched)
   bool accepted_without_filter = false;  // ANMF
   bool error_passive_sender = false;     // ESI
+  bool remote = false;                   // RTR of a classic frame (the protocol uses none)
 };
 
 // Decodes an Rx buffer element (the words as read from the message RAM).

@@ -1,0 +1,18 @@
+// NVIC helpers (ARMv7-M architecture manual: NVIC_ISER, NVIC_IPR).
+#pragma once
+
+#include <cstdint>
+
+#include "registers.hpp"
+
+namespace ltp::board::stm32g474::target {
+
+inline void nvic_enable(uint32_t irq, uint32_t priority) {
+  // IPR: one byte per interrupt, the implemented 4 bits at the top.
+  *reinterpret_cast<volatile uint8_t*>(hw::nvic::kIpr + irq) =
+      static_cast<uint8_t>(priority << (8 - hw::nvic::kPriorityBits));
+  hw::reg(hw::nvic::kIcpr, 4 * (irq / 32)) = 1u << (irq % 32);
+  hw::reg(hw::nvic::kIser, 4 * (irq / 32)) = 1u << (irq % 32);
+}
+
+}  // namespace ltp::board::stm32g474::target
