@@ -8,17 +8,29 @@ find_package(yaml-cpp REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(URDFDOM REQUIRED IMPORTED_TARGET urdfdom)
 
-add_library(ltp_host
+set(LTP_HOST_SOURCES
   src/model.cpp
   src/model_loader.cpp
-  src/dynamics.cpp)
-target_include_directories(ltp_host PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(ltp_host PUBLIC Eigen3::Eigen ltp_fx PRIVATE PkgConfig::URDFDOM yaml-cpp)
+  src/dynamics.cpp
+  src/admittance.cpp
+  src/wrench.cpp)
 # Eigen's run-time allocation guard is compiled into every user of ltp_host (it costs one test
 # per allocation, and the per-cycle path makes none), so a test can forbid allocations in the
 # library's own code with Eigen::internal::set_is_malloc_allowed(false).
-target_compile_definitions(ltp_host PUBLIC EIGEN_RUNTIME_NO_MALLOC)
-ltp_project_warnings(ltp_host)
+function(ltp_host_library name)
+  add_library(${name} ${ARGN} ${LTP_HOST_SOURCES})
+  target_include_directories(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  target_link_libraries(${name} PUBLIC Eigen3::Eigen ltp_fx PRIVATE PkgConfig::URDFDOM yaml-cpp)
+  target_compile_definitions(${name} PUBLIC EIGEN_RUNTIME_NO_MALLOC)
+  ltp_project_warnings(${name})
+endfunction()
+ltp_host_library(ltp_host)
+# The same library with Eigen's assertions on, for the no-allocation test only: the guard is an
+# eigen_assert, which NDEBUG (Release, RelWithDebInfo) compiles out, so in those builds the
+# test must run against code compiled without NDEBUG, and its own code must be too (one
+# definition of Eigen's inline functions in the program).
+ltp_host_library(ltp_host_eigen_checked EXCLUDE_FROM_ALL)
+target_compile_options(ltp_host_eigen_checked PUBLIC -UNDEBUG)
 
 # Orocos KDL as an independent reference for the tests and the benchmark only.
 find_package(orocos_kdl REQUIRED)

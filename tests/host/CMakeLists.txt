@@ -6,4 +6,18 @@ ltp_add_gtest(host_dynamics_test
   LABELS host)
 target_compile_definitions(host_dynamics_test PRIVATE LTP_MODELS_DIR="${CMAKE_SOURCE_DIR}/models")
 
+ltp_add_gtest(host_admittance_test
+  SOURCES admittance_test.cpp
+  LIBS ltp_host
+  LABELS host)
+target_compile_definitions(host_admittance_test PRIVATE LTP_MODELS_DIR="${CMAKE_SOURCE_DIR}/models")
+
+# Against ltp_host_eigen_checked: the same sources with Eigen's assertions (and so its malloc
+# guard) on in every build type.
+ltp_add_gtest(host_no_allocation_test
+  SOURCES no_allocation_test.cpp
+  LIBS ltp_host_eigen_checked
+  LABELS host)
+target_compile_definitions(host_no_allocation_test PRIVATE LTP_MODELS_DIR="${CMAKE_SOURCE_DIR}/models")
+
 add_subdirectory(teach)

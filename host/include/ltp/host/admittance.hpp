@@ -1,0 +1,120 @@
+// Joint-space admittance of seed 000, eq. (5): the estimated external torques drive a virtual
+// mechanical system whose motion becomes the joints' position and velocity references,
+//
+//   Mtilde qdd_ref + Dtilde qd_ref = tau_ext_hat + tau_constraint,   Mtilde = alpha M(q)
+//
+// with alpha >= 0.5 (the paper chose the desired inertia "higher than half of the mechanical
+// one" to avoid instability) and Dtilde diagonal. Each host cycle solves for qdd_ref, limits it,
+// and integrates it into (q_ref, qd_ref). On top of eq. (5):
+//   - acceleration limit: qdd_ref is scaled down as a whole (its direction, i.e. the motion the
+//     operator's push asks for through the coupled inertia, is kept) until every joint is within
+//     its limit;
+//   - velocity limit: each joint's qd_ref is clamped to its own limit;
+//   - virtual walls: inside wall_width_rad of a finite position limit a spring torque of
+//     wall_stiffness_nm_per_rad per rad of penetration pushes the joint back; q_ref never leaves
+//     [min, max] (at a limit the velocity into the limit is cut);
+//   - locked joints: a locked joint's reference stands still; the others move with the locked
+//     ones rigid (the free sub-block of Mtilde, i.e. the physics of a braked joint);
+//   - settings changes are validated, then ramped linearly over ramp_time_s (alpha, damping,
+//     limits, walls), and a joint being locked has its velocity limit ramped to zero before it is
+//     held, so no reference jumps.
+//
+// Integration is semi-implicit Euler (velocity first, then position with the new velocity).
+//
+// step() allocates nothing (every vector and matrix has the fixed capacity of kMaxCoordinates
+// and the Cholesky factor is a member); a test runs it under Eigen's malloc guard.
+#pragma once
+
+#include <vector>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+
+#include "ltp/host/dynamics.hpp"
+#include "ltp/host/model.hpp"
+
+namespace ltp::host {
+
+struct AdmittanceSettings {
+  double inertia_scale = 1.0;            // alpha in Mtilde = alpha M(q); < 0.5 is rejected
+  Eigen::VectorXd damping_nms_per_rad;   // Dtilde diagonal (size n), >= 0
+  Eigen::VectorXd velocity_limit_rad_s;  // > 0 per joint (size n)
+  Eigen::VectorXd acceleration_limit_rad_s2;  // > 0 per joint (size n)
+  // Virtual constraints. Repelling walls act inside wall_width_rad of every finite position
+  // limit of the model (0 width: no spring, only the hard stop at the limit).
+  double wall_width_rad = 0.1;
+  double wall_stiffness_nm_per_rad = 50.0;
+  std::vector<bool> locked;  // size n, or empty: no joint locked
+  double ramp_time_s = 0.5;  // parameter changes are ramped over this time (0: at once)
+
+  // Settings that fit a model: alpha = 1, 2 Nm s/rad of damping, half of each joint's velocity
+  // limit (1 rad/s where the model has none), 5 rad/s^2, walls 0.1 rad wide at 50 Nm/rad.
+  static AdmittanceSettings defaults_for(const Model& model);
+};
+
+// Throws std::invalid_argument naming the field and the reason if s does not fit a model with
+// joints actuated joints.
+void validate(const AdmittanceSettings& s, int joints);
+
+class AdmittanceController {
+ public:
+  // n = model.actuated_joints(); the position limits come from the model's joints.
+  AdmittanceController(const Model& model, const AdmittanceSettings& s);  // throws std::invalid_argument naming the bad field
+
+  // Refs start at the measured state (and any running ramp completes at once). Throws
+  // std::invalid_argument on a size mismatch or non-finite value, changing nothing.
+  void reset(const VectorX& q_rad, const VectorX& qd_rad_s);
+
+  // One host cycle: qdd_ref = Mtilde^-1 (tau_ext_hat - Dtilde qd_ref + constraint torques),
+  // limited, integrated into q_ref, qd_ref over dt. `inertia` is M(q) of the actuated joints
+  // (the caller has it; H_g for a floating base). Throws std::invalid_argument, changing
+  // nothing, on wrong sizes, non-finite input, dt <= 0, or an inertia that is not positive
+  // definite.
+  void step(const MatrixX& inertia, const VectorX& tau_ext_hat_nm, double dt_s);
+
+  // Validated (throws std::invalid_argument, changing nothing), then ramped from the values in
+  // effect now over s.ramp_time_s.
+  void change_settings(const AdmittanceSettings& s);
+
+  const VectorX& position_ref_rad() const { return q_ref_; }
+  const VectorX& velocity_ref_rad_s() const { return qd_ref_; }
+  const VectorX& acceleration_ref_rad_s2() const { return qdd_ref_; }
+  // The virtual walls' torque of the last step.
+  const VectorX& constraint_torque_nm() const { return tau_constraint_; }
+  // The parameters in effect in the last step (ramped).
+  double effective_inertia_scale() const { return alpha_; }
+  const VectorX& effective_damping_nms_per_rad() const { return damping_; }
+  const VectorX& effective_velocity_limit_rad_s() const { return velocity_limit_; }
+  // 0 while nothing ramps, else the fraction of the ramp still to go.
+  double ramp_remaining() const { return 1.0 - ramp_progress_; }
+  bool is_locked(int joint) const;  // fully locked (held), not merely ramping down
+  int joints() const { return n_; }
+
+ private:
+  // One set of ramped parameters (fixed capacity: copied and blended without allocation).
+  struct Parameters {
+    double alpha = 1.0;
+    VectorX damping, velocity_limit, acceleration_limit;
+    double wall_width = 0.0, wall_stiffness = 0.0;
+    VectorX lock;  // 0 free .. 1 locked (blended: the velocity limit is scaled by 1 - lock)
+  };
+  Parameters to_parameters(const AdmittanceSettings& s) const;
+  void blend(double progress);
+
+  int n_ = 0;
+  VectorX position_min_, position_max_;
+  Parameters from_, to_;
+  double ramp_time_s_ = 0.0;
+  double ramp_progress_ = 1.0;  // 1: at to_
+
+  // In effect (blended).
+  double alpha_ = 1.0;
+  VectorX damping_, velocity_limit_, acceleration_limit_, lock_;
+  double wall_width_ = 0.0, wall_stiffness_ = 0.0;
+
+  VectorX q_ref_, qd_ref_, qdd_ref_, tau_constraint_, rhs_;
+  MatrixX inertia_tilde_;
+  Eigen::LLT<MatrixX> llt_;
+};
+
+}  // namespace ltp::host
