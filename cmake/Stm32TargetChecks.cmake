@@ -19,8 +19,9 @@ add_test(NAME board.stm32g474.image_size
   COMMAND ${CMAKE_COMMAND} -DSIZE=${LTP_ARM_SIZE} -DIMAGE=${stm32_elf}
     -P ${CMAKE_SOURCE_DIR}/cmake/Stm32ImageSize.cmake)
 
-# Interrupt paths and their bounds (bytes): the control tick (JointModule::tick and the
-# parameter server's block apply, the deepest path), the FDCAN receive and status lines, the
+# Interrupt paths and their bounds (bytes): the control tick (its deepest path is the
+# parameter server's block apply; JointModule::tick inside it is bounded on its own at 512 B,
+# the firmware's footprint rule), the FDCAN receive and status lines, the
 # fault handlers, and thread mode (reset -> main). Static constructors (_GLOBAL__sub_I_*) are
 # the reset handler's only indirect calls; the parameter server's are the node's three block
 # callbacks.
@@ -28,6 +29,7 @@ set(stm32_stack_args
   --elf ${stm32_elf} --objdump ${LTP_ARM_OBJDUMP} --nm ${LTP_ARM_NM_STM32} --ci-dir ${stm32_tree}
   --entry reset_handler=1536@thread
   --entry tim6_dac_handler=1280@6
+  --entry _ZN3ltp5joint11JointModule4tickERKNS0_11BoardInputsE=512@sub
   --entry fdcan1_it0_handler=384@4
   --entry fdcan1_it1_handler=128@8
   --entry nmi_handler=128@fault --entry hard_fault_handler=128@fault

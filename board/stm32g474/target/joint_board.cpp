@@ -4,6 +4,7 @@
 
 #include "board_config.hpp"
 #include "fdcan.hpp"
+#include "gpio.hpp"
 #include "peripherals.hpp"
 #include "registers.hpp"
 
@@ -29,14 +30,21 @@ uint16_t g_current_offset = 0;
 uint32_t g_parameter_requests_seen = 0;
 int32_t g_encoder_counts = 0;     // multi-turn, joint side: wraps modulo 2^32 like the module expects
 uint16_t g_last_angle = 0;
+uint32_t g_encoder_failures_in_a_row = 0;
+bool g_sensors_ok = false;
+
+// Consecutive failed angle reads after which the joint is put into safe stop: 1 ms at 4 kHz.
+// Fewer are bridged with the last good angle (a single corrupted SPI frame is not a fault).
+constexpr uint32_t kEncoderFailureTicks = 4;
 
 int32_t encoder_direction() { return g_board.encoder_reversed != 0 ? -1 : 1; }
 
 }  // namespace
 
 void joint_board_init(const BoardParameters& board, const uint8_t* joint_block, uint16_t joint_block_bytes,
-                      uint16_t current_offset_counts) {
+                      uint16_t current_offset_counts, bool sensors_ok) {
   g_board = board;
+  g_sensors_ok = sensors_ok;
   g_current_offset = current_offset_counts;
   const auto profile = board.data_bit_rate_bps > board.nominal_bit_rate_bps ? protocol::Profile::fd
                                                                             : protocol::Profile::classic;
@@ -45,10 +53,13 @@ void joint_board_init(const BoardParameters& board, const uint8_t* joint_block, 
   // The joint block from flash if one is stored and loads; else the module's defaults with
   // this board's tick rate and encoder resolution (an absolute encoder on the joint's output:
   // 2^14 counts per joint turn, zero applied by the board from its own parameters).
+  // A stored block made for another tick rate or encoder would make the module's velocity and
+  // position wrong: it is ignored (the host writes a matching one again).
   joint::JointParameters p;
   bool loaded = false;
   if (joint_block_bytes != 0 &&
-      joint::deserialize(joint_block, joint_block_bytes, &p) == joint::ParameterError::kOk) {
+      joint::deserialize(joint_block, joint_block_bytes, &p) == joint::ParameterError::kOk &&
+      p.tick_rate_hz == board.tick_rate_hz && p.encoder_counts_per_rev == as5047p::kCountsPerTurn) {
     loaded = g_node->module().load_parameters(p) == joint::ParameterError::kOk;
   }
   if (!loaded) {
@@ -58,6 +69,10 @@ void joint_board_init(const BoardParameters& board, const uint8_t* joint_block, 
     p.encoder_zero_counts = 0;
     g_node->module().load_parameters(p);
   }
+
+  // The snapshot the tick compares against: the block now active (not a save trigger).
+  g_snapshot_scratch.bytes = static_cast<uint16_t>(
+      joint::serialize(g_node->module().parameters(), g_snapshot_scratch.block, joint::kParameterBlockBytes));
 
   // The first angle sets the multi-turn count: within half a turn of the zero, so the joint
   // starts at its absolute position.
@@ -89,8 +104,15 @@ void control_tick() {
                                             static_cast<uint32_t>(encoder_direction() *
                                                                   as5047p::wrapped_delta_counts(g_last_angle, encoder.angle_counts)));
     g_last_angle = encoder.angle_counts;
+    g_encoder_failures_in_a_row = 0;
   } else {
-    ++g_stats.encoder_errors;  // the module sees the last good position; its limits still act
+    ++g_stats.encoder_errors;  // bridged with the last good position...
+    ++g_encoder_failures_in_a_row;
+  }
+  // ...but not for long: without a position the module's limits and observer act on stale data.
+  const bool encoder_lost = g_encoder_failures_in_a_row >= kEncoderFailureTicks;
+  if (encoder_lost && node.module().state().mode != joint::Mode::kSafeStop) {
+    node.module().request_mode(joint::Mode::kSafeStop);
   }
   uint16_t raw_current = 0;
   fx::Q16 measured_a{};
@@ -136,6 +158,10 @@ void control_tick() {
       g_snapshots.push(s);
     }
   }
+
+  // 7. The fault output: healthy only with working sensors and no latched stop fault.
+  const bool healthy = g_sensors_ok && !encoder_lost && (node.module().state().fault_flags & joint::fault::kStopMask) == 0;
+  gpio_write(kHealthy, healthy);
 
   g_tick_count = tick;
   ++g_stats.ticks;

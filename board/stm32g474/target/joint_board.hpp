@@ -53,9 +53,10 @@ struct TickStatistics {
 // FIFOs; the host sends about 3 frames a joint cycle.
 inline constexpr uint32_t kMaxFramesPerTick = 6;
 
-// Set up before the tick starts (main). `joint` is 1..14.
+// Set up before the tick starts (main). board.node_id is 1..14. sensors_ok: the start-up
+// checks of the current sense and the encoder passed (else the fault output stays asserted).
 void joint_board_init(const BoardParameters& board, const uint8_t* joint_block, uint16_t joint_block_bytes,
-                      uint16_t current_offset_counts);
+                      uint16_t current_offset_counts, bool sensors_ok);
 
 // The tick body; tim6_dac_handler() clears the interrupt flag and calls it.
 void control_tick();

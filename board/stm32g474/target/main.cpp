@@ -104,7 +104,8 @@ int main() {
     t::enter_fault(t::FaultKind::kConfiguration, 0);
   }
 
-  t::joint_board_init(board, g_stored.joint_block, g_stored.joint_block_bytes, calibration.offset_counts());
+  t::joint_board_init(board, g_stored.joint_block, g_stored.joint_block_bytes, calibration.offset_counts(),
+                      current_sense_ok && encoder_ok);
 
   lb::TimerDivider divider;
   if (!lb::timer_divider_for_rate(t::kTim6ClockHz, board.tick_rate_hz, divider)) {
@@ -112,8 +113,8 @@ int main() {
   }
   t::tick_timer_start(divider);
 
-  // "Healthy" only with working sensors: without them the module's limits act on stale data.
-  t::gpio_write(t::kHealthy, current_sense_ok && encoder_ok);
+  // From here the tick drives the fault output ("healthy" only with working sensors and no
+  // latched stop fault: joint_board.cpp).
 
   uint32_t last_refresh_tick = t::tick_count();
   uint32_t last_time_tick = last_refresh_tick;

@@ -13,7 +13,8 @@ another function's start in the disassembly (so compiler-generated helper calls 
 resolved by an --indirect rule naming the possible targets; an unresolved one on a checked
 path is an error, and so is recursion.
 
-Each --entry NAME=BOUND[@PRIORITY] is a path: its worst case (frames along the deepest call
+Each --entry NAME=BOUND[@PRIORITY] is a path (PRIORITY 'sub': a function inside another path,
+bounded and reported but not counted again in the total): its worst case (frames along the deepest call
 chain) must not exceed BOUND bytes. The total, the thread-mode entry plus one exception per
 distinct priority level (higher levels preempt lower ones; each adds its path and the
 hardware's exception frame, --frame-bytes), must fit the main stack (--stack-bytes, or the
@@ -202,7 +203,7 @@ def main():
         best, best_chain = 0, []
         for c in sorted(callees):
             depth, sub = worst(c, chain + [f])
-            if depth > best:
+            if depth > best or not best_chain:
                 best, best_chain = depth, sub
         result = (frame_of(f) + best, [f] + best_chain)
         memo[f] = result
@@ -220,11 +221,13 @@ def main():
         depth, chain = worst(name, [])
         ok = depth <= int(bound)
         failed |= not ok
-        lines.append(f"{name:28s} {depth:6d} B  (bound {int(bound):5d} B, priority {priority or 'thread'})"
+        shown = display(name).split("(")[0].replace("ltp::", "") if name.startswith("_Z") else name
+        lines.append(f"{shown:28s} {depth:6d} B  (bound {int(bound):5d} B, priority {priority or 'thread'})"
                      f"  {'ok' if ok else 'EXCEEDS BOUND'}")
         lines.append("    deepest chain: " + " -> ".join(f"{display(c)} [{frame_of(c)}]" for c in chain))
         key = priority or "thread"
-        levels[key] = max(levels.get(key, 0), depth)
+        if key != "sub":  # a part of another path, reported and bounded on its own
+            levels[key] = max(levels.get(key, 0), depth)
 
     total = levels.get("thread", 0)
     for key, depth in levels.items():
