@@ -74,6 +74,8 @@ NodeId VirtualBus::attach(std::string name, NodeSettings settings) {
   node.name = std::move(name);
   node.rx_latency_ns = settings.rx_latency_ns.value_or(settings_.rx_latency_ns);
   node.tx_capacity = tx_cap;
+  node.filters = std::move(settings.rx_filters);
+  node.receive_own = settings.receive_own_frames;
   node.tx.reserve(tx_cap);
   node.rx.resize(rx_cap);
   nodes_.push_back(std::move(node));
@@ -92,6 +94,17 @@ const VirtualBus::Node& VirtualBus::node_at(NodeId node) const {
 }
 
 const std::string& VirtualBus::node_name(NodeId node) const { return node_at(node).name; }
+
+void VirtualBus::set_rx_filters(NodeId node, std::vector<RxFilter> filters) { node_at(node).filters = std::move(filters); }
+
+bool VirtualBus::accepts(const Node& node, const CanFrame& frame) {
+  if (node.filters.empty()) return true;
+  for (const RxFilter& f : node.filters) {
+    if (f.extended && *f.extended != frame.extended) continue;
+    if ((frame.id & f.mask) == (f.id & f.mask)) return true;
+  }
+  return false;
+}
 const NodeStatistics& VirtualBus::node_statistics(NodeId node) const { return node_at(node).stats; }
 std::size_t VirtualBus::rx_pending(NodeId node) const { return node_at(node).rx_count; }
 std::size_t VirtualBus::tx_pending(NodeId node) const { return node_at(node).tx.size(); }
@@ -411,9 +424,11 @@ void VirtualBus::complete_transmission() {
   bool have_record = false;
   for (std::size_t i = 0; i < nodes_.size(); ++i) {
     Node& n = nodes_[i];
-    if (i == flight.sender || n.bus_off) continue;
-    if (n.rec > 0) n.rec = n.rec > 127 ? 127 : n.rec - 1;
-    if ((flight.drop_mask >> i) & 1u) {
+    const bool own = i == flight.sender;
+    if (n.bus_off || (own && !n.receive_own)) continue;
+    if (!own && n.rec > 0) n.rec = n.rec > 127 ? 127 : n.rec - 1;
+    if (!accepts(n, entry.frame)) continue;  // the controller's filter: not an error, not a drop
+    if (!own && ((flight.drop_mask >> i) & 1u)) {
       ++stats_.drops;
       continue;
     }

@@ -55,25 +55,25 @@ uint64_t allocations_in_steady_state(testing::TrafficScenario scenario, bool wit
   return g_allocations.load();
 }
 
-TEST(BusAllocation, NoHeapPerFrameInSteadyStateFd14Joints) {
+TEST(SimCanAllocation, NoHeapPerFrameInSteadyStateFd14Joints) {
   uint64_t frames = 0;
   EXPECT_EQ(allocations_in_steady_state({14, 500, true}, false, frames), 0u);
   EXPECT_EQ(frames, 500u * (1 + 2 + 14));
 }
 
-TEST(BusAllocation, NoHeapPerFrameWithFaultInjection) {
+TEST(SimCanAllocation, NoHeapPerFrameWithFaultInjection) {
   uint64_t frames = 0;
   EXPECT_EQ(allocations_in_steady_state({7, 1000, true}, true, frames), 0u);
   EXPECT_GT(frames, 1000u * 8 * 95 / 100);
 }
 
-TEST(BusAllocation, NoHeapPerFrameClassic) {
+TEST(SimCanAllocation, NoHeapPerFrameClassic) {
   uint64_t frames = 0;
   EXPECT_EQ(allocations_in_steady_state({7, 250, false}, false, frames), 0u);
   EXPECT_EQ(frames, 250u * (1 + 7 + 7));
 }
 
-TEST(BusAllocation, CounterSeesAllocations) {
+TEST(SimCanAllocation, CounterSeesAllocations) {
   // The counting operator new is in effect: a vector allocation in a window is seen.
   g_allocations = 0;
   g_counting = true;

@@ -27,7 +27,7 @@ std::vector<RxFrame> drain(VirtualBus& bus, NodeId node) {
   return out;
 }
 
-TEST(BusFaultDrop, DropRuleRemovesFrameForAllReceiversButSenderSeesSuccess) {
+TEST(SimCanFaultDrop, DropRuleRemovesFrameForAllReceiversButSenderSeesSuccess) {
   VirtualBus bus;
   const NodeId a = bus.attach("a");
   const NodeId b = bus.attach("b");
@@ -50,7 +50,7 @@ TEST(BusFaultDrop, DropRuleRemovesFrameForAllReceiversButSenderSeesSuccess) {
   EXPECT_EQ(bus.transmit_error_count(a), 0u);
 }
 
-TEST(BusFaultDrop, DropForOneReceiverOnly) {
+TEST(SimCanFaultDrop, DropForOneReceiverOnly) {
   VirtualBus bus;
   const NodeId a = bus.attach("a");
   const NodeId b = bus.attach("b");
@@ -69,7 +69,7 @@ TEST(BusFaultDrop, DropForOneReceiverOnly) {
   EXPECT_EQ(drain(bus, b).size(), 3u);
 }
 
-TEST(BusFaultCorrupt, CorruptedFrameIsRetransmittedAfterAnErrorFrame) {
+TEST(SimCanFaultCorrupt, CorruptedFrameIsRetransmittedAfterAnErrorFrame) {
   VirtualBus bus;
   const NodeId a = bus.attach("a");
   const NodeId b = bus.attach("b");
@@ -117,7 +117,7 @@ TEST(BusFaultCorrupt, CorruptedFrameIsRetransmittedAfterAnErrorFrame) {
   EXPECT_EQ(bus.statistics().max_queueing_delay_ns, t1 + corrupted);
 }
 
-TEST(BusFaultCorrupt, RepeatedErrorsMakeTheSenderErrorPassiveThenBusOff) {
+TEST(SimCanFaultCorrupt, RepeatedErrorsMakeTheSenderErrorPassiveThenBusOff) {
   BusSettings s;
   s.auto_bus_off_recovery = false;  // stay bus-off for the checks at the end
   VirtualBus bus(s);
@@ -170,7 +170,7 @@ TEST(BusFaultCorrupt, RepeatedErrorsMakeTheSenderErrorPassiveThenBusOff) {
   EXPECT_EQ(bus.receive_error_count(host), 31u);
 }
 
-TEST(BusFaultCorrupt, ErrorPassiveSenderFramesCarryEsi) {
+TEST(SimCanFaultCorrupt, ErrorPassiveSenderFramesCarryEsi) {
   VirtualBus bus;
   const NodeId a = bus.attach("a");
   bus.attach("b");
@@ -193,7 +193,7 @@ TEST(BusFaultCorrupt, ErrorPassiveSenderFramesCarryEsi) {
   EXPECT_FALSE(esi[1]);
 }
 
-TEST(BusFaultDelay, DelayedFrameArrivesLaterAndAfterItsSuccessor) {
+TEST(SimCanFaultDelay, DelayedFrameArrivesLaterAndAfterItsSuccessor) {
   VirtualBus bus;
   const NodeId a = bus.attach("a");
   const NodeId b = bus.attach("b");
@@ -214,7 +214,7 @@ TEST(BusFaultDelay, DelayedFrameArrivesLaterAndAfterItsSuccessor) {
   EXPECT_EQ(bus.statistics().delays, 1u);
 }
 
-TEST(BusBusOff, ForcedBusOffStopsTxAndRxAndRecoversAfter128Times11Bits) {
+TEST(SimCanBusOff, ForcedBusOffStopsTxAndRxAndRecoversAfter128Times11Bits) {
   BusSettings s;
   s.nominal_bit_s = 500'000;  // 2 us bits: recovery 128 * 11 * 2 us = 2.816 ms of idle bus
   VirtualBus bus(s);
@@ -253,7 +253,7 @@ TEST(BusBusOff, ForcedBusOffStopsTxAndRxAndRecoversAfter128Times11Bits) {
   EXPECT_EQ(bus.rx_pending(h), 1u);
 }
 
-TEST(BusBusOff, BusyBusCountsOneSequencePerFrameTail) {
+TEST(SimCanBusOff, BusyBusCountsOneSequencePerFrameTail) {
   // On a bus with back-to-back frames a bus-off node only sees one 11-bit recessive run per
   // frame (ACK delimiter, EOF, intermission), so recovery takes 128 frames.
   VirtualBus bus;
@@ -270,7 +270,7 @@ TEST(BusBusOff, BusyBusCountsOneSequencePerFrameTail) {
   EXPECT_EQ(bus.error_state(j), ErrorState::error_active);
 }
 
-TEST(BusBusOff, ManualRecoveryWhenAutomaticIsOff) {
+TEST(SimCanBusOff, ManualRecoveryWhenAutomaticIsOff) {
   BusSettings s;
   s.auto_bus_off_recovery = false;
   VirtualBus bus(s);
@@ -331,7 +331,7 @@ Trace run_random_faults(uint64_t seed) {
   return t;
 }
 
-TEST(BusDeterminism, SameSeedSameTraceOtherSeedOtherTrace) {
+TEST(SimCanDeterminism, SameSeedSameTraceOtherSeedOtherTrace) {
   const Trace a = run_random_faults(42);
   const Trace b = run_random_faults(42);
   const Trace c = run_random_faults(43);
@@ -347,7 +347,7 @@ TEST(BusDeterminism, SameSeedSameTraceOtherSeedOtherTrace) {
 
 // --- Rule validation -------------------------------------------------------------------------------
 
-TEST(BusFaultRules, InvalidRulesAreRejectedWithTheirField) {
+TEST(SimCanFaultRules, InvalidRulesAreRejectedWithTheirField) {
   VirtualBus bus;
   const NodeId a = bus.attach("a");
   const auto message_of = [&](const FaultRule& r) -> std::string {
@@ -385,7 +385,7 @@ TEST(BusFaultRules, InvalidRulesAreRejectedWithTheirField) {
   EXPECT_EQ(bus.statistics().error_frames + bus.statistics().drops, 0u);
 }
 
-TEST(BusFaultRules, RemovedRuleNoLongerFires) {
+TEST(SimCanFaultRules, RemovedRuleNoLongerFires) {
   VirtualBus bus;
   const NodeId a = bus.attach("a");
   const NodeId b = bus.attach("b");

@@ -5,6 +5,7 @@
 // shared/reference/facts.md.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <stdexcept>
 #include <vector>
@@ -147,7 +148,7 @@ uint64_t single_frame_eof_ns(BusSettings settings, const CanFrame& frame) {
 
 // --- Single-frame timing ---------------------------------------------------------------------
 
-TEST(BusTiming, ClassicFrameTakesItsExactBitLength) {
+TEST(SimCanTiming, ClassicFrameTakesItsExactBitLength) {
   for (const CanFrame& f : {classic(0x123, {0x11, 0x22, 0x33, 0x44, 0x55, 0x66, 0x77, 0x88}),
                             classic(0x000, {0, 0, 0, 0, 0, 0, 0, 0}), classic(0x7FF, {0xFF, 0xFF}),
                             classic(0x1ABCDE01, {0xDE, 0xAD, 0xBE, 0xEF}, true), classic(0x555, {})}) {
@@ -164,7 +165,7 @@ TEST(BusTiming, ClassicFrameTakesItsExactBitLength) {
   }
 }
 
-TEST(BusTiming, AllZeroClassicFrameNeedsStuffBits) {
+TEST(SimCanTiming, AllZeroClassicFrameNeedsStuffBits) {
   // Sanity of the oracle itself: 8 zero bytes give long dominant runs, so stuffing adds bits
   // and the frame is longer than the 111 unstuffed bits of facts.md, yet within the 135-bit
   // worst case.
@@ -173,7 +174,7 @@ TEST(BusTiming, AllZeroClassicFrameNeedsStuffBits) {
   EXPECT_LE(bits, 135u);
 }
 
-TEST(BusTiming, FdFrameTakesNominalAndDataPhaseAtTheirRates) {
+TEST(SimCanTiming, FdFrameTakesNominalAndDataPhaseAtTheirRates) {
   for (uint8_t length : {uint8_t{0}, uint8_t{8}, uint8_t{16}, uint8_t{20}, uint8_t{64}}) {
     for (bool brs : {true, false}) {
       for (uint32_t data_rate : {2'000'000u, 5'000'000u, 8'000'000u}) {
@@ -192,7 +193,7 @@ TEST(BusTiming, FdFrameTakesNominalAndDataPhaseAtTheirRates) {
   }
 }
 
-TEST(BusTiming, WorstCaseStuffingMatchesReferenceFigures) {
+TEST(SimCanTiming, WorstCaseStuffingMatchesReferenceFigures) {
   // shared/reference/facts.md: classic 11-bit 8 B at 1 Mbit/s 135 bits, 29-bit 160 bits;
   // FD 1/5 Mbit/s 11-bit 8 B 55.8 us, 16 B 71.8 us, 64 B 168.8 us.
   BusSettings s;
@@ -207,7 +208,7 @@ TEST(BusTiming, WorstCaseStuffingMatchesReferenceFigures) {
 
 // --- Arbitration --------------------------------------------------------------------------------
 
-TEST(BusArbitration, SimultaneousSendersGoInIdentifierOrderBackToBack) {
+TEST(SimCanArbitration, SimultaneousSendersGoInIdentifierOrderBackToBack) {
   VirtualBus bus;
   const NodeId n1 = bus.attach("n1");
   const NodeId n2 = bus.attach("n2");
@@ -246,14 +247,14 @@ TEST(BusArbitration, SimultaneousSendersGoInIdentifierOrderBackToBack) {
   EXPECT_EQ(bus.statistics().max_queueing_delay_ns, events.back().start_ns);
 }
 
-TEST(BusArbitration, ArbitrationKeyOrdersStandardBeforeExtendedOfSameBase) {
+TEST(SimCanArbitration, ArbitrationKeyOrdersStandardBeforeExtendedOfSameBase) {
   EXPECT_LT(VirtualBus::arbitration_key(classic(0x100, {})), VirtualBus::arbitration_key(classic(0x04000000, {}, true)));
   EXPECT_LT(VirtualBus::arbitration_key(classic(0x03FFFFFF, {}, true)), VirtualBus::arbitration_key(classic(0x100, {})));
   EXPECT_LT(VirtualBus::arbitration_key(classic(0x04000000, {}, true)), VirtualBus::arbitration_key(classic(0x04000001, {}, true)));
   EXPECT_LT(VirtualBus::arbitration_key(classic(0x000, {})), VirtualBus::arbitration_key(classic(0x001, {})));
 }
 
-TEST(BusArbitration, FrameQueuedWhileBusIsBusyWaitsAndHighPriorityOvertakes) {
+TEST(SimCanArbitration, FrameQueuedWhileBusIsBusyWaitsAndHighPriorityOvertakes) {
   VirtualBus bus;
   const NodeId a = bus.attach("a");
   const NodeId b = bus.attach("b");
@@ -277,7 +278,7 @@ TEST(BusArbitration, FrameQueuedWhileBusIsBusyWaitsAndHighPriorityOvertakes) {
   EXPECT_EQ(bus.node_statistics(b).max_queueing_delay_ns, starts[2] - 10'000);
 }
 
-TEST(BusArbitration, SameIdentifierFromTwoNodesIsCountedAsTie) {
+TEST(SimCanArbitration, SameIdentifierFromTwoNodesIsCountedAsTie) {
   VirtualBus bus;
   const NodeId a = bus.attach("a");
   const NodeId b = bus.attach("b");
@@ -292,7 +293,7 @@ TEST(BusArbitration, SameIdentifierFromTwoNodesIsCountedAsTie) {
 
 // --- Latency and delivery ----------------------------------------------------------------------
 
-TEST(BusDelivery, EachReceiverGetsTheFrameAfterItsLatencyAndNotBefore) {
+TEST(SimCanDelivery, EachReceiverGetsTheFrameAfterItsLatencyAndNotBefore) {
   BusSettings s;
   s.rx_latency_ns = 2'000;
   VirtualBus bus(s);
@@ -322,7 +323,7 @@ TEST(BusDelivery, EachReceiverGetsTheFrameAfterItsLatencyAndNotBefore) {
   EXPECT_EQ(bus.next_event_ns(), kNever);
 }
 
-TEST(BusDelivery, NextEventTellsWhenSomethingHappens) {
+TEST(SimCanDelivery, NextEventTellsWhenSomethingHappens) {
   VirtualBus bus;
   const NodeId a = bus.attach("a");
   bus.attach("b");
@@ -335,7 +336,7 @@ TEST(BusDelivery, NextEventTellsWhenSomethingHappens) {
   EXPECT_EQ(bus.next_event_ns(), 500 + bus.frame_time_ns(f) - 3'000);  // its end of frame
 }
 
-TEST(BusDelivery, FullReceiveQueueCountsOverflowsAndKeepsOldest) {
+TEST(SimCanDelivery, FullReceiveQueueCountsOverflowsAndKeepsOldest) {
   VirtualBus bus;
   const NodeId a = bus.attach("a");
   NodeSettings small;
@@ -350,7 +351,39 @@ TEST(BusDelivery, FullReceiveQueueCountsOverflowsAndKeepsOldest) {
   EXPECT_EQ(rx.frame.id, 0x100u);
 }
 
-TEST(BusDelivery, FullTransmitQueueRejectsWithoutChange) {
+TEST(SimCanDelivery, AcceptanceFiltersAndOwnFrames) {
+  VirtualBus bus;
+  NodeSettings host_settings;
+  host_settings.receive_own_frames = true;
+  const NodeId host = bus.attach("host", host_settings);
+  NodeSettings joint_settings;
+  // Host frames only (0x000-0x0FF), standard format; and one extended identifier.
+  joint_settings.rx_filters = {RxFilter{0x000, 0x700, false}, RxFilter{0x18DA0001, protocol::kMaxExtendedId, true}};
+  const NodeId j1 = bus.attach("j1", joint_settings);
+  const NodeId j2 = bus.attach("j2", joint_settings);
+  ASSERT_EQ(bus.send(host, classic(0x080, {1})), SendStatus::queued);
+  ASSERT_EQ(bus.send(j1, classic(0x201, {2})), SendStatus::queued);
+  ASSERT_EQ(bus.send(host, classic(0x18DA0001, {3}, true)), SendStatus::queued);
+  ASSERT_EQ(bus.send(host, classic(0x18DA0002, {4}, true)), SendStatus::queued);
+  ASSERT_EQ(bus.send(host, classic(0x080, {5}, true)), SendStatus::queued);  // extended 0x80: filtered out
+  bus.advance_to(2'000'000);
+  std::vector<uint32_t> j2_ids;
+  RxFrame rx;
+  while (bus.receive(j2, rx)) j2_ids.push_back(VirtualBus::id_key(rx.frame));
+  EXPECT_EQ(j2_ids, (std::vector<uint32_t>{0x080, 0x18DA0001u | 0x80000000u}));
+  EXPECT_EQ(bus.rx_pending(j1), 2u);  // the same two; its own 0x201 is not echoed
+  std::vector<NodeId> host_senders;
+  while (bus.receive(host, rx)) host_senders.push_back(rx.sender);
+  // All five frames: four of its own (confirmation) and j1's.
+  EXPECT_EQ(host_senders.size(), 5u);
+  EXPECT_EQ(std::count(host_senders.begin(), host_senders.end(), host), 4);
+  bus.set_rx_filters(j2, {});
+  ASSERT_EQ(bus.send(j1, classic(0x202, {6})), SendStatus::queued);
+  bus.advance_to(3'000'000);
+  EXPECT_EQ(bus.rx_pending(j2), 1u);
+}
+
+TEST(SimCanDelivery, FullTransmitQueueRejectsWithoutChange) {
   VirtualBus bus;
   NodeSettings small;
   small.tx_queue_capacity = 2;
@@ -365,7 +398,7 @@ TEST(BusDelivery, FullTransmitQueueRejectsWithoutChange) {
 
 // --- Statistics ----------------------------------------------------------------------------------
 
-TEST(BusStatisticsTest, LoadOfPeriodicTrafficIsFrameTimeOverPeriod) {
+TEST(SimCanStatistics, LoadOfPeriodicTrafficIsFrameTimeOverPeriod) {
   VirtualBus bus;
   std::vector<NodeId> joints;
   for (int i = 0; i < 7; ++i) joints.push_back(bus.attach("joint" + std::to_string(i)));
@@ -395,7 +428,7 @@ TEST(BusStatisticsTest, LoadOfPeriodicTrafficIsFrameTimeOverPeriod) {
 
 // --- Bad input -----------------------------------------------------------------------------------
 
-TEST(BusBadInput, MalformedFramesAndUnknownNodesAreRejected) {
+TEST(SimCanBadInput, MalformedFramesAndUnknownNodesAreRejected) {
   BusSettings s;
   s.fd = false;
   VirtualBus bus(s);
@@ -412,7 +445,7 @@ TEST(BusBadInput, MalformedFramesAndUnknownNodesAreRejected) {
   EXPECT_EQ(bus.next_event_ns(), kNever);
 }
 
-TEST(BusBadInput, SettingsAndTimeErrorsThrowAndChangeNothing) {
+TEST(SimCanBadInput, SettingsAndTimeErrorsThrowAndChangeNothing) {
   BusSettings zero;
   zero.nominal_bit_s = 0;
   EXPECT_THROW(VirtualBus{zero}, std::invalid_argument);
@@ -440,7 +473,7 @@ TEST(BusBadInput, SettingsAndTimeErrorsThrowAndChangeNothing) {
   EXPECT_THROW(bus.receive(3, rx), std::out_of_range);
 }
 
-TEST(BusBadInput, FullCapacityOfNodes) {
+TEST(SimCanBadInput, FullCapacityOfNodes) {
   VirtualBus bus;
   for (std::size_t i = 0; i < kMaxNodes; ++i) bus.attach("n" + std::to_string(i));
   EXPECT_THROW(bus.attach("one-too-many"), std::invalid_argument);

@@ -42,14 +42,14 @@ std::string line_of(uint64_t t_ns, const CanFrame& f, bool esi = false, CandumpO
   return std::string(buf, n);
 }
 
-TEST(CandumpFormat, ClassicStandardExtendedAndEmpty) {
+TEST(SimCanCandumpFormat, ClassicStandardExtendedAndEmpty) {
   EXPECT_EQ(line_of(1'000'250'999, make(0x123, false, false, false, {0x11, 0x22, 0xAB})),
             "(0000000001.000250) vcan0 123#1122AB\n");
   EXPECT_EQ(line_of(0, make(0x1ABCDE01, true, false, false, {0xDE, 0xAD})), "(0000000000.000000) vcan0 1ABCDE01#DEAD\n");
   EXPECT_EQ(line_of(5, make(0x001, false, false, false, {})), "(0000000000.000000) vcan0 001#\n");
 }
 
-TEST(CandumpFormat, FdFlagsNibble) {
+TEST(SimCanCandumpFormat, FdFlagsNibble) {
   const CanFrame brs = make(0x321, false, true, true, {0xAA, 0xBB});
   const CanFrame plain = make(0x321, false, true, false, {0xAA});
   EXPECT_EQ(line_of(0, brs), "(0000000000.000000) vcan0 321##1AABB\n");
@@ -63,7 +63,7 @@ TEST(CandumpFormat, FdFlagsNibble) {
   EXPECT_EQ(line_of(0, plain, false, newer), "(1700000000.000000) can1 321##4AA\n");
 }
 
-TEST(CandumpFormat, RejectsBadInterfaceAndSmallBuffer) {
+TEST(SimCanCandumpFormat, RejectsBadInterfaceAndSmallBuffer) {
   char buf[16];
   CandumpOptions bad;
   bad.interface_name = "has space";
@@ -192,8 +192,8 @@ void check_python_reader(bool fdf_flag) {
   std::filesystem::remove(sc.path);
 }
 
-TEST(CandumpTools, PythonCanReadsTheLog) { check_python_reader(false); }
-TEST(CandumpTools, PythonCanReadsTheLogWithFdfFlag) { check_python_reader(true); }
+TEST(SimCanCandumpTools, PythonCanReadsTheLog) { check_python_reader(false); }
+TEST(SimCanCandumpTools, PythonCanReadsTheLogWithFdfFlag) { check_python_reader(true); }
 
 // log2asc prints, per frame, relative seconds with 6 decimals, then for classic frames
 // "<channel> <id>[x] Rx d <dlc> <bytes...>" and for FD frames
@@ -262,8 +262,8 @@ void check_log2asc(bool fdf_flag) {
   std::filesystem::remove(sc.path);
 }
 
-TEST(CandumpTools, Log2ascReadsTheLog) { check_log2asc(false); }
-TEST(CandumpTools, Log2ascReadsTheLogWithFdfFlag) { check_log2asc(true); }
+TEST(SimCanCandumpTools, Log2ascReadsTheLog) { check_log2asc(false); }
+TEST(SimCanCandumpTools, Log2ascReadsTheLogWithFdfFlag) { check_log2asc(true); }
 
 }  // namespace
 }  // namespace ltp::sim::can

@@ -69,10 +69,20 @@ struct BusSettings {
   uint64_t seed = 1;                   // fault-injection probabilities
 };
 
+// A receive acceptance filter, as a controller's or a CAN_RAW socket's: the node takes a
+// frame when (frame.id & mask) == (id & mask) and, if `extended` is set, the format matches.
+struct RxFilter {
+  uint32_t id = 0;
+  uint32_t mask = 0;
+  std::optional<bool> extended;
+};
+
 struct NodeSettings {
   std::optional<uint64_t> rx_latency_ns;          // end of frame to the node's receive queue
   std::optional<std::size_t> tx_queue_capacity;   // frames waiting to be sent
   std::optional<std::size_t> rx_queue_capacity;   // frames received and not yet read
+  std::vector<RxFilter> rx_filters;               // empty: every frame; else any that matches
+  bool receive_own_frames = false;  // own frames come back once sent (CAN_RAW_RECV_OWN_MSGS)
 };
 
 enum class SendStatus : uint8_t {
@@ -176,6 +186,9 @@ class VirtualBus {
   NodeId attach(std::string name, NodeSettings settings = {});
   std::size_t node_count() const { return nodes_.size(); }
   const std::string& node_name(NodeId node) const;  // throws std::out_of_range
+  // Replace a node's acceptance filters (empty: accept every frame). Frames already received
+  // or on their way stay.
+  void set_rx_filters(NodeId node, std::vector<RxFilter> filters);
 
   // Queue a frame at the current time. Anything but `queued` leaves all state as it was
   // (except the node's send_rejected counter).
@@ -242,6 +255,8 @@ class VirtualBus {
   struct Node {
     std::string name;
     uint64_t rx_latency_ns = 0;
+    std::vector<RxFilter> filters;
+    bool receive_own = false;
     std::size_t tx_capacity = 0;
     std::vector<TxEntry> tx;  // sorted, highest priority at the back
     std::vector<RxFrame> rx;  // ring buffer
@@ -287,6 +302,7 @@ class VirtualBus {
     RuleCounters counters;
   };
 
+  static bool accepts(const Node& node, const CanFrame& frame);
   Node& node_at(NodeId node);
   const Node& node_at(NodeId node) const;
   uint64_t bits_ns(uint32_t nominal_bits) const;
