@@ -1,4 +1,4 @@
-foreach(part can plant)
+foreach(part can plant coordinator loop scenarios)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)
     add_subdirectory(${part})
   endif()

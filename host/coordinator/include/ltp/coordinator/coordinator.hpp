@@ -1,0 +1,175 @@
+// The host's per-cycle logic, shared by the simulator (ltp-sim) and the daemon (ltpd).
+//
+// Between cycles the caller hands every received frame to receive(); the newest state of each
+// joint wins. Once per host cycle, cycle() does, in order:
+//   1. ages: a joint whose newest state is older than `missing_after_cycles` cycles is missing;
+//      one missing joint puts the whole arm into safe stop (a broadcast mode command) and is
+//      reported in status() until the user re-arms (request_rearm());
+//   2. the arm model at the measured state: cycle_terms() gives M, C^T qd, G and per joint
+//      G_i, M_ii, sum_{j!=i} M_ij qd_j and the observer's model torque;
+//   3. the references of the host mode: passive (q_ref = q, qd_ref = 0: the boards run no PD),
+//      active (the admittance of seed 000 eq. 5 driven by the joints' estimated tau_ext),
+//      hold (the position where hold began), replay (a planned trajectory);
+//   4. the frames to send, in bus priority order: a pending mode command, the Sync with the
+//      cycle's sequence, then the packed reference frames (protocol::encode_references).
+//
+// Joint i of the model (actuated order) is CAN joint number can_node_id; the node ids must be
+// 1..n, each once. Nothing is allocated per cycle: Data, the admittance and every buffer are
+// sized in the constructor.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <stdexcept>
+#include <string>
+
+#include "ltp/host/admittance.hpp"
+#include "ltp/host/dynamics.hpp"
+#include "ltp/host/model.hpp"
+#include "ltp/host/model_loader.hpp"
+#include "ltp/protocol/links.hpp"
+#include "ltp/protocol/messages.hpp"
+#include "ltp/teach/replay.hpp"
+
+namespace ltp::coordinator {
+
+// What the host asks of the arm. Each maps to one joint-module mode (see joint_mode_for()).
+enum class HostMode : uint8_t {
+  off,        // zero current
+  passive,    // passive lead-through: gravity + friction feedforward + dither, no PD
+  active,     // active lead-through: passive + PD on the admittance references
+  hold,       // PD on the position where hold began
+  replay,     // PD on a planned trajectory (set_replay_plan first)
+  safe_stop,  // entered on a missing joint or a joint's fault; left by request_rearm()
+};
+const char* to_string(HostMode mode);
+
+// Protocol mode the joints are commanded into for a host mode.
+protocol::JointMode joint_mode_for(HostMode mode);
+
+class CoordinatorError : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
+
+struct CoordinatorSettings {
+  protocol::Profile profile = protocol::Profile::fd;
+  double cycle_s = 1e-3;          // host period, used by the admittance integration
+  int missing_after_cycles = 20;  // 20 ms at 1 kHz: the boards' watchdog time
+  // Mode commands are repeated every cycle until every joint reports the mode, at most this
+  // many times (a joint may miss one frame; a joint that refuses is reported, not spammed).
+  int mode_command_repeats = 10;
+  // An empty damping vector stands for host::AdmittanceSettings::defaults_for(model).
+  host::AdmittanceSettings admittance;
+};
+
+// Throws CoordinatorError naming the field.
+void validate(const CoordinatorSettings& settings, const host::Model& model);
+
+inline constexpr int kMaxJoints = protocol::kMaxJoints;
+// Frames cycle() may write: one mode command, the Sync, the reference frames.
+inline constexpr std::size_t kMaxFramesPerCycle = 2 + protocol::kClassicReferenceChunks;
+
+struct JointStatus {
+  uint8_t can_node_id = 0;
+  bool seen = false;              // at least one valid state arrived
+  bool missing = false;           // newest state older than missing_after_cycles
+  int cycles_since_state = 0;
+  uint32_t states_received = 0;
+  protocol::JointState state{};   // the newest
+};
+
+struct CoordinatorStatus {
+  HostMode mode = HostMode::off;
+  HostMode requested_mode = HostMode::off;  // differs from mode while joints have not followed
+  uint64_t cycles = 0;
+  uint8_t sequence = 0;           // of the last cycle sent
+  bool safe_stop = false;
+  int missing_joints = 0;         // how many joints are missing now
+  int first_missing_joint = -1;   // model index of the first joint found missing (since rearm)
+  int faulted_joints = 0;         // joints reporting a fault flag
+  int stopped_joints = 0;         // joints reporting safe stop
+  int first_stopped_joint = -1;   // model index of the first joint that stopped by itself
+  bool mode_confirmed = false;    // every joint reports the commanded mode
+  protocol::DecodeErrors decode_errors{};
+  int joint_count = 0;
+  std::array<JointStatus, kMaxJoints> joints{};
+};
+
+class Coordinator {
+ public:
+  // Copies the model. Throws CoordinatorError for bad settings or node ids.
+  Coordinator(const host::LoadedRobot& robot, CoordinatorSettings settings);
+
+  // One received frame; frames meant for the joints are ignored, bad ones counted.
+  void receive(const protocol::CanFrame& frame);
+
+  // One host cycle at time_s; writes the frames to send into out (capacity at least
+  // kMaxFramesPerCycle, else CoordinatorError) and returns how many.
+  std::size_t cycle(double time_s, std::span<protocol::CanFrame> out);
+
+  // Mode changes take effect at the next cycle. Returns false (and changes nothing) when the
+  // mode cannot be entered now: replay without a plan, anything but off while in safe stop.
+  bool request_mode(HostMode mode);
+  // Leaves safe stop (to off) once every joint answers again; sends the joints' rearm command.
+  bool request_rearm();
+  // The plan to follow in replay mode; replay time starts when replay mode is entered.
+  void set_replay_plan(teach::ReplayPlan plan);
+  // Admittance parameters, validated (CoordinatorError) and ramped by the controller.
+  void change_admittance(const host::AdmittanceSettings& settings);
+  // A floating base's coordinates are not measured by the joints; the caller may provide them
+  // (default zero). Size: the model's base coordinates.
+  void set_base_state(const host::VectorX& q_base, const host::VectorX& qd_base);
+
+  const CoordinatorStatus& status() const { return status_; }
+  const host::Model& model() const { return model_; }
+  const host::Data& data() const { return data_; }
+  int joint_count() const { return joint_count_; }
+  // Measured joint state of the last cycle (actuated order), references sent, estimated tau_ext.
+  const host::VectorX& measured_position_rad() const { return q_meas_; }
+  const host::VectorX& measured_velocity_rad_s() const { return qd_meas_; }
+  const host::VectorX& estimated_external_torque_nm() const { return tau_ext_; }
+  const host::VectorX& position_ref_rad() const { return q_ref_; }
+  const host::VectorX& velocity_ref_rad_s() const { return qd_ref_; }
+  const std::array<protocol::JointReference, kMaxJoints>& references() const { return references_; }
+  double replay_time_s() const { return replay_time_s_; }
+  bool replay_finished() const;
+
+ private:
+  void update_ages();
+  void read_states();
+  void enter_mode(HostMode mode, double time_s);
+  void compute_references(double time_s);
+  void fill_references();
+  void queue_mode_command(protocol::ModeCommandKind kind, protocol::JointMode mode);
+
+  host::Model model_;
+  CoordinatorSettings settings_;
+  int joint_count_;
+  std::array<uint8_t, kMaxJoints> node_of_joint_{};  // model index -> CAN joint number
+  protocol::HostLink link_;
+  host::Data data_;
+  host::AdmittanceController admittance_;
+
+  host::VectorX q_full_, qd_full_;      // base coordinates (given) + measured joints
+  host::VectorX q_meas_, qd_meas_, tau_ext_;
+  host::VectorX q_ref_, qd_ref_, q_hold_;
+  host::MatrixX arm_inertia_;           // M (or Hg) of the actuated joints
+  std::array<uint32_t, kMaxJoints> received_at_last_cycle_{};
+  std::array<protocol::JointReference, kMaxJoints> references_{};
+
+  HostMode pending_mode_;
+  bool mode_change_pending_ = false;
+  std::optional<protocol::ModeCommand> mode_command_;
+  int mode_command_left_ = 0;
+  int rearm_grace_cycles_ = 0;
+  std::optional<teach::ReplayPlan> replay_plan_;
+  double replay_start_s_ = 0.0;
+  double replay_time_s_ = 0.0;
+  CoordinatorStatus status_;
+};
+
+}  // namespace ltp::coordinator

@@ -1,0 +1,367 @@
+#include "ltp/coordinator/coordinator.hpp"
+
+#include <cmath>
+#include <string>
+#include <utility>
+
+namespace ltp::coordinator {
+namespace {
+
+std::size_t u(int i) { return static_cast<std::size_t>(i); }
+
+// A wire value from a double: non-finite values become "no value" (the joint rejects the
+// command and keeps its previous one rather than acting on garbage); finite ones saturate in
+// the codec to the signal's range. Q16::min() is the "no value" code, so finite values are
+// kept one step above it.
+fx::Q16 wire(double value) {
+  if (!std::isfinite(value)) return protocol::kNoValue;
+  const fx::Q16 q = fx::Q16::from_double_saturating(value);
+  return q == protocol::kNoValue ? fx::Q16::from_raw(protocol::kNoValue.raw() + 1) : q;
+}
+
+std::string joint_field(int i, const char* field) { return "joint " + std::to_string(i) + ": " + field; }
+
+}  // namespace
+
+const char* to_string(HostMode mode) {
+  switch (mode) {
+    case HostMode::off: return "off";
+    case HostMode::passive: return "passive";
+    case HostMode::active: return "active";
+    case HostMode::hold: return "hold";
+    case HostMode::replay: return "replay";
+    case HostMode::safe_stop: return "safe_stop";
+  }
+  return "?";
+}
+
+protocol::JointMode joint_mode_for(HostMode mode) {
+  switch (mode) {
+    case HostMode::off: return protocol::JointMode::off;
+    case HostMode::passive: return protocol::JointMode::passive_lead_through;
+    case HostMode::active: return protocol::JointMode::active_lead_through;
+    case HostMode::hold: return protocol::JointMode::position_hold;
+    case HostMode::replay: return protocol::JointMode::trajectory_replay;
+    case HostMode::safe_stop: return protocol::JointMode::safe_stop;
+  }
+  return protocol::JointMode::safe_stop;
+}
+
+void validate(const CoordinatorSettings& settings, const host::Model& model) {
+  if (!(settings.cycle_s > 0.0 && settings.cycle_s <= 0.1)) {
+    throw CoordinatorError("coordinator settings: cycle_s must be in (0, 0.1] s, got " +
+                           std::to_string(settings.cycle_s));
+  }
+  if (settings.missing_after_cycles < 1 || settings.missing_after_cycles > 1000) {
+    throw CoordinatorError("coordinator settings: missing_after_cycles must be in 1..1000, got " +
+                           std::to_string(settings.missing_after_cycles));
+  }
+  if (settings.mode_command_repeats < 1 || settings.mode_command_repeats > 1000) {
+    throw CoordinatorError("coordinator settings: mode_command_repeats must be in 1..1000, got " +
+                           std::to_string(settings.mode_command_repeats));
+  }
+  const int n = model.actuated_joints();
+  if (n < 1 || n > kMaxJoints) {
+    throw CoordinatorError("robot '" + model.name + "': " + std::to_string(n) + " actuated joints, the bus carries 1.." +
+                           std::to_string(kMaxJoints));
+  }
+  std::array<bool, kMaxJoints + 1> used{};
+  for (int i = 0; i < n; ++i) {
+    const int id = model.actuated(i).actuator.can_node_id;
+    if (id < 1 || id > n) {
+      throw CoordinatorError("robot '" + model.name + "': " + joint_field(i, "can_node_id") + " is " +
+                             std::to_string(id) + ", must be in 1.." + std::to_string(n));
+    }
+    if (used[u(id)]) {
+      throw CoordinatorError("robot '" + model.name + "': " + joint_field(i, "can_node_id") + " " +
+                             std::to_string(id) + " is used twice");
+    }
+    used[u(id)] = true;
+  }
+}
+
+namespace {
+CoordinatorSettings completed(CoordinatorSettings s, const host::Model& model) {
+  validate(s, model);
+  if (s.admittance.damping_nms_per_rad.size() == 0) s.admittance = host::AdmittanceSettings::defaults_for(model);
+  return s;
+}
+}  // namespace
+
+Coordinator::Coordinator(const host::LoadedRobot& robot, CoordinatorSettings settings)
+    : model_(robot.model),
+      settings_(completed(std::move(settings), robot.model)),
+      joint_count_(model_.actuated_joints()),
+      link_(static_cast<uint8_t>(joint_count_)),
+      data_(model_),
+      admittance_(model_, settings_.admittance),
+      pending_mode_(HostMode::off) {
+  for (int i = 0; i < joint_count_; ++i) {
+    node_of_joint_[u(i)] = static_cast<uint8_t>(model_.actuated(i).actuator.can_node_id);
+  }
+  const int nc = model_.coordinates();
+  q_full_ = host::VectorX::Zero(nc);
+  qd_full_ = host::VectorX::Zero(nc);
+  q_meas_ = host::VectorX::Zero(joint_count_);
+  qd_meas_ = host::VectorX::Zero(joint_count_);
+  tau_ext_ = host::VectorX::Zero(joint_count_);
+  q_ref_ = host::VectorX::Zero(joint_count_);
+  qd_ref_ = host::VectorX::Zero(joint_count_);
+  q_hold_ = host::VectorX::Zero(joint_count_);
+  arm_inertia_ = host::MatrixX::Zero(joint_count_, joint_count_);
+  status_.joint_count = joint_count_;
+  for (int i = 0; i < joint_count_; ++i) status_.joints[u(i)].can_node_id = node_of_joint_[u(i)];
+}
+
+void Coordinator::receive(const protocol::CanFrame& frame) {
+  protocol::HostEvent event = protocol::HostEvent::none;
+  link_.receive(frame, event);
+}
+
+void Coordinator::set_base_state(const host::VectorX& q_base, const host::VectorX& qd_base) {
+  const int nb = model_.base_coordinates;
+  if (q_base.size() != nb || qd_base.size() != nb) {
+    throw CoordinatorError("set_base_state: the model has " + std::to_string(nb) + " base coordinates, got " +
+                           std::to_string(q_base.size()) + " and " + std::to_string(qd_base.size()));
+  }
+  for (int k = 0; k < nb; ++k) {
+    if (!std::isfinite(q_base[k]) || !std::isfinite(qd_base[k])) {
+      throw CoordinatorError("set_base_state: base coordinate " + std::to_string(k) + " is not finite");
+    }
+  }
+  q_full_.head(nb) = q_base;
+  qd_full_.head(nb) = qd_base;
+}
+
+bool Coordinator::request_mode(HostMode mode) {
+  if (mode == HostMode::safe_stop) {
+    pending_mode_ = mode;
+    mode_change_pending_ = true;
+    return true;
+  }
+  if (status_.safe_stop && mode != HostMode::off) return false;
+  if (mode == HostMode::replay && !replay_plan_) return false;
+  pending_mode_ = mode;
+  mode_change_pending_ = true;
+  return true;
+}
+
+bool Coordinator::request_rearm() {
+  if (!status_.safe_stop && status_.mode != HostMode::safe_stop) return false;
+  if (status_.missing_joints > 0) return false;
+  status_.safe_stop = false;
+  status_.first_missing_joint = -1;
+  status_.first_stopped_joint = -1;
+  rearm_grace_cycles_ = settings_.missing_after_cycles;
+  queue_mode_command(protocol::ModeCommandKind::rearm, protocol::JointMode::off);
+  status_.mode = HostMode::off;
+  status_.requested_mode = HostMode::off;
+  mode_change_pending_ = false;
+  return true;
+}
+
+void Coordinator::set_replay_plan(teach::ReplayPlan plan) {
+  if (plan.phases.empty()) throw CoordinatorError("set_replay_plan: the plan has no phases");
+  if (plan.phases.front().joint_count() != joint_count_) {
+    throw CoordinatorError("set_replay_plan: the plan has " + std::to_string(plan.phases.front().joint_count()) +
+                           " joints, the robot " + std::to_string(joint_count_));
+  }
+  replay_plan_ = std::move(plan);
+}
+
+void Coordinator::change_admittance(const host::AdmittanceSettings& settings) {
+  try {
+    admittance_.change_settings(settings);
+  } catch (const std::invalid_argument& e) {
+    throw CoordinatorError(std::string("admittance: ") + e.what());
+  }
+  settings_.admittance = settings;
+}
+
+bool Coordinator::replay_finished() const {
+  return status_.mode == HostMode::replay && replay_plan_ && replay_time_s_ >= replay_plan_->duration_s();
+}
+
+void Coordinator::queue_mode_command(protocol::ModeCommandKind kind, protocol::JointMode mode) {
+  protocol::ModeCommand m;
+  m.joint = 0;
+  m.kind = kind;
+  m.mode = mode;
+  mode_command_ = m;
+  mode_command_left_ = settings_.mode_command_repeats;
+}
+
+void Coordinator::update_ages() {
+  status_.missing_joints = 0;
+  status_.faulted_joints = 0;
+  int stopped = 0;
+  for (int i = 0; i < joint_count_; ++i) {
+    JointStatus& js = status_.joints[u(i)];
+    const uint8_t node = node_of_joint_[u(i)];
+    const uint32_t received = link_.states_received(node);
+    if (received != received_at_last_cycle_[u(i)]) {
+      received_at_last_cycle_[u(i)] = received;
+      js.seen = true;
+      js.cycles_since_state = 0;
+      js.state = link_.state(node);
+    } else if (js.cycles_since_state < 1 << 30) {
+      ++js.cycles_since_state;
+    }
+    js.states_received = received;
+    // A joint never heard from counts as missing once the start-up grace (the same N cycles)
+    // has passed.
+    js.missing = js.cycles_since_state > settings_.missing_after_cycles;
+    if (js.missing) {
+      ++status_.missing_joints;
+      if (status_.first_missing_joint < 0) status_.first_missing_joint = i;
+    }
+    if (js.seen && js.state.fault) ++status_.faulted_joints;
+    if (js.seen && !js.missing && js.state.mode == protocol::JointMode::safe_stop) {
+      ++stopped;
+      if (status_.first_stopped_joint < 0 && rearm_grace_cycles_ == 0 && !status_.safe_stop) status_.first_stopped_joint = i;
+    }
+  }
+  status_.stopped_joints = stopped;
+  if (rearm_grace_cycles_ > 0) --rearm_grace_cycles_;
+}
+
+void Coordinator::read_states() {
+  const int nb = model_.base_coordinates;
+  for (int i = 0; i < joint_count_; ++i) {
+    const protocol::JointState& s = status_.joints[u(i)].state;
+    q_meas_[i] = s.q_rad.to_double();
+    qd_meas_[i] = s.qd_rad_s.to_double();
+    tau_ext_[i] = s.tau_ext_nm.to_double();
+    q_full_[nb + i] = q_meas_[i];
+    qd_full_[nb + i] = qd_meas_[i];
+  }
+}
+
+void Coordinator::enter_mode(HostMode mode, double time_s) {
+  status_.mode = mode;
+  status_.requested_mode = mode;
+  switch (mode) {
+    case HostMode::active:
+      // The references start at the measured state, so switching on moves nothing.
+      admittance_.reset(q_meas_, qd_meas_);
+      break;
+    case HostMode::hold:
+      q_hold_ = q_meas_;
+      break;
+    case HostMode::replay:
+      replay_start_s_ = time_s;
+      replay_time_s_ = 0.0;
+      break;
+    case HostMode::safe_stop:
+      status_.safe_stop = true;
+      break;
+    default:
+      break;
+  }
+  queue_mode_command(protocol::ModeCommandKind::set_mode, joint_mode_for(mode));
+}
+
+void Coordinator::compute_references(double time_s) {
+  const int nb = model_.base_coordinates;
+  switch (status_.mode) {
+    case HostMode::active: {
+      if (nb > 0) {
+        arm_inertia_ = data_.Hg.topLeftCorner(joint_count_, joint_count_);
+      } else {
+        arm_inertia_ = data_.M.topLeftCorner(joint_count_, joint_count_);
+      }
+      admittance_.step(arm_inertia_, tau_ext_, settings_.cycle_s);
+      q_ref_ = admittance_.position_ref_rad();
+      qd_ref_ = admittance_.velocity_ref_rad_s();
+      break;
+    }
+    case HostMode::hold:
+      q_ref_ = q_hold_;
+      qd_ref_.setZero();
+      break;
+    case HostMode::replay: {
+      replay_time_s_ = time_s - replay_start_s_;
+      const teach::TrajectoryPoint p = replay_plan_->sample(replay_time_s_);
+      for (int i = 0; i < joint_count_; ++i) {
+        q_ref_[i] = p.q_rad[u(i)];
+        qd_ref_[i] = p.qd_rad_s[u(i)];
+      }
+      break;
+    }
+    case HostMode::off:
+    case HostMode::passive:
+    case HostMode::safe_stop:
+      // No PD runs in these modes; the reference is the measured position so that a later
+      // switch to a PD mode starts from where the arm is.
+      q_ref_ = q_meas_;
+      qd_ref_.setZero();
+      break;
+  }
+}
+
+void Coordinator::fill_references() {
+  for (int i = 0; i < joint_count_; ++i) {
+    const host::JointCycleTerms& t = data_.cycle[u(i)];
+    protocol::JointReference& r = references_[u(node_of_joint_[u(i)] - 1)];
+    r.q_ref_rad = wire(q_ref_[i]);
+    r.qd_ref_rad_s = wire(qd_ref_[i]);
+    r.gravity_torque_nm = wire(t.gravity_torque_nm);
+    r.model_torque_nm = wire(t.model_torque_nm);
+    r.inertia_kgm2 = wire(t.inertia_kgm2);
+    r.coupled_momentum_nms = wire(t.coupled_momentum_nms);
+  }
+}
+
+std::size_t Coordinator::cycle(double time_s, std::span<protocol::CanFrame> out) {
+  if (out.size() < kMaxFramesPerCycle) {
+    throw CoordinatorError("cycle: the output span holds " + std::to_string(out.size()) + " frames, needs " +
+                           std::to_string(kMaxFramesPerCycle));
+  }
+  update_ages();
+  read_states();
+
+  // A joint that stopped by itself (its watchdog, a limit, a fault) stops the whole arm: the
+  // others must not keep pushing against it. After a rearm the joints get a grace period to
+  // report that they left safe stop.
+  const bool joint_stopped = status_.stopped_joints > 0 && rearm_grace_cycles_ == 0;
+  if ((status_.missing_joints > 0 || joint_stopped) && !status_.safe_stop) {
+    enter_mode(HostMode::safe_stop, time_s);
+  } else if (mode_change_pending_) {
+    enter_mode(pending_mode_, time_s);
+  }
+  mode_change_pending_ = false;
+
+  host::cycle_terms(model_, data_, q_full_, qd_full_);
+  compute_references(time_s);
+  fill_references();
+
+  std::size_t count = 0;
+  // The mode command is repeated until every joint reports the mode (or the repeats run out).
+  bool confirmed = true;
+  const protocol::JointMode wanted = joint_mode_for(status_.mode);
+  for (int i = 0; i < joint_count_; ++i) {
+    confirmed = confirmed && status_.joints[u(i)].seen && status_.joints[u(i)].state.mode == wanted;
+  }
+  status_.mode_confirmed = confirmed;
+  if (mode_command_ && mode_command_left_ > 0) {
+    const bool rearm = mode_command_->kind == protocol::ModeCommandKind::rearm;
+    if (!rearm && confirmed) {
+      mode_command_.reset();
+    } else {
+      out[count++] = protocol::encode(settings_.profile, *mode_command_);
+      if (--mode_command_left_ == 0 || rearm) mode_command_.reset();
+    }
+  }
+  const uint8_t sequence = static_cast<uint8_t>(status_.cycles & 0xFF);
+  protocol::Sync sync;
+  sync.sequence = sequence;
+  out[count++] = protocol::encode(settings_.profile, sync);
+  count += protocol::encode_references(settings_.profile, sequence, references_.data(),
+                                       static_cast<uint8_t>(joint_count_), &out[count]);
+  status_.sequence = sequence;
+  ++status_.cycles;
+  status_.decode_errors = link_.errors();
+  return count;
+}
+
+}  // namespace ltp::coordinator

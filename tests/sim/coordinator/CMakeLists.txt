@@ -1,0 +1,16 @@
+# Tests of the host coordinator (host/coordinator), against the protocol's joint-side decoder.
+ltp_add_gtest(coordinator_test
+  SOURCES coordinator_test.cpp
+  LIBS ltp_coordinator
+  LABELS "sim;coordinator")
+target_compile_definitions(coordinator_test PRIVATE LTP_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
+
+# The no-allocation test: coordinator.cpp compiled again without NDEBUG, against the host
+# library built the same way, so that Eigen's malloc guard (an eigen_assert) is live.
+ltp_add_gtest(coordinator_alloc_test
+  SOURCES alloc_test.cpp ${PROJECT_SOURCE_DIR}/host/coordinator/src/coordinator.cpp
+  LIBS ltp_host_eigen_checked ltp_protocol ltp_teach
+  LABELS "sim;coordinator")
+target_include_directories(coordinator_alloc_test PRIVATE ${PROJECT_SOURCE_DIR}/host/coordinator/include)
+target_compile_options(coordinator_alloc_test PRIVATE -UNDEBUG)
+target_compile_definitions(coordinator_alloc_test PRIVATE LTP_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")

@@ -1,0 +1,280 @@
+// The host coordinator against the protocol's own joint-side decoder (protocol::JointLink):
+// what it sends each cycle, how it reads states, the missing-joint safe stop, mode commands,
+// hold, replay and active references, bad settings, and no Eigen allocation per cycle.
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "ltp/coordinator/coordinator.hpp"
+#include "ltp/host/model_loader.hpp"
+#include "ltp/protocol/links.hpp"
+
+namespace ltp::coordinator {
+namespace {
+
+using protocol::CanFrame;
+
+host::LoadedRobot yumi() { return host::load_robot(std::string(LTP_MODELS_DIR) + "/yumi_arm/yumi_arm.yaml"); }
+
+// Joints as seen from the wire: one JointLink per joint decodes what the host sends, and the
+// test writes the state frames the joints would send.
+struct WireJoints {
+  explicit WireJoints(int n) {
+    for (int j = 1; j <= n; ++j) links.emplace_back(static_cast<uint8_t>(j), protocol::Profile::fd);
+    q.assign(static_cast<std::size_t>(n), 0.0);
+    tau_ext.assign(static_cast<std::size_t>(n), 0.0);
+    modes.assign(static_cast<std::size_t>(n), protocol::JointMode::off);
+  }
+  // Every joint decodes every frame; returns the mode commands seen.
+  std::vector<protocol::ModeCommand> hear(const CanFrame* frames, std::size_t count) {
+    std::vector<protocol::ModeCommand> commands;
+    for (std::size_t k = 0; k < count; ++k) {
+      for (auto& link : links) {
+        protocol::JointEvent event{};
+        EXPECT_EQ(link.receive(frames[k], event), protocol::DecodeStatus::ok);
+        if (event == protocol::JointEvent::mode_command && link.joint() == 1) commands.push_back(link.mode_command());
+      }
+    }
+    return commands;
+  }
+  CanFrame state_frame(int index) const {
+    protocol::JointState s;
+    s.joint = static_cast<uint8_t>(index + 1);
+    s.q_rad = fx::Q16::from_double_saturating(q[static_cast<std::size_t>(index)]);
+    s.tau_ext_nm = fx::Q16::from_double_saturating(tau_ext[static_cast<std::size_t>(index)]);
+    s.mode = modes[static_cast<std::size_t>(index)];
+    return protocol::encode(protocol::Profile::fd, s);
+  }
+  std::vector<protocol::JointLink> links;
+  std::vector<double> q, tau_ext;
+  std::vector<protocol::JointMode> modes;
+};
+
+struct Fixture {
+  Fixture() : robot(yumi()), coordinator(robot, CoordinatorSettings{}), joints(robot.model.actuated_joints()) {}
+  // States of every joint but `skip` (model index), then one cycle; returns the frames.
+  std::size_t step(int skip = -1) {
+    for (int i = 0; i < coordinator.joint_count(); ++i) {
+      if (i != skip) coordinator.receive(joints.state_frame(node(i) - 1));
+    }
+    const std::size_t n = coordinator.cycle(time_s, frames);
+    time_s += 1e-3;
+    commands = joints.hear(frames.data(), n);
+    return n;
+  }
+  int node(int i) const { return robot.model.actuated(i).actuator.can_node_id; }
+  host::LoadedRobot robot;
+  Coordinator coordinator;
+  WireJoints joints;
+  std::array<CanFrame, kMaxFramesPerCycle> frames{};
+  std::vector<protocol::ModeCommand> commands;
+  double time_s = 0.0;
+};
+
+TEST(Coordinator, SendsSyncAndReferencesCarryingTheModelTermsAtTheMeasuredState) {
+  Fixture f;
+  const std::vector<double> q = {0.3, -0.8, 0.2, 0.9, -0.4, 0.6, 0.1};
+  for (int i = 0; i < 7; ++i) f.joints.q[static_cast<std::size_t>(f.node(i) - 1)] = q[static_cast<std::size_t>(i)];
+  f.step();
+  const std::size_t n = f.step();
+  // FD: Sync + two reference parts (5 + 2 joints); no mode command (off is confirmed at once).
+  ASSERT_EQ(n, 3u);
+  EXPECT_EQ(f.frames[0].id, protocol::kIdSync);
+  EXPECT_EQ(f.frames[1].id, protocol::kIdReferenceFdBase);
+  EXPECT_EQ(f.frames[2].id, protocol::kIdReferenceFdBase + 1);
+
+  host::Data data(f.robot.model);
+  host::VectorX qv(7), qdv = host::VectorX::Zero(7);
+  for (int i = 0; i < 7; ++i) qv[i] = fx::Q16::from_double_saturating(q[static_cast<std::size_t>(i)]).to_double();
+  host::cycle_terms(f.robot.model, data, qv, qdv);
+  for (int i = 0; i < 7; ++i) {
+    const protocol::JointLink& link = f.joints.links[static_cast<std::size_t>(f.node(i) - 1)];
+    EXPECT_EQ(link.reference_sequence(), f.coordinator.status().sequence);
+    const protocol::JointReference& r = link.reference();
+    // Wire resolutions: q 2^-16 rad, torques 2^-8 Nm, inertia 2^-10 kg m^2.
+    EXPECT_NEAR(r.q_ref_rad.to_double(), qv[i], 1.0 / 65536) << i;  // off: q_ref = q
+    EXPECT_NEAR(r.qd_ref_rad_s.to_double(), 0.0, 1e-9) << i;
+    EXPECT_NEAR(r.gravity_torque_nm.to_double(), data.cycle[static_cast<std::size_t>(i)].gravity_torque_nm, 1.0 / 256) << i;
+    EXPECT_NEAR(r.model_torque_nm.to_double(), data.cycle[static_cast<std::size_t>(i)].model_torque_nm, 1.0 / 256) << i;
+    EXPECT_NEAR(r.inertia_kgm2.to_double(), data.cycle[static_cast<std::size_t>(i)].inertia_kgm2, 1.0 / 1024) << i;
+  }
+  // Gravity is not trivially zero at this posture: the test compares something.
+  double largest_nm = 0.0;
+  for (int i = 0; i < 7; ++i) largest_nm = std::max(largest_nm, std::abs(data.cycle[static_cast<std::size_t>(i)].gravity_torque_nm));
+  EXPECT_GT(largest_nm, 0.1);
+}
+
+TEST(Coordinator, AJointSilentForMoreThanNCyclesStopsTheArmAndIsReported) {
+  Fixture f;
+  for (int k = 0; k < 5; ++k) f.step();
+  ASSERT_FALSE(f.coordinator.status().safe_stop);
+  const int silent = 3;
+  const int n_cycles = CoordinatorSettings{}.missing_after_cycles;
+  for (int k = 0; k < n_cycles; ++k) {
+    f.step(silent);
+    ASSERT_FALSE(f.coordinator.status().safe_stop) << "after " << k + 1 << " silent cycles";
+  }
+  f.step(silent);  // N + 1 cycles old
+  const CoordinatorStatus& s = f.coordinator.status();
+  EXPECT_TRUE(s.safe_stop);
+  EXPECT_EQ(s.mode, HostMode::safe_stop);
+  EXPECT_EQ(s.missing_joints, 1);
+  EXPECT_EQ(s.first_missing_joint, silent);
+  EXPECT_TRUE(s.joints[silent].missing);
+  ASSERT_EQ(f.commands.size(), 1u);
+  EXPECT_EQ(f.commands[0].joint, 0);  // every joint
+  EXPECT_EQ(f.commands[0].kind, protocol::ModeCommandKind::set_mode);
+  EXPECT_EQ(f.commands[0].mode, protocol::JointMode::safe_stop);
+  // Nothing but off while stopped, and no rearm while the joint is still silent.
+  EXPECT_FALSE(f.coordinator.request_mode(HostMode::active));
+  EXPECT_FALSE(f.coordinator.request_rearm());
+  // It comes back: still stopped until the user re-arms.
+  for (int k = 0; k < 3; ++k) f.step();
+  EXPECT_TRUE(f.coordinator.status().safe_stop);
+  EXPECT_EQ(f.coordinator.status().missing_joints, 0);
+  EXPECT_TRUE(f.coordinator.request_rearm());
+  f.step();
+  ASSERT_EQ(f.commands.size(), 1u);
+  EXPECT_EQ(f.commands[0].kind, protocol::ModeCommandKind::rearm);
+  EXPECT_FALSE(f.coordinator.status().safe_stop);
+  EXPECT_EQ(f.coordinator.status().mode, HostMode::off);
+  EXPECT_TRUE(f.coordinator.request_mode(HostMode::passive));
+}
+
+TEST(Coordinator, AJointThatStopsByItselfStopsTheWholeArm) {
+  Fixture f;
+  f.step();
+  f.joints.modes[4] = protocol::JointMode::safe_stop;  // e.g. its watchdog or a limit
+  f.step();
+  EXPECT_TRUE(f.coordinator.status().safe_stop);
+  EXPECT_EQ(f.coordinator.status().first_stopped_joint, 4);  // node 5 is model joint 4 on the YuMi arm
+}
+
+TEST(Coordinator, ModeCommandIsRepeatedUntilEveryJointReportsTheMode) {
+  Fixture f;
+  f.step();
+  ASSERT_TRUE(f.coordinator.request_mode(HostMode::passive));
+  f.step();
+  ASSERT_EQ(f.commands.size(), 1u);
+  EXPECT_EQ(f.commands[0].mode, protocol::JointMode::passive_lead_through);
+  f.step();
+  EXPECT_EQ(f.commands.size(), 1u);  // no joint has followed yet: repeated
+  EXPECT_FALSE(f.coordinator.status().mode_confirmed);
+  for (auto& m : f.joints.modes) m = protocol::JointMode::passive_lead_through;
+  f.step();
+  EXPECT_TRUE(f.commands.empty());
+  EXPECT_TRUE(f.coordinator.status().mode_confirmed);
+}
+
+TEST(Coordinator, ARefusingJointIsNotSpammedForever) {
+  Fixture f;
+  ASSERT_TRUE(f.coordinator.request_mode(HostMode::hold));
+  int sent = 0;
+  for (int k = 0; k < 50; ++k) {
+    f.step();
+    sent += static_cast<int>(f.commands.size());
+  }
+  EXPECT_EQ(sent, CoordinatorSettings{}.mode_command_repeats);
+  EXPECT_FALSE(f.coordinator.status().mode_confirmed);
+}
+
+TEST(Coordinator, HoldKeepsThePositionWhereHoldBegan) {
+  Fixture f;
+  f.joints.q.assign(7, 0.25);
+  f.step();
+  ASSERT_TRUE(f.coordinator.request_mode(HostMode::hold));
+  f.step();
+  f.joints.q.assign(7, 0.5);  // pushed away
+  f.step();
+  for (int i = 0; i < 7; ++i) {
+    EXPECT_NEAR(f.joints.links[static_cast<std::size_t>(i)].reference().q_ref_rad.to_double(), 0.25, 1e-4);
+  }
+}
+
+TEST(Coordinator, ReplayNeedsAPlanAndFollowsIt) {
+  Fixture f;
+  EXPECT_FALSE(f.coordinator.request_mode(HostMode::replay));
+  std::vector<teach::Waypoint> waypoints(2);
+  waypoints[1].time_s = 1.0;
+  for (int i = 0; i < 7; ++i) waypoints[1].q_rad[static_cast<std::size_t>(i)] = 0.2;
+  teach::JointLimits limits;
+  limits.joint_count = 7;
+  for (int i = 0; i < 7; ++i) {
+    limits.velocity_rad_s[static_cast<std::size_t>(i)] = 1.0;
+    limits.acceleration_rad_s2[static_cast<std::size_t>(i)] = 5.0;
+  }
+  teach::JointArray start{};
+  f.coordinator.set_replay_plan(teach::plan_replay(start, waypoints, limits, {}));
+  f.step();
+  ASSERT_TRUE(f.coordinator.request_mode(HostMode::replay));
+  double last = -1.0;
+  for (int k = 0; k < 1200; ++k) {
+    f.step();
+    const double q_ref = f.coordinator.position_ref_rad()[0];
+    EXPECT_GE(q_ref, last - 1e-12);  // monotone towards the end point
+    last = q_ref;
+  }
+  EXPECT_TRUE(f.coordinator.replay_finished());
+  EXPECT_NEAR(f.joints.links[0].reference().q_ref_rad.to_double(), 0.2, 1e-4);
+}
+
+TEST(Coordinator, ActiveReferencesMoveWithThePush) {
+  Fixture f;
+  f.step();
+  ASSERT_TRUE(f.coordinator.request_mode(HostMode::active));
+  const int pushed = 5;  // a wrist joint, model index
+  f.joints.tau_ext[static_cast<std::size_t>(f.node(pushed) - 1)] = 0.5;
+  for (int k = 0; k < 200; ++k) f.step();
+  const host::VectorX& qd_ref = f.coordinator.velocity_ref_rad_s();
+  EXPECT_GT(qd_ref[pushed], 0.01);
+  EXPECT_GT(f.coordinator.position_ref_rad()[pushed], 0.0);
+  // The reference went out on the wire too.
+  EXPECT_GT(f.joints.links[static_cast<std::size_t>(f.node(pushed) - 1)].reference().qd_ref_rad_s.to_double(), 0.01);
+}
+
+TEST(Coordinator, BadSettingsAndNodeIdsAreNamed) {
+  const host::LoadedRobot robot = yumi();
+  CoordinatorSettings s;
+  s.missing_after_cycles = 0;
+  try {
+    Coordinator c(robot, s);
+    FAIL() << "accepted missing_after_cycles = 0";
+  } catch (const CoordinatorError& e) {
+    EXPECT_NE(std::string(e.what()).find("missing_after_cycles"), std::string::npos) << e.what();
+  }
+  host::LoadedRobot twice = robot;
+  twice.model.joints[2].actuator.can_node_id = 1;
+  try {
+    Coordinator c(twice, CoordinatorSettings{});
+    FAIL() << "accepted a node id used twice";
+  } catch (const CoordinatorError& e) {
+    EXPECT_NE(std::string(e.what()).find("can_node_id"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("twice"), std::string::npos) << e.what();
+  }
+  CoordinatorSettings unstable;
+  unstable.admittance = host::AdmittanceSettings::defaults_for(robot.model);
+  unstable.admittance.inertia_scale = 0.3;
+  EXPECT_THROW(Coordinator(robot, unstable), std::invalid_argument);
+  Coordinator c(robot, CoordinatorSettings{});
+  std::array<CanFrame, 2> small{};
+  EXPECT_THROW(c.cycle(0.0, small), CoordinatorError);
+}
+
+TEST(Coordinator, BadFramesAreCountedAndChangeNothing) {
+  Fixture f;
+  f.joints.q.assign(7, 0.1);
+  f.step();
+  CanFrame bad = f.joints.state_frame(0);
+  bad.length = 3;
+  f.coordinator.receive(bad);
+  f.coordinator.cycle(f.time_s, f.frames);
+  EXPECT_EQ(f.coordinator.status().decode_errors.wrong_length, 1u);
+  EXPECT_NEAR(f.coordinator.measured_position_rad()[0], 0.1, 1e-4);
+}
+
+}  // namespace
+}  // namespace ltp::coordinator
