@@ -8,11 +8,21 @@
 # Options:
 #   LTP_STM32_HSE_HZ   0 (default): SYSCLK from HSI16; else the HSE crystal's frequency in Hz
 #                      (board/stm32g474/target/board_config.hpp checks that 170 MHz is exact)
+#   LTP_STM32_NODE_ID  1 (default): the joint number of a board whose flash holds no valid
+#                      parameter record (one image per joint until the board block can be
+#                      written over the bus)
 #
 # Every object of the image's interrupt paths is compiled with -fcallgraph-info=su, so the
 # host tree's ctest board.stm32g474.stack can compute each path's worst-case stack
 # (board/stm32g474/tools/stack_usage.py).
 set(LTP_STM32_HSE_HZ 0 CACHE STRING "STM32G474 HSE crystal frequency in Hz; 0 runs from HSI16")
+set(LTP_STM32_NODE_ID 1 CACHE STRING "STM32G474 joint number (1..14) used when flash holds no parameter record")
+if(NOT LTP_STM32_NODE_ID MATCHES "^[0-9]+$" OR LTP_STM32_NODE_ID LESS 1 OR LTP_STM32_NODE_ID GREATER 14)
+  message(FATAL_ERROR "LTP_STM32_NODE_ID must be a joint number 1..14, not '${LTP_STM32_NODE_ID}'")
+endif()
+if(NOT LTP_STM32_HSE_HZ MATCHES "^[0-9]+$")
+  message(FATAL_ERROR "LTP_STM32_HSE_HZ must be a frequency in Hz (0: HSI16), not '${LTP_STM32_HSE_HZ}'")
+endif()
 
 set(stm32_dir ${CMAKE_CURRENT_SOURCE_DIR})
 set(stm32_ld ${stm32_dir}/target/stm32g474.ld)
@@ -27,7 +37,8 @@ add_executable(ltp_joint_stm32g474
   ${stm32_dir}/target/main.cpp)
 set_target_properties(ltp_joint_stm32g474 PROPERTIES SUFFIX ".elf")
 target_include_directories(ltp_joint_stm32g474 PRIVATE ${stm32_dir}/target)
-target_compile_definitions(ltp_joint_stm32g474 PRIVATE LTP_STM32_HSE_HZ=${LTP_STM32_HSE_HZ})
+target_compile_definitions(ltp_joint_stm32g474 PRIVATE LTP_STM32_HSE_HZ=${LTP_STM32_HSE_HZ}
+  LTP_STM32_NODE_ID=${LTP_STM32_NODE_ID})
 target_link_libraries(ltp_joint_stm32g474 PRIVATE ltp_stm32g474_logic ltp_node)
 ltp_firmware_rules(ltp_joint_stm32g474)
 # The reset handler calls main(), which ISO C++ reserves to the hosted runtime (-Wpedantic).

@@ -175,3 +175,38 @@ TEST(CanDlc, LengthCodesOfIso11898) {
     EXPECT_EQ(dlc_for_length(length_for_dlc(dlc, true)), dlc);
   }
 }
+
+TEST(FdcanMessageRam, ElementAddressingOfTheFifos) {
+  EXPECT_EQ(fd::element_offset(fd::kRxFifo0Offset, 0), 0x0B0u);
+  EXPECT_EQ(fd::element_offset(fd::kRxFifo0Offset, 2), 0x0B0u + 2 * 72);
+  EXPECT_EQ(fd::element_offset(fd::kRxFifo0Offset, 3), fd::kRxFifo1Offset);  // the next FIFO starts there
+  EXPECT_EQ(fd::element_offset(fd::kTxBufferOffset, 2) + 72, fd::kInstanceBytes);
+  EXPECT_EQ(fd::element_words_for_dlc(0, false), 2u);
+  EXPECT_EQ(fd::element_words_for_dlc(8, false), 4u);
+  EXPECT_EQ(fd::element_words_for_dlc(15, false), 4u);  // classic DLC > 8 is 8 bytes
+  EXPECT_EQ(fd::element_words_for_dlc(9, true), 5u);    // 12 bytes
+  EXPECT_EQ(fd::element_words_for_dlc(15, true), 18u);  // 64 bytes: the whole element
+}
+
+// The driver reads only the words element_words_for_dlc names (and writes only those): a frame
+// decoded from that partial copy, with garbage in the unread words, equals the full decode.
+TEST(FdcanMessageRam, PartialElementAccessCarriesTheWholeFrame) {
+  for (uint8_t length : {0, 1, 3, 5, 8, 12, 16, 20, 24, 32, 48, 64}) {
+    for (const bool fd_format : {false, true}) {
+      if (!fd_format && length > 8) continue;
+      CanFrame f = frame_with_bytes(0x2A5, length, fd_format);
+      f.bit_rate_switch = fd_format;
+      fd::BufferElement full{};
+      ASSERT_EQ(fd::encode_tx_element(f, 7, full), fd::EncodeStatus::kOk);
+      fd::BufferElement partial{};
+      partial.fill(0xA5A5A5A5u);
+      const uint32_t words = fd::element_words_for_dlc(static_cast<uint8_t>((full[1] >> 16) & 0xF), fd_format);
+      for (uint32_t i = 0; i < words; ++i) partial[i] = full[i];
+      const fd::RxElement a = fd::decode_rx_element(full);
+      const fd::RxElement b = fd::decode_rx_element(partial);
+      ASSERT_EQ(a.frame.length, length);
+      ASSERT_EQ(b.frame.length, length);
+      for (uint8_t i = 0; i < length; ++i) ASSERT_EQ(b.frame.data[i], f.data[i]) << int{length};
+    }
+  }
+}

@@ -32,6 +32,13 @@ constexpr bool clock_config_valid() {
 }
 static_assert(clock_config_valid(), "LTP_STM32_HSE_HZ: no exact PLL setting for 170 MHz from this crystal");
 
+// ---- joint number of a board without a parameter record (build option LTP_STM32_NODE_ID).
+#ifndef LTP_STM32_NODE_ID
+#define LTP_STM32_NODE_ID 1
+#endif
+inline constexpr uint8_t kDefaultNodeId = LTP_STM32_NODE_ID;
+static_assert(kDefaultNodeId >= 1 && kDefaultNodeId <= 14, "LTP_STM32_NODE_ID: a joint number 1..14");
+
 // ---- pins (port base, pin number, alternate function) -------------------------------------
 struct Pin {
   uintptr_t port;

@@ -17,20 +17,17 @@ FdcanCounters g_counters;
 fdcan::BusOffRecovery g_recovery;
 uint8_t g_message_marker = 0;
 
-constexpr uint32_t kElementBytes = 4 * fdcan::kBufferElementWords;
-
 volatile uint32_t& ram_word(uint32_t byte_offset) { return hw::reg(f::kMessageRam, byte_offset); }
 
 // Reads the header words and only the data words the DLC says are there (message RAM
 // accesses are 32-bit; a classic frame costs 4 reads instead of 18).
-fdcan::RxElement read_rx_element(uint32_t element_offset) {
+fdcan::RxElement read_rx_element(uint32_t offset) {
   fdcan::BufferElement words{};
-  words[0] = ram_word(element_offset);
-  words[1] = ram_word(element_offset + 4);
+  words[0] = ram_word(offset);
+  words[1] = ram_word(offset + 4);
   const bool fd = (words[1] & fdcan::kWord1Fdf) != 0;
-  const uint8_t length = length_for_dlc(static_cast<uint8_t>((words[1] >> fdcan::kWord1DlcShift) & 0xFu), fd);
-  const uint32_t data_words = (uint32_t{length} + 3) / 4;
-  for (uint32_t i = 0; i < data_words; ++i) words[2 + i] = ram_word(element_offset + 8 + 4 * i);
+  const uint32_t used = fdcan::element_words_for_dlc(static_cast<uint8_t>((words[1] >> fdcan::kWord1DlcShift) & 0xFu), fd);
+  for (uint32_t i = 2; i < used; ++i) words[i] = ram_word(offset + 4 * i);
   return fdcan::decode_rx_element(words);
 }
 
@@ -41,7 +38,7 @@ void drain_fifo(uint32_t status_offset, uint32_t ack_offset, uint32_t fifo_offse
     const uint32_t status = hw::reg(f::kBase, status_offset);
     if ((status & f::kRxf0sFillMask) == 0) return;
     const uint32_t get = (status >> f::kRxf0sGetShift) & 0x3u;
-    const fdcan::RxElement element = read_rx_element(fifo_offset + get * kElementBytes);
+    const fdcan::RxElement element = read_rx_element(fdcan::element_offset(fifo_offset, get));
     hw::reg(f::kBase, ack_offset) = get;  // the element is copied: free it for the hardware
     if (element.remote) {
       ++g_counters.remote_dropped;
@@ -128,8 +125,8 @@ bool fdcan_send(const CanFrame& frame) {
     return false;
   }
   const uint32_t put = (fifo_status >> f::kTxfqsPutShift) & 0x3u;
-  const uint32_t base = fdcan::kTxBufferOffset + put * kElementBytes;
-  const uint32_t words = 2 + (uint32_t{length_for_dlc(dlc_for_length(frame.length), frame.fd)} + 3) / 4;
+  const uint32_t base = fdcan::element_offset(fdcan::kTxBufferOffset, put);
+  const uint32_t words = fdcan::element_words_for_dlc(dlc_for_length(frame.length), frame.fd);
   for (uint32_t i = 0; i < words; ++i) ram_word(base + 4 * i) = element[i];
   hw::reg(f::kBase, f::kTxbar) = 1u << put;
   ++g_counters.transmitted;

@@ -66,6 +66,7 @@ int main() {
 
   // Parameters: the stored record if valid and consistent with this board's clocks.
   g_stored.board = lb::default_board_parameters();
+  g_stored.board.node_id = t::kDefaultNodeId;
   g_stored.joint_block_bytes = 0;
   {
     lb::ParameterStore<t::BoardFlash> store(g_flash, t::parameter_page_a(), t::parameter_page_b(),

@@ -83,6 +83,19 @@ struct RxElement {
 // Decodes an Rx buffer element (the words as read from the message RAM).
 RxElement decode_rx_element(const BufferElement& words);
 
+// ---- FIFO addressing, as the driver uses it --------------------------------------------------
+
+// Byte offset of element `index` (0..2) of a 3-element FIFO or buffer starting at `base`.
+constexpr uint32_t element_offset(uint32_t base, uint32_t index) {
+  return base + index * 4 * kBufferElementWords;
+}
+
+// Words of an element that carry information for a frame of this DLC: the two header words
+// and the data words of the DLC's byte count (the rest of the 18 need not be read or written).
+constexpr uint32_t element_words_for_dlc(uint8_t dlc, bool fd_format) {
+  return 2 + (uint32_t{length_for_dlc(dlc, fd_format)} + 3) / 4;
+}
+
 // ---- acceptance filters -------------------------------------------------------------------
 
 // Filter type, SFT (standard) / EFT (extended).
