@@ -54,6 +54,9 @@ VirtualBus::VirtualBus(BusSettings settings) : settings_(settings), rng_state_(s
   }
   if (settings_.tx_queue_capacity == 0) bad("settings.tx_queue_capacity: must be > 0");
   if (settings_.rx_queue_capacity == 0) bad("settings.rx_queue_capacity: must be > 0");
+  sequence_ns_ = bits_ns(kRecoverySequenceBits);
+  error_frame_ns_ = bits_ns(kErrorFrameBits);
+  suspend_ns_ = bits_ns(kSuspendTransmissionBits);
   nodes_.reserve(kMaxNodes);
   deliveries_.reserve(4 * kMaxNodes);
   records_.reserve(64);
@@ -190,14 +193,13 @@ uint64_t VirtualBus::pending_start_ns() const {
 }
 
 uint64_t VirtualBus::next_recovery_ns(NodeId& which) const {
-  if (in_flight_ || !settings_.auto_bus_off_recovery) return kNever;
-  const uint64_t sequence_ns = bits_ns(kRecoverySequenceBits);
+  if (bus_off_nodes_ == 0 || in_flight_ || !settings_.auto_bus_off_recovery) return kNever;
   uint64_t earliest = kNever;
   for (std::size_t i = 0; i < nodes_.size(); ++i) {
     const Node& n = nodes_[i];
     if (!n.bus_off) continue;
     const uint64_t from = std::max(gap_start_ns_, n.bus_off_since_ns);
-    const uint64_t t = from + uint64_t{kRecoverySequences - n.recovery_sequences} * sequence_ns;
+    const uint64_t t = from + uint64_t{kRecoverySequences - n.recovery_sequences} * sequence_ns_;
     if (t < earliest) {
       earliest = t;
       which = static_cast<NodeId>(i);
@@ -254,13 +256,12 @@ void VirtualBus::advance_to(uint64_t t_ns) {
 }
 
 void VirtualBus::count_recovery_until(uint64_t t_ns) {
-  if (!settings_.auto_bus_off_recovery) return;
-  const uint64_t sequence_ns = bits_ns(kRecoverySequenceBits);
+  if (bus_off_nodes_ == 0 || !settings_.auto_bus_off_recovery) return;
   for (Node& n : nodes_) {
     if (!n.bus_off) continue;
     const uint64_t from = std::max(gap_start_ns_, n.bus_off_since_ns);
     if (t_ns <= from) continue;
-    const uint64_t seen = (t_ns - from) / sequence_ns;
+    const uint64_t seen = (t_ns - from) / sequence_ns_;
     n.recovery_sequences = static_cast<uint32_t>(std::min<uint64_t>(kRecoverySequences, n.recovery_sequences + seen));
   }
 }
@@ -286,7 +287,7 @@ void VirtualBus::start_transmission(uint64_t start_ns) {
 
   Node& sender = nodes_[winner];
   const TxEntry& entry = sender.tx.back();
-  InFlight flight;
+  InFlight& flight = in_flight_.emplace();
   flight.sender = static_cast<NodeId>(winner);
   flight.start_ns = start_ns;
   flight.error_passive = error_state(flight.sender) == ErrorState::error_passive;
@@ -296,12 +297,11 @@ void VirtualBus::start_transmission(uint64_t start_ns) {
   if (flight.corrupt) {
     // Up to and including the ACK delimiter, then the error frame.
     flight.error_ns = start_ns + protocol::frame_duration_ns({bits.nominal_bits - kTailAfterAckBits, bits.data_bits}, rates);
-    flight.end_ns = flight.error_ns + bits_ns(kErrorFrameBits);
+    flight.end_ns = flight.error_ns + error_frame_ns_;
   } else {
     flight.eof_ns = start_ns + protocol::frame_duration_ns({bits.nominal_bits - kIntermissionBits, bits.data_bits}, rates);
     flight.end_ns = start_ns + protocol::frame_duration_ns(bits, rates);
   }
-  in_flight_ = flight;
 }
 
 bool VirtualBus::rule_matches(const FaultRule& rule, const TxEntry& entry, NodeId sender) const {
@@ -361,10 +361,13 @@ uint32_t VirtualBus::allocate_record() {
 }
 
 void VirtualBus::complete_transmission() {
-  const InFlight flight = *in_flight_;
-  in_flight_.reset();
+  const InFlight& flight = *in_flight_;
+  struct ClearOnExit {
+    std::optional<InFlight>& slot;
+    ~ClearOnExit() { slot.reset(); }
+  } clear_on_exit{in_flight_};
   bus_free_ns_ = flight.end_ns;
-  gap_start_ns_ = flight.end_ns - bits_ns(kRecoverySequenceBits);
+  gap_start_ns_ = flight.end_ns - sequence_ns_;
   stats_.busy_ns += flight.end_ns - flight.start_ns;
   Node& sender = nodes_[flight.sender];
 
@@ -392,7 +395,7 @@ void VirtualBus::complete_transmission() {
     if (sender.tec >= kBusOffLimit) {
       enter_bus_off(flight.sender, flight.error_ns);
     } else if (error_state(flight.sender) == ErrorState::error_passive) {
-      sender.not_before_ns = flight.end_ns + bits_ns(kSuspendTransmissionBits);
+      sender.not_before_ns = flight.end_ns + suspend_ns_;
     }
     return;  // the frame stays at the head of the queue: retransmission
   }
@@ -409,7 +412,7 @@ void VirtualBus::complete_transmission() {
   ++ids.frames;
   ids.max_queueing_delay_ns = std::max(ids.max_queueing_delay_ns, queueing_ns);
   if (sender.tec > 0) --sender.tec;
-  if (flight.error_passive) sender.not_before_ns = flight.end_ns + bits_ns(kSuspendTransmissionBits);
+  if (flight.error_passive) sender.not_before_ns = flight.end_ns + suspend_ns_;
 
   BusEvent event;
   event.kind = BusEventKind::frame;
@@ -470,6 +473,7 @@ void VirtualBus::deliver(const Delivery& d) {
 void VirtualBus::enter_bus_off(NodeId node, uint64_t t_ns) {
   Node& n = nodes_[node];
   n.bus_off = true;
+  ++bus_off_nodes_;
   n.bus_off_since_ns = t_ns;
   n.recovery_sequences = 0;
   n.stats.frames_lost_bus_off += n.tx.size();
@@ -485,6 +489,7 @@ void VirtualBus::enter_bus_off(NodeId node, uint64_t t_ns) {
 void VirtualBus::leave_bus_off(NodeId node, uint64_t t_ns) {
   Node& n = nodes_[node];
   n.bus_off = false;
+  --bus_off_nodes_;
   n.tec = 0;
   n.rec = 0;
   n.recovery_sequences = 0;
@@ -505,7 +510,7 @@ void VirtualBus::force_bus_off(NodeId node) {
     f.corrupt = true;
     f.aborted = true;
     f.error_ns = std::max(now_ns_, f.start_ns);
-    f.end_ns = f.error_ns + bits_ns(kErrorFrameBits);
+    f.end_ns = f.error_ns + error_frame_ns_;
   }
   enter_bus_off(node, now_ns_);
 }

@@ -9,12 +9,14 @@
 namespace ltp::sim::can {
 namespace {
 
-// Args: joints, cycle rate (Hz), FD (1) or classic (0).
+// Args: joints, cycle rate (Hz), FD (1) or classic (0), joints filter to host frames (1) or
+// receive everything (0).
 void BM_BusTraffic(benchmark::State& state) {
   testing::TrafficScenario scenario;
   scenario.joints = static_cast<int>(state.range(0));
   scenario.cycle_hz = static_cast<uint32_t>(state.range(1));
   scenario.fd = state.range(2) != 0;
+  scenario.joint_filters = state.range(3) != 0;
   testing::TrafficRunner runner(scenario);
   runner.run_for(10'000'000);
   const uint64_t frames0 = runner.bus.statistics().frames;
@@ -28,7 +30,13 @@ void BM_BusTraffic(benchmark::State& state) {
       benchmark::Counter(static_cast<double>(state.iterations()) * 0.01, benchmark::Counter::kIsRate);
   state.counters["load"] = runner.bus.statistics().load();
 }
-BENCHMARK(BM_BusTraffic)->Args({7, 1000, 1})->Args({14, 500, 1})->Args({7, 250, 0})->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_BusTraffic)
+    ->Args({7, 1000, 1, 0})
+    ->Args({7, 1000, 1, 1})
+    ->Args({14, 500, 1, 0})
+    ->Args({14, 500, 1, 1})
+    ->Args({7, 250, 0, 0})
+    ->Unit(benchmark::kMicrosecond);
 
 // One frame through an otherwise idle two-node bus: send, arbitrate, deliver, receive.
 void BM_OneFrame(benchmark::State& state) {

@@ -4,7 +4,8 @@
 //            64 B with bit-rate switching; every joint sends a 16 B state frame.
 //   classic: per cycle the host sends a sync (8 B) and one 8 B reference frame per joint;
 //            every joint sends an 8 B state frame.
-// Every node drains its receive queue at every step.
+// Every node drains its receive queue at every step. With joint_filters the joints take only
+// the host's frames, as their controllers' acceptance filters would.
 #pragma once
 
 #include <cstdint>
@@ -20,13 +21,16 @@ struct TrafficScenario {
   uint32_t cycle_hz = 1000;
   bool fd = true;
   uint64_t step_ns = 100'000;  // a 10 kHz simulator
+  bool joint_filters = false;  // joints accept only the host's frames (identifiers below 0x200)
 };
 
 class TrafficRunner {
  public:
   explicit TrafficRunner(TrafficScenario scenario, BusSettings settings = {}) : scenario_(scenario), bus(settings) {
     host_ = bus.attach("host");
-    for (int i = 0; i < scenario.joints; ++i) joints_.push_back(bus.attach("joint" + std::to_string(i + 1)));
+    NodeSettings joint;
+    if (scenario.joint_filters) joint.rx_filters = {RxFilter{0x000, 0x600, false}};
+    for (int i = 0; i < scenario.joints; ++i) joints_.push_back(bus.attach("joint" + std::to_string(i + 1), joint));
     period_ns_ = 1'000'000'000ull / scenario.cycle_hz;
   }
 

@@ -327,6 +327,10 @@ class VirtualBus {
   uint64_t rng_state_ = 0;
   std::vector<Node> nodes_;
   std::optional<InFlight> in_flight_;
+  std::size_t bus_off_nodes_ = 0;
+  uint64_t sequence_ns_ = 0;     // kRecoverySequenceBits at the nominal rate
+  uint64_t error_frame_ns_ = 0;  // kErrorFrameBits
+  uint64_t suspend_ns_ = 0;      // kSuspendTransmissionBits
   uint64_t bus_free_ns_ = 0;
   uint64_t gap_start_ns_ = 0;  // start of the current run of recessive bits
   std::vector<Delivery> deliveries_;  // min-heap by (time, seq)
