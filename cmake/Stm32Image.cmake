@@ -70,3 +70,11 @@ foreach(tool openocd stlink)
     USES_TERMINAL
     COMMENT "Flashing ltp_joint_stm32g474 with ${tool}")
 endforeach()
+
+# The control tick's computation (no peripherals) as a QEMU benchmark image: instruction
+# counts on the Cortex-M4 model (board/stm32g474/bench/tick_bench.cpp; ctest
+# board.stm32g474.bench.tick in the host tree).
+add_executable(stm32bench_tick ${stm32_dir}/bench/tick_bench.cpp)
+target_link_libraries(stm32bench_tick PRIVATE ltp_stm32g474_logic ltp_node ltp_fwtest_support)
+ltp_firmware_rules(stm32bench_tick)
+ltp_qemu_image(stm32bench_tick)

@@ -5,6 +5,8 @@
 #   board.stm32g474.stack               worst-case stack of every interrupt path, bounded
 #   board.stm32g474.stack_check_*       the stack check fails when it must (a bound too small,
 #                                       an indirect call it cannot resolve)
+#   board.stm32g474.bench.tick          instructions of the control tick's computation under
+#                                       QEMU, run twice, identical figures
 # The image is also covered by firmware.rules.no_heap_no_exceptions (every *.elf of the tree).
 find_program(LTP_ARM_SIZE arm-none-eabi-size REQUIRED)
 find_program(LTP_ARM_OBJDUMP arm-none-eabi-objdump REQUIRED)
@@ -50,3 +52,17 @@ add_test(NAME board.stm32g474.stack_check_detects_unresolved_indirect_call
 set_tests_properties(board.stm32g474.image_size board.stm32g474.stack
   board.stm32g474.stack_check_detects_exceeded_bound board.stm32g474.stack_check_detects_unresolved_indirect_call
   PROPERTIES LABELS "target;board" TIMEOUT 120)
+
+# The tick benchmark runs under QEMU with the options cmake/LtpTargetTests.cmake defines for
+# every target test; that file is included after tests/board, so the registration is deferred
+# to the end of tests/ where its variables exist.
+function(stm32_register_tick_benchmark)
+  add_test(NAME board.stm32g474.bench.tick
+    COMMAND ${CMAKE_COMMAND}
+      -DQEMU=${LTP_QEMU_ARM} "-DQEMU_ARGS=${LTP_QEMU_ARGS}|-icount|shift=0"
+      -DIMAGE=${CMAKE_BINARY_DIR}/cortex-m4/board/stm32g474/stm32bench_tick.elf
+      -DREPORT=${CMAKE_BINARY_DIR}/bench/stm32g474_tick.txt
+      -P ${CMAKE_SOURCE_DIR}/cmake/RunTargetBenchmark.cmake)
+  set_tests_properties(board.stm32g474.bench.tick PROPERTIES LABELS "target;board;bench" TIMEOUT 300)
+endfunction()
+cmake_language(DEFER DIRECTORY ${CMAKE_SOURCE_DIR}/tests CALL stm32_register_tick_benchmark)

@@ -30,7 +30,13 @@ EncodeStatus encode_tx_element(const CanFrame& frame, uint8_t message_marker, Bu
   out[1] = word1;
   // Little-endian packing: data byte 0 is bits 7:0 of the first data word (RM0440 Table
   // "Tx buffer and FIFO element"). Bytes past `length` up to the DLC's size stay zero (padding).
-  for (uint32_t i = 0; i < frame.length; ++i) {
+  // Whole words first (four bytes, one store), then the last partial word.
+  const uint32_t whole = frame.length / 4u;
+  for (uint32_t w = 0; w < whole; ++w) {
+    const uint8_t* b = frame.data + 4 * w;
+    out[kDataWordsOffset + w] = uint32_t{b[0]} | (uint32_t{b[1]} << 8) | (uint32_t{b[2]} << 16) | (uint32_t{b[3]} << 24);
+  }
+  for (uint32_t i = 4 * whole; i < frame.length; ++i) {
     out[kDataWordsOffset + i / 4] |= uint32_t{frame.data[i]} << (8 * (i % 4));
   }
   return EncodeStatus::kOk;
@@ -47,7 +53,16 @@ RxElement decode_rx_element(const BufferElement& words) {
   element.remote = !frame.fd && (word0 & kWord0Rtr) != 0;
   frame.bit_rate_switch = frame.fd && (word1 & kWord1Brs) != 0;
   frame.length = length_for_dlc(static_cast<uint8_t>((word1 >> kWord1DlcShift) & 0xFu), frame.fd);
-  for (uint32_t i = 0; i < frame.length; ++i) {
+  const uint32_t whole = frame.length / 4u;
+  for (uint32_t w = 0; w < whole; ++w) {
+    const uint32_t v = words[kDataWordsOffset + w];
+    uint8_t* b = frame.data + 4 * w;
+    b[0] = static_cast<uint8_t>(v);
+    b[1] = static_cast<uint8_t>(v >> 8);
+    b[2] = static_cast<uint8_t>(v >> 16);
+    b[3] = static_cast<uint8_t>(v >> 24);
+  }
+  for (uint32_t i = 4 * whole; i < frame.length; ++i) {
     frame.data[i] = static_cast<uint8_t>(words[kDataWordsOffset + i / 4] >> (8 * (i % 4)));
   }
   element.timestamp = static_cast<uint16_t>(word1 & kRxWord1TimestampMask);
