@@ -55,7 +55,10 @@ inline constexpr Pin kEncoderCs{hw::gpio::kPortA, 4, 0};    // AS5047P CSn, GPIO
 inline constexpr Pin kCurrentSense{hw::gpio::kPortA, 0, 0}; // ADC1_IN1, analog
 inline constexpr uint32_t kCurrentSenseChannel = 1;
 inline constexpr Pin kHealthy{hw::gpio::kPortB, 5, 0};      // fault output: high = healthy
-inline constexpr Pin kBridgeEnable{hw::gpio::kPortB, 4, 0}; // gate driver enable: held low
+// Gate driver enable, held low. PB14 is analog (floating) from reset until main() drives it,
+// so an external pull-down keeps the bridge off through reset; not PB4, whose reset function
+// (NJTRST) has an internal pull-up.
+inline constexpr Pin kBridgeEnable{hw::gpio::kPortB, 14, 0};
 
 // ---- interrupt priorities (4 bits implemented, 0 highest) --------------------------------
 // The CAN receive interrupt preempts the control tick: it only copies at most six message RAM

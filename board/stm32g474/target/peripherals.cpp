@@ -79,7 +79,10 @@ void adc_init() {
   hw::reg(hw::rcc::kBase, hw::rcc::kAhb2enr) |= hw::rcc::kAhb2Adc12 | hw::rcc::kAhb2GpioA;
   hw::read_back(hw::rcc::kBase, hw::rcc::kAhb2enr);
   gpio_mode(kCurrentSense, hw::gpio::kModeAnalog);
-  // Synchronous clock HCLK / 4 = 42.5 MHz (CKMODE = 11; the ADC takes up to 60 MHz).
+  // Kernel clock selection SYSCLK (CCIPR ADC12SEL = 10), and the conversion clock synchronous
+  // from HCLK / 4 = 42.5 MHz (CKMODE = 11; the ADC takes up to 60 MHz).
+  auto& ccipr = hw::reg(hw::rcc::kBase, hw::rcc::kCcipr);
+  ccipr = (ccipr & ~(0x3u << hw::rcc::kCciprAdc12SelShift)) | (hw::rcc::kAdc12SelSysclk << hw::rcc::kCciprAdc12SelShift);
   hw::reg(hw::adc1::kCommon, hw::adc1::kCommonCcr) = 0x3u << hw::adc1::kCcrCkmodeShift;
   auto& cr = hw::reg(hw::adc1::kBase, hw::adc1::kCr);
   cr &= ~hw::adc1::kCrDeeppwd;
@@ -93,7 +96,7 @@ void adc_init() {
   for (uint32_t i = 0; i < 1'000'000 && (hw::reg(hw::adc1::kBase, hw::adc1::kIsr) & hw::adc1::kIsrAdrdy) == 0; ++i) {
   }
   // One conversion of the current channel; overrun keeps the newest sample.
-  hw::reg(hw::adc1::kBase, hw::adc1::kCfgr) = hw::adc1::kCfgrOvrmod;
+  hw::reg(hw::adc1::kBase, hw::adc1::kCfgr) |= hw::adc1::kCfgrOvrmod;  // other fields: reset values
   hw::reg(hw::adc1::kBase, hw::adc1::kSqr1) = kCurrentSenseChannel << hw::adc1::kSqr1Sq1Shift;
   // Channel 1 sampling time 12.5 ADC clocks (SMP1 = 010, bits 5:3): 0.3 us, enough for the
   // low-impedance output of a current-sense amplifier.
@@ -140,7 +143,6 @@ void watchdog_refresh() { hw::reg(hw::iwdg::kBase, hw::iwdg::kKr) = hw::iwdg::kK
 
 namespace {
 
-constexpr uint32_t kAcrIcrst = 1u << 11;
 constexpr uint32_t kAcrDcrst = 1u << 12;
 constexpr uint32_t kFlashPolls = 10'000'000;  // page erase: 22 ms typical, 40 ms max at 170 MHz
 
@@ -196,7 +198,6 @@ bool BoardFlash::erase_page(uint32_t page_address) {
   acr |= kAcrDcrst;
   acr &= ~kAcrDcrst;
   acr |= hw::flash::kAcrDcen;
-  (void)kAcrIcrst;
   flash_lock();
   return ok;
 }
