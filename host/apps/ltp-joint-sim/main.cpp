@@ -1,0 +1,212 @@
+// ltp-joint-sim: the simulated arm (sim/loop SimulatedArm: the plant and the real firmware,
+// one JointNode per joint) as a separate process on a SocketCAN interface, so that ltpd talks
+// to it over the kernel's CAN stack exactly as to boards (docs/daemon.md).
+//
+//   ltp-joint-sim --robot FILE --plant FILE --interface IF [--classic] [--initial Q1,..,Qn]
+//                 [--hand-delay S] [--silence JOINT:FROM_S:UNTIL_S] [--duration S]
+//                 [--tick-rate HZ]
+//
+// Time: the arm's time follows CLOCK_MONOTONIC from the start. Every 250 us (a board tick at
+// 4 kHz) the process hands the frames received since the last pass to every joint, advances the
+// arm to the present, and sends the frames the joints queued. If the simulation cannot keep up
+// with the clock (a slow machine), it runs as fast as it can and reports the largest lag.
+//
+// The operator's hand is the plant config's `hand:`; --hand-delay shifts its script later (so
+// a test can start the daemon first). --silence makes one joint stop sending in a time window
+// (a joint that stops answering, then comes back).
+//
+// Exit: 0 after --duration or SIGTERM/SIGINT, printing the final true joint positions as
+// "final_q_rad q1 ... qn"; 1 when it cannot start (the message says why); 2 bad usage.
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <ctime>
+#include <exception>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "ltp/can/socketcan_port.hpp"
+#include "ltp/host/model_loader.hpp"
+#include "ltp/protocol/messages.hpp"
+#include "ltp/sim/loop/simulated_arm.hpp"
+#include "ltp/sim/plant/plant_config.hpp"
+
+namespace {
+
+volatile std::sig_atomic_t g_stop = 0;
+void on_signal(int) { g_stop = 1; }
+
+int64_t now_ns() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
+}
+
+void sleep_until_ns(int64_t t) {
+  timespec ts{static_cast<time_t>(t / 1000000000), static_cast<long>(t % 1000000000)};
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) != 0) {
+  }
+}
+
+[[noreturn]] void bad_usage(const std::string& why) {
+  std::fprintf(stderr,
+               "ltp-joint-sim: %s\n"
+               "usage: ltp-joint-sim --robot FILE --plant FILE --interface IF [--classic] [--initial Q1,..,Qn]\n"
+               "                     [--hand-delay S] [--silence JOINT:FROM_S:UNTIL_S] [--duration S] [--tick-rate HZ]\n",
+               why.c_str());
+  std::exit(2);
+}
+
+double to_number(const std::string& s, const char* what) {
+  char* end = nullptr;
+  const double v = std::strtod(s.c_str(), &end);
+  if (s.empty() || *end != '\0') bad_usage(std::string(what) + ": '" + s + "' is not a number");
+  return v;
+}
+
+std::vector<double> split_numbers(const std::string& s, char sep, const char* what) {
+  std::vector<double> out;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, sep)) out.push_back(to_number(item, what));
+  return out;
+}
+
+struct Silence {
+  int joint = -1;  // model index
+  double from_s = 0, until_s = 0;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string robot_path, plant_path, interface, initial;
+  bool classic = false;
+  double hand_delay_s = 0, duration_s = 0, tick_rate_hz = 4000;
+  std::vector<Silence> silences;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc) bad_usage(a + " wants a value");
+      return argv[++i];
+    };
+    if (a == "--robot") robot_path = value();
+    else if (a == "--plant") plant_path = value();
+    else if (a == "--interface") interface = value();
+    else if (a == "--classic") classic = true;
+    else if (a == "--initial") initial = value();
+    else if (a == "--hand-delay") hand_delay_s = to_number(value(), "--hand-delay");
+    else if (a == "--duration") duration_s = to_number(value(), "--duration");
+    else if (a == "--tick-rate") tick_rate_hz = to_number(value(), "--tick-rate");
+    else if (a == "--silence") {
+      const auto v = split_numbers(value(), ':', "--silence");
+      if (v.size() != 3 || v[0] < 1 || v[2] <= v[1]) bad_usage("--silence wants JOINT:FROM_S:UNTIL_S (joint from 1)");
+      silences.push_back({static_cast<int>(v[0]) - 1, v[1], v[2]});
+    } else if (a == "--help" || a == "-h") {
+      bad_usage("help");
+    } else {
+      bad_usage("unknown option '" + a + "'");
+    }
+  }
+  if (robot_path.empty() || plant_path.empty() || interface.empty()) bad_usage("--robot, --plant and --interface are required");
+  if (hand_delay_s < 0 || duration_s < 0 || tick_rate_hz < 100 || tick_rate_hz > 40000) bad_usage("a time or rate is out of range");
+
+  try {
+    const ltp::host::LoadedRobot robot = ltp::host::load_robot(robot_path);
+    ltp::sim::PlantParameters plant = ltp::sim::load_plant_config(plant_path);
+    if (plant.hand) {
+      for (auto& w : plant.hand->waypoints) w.time_s += hand_delay_s;
+    }
+    const int n = robot.model.coordinates();
+    Eigen::VectorXd q0 = Eigen::VectorXd::Zero(n);
+    if (!initial.empty()) {
+      const auto v = split_numbers(initial, ',', "--initial");
+      if (static_cast<int>(v.size()) != robot.model.actuated_joints()) {
+        bad_usage("--initial has " + std::to_string(v.size()) + " values, the robot " +
+                  std::to_string(robot.model.actuated_joints()) + " joints");
+      }
+      for (std::size_t j = 0; j < v.size(); ++j) q0[robot.model.base_coordinates + static_cast<int>(j)] = v[j];
+    }
+    for (const auto& s : silences) {
+      if (s.joint >= robot.model.actuated_joints()) bad_usage("--silence: no joint " + std::to_string(s.joint + 1));
+    }
+    ltp::sim::SimulatedArmSettings settings;
+    settings.profile = classic ? ltp::protocol::Profile::classic : ltp::protocol::Profile::fd;
+    settings.board.tick_rate_hz = static_cast<uint32_t>(tick_rate_hz);
+    ltp::sim::SimulatedArm arm(robot.model, plant, q0, settings);
+
+    ltp::can::PortOptions po;
+    po.fd = !classic;
+    ltp::can::SocketCanPort port(interface, po);
+    // What a joint decodes: emergency stop, mode commands, sync, references, parameter requests.
+    const ltp::can::IdFilter filters[] = {
+        {ltp::protocol::kIdEmergencyStop, 0x7FF},
+        {ltp::protocol::kIdModeCommand, 0x7FF},
+        {ltp::protocol::kIdSync, 0x7FF},
+        {ltp::protocol::kIdReferenceFdBase, 0x7C0},
+        {ltp::protocol::kIdParameterRequestBase, 0x7F0},
+    };
+    port.set_filters(filters);
+
+    std::signal(SIGTERM, on_signal);
+    std::signal(SIGINT, on_signal);
+    std::fprintf(stderr, "ltp-joint-sim: %s, %d joints on %s (%s), boards at %.0f Hz, plant step %.0f us\n",
+                 robot.model.name.c_str(), robot.model.actuated_joints(), interface.c_str(), classic ? "classic" : "fd",
+                 tick_rate_hz, plant.step_s * 1e6);
+    std::fflush(stderr);
+
+    const int64_t pass_ns = 250000;
+    const int64_t start = now_ns();
+    int64_t next = start;
+    int64_t max_lag_ns = 0;
+    uint64_t rx = 0, tx = 0, tx_full = 0, silenced = 0;
+    ltp::protocol::CanFrame frame;
+    ltp::sim::TimedFrame out;
+    while (!g_stop) {
+      const int64_t wall = now_ns() - start;
+      if (duration_s > 0 && static_cast<double>(wall) * 1e-9 >= duration_s) break;
+      while (port.receive(frame)) {
+        arm.deliver(frame);
+        ++rx;
+      }
+      const auto target = static_cast<uint64_t>(wall);
+      if (target > arm.now_ns()) arm.advance_to(target);
+      const double t_s = static_cast<double>(arm.now_ns()) * 1e-9;
+      while (arm.next_transmit(out)) {
+        bool quiet = false;
+        for (const auto& s : silences) quiet = quiet || (out.joint == s.joint && t_s >= s.from_s && t_s < s.until_s);
+        if (quiet) {
+          ++silenced;
+          continue;
+        }
+        if (port.send(out.frame)) ++tx;
+        else ++tx_full;
+      }
+      const int64_t after = now_ns() - start;
+      max_lag_ns = std::max<int64_t>(max_lag_ns, after - static_cast<int64_t>(arm.now_ns()) - pass_ns);
+      next += pass_ns;
+      if (next < now_ns()) next = now_ns();  // behind: run on at once, do not bank the time
+      sleep_until_ns(next);
+    }
+    const double wall_s = static_cast<double>(now_ns() - start) * 1e-9;
+    std::fprintf(stderr,
+                 "ltp-joint-sim: ran %.3f s of arm time in %.3f s; max lag %.3f ms; frames rx %llu tx %llu "
+                 "tx_queue_full %llu silenced %llu\n",
+                 static_cast<double>(arm.now_ns()) * 1e-9, wall_s, static_cast<double>(max_lag_ns) * 1e-6,
+                 static_cast<unsigned long long>(rx), static_cast<unsigned long long>(tx),
+                 static_cast<unsigned long long>(tx_full), static_cast<unsigned long long>(silenced));
+    std::printf("final_q_rad");
+    const Eigen::VectorXd& q = arm.plant().position();
+    for (int j = robot.model.base_coordinates; j < n; ++j) std::printf(" %.6f", q[j]);
+    std::printf("\n");
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "ltp-joint-sim: %s\n", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,144 @@
+// The `ltp` commands that talk to a running ltpd over its control socket (docs/daemon.md):
+//   status, mode, rearm, admittance, teach, save, list, replay, stop, export, shutdown.
+// Each takes `--socket PATH` (default: $LTPD_SOCKET, $XDG_RUNTIME_DIR/ltpd.sock or
+// /tmp/ltpd-<uid>.sock). Arguments are checked here first (exit 2 with the usage), then the
+// daemon decides. Exit statuses: 0 done, 1 refused or failed (the daemon says why),
+// 2 bad usage, 3 ltpd not running or not answering.
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "ltp/command.hpp"
+#include "ltp/daemon/control_socket.hpp"
+
+namespace {
+
+constexpr int kExitNoDaemon = 3;
+
+struct Parsed {
+  std::string socket;
+  std::vector<std::string> words;
+};
+
+// Takes --socket out of the arguments; false on a --socket without a path.
+bool take_socket(ltp::cli::Args args, Parsed& p) {
+  p.socket = ltp::daemon::default_socket_path();
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    if (args[i] == "--socket") {
+      if (i + 1 >= args.size()) return false;
+      p.socket = std::string(args[++i]);
+    } else {
+      p.words.emplace_back(args[i]);
+    }
+  }
+  return true;
+}
+
+bool wants_help(ltp::cli::Args args) {
+  for (auto a : args) {
+    if (a == "--help" || a == "-h") return true;
+  }
+  return false;
+}
+
+int usage(const char* text) {
+  std::fprintf(stderr, "usage: ltp %s [--socket PATH]\n", text);
+  return ltp::cli::kExitUsage;
+}
+
+int send_request(const std::string& socket, const std::string& line) {
+  try {
+    const ltp::daemon::ControlReply r = ltp::daemon::control_request(socket, line);
+    for (const auto& d : r.data_lines) std::printf("%s\n", d.c_str());
+    if (r.ok) {
+      if (!r.text.empty()) std::printf("%s\n", r.text.c_str());
+      return ltp::cli::kExitOk;
+    }
+    std::fprintf(stderr, "ltp: %s\n", r.text.c_str());
+    return r.kind == "usage" ? ltp::cli::kExitUsage : ltp::cli::kExitFailure;
+  } catch (const ltp::daemon::ControlError& e) {
+    std::fprintf(stderr, "ltp: %s\n", e.what());
+    return kExitNoDaemon;
+  }
+}
+
+std::string join(const std::string& head, const std::vector<std::string>& words) {
+  std::string line = head;
+  for (const auto& w : words) line += " " + w;
+  return line;
+}
+
+// A command whose words are checked by `ok(words)` and sent as "<name> words...".
+template <typename Check>
+int simple(ltp::cli::Args args, const char* name, const char* usage_text, Check ok) {
+  Parsed p;
+  if (wants_help(args) || !take_socket(args, p) || !ok(p.words)) return usage(usage_text);
+  for (const auto& w : p.words) {
+    if (w.find_first_of(" \t\n") != std::string::npos) return usage(usage_text);
+  }
+  return send_request(p.socket, join(name, p.words));
+}
+
+int run_status(ltp::cli::Args a) {
+  return simple(a, "status", "status", [](const auto& w) { return w.empty(); });
+}
+int run_mode(ltp::cli::Args a) {
+  return simple(a, "mode", "mode passive|active|hold|off", [](const auto& w) {
+    return w.size() == 1 && (w[0] == "passive" || w[0] == "active" || w[0] == "hold" || w[0] == "off");
+  });
+}
+int run_rearm(ltp::cli::Args a) {
+  return simple(a, "rearm", "rearm", [](const auto& w) { return w.empty(); });
+}
+int run_admittance(ltp::cli::Args a) {
+  return simple(a, "admittance", "admittance [NAME VALUE]...", [](const auto& w) { return w.size() % 2 == 0; });
+}
+int run_teach(ltp::cli::Args a) {
+  return simple(a, "teach", "teach start|stop",
+                [](const auto& w) { return w.size() == 1 && (w[0] == "start" || w[0] == "stop"); });
+}
+int run_save(ltp::cli::Args a) {
+  return simple(a, "save", "save NAME", [](const auto& w) { return w.size() == 1; });
+}
+int run_list(ltp::cli::Args a) {
+  return simple(a, "list", "list", [](const auto& w) { return w.empty(); });
+}
+int run_replay(ltp::cli::Args a) {
+  return simple(a, "replay", "replay NAME [--speed F] [--approach]", [](const auto& w) { return !w.empty(); });
+}
+int run_stop(ltp::cli::Args a) {
+  return simple(a, "stop", "stop", [](const auto& w) { return w.empty(); });
+}
+int run_shutdown(ltp::cli::Args a) {
+  return simple(a, "shutdown", "shutdown", [](const auto& w) { return w.empty(); });
+}
+
+int run_export(ltp::cli::Args args) {
+  Parsed p;
+  const char* text = "export NAME CSV_PATH";
+  if (wants_help(args) || !take_socket(args, p) || p.words.size() != 2) return usage(text);
+  // The daemon writes the file: give it an absolute path (it does not share our working folder).
+  std::error_code ec;
+  const std::filesystem::path csv = std::filesystem::absolute(p.words[1], ec);
+  if (ec || csv.string().find_first_of(" \t\n") != std::string::npos) {
+    std::fprintf(stderr, "ltp: export: the CSV path must not contain spaces\n");
+    return ltp::cli::kExitUsage;
+  }
+  return send_request(p.socket, "export " + p.words[0] + " " + csv.string());
+}
+
+}  // namespace
+
+static const ltp::cli::Registration kStatus{"status", "ltpd: arm, joints, teach, cycle timing", run_status};
+static const ltp::cli::Registration kMode{"mode", "ltpd: passive | active | hold | off", run_mode};
+static const ltp::cli::Registration kRearm{"rearm", "ltpd: leave safe stop once every joint answers", run_rearm};
+static const ltp::cli::Registration kAdmittance{"admittance", "ltpd: show or set admittance parameters", run_admittance};
+static const ltp::cli::Registration kTeach{"teach", "ltpd: start | stop recording a demonstration", run_teach};
+static const ltp::cli::Registration kSave{"save", "ltpd: keep the last recording as NAME", run_save};
+static const ltp::cli::Registration kList{"list", "ltpd: the saved demonstrations", run_list};
+static const ltp::cli::Registration kReplay{"replay", "ltpd: replay NAME [--speed F] [--approach]", run_replay};
+static const ltp::cli::Registration kStop{"stop", "ltpd: stop recording or replay, hold position", run_stop};
+static const ltp::cli::Registration kExport{"export", "ltpd: export NAME CSV_PATH", run_export};
+static const ltp::cli::Registration kShutdown{"shutdown", "ltpd: stop the daemon", run_shutdown};

@@ -1,0 +1,75 @@
+// What the daemon needs of the host's per-cycle logic. The daemon's own code (cycle, control
+// requests, teach and replay) is written against this interface; coordinator_arm.hpp adapts
+// the project's Coordinator (host/coordinator) to it, the only implementation ltpd uses. Tests
+// of the daemon's own logic may substitute a stand-in.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "ltp/protocol/frame.hpp"
+#include "ltp/protocol/messages.hpp"
+#include "ltp/teach/demonstration.hpp"
+#include "ltp/teach/replay.hpp"
+
+namespace ltp::daemon {
+
+enum class ArmMode : uint8_t { off, passive, active, hold, replay, safe_stop };
+const char* to_string(ArmMode mode);
+
+inline constexpr std::size_t kMaxFramesPerCycle = 24;
+
+struct JointView {
+  uint8_t can_node_id = 0;
+  bool seen = false;      // a valid state arrived at least once
+  bool missing = false;   // it stopped answering
+  double q_rad = 0, qd_rad_s = 0, tau_ext_nm = 0;
+  protocol::JointMode mode = protocol::JointMode::off;
+  bool fault = false;
+  uint32_t states_received = 0;
+};
+
+// The arm as the last cycle saw it. Plain fixed-size data: taken every cycle for the recording.
+struct ArmView {
+  int joint_count = 0;
+  ArmMode mode = ArmMode::off;
+  ArmMode requested_mode = ArmMode::off;
+  bool mode_confirmed = false;
+  bool safe_stop = false;
+  int first_missing_joint = -1;  // model index, since the last rearm
+  int first_stopped_joint = -1;  // model index of a joint that stopped by itself
+  int missing_joints = 0;
+  std::array<JointView, teach::kMaxJoints> joints{};
+  teach::Wrench wrench{};
+  bool wrench_valid = false;     // false: the wrench is not estimated (recorded as zeros)
+  double replay_time_s = 0, replay_duration_s = 0;
+  bool replay_finished = false;
+  uint64_t decode_errors = 0;
+};
+
+class ArmControl {
+ public:
+  virtual ~ArmControl() = default;
+  virtual int joint_count() const = 0;
+  virtual std::string robot_name() const = 0;
+  virtual teach::JointLimits limits() const = 0;
+  virtual void receive(const protocol::CanFrame& frame) = 0;
+  // Writes at most kMaxFramesPerCycle frames.
+  virtual std::size_t cycle(double time_s, std::span<protocol::CanFrame> out) = 0;
+  // Each returns "" when accepted, else why not (nothing changed).
+  virtual std::string request_mode(ArmMode mode) = 0;
+  virtual std::string request_rearm() = 0;
+  virtual std::string start_replay(teach::ReplayPlan plan) = 0;
+  // Parameters of the active lead-through admittance, by name.
+  virtual std::vector<std::pair<std::string, double>> admittance() const = 0;
+  // All of the changes or none: "" when applied, else why not (an unknown name, a bad value).
+  virtual std::string set_admittance(const std::vector<std::pair<std::string, double>>& changes) = 0;
+  virtual const ArmView& view() const = 0;
+};
+
+}  // namespace ltp::daemon

@@ -1,0 +1,86 @@
+// The daemon's control interface: a Unix domain stream socket (a path in the file system, no
+// network listener), carrying a line-based protocol:
+//
+//   request:  one line of words separated by spaces, e.g. "replay pick --speed 0.5\n"
+//   response: zero or more data lines, then exactly one final line,
+//             "ok" or "ok <text>"              the request was carried out
+//             "error <kind> <message>"         kind: usage | refused | failed
+//   (a data line never starts with "ok" or "error ": the server indents data lines that would)
+//
+// The server side is polled from the daemon's cycle (never blocks): it accepts clients, reads
+// what they sent, hands complete lines to the handler and writes the responses as the socket
+// takes them. A request line longer than kMaxLineBytes is answered with an error and the client
+// dropped. The client side (the `ltp` tool) connects, sends one request and reads the response
+// with a timeout.
+#pragma once
+
+#include <cstddef>
+#include <functional>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace ltp::daemon {
+
+struct ControlError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+inline constexpr std::size_t kMaxLineBytes = 4096;
+
+// The path both sides use when none is given: $LTPD_SOCKET, else $XDG_RUNTIME_DIR/ltpd.sock,
+// else /tmp/ltpd-<uid>.sock.
+std::string default_socket_path();
+
+// Builds responses in the protocol's form.
+std::string response_ok(std::string_view data_lines = {}, std::string_view text = {});
+std::string response_error(std::string_view kind, std::string_view message);
+
+class ControlServer {
+ public:
+  using Handler = std::function<std::string(std::string_view request_line)>;
+
+  // Creates and listens on `path` (mode 0660). A stale socket file (nobody answers on it) is
+  // replaced; a live one (another daemon) is not: throws ControlError saying so.
+  explicit ControlServer(const std::string& path);
+  ~ControlServer();  // closes every connection and removes the socket file
+  ControlServer(const ControlServer&) = delete;
+  ControlServer& operator=(const ControlServer&) = delete;
+
+  // Accepts, reads, answers; returns the number of requests handled. Never blocks.
+  int poll(const Handler& handler);
+
+  const std::string& path() const { return path_; }
+  std::size_t clients() const { return clients_.size(); }
+
+ private:
+  struct Client {
+    int fd = -1;
+    std::string in;
+    std::string out;
+    bool closing = false;  // drop once `out` is written
+  };
+  void flush(Client& c);
+
+  std::string path_;
+  int listen_fd_ = -1;
+  std::vector<Client> clients_;
+};
+
+struct ControlReply {
+  std::vector<std::string> data_lines;
+  bool ok = false;
+  std::string kind;  // "" for ok; usage | refused | failed
+  std::string text;  // ok's text or the error message
+};
+
+// Sends one request and waits up to timeout_ms for the complete response. Throws ControlError
+// when the daemon cannot be reached ("ltpd is not running (no socket at PATH)", "... refused
+// the connection") or the response is malformed or late.
+ControlReply control_request(const std::string& socket_path, std::string_view request_line, int timeout_ms = 5000);
+
+// Splits a request line into words (runs of spaces and tabs separate them).
+std::vector<std::string> split_words(std::string_view line);
+
+}  // namespace ltp::daemon

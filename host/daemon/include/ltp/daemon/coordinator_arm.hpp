@@ -1,0 +1,47 @@
+// ArmControl over the project's Coordinator (host/coordinator): what ltpd runs. Maps the
+// coordinator's modes and status to the daemon's view, and its admittance settings to named
+// parameters:
+//   inertia_scale, wall_width_rad, wall_stiffness_nm_per_rad, ramp_time_s   (scalars)
+//   damping_nms_per_rad, velocity_limit_rad_s, acceleration_limit_rad_s2   (set every joint)
+//   damping_nms_per_rad.J, velocity_limit_rad_s.J, acceleration_limit_rad_s2.J   (joint J, 1-based)
+// Replay limits: each joint's velocity limit from the model (1 rad/s where it has none) and the
+// admittance's acceleration limit.
+#pragma once
+
+#include <memory>
+
+#include "ltp/coordinator/coordinator.hpp"
+#include "ltp/daemon/arm_control.hpp"
+#include "ltp/host/model_loader.hpp"
+
+namespace ltp::daemon {
+
+class CoordinatorArm final : public ArmControl {
+ public:
+  // Throws coordinator::CoordinatorError for settings that do not fit the robot.
+  CoordinatorArm(const host::LoadedRobot& robot, coordinator::CoordinatorSettings settings);
+
+  int joint_count() const override { return coordinator_.joint_count(); }
+  std::string robot_name() const override { return coordinator_.model().name; }
+  teach::JointLimits limits() const override;
+  void receive(const protocol::CanFrame& frame) override { coordinator_.receive(frame); }
+  std::size_t cycle(double time_s, std::span<protocol::CanFrame> out) override;
+  std::string request_mode(ArmMode mode) override;
+  std::string request_rearm() override;
+  std::string start_replay(teach::ReplayPlan plan) override;
+  std::vector<std::pair<std::string, double>> admittance() const override;
+  std::string set_admittance(const std::vector<std::pair<std::string, double>>& changes) override;
+  const ArmView& view() const override { return view_; }
+
+  const coordinator::Coordinator& coordinator() const { return coordinator_; }
+
+ private:
+  void update_view();
+
+  coordinator::CoordinatorSettings settings_;
+  coordinator::Coordinator coordinator_;
+  double replay_duration_s_ = 0;
+  ArmView view_{};
+};
+
+}  // namespace ltp::daemon

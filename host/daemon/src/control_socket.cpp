@@ -1,0 +1,259 @@
+#include "ltp/daemon/control_socket.hpp"
+
+#include <cerrno>
+#include <cstdlib>
+#include <cstring>
+
+#include <fcntl.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <sys/stat.h>
+#include <sys/un.h>
+#include <unistd.h>
+
+#include "ltp/daemon/cycle_clock.hpp"
+
+namespace ltp::daemon {
+namespace {
+
+sockaddr_un make_address(const std::string& path) {
+  sockaddr_un addr{};
+  addr.sun_family = AF_UNIX;
+  if (path.empty() || path.size() >= sizeof addr.sun_path) {
+    throw ControlError("control socket path '" + path + "' is empty or longer than " +
+                       std::to_string(sizeof addr.sun_path - 1) + " bytes");
+  }
+  std::memcpy(addr.sun_path, path.c_str(), path.size() + 1);
+  return addr;
+}
+
+// Whether a daemon answers on the path (connect succeeds).
+bool someone_listens(const sockaddr_un& addr) {
+  const int fd = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
+  if (fd < 0) return false;
+  const bool ok = ::connect(fd, reinterpret_cast<const sockaddr*>(&addr), sizeof addr) == 0;
+  ::close(fd);
+  return ok;
+}
+
+bool starts_with(std::string_view s, std::string_view p) { return s.substr(0, p.size()) == p; }
+
+}  // namespace
+
+std::string default_socket_path() {
+  if (const char* s = std::getenv("LTPD_SOCKET"); s && *s) return s;
+  if (const char* r = std::getenv("XDG_RUNTIME_DIR"); r && *r) return std::string(r) + "/ltpd.sock";
+  return "/tmp/ltpd-" + std::to_string(::getuid()) + ".sock";
+}
+
+std::string response_ok(std::string_view data_lines, std::string_view text) {
+  std::string r;
+  std::size_t pos = 0;
+  while (pos < data_lines.size()) {
+    std::size_t end = data_lines.find('\n', pos);
+    if (end == std::string_view::npos) end = data_lines.size();
+    std::string_view line = data_lines.substr(pos, end - pos);
+    if (starts_with(line, "ok") || starts_with(line, "error ")) r += ' ';
+    r.append(line);
+    r += '\n';
+    pos = end + 1;
+  }
+  r += "ok";
+  if (!text.empty()) {
+    r += ' ';
+    r.append(text);
+  }
+  r += '\n';
+  return r;
+}
+
+std::string response_error(std::string_view kind, std::string_view message) {
+  std::string r = "error ";
+  r.append(kind);
+  r += ' ';
+  for (char c : message) r += (c == '\n') ? ' ' : c;
+  r += '\n';
+  return r;
+}
+
+std::vector<std::string> split_words(std::string_view line) {
+  std::vector<std::string> words;
+  std::size_t i = 0;
+  while (i < line.size()) {
+    while (i < line.size() && (line[i] == ' ' || line[i] == '\t')) ++i;
+    std::size_t j = i;
+    while (j < line.size() && line[j] != ' ' && line[j] != '\t') ++j;
+    if (j > i) words.emplace_back(line.substr(i, j - i));
+    i = j;
+  }
+  return words;
+}
+
+ControlServer::ControlServer(const std::string& path) : path_(path) {
+  const sockaddr_un addr = make_address(path);
+  struct stat st{};
+  if (::lstat(path.c_str(), &st) == 0) {
+    if (!S_ISSOCK(st.st_mode)) throw ControlError("'" + path + "' exists and is not a socket; not replacing it");
+    if (someone_listens(addr)) throw ControlError("another ltpd is already running on '" + path + "'");
+    ::unlink(path.c_str());  // stale: its daemon died
+  }
+  listen_fd_ = ::socket(AF_UNIX, SOCK_STREAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
+  if (listen_fd_ < 0) throw ControlError(std::string("socket(AF_UNIX): ") + std::strerror(errno));
+  const mode_t old_mask = ::umask(0117);  // socket file mode 0660: the owner and its group
+  const int b = ::bind(listen_fd_, reinterpret_cast<const sockaddr*>(&addr), sizeof addr);
+  const int bind_errno = errno;
+  ::umask(old_mask);
+  if (b != 0 || ::listen(listen_fd_, 8) != 0) {
+    const int err = b != 0 ? bind_errno : errno;
+    ::close(listen_fd_);
+    listen_fd_ = -1;
+    throw ControlError("cannot listen on '" + path + "': " + std::strerror(err));
+  }
+}
+
+ControlServer::~ControlServer() {
+  for (auto& c : clients_) ::close(c.fd);
+  if (listen_fd_ >= 0) {
+    ::close(listen_fd_);
+    ::unlink(path_.c_str());
+  }
+}
+
+void ControlServer::flush(Client& c) {
+  while (!c.out.empty()) {
+    const ssize_t n = ::send(c.fd, c.out.data(), c.out.size(), MSG_DONTWAIT | MSG_NOSIGNAL);
+    if (n > 0) {
+      c.out.erase(0, static_cast<std::size_t>(n));
+      continue;
+    }
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) return;
+    c.out.clear();  // the client went away
+    c.closing = true;
+    return;
+  }
+}
+
+int ControlServer::poll(const Handler& handler) {
+  constexpr std::size_t kMaxClients = 16;
+  for (;;) {
+    const int fd = ::accept4(listen_fd_, nullptr, nullptr, SOCK_NONBLOCK | SOCK_CLOEXEC);
+    if (fd < 0) break;
+    if (clients_.size() >= kMaxClients) {
+      const std::string busy = response_error("failed", "too many control clients");
+      (void)::send(fd, busy.data(), busy.size(), MSG_DONTWAIT | MSG_NOSIGNAL);
+      ::close(fd);
+      continue;
+    }
+    clients_.push_back(Client{fd, {}, {}, false});
+  }
+  int handled = 0;
+  for (auto& c : clients_) {
+    char buf[1024];
+    bool eof = false;
+    for (;;) {
+      const ssize_t n = ::recv(c.fd, buf, sizeof buf, MSG_DONTWAIT);
+      if (n > 0) {
+        c.in.append(buf, static_cast<std::size_t>(n));
+        if (c.in.size() > 4 * kMaxLineBytes) break;
+        continue;
+      }
+      if (n < 0 && errno == EINTR) continue;
+      if (n == 0) eof = true;
+      if (n < 0 && errno != EAGAIN && errno != EWOULDBLOCK) eof = true;
+      break;
+    }
+    std::size_t nl;
+    while (!c.closing && (nl = c.in.find('\n')) != std::string::npos) {
+      std::string line = c.in.substr(0, nl);
+      c.in.erase(0, nl + 1);
+      if (!line.empty() && line.back() == '\r') line.pop_back();
+      if (line.size() > kMaxLineBytes) {
+        c.out += response_error("usage", "request line longer than " + std::to_string(kMaxLineBytes) + " bytes");
+        c.closing = true;
+        break;
+      }
+      c.out += handler(line);
+      ++handled;
+    }
+    if (!c.closing && c.in.size() > kMaxLineBytes) {
+      c.out += response_error("usage", "request line longer than " + std::to_string(kMaxLineBytes) + " bytes");
+      c.closing = true;
+    }
+    flush(c);
+    if (eof && c.out.empty()) c.closing = true;
+  }
+  for (std::size_t i = clients_.size(); i-- > 0;) {
+    if (clients_[i].closing && clients_[i].out.empty()) {
+      ::close(clients_[i].fd);
+      clients_.erase(clients_.begin() + static_cast<std::ptrdiff_t>(i));
+    }
+  }
+  return handled;
+}
+
+ControlReply control_request(const std::string& socket_path, std::string_view request_line, int timeout_ms) {
+  const sockaddr_un addr = make_address(socket_path);
+  const int fd = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
+  if (fd < 0) throw ControlError(std::string("socket(AF_UNIX): ") + std::strerror(errno));
+  struct Closer {
+    int fd;
+    ~Closer() { ::close(fd); }
+  } closer{fd};
+  if (::connect(fd, reinterpret_cast<const sockaddr*>(&addr), sizeof addr) != 0) {
+    const int err = errno;
+    if (err == ENOENT) throw ControlError("ltpd is not running (no control socket at " + socket_path + ")");
+    if (err == ECONNREFUSED) throw ControlError("ltpd is not running (" + socket_path + " refused the connection: a stale socket)");
+    if (err == EACCES) throw ControlError("no permission to use " + socket_path + " (join the daemon's group)");
+    throw ControlError("cannot connect to " + socket_path + ": " + std::strerror(err));
+  }
+  std::string request(request_line);
+  if (request.find('\n') != std::string::npos) throw ControlError("a request is one line");
+  request += '\n';
+  std::size_t sent = 0;
+  while (sent < request.size()) {
+    const ssize_t n = ::send(fd, request.data() + sent, request.size() - sent, MSG_NOSIGNAL);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) throw ControlError(std::string("sending to ltpd: ") + std::strerror(errno));
+    sent += static_cast<std::size_t>(n);
+  }
+  const int64_t give_up_ns = monotonic_ns() + static_cast<int64_t>(timeout_ms) * 1000000;
+  ControlReply reply;
+  std::string in;
+  for (;;) {
+    std::size_t nl;
+    while ((nl = in.find('\n')) != std::string::npos) {
+      std::string line = in.substr(0, nl);
+      in.erase(0, nl + 1);
+      if (line == "ok" || starts_with(line, "ok ")) {
+        reply.ok = true;
+        reply.text = line.size() > 3 ? line.substr(3) : "";
+        return reply;
+      }
+      if (starts_with(line, "error ")) {
+        const std::string rest = line.substr(6);
+        const std::size_t sp = rest.find(' ');
+        reply.kind = rest.substr(0, sp);
+        reply.text = sp == std::string::npos ? "" : rest.substr(sp + 1);
+        return reply;
+      }
+      if (!line.empty() && line[0] == ' ' && (starts_with(line.substr(1), "ok") || starts_with(line.substr(1), "error "))) {
+        line.erase(0, 1);
+      }
+      reply.data_lines.push_back(std::move(line));
+    }
+    const int64_t left_ms = (give_up_ns - monotonic_ns()) / 1000000;
+    if (left_ms <= 0) throw ControlError("ltpd did not answer within " + std::to_string(timeout_ms) + " ms");
+    pollfd p{fd, POLLIN, 0};
+    const int r = ::poll(&p, 1, static_cast<int>(left_ms));
+    if (r < 0 && errno == EINTR) continue;
+    if (r <= 0) continue;
+    char buf[4096];
+    const ssize_t n = ::recv(fd, buf, sizeof buf, 0);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) throw ControlError("ltpd closed the connection before answering");
+    in.append(buf, static_cast<std::size_t>(n));
+  }
+}
+
+}  // namespace ltp::daemon

@@ -1,0 +1,186 @@
+#include "ltp/daemon/coordinator_arm.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace ltp::daemon {
+namespace {
+
+ArmMode to_arm_mode(coordinator::HostMode m) {
+  switch (m) {
+    case coordinator::HostMode::off: return ArmMode::off;
+    case coordinator::HostMode::passive: return ArmMode::passive;
+    case coordinator::HostMode::active: return ArmMode::active;
+    case coordinator::HostMode::hold: return ArmMode::hold;
+    case coordinator::HostMode::replay: return ArmMode::replay;
+    case coordinator::HostMode::safe_stop: return ArmMode::safe_stop;
+  }
+  return ArmMode::off;
+}
+
+coordinator::CoordinatorSettings with_defaults(coordinator::CoordinatorSettings s, const host::Model& model) {
+  if (s.admittance.damping_nms_per_rad.size() == 0) s.admittance = host::AdmittanceSettings::defaults_for(model);
+  return s;
+}
+
+}  // namespace
+
+CoordinatorArm::CoordinatorArm(const host::LoadedRobot& robot, coordinator::CoordinatorSettings settings)
+    : settings_(with_defaults(std::move(settings), robot.model)), coordinator_(robot, settings_) {
+  update_view();
+}
+
+teach::JointLimits CoordinatorArm::limits() const {
+  teach::JointLimits l;
+  l.joint_count = joint_count();
+  const host::Model& m = coordinator_.model();
+  for (int j = 0; j < l.joint_count; ++j) {
+    const double v = m.actuated(j).limits.velocity_max_rad_s;
+    l.velocity_rad_s[static_cast<std::size_t>(j)] = std::isfinite(v) && v > 0 ? v : 1.0;
+    l.acceleration_rad_s2[static_cast<std::size_t>(j)] = settings_.admittance.acceleration_limit_rad_s2[j];
+  }
+  return l;
+}
+
+std::size_t CoordinatorArm::cycle(double time_s, std::span<protocol::CanFrame> out) {
+  const std::size_t n = coordinator_.cycle(time_s, out);
+  update_view();
+  return n;
+}
+
+void CoordinatorArm::update_view() {
+  const coordinator::CoordinatorStatus& s = coordinator_.status();
+  ArmView& v = view_;
+  v.joint_count = coordinator_.joint_count();
+  v.mode = to_arm_mode(s.mode);
+  v.requested_mode = to_arm_mode(s.requested_mode);
+  v.mode_confirmed = s.mode_confirmed;
+  v.safe_stop = s.safe_stop;
+  v.first_missing_joint = s.first_missing_joint;
+  v.first_stopped_joint = s.first_stopped_joint;
+  v.missing_joints = s.missing_joints;
+  const auto& q = coordinator_.measured_position_rad();
+  const auto& qd = coordinator_.measured_velocity_rad_s();
+  const auto& tau = coordinator_.estimated_external_torque_nm();
+  for (int j = 0; j < v.joint_count; ++j) {
+    const auto i = static_cast<std::size_t>(j);
+    const coordinator::JointStatus& js = s.joints[i];
+    JointView& jv = v.joints[i];
+    jv.can_node_id = js.can_node_id;
+    jv.seen = js.seen;
+    jv.missing = js.missing;
+    jv.q_rad = j < q.size() ? q[j] : 0.0;
+    jv.qd_rad_s = j < qd.size() ? qd[j] : 0.0;
+    jv.tau_ext_nm = j < tau.size() ? tau[j] : 0.0;
+    jv.mode = js.state.mode;
+    jv.fault = js.state.fault;
+    jv.states_received = js.states_received;
+  }
+  v.wrench_valid = false;  // the coordinator estimates no end-effector wrench: recorded as zeros
+  v.replay_time_s = coordinator_.replay_time_s();
+  v.replay_duration_s = replay_duration_s_;
+  v.replay_finished = coordinator_.replay_finished();
+  v.decode_errors = s.decode_errors.total();
+}
+
+std::string CoordinatorArm::request_mode(ArmMode mode) {
+  coordinator::HostMode m = coordinator::HostMode::off;
+  switch (mode) {
+    case ArmMode::off: m = coordinator::HostMode::off; break;
+    case ArmMode::passive: m = coordinator::HostMode::passive; break;
+    case ArmMode::active: m = coordinator::HostMode::active; break;
+    case ArmMode::hold: m = coordinator::HostMode::hold; break;
+    case ArmMode::replay: return "replay starts with a plan (replay NAME)";
+    case ArmMode::safe_stop: m = coordinator::HostMode::safe_stop; break;
+  }
+  if (!coordinator_.request_mode(m)) {
+    return coordinator_.status().safe_stop ? "the arm is in safe stop; 'ltp rearm' first" : "the coordinator refused the mode";
+  }
+  return "";
+}
+
+std::string CoordinatorArm::request_rearm() {
+  if (!coordinator_.request_rearm()) {
+    return coordinator_.status().missing_joints > 0 ? "a joint still does not answer" : "the arm is not in safe stop";
+  }
+  update_view();
+  return "";
+}
+
+std::string CoordinatorArm::start_replay(teach::ReplayPlan plan) {
+  const double duration = plan.duration_s();
+  try {
+    coordinator_.set_replay_plan(std::move(plan));
+  } catch (const coordinator::CoordinatorError& e) {
+    return e.what();
+  }
+  if (!coordinator_.request_mode(coordinator::HostMode::replay)) return "the coordinator refused replay";
+  replay_duration_s_ = duration;
+  return "";
+}
+
+std::vector<std::pair<std::string, double>> CoordinatorArm::admittance() const {
+  const host::AdmittanceSettings& a = settings_.admittance;
+  std::vector<std::pair<std::string, double>> p{
+      {"inertia_scale", a.inertia_scale},
+      {"wall_width_rad", a.wall_width_rad},
+      {"wall_stiffness_nm_per_rad", a.wall_stiffness_nm_per_rad},
+      {"ramp_time_s", a.ramp_time_s},
+  };
+  for (int j = 0; j < a.damping_nms_per_rad.size(); ++j) {
+    const std::string s = "." + std::to_string(j + 1);
+    p.emplace_back("damping_nms_per_rad" + s, a.damping_nms_per_rad[j]);
+    p.emplace_back("velocity_limit_rad_s" + s, a.velocity_limit_rad_s[j]);
+    p.emplace_back("acceleration_limit_rad_s2" + s, a.acceleration_limit_rad_s2[j]);
+  }
+  return p;
+}
+
+std::string CoordinatorArm::set_admittance(const std::vector<std::pair<std::string, double>>& changes) {
+  host::AdmittanceSettings a = settings_.admittance;
+  const int n = static_cast<int>(a.damping_nms_per_rad.size());
+  for (const auto& [name, value] : changes) {
+    const std::size_t dot = name.find('.');
+    const std::string base = name.substr(0, dot);
+    Eigen::VectorXd* vec = nullptr;
+    if (base == "damping_nms_per_rad") vec = &a.damping_nms_per_rad;
+    else if (base == "velocity_limit_rad_s") vec = &a.velocity_limit_rad_s;
+    else if (base == "acceleration_limit_rad_s2") vec = &a.acceleration_limit_rad_s2;
+    if (vec) {
+      if (dot == std::string::npos) {
+        vec->setConstant(value);
+        continue;
+      }
+      int joint = 0;
+      try {
+        std::size_t used = 0;
+        joint = std::stoi(name.substr(dot + 1), &used);
+        if (used != name.size() - dot - 1) joint = 0;
+      } catch (const std::exception&) {
+        joint = 0;
+      }
+      if (joint < 1 || joint > n) return "'" + name + "': no joint " + name.substr(dot + 1) + " (1.." + std::to_string(n) + ")";
+      (*vec)[joint - 1] = value;
+      continue;
+    }
+    if (dot != std::string::npos) return "unknown admittance parameter '" + name + "'";
+    if (name == "inertia_scale") a.inertia_scale = value;
+    else if (name == "wall_width_rad") a.wall_width_rad = value;
+    else if (name == "wall_stiffness_nm_per_rad") a.wall_stiffness_nm_per_rad = value;
+    else if (name == "ramp_time_s") a.ramp_time_s = value;
+    else {
+      return "unknown admittance parameter '" + name +
+             "' (inertia_scale, wall_width_rad, wall_stiffness_nm_per_rad, ramp_time_s, damping_nms_per_rad[.J], "
+             "velocity_limit_rad_s[.J], acceleration_limit_rad_s2[.J])";
+    }
+  }
+  try {
+    coordinator_.change_admittance(a);
+  } catch (const coordinator::CoordinatorError& e) {
+    return e.what();
+  }
+  settings_.admittance = a;
+  return "";
+}
+
+}  // namespace ltp::daemon

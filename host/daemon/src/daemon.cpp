@@ -1,0 +1,439 @@
+#include "ltp/daemon/daemon.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <chrono>
+#include <cmath>
+#include <cstdarg>
+#include <cstdio>
+#include <stdexcept>
+#include <system_error>
+
+#include "ltp/daemon/control_socket.hpp"
+
+namespace ltp::daemon {
+namespace {
+
+std::optional<double> parse_number(std::string_view s) {
+  double v = 0;
+  const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+  if (ec != std::errc{} || end != s.data() + s.size() || !std::isfinite(v)) return std::nullopt;
+  return v;
+}
+
+__attribute__((format(printf, 1, 2))) std::string format(const char* fmt, ...) {
+  char buf[512];
+  va_list ap;
+  va_start(ap, fmt);
+  const int n = std::vsnprintf(buf, sizeof buf, fmt, ap);
+  va_end(ap);
+  return std::string(buf, static_cast<std::size_t>(std::clamp(n, 0, static_cast<int>(sizeof buf) - 1)));
+}
+
+const char* joint_mode_name(protocol::JointMode m) {
+  switch (m) {
+    case protocol::JointMode::off: return "off";
+    case protocol::JointMode::passive_lead_through: return "passive";
+    case protocol::JointMode::active_lead_through: return "active";
+    case protocol::JointMode::position_hold: return "hold";
+    case protocol::JointMode::trajectory_replay: return "replay";
+    case protocol::JointMode::safe_stop: return "safe_stop";
+  }
+  return "?";
+}
+
+}  // namespace
+
+const char* to_string(ArmMode mode) {
+  switch (mode) {
+    case ArmMode::off: return "off";
+    case ArmMode::passive: return "passive";
+    case ArmMode::active: return "active";
+    case ArmMode::hold: return "hold";
+    case ArmMode::replay: return "replay";
+    case ArmMode::safe_stop: return "safe_stop";
+  }
+  return "?";
+}
+
+bool valid_demo_name(std::string_view name) {
+  if (name.empty() || name.size() > 64 || name.front() == '.' || name == kUnsavedName) return false;
+  return std::all_of(name.begin(), name.end(), [](char c) {
+    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' || c == '-' || c == '.';
+  });
+}
+
+Daemon::Daemon(ArmControl& arm, FrameIo& bus, DaemonSettings settings, Log log)
+    : arm_(arm), bus_(bus), settings_(std::move(settings)), log_(std::move(log)) {
+  if (!(settings_.rate_hz > 0)) throw std::invalid_argument("rate_hz must be positive");
+  if (!(settings_.waypoint_tolerance_rad > 0)) throw std::invalid_argument("waypoint_tolerance_rad must be positive");
+  if (!(settings_.start_tolerance_rad > 0)) throw std::invalid_argument("start_tolerance_rad must be positive");
+  if (!(settings_.approach_speed_fraction > 0 && settings_.approach_speed_fraction <= 1)) {
+    throw std::invalid_argument("approach_speed_fraction must be in (0, 1]");
+  }
+  if (settings_.max_frames_drained_per_cycle < 1) throw std::invalid_argument("max_frames_drained_per_cycle must be >= 1");
+  std::error_code ec;
+  if (!std::filesystem::is_directory(settings_.demo_dir, ec)) {
+    throw std::invalid_argument("demonstration folder '" + settings_.demo_dir.string() + "' does not exist");
+  }
+}
+
+Daemon::~Daemon() {
+  if (writer_) {
+    try {
+      writer_->close();
+    } catch (const std::exception&) {
+    }
+  }
+}
+
+void Daemon::log(const std::string& s) const {
+  if (log_) log_(s);
+}
+
+std::filesystem::path Daemon::demo_path(std::string_view name) const {
+  return settings_.demo_dir / (std::string(name) + ".ltpdemo");
+}
+
+void Daemon::cycle(double time_s) {
+  time_s_ = time_s;
+  // 1. Everything that arrived since the last cycle; the arm keeps the newest state per joint.
+  protocol::CanFrame frame;
+  for (int i = 0; i < settings_.max_frames_drained_per_cycle && bus_.receive(frame); ++i) {
+    arm_.receive(frame);
+    ++frames_received_;
+  }
+  // 2. The arm's cycle, 3. its frames.
+  protocol::CanFrame out[kMaxFramesPerCycle];
+  const std::size_t n = arm_.cycle(time_s, out);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (bus_.send(out[i])) {
+      ++frames_sent_;
+    } else {
+      ++frames_dropped_;
+    }
+  }
+  const ArmView& v = arm_.view();
+  if (v.safe_stop && !was_safe_stop_) {
+    std::string why = "arm entered safe stop";
+    if (v.first_missing_joint >= 0) {
+      why += format(": joint %d (CAN node %d) stopped answering", v.first_missing_joint + 1,
+                    v.joints[static_cast<std::size_t>(v.first_missing_joint)].can_node_id);
+    } else if (v.first_stopped_joint >= 0) {
+      why += format(": joint %d stopped by itself (fault or watchdog)", v.first_stopped_joint + 1);
+    }
+    log(why + "; 'ltp rearm' once it answers again");
+    if (writer_) log(stop_recording("safe stop"));
+  }
+  was_safe_stop_ = v.safe_stop;
+  // 4. The demonstration, at the host rate.
+  if (writer_) {
+    teach::Sample s;
+    s.time_s = time_s - record_start_s_;
+    for (int j = 0; j < v.joint_count; ++j) {
+      const auto& jv = v.joints[static_cast<std::size_t>(j)];
+      s.q_rad[static_cast<std::size_t>(j)] = jv.q_rad;
+      s.qd_rad_s[static_cast<std::size_t>(j)] = jv.qd_rad_s;
+      s.tau_ext_nm[static_cast<std::size_t>(j)] = jv.tau_ext_nm;
+    }
+    s.wrench = v.wrench;
+    try {
+      writer_->append(s);
+    } catch (const teach::FileError& e) {
+      recording_error_ = e.what();
+      writer_.reset();
+      log(std::string("recording stopped: ") + e.what());
+    }
+  }
+}
+
+std::string Daemon::handle(std::string_view request_line) {
+  const std::vector<std::string> w = split_words(request_line);
+  if (w.empty()) return response_error("usage", "empty request");
+  const std::string& c = w[0];
+  try {
+    if (c == "status") return w.size() == 1 ? cmd_status() : response_error("usage", "status takes no arguments");
+    if (c == "mode") return cmd_mode(w);
+    if (c == "rearm") return w.size() == 1 ? cmd_rearm() : response_error("usage", "rearm takes no arguments");
+    if (c == "admittance") return cmd_admittance(w);
+    if (c == "teach") return cmd_teach(w);
+    if (c == "save") return cmd_save(w);
+    if (c == "list") return w.size() == 1 ? cmd_list() : response_error("usage", "list takes no arguments");
+    if (c == "replay") return cmd_replay(w);
+    if (c == "stop") return w.size() == 1 ? cmd_stop() : response_error("usage", "stop takes no arguments");
+    if (c == "export") return cmd_export(w);
+    if (c == "shutdown") {
+      shutdown_ = true;
+      return response_ok({}, "shutting down");
+    }
+  } catch (const std::exception& e) {
+    return response_error("failed", e.what());
+  }
+  return response_error("usage", "unknown request '" + c + "'");
+}
+
+std::string Daemon::cmd_status() {
+  const ArmView& v = arm_.view();
+  std::string d;
+  d += format("robot %s joints %d rate_hz %.1f\n", arm_.robot_name().c_str(), v.joint_count, settings_.rate_hz);
+  d += format("mode %s requested %s confirmed %s\n", to_string(v.mode), to_string(v.requested_mode),
+              v.mode_confirmed ? "yes" : "no");
+  if (v.safe_stop) {
+    std::string why = "safe_stop yes";
+    if (v.first_missing_joint >= 0) why += format(" missing_joint %d", v.first_missing_joint + 1);
+    if (v.first_stopped_joint >= 0) why += format(" stopped_joint %d", v.first_stopped_joint + 1);
+    d += why + " (ltp rearm)\n";
+  } else {
+    d += "safe_stop no\n";
+  }
+  for (int j = 0; j < v.joint_count; ++j) {
+    const auto& jv = v.joints[static_cast<std::size_t>(j)];
+    d += format("joint %d node %d %s q_rad %.5f qd_rad_s %.5f tau_ext_nm %.4f mode %s%s states %u\n", j + 1,
+                jv.can_node_id, !jv.seen ? "never_seen" : (jv.missing ? "missing" : "ok"), jv.q_rad, jv.qd_rad_s,
+                jv.tau_ext_nm, joint_mode_name(jv.mode), jv.fault ? " fault" : "", jv.states_received);
+  }
+  if (writer_) {
+    d += format("teach recording samples %lld seconds %.3f\n", static_cast<long long>(writer_->samples_written()),
+                time_s_ - record_start_s_);
+  } else if (!recording_error_.empty()) {
+    d += "teach stopped_by_error " + recording_error_ + "\n";
+  } else {
+    d += "teach idle\n";
+  }
+  if (v.mode == ArmMode::replay) {
+    d += format("replay %s t_s %.3f of %.3f%s\n", replay_name_.c_str(), v.replay_time_s, v.replay_duration_s,
+                v.replay_finished ? " finished" : "");
+  }
+  d += format("cycles %llu deadline_misses %llu\n", static_cast<unsigned long long>(stats_.cycles),
+              static_cast<unsigned long long>(stats_.deadline_misses));
+  d += format("latency_us min %.1f mean %.1f max %.1f p99 %.1f\n", stats_.latency_min_us, stats_.latency_mean_us,
+              stats_.latency_max_us, stats_.latency_p99_us);
+  d += format("work_us mean %.1f max %.1f p99 %.1f\n", stats_.work_mean_us, stats_.work_max_us, stats_.work_p99_us);
+  d += format("frames received %llu sent %llu dropped %llu decode_errors %llu\n",
+              static_cast<unsigned long long>(frames_received_), static_cast<unsigned long long>(frames_sent_),
+              static_cast<unsigned long long>(frames_dropped_), static_cast<unsigned long long>(v.decode_errors));
+  d += "bus " + bus_.describe();
+  return response_ok(d);
+}
+
+std::string Daemon::cmd_mode(const std::vector<std::string>& w) {
+  if (w.size() != 2) return response_error("usage", "mode passive|active|hold|off");
+  ArmMode m;
+  if (w[1] == "passive") m = ArmMode::passive;
+  else if (w[1] == "active") m = ArmMode::active;
+  else if (w[1] == "hold") m = ArmMode::hold;
+  else if (w[1] == "off") m = ArmMode::off;
+  else return response_error("usage", "unknown mode '" + w[1] + "' (passive, active, hold, off)");
+  if (arm_.view().safe_stop && m != ArmMode::off) {
+    return response_error("refused", "the arm is in safe stop; 'ltp rearm' first");
+  }
+  if (writer_ && (m == ArmMode::hold || m == ArmMode::off)) {
+    return response_error("refused", "a teach session is recording; 'ltp teach stop' first");
+  }
+  const std::string why = arm_.request_mode(m);
+  if (!why.empty()) return response_error("refused", why);
+  return response_ok({}, std::string("mode ") + to_string(m));
+}
+
+std::string Daemon::cmd_rearm() {
+  const ArmView& v = arm_.view();
+  if (!v.safe_stop) return response_error("refused", "the arm is not in safe stop");
+  for (int j = 0; j < v.joint_count; ++j) {
+    if (v.joints[static_cast<std::size_t>(j)].missing) {
+      return response_error("refused", format("joint %d still does not answer", j + 1));
+    }
+  }
+  const std::string why = arm_.request_rearm();
+  if (!why.empty()) return response_error("refused", why);
+  return response_ok({}, "re-armed: mode off, choose a mode");
+}
+
+std::string Daemon::cmd_admittance(const std::vector<std::string>& w) {
+  if (w.size() == 1) {
+    std::string d;
+    for (const auto& [name, value] : arm_.admittance()) d += format("%s %.6g\n", name.c_str(), value);
+    return response_ok(d);
+  }
+  if (w.size() % 2 != 1) return response_error("usage", "admittance [NAME VALUE]...");
+  std::vector<std::pair<std::string, double>> changes;
+  for (std::size_t i = 1; i < w.size(); i += 2) {
+    const auto value = parse_number(w[i + 1]);
+    if (!value) return response_error("usage", "admittance " + w[i] + ": '" + w[i + 1] + "' is not a number");
+    changes.emplace_back(w[i], *value);
+  }
+  const std::string why = arm_.set_admittance(changes);
+  if (!why.empty()) return response_error("refused", why);
+  return response_ok({}, "admittance changed (ramped in by the controller)");
+}
+
+std::string Daemon::stop_recording(const char* why) {
+  const int64_t n = writer_->samples_written();
+  std::string result;
+  try {
+    writer_->close();
+    result = format("recording stopped (%s): %lld samples, %.3f s in %s", why, static_cast<long long>(n),
+                    time_s_ - record_start_s_, demo_path(kUnsavedName).c_str());
+  } catch (const teach::FileError& e) {
+    recording_error_ = e.what();
+    result = std::string("recording stopped with an error: ") + e.what();
+  }
+  writer_.reset();
+  return result;
+}
+
+std::string Daemon::cmd_teach(const std::vector<std::string>& w) {
+  if (w.size() != 2 || (w[1] != "start" && w[1] != "stop")) return response_error("usage", "teach start|stop");
+  if (w[1] == "stop") {
+    if (!writer_) return response_error("refused", "no teach session is recording");
+    const int64_t n = writer_->samples_written();
+    const double duration_s = time_s_ - record_start_s_;
+    recording_error_.clear();
+    stop_recording("teach stop");
+    if (!recording_error_.empty()) return response_error("failed", "closing the recording: " + recording_error_);
+    return response_ok({}, format("recorded %lld samples (%.3f s); 'ltp save NAME' keeps it", static_cast<long long>(n),
+                                  duration_s));
+  }
+  if (writer_) return response_error("refused", "a teach session is already recording");
+  const ArmView& v = arm_.view();
+  if (v.safe_stop) return response_error("refused", "the arm is in safe stop; 'ltp rearm' first");
+  if (v.mode != ArmMode::passive && v.mode != ArmMode::active) {
+    return response_error("refused", std::string("teaching needs lead-through (mode is ") + to_string(v.mode) +
+                                         "): 'ltp mode passive' or 'ltp mode active' first");
+  }
+  teach::DemonstrationInfo info;
+  info.joint_count = arm_.joint_count();
+  info.rate_hz = settings_.rate_hz;
+  info.start_unix_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                           std::chrono::system_clock::now().time_since_epoch()).count();
+  info.robot_name = arm_.robot_name().substr(0, 27);
+  teach::RecordingOptions options = settings_.recording;
+  options.overwrite = true;  // "unsaved" is the scratch recording
+  writer_ = std::make_unique<teach::RecordingWriter>(demo_path(kUnsavedName), info, options);
+  record_start_s_ = time_s_;
+  recording_error_.clear();
+  return response_ok({}, "recording into " + demo_path(kUnsavedName).string());
+}
+
+std::string Daemon::cmd_save(const std::vector<std::string>& w) {
+  if (w.size() != 2) return response_error("usage", "save NAME");
+  if (!valid_demo_name(w[1])) {
+    return response_error("usage", "bad name '" + w[1] + "' (1 to 64 of A-Z a-z 0-9 _ . -, not starting with '.', not 'unsaved')");
+  }
+  if (writer_) return response_error("refused", "a teach session is recording; 'ltp teach stop' first");
+  const auto from = demo_path(kUnsavedName);
+  const auto to = demo_path(w[1]);
+  std::error_code ec;
+  if (!std::filesystem::exists(from, ec)) return response_error("refused", "nothing to save: no teach session recorded");
+  if (std::filesystem::exists(to, ec)) return response_error("refused", "a demonstration called '" + w[1] + "' exists");
+  teach::ReadReport report;
+  const teach::Demonstration demo = teach::read_demonstration(from, &report);  // refuse a file that is not one
+  std::filesystem::rename(from, to, ec);
+  if (ec) return response_error("failed", "cannot rename " + from.string() + " to " + to.string() + ": " + ec.message());
+  std::string note;
+  if (report.dropped_bytes > 0) note = format(" (%lld bytes of a torn tail not kept: %s)", static_cast<long long>(report.dropped_bytes), report.dropped_reason.c_str());
+  return response_ok({}, format("saved '%s': %lld samples", w[1].c_str(), static_cast<long long>(report.records)) + note);
+}
+
+std::string Daemon::cmd_list() {
+  std::vector<std::filesystem::path> files;
+  for (const auto& e : std::filesystem::directory_iterator(settings_.demo_dir)) {
+    if (e.is_regular_file() && e.path().extension() == ".ltpdemo") files.push_back(e.path());
+  }
+  std::sort(files.begin(), files.end());
+  std::string d;
+  for (const auto& f : files) {
+    const std::string name = f.stem().string();
+    try {
+      teach::ReadReport report;
+      const teach::Demonstration demo = teach::read_demonstration(f, &report);
+      const double duration = demo.samples.empty() ? 0.0 : demo.samples.back().time_s - demo.samples.front().time_s;
+      d += format("%s joints %d samples %lld seconds %.3f robot %s%s\n", name.c_str(), demo.info.joint_count,
+                  static_cast<long long>(report.records), duration, demo.info.robot_name.c_str(),
+                  name == kUnsavedName ? " (not saved)" : "");
+    } catch (const teach::FileError& e) {
+      d += name + " unreadable: " + e.what() + "\n";
+    }
+  }
+  return response_ok(d, format("%zu demonstrations", files.size()));
+}
+
+std::string Daemon::cmd_replay(const std::vector<std::string>& w) {
+  if (w.size() < 2) return response_error("usage", "replay NAME [--speed F] [--approach]");
+  teach::ReplayOptions options;
+  options.start_tolerance_rad = settings_.start_tolerance_rad;
+  options.approach_speed_fraction = settings_.approach_speed_fraction;
+  for (std::size_t i = 2; i < w.size(); ++i) {
+    if (w[i] == "--approach") {
+      options.approach_first = true;
+    } else if (w[i] == "--speed" && i + 1 < w.size()) {
+      const auto f = parse_number(w[++i]);
+      if (!f || !(*f > 0) || *f > 10) return response_error("usage", "--speed wants a factor in (0, 10]");
+      options.speed_factor = *f;
+    } else {
+      return response_error("usage", "replay NAME [--speed F] [--approach]: unexpected '" + w[i] + "'");
+    }
+  }
+  if (w[1] != kUnsavedName && !valid_demo_name(w[1])) return response_error("usage", "bad name '" + w[1] + "'");
+  if (writer_) return response_error("refused", "a teach session is recording; 'ltp teach stop' first");
+  const ArmView& v = arm_.view();
+  if (v.safe_stop) return response_error("refused", "the arm is in safe stop; 'ltp rearm' first");
+  for (int j = 0; j < v.joint_count; ++j) {
+    const auto& jv = v.joints[static_cast<std::size_t>(j)];
+    if (!jv.seen || jv.missing) return response_error("refused", format("joint %d does not answer", j + 1));
+  }
+  const auto path = demo_path(w[1]);
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) return response_error("refused", "no demonstration called '" + w[1] + "'");
+  const teach::Demonstration demo = teach::read_demonstration(path);
+  if (demo.info.joint_count != arm_.joint_count()) {
+    return response_error("refused", format("'%s' has %d joints, the arm %d", w[1].c_str(), demo.info.joint_count, arm_.joint_count()));
+  }
+  if (demo.samples.size() < 2) return response_error("refused", "'" + w[1] + "' has fewer than two samples");
+  const auto waypoints = teach::reduce_to_waypoints(demo, settings_.waypoint_tolerance_rad);
+  teach::JointArray q{};
+  for (int j = 0; j < v.joint_count; ++j) q[static_cast<std::size_t>(j)] = v.joints[static_cast<std::size_t>(j)].q_rad;
+  teach::ReplayPlan plan;
+  try {
+    plan = teach::plan_replay(q, waypoints, arm_.limits(), options);
+  } catch (const teach::ReplayError& e) {
+    return response_error("refused", std::string(e.what()) + (options.approach_first ? "" : " (--approach moves there slowly first)"));
+  }
+  const double duration = plan.duration_s();
+  const std::size_t phases = plan.phases.size();
+  const double stretch = plan.phases.back().limit_stretch();
+  const std::string why = arm_.start_replay(std::move(plan));
+  if (!why.empty()) return response_error("refused", why);
+  replay_name_ = w[1];
+  return response_ok({}, format("replaying '%s': %zu waypoints, %.3f s%s, limit stretch %.3f", w[1].c_str(),
+                                waypoints.size(), duration, phases > 1 ? " including the approach" : "", stretch));
+}
+
+std::string Daemon::cmd_stop() {
+  std::string text;
+  if (writer_) text = stop_recording("stop") + "; ";
+  const ArmView& v = arm_.view();
+  if (v.safe_stop) return response_ok({}, text + "the arm is in safe stop");
+  if (v.mode != ArmMode::off) {
+    const std::string why = arm_.request_mode(ArmMode::hold);
+    if (!why.empty()) return response_error("failed", text + "could not hold: " + why);
+    text += "holding position";
+  } else {
+    text += "the arm is off";
+  }
+  return response_ok({}, text);
+}
+
+std::string Daemon::cmd_export(const std::vector<std::string>& w) {
+  if (w.size() != 3) return response_error("usage", "export NAME CSV_PATH");
+  if (w[1] != kUnsavedName && !valid_demo_name(w[1])) return response_error("usage", "bad name '" + w[1] + "'");
+  const auto path = demo_path(w[1]);
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) return response_error("refused", "no demonstration called '" + w[1] + "'");
+  if (w[1] == kUnsavedName && writer_) writer_->flush();
+  teach::ReadReport report;
+  const teach::Demonstration demo = teach::read_demonstration(path, &report);
+  teach::export_csv(demo, w[2]);
+  return response_ok({}, format("%lld samples written to %s", static_cast<long long>(report.records), w[2].c_str()));
+}
+
+}  // namespace ltp::daemon

@@ -1,0 +1,22 @@
+# The daemon's parts (host/can, host/daemon) on the host, without CAN hardware. The parts that
+# need a real CAN stack run in the CAN VM: tests/vm/daemon_vcan.sh.
+ltp_add_gtest(daemon_test
+  SOURCES daemon_test.cpp control_socket_test.cpp cycle_clock_test.cpp socketcan_port_test.cpp
+  LIBS ltp_daemon ltp_can
+  LABELS "host;daemon"
+  TIMEOUT 60)
+
+if(TARGET ltp_daemon_coordinator)
+  ltp_add_gtest(daemon_coordinator_test
+    SOURCES coordinator_arm_test.cpp
+    LIBS ltp_daemon_coordinator
+    LABELS "host;daemon"
+    TIMEOUT 60)
+  target_compile_definitions(daemon_coordinator_test PRIVATE LTP_MODELS_DIR="${CMAKE_SOURCE_DIR}/models")
+endif()
+
+# The `ltp` client's exit statuses without a daemon (3: not running; 2: bad usage).
+if(TARGET ltp)
+  add_test(NAME daemon.cli_exit_codes COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_exit_codes.sh $<TARGET_FILE:ltp>)
+  set_tests_properties(daemon.cli_exit_codes PROPERTIES LABELS "host;daemon" TIMEOUT 30)
+endif()

@@ -1,0 +1,173 @@
+// The control socket (host/daemon control_socket.hpp): a real Unix domain socket, the server
+// polled as the daemon's cycle does, the client in another thread.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <future>
+#include <string>
+#include <thread>
+
+#include <sys/socket.h>
+#include <sys/un.h>
+#include <unistd.h>
+
+#include "ltp/daemon/control_socket.hpp"
+
+namespace {
+
+using ltp::daemon::ControlError;
+using ltp::daemon::ControlReply;
+using ltp::daemon::ControlServer;
+
+std::string socket_path(const char* tag) {
+  return (std::filesystem::temp_directory_path() / ("ltp_ctl_" + std::to_string(::getpid()) + "_" + tag + ".sock")).string();
+}
+
+// Polls the server until the client's future is ready.
+template <typename T>
+T serve_until(ControlServer& server, std::future<T>& f, const ControlServer::Handler& h) {
+  while (f.wait_for(std::chrono::milliseconds(1)) != std::future_status::ready) server.poll(h);
+  return f.get();
+}
+
+std::string echo(std::string_view line) {
+  if (line == "list") return ltp::daemon::response_ok("ok-looking line\nerror-free line\nerror refused lookalike\nplain", "2 items");
+  if (line == "bad") return ltp::daemon::response_error("refused", "no, because");
+  return ltp::daemon::response_ok({}, std::string("got ") + std::string(line));
+}
+
+TEST(ControlSocket, RequestAndResponse) {
+  const std::string path = socket_path("rr");
+  ControlServer server(path);
+  auto f = std::async(std::launch::async, [&] { return ltp::daemon::control_request(path, "mode passive"); });
+  const ControlReply r = serve_until(server, f, echo);
+  EXPECT_TRUE(r.ok);
+  EXPECT_EQ(r.text, "got mode passive");
+  EXPECT_TRUE(r.data_lines.empty());
+}
+
+TEST(ControlSocket, DataLinesThatLookLikeFinalLinesSurvive) {
+  const std::string path = socket_path("data");
+  ControlServer server(path);
+  auto f = std::async(std::launch::async, [&] { return ltp::daemon::control_request(path, "list"); });
+  const ControlReply r = serve_until(server, f, echo);
+  ASSERT_TRUE(r.ok);
+  EXPECT_EQ(r.text, "2 items");
+  ASSERT_EQ(r.data_lines.size(), 4u);
+  EXPECT_EQ(r.data_lines[0], "ok-looking line");
+  EXPECT_EQ(r.data_lines[1], "error-free line");
+  EXPECT_EQ(r.data_lines[2], "error refused lookalike");
+  EXPECT_EQ(r.data_lines[3], "plain");
+}
+
+TEST(ControlSocket, ErrorsCarryTheirKind) {
+  const std::string path = socket_path("err");
+  ControlServer server(path);
+  auto f = std::async(std::launch::async, [&] { return ltp::daemon::control_request(path, "bad"); });
+  const ControlReply r = serve_until(server, f, echo);
+  EXPECT_FALSE(r.ok);
+  EXPECT_EQ(r.kind, "refused");
+  EXPECT_EQ(r.text, "no, because");
+}
+
+TEST(ControlSocket, NoDaemonIsReportedClearly) {
+  const std::string path = socket_path("none");
+  std::filesystem::remove(path);
+  try {
+    ltp::daemon::control_request(path, "status");
+    FAIL() << "no exception";
+  } catch (const ControlError& e) {
+    EXPECT_NE(std::string(e.what()).find("ltpd is not running (no control socket at " + path), std::string::npos) << e.what();
+  }
+}
+
+TEST(ControlSocket, StaleSocketIsReplacedLiveOneIsNot) {
+  const std::string path = socket_path("stale");
+  {
+    // A socket file nobody listens on: what a killed daemon leaves.
+    const int fd = ::socket(AF_UNIX, SOCK_STREAM, 0);
+    sockaddr_un a{};
+    a.sun_family = AF_UNIX;
+    std::snprintf(a.sun_path, sizeof a.sun_path, "%s", path.c_str());
+    std::filesystem::remove(path);
+    ASSERT_EQ(::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
+    ::close(fd);
+  }
+  ASSERT_TRUE(std::filesystem::exists(path));
+  try {
+    ltp::daemon::control_request(path, "status");
+    FAIL() << "no exception";
+  } catch (const ControlError& e) {
+    EXPECT_NE(std::string(e.what()).find("stale"), std::string::npos) << e.what();
+  }
+  ControlServer server(path);  // replaces the stale file
+  try {
+    ControlServer second(path);
+    FAIL() << "a second server started";
+  } catch (const ControlError& e) {
+    EXPECT_NE(std::string(e.what()).find("another ltpd is already running"), std::string::npos) << e.what();
+  }
+  EXPECT_TRUE(std::filesystem::exists(path));  // the refused second left the first's socket alone
+}
+
+TEST(ControlSocket, RefusesToReplaceANonSocketFile) {
+  const std::string path = socket_path("file");
+  { std::ofstream(path) << "data"; }
+  EXPECT_THROW(ControlServer s(path), ControlError);
+  EXPECT_TRUE(std::filesystem::exists(path));
+  std::filesystem::remove(path);
+}
+
+TEST(ControlSocket, SocketFileIsRemovedWithTheServer) {
+  const std::string path = socket_path("rm");
+  { ControlServer s(path); EXPECT_TRUE(std::filesystem::exists(path)); }
+  EXPECT_FALSE(std::filesystem::exists(path));
+}
+
+TEST(ControlSocket, OverlongLineIsAnsweredWithAnErrorAndTheClientDropped) {
+  const std::string path = socket_path("long");
+  ControlServer server(path);
+  int handled = 0;
+  auto h = [&](std::string_view l) { ++handled; return echo(l); };
+  auto f = std::async(std::launch::async, [&] {
+    return ltp::daemon::control_request(path, std::string(ltp::daemon::kMaxLineBytes + 10, 'x'));
+  });
+  const ControlReply r = serve_until(server, f, h);
+  EXPECT_FALSE(r.ok);
+  EXPECT_EQ(r.kind, "usage");
+  EXPECT_EQ(handled, 0);
+  for (int i = 0; i < 10 && server.clients() > 0; ++i) server.poll(h);
+  EXPECT_EQ(server.clients(), 0u);
+}
+
+TEST(ControlSocket, SlowDaemonTimesOut) {
+  const std::string path = socket_path("slow");
+  ControlServer server(path);  // never polled: accepts nothing
+  try {
+    ltp::daemon::control_request(path, "status", 100);
+    FAIL() << "no exception";
+  } catch (const ControlError& e) {
+    EXPECT_NE(std::string(e.what()).find("did not answer within 100 ms"), std::string::npos) << e.what();
+  }
+}
+
+TEST(ControlSocket, ManyClientsInTurn) {
+  const std::string path = socket_path("many");
+  ControlServer server(path);
+  auto f = std::async(std::launch::async, [&] {
+    int good = 0;
+    for (int i = 0; i < 20; ++i) good += ltp::daemon::control_request(path, "n " + std::to_string(i)).text == "got n " + std::to_string(i);
+    return good;
+  });
+  EXPECT_EQ(serve_until(server, f, echo), 20);
+}
+
+TEST(ControlSocket, SplitWords) {
+  EXPECT_EQ(ltp::daemon::split_words("  replay  a\t--speed 2 "), (std::vector<std::string>{"replay", "a", "--speed", "2"}));
+  EXPECT_TRUE(ltp::daemon::split_words("   ").empty());
+}
+
+}  // namespace

@@ -1,0 +1,163 @@
+// The daemon over the real Coordinator (CoordinatorArm, what ltpd runs), fed with joint state
+// frames encoded by the protocol's own codec, as the bus would deliver them: the newest state
+// per joint reaches the view, the coordinator's frames go out every cycle, a joint that stops
+// answering puts the arm into safe stop, and only the user's rearm leaves it.
+#include <gtest/gtest.h>
+
+#include <deque>
+#include <filesystem>
+#include <string>
+#include <unistd.h>
+
+#include "ltp/daemon/coordinator_arm.hpp"
+#include "ltp/daemon/daemon.hpp"
+#include "ltp/host/model_loader.hpp"
+#include "ltp/protocol/messages.hpp"
+
+namespace {
+
+using ltp::daemon::ArmMode;
+using ltp::protocol::CanFrame;
+
+class MemoryBus final : public ltp::daemon::FrameIo {
+ public:
+  bool receive(CanFrame& f) override {
+    if (incoming.empty()) return false;
+    f = incoming.front();
+    incoming.pop_front();
+    return true;
+  }
+  bool send(const CanFrame& f) override {
+    sent.push_back(f);
+    return true;
+  }
+  std::string describe() const override { return "memory\n"; }
+  std::deque<CanFrame> incoming;
+  std::vector<CanFrame> sent;
+};
+
+class CoordinatorArmTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    robot = ltp::host::load_robot(std::string(LTP_MODELS_DIR) + "/yumi_arm/yumi_arm.yaml");
+    ltp::coordinator::CoordinatorSettings cs;
+    cs.cycle_s = 0.004;
+    cs.missing_after_cycles = 5;
+    arm = std::make_unique<ltp::daemon::CoordinatorArm>(robot, cs);
+    dir = std::filesystem::temp_directory_path() / ("ltp_coord_arm_" + std::to_string(::getpid()) + "_" +
+                                                    ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    std::filesystem::create_directories(dir);
+    ltp::daemon::DaemonSettings ds;
+    ds.demo_dir = dir;
+    ds.rate_hz = 250;
+    daemon = std::make_unique<ltp::daemon::Daemon>(*arm, bus, ds, [this](const std::string& s) { logs.push_back(s); });
+  }
+  void TearDown() override {
+    daemon.reset();
+    std::filesystem::remove_all(dir);
+  }
+  // One cycle; every joint but `silent` (1-based, 0: none) reports q = 0.1 * joint, in the
+  // mode the coordinator last commanded (as a joint that follows would).
+  void cycle(int silent = 0, uint8_t stale_sequence_q_scale = 1) {
+    for (int j = 1; j <= arm->joint_count(); ++j) {
+      if (j == silent) continue;
+      // Two states in one cycle: the newest (the second) must win.
+      for (int copy = 0; copy < 2; ++copy) {
+        ltp::protocol::JointState s;
+        s.joint = static_cast<uint8_t>(j);
+        s.q_rad = ltp::fx::Q16::from_double_saturating((copy == 0 ? -1.0 : 0.1 * stale_sequence_q_scale) * j);
+        s.mode = joint_mode;
+        bus.incoming.push_back(ltp::protocol::encode(ltp::protocol::Profile::fd, s));
+      }
+    }
+    daemon->cycle(t);
+    t += 0.004;
+  }
+
+  ltp::host::LoadedRobot robot;
+  std::unique_ptr<ltp::daemon::CoordinatorArm> arm;
+  MemoryBus bus;
+  std::filesystem::path dir;
+  std::unique_ptr<ltp::daemon::Daemon> daemon;
+  std::vector<std::string> logs;
+  ltp::protocol::JointMode joint_mode = ltp::protocol::JointMode::off;
+  double t = 0;
+};
+
+TEST_F(CoordinatorArmTest, NewestStatePerJointReachesTheViewAndFramesGoOut) {
+  cycle();
+  const auto& v = arm->view();
+  ASSERT_EQ(v.joint_count, 7);
+  for (int j = 0; j < 7; ++j) {
+    EXPECT_TRUE(v.joints[static_cast<std::size_t>(j)].seen);
+    EXPECT_NEAR(v.joints[static_cast<std::size_t>(j)].q_rad, 0.1 * (j + 1), 1e-4) << "joint " << j + 1;
+  }
+  bool sync = false, reference = false;
+  for (const auto& f : bus.sent) {
+    sync = sync || f.id == ltp::protocol::kIdSync;
+    reference = reference || f.id == ltp::protocol::kIdReferenceFdBase;
+  }
+  EXPECT_TRUE(sync);
+  EXPECT_TRUE(reference);
+}
+
+TEST_F(CoordinatorArmTest, AMissingJointStopsTheArmUntilTheUserRearms) {
+  for (int i = 0; i < 3; ++i) cycle();
+  ASSERT_NE(daemon->handle("mode passive").rfind("ok", 0), std::string::npos);
+  joint_mode = ltp::protocol::JointMode::passive_lead_through;
+  for (int i = 0; i < 3; ++i) cycle();
+  ASSERT_FALSE(arm->view().safe_stop);
+  for (int i = 0; i < 10; ++i) cycle(3);  // joint 3 is silent for 40 ms
+  EXPECT_TRUE(arm->view().safe_stop);
+  EXPECT_EQ(arm->view().first_missing_joint, 2);
+  bool logged = false;
+  for (const auto& l : logs) logged = logged || l.find("joint 3 (CAN node 3) stopped answering") != std::string::npos;
+  EXPECT_TRUE(logged);
+  EXPECT_NE(daemon->handle("rearm").find("error refused"), std::string::npos);  // still missing
+  joint_mode = ltp::protocol::JointMode::safe_stop;
+  for (int i = 0; i < 10; ++i) cycle();  // it answers again
+  EXPECT_TRUE(arm->view().safe_stop) << "re-armed without the user";
+  EXPECT_NE(daemon->handle("mode active").find("error refused"), std::string::npos);
+  const std::string r = daemon->handle("rearm");
+  EXPECT_EQ(r.rfind("ok", 0), 0u) << r;
+  EXPECT_FALSE(arm->view().safe_stop);
+  bool rearm_sent = false;
+  bus.sent.clear();
+  joint_mode = ltp::protocol::JointMode::off;
+  cycle();
+  for (const auto& f : bus.sent) {
+    ltp::protocol::ModeCommand m;
+    if (f.id == ltp::protocol::kIdModeCommand && ltp::protocol::decode(f, m) == ltp::protocol::DecodeStatus::ok) {
+      rearm_sent = rearm_sent || m.kind == ltp::protocol::ModeCommandKind::rearm;
+    }
+  }
+  EXPECT_TRUE(rearm_sent);
+}
+
+TEST_F(CoordinatorArmTest, AdmittanceParametersByName) {
+  const std::string shown = daemon->handle("admittance");
+  EXPECT_NE(shown.find("inertia_scale 1\n"), std::string::npos) << shown;
+  EXPECT_NE(shown.find("damping_nms_per_rad.7 "), std::string::npos);
+  // alpha below 0.5 is the admittance's own refusal; nothing changes.
+  const std::string low = daemon->handle("admittance inertia_scale 0.3");
+  EXPECT_NE(low.find("error refused"), std::string::npos) << low;
+  EXPECT_NE(daemon->handle("admittance damping_nms_per_rad.9 1").find("no joint 9"), std::string::npos);
+  EXPECT_NE(daemon->handle("admittance stiffness 1").find("unknown admittance parameter"), std::string::npos);
+  EXPECT_NE(daemon->handle("admittance").find("inertia_scale 1\n"), std::string::npos);
+  ASSERT_EQ(daemon->handle("admittance inertia_scale 2 damping_nms_per_rad.2 4").rfind("ok", 0), 0u);
+  const std::string after = daemon->handle("admittance");
+  EXPECT_NE(after.find("inertia_scale 2\n"), std::string::npos) << after;
+  EXPECT_NE(after.find("damping_nms_per_rad.2 4\n"), std::string::npos) << after;
+}
+
+TEST_F(CoordinatorArmTest, ReplayLimitsComeFromTheModel) {
+  const auto l = arm->limits();
+  ASSERT_EQ(l.joint_count, 7);
+  for (int j = 0; j < 7; ++j) {
+    EXPECT_GT(l.velocity_rad_s[static_cast<std::size_t>(j)], 0.0);
+    EXPECT_TRUE(std::isfinite(l.velocity_rad_s[static_cast<std::size_t>(j)]));
+    EXPECT_GT(l.acceleration_rad_s2[static_cast<std::size_t>(j)], 0.0);
+  }
+}
+
+}  // namespace

@@ -1,0 +1,325 @@
+// The daemon's own logic (host/daemon daemon.hpp) over a stand-in arm (stand_in_arm.hpp) and an
+// in-memory bus: requests and their refusals, teach files at the host rate, save/list/export,
+// replay refused far from the start, safe stop until the user re-arms.
+#include <gtest/gtest.h>
+
+#include <deque>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <unistd.h>
+
+#include "ltp/daemon/daemon.hpp"
+#include "ltp/teach/recording_file.hpp"
+#include "stand_in_arm.hpp"
+
+namespace {
+
+using ltp::daemon::ArmMode;
+using ltp::daemon::Daemon;
+using ltp::daemon::DaemonSettings;
+using ltp::daemon::testing::StandInArm;
+
+class MemoryBus final : public ltp::daemon::FrameIo {
+ public:
+  bool receive(ltp::protocol::CanFrame& f) override {
+    if (incoming.empty()) return false;
+    f = incoming.front();
+    incoming.pop_front();
+    return true;
+  }
+  bool send(const ltp::protocol::CanFrame& f) override {
+    if (refuse_sends) return false;
+    sent.push_back(f);
+    return true;
+  }
+  std::string describe() const override { return "memory\n"; }
+  std::deque<ltp::protocol::CanFrame> incoming;
+  std::vector<ltp::protocol::CanFrame> sent;
+  bool refuse_sends = false;
+};
+
+class DaemonTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir = std::filesystem::temp_directory_path() / ("ltp_daemon_test_" + std::to_string(::getpid()) + "_" +
+                                                    ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    std::filesystem::remove_all(dir);
+    std::filesystem::create_directories(dir);
+    settings.demo_dir = dir;
+    settings.rate_hz = 250;
+    daemon = std::make_unique<Daemon>(arm, bus, settings, [this](const std::string& s) { logs.push_back(s); });
+  }
+  void TearDown() override {
+    daemon.reset();
+    std::filesystem::remove_all(dir);
+  }
+  std::string req(const std::string& line) { return daemon->handle(line); }
+  static bool ok(const std::string& r) {
+    const auto last = r.rfind('\n', r.size() - 2);
+    const std::string final_line = r.substr(last == std::string::npos ? 0 : last + 1);
+    return final_line.rfind("ok", 0) == 0;
+  }
+  static bool error_kind(const std::string& r, const std::string& kind) {
+    return r.find("error " + kind + " ") != std::string::npos;
+  }
+  // Runs cycles at the host rate from time t, moving joint 1 linearly by dq per cycle.
+  void run_cycles(int count, double dq_per_cycle = 0) {
+    for (int i = 0; i < count; ++i) {
+      arm.mutable_view().joints[0].q_rad += dq_per_cycle;
+      daemon->cycle(t);
+      t += 1.0 / settings.rate_hz;
+    }
+  }
+
+  StandInArm arm{3};
+  MemoryBus bus;
+  DaemonSettings settings;
+  std::filesystem::path dir;
+  std::unique_ptr<Daemon> daemon;
+  std::vector<std::string> logs;
+  double t = 0;
+};
+
+TEST_F(DaemonTest, CycleDrainsTheBusIntoTheArmAndSendsItsFrames) {
+  for (uint32_t id = 0x201; id <= 0x203; ++id) {
+    ltp::protocol::CanFrame f;
+    f.id = id;
+    bus.incoming.push_back(f);
+  }
+  daemon->cycle(0.004);
+  EXPECT_EQ(arm.received, (std::vector<uint32_t>{0x201, 0x202, 0x203}));
+  EXPECT_DOUBLE_EQ(arm.last_cycle_s, 0.004);
+  ASSERT_EQ(bus.sent.size(), 1u);
+  bus.refuse_sends = true;
+  daemon->cycle(0.008);
+  EXPECT_EQ(daemon->frames_dropped(), 1u);
+}
+
+TEST_F(DaemonTest, DrainIsBoundedPerCycle) {
+  settings.max_frames_drained_per_cycle = 4;
+  daemon = std::make_unique<Daemon>(arm, bus, settings);
+  for (int i = 0; i < 10; ++i) bus.incoming.push_back(ltp::protocol::CanFrame{});
+  daemon->cycle(0);
+  EXPECT_EQ(arm.received.size(), 4u);
+  EXPECT_EQ(bus.incoming.size(), 6u);
+}
+
+TEST_F(DaemonTest, UnknownAndMalformedRequestsAreUsageErrors) {
+  EXPECT_TRUE(error_kind(req(""), "usage"));
+  EXPECT_TRUE(error_kind(req("fly"), "usage"));
+  EXPECT_TRUE(error_kind(req("mode"), "usage"));
+  EXPECT_TRUE(error_kind(req("mode fast"), "usage"));
+  EXPECT_TRUE(error_kind(req("teach go"), "usage"));
+  EXPECT_TRUE(error_kind(req("status now"), "usage"));
+  EXPECT_TRUE(error_kind(req("replay"), "usage"));
+  EXPECT_TRUE(error_kind(req("export x"), "usage"));
+  EXPECT_EQ(arm.view().mode, ArmMode::off);
+}
+
+TEST_F(DaemonTest, StatusReportsJointsModeAndTiming) {
+  arm.mutable_view().joints[1].q_rad = 0.25;
+  ltp::daemon::CycleStatistics s;
+  s.cycles = 1234;
+  s.deadline_misses = 2;
+  s.latency_p99_us = 42.5;
+  daemon->set_cycle_statistics(s);
+  const std::string r = req("status");
+  ASSERT_TRUE(ok(r)) << r;
+  EXPECT_NE(r.find("joints 3"), std::string::npos);
+  EXPECT_NE(r.find("joint 2 node 2 ok q_rad 0.25000"), std::string::npos) << r;
+  EXPECT_NE(r.find("cycles 1234 deadline_misses 2"), std::string::npos);
+  EXPECT_NE(r.find("p99 42.5"), std::string::npos);
+  EXPECT_NE(r.find("teach idle"), std::string::npos);
+}
+
+TEST_F(DaemonTest, TeachNeedsLeadThrough) {
+  const std::string r = req("teach start");
+  EXPECT_TRUE(error_kind(r, "refused")) << r;
+  EXPECT_NE(r.find("mode passive"), std::string::npos);
+  EXPECT_FALSE(daemon->recording());
+  EXPECT_FALSE(std::filesystem::exists(daemon->demo_path("unsaved")));
+}
+
+TEST_F(DaemonTest, TeachRecordsOneSampleEveryCycleAndSaveListExportWork) {
+  ASSERT_TRUE(ok(req("mode passive")));
+  ASSERT_TRUE(ok(req("teach start")));
+  EXPECT_TRUE(error_kind(req("teach start"), "refused"));
+  EXPECT_TRUE(error_kind(req("mode hold"), "refused"));  // not while recording
+  EXPECT_TRUE(error_kind(req("save early"), "refused"));
+  run_cycles(250, 0.002);  // one second at 250 Hz, joint 1 moves 0.5 rad
+  const std::string stop = req("teach stop");
+  ASSERT_TRUE(ok(stop)) << stop;
+  EXPECT_NE(stop.find("recorded 250 samples"), std::string::npos) << stop;
+
+  const auto demo = ltp::teach::read_demonstration(daemon->demo_path("unsaved"));
+  ASSERT_EQ(demo.samples.size(), 250u);
+  EXPECT_EQ(demo.info.joint_count, 3);
+  EXPECT_DOUBLE_EQ(demo.info.rate_hz, 250);
+  EXPECT_NEAR(demo.samples[1].time_s - demo.samples[0].time_s, 0.004, 1e-12);
+  EXPECT_NEAR(demo.samples.back().q_rad[0], 0.5, 1e-9);
+
+  EXPECT_TRUE(error_kind(req("save unsaved"), "usage"));
+  EXPECT_TRUE(error_kind(req("save ../escape"), "usage"));
+  EXPECT_TRUE(error_kind(req("save .hidden"), "usage"));
+  ASSERT_TRUE(ok(req("save pick-1")));
+  EXPECT_TRUE(std::filesystem::exists(daemon->demo_path("pick-1")));
+  EXPECT_FALSE(std::filesystem::exists(daemon->demo_path("unsaved")));
+  EXPECT_TRUE(error_kind(req("save pick-2"), "refused"));  // nothing new recorded
+
+  const std::string list = req("list");
+  ASSERT_TRUE(ok(list));
+  EXPECT_NE(list.find("pick-1 joints 3 samples 250 seconds 0.996"), std::string::npos) << list;
+
+  const auto csv = dir / "pick.csv";
+  ASSERT_TRUE(ok(req("export pick-1 " + csv.string())));
+  std::ifstream in(csv);
+  std::string line;
+  int lines = 0;
+  while (std::getline(in, line)) ++lines;
+  EXPECT_EQ(lines, 251);  // header + samples
+  EXPECT_TRUE(error_kind(req("export nothing " + csv.string()), "refused"));
+}
+
+TEST_F(DaemonTest, SavingRefusesToReplaceADemonstration) {
+  ASSERT_TRUE(ok(req("mode active")));
+  for (int k = 0; k < 2; ++k) {
+    ASSERT_TRUE(ok(req("teach start")));
+    run_cycles(10);
+    ASSERT_TRUE(ok(req("teach stop")));
+    const std::string r = req("save same");
+    if (k == 0) EXPECT_TRUE(ok(r)) << r;
+    else EXPECT_TRUE(error_kind(r, "refused")) << r;
+  }
+  EXPECT_TRUE(std::filesystem::exists(daemon->demo_path("unsaved")));  // the second is kept
+}
+
+TEST_F(DaemonTest, ReplayRefusesFarFromTheStartUnlessAskedToApproach) {
+  ASSERT_TRUE(ok(req("mode passive")));
+  ASSERT_TRUE(ok(req("teach start")));
+  run_cycles(250, 0.002);
+  ASSERT_TRUE(ok(req("teach stop")));
+  ASSERT_TRUE(ok(req("save move")));
+  // The arm is at the end (joint 1 at 0.5 rad), the demonstration starts at 0.
+  const std::string far = req("replay move");
+  EXPECT_TRUE(error_kind(far, "refused")) << far;
+  EXPECT_NE(far.find("--approach"), std::string::npos) << far;
+  EXPECT_NE(arm.view().mode, ArmMode::replay);
+
+  EXPECT_TRUE(error_kind(req("replay move --speed 0"), "usage"));
+  EXPECT_TRUE(error_kind(req("replay move --speed x"), "usage"));
+  EXPECT_TRUE(error_kind(req("replay move --fast"), "usage"));
+  EXPECT_TRUE(error_kind(req("replay missing"), "refused"));
+
+  const std::string r = req("replay move --approach --speed 2");
+  ASSERT_TRUE(ok(r)) << r;
+  EXPECT_EQ(arm.view().mode, ArmMode::replay);
+  EXPECT_EQ(arm.replay_phases, 2u);  // approach + replay
+  EXPECT_GT(arm.replay_duration_s, 0.5);
+
+  // Back at the start the replay needs no approach.
+  arm.mutable_view().joints[0].q_rad = 0.001;
+  ASSERT_TRUE(ok(req("replay move")));
+  EXPECT_EQ(arm.replay_phases, 1u);
+}
+
+TEST_F(DaemonTest, ReplayRefusesWhileAJointIsMissing) {
+  ASSERT_TRUE(ok(req("mode passive")));
+  ASSERT_TRUE(ok(req("teach start")));
+  run_cycles(20);
+  ASSERT_TRUE(ok(req("teach stop")));
+  arm.mutable_view().joints[2].missing = true;
+  const std::string r = req("replay unsaved");
+  EXPECT_TRUE(error_kind(r, "refused"));
+  EXPECT_NE(r.find("joint 3"), std::string::npos) << r;
+}
+
+TEST_F(DaemonTest, SafeStopStopsRecordingRefusesModesUntilRearm) {
+  ASSERT_TRUE(ok(req("mode passive")));
+  ASSERT_TRUE(ok(req("teach start")));
+  run_cycles(5);
+  auto& v = arm.mutable_view();
+  v.safe_stop = true;
+  v.mode = ArmMode::safe_stop;
+  v.first_missing_joint = 1;
+  v.joints[1].missing = true;
+  run_cycles(1);
+  EXPECT_FALSE(daemon->recording());
+  ASSERT_FALSE(logs.empty());
+  bool reported = false;
+  for (const auto& l : logs) reported = reported || l.find("joint 2 (CAN node 2) stopped answering") != std::string::npos;
+  EXPECT_TRUE(reported);
+  EXPECT_NE(req("status").find("safe_stop yes missing_joint 2"), std::string::npos);
+  EXPECT_TRUE(error_kind(req("mode active"), "refused"));
+  EXPECT_TRUE(error_kind(req("teach start"), "refused"));
+  // The joint answers again: still stopped until the user re-arms.
+  v.joints[1].missing = false;
+  run_cycles(10);
+  EXPECT_TRUE(arm.view().safe_stop);
+  const std::string r = req("rearm");
+  ASSERT_TRUE(ok(r)) << r;
+  EXPECT_EQ(arm.rearms, 1);
+  EXPECT_TRUE(ok(req("mode active")));
+  EXPECT_TRUE(error_kind(req("rearm"), "refused"));  // not in safe stop any more
+}
+
+TEST_F(DaemonTest, RearmRefusedWhileAJointIsStillMissing) {
+  auto& v = arm.mutable_view();
+  v.safe_stop = true;
+  v.joints[0].missing = true;
+  const std::string r = req("rearm");
+  EXPECT_TRUE(error_kind(r, "refused"));
+  EXPECT_NE(r.find("joint 1 still does not answer"), std::string::npos);
+  EXPECT_EQ(arm.rearms, 0);
+}
+
+TEST_F(DaemonTest, AdmittanceShowsAndSetsAllOrNothing) {
+  const std::string shown = req("admittance");
+  ASSERT_TRUE(ok(shown));
+  EXPECT_NE(shown.find("inertia_scale 1"), std::string::npos);
+  EXPECT_TRUE(error_kind(req("admittance damping"), "usage"));
+  EXPECT_TRUE(error_kind(req("admittance damping abc"), "usage"));
+  EXPECT_TRUE(error_kind(req("admittance inertia_scale 2 nonsense 1"), "refused"));
+  EXPECT_NE(req("admittance").find("inertia_scale 1\n"), std::string::npos);  // unchanged
+  ASSERT_TRUE(ok(req("admittance inertia_scale 2 damping 3")));
+  EXPECT_NE(req("admittance").find("damping 3"), std::string::npos);
+}
+
+TEST_F(DaemonTest, StopEndsRecordingAndHolds) {
+  ASSERT_TRUE(ok(req("mode active")));
+  ASSERT_TRUE(ok(req("teach start")));
+  run_cycles(3);
+  const std::string r = req("stop");
+  ASSERT_TRUE(ok(r)) << r;
+  EXPECT_FALSE(daemon->recording());
+  EXPECT_EQ(arm.view().mode, ArmMode::hold);
+}
+
+TEST_F(DaemonTest, ShutdownIsRequested) {
+  EXPECT_FALSE(daemon->shutdown_requested());
+  EXPECT_TRUE(ok(req("shutdown")));
+  EXPECT_TRUE(daemon->shutdown_requested());
+}
+
+TEST(DaemonSettingsTest, BadSettingsAreRejected) {
+  StandInArm arm(1);
+  MemoryBus bus;
+  DaemonSettings s;
+  s.demo_dir = "/nonexistent/ltp/demos";
+  EXPECT_THROW(Daemon(arm, bus, s), std::invalid_argument);
+  s.demo_dir = std::filesystem::temp_directory_path();
+  s.rate_hz = 0;
+  EXPECT_THROW(Daemon(arm, bus, s), std::invalid_argument);
+}
+
+TEST(DemoNames, Validation) {
+  EXPECT_TRUE(ltp::daemon::valid_demo_name("pick_and_place-2.v1"));
+  EXPECT_FALSE(ltp::daemon::valid_demo_name(""));
+  EXPECT_FALSE(ltp::daemon::valid_demo_name("a/b"));
+  EXPECT_FALSE(ltp::daemon::valid_demo_name(".x"));
+  EXPECT_FALSE(ltp::daemon::valid_demo_name("unsaved"));
+  EXPECT_FALSE(ltp::daemon::valid_demo_name(std::string(65, 'a')));
+  EXPECT_FALSE(ltp::daemon::valid_demo_name("a b"));
+}
+
+}  // namespace
