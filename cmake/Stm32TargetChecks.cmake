@@ -2,6 +2,7 @@
 # Cortex-M4 tree (cmake/LtpTargetTests.cmake builds it). Included from tests/board/.
 #   board.stm32g474.image_size          fits 512 KiB flash (code in bank 1) / 128 KiB SRAM;
 #                                       .bin, .hex, .map produced; sizes printed
+#   board.stm32g474.vector_table        the vector table against RM0440's interrupt positions
 #   board.stm32g474.stack               worst-case stack of every interrupt path, bounded
 #   board.stm32g474.stack_check_*       the stack check fails when it must (a bound too small,
 #                                       an indirect call it cannot resolve)
@@ -16,6 +17,15 @@ find_package(Python3 REQUIRED COMPONENTS Interpreter)
 set(stm32_tree ${CMAKE_BINARY_DIR}/cortex-m4)
 set(stm32_elf ${stm32_tree}/board/stm32g474/ltp_joint_stm32g474.elf)
 set(stm32_stack_tool ${CMAKE_SOURCE_DIR}/board/stm32g474/tools/stack_usage.py)
+
+# The vector table: at the boot address, 16 + 102 entries, each used interrupt's handler at its
+# RM0440 position, every other entry the unexpected-interrupt fault handler.
+find_program(LTP_ARM_OBJCOPY arm-none-eabi-objcopy REQUIRED)
+add_test(NAME board.stm32g474.vector_table
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/board/stm32g474/tools/check_vector_table.py
+    --elf ${stm32_elf} --objcopy ${LTP_ARM_OBJCOPY} --nm ${LTP_ARM_NM_STM32}
+    --irq 21=fdcan1_it0_handler --irq 22=fdcan1_it1_handler --irq 54=tim6_dac_handler)
+set_tests_properties(board.stm32g474.vector_table PROPERTIES LABELS "target;board" TIMEOUT 60)
 
 add_test(NAME board.stm32g474.image_size
   COMMAND ${CMAKE_COMMAND} -DSIZE=${LTP_ARM_SIZE} -DIMAGE=${stm32_elf}

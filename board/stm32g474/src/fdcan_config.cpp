@@ -38,19 +38,6 @@ bool store(uint32_t element, int32_t& fifo) {
   return false;
 }
 
-bool matches(uint32_t element, uint32_t id) {
-  const auto type = static_cast<FilterType>(element >> 30);
-  const uint32_t id1 = (element >> 16) & kMaxStandardId;
-  const uint32_t id2 = element & kMaxStandardId;
-  switch (type) {
-    case FilterType::kRange: return id1 <= id && id <= id2;
-    case FilterType::kDual: return id == id1 || id == id2;
-    case FilterType::kClassic: return (id & id2) == (id1 & id2);
-    case FilterType::kDisabled: return false;
-  }
-  return false;
-}
-
 }  // namespace
 
 ConfigStatus plan_fdcan(const FdcanSettings& s, FdcanRegisterPlan& out) {
@@ -109,7 +96,7 @@ int32_t standard_filter_destination(const uint32_t* elements, uint32_t count, ui
   for (uint32_t i = 0; i < count; ++i) {
     const uint32_t element = elements[i];
     const auto action = static_cast<FilterAction>((element >> 27) & 0x7u);
-    if (action == FilterAction::kDisable || !matches(element, id)) continue;
+    if (action == FilterAction::kDisable || !standard_filter_matches(element, id)) continue;
     int32_t fifo = -1;
     if (store(element, fifo)) return fifo;
   }

@@ -88,15 +88,10 @@ bool encode_extended_filter(FilterType type, FilterAction action, uint32_t id1, 
   return true;
 }
 
-bool standard_filter_accepts(uint32_t element, uint32_t id) {
+bool standard_filter_matches(uint32_t element, uint32_t id) {
   const auto type = static_cast<FilterType>(element >> 30);
-  const auto action = static_cast<FilterAction>((element >> 27) & 0x7u);
   const uint32_t id1 = (element >> 16) & kMaxStandardId;
   const uint32_t id2 = element & kMaxStandardId;
-  const bool stores = action == FilterAction::kStoreFifo0 || action == FilterAction::kStoreFifo1 ||
-                      action == FilterAction::kSetPriorityStoreFifo0 ||
-                      action == FilterAction::kSetPriorityStoreFifo1;
-  if (!stores) return false;
   switch (type) {
     case FilterType::kRange: return id1 <= id && id <= id2;
     case FilterType::kDual: return id == id1 || id == id2;
@@ -104,6 +99,14 @@ bool standard_filter_accepts(uint32_t element, uint32_t id) {
     case FilterType::kDisabled: return false;
   }
   return false;
+}
+
+bool standard_filter_accepts(uint32_t element, uint32_t id) {
+  const auto action = static_cast<FilterAction>((element >> 27) & 0x7u);
+  const bool stores = action == FilterAction::kStoreFifo0 || action == FilterAction::kStoreFifo1 ||
+                      action == FilterAction::kSetPriorityStoreFifo0 ||
+                      action == FilterAction::kSetPriorityStoreFifo1;
+  return stores && standard_filter_matches(element, id);
 }
 
 }  // namespace ltp::board::stm32g474::fdcan

@@ -76,16 +76,16 @@ SECTIONS
     . = ALIGN(4);
   } > RAM
 
-  .stack (NOLOAD) : {
-    . = ALIGN(8);
+  _static_ram_end = .;
+
+  /* The main stack at the top of RAM (the CCM SRAM part). The RAM between the static data and
+     the stack stays unused: there is no heap. */
+  .stack (ORIGIN(RAM) + LENGTH(RAM) - _main_stack_bytes) (NOLOAD) : {
     _stack_bottom = .;
     . = . + _main_stack_bytes;
-    . = ALIGN(8);
     _stack_top = .;
   } > RAM
-
-  /* No heap: nothing may follow the stack. */
-  /DISCARD/ : { *(.ARM.attributes.discard) }
 }
 
-ASSERT(_stack_top <= ORIGIN(RAM) + LENGTH(RAM), "RAM overflow: static data and the main stack exceed 128 KiB")
+ASSERT(_static_ram_end <= _stack_bottom, "RAM overflow: static data and the main stack exceed 128 KiB")
+ASSERT(_stack_top == ORIGIN(RAM) + LENGTH(RAM), "the main stack must end at the top of RAM")

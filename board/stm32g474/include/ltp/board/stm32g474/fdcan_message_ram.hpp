@@ -127,8 +127,13 @@ bool encode_standard_filter(FilterType type, FilterAction action, uint32_t id1, 
 bool encode_extended_filter(FilterType type, FilterAction action, uint32_t id1, uint32_t id2,
                             std::array<uint32_t, 2>& out);
 
-// Whether a standard filter element accepts `id` into a FIFO: the same rule the hardware
-// applies, used by the tests to check encodings against behaviour rather than only bit patterns.
+// Whether a standard filter element's type and IDs match `id` (range, dual or mask), whatever
+// its action: the hardware's comparison. Disabled elements (SFT 11) match nothing.
+bool standard_filter_matches(uint32_t element, uint32_t id);
+
+// Whether a standard filter element on its own stores `id` into a FIFO: it matches and its
+// action stores. Used by the tests to check encodings against behaviour rather than only bit
+// patterns; a list of elements is evaluated by fdcan_config.hpp's standard_filter_destination.
 bool standard_filter_accepts(uint32_t element, uint32_t id);
 
 }  // namespace ltp::board::stm32g474::fdcan
