@@ -185,5 +185,16 @@ int main() {
   LTP_CHECK(report, node().module().state().fault_flags == 0);
   LTP_CHECK(report, g_frames_sent > 0);  // the state frames answered the Syncs
   report.info_value("state_frames_sent", g_frames_sent);
+
+  // A tick in which the host's parameter write completes also validates the block and derives
+  // the module's constants (JointModule::load_parameters; allowed only in off or safe stop).
+  // Measured last: it resets the estimators.
+  const ltp::joint::JointParameters parameters = node().module().parameters();
+  LTP_CHECK(report, node().module().request_mode(ltp::joint::Mode::kOff) == ltp::joint::ModeError::kOk);
+  const uint64_t t0 = ltp::board::instructions_now();
+  const ltp::joint::ParameterError loaded = node().module().load_parameters(parameters);
+  const uint64_t t1 = ltp::board::instructions_now();
+  LTP_CHECK(report, loaded == ltp::joint::ParameterError::kOk);
+  print_cost("joint_load_parameters", (t1 - t0) * 100);
   return report.finish();
 }
