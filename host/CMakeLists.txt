@@ -13,14 +13,15 @@ set(LTP_HOST_SOURCES
   src/model_loader.cpp
   src/dynamics.cpp
   src/admittance.cpp
-  src/wrench.cpp)
+  src/wrench.cpp
+  src/observer_gains.cpp)
 # Eigen's run-time allocation guard is compiled into every user of ltp_host (it costs one test
 # per allocation, and the per-cycle path makes none), so a test can forbid allocations in the
 # library's own code with Eigen::internal::set_is_malloc_allowed(false).
 function(ltp_host_library name)
   add_library(${name} ${ARGN} ${LTP_HOST_SOURCES})
   target_include_directories(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-  target_link_libraries(${name} PUBLIC Eigen3::Eigen ltp_fx PRIVATE PkgConfig::URDFDOM yaml-cpp)
+  target_link_libraries(${name} PUBLIC Eigen3::Eigen ltp_fx ltp_joint PRIVATE PkgConfig::URDFDOM yaml-cpp)
   target_compile_definitions(${name} PUBLIC EIGEN_RUNTIME_NO_MALLOC)
   ltp_project_warnings(${name})
 endfunction()

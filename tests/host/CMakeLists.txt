@@ -12,6 +12,14 @@ ltp_add_gtest(host_admittance_test
   LABELS host)
 target_compile_definitions(host_admittance_test PRIVATE LTP_MODELS_DIR="${CMAKE_SOURCE_DIR}/models")
 
+foreach(name observer_gains wrench)
+  ltp_add_gtest(host_${name}_test
+    SOURCES ${name}_test.cpp
+    LIBS ltp_host
+    LABELS host)
+  target_compile_definitions(host_${name}_test PRIVATE LTP_MODELS_DIR="${CMAKE_SOURCE_DIR}/models")
+endforeach()
+
 # Against ltp_host_eigen_checked: the same sources with Eigen's assertions (and so its malloc
 # guard) on in every build type.
 ltp_add_gtest(host_no_allocation_test
