@@ -1,3 +1,7 @@
+# The DBC generator lives in tools/protocol; the top-level build does not list tools/, so it is
+# built from here (it is only needed by these tests and by whoever wants the DBC files).
+add_subdirectory(${CMAKE_SOURCE_DIR}/tools/protocol ${CMAKE_BINARY_DIR}/tools/protocol)
+
 # CAN protocol tests (docs/protocol.md): codec, links, parameter transfer through the joint
 # node, bus budget; `ltp bus-budget` exit codes; the DBC file against the codec.
 ltp_add_gtest(protocol_test
@@ -25,3 +29,33 @@ if(TARGET ltp)
   ltp_bus_budget_test(unknown_option 2 --speed 3)
   ltp_bus_budget_test(help 0 --help)
 endif()
+
+# The generated DBC files, loaded with Debian's python3-canmatrix, decode frames produced by the
+# codec into the values the encoder was given. Debian's own interpreter: canmatrix is a Debian
+# package, not in other Pythons that may come first on PATH.
+add_executable(protocol_dbc_samples dbc_samples.cpp)
+target_link_libraries(protocol_dbc_samples PRIVATE ltp_protocol)
+ltp_project_warnings(protocol_dbc_samples)
+find_program(LTP_DEBIAN_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(LTP_DEBIAN_PYTHON3)
+  foreach(config "fd;7;ltp" "fd;14;ltp_dual_arm" "classic;7;ltp_classic")
+    list(GET config 0 profile)
+    list(GET config 1 joints)
+    list(GET config 2 dbc)
+    set(partial "")
+    if(profile STREQUAL "classic")
+      set(partial --partial-ok)
+    endif()
+    add_test(NAME protocol.dbc.canmatrix_decodes_${dbc}
+      COMMAND sh -c "\"$1\" --profile ${profile} --joints ${joints} > \"$2\" && ${LTP_DEBIAN_PYTHON3} \"$3\" \"$4\" \"$2\" ${partial}" sh
+              $<TARGET_FILE:protocol_dbc_samples> ${CMAKE_CURRENT_BINARY_DIR}/${dbc}_samples.jsonl
+              ${CMAKE_CURRENT_SOURCE_DIR}/check_dbc.py ${LTP_DBC_DIR}/${dbc}.dbc)
+    set_tests_properties(protocol.dbc.canmatrix_decodes_${dbc} PROPERTIES LABELS protocol TIMEOUT 60)
+  endforeach()
+endif()
+
+# The checked-in firmware/protocol/ltp.dbc (FD, 7 joints) is the generator's output: regenerate
+# it with `ltp-dbc --profile fd --joints 7 --output firmware/protocol/ltp.dbc` after a table change.
+add_test(NAME protocol.dbc.checked_in_copy_is_up_to_date
+  COMMAND ${CMAKE_COMMAND} -E compare_files ${CMAKE_SOURCE_DIR}/firmware/protocol/ltp.dbc ${LTP_DBC_DIR}/ltp.dbc)
+set_tests_properties(protocol.dbc.checked_in_copy_is_up_to_date PROPERTIES LABELS protocol TIMEOUT 30)

@@ -3,10 +3,6 @@
 namespace ltp::protocol {
 namespace {
 
-constexpr SignalSpec u8_at(uint16_t byte) { return SignalSpec{"", "", static_cast<uint16_t>(8 * byte), 8, false, 0, false}; }
-constexpr SignalSpec u16_at(uint16_t byte) { return SignalSpec{"", "", static_cast<uint16_t>(8 * byte), 16, false, 0, false}; }
-constexpr SignalSpec u32_at(uint16_t byte) { return SignalSpec{"", "", static_cast<uint16_t>(8 * byte), 32, false, 0, false}; }
-
 bool joint_in_range(uint32_t joint) { return joint >= 1 && joint <= kMaxJoints; }
 
 // The FD frame length of a part holding `records` records after its two header bytes.
@@ -50,28 +46,30 @@ CanFrame make_frame(Profile profile, uint32_t id, uint8_t length) {
 
 // ---- emergency stop: source u8, reason u8 ----------------------------------------------------
 CanFrame encode(Profile profile, const EmergencyStop& m) {
-  CanFrame f = make_frame(profile, kIdEmergencyStop, 2);
-  f.data[0] = m.source_node;
-  f.data[1] = static_cast<uint8_t>(m.reason);
+  CanFrame f = make_frame(profile, kIdEmergencyStop, kEmergencyStopBytes);
+  encode_uint(f.data, kStopSource, m.source_node);
+  encode_uint(f.data, kStopReasonSignal, static_cast<uint32_t>(m.reason));
   return f;
 }
 
 DecodeStatus decode(const CanFrame& f, EmergencyStop& out) {
   if (f.extended || f.id != kIdEmergencyStop) return DecodeStatus::unknown_identifier;
-  if (f.length != 2) return DecodeStatus::wrong_length;
-  if (f.data[0] > kMaxJoints || f.data[1] >= kStopReasonCount) return DecodeStatus::out_of_range;
-  out.source_node = f.data[0];
-  out.reason = static_cast<StopReason>(f.data[1]);
+  if (f.length != kEmergencyStopBytes) return DecodeStatus::wrong_length;
+  const uint32_t source = decode_uint(f.data, kStopSource);
+  const uint32_t reason = decode_uint(f.data, kStopReasonSignal);
+  if (source > kMaxJoints || reason >= kStopReasonCount) return DecodeStatus::out_of_range;
+  out.source_node = static_cast<uint8_t>(source);
+  out.reason = static_cast<StopReason>(reason);
   return DecodeStatus::ok;
 }
 
 // ---- fault report: flags u32, mode u8, detail u8, counter u16 --------------------------------
 CanFrame encode(Profile profile, const FaultReport& m) {
-  CanFrame f = make_frame(profile, kIdFaultReportBase + m.joint, 8);
-  encode_uint(f.data, u32_at(0), m.fault_flags);
-  encode_uint(f.data, u8_at(4), static_cast<uint8_t>(m.mode));
-  encode_uint(f.data, u8_at(5), m.detail_code);
-  encode_uint(f.data, u16_at(6), m.joint_counter);
+  CanFrame f = make_frame(profile, kIdFaultReportBase + m.joint, kFaultReportBytes);
+  encode_uint(f.data, kFaultFlags, m.fault_flags);
+  encode_uint(f.data, kFaultMode, static_cast<uint8_t>(m.mode));
+  encode_uint(f.data, kFaultDetail, m.detail_code);
+  encode_uint(f.data, kFaultCounter, m.joint_counter);
   return f;
 }
 
@@ -79,49 +77,50 @@ DecodeStatus decode(const CanFrame& f, FaultReport& out) {
   if (f.extended || f.id < kIdFaultReportBase || !joint_in_range(f.id - kIdFaultReportBase)) {
     return DecodeStatus::unknown_identifier;
   }
-  if (f.length != 8) return DecodeStatus::wrong_length;
-  const uint32_t mode = decode_uint(f.data, u8_at(4));
+  if (f.length != kFaultReportBytes) return DecodeStatus::wrong_length;
+  const uint32_t mode = decode_uint(f.data, kFaultMode);
   if (mode >= kJointModeCount) return DecodeStatus::out_of_range;
   out.joint = static_cast<uint8_t>(f.id - kIdFaultReportBase);
-  out.fault_flags = decode_uint(f.data, u32_at(0));
+  out.fault_flags = decode_uint(f.data, kFaultFlags);
   out.mode = static_cast<JointMode>(mode);
-  out.detail_code = static_cast<uint8_t>(decode_uint(f.data, u8_at(5)));
-  out.joint_counter = static_cast<uint16_t>(decode_uint(f.data, u16_at(6)));
+  out.detail_code = static_cast<uint8_t>(decode_uint(f.data, kFaultDetail));
+  out.joint_counter = static_cast<uint16_t>(decode_uint(f.data, kFaultCounter));
   return DecodeStatus::ok;
 }
 
 // ---- mode command: joint u8, kind u8, mode u8 ------------------------------------------------
 CanFrame encode(Profile profile, const ModeCommand& m) {
-  CanFrame f = make_frame(profile, kIdModeCommand, 3);
-  f.data[0] = m.joint;
-  f.data[1] = static_cast<uint8_t>(m.kind);
-  f.data[2] = static_cast<uint8_t>(m.mode);
+  CanFrame f = make_frame(profile, kIdModeCommand, kModeCommandBytes);
+  encode_uint(f.data, kModeJoint, m.joint);
+  encode_uint(f.data, kModeKind, static_cast<uint32_t>(m.kind));
+  encode_uint(f.data, kModeMode, static_cast<uint32_t>(m.mode));
   return f;
 }
 
 DecodeStatus decode(const CanFrame& f, ModeCommand& out) {
   if (f.extended || f.id != kIdModeCommand) return DecodeStatus::unknown_identifier;
-  if (f.length != 3) return DecodeStatus::wrong_length;
-  if (f.data[0] > kMaxJoints || f.data[1] >= kModeCommandKindCount || f.data[2] >= kJointModeCount) {
-    return DecodeStatus::out_of_range;
-  }
-  out.joint = f.data[0];
-  out.kind = static_cast<ModeCommandKind>(f.data[1]);
-  out.mode = static_cast<JointMode>(f.data[2]);
+  if (f.length != kModeCommandBytes) return DecodeStatus::wrong_length;
+  const uint32_t joint = decode_uint(f.data, kModeJoint);
+  const uint32_t kind = decode_uint(f.data, kModeKind);
+  const uint32_t mode = decode_uint(f.data, kModeMode);
+  if (joint > kMaxJoints || kind >= kModeCommandKindCount || mode >= kJointModeCount) return DecodeStatus::out_of_range;
+  out.joint = static_cast<uint8_t>(joint);
+  out.kind = static_cast<ModeCommandKind>(kind);
+  out.mode = static_cast<JointMode>(mode);
   return DecodeStatus::ok;
 }
 
 // ---- sync: sequence u8 -----------------------------------------------------------------------
 CanFrame encode(Profile profile, const Sync& m) {
-  CanFrame f = make_frame(profile, kIdSync, 1);
-  f.data[0] = m.sequence;
+  CanFrame f = make_frame(profile, kIdSync, kSyncBytes);
+  encode_uint(f.data, kSyncSequence, m.sequence);
   return f;
 }
 
 DecodeStatus decode(const CanFrame& f, Sync& out) {
   if (f.extended || f.id != kIdSync) return DecodeStatus::unknown_identifier;
-  if (f.length != 1) return DecodeStatus::wrong_length;
-  out.sequence = f.data[0];
+  if (f.length != kSyncBytes) return DecodeStatus::wrong_length;
+  out.sequence = static_cast<uint8_t>(decode_uint(f.data, kSyncSequence));
   return DecodeStatus::ok;
 }
 
@@ -190,8 +189,8 @@ uint8_t encode_references(Profile profile, uint8_t sequence, const JointReferenc
       const uint8_t left = static_cast<uint8_t>(joint_count - first);
       const uint8_t records = left < kReferencesPerFdPart ? left : kReferencesPerFdPart;
       CanFrame f = make_frame(profile, kIdReferenceFdBase + parts, fd_part_length(records));
-      f.data[0] = sequence;
-      f.data[1] = records;
+      encode_uint(f.data, kFdReferenceSequence, sequence);
+      encode_uint(f.data, kFdReferenceCount, records);
       for (uint8_t r = 0; r < records; ++r) {
         encode_reference_record(&f.data[kFdReferenceHeaderBytes + r * kReferenceRecordBytes], references[first + r]);
       }
@@ -221,13 +220,13 @@ DecodeStatus decode_fd_reference(const CanFrame& f, uint8_t joint, uint8_t& sequ
   if (!joint_in_range(joint)) return DecodeStatus::out_of_range;
   const uint8_t part = static_cast<uint8_t>(f.id - kIdReferenceFdBase);
   if (f.length < kFdReferenceHeaderBytes) return DecodeStatus::wrong_length;
-  const uint8_t records = f.data[1];
+  const uint32_t records = decode_uint(f.data, kFdReferenceCount);
   if (records < 1 || records > kReferencesPerFdPart) return DecodeStatus::out_of_range;
-  if (f.length != fd_part_length(records)) return DecodeStatus::wrong_length;
+  if (f.length != fd_part_length(static_cast<uint8_t>(records))) return DecodeStatus::wrong_length;
   const int index = joint - 1 - part * kReferencesPerFdPart;
   if (index < 0 || index >= kReferencesPerFdPart) return DecodeStatus::unknown_identifier;
-  if (index >= records) return DecodeStatus::out_of_range;  // the host sends fewer joints
-  sequence = f.data[0];
+  if (index >= static_cast<int>(records)) return DecodeStatus::out_of_range;  // the host sends fewer joints
+  sequence = static_cast<uint8_t>(decode_uint(f.data, kFdReferenceSequence));
   out = decode_reference_record(&f.data[kFdReferenceHeaderBytes + index * kReferenceRecordBytes]);
   return DecodeStatus::ok;
 }

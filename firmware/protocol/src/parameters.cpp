@@ -5,19 +5,8 @@ namespace {
 
 bool joint_in_range(uint32_t joint) { return joint >= 1 && joint <= kMaxJoints; }
 
-void put_u16(uint8_t* p, uint16_t v) {
-  p[0] = static_cast<uint8_t>(v & 0xFFu);
-  p[1] = static_cast<uint8_t>(v >> 8);
-}
-void put_u32(uint8_t* p, uint32_t v) {
-  for (int i = 0; i < 4; ++i) p[i] = static_cast<uint8_t>((v >> (8 * i)) & 0xFFu);
-}
-uint16_t get_u16(const uint8_t* p) { return static_cast<uint16_t>(p[0] | (p[1] << 8)); }
-uint32_t get_u32(const uint8_t* p) {
-  return uint32_t{p[0]} | (uint32_t{p[1]} << 8) | (uint32_t{p[2]} << 16) | (uint32_t{p[3]} << 24);
-}
 
-bool op_in_range(uint8_t op) {
+bool op_in_range(uint32_t op) {
   return op >= static_cast<uint8_t>(ParameterOp::write_begin) && op <= static_cast<uint8_t>(ParameterOp::abort);
 }
 
@@ -38,13 +27,13 @@ const char* to_string(ParameterStatus status) {
 
 CanFrame encode(Profile profile, const ParameterRequest& m) {
   CanFrame f = make_frame(profile, kIdParameterRequestBase + m.joint, kParameterFrameBytes);
-  f.data[0] = static_cast<uint8_t>(m.op);
+  encode_uint(f.data, kParameterOp, static_cast<uint32_t>(m.op));
   if (m.op == ParameterOp::write_begin) {
-    put_u16(&f.data[2], m.block_length);
-    put_u32(&f.data[4], m.block_crc);
+    encode_uint(f.data, kParameterLength, m.block_length);
+    encode_uint(f.data, kParameterCrc, m.block_crc);
   } else {
-    f.data[2] = m.chunk_index;
-    for (uint8_t i = 0; i < kParameterChunkBytes; ++i) f.data[3 + i] = m.data[i];
+    encode_uint(f.data, kParameterChunkIndex, m.chunk_index);
+    for (uint8_t i = 0; i < kParameterChunkBytes; ++i) encode_uint(f.data, kParameterData[i], m.data[i]);
   }
   return f;
 }
@@ -54,16 +43,17 @@ DecodeStatus decode(const CanFrame& f, ParameterRequest& out) {
     return DecodeStatus::unknown_identifier;
   }
   if (f.length != kParameterFrameBytes) return DecodeStatus::wrong_length;
-  if (!op_in_range(f.data[0]) || f.data[1] != 0) return DecodeStatus::out_of_range;
+  const uint32_t op = decode_uint(f.data, kParameterOp);
+  if (!op_in_range(op) || decode_uint(f.data, kParameterStatusSignal) != 0) return DecodeStatus::out_of_range;
   ParameterRequest r;
   r.joint = static_cast<uint8_t>(f.id - kIdParameterRequestBase);
-  r.op = static_cast<ParameterOp>(f.data[0]);
+  r.op = static_cast<ParameterOp>(op);
   if (r.op == ParameterOp::write_begin) {
-    r.block_length = get_u16(&f.data[2]);
-    r.block_crc = get_u32(&f.data[4]);
+    r.block_length = static_cast<uint16_t>(decode_uint(f.data, kParameterLength));
+    r.block_crc = decode_uint(f.data, kParameterCrc);
   } else {
-    r.chunk_index = f.data[2];
-    for (uint8_t i = 0; i < kParameterChunkBytes; ++i) r.data[i] = f.data[3 + i];
+    r.chunk_index = static_cast<uint8_t>(decode_uint(f.data, kParameterChunkIndex));
+    for (uint8_t i = 0; i < kParameterChunkBytes; ++i) r.data[i] = static_cast<uint8_t>(decode_uint(f.data, kParameterData[i]));
   }
   out = r;
   return DecodeStatus::ok;
@@ -71,16 +61,17 @@ DecodeStatus decode(const CanFrame& f, ParameterRequest& out) {
 
 CanFrame encode(Profile profile, const ParameterResponse& m) {
   CanFrame f = make_frame(profile, kIdParameterResponseBase + m.joint, kParameterFrameBytes);
-  f.data[0] = static_cast<uint8_t>(m.op);
-  f.data[1] = static_cast<uint8_t>(m.status);
+  encode_uint(f.data, kParameterOp, static_cast<uint32_t>(m.op));
+  encode_uint(f.data, kParameterStatusSignal, static_cast<uint32_t>(m.status));
   if (m.op == ParameterOp::read_begin) {
-    put_u16(&f.data[2], m.block_length);
-    put_u32(&f.data[4], m.block_crc);
+    encode_uint(f.data, kParameterLength, m.block_length);
+    encode_uint(f.data, kParameterCrc, m.block_crc);
   } else if (m.op == ParameterOp::write_commit) {
-    put_u16(&f.data[2], static_cast<uint16_t>(m.module_error));
+    // Two's complement in 16 bits: the raw field holds the int16 bit pattern.
+    put_bits(f.data, kParameterModuleError.start_bit, kParameterModuleError.bit_count, static_cast<uint16_t>(m.module_error));
   } else {
-    f.data[2] = m.chunk_index;
-    for (uint8_t i = 0; i < kParameterChunkBytes; ++i) f.data[3 + i] = m.data[i];
+    encode_uint(f.data, kParameterChunkIndex, m.chunk_index);
+    for (uint8_t i = 0; i < kParameterChunkBytes; ++i) encode_uint(f.data, kParameterData[i], m.data[i]);
   }
   return f;
 }
@@ -90,19 +81,21 @@ DecodeStatus decode(const CanFrame& f, ParameterResponse& out) {
     return DecodeStatus::unknown_identifier;
   }
   if (f.length != kParameterFrameBytes) return DecodeStatus::wrong_length;
-  if (!op_in_range(f.data[0]) || f.data[1] >= kParameterStatusCount) return DecodeStatus::out_of_range;
+  const uint32_t op = decode_uint(f.data, kParameterOp);
+  const uint32_t status = decode_uint(f.data, kParameterStatusSignal);
+  if (!op_in_range(op) || status >= kParameterStatusCount) return DecodeStatus::out_of_range;
   ParameterResponse r;
   r.joint = static_cast<uint8_t>(f.id - kIdParameterResponseBase);
-  r.op = static_cast<ParameterOp>(f.data[0]);
-  r.status = static_cast<ParameterStatus>(f.data[1]);
+  r.op = static_cast<ParameterOp>(op);
+  r.status = static_cast<ParameterStatus>(status);
   if (r.op == ParameterOp::read_begin) {
-    r.block_length = get_u16(&f.data[2]);
-    r.block_crc = get_u32(&f.data[4]);
+    r.block_length = static_cast<uint16_t>(decode_uint(f.data, kParameterLength));
+    r.block_crc = decode_uint(f.data, kParameterCrc);
   } else if (r.op == ParameterOp::write_commit) {
-    r.module_error = static_cast<int16_t>(get_u16(&f.data[2]));
+    r.module_error = static_cast<int16_t>(decode_uint(f.data, kParameterModuleError));
   } else {
-    r.chunk_index = f.data[2];
-    for (uint8_t i = 0; i < kParameterChunkBytes; ++i) r.data[i] = f.data[3 + i];
+    r.chunk_index = static_cast<uint8_t>(decode_uint(f.data, kParameterChunkIndex));
+    for (uint8_t i = 0; i < kParameterChunkBytes; ++i) r.data[i] = static_cast<uint8_t>(decode_uint(f.data, kParameterData[i]));
   }
   out = r;
   return DecodeStatus::ok;

@@ -115,6 +115,30 @@ struct JointState {
 };
 
 // ---- signal tables (codec and DBC generator) ---------------------------------------------------
+// The codec reads and writes every field through these tables, and tools/protocol generates
+// ltp.dbc from them: one source for the code and the DBC.
+inline constexpr SignalSpec kStopSource{"source_node", "", 0, 8, false, 0, false};
+inline constexpr SignalSpec kStopReasonSignal{"reason", "", 8, 8, false, 0, false};
+inline constexpr SignalSpec kEmergencyStopSignals[] = {kStopSource, kStopReasonSignal};
+inline constexpr uint8_t kEmergencyStopBytes = 2;
+
+inline constexpr SignalSpec kFaultFlags{"fault_flags", "", 0, 32, false, 0, false};
+inline constexpr SignalSpec kFaultMode{"mode", "", 32, 8, false, 0, false};
+inline constexpr SignalSpec kFaultDetail{"detail_code", "", 40, 8, false, 0, false};
+inline constexpr SignalSpec kFaultCounter{"joint_counter", "", 48, 16, false, 0, false};
+inline constexpr SignalSpec kFaultReportSignals[] = {kFaultFlags, kFaultMode, kFaultDetail, kFaultCounter};
+inline constexpr uint8_t kFaultReportBytes = 8;
+
+inline constexpr SignalSpec kModeJoint{"joint", "", 0, 8, false, 0, false};
+inline constexpr SignalSpec kModeKind{"kind", "", 8, 8, false, 0, false};
+inline constexpr SignalSpec kModeMode{"mode", "", 16, 8, false, 0, false};
+inline constexpr SignalSpec kModeCommandSignals[] = {kModeJoint, kModeKind, kModeMode};
+inline constexpr uint8_t kModeCommandBytes = 3;
+
+inline constexpr SignalSpec kSyncSequence{"sequence", "", 0, 8, false, 0, false};
+inline constexpr SignalSpec kSyncSignals[] = {kSyncSequence};
+inline constexpr uint8_t kSyncBytes = 1;
+
 // Bit offsets within one 88-bit (11-byte) reference record.
 inline constexpr uint8_t kReferenceRecordBytes = 11;
 inline constexpr SignalSpec kRefQ{"q_ref", "rad", 0, 20, true, -16, true};
@@ -139,6 +163,8 @@ inline constexpr SignalSpec kStateSignals[] = {kStateQ, kStateQd, kStateMotorTor
 
 // FD reference parts: byte 0 the sequence, byte 1 the number of records (1..5), the records.
 inline constexpr uint8_t kFdReferenceHeaderBytes = 2;
+inline constexpr SignalSpec kFdReferenceSequence{"sequence", "", 0, 8, false, 0, false};
+inline constexpr SignalSpec kFdReferenceCount{"record_count", "", 8, 8, false, 0, false};
 inline constexpr uint8_t kReferencesPerFdPart = 5;
 inline constexpr uint8_t kFdReferenceParts = 3;
 // Classic reference chunks: the records of joints 1..n concatenated, 8 bytes a frame.

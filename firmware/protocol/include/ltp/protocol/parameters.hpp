@@ -18,6 +18,7 @@
 #include <cstdint>
 
 #include "ltp/crc/crc32.hpp"
+#include "ltp/protocol/fields.hpp"
 #include "ltp/protocol/frame.hpp"
 #include "ltp/protocol/messages.hpp"
 
@@ -41,6 +42,19 @@ enum class ParameterStatus : uint8_t {
 inline constexpr uint8_t kParameterStatusCount = 7;
 
 const char* to_string(ParameterStatus status);
+
+// Signal tables of the request and response frames (codec and DBC). The op byte multiplexes
+// the rest: length and CRC (write_begin request, read_begin response), the module's error
+// (write_commit response), or a chunk index and five data bytes (the other ops).
+inline constexpr SignalSpec kParameterOp{"op", "", 0, 8, false, 0, false};
+inline constexpr SignalSpec kParameterStatusSignal{"status", "", 8, 8, false, 0, false};  // 0 in requests
+inline constexpr SignalSpec kParameterLength{"block_length", "byte", 16, 16, false, 0, false};
+inline constexpr SignalSpec kParameterCrc{"block_crc", "", 32, 32, false, 0, false};
+inline constexpr SignalSpec kParameterModuleError{"module_error", "", 16, 16, true, 0, false};
+inline constexpr SignalSpec kParameterChunkIndex{"chunk_index", "", 16, 8, false, 0, false};
+inline constexpr SignalSpec kParameterData[] = {
+    {"data0", "", 24, 8, false, 0, false}, {"data1", "", 32, 8, false, 0, false}, {"data2", "", 40, 8, false, 0, false},
+    {"data3", "", 48, 8, false, 0, false}, {"data4", "", 56, 8, false, 0, false}};
 
 
 struct ParameterRequest {
