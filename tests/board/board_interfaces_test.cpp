@@ -94,17 +94,16 @@ TEST(PhaseCurrent, ConversionAndCalibration) {
   EXPECT_FALSE(calibration.plausible(10));
 }
 
-TEST(TorqueCommand, CurrentForTorqueClampsToTheLimit) {
-  // EC-max22 with 19:1 gear (seed 001): 0.213 Nm/A * 19 = 4.047 Nm/A at the joint.
-  const bs::TorqueToCurrent conversion{Q24::from_real(1.0 / (0.213 * 19.0)), Q16::from_real(2.0)};
-  const bs::CurrentCommand small = bs::current_for_torque(Q16::from_real(4.047), conversion);
-  EXPECT_NEAR(small.iq_a.to_double(), 1.0, 1e-4);
+TEST(TorqueCommand, PowerStageLimitClampsTheModulesCommand) {
+  const bs::CurrentCommand small = bs::clamp_to_power_stage(Q16::from_real(1.5), Q16::from_real(2.0));
+  EXPECT_EQ(small.iq_a, Q16::from_real(1.5));
   EXPECT_FALSE(small.saturated);
-  const bs::CurrentCommand big = bs::current_for_torque(Q16::from_real(-20.0), conversion);
+  const bs::CurrentCommand big = bs::clamp_to_power_stage(Q16::from_real(-20.0), Q16::from_real(2.0));
   EXPECT_EQ(big.iq_a, Q16::from_real(-2.0));
   EXPECT_TRUE(big.saturated);
-  const Q16 back = bs::torque_for_current(big.iq_a, Q24::from_real(0.213 * 19.0));
-  EXPECT_NEAR(back.to_double(), -2.0 * 4.047, 1e-3);
+  // A negative limit is read as its magnitude, never as "clamp to nothing".
+  EXPECT_EQ(bs::clamp_to_power_stage(Q16::from_real(3.0), Q16::from_real(-2.0)).iq_a, Q16::from_real(2.0));
+  EXPECT_EQ(bs::clamp_to_power_stage(Q16::min(), Q16::from_real(2.0)).iq_a, Q16::from_real(-2.0));
 }
 
 TEST(TickDivider, ExactRatesFromTheTimerClock) {
@@ -139,5 +138,5 @@ TEST(BoardParameters, DefaultsAreValidAndEachBadFieldIsNamed) {
   EXPECT_EQ(with([](auto& p) { p.tick_rate_hz = 2'000; }), bs::ParameterError::kNone);
   EXPECT_EQ(with([](auto& p) { p.tick_rate_hz = 3'000; }), bs::ParameterError::kTickRate);  // 56666.7 clocks
   EXPECT_EQ(with([](auto& p) { p.current_limit_a_q16 = 0; }), bs::ParameterError::kCurrentScale);
-  EXPECT_EQ(with([](auto& p) { p.command_timeout_ticks = 0; }), bs::ParameterError::kCommandTimeout);
+  EXPECT_EQ(with([](auto& p) { p.amps_per_count_q24 = -1; }), bs::ParameterError::kCurrentScale);
 }

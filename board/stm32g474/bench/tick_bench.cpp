@@ -88,9 +88,9 @@ void board_tick(uint32_t i) {
   in.motor_current_a = Q16::from_real(0.1);
   in.tick_count = tick;
   const Q16 command = n.tick(in);
-  const Q16 limit = Q16::from_real(2.0);
+  const bs::CurrentCommand clamped = bs::clamp_to_power_stage(command, Q16::from_real(2.0));
   bs::CurrentSetpoint& s = g_setpoint.begin_write();
-  s.iq_a = ltp::fx::clamp(command, ltp::fx::neg(limit), limit);
+  s.iq_a = clamped.iq_a;
   s.id_a = Q16{};
   s.bridge_enabled = false;
   g_setpoint.publish();

@@ -13,9 +13,6 @@ constexpr uint32_t kAnfsReject = 0x2u << 4;
 constexpr uint32_t kAnfeReject = 0x2u << 2;
 constexpr uint32_t kRrfs = 1u << 1;
 constexpr uint32_t kRrfe = 1u << 0;
-// CCCR: FDOE bit 8, BRSE bit 9.
-constexpr uint32_t kCccrFdoe = 1u << 8;
-constexpr uint32_t kCccrBrse = 1u << 9;
 // ILS groups (G4): RXFIFO0 bit 0, RXFIFO1 bit 1, SMSG 2, TFERR 3, MISC 4, BERR 5, PERR 6.
 // Both error groups go to line 1 (the bus-state flags EP, EW, BO are in them); the FIFO
 // groups stay on line 0.

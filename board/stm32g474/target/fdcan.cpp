@@ -90,7 +90,7 @@ bool fdcan_init(const fdcan::FdcanRegisterPlan& plan) {
   hw::reg(f::kBase, f::kNbtp) = plan.nbtp;
   hw::reg(f::kBase, f::kDbtp) = plan.dbtp;
   hw::reg(f::kBase, f::kTdcr) = plan.tdcr;
-  cccr = (cccr & ~(f::kCccrFdoe | f::kCccrBrse)) | plan.cccr;
+  cccr = (cccr & ~fdcan::kCccrPlanMask) | (plan.cccr & fdcan::kCccrPlanMask);
   hw::reg(f::kBase, f::kRxgfc) = plan.rxgfc;
   hw::reg(f::kBase, f::kTxbc) = plan.txbc;
 

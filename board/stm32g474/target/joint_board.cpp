@@ -131,9 +131,10 @@ void control_tick() {
 
   // 4. The FOC interface: the q-axis setpoint, clamped again to the board's hardware limit.
   // The bridge stays disabled: this image has no power stage driver (torque_command.hpp).
-  const fx::Q16 limit = fx::Q16::from_raw(g_board.current_limit_a_q16);
+  const CurrentCommand clamped = clamp_to_power_stage(command_a, fx::Q16::from_raw(g_board.current_limit_a_q16));
+  if (clamped.saturated) ++g_stats.current_clamped;
   CurrentSetpoint& setpoint = g_setpoint.begin_write();
-  setpoint.iq_a = fx::clamp(command_a, fx::neg(limit), limit);
+  setpoint.iq_a = clamped.iq_a;
   setpoint.id_a = fx::Q16{};
   setpoint.bridge_enabled = false;
   g_setpoint.publish();

@@ -47,6 +47,7 @@ struct TickStatistics {
   uint32_t encoder_errors = 0;      // ticks whose angle frame failed (the last good angle used)
   uint32_t adc_errors = 0;
   uint32_t frames_not_sent = 0;     // Tx FIFO full or bus-off
+  uint32_t current_clamped = 0;     // ticks the power stage limit cut the module's command
 };
 
 // Frames handed to the node per tick, at most: bounds the tick's time. 6 = two full hardware

@@ -35,6 +35,7 @@ constexpr uint32_t kOffsetSamples = 256;
 constexpr uint16_t kOffsetMaxDeviationCounts = 200;  // ~5 % of full scale from mid-rail
 
 t::StoredParameters g_stored;
+volatile uint32_t g_reset_flags = 0;
 t::BoardFlash g_flash;
 
 void save_joint_block(const t::JointBlockSnapshot& snapshot) {
@@ -57,6 +58,16 @@ int main() {
   hw::read_back(hw::rcc::kBase, hw::rcc::kAhb2enr);
   t::gpio_output(t::kBridgeEnable, false);
   t::gpio_output(t::kHealthy, false);
+
+  // MemManage, BusFault and UsageFault get their own handlers (else they escalate to
+  // HardFault), and an integer division by zero traps instead of yielding 0.
+  hw::reg(hw::scb::kBase, hw::scb::kShcsr) |=
+      hw::scb::kShcsrUsgFaultEna | hw::scb::kShcsrBusFaultEna | hw::scb::kShcsrMemFaultEna;
+  hw::reg(hw::scb::kBase, hw::scb::kCcr) |= hw::scb::kCcrDiv0Trap;
+  // Why the last reset happened (RCC_CSR flags 31:24, e.g. IWDGRSTF bit 29), kept for a
+  // debugger, then cleared so the next reset reports only itself.
+  g_reset_flags = hw::reg(hw::rcc::kBase, hw::rcc::kCsr) >> 24;
+  hw::reg(hw::rcc::kBase, hw::rcc::kCsr) |= hw::rcc::kCsrRmvf;
 
   t::clock_init();
 

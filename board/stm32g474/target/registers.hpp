@@ -93,12 +93,7 @@ inline constexpr uint32_t kCfgrHpreDiv2 = 0x8u << 4;
 inline constexpr uint32_t kCfgrPpre1Mask = 0x7u << 8;
 inline constexpr uint32_t kCfgrPpre2Mask = 0x7u << 11;
 
-inline constexpr uint32_t kPllSrcHsi16 = 0x2u;       // PLLSRC 1:0
-inline constexpr uint32_t kPllSrcHse = 0x3u;
-inline constexpr uint32_t kPllMShift = 4;            // PLLM 7:4, divides by PLLM + 1
-inline constexpr uint32_t kPllNShift = 8;            // PLLN 14:8, multiplies by PLLN
-inline constexpr uint32_t kPllREn = 1u << 24;        // PLLREN
-inline constexpr uint32_t kPllRShift = 25;           // PLLR 26:25: 00 /2, 01 /4, 10 /6, 11 /8
+// RCC_PLLCFGR fields: clock_config.hpp's pllcfgr_register() (host-tested) builds the image.
 
 inline constexpr uint32_t kAhb2GpioA = 1u << 0;
 inline constexpr uint32_t kAhb2GpioB = 1u << 1;
@@ -293,8 +288,6 @@ inline constexpr uint32_t kTxbar = 0x0CC;
 inline constexpr uint32_t kCccrInit = 1u << 0;
 inline constexpr uint32_t kCccrCce = 1u << 1;
 inline constexpr uint32_t kCccrDar = 1u << 6;    // no automatic retransmission
-inline constexpr uint32_t kCccrFdoe = 1u << 8;
-inline constexpr uint32_t kCccrBrse = 1u << 9;
 inline constexpr uint32_t kCccrTxp = 1u << 14;   // pause between transmissions
 
 inline constexpr uint32_t kPsrLecMask = 0x7u;
@@ -313,20 +306,8 @@ inline constexpr uint32_t kEcrTecMask = 0xFFu;     // TEC 7:0
 inline constexpr uint32_t kEcrRecShift = 8;        // REC 14:8
 inline constexpr uint32_t kIrPed = 1u << 22;   // protocol error, data phase
 
-// ILS groups (G4): RxFIFO0 bit 0, ..., BERR (EP, EW, BO...) bit 5, PERR bit 6; 1 = line 1.
-inline constexpr uint32_t kIlsRxFifo0 = 1u << 0;
-inline constexpr uint32_t kIlsSmsg = 1u << 2;
-inline constexpr uint32_t kIlsBerr = 1u << 5;
-inline constexpr uint32_t kIlsPerr = 1u << 6;
-inline constexpr uint32_t kIleEint0 = 1u << 0;
-inline constexpr uint32_t kIleEint1 = 1u << 1;
-
-inline constexpr uint32_t kRxgfcLssShift = 16;  // LSS 20:16: standard filters in use
-inline constexpr uint32_t kRxgfcLseShift = 24;  // LSE 27:24: extended filters in use
-inline constexpr uint32_t kRxgfcAnfsReject = 0x2u << 4;  // non-matching standard: reject
-inline constexpr uint32_t kRxgfcAnfeReject = 0x2u << 2;  // non-matching extended: reject
-inline constexpr uint32_t kRxgfcRrfs = 1u << 1;          // reject remote standard
-inline constexpr uint32_t kRxgfcRrfe = 1u << 0;          // reject remote extended
+// CCCR (FD mode bits), RXGFC, ILS, ILE, TXBC images: fdcan_config.hpp's plan_fdcan()
+// (host-tested) computes them; the driver writes them whole.
 
 inline constexpr uint32_t kRxf1s = 0x098;
 inline constexpr uint32_t kRxf1a = 0x09C;
@@ -336,7 +317,6 @@ inline constexpr uint32_t kRxf0sFillMask = 0xFu;   // F0FL 3:0
 inline constexpr uint32_t kRxf0sGetShift = 8;      // F0GI 9:8
 inline constexpr uint32_t kTxfqsPutShift = 16;     // TFQPI 17:16
 inline constexpr uint32_t kTxfqsFull = 1u << 21;   // TFQF
-inline constexpr uint32_t kTxbcQueueMode = 1u << 24;  // TFQM: 0 FIFO, 1 queue
 }  // namespace fdcan1
 
 }  // namespace ltp::board::stm32g474::hw

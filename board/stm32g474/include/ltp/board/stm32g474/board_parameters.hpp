@@ -13,7 +13,9 @@
 namespace ltp::board::stm32g474 {
 
 // Bumped whenever the layout changes: a block of another version is not loaded (defaults are).
-inline constexpr uint16_t kBoardParametersVersion = 1;
+// 2: the torque constant, gear ratio and host timeout left the board block; they are the joint
+// module's (JointParameters), which does the torque-to-current conversion and the watchdog.
+inline constexpr uint16_t kBoardParametersVersion = 2;
 
 struct BoardParameters {
   uint32_t nominal_bit_rate_bps;
@@ -23,22 +25,17 @@ struct BoardParameters {
   uint8_t node_id;                   // 1..protocol::kMaxJoints (14): the joint's number on the bus
   uint8_t encoder_reversed;          // 1: q grows as the raw angle falls
   int32_t amps_per_count_q24;        // ADC current scale
-  int32_t amps_per_joint_nm_q24;     // 1 / (torque constant * gear ratio)
-  int32_t joint_nm_per_amp_q24;      // torque constant * gear ratio
-  int32_t current_limit_a_q16;
-  uint32_t command_timeout_ticks;    // host command older than this: safe stop
+  int32_t current_limit_a_q16;       // the power stage's limit: the board clamps the module's
+                                     // current command to it, whatever the joint block says
 };
 
-// Defaults: 1 Mbit/s nominal, 5 Mbit/s data, 4 kHz tick, node 1, the seed-001 motor (EC-max22,
-// 0.213 Nm/A, 19:1) and a 3.3 V / 2 mOhm / gain-20 current sense, 2 A limit, 20 ms timeout.
+// Defaults: 1 Mbit/s nominal, 5 Mbit/s data, 4 kHz tick, node 1, a 3.3 V / 2 mOhm / gain-20
+// current sense, 2 A power stage limit.
 constexpr BoardParameters default_board_parameters() {
   return BoardParameters{
       1'000'000, 5'000'000, 4'000, 0, 1, 0,
       fx::Q24::from_real(3.3 / 4096.0 / (0.002 * 20.0)).raw(),
-      fx::Q24::from_real(1.0 / (0.213 * 19.0)).raw(),
-      fx::Q24::from_real(0.213 * 19.0).raw(),
       fx::Q16::from_real(2.0).raw(),
-      80,
   };
 }
 
@@ -49,7 +46,6 @@ enum class ParameterError : uint8_t {
   kDataBitRate,
   kTickRate,
   kCurrentScale,     // a non-positive scale or limit
-  kCommandTimeout,
 };
 
 // Checks a block against the board's clocks; the image uses defaults for a block that fails.
@@ -70,11 +66,7 @@ constexpr ParameterError validate(const BoardParameters& p, uint32_t can_clock_h
       !timer_divider_for_rate(timer_clock_hz, p.tick_rate_hz, divider)) {
     return ParameterError::kTickRate;
   }
-  if (p.amps_per_count_q24 <= 0 || p.amps_per_joint_nm_q24 <= 0 || p.joint_nm_per_amp_q24 <= 0 ||
-      p.current_limit_a_q16 <= 0) {
-    return ParameterError::kCurrentScale;
-  }
-  if (p.command_timeout_ticks == 0) return ParameterError::kCommandTimeout;
+  if (p.amps_per_count_q24 <= 0 || p.current_limit_a_q16 <= 0) return ParameterError::kCurrentScale;
   return ParameterError::kNone;
 }
 

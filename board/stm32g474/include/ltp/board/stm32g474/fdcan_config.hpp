@@ -55,6 +55,12 @@ enum class ConfigStatus : uint8_t {
   kDelayCompensation,   // TDCO beyond its field at this data timing
 };
 
+// CCCR bits the plan sets (FDOE bit 8: FD operation, BRSE bit 9: bit-rate switching); the
+// driver replaces exactly these in CCCR.
+inline constexpr uint32_t kCccrFdoe = 1u << 8;
+inline constexpr uint32_t kCccrBrse = 1u << 9;
+inline constexpr uint32_t kCccrPlanMask = kCccrFdoe | kCccrBrse;
+
 // Interrupt enables (IE) the driver uses: new message and message lost in both FIFOs on
 // line 0; error passive, warning and bus-off changes on line 1.
 inline constexpr uint32_t kIeRf0n = 1u << 0;

@@ -1,10 +1,10 @@
 // The torque command handed from the joint's control tick to a field-oriented current loop.
 //
-// The control tick (1 kHz) decides a joint torque; the current loop (PWM rate, typically
-// 20-40 kHz, its own higher-priority interrupt) turns a q-axis current setpoint into phase
-// voltages. Between them sits this interface: joint torque -> q-axis current, clamped to the
-// board's current limit, handed over through a DoubleBuffer (writer: tick; reader: the current
-// loop, which preempts the tick, as DoubleBuffer requires).
+// The control tick (4 kHz) runs the joint module, whose output is already a q-axis current
+// command; the current loop (PWM rate, typically 20-40 kHz, its own higher-priority interrupt)
+// turns a q-axis current setpoint into phase voltages. Between them sits this interface: the
+// command clamped to the power stage's limit, handed over through a DoubleBuffer (writer: the
+// tick; reader: the current loop, which preempts the tick, as DoubleBuffer requires).
 //
 // What a power stage must provide to implement the current loop behind this interface:
 //   * a three-phase bridge driven by TIM1 (or HRTIM) complementary PWM with dead time, and a
@@ -16,7 +16,7 @@
 //     a separate motor-side sensor when the absolute encoder is on the output (our assumption);
 //   * Clarke/Park transforms, d and q PI controllers with anti-windup, inverse Park and space
 //     vector modulation, at the PWM rate;
-//   * the motor's torque constant, pole pairs and gear ratio (BoardParameters).
+//   * the motor's pole pairs (the torque constant and gear ratio are the joint block's).
 // This repository has no power stage yet: the image computes and publishes the setpoint, keeps
 // the PWM outputs off, and reports the commanded (not a measured) torque. See docs/board.md.
 #pragma once
@@ -33,29 +33,20 @@ struct CurrentSetpoint {
   bool bridge_enabled = false;
 };
 
-struct TorqueToCurrent {
-  fx::Q24 amps_per_joint_nm{};   // 1 / (torque constant [Nm/A] * gear ratio)
-  fx::Q16 current_limit_a{};     // symmetric limit on iq
-};
-
-// The q-axis current for a joint torque, clamped to +-current_limit_a. `saturated` tells the
-// caller the torque could not be delivered (it reports the clamped torque, not the asked one).
+// The board's last word on the current: the joint module already turned its torque into a
+// q-axis current (JointParameters: torque constant, gear ratio, current limit); the board
+// clamps that command to its power stage's limit (BoardParameters::current_limit_a), so a
+// joint block written for a bigger motor can never overdrive this stage. `saturated` tells the
+// caller the command was cut.
 struct CurrentCommand {
   fx::Q16 iq_a;
   bool saturated;
 };
 
-constexpr CurrentCommand current_for_torque(fx::Q16 torque_nm, const TorqueToCurrent& conversion) {
-  const fx::Q16 iq = fx::mul<16, 16, 24>(torque_nm, conversion.amps_per_joint_nm);
-  const fx::Q16 limit = fx::abs(conversion.current_limit_a);
-  const fx::Q16 clamped = fx::clamp(iq, fx::neg(limit), limit);
-  return {clamped, clamped != iq};
-}
-
-// The joint torque a q-axis current produces: iq / amps_per_joint_nm, computed with the
-// reciprocal constant the parameter block also stores (torque_nm_per_amp).
-constexpr fx::Q16 torque_for_current(fx::Q16 iq_a, fx::Q24 joint_nm_per_amp) {
-  return fx::mul<16, 16, 24>(iq_a, joint_nm_per_amp);
+constexpr CurrentCommand clamp_to_power_stage(fx::Q16 iq_a, fx::Q16 power_stage_limit_a) {
+  const fx::Q16 limit = fx::abs(power_stage_limit_a);
+  const fx::Q16 clamped = fx::clamp(iq_a, fx::neg(limit), limit);
+  return {clamped, clamped != iq_a};
 }
 
 }  // namespace ltp::board::stm32g474
