@@ -37,9 +37,9 @@ inline constexpr int32_t kRawMin = std::numeric_limits<int32_t>::min();
 
 // Clamps a 64-bit value into the int32 range.
 constexpr int32_t saturate_i32(int64_t v) {
-  if (v > kRawMax) return kRawMax;
-  if (v < kRawMin) return kRawMin;
-  return static_cast<int32_t>(v);
+  const auto low = static_cast<int32_t>(v);
+  if (static_cast<int64_t>(low) == v) return low;
+  return v < 0 ? kRawMin : kRawMax;
 }
 
 // Shifts a 64-bit value right by `shift` bits with round-half-up, or left by -shift bits,
