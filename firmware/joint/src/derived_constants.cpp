@@ -31,6 +31,7 @@ bool derive_constants(const JointParameters& p, DerivedConstants* out) {
   d.amps_per_torque = ratio(uint64_t{1} << 40, kt_n);
 
   d.sigmoid_delta_nm = fx::sub(p.sigmoid_coulomb_max_nm, p.sigmoid_coulomb_min_nm);
+  d.sigmoid_slope_width = fx::mul<16>(p.sigmoid_slope_s_rad, p.sigmoid_width_rad_s);
   d.coulomb_slope = ratio(u(p.coulomb_nm.raw()), u(p.coulomb_linear_zone_rad_s.raw()));
   switch (p.friction_model) {
     case FrictionModel::kTwoSigmoid:
@@ -43,12 +44,12 @@ bool derive_constants(const JointParameters& p, DerivedConstants* out) {
   d.dither_phase_step = 2 * p.dither_frequency_mhz;
   d.dither_phase_modulus = 1000 * p.tick_rate_hz;
 
-  d.kalman_period = ratio(uint64_t{1} << 16, f);
+  d.kalman_period = ratio(uint64_t{1} << 4, f);
   const Q12 k1[2] = {p.kalman_k1_low_speed_per_s, p.kalman_k1_high_speed_per_s};
   const Q12 k2[2] = {p.kalman_k2_low_speed_per_s2, p.kalman_k2_high_speed_per_s2};
   for (int i = 0; i < 2; ++i) {
-    d.kalman_l1[i] = ratio(u(k1[i].raw()) << 8, f << 12);
-    d.kalman_l2[i] = ratio(u(k2[i].raw()) << 8, f << 12);
+    d.kalman_l1[i] = ratio(u(k1[i].raw()), f << 12);
+    d.kalman_l2[i] = ratio(u(k2[i].raw()), f << 16);
   }
   const uint64_t g = u(p.rfob_cutoff_rad_s.raw());  // Q16
   d.rfob_alpha = ratio(g << 16, (f << 16) + g);

@@ -164,24 +164,29 @@ Q16 JointModule::tick(const BoardInputs& in) {
   const bool dither_positive = dither_.step(k_);
 
   // Observer input w = tau_motor + model_torque - tau_fric_hat; momentum from the board's own
-  // velocity and the host's inertia terms.
-  const Q24 momentum = fx::add(fx::mul<24>(command_.inertia_kgm2, velocity), fx::convert<24>(command_.coupled_momentum_nms));
-  const Q16 observer_input = fx::sub(fx::add(motor_torque, command_.model_torque_nm), friction.mean_nm);
+  // velocity and the host's inertia terms. Both summed exactly in 64 bits, rounded once.
+  const int64_t momentum_q40 = int64_t{command_.inertia_kgm2.raw()} * velocity.raw() +
+                               int64_t{command_.coupled_momentum_nms.raw()} * (int64_t{1} << 24);
+  const Q24 momentum = Q24::from_raw(fx::saturate_i32((momentum_q40 + (int64_t{1} << 15)) >> 16));
+  const Q16 observer_input = Q16::from_raw(fx::saturate_i32(int64_t{motor_torque.raw()} + command_.model_torque_nm.raw() -
+                                                            friction.mean_nm.raw()));
   const Q16 external_torque = params_.observer == ObserverKind::kKalman
                                   ? kalman_.update(momentum, observer_input, high_speed, k_)
                                   : rfob_.update(momentum, observer_input, params_.rfob_cutoff_rad_s, k_);
 
-  // Torque by mode.
-  TickTerms t{};
+  // Torque by mode, summed in 64 bits (each term is a Q16: no overflow) and limited once.
+  TickTerms& t = terms_;
+  t.gravity_nm = Q16::zero();
   t.friction_mean_nm = friction.mean_nm;
   t.friction_uncertainty_nm = friction.uncertainty_nm;
+  t.friction_feedforward_nm = Q16::zero();
+  t.dither_nm = Q16::zero();
+  t.pd_nm = Q16::zero();
   t.dither_positive = dither_positive;
-  Q16 torque = Q16::zero();
   Q16 limit = params_.torque_limit_nm;
   if (mode == Mode::kSafeStop) {
     t.gravity_nm = command_.gravity_torque_nm;  // the last accepted: right while the damped joint barely moves
     t.pd_nm = fx::neg(fx::mul<16>(params_.safe_stop_damping_nms_rad, velocity));
-    torque = fx::add(t.gravity_nm, t.pd_nm);
     limit = params_.safe_stop_torque_limit_nm;
   } else if (mode != Mode::kOff) {
     t.gravity_nm = command_.gravity_torque_nm;
@@ -192,15 +197,23 @@ Q16 JointModule::tick(const BoardInputs& in) {
     if (mode_has_pd(mode)) {
       t.pd_nm = pd_torque(params_, command_.position_ref_rad, position, command_.velocity_ref_rad_s, velocity);
     }
-    torque = fx::add(fx::add(t.gravity_nm, t.friction_feedforward_nm), fx::add(t.dither_nm, t.pd_nm));
   }
+  const int64_t torque = int64_t{t.gravity_nm.raw()} + t.friction_feedforward_nm.raw() + t.dither_nm.raw() + t.pd_nm.raw();
   uint8_t flags = 0;
   if (moving) flags |= status::kMoving;
   if (t.dither_nm != Q16::zero()) flags |= status::kDitherActive;
   if (high_speed) flags |= status::kHighSpeedGains;
-  if (magnitude_above(torque, limit)) flags |= status::kTorqueLimited;
-  t.torque_command_nm = fx::clamp(torque, fx::neg(limit), limit);
-  const Q16 current = Q16::from_raw(k_.amps_per_torque.apply(t.torque_command_nm.raw()));
+  const int32_t limit_raw = limit.raw();
+  int32_t torque_raw = static_cast<int32_t>(torque);  // replaced below when beyond the limit
+  if (torque > limit_raw) {
+    torque_raw = limit_raw;
+    flags |= status::kTorqueLimited;
+  } else if (torque < -int64_t{limit_raw}) {
+    torque_raw = -limit_raw;
+    flags |= status::kTorqueLimited;
+  }
+  t.torque_command_nm = Q16::from_raw(torque_raw);
+  const Q16 current = Q16::from_raw(k_.amps_per_torque.apply(torque_raw));
   if (magnitude_above(current, params_.current_limit_a)) flags |= status::kCurrentLimited;
   t.current_command_a = fx::clamp(current, fx::neg(params_.current_limit_a), params_.current_limit_a);
 
@@ -209,7 +222,6 @@ Q16 JointModule::tick(const BoardInputs& in) {
   state_.motor_torque_nm = motor_torque;
   state_.external_torque_nm = external_torque;
   state_.status_flags = flags;
-  terms_ = t;
   return t.current_command_a;
 }
 

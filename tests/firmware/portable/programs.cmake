@@ -7,4 +7,5 @@ set(LTP_PORTABLE_FIRMWARE_TESTS
 # Instruction-count benchmarks: target only, run under QEMU with -icount shift=0.
 set(LTP_TARGET_BENCHMARKS
   fx_bench
+  joint_bench
 )

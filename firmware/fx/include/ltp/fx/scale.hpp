@@ -69,14 +69,29 @@ class ScaleFactor {
 
   // round(x * value), half up, as a 64-bit integer: exact for every int32 x (|x * mantissa| <
   // 2^62, so the rounding add cannot overflow).
+  //
+  // Written for a 32-bit core (one SMULL, then 32-bit operations only): for shift >= 32 the
+  // result is floor((hi 2^32 + lo + 2^(s-1)) / 2^s) with hi, lo the product's words, which
+  // equals floor((hi + 2^(s-33)) / 2^(s-32)) exactly (lo / 2^32 < 1 cannot carry past an
+  // integer floor), and |hi| < 2^30 so the sum fits; for shift < 32 the rounded product is
+  // shifted as two words. Bit-identical to (product + 2^(s-1)) >> s (tests/firmware check it).
   constexpr int64_t apply_wide(int32_t x) const {
     const int64_t product = int64_t{x} * mantissa_;
+    if (shift_ >= 32) return high_word_result(product);
     if (shift_ == 0) return product;
-    return (product + (int64_t{1} << (shift_ - 1))) >> shift_;
+    const uint64_t biased = static_cast<uint64_t>(product) + (uint32_t{1} << (shift_ - 1));
+    const auto lo = static_cast<uint32_t>(biased);
+    const auto hi = static_cast<uint32_t>(biased >> 32);
+    const uint32_t result_lo = (lo >> shift_) | (hi << (32 - shift_));
+    const int32_t result_hi = static_cast<int32_t>(hi) >> shift_;  // arithmetic: the sign stays
+    return static_cast<int64_t>((static_cast<uint64_t>(static_cast<uint32_t>(result_hi)) << 32) | result_lo);
   }
 
-  // round(x * value), half up, saturated to int32.
-  constexpr int32_t apply(int32_t x) const { return saturate_i32(apply_wide(x)); }
+  // round(x * value), half up, saturated to int32 (for shift >= 32 the result always fits).
+  constexpr int32_t apply(int32_t x) const {
+    if (shift_ >= 32) return high_word_result(int64_t{x} * mantissa_);
+    return saturate_i32(apply_wide(x));
+  }
 
   friend constexpr bool operator==(ScaleFactor a, ScaleFactor b) {
     return a.mantissa_ == b.mantissa_ && a.shift_ == b.shift_;
@@ -84,6 +99,13 @@ class ScaleFactor {
 
  private:
   constexpr ScaleFactor(int32_t mantissa, int shift) : mantissa_(mantissa), shift_(shift) {}
+
+  // shift_ >= 32 only.
+  constexpr int32_t high_word_result(int64_t product) const {
+    const auto hi = static_cast<int32_t>(product >> 32);
+    if (shift_ == 32) return hi + static_cast<int32_t>(static_cast<uint32_t>(product) >> 31);
+    return (hi + (int32_t{1} << (shift_ - 33))) >> (shift_ - 32);
+  }
 
   int32_t mantissa_ = 0;
   int shift_ = 0;

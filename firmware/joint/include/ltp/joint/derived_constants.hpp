@@ -23,15 +23,16 @@ struct DerivedConstants {
   // Friction.
   Q16 coulomb_friction_nm;              // the modelled Coulomb level, for the dither amplitude
   Q16 sigmoid_delta_nm;                 // tau_C,max - tau_C,min
+  Q16 sigmoid_slope_width;              // A B, the sigmoids' shift in their argument
   ScaleFactor coulomb_slope;            // tau_C / linear zone: Q20 rad/s -> Q16 Nm
   // Dither: Bresenham phase accumulator, in units of 1/1000 Hz.
   Q16 dither_amplitude_nm;
   uint32_t dither_phase_step;           // 2 f_dither [mHz] per tick ...
   uint32_t dither_phase_modulus;        // ... modulo f_tick [mHz]: one wrap, one edge
   // Observers.
-  ScaleFactor kalman_period;            // 1 / f: Q16 Nm -> Q32 Nms
-  ScaleFactor kalman_l1[2];             // k1 / f: Q24 Nms -> Q32 Nms; [0] low, [1] high speed
-  ScaleFactor kalman_l2[2];             // k2 / f: Q24 Nms -> Q32 Nm
+  ScaleFactor kalman_period;            // 1 / f: Q20 Nm -> Q24 Nms
+  ScaleFactor kalman_l1[2];             // k1 / f: Q24 Nms -> Q24 Nms; [0] low, [1] high speed
+  ScaleFactor kalman_l2[2];             // k2 / f: Q24 Nms -> Q20 Nm
   ScaleFactor rfob_alpha;               // g / (f + g): Q16 Nm -> Q32 Nm
   // Watchdog: host data older than this many ticks is stale.
   uint32_t watchdog_ticks;

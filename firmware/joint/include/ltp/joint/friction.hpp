@@ -22,15 +22,24 @@ struct FrictionEstimate {
   Q16 uncertainty_nm;
 };
 
+// Cost-shaped for a 32-bit core: A v once (A B is a derived constant), the two sigmoids from
+// the table, and the mean summed in 64 bits with one rounding.
 inline FrictionEstimate two_sigmoid_friction(const JointParameters& p, const DerivedConstants& k, Q20 velocity) {
-  const Q30 upper = fx::sigmoid(fx::mul<16>(p.sigmoid_slope_s_rad, fx::add(velocity, p.sigmoid_width_rad_s)));
-  const Q30 lower = fx::sigmoid(fx::mul<16>(p.sigmoid_slope_s_rad, fx::sub(velocity, p.sigmoid_width_rad_s)));
-  // Half sum and half difference of two values in [0, 1]: exact in 64 bits, one rounding each.
-  const Q30 mid = Q30::from_raw(static_cast<int32_t>((int64_t{upper.raw()} + lower.raw() + 1) >> 1));
-  const Q30 half_gap = Q30::from_raw(static_cast<int32_t>((int64_t{upper.raw()} - lower.raw() + 1) >> 1));
-  const Q16 viscous = fx::mul<16>(p.sigmoid_viscous_nms_rad, velocity);
-  const Q16 mean = fx::add(fx::add(p.sigmoid_coulomb_min_nm, fx::mul<16>(k.sigmoid_delta_nm, mid)), viscous);
-  return {mean, fx::mul<16>(k.sigmoid_delta_nm, half_gap)};
+  const Q16 a_v = fx::mul<16>(p.sigmoid_slope_s_rad, velocity);
+  const Q30 upper = fx::sigmoid(fx::add(a_v, k.sigmoid_slope_width));
+  const Q30 lower = fx::sigmoid(fx::sub(a_v, k.sigmoid_slope_width));
+  // Sum and difference of two values in [0, 1] (Q30), exact.
+  const int64_t sum_q30 = int64_t{upper.raw()} + lower.raw();   // = 2 mid
+  const int64_t gap_q30 = int64_t{upper.raw()} - lower.raw();   // = 2 half gap, >= 0
+  // mean = tau_C,min + delta * mid + c v, summed in Q44 (delta * sum is Q46 of 2 mid delta:
+  // a floor shift by 3 makes it Q44 of mid delta, error below 2^-44). validate()'s ranges keep every
+  // term below 2^62 in magnitude (c <= 100, |v| < 2^11): no overflow.
+  const int64_t delta = k.sigmoid_delta_nm.raw();
+  const int64_t mean_q44 = int64_t{p.sigmoid_coulomb_min_nm.raw()} * (int64_t{1} << 28) + ((delta * sum_q30) >> 3) +
+                           int64_t{p.sigmoid_viscous_nms_rad.raw()} * velocity.raw();
+  const int32_t mean = fx::saturate_i32((mean_q44 + (int64_t{1} << 27)) >> 28);
+  const auto uncertainty = static_cast<int32_t>((delta * gap_q30 + (int64_t{1} << 30)) >> 31);
+  return {Q16::from_raw(mean), Q16::from_raw(uncertainty)};
 }
 
 inline FrictionEstimate coulomb_viscous_friction(const JointParameters& p, const DerivedConstants& k, Q20 velocity) {

@@ -20,35 +20,33 @@
 
 namespace ltp::joint {
 
+// States in 32 bits: p_hat in Q24 Nms (the measured momentum's format, +-128 Nms, step 6e-8)
+// and tau_hat in Q20 Nm (+-2048 Nm, step 9.5e-7). Every gain maps to a coarser or equal format
+// (1/f: Q20 -> Q24, k1/f: Q24 -> Q24, k2/f: Q24 -> Q20), so each product is one SMULL and a
+// 32-bit shift (ScaleFactor's fast path). Rounding of p_hat, at most one LSB per tick, acts like
+// a torque disturbance of at most 6e-8 f Nm (2.4e-4 Nm at 4 kHz) and averages out; the
+// reference equivalence test bounds the effect on tau_hat.
 class KalmanObserver {
  public:
   void reset() { started_ = false; }
   Q16 update(Q24 momentum_nms, Q16 input_torque_nm, bool high_speed, const DerivedConstants& k) {
-    const int64_t measured_q32 = int64_t{momentum_nms.raw()} * 256;
     if (!started_) {
       started_ = true;
-      momentum_q32_ = measured_q32;
-      torque_q32_ = 0;
+      momentum_ = momentum_nms.raw();
+      torque_q20_ = 0;
     }
-    const int32_t error_q24 = fx::saturate_i32((measured_q32 - momentum_q32_ + 128) >> 8);
-    const Q16 torque = estimate();
-    const int32_t drive_q16 = fx::add(input_torque_nm, torque).raw();
+    const int32_t error_q24 = fx::saturate_i32(int64_t{momentum_nms.raw()} - momentum_);
+    const int32_t drive_q20 = fx::saturate_i32(int64_t{input_torque_nm.raw()} * 16 + torque_q20_);
     const int index = high_speed ? 1 : 0;
-    momentum_q32_ += k.kalman_period.apply_wide(drive_q16) + k.kalman_l1[index].apply_wide(error_q24);
-    torque_q32_ += k.kalman_l2[index].apply_wide(error_q24);
-    // Beyond any physical momentum (+-2^15 Nms) or torque (+-2^15 Nm): bounds keep the states
-    // defined under garbage input.
-    momentum_q32_ = clamp_state(momentum_q32_);
-    torque_q32_ = clamp_state(torque_q32_);
+    momentum_ = fx::saturate_i32(int64_t{momentum_} + k.kalman_period.apply(drive_q20) + k.kalman_l1[index].apply(error_q24));
+    torque_q20_ = fx::saturate_i32(int64_t{torque_q20_} + k.kalman_l2[index].apply(error_q24));
     return estimate();
   }
-  Q16 estimate() const { return Q16::from_raw(fx::saturate_i32((torque_q32_ + 32768) >> 16)); }
+  Q16 estimate() const { return Q16::from_raw(static_cast<int32_t>((int64_t{torque_q20_} + 8) >> 4)); }
 
  private:
-  static constexpr int64_t kStateBound = int64_t{1} << 47;
-  static constexpr int64_t clamp_state(int64_t v) { return v > kStateBound ? kStateBound : (v < -kStateBound ? -kStateBound : v); }
-  int64_t momentum_q32_ = 0;
-  int64_t torque_q32_ = 0;
+  int32_t momentum_ = 0;    // p_hat, Q24 Nms
+  int32_t torque_q20_ = 0;  // tau_hat, Q20 Nm
   bool started_ = false;
 };
 

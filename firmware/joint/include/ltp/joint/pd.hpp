@@ -6,10 +6,12 @@
 
 namespace ltp::joint {
 
+// Both products summed exactly in Q40 with one rounding: Kp <= 20000 and Kd <= 2000 (validate())
+// keep |Kp e| < 2^62 and |Kd e'| 2^4 < 2^62, so the sum cannot overflow.
 inline Q16 pd_torque(const JointParameters& p, Q24 position_ref, Q24 position, Q20 velocity_ref, Q20 velocity) {
-  const Q16 p_term = fx::mul<16>(p.kp_nm_rad, fx::sub(position_ref, position));
-  const Q16 d_term = fx::mul<16>(p.kd_nms_rad, fx::sub(velocity_ref, velocity));
-  return fx::add(p_term, d_term);
+  const int64_t p_q40 = int64_t{p.kp_nm_rad.raw()} * fx::sub(position_ref, position).raw();
+  const int64_t d_q40 = int64_t{p.kd_nms_rad.raw()} * fx::sub(velocity_ref, velocity).raw() * 16;
+  return Q16::from_raw(fx::saturate_i32((p_q40 + d_q40 + (int64_t{1} << 23)) >> 24));
 }
 
 }  // namespace ltp::joint
