@@ -32,6 +32,7 @@ std::string_view to_string(SendStatus status) {
     case SendStatus::malformed_frame: return "malformed frame";
     case SendStatus::queue_full: return "transmit queue full";
     case SendStatus::bus_off: return "node is bus-off";
+    case SendStatus::in_the_past: return "time before now";
   }
   return "?";
 }
@@ -80,6 +81,7 @@ NodeId VirtualBus::attach(std::string name, NodeSettings settings) {
   node.filters = std::move(settings.rx_filters);
   node.receive_own = settings.receive_own_frames;
   node.tx.reserve(tx_cap);
+  node.scheduled.reserve(tx_cap);
   node.rx.resize(rx_cap);
   nodes_.push_back(std::move(node));
   // Enough delivery slots for every node to have a few frames on their way without growing.
@@ -110,7 +112,10 @@ bool VirtualBus::accepts(const Node& node, const CanFrame& frame) {
 }
 const NodeStatistics& VirtualBus::node_statistics(NodeId node) const { return node_at(node).stats; }
 std::size_t VirtualBus::rx_pending(NodeId node) const { return node_at(node).rx_count; }
-std::size_t VirtualBus::tx_pending(NodeId node) const { return node_at(node).tx.size(); }
+std::size_t VirtualBus::tx_pending(NodeId node) const {
+  const Node& n = node_at(node);
+  return n.tx.size() + n.scheduled.size();
+}
 uint32_t VirtualBus::transmit_error_count(NodeId node) const { return node_at(node).tec; }
 uint32_t VirtualBus::receive_error_count(NodeId node) const { return node_at(node).rec; }
 
@@ -141,15 +146,19 @@ uint64_t VirtualBus::frame_time_ns(const CanFrame& frame) const {
   return protocol::frame_duration_ns(bits, protocol::BitRates{settings_.nominal_bit_s, settings_.data_bit_s});
 }
 
-SendStatus VirtualBus::send(NodeId node, const CanFrame& frame) {
+SendStatus VirtualBus::send(NodeId node, const CanFrame& frame) { return send_at(node, frame, now_ns_); }
+
+SendStatus VirtualBus::send_at(NodeId node, const CanFrame& frame, uint64_t t_ns) {
   if (node >= nodes_.size()) return SendStatus::unknown_node;
   Node& n = nodes_[node];
   SendStatus status = SendStatus::queued;
-  if (!protocol::is_well_formed(frame) || (frame.fd && !settings_.fd)) {
+  if (t_ns < now_ns_) {
+    status = SendStatus::in_the_past;
+  } else if (!protocol::is_well_formed(frame) || (frame.fd && !settings_.fd)) {
     status = SendStatus::malformed_frame;
   } else if (n.bus_off) {
     status = SendStatus::bus_off;
-  } else if (n.tx.size() >= n.tx_capacity) {
+  } else if (n.tx.size() + n.scheduled.size() >= n.tx_capacity) {
     status = SendStatus::queue_full;
   }
   if (status != SendStatus::queued) {
@@ -160,14 +169,38 @@ SendStatus VirtualBus::send(NodeId node, const CanFrame& frame) {
   entry.frame = frame;
   entry.bits = settings_.stuffing == Stuffing::exact ? protocol::exact_frame_bits(frame)
                                                      : protocol::worst_case_frame_bits(frame);
-  entry.enqueue_ns = now_ns_;
+  entry.enqueue_ns = t_ns;
   entry.seq = send_seq_++;
   entry.key = arbitration_key(frame);
+  if (t_ns == now_ns_) {
+    insert_tx(n, entry);
+  } else {
+    // Latest first, so the next one due is at the back; equal times keep their call order.
+    const auto pos = std::upper_bound(n.scheduled.begin(), n.scheduled.end(), entry, [](const TxEntry& a, const TxEntry& b) {
+      return a.enqueue_ns != b.enqueue_ns ? a.enqueue_ns > b.enqueue_ns : a.seq > b.seq;
+    });
+    n.scheduled.insert(pos, entry);
+  }
+  return SendStatus::queued;
+}
+
+void VirtualBus::insert_tx(Node& n, const TxEntry& entry) {
   const auto pos = std::upper_bound(n.tx.begin(), n.tx.end(), entry, [](const TxEntry& a, const TxEntry& b) {
     return tx_before(a, b);
   });
   n.tx.insert(pos, entry);
-  return SendStatus::queued;
+}
+
+uint64_t VirtualBus::next_release_ns(NodeId& which) const {
+  uint64_t earliest = kNever;
+  for (std::size_t i = 0; i < nodes_.size(); ++i) {
+    const Node& n = nodes_[i];
+    if (!n.scheduled.empty() && n.scheduled.back().enqueue_ns < earliest) {
+      earliest = n.scheduled.back().enqueue_ns;
+      which = static_cast<NodeId>(i);
+    }
+  }
+  return earliest;
 }
 
 bool VirtualBus::receive(NodeId node, RxFrame& out) {
@@ -214,6 +247,7 @@ uint64_t VirtualBus::next_event_ns() const {
   if (!deliveries_.empty()) t = std::min(t, deliveries_.front().time_ns);
   NodeId which = 0;
   t = std::min(t, next_recovery_ns(which));
+  t = std::min(t, next_release_ns(which));
   return t;
 }
 
@@ -227,11 +261,18 @@ void VirtualBus::advance_to(uint64_t t_ns) {
     const uint64_t delivery = deliveries_.empty() ? kNever : deliveries_.front().time_ns;
     NodeId recovering = 0;
     const uint64_t recovery = next_recovery_ns(recovering);
+    NodeId releasing = 0;
+    const uint64_t release = next_release_ns(releasing);
     const uint64_t start = pending_start_ns();
-    const uint64_t first = std::min({completion, delivery, recovery});
+    const uint64_t first = std::min({completion, delivery, recovery, release});
     if (first <= t_ns && first <= start) {
       now_ns_ = std::max(now_ns_, first);
-      if (completion == first) {
+      if (release == first) {
+        // A send_at frame becomes due: it joins the queue before an arbitration at this time.
+        Node& n = nodes_[releasing];
+        insert_tx(n, n.scheduled.back());
+        n.scheduled.pop_back();
+      } else if (completion == first) {
         complete_transmission();
       } else if (delivery == first) {
         std::pop_heap(deliveries_.begin(), deliveries_.end(),
@@ -476,8 +517,9 @@ void VirtualBus::enter_bus_off(NodeId node, uint64_t t_ns) {
   ++bus_off_nodes_;
   n.bus_off_since_ns = t_ns;
   n.recovery_sequences = 0;
-  n.stats.frames_lost_bus_off += n.tx.size();
+  n.stats.frames_lost_bus_off += n.tx.size() + n.scheduled.size();
   n.tx.clear();
+  n.scheduled.clear();
   ++n.stats.bus_off_events;
   BusEvent event;
   event.kind = BusEventKind::bus_off;

@@ -291,6 +291,85 @@ TEST(SimCanArbitration, SameIdentifierFromTwoNodesIsCountedAsTie) {
   EXPECT_EQ(rx.sender, a);  // the model lets the lower node id win
 }
 
+TEST(SimCanArbitration, SendAtQueuesFromItsOwnTime) {
+  VirtualBus bus;
+  const NodeId a = bus.attach("a");
+  const NodeId b = bus.attach("b");
+  const NodeId c = bus.attach("c");
+  const NodeId host = bus.attach("host");
+  std::vector<uint32_t> ids;
+  std::vector<uint64_t> starts;
+  bus.add_observer([&](const BusEvent& e) {
+    ids.push_back(e.frame->id);
+    starts.push_back(e.start_ns);
+  });
+  ASSERT_EQ(bus.send_at(a, classic(0x300, {1}), 30'000), SendStatus::queued);
+  ASSERT_EQ(bus.send_at(b, classic(0x100, {2}), 30'000), SendStatus::queued);
+  ASSERT_EQ(bus.send_at(c, classic(0x050, {3}), 500'000), SendStatus::queued);
+  ASSERT_EQ(bus.send(c, classic(0x700, {4})), SendStatus::queued);  // now: on the bus from 0
+  EXPECT_EQ(bus.tx_pending(c), 2u);
+  EXPECT_EQ(bus.send_at(a, classic(0x1, {}), 0), SendStatus::queued);
+  bus.advance_to(10);
+  EXPECT_EQ(bus.send_at(a, classic(0x2, {}), 9), SendStatus::in_the_past);
+  bus.advance_to(2'000'000);
+  // 0x001 (a) and 0x700 (c) are due at 0: 0x001 wins. It ends after 30 us, so the two due at
+  // 30 us compete with 0x700 when it ends and, being lower, go first; 0x050 starts at its own
+  // time on an idle bus.
+  ASSERT_EQ(ids, (std::vector<uint32_t>{0x001, 0x100, 0x300, 0x700, 0x050}));
+  EXPECT_EQ(starts[0], 0u);
+  EXPECT_EQ(starts[4], 500'000u);
+  EXPECT_EQ(bus.rx_pending(host), 5u);
+  EXPECT_GT(starts[1], 30'000u);
+  EXPECT_EQ(bus.node_statistics(b).max_queueing_delay_ns, starts[1] - 30'000);
+}
+
+TEST(SimCanArbitration, SendAtGivesTheSameTraceAsStepwiseSend) {
+  // Frames produced at 250 us ticks: queued ahead with send_at on a coarse 1 ms step, or sent
+  // at each tick with advance_to + send: identical bus traces.
+  struct Item {
+    uint64_t t;
+    int node;
+    uint32_t id;
+  };
+  std::vector<Item> items;
+  for (uint64_t tick = 0; tick < 40; ++tick) {
+    for (int n = 0; n < 4; ++n) {
+      if ((tick + static_cast<uint64_t>(n)) % 3 != 0) items.push_back({tick * 250'000 + static_cast<uint64_t>(n) * 7'000, n, 0x200u + static_cast<uint32_t>(n * 16) + static_cast<uint32_t>(tick % 5)});
+    }
+  }
+  const auto trace = [&](bool ahead) {
+    VirtualBus bus;
+    for (int n = 0; n < 4; ++n) bus.attach("n" + std::to_string(n));
+    const NodeId host = bus.attach("host");
+    std::size_t next = 0;
+    std::vector<uint64_t> out;
+    RxFrame rx;
+    for (uint64_t step = 0; step <= 12; ++step) {
+      const uint64_t step_end = step * 1'000'000;
+      while (next < items.size() && items[next].t < step_end + 1'000'000) {
+        const Item& it = items[next];
+        if (ahead) {
+          if (it.t < step_end) break;
+          EXPECT_EQ(bus.send_at(static_cast<NodeId>(it.node), classic(it.id, {uint8_t(next)}), it.t), SendStatus::queued);
+        } else {
+          bus.advance_to(it.t);
+          EXPECT_EQ(bus.send(static_cast<NodeId>(it.node), classic(it.id, {uint8_t(next)})), SendStatus::queued);
+        }
+        ++next;
+      }
+      bus.advance_to(step_end + 1'000'000);
+      while (bus.receive(host, rx)) {
+        out.push_back(rx.time_ns);
+        out.push_back(rx.frame.id);
+      }
+    }
+    return out;
+  };
+  const auto stepwise = trace(false);
+  EXPECT_EQ(stepwise.size(), 2 * items.size());
+  EXPECT_EQ(trace(true), stepwise);
+}
+
 // --- Latency and delivery ----------------------------------------------------------------------
 
 TEST(SimCanDelivery, EachReceiverGetsTheFrameAfterItsLatencyAndNotBefore) {

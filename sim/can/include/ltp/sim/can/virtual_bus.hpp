@@ -91,6 +91,7 @@ enum class SendStatus : uint8_t {
   malformed_frame,  // protocol::is_well_formed is false, or an FD frame on a bus without FD
   queue_full,
   bus_off,
+  in_the_past,  // send_at with a time before now
 };
 std::string_view to_string(SendStatus status);
 
@@ -193,6 +194,11 @@ class VirtualBus {
   // Queue a frame at the current time. Anything but `queued` leaves all state as it was
   // (except the node's send_rejected counter).
   SendStatus send(NodeId node, const CanFrame& frame);
+  // Queue a frame as of a later time t_ns >= now (e.g. the firmware tick that produced it,
+  // when the caller steps the bus more coarsely): it competes from t_ns on, exactly as if
+  // send() were called at t_ns. Such frames count against the transmit queue's capacity from
+  // this call on, and vanish like queued ones if the node goes bus-off before t_ns.
+  SendStatus send_at(NodeId node, const CanFrame& frame, uint64_t t_ns);
 
   // Run the bus up to t_ns: transmissions that start before t_ns, deliveries, state changes
   // at or before t_ns. A frame queued at time t competes in an arbitration at t, so a
@@ -259,6 +265,7 @@ class VirtualBus {
     bool receive_own = false;
     std::size_t tx_capacity = 0;
     std::vector<TxEntry> tx;  // sorted, highest priority at the back
+    std::vector<TxEntry> scheduled;  // send_at frames not yet due, latest first
     std::vector<RxFrame> rx;  // ring buffer
     std::size_t rx_head = 0;
     std::size_t rx_count = 0;
@@ -307,6 +314,8 @@ class VirtualBus {
   const Node& node_at(NodeId node) const;
   uint64_t bits_ns(uint32_t nominal_bits) const;
   uint64_t pending_start_ns() const;
+  uint64_t next_release_ns(NodeId& which) const;
+  void insert_tx(Node& n, const TxEntry& entry);
   uint64_t next_recovery_ns(NodeId& which) const;
   void start_transmission(uint64_t start_ns);
   void complete_transmission();
