@@ -29,3 +29,14 @@ ltp_add_gtest(host_no_allocation_test
 target_compile_definitions(host_no_allocation_test PRIVATE LTP_MODELS_DIR="${CMAKE_SOURCE_DIR}/models")
 
 add_subdirectory(teach)
+
+# `ltp model` as a program (needs the ltp tool, built in this tree).
+if(TARGET ltp)
+  ltp_add_gtest(host_cli_model_test
+    SOURCES cli_model_test.cpp
+    LIBS ltp_host ltp_host_kdl_reference
+    LABELS host)
+  target_compile_definitions(host_cli_model_test PRIVATE LTP_MODELS_DIR="${CMAKE_SOURCE_DIR}/models"
+    LTP_CLI="$<TARGET_FILE:ltp>")
+  add_dependencies(host_cli_model_test ltp)
+endif()

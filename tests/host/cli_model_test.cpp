@@ -1,0 +1,270 @@
+// `ltp model` run as a program: eval's JSON against Orocos KDL, the bare-URDF warning, gains
+// against the library's design, and the exit statuses of bad input.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cctype>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <kdl/chaindynparam.hpp>
+#include <kdl/chainjnttojacsolver.hpp>
+
+#include "kdl_chain.hpp"
+#include "ltp/host/observer_gains.hpp"
+#include "test_support.hpp"
+
+namespace ltp::host {
+namespace {
+
+struct CliRun {
+  int status = -1;
+  std::string out, err;
+};
+
+CliRun run_ltp(const std::string& arguments) {
+  // One file per process: ctest runs the cases of this program in parallel.
+  const std::string err_file = ::testing::TempDir() + "ltp_cli_model_stderr_" + std::to_string(getpid()) + ".txt";
+  const std::string command = std::string(LTP_CLI) + " " + arguments + " 2>" + err_file;
+  CliRun r;
+  FILE* pipe = popen(command.c_str(), "r");
+  if (!pipe) return r;
+  std::array<char, 4096> buffer{};
+  std::size_t got = 0;
+  while ((got = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0) r.out.append(buffer.data(), got);
+  const int raw = pclose(pipe);
+  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  std::ifstream in(err_file);
+  std::ostringstream text;
+  text << in.rdbuf();
+  r.err = text.str();
+  return r;
+}
+
+// A reader for exactly what eval prints: one object of arrays of numbers or of rows.
+class Json {
+ public:
+  explicit Json(const std::string& text) : s_(text) {}
+  bool parse(std::map<std::string, std::vector<std::vector<double>>>& out) {
+    skip();
+    if (!eat('{')) return false;
+    do {
+      skip();
+      std::string key;
+      if (!string(key)) return false;
+      skip();
+      if (!eat(':')) return false;
+      std::vector<std::vector<double>> rows;
+      if (!value(rows)) return false;
+      if (out.count(key)) return false;  // duplicate key
+      out[key] = rows;
+      skip();
+    } while (eat(','));
+    if (!eat('}')) return false;
+    skip();
+    return i_ == s_.size();
+  }
+
+ private:
+  void skip() {
+    while (i_ < s_.size() && std::isspace(static_cast<unsigned char>(s_[i_]))) ++i_;
+  }
+  bool eat(char c) {
+    if (i_ < s_.size() && s_[i_] == c) {
+      ++i_;
+      return true;
+    }
+    return false;
+  }
+  bool string(std::string& out) {
+    if (!eat('"')) return false;
+    while (i_ < s_.size() && s_[i_] != '"') out += s_[i_++];
+    return eat('"');
+  }
+  bool number(double& v) {
+    skip();
+    const char* begin = s_.c_str() + i_;
+    char* end = nullptr;
+    v = std::strtod(begin, &end);
+    if (end == begin) return false;
+    i_ += static_cast<std::size_t>(end - begin);
+    return true;
+  }
+  // [n, n, ...] as one row, or [[...], [...]] as rows.
+  bool value(std::vector<std::vector<double>>& rows) {
+    skip();
+    if (!eat('[')) return false;
+    skip();
+    if (i_ < s_.size() && s_[i_] == '[') {
+      do {
+        skip();
+        if (!eat('[')) return false;
+        std::vector<double> row;
+        if (!numbers(row)) return false;
+        rows.push_back(row);
+        skip();
+      } while (eat(','));
+      return eat(']');
+    }
+    std::vector<double> row;
+    if (!numbers(row)) return false;
+    rows.push_back(row);
+    return true;
+  }
+  bool numbers(std::vector<double>& row) {
+    skip();
+    if (eat(']')) return true;
+    do {
+      double v = 0;
+      if (!number(v)) return false;
+      row.push_back(v);
+      skip();
+    } while (eat(','));
+    return eat(']');
+  }
+  std::string s_;
+  std::size_t i_ = 0;
+};
+
+MatrixX to_matrix(const std::vector<std::vector<double>>& rows) {
+  MatrixX m(static_cast<int>(rows.size()), static_cast<int>(rows.empty() ? 0 : rows[0].size()));
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    EXPECT_EQ(rows[r].size(), rows[0].size());
+    for (std::size_t c = 0; c < rows[r].size(); ++c) m(static_cast<int>(r), static_cast<int>(c)) = rows[r][c];
+  }
+  return m;
+}
+
+std::string list(const VectorX& v) {
+  std::ostringstream s;
+  s.precision(17);
+  for (int i = 0; i < v.size(); ++i) s << (i ? "," : "") << v[i];
+  return s.str();
+}
+
+class CliEval : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(CliEval, JsonMatchesKdl) {
+  const std::string file = test::model_path(GetParam());
+  const Model model = load_robot(file).model;
+  const int n = model.coordinates();
+  const KDL::Chain chain = reference::kdl_chain_to_frame(model, model.end_effector_frame);
+  const Vector3& g = model.gravity_m_s2;
+  KDL::ChainDynParam kdl_dynamics(chain, KDL::Vector(g.x(), g.y(), g.z()));
+  KDL::ChainJntToJacSolver kdl_jacobian(chain);
+  std::mt19937 rng(31);
+  for (int s = 0; s < 3; ++s) {
+    const VectorX q = test::random_positions(model, rng);
+    const VectorX qd = test::random_vector(n, 1.5, rng);
+    const CliRun r = run_ltp("model eval --robot " + file + " --q " + list(q) + " --qd " + list(qd));
+    ASSERT_EQ(r.status, 0) << r.err;
+    std::map<std::string, std::vector<std::vector<double>>> json;
+    ASSERT_TRUE(Json(r.out).parse(json)) << r.out;
+    for (const char* key : {"M", "C", "CT_qd", "G", "J"}) ASSERT_EQ(json.count(key), 1u) << key;
+    const MatrixX m = to_matrix(json["M"]);
+    const MatrixX c = to_matrix(json["C"]);
+    const VectorX ct_qd = to_matrix(json["CT_qd"]).row(0).transpose();
+    const VectorX gravity = to_matrix(json["G"]).row(0).transpose();
+    const MatrixX jacobian = to_matrix(json["J"]);
+    ASSERT_EQ(m.rows(), n);
+    ASSERT_EQ(jacobian.rows(), 6);
+    ASSERT_EQ(jacobian.cols(), n);
+
+    const auto un = static_cast<unsigned>(n);
+    KDL::JntArray kq(un), kqd(un), kc(un), kg(un);
+    kq.data = q;
+    kqd.data = qd;
+    KDL::JntSpaceInertiaMatrix km(un);
+    KDL::Jacobian kj(un);
+    ASSERT_GE(kdl_dynamics.JntToMass(kq, km), 0);
+    ASSERT_GE(kdl_dynamics.JntToCoriolis(kq, kqd, kc), 0);
+    ASSERT_GE(kdl_dynamics.JntToGravity(kq, kg), 0);
+    ASSERT_GE(kdl_jacobian.JntToJac(kq, kj), 0);
+    EXPECT_LT(test::relative_error(m, km.data), 1e-9);
+    EXPECT_LT(test::relative_error(VectorX(c * qd), kc.data), 1e-9);  // KDL's C qd from our C
+    EXPECT_LT(test::relative_error(gravity, kg.data), 1e-9);
+    EXPECT_LT(test::relative_error(jacobian, kj.data), 1e-9);
+    EXPECT_LT(test::relative_error(VectorX(c.transpose() * qd), ct_qd), 1e-9);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(BundledRobots, CliEval,
+                         ::testing::Values("yumi_arm/yumi_arm.yaml", "panda/panda.yaml", "panda/panda.urdf"));
+
+TEST(CliModel, BareUrdfLoadsWithAWarning) {
+  const CliRun r = run_ltp("model eval --robot " + test::model_path("panda/panda.urdf") + " --q 0,0.1,0,-1,0,1,0");
+  EXPECT_EQ(r.status, 0);
+  EXPECT_NE(r.err.find("warning"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("bare URDF"), std::string::npos) << r.err;
+  std::map<std::string, std::vector<std::vector<double>>> json;
+  EXPECT_TRUE(Json(r.out).parse(json));
+  const CliRun s = run_ltp("model summary --robot " + test::model_path("panda/panda.urdf"));
+  EXPECT_EQ(s.status, 0);
+  EXPECT_NE(s.out.find("panda_joint7"), std::string::npos);
+  EXPECT_NE(s.err.find("default motor"), std::string::npos);
+}
+
+TEST(CliModel, FloatingBaseEvalHasTheGeneralizedTerms) {
+  const CliRun r = run_ltp("model eval --robot " + test::model_path("air_floating_planar/air_floating_planar.yaml") +
+                        " --q 0.1,0.2,0.3,0.4,-0.5,0.6 --qd 0,0,0.1,0.2,0.3,-0.4");
+  ASSERT_EQ(r.status, 0) << r.err;
+  std::map<std::string, std::vector<std::vector<double>>> json;
+  ASSERT_TRUE(Json(r.out).parse(json)) << r.out;
+  EXPECT_EQ(to_matrix(json["Hg"]).rows(), 3);
+  EXPECT_EQ(to_matrix(json["Jg"]).cols(), 3);
+  EXPECT_EQ(to_matrix(json["cg"]).cols(), 3);
+  EXPECT_EQ(to_matrix(json["M"]).rows(), 6);
+}
+
+TEST(CliModel, GainsPrintsTheDesign) {
+  const std::string file = test::model_path("yumi_arm/yumi_arm.yaml");
+  const CliRun r = run_ltp("model gains --robot " + file);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::vector<JointObserverDesign> designs = design_observers(load_robot(file).model);
+  for (const JointObserverDesign& d : designs) {
+    EXPECT_NE(r.out.find(d.joint), std::string::npos);
+    char k1[32];
+    std::snprintf(k1, sizeof k1, "%.4f", d.discrete[1].k1_per_s);
+    EXPECT_NE(r.out.find(k1), std::string::npos) << k1;
+  }
+}
+
+TEST(CliModel, BadInputGivesClearErrorsAndExitStatuses) {
+  const std::string yumi = test::model_path("yumi_arm/yumi_arm.yaml");
+  CliRun r = run_ltp("model eval --robot " + yumi + " --q 1,2");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("need 7 entries"), std::string::npos) << r.err;
+  EXPECT_TRUE(r.out.empty());
+  r = run_ltp("model eval --robot " + yumi + " --q 1,2,3,4,5,6,nan");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("entry 7 'nan' is not a finite number"), std::string::npos) << r.err;
+  r = run_ltp("model eval --robot " + yumi + " --q 1,,3");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("empty entry 2"), std::string::npos) << r.err;
+  r = run_ltp("model eval --robot /nonexistent/robot.yaml --q 1");
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.err.find("/nonexistent/robot.yaml: cannot open"), std::string::npos) << r.err;
+  r = run_ltp("model frobnicate --robot " + yumi);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("unknown subcommand 'frobnicate'"), std::string::npos) << r.err;
+  r = run_ltp("model summary");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("--robot FILE is required"), std::string::npos) << r.err;
+  // A broken config: the loader's message names the file and line.
+  const std::string broken = ::testing::TempDir() + "ltp_cli_broken_" + std::to_string(getpid()) + ".yaml";
+  std::ofstream(broken) << "urdf: " << test::model_path("panda/panda.urdf") << "\nbase: wobbly\njoints: {}\n";
+  r = run_ltp("model summary --robot " + broken);
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.err.find(broken + ":2: base 'wobbly' is not one of fixed, planar, spatial"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace ltp::host
