@@ -98,6 +98,9 @@ int main() {
   report.info_value("calibration_measured_instructions", static_cast<int64_t>(measured));
   LTP_CHECK(report, measured + 80 >= 2 * kCalibrationIterations && measured <= 2 * kCalibrationIterations + 80);
 
+  // RAM per joint instance (bound 512 B, also a static_assert).
+  report.info_value("sizeof_JointModule_bytes", static_cast<int64_t>(sizeof(JointModule)));
+
   // Full ticks.
   const uint64_t kalman_still = full_tick_x100(report, ObserverKind::kKalman, kCreepingCountsPer16, 4);
   const uint64_t kalman_moving = full_tick_x100(report, ObserverKind::kKalman, kMovingCountsPer16, 4);
