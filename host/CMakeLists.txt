@@ -39,6 +39,8 @@ add_library(ltp_host_kdl_reference kdl_reference/kdl_chain.cpp)
 target_include_directories(ltp_host_kdl_reference PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/kdl_reference ${orocos_kdl_INCLUDE_DIRS})
 target_link_libraries(ltp_host_kdl_reference PUBLIC ltp_host ${orocos_kdl_LIBRARIES})
 ltp_project_warnings(ltp_host_kdl_reference)
+# Benchmarks of the per-cycle path against KDL.
+add_subdirectory(bench)
 
 # Teach and replay: demonstration files, waypoints, replay trajectories (docs/teach.md).
 add_subdirectory(coordinator)
