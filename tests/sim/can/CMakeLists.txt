@@ -52,3 +52,9 @@ target_link_libraries(sim_can_benchmark PRIVATE ltp_sim_can benchmark::benchmark
 ltp_project_warnings(sim_can_benchmark)
 add_test(NAME sim.can.benchmark_smoke COMMAND sim_can_benchmark --benchmark_min_time=0.01)
 set_tests_properties(sim.can.benchmark_smoke PROPERTIES LABELS "sim;bench" TIMEOUT 60)
+
+# The same traffic for a fixed simulated time, for instruction counts under valgrind
+# (docs/virtual-bus.md); not a test.
+add_executable(sim_can_traffic bus_traffic_main.cpp)
+target_link_libraries(sim_can_traffic PRIVATE ltp_sim_can)
+ltp_project_warnings(sim_can_traffic)
