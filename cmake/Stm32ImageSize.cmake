@@ -1,7 +1,10 @@
-# cmake -DSIZE=<arm-none-eabi-size> -DIMAGE=<ltp_joint_stm32g474.elf> -P Stm32ImageSize.cmake
+# cmake -DSIZE=<arm-none-eabi-size> -DNM=<arm-none-eabi-nm> -DIMAGE=<ltp_joint_stm32g474.elf>
+#       -P Stm32ImageSize.cmake
 # The STM32G474 image fits its part: flash (512 KiB; the code must stay in bank 1, 256 KiB,
 # for read-while-write parameter saves) and SRAM (128 KiB, static data plus the main stack).
-# Also checks that the .bin, .hex and .map files were produced. Prints the figures.
+# Also checks that the .bin, .hex and .map files were produced, and that the linker script's
+# parameter pages and stack are where the code expects them (flash_layout.hpp: the last two
+# pages of bank 2; the stack ends at the top of the 128 KiB). Prints the figures.
 cmake_minimum_required(VERSION 3.25)
 set(flash_total 524288)
 set(flash_code_bank 262144)
@@ -56,3 +59,20 @@ endif()
 if(ram GREATER ram_total)
   message(FATAL_ERROR "static RAM plus stack exceed the 128 KiB SRAM")
 endif()
+
+execute_process(COMMAND ${NM} ${IMAGE} OUTPUT_VARIABLE syms RESULT_VARIABLE rc)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "${NM} failed on ${IMAGE}")
+endif()
+foreach(pair "_parameter_page_a=0807f000" "_parameter_page_b=0807f800" "_stack_top=20020000")
+  string(REPLACE "=" ";" pair "${pair}")
+  list(GET pair 0 sym)
+  list(GET pair 1 want)
+  if(NOT syms MATCHES "([0-9a-f]+) [A-Za-z] ${sym}\n")
+    message(FATAL_ERROR "${IMAGE}: no symbol ${sym}")
+  endif()
+  if(NOT CMAKE_MATCH_1 STREQUAL want)
+    message(FATAL_ERROR "${sym} is 0x${CMAKE_MATCH_1}, expected 0x${want} (flash_layout.hpp / the linker script disagree)")
+  endif()
+endforeach()
+message("parameter pages 0x0807f000, 0x0807f800 (bank 2, pages 126, 127); stack top 0x20020000")

@@ -28,7 +28,7 @@ add_test(NAME board.stm32g474.vector_table
 set_tests_properties(board.stm32g474.vector_table PROPERTIES LABELS "target;board" TIMEOUT 60)
 
 add_test(NAME board.stm32g474.image_size
-  COMMAND ${CMAKE_COMMAND} -DSIZE=${LTP_ARM_SIZE} -DIMAGE=${stm32_elf}
+  COMMAND ${CMAKE_COMMAND} -DSIZE=${LTP_ARM_SIZE} -DNM=${LTP_ARM_NM_STM32} -DIMAGE=${stm32_elf}
     -P ${CMAKE_SOURCE_DIR}/cmake/Stm32ImageSize.cmake)
 
 # Interrupt paths and their bounds (bytes): the control tick (its deepest path is the

@@ -6,6 +6,7 @@
 
 #include "ltp/board/stm32g474/as5047p.hpp"
 #include "ltp/board/stm32g474/board_parameters.hpp"
+#include "ltp/board/stm32g474/flash_layout.hpp"
 #include "ltp/board/stm32g474/phase_current.hpp"
 #include "ltp/board/stm32g474/tick_divider.hpp"
 #include "ltp/board/stm32g474/torque_command.hpp"
@@ -139,4 +140,29 @@ TEST(BoardParameters, DefaultsAreValidAndEachBadFieldIsNamed) {
   EXPECT_EQ(with([](auto& p) { p.tick_rate_hz = 3'000; }), bs::ParameterError::kTickRate);  // 56666.7 clocks
   EXPECT_EQ(with([](auto& p) { p.current_limit_a_q16 = 0; }), bs::ParameterError::kCurrentScale);
   EXPECT_EQ(with([](auto& p) { p.amps_per_count_q24 = -1; }), bs::ParameterError::kCurrentScale);
+}
+
+TEST(FlashLayout, BankAndPageOfAddresses) {
+  namespace fl = ltp::board::stm32g474::flash;
+  fl::PageAddress p;
+  ASSERT_TRUE(fl::page_of(0x08000000, p));
+  EXPECT_EQ(p.bank, 1u);
+  EXPECT_EQ(p.page, 0u);
+  ASSERT_TRUE(fl::page_of(0x0803F800, p));
+  EXPECT_EQ(p.bank, 1u);
+  EXPECT_EQ(p.page, 127u);
+  ASSERT_TRUE(fl::page_of(0x08040000, p));
+  EXPECT_EQ(p.bank, 2u);
+  EXPECT_EQ(p.page, 0u);
+  ASSERT_TRUE(fl::page_of(fl::kParameterPageA, p));
+  EXPECT_EQ(p.bank, 2u);
+  EXPECT_EQ(p.page, 126u);
+  ASSERT_TRUE(fl::page_of(fl::kParameterPageB, p));
+  EXPECT_EQ(p.bank, 2u);
+  EXPECT_EQ(p.page, 127u);
+  p = fl::PageAddress{9, 9};
+  EXPECT_FALSE(fl::page_of(0x08000004, p));  // not a page start
+  EXPECT_FALSE(fl::page_of(0x08080000, p));  // past the 512 KiB
+  EXPECT_FALSE(fl::page_of(0x07FFF800, p));  // below flash
+  EXPECT_EQ(p.bank, 9u);                     // untouched on refusal
 }

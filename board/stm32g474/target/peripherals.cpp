@@ -3,6 +3,7 @@
 #include "board_config.hpp"
 #include "clock.hpp"
 #include "gpio.hpp"
+#include "ltp/board/stm32g474/flash_layout.hpp"
 #include "nvic.hpp"
 #include "registers.hpp"
 
@@ -188,8 +189,10 @@ bool BoardFlash::erase_page(uint32_t page_address) {
   if (!in_parameter_pages(page_address, kPageBytes) || page_address % kPageBytes != 0) return false;
   if ((hw::reg(hw::flash::kBase, hw::flash::kOptr) & hw::flash::kOptrDbank) == 0) return false;
   if (!flash_wait_idle() || !flash_unlock()) return false;
-  const uint32_t page = (page_address - static_cast<uint32_t>(hw::flash::kBank2)) / kPageBytes;
-  hw::reg(hw::flash::kBase, hw::flash::kCr) = hw::flash::kCrPer | hw::flash::kCrBker | (page << hw::flash::kCrPnbShift);
+  flash::PageAddress where;
+  if (!flash::page_of(page_address, where)) return false;
+  const uint32_t bank_bit = where.bank == 2 ? hw::flash::kCrBker : 0u;
+  hw::reg(hw::flash::kBase, hw::flash::kCr) = hw::flash::kCrPer | bank_bit | (where.page << hw::flash::kCrPnbShift);
   hw::reg(hw::flash::kBase, hw::flash::kCr) |= hw::flash::kCrStrt;
   const bool ok = flash_finish(hw::flash::kCrPer | hw::flash::kCrBker | hw::flash::kCrPnbMask);
   // The data cache may hold the page's old contents: reset it (RM0440, flash data cache).

@@ -44,7 +44,7 @@ void watchdog_refresh();
 // factory default) are the pages 2 KiB and in the other bank than the code; otherwise
 // erase_page() refuses and the board runs on its defaults.
 struct BoardFlash {
-  static constexpr uint32_t kPageBytes = 2048;
+  static constexpr uint32_t kPageBytes = 2048;  // flash_layout.hpp's flash::kPageBytes
   bool erase_page(uint32_t page_address);
   bool program_double_word(uint32_t address, uint64_t value);
   void read(uint32_t address, uint8_t* out, uint32_t bytes) const;

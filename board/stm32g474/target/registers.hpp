@@ -159,9 +159,7 @@ inline constexpr uint32_t kCrLock = 1u << 31;
 
 inline constexpr uint32_t kOptrDbank = 1u << 22;    // 1: dual bank, 2 KiB pages
 
-inline constexpr uintptr_t kMainMemory = 0x08000000;
-inline constexpr uintptr_t kBank2 = 0x08040000;
-inline constexpr uint32_t kPageBytes = 2048;
+// Bank and page layout: ltp/board/stm32g474/flash_layout.hpp (host-tested).
 }  // namespace flash
 
 // ---- GPIO ---------------------------------------------------------------------
