@@ -179,6 +179,33 @@ TEST(ProtocolBusBudget, SumsTheEncodersOwnFrames) {
   EXPECT_EQ(b.load_centipercent, (b.cycle_bus_time_ns * 10'000 + 999'999) / 1'000'000);
 }
 
+TEST(ProtocolBusBudget, FdWithoutSyncSavesOneFrameACycle) {
+  const struct {
+    uint8_t joints;
+    uint32_t rate_hz;
+  } cases[] = {{7, 1000}, {14, 500}};
+  for (const auto& c : cases) {
+    BusConfig with;
+    with.joint_count = c.joints;
+    with.cycle_rate_hz = c.rate_hz;
+    BusConfig without = with;
+    without.sync_frame = false;
+    BusBudget a, b;
+    ASSERT_EQ(compute_bus_budget(with, a), BudgetError::none);
+    ASSERT_EQ(compute_bus_budget(without, b), BudgetError::none);
+    EXPECT_EQ(b.lines[0].frames, 0);
+    EXPECT_EQ(a.cycle_bus_time_ns - b.cycle_bus_time_ns,
+              frame_duration_ns(worst_case_frame_bits(false, true, true, 1), kFdRates));
+    EXPECT_EQ(a.frames_per_second - b.frames_per_second, c.rate_hz);
+    EXPECT_LT(b.load_centipercent, a.load_centipercent);
+  }
+  BusConfig classic;
+  classic.profile = Profile::classic;
+  classic.sync_frame = false;
+  BusBudget b;
+  EXPECT_EQ(compute_bus_budget(classic, b), BudgetError::sync_required);
+}
+
 TEST(ProtocolBusBudget, RejectsInvalidConfigurations) {
   BusBudget b;
   b.load_centipercent = 1234;

@@ -83,9 +83,33 @@ TEST(ProtocolJointLink, FdReferenceOfAnotherCycleIsABadSequence) {
   EXPECT_EQ(link.errors().bad_sequence, 1u);
   EXPECT_TRUE(test::same(link.reference(), before));
   EXPECT_EQ(link.reference_sequence(), 5);
-  // Before any Sync, too.
+  // A link that never saw a Sync takes the part's own sequence (FD without Syncs, below).
   JointLink fresh(2, Profile::fd);
-  EXPECT_EQ(fresh.receive(other.frames[1], e), DecodeStatus::bad_sequence);
+  EXPECT_EQ(fresh.receive(other.frames[1], e), DecodeStatus::ok);
+}
+
+TEST(ProtocolJointLink, FdWithoutSyncAcceptsNewerPartsOnly) {
+  JointLink link(7, Profile::fd);  // joint 7: part 1
+  const auto part = [](uint8_t sequence, int salt) { return make_cycle(Profile::fd, sequence, 7, salt).frames[2]; };
+  JointEvent e;
+  ASSERT_EQ(link.receive(part(250, 0), e), DecodeStatus::ok);
+  EXPECT_EQ(e, JointEvent::reference);
+  EXPECT_TRUE(link.has_reference());
+  ASSERT_EQ(link.receive(part(251, 1), e), DecodeStatus::ok);  // next cycle
+  ASSERT_EQ(link.receive(part(4, 2), e), DecodeStatus::ok);    // 9 ahead across the wrap: lost cycles
+  EXPECT_EQ(link.reference_sequence(), 4);
+  EXPECT_TRUE(test::same(link.reference(), test::sample_reference(7 + 2)));
+  EXPECT_EQ(link.receive(part(4, 3), e), DecodeStatus::bad_sequence);    // repeated
+  EXPECT_EQ(link.receive(part(200, 3), e), DecodeStatus::bad_sequence);  // 60 behind
+  EXPECT_EQ(link.receive(part(133, 3), e), DecodeStatus::bad_sequence);  // 129 ahead: as old as it is new
+  EXPECT_EQ(e, JointEvent::none);
+  EXPECT_TRUE(test::same(link.reference(), test::sample_reference(7 + 2)));
+  EXPECT_EQ(link.errors().bad_sequence, 3u);
+  ASSERT_EQ(link.receive(part(131, 4), e), DecodeStatus::ok);  // 127 ahead
+  // Once the host sends Syncs, parts must match them.
+  ASSERT_EQ(link.receive(encode(Profile::fd, Sync{140}), e), DecodeStatus::ok);
+  EXPECT_EQ(link.receive(part(141, 5), e), DecodeStatus::bad_sequence);
+  EXPECT_EQ(link.receive(part(140, 5), e), DecodeStatus::ok);
 }
 
 TEST(ProtocolJointLink, ClassicLostChunkSpoilsTheCycleNotTheAcceptedReference) {

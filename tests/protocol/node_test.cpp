@@ -199,6 +199,25 @@ TEST(ProtocolNode, OneStateFramePerSyncAfterTheTick) {
   }
 }
 
+TEST(ProtocolNode, FdCycleWithoutSyncAnswersOncePerPart) {
+  Harness h(6, Profile::fd);
+  protocol::JointReference refs[protocol::kMaxJoints];
+  for (auto& x : refs) x = valid_reference();
+  CanFrame frames[protocol::kClassicReferenceChunks];
+  for (uint8_t sequence = 30; sequence < 33; ++sequence) {
+    const uint8_t n = protocol::encode_references(Profile::fd, sequence, refs, 7, frames);
+    for (uint8_t i = 0; i < n; ++i) h.send(frames[i]);
+    h.tick();
+    h.tick();
+  }
+  ASSERT_EQ(h.sent.size(), 3u);
+  EXPECT_EQ(h.node.counters().references_accepted, 3u);
+  EXPECT_EQ(h.host.state(6).sequence_echo, 32 % 4);
+  // With the Sync as well (same sequence): still one state frame a cycle.
+  h.cycle(33, valid_reference());
+  EXPECT_EQ(h.sent.size(), 4u);
+}
+
 TEST(ProtocolNode, ModeCommandsRearmAndEmergencyStop) {
   Harness h(2, Profile::fd);
   // Without a fresh host command the module refuses an active mode.

@@ -110,7 +110,7 @@ std::vector<Message> messages(Profile profile, int joints) {
   mode.signals.push_back(mode_sig);
   out.push_back(mode);
 
-  Message sync{kIdSync, "Sync", kSyncBytes, "HOST", every, {}, "Once per host cycle; the heartbeat; each joint answers with its state."};
+  Message sync{kIdSync, "Sync", kSyncBytes, "HOST", every, {}, "Opens a host cycle, each joint answers with its state. Required on classic buses; optional on FD buses, where the reference parts carry the sequence."};
   sync.signals.push_back(plain(kSyncSequence));
   out.push_back(sync);
 
@@ -166,7 +166,7 @@ std::vector<Message> messages(Profile profile, int joints) {
 
   for (int j = 1; j <= joints; ++j) {
     Message m{kIdStateBase + static_cast<uint32_t>(j), "State_" + joint_node(j), kStateBytes, joint_node(j), "HOST", {},
-              "Once per host cycle, after the Sync."};
+              "Once per host cycle (after the Sync, or on FD the first reference part of a new sequence)."};
     for (const SignalSpec& s : kStateSignals) {
       Signal sig = plain(s);
       if (&s == &kStateSignals[4]) sig.values = mode_values();

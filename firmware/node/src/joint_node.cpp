@@ -107,6 +107,13 @@ bool JointNode::next_transmit(protocol::CanFrame& out) {
   return true;
 }
 
+void JointNode::open_cycle(uint8_t sequence) {
+  if (have_cycle_ && sequence == cycle_sequence_) return;
+  have_cycle_ = true;
+  cycle_sequence_ = sequence;
+  state_due_ = true;
+}
+
 void JointNode::handle_mode_command(const protocol::ModeCommand& command) {
   const joint::ModeError error = command.kind == protocol::ModeCommandKind::rearm
                                      ? module_.rearm()
@@ -121,8 +128,11 @@ protocol::DecodeStatus JointNode::receive(const protocol::CanFrame& frame, uint3
   if (status != protocol::DecodeStatus::ok) return status;
   switch (event) {
     case protocol::JointEvent::none: break;
-    case protocol::JointEvent::sync: state_due_ = true; break;
+    case protocol::JointEvent::sync: open_cycle(link_.last_sync_sequence()); break;
     case protocol::JointEvent::reference: {
+      // On FD buses without Syncs the reference part opens the cycle (same sequence as a
+      // Sync that came before it: no second state frame).
+      open_cycle(link_.reference_sequence());
       const joint::CommandError error =
           module_.accept_host_command(to_host_command(link_.reference(), link_.reference_sequence()), board_tick);
       last_command_error_ = error;

@@ -10,6 +10,7 @@ const char* to_string(BudgetError error) {
     case BudgetError::joint_count: return "joint count must be 1..14";
     case BudgetError::cycle_rate: return "cycle rate must be 1 Hz .. 100 kHz";
     case BudgetError::bit_rate: return "bit rates must be 10 kbit/s .. 10 Mbit/s, data rate >= nominal";
+    case BudgetError::sync_required: return "classic buses need the Sync (it starts the reference chunk stream)";
   }
   return "?";
 }
@@ -24,11 +25,12 @@ BudgetError compute_bus_budget(const BusConfig& config, BusBudget& out) {
       (config.profile == Profile::fd && (r.data_bit_s < r.nominal_bit_s || r.data_bit_s > kMaxRate))) {
     return BudgetError::bit_rate;
   }
+  if (config.profile == Profile::classic && !config.sync_frame) return BudgetError::sync_required;
   BusBudget b;
   const auto worst_ns = [&](const CanFrame& f) { return frame_duration_ns(worst_case_frame_bits(f), r); };
 
   const CanFrame sync = encode(config.profile, Sync{});
-  b.lines[0] = BudgetLine{"sync", 1, sync.length, worst_ns(sync)};
+  b.lines[0] = config.sync_frame ? BudgetLine{"sync", 1, sync.length, worst_ns(sync)} : BudgetLine{"sync", 0, 0, 0};
 
   JointReference references[kMaxJoints] = {};
   CanFrame frames[kClassicReferenceChunks];

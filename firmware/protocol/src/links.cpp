@@ -71,7 +71,16 @@ DecodeStatus JointLink::receive_fd_part(const CanFrame& frame, JointEvent& event
   JointReference r;
   const DecodeStatus status = decode_fd_reference(frame, joint_, sequence, r);
   if (status != DecodeStatus::ok) return status;
-  if (!have_sync_ || sequence != sync_sequence_) return DecodeStatus::bad_sequence;
+  if (have_sync_) {
+    // The host sends Syncs: the part must belong to the cycle the last one opened.
+    if (sequence != sync_sequence_) return DecodeStatus::bad_sequence;
+  } else if (have_reference_) {
+    // No Syncs on this FD bus (the part's own sequence marks the cycle): a part must be newer
+    // than the last accepted one, by 1..127 cycles modulo 256; a repeat or an old part is not.
+    const auto ahead = static_cast<uint8_t>(sequence - reference_sequence_);
+    if (ahead == 0 || ahead > 127) return DecodeStatus::bad_sequence;
+  }
+  have_reference_ = true;
   reference_ = r;
   reference_sequence_ = sequence;
   event = JointEvent::reference;
@@ -104,6 +113,7 @@ DecodeStatus JointLink::receive_classic_chunk(const CanFrame& frame, JointEvent&
   if (record_bytes_received_ == kReferenceRecordBytes && last >= mine_last && first < mine_last) {
     reference_ = decode_reference_record(record_);
     reference_sequence_ = sync_sequence_;
+    have_reference_ = true;
     event = JointEvent::reference;
   }
   return DecodeStatus::ok;

@@ -11,10 +11,13 @@ namespace {
 
 constexpr const char* kUsage =
     "usage: ltp bus-budget [--joints N] [--rate-hz HZ] [--profile fd|classic]\n"
-    "                      [--nominal-bit-s B] [--data-bit-s B] [--max-load-percent P]\n"
+    "                      [--nominal-bit-s B] [--data-bit-s B] [--sync yes|no]\n"
+    "                      [--max-load-percent P]\n"
     "Worst-case (bit-stuffed) load of one Sync, the reference frames and one state frame per\n"
-    "joint each cycle. Defaults: 7 joints, 1000 Hz, fd, 1000000 / 5000000 bit/s.\n"
-    "With --max-load-percent, exits 1 when the load is above P.\n";
+    "joint each cycle. Defaults: 7 joints, 1000 Hz, fd, 1000000 / 5000000 bit/s, sync yes.\n"
+    "--sync no (FD only): the host leaves the Sync out; the reference parts open the cycle.\n"
+    "With --max-load-percent, exits 1 when the load is above P.\n"
+    "Exit status: 0 ok, 1 load above the limit, 2 bad usage.\n";
 
 bool parse_u32(std::string_view text, uint32_t& out) {
   if (text.empty()) return false;
@@ -56,6 +59,16 @@ int run_bus_budget(ltp::cli::Args args) {
       }
       continue;
     }
+    if (option == "--sync") {
+      if (value == "yes") {
+        config.sync_frame = true;
+      } else if (value == "no") {
+        config.sync_frame = false;
+      } else {
+        return usage_error("sync must be 'yes' or 'no', not '" + std::string(value) + "'");
+      }
+      continue;
+    }
     if (!parse_u32(value, number)) {
       return usage_error("'" + std::string(value) + "' is not a non-negative integer (for " + std::string(option) + ")");
     }
@@ -83,6 +96,7 @@ int run_bus_budget(ltp::cli::Args args) {
   std::printf("profile %s, %u joints, %u Hz, nominal %u bit/s", fd ? "fd" : "classic", config.joint_count,
               config.cycle_rate_hz, config.rates.nominal_bit_s);
   if (fd) std::printf(", data %u bit/s", config.rates.data_bit_s);
+  std::printf(", sync %s", config.sync_frame ? "yes" : "no");
   std::printf("\n\n%-12s %7s %14s %14s\n", "frames", "count", "payload_bytes", "bus_time_us");
   for (const BudgetLine& line : budget.lines) {
     std::printf("%-12s %7u %14u    ", line.what, line.frames, line.payload_bytes);

@@ -10,7 +10,10 @@
 //
 // What it does with a frame (JointLink decodes, counts rejects and never changes state on a bad
 // frame; frames for other joints are ignored):
-//   Sync              the next tick() queues one state frame (the state after that tick)
+//   Sync              opens a host cycle: the next tick() queues one state frame (the state
+//                     after that tick). On FD buses a reference part of a sequence not yet
+//                     answered opens the cycle too, so a host may leave the Sync out there
+//                     (a Sync and a part of the same sequence give one state frame, not two).
 //   references        converted (below) and handed to JointModule::accept_host_command with the
 //                     arrival tick; a rejected command latches kBadHostCommand, reported in a
 //                     FaultReport whose detail_code is the joint::CommandError
@@ -109,6 +112,7 @@ class JointNode {
 
   void push(const protocol::CanFrame& frame);
   void handle_mode_command(const protocol::ModeCommand& command);
+  void open_cycle(uint8_t sequence);
 
   protocol::Profile profile_;
   joint::JointModule module_;
@@ -118,6 +122,8 @@ class JointNode {
   joint::CommandError last_command_error_ = joint::CommandError::kOk;
   joint::ModeError last_mode_error_ = joint::ModeError::kOk;
   bool state_due_ = false;
+  bool have_cycle_ = false;
+  uint8_t cycle_sequence_ = 0;          // sequence of the cycle last answered (Sync or FD part)
   uint8_t state_frames_sent_ = 0;       // modulo 256; the wire carries it modulo 4
   uint16_t reported_fault_flags_ = 0;   // flags already sent in a FaultReport
   protocol::CanFrame queue_[kTransmitQueueFrames] = {};

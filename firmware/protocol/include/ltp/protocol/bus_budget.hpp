@@ -18,6 +18,10 @@ struct BusConfig {
   uint32_t cycle_rate_hz = 1000;
   Profile profile = Profile::fd;
   BitRates rates;
+  // Whether the host sends the Sync each cycle. Classic buses need it; on FD buses the
+  // reference parts carry the sequence and open the cycle themselves (links.hpp), so a host
+  // may leave it out and save one frame a cycle.
+  bool sync_frame = true;
 };
 
 struct BudgetLine {
@@ -36,10 +40,11 @@ struct BusBudget {
   uint32_t frames_per_second = 0;
 };
 
-enum class BudgetError : uint8_t { none, joint_count, cycle_rate, bit_rate };
+enum class BudgetError : uint8_t { none, joint_count, cycle_rate, bit_rate, sync_required };
 
 // Fills `out` unless the configuration is invalid: 1..14 joints, a rate of 1 Hz .. 100 kHz,
-// bit rates of 10 kbit/s .. 10 Mbit/s (data rate at least the nominal one).
+// bit rates of 10 kbit/s .. 10 Mbit/s (data rate at least the nominal one), and a Sync on
+// classic buses.
 BudgetError compute_bus_budget(const BusConfig& config, BusBudget& out);
 
 const char* to_string(BudgetError error);

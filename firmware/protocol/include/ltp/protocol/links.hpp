@@ -14,6 +14,11 @@ namespace ltp::protocol {
 
 enum class JointEvent : uint8_t { none, sync, reference, mode_command, emergency_stop, parameter_request };
 
+// The cycle on a joint: classic buses need the Sync (it starts the reference chunk stream and
+// carries the sequence). On FD buses each reference part carries the sequence itself, so the
+// Sync is optional: when the host sends Syncs, a part must carry the last Sync's sequence;
+// when it sends none, a part must be newer than the last accepted one (1..127 ahead, modulo
+// 256). Either way a stale or repeated-out-of-order part is a bad_sequence.
 class JointLink {
  public:
   JointLink(uint8_t joint, Profile profile) : joint_(joint), profile_(profile) {}
@@ -23,6 +28,7 @@ class JointLink {
 
   uint8_t joint() const { return joint_; }
   // The newest complete reference, and the sequence of the cycle it belongs to.
+  bool has_reference() const { return have_reference_; }
   const JointReference& reference() const { return reference_; }
   uint8_t reference_sequence() const { return reference_sequence_; }
   uint8_t last_sync_sequence() const { return sync_sequence_; }
@@ -46,6 +52,7 @@ class JointLink {
   uint8_t record_[kReferenceRecordBytes] = {};
   uint8_t record_bytes_received_ = 0;
   JointReference reference_{};
+  bool have_reference_ = false;
   uint8_t reference_sequence_ = 0;
   ModeCommand mode_command_;
   EmergencyStop emergency_stop_;
