@@ -300,6 +300,12 @@ void Coordinator::compute_references(double time_s) {
 }
 
 void Coordinator::fill_references() {
+  // The wire's inertia field has a resolution of 2^-10 kg m^2 (protocol::kRefInertia): a
+  // light wrist's M_ii (1e-4 kg m^2 on the YuMi's last joint) would round to 0, which the
+  // board rejects as not positive. Such a joint gets the smallest positive wire value and is
+  // counted, so its observer runs with an inertia too large rather than not at all.
+  constexpr double kMinWireInertia = 1.0 / 1024.0;
+  int clamped = 0;
   for (int i = 0; i < joint_count_; ++i) {
     const host::JointCycleTerms& t = data_.cycle[u(i)];
     protocol::JointReference& r = references_[u(node_of_joint_[u(i)] - 1)];
@@ -307,9 +313,15 @@ void Coordinator::fill_references() {
     r.qd_ref_rad_s = wire(qd_ref_[i]);
     r.gravity_torque_nm = wire(t.gravity_torque_nm);
     r.model_torque_nm = wire(t.model_torque_nm);
-    r.inertia_kgm2 = wire(t.inertia_kgm2);
+    double inertia = t.inertia_kgm2;
+    if (inertia < kMinWireInertia) {
+      inertia = kMinWireInertia;
+      ++clamped;
+    }
+    r.inertia_kgm2 = wire(inertia);
     r.coupled_momentum_nms = wire(t.coupled_momentum_nms);
   }
+  status_.inertia_clamped_joints = clamped;
 }
 
 std::size_t Coordinator::cycle(double time_s, std::span<protocol::CanFrame> out) {

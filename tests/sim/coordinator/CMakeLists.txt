@@ -14,3 +14,12 @@ ltp_add_gtest(coordinator_alloc_test
 target_include_directories(coordinator_alloc_test PRIVATE ${PROJECT_SOURCE_DIR}/host/coordinator/include)
 target_compile_options(coordinator_alloc_test PRIVATE -UNDEBUG)
 target_compile_definitions(coordinator_alloc_test PRIVATE LTP_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
+
+# Benchmark of the whole host cycle (7 and 14 joints); a short smoke run in ctest.
+find_package(benchmark REQUIRED)
+add_executable(coordinator_bench coordinator_bench.cpp)
+target_link_libraries(coordinator_bench PRIVATE ltp_coordinator benchmark::benchmark)
+target_compile_definitions(coordinator_bench PRIVATE LTP_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
+ltp_project_warnings(coordinator_bench)
+add_test(NAME sim.coordinator.bench_smoke COMMAND coordinator_bench --benchmark_min_time=0.01)
+set_tests_properties(sim.coordinator.bench_smoke PROPERTIES LABELS "sim;bench" TIMEOUT 60)

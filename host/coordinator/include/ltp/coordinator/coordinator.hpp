@@ -94,6 +94,9 @@ struct CoordinatorStatus {
   int stopped_joints = 0;         // joints reporting safe stop
   int first_stopped_joint = -1;   // model index of the first joint that stopped by itself
   bool mode_confirmed = false;    // every joint reports the commanded mode
+  // Joints whose M_ii is below the wire's resolution (2^-10 kg m^2) this cycle: sent as one
+  // step (see fill_references), their observers' inertia is too large.
+  int inertia_clamped_joints = 0;
   protocol::DecodeErrors decode_errors{};
   int joint_count = 0;
   std::array<JointStatus, kMaxJoints> joints{};

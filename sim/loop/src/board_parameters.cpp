@@ -1,0 +1,87 @@
+#include "ltp/sim/loop/board_parameters.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace ltp::sim {
+namespace {
+
+template <int F>
+fx::Q<F> q(double v) {
+  return fx::Q<F>::from_double_saturating(v);
+}
+
+double finite_or(double v, double fallback) { return std::isfinite(v) ? v : fallback; }
+
+}  // namespace
+
+joint::JointParameters board_parameters(const host::Model& model, int index, const JointParameters& plant_joint,
+                                        double inertia_kgm2, const BoardTuning& tuning) {
+  const host::Joint& hj = model.actuated(index);
+  const std::string where = "joint " + std::to_string(index) + " (" + hj.name + ")";
+  joint::JointParameters p;  // defaults for whatever is not set here
+  p.tick_rate_hz = tuning.tick_rate_hz;
+  const int64_t cpr = plant_joint.encoder.counts_per_turn;
+  if (cpr < 16 || cpr > (int64_t{1} << 26)) {
+    throw BoardParameterError(where + ": encoder.counts_per_turn " + std::to_string(cpr) +
+                              " is outside what the board takes (16 .. 2^26)");
+  }
+  p.encoder_counts_per_rev = static_cast<uint32_t>(cpr);
+  p.encoder_zero_counts = 0;
+  const MotorParameters& m = plant_joint.motor;
+  p.torque_constant_nm_a = q<24>(m.torque_constant_nm_a);
+  p.gear_ratio = q<16>(m.gear_ratio);
+  p.current_limit_a = q<16>(m.current_limit_a);
+  p.current_fault_a = q<16>(1.5 * m.current_limit_a);
+  const double torque_limit_nm = m.torque_constant_nm_a * m.gear_ratio * m.current_limit_a;
+  p.torque_limit_nm = q<16>(torque_limit_nm);
+  p.velocity_limit_rad_s = q<20>(std::min(finite_or(hj.limits.velocity_max_rad_s, 6.0) * 1.5, 99.0));
+  p.position_min_rad = q<24>(std::max(finite_or(hj.limits.position_min_rad, -99.0), -99.0));
+  p.position_max_rad = q<24>(std::min(finite_or(hj.limits.position_max_rad, 99.0), 99.0));
+
+  const host::FrictionModel& f = hj.actuator.friction;
+  switch (f.kind) {
+    case host::FrictionModel::Kind::two_sigmoid:
+      p.friction_model = joint::FrictionModel::kTwoSigmoid;
+      p.sigmoid_coulomb_min_nm = q<16>(f.coulomb_min_nm);
+      p.sigmoid_coulomb_max_nm = q<16>(f.coulomb_max_nm);
+      p.sigmoid_slope_s_rad = q<16>(f.sigmoid_slope_s_rad);
+      p.sigmoid_width_rad_s = q<20>(f.sigmoid_offset_rad_s);
+      p.sigmoid_viscous_nms_rad = q<24>(f.viscous_nm_s_rad);
+      break;
+    case host::FrictionModel::Kind::coulomb_viscous:
+      p.friction_model = joint::FrictionModel::kCoulombViscous;
+      p.coulomb_nm = q<16>(f.coulomb_nm);
+      p.coulomb_linear_zone_rad_s = q<20>(f.linear_zone_rad_s);
+      p.viscous_nms_rad = q<24>(f.viscous_nm_s_rad);
+      break;
+    case host::FrictionModel::Kind::none:
+      p.friction_model = joint::FrictionModel::kNone;
+      break;
+    case host::FrictionModel::Kind::gaz_sigmoid:
+      throw BoardParameterError(where + ": friction model gaz_sigmoid has no board implementation");
+  }
+  p.friction_feedforward_fraction = q<30>(tuning.friction_feedforward_fraction);
+  p.dither_fraction = q<30>(tuning.dither_fraction);
+  p.observer = hj.actuator.observer.kind == host::ObserverKind::kalman ? joint::ObserverKind::kKalman
+                                                                       : joint::ObserverKind::kReactionForce;
+  p.rfob_cutoff_rad_s = q<16>(hj.actuator.observer.cutoff_rad_s);
+  p.motion_on_velocity_rad_s = q<20>(hj.actuator.observer.moving_threshold_rad_s);
+  p.motion_off_velocity_rad_s = q<20>(0.5 * hj.actuator.observer.moving_threshold_rad_s);
+
+  const double inertia = inertia_kgm2 + m.gear_ratio * m.gear_ratio * m.rotor_inertia_kgm2;
+  const double w = tuning.pd_bandwidth_rad_s;
+  p.kp_nm_rad = q<16>(inertia * w * w);
+  p.kd_nms_rad = q<16>(2.0 * tuning.pd_damping_ratio * w * inertia);
+  p.safe_stop_torque_limit_nm = p.torque_limit_nm;
+  p.safe_stop_damping_nms_rad = q<16>(std::max(1.0, 20.0 * inertia));
+
+  const joint::ParameterError e = joint::validate(p);
+  if (e != joint::ParameterError::kOk) {
+    throw BoardParameterError(where + ": the board rejects its parameter block at field '" +
+                              joint::parameter_error_name(e) + "'");
+  }
+  return p;
+}
+
+}  // namespace ltp::sim

@@ -1,0 +1,99 @@
+#include "ltp/sim/loop/simulation.hpp"
+
+#include <cmath>
+#include <numeric>
+#include <stdexcept>
+#include <string>
+#include <utility>
+
+namespace ltp::sim {
+
+Simulation::Simulation(const host::LoadedRobot& robot, const PlantParameters& plant,
+                       const Eigen::VectorXd& initial_position, SimulationSettings settings)
+    : settings_(std::move(settings)) {
+  const double host_ns = std::round(settings_.host_cycle_s * 1e9);
+  if (!(host_ns >= 1e4 && host_ns <= 1e8) || std::abs(host_ns - settings_.host_cycle_s * 1e9) > 1e-3) {
+    throw std::invalid_argument("host_cycle_s = " + std::to_string(settings_.host_cycle_s) +
+                                ": must be a whole number of nanoseconds between 10 us and 100 ms");
+  }
+  host_ns_ = static_cast<uint64_t>(host_ns);
+  settings_.coordinator.cycle_s = settings_.host_cycle_s;
+  settings_.coordinator.profile = settings_.profile;
+  settings_.arm.profile = settings_.profile;
+  settings_.bus.fd = settings_.profile == protocol::Profile::fd;
+
+  coordinator_ = std::make_unique<coordinator::Coordinator>(robot, settings_.coordinator);
+  arm_ = std::make_unique<SimulatedArm>(robot.model, plant, initial_position, settings_.arm);
+  grid_ns_ = std::gcd(std::gcd(arm_->tick_period_ns(), arm_->step_period_ns()), host_ns_);
+  if (!settings_.ideal_bus) {
+    bus_ = std::make_unique<can::VirtualBus>(settings_.bus);
+    host_node_ = bus_->attach("host");
+    for (std::size_t j = 0; j < arm_->joint_count(); ++j) {
+      joint_nodes_.push_back(bus_->attach("joint" + std::to_string(robot.model.actuated(static_cast<int>(j)).actuator.can_node_id)));
+    }
+  }
+  host_frames_.resize(coordinator::kMaxFramesPerCycle);
+}
+
+void Simulation::send_from_host(const protocol::CanFrame* frames, std::size_t count) {
+  for (std::size_t k = 0; k < count; ++k) {
+    if (bus_) {
+      if (bus_->send(host_node_, frames[k]) != can::SendStatus::queued) ++stats_.send_rejected;
+    } else {
+      arm_->deliver(frames[k]);
+      ++stats_.frames_to_joints;
+    }
+  }
+}
+
+void Simulation::grid_step() {
+  const uint64_t t = now_ns_;
+  if (bus_) {
+    bus_->advance_to(t);
+    can::RxFrame rx;
+    while (bus_->receive(host_node_, rx)) {
+      coordinator_->receive(rx.frame);
+      ++stats_.frames_to_host;
+    }
+    for (std::size_t j = 0; j < joint_nodes_.size(); ++j) {
+      while (bus_->receive(joint_nodes_[j], rx)) {
+        arm_->deliver_to(j, rx.frame);
+        ++stats_.frames_to_joints;
+      }
+    }
+  }
+  if (t % host_ns_ == 0) {
+    const std::size_t n = coordinator_->cycle(static_cast<double>(t) * 1e-9, host_frames_);
+    send_from_host(host_frames_.data(), n);
+    last_cycle_ns_ = t;
+    cycled_ = true;
+    ++stats_.host_cycles;
+  }
+  arm_->advance_to(t + grid_ns_);
+  TimedFrame out;
+  while (arm_->next_transmit(out)) {
+    if (bus_) {
+      // The bus is at t; the frame was queued at a tick in [t, t + G), i.e. at t on this grid.
+      if (bus_->send(joint_nodes_[static_cast<std::size_t>(out.joint)], out.frame) != can::SendStatus::queued) {
+        ++stats_.send_rejected;
+      }
+    } else {
+      coordinator_->receive(out.frame);
+      ++stats_.frames_to_host;
+    }
+  }
+  now_ns_ = t + grid_ns_;
+}
+
+void Simulation::run_host_cycle() {
+  cycled_ = false;
+  while (!cycled_) grid_step();
+}
+
+void Simulation::run_until(double t_s) {
+  while (static_cast<double>(now_ns_) * 1e-9 < t_s) {
+    run_host_cycle();
+  }
+}
+
+}  // namespace ltp::sim

@@ -1,0 +1,126 @@
+// The firmware in the loop on the YuMi arm: the boards and the host talk over the timed bus,
+// the arm holds itself in passive lead-through and follows the operator's hand, frames have
+// their timing, a silent joint stops the arm, and runs are deterministic.
+#include <cmath>
+#include <iostream>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "ltp/sim/loop/simulation.hpp"
+#include "ltp/sim/plant/plant_config.hpp"
+
+namespace ltp::sim {
+namespace {
+
+struct YumiSetup {
+  host::LoadedRobot robot = host::load_robot(std::string(LTP_MODELS_DIR) + "/yumi_arm/yumi_arm.yaml");
+  PlantParameters plant = load_plant_config(std::string(LTP_SIM_CONFIG_DIR) + "/yumi_arm_plant.yaml");
+  Eigen::VectorXd q0 = (Eigen::VectorXd(7) << 0.0, -0.6, 0.0, 0.5, 0.0, 0.6, 0.0).finished();
+};
+
+Simulation make(const YumiSetup& s, SimulationSettings settings = {}) { return Simulation(s.robot, s.plant, s.q0, settings); }
+
+TEST(SimulationLoop, PassiveLeadThroughHoldsTheArmAgainstGravityWithoutAHand) {
+  YumiSetup s;
+  s.plant.hand.reset();
+  Simulation sim = make(s);
+  ASSERT_TRUE(sim.coordinator().request_mode(coordinator::HostMode::passive));
+  sim.run_until(1.0);
+  EXPECT_EQ(sim.coordinator().status().mode, coordinator::HostMode::passive);
+  EXPECT_TRUE(sim.coordinator().status().mode_confirmed);
+  EXPECT_FALSE(sim.coordinator().status().safe_stop);
+  const double drift = (sim.arm().plant().position() - s.q0).cwiseAbs().maxCoeff();
+  std::cout << "passive, no hand, 1 s: largest joint drift " << drift << " rad\n";
+  EXPECT_LT(drift, 0.02);
+}
+
+TEST(SimulationLoop, PassiveLeadThroughFollowsTheHand) {
+  YumiSetup s;
+  Simulation sim = make(s);
+  ASSERT_TRUE(sim.coordinator().request_mode(coordinator::HostMode::passive));
+  sim.run_until(2.5);
+  const Eigen::Vector3d hand = sim.arm().plant().hand()->hand_position_m(sim.arm().plant().time_s());
+  const Eigen::Vector3d grasp = sim.arm().rigid_body_model().point_position_m(
+      6, s.plant.hand->grasp.point_in_link_m, sim.arm().plant().position());
+  std::cout << "passive, hand after 2.5 s: hand " << hand.transpose() << " grasp " << grasp.transpose()
+            << " force " << sim.arm().plant().hand_force_n().transpose() << "\n";
+  const double moved = (sim.arm().plant().position() - s.q0).norm();
+  EXPECT_GT(moved, 0.05);
+  EXPECT_LT((hand - grasp).norm(), 0.05);
+  EXPECT_FALSE(sim.coordinator().status().safe_stop);
+}
+
+TEST(SimulationLoop, StatesArriveEveryCycleOverTheTimedBus) {
+  YumiSetup s;
+  s.plant.hand.reset();
+  Simulation sim = make(s);
+  ASSERT_TRUE(sim.coordinator().request_mode(coordinator::HostMode::passive));
+  sim.run_until(0.2);
+  // 50 us grid for 10 kHz / 4 kHz / 1 kHz.
+  EXPECT_EQ(sim.grid_ns(), 50'000u);
+  const coordinator::CoordinatorStatus& st = sim.coordinator().status();
+  for (int i = 0; i < 7; ++i) {
+    // One state per Sync: every cycle but the last (its states are still on the bus).
+    EXPECT_GE(st.joints[static_cast<std::size_t>(i)].states_received, sim.statistics().host_cycles - 2) << i;
+    EXPECT_LE(st.joints[static_cast<std::size_t>(i)].cycles_since_state, 1) << i;
+  }
+  EXPECT_EQ(st.decode_errors.total(), 0u);
+  EXPECT_EQ(sim.statistics().send_rejected, 0u);
+  const can::BusStatistics& bus = sim.bus()->statistics();
+  // Per cycle: Sync + 2 FD reference parts + 7 states (+ a few mode commands at the start).
+  EXPECT_GE(bus.frames, 10u * (sim.statistics().host_cycles - 1));
+  EXPECT_LE(bus.frames, 10u * sim.statistics().host_cycles + 20u);
+  std::cout << "bus load " << 100.0 * bus.load() << " %, max queueing delay " << bus.max_queueing_delay_ns / 1000.0
+            << " us\n";
+  EXPECT_GT(bus.load(), 0.2);
+  EXPECT_LT(bus.load(), 0.9);
+}
+
+TEST(SimulationLoop, AJointWhoseStatesAreLostStopsTheArm) {
+  YumiSetup s;
+  s.plant.hand.reset();
+  Simulation sim = make(s);
+  ASSERT_TRUE(sim.coordinator().request_mode(coordinator::HostMode::passive));
+  sim.run_until(0.1);
+  ASSERT_FALSE(sim.coordinator().status().safe_stop);
+  can::FaultRule lose;
+  lose.action = can::FaultAction::drop;
+  lose.id = protocol::kIdStateBase + 3;  // joint 3's state frames never reach anybody
+  sim.bus()->add_fault_rule(lose);
+  const double lost_at_s = sim.time_s();
+  while (!sim.coordinator().status().safe_stop && sim.time_s() < lost_at_s + 0.1) sim.run_host_cycle();
+  const coordinator::CoordinatorStatus& st = sim.coordinator().status();
+  ASSERT_TRUE(st.safe_stop);
+  EXPECT_EQ(st.first_missing_joint, 2);  // model index of CAN joint 3
+  const double detect_ms = (sim.time_s() - lost_at_s) * 1e3;
+  std::cout << "lost joint detected after " << detect_ms << " ms\n";
+  EXPECT_NEAR(detect_ms, coordinator::CoordinatorSettings{}.missing_after_cycles + 1.0, 1.0);
+  sim.run_until(sim.time_s() + 0.02);
+  for (std::size_t j = 0; j < 7; ++j) {
+    EXPECT_EQ(sim.arm().node(j).module().state().mode, joint::Mode::kSafeStop) << j;
+  }
+}
+
+TEST(SimulationLoop, TheSameSeedGivesTheSameRunAndAnotherSeedAnother) {
+  auto run = [](uint64_t seed) {
+    YumiSetup s;
+    s.plant.seed = seed;
+    Simulation sim = make(s);
+    sim.coordinator().request_mode(coordinator::HostMode::passive);
+    sim.run_until(0.3);
+    // The position and the boards' estimates of tau_ext (which see the current sensors' noise).
+    Eigen::VectorXd out(14);
+    for (int j = 0; j < 7; ++j) {
+      out[j] = sim.arm().plant().position()[j];
+      out[7 + j] = sim.arm().node(static_cast<std::size_t>(j)).module().state().external_torque_nm.to_double();
+    }
+    return out;
+  };
+  const Eigen::VectorXd a = run(7), b = run(7), c = run(8);
+  EXPECT_EQ(a, b);
+  EXPECT_NE(a.tail(7), c.tail(7));  // the current sensors' noise differs
+}
+
+}  // namespace
+}  // namespace ltp::sim
