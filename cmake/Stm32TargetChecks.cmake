@@ -34,7 +34,8 @@ add_test(NAME board.stm32g474.image_size
 # Interrupt paths and their bounds (bytes): the control tick (its deepest path is the
 # parameter server's block apply; JointModule::tick inside it is bounded on its own at 512 B,
 # the firmware's footprint rule), the FDCAN receive and status lines, the
-# fault handlers, and thread mode (reset -> main). Static constructors (_GLOBAL__sub_I_*) are
+# fault handlers (one level; the NMI another, as it preempts a HardFault), and thread mode
+# (reset -> main). Static constructors (_GLOBAL__sub_I_*) are
 # the reset handler's only indirect calls; the parameter server's are the node's three block
 # callbacks.
 set(stm32_stack_args
@@ -44,7 +45,7 @@ set(stm32_stack_args
   --entry _ZN3ltp5joint11JointModule4tickERKNS0_11BoardInputsE=512@sub
   --entry fdcan1_it0_handler=384@4
   --entry fdcan1_it1_handler=128@8
-  --entry nmi_handler=128@fault --entry hard_fault_handler=128@fault
+  --entry nmi_handler=128@nmi --entry hard_fault_handler=128@fault
   --entry mem_manage_handler=128@fault --entry bus_fault_handler=128@fault
   --entry usage_fault_handler=128@fault --entry unexpected_interrupt=128@fault
   --indirect "^reset_handler$=^_GLOBAL__sub_I_")

@@ -166,3 +166,19 @@ TEST(FlashLayout, BankAndPageOfAddresses) {
   EXPECT_FALSE(fl::page_of(0x07FFF800, p));  // below flash
   EXPECT_EQ(p.bank, 9u);                     // untouched on refusal
 }
+
+TEST(FlashLayout, OnlyDoubleEccErrorsInTheParameterPagesAreSurvivable) {
+  namespace fl = ltp::board::stm32g474::flash;
+  const uint32_t in_page_a = fl::kParameterPageA - fl::kBank2Base + 0x10;  // offset within bank 2
+  const uint32_t in_page_b = fl::kParameterPageB - fl::kBank2Base + 0x7F8;  // last double word
+  EXPECT_TRUE(fl::ecc_double_error_in_parameter_pages(fl::kEccrDoubleError | fl::kEccrBank2 | in_page_a));
+  EXPECT_TRUE(fl::ecc_double_error_in_parameter_pages(fl::kEccrDoubleError | fl::kEccrBank2 | in_page_b));
+  // The page below the parameter pages, bank 1 (code), system flash, or no double error: not.
+  EXPECT_FALSE(fl::ecc_double_error_in_parameter_pages(fl::kEccrDoubleError | fl::kEccrBank2 | (in_page_a - 0x20)));
+  EXPECT_FALSE(fl::ecc_double_error_in_parameter_pages(fl::kEccrDoubleError | in_page_a));
+  EXPECT_FALSE(fl::ecc_double_error_in_parameter_pages(fl::kEccrDoubleError | fl::kEccrBank2 | fl::kEccrSystemFlash | in_page_a));
+  EXPECT_FALSE(fl::ecc_double_error_in_parameter_pages(fl::kEccrBank2 | in_page_a));
+  // The same pages given as an offset from the start of flash (0x7F000..) are still in bank 2's.
+  EXPECT_TRUE(fl::ecc_double_error_in_parameter_pages(fl::kEccrDoubleError | fl::kEccrBank2 |
+                                                      (fl::kParameterPageA - fl::kBase)));
+}

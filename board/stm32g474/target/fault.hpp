@@ -36,6 +36,11 @@ inline constexpr uint32_t kFaultRecordMagic = 0x544C5546u;  // "FULT"
 // with the fault output asserted is the safe state.
 [[noreturn]] void enter_fault(FaultKind kind, uint32_t pc);
 
+// The NMI: a double ECC error in the parameter pages (a save torn by a power loss) is
+// cleared and survived, counted in flash_ecc_errors_survived(); anything else is a fault.
+void handle_nmi(uint32_t pc);
+uint32_t flash_ecc_errors_survived();
+
 // The record of the fault before the last reset (nullptr if none), and its removal.
 const FaultRecord* previous_fault();
 void clear_previous_fault();

@@ -48,7 +48,11 @@ namespace {
     asm volatile("tst lr, #4\n ite eq\n mrseq r0, msp\n mrsne r0, psp\n b " #name "_c"); \
   }
 
-LTP_FAULT_ENTRY(nmi_handler, target::FaultKind::kNmi)
+// The NMI may return (a survivable flash ECC error in the parameter pages: fault.hpp).
+extern "C" void nmi_handler_c(const uint32_t* frame) { target::handle_nmi(frame != nullptr ? frame[6] : 0); }
+extern "C" __attribute__((naked)) void nmi_handler() {
+  asm volatile("tst lr, #4\n ite eq\n mrseq r0, msp\n mrsne r0, psp\n b nmi_handler_c");
+}
 LTP_FAULT_ENTRY(hard_fault_handler, target::FaultKind::kHardFault)
 LTP_FAULT_ENTRY(mem_manage_handler, target::FaultKind::kMemManage)
 LTP_FAULT_ENTRY(bus_fault_handler, target::FaultKind::kBusFault)

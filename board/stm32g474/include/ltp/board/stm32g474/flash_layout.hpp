@@ -33,4 +33,29 @@ constexpr bool page_of(uint32_t address, PageAddress& out) {
   return true;
 }
 
+// ---- ECC -------------------------------------------------------------------------------------
+// Every flash double word carries ECC. A power loss while a double word is being programmed
+// can leave it with two or more bad bits; reading it then raises a double ECC error
+// (FLASH_ECCR.ECCD), which is an NMI. Left alone, the boot that reads the parameter pages
+// would fault, be reset by the watchdog, and read them again: a board that never starts.
+// So the NMI handler asks this function whether the error lies in the parameter pages; if
+// so it clears the flag and returns, the read yields wrong data, the record's CRC fails and
+// the store falls back to the other copy (or the defaults), as for any torn record.
+//
+// FLASH_ECCR (RM0440): ADDR_ECC 18:0 (the failing double word's address within its bank),
+// BK_ECC bit 21 (1: bank 2), SYSF_ECC bit 22 (system flash), ECCC bit 30 (corrected single
+// error), ECCD bit 31 (double error detected).
+inline constexpr uint32_t kEccrAddressMask = 0x7FFFFu;
+inline constexpr uint32_t kEccrBank2 = 1u << 21;
+inline constexpr uint32_t kEccrSystemFlash = 1u << 22;
+inline constexpr uint32_t kEccrDoubleError = 1u << 31;
+
+constexpr bool ecc_double_error_in_parameter_pages(uint32_t eccr) {
+  if ((eccr & kEccrDoubleError) == 0 || (eccr & kEccrSystemFlash) != 0 || (eccr & kEccrBank2) == 0) return false;
+  // Offset within bank 2 (the field is 19 bits wide; in dual-bank mode only the low 18 are
+  // within a bank).
+  const uint32_t offset = (eccr & kEccrAddressMask) % kBankBytes;
+  return offset >= kParameterPageA - kBank2Base && offset < kParameterPageB + kPageBytes - kBank2Base;
+}
+
 }  // namespace ltp::board::stm32g474::flash
