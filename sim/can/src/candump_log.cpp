@@ -56,6 +56,16 @@ std::size_t format_candump_line(char* out, std::size_t capacity, uint64_t time_n
   return n;
 }
 
+std::size_t format_candump_error_line(char* out, std::size_t capacity, uint64_t time_ns, const CandumpOptions& options) {
+  if (!valid_interface(options.interface_name)) return 0;
+  const uint64_t t_us = (time_ns + options.epoch_offset_ns) / 1000;
+  const int n = std::snprintf(out, capacity, "(%010llu.%06llu) %s 20000088#0000000800000000\n",
+                              static_cast<unsigned long long>(t_us / 1'000'000),
+                              static_cast<unsigned long long>(t_us % 1'000'000), options.interface_name.c_str());
+  if (n <= 0 || static_cast<std::size_t>(n) >= capacity) return 0;
+  return static_cast<std::size_t>(n);
+}
+
 CandumpLogWriter::CandumpLogWriter(const std::string& path, CandumpOptions options)
     : options_(std::move(options)), path_(path) {
   if (!valid_interface(options_.interface_name)) {
@@ -74,13 +84,27 @@ CandumpLogWriter::~CandumpLogWriter() {
 
 void CandumpLogWriter::attach_to(VirtualBus& bus) {
   bus.add_observer([this](const BusEvent& event) {
-    if (event.kind == BusEventKind::frame && event.frame != nullptr) write(event.time_ns, *event.frame, event.error_passive);
+    if (event.kind == BusEventKind::frame && event.frame != nullptr) {
+      write(event.time_ns, *event.frame, event.error_passive);
+    } else if (event.kind == BusEventKind::error_frame && options_.log_error_frames) {
+      write_error_frame(event.time_ns);
+    }
   });
 }
 
 void CandumpLogWriter::write(uint64_t time_ns, const CanFrame& frame, bool error_state_indicator) {
   char line[kCandumpLineMax + 32];
   const std::size_t n = format_candump_line(line, sizeof line, time_ns, frame, error_state_indicator, options_);
+  if (n == 0 || std::fwrite(line, 1, n, file_) != n) {
+    failed_ = true;
+    return;
+  }
+  ++lines_;
+}
+
+void CandumpLogWriter::write_error_frame(uint64_t time_ns) {
+  char line[kCandumpLineMax + 32];
+  const std::size_t n = format_candump_error_line(line, sizeof line, time_ns, options_);
   if (n == 0 || std::fwrite(line, 1, n, file_) != n) {
     failed_ = true;
     return;

@@ -63,6 +63,13 @@ TEST(SimCanCandumpFormat, FdFlagsNibble) {
   EXPECT_EQ(line_of(0, plain, false, newer), "(1700000000.000000) can1 321##4AA\n");
 }
 
+TEST(SimCanCandumpFormat, ErrorFrameLine) {
+  char buf[kCandumpLineMax + 32];
+  const std::size_t n = format_candump_error_line(buf, sizeof buf, 1'000'300'000, {});
+  EXPECT_EQ(std::string(buf, n), "(0000000001.000300) vcan0 20000088#0000000800000000\n");
+  EXPECT_EQ(format_candump_error_line(buf, 20, 0, {}), 0u);
+}
+
 TEST(SimCanCandumpFormat, RejectsBadInterfaceAndSmallBuffer) {
   char buf[16];
   CandumpOptions bad;
@@ -83,6 +90,7 @@ struct Expected {
   uint64_t time_us = 0;  // absolute, with the epoch offset
   CanFrame frame;
   bool esi = false;
+  bool error_frame = false;
 };
 
 struct Scenario {
@@ -93,7 +101,8 @@ struct Scenario {
 constexpr uint64_t kEpochNs = 1'700'000'000'000'000'000ull;
 
 // Joints and a host exchange classic and FD frames, one node goes error-passive (ESI = 1).
-Scenario write_scenario(const std::string& name, bool fdf_flag) {
+// With error_frames the log also has the 16 error frames of j2's corrupted attempts.
+Scenario write_scenario(const std::string& name, bool fdf_flag, bool error_frames) {
   Scenario sc;
   sc.path = std::filesystem::temp_directory_path() / ("ltp_sim_can_" + name + "_" + std::to_string(::getpid()) + ".log");
   BusSettings s;
@@ -104,11 +113,13 @@ Scenario write_scenario(const std::string& name, bool fdf_flag) {
   CandumpOptions o;
   o.epoch_offset_ns = kEpochNs;
   o.fdf_flag = fdf_flag;
+  o.log_error_frames = error_frames;
   {
     CandumpLogWriter log(sc.path.string(), o);
     log.attach_to(bus);
     bus.add_observer([&](const BusEvent& e) {
-      if (e.kind == BusEventKind::frame) sc.frames.push_back({(e.time_ns + kEpochNs) / 1000, *e.frame, e.error_passive});
+      if (e.kind == BusEventKind::frame) sc.frames.push_back({(e.time_ns + kEpochNs) / 1000, *e.frame, e.error_passive, false});
+      if (e.kind == BusEventKind::error_frame && error_frames) sc.frames.push_back({(e.time_ns + kEpochNs) / 1000, {}, false, true});
     });
     FaultRule corrupt;
     corrupt.action = FaultAction::corrupt;
@@ -157,16 +168,20 @@ std::string hex_data(const CanFrame& f) {
   return s;
 }
 
-void check_python_reader(bool fdf_flag) {
+void check_python_reader(bool fdf_flag, bool error_frames) {
   const std::string python = LTP_PYTHON_CAN;
   if (python.empty()) GTEST_SKIP() << "no python3 with python-can (Debian python3-can) was found at configure time";
-  const Scenario sc = write_scenario(fdf_flag ? "py_fdf" : "py", fdf_flag);
-  ASSERT_EQ(sc.frames.size(), 20u * 4 + 4 + 3 + 1);  // every frame sent got through
+  const Scenario sc = write_scenario(fdf_flag ? "py_fdf" : "py", fdf_flag, error_frames);
+  // Every frame sent got through, and 16 error frames if logged.
+  ASSERT_EQ(sc.frames.size(), 20u * 4 + 4 + 3 + 1 + (error_frames ? 16u : 0u));
   const std::filesystem::path script = sc.path.string() + ".py";
   {
     std::ofstream py(script);
     py << "import can, sys\n"
           "for m in can.CanutilsLogReader(sys.argv[1]):\n"
+          "    if m.is_error_frame:\n"
+          "        print('%d ERR' % round(m.timestamp * 1e6))\n"
+          "        continue\n"
           "    print('%d %X %d %d %d %d %s' % (round(m.timestamp * 1e6), m.arbitration_id, m.is_extended_id,\n"
           "          m.is_fd, m.bitrate_switch, m.error_state_indicator, bytes(m.data).hex().upper()))\n";
   }
@@ -179,9 +194,13 @@ void check_python_reader(bool fdf_flag) {
     ASSERT_LT(i, sc.frames.size()) << "extra line: " << line;
     const Expected& e = sc.frames[i];
     char want[256];
-    std::snprintf(want, sizeof want, "%llu %X %d %d %d %d %s", static_cast<unsigned long long>(e.time_us),
-                  static_cast<unsigned>(e.frame.id), e.frame.extended ? 1 : 0, e.frame.fd ? 1 : 0,
-                  e.frame.bit_rate_switch ? 1 : 0, e.frame.fd && e.esi ? 1 : 0, hex_data(e.frame).c_str());
+    if (e.error_frame) {
+      std::snprintf(want, sizeof want, "%llu ERR", static_cast<unsigned long long>(e.time_us));
+    } else {
+      std::snprintf(want, sizeof want, "%llu %X %d %d %d %d %s", static_cast<unsigned long long>(e.time_us),
+                    static_cast<unsigned>(e.frame.id), e.frame.extended ? 1 : 0, e.frame.fd ? 1 : 0,
+                    e.frame.bit_rate_switch ? 1 : 0, e.frame.fd && e.esi ? 1 : 0, hex_data(e.frame).c_str());
+    }
     EXPECT_EQ(line, want) << "frame " << i;
     if (e.esi) ++esi_frames;
     ++i;
@@ -192,16 +211,16 @@ void check_python_reader(bool fdf_flag) {
   std::filesystem::remove(sc.path);
 }
 
-TEST(SimCanCandumpTools, PythonCanReadsTheLog) { check_python_reader(false); }
-TEST(SimCanCandumpTools, PythonCanReadsTheLogWithFdfFlag) { check_python_reader(true); }
+TEST(SimCanCandumpTools, PythonCanReadsTheLog) { check_python_reader(false, false); }
+TEST(SimCanCandumpTools, PythonCanReadsTheLogWithFdfFlagAndErrorFrames) { check_python_reader(true, true); }
 
 // log2asc prints, per frame, relative seconds with 6 decimals, then for classic frames
 // "<channel> <id>[x] Rx d <dlc> <bytes...>" and for FD frames
 // "CANFD <channel> Rx <id>[x] <brs> <esi> <dlc> <length> <bytes...> ...".
-void check_log2asc(bool fdf_flag) {
+void check_log2asc(bool fdf_flag, bool error_frames) {
   const std::string tool = LTP_LOG2ASC;
   if (tool.empty()) GTEST_SKIP() << "log2asc (Debian can-utils) was not found at configure time";
-  const Scenario sc = write_scenario(fdf_flag ? "asc_fdf" : "asc", fdf_flag);
+  const Scenario sc = write_scenario(fdf_flag ? "asc_fdf" : "asc", fdf_flag, error_frames);
   const std::string out = run("'" + tool + "' -I '" + sc.path.string() + "' vcan0");
   std::istringstream lines(out);
   std::string line;
@@ -223,6 +242,13 @@ void check_log2asc(bool fdf_flag) {
     std::vector<std::string> bytes;
     std::string second;
     tok >> second;
+    if (e.error_frame) {
+      std::string what;
+      tok >> what;
+      EXPECT_EQ(second + " " + what, "1 ErrorFrame") << line;
+      ++i;
+      continue;
+    }
     bool fd = false;
     int brs = 0;
     int esi = 0;
@@ -262,8 +288,8 @@ void check_log2asc(bool fdf_flag) {
   std::filesystem::remove(sc.path);
 }
 
-TEST(SimCanCandumpTools, Log2ascReadsTheLog) { check_log2asc(false); }
-TEST(SimCanCandumpTools, Log2ascReadsTheLogWithFdfFlag) { check_log2asc(true); }
+TEST(SimCanCandumpTools, Log2ascReadsTheLog) { check_log2asc(false, false); }
+TEST(SimCanCandumpTools, Log2ascReadsTheLogWithFdfFlagAndErrorFrames) { check_log2asc(true, true); }
 
 }  // namespace
 }  // namespace ltp::sim::can

@@ -24,6 +24,10 @@ struct CandumpOptions {
   std::string interface_name = "vcan0";
   uint64_t epoch_offset_ns = 0;  // added to bus time: the log's absolute time of bus time 0
   bool fdf_flag = false;         // write FDF (4) in the flags nibble of FD frames
+  // Also log each error frame as SocketCAN reports a CRC error (candump -e):
+  // CAN_ERR_FLAG | CAN_ERR_PROT | CAN_ERR_BUSERROR, data[3] = CAN_ERR_PROT_LOC_CRC_SEQ:
+  //   (0000000001.000300) vcan0 20000088#0000000800000000
+  bool log_error_frames = false;
 };
 
 // Longest line: "(" 10 "." 6 ") " iface " " 8 "##" 1 + 128 data digits + "\n".
@@ -35,8 +39,12 @@ inline constexpr std::size_t kCandumpLineMax = 32 + 16 + 8 + 3 + 128 + 2;
 std::size_t format_candump_line(char* out, std::size_t capacity, uint64_t time_ns, const CanFrame& frame,
                                 bool error_state_indicator, const CandumpOptions& options);
 
+// The error-frame line above, stamped at time_ns; same return convention.
+std::size_t format_candump_error_line(char* out, std::size_t capacity, uint64_t time_ns, const CandumpOptions& options);
+
 // Appends every frame the bus transmits without error, stamped with its end of frame (what a
-// listen-only candump on the bus would record), to a file. Error frames are not logged.
+// listen-only candump on the bus would record), to a file; error frames (at the time the
+// error is signalled) only with CandumpOptions::log_error_frames.
 class CandumpLogWriter {
  public:
   // Throws std::runtime_error naming the path if the file cannot be opened, and
@@ -49,6 +57,7 @@ class CandumpLogWriter {
   // Subscribe to a bus; the writer must outlive the bus's use of it.
   void attach_to(VirtualBus& bus);
   void write(uint64_t time_ns, const CanFrame& frame, bool error_state_indicator);
+  void write_error_frame(uint64_t time_ns);
   void flush();
   uint64_t lines_written() const { return lines_; }
   bool write_failed() const { return failed_; }
