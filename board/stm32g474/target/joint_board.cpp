@@ -145,18 +145,26 @@ void control_tick() {
   }
 
   // 6. A parameter request may have written a new joint block: hand a copy to the main loop
-  // for flash (only written blocks differ from the last snapshot; reads cost one compare).
-  if (node.counters().parameter_requests != g_parameter_requests_seen) {
-    g_parameter_requests_seen = node.counters().parameter_requests;
-    JointBlockSnapshot& s = g_snapshot_scratch;
+  // for flash (only a written block differs from the last one handed over; a read costs one
+  // compare). If the main loop still has two saves pending, the hand-over is retried each
+  // tick until it fits, so no written block is left unsaved.
+  const uint32_t requests = node.counters().parameter_requests;
+  if (requests != g_parameter_requests_seen) {
+    JointBlockSnapshot& s = g_snapshot_scratch;  // the block last handed over
     uint8_t* block = g_block_scratch;
     const auto bytes = static_cast<uint16_t>(joint::serialize(node.module().parameters(), block, joint::kParameterBlockBytes));
     bool changed = bytes != s.bytes;
     for (uint32_t i = 0; i < bytes && !changed; ++i) changed = block[i] != s.block[i];
-    if (changed) {
+    if (!changed) {
+      g_parameter_requests_seen = requests;
+    } else {
       s.bytes = bytes;
       for (uint32_t i = 0; i < bytes; ++i) s.block[i] = block[i];
-      g_snapshots.push(s);
+      if (g_snapshots.push(s)) {
+        g_parameter_requests_seen = requests;
+      } else {
+        s.bytes = 0;  // not handed over: differs again next tick, which retries
+      }
     }
   }
 
