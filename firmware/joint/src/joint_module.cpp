@@ -204,13 +204,14 @@ Q16 JointModule::tick(const BoardInputs& in) {
   if (t.dither_nm != Q16::zero()) flags |= status::kDitherActive;
   if (high_speed) flags |= status::kHighSpeedGains;
   const int32_t limit_raw = limit.raw();
-  int32_t torque_raw = static_cast<int32_t>(torque);  // replaced below when beyond the limit
+  int32_t torque_raw = limit_raw;
   if (torque > limit_raw) {
-    torque_raw = limit_raw;
     flags |= status::kTorqueLimited;
   } else if (torque < -int64_t{limit_raw}) {
     torque_raw = -limit_raw;
     flags |= status::kTorqueLimited;
+  } else {
+    torque_raw = static_cast<int32_t>(torque);  // within +-limit: fits
   }
   t.torque_command_nm = Q16::from_raw(torque_raw);
   const Q16 current = Q16::from_raw(k_.amps_per_torque.apply(torque_raw));
