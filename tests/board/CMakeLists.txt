@@ -11,3 +11,12 @@ ltp_add_gtest(board_stm32g474_test
 if(LTP_TARGET_TESTS)
   include(Stm32TargetChecks)
 endif()
+
+# The FDCAN driver itself (board/stm32g474/target/fdcan.cpp) against a model of its registers:
+# the same source, built with LTP_STM32_FAKE_REGISTERS (target/registers.hpp).
+ltp_add_gtest(board_stm32g474_driver_test
+  SOURCES fdcan_driver_test.cpp ${CMAKE_SOURCE_DIR}/board/stm32g474/target/fdcan.cpp
+  LIBS ltp_stm32g474_logic ltp_protocol
+  LABELS "board")
+target_include_directories(board_stm32g474_driver_test PRIVATE ${CMAKE_SOURCE_DIR}/board/stm32g474/target)
+target_compile_definitions(board_stm32g474_driver_test PRIVATE LTP_STM32_FAKE_REGISTERS)

@@ -17,7 +17,7 @@ FdcanCounters g_counters;
 fdcan::BusOffRecovery g_recovery;
 uint8_t g_message_marker = 0;
 
-volatile uint32_t& ram_word(uint32_t byte_offset) { return hw::reg(f::kMessageRam, byte_offset); }
+decltype(auto) ram_word(uint32_t byte_offset) { return hw::reg(f::kMessageRam, byte_offset); }
 
 // Reads the header words and only the data words the DLC says are there (message RAM
 // accesses are 32-bit; a classic frame costs 4 reads instead of 18).
@@ -52,7 +52,7 @@ void drain_fifo(uint32_t status_offset, uint32_t ack_offset, uint32_t fifo_offse
 }  // namespace
 
 void on_receive_interrupt() {
-  auto& ir = hw::reg(f::kBase, f::kIr);
+  auto&& ir = hw::reg(f::kBase, f::kIr);
   const uint32_t flags = ir & (f::kIrRf0n | f::kIrRf0l | f::kIrRf1n | f::kIrRf1l);
   ir = flags;  // write 1 to clear, before draining: a frame arriving meanwhile raises it again
   if ((flags & (f::kIrRf0l | f::kIrRf1l)) != 0) ++g_counters.fifo_lost;
@@ -61,7 +61,7 @@ void on_receive_interrupt() {
 }
 
 void on_status_interrupt() {
-  auto& ir = hw::reg(f::kBase, f::kIr);
+  auto&& ir = hw::reg(f::kBase, f::kIr);
   const uint32_t flags = ir & (f::kIrEp | f::kIrEw | f::kIrBo);
   ir = flags;
   const uint32_t psr = hw::reg(f::kBase, f::kPsr);
@@ -71,7 +71,7 @@ void on_status_interrupt() {
 }
 
 bool fdcan_init(const fdcan::FdcanRegisterPlan& plan) {
-  auto& ccipr = hw::reg(hw::rcc::kBase, hw::rcc::kCcipr);
+  auto&& ccipr = hw::reg(hw::rcc::kBase, hw::rcc::kCcipr);
   ccipr = (ccipr & ~(0x3u << hw::rcc::kCciprFdcanSelShift)) | (hw::rcc::kFdcanSelPclk1 << hw::rcc::kCciprFdcanSelShift);
   hw::reg(hw::rcc::kBase, hw::rcc::kApb1enr1) |= hw::rcc::kApb1Fdcan;
   hw::reg(hw::rcc::kBase, hw::rcc::kAhb2enr) |= hw::rcc::kAhb2GpioA | hw::rcc::kAhb2GpioB;
@@ -80,7 +80,7 @@ bool fdcan_init(const fdcan::FdcanRegisterPlan& plan) {
   gpio_alternate(kCanTx, true);
   gpio_output(kCanStandby, false);  // transceiver in normal mode
 
-  auto& cccr = hw::reg(f::kBase, f::kCccr);
+  auto&& cccr = hw::reg(f::kBase, f::kCccr);
   cccr |= f::kCccrInit;
   bool acknowledged = false;
   for (uint32_t i = 0; i < 100'000 && !acknowledged; ++i) acknowledged = (cccr & f::kCccrInit) != 0;

@@ -10,14 +10,14 @@
 namespace ltp::board::stm32g474::target {
 
 inline void gpio_mode(const Pin& pin, uint32_t mode) {
-  auto& moder = hw::reg(pin.port, hw::gpio::kModer);
+  auto&& moder = hw::reg(pin.port, hw::gpio::kModer);
   moder = (moder & ~(0x3u << (2 * pin.number))) | (mode << (2 * pin.number));
 }
 
 inline void gpio_alternate(const Pin& pin, bool high_speed) {
   const uint32_t offset = pin.number < 8 ? hw::gpio::kAfrl : hw::gpio::kAfrh;
   const uint32_t shift = 4 * (pin.number % 8);
-  auto& afr = hw::reg(pin.port, offset);
+  auto&& afr = hw::reg(pin.port, offset);
   afr = (afr & ~(0xFu << shift)) | (pin.alternate << shift);
   if (high_speed) hw::reg(pin.port, hw::gpio::kOspeedr) |= 0x3u << (2 * pin.number);
   gpio_mode(pin, hw::gpio::kModeAlternate);

@@ -10,9 +10,35 @@
 
 namespace ltp::board::stm32g474::hw {
 
+#if defined(LTP_STM32_FAKE_REGISTERS)
+// Host tests of the drivers (tests/board/fdcan_driver_test.cpp): every register access goes
+// to a model of the peripherals the test provides, which sees each read and write (write-1-
+// to-clear flags, FIFO indices that advance on acknowledge, ...). The driver code is the same;
+// it only binds register references with auto&&.
+uint32_t fake_register_read(uintptr_t address);
+void fake_register_write(uintptr_t address, uint32_t value);
+
+class RegisterRef {
+ public:
+  explicit RegisterRef(uintptr_t address) : address_(address) {}
+  operator uint32_t() const { return fake_register_read(address_); }  // NOLINT: a register reads as its value
+  RegisterRef& operator=(uint32_t value) {
+    fake_register_write(address_, value);
+    return *this;
+  }
+  RegisterRef& operator|=(uint32_t bits) { return *this = fake_register_read(address_) | bits; }
+  RegisterRef& operator&=(uint32_t bits) { return *this = fake_register_read(address_) & bits; }
+
+ private:
+  uintptr_t address_;
+};
+
+inline RegisterRef reg(uintptr_t base, uint32_t offset) { return RegisterRef(base + offset); }
+#else
 inline volatile uint32_t& reg(uintptr_t base, uint32_t offset) {
   return *reinterpret_cast<volatile uint32_t*>(base + offset);
 }
+#endif
 
 // One read of a register whose value is not needed: after enabling a peripheral's clock, a
 // read back makes sure the enable has reached the bus before the peripheral is touched.
