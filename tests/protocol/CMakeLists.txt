@@ -62,3 +62,12 @@ endif()
 add_test(NAME protocol.dbc.checked_in_copy_is_up_to_date
   COMMAND ${CMAKE_COMMAND} -E compare_files ${CMAKE_SOURCE_DIR}/firmware/protocol/ltp.dbc ${LTP_DBC_DIR}/ltp.dbc)
 set_tests_properties(protocol.dbc.checked_in_copy_is_up_to_date PROPERTIES LABELS protocol TIMEOUT 30)
+
+# Host cost of the codec and the node; a short smoke run in ctest, full runs by hand:
+#   build/<tree>/bin/protocol_benchmark
+find_package(benchmark REQUIRED)
+add_executable(protocol_benchmark protocol_benchmark.cpp)
+target_link_libraries(protocol_benchmark PRIVATE ltp_protocol ltp_node benchmark::benchmark)
+ltp_project_warnings(protocol_benchmark)
+add_test(NAME protocol.benchmark_smoke COMMAND protocol_benchmark --benchmark_min_time=0.01)
+set_tests_properties(protocol.benchmark_smoke PROPERTIES LABELS "protocol;bench" TIMEOUT 60)

@@ -2,23 +2,34 @@
 
 namespace ltp::protocol {
 
+// Byte-wise: at most 5 bytes per signal (32 bits at any offset) instead of one step per bit.
 void put_bits(uint8_t* payload, uint16_t start_bit, uint8_t bit_count, uint32_t value) {
-  for (uint8_t i = 0; i < bit_count; ++i) {
-    const uint32_t bit = start_bit + i;
-    const uint8_t mask = static_cast<uint8_t>(1u << (bit % 8));
-    if (((value >> i) & 1u) != 0) {
-      payload[bit / 8] = static_cast<uint8_t>(payload[bit / 8] | mask);
-    } else {
-      payload[bit / 8] = static_cast<uint8_t>(payload[bit / 8] & ~mask);
-    }
+  uint32_t bit = start_bit;
+  uint32_t done = 0;
+  while (done < bit_count) {
+    const uint32_t offset = bit % 8;
+    const uint32_t room = 8 - offset;
+    const uint32_t n = room < bit_count - done ? room : bit_count - done;
+    const uint32_t mask = ((1u << n) - 1u) << offset;
+    const uint32_t bits = ((value >> done) << offset) & mask;
+    payload[bit / 8] = static_cast<uint8_t>((payload[bit / 8] & ~mask) | bits);
+    bit += n;
+    done += n;
   }
 }
 
 uint32_t get_bits(const uint8_t* payload, uint16_t start_bit, uint8_t bit_count) {
   uint32_t value = 0;
-  for (uint8_t i = 0; i < bit_count; ++i) {
-    const uint32_t bit = start_bit + i;
-    value |= static_cast<uint32_t>((payload[bit / 8] >> (bit % 8)) & 1u) << i;
+  uint32_t bit = start_bit;
+  uint32_t done = 0;
+  while (done < bit_count) {
+    const uint32_t offset = bit % 8;
+    const uint32_t room = 8 - offset;
+    const uint32_t n = room < bit_count - done ? room : bit_count - done;
+    const uint32_t bits = (uint32_t{payload[bit / 8]} >> offset) & ((1u << n) - 1u);
+    value |= bits << done;
+    bit += n;
+    done += n;
   }
   return value;
 }
