@@ -20,3 +20,11 @@ ltp_add_gtest(board_stm32g474_driver_test
   LABELS "board")
 target_include_directories(board_stm32g474_driver_test PRIVATE ${CMAKE_SOURCE_DIR}/board/stm32g474/target)
 target_compile_definitions(board_stm32g474_driver_test PRIVATE LTP_STM32_FAKE_REGISTERS)
+
+# The clock start-up (target/clock.cpp) against a model of RCC, PWR, FLASH and DWT.
+ltp_add_gtest(board_stm32g474_clock_test
+  SOURCES clock_driver_test.cpp ${CMAKE_SOURCE_DIR}/board/stm32g474/target/clock.cpp
+  LIBS ltp_stm32g474_logic
+  LABELS "board")
+target_include_directories(board_stm32g474_clock_test PRIVATE ${CMAKE_SOURCE_DIR}/board/stm32g474/target)
+target_compile_definitions(board_stm32g474_clock_test PRIVATE LTP_STM32_FAKE_REGISTERS)

@@ -59,12 +59,12 @@ void clock_init() {
   if (!wait_set(hw::rcc::kBase, hw::rcc::kCr, hw::rcc::kCrPllRdy)) enter_fault(FaultKind::kClockFailure, 0);
 
   // Boost mode sequence.
-  auto& cfgr = hw::reg(hw::rcc::kBase, hw::rcc::kCfgr);
+  auto&& cfgr = hw::reg(hw::rcc::kBase, hw::rcc::kCfgr);
   cfgr = (cfgr & ~hw::rcc::kCfgrHpreMask) | hw::rcc::kCfgrHpreDiv2;
   if constexpr (needs_boost_mode(kHclkHz)) {
     hw::reg(hw::pwr::kBase, hw::pwr::kCr5) &= ~hw::pwr::kCr5R1Mode;
   }
-  auto& acr = hw::reg(hw::flash::kBase, hw::flash::kAcr);
+  auto&& acr = hw::reg(hw::flash::kBase, hw::flash::kAcr);
   acr = (acr & ~hw::flash::kAcrLatencyMask) | static_cast<uint32_t>(kWaitStates) | hw::flash::kAcrPrften |
         hw::flash::kAcrIcen | hw::flash::kAcrDcen;
   // The new latency must be in effect before the clock rises (RM0440: read it back).
