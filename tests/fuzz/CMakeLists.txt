@@ -3,10 +3,11 @@
 # because the main tree uses gcc. ctest runs each for a bounded number of executions; for a
 # longer run see docs/protocol.md ("Fuzzing").
 #
-# LTP_FUZZ_RUNS: executions per target in ctest (default 20000).
+# LTP_FUZZ_RUNS: executions per target in ctest (default 10000: the 11 targets took 34-53 s at
+# 20000 on the shared, loaded 2-core machine).
 # Not built in a tree that is itself sanitized (the asan preset): the fuzzers carry ASan and
 # UBSan already, and building them twice would only cost time.
-set(LTP_FUZZ_RUNS 20000 CACHE STRING "libFuzzer executions per fuzz target in ctest")
+set(LTP_FUZZ_RUNS 10000 CACHE STRING "libFuzzer executions per fuzz target in ctest")
 set(LTP_FUZZ_TARGETS
   fuzz_decode_emergency_stop fuzz_decode_fault_report fuzz_decode_mode_command fuzz_decode_sync
   fuzz_decode_state fuzz_decode_fd_reference fuzz_decode_parameter_request fuzz_decode_parameter_response
