@@ -416,6 +416,83 @@ TEST(JointDither, ExactPeriodByIntegerTickCountingAtAnyRate) {
   expect_exact_dither(20000, 333, 400000);    // 0.333 Hz
 }
 
+// ---- observers against physics ------------------------------------------------------------------
+
+// A rigid joint J qdd = tau_motor + tau_ext (no gravity, no friction, so the host's model terms
+// are exact), the motor torque from a measured current, the operator's torque a step. Both
+// observers must estimate tau_ext with the right sign and value (the reference equivalence test
+// cannot catch an error both implementations share).
+double estimate_after(ObserverKind observer, double tau_ext, double current_a, double seconds, double* velocity_out) {
+  JointParameters p;
+  p.observer = observer;
+  p.friction_model = FrictionModel::kNone;
+  JointModule joint;
+  EXPECT_EQ(joint.load_parameters(p), ParameterError::kOk);
+  const double inertia = 0.02;
+  const double f = p.tick_rate_hz;
+  const double rad_per_count = 2 * std::numbers::pi / p.encoder_counts_per_rev;
+  const double motor_torque = current_a * 0.213 * 19.0;
+  HostCommand c = command_at();
+  c.inertia_kgm2 = Q20::from_real(0.02);
+  double q = 0, qd = 0;
+  uint32_t tick = 0;
+  const auto ticks = static_cast<int>(seconds * f);
+  for (int k = 0; k < ticks; ++k) {
+    if (k % 4 == 0) joint.accept_host_command(c, tick);
+    qd += (motor_torque + tau_ext) / inertia / f;  // semi-implicit Euler at the tick
+    q += qd / f;
+    joint.tick({static_cast<int32_t>(std::llround(q / rad_per_count)), Q16::from_double_saturating(current_a), ++tick});
+  }
+  *velocity_out = joint.state().velocity_rad_s.to_double();
+  // The tracking loop's velocity is w^2/(s + w)^2 of the true one: under a constant
+  // acceleration a it lags by 2 a / w once settled (0.025 rad/s for 2.5 rad/s^2, w = 200).
+  if (seconds > 0.1) {
+    EXPECT_NEAR(*velocity_out, qd - 2 * (motor_torque + tau_ext) / inertia / 200.0, 2e-3);
+  }
+  return joint.state().external_torque_nm.to_double();
+}
+
+TEST(JointObservers, EstimateTheOperatorsTorqueOnARigidJoint) {
+  for (ObserverKind observer : {ObserverKind::kKalman, ObserverKind::kReactionForce}) {
+    double v = 0;
+    // Still: the estimate stays at zero.
+    EXPECT_NEAR(estimate_after(observer, 0.0, 0.0, 0.5, &v), 0.0, 1e-3);
+    // A push of +0.05 Nm, the motor idle: after 0.5 s (9 Kalman delays of 55 ms, 25 of the
+    // reaction force observer's 20 ms) the estimate is within 2 %.
+    EXPECT_NEAR(estimate_after(observer, 0.05, 0.0, 0.5, &v), 0.05, 1e-3) << static_cast<int>(observer);
+    EXPECT_GT(v, 0.5);  // it really moved
+    // A pull of -0.03 Nm against a motor torque of +0.04 Nm: the motor part is not external.
+    EXPECT_NEAR(estimate_after(observer, -0.03, 0.01, 0.5, &v), -0.03, 1e-3) << static_cast<int>(observer);
+  }
+}
+
+// The Kalman estimate's step response follows its continuous model: the filter
+// k2/(s^2 + k1 s + k2) (k1 switched by speed) behind the tracking loop's w^2/(s + w)^2 (the
+// momentum is formed from the estimated velocity), integrated here finely in double, within 3 %
+// of the step at every sample. A wrong gain, sign, switch or discretization shows.
+TEST(JointObservers, KalmanStepResponseMatchesItsContinuousModel) {
+  // Gains switch with the estimated speed at 0.05 rad/s, as in the module (seed 000).
+  const double tau = 0.05, inertia = 0.02, w = 200.0, k1_low = 54.772, k1_high = 45.826, k2 = 1000.0;
+  const double dt = 1e-6;
+  double x = 0, v = 0, p_hat = 0, tau_hat = 0, t = 0;
+  for (double sample : {0.01, 0.02, 0.04, 0.055, 0.08, 0.12, 0.2}) {
+    while (t < sample - dt / 2) {
+      const double q = 0.5 * tau / inertia * t * t;
+      const double e = q - x;
+      x += (v + 2 * w * e) * dt;
+      v += w * w * e * dt;
+      const double ep = inertia * v - p_hat;
+      const double k1 = std::fabs(v) > 0.05 ? k1_high : k1_low;
+      p_hat += (tau_hat + k1 * ep) * dt;
+      tau_hat += k2 * ep * dt;
+      t += dt;
+    }
+    double velocity = 0;
+    const double module = estimate_after(ObserverKind::kKalman, tau, 0.0, sample, &velocity);
+    EXPECT_NEAR(module, tau_hat, 0.03 * tau) << "at " << sample << " s";
+  }
+}
+
 // ---- bad input -------------------------------------------------------------------------------
 
 TEST(JointBadInput, NoValueSentinelInAnyFieldRejectsTheWholeCommand) {

@@ -5,13 +5,14 @@
 //   x += v;  e = q - x;  x += kp e;  v += ki e;   velocity = v * f
 //
 // x is the estimated position, v the velocity in radians per tick. Continuous-time equivalent:
-// velocity = (2 w s + w^2) / (s + w)^2 * s q, i.e. unity gain at low frequency, -3 dB at 2.5 w,
-// no steady-state lag on a velocity ramp (type 2), and a group delay at low frequency of 0
-// (the zero cancels it to first order); the answer to a velocity step is
-// 1 - (1 - w t) e^(-w t): 13.5 % overshoot at t = 2 / w, within 2 % after 5.4 / w (27 ms at
-// the default w = 200 rad/s). At very low speed, where a count arrives every few
-// hundred ticks, the loop interpolates between counts instead of producing spikes of one count
-// per tick and zeros in between, which is what stiction detection and dither need. Resolution:
+// x / q = (2 w s + w^2) / (s + w)^2 for the position, and for the velocity
+// velocity = w^2 / (s + w)^2 * s q: unity gain at low frequency, -3 dB at w sqrt(sqrt 2 - 1) =
+// 0.644 w (129 rad/s, 20.5 Hz at the default w = 200 rad/s), low-frequency group delay 2 / w
+// (10 ms), so under a constant acceleration a the estimate lags by 2 a / w; the answer to a
+// velocity step is 1 - (1 + w t) e^(-w t), critically damped: no overshoot, 90 % after
+// 3.89 / w (19 ms), 98 % after 5.83 / w (29 ms). At very low speed, where a count arrives every
+// few hundred ticks, the loop interpolates between counts instead of producing spikes of one
+// count per tick and zeros in between, which is what stiction detection and dither need. Resolution:
 // state in Q40 (position) and Q40 rad/tick (velocity), error clamped to +-2 rad (an encoder
 // jump slews the estimate instead of overflowing it).
 #pragma once
