@@ -60,6 +60,12 @@ void validate(const CoordinatorSettings& settings, const host::Model& model) {
     throw CoordinatorError("coordinator settings: mode_command_repeats must be in 1..1000, got " +
                            std::to_string(settings.mode_command_repeats));
   }
+  if (settings.test_only_inertia_factor != 1.0 && !settings.test_only_allow_unsafe_inertia) {
+    throw CoordinatorError("coordinator settings: test_only_inertia_factor needs test_only_allow_unsafe_inertia");
+  }
+  if (!(settings.test_only_inertia_factor > 0.0 && settings.test_only_inertia_factor <= 1.0)) {
+    throw CoordinatorError("coordinator settings: test_only_inertia_factor must be in (0, 1]");
+  }
   const int n = model.actuated_joints();
   if (n < 1 || n > kMaxJoints) {
     throw CoordinatorError("robot '" + model.name + "': " + std::to_string(n) + " actuated joints, the bus carries 1.." +
@@ -270,6 +276,7 @@ void Coordinator::compute_references(double time_s) {
       } else {
         arm_inertia_ = data_.M.topLeftCorner(joint_count_, joint_count_);
       }
+      if (settings_.test_only_allow_unsafe_inertia) arm_inertia_ *= settings_.test_only_inertia_factor;
       admittance_.step(arm_inertia_, tau_ext_, settings_.cycle_s);
       q_ref_ = admittance_.position_ref_rad();
       qd_ref_ = admittance_.velocity_ref_rad_s();
@@ -338,10 +345,19 @@ std::size_t Coordinator::cycle(double time_s, std::span<protocol::CanFrame> out)
   const bool joint_stopped = status_.stopped_joints > 0 && rearm_grace_cycles_ == 0;
   if ((status_.missing_joints > 0 || joint_stopped) && !status_.safe_stop) {
     enter_mode(HostMode::safe_stop, time_s);
+    mode_change_pending_ = false;
   } else if (mode_change_pending_) {
-    enter_mode(pending_mode_, time_s);
+    // A mode starts from the measured state (hold position, admittance references): it waits
+    // until every joint has reported one, rather than start from zeros.
+    bool all_seen = true;
+    for (int i = 0; i < joint_count_; ++i) all_seen = all_seen && status_.joints[u(i)].seen;
+    if (all_seen || pending_mode_ == HostMode::off || pending_mode_ == HostMode::safe_stop) {
+      enter_mode(pending_mode_, time_s);
+      mode_change_pending_ = false;
+    } else {
+      status_.requested_mode = pending_mode_;
+    }
   }
-  mode_change_pending_ = false;
 
   host::cycle_terms(model_, data_, q_full_, qd_full_);
   compute_references(time_s);

@@ -182,6 +182,27 @@ TEST(Coordinator, ARefusingJointIsNotSpammedForever) {
   EXPECT_FALSE(f.coordinator.status().mode_confirmed);
 }
 
+TEST(Coordinator, AModeWaitsUntilEveryJointHasReportedItsState) {
+  // Active references start at the measured state: entering before the states arrived would
+  // start them at zero and pull the arm there.
+  host::LoadedRobot robot = yumi();
+  Coordinator c(robot, CoordinatorSettings{});
+  std::array<CanFrame, kMaxFramesPerCycle> out{};
+  ASSERT_TRUE(c.request_mode(HostMode::active));
+  c.cycle(0.0, out);
+  EXPECT_EQ(c.status().mode, HostMode::off);
+  EXPECT_EQ(c.status().requested_mode, HostMode::active);
+  WireJoints joints(7);
+  joints.q.assign(7, 0.4);
+  for (int j = 0; j < 6; ++j) c.receive(joints.state_frame(j));
+  c.cycle(1e-3, out);
+  EXPECT_EQ(c.status().mode, HostMode::off);  // joint 7 not heard yet
+  for (int j = 0; j < 7; ++j) c.receive(joints.state_frame(j));
+  c.cycle(2e-3, out);
+  EXPECT_EQ(c.status().mode, HostMode::active);
+  EXPECT_NEAR(c.position_ref_rad()[3], 0.4, 1e-3);
+}
+
 TEST(Coordinator, HoldKeepsThePositionWhereHoldBegan) {
   Fixture f;
   f.joints.q.assign(7, 0.25);

@@ -64,6 +64,11 @@ struct CoordinatorSettings {
   int mode_command_repeats = 10;
   // An empty damping vector stands for host::AdmittanceSettings::defaults_for(model).
   host::AdmittanceSettings admittance;
+  // TEST ONLY: multiplies the M(q) handed to the admittance, so that Mtilde = alpha * factor * M
+  // can go below the M/2 that AdmittanceSettings enforces (the stiff-wall scenario shows why
+  // the rule exists). Honoured only with the flag set; validate() rejects it otherwise.
+  bool test_only_allow_unsafe_inertia = false;
+  double test_only_inertia_factor = 1.0;
 };
 
 // Throws CoordinatorError naming the field.

@@ -1,0 +1,14 @@
+# ltp project config of the wrist bench (wrist_bench.urdf): the YuMi wrist joint's identified
+# models (models/yumi_arm/yumi_arm.yaml, yumi_joint_6).
+urdf: wrist_bench.urdf
+base: fixed
+gravity_m_s2: [0.0, 0.0, -9.81]
+board_tick_s: 0.00025
+host_cycle_s: 0.001
+joints:
+  wrist:
+    can_node_id: 1
+    torque_constant_nm_per_a: 0.04
+    gear_ratio: 100
+    friction: {model: two_sigmoid, coulomb_min_nm: -0.2, coulomb_max_nm: 0.2, sigmoid_slope_s_rad: 60.0, sigmoid_offset_rad_s: 0.01, viscous_nm_s_rad: 0.08}
+    observer: {kind: kalman, process_noise_still: 0.1, process_noise_moving: 0.01, torque_noise: 1.0, measurement_noise: 1e-05, moving_threshold_rad_s: 0.02}
