@@ -17,6 +17,8 @@ packages=(
   python3-canmatrix python3-can can-utils clang libclang-rt-14-dev
   # simulation plant: robot, friction and operator parameters from YAML (errors name file:line)
   libyaml-cpp-dev
+  # ltp-sim's plots (sim/plots/plot.py)
+  python3-matplotlib
   # the VM with a real Linux CAN stack (tools/can-vm), for the SocketCAN tests
   qemu-system-x86 busybox-static cpio
 )
