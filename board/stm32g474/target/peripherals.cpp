@@ -7,10 +7,6 @@
 #include "nvic.hpp"
 #include "registers.hpp"
 
-extern "C" {
-extern const uint8_t _parameter_page_a[];  // linker script
-extern const uint8_t _parameter_page_b[];
-}
 
 namespace ltp::board::stm32g474::target {
 
@@ -82,10 +78,10 @@ void adc_init() {
   gpio_mode(kCurrentSense, hw::gpio::kModeAnalog);
   // Kernel clock selection SYSCLK (CCIPR ADC12SEL = 10), and the conversion clock synchronous
   // from HCLK / 4 = 42.5 MHz (CKMODE = 11; the ADC takes up to 60 MHz).
-  auto& ccipr = hw::reg(hw::rcc::kBase, hw::rcc::kCcipr);
+  auto&& ccipr = hw::reg(hw::rcc::kBase, hw::rcc::kCcipr);
   ccipr = (ccipr & ~(0x3u << hw::rcc::kCciprAdc12SelShift)) | (hw::rcc::kAdc12SelSysclk << hw::rcc::kCciprAdc12SelShift);
   hw::reg(hw::adc1::kCommon, hw::adc1::kCommonCcr) = 0x3u << hw::adc1::kCcrCkmodeShift;
-  auto& cr = hw::reg(hw::adc1::kBase, hw::adc1::kCr);
+  auto&& cr = hw::reg(hw::adc1::kBase, hw::adc1::kCr);
   cr &= ~hw::adc1::kCrDeeppwd;
   cr |= hw::adc1::kCrAdvregen;
   delay_cycles(kSysclkHz / 1'000'000 * 20);  // regulator start-up, t_ADCVREG_STUP = 20 us
@@ -155,7 +151,7 @@ bool flash_wait_idle() {
 }
 
 bool flash_unlock() {
-  auto& cr = hw::reg(hw::flash::kBase, hw::flash::kCr);
+  auto&& cr = hw::reg(hw::flash::kBase, hw::flash::kCr);
   if ((cr & hw::flash::kCrLock) != 0) {
     hw::reg(hw::flash::kBase, hw::flash::kKeyr) = hw::flash::kKey1;
     hw::reg(hw::flash::kBase, hw::flash::kKeyr) = hw::flash::kKey2;
@@ -174,15 +170,17 @@ bool flash_finish(uint32_t operation_bit) {
   return idle && (sr & hw::flash::kSrErrors) == 0;
 }
 
+// The pages are flash_layout.hpp's; the linker script reserves the same two (its PARAMS
+// region), which ctest board.stm32g474.image_size checks from the image's symbols.
 bool in_parameter_pages(uint32_t address, uint32_t bytes) {
-  const auto a = reinterpret_cast<uintptr_t>(_parameter_page_a);
-  return address >= a && address + bytes <= a + 2 * BoardFlash::kPageBytes && address + bytes >= address;
+  return address >= flash::kParameterPageA && bytes <= 2 * BoardFlash::kPageBytes &&
+         address - flash::kParameterPageA <= 2 * BoardFlash::kPageBytes - bytes;
 }
 
 }  // namespace
 
-uint32_t parameter_page_a() { return static_cast<uint32_t>(reinterpret_cast<uintptr_t>(_parameter_page_a)); }
-uint32_t parameter_page_b() { return static_cast<uint32_t>(reinterpret_cast<uintptr_t>(_parameter_page_b)); }
+uint32_t parameter_page_a() { return flash::kParameterPageA; }
+uint32_t parameter_page_b() { return flash::kParameterPageB; }
 
 bool BoardFlash::erase_page(uint32_t page_address) {
   // Only the parameter pages, only in dual-bank mode (2 KiB pages, bank 2 != code bank).
@@ -196,7 +194,7 @@ bool BoardFlash::erase_page(uint32_t page_address) {
   hw::reg(hw::flash::kBase, hw::flash::kCr) |= hw::flash::kCrStrt;
   const bool ok = flash_finish(hw::flash::kCrPer | hw::flash::kCrBker | hw::flash::kCrPnbMask);
   // The data cache may hold the page's old contents: reset it (RM0440, flash data cache).
-  auto& acr = hw::reg(hw::flash::kBase, hw::flash::kAcr);
+  auto&& acr = hw::reg(hw::flash::kBase, hw::flash::kAcr);
   acr &= ~hw::flash::kAcrDcen;
   acr |= kAcrDcrst;
   acr &= ~kAcrDcrst;
@@ -211,9 +209,8 @@ bool BoardFlash::program_double_word(uint32_t address, uint64_t value) {
   if (!flash_wait_idle() || !flash_unlock()) return false;
   hw::reg(hw::flash::kBase, hw::flash::kCr) = hw::flash::kCrPg;
   // Two 32-bit writes, low word first, start the programming of the double word.
-  auto* target = reinterpret_cast<volatile uint32_t*>(static_cast<uintptr_t>(address));
-  target[0] = static_cast<uint32_t>(value);
-  target[1] = static_cast<uint32_t>(value >> 32);
+  hw::reg(address, 0) = static_cast<uint32_t>(value);
+  hw::reg(address, 4) = static_cast<uint32_t>(value >> 32);
   const bool ok = flash_finish(hw::flash::kCrPg);
   flash_lock();
   return ok;
@@ -224,8 +221,11 @@ void BoardFlash::read(uint32_t address, uint8_t* out, uint32_t bytes) const {
     for (uint32_t i = 0; i < bytes; ++i) out[i] = 0xFF;  // outside: reads as erased, never valid
     return;
   }
-  const auto* src = reinterpret_cast<const volatile uint8_t*>(static_cast<uintptr_t>(address));
-  for (uint32_t i = 0; i < bytes; ++i) out[i] = src[i];
+  // Word reads (one ECC check per double word either way), bytes taken little-endian.
+  for (uint32_t i = 0; i < bytes; ++i) {
+    const uint32_t at = address + i;
+    out[i] = static_cast<uint8_t>(hw::read(at & ~3u) >> (8 * (at & 3u)));
+  }
 }
 
 }  // namespace ltp::board::stm32g474::target

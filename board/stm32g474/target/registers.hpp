@@ -40,6 +40,9 @@ inline volatile uint32_t& reg(uintptr_t base, uint32_t offset) {
 }
 #endif
 
+// A 32-bit read of any address (a register, or flash memory).
+inline uint32_t read(uintptr_t address) { return reg(address, 0); }
+
 // One read of a register whose value is not needed: after enabling a peripheral's clock, a
 // read back makes sure the enable has reached the bus before the peripheral is touched.
 inline void read_back(uintptr_t base, uint32_t offset) {

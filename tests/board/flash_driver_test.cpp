@@ -1,0 +1,191 @@
+// The parameter flash driver (board/stm32g474/target/peripherals.cpp, BoardFlash) on the host
+// against a model of the FLASH interface and the flash array (LTP_STM32_FAKE_REGISTERS): the
+// unlock keys, page erase by bank and page number, double-word programming of erased words
+// only, re-locking, and dual-bank mode; then the two-copy ParameterStore end to end through
+// the driver, as main.cpp uses it.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdint>
+#include <stdexcept>
+#include <unordered_map>
+
+#include "fault.hpp"
+#include "ltp/board/stm32g474/flash_layout.hpp"
+#include "ltp/board/stm32g474/parameter_store.hpp"
+#include "peripherals.hpp"
+#include "registers.hpp"
+
+namespace bs = ltp::board::stm32g474;
+namespace fl = ltp::board::stm32g474::flash;
+namespace hw = ltp::board::stm32g474::hw;
+namespace target = ltp::board::stm32g474::target;
+
+namespace {
+
+struct FakeFlash {
+  std::unordered_map<uintptr_t, uint32_t> regs;
+  std::unordered_map<uintptr_t, uint32_t> memory;  // flash words; absent = erased
+  bool locked = true;
+  uint32_t key_state = 0;
+  uint32_t erases = 0;
+  uint32_t erased_bank = 0, erased_page = 0;
+  uint32_t programs = 0;
+  uint32_t pending_low_address = 0;
+  bool have_low = false;
+
+  static uintptr_t at(uint32_t offset) { return hw::flash::kBase + offset; }
+  static bool in_flash(uintptr_t a) { return a >= fl::kBase && a < fl::kBase + 2 * fl::kBankBytes; }
+
+  uint32_t read(uintptr_t a) {
+    if (in_flash(a)) {
+      auto it = memory.find(a);
+      return it == memory.end() ? 0xFFFFFFFFu : it->second;
+    }
+    if (a == at(hw::flash::kCr)) return regs[a] | (locked ? hw::flash::kCrLock : 0u);
+    if (a == at(hw::flash::kSr)) return regs[a] & ~hw::flash::kSrBsy;  // operations finish at once
+    return regs[a];
+  }
+
+  void write(uintptr_t a, uint32_t v) {
+    if (in_flash(a)) {
+      program_word(a, v);
+      return;
+    }
+    if (a == at(hw::flash::kKeyr)) {
+      key_state = (key_state == 0 && v == hw::flash::kKey1) ? 1 : (key_state == 1 && v == hw::flash::kKey2 ? 2 : 0);
+      if (key_state == 2) locked = false;
+      return;
+    }
+    if (a == at(hw::flash::kSr)) {
+      regs[a] &= ~v;  // write 1 to clear
+      return;
+    }
+    if (a == at(hw::flash::kCr)) {
+      if ((v & hw::flash::kCrLock) != 0) {
+        locked = true;
+        key_state = 0;
+      }
+      if (locked) return;  // a locked CR ignores writes
+      regs[a] = v & ~hw::flash::kCrLock;
+      if ((v & hw::flash::kCrStrt) != 0 && (v & hw::flash::kCrPer) != 0) erase(v);
+      return;
+    }
+    regs[a] = v;
+  }
+
+  void erase(uint32_t cr) {
+    const bool dual = (regs[at(hw::flash::kOptr)] & hw::flash::kOptrDbank) != 0;
+    ASSERT_TRUE(dual);
+    erased_bank = (cr & hw::flash::kCrBker) != 0 ? 2 : 1;
+    erased_page = (cr & hw::flash::kCrPnbMask) >> hw::flash::kCrPnbShift;
+    const uintptr_t start = fl::kBase + (erased_bank - 1) * fl::kBankBytes + erased_page * fl::kPageBytes;
+    for (uintptr_t w = start; w < start + fl::kPageBytes; w += 4) memory.erase(w);
+    ++erases;
+  }
+
+  void program_word(uintptr_t a, uint32_t v) {
+    const bool pg = !locked && (regs[at(hw::flash::kCr)] & hw::flash::kCrPg) != 0;
+    if (!pg) {
+      regs[at(hw::flash::kSr)] |= 1u << 7;  // PGSERR: programming sequence error
+      return;
+    }
+    if (!have_low) {
+      if (a % 8 != 0) regs[at(hw::flash::kSr)] |= 1u << 5;  // PGAERR
+      pending_low_address = static_cast<uint32_t>(a);
+      have_low = true;
+    } else {
+      have_low = false;
+      if (a != pending_low_address + 4u) regs[at(hw::flash::kSr)] |= 1u << 5;
+    }
+    if (read(a) != 0xFFFFFFFFu) {
+      regs[at(hw::flash::kSr)] |= 1u << 3;  // PROGERR: target not erased
+      return;
+    }
+    memory[a] = v;
+    if (!have_low) ++programs;
+  }
+};
+
+FakeFlash g_flash;
+
+void dual_bank() { g_flash.regs[FakeFlash::at(hw::flash::kOptr)] = hw::flash::kOptrDbank; }
+
+}  // namespace
+
+namespace ltp::board::stm32g474::hw {
+uint32_t fake_register_read(uintptr_t address) { return g_flash.read(address); }
+void fake_register_write(uintptr_t address, uint32_t value) { g_flash.write(address, value); }
+}  // namespace ltp::board::stm32g474::hw
+
+namespace ltp::board::stm32g474::target {
+[[noreturn]] void enter_fault(FaultKind, uint32_t) { throw std::runtime_error("fault"); }
+}  // namespace ltp::board::stm32g474::target
+
+TEST(FlashDriver, ErasesTheParameterPageInBank2AndRelocks) {
+  g_flash = FakeFlash{};
+  dual_bank();
+  g_flash.memory[fl::kParameterPageB + 16] = 0x12345678u;
+  target::BoardFlash flash;
+  ASSERT_TRUE(flash.erase_page(fl::kParameterPageB));
+  EXPECT_EQ(g_flash.erases, 1u);
+  EXPECT_EQ(g_flash.erased_bank, 2u);
+  EXPECT_EQ(g_flash.erased_page, 127u);
+  EXPECT_EQ(g_flash.read(fl::kParameterPageB + 16), 0xFFFFFFFFu);
+  EXPECT_TRUE(g_flash.locked);
+}
+
+TEST(FlashDriver, RefusesPagesOutsideTheParameterPagesAndSingleBankMode) {
+  g_flash = FakeFlash{};
+  dual_bank();
+  target::BoardFlash flash;
+  EXPECT_FALSE(flash.erase_page(fl::kBase));                        // the code
+  EXPECT_FALSE(flash.erase_page(fl::kParameterPageA - fl::kPageBytes));
+  EXPECT_FALSE(flash.erase_page(fl::kParameterPageA + 8));          // not a page start
+  EXPECT_FALSE(flash.program_double_word(fl::kBase, 0));
+  EXPECT_FALSE(flash.program_double_word(fl::kParameterPageA + 4, 0));  // not double-word aligned
+  EXPECT_EQ(g_flash.erases, 0u);
+  EXPECT_EQ(g_flash.programs, 0u);
+  g_flash.regs[FakeFlash::at(hw::flash::kOptr)] = 0;  // single bank: 4 KiB pages, other numbering
+  EXPECT_FALSE(flash.erase_page(fl::kParameterPageA));
+  EXPECT_FALSE(flash.program_double_word(fl::kParameterPageA, 0));
+  EXPECT_EQ(g_flash.erases, 0u);
+}
+
+TEST(FlashDriver, ProgramsADoubleWordAndReportsAWordThatWasNotErased) {
+  g_flash = FakeFlash{};
+  dual_bank();
+  target::BoardFlash flash;
+  ASSERT_TRUE(flash.program_double_word(fl::kParameterPageA + 8, 0x1122334455667788ull));
+  EXPECT_EQ(g_flash.read(fl::kParameterPageA + 8), 0x55667788u);
+  EXPECT_EQ(g_flash.read(fl::kParameterPageA + 12), 0x11223344u);
+  EXPECT_TRUE(g_flash.locked);
+  uint8_t bytes[8] = {};
+  flash.read(fl::kParameterPageA + 8, bytes, 8);
+  EXPECT_EQ(bytes[0], 0x88);
+  EXPECT_EQ(bytes[7], 0x11);
+  EXPECT_FALSE(flash.program_double_word(fl::kParameterPageA + 8, 0));  // PROGERR
+  // The error flags were cleared for the next operation, which succeeds.
+  EXPECT_TRUE(flash.program_double_word(fl::kParameterPageA + 16, 42));
+}
+
+TEST(FlashDriver, TwoCopyStoreEndToEndThroughTheDriver) {
+  g_flash = FakeFlash{};
+  dual_bank();
+  target::BoardFlash flash;
+  bs::ParameterStore<target::BoardFlash> store(flash, target::parameter_page_a(), target::parameter_page_b(), 0x0201);
+  std::array<uint8_t, 300> block{};
+  EXPECT_EQ(store.load(block.data(), static_cast<uint16_t>(block.size())), bs::LoadStatus::kNoValidCopy);
+  for (uint32_t round = 0; round < 5; ++round) {
+    for (uint32_t i = 0; i < block.size(); ++i) block[i] = static_cast<uint8_t>(i * 7 + round);
+    ASSERT_EQ(store.save(block.data(), static_cast<uint16_t>(block.size())), bs::SaveStatus::kSaved) << round;
+    bs::ParameterStore<target::BoardFlash> reboot(flash, target::parameter_page_a(), target::parameter_page_b(), 0x0201);
+    std::array<uint8_t, 300> loaded{};
+    ASSERT_EQ(reboot.load(loaded.data(), static_cast<uint16_t>(loaded.size())), bs::LoadStatus::kLoaded);
+    EXPECT_EQ(loaded, block) << round;
+    EXPECT_EQ(reboot.generation(), round);
+  }
+  EXPECT_EQ(g_flash.erases, 5u);
+  // Saves alternate: the last one (generation 4) went to page A (generations 0, 2, 4).
+  EXPECT_EQ(g_flash.erased_page, 126u);
+}
