@@ -29,12 +29,13 @@ ltp_add_gtest(board_stm32g474_clock_test
 target_include_directories(board_stm32g474_clock_test PRIVATE ${CMAKE_SOURCE_DIR}/board/stm32g474/target)
 target_compile_definitions(board_stm32g474_clock_test PRIVATE LTP_STM32_FAKE_REGISTERS)
 
-# The parameter flash driver (target/peripherals.cpp) against a model of the FLASH interface,
+# The peripheral drivers (target/peripherals.cpp: parameter flash, IWDG, TIM6) against a model
+# of their registers (FLASH interface and array, IWDG, TIM6, NVIC),
 # and the two-copy store through it.
-ltp_add_gtest(board_stm32g474_flash_test
+ltp_add_gtest(board_stm32g474_peripherals_test
   SOURCES flash_driver_test.cpp ${CMAKE_SOURCE_DIR}/board/stm32g474/target/peripherals.cpp
           ${CMAKE_SOURCE_DIR}/board/stm32g474/target/clock.cpp
   LIBS ltp_stm32g474_logic
   LABELS "board")
-target_include_directories(board_stm32g474_flash_test PRIVATE ${CMAKE_SOURCE_DIR}/board/stm32g474/target)
-target_compile_definitions(board_stm32g474_flash_test PRIVATE LTP_STM32_FAKE_REGISTERS)
+target_include_directories(board_stm32g474_peripherals_test PRIVATE ${CMAKE_SOURCE_DIR}/board/stm32g474/target)
+target_compile_definitions(board_stm32g474_peripherals_test PRIVATE LTP_STM32_FAKE_REGISTERS)

@@ -1,4 +1,5 @@
-// The parameter flash driver (board/stm32g474/target/peripherals.cpp, BoardFlash) on the host
+// The peripheral drivers of board/stm32g474/target/peripherals.cpp on the host: the parameter
+// flash driver (BoardFlash), the IWDG and the TIM6 tick,
 // against a model of the FLASH interface and the flash array (LTP_STM32_FAKE_REGISTERS): the
 // unlock keys, page erase by bank and page number, double-word programming of erased words
 // only, re-locking, and dual-bank mode; then the two-copy ParameterStore end to end through
@@ -9,6 +10,8 @@
 #include <cstdint>
 #include <stdexcept>
 #include <unordered_map>
+#include <utility>
+#include <vector>
 
 #include "fault.hpp"
 #include "ltp/board/stm32g474/flash_layout.hpp"
@@ -33,6 +36,7 @@ struct FakeFlash {
   uint32_t programs = 0;
   uint32_t pending_low_address = 0;
   bool have_low = false;
+  std::vector<std::pair<uintptr_t, uint32_t>> log;  // every register write, in order
 
   static uintptr_t at(uint32_t offset) { return hw::flash::kBase + offset; }
   static bool in_flash(uintptr_t a) { return a >= fl::kBase && a < fl::kBase + 2 * fl::kBankBytes; }
@@ -48,6 +52,7 @@ struct FakeFlash {
   }
 
   void write(uintptr_t a, uint32_t v) {
+    log.emplace_back(a, v);
     if (in_flash(a)) {
       program_word(a, v);
       return;
@@ -188,4 +193,49 @@ TEST(FlashDriver, TwoCopyStoreEndToEndThroughTheDriver) {
   EXPECT_EQ(g_flash.erases, 5u);
   // Saves alternate: the last one (generation 4) went to page A (generations 0, 2, 4).
   EXPECT_EQ(g_flash.erased_page, 126u);
+}
+
+// IWDG (RM0440): start key first (it also starts the LSI), then the access key, prescaler and
+// reload, wait for the update, then the first refresh.
+TEST(PeripheralDriver, WatchdogStartSequence) {
+  g_flash = FakeFlash{};
+  bs::IwdgConfig config;
+  ASSERT_TRUE(bs::iwdg_for_timeout(100'000, config));
+  target::watchdog_start(config);
+  const uintptr_t kr = hw::iwdg::kBase + hw::iwdg::kKr;
+  std::vector<std::pair<uintptr_t, uint32_t>> want = {
+      {kr, hw::iwdg::kKeyStart}, {kr, hw::iwdg::kKeyAccess}, {hw::iwdg::kBase + hw::iwdg::kPr, config.prescaler_code},
+      {hw::iwdg::kBase + hw::iwdg::kRlr, config.reload}, {kr, hw::iwdg::kKeyReload}};
+  EXPECT_EQ(g_flash.log, want);
+  g_flash.log.clear();
+  target::watchdog_refresh();
+  ASSERT_EQ(g_flash.log.size(), 1u);
+  EXPECT_EQ(g_flash.log[0].second, hw::iwdg::kKeyReload);
+}
+
+// TIM6: divider loaded by an update event before the counter starts, interrupt on overflow
+// only, enabled in the NVIC at the tick's priority.
+TEST(PeripheralDriver, TickTimerStartsAtTheExactRate) {
+  g_flash = FakeFlash{};
+  bs::TimerDivider divider;
+  ASSERT_TRUE(bs::timer_divider_for_rate(170'000'000, 4'000, divider));
+  target::tick_timer_start(divider);
+  const auto& r = g_flash.regs;
+  EXPECT_EQ(r.at(hw::tim6::kBase + hw::tim6::kPsc), divider.prescaler);
+  EXPECT_EQ(r.at(hw::tim6::kBase + hw::tim6::kArr), divider.auto_reload);
+  EXPECT_EQ((divider.prescaler + 1u) * (divider.auto_reload + 1u), 170'000'000u / 4'000u);
+  EXPECT_EQ(r.at(hw::tim6::kBase + hw::tim6::kDier), hw::tim6::kDierUie);
+  const uint32_t cr1 = r.at(hw::tim6::kBase + hw::tim6::kCr1);
+  EXPECT_NE(cr1 & hw::tim6::kCr1Cen, 0u);
+  EXPECT_NE(cr1 & hw::tim6::kCr1Urs, 0u);
+  int update = -1, enable = -1;
+  for (size_t i = 0; i < g_flash.log.size(); ++i) {
+    if (g_flash.log[i].first == hw::tim6::kBase + hw::tim6::kEgr && update < 0) update = static_cast<int>(i);
+    if (g_flash.log[i].first == hw::tim6::kBase + hw::tim6::kCr1 && (g_flash.log[i].second & hw::tim6::kCr1Cen) != 0) {
+      enable = static_cast<int>(i);
+    }
+  }
+  ASSERT_GE(update, 0);
+  EXPECT_LT(update, enable);
+  EXPECT_NE(r.at(hw::nvic::kIser + 4 * (hw::irq::kTim6Dac / 32)) & (1u << (hw::irq::kTim6Dac % 32)), 0u);
 }
