@@ -7,7 +7,8 @@
 // an extended frame of the same base identifier). The winner occupies the bus for its exact
 // bit time (ltp/protocol/bit_timing.hpp: the stuff bits of its own bit pattern, the nominal
 // and the data phase at their rates, the 3-bit interframe space), and every other node that
-// is not bus-off receives it at its end of frame plus that node's latency.
+// is not bus-off (and whose acceptance filters take it) receives it at its end of frame plus
+// that node's latency.
 //
 // Faults: rules (by identifier, sender, n-th match, probability from a seeded generator) drop
 // a frame for its receivers, corrupt it (the receivers see a CRC error: an error frame
@@ -18,6 +19,7 @@
 //
 // Steady state allocates nothing: queues are sized at attach, the delivery heap and the
 // record pool grow only to their high-water mark (tests/sim/can/alloc_test.cpp checks it).
+// One bus is used from one thread at a time; it has no locks.
 #pragma once
 
 #include <cstddef>
