@@ -1,0 +1,130 @@
+// The scenarios' claims on short runs: dither lowers the torque to start a joint, the estimate
+// stays near zero while a joint sticks and follows once it moves, the demo records and reads
+// back its demonstration without a safe stop, stiff contact stays bounded; bad configs and
+// command lines give clear errors.
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "ltp/sim/app/scenarios.hpp"
+#include "ltp/sim/app/sim_config.hpp"
+
+namespace ltp::sim::app {
+namespace {
+
+RunOptions options(const std::string& name, double duration_s) {
+  RunOptions o;
+  o.out_dir = std::filesystem::path(LTP_TEST_OUT_DIR) / name;
+  std::filesystem::create_directories(o.out_dir);
+  o.duration_s = duration_s;
+  o.plot = false;
+  return o;
+}
+
+TEST(SimScenarios, DitherLowersTheTorqueNeededToStartTheWrist) {
+  const ScenarioResult r = find_scenario("fig4").run(options("fig4", 4.0));
+  const double plain = r.metric("operator torque to start, no dither");
+  const double dithered = r.metric("operator torque to start, dither");
+  // Without dither the joint starts at its breakaway torque (Fs = 0.28 Nm), with dither earlier.
+  EXPECT_NEAR(plain, r.metric("plant breakaway (LuGre Fs)"), 0.03);
+  EXPECT_LT(dithered, 0.9 * plain);
+  EXPECT_TRUE(std::filesystem::exists(r.csv_path));
+}
+
+TEST(SimScenarios, TheEstimateIsNearZeroWhileStickingAndFollowsOnceMoving) {
+  const ScenarioResult r = find_scenario("fig3").run(options("fig3", 4.0));
+  EXPECT_NEAR(r.metric("true torque while sticking"), 0.2, 0.01);
+  EXPECT_LT(r.metric("estimate while sticking (mean |tau_hat|)"), 0.05);
+  EXPECT_LT(r.metric("estimate RMS error while moving"), 0.25);
+  EXPECT_LT(r.metric("detection latency (motion onset to within 20 %)"), 500.0);
+}
+
+TEST(SimScenarios, TheDemoRecordsItsDemonstrationWithoutASafeStop) {
+  const ScenarioResult r = find_scenario("demo").run(options("demo", 2.0));
+  EXPECT_EQ(r.metric("safe stop"), 0.0);
+  EXPECT_GE(r.metric("samples recorded"), 1900.0);
+  EXPECT_EQ(r.metric("samples read back"), r.metric("samples recorded"));
+  EXPECT_EQ(r.metric("decode errors"), 0.0);
+  EXPECT_LT(r.metric("hand-to-grasp distance RMS"), 30.0);  // mm: the arm follows the hand
+  std::ifstream md(r.markdown_path);
+  std::string first;
+  std::getline(md, first);
+  EXPECT_EQ(first, "<!-- ltp-sim:demo begin -->");
+}
+
+TEST(SimScenarios, StiffContactStaysBoundedWithMtildeEqualToM) {
+  const ScenarioResult r = find_scenario("wall").run(options("wall", 2.0));
+  EXPECT_EQ(r.metric("safe stop, Mtilde = M"), 0.0);
+  EXPECT_GT(r.metric("wall force peak, Mtilde = M"), 1.0);   // it did touch the table
+  EXPECT_LT(r.metric("wall force peak, Mtilde = M"), 60.0);  // and pressed with a hand's force
+  EXPECT_LT(r.metric("wall force std in the last 1 s, Mtilde = M"), 5.0);
+}
+
+TEST(SimScenarios, ResultsSectionsAreReplacedNotDuplicated) {
+  const std::filesystem::path file = std::filesystem::path(LTP_TEST_OUT_DIR) / "results.md";
+  std::ofstream(file) << "# Results\n\nintro\n";
+  ScenarioResult r;
+  r.name = "x";
+  r.title = "first";
+  update_results_file(file, r);
+  r.title = "second";
+  update_results_file(file, r);
+  std::ifstream in(file);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(text.find("first"), std::string::npos);
+  EXPECT_NE(text.find("second"), std::string::npos);
+  EXPECT_NE(text.find("intro"), std::string::npos);
+  EXPECT_EQ(text.find("ltp-sim:x begin"), text.rfind("ltp-sim:x begin"));
+}
+
+TEST(SimScenarios, BadConfigsNameFileLineAndKey) {
+  const std::filesystem::path dir = std::filesystem::path(LTP_TEST_OUT_DIR) / "configs";
+  std::filesystem::create_directories(dir);
+  const std::string src = LTP_SOURCE_DIR;
+  auto write = [&](const std::string& name, const std::string& text) {
+    std::ofstream(dir / name) << text;
+    return dir / name;
+  };
+  const std::string head = "robot: " + src + "/models/yumi_arm/yumi_arm.yaml\nplant: " + src + "/sim/config/yumi_arm_plant.yaml\n";
+  struct Case {
+    std::string text, expected;
+  };
+  const Case cases[] = {
+      {head + "initial_position_rad: [0, 0, 0]\n", "bad.yaml:3:"},                          // wrong count
+      {head + "initial_position_rad: [0, 0, 0, 0, 0, 0, 0]\nbus: {profil: fd}\n", "bus.profil: unknown key"},
+      {head + "initial_position_rad: [0, 0, 0, 0, 0, 0, 0]\nhost_cycle_s: fast\n", "host_cycle_s: expected a number"},
+      {head + "initial_position_rad: [0, 0, 0, 0, 0, 0, 0]\nadmittance: {inertia_scale: 0.3}\n", "admittance.inertia_scale"},
+      {"plant: x.yaml\n", "robot: missing"},
+  };
+  for (const Case& c : cases) {
+    const auto path = write("bad.yaml", c.text);
+    try {
+      load_sim_config(path);
+      ADD_FAILURE() << "accepted:\n" << c.text;
+    } catch (const SimConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find(c.expected), std::string::npos) << e.what();
+    }
+  }
+}
+
+int run(const std::string& args) {
+  const int status = std::system((std::string(LTP_SIM_EXE) + " " + args + " > /dev/null 2>&1").c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+TEST(SimScenarios, TheCommandLineSaysWhatIsWrongWithExitCodes) {
+  EXPECT_EQ(run("list"), 0);
+  EXPECT_EQ(run(""), 2);
+  EXPECT_EQ(run("fly"), 2);
+  EXPECT_EQ(run("run demo --duration soon"), 2);
+  EXPECT_EQ(run("run demo --seed -1"), 2);
+  EXPECT_EQ(run("run nosuch"), 1);
+  EXPECT_EQ(run("run demo --config /nonexistent.yaml"), 1);
+}
+
+}  // namespace
+}  // namespace ltp::sim::app
