@@ -270,6 +270,39 @@ TEST(SimCanBusOff, BusyBusCountsOneSequencePerFrameTail) {
   EXPECT_EQ(bus.error_state(j), ErrorState::error_active);
 }
 
+TEST(SimCanBusOff, BusOffByErrorCountersRecoversAutomaticallyAndSendsAgain) {
+  VirtualBus bus;
+  const NodeId bad = bus.attach("bad");
+  const NodeId host = bus.attach("host");
+  FaultRule rule;
+  rule.action = FaultAction::corrupt;
+  rule.sender = bad;
+  rule.max_fires = 32;
+  bus.add_fault_rule(rule);
+  uint64_t bus_off_at = 0;
+  uint64_t recovered_at = 0;
+  uint64_t last_error_end = 0;
+  bus.add_observer([&](const BusEvent& e) {
+    if (e.kind == BusEventKind::bus_off) bus_off_at = e.time_ns;
+    if (e.kind == BusEventKind::recovered) recovered_at = e.time_ns;
+    if (e.kind == BusEventKind::error_frame) last_error_end = e.time_ns + kErrorFrameBits * 1000;
+  });
+  ASSERT_EQ(bus.send(bad, frame(0x123)), SendStatus::queued);
+  bus.advance_to(100'000'000);
+  ASSERT_GT(bus_off_at, 0u);
+  // The error frame's delimiter and intermission are the first sequence, then 127 of idle bus.
+  EXPECT_EQ(recovered_at, last_error_end - 11'000 + 128ull * 11'000);
+  EXPECT_EQ(bus.error_state(bad), ErrorState::error_active);
+  EXPECT_EQ(bus.transmit_error_count(bad), 0u);
+  EXPECT_EQ(bus.node_statistics(bad).frames_lost_bus_off, 1u);
+  ASSERT_EQ(bus.send(bad, frame(0x124)), SendStatus::queued);  // the rule has used its 32 fires
+  bus.advance_to(101'000'000);
+  RxFrame rx;
+  ASSERT_TRUE(bus.receive(host, rx));
+  EXPECT_EQ(rx.frame.id, 0x124u);
+  EXPECT_FALSE(bus.receive(host, rx));
+}
+
 TEST(SimCanBusOff, ManualRecoveryWhenAutomaticIsOff) {
   BusSettings s;
   s.auto_bus_off_recovery = false;
@@ -291,6 +324,7 @@ struct Trace {
   std::vector<uint32_t> ids;
   uint64_t error_frames = 0;
   uint64_t drops = 0;
+  std::vector<std::vector<uint8_t>> seen_by_j0;  // per sender, the cycle tags j0 received
 };
 
 Trace run_random_faults(uint64_t seed) {
@@ -325,6 +359,8 @@ Trace run_random_faults(uint64_t seed) {
       t.times.push_back(rx.time_ns);
       t.ids.push_back(rx.frame.id);
     }
+    t.seen_by_j0.resize(joints.size());
+    while (bus.receive(joints[0], rx)) t.seen_by_j0[rx.sender].push_back(rx.frame.data[0]);
   }
   t.error_frames = bus.statistics().error_frames;
   t.drops = bus.statistics().drops;
@@ -343,6 +379,14 @@ TEST(SimCanDeterminism, SameSeedSameTraceOtherSeedOtherTrace) {
   const double expected = 0.3 * 2800;
   EXPECT_NEAR(static_cast<double>(a.drops), expected, 5 * std::sqrt(2800 * 0.3 * 0.7));
   EXPECT_GT(a.error_frames, 0u);
+  // Joint 0 loses nothing (the drop rule names the host): despite the corrupted attempts it
+  // has every other joint's frames exactly once and in order, as retransmission promises;
+  // at most the last cycle's frames may still be on their way.
+  for (std::size_t sender = 1; sender < a.seen_by_j0.size(); ++sender) {
+    const std::vector<uint8_t>& tags = a.seen_by_j0[sender];
+    ASSERT_GE(tags.size(), 399u) << "sender " << sender;
+    for (std::size_t k = 0; k < tags.size(); ++k) EXPECT_EQ(tags[k], static_cast<uint8_t>(k)) << "sender " << sender;
+  }
 }
 
 // --- Rule validation -------------------------------------------------------------------------------
