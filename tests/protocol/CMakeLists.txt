@@ -1,6 +1,3 @@
-# The DBC generator lives in tools/protocol; the top-level build does not list tools/, so it is
-# built from here (it is only needed by these tests and by whoever wants the DBC files).
-add_subdirectory(${CMAKE_SOURCE_DIR}/tools/protocol ${CMAKE_BINARY_DIR}/tools/protocol)
 
 # CAN protocol tests (docs/protocol.md): codec, links, parameter transfer through the joint
 # node, bus budget; `ltp bus-budget` exit codes; the DBC file against the codec.
