@@ -1,6 +1,6 @@
 # Tests of the timed virtual CAN bus (sim/can).
 ltp_add_gtest(sim_can_test
-  SOURCES bus_timing_test.cpp bus_fault_test.cpp protocol_traffic_test.cpp
+  SOURCES bus_timing_test.cpp bus_fault_test.cpp protocol_traffic_test.cpp bus_random_ops_test.cpp
   LIBS ltp_sim_can
   LABELS "sim;can"
   TIMEOUT 60)
