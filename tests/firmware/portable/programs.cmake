@@ -3,6 +3,7 @@
 set(LTP_PORTABLE_FIRMWARE_TESTS
   fx_vectors
   joint_vectors
+  protocol_vectors
 )
 # Instruction-count benchmarks: target only, run under QEMU with -icount shift=0.
 set(LTP_TARGET_BENCHMARKS
