@@ -38,6 +38,17 @@ struct FakeFlash {
   bool have_low = false;
   std::vector<std::pair<uintptr_t, uint32_t>> log;  // every register write, in order
 
+  // SPI1 with an AS5047P on it: each 16-bit frame returns the answer to the previous command.
+  uint16_t angle_counts = 0;
+  uint16_t diaagc = 0;
+  uint16_t next_answer = 0;   // what the encoder shifts out in the next frame
+  uint16_t spi_rx = 0;
+  bool rxne = false;
+  bool spi_dead = false;      // no clock / no encoder: RXNE never comes
+  bool corrupt_angle = false; // flip a data bit of the next angle answer (parity error)
+  bool cs_low_during_frame = true;
+  std::vector<uint16_t> commands;
+
   static uintptr_t at(uint32_t offset) { return hw::flash::kBase + offset; }
   static bool in_flash(uintptr_t a) { return a >= fl::kBase && a < fl::kBase + 2 * fl::kBankBytes; }
 
@@ -48,6 +59,8 @@ struct FakeFlash {
     }
     if (a == at(hw::flash::kCr)) return regs[a] | (locked ? hw::flash::kCrLock : 0u);
     if (a == at(hw::flash::kSr)) return regs[a] & ~hw::flash::kSrBsy;  // operations finish at once
+    if (a == hw::spi1::kBase + hw::spi1::kSr) return rxne ? hw::spi1::kSrRxne : 0u;
+    if (a == hw::dwt::kBase + hw::dwt::kCyccnt) return regs[a] += 5;  // the core keeps running
     return regs[a];
   }
 
@@ -114,6 +127,32 @@ struct FakeFlash {
 
 FakeFlash g_flash;
 
+uint16_t with_parity(uint16_t frame) {
+  return static_cast<uint16_t>(frame | bs::as5047p::even_parity_bit(frame));
+}
+
+uint16_t spi_frame(uint16_t command) {
+  // CSn is PA4: its BSRR reset bit (20) must be the last write to it before the frame.
+  bool cs_low = false;
+  for (const auto& w : g_flash.log) {
+    if (w.first != hw::gpio::kPortA + hw::gpio::kBsrr) continue;
+    if ((w.second & (1u << 20)) != 0) cs_low = true;
+    if ((w.second & (1u << 4)) != 0) cs_low = false;
+  }
+  if (!cs_low) g_flash.cs_low_during_frame = false;
+  g_flash.commands.push_back(command);
+  const uint16_t out = g_flash.next_answer;
+  const uint16_t address = static_cast<uint16_t>(command & 0x3FFFu);
+  uint16_t data = 0;
+  if (address == bs::as5047p::kRegisterAngleCompensated) data = g_flash.angle_counts;
+  if (address == bs::as5047p::kRegisterDiaagc) data = g_flash.diaagc;
+  g_flash.next_answer = with_parity(static_cast<uint16_t>(data & 0x3FFFu));
+  if (address == bs::as5047p::kRegisterAngleCompensated && g_flash.corrupt_angle) {
+    g_flash.next_answer = static_cast<uint16_t>(g_flash.next_answer ^ 0x0001u);
+  }
+  return out;
+}
+
 void dual_bank() { g_flash.regs[FakeFlash::at(hw::flash::kOptr)] = hw::flash::kOptrDbank; }
 
 }  // namespace
@@ -121,6 +160,24 @@ void dual_bank() { g_flash.regs[FakeFlash::at(hw::flash::kOptr)] = hw::flash::kO
 namespace ltp::board::stm32g474::hw {
 uint32_t fake_register_read(uintptr_t address) { return g_flash.read(address); }
 void fake_register_write(uintptr_t address, uint32_t value) { g_flash.write(address, value); }
+uint16_t fake_register_read16(uintptr_t address) {
+  if (address == hw::spi1::kBase + hw::spi1::kDr) {
+    g_flash.rxne = false;
+    return g_flash.spi_rx;
+  }
+  return static_cast<uint16_t>(g_flash.read(address));
+}
+void fake_register_write16(uintptr_t address, uint16_t value) {
+  if (address == hw::spi1::kBase + hw::spi1::kDr) {
+    const uint16_t answer = spi_frame(value);
+    if (!g_flash.spi_dead) {
+      g_flash.spi_rx = answer;
+      g_flash.rxne = true;
+    }
+    return;
+  }
+  g_flash.write(address, value);
+}
 }  // namespace ltp::board::stm32g474::hw
 
 namespace ltp::board::stm32g474::target {
@@ -238,4 +295,49 @@ TEST(PeripheralDriver, TickTimerStartsAtTheExactRate) {
   ASSERT_GE(update, 0);
   EXPECT_LT(update, enable);
   EXPECT_NE(r.at(hw::nvic::kIser + 4 * (hw::irq::kTim6Dac / 32)) & (1u << (hw::irq::kTim6Dac % 32)), 0u);
+}
+
+// The AS5047P on SPI1: mode 1, 16-bit frames, CSn low around each frame; the angle comes
+// back in the second frame of a read, the diagnostics of the previous read in the first.
+TEST(PeripheralDriver, EncoderReadsAngleAndDiagnosticsOneFrameLate) {
+  g_flash = FakeFlash{};
+  target::encoder_init();
+  const uint32_t cr1 = g_flash.regs[hw::spi1::kBase + hw::spi1::kCr1];
+  EXPECT_NE(cr1 & hw::spi1::kCr1Mstr, 0u);
+  EXPECT_NE(cr1 & hw::spi1::kCr1Cpha, 0u);
+  EXPECT_EQ(cr1 & hw::spi1::kCr1Cpol, 0u);
+  EXPECT_EQ((cr1 >> hw::spi1::kCr1BrShift) & 0x7u, 4u);  // 170 MHz / 32 = 5.3 MHz <= 10 MHz
+  EXPECT_NE(cr1 & hw::spi1::kCr1Spe, 0u);
+  EXPECT_EQ((g_flash.regs[hw::spi1::kBase + hw::spi1::kCr2] >> hw::spi1::kCr2DsShift) & 0xFu, 15u);
+
+  g_flash.angle_counts = 0x1234;
+  g_flash.diaagc = bs::as5047p::kDiaLoopFinished;
+  const target::EncoderSample first = target::encoder_read();
+  EXPECT_TRUE(first.angle_valid);
+  EXPECT_EQ(first.angle_counts, 0x1234u);
+  const target::EncoderSample second = target::encoder_read();
+  EXPECT_TRUE(second.diagnostics_valid);
+  EXPECT_EQ(second.diaagc, bs::as5047p::kDiaLoopFinished);
+  EXPECT_TRUE(bs::as5047p::diagnostics_healthy(second.diaagc));
+  ASSERT_EQ(g_flash.commands.size(), 4u);
+  EXPECT_EQ(g_flash.commands[0], bs::as5047p::read_command(bs::as5047p::kRegisterAngleCompensated));
+  EXPECT_EQ(g_flash.commands[1], bs::as5047p::read_command(bs::as5047p::kRegisterDiaagc));
+  EXPECT_TRUE(g_flash.cs_low_during_frame);
+  // CSn is high again after the transfer.
+  EXPECT_NE(g_flash.log.back().second & (1u << 4), 0u);
+}
+
+TEST(PeripheralDriver, EncoderParityErrorAndDeadBusAreReportedNotHidden) {
+  g_flash = FakeFlash{};
+  target::encoder_init();
+  g_flash.angle_counts = 100;
+  g_flash.corrupt_angle = true;
+  EXPECT_FALSE(target::encoder_read().angle_valid);
+  g_flash.corrupt_angle = false;
+  EXPECT_TRUE(target::encoder_read().angle_valid);
+  g_flash.spi_dead = true;  // RXNE never comes: bounded wait, invalid sample, CSn released
+  const target::EncoderSample dead = target::encoder_read();
+  EXPECT_FALSE(dead.angle_valid);
+  EXPECT_FALSE(dead.diagnostics_valid);
+  EXPECT_NE(g_flash.log.back().second & (1u << 4), 0u);
 }

@@ -19,10 +19,7 @@ constexpr uint32_t kAdcPolls = 2'000;   // a conversion takes ~100 core clocks
 // AS5047P: CSn high time >= 350 ns between frames, and 350 ns from CSn low to the first edge.
 constexpr uint32_t kCsDelayCycles = kSysclkHz / 1'000'000 * 350 / 1000 + 1;
 
-volatile uint16_t& spi_dr16() {
-  // SPI_DR accessed as 16 bits: a 32-bit access would queue two frames in the FIFO.
-  return *reinterpret_cast<volatile uint16_t*>(hw::spi1::kBase + hw::spi1::kDr);
-}
+decltype(auto) spi_dr16() { return hw::reg16(hw::spi1::kBase, hw::spi1::kDr); }
 
 bool spi_frame(uint16_t command, uint16_t& response) {
   gpio_write(kEncoderCs, false);
@@ -30,7 +27,7 @@ bool spi_frame(uint16_t command, uint16_t& response) {
   spi_dr16() = command;
   bool done = false;
   for (uint32_t i = 0; i < kSpiPolls && !done; ++i) done = (hw::reg(hw::spi1::kBase, hw::spi1::kSr) & hw::spi1::kSrRxne) != 0;
-  if (done) response = spi_dr16();
+  if (done) response = static_cast<uint16_t>(spi_dr16());
   for (uint32_t i = 0; i < kSpiPolls && (hw::reg(hw::spi1::kBase, hw::spi1::kSr) & hw::spi1::kSrBsy) != 0; ++i) {
   }
   gpio_write(kEncoderCs, true);

@@ -34,9 +34,31 @@ class RegisterRef {
 };
 
 inline RegisterRef reg(uintptr_t base, uint32_t offset) { return RegisterRef(base + offset); }
+
+// 16-bit accesses (SPI_DR with 16-bit frames) reach the model as their own kind of access.
+uint16_t fake_register_read16(uintptr_t address);
+void fake_register_write16(uintptr_t address, uint16_t value);
+class RegisterRef16 {
+ public:
+  explicit RegisterRef16(uintptr_t address) : address_(address) {}
+  operator uint16_t() const { return fake_register_read16(address_); }  // NOLINT: reads as its value
+  RegisterRef16& operator=(uint16_t value) {
+    fake_register_write16(address_, value);
+    return *this;
+  }
+
+ private:
+  uintptr_t address_;
+};
+inline RegisterRef16 reg16(uintptr_t base, uint32_t offset) { return RegisterRef16(base + offset); }
 #else
 inline volatile uint32_t& reg(uintptr_t base, uint32_t offset) {
   return *reinterpret_cast<volatile uint32_t*>(base + offset);
+}
+// A 16-bit access: SPI_DR with 16-bit frames must be written and read as a half-word (a
+// 32-bit access would queue two frames in the FIFO).
+inline volatile uint16_t& reg16(uintptr_t base, uint32_t offset) {
+  return *reinterpret_cast<volatile uint16_t*>(base + offset);
 }
 #endif
 
