@@ -9,4 +9,5 @@ set(LTP_PORTABLE_FIRMWARE_TESTS
 set(LTP_TARGET_BENCHMARKS
   fx_bench
   joint_bench
+  protocol_bench
 )
