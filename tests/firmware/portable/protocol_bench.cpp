@@ -292,13 +292,25 @@ int main() {
   report.info_value("sizeof_JointLink_bytes", static_cast<int64_t>(sizeof(JointLink)));
   report.info_value("sizeof_JointNode_bytes", static_cast<int64_t>(sizeof(ltp::node::JointNode)));
 
+  const uint64_t state_encode = state_encode_x100(Profile::fd);
+  const uint64_t state_decode = state_decode_x100(report, 1);
+  const uint64_t references_fd = references_encode_x100(report, Profile::fd);
+  const uint64_t fd_part = link_receive_fd_part_x100(report);
   print_cost("state_encode_classic", state_encode_x100(Profile::classic));
-  print_cost("state_encode_fd", state_encode_x100(Profile::fd));
+  print_cost("state_encode_fd", state_encode);
   print_cost("state_decode_classic", state_decode_x100(report, 0));
-  print_cost("state_decode_fd", state_decode_x100(report, 1));
-  print_cost("references_encode_7_fd", references_encode_x100(report, Profile::fd));
+  print_cost("state_decode_fd", state_decode);
+  print_cost("references_encode_7_fd", references_fd);
   print_cost("references_encode_7_classic", references_encode_x100(report, Profile::classic));
-  print_cost("link_receive_fd_part", link_receive_fd_part_x100(report));
+  print_cost("link_receive_fd_part", fd_part);
+  // Regression guards on the codec's own figures: measured when written (783, 606, 6135, 882)
+  // plus 10 %, so a slowdown of the codec fails this test. The node figures below also contain
+  // the joint module's accept_host_command and tick (firmware/joint, its own benchmark), so
+  // they are reported, not guarded here.
+  LTP_CHECK(report, state_encode <= 861 * 100);
+  LTP_CHECK(report, state_decode <= 667 * 100);
+  LTP_CHECK(report, references_fd <= 6749 * 100);
+  LTP_CHECK(report, fd_part <= 970 * 100);
   print_cost("link_receive_classic_chunk", link_receive_classic_chunk_x100(report));
   print_cost("node_receive_cycle_fd", node_receive_cycle_x100(report, 1));
   print_cost("node_receive_cycle_classic", node_receive_cycle_x100(report, 0));
