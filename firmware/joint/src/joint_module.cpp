@@ -165,7 +165,7 @@ Q16 JointModule::tick(const BoardInputs& in) {
 
   // Observer input w = tau_motor + model_torque - tau_fric_hat; momentum from the board's own
   // velocity and the host's inertia terms. Both summed exactly in 64 bits, rounded once.
-  const int64_t momentum_q40 = int64_t{command_.inertia_kgm2.raw()} * velocity.raw() +
+  const int64_t momentum_q40 = fx::mul_wide(command_.inertia_kgm2.raw(), velocity.raw()) +
                                int64_t{command_.coupled_momentum_nms.raw()} * (int64_t{1} << 24);
   const Q24 momentum = Q24::from_raw(fx::saturate_i32((momentum_q40 + (int64_t{1} << 15)) >> 16));
   const Q16 observer_input = Q16::from_raw(fx::saturate_i32(int64_t{motor_torque.raw()} + command_.model_torque_nm.raw() -

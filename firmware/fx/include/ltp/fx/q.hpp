@@ -21,6 +21,7 @@
 
 #include <cstdint>
 #include <limits>
+#include <type_traits>
 
 namespace ltp::fx {
 
@@ -34,6 +35,23 @@ void constant_is_nan();
 
 inline constexpr int32_t kRawMax = std::numeric_limits<int32_t>::max();
 inline constexpr int32_t kRawMin = std::numeric_limits<int32_t>::min();
+
+// The exact 64-bit product of two int32 values. Written out because GCC for the Cortex-M4
+// often loses track of the fact that an operand is a sign-extended 32-bit value (after a
+// saturation, say) and emits a full 64x64 multiply (UMULL + 2 MLA + sign words) where one SMULL
+// does; on that target this is the SMULL itself. Same value everywhere (the host and constant
+// evaluation use the plain product), so results stay bit-identical.
+constexpr int64_t mul_wide(int32_t a, int32_t b) {
+#if defined(__arm__) && defined(__ARM_ARCH_7EM__)
+  if (!std::is_constant_evaluated()) {
+    uint32_t lo = 0;
+    int32_t hi = 0;
+    asm("smull %0, %1, %2, %3" : "=&r"(lo), "=&r"(hi) : "r"(a), "r"(b));
+    return static_cast<int64_t>((static_cast<uint64_t>(static_cast<uint32_t>(hi)) << 32) | lo);
+  }
+#endif
+  return int64_t{a} * int64_t{b};
+}
 
 // Clamps a 64-bit value into the int32 range.
 constexpr int32_t saturate_i32(int64_t v) {
@@ -158,7 +176,7 @@ template <int Out, int A, int B>
 constexpr Q<Out> mul(Q<A> a, Q<B> b) {
   constexpr int kShift = A + B - Out;
   static_assert(kShift >= -31 && kShift <= 62, "mul: output format too far from the product's");
-  const int64_t product = int64_t{a.raw()} * int64_t{b.raw()};  // |product| <= 2^62
+  const int64_t product = mul_wide(a.raw(), b.raw());  // |product| <= 2^62
   return Q<Out>::from_raw(round_shift_saturate(product, kShift));
 }
 
@@ -175,7 +193,7 @@ constexpr Q<Out> mac(Q<Out> acc, Q<A> a, Q<B> b) {
   // acc * 2^kShift and the product are both below 2^62 in magnitude for kShift <= 31, so their
   // sum fits in int64 (worst cases: +-(2^63 - 2^31)).
   static_assert(kShift >= 0 && kShift <= 31, "mac: product must have 0..31 more fraction bits than acc");
-  const int64_t product = int64_t{a.raw()} * int64_t{b.raw()};
+  const int64_t product = mul_wide(a.raw(), b.raw());
   const int64_t sum = int64_t{acc.raw()} * (int64_t{1} << kShift) + product;
   return Q<Out>::from_raw(round_shift_saturate(sum, kShift));
 }

@@ -76,7 +76,7 @@ class ScaleFactor {
   // integer floor), and |hi| < 2^30 so the sum fits; for shift < 32 the rounded product is
   // shifted as two words. Bit-identical to (product + 2^(s-1)) >> s (tests/firmware check it).
   constexpr int64_t apply_wide(int32_t x) const {
-    const int64_t product = int64_t{x} * mantissa_;
+    const int64_t product = mul_wide(x, mantissa_);
     if (shift_ >= 32) return high_word_result(product);
     if (shift_ == 0) return product;
     const uint64_t biased = static_cast<uint64_t>(product) + (uint32_t{1} << (shift_ - 1));
@@ -89,7 +89,7 @@ class ScaleFactor {
 
   // round(x * value), half up, saturated to int32 (for shift >= 32 the result always fits).
   constexpr int32_t apply(int32_t x) const {
-    if (shift_ >= 32) return high_word_result(int64_t{x} * mantissa_);
+    if (shift_ >= 32) return high_word_result(mul_wide(x, mantissa_));
     return saturate_i32(apply_wide(x));
   }
 

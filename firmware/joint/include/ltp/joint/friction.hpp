@@ -36,7 +36,7 @@ inline FrictionEstimate two_sigmoid_friction(const JointParameters& p, const Der
   // term below 2^62 in magnitude (c <= 100, |v| < 2^11): no overflow.
   const int64_t delta = k.sigmoid_delta_nm.raw();
   const int64_t mean_q44 = int64_t{p.sigmoid_coulomb_min_nm.raw()} * (int64_t{1} << 28) + ((delta * sum_q30) >> 3) +
-                           int64_t{p.sigmoid_viscous_nms_rad.raw()} * velocity.raw();
+                           fx::mul_wide(p.sigmoid_viscous_nms_rad.raw(), velocity.raw());
   const int32_t mean = fx::saturate_i32((mean_q44 + (int64_t{1} << 27)) >> 28);
   const auto uncertainty = static_cast<int32_t>((delta * gap_q30 + (int64_t{1} << 30)) >> 31);
   return {Q16::from_raw(mean), Q16::from_raw(uncertainty)};
