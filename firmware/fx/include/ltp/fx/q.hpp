@@ -23,6 +23,13 @@
 #include <limits>
 #include <type_traits>
 
+#if defined(__arm__) && defined(__ARM_FEATURE_DSP)
+#include <arm_acle.h>
+#define LTP_FX_HAVE_QADD 1
+#else
+#define LTP_FX_HAVE_QADD 0
+#endif
+
 namespace ltp::fx {
 
 namespace detail {
@@ -144,19 +151,31 @@ class Q {
 
 // ---- saturating arithmetic -------------------------------------------------------------------
 
+// On a core with the DSP extension (Cortex-M4) add, sub and neg are one QADD / QSUB, which
+// saturate exactly as the portable 64-bit form does (same results; they also set the sticky Q
+// flag, which nothing reads).
 template <int F>
 constexpr Q<F> add(Q<F> a, Q<F> b) {
+#if LTP_FX_HAVE_QADD
+  if (!std::is_constant_evaluated()) return Q<F>::from_raw(__qadd(a.raw(), b.raw()));
+#endif
   return Q<F>::from_raw(saturate_i32(int64_t{a.raw()} + b.raw()));
 }
 
 template <int F>
 constexpr Q<F> sub(Q<F> a, Q<F> b) {
+#if LTP_FX_HAVE_QADD
+  if (!std::is_constant_evaluated()) return Q<F>::from_raw(__qsub(a.raw(), b.raw()));
+#endif
   return Q<F>::from_raw(saturate_i32(int64_t{a.raw()} - b.raw()));
 }
 
 // Negation saturates: -min() is max().
 template <int F>
 constexpr Q<F> neg(Q<F> a) {
+#if LTP_FX_HAVE_QADD
+  if (!std::is_constant_evaluated()) return Q<F>::from_raw(__qsub(0, a.raw()));
+#endif
   return Q<F>::from_raw(saturate_i32(-int64_t{a.raw()}));
 }
 
