@@ -17,6 +17,9 @@
 //   node_tick_with_state_frame               JointNode::tick when a state frame is due (the
 //                                            module's tick in off mode + the frame's encode)
 //   node_tick_without_state_frame            the same tick with no Sync since the last one
+//   node_host_cycle_fd_active                a whole 1 ms host cycle of a joint in active lead-
+//                                            through on an FD bus: receive the cycle (Sync + 2
+//                                            parts), 4 ticks at 4 kHz, send the state frame
 // and the field-level building blocks the frames are made of (fields.hpp):
 //   field_encode_q16_20bit, field_decode_q16_20bit   one signed 20-bit signal (the state's q)
 //   field_put_bits_20bit, field_get_bits_20bit       its bit packing alone
@@ -278,6 +281,34 @@ uint64_t node_tick_x100(ltp::test::Report& report, bool with_sync) {
   return ((net > empty ? net - empty : 0) * 100 + kBatches / 2) / kBatches;
 }
 
+uint64_t node_host_cycle_active_x100(ltp::test::Report& report) {
+  static ltp::node::JointNode node(kNodeJoint, Profile::fd);
+  static uint32_t tick;
+  static uint32_t sent;
+  tick = 0;
+  sent = 0;
+  // Enter active lead-through: a first cycle (a fresh host command), then the mode command.
+  for (uint8_t k = 0; k < g_cycle_frames[1][0]; ++k) node.receive(g_cycle[1][0][k], tick);
+  node.receive(encode(Profile::fd, ModeCommand{kNodeJoint, ModeCommandKind::set_mode, JointMode::active_lead_through}), tick);
+  LTP_CHECK(report, node.module().state().mode == ltp::joint::Mode::kActiveLeadThrough);
+  constexpr uint32_t kCycles = 2000;
+  const uint64_t x100 = instructions_per_call_x100([](uint32_t i) {
+    const uint32_t c = (i + 1) % kTable;
+    for (uint8_t k = 0; k < g_cycle_frames[1][c]; ++k) keep(node.receive(g_cycle[1][c][k], tick));
+    for (uint32_t t = 0; t < 4; ++t) {
+      ltp::joint::BoardInputs in;
+      in.tick_count = ++tick;
+      in.encoder_counts = static_cast<int32_t>(tick / 16u);  // creeping: 0.005 rad/s, dither on
+      keep(node.tick(in).raw());
+    }
+    CanFrame f;
+    while (node.next_transmit(f)) ++sent;
+  }, kCycles);
+  LTP_CHECK(report, sent == kCycles && node.module().state().fault_flags == 0);
+  LTP_CHECK(report, node.module().state().mode == ltp::joint::Mode::kActiveLeadThrough);
+  return x100;
+}
+
 }  // namespace
 
 int main() {
@@ -317,6 +348,7 @@ int main() {
   print_cost("node_next_transmit", node_next_transmit_x100(report));
   print_cost("node_tick_with_state_frame", node_tick_x100(report, true));
   print_cost("node_tick_without_state_frame", node_tick_x100(report, false));
+  print_cost("node_host_cycle_fd_active", node_host_cycle_active_x100(report));
 
   // Field building blocks: the state frame's q signal (20 bits signed at bit 0).
   static uint8_t payload[8];
