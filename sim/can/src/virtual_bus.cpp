@@ -80,6 +80,7 @@ NodeId VirtualBus::attach(std::string name, NodeSettings settings) {
   node.tx_capacity = tx_cap;
   node.filters = std::move(settings.rx_filters);
   node.receive_own = settings.receive_own_frames;
+  node.fifo = settings.tx_order == TxOrder::fifo;
   node.tx.reserve(tx_cap);
   node.scheduled.reserve(tx_cap);
   node.rx.resize(rx_cap);
@@ -185,6 +186,15 @@ SendStatus VirtualBus::send_at(NodeId node, const CanFrame& frame, uint64_t t_ns
 }
 
 void VirtualBus::insert_tx(Node& n, const TxEntry& entry) {
+  if (n.fifo) {
+    // Oldest at the back. Frames arrive in time order with rising seq, so the newest goes to
+    // the front, except a send() made after a send_at() that became due at the same time.
+    const auto pos = std::upper_bound(n.tx.begin(), n.tx.end(), entry, [](const TxEntry& a, const TxEntry& b) {
+      return a.enqueue_ns != b.enqueue_ns ? a.enqueue_ns > b.enqueue_ns : a.seq > b.seq;
+    });
+    n.tx.insert(pos, entry);
+    return;
+  }
   const auto pos = std::upper_bound(n.tx.begin(), n.tx.end(), entry, [](const TxEntry& a, const TxEntry& b) {
     return tx_before(a, b);
   });
@@ -330,6 +340,7 @@ void VirtualBus::start_transmission(uint64_t start_ns) {
   const TxEntry& entry = sender.tx.back();
   InFlight& flight = in_flight_.emplace();
   flight.sender = static_cast<NodeId>(winner);
+  flight.seq = entry.seq;
   flight.start_ns = start_ns;
   flight.error_passive = error_state(flight.sender) == ErrorState::error_passive;
   apply_fault_rules(entry, flight);
@@ -423,11 +434,12 @@ void VirtualBus::complete_transmission() {
     event.start_ns = flight.start_ns;
     event.time_ns = flight.error_ns;
     event.error_passive = flight.error_passive;
-    if (flight.aborted || sender.tx.empty()) {
+    const auto on_bus = std::find_if(sender.tx.begin(), sender.tx.end(), [&](const TxEntry& e) { return e.seq == flight.seq; });
+    if (flight.aborted || on_bus == sender.tx.end()) {
       emit(event);
       return;
     }
-    const TxEntry& entry = sender.tx.back();
+    const TxEntry& entry = *on_bus;
     event.frame = &entry.frame;
     ++id_stats_[id_key(entry.frame)].error_frames;
     ++sender.stats.tx_errors;
@@ -441,8 +453,11 @@ void VirtualBus::complete_transmission() {
     return;  // the frame stays at the head of the queue: retransmission
   }
 
-  TxEntry entry = sender.tx.back();
-  sender.tx.pop_back();
+  // The frame that was on the bus, wherever frames queued since have put it in the queue.
+  const auto on_bus = std::find_if(sender.tx.begin(), sender.tx.end(), [&](const TxEntry& e) { return e.seq == flight.seq; });
+  if (on_bus == sender.tx.end()) throw std::logic_error("virtual bus: transmitted frame missing from its queue");
+  TxEntry entry = *on_bus;
+  sender.tx.erase(on_bus);
   const uint64_t queueing_ns = flight.start_ns - entry.enqueue_ns;
   ++stats_.frames;
   stats_.total_queueing_delay_ns += queueing_ns;

@@ -278,6 +278,67 @@ TEST(SimCanArbitration, FrameQueuedWhileBusIsBusyWaitsAndHighPriorityOvertakes) 
   EXPECT_EQ(bus.node_statistics(b).max_queueing_delay_ns, starts[2] - 10'000);
 }
 
+TEST(SimCanArbitration, FifoNodeOffersItsOldestFramePriorityNodeItsHighest) {
+  const auto order = [](TxOrder mode) {
+    VirtualBus bus;
+    NodeSettings ns;
+    ns.tx_order = mode;
+    ns.tx_queue_capacity = 3;  // board/stm32g474's Tx FIFO depth
+    const NodeId joint = bus.attach("joint", ns);
+    const NodeId other = bus.attach("other");
+    std::vector<uint32_t> ids;
+    bus.add_observer([&](const BusEvent& e) { ids.push_back(e.frame->id); });
+    EXPECT_EQ(bus.send(joint, classic(0x300, {1})), SendStatus::queued);
+    EXPECT_EQ(bus.send(joint, classic(0x100, {2})), SendStatus::queued);
+    EXPECT_EQ(bus.send_at(joint, classic(0x050, {3}), 1), SendStatus::queued);
+    EXPECT_EQ(bus.send(joint, classic(0x040, {4})), SendStatus::queue_full);
+    EXPECT_EQ(bus.send(other, classic(0x200, {5})), SendStatus::queued);
+    bus.advance_to(2'000'000);
+    return ids;
+  };
+  // Priority mode: 0x100 first; then 0x050 (due at 1 ns, while 0x100 is on the bus) beats 0x200.
+  EXPECT_EQ(order(TxOrder::priority), (std::vector<uint32_t>{0x100, 0x050, 0x200, 0x300}));
+  // FIFO: the joint offers 0x300 first, loses to 0x200, and its 0x100 and 0x050 wait behind it.
+  EXPECT_EQ(order(TxOrder::fifo), (std::vector<uint32_t>{0x200, 0x300, 0x100, 0x050}));
+}
+
+TEST(SimCanArbitration, HigherPriorityFrameQueuedDuringOwnTransmissionDoesNotReplaceIt) {
+  // The frame on the bus is the one delivered and removed from the queue, even though a frame
+  // queued meanwhile by the same node now heads its queue (also with a retransmission).
+  for (bool corrupt_first : {false, true}) {
+    VirtualBus bus;
+    const NodeId a = bus.attach("a");
+    const NodeId b = bus.attach("b");
+    if (corrupt_first) {
+      FaultRule r;
+      r.action = FaultAction::corrupt;
+      r.nth = 1;
+      bus.add_fault_rule(r);
+    }
+    const CanFrame low = classic(0x300, {0xAA, 0xBB, 0xCC});
+    ASSERT_EQ(bus.send(a, low), SendStatus::queued);
+    bus.advance_to(10'000);  // 0x300 is on the bus
+    ASSERT_EQ(bus.send(a, classic(0x100, {0x11})), SendStatus::queued);
+    bus.advance_to(2'000'000);
+    std::vector<RxFrame> got;
+    RxFrame rx;
+    while (bus.receive(b, rx)) got.push_back(rx);
+    ASSERT_EQ(got.size(), 2u);
+    if (corrupt_first) {
+      // The error frame ends the 0x300 attempt; the higher-priority 0x100 then wins.
+      EXPECT_EQ(got[0].frame.id, 0x100u);
+      EXPECT_EQ(got[1].frame.id, 0x300u);
+    } else {
+      EXPECT_EQ(got[0].frame.id, 0x300u);
+      EXPECT_EQ(got[0].frame.data[2], 0xCC);
+      EXPECT_EQ(got[0].bus_end_ns, bus.frame_time_ns(low) - 3'000);
+      EXPECT_EQ(got[1].frame.id, 0x100u);
+      EXPECT_EQ(got[1].frame.length, 1);
+    }
+    EXPECT_EQ(bus.tx_pending(a), 0u);
+  }
+}
+
 TEST(SimCanArbitration, SameIdentifierFromTwoNodesIsCountedAsTie) {
   VirtualBus bus;
   const NodeId a = bus.attach("a");

@@ -79,7 +79,14 @@ struct RxFilter {
   std::optional<bool> extended;
 };
 
+// Which queued frame a node offers to arbitration: the highest-priority one (controller TX
+// buffers in priority mode, e.g. FDCAN TFQM = 1) or the oldest (a TX FIFO, FDCAN TFQM = 0,
+// as board/stm32g474 configures it: a low-priority frame queued first blocks the node's later
+// high-priority frames).
+enum class TxOrder : uint8_t { priority, fifo };
+
 struct NodeSettings {
+  TxOrder tx_order = TxOrder::priority;
   std::optional<uint64_t> rx_latency_ns;          // end of frame to the node's receive queue
   std::optional<std::size_t> tx_queue_capacity;   // frames waiting to be sent
   std::optional<std::size_t> rx_queue_capacity;   // frames received and not yet read
@@ -266,7 +273,8 @@ class VirtualBus {
     std::vector<RxFilter> filters;
     bool receive_own = false;
     std::size_t tx_capacity = 0;
-    std::vector<TxEntry> tx;  // sorted, highest priority at the back
+    bool fifo = false;        // TxOrder::fifo
+    std::vector<TxEntry> tx;  // sorted, the frame the node offers next at the back
     std::vector<TxEntry> scheduled;  // send_at frames not yet due, latest first
     std::vector<RxFrame> rx;  // ring buffer
     std::size_t rx_head = 0;
@@ -281,6 +289,7 @@ class VirtualBus {
   };
   struct InFlight {
     NodeId sender = 0;
+    uint64_t seq = 0;         // of the TxEntry on the bus: the sender's queue may change meanwhile
     uint64_t start_ns = 0;
     uint64_t end_ns = 0;      // bus free again (after the intermission)
     uint64_t eof_ns = 0;      // last bit of end of frame (good frame)
