@@ -4,7 +4,7 @@
 # a busybox initramfs, and a vcan0 interface (MTU 72: CAN FD) brought up before the script runs.
 #
 #   run-in-vm.sh --work DIR --script FILE [--bin PROGRAM]... [--file SRC=DEST]... [--out DIR]
-#                [--timeout SECONDS] [--memory MIB]
+#                [--timeout SECONDS] [--memory MIB] [--smp CPUS]
 #
 #   --work     cache and scratch folder (the kernel package is downloaded there once)
 #   --script   shell script run in the VM as /test/script.sh (busybox sh); its exit status is
@@ -12,13 +12,17 @@
 #   --bin      a host program to put in the VM's PATH, with the shared libraries ldd lists
 #   --file     a file copied into the VM at DEST
 #   --out      folder that receives what the script wrote to /out inside the VM
+#   --smp      virtual processors (default 1; QEMU's multi-threaded TCG runs them in parallel)
+#
+# Programs are copied without their debug information (strip --strip-debug): a RelWithDebInfo
+# build's programs are tens of MB each, and the guest kernel unpacks the initramfs in emulation.
 #
 # Exit status: the script's; 77 when the VM cannot be made here (no qemu-system-x86_64, no
 # kernel package to be had), with the reason on stderr, so ctest reports the test as skipped,
 # never as passed; 125 when the VM booted but the script's end was never seen.
 set -euo pipefail
 
-work="" script="" out="" timeout_s=300 memory_mib=512
+work="" script="" out="" timeout_s=300 memory_mib=512 smp=1
 bins=() files=()
 while [[ $# -gt 0 ]]; do
   case "$1" in
@@ -29,6 +33,7 @@ while [[ $# -gt 0 ]]; do
     --out) out=$2; shift 2 ;;
     --timeout) timeout_s=$2; shift 2 ;;
     --memory) memory_mib=$2; shift 2 ;;
+    --smp) smp=$2; shift 2 ;;
     *) echo "run-in-vm: unknown option $1" >&2; exit 2 ;;
   esac
 done
@@ -73,6 +78,7 @@ copy_with_libs() {  # copy_with_libs PROGRAM [DEST]: a program and every library
   local dest=${2:-$root/usr/bin/$(basename "$prog")}
   rm -f "$dest"
   cp -L "$prog" "$dest"
+  if command -v strip >/dev/null; then strip --strip-debug "$dest" 2>/dev/null || true; fi
   # A static program has no libraries (ldd then fails: not an error here).
   local libs
   libs=$(ldd "$prog" 2>/dev/null | grep -oE '/[^ ]+' || true)
@@ -140,7 +146,7 @@ chmod +x "$root/init"
 # ---- boot ------------------------------------------------------------------------------------
 console="$work/console.$$.raw"
 set +e
-timeout "$timeout_s" qemu-system-x86_64 -m "$memory_mib" -nographic -no-reboot -monitor none \
+timeout "$timeout_s" qemu-system-x86_64 -m "$memory_mib" -smp "$smp" -nographic -no-reboot -monitor none \
   -kernel "$vmlinuz" -initrd "$work/initrd.$$.gz" \
   -append "console=ttyS0 quiet loglevel=1 panic=-1" > "$console" 2>&1
 qemu_rc=$?

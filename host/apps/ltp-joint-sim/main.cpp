@@ -4,19 +4,25 @@
 //
 //   ltp-joint-sim --robot FILE --plant FILE --interface IF [--classic] [--initial Q1,..,Qn]
 //                 [--hand-delay S] [--silence JOINT:FROM_S:UNTIL_S] [--duration S]
-//                 [--tick-rate HZ]
+//                 [--silence-on-signal JOINT:SECONDS] [--tick-rate HZ] [--watchdog-ms MS]
+//   ltp-joint-sim --robot FILE --plant FILE --bench SECONDS     (speed without a bus)
 //
-// Time: the arm's time follows CLOCK_MONOTONIC from the start. Every 250 us (a board tick at
-// 4 kHz) the process hands the frames received since the last pass to every joint, advances the
-// arm to the present, and sends the frames the joints queued. If the simulation cannot keep up
-// with the clock (a slow machine), it runs as fast as it can and reports the largest lag.
+// Time: every 250 us of CLOCK_MONOTONIC the process hands the frames received since the last
+// pass to every joint, advances the arm by 250 us and sends the frames the joints queued. A pass
+// that comes late is not made up (see the loop): on a slow or loaded machine the arm's time
+// slips behind the wall clock, by at most the reported lag, and the hand's script with it.
 //
 // The operator's hand is the plant config's `hand:`; --hand-delay shifts its script later (so
 // a test can start the daemon first). --silence makes one joint stop sending in a time window
-// (a joint that stops answering, then comes back).
+// (a joint that stops answering, then comes back); --silence-on-signal does the same for
+// SECONDS from the moment the process gets SIGUSR1 (a test's trigger). SIGUSR2 prints the
+// plant's true joint positions now, "q_rad t_s q1 ... qn" on stdout (the test's independent
+// check of where the arm really is). Board tick rate: the robot config's board_tick_s unless
+// --tick-rate is given.
 //
 // Exit: 0 after --duration or SIGTERM/SIGINT, printing the final true joint positions as
 // "final_q_rad q1 ... qn"; 1 when it cannot start (the message says why); 2 bad usage.
+#include <algorithm>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -39,7 +45,11 @@
 namespace {
 
 volatile std::sig_atomic_t g_stop = 0;
+volatile std::sig_atomic_t g_silence_requested = 0;
+volatile std::sig_atomic_t g_print_requested = 0;
 void on_signal(int) { g_stop = 1; }
+void on_usr1(int) { g_silence_requested = 1; }
+void on_usr2(int) { g_print_requested = 1; }
 
 int64_t now_ns() {
   timespec ts{};
@@ -87,8 +97,11 @@ struct Silence {
 int main(int argc, char** argv) {
   std::string robot_path, plant_path, interface, initial;
   bool classic = false;
-  double hand_delay_s = 0, duration_s = 0, tick_rate_hz = 4000;
+  double hand_delay_s = 0, duration_s = 0, tick_rate_hz = 0;
   std::vector<Silence> silences;
+  Silence on_signal_silence;  // joint -1: none; until_s - from_s: its length
+  double bench_s = 0;
+  double watchdog_ms = 0;  // 0: the boards' default
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&]() -> std::string {
@@ -107,14 +120,28 @@ int main(int argc, char** argv) {
       const auto v = split_numbers(value(), ':', "--silence");
       if (v.size() != 3 || v[0] < 1 || v[2] <= v[1]) bad_usage("--silence wants JOINT:FROM_S:UNTIL_S (joint from 1)");
       silences.push_back({static_cast<int>(v[0]) - 1, v[1], v[2]});
+    } else if (a == "--silence-on-signal") {
+      const auto v = split_numbers(value(), ':', "--silence-on-signal");
+      if (v.size() != 2 || v[0] < 1 || v[1] <= 0) bad_usage("--silence-on-signal wants JOINT:SECONDS (joint from 1)");
+      on_signal_silence = {static_cast<int>(v[0]) - 1, 0, v[1]};
+    } else if (a == "--watchdog-ms") {
+      watchdog_ms = to_number(value(), "--watchdog-ms");
+      if (watchdog_ms < 1 || watchdog_ms > 10000) bad_usage("--watchdog-ms wants 1..10000");
+    } else if (a == "--bench") {
+      bench_s = to_number(value(), "--bench");
+      if (bench_s <= 0) bad_usage("--bench wants seconds > 0");
     } else if (a == "--help" || a == "-h") {
       bad_usage("help");
     } else {
       bad_usage("unknown option '" + a + "'");
     }
   }
-  if (robot_path.empty() || plant_path.empty() || interface.empty()) bad_usage("--robot, --plant and --interface are required");
-  if (hand_delay_s < 0 || duration_s < 0 || tick_rate_hz < 100 || tick_rate_hz > 40000) bad_usage("a time or rate is out of range");
+  if (robot_path.empty() || plant_path.empty() || (interface.empty() && bench_s == 0)) {
+    bad_usage("--robot, --plant and --interface are required");
+  }
+  if (hand_delay_s < 0 || duration_s < 0 || (tick_rate_hz != 0 && (tick_rate_hz < 100 || tick_rate_hz > 40000))) {
+    bad_usage("a time or rate is out of range");
+  }
 
   try {
     const ltp::host::LoadedRobot robot = ltp::host::load_robot(robot_path);
@@ -135,11 +162,31 @@ int main(int argc, char** argv) {
     for (const auto& s : silences) {
       if (s.joint >= robot.model.actuated_joints()) bad_usage("--silence: no joint " + std::to_string(s.joint + 1));
     }
+    if (on_signal_silence.joint >= robot.model.actuated_joints()) bad_usage("--silence-on-signal: no such joint");
+    if (tick_rate_hz == 0) tick_rate_hz = 1.0 / robot.model.board_tick_s;
     ltp::sim::SimulatedArmSettings settings;
     settings.profile = classic ? ltp::protocol::Profile::classic : ltp::protocol::Profile::fd;
     settings.board.tick_rate_hz = static_cast<uint32_t>(tick_rate_hz);
+    if (watchdog_ms > 0) {
+      // The boards' own parameter blocks with a longer host watchdog (a slow emulated machine
+      // where the host's cycles arrive late): taken from a first arm, then given to the real one.
+      const ltp::sim::SimulatedArm defaults(robot.model, plant, q0, settings);
+      for (std::size_t j = 0; j < defaults.joint_count(); ++j) {
+        ltp::joint::JointParameters p = defaults.board_parameters_of(j);
+        p.watchdog_timeout_us = static_cast<uint32_t>(watchdog_ms * 1000.0);
+        settings.board_overrides.push_back(p);
+      }
+    }
     ltp::sim::SimulatedArm arm(robot.model, plant, q0, settings);
 
+    if (bench_s > 0) {
+      // No bus: how fast the arm runs here (the joints get no host data: they stay off).
+      const int64_t b0 = now_ns();
+      arm.advance_to(static_cast<uint64_t>(bench_s * 1e9));
+      const double wall = static_cast<double>(now_ns() - b0) * 1e-9;
+      std::printf("bench: %.3f s of arm time in %.3f s: %.2fx real time\n", bench_s, wall, bench_s / wall);
+      return 0;
+    }
     ltp::can::PortOptions po;
     po.fd = !classic;
     ltp::can::SocketCanPort port(interface, po);
@@ -155,6 +202,8 @@ int main(int argc, char** argv) {
 
     std::signal(SIGTERM, on_signal);
     std::signal(SIGINT, on_signal);
+    std::signal(SIGUSR1, on_usr1);
+    std::signal(SIGUSR2, on_usr2);
     std::fprintf(stderr, "ltp-joint-sim: %s, %d joints on %s (%s), boards at %.0f Hz, plant step %.0f us\n",
                  robot.model.name.c_str(), robot.model.actuated_joints(), interface.c_str(), classic ? "classic" : "fd",
                  tick_rate_hz, plant.step_s * 1e6);
@@ -174,9 +223,27 @@ int main(int argc, char** argv) {
         arm.deliver(frame);
         ++rx;
       }
-      const auto target = static_cast<uint64_t>(wall);
-      if (target > arm.now_ns()) arm.advance_to(target);
+      // One pass of arm time per pass of the wall clock, never more: a pass that comes late
+      // (the process was not scheduled) is not made up by running the arm faster, because the
+      // joints would then see the host's frames arrive at a fraction of their rate and their
+      // watchdogs would trip. The arm's time slips behind the wall clock instead (reported).
+      arm.advance_to(arm.now_ns() + static_cast<uint64_t>(pass_ns));
       const double t_s = static_cast<double>(arm.now_ns()) * 1e-9;
+      if (g_silence_requested && on_signal_silence.joint >= 0) {
+        g_silence_requested = 0;
+        silences.push_back({on_signal_silence.joint, t_s, t_s + on_signal_silence.until_s});
+        std::fprintf(stderr, "ltp-joint-sim: joint %d silent from %.3f s for %.3f s\n", on_signal_silence.joint + 1, t_s,
+                     on_signal_silence.until_s);
+        std::fflush(stderr);
+      }
+      if (g_print_requested) {
+        g_print_requested = 0;
+        std::printf("q_rad %.4f", t_s);
+        const Eigen::VectorXd& qt = arm.plant().position();
+        for (int j = robot.model.base_coordinates; j < n; ++j) std::printf(" %.6f", qt[j]);
+        std::printf("\n");
+        std::fflush(stdout);
+      }
       while (arm.next_transmit(out)) {
         bool quiet = false;
         for (const auto& s : silences) quiet = quiet || (out.joint == s.joint && t_s >= s.from_s && t_s < s.until_s);
@@ -187,8 +254,7 @@ int main(int argc, char** argv) {
         if (port.send(out.frame)) ++tx;
         else ++tx_full;
       }
-      const int64_t after = now_ns() - start;
-      max_lag_ns = std::max<int64_t>(max_lag_ns, after - static_cast<int64_t>(arm.now_ns()) - pass_ns);
+      max_lag_ns = std::max<int64_t>(max_lag_ns, wall - static_cast<int64_t>(arm.now_ns()));
       next += pass_ns;
       if (next < now_ns()) next = now_ns();  // behind: run on at once, do not bank the time
       sleep_until_ns(next);

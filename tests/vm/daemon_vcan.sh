@@ -1,0 +1,181 @@
+# Runs inside the CAN VM (tools/can-vm/run-in-vm.sh; busybox sh): ltp-joint-sim (the simulated
+# 7-joint arm with the firmware on every joint) and ltpd on vcan0, candump -L logging the bus as
+# an independent observer. Steps, each checked:
+#   1. ltpd comes up; `ltp mode active` is confirmed by every joint;
+#   2. teach: the simulated hand pushes the flange for 2 s and lets go; the recording is saved;
+#   3. `ltp replay` is refused (the arm is far from the taught start); `--approach` replays, and
+#      the plant's true joint positions end within TOL_RAD of the taught end point;
+#   4. a joint stops answering: safe stop, reported; it comes back: still stopped, modes refused,
+#      until `ltp rearm`;
+#   5. kill -9 of ltpd mid-recording: the client says it is not running, a new ltpd starts on the
+#      stale socket, the file opens and lost at most 100 ms;
+#   6. candump's log holds the expected identifiers at the expected rates.
+# Lines starting with FIGURE are the measured numbers.
+set -u
+TOL_RAD=0.01        # replay end point vs taught end point, every joint (plant truth)
+# The VM emulates the processor in software (no KVM here), about 100 times slower than the host
+# for this floating-point code: the host cycle runs at 100 Hz instead of the YuMi config's
+# 250 Hz, the boards at the config's 1 kHz with a 250 ms watchdog, ltpd declares a joint missing after 25
+# cycles (250 ms). The arm's time may slip behind the wall clock (ltp-joint-sim reports it);
+# the script waits on the arm's own time.
+RATE_HZ=100
+M=/test/models/yumi_arm/yumi_arm.yaml
+P=/test/daemon_plant.yaml
+S=/tmp/ltpd.sock
+D=/tmp/demos
+mkdir -p $D
+fail() { echo "FAIL: $*"; echo "fault reports and mode commands on the bus:"; grep -E ' vcan0 0[14]' /tmp/candump.log | head -n 20; [ -f /out/ltpd.err ] && tail -n 20 /out/ltpd.err; [ -f /out/jointsim.err ] && tail -n 5 /out/jointsim.err; exit 1; }
+now() { cut -d' ' -f1 /proc/uptime; }
+# ltpx STATUS ARGS...: runs ltp, requires the exit status, keeps the output in $OUT
+ltpx() {
+  want=$1; shift
+  OUT=$(ltp "$@" --socket $S 2>&1); got=$?
+  [ "$got" = "$want" ] || fail "ltp $* exited $got (wanted $want): $OUT"
+}
+wait_for() {  # wait_for SECONDS PATTERN: until `ltp status` matches
+  i=0
+  while [ $i -lt $(( $1 * 10 )) ]; do
+    if ltp status --socket $S 2>/dev/null | grep -q -- "$2"; then return 0; fi
+    sleep 0.1; i=$((i + 1))
+  done
+  fail "status never showed '$2' within $1 s: $(ltp status --socket $S 2>&1)"
+}
+arm_time_after() {  # yes when the simulated arm's time is past $1 seconds
+  kill -USR2 $SIM; sleep 0.1
+  grep '^q_rad' /out/jointsim.out | tail -n 1 | awk -v t=$1 '{print ($2 > t) ? "yes" : "no"}'
+}
+start_ltpd() {
+  ltpd --robot $M --interface vcan0 --socket $S --demos $D --rate $RATE_HZ --missing-after 25 --stats-every 10 \
+    2>> /out/ltpd.err &
+  LTPD=$!
+  i=0
+  until ltp status --socket $S > /dev/null 2>&1; do
+    i=$((i + 1)); [ $i -lt 100 ] || fail "ltpd did not come up"
+    sleep 0.1
+  done
+}
+
+T0=$(now)
+candump -L vcan0 > /tmp/candump.log &
+DUMP=$!
+# ltpd first, as a host that waits for its boards: the simulated arm has no brakes, and joints
+# that run without host data (mode off, zero current) let it fall.
+start_ltpd
+ltp-joint-sim --robot $M --plant $P --interface vcan0 --initial 0,-0.6,0,0.5,0,0.6,0 --hand-delay 5 --silence-on-signal 3:0.5 \
+  --watchdog-ms 250 \
+  > /out/jointsim.out 2> /out/jointsim.err &
+SIM=$!
+# ltpd held the arm in safe stop while the joints had not answered (never-seen joints count as
+# missing); once every joint answers the user re-arms, as with boards powered after the host.
+wait_for 20 "joint 7 node 7 ok"
+if ltp status --socket $S | grep -q "safe_stop yes"; then ltpx 0 rearm; echo "start-up: $OUT"; fi
+wait_for 10 "safe_stop no"
+
+# 1. active lead-through, confirmed by the joints
+ltpx 0 mode active
+wait_for 10 "confirmed yes"
+ltp status --socket $S | grep '^joint 1 '
+
+# 2. teach: the hand pushes from 5 s to 7 s after ltp-joint-sim started
+ltpx 0 teach start
+[ "$(arm_time_after 4.8)" = no ] || fail "teach started after the hand's push began (arm time > 4.8 s)"
+Q_BEFORE=$(ltp status --socket $S | awk '/^joint /{printf "%s ", $7}')
+# The arm's time may slip behind the wall clock on a loaded machine: wait for the arm's own
+# time (ltp-joint-sim prints it on SIGUSR2) to pass the push's end plus 3 s of settling.
+until [ "$(arm_time_after 10.0)" = yes ]; do sleep 0.2; done
+ltp status --socket $S | grep -E '^(mode|safe_stop|joint)'
+ltpx 0 teach stop; echo "$OUT"
+ltpx 0 save taught
+ltpx 0 list; echo "$OUT"
+Q_AFTER=$(ltp status --socket $S | awk '/^joint /{printf "%s ", $7}')
+MOVED=$(echo "$Q_BEFORE|$Q_AFTER" | awk -F'|' '{n=split($1,a," "); split($2,b," "); m=0; for(i=1;i<=n;i++){d=b[i]-a[i]; if(d<0)d=-d; if(d>m)m=d}; printf "%.4f", m}')
+echo "FIGURE taught_motion_max_joint_rad $MOVED"
+awk -v m=$MOVED 'BEGIN{exit !(m > 0.05)}' || fail "the hand moved no joint by more than 0.05 rad ($MOVED)"
+ltpx 0 export taught /out/taught.csv
+END_Q=$(tail -n 1 /out/taught.csv | awk -F, '{for(i=2;i<=8;i++) printf "%s ", $i}')
+echo "taught end point: $END_Q"
+
+# 3. replay: refused far from the start, then with the approach
+ltpx 1 replay taught
+echo "$OUT" | grep -q -- "--approach" || fail "the refusal does not mention --approach: $OUT"
+echo "refused as expected: $OUT"
+ltpx 0 replay taught --approach --speed 0.3; echo "$OUT"
+wait_for 90 "finished"
+sleep 1
+kill -USR2 $SIM; sleep 0.3
+TRUE_Q=$(grep '^q_rad' /out/jointsim.out | tail -n 1 | cut -d' ' -f3-)
+ERR=$(echo "$END_Q|$TRUE_Q" | awk -F'|' '{n=split($1,a," "); split($2,b," "); m=0; for(i=1;i<=n;i++){d=b[i]-a[i]; if(d<0)d=-d; if(d>m)m=d}; printf "%.5f", m}')
+echo "replay end (plant truth): $TRUE_Q"
+echo "FIGURE replay_end_error_max_joint_rad $ERR (tolerance $TOL_RAD)"
+awk -v e=$ERR -v t=$TOL_RAD 'BEGIN{exit !(e <= t)}' || fail "replay ended $ERR rad from the taught end point"
+
+# 4. a joint stops answering for 0.5 s
+ltpx 0 mode hold
+kill -USR1 $SIM
+wait_for 10 "safe_stop yes missing_joint 3"
+grep -q "joint 3 (CAN node 3) stopped answering" /out/ltpd.err || fail "ltpd did not report the missing joint"
+sleep 1
+wait_for 15 "joint 3 node 3 ok"
+ltp status --socket $S | grep -q "safe_stop yes" || fail "the arm left safe stop by itself"
+ltpx 1 mode active; echo "refused as expected: $OUT"
+ltpx 0 rearm
+wait_for 10 "safe_stop no"
+echo "safe stop on a missing joint, left only by rearm"
+
+# 5. kill -9 mid-recording
+ltpx 0 mode active
+wait_for 10 "mode active requested active confirmed yes"
+T_START=$(now)
+ltpx 0 teach start
+sleep 1.5
+kill -9 $LTPD
+T_KILL=$(now)
+wait $LTPD 2>/dev/null
+ltpx 3 status
+echo "after kill -9: $OUT"
+start_ltpd
+ltpx 0 list; echo "$OUT"
+ltpx 0 export unsaved /out/crash.csv
+ROWS=$(($(wc -l < /out/crash.csv) - 1))
+# The recording's own clock: the last sample's time since teach start (cycles the loaded VM
+# skipped are not samples, so the count alone would overstate the loss).
+LAST_T=$(tail -n 1 /out/crash.csv | cut -d, -f1)
+LOST=$(awk -v a=$T_START -v b=$T_KILL -v l=$LAST_T 'BEGIN{printf "%.3f", (b - a) - l}')
+echo "FIGURE kill9_recorded_samples $ROWS last_sample_s $LAST_T of at most $(awk -v a=$T_START -v b=$T_KILL 'BEGIN{print b-a}') s"
+echo "FIGURE kill9_lost_s_upper_bound $LOST"
+awk -v l=$LOST 'BEGIN{exit !(l <= 0.1)}' || fail "kill -9 lost $LOST s (> 0.1 s)"
+ltpx 0 save after-crash
+
+# 6. the bus, as candump saw it
+ltp status --socket $S | grep -E '^(cycles|latency_us|work_us|frames|bus)'
+ltpx 0 shutdown
+wait $LTPD
+kill $SIM; wait $SIM
+kill $DUMP
+tail -n 3 /out/ltpd.err
+cat /out/jointsim.err
+awk '
+  { ts = substr($1, 2, length($1) - 2); split($3, f, "#"); id = f[1]; fd = index($3, "##") > 0
+    if (!(id in n)) { first[id] = ts; n[id] = 0 }
+    n[id]++; last[id] = ts; if (fd) nfd[id]++ }
+  END {
+    for (id in n) printf "FIGURE candump id %s frames %d rate_hz %.1f fd %d\n", id, n[id], (n[id] > 1 ? (n[id] - 1) / (last[id] - first[id]) : 0), nfd[id]
+  }' /tmp/candump.log | sort > /out/rates.txt
+head -n 300 /tmp/candump.log > /out/candump-head.log  # the whole log is too big for the serial console
+cat /out/rates.txt
+rate() { awk -v id=$1 '$4 == id {print $8}' /out/rates.txt; }
+SYNC=$(rate 080)
+[ -n "$SYNC" ] || fail "no Sync frames (0x080) on the bus"
+awk -v r=$SYNC -v w=$RATE_HZ 'BEGIN{exit !(r > 0.95 * w && r < 1.05 * w)}' || fail "Sync at $SYNC Hz, not $RATE_HZ"
+for id in 100 101 201 202 203 204 205 206 207; do
+  R=$(rate $id)
+  [ -n "$R" ] || fail "no frames with id $id"
+  awk -v r=$R -v s=$SYNC 'BEGIN{exit !(r > 0.9 * s && r < 1.1 * s)}' || fail "id $id at $R Hz, Sync at $SYNC Hz"
+done
+grep -q ' 040' /out/rates.txt || fail "no mode commands (0x040) seen"
+UNEXPECTED=$(awk '$4 !~ /^(000|01[0-9A-F]|040|080|10[0-2]|20[1-7])$/ {print $4}' /out/rates.txt)
+[ -z "$UNEXPECTED" ] || fail "unexpected identifiers on the bus: $UNEXPECTED"
+NONFD=$(awk '$4 ~ /^(080|10[0-2]|20[1-7])$/ && $10 != $6 {print $4}' /out/rates.txt)
+[ -z "$NONFD" ] || fail "classic frames where FD was expected: $NONFD"
+echo "FIGURE vm_script_s $(awk -v a=$T0 -v b=$(now) 'BEGIN{printf "%.1f", b-a}')"
+echo "daemon on vcan0: teach, save, replay, safe stop, kill -9 and the bus all as expected"
