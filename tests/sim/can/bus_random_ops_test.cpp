@@ -5,12 +5,29 @@
 
 #include <cstdint>
 #include <numeric>
+#include <set>
 #include <vector>
 
 #include "ltp/sim/can/virtual_bus.hpp"
 
 namespace ltp::sim::can {
 namespace {
+
+// FNV-1a over a frame's fields: what a receiver got must be something its sender sent.
+uint64_t frame_digest(const CanFrame& f) {
+  uint64_t h = 1469598103934665603ull;
+  const auto mix = [&](uint64_t v) {
+    h ^= v;
+    h *= 1099511628211ull;
+  };
+  mix(f.id);
+  mix(f.extended);
+  mix(f.fd);
+  mix(f.bit_rate_switch);
+  mix(f.length);
+  for (uint8_t i = 0; i < f.length; ++i) mix(f.data[i]);
+  return h;
+}
 
 struct Rng {
   uint64_t s;
@@ -58,6 +75,7 @@ void run_random(uint64_t seed, bool fd_bus) {
     bus.attach("n" + std::to_string(i), ns);
   }
   std::vector<uint64_t> last_rx_time(node_count, 0);
+  std::vector<std::multiset<uint64_t>> queued(node_count);  // queued frames per sender, by digest
   // A frame is counted whole when it completes, so the busy time of a window may exceed the
   // window by at most one longest frame (one that began before a statistics reset).
   BusSettings worst_settings = s;
@@ -79,11 +97,14 @@ void run_random(uint64_t seed, bool fd_bus) {
         if (!protocol::is_well_formed(f)) {
           EXPECT_EQ(st, SendStatus::malformed_frame);
         }
+        if (st == SendStatus::queued) queued[n].insert(frame_digest(f));
         break;
       }
-      case 3:
-        bus.send_at(n, random_frame(r, fd_bus), bus.now_ns() + r.below(500'000));
+      case 3: {
+        const CanFrame f = random_frame(r, fd_bus);
+        if (bus.send_at(n, f, bus.now_ns() + r.below(500'000)) == SendStatus::queued) queued[n].insert(frame_digest(f));
         break;
+      }
       case 4:
       case 5:
         bus.advance_to(bus.now_ns() + r.below(300'000));
@@ -95,6 +116,8 @@ void run_random(uint64_t seed, bool fd_bus) {
           EXPECT_LE(rx.time_ns, bus.now_ns());
           EXPECT_LE(rx.bus_end_ns, rx.time_ns);
           EXPECT_TRUE(protocol::is_well_formed(rx.frame));
+          ASSERT_LT(rx.sender, node_count);
+          EXPECT_GT(queued[rx.sender].count(frame_digest(rx.frame)), 0u) << "a frame its sender never queued";
           last_rx_time[n] = rx.time_ns;
         }
         break;
