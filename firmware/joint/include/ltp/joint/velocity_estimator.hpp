@@ -50,7 +50,17 @@ class VelocityEstimator {
  private:
   static constexpr int64_t kMaxVelocityQ40PerTick = int64_t{1} << 46;
   static constexpr int64_t kMaxPositionQ40 = int64_t{1} << 48;  // 256 rad
-  static constexpr int64_t clamp64(int64_t v, int64_t bound) { return v > bound ? bound : (v < -bound ? -bound : v); }
+  static_assert((kMaxVelocityQ40PerTick >> 32) << 32 == kMaxVelocityQ40PerTick && (kMaxPositionQ40 >> 32) << 32 == kMaxPositionQ40,
+                "clamp64's fast path needs bounds that are multiples of 2^32");
+  // bound is a power of two 2^b with b >= 32. Fast path on the high word alone (one add and one
+  // compare on a 32-bit core instead of two 64-bit comparisons): high word in [-2^(b-32),
+  // 2^(b-32)) means v in [-bound, bound), which the clamp leaves unchanged.
+  static constexpr int64_t clamp64(int64_t v, int64_t bound) {
+    const auto high_bound = static_cast<uint32_t>(bound >> 32);
+    const auto high = static_cast<uint32_t>(static_cast<uint64_t>(v) >> 32);
+    if (high + high_bound < 2 * high_bound) [[likely]] return v;
+    return v > bound ? bound : (v < -bound ? -bound : v);
+  }
 
   int64_t position_q40_ = 0;
   int64_t velocity_q40_per_tick_ = 0;
