@@ -28,17 +28,19 @@ inline FrictionEstimate two_sigmoid_friction(const JointParameters& p, const Der
   const Q16 a_v = fx::mul<16>(p.sigmoid_slope_s_rad, velocity);
   const Q30 upper = fx::sigmoid(fx::add(a_v, k.sigmoid_slope_width));
   const Q30 lower = fx::sigmoid(fx::sub(a_v, k.sigmoid_slope_width));
-  // Sum and difference of two values in [0, 1] (Q30), exact.
-  const int64_t sum_q30 = int64_t{upper.raw()} + lower.raw();   // = 2 mid
-  const int64_t gap_q30 = int64_t{upper.raw()} - lower.raw();   // = 2 half gap, >= 0
+  // Sum and difference of the two values in [0, 1] (Q30), exact:
+  // delta * (upper + lower) as two 32x32 products (two SMULLs on the M4 instead of one 64x64
+  // multiply): the sum of two Q30 values in [0, 1] may need 32 bits unsigned, their gap does not.
+  const int32_t gap_q30 = upper.raw() - lower.raw();  // = 2 half gap, in [0, 2^30]
   // mean = tau_C,min + delta * mid + c v, summed in Q44 (delta * sum is Q46 of 2 mid delta:
   // a floor shift by 3 makes it Q44 of mid delta, error below 2^-44). validate()'s ranges keep every
   // term below 2^62 in magnitude (c <= 100, |v| < 2^11): no overflow.
-  const int64_t delta = k.sigmoid_delta_nm.raw();
-  const int64_t mean_q44 = int64_t{p.sigmoid_coulomb_min_nm.raw()} * (int64_t{1} << 28) + ((delta * sum_q30) >> 3) +
+  const int32_t delta = k.sigmoid_delta_nm.raw();
+  const int64_t delta_sum_q46 = fx::mul_wide(delta, upper.raw()) + fx::mul_wide(delta, lower.raw());  // delta * 2 mid
+  const int64_t mean_q44 = int64_t{p.sigmoid_coulomb_min_nm.raw()} * (int64_t{1} << 28) + (delta_sum_q46 >> 3) +
                            fx::mul_wide(p.sigmoid_viscous_nms_rad.raw(), velocity.raw());
   const int32_t mean = fx::saturate_i32((mean_q44 + (int64_t{1} << 27)) >> 28);
-  const auto uncertainty = static_cast<int32_t>((delta * gap_q30 + (int64_t{1} << 30)) >> 31);
+  const auto uncertainty = static_cast<int32_t>((fx::mul_wide(delta, gap_q30) + (int64_t{1} << 30)) >> 31);
   return {Q16::from_raw(mean), Q16::from_raw(uncertainty)};
 }
 
