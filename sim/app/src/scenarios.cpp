@@ -101,17 +101,23 @@ SimConfig load(const RunOptions& o, const char* default_config) {
   return c;
 }
 
+double cpu_s() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; }
+
 void finish(ScenarioResult& r, const RunOptions& o, const Csv& csv, const std::string& plot_title,
             const std::vector<std::string>& panels, Clock::time_point start, double simulated_s,
             const std::string& x = "t_s") {
   r.wall_s = std::chrono::duration<double>(Clock::now() - start).count();
+  const double cpu = cpu_s() - r.cpu_start_s;
   r.simulated_s = simulated_s;
   r.csv_path = o.out_dir / (r.name + ".csv");
   r.png_path = o.out_dir / (r.name + ".png");
   csv.write(r.csv_path);
   plot(o, r.csv_path, r.png_path, plot_title, panels, x);
   r.metrics.push_back({"simulated time", r.simulated_s, "s", ""});
-  r.metrics.push_back({"real-time factor", r.real_time_factor(), "x", "wall " + std::to_string(r.wall_s) + " s"});
+  r.metrics.push_back({"real-time factor (wall clock)", r.real_time_factor(), "x",
+                       "wall " + std::to_string(r.wall_s) + " s, logging and recording included"});
+  r.metrics.push_back({"real-time factor (CPU time)", cpu > 0.0 ? r.simulated_s / cpu : 0.0, "x",
+                       "CPU " + std::to_string(cpu) + " s; differs from wall when other jobs share the cores"});
   r.markdown_path = o.out_dir / (r.name + ".md");
   std::ofstream(r.markdown_path) << markdown_section(r);
 }
@@ -269,7 +275,7 @@ std::vector<std::string> guided_columns(int n, bool detail) {
 ScenarioResult run_demo(const RunOptions& o) {
   const auto start = Clock::now();
   SimConfig config = load(o, "demo.yaml");
-  ScenarioResult r{"demo", "Teach session: the operator guides the YuMi arm along a square (active lead-through)", {}, {}, {}, {}, {}, 0, 0};
+  ScenarioResult r{"demo", "Teach session: the operator guides the YuMi arm along a square (active lead-through)", {}, {}, {}, {}, {}, 0, 0, cpu_s()};
   const int n = config.robot.model.actuated_joints();
   Csv csv(guided_columns(n, false));
   GuidedOptions g;
@@ -304,7 +310,7 @@ ScenarioResult run_demo(const RunOptions& o) {
 
 ScenarioResult run_fig6(const RunOptions& o) {
   const auto start = Clock::now();
-  ScenarioResult r{"fig6", "Seed 000 Fig. 6: active vs passive lead-through, same hand path", {}, {}, {}, {}, {}, 0, 0};
+  ScenarioResult r{"fig6", "Seed 000 Fig. 6: active vs passive lead-through, same hand path", {}, {}, {}, {}, {}, 0, 0, cpu_s()};
   const double duration = o.duration_s.value_or(5.0);
   SimConfig config = load(o, "demo.yaml");
   const int n = config.robot.model.actuated_joints();
@@ -328,6 +334,14 @@ ScenarioResult run_fig6(const RunOptions& o) {
   r.metrics.push_back({"onset of motion after the hand starts, passive", 1e3 * (passive.onset_s - hand_starts_s), "ms", "grasp point 5 mm from its start"});
   r.metrics.push_back({"onset of motion after the hand starts, active", 1e3 * (active.onset_s - hand_starts_s), "ms", ""});
   r.metrics.push_back({"safe stops", (passive.safe_stop ? 1.0 : 0.0) + (active.safe_stop ? 1.0 : 0.0), "", ""});
+  if (rms(active.force_n) / rms(passive.force_n) > 0.7) {
+    r.notes.push_back(
+        "Disagrees with the paper (active about half of passive). Likely cause, not verified by a separate run: in"
+        " active mode the operator also drives the admittance's virtual damping Dtilde (2 Nm s/rad per joint,"
+        " host::AdmittanceSettings::defaults_for) and the PD tracks the admittance reference, not the hand, so the"
+        " friction the feedforward leaves (20 % of the model plus the unmodelled stiction) is replaced by the"
+        " virtual damper rather than removed; seed 000 tuned Dtilde on the robot and gives no value. Not tuned.");
+  }
   // One CSV with both runs' forces side by side for the plot.
   active_csv.write(o.out_dir / "fig6_active.csv");
   passive_csv.write(o.out_dir / "fig6_passive.csv");
@@ -344,7 +358,7 @@ ScenarioResult run_fig6(const RunOptions& o) {
 
 ScenarioResult run_fig5(const RunOptions& o) {
   const auto start = Clock::now();
-  ScenarioResult r{"fig5", "Seed 000 Fig. 5: the admittance controller's contribution during a guided motion", {}, {}, {}, {}, {}, 0, 0};
+  ScenarioResult r{"fig5", "Seed 000 Fig. 5: the admittance controller's contribution during a guided motion", {}, {}, {}, {}, {}, 0, 0, cpu_s()};
   SimConfig config = load(o, "demo.yaml");
   const int n = config.robot.model.actuated_joints();
   const int detail = 0;  // joint 1: the base rotation carries most of the square's x motion
@@ -376,7 +390,7 @@ ScenarioResult run_fig5(const RunOptions& o) {
 
 ScenarioResult run_wall(const RunOptions& o) {
   const auto start = Clock::now();
-  ScenarioResult r{"wall", "Stiff contact: active lead-through pressing on a table, Mtilde = M vs 0.3 M", {}, {}, {}, {}, {}, 0, 0};
+  ScenarioResult r{"wall", "Stiff contact: active lead-through pressing on a table, Mtilde = M vs 0.3 M", {}, {}, {}, {}, {}, 0, 0, cpu_s()};
   const double duration = o.duration_s.value_or(3.0);
   auto configure = [&](bool unsafe) {
     SimConfig c = load(o, "demo.yaml");
@@ -425,6 +439,15 @@ ScenarioResult run_wall(const RunOptions& o) {
   r.metrics.push_back({"wall force std in the last 1 s, Mtilde = 0.3 M", tail_std(unsafe.wall_force_n), "N", ""});
   r.metrics.push_back({"safe stop, Mtilde = M", safe.safe_stop ? 1.0 : 0.0, "", ""});
   r.metrics.push_back({"safe stop, Mtilde = 0.3 M", unsafe.safe_stop ? 1.0 : 0.0, "", ""});
+  if (tail_std(unsafe.wall_force_n) < 2.0 * tail_std(safe.wall_force_n) && !unsafe.safe_stop) {
+    r.notes.push_back(
+        "Mtilde = 0.3 M did not destabilise the contact here: this disagrees with the reason seed 000 gives for"
+        " keeping Mtilde above M/2. Likely cause, not verified: the loop from the contact through each board's"
+        " observer (bandwidth about 30 rad/s), the 1 kHz admittance and the boards' PD (30 rad/s) low-passes the"
+        " contact force enough that the lighter virtual inertia stays stable against 1e5 N/m; the paper's robot"
+        " closes a stiffer position loop. The test-only override (CoordinatorSettings::test_only_inertia_factor)"
+        " is the only way to get there. Not tuned.");
+  }
   Csv both({"t_s", "wall_force_alpha1_n", "wall_force_alpha03_n"});
   for (std::size_t k = 0; k < std::min(safe.wall_force_n.size(), unsafe.wall_force_n.size()); ++k) {
     both.row({static_cast<double>(k) * 1e-3, safe.wall_force_n[k], unsafe.wall_force_n[k]});
@@ -484,7 +507,7 @@ std::vector<TimedVector> push(std::vector<std::pair<double, double>> torque_nm_a
 
 ScenarioResult run_fig4(const RunOptions& o) {
   const auto start = Clock::now();
-  ScenarioResult r{"fig4", "Seed 000 Fig. 4: operator torque needed to start a wrist joint, without and with dither", {}, {}, {}, {}, {}, 0, 0};
+  ScenarioResult r{"fig4", "Seed 000 Fig. 4: operator torque needed to start a wrist joint, without and with dither", {}, {}, {}, {}, {}, 0, 0, cpu_s()};
   const SimConfig config = load(o, "wrist_bench_sim.yaml");
   const double duration = o.duration_s.value_or(6.0);
   // A slow ramp, 0.1 Nm/s, from zero: the torque at which the joint starts is read at onset.
@@ -499,6 +522,22 @@ ScenarioResult run_fig4(const RunOptions& o) {
   r.metrics.push_back({"operator torque to start, no dither", plain.onset_torque_nm, "Nm", ""});
   r.metrics.push_back({"operator torque to start, dither", dithered.onset_torque_nm, "Nm", "dither " + std::to_string(fraction) + " of the modelled Coulomb, 15 Hz"});
   r.metrics.push_back({"with / without dither", dithered.onset_torque_nm / plain.onset_torque_nm, "", "paper: about 0.5"});
+  {
+    const double ratio = dithered.onset_torque_nm / plain.onset_torque_nm;
+    const double coulomb_model_nm = config.robot.model.actuated(0).actuator.friction.coulomb_max_nm;
+    std::ostringstream n;
+    n << std::setprecision(3) << "Dither lowered the torque to start the wrist by " << plain.onset_torque_nm - dithered.onset_torque_nm
+      << " Nm (ratio " << ratio << "), " << (plain.onset_torque_nm - dithered.onset_torque_nm) / (fraction * coulomb_model_nm)
+      << " times the dither amplitude (" << fraction << " x " << coulomb_model_nm << " Nm modelled Coulomb).";
+    if (ratio > 0.65) {
+      n << " This is less than the paper's about half. Cause: the dither amplitude is a fraction of the modelled"
+           " sliding friction (0.04 Nm) while the joint sticks up to its breakaway Fs = 1.4 Fc = 0.28 Nm; a square"
+           " wave of that size can only bring the joint 0.04 Nm (plus the presliding it relaxes) closer to"
+           " breakaway. The paper does not give its friction numbers; a joint whose breakaway exceeds the model by"
+           " less, or a larger dither, would show more. Not tuned.";
+    }
+    r.notes.push_back(n.str());
+  }
   plain_csv.write(o.out_dir / "fig4_no_dither.csv");
   dither_csv.write(o.out_dir / "fig4_dither.csv");
   Csv both({"t_s", "tau_no_dither_nm", "qd_no_dither_rad_s", "tau_dither_nm", "qd_dither_rad_s"});
@@ -513,15 +552,23 @@ ScenarioResult run_fig4(const RunOptions& o) {
 
 ScenarioResult run_fig3(const RunOptions& o) {
   const auto start = Clock::now();
-  ScenarioResult r{"fig3", "Seed 000 Fig. 3: estimated vs true external torque on a wrist joint", {}, {}, {}, {}, {}, 0, 0};
+  ScenarioResult r{"fig3", "Seed 000 Fig. 3: estimated vs true external torque on a wrist joint", {}, {}, {}, {}, {}, 0, 0, cpu_s()};
   const SimConfig config = load(o, "wrist_bench_sim.yaml");
-  const double duration = o.duration_s.value_or(4.0);
-  // Below breakaway (0.2 Nm < Fs 0.28 Nm: the joint sticks), then above it (moves), a slow
-  // swing, release.
-  const auto profile = push({{0.0, 0.0}, {0.3, 0.0}, {0.8, 0.2}, {1.3, 0.2}, {1.4, 0.35}, {2.0, 0.35},
-                             {2.5, -0.35}, {3.0, -0.35}, {3.2, 0.0}});
+  const double duration = o.duration_s.value_or(4.5);
+  // The operator's hand (a 300 N/m spring-damper at 0.1 m from the axis) pushes sideways:
+  // first 5 mm (1.5 N, 0.15 Nm, below the 0.28 Nm breakaway: the joint sticks), then it leads
+  // the joint through 0.1 m at 0.1 m/s (about 1 rad/s), holds, and brings it back.
+  SimConfig path_config = config;
+  OperatorHandParameters& hand = *path_config.plant.hand;
+  hand.mode = OperatorHandParameters::Mode::path;
+  hand.stiffness_n_m = 300.0;
+  hand.damping_ns_m = 5.0;
+  hand.path_relative_to_start = true;
+  auto at = [](double t, double y) { return TimedVector{t, Eigen::Vector3d(0.0, y, 0.0)}; };
+  const std::vector<TimedVector> profile = {at(0.0, 0.0), at(0.3, 0.0), at(0.8, 0.005), at(1.3, 0.005),
+                                            at(2.3, 0.105), at(2.8, 0.105), at(3.8, 0.005), at(4.0, 0.0)};
   Csv csv({"t_s", "tau_true_nm", "tau_hat_nm", "qd_rad_s", "dither_nm"});
-  const BenchRun run = bench(config, o, profile, duration, config.settings.arm.board.dither_fraction, false, "fig3", &csv);
+  const BenchRun run = bench(path_config, o, profile, duration, config.settings.arm.board.dither_fraction, false, "fig3", &csv);
   std::vector<double> moving_err, stuck_hat, stuck_true;
   double detect_s = kNaN;
   double first_moving_s = kNaN;
@@ -539,7 +586,7 @@ ScenarioResult run_fig3(const RunOptions& o) {
       detect_s = run.t[k];
     }
   }
-  r.metrics.push_back({"true torque while sticking", stuck_true.empty() ? kNaN : stuck_true.back(), "Nm", "below breakaway 0.28 Nm"});
+  r.metrics.push_back({"true torque while sticking", stuck_true.empty() ? kNaN : stuck_true.back(), "Nm", "below breakaway 0.28 Nm; hand spring stretched 5 mm"});
   r.metrics.push_back({"estimate while sticking (mean |tau_hat|)", stuck_hat.empty() ? kNaN : rms(stuck_hat), "Nm", "paper: undetected (near 0)"});
   r.metrics.push_back({"estimate RMS error while moving", rms(moving_err), "Nm", ""});
   r.metrics.push_back({"detection latency (motion onset to within 20 %)", 1e3 * (detect_s - first_moving_s), "ms", ""});
@@ -560,7 +607,7 @@ double ScenarioResult::metric(const std::string& metric_name) const {
 const std::vector<Scenario>& scenarios() {
   static const std::vector<Scenario> all = {
       {"demo", "7-joint YuMi teach session: the hand guides the arm along a square in active lead-through, recorded", 9.0, run_demo},
-      {"fig3", "wrist joint: estimated vs true tau_ext (undetected while sticking, converging once moving)", 4.0, run_fig3},
+      {"fig3", "wrist joint: estimated vs true tau_ext (undetected while sticking, converging once moving)", 4.5, run_fig3},
       {"fig4", "wrist joint: operator torque to start it, without and with dither", 6.0, run_fig4},
       {"fig5", "the admittance controller's contribution during a guided motion", 5.0, run_fig5},
       {"fig6", "active vs passive lead-through on the same hand path: operator force, onset", 5.0, run_fig6},

@@ -36,8 +36,8 @@ TEST(SimScenarios, DitherLowersTheTorqueNeededToStartTheWrist) {
 }
 
 TEST(SimScenarios, TheEstimateIsNearZeroWhileStickingAndFollowsOnceMoving) {
-  const ScenarioResult r = find_scenario("fig3").run(options("fig3", 4.0));
-  EXPECT_NEAR(r.metric("true torque while sticking"), 0.2, 0.01);
+  const ScenarioResult r = find_scenario("fig3").run(options("fig3", 3.0));
+  EXPECT_NEAR(r.metric("true torque while sticking"), 0.15, 0.02);  // 300 N/m x 5 mm x 0.1 m
   EXPECT_LT(r.metric("estimate while sticking (mean |tau_hat|)"), 0.05);
   EXPECT_LT(r.metric("estimate RMS error while moving"), 0.25);
   EXPECT_LT(r.metric("detection latency (motion onset to within 20 %)"), 500.0);

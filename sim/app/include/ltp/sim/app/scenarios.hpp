@@ -34,6 +34,7 @@ struct ScenarioResult {
   std::filesystem::path csv_path, png_path, markdown_path;
   double simulated_s = 0.0;
   double wall_s = 0.0;
+  double cpu_start_s = 0.0;  // process CPU time when the run started
   double real_time_factor() const { return wall_s > 0.0 ? simulated_s / wall_s : 0.0; }
   // The metric called name; throws ScenarioError if there is none.
   double metric(const std::string& name) const;
