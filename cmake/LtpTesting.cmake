@@ -11,6 +11,9 @@ function(ltp_add_gtest name)
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 300)
   endif()
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
-    PROPERTIES LABELS "${ARG_LABELS}" TIMEOUT ${ARG_TIMEOUT})
+  # Labels go on the directory (ctest applies them to every test in it): gtest_discover_tests
+  # passes PROPERTIES through generated scripts that split a label list, so "sim;can" would
+  # arrive as the label "sim" alone. A directory's tests carry the union of its labels.
+  set_property(DIRECTORY APPEND PROPERTY LABELS ${ARG_LABELS})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${ARG_TIMEOUT})
 endfunction()
