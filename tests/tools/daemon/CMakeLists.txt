@@ -1,7 +1,7 @@
 # The daemon's parts (host/can, host/daemon) on the host, without CAN hardware. The parts that
 # need a real CAN stack run in the CAN VM: tests/vm/daemon_vcan.sh.
 ltp_add_gtest(daemon_test
-  SOURCES daemon_test.cpp control_socket_test.cpp cycle_clock_test.cpp socketcan_port_test.cpp
+  SOURCES daemon_test.cpp control_socket_test.cpp cycle_clock_test.cpp socketcan_port_test.cpp kill9_test.cpp
   LIBS ltp_daemon ltp_can
   LABELS "host;daemon"
   TIMEOUT 60)

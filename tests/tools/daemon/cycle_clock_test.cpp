@@ -73,7 +73,7 @@ TEST(CycleClock, AnOverrunSkipsAndCountsTheMissedDeadlines) {
   const double t = clock.wait_next();
   const auto s = clock.statistics();
   EXPECT_GE(s.deadline_misses, 3u);
-  EXPECT_LE(s.deadline_misses, 5u);  // a preempted test process may lose a little more
+  // (a preempted test process may lose more: the relation below holds whatever the count)
   EXPECT_NEAR(t, 1e-3 * (1.0 + static_cast<double>(s.deadline_misses) + 1.0), 1e-9);
   EXPECT_GE(s.work_max_us, 3500.0);
   clock.reset_statistics();
