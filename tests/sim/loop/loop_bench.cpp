@@ -1,7 +1,8 @@
 // The demo's simulation loop without logging: the YuMi arm, 7 joint nodes at 4 kHz, the plant
 // at 10 kHz, the coordinator at 1 kHz in active lead-through, the timed CAN FD bus, the
 // operator's hand on its path. One iteration = 0.5 s of simulated time; the counter
-// real_time_factor = simulated time / CPU time.
+// real_time_factor = simulated time / CPU time. Figures in docs/simulation.md were taken with
+// --benchmark_min_time=2.
 #include <string>
 
 #include <benchmark/benchmark.h>
@@ -32,7 +33,7 @@ void DemoLoop(benchmark::State& state) {
       benchmark::Counter(chunk_s, benchmark::Counter::kIsIterationInvariantRate);
   state.SetLabel(ideal ? "ideal hand-over" : "timed CAN FD bus");
 }
-BENCHMARK(DemoLoop)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(DemoLoop)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
