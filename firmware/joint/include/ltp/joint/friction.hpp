@@ -49,7 +49,10 @@ inline FrictionEstimate coulomb_viscous_friction(const JointParameters& p, const
   return {fx::add(coulomb, fx::mul<16>(p.viscous_nms_rad, velocity)), Q16::zero()};
 }
 
-inline FrictionEstimate friction_estimate(const JointParameters& p, const DerivedConstants& k, Q20 velocity) {
+// Always inlined into the tick (GCC otherwise keeps one out-of-line copy: a call, the estimate
+// returned through memory, about 10 instructions more per tick on the M4).
+[[gnu::always_inline]] inline FrictionEstimate friction_estimate(const JointParameters& p, const DerivedConstants& k,
+                                                                 Q20 velocity) {
   switch (p.friction_model) {
     case FrictionModel::kTwoSigmoid: return two_sigmoid_friction(p, k, velocity);
     case FrictionModel::kCoulombViscous: return coulomb_viscous_friction(p, k, velocity);
