@@ -55,18 +55,18 @@ constexpr Q30 sigmoid(Q16 x) {
   constexpr int32_t kOne = int32_t{1} << 30;
   constexpr int32_t kLimitRaw = int32_t{16} << 16;
   const int32_t raw = x.raw();
-  // |x| in int64: -INT32_MIN does not fit int32.
-  const int64_t magnitude = raw < 0 ? -int64_t{raw} : int64_t{raw};
+  // |x| in uint32 (modulo 2^32: -INT32_MIN is 2^31, beyond the table like every |x| >= 16).
+  const uint32_t m = raw < 0 ? 0u - static_cast<uint32_t>(raw) : static_cast<uint32_t>(raw);
   int32_t positive_half = kOne;
-  if (magnitude < kLimitRaw) {
-    const auto m = static_cast<uint32_t>(magnitude);
+  if (m < static_cast<uint32_t>(kLimitRaw)) {
     const uint32_t index = m >> detail::kSigmoidInterpBits;
-    const int64_t fraction = m & ((1u << detail::kSigmoidInterpBits) - 1u);
-    const int64_t y0 = detail::kSigmoidTable[index];
-    const int64_t y1 = detail::kSigmoidTable[index + 1];
+    const auto fraction = static_cast<int32_t>(m & ((1u << detail::kSigmoidInterpBits) - 1u));
+    const int32_t y0 = detail::kSigmoidTable[index];
+    // The table is increasing with steps below 2^30 / 64, so y1 - y0 fits int32 and the product
+    // (below 2^36) is one 32x32 multiply; the sum stays below 2^30.
+    const int32_t step = detail::kSigmoidTable[index + 1] - y0;
     const int64_t half = int64_t{1} << (detail::kSigmoidInterpBits - 1);
-    positive_half = static_cast<int32_t>(
-        y0 + (((y1 - y0) * fraction + half) >> detail::kSigmoidInterpBits));
+    positive_half = y0 + static_cast<int32_t>((mul_wide(step, fraction) + half) >> detail::kSigmoidInterpBits);
   }
   return Q30::from_raw(raw < 0 ? kOne - positive_half : positive_half);
 }
