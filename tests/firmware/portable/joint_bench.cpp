@@ -108,11 +108,12 @@ int main() {
   print_cost("tick_kalman_moving", kalman_moving);
   print_cost("tick_rfob_still", full_tick_x100(report, ObserverKind::kReactionForce, kCreepingCountsPer16, 4));
   print_cost("tick_rfob_moving", full_tick_x100(report, ObserverKind::kReactionForce, kMovingCountsPer16, 4));
-  // Issue 3 asks for at most 600 instructions per full tick (aim 300). Measured 737 (still) and
-  // 706 (moving) at the time of writing: NOT met (docs/firmware.md has the breakdown). This
-  // check is a regression guard at the measured figure plus 10 %, so a slowdown fails.
+  // Issue 3 asks for at most 600 instructions per full tick (aim 300). Measured 579 (still) and
+  // 550 (moving) at the time of writing (docs/firmware.md has the breakdown): the bound is met,
+  // the aim is not. The check is the issue's bound itself (the measured figure plus 10 % would
+  // be looser), so a tick that grows past it fails.
   report.info_value("issue_bound_instructions_per_tick", 600);
-  LTP_CHECK(report, kalman_still <= 810 * 100 && kalman_moving <= 810 * 100);
+  LTP_CHECK(report, kalman_still <= 600 * 100 && kalman_moving <= 600 * 100);
 
   // Features, each on its own with the default parameters.
   static JointParameters p;
