@@ -43,7 +43,35 @@ teach::JointLimits CoordinatorArm::limits() const {
 }
 
 std::size_t CoordinatorArm::cycle(double time_s, std::span<protocol::CanFrame> out) {
-  const std::size_t n = coordinator_.cycle(time_s, out);
+  std::size_t n = coordinator_.cycle(time_s, out);
+  if (hold_after_rearm_) {
+    hold_after_rearm_ = false;
+    // The coordinator's rearm leaves safe stop to off (zero current): an arm without brakes
+    // would fall until the user's next mode arrives. So the cycle that carries the rearm also
+    // carries a position-hold command after the references (whose q_ref is the measured
+    // position in mode off): a joint handles the frames in order, so it goes from safe stop
+    // through off to hold at the position it reported, with no tick at zero current in between.
+    // The coordinator itself enters hold in the next cycle (hold position = the measured one
+    // then) and repeats its own hold command until every joint confirms it.
+    bool rearm_sent = false;
+    for (std::size_t i = 0; i < n; ++i) {
+      protocol::ModeCommand m;
+      if (out[i].id == protocol::kIdModeCommand && protocol::decode(out[i], m) == protocol::DecodeStatus::ok &&
+          m.kind == protocol::ModeCommandKind::rearm) {
+        rearm_sent = true;
+      }
+    }
+    if (rearm_sent && n < out.size()) {
+      protocol::ModeCommand hold;
+      hold.joint = 0;  // every joint
+      hold.kind = protocol::ModeCommandKind::set_mode;
+      hold.mode = protocol::JointMode::position_hold;
+      out[n++] = protocol::encode(settings_.profile, hold);
+    }
+    // Refused only when the arm fell back into safe stop in this very cycle (a joint missing
+    // again): it then stays stopped, which is what it must do.
+    (void)coordinator_.request_mode(coordinator::HostMode::hold);
+  }
   update_view();
   return n;
 }
@@ -103,6 +131,7 @@ std::string CoordinatorArm::request_rearm() {
   if (!coordinator_.request_rearm()) {
     return coordinator_.status().missing_joints > 0 ? "a joint still does not answer" : "the arm is not in safe stop";
   }
+  hold_after_rearm_ = true;  // position hold at the measured positions: see cycle()
   update_view();
   return "";
 }

@@ -245,7 +245,7 @@ std::string Daemon::cmd_rearm() {
   }
   const std::string why = arm_.request_rearm();
   if (!why.empty()) return response_error("refused", why);
-  return response_ok({}, "re-armed: mode off, choose a mode");
+  return response_ok({}, "re-armed: holding the measured position, choose a mode");
 }
 
 std::string Daemon::cmd_admittance(const std::vector<std::string>& w) {

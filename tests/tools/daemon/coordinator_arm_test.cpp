@@ -121,17 +121,51 @@ TEST_F(CoordinatorArmTest, AMissingJointStopsTheArmUntilTheUserRearms) {
   const std::string r = daemon->handle("rearm");
   EXPECT_EQ(r.rfind("ok", 0), 0u) << r;
   EXPECT_FALSE(arm->view().safe_stop);
-  bool rearm_sent = false;
+  // The rearm's cycle sends the rearm and then, after the references, position hold for every
+  // joint (an unbraked arm must not fall in mode off): in this order, since a joint handles the
+  // frames in order and safe stop refuses every mode but rearm.
   bus.sent.clear();
-  joint_mode = ltp::protocol::JointMode::off;
+  joint_mode = ltp::protocol::JointMode::safe_stop;
+  cycle();
+  int rearm_at = -1, hold_at = -1, last_reference_at = -1;
+  for (std::size_t i = 0; i < bus.sent.size(); ++i) {
+    const auto& f = bus.sent[i];
+    ltp::protocol::ModeCommand m;
+    if (f.id == ltp::protocol::kIdModeCommand && ltp::protocol::decode(f, m) == ltp::protocol::DecodeStatus::ok) {
+      if (m.kind == ltp::protocol::ModeCommandKind::rearm && rearm_at < 0) rearm_at = static_cast<int>(i);
+      if (m.kind == ltp::protocol::ModeCommandKind::set_mode && m.joint == 0 &&
+          m.mode == ltp::protocol::JointMode::position_hold && hold_at < 0) {
+        hold_at = static_cast<int>(i);
+      }
+    }
+    if (f.id == ltp::protocol::kIdReferenceFdBase) last_reference_at = static_cast<int>(i);
+  }
+  ASSERT_GE(rearm_at, 0) << "no rearm sent";
+  ASSERT_GT(hold_at, rearm_at) << "no position hold after the rearm in the same cycle";
+  EXPECT_GT(hold_at, last_reference_at) << "hold must follow the references (fresh host data for the joint)";
+  // The next cycle the coordinator itself is in hold, at the measured positions (0.1 * joint).
+  joint_mode = ltp::protocol::JointMode::position_hold;
+  cycle();
+  EXPECT_EQ(arm->view().mode, ArmMode::hold);
+  EXPECT_EQ(arm->view().requested_mode, ArmMode::hold);
+  for (int i = 0; i < 3; ++i) cycle();
+  EXPECT_TRUE(arm->view().mode_confirmed);
+  EXPECT_FALSE(arm->view().safe_stop);
+}
+
+TEST_F(CoordinatorArmTest, ARefusedRearmCommandsNoHold) {
+  for (int i = 0; i < 3; ++i) cycle();
+  ASSERT_EQ(daemon->handle("mode hold").rfind("ok", 0), 0u);
+  for (int i = 0; i < 3; ++i) cycle();
+  EXPECT_NE(daemon->handle("rearm").find("error refused"), std::string::npos);  // not in safe stop
+  bus.sent.clear();
   cycle();
   for (const auto& f : bus.sent) {
     ltp::protocol::ModeCommand m;
     if (f.id == ltp::protocol::kIdModeCommand && ltp::protocol::decode(f, m) == ltp::protocol::DecodeStatus::ok) {
-      rearm_sent = rearm_sent || m.kind == ltp::protocol::ModeCommandKind::rearm;
+      EXPECT_NE(m.kind, ltp::protocol::ModeCommandKind::rearm);
     }
   }
-  EXPECT_TRUE(rearm_sent);
 }
 
 TEST_F(CoordinatorArmTest, AdmittanceParametersByName) {

@@ -4,6 +4,8 @@
 //   inertia_scale, wall_width_rad, wall_stiffness_nm_per_rad, ramp_time_s   (scalars)
 //   damping_nms_per_rad, velocity_limit_rad_s, acceleration_limit_rad_s2   (set every joint)
 //   damping_nms_per_rad.J, velocity_limit_rad_s.J, acceleration_limit_rad_s2.J   (joint J, 1-based)
+// Rearm: the coordinator leaves safe stop to off (zero current); CoordinatorArm commands position
+// hold at the measured positions in the same cycle, so that an arm without brakes does not fall.
 // Replay limits: each joint's velocity limit from the model (1 rad/s where it has none) and the
 // admittance's acceleration limit.
 #pragma once
@@ -41,6 +43,7 @@ class CoordinatorArm final : public ArmControl {
   coordinator::CoordinatorSettings settings_;
   coordinator::Coordinator coordinator_;
   double replay_duration_s_ = 0;
+  bool hold_after_rearm_ = false;  // a rearm was accepted; its cycle also commands hold
   ArmView view_{};
 };
 
