@@ -104,18 +104,6 @@ void board_tick(uint32_t i) {
   asm volatile("" : : "r"(g_tx_element[2]) : "memory");
 }
 
-void print_cost(const char* label, uint64_t x100) {
-  ltp::test::print("BENCH ");
-  ltp::test::print(label);
-  ltp::test::print(" instructions_per_call=");
-  ltp::test::print_u64(x100 / 100);
-  ltp::test::print(".");
-  const uint64_t frac = x100 % 100;
-  if (frac < 10) ltp::test::print("0");
-  ltp::test::print_u64(frac);
-  ltp::test::print("\n");
-}
-
 }  // namespace
 
 int main() {
@@ -162,21 +150,21 @@ int main() {
       if (cost > quiet_max) quiet_max = cost;
     }
   }
-  print_cost("board_tick_average_of_host_cycle", per_tick);
-  print_cost("board_tick_with_sync_and_reference_average", frame_sum * 100 / kMeasuredCycles);
-  print_cost("board_tick_with_sync_and_reference_max", frame_max * 100);
-  print_cost("board_tick_without_frames_average", quiet_sum * 100 / (kMeasuredCycles * (kTicksPerCycle - 1)));
-  print_cost("board_tick_without_frames_max", quiet_max * 100);
+  ltp::test::print_bench("board_tick_average_of_host_cycle", per_tick);
+  ltp::test::print_bench("board_tick_with_sync_and_reference_average", frame_sum * 100 / kMeasuredCycles);
+  ltp::test::print_bench("board_tick_with_sync_and_reference_max", frame_max * 100);
+  ltp::test::print_bench("board_tick_without_frames_average", quiet_sum * 100 / (kMeasuredCycles * (kTicksPerCycle - 1)));
+  ltp::test::print_bench("board_tick_without_frames_max", quiet_max * 100);
 
   // The message RAM side alone: one FD reference element decoded, one state frame encoded.
-  print_cost("decode_rx_element_fd_reference", ltp::board::instructions_per_call_x100([](uint32_t i) {
+  ltp::test::print_bench("decode_rx_element_fd_reference", ltp::board::instructions_per_call_x100([](uint32_t i) {
     const bs::fdcan::RxElement e = bs::fdcan::decode_rx_element(g_cycles[i % kCycles].elements[1]);
     asm volatile("" : : "r"(e.frame.data[5]) : "memory");
   }, 2000));
   proto::JointState state;
   state.joint = kJoint;
   const proto::CanFrame state_frame = proto::encode(proto::Profile::fd, state);
-  print_cost("encode_tx_element_state", ltp::board::instructions_per_call_x100([&](uint32_t i) {
+  ltp::test::print_bench("encode_tx_element_state", ltp::board::instructions_per_call_x100([&](uint32_t i) {
     bs::fdcan::encode_tx_element(state_frame, static_cast<uint8_t>(i), g_tx_element);
     asm volatile("" : : "r"(g_tx_element[2]) : "memory");
   }, 2000));
@@ -195,6 +183,6 @@ int main() {
   const ltp::joint::ParameterError loaded = node().module().load_parameters(parameters);
   const uint64_t t1 = ltp::board::instructions_now();
   LTP_CHECK(report, loaded == ltp::joint::ParameterError::kOk);
-  print_cost("joint_load_parameters", (t1 - t0) * 100);
+  ltp::test::print_bench("joint_load_parameters", (t1 - t0) * 100);
   return report.finish();
 }

@@ -15,23 +15,6 @@ constexpr uint32_t kTable = 64;
 int32_t g_a[kTable];
 int32_t g_b[kTable];
 
-template <class T>
-void keep(T v) {
-  asm volatile("" : : "r"(v) : "memory");
-}
-
-void print_cost(const char* label, uint64_t x100) {
-  ltp::test::print("BENCH ");
-  ltp::test::print(label);
-  ltp::test::print(" instructions_per_call=");
-  ltp::test::print_u64(x100 / 100);
-  ltp::test::print(".");
-  const uint64_t frac = x100 % 100;
-  if (frac < 10) ltp::test::print("0");
-  ltp::test::print_u64(frac);
-  ltp::test::print("\n");
-}
-
 }  // namespace
 
 int main() {
@@ -52,21 +35,21 @@ int main() {
   // A few instructions of call overhead around the loop, plus the 40-instruction resolution.
   LTP_CHECK(report, measured + 80 >= expected && measured <= expected + 80);
 
-  print_cost("add_q16", instructions_per_call_x100([](uint32_t i) {
-    keep(add(Q16::from_raw(g_a[i % kTable]), Q16::from_raw(g_b[i % kTable])).raw());
+  ltp::test::print_bench("add_q16", instructions_per_call_x100([](uint32_t i) {
+    ltp::test::keep(add(Q16::from_raw(g_a[i % kTable]), Q16::from_raw(g_b[i % kTable])).raw());
   }, kCalls));
-  print_cost("mul_q16", instructions_per_call_x100([](uint32_t i) {
-    keep(mul(Q16::from_raw(g_a[i % kTable]), Q16::from_raw(g_b[i % kTable])).raw());
+  ltp::test::print_bench("mul_q16", instructions_per_call_x100([](uint32_t i) {
+    ltp::test::keep(mul(Q16::from_raw(g_a[i % kTable]), Q16::from_raw(g_b[i % kTable])).raw());
   }, kCalls));
-  print_cost("mul_q24_q16_to_q16", instructions_per_call_x100([](uint32_t i) {
-    keep(mul<16>(Q24::from_raw(g_a[i % kTable]), Q16::from_raw(g_b[i % kTable])).raw());
+  ltp::test::print_bench("mul_q24_q16_to_q16", instructions_per_call_x100([](uint32_t i) {
+    ltp::test::keep(mul<16>(Q24::from_raw(g_a[i % kTable]), Q16::from_raw(g_b[i % kTable])).raw());
   }, kCalls));
-  print_cost("mac_q16_q24_q16", instructions_per_call_x100([](uint32_t i) {
-    keep(mac<16>(Q16::from_raw(g_b[(i + 1) % kTable]), Q24::from_raw(g_a[i % kTable]),
+  ltp::test::print_bench("mac_q16_q24_q16", instructions_per_call_x100([](uint32_t i) {
+    ltp::test::keep(mac<16>(Q16::from_raw(g_b[(i + 1) % kTable]), Q24::from_raw(g_a[i % kTable]),
                  Q16::from_raw(g_b[i % kTable])).raw());
   }, kCalls));
-  print_cost("convert_q30_to_q16", instructions_per_call_x100([](uint32_t i) {
-    keep(convert<16>(Q30::from_raw(g_a[i % kTable])).raw());
+  ltp::test::print_bench("convert_q30_to_q16", instructions_per_call_x100([](uint32_t i) {
+    ltp::test::keep(convert<16>(Q30::from_raw(g_a[i % kTable])).raw());
   }, kCalls));
   return report.finish();
 }

@@ -25,23 +25,6 @@ int32_t g_raw[kTable];
 constexpr int32_t kCreepingCountsPer16 = 1;  // 0.005 rad/s: still, dither on
 constexpr int32_t kMovingCountsPer16 = 48;   // 0.24 rad/s: moving, friction feedforward on
 
-template <class T>
-void keep(T v) {
-  asm volatile("" : : "r"(v) : "memory");
-}
-
-void print_cost(const char* label, uint64_t x100) {
-  ltp::test::print("BENCH ");
-  ltp::test::print(label);
-  ltp::test::print(" instructions_per_call=");
-  ltp::test::print_u64(x100 / 100);
-  ltp::test::print(".");
-  const uint64_t frac = x100 % 100;
-  if (frac < 10) ltp::test::print("0");
-  ltp::test::print_u64(frac);
-  ltp::test::print("\n");
-}
-
 HostCommand host_command() {
   HostCommand c;
   c.position_ref_rad = Q24::from_real(0.001);
@@ -76,7 +59,7 @@ uint64_t full_tick_x100(ltp::test::Report& report, ObserverKind observer, int32_
     joint.accept_host_command(host_command(), tick);
     sum += instructions_per_call_x100([](uint32_t i) {
       ++n;
-      keep(j->tick({static_cast<int32_t>(n) * speed / 16, Q16::from_raw(g_raw[i % kTable] >> 14), ++tick}).raw());
+      ltp::test::keep(j->tick({static_cast<int32_t>(n) * speed / 16, Q16::from_raw(g_raw[i % kTable] >> 14), ++tick}).raw());
     }, kCalls);
   }
   LTP_CHECK(report, joint.state().mode == Mode::kActiveLeadThrough);
@@ -104,10 +87,10 @@ int main() {
   // Full ticks.
   const uint64_t kalman_still = full_tick_x100(report, ObserverKind::kKalman, kCreepingCountsPer16, 4);
   const uint64_t kalman_moving = full_tick_x100(report, ObserverKind::kKalman, kMovingCountsPer16, 4);
-  print_cost("tick_kalman_still", kalman_still);
-  print_cost("tick_kalman_moving", kalman_moving);
-  print_cost("tick_rfob_still", full_tick_x100(report, ObserverKind::kReactionForce, kCreepingCountsPer16, 4));
-  print_cost("tick_rfob_moving", full_tick_x100(report, ObserverKind::kReactionForce, kMovingCountsPer16, 4));
+  ltp::test::print_bench("tick_kalman_still", kalman_still);
+  ltp::test::print_bench("tick_kalman_moving", kalman_moving);
+  ltp::test::print_bench("tick_rfob_still", full_tick_x100(report, ObserverKind::kReactionForce, kCreepingCountsPer16, 4));
+  ltp::test::print_bench("tick_rfob_moving", full_tick_x100(report, ObserverKind::kReactionForce, kMovingCountsPer16, 4));
   // Issue 3 asks for at most 600 instructions per full tick (aim 300). Measured 579 (still) and
   // 550 (moving) at the time of writing (docs/firmware.md has the breakdown): the bound is met,
   // the aim is not. The check is the issue's bound itself (the measured figure plus 10 % would
@@ -120,40 +103,40 @@ int main() {
   static DerivedConstants k;
   LTP_CHECK(report, derive_constants(p, &k));
   static VelocityEstimator velocity;
-  print_cost("velocity_estimate", instructions_per_call_x100([](uint32_t i) {
-    keep(velocity.update(Q24::from_raw(g_raw[i % kTable] >> 8), k, p.tick_rate_hz).raw());
+  ltp::test::print_bench("velocity_estimate", instructions_per_call_x100([](uint32_t i) {
+    ltp::test::keep(velocity.update(Q24::from_raw(g_raw[i % kTable] >> 8), k, p.tick_rate_hz).raw());
   }, kCalls));
-  print_cost("friction_two_sigmoid", instructions_per_call_x100([](uint32_t i) {
+  ltp::test::print_bench("friction_two_sigmoid", instructions_per_call_x100([](uint32_t i) {
     const FrictionEstimate f = two_sigmoid_friction(p, k, Q20::from_raw(g_raw[i % kTable] >> 8));
-    keep(f.mean_nm.raw());
-    keep(f.uncertainty_nm.raw());
+    ltp::test::keep(f.mean_nm.raw());
+    ltp::test::keep(f.uncertainty_nm.raw());
   }, kCalls));
-  print_cost("friction_coulomb_viscous", instructions_per_call_x100([](uint32_t i) {
-    keep(coulomb_viscous_friction(p, k, Q20::from_raw(g_raw[i % kTable] >> 8)).mean_nm.raw());
+  ltp::test::print_bench("friction_coulomb_viscous", instructions_per_call_x100([](uint32_t i) {
+    ltp::test::keep(coulomb_viscous_friction(p, k, Q20::from_raw(g_raw[i % kTable] >> 8)).mean_nm.raw());
   }, kCalls));
   static DitherGenerator dither;
   dither.reset(k);
-  print_cost("dither", instructions_per_call_x100([](uint32_t) { keep(dither.step(k)); }, kCalls));
+  ltp::test::print_bench("dither", instructions_per_call_x100([](uint32_t) { ltp::test::keep(dither.step(k)); }, kCalls));
   static KalmanObserver kalman;
-  print_cost("observer_kalman", instructions_per_call_x100([](uint32_t i) {
-    keep(kalman.update(Q24::from_raw(g_raw[i % kTable] >> 10), Q16::from_raw(g_raw[(i + 1) % kTable] >> 12),
+  ltp::test::print_bench("observer_kalman", instructions_per_call_x100([](uint32_t i) {
+    ltp::test::keep(kalman.update(Q24::from_raw(g_raw[i % kTable] >> 10), Q16::from_raw(g_raw[(i + 1) % kTable] >> 12),
                        (i & 1) != 0, k).raw());
   }, kCalls));
   static ReactionForceObserver rfob;
-  print_cost("observer_rfob", instructions_per_call_x100([](uint32_t i) {
-    keep(rfob.update(Q24::from_raw(g_raw[i % kTable] >> 10), Q16::from_raw(g_raw[(i + 1) % kTable] >> 12),
+  ltp::test::print_bench("observer_rfob", instructions_per_call_x100([](uint32_t i) {
+    ltp::test::keep(rfob.update(Q24::from_raw(g_raw[i % kTable] >> 10), Q16::from_raw(g_raw[(i + 1) % kTable] >> 12),
                      p.rfob_cutoff_rad_s, k).raw());
   }, kCalls));
   static ltp::fx::ScaleFactor factor = k.velocity_ki_per_tick2;
-  print_cost("scale_factor_apply_wide", instructions_per_call_x100([](uint32_t i) {
+  ltp::test::print_bench("scale_factor_apply_wide", instructions_per_call_x100([](uint32_t i) {
     const int64_t v = factor.apply_wide(g_raw[i % kTable]);
-    keep(static_cast<int32_t>(v));
-    keep(static_cast<int32_t>(v >> 32));
+    ltp::test::keep(static_cast<int32_t>(v));
+    ltp::test::keep(static_cast<int32_t>(v >> 32));
   }, kCalls));
-  print_cost("scale_factor_apply", instructions_per_call_x100([](uint32_t i) { keep(factor.apply(g_raw[i % kTable])); }, kCalls));
-  print_cost("sigmoid", instructions_per_call_x100([](uint32_t i) { keep(ltp::fx::sigmoid(Q16::from_raw(g_raw[i % kTable] >> 10)).raw()); }, kCalls));
-  print_cost("pd", instructions_per_call_x100([](uint32_t i) {
-    keep(pd_torque(p, Q24::from_raw(g_raw[i % kTable] >> 6), Q24::from_raw(g_raw[(i + 1) % kTable] >> 6),
+  ltp::test::print_bench("scale_factor_apply", instructions_per_call_x100([](uint32_t i) { ltp::test::keep(factor.apply(g_raw[i % kTable])); }, kCalls));
+  ltp::test::print_bench("sigmoid", instructions_per_call_x100([](uint32_t i) { ltp::test::keep(ltp::fx::sigmoid(Q16::from_raw(g_raw[i % kTable] >> 10)).raw()); }, kCalls));
+  ltp::test::print_bench("pd", instructions_per_call_x100([](uint32_t i) {
+    ltp::test::keep(pd_torque(p, Q24::from_raw(g_raw[i % kTable] >> 6), Q24::from_raw(g_raw[(i + 1) % kTable] >> 6),
                    Q20::from_raw(g_raw[(i + 2) % kTable] >> 8), Q20::from_raw(g_raw[(i + 3) % kTable] >> 8)).raw());
   }, kCalls));
   return report.finish();

@@ -41,23 +41,6 @@ constexpr uint32_t kCalls = 4000;
 constexpr uint8_t kJoints = 7;
 constexpr uint8_t kNodeJoint = 3;
 
-template <class T>
-void keep(T v) {
-  asm volatile("" : : "r"(v) : "memory");
-}
-
-void print_cost(const char* label, uint64_t x100) {
-  ltp::test::print("BENCH ");
-  ltp::test::print(label);
-  ltp::test::print(" instructions_per_call=");
-  ltp::test::print_u64(x100 / 100);
-  ltp::test::print(".");
-  const uint64_t frac = x100 % 100;
-  if (frac < 10) ltp::test::print("0");
-  ltp::test::print_u64(frac);
-  ltp::test::print("\n");
-}
-
 // Inputs, made before any measurement.
 JointState g_states[kTable];
 CanFrame g_state_frames[2][kTable];
@@ -110,8 +93,8 @@ uint64_t state_encode_x100(Profile p) {
   profile = p;
   return instructions_per_call_x100([](uint32_t i) {
     const CanFrame f = encode(profile, g_states[i % kTable]);
-    keep(f.data[0]);
-    keep(f.data[7]);
+    ltp::test::keep(f.data[0]);
+    ltp::test::keep(f.data[7]);
   }, kCalls);
 }
 
@@ -123,8 +106,8 @@ uint64_t state_decode_x100(ltp::test::Report& report, uint8_t p) {
   const uint64_t x100 = instructions_per_call_x100([](uint32_t i) {
     JointState s;
     ok += decode(g_state_frames[profile][i % kTable], s) == DecodeStatus::ok ? 1u : 0u;
-    keep(s.q_rad.raw());
-    keep(s.tau_ext_nm.raw());
+    ltp::test::keep(s.q_rad.raw());
+    ltp::test::keep(s.tau_ext_nm.raw());
   }, kCalls);
   LTP_CHECK(report, ok == kCalls);
   return x100;
@@ -138,7 +121,7 @@ uint64_t references_encode_x100(ltp::test::Report& report, Profile p) {
   count = 0;
   const uint64_t x100 = instructions_per_call_x100([](uint32_t i) {
     count += encode_references(profile, static_cast<uint8_t>(i), g_refs[i % kTable], kJoints, frames);
-    keep(frames[0].data[2]);
+    ltp::test::keep(frames[0].data[2]);
   }, kCalls);
   LTP_CHECK(report, count == kCalls * (p == Profile::fd ? 2u : 10u));
   return x100;
@@ -212,7 +195,7 @@ uint64_t node_receive_cycle_x100(ltp::test::Report& report, uint8_t p) {
   tick = 0;
   const uint64_t x100 = instructions_per_call_x100([](uint32_t i) {
     const uint32_t c = i % kTable;
-    for (uint8_t k = 0; k < g_cycle_frames[profile][c]; ++k) keep(node->receive(g_cycle[profile][c][k], tick));
+    for (uint8_t k = 0; k < g_cycle_frames[profile][c]; ++k) ltp::test::keep(node->receive(g_cycle[profile][c][k], tick));
     tick += 4;
   }, kCalls);
   // Every cycle's reference reached the module and was accepted; no frame was rejected.
@@ -239,7 +222,7 @@ uint64_t node_next_transmit_x100(ltp::test::Report& report) {
     const uint64_t t0 = instructions_now();
     for (uint8_t k = 0; k < kFrames; ++k) {
       popped += node.next_transmit(f) ? 1u : 0u;
-      keep(f.data[1]);
+      ltp::test::keep(f.data[1]);
     }
     const uint64_t t1 = instructions_now();
     for (uint8_t k = 0; k < kFrames; ++k) asm volatile("" : : "r"(k) : "memory");
@@ -294,12 +277,12 @@ uint64_t node_host_cycle_active_x100(ltp::test::Report& report) {
   constexpr uint32_t kCycles = 2000;
   const uint64_t x100 = instructions_per_call_x100([](uint32_t i) {
     const uint32_t c = (i + 1) % kTable;
-    for (uint8_t k = 0; k < g_cycle_frames[1][c]; ++k) keep(node.receive(g_cycle[1][c][k], tick));
+    for (uint8_t k = 0; k < g_cycle_frames[1][c]; ++k) ltp::test::keep(node.receive(g_cycle[1][c][k], tick));
     for (uint32_t t = 0; t < 4; ++t) {
       ltp::joint::BoardInputs in;
       in.tick_count = ++tick;
       in.encoder_counts = static_cast<int32_t>(tick / 16u);  // creeping: 0.005 rad/s, dither on
-      keep(node.tick(in).raw());
+      ltp::test::keep(node.tick(in).raw());
     }
     CanFrame f;
     while (node.next_transmit(f)) ++sent;
@@ -327,13 +310,13 @@ int main() {
   const uint64_t state_decode = state_decode_x100(report, 1);
   const uint64_t references_fd = references_encode_x100(report, Profile::fd);
   const uint64_t fd_part = link_receive_fd_part_x100(report);
-  print_cost("state_encode_classic", state_encode_x100(Profile::classic));
-  print_cost("state_encode_fd", state_encode);
-  print_cost("state_decode_classic", state_decode_x100(report, 0));
-  print_cost("state_decode_fd", state_decode);
-  print_cost("references_encode_7_fd", references_fd);
-  print_cost("references_encode_7_classic", references_encode_x100(report, Profile::classic));
-  print_cost("link_receive_fd_part", fd_part);
+  ltp::test::print_bench("state_encode_classic", state_encode_x100(Profile::classic));
+  ltp::test::print_bench("state_encode_fd", state_encode);
+  ltp::test::print_bench("state_decode_classic", state_decode_x100(report, 0));
+  ltp::test::print_bench("state_decode_fd", state_decode);
+  ltp::test::print_bench("references_encode_7_fd", references_fd);
+  ltp::test::print_bench("references_encode_7_classic", references_encode_x100(report, Profile::classic));
+  ltp::test::print_bench("link_receive_fd_part", fd_part);
   // Regression guards on the codec's own figures: measured when written (783, 606, 6135, 882)
   // plus 10 %, so a slowdown of the codec fails this test. The node figures below also contain
   // the joint module's accept_host_command and tick (firmware/joint, its own benchmark), so
@@ -342,29 +325,29 @@ int main() {
   LTP_CHECK(report, state_decode <= 667 * 100);
   LTP_CHECK(report, references_fd <= 6749 * 100);
   LTP_CHECK(report, fd_part <= 970 * 100);
-  print_cost("link_receive_classic_chunk", link_receive_classic_chunk_x100(report));
-  print_cost("node_receive_cycle_fd", node_receive_cycle_x100(report, 1));
-  print_cost("node_receive_cycle_classic", node_receive_cycle_x100(report, 0));
-  print_cost("node_next_transmit", node_next_transmit_x100(report));
-  print_cost("node_tick_with_state_frame", node_tick_x100(report, true));
-  print_cost("node_tick_without_state_frame", node_tick_x100(report, false));
-  print_cost("node_host_cycle_fd_active", node_host_cycle_active_x100(report));
+  ltp::test::print_bench("link_receive_classic_chunk", link_receive_classic_chunk_x100(report));
+  ltp::test::print_bench("node_receive_cycle_fd", node_receive_cycle_x100(report, 1));
+  ltp::test::print_bench("node_receive_cycle_classic", node_receive_cycle_x100(report, 0));
+  ltp::test::print_bench("node_next_transmit", node_next_transmit_x100(report));
+  ltp::test::print_bench("node_tick_with_state_frame", node_tick_x100(report, true));
+  ltp::test::print_bench("node_tick_without_state_frame", node_tick_x100(report, false));
+  ltp::test::print_bench("node_host_cycle_fd_active", node_host_cycle_active_x100(report));
 
   // Field building blocks: the state frame's q signal (20 bits signed at bit 0).
   static uint8_t payload[8];
-  print_cost("field_encode_q16_20bit", instructions_per_call_x100([](uint32_t i) {
+  ltp::test::print_bench("field_encode_q16_20bit", instructions_per_call_x100([](uint32_t i) {
     encode_q16(payload, kStateQ, g_states[i % kTable].q_rad);
-    keep(payload[1]);
+    ltp::test::keep(payload[1]);
   }, kCalls));
-  print_cost("field_decode_q16_20bit", instructions_per_call_x100([](uint32_t i) {
-    keep(decode_q16(g_state_frames[0][i % kTable].data, kStateQ).raw());
+  ltp::test::print_bench("field_decode_q16_20bit", instructions_per_call_x100([](uint32_t i) {
+    ltp::test::keep(decode_q16(g_state_frames[0][i % kTable].data, kStateQ).raw());
   }, kCalls));
-  print_cost("field_put_bits_20bit", instructions_per_call_x100([](uint32_t i) {
+  ltp::test::print_bench("field_put_bits_20bit", instructions_per_call_x100([](uint32_t i) {
     put_bits(payload, kStateQ.start_bit, kStateQ.bit_count, static_cast<uint32_t>(g_states[i % kTable].q_rad.raw()));
-    keep(payload[1]);
+    ltp::test::keep(payload[1]);
   }, kCalls));
-  print_cost("field_get_bits_20bit", instructions_per_call_x100([](uint32_t i) {
-    keep(get_bits(g_state_frames[0][i % kTable].data, kStateQ.start_bit, kStateQ.bit_count));
+  ltp::test::print_bench("field_get_bits_20bit", instructions_per_call_x100([](uint32_t i) {
+    ltp::test::keep(get_bits(g_state_frames[0][i % kTable].data, kStateQ.start_bit, kStateQ.bit_count));
   }, kCalls));
   return report.finish();
 }

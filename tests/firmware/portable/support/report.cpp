@@ -105,4 +105,16 @@ int Report::finish() {
   return failures_ == 0 ? 0 : 1;
 }
 
+void print_bench(const char* label, uint64_t instructions_x100) {
+  print("BENCH ");
+  print(label);
+  print(" instructions_per_call=");
+  print_u64(instructions_x100 / 100);
+  print(".");
+  const uint64_t frac = instructions_x100 % 100;
+  if (frac < 10) print("0");
+  print_u64(frac);
+  print("\n");
+}
+
 }  // namespace ltp::test

@@ -67,6 +67,16 @@ class Report {
   uint32_t failures_ = 0;
 };
 
+// Benchmarks: keeps a value alive so the compiler cannot drop the computation that made it.
+template <class T>
+inline void keep(T v) {
+  asm volatile("" : : "r"(v) : "memory");
+}
+
+// Prints "BENCH <label> instructions_per_call=<x100 / 100>.<two decimals>", the line
+// cmake/RunTargetBenchmark.cmake compares between runs and writes to build/<tree>/bench/.
+void print_bench(const char* label, uint64_t instructions_x100);
+
 // Formatting without stdio.
 void print(const char* text);
 void print_u64(uint64_t v);
