@@ -15,7 +15,8 @@ set -u
 TOL_RAD=0.01        # replay end point vs taught end point, every joint (plant truth)
 # The VM emulates the processor in software (no KVM here), about 100 times slower than the host
 # for this floating-point code: the host cycle runs at 100 Hz instead of the YuMi config's
-# 250 Hz, the boards at the config's 1 kHz with a 250 ms watchdog, ltpd declares a joint missing after 25
+# 250 Hz, the boards at the config's 1 kHz with a 1000 ms watchdog (ltpd answers save/list/export in its
+# cycle thread: one took 0.55 to 0.76 s in the VM), ltpd declares a joint missing after 25
 # cycles (250 ms). The arm's time may slip behind the wall clock (ltp-joint-sim reports it);
 # the script waits on the arm's own time.
 RATE_HZ=100
@@ -62,7 +63,7 @@ DUMP=$!
 # that run without host data (mode off, zero current) let it fall.
 start_ltpd
 ltp-joint-sim --robot $M --plant $P --interface vcan0 --initial 0,-0.6,0,0.5,0,0.6,0 --hand-delay 5 --silence-on-signal 3:0.5 \
-  --watchdog-ms 250 \
+  --watchdog-ms 1000 \
   > /out/jointsim.out 2> /out/jointsim.err &
 SIM=$!
 # ltpd held the arm in safe stop while the joints had not answered (never-seen joints count as
@@ -84,7 +85,10 @@ Q_BEFORE=$(ltp status --socket $S | awk '/^joint /{printf "%s ", $7}')
 # time (ltp-joint-sim prints it on SIGUSR2) to pass the push's end plus 3 s of settling.
 until [ "$(arm_time_after 10.0)" = yes ]; do sleep 0.2; done
 ltp status --socket $S | grep -E '^(mode|safe_stop|joint)'
-ltpx 0 teach stop; echo "$OUT"
+# `ltp stop` ends the recording and holds position in the same request, as an operator would
+# at the end of a demonstration: in active lead-through the admittance reference still drifts
+# after the hand lets go (seen: joint 1 ran into its soft limit some seconds later).
+ltpx 0 stop; echo "$OUT"
 ltpx 0 save taught
 ltpx 0 list; echo "$OUT"
 Q_AFTER=$(ltp status --socket $S | awk '/^joint /{printf "%s ", $7}')

@@ -6,6 +6,8 @@
 //   damping_nms_per_rad.J, velocity_limit_rad_s.J, acceleration_limit_rad_s2.J   (joint J, 1-based)
 // Rearm: the coordinator leaves safe stop to off (zero current); CoordinatorArm commands position
 // hold at the measured positions in the same cycle, so that an arm without brakes does not fall.
+// In safe stop, a joint that answers in another mode (a board powered after the host boots in
+// off) is sent safe stop again, which holds gravity.
 // Replay limits: each joint's velocity limit from the model (1 rad/s where it has none) and the
 // admittance's acceleration limit.
 #pragma once
@@ -39,11 +41,13 @@ class CoordinatorArm final : public ArmControl {
 
  private:
   void update_view();
+  void keep_joints_in_safe_stop();
 
   coordinator::CoordinatorSettings settings_;
   coordinator::Coordinator coordinator_;
   double replay_duration_s_ = 0;
   bool hold_after_rearm_ = false;  // a rearm was accepted; its cycle also commands hold
+  int safe_stop_resend_cooldown_ = 0;  // cycles until a joint found outside safe stop is told again
   ArmView view_{};
 };
 
