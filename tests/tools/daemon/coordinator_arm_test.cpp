@@ -195,3 +195,39 @@ TEST_F(CoordinatorArmTest, ReplayLimitsComeFromTheModel) {
 }
 
 }  // namespace
+
+namespace {
+
+int safe_stop_commands(const std::vector<CanFrame>& sent) {
+  int n = 0;
+  for (const auto& f : sent) {
+    ltp::protocol::ModeCommand m;
+    if (f.id == ltp::protocol::kIdModeCommand && ltp::protocol::decode(f, m) == ltp::protocol::DecodeStatus::ok &&
+        m.kind == ltp::protocol::ModeCommandKind::set_mode && m.mode == ltp::protocol::JointMode::safe_stop) {
+      ++n;
+    }
+  }
+  return n;
+}
+
+}  // namespace
+
+// A board that boots (mode off, zero current) while the arm is in safe stop is told safe stop
+// again, so an unbraked arm does not fall until the user's rearm; joints already in safe stop
+// are not told again.
+TEST_F(CoordinatorArmTest, AJointAnsweringInOffDuringSafeStopIsToldSafeStopAgain) {
+  for (int i = 0; i < 3; ++i) cycle();
+  for (int i = 0; i < 10; ++i) cycle(3);  // joint 3 silent: safe stop
+  ASSERT_TRUE(arm->view().safe_stop);
+  joint_mode = ltp::protocol::JointMode::safe_stop;
+  for (int i = 0; i < 20; ++i) cycle();  // every joint confirms safe stop: the repeats end
+  bus.sent.clear();
+  for (int i = 0; i < 10; ++i) cycle();
+  EXPECT_EQ(safe_stop_commands(bus.sent), 0) << "re-sent to joints already in safe stop";
+  joint_mode = ltp::protocol::JointMode::off;  // as after a board reset
+  bus.sent.clear();
+  for (int i = 0; i < 3; ++i) cycle();
+  EXPECT_GE(safe_stop_commands(bus.sent), 1);
+  EXPECT_TRUE(arm->view().safe_stop);
+  EXPECT_EQ(arm->view().first_missing_joint, 2) << "the reason of the stop is kept";
+}
