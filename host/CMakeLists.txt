@@ -30,8 +30,15 @@ ltp_host_library(ltp_host)
 # eigen_assert, which NDEBUG (Release, RelWithDebInfo) compiles out, so in those builds the
 # test must run against code compiled without NDEBUG, and its own code must be too (one
 # definition of Eigen's inline functions in the program).
-ltp_host_library(ltp_host_eigen_checked EXCLUDE_FROM_ALL)
-target_compile_options(ltp_host_eigen_checked PUBLIC -UNDEBUG)
+# In a tree built without NDEBUG (the asan preset: Debug) ltp_host already has them, and the
+# alias saves compiling the Eigen-heavy sources a second time there.
+string(TOUPPER "${CMAKE_BUILD_TYPE}" ltp_build_type)
+if(ltp_build_type STREQUAL "DEBUG")
+  add_library(ltp_host_eigen_checked ALIAS ltp_host)
+else()
+  ltp_host_library(ltp_host_eigen_checked EXCLUDE_FROM_ALL)
+  target_compile_options(ltp_host_eigen_checked PUBLIC -UNDEBUG)
+endif()
 
 # Orocos KDL as an independent reference for the tests and the benchmark only.
 find_package(orocos_kdl REQUIRED)
