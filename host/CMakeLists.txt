@@ -26,18 +26,15 @@ function(ltp_host_library name)
   ltp_project_warnings(${name})
 endfunction()
 ltp_host_library(ltp_host)
-# The same library with Eigen's assertions on, for the no-allocation test only: the guard is an
-# eigen_assert, which NDEBUG (Release, RelWithDebInfo) compiles out, so in those builds the
-# test must run against code compiled without NDEBUG, and its own code must be too (one
-# definition of Eigen's inline functions in the program).
-# In a tree built without NDEBUG (the asan preset: Debug) ltp_host already has them, and the
-# alias saves compiling the Eigen-heavy sources a second time there.
+# The no-allocation tests need Eigen's malloc guard live: it is an eigen_assert, which NDEBUG
+# (Release, RelWithDebInfo) compiles out. They run in the tree built without NDEBUG (the asan
+# preset: Debug), against ltp_host itself; compiling the Eigen-heavy sources a second time with
+# -UNDEBUG in the optimised tree cost several minutes of every CI run.
 string(TOUPPER "${CMAKE_BUILD_TYPE}" ltp_build_type)
 if(ltp_build_type STREQUAL "DEBUG")
-  add_library(ltp_host_eigen_checked ALIAS ltp_host)
+  set(LTP_ALLOCATION_TESTS ON CACHE INTERNAL "Eigen's allocation guard is live in this tree")
 else()
-  ltp_host_library(ltp_host_eigen_checked EXCLUDE_FROM_ALL)
-  target_compile_options(ltp_host_eigen_checked PUBLIC -UNDEBUG)
+  set(LTP_ALLOCATION_TESTS OFF CACHE INTERNAL "Eigen's allocation guard is live in this tree")
 endif()
 
 # Orocos KDL as an independent reference for the tests and the benchmark only.

@@ -5,7 +5,9 @@
 #                    Cortex-M4 tree, the firmware's tests under QEMU (bit-identity against the
 #                    host build, instruction-count benchmarks, forbidden-symbol rule)
 #   2. asan preset:  the host tests again under AddressSanitizer + UndefinedBehaviorSanitizer
-#   3. cortex-m4 preset: the standalone cross build with its size report
+#   The Cortex-M4 configuration (toolchain cmake/toolchain-arm-none-eabi-cortex-m4.cmake,
+#   Release) is built once, as the host tree's nested tree build/host/cortex-m4; the standalone
+#   `cortex-m4` preset configures the same tree for users and is not built again here.
 # Exits non-zero on the first failure.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -29,9 +31,7 @@ cmake --build --preset asan
 step "asan: tests"
 ctest --preset asan
 
-step "cortex-m4: standalone cross build"
-cmake --preset cortex-m4 >/dev/null
-cmake --build --preset cortex-m4
-find build/cortex-m4 -name '*.size.txt' -print0 | sort -z | xargs -0 -r tail -n +1 | grep -v '^$' || true
+step "cortex-m4: image sizes (nested tree build/host/cortex-m4)"
+find build/host/cortex-m4 -name '*.size.txt' -print0 | sort -z | xargs -0 -r tail -n +1 | grep -v '^$' || true
 
 step "all configurations built and all tests passed"

@@ -20,13 +20,15 @@ foreach(name observer_gains wrench)
   target_compile_definitions(host_${name}_test PRIVATE LTP_MODELS_DIR="${CMAKE_SOURCE_DIR}/models")
 endforeach()
 
-# Against ltp_host_eigen_checked: the same sources with Eigen's assertions (and so its malloc
-# guard) on in every build type.
-ltp_add_gtest(host_no_allocation_test
-  SOURCES no_allocation_test.cpp
-  LIBS ltp_host_eigen_checked
-  LABELS host)
-target_compile_definitions(host_no_allocation_test PRIVATE LTP_MODELS_DIR="${CMAKE_SOURCE_DIR}/models")
+# The no-allocation test needs Eigen's malloc guard live (an eigen_assert): it runs in the tree
+# built without NDEBUG (the asan preset), see host/CMakeLists.txt.
+if(LTP_ALLOCATION_TESTS)
+  ltp_add_gtest(host_no_allocation_test
+    SOURCES no_allocation_test.cpp
+    LIBS ltp_host
+    LABELS host)
+  target_compile_definitions(host_no_allocation_test PRIVATE LTP_MODELS_DIR="${CMAKE_SOURCE_DIR}/models")
+endif()
 
 add_subdirectory(teach)
 

@@ -5,15 +5,15 @@ ltp_add_gtest(coordinator_test
   LABELS "sim;coordinator")
 target_compile_definitions(coordinator_test PRIVATE LTP_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
 
-# The no-allocation test: coordinator.cpp compiled again without NDEBUG, against the host
-# library built the same way, so that Eigen's malloc guard (an eigen_assert) is live.
-ltp_add_gtest(coordinator_alloc_test
-  SOURCES alloc_test.cpp ${PROJECT_SOURCE_DIR}/host/coordinator/src/coordinator.cpp
-  LIBS ltp_host_eigen_checked ltp_protocol ltp_teach
-  LABELS "sim;coordinator")
-target_include_directories(coordinator_alloc_test PRIVATE ${PROJECT_SOURCE_DIR}/host/coordinator/include)
-target_compile_options(coordinator_alloc_test PRIVATE -UNDEBUG)
-target_compile_definitions(coordinator_alloc_test PRIVATE LTP_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
+# The no-allocation test needs Eigen's malloc guard live (an eigen_assert): it runs in the tree
+# built without NDEBUG (the asan preset), see host/CMakeLists.txt.
+if(LTP_ALLOCATION_TESTS)
+  ltp_add_gtest(coordinator_alloc_test
+    SOURCES alloc_test.cpp
+    LIBS ltp_coordinator ltp_host ltp_protocol ltp_teach
+    LABELS "sim;coordinator")
+  target_compile_definitions(coordinator_alloc_test PRIVATE LTP_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
+endif()
 
 # Benchmark of the whole host cycle (7 and 14 joints); a short smoke run in ctest.
 find_package(benchmark REQUIRED)

@@ -1,6 +1,6 @@
 // A whole coordinator cycle in active mode (decode states, dynamics, admittance, encode) makes
 // no Eigen allocation. Eigen's guard is an eigen_assert, so this test and the coordinator's
-// code are compiled without NDEBUG against ltp_host_eigen_checked (see its CMakeLists).
+// code are built without NDEBUG (the asan tree, where this test is registered; see host/CMakeLists.txt).
 #include <array>
 #include <string>
 
