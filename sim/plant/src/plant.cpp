@@ -81,7 +81,9 @@ Plant::Plant(std::shared_ptr<const RigidBodyModel> model, const PlantParameters&
       Eigen::VectorXd::Zero(n_);
   bias_nm_ = rhs_base_ = rhs_ = friction_damping_ = Eigen::VectorXd::Zero(n_);
   mass_ = system_base_ = system_ = Eigen::MatrixXd::Zero(n_, n_);
-  solver_ = Eigen::LDLT<Eigen::MatrixXd>(n_);
+  // Sized by a first factorisation, not by LDLT(n): Eigen 3.4's sized constructor leaves its
+  // ComputationInfo uninitialised, and assigning that object reads it (UBSan: invalid enum load).
+  solver_.compute(Eigen::MatrixXd::Identity(n_, n_));
   gain_jacobian_ = PointJacobian::Zero(3, n_);
 
   joints_.reserve(parameters_.joints.size());
