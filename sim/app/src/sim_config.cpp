@@ -71,7 +71,8 @@ SimConfig load_sim_config(const std::filesystem::path& path) {
     throw SimConfigError(path.string() + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1) +
                          ": " + e.msg);
   }
-  r.check_keys(root, "", {"robot", "plant", "initial_position_rad", "host_cycle_s", "board", "bus", "admittance"});
+  r.check_keys(root, "", {"robot", "plant", "initial_position_rad", "host_cycle_s", "board", "bus", "admittance",
+                          "fixed_base_robot"});
   for (const char* required : {"robot", "plant", "initial_position_rad"}) {
     if (!root[required]) r.fail_file(std::string(required) + ": missing");
   }
@@ -83,6 +84,20 @@ SimConfig load_sim_config(const std::filesystem::path& path) {
     c.robot = host::load_robot(robot_path.string());
   } catch (const std::exception& e) {
     r.fail(root["robot"], std::string("robot: ") + e.what());
+  }
+  if (const YAML::Node f = root["fixed_base_robot"]) {
+    const std::filesystem::path fixed_path = dir / r.text(f, "fixed_base_robot");
+    try {
+      c.fixed_base_robot = host::load_robot(fixed_path.string());
+    } catch (const std::exception& e) {
+      r.fail(f, std::string("fixed_base_robot: ") + e.what());
+    }
+    if (c.robot.model.base_coordinates == 0) r.fail(f, "fixed_base_robot: the robot's base is already fixed");
+    if (c.fixed_base_robot->model.base_coordinates != 0) r.fail(f, "fixed_base_robot: its base must be fixed");
+    if (c.fixed_base_robot->model.actuated_joints() != c.robot.model.actuated_joints()) {
+      r.fail(f, "fixed_base_robot: has " + std::to_string(c.fixed_base_robot->model.actuated_joints()) +
+                    " actuated joints, the robot " + std::to_string(c.robot.model.actuated_joints()));
+    }
   }
   const std::filesystem::path plant_path = dir / r.text(root["plant"], "plant");
   try {
@@ -102,12 +117,20 @@ SimConfig load_sim_config(const std::filesystem::path& path) {
   }
   if (root["host_cycle_s"]) c.settings.host_cycle_s = r.number(root["host_cycle_s"], "host_cycle_s", 1e-4, 0.1);
   if (const YAML::Node b = root["board"]) {
-    r.check_keys(b, "board", {"tick_rate_hz", "pd_bandwidth_rad_s", "pd_damping_ratio", "dither_fraction",
-                              "friction_feedforward_fraction"});
+    r.check_keys(b, "board", {"tick_rate_hz", "pd_bandwidth_rad_s", "pd_damping_ratio", "kp_nm_rad", "kd_nms_rad",
+                              "dither_fraction", "friction_feedforward_fraction"});
     BoardTuning& t = c.settings.arm.board;
     if (b["tick_rate_hz"]) t.tick_rate_hz = static_cast<uint32_t>(r.number(b["tick_rate_hz"], "board.tick_rate_hz", 1000, 20000));
     if (b["pd_bandwidth_rad_s"]) t.pd_bandwidth_rad_s = r.number(b["pd_bandwidth_rad_s"], "board.pd_bandwidth_rad_s", 0.0, 1000.0);
     if (b["pd_damping_ratio"]) t.pd_damping_ratio = r.number(b["pd_damping_ratio"], "board.pd_damping_ratio", 0.0, 10.0);
+    // Explicit gains (a paper's) replace the bandwidth rule; both or neither.
+    if (static_cast<bool>(b["kp_nm_rad"]) != static_cast<bool>(b["kd_nms_rad"])) {
+      r.fail(b, "board: kp_nm_rad and kd_nms_rad go together (explicit PD gains), one is missing");
+    }
+    if (b["kp_nm_rad"]) {
+      t.kp_nm_rad = r.number(b["kp_nm_rad"], "board.kp_nm_rad", 0.0, 20000.0);
+      t.kd_nms_rad = r.number(b["kd_nms_rad"], "board.kd_nms_rad", 0.0, 2000.0);
+    }
     if (b["dither_fraction"]) t.dither_fraction = r.number(b["dither_fraction"], "board.dither_fraction", 0.0, 1.0);
     if (b["friction_feedforward_fraction"]) {
       t.friction_feedforward_fraction = r.number(b["friction_feedforward_fraction"], "board.friction_feedforward_fraction", 0.0, 1.0);

@@ -71,8 +71,20 @@ joint::JointParameters board_parameters(const host::Model& model, int index, con
 
   const double inertia = inertia_kgm2 + m.gear_ratio * m.gear_ratio * m.rotor_inertia_kgm2;
   const double w = tuning.pd_bandwidth_rad_s;
-  p.kp_nm_rad = q<16>(inertia * w * w);
-  p.kd_nms_rad = q<16>(2.0 * tuning.pd_damping_ratio * w * inertia);
+  if (tuning.kp_nm_rad.has_value() != tuning.kd_nms_rad.has_value()) {
+    throw BoardParameterError(where + ": explicit PD gains need both kp_nm_rad and kd_nms_rad");
+  }
+  if (tuning.kp_nm_rad) {
+    if (!(std::isfinite(*tuning.kp_nm_rad) && *tuning.kp_nm_rad >= 0.0 && std::isfinite(*tuning.kd_nms_rad) &&
+          *tuning.kd_nms_rad >= 0.0)) {
+      throw BoardParameterError(where + ": explicit PD gains must be finite and >= 0");
+    }
+    p.kp_nm_rad = q<16>(*tuning.kp_nm_rad);
+    p.kd_nms_rad = q<16>(*tuning.kd_nms_rad);
+  } else {
+    p.kp_nm_rad = q<16>(inertia * w * w);
+    p.kd_nms_rad = q<16>(2.0 * tuning.pd_damping_ratio * w * inertia);
+  }
   p.safe_stop_torque_limit_nm = p.torque_limit_nm;
   p.safe_stop_damping_nms_rad = q<16>(std::max(1.0, 20.0 * inertia));
 

@@ -10,7 +10,26 @@ namespace ltp::sim {
 
 Simulation::Simulation(const host::LoadedRobot& robot, const PlantParameters& plant,
                        const Eigen::VectorXd& initial_position, SimulationSettings settings)
+    : Simulation(robot, robot, plant, initial_position, std::move(settings)) {}
+
+Simulation::Simulation(const host::LoadedRobot& robot, const host::LoadedRobot& host_robot, const PlantParameters& plant,
+                       const Eigen::VectorXd& initial_position, SimulationSettings settings)
     : settings_(std::move(settings)) {
+  if (&host_robot != &robot) {
+    const int n = robot.model.actuated_joints();
+    if (host_robot.model.actuated_joints() != n) {
+      throw std::invalid_argument("host robot '" + host_robot.model.name + "' has " +
+                                  std::to_string(host_robot.model.actuated_joints()) + " actuated joints, robot '" +
+                                  robot.model.name + "' " + std::to_string(n));
+    }
+    for (int i = 0; i < n; ++i) {
+      if (host_robot.model.actuated(i).actuator.can_node_id != robot.model.actuated(i).actuator.can_node_id) {
+        throw std::invalid_argument("host robot joint " + std::to_string(i) + " has CAN node id " +
+                                    std::to_string(host_robot.model.actuated(i).actuator.can_node_id) + ", the robot " +
+                                    std::to_string(robot.model.actuated(i).actuator.can_node_id));
+      }
+    }
+  }
   const double host_ns = std::round(settings_.host_cycle_s * 1e9);
   if (!(host_ns >= 1e4 && host_ns <= 1e8) || std::abs(host_ns - settings_.host_cycle_s * 1e9) > 1e-3) {
     throw std::invalid_argument("host_cycle_s = " + std::to_string(settings_.host_cycle_s) +
@@ -22,7 +41,7 @@ Simulation::Simulation(const host::LoadedRobot& robot, const PlantParameters& pl
   settings_.arm.profile = settings_.profile;
   settings_.bus.fd = settings_.profile == protocol::Profile::fd;
 
-  coordinator_ = std::make_unique<coordinator::Coordinator>(robot, settings_.coordinator);
+  coordinator_ = std::make_unique<coordinator::Coordinator>(host_robot, settings_.coordinator);
   arm_ = std::make_unique<SimulatedArm>(robot.model, plant, initial_position, settings_.arm);
   grid_ns_ = std::gcd(std::gcd(arm_->tick_period_ns(), arm_->step_period_ns()), host_ns_);
   if (!settings_.ideal_bus) {

@@ -102,6 +102,18 @@ TEST(SimulationLoop, AJointWhoseStatesAreLostStopsTheArm) {
   }
 }
 
+TEST(SimulationLoop, AHostModelWithOtherJointsIsRefused) {
+  YumiSetup s;
+  const host::LoadedRobot other =
+      host::load_robot(std::string(LTP_MODELS_DIR) + "/air_floating_planar/air_floating_planar_fixed_base.yaml");
+  try {
+    Simulation sim(s.robot, other, s.plant, s.q0, SimulationSettings{});
+    ADD_FAILURE() << "a 3-joint host model was accepted for the 7-joint arm";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("3 actuated joints"), std::string::npos) << e.what();
+  }
+}
+
 TEST(SimulationLoop, TheSameSeedGivesTheSameRunAndAnotherSeedAnother) {
   auto run = [](uint64_t seed) {
     YumiSetup s;

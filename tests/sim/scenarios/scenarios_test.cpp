@@ -64,6 +64,27 @@ TEST(SimScenarios, StiffContactStaysBoundedWithMtildeEqualToM) {
   EXPECT_LT(r.metric("wall force std in the last 1 s, Mtilde = M"), 5.0);
 }
 
+TEST(SimScenarios, Fig8TheFreeFloatingModelEstimatesTheContactForce) {
+  const ScenarioResult r = find_scenario("fig8").run(options("fig8", 2.0));
+  // Only the host's model differs between the runs: the plant moves identically.
+  EXPECT_EQ(r.metric("plant motion difference between the runs"), 0.0);
+  EXPECT_EQ(r.metric("safe stops"), 0.0);
+  EXPECT_NEAR(r.metric("contact force peak (true)"), 2.0, 1e-9);
+  // The free-floating estimate tracks the 2 N push: within 10 % at the peak and an RMS error
+  // during the contact below a quarter of the force's RMS (the common low-pass lag included).
+  EXPECT_NEAR(r.metric("estimated force peak, free-floating"), 2.0, 0.3);
+  EXPECT_LT(r.metric("force error RMS during contact, free-floating"), 0.25 * 1.83);
+  // Seed 001's push along -x passes near the centre of mass: the free-floating model is no worse
+  // there (measured 1.02 x better, see docs/results.md) ...
+  EXPECT_LE(r.metric("force error RMS, free-floating model (H_g, J_g)"),
+            1.02 * r.metric("force error RMS, fixed-base model (H_m, J_m)"));
+  // ... and clearly better once the contact turns the base (measured 2.1 x).
+  EXPECT_GT(r.metric("diagnostic push along -y: force error RMS, fixed-base"),
+            1.5 * r.metric("diagnostic push along -y: force error RMS, free-floating"));
+  // The two models really differ at the seed's posture (joint 1 sees about half the inertia).
+  EXPECT_LT(r.metric("H_g / H_m, joint 1 (diagonal, seed's posture)"), 0.7);
+}
+
 TEST(SimScenarios, ResultsSectionsAreReplacedNotDuplicated) {
   const std::filesystem::path file = std::filesystem::path(LTP_TEST_OUT_DIR) / "results.md";
   std::ofstream(file) << "# Results\n\nintro\n";
@@ -99,6 +120,10 @@ TEST(SimScenarios, BadConfigsNameFileLineAndKey) {
       {head + "initial_position_rad: [0, 0, 0, 0, 0, 0, 0]\nhost_cycle_s: fast\n", "host_cycle_s: expected a number"},
       {head + "initial_position_rad: [0, 0, 0, 0, 0, 0, 0]\nadmittance: {inertia_scale: 0.3}\n", "admittance.inertia_scale"},
       {"plant: x.yaml\n", "robot: missing"},
+      {head + "initial_position_rad: [0, 0, 0, 0, 0, 0, 0]\nboard: {kp_nm_rad: 10.0}\n", "kp_nm_rad and kd_nms_rad go together"},
+      {head + "initial_position_rad: [0, 0, 0, 0, 0, 0, 0]\nboard: {kp_nm_rad: -1.0, kd_nms_rad: 1.0}\n", "board.kp_nm_rad"},
+      {head + "initial_position_rad: [0, 0, 0, 0, 0, 0, 0]\nfixed_base_robot: " + src + "/models/yumi_arm/yumi_arm.yaml\n",
+       "fixed_base_robot: the robot's base is already fixed"},
   };
   for (const Case& c : cases) {
     const auto path = write("bad.yaml", c.text);

@@ -8,11 +8,16 @@
 //   host_cycle_s: 0.001
 //   board: {tick_rate_hz: 4000, pd_bandwidth_rad_s: 30, pd_damping_ratio: 1.0,
 //           dither_fraction: 0.2, friction_feedforward_fraction: 0.8}
+//          (or explicit gains for every joint: kp_nm_rad and kd_nms_rad, both or neither)
 //   bus: {profile: fd, nominal_bit_s: 1000000, data_bit_s: 5000000, rx_latency_ns: 0, ideal: false}
 //   admittance: {inertia_scale: 1.0, damping_nms_per_rad: 2.0}
+//   fixed_base_robot: ../../models/air_floating_planar/air_floating_planar_fixed_base.yaml
+//                  # optional, floating-base robots only: the same arm with its base treated as
+//                  # fixed, the host's model for fig8's fixed-base comparison
 #pragma once
 
 #include <filesystem>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -35,6 +40,7 @@ struct SimConfig {
   PlantParameters plant;
   Eigen::VectorXd initial_position;
   SimulationSettings settings;
+  std::optional<host::LoadedRobot> fixed_base_robot;
   double admittance_inertia_scale = 1.0;
   double admittance_damping_nms_per_rad = 2.0;
 };

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -22,6 +23,10 @@ struct BoardTuning {
   // initial posture plus the reflected rotor inertia (plausible; seed 000 gives no gains).
   double pd_bandwidth_rad_s = 30.0;
   double pd_damping_ratio = 1.0;
+  // Explicit PD gains for every joint instead of the bandwidth rule (a paper's published gains,
+  // e.g. seed 001's Figure 8 experiment). Both or neither; board_parameters() checks.
+  std::optional<double> kp_nm_rad;
+  std::optional<double> kd_nms_rad;
   double dither_fraction = 0.2;          // of the modelled Coulomb friction (seed 000)
   double friction_feedforward_fraction = 0.8;  // epsilon (seed 000)
   // Kalman gains: with no host-designed gains, the joint module's defaults (docs/firmware.md).

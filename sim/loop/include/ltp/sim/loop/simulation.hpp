@@ -52,6 +52,12 @@ class Simulation {
  public:
   Simulation(const host::LoadedRobot& robot, const PlantParameters& plant, const Eigen::VectorXd& initial_position,
              SimulationSettings settings);
+  // The host's coordinator runs host_robot's model instead of the plant's robot (a model error
+  // on purpose, e.g. seed 001's fixed-base model of a floating robot). The boards still get
+  // their parameters from robot. host_robot must have the same actuated joints with the same
+  // CAN node ids (std::invalid_argument otherwise).
+  Simulation(const host::LoadedRobot& robot, const host::LoadedRobot& host_robot, const PlantParameters& plant,
+             const Eigen::VectorXd& initial_position, SimulationSettings settings);
 
   // Runs up to and including the next host cycle (the coordinator's cycle at time_s()).
   void run_host_cycle();
