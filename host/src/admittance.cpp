@@ -48,6 +48,7 @@ AdmittanceSettings AdmittanceSettings::defaults_for(const Model& model) {
     s.velocity_limit_rad_s[i] = std::isfinite(v) ? 0.5 * v : 1.0;
   }
   s.acceleration_limit_rad_s2 = Eigen::VectorXd::Constant(n, 5.0);
+  s.torque_deadband_nm = Eigen::VectorXd::Zero(n);
   return s;
 }
 
@@ -62,6 +63,7 @@ void validate(const AdmittanceSettings& s, int joints) {
   check_vector(s.damping_nms_per_rad, "damping_nms_per_rad", joints, true);
   check_vector(s.velocity_limit_rad_s, "velocity_limit_rad_s", joints, false);
   check_vector(s.acceleration_limit_rad_s2, "acceleration_limit_rad_s2", joints, false);
+  if (s.torque_deadband_nm.size() != 0) check_vector(s.torque_deadband_nm, "torque_deadband_nm", joints, true);
   check_scalar(s.wall_width_rad, "wall_width_rad", 0.0, true);
   check_scalar(s.wall_stiffness_nm_per_rad, "wall_stiffness_nm_per_rad", 0.0, true);
   check_scalar(s.ramp_time_s, "ramp_time_s", 0.0, true);
@@ -89,6 +91,8 @@ AdmittanceController::AdmittanceController(const Model& model, const AdmittanceS
   qd_ref_.setZero(n_);
   qdd_ref_.setZero(n_);
   tau_constraint_.setZero(n_);
+  wall_rate_.setZero(n_);
+  tau_driving_.setZero(n_);
   rhs_.setZero(n_);
   inertia_tilde_.setIdentity(n_, n_);
   llt_.compute(inertia_tilde_);
@@ -101,6 +105,7 @@ AdmittanceController::Parameters AdmittanceController::to_parameters(const Admit
   p.damping = s.damping_nms_per_rad;
   p.velocity_limit = s.velocity_limit_rad_s;
   p.acceleration_limit = s.acceleration_limit_rad_s2;
+  p.deadband = s.torque_deadband_nm.size() == 0 ? VectorX(VectorX::Zero(n_)) : VectorX(s.torque_deadband_nm);
   p.wall_width = s.wall_width_rad;
   p.wall_stiffness = s.wall_stiffness_nm_per_rad;
   p.lock.setZero(n_);
@@ -114,6 +119,7 @@ void AdmittanceController::blend(double progress) {
     damping_ = to_.damping;
     velocity_limit_ = to_.velocity_limit;
     acceleration_limit_ = to_.acceleration_limit;
+    deadband_ = to_.deadband;
     wall_width_ = to_.wall_width;
     wall_stiffness_ = to_.wall_stiffness;
     lock_ = to_.lock;
@@ -126,6 +132,7 @@ void AdmittanceController::blend(double progress) {
   damping_ = a * from_.damping + b * to_.damping;
   velocity_limit_ = a * from_.velocity_limit + b * to_.velocity_limit;
   acceleration_limit_ = a * from_.acceleration_limit + b * to_.acceleration_limit;
+  deadband_ = a * from_.deadband + b * to_.deadband;
   wall_width_ = a * from_.wall_width + b * to_.wall_width;
   wall_stiffness_ = a * from_.wall_stiffness + b * to_.wall_stiffness;
   lock_ = a * from_.lock + b * to_.lock;
@@ -163,6 +170,7 @@ void AdmittanceController::change_settings(const AdmittanceSettings& s) {
   from_.damping = damping_;
   from_.velocity_limit = velocity_limit_;
   from_.acceleration_limit = acceleration_limit_;
+  from_.deadband = deadband_;
   from_.wall_width = wall_width_;
   from_.wall_stiffness = wall_stiffness_;
   from_.lock = lock_;
@@ -189,6 +197,9 @@ void AdmittanceController::step(const MatrixX& inertia, const VectorX& tau_ext_h
   if (!inertia.allFinite() || !tau_ext_hat_nm.allFinite()) {
     throw std::invalid_argument("AdmittanceController::step: inertia and tau_ext_hat must be finite");
   }
+  if ((inertia.diagonal().array() <= 0.0).any()) {
+    throw std::invalid_argument("AdmittanceController::step: the inertia matrix is not positive definite (a diagonal entry <= 0)");
+  }
 
   // Parameters in effect this cycle (the ramp advances by dt; the blend uses fixed-capacity
   // members, so the scratch state is restored below if the inertia turns out to be bad).
@@ -196,23 +207,48 @@ void AdmittanceController::step(const MatrixX& inertia, const VectorX& tau_ext_h
   const double previous_progress = ramp_progress_;
   blend(progress);
 
-  // Virtual walls: a spring inside wall_width_ of each finite limit, pushing back.
+  // Virtual walls: a spring inside wall_width_ of each finite limit, pushing back. wall_gain_
+  // keeps each joint's spring rate (0 outside the walls) for the implicit step below.
   for (int i = 0; i < n_; ++i) {
     double tau = 0.0;
+    double rate = 0.0;
     if (wall_width_ > 0.0 && wall_stiffness_ > 0.0) {
       const double into_lower = position_min_[i] + wall_width_ - q_ref_[i];
       const double into_upper = q_ref_[i] - (position_max_[i] - wall_width_);
-      if (std::isfinite(position_min_[i]) && into_lower > 0.0) tau += wall_stiffness_ * into_lower;
-      if (std::isfinite(position_max_[i]) && into_upper > 0.0) tau -= wall_stiffness_ * into_upper;
+      if (std::isfinite(position_min_[i]) && into_lower > 0.0) {
+        tau += wall_stiffness_ * into_lower;
+        rate = wall_stiffness_;
+      }
+      if (std::isfinite(position_max_[i]) && into_upper > 0.0) {
+        tau -= wall_stiffness_ * into_upper;
+        rate = wall_stiffness_;
+      }
     }
     tau_constraint_[i] = tau;
+    wall_rate_[i] = rate;
   }
 
-  // Mtilde qdd = tau_ext_hat - Dtilde qd_ref + tau_constraint, with a fully locked joint held:
-  // its row and column replaced by the identity and its right-hand side by 0, so qdd_l = 0 and
-  // the free joints see exactly the free sub-block of Mtilde (the locked joints rigid).
+  // Mtilde qdd = tau_ext_hat - Dtilde qd_ref + tau_constraint, stepped implicitly in the damping
+  // and the wall springs (backward Euler in velocity): with qd' = qd + dt qdd and the walls'
+  // torque at q + dt qd',
+  //   (Mtilde + dt Dtilde + dt^2 K_wall) qdd = tau_ext_hat - Dtilde qd_ref + tau_constraint.
+  // Why: a wrist joint's inertia is tiny (YuMi joint 7: M_77 about 1e-4 kg m^2), so
+  // dt Dtilde / Mtilde is 20 at 1 kHz and 200 at 100 Hz with 2 Nm s/rad of damping. An explicit
+  // step is unstable there; the acceleration limit then caught the runaway joint and, scaling
+  // qdd as a whole, throttled every other joint's braking too: after the hand let go the arm
+  // coasted on at 0.5 rad/s into its position limit (seen in the daemon's VM test and in a
+  // 100 Hz ltp-sim run). The implicit step decays a released joint for any dt and any Mtilde.
+  // A fully locked joint is held: its row and column replaced by the identity and its
+  // right-hand side by 0, so qdd_l = 0 and the free joints see exactly the free sub-block.
   inertia_tilde_.noalias() = alpha_ * inertia;
-  rhs_ = tau_ext_hat_nm - damping_.cwiseProduct(qd_ref_) + tau_constraint_;
+  inertia_tilde_.diagonal() += dt_s * damping_ + (dt_s * dt_s) * wall_rate_;
+  // The deadband: an estimate within +-deadband of zero drives nothing, a larger one drives
+  // by its excess (continuous, so crossing the band does not jolt the reference).
+  for (int i = 0; i < n_; ++i) {
+    const double t = tau_ext_hat_nm[i];
+    tau_driving_[i] = t > deadband_[i] ? t - deadband_[i] : (t < -deadband_[i] ? t + deadband_[i] : 0.0);
+  }
+  rhs_ = tau_driving_ - damping_.cwiseProduct(qd_ref_) + tau_constraint_;
   for (int i = 0; i < n_; ++i) {
     if (lock_[i] >= 1.0) {
       inertia_tilde_.row(i).setZero();
@@ -238,7 +274,7 @@ void AdmittanceController::step(const MatrixX& inertia, const VectorX& tau_ext_h
   }
   qdd_ref_ *= scale;
 
-  // Semi-implicit Euler with per-joint velocity limits (scaled down while a joint is being
+  // Position with the new velocity (semi-implicit Euler), per-joint velocity limits (scaled down while a joint is being
   // locked) and hard stops at the position limits.
   for (int i = 0; i < n_; ++i) {
     if (lock_[i] >= 1.0) {

@@ -121,8 +121,9 @@ TEST_F(Admittance, FollowsTheVirtualMassDamperInClosedForm) {
   }
 }
 
-// With the arm's full M(q), the first step's acceleration is (alpha M)^-1 tau: the coupling
-// makes a push on one joint move others, and doubling alpha halves the response.
+// With the arm's full M(q), the first step's acceleration is (alpha M + dt D)^-1 (tau - D qd),
+// eq. (5) implicit in the damping: the coupling makes a push on one joint move others, and
+// doubling alpha about halves the response.
 TEST_F(Admittance, AccelerationIsTheCoupledSolveAndScalesWithAlpha) {
   settings.acceleration_limit_rad_s2.setConstant(n, 1e6);
   settings.velocity_limit_rad_s.setConstant(n, 1e3);
@@ -140,7 +141,8 @@ TEST_F(Admittance, AccelerationIsTheCoupledSolveAndScalesWithAlpha) {
     c.step(m, tau, 1e-3);
     VectorX rhs = tau;
     rhs[0] -= 3.0 * qd0[0];
-    const VectorX expected = (alpha * m).llt().solve(rhs);
+    const MatrixX system = alpha * m + 1e-3 * 3.0 * MatrixX::Identity(n, n);
+    const VectorX expected = system.llt().solve(rhs);
     EXPECT_LT(test::relative_error(c.acceleration_ref_rad_s2(), expected), 1e-12);
     EXPECT_GT(std::abs(c.acceleration_ref_rad_s2()[3]), 1e-3);  // joint 4 moves through the coupling
   }
@@ -163,6 +165,65 @@ TEST_F(Admittance, AccelerationLimitKeepsTheDirectionAndVelocityLimitHolds) {
   for (int k = 0; k < 2000; ++k) c.step(m, tau, 1e-3);
   EXPECT_LE(c.velocity_ref_rad_s().cwiseAbs().maxCoeff(), 0.2);
   EXPECT_NEAR(c.velocity_ref_rad_s().cwiseAbs().maxCoeff(), 0.2, 1e-12);  // it got there
+}
+
+// The hand lets go after a push: with no torque every reference velocity decays with the
+// virtual damping, however small a joint's inertia and however long the host cycle. YuMi's
+// wrist joint 7 has M_77 about 1e-4 kg m^2, so dt D / M is 200 at 100 Hz: an explicit step
+// diverged there, the acceleration limit caught it and, scaling qdd as a whole, throttled the
+// base joints' braking as well; the arm coasted on at 0.5 rad/s into its limits.
+TEST_F(Admittance, ReleasedJointsStopForAnyHostRate) {
+  const VectorX q = middle();
+  const MatrixX m = inertia_at(q);
+  ASSERT_LT(m(6, 6), 1e-3);  // the stiff case this test is about
+  for (double dt : {1e-3, 1e-2}) {
+    AdmittanceController c(model, settings);
+    VectorX qd0 = VectorX::Zero(n);
+    qd0[0] = 0.5;
+    qd0[2] = 0.4;
+    qd0[6] = 0.03;
+    c.reset(q, qd0);
+    const VectorX tau = VectorX::Zero(n);
+    // 3 s: the slowest virtual time constant here, alpha M_11 / D, is below 0.5 s.
+    for (int k = 0; k < static_cast<int>(3.0 / dt); ++k) c.step(m, tau, dt);
+    EXPECT_LT(c.velocity_ref_rad_s().cwiseAbs().maxCoeff(), 0.01) << "dt " << dt;
+    // And it stopped near where it was let go: the coasting distance of a damped mass,
+    // at most |qd0| times the slowest time constant.
+    EXPECT_LT((c.position_ref_rad() - q).cwiseAbs().maxCoeff(), 0.5 * 0.5) << "dt " << dt;
+  }
+}
+
+// Within the deadband an estimate moves nothing; beyond it only the excess drives (a joint
+// pushed with 1.0 Nm through a 0.4 Nm band accelerates as if pushed with 0.6 Nm unbanded).
+TEST_F(Admittance, DeadbandIgnoresSmallEstimatesAndPassesTheExcess) {
+  settings.acceleration_limit_rad_s2.setConstant(n, 1e6);
+  settings.torque_deadband_nm = VectorX::Constant(n, 0.4);
+  const VectorX q = middle();
+  const MatrixX m = inertia_at(q);
+  AdmittanceController banded(model, settings);
+  banded.reset(q, VectorX::Zero(n));
+  VectorX noise(n);
+  for (int i = 0; i < n; ++i) noise[i] = (i % 2 ? -0.39 : 0.39);
+  for (int k = 0; k < 1000; ++k) banded.step(m, noise, 1e-3);
+  EXPECT_EQ(banded.position_ref_rad(), q);
+  EXPECT_EQ(banded.velocity_ref_rad_s().cwiseAbs().maxCoeff(), 0.0);
+
+  VectorX push = VectorX::Zero(n), excess = VectorX::Zero(n);
+  push[1] = 1.0;
+  push[3] = -1.0;
+  excess[1] = 0.6;
+  excess[3] = -0.6;
+  banded.step(m, push, 1e-3);
+  AdmittanceSettings plain_settings = settings;
+  plain_settings.torque_deadband_nm.resize(0);  // empty: no deadband
+  AdmittanceController plain(model, plain_settings);
+  plain.reset(q, VectorX::Zero(n));
+  plain.step(m, excess, 1e-3);
+  EXPECT_LT(test::relative_error(banded.acceleration_ref_rad_s2(), plain.acceleration_ref_rad_s2()), 1e-12);
+
+  AdmittanceSettings bad = settings;
+  bad.torque_deadband_nm[2] = -0.1;
+  EXPECT_NE(message_of([&] { AdmittanceController(model, bad); }).find("torque_deadband_nm: entry 2"), std::string::npos);
 }
 
 // Pushed steadily towards a limit, the joint slows in the wall and never passes the limit; let
@@ -216,7 +277,8 @@ TEST_F(Admittance, LockedJointHoldsAndTheOthersSeeTheFreeSubBlock) {
   EXPECT_TRUE(c.is_locked(1));
   EXPECT_EQ(c.velocity_ref_rad_s()[1], 0.0);
   EXPECT_EQ(c.position_ref_rad()[1], q[1]);
-  // Free joints: qdd_f = M_ff^-1 tau_f (the locked joint's reaction absorbs the rest).
+  // Free joints: qdd_f = (M_ff + dt D_ff)^-1 tau_f (the locked joint's reaction absorbs the
+  // rest; the damping term is the implicit step's, qd being zero here).
   MatrixX mff(n - 1, n - 1);
   VectorX tf(n - 1);
   for (int r = 0, rr = 0; r < n; ++r) {
@@ -228,6 +290,8 @@ TEST_F(Admittance, LockedJointHoldsAndTheOthersSeeTheFreeSubBlock) {
     }
     ++rr;
   }
+  mff.diagonal().array() += 1e-3 * settings.damping_nms_per_rad[0];
+  ASSERT_EQ(settings.damping_nms_per_rad.minCoeff(), settings.damping_nms_per_rad.maxCoeff());
   const VectorX af = mff.llt().solve(tf);
   for (int r = 0, rr = 0; r < n; ++r) {
     if (r == 1) continue;

@@ -19,7 +19,9 @@
 //     limits, walls), and a joint being locked has its velocity limit ramped to zero before it is
 //     held, so no reference jumps.
 //
-// Integration is semi-implicit Euler (velocity first, then position with the new velocity).
+// Integration: the velocity step is implicit in the damping and the wall springs (backward
+// Euler: stable for any dt, also for wrist joints whose inertia is a thousandth of the base's),
+// then the position with the new velocity (semi-implicit Euler).
 //
 // step() allocates nothing (every vector and matrix has the fixed capacity of kMaxCoordinates
 // and the Cholesky factor is a member); a test runs it under Eigen's malloc guard.
@@ -40,6 +42,13 @@ struct AdmittanceSettings {
   Eigen::VectorXd damping_nms_per_rad;   // Dtilde diagonal (size n), >= 0
   Eigen::VectorXd velocity_limit_rad_s;  // > 0 per joint (size n)
   Eigen::VectorXd acceleration_limit_rad_s2;  // > 0 per joint (size n)
+  // Per joint (size n, or empty: none), >= 0. Not in eq. (5): an estimate of tau_ext within
+  // +-deadband drives nothing, a larger one only by its excess. At rest the estimate is not
+  // zero (sensor noise, friction residuals, model error: about +-0.4 Nm on the YuMi's base
+  // joints in the simulator), and with eq. (5) alone a released arm wanders by it (0.15 rad in
+  // 18 s seen); a deadband just above that noise keeps it still. The price: the operator must
+  // push harder than the deadband to start a joint. defaults_for() sets none (the paper's law).
+  Eigen::VectorXd torque_deadband_nm;
   // Virtual constraints. Repelling walls act inside wall_width_rad of every finite position
   // limit of the model (0 width: no spring, only the hard stop at the limit).
   double wall_width_rad = 0.1;
@@ -48,7 +57,8 @@ struct AdmittanceSettings {
   double ramp_time_s = 0.5;  // parameter changes are ramped over this time (0: at once)
 
   // Settings that fit a model: alpha = 1, 2 Nm s/rad of damping, half of each joint's velocity
-  // limit (1 rad/s where the model has none), 5 rad/s^2, walls 0.1 rad wide at 50 Nm/rad.
+  // limit (1 rad/s where the model has none), 5 rad/s^2, walls 0.1 rad wide at 50 Nm/rad, no
+  // deadband.
   static AdmittanceSettings defaults_for(const Model& model);
 };
 
@@ -65,11 +75,11 @@ class AdmittanceController {
   // std::invalid_argument on a size mismatch or non-finite value, changing nothing.
   void reset(const VectorX& q_rad, const VectorX& qd_rad_s);
 
-  // One host cycle: qdd_ref = Mtilde^-1 (tau_ext_hat - Dtilde qd_ref + constraint torques),
-  // limited, integrated into q_ref, qd_ref over dt. `inertia` is M(q) of the actuated joints
+  // One host cycle: qdd_ref = (Mtilde + dt Dtilde + dt^2 K_wall)^-1 (tau_ext_hat - Dtilde qd_ref
+  // + constraint torques), i.e. eq. (5) stepped implicitly in the damping and walls, limited, integrated into q_ref, qd_ref over dt. `inertia` is M(q) of the actuated joints
   // (the caller has it; H_g for a floating base). Throws std::invalid_argument, changing
-  // nothing, on wrong sizes, non-finite input, dt <= 0, or an inertia that is not positive
-  // definite.
+  // nothing, on wrong sizes, non-finite input, dt <= 0, an inertia whose diagonal is not
+  // positive, or one for which Mtilde + dt Dtilde is not positive definite.
   void step(const MatrixX& inertia, const VectorX& tau_ext_hat_nm, double dt_s);
 
   // Validated (throws std::invalid_argument, changing nothing), then ramped from the values in
@@ -94,7 +104,7 @@ class AdmittanceController {
   // One set of ramped parameters (fixed capacity: copied and blended without allocation).
   struct Parameters {
     double alpha = 1.0;
-    VectorX damping, velocity_limit, acceleration_limit;
+    VectorX damping, velocity_limit, acceleration_limit, deadband;
     double wall_width = 0.0, wall_stiffness = 0.0;
     VectorX lock;  // 0 free .. 1 locked (blended: the velocity limit is scaled by 1 - lock)
   };
@@ -109,10 +119,12 @@ class AdmittanceController {
 
   // In effect (blended).
   double alpha_ = 1.0;
-  VectorX damping_, velocity_limit_, acceleration_limit_, lock_;
+  VectorX damping_, velocity_limit_, acceleration_limit_, deadband_, lock_;
   double wall_width_ = 0.0, wall_stiffness_ = 0.0;
 
   VectorX q_ref_, qd_ref_, qdd_ref_, tau_constraint_, rhs_;
+  VectorX wall_rate_;    // per joint: the wall's spring rate this step (0 outside the walls)
+  VectorX tau_driving_;  // tau_ext_hat after the deadband
   MatrixX inertia_tilde_;
   Eigen::LLT<MatrixX> llt_;
 };
