@@ -1,5 +1,6 @@
 #include "ltp/coordinator/coordinator.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <utility>
@@ -60,6 +61,23 @@ void validate(const CoordinatorSettings& settings, const host::Model& model) {
     throw CoordinatorError("coordinator settings: mode_command_repeats must be in 1..1000, got " +
                            std::to_string(settings.mode_command_repeats));
   }
+  const auto finite_at_least = [](double v, double lo) { return std::isfinite(v) && v >= lo; };
+  if (!finite_at_least(settings.settle_rate_per_s, 0.0) || settings.settle_rate_per_s * settings.cycle_s > 0.5) {
+    throw CoordinatorError("coordinator settings: settle_rate_per_s must be >= 0 and at most 0.5 / cycle_s, got " +
+                           std::to_string(settings.settle_rate_per_s));
+  }
+  if (!finite_at_least(settings.settle_limit_rad, 0.0) || settings.settle_limit_rad > 0.5) {
+    throw CoordinatorError("coordinator settings: settle_limit_rad must be in [0, 0.5] rad, got " +
+                           std::to_string(settings.settle_limit_rad));
+  }
+  if (!finite_at_least(settings.settle_deadband_rad, 0.0)) {
+    throw CoordinatorError("coordinator settings: settle_deadband_rad must be >= 0, got " +
+                           std::to_string(settings.settle_deadband_rad));
+  }
+  if (!finite_at_least(settings.settle_still_rad_s, 0.0)) {
+    throw CoordinatorError("coordinator settings: settle_still_rad_s must be >= 0, got " +
+                           std::to_string(settings.settle_still_rad_s));
+  }
   if (settings.test_only_inertia_factor != 1.0 && !settings.test_only_allow_unsafe_inertia) {
     throw CoordinatorError("coordinator settings: test_only_inertia_factor needs test_only_allow_unsafe_inertia");
   }
@@ -114,6 +132,7 @@ Coordinator::Coordinator(const host::LoadedRobot& robot, CoordinatorSettings set
   q_ref_ = host::VectorX::Zero(joint_count_);
   qd_ref_ = host::VectorX::Zero(joint_count_);
   q_hold_ = host::VectorX::Zero(joint_count_);
+  settle_offset_ = host::VectorX::Zero(joint_count_);
   arm_inertia_ = host::MatrixX::Zero(joint_count_, joint_count_);
   status_.joint_count = joint_count_;
   for (int i = 0; i < joint_count_; ++i) status_.joints[u(i)].can_node_id = node_of_joint_[u(i)];
@@ -246,6 +265,7 @@ void Coordinator::read_states() {
 void Coordinator::enter_mode(HostMode mode, double time_s) {
   status_.mode = mode;
   status_.requested_mode = mode;
+  settle_offset_.setZero();
   switch (mode) {
     case HostMode::active:
       // The references start at the measured state, so switching on moves nothing.
@@ -267,6 +287,22 @@ void Coordinator::enter_mode(HostMode mode, double time_s) {
   queue_mode_command(protocol::ModeCommandKind::set_mode, joint_mode_for(mode));
 }
 
+void Coordinator::apply_settle_offset() {
+  const double step = settings_.settle_rate_per_s * settings_.cycle_s;
+  for (int i = 0; i < joint_count_; ++i) {
+    if (step > 0.0 && std::abs(qd_ref_[i]) < settings_.settle_still_rad_s) {
+      const double error_rad = q_ref_[i] - q_meas_[i];
+      if (std::abs(error_rad) > settings_.settle_deadband_rad) {
+        settle_offset_[i] = std::clamp(settle_offset_[i] + step * error_rad, -settings_.settle_limit_rad,
+                                       settings_.settle_limit_rad);
+      }
+    }
+    // Never past a position limit: the joints fault there (their soft limits).
+    const host::JointLimits& l = model_.actuated(i).limits;
+    q_ref_[i] = std::clamp(q_ref_[i] + settle_offset_[i], l.position_min_rad, l.position_max_rad);
+  }
+}
+
 void Coordinator::compute_references(double time_s) {
   const int nb = model_.base_coordinates;
   switch (status_.mode) {
@@ -285,6 +321,7 @@ void Coordinator::compute_references(double time_s) {
     case HostMode::hold:
       q_ref_ = q_hold_;
       qd_ref_.setZero();
+      apply_settle_offset();
       break;
     case HostMode::replay: {
       replay_time_s_ = time_s - replay_start_s_;
@@ -293,6 +330,7 @@ void Coordinator::compute_references(double time_s) {
         q_ref_[i] = p.q_rad[u(i)];
         qd_ref_[i] = p.qd_rad_s[u(i)];
       }
+      apply_settle_offset();
       break;
     }
     case HostMode::off:

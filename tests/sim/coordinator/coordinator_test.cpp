@@ -54,8 +54,15 @@ struct WireJoints {
   std::vector<protocol::JointMode> modes;
 };
 
+CoordinatorSettings without_settling() {
+  CoordinatorSettings s;
+  s.settle_rate_per_s = 0.0;
+  return s;
+}
+
 struct Fixture {
-  Fixture() : robot(yumi()), coordinator(robot, CoordinatorSettings{}), joints(robot.model.actuated_joints()) {}
+  explicit Fixture(CoordinatorSettings settings = {})
+      : robot(yumi()), coordinator(robot, settings), joints(robot.model.actuated_joints()) {}
   // States of every joint but `skip` (model index), then one cycle; returns the frames.
   std::size_t step(int skip = -1) {
     for (int i = 0; i < coordinator.joint_count(); ++i) {
@@ -204,7 +211,7 @@ TEST(Coordinator, AModeWaitsUntilEveryJointHasReportedItsState) {
 }
 
 TEST(Coordinator, HoldKeepsThePositionWhereHoldBegan) {
-  Fixture f;
+  Fixture f(without_settling());
   f.joints.q.assign(7, 0.25);
   f.step();
   ASSERT_TRUE(f.coordinator.request_mode(HostMode::hold));
@@ -217,7 +224,7 @@ TEST(Coordinator, HoldKeepsThePositionWhereHoldBegan) {
 }
 
 TEST(Coordinator, ReplayNeedsAPlanAndFollowsIt) {
-  Fixture f;
+  Fixture f(without_settling());
   EXPECT_FALSE(f.coordinator.request_mode(HostMode::replay));
   std::vector<teach::Waypoint> waypoints(2);
   waypoints[1].time_s = 1.0;
@@ -241,6 +248,52 @@ TEST(Coordinator, ReplayNeedsAPlanAndFollowsIt) {
   }
   EXPECT_TRUE(f.coordinator.replay_finished());
   EXPECT_NEAR(f.joints.links[0].reference().q_ref_rad.to_double(), 0.2, 1e-4);
+}
+
+// A joint that stops short of the hold position (its PD against static friction) has the
+// error integrated into a reference offset at settle_rate_per_s, clamped, frozen within the
+// deadband, cleared by the next mode change; a joint that is where it should be gets none.
+TEST(Coordinator, HoldSettlesAStaticErrorAndClearsItOnTheNextMode) {
+  CoordinatorSettings s;  // defaults: 2 /s, +-0.05 rad, 0.001 rad deadband
+  Fixture f(s);
+  f.joints.q.assign(7, 0.25);
+  f.step();
+  ASSERT_TRUE(f.coordinator.request_mode(HostMode::hold));
+  f.step();
+  f.joints.q[2] = 0.23;  // node 3 stuck 0.02 rad short
+  const int stuck = [&] {
+    for (int i = 0; i < 7; ++i) {
+      if (f.node(i) == 3) return i;
+    }
+    return -1;
+  }();
+  ASSERT_GE(stuck, 0);
+  for (int k = 0; k < 500; ++k) f.step();
+  // 500 cycles of 1 ms at 2 /s on a 0.02 rad error: 0.02 rad of offset.
+  EXPECT_NEAR(f.coordinator.settle_offset_rad()[stuck], 0.02, 1e-4);
+  EXPECT_NEAR(f.joints.links[2].reference().q_ref_rad.to_double(), 0.27, 2e-4);
+  for (int i = 0; i < 7; ++i) {
+    if (i != stuck) {
+      EXPECT_EQ(f.coordinator.settle_offset_rad()[i], 0.0);
+    }
+  }
+  for (int k = 0; k < 2000; ++k) f.step();
+  EXPECT_DOUBLE_EQ(f.coordinator.settle_offset_rad()[stuck], 0.05);  // clamped
+  f.joints.q[2] = 0.2505;  // it broke free: inside the deadband, the offset stays
+  for (int k = 0; k < 100; ++k) f.step();
+  EXPECT_DOUBLE_EQ(f.coordinator.settle_offset_rad()[stuck], 0.05);
+  ASSERT_TRUE(f.coordinator.request_mode(HostMode::passive));
+  f.step();
+  ASSERT_TRUE(f.coordinator.request_mode(HostMode::hold));
+  f.step();
+  EXPECT_EQ(f.coordinator.settle_offset_rad().cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_NEAR(f.joints.links[2].reference().q_ref_rad.to_double(), 0.2505, 1e-4);
+
+  CoordinatorSettings bad;
+  bad.settle_rate_per_s = -1.0;
+  EXPECT_THROW(Coordinator(f.robot, bad), CoordinatorError);
+  bad.settle_rate_per_s = 1000.0;  // 1 per cycle at 1 kHz: an unstable loop, refused
+  EXPECT_THROW(Coordinator(f.robot, bad), CoordinatorError);
 }
 
 TEST(Coordinator, ActiveReferencesMoveWithThePush) {

@@ -64,6 +64,19 @@ struct CoordinatorSettings {
   int mode_command_repeats = 10;
   // An empty damping vector stands for host::AdmittanceSettings::defaults_for(model).
   host::AdmittanceSettings admittance;
+  // Settling in hold and replay: the joints' PD has no integral (firmware/joint/pd.hpp), so a
+  // joint held by its PD stops where Kp e balances static friction and the model's gravity
+  // error: on the simulated YuMi's wrist (Kp about 11 Nm/rad, stiction 0.28 Nm) 0.015 to
+  // 0.029 rad from the taught end point of a replay. Where the reference stands still
+  // (|qd_ref| below settle_still_rad_s: in hold, and in replay after the end or in a pause)
+  // the host integrates the position error into an offset added to the reference,
+  //   offset += settle_rate_per_s * cycle_s * (q_ref - q), clamped to +-settle_limit_rad,
+  // and stops integrating within settle_deadband_rad of the target (a stiction joint would
+  // otherwise hunt around it). The offset is cleared on every mode change. 0 rate: off.
+  double settle_rate_per_s = 2.0;
+  double settle_limit_rad = 0.05;
+  double settle_deadband_rad = 0.001;
+  double settle_still_rad_s = 1e-3;
   // TEST ONLY: multiplies the M(q) handed to the admittance, so that Mtilde = alpha * factor * M
   // can go below the M/2 that AdmittanceSettings enforces (the stiff-wall scenario shows why
   // the rule exists). Honoured only with the flag set; validate() rejects it otherwise.
@@ -142,6 +155,8 @@ class Coordinator {
   const host::VectorX& estimated_external_torque_nm() const { return tau_ext_; }
   const host::VectorX& position_ref_rad() const { return q_ref_; }
   const host::VectorX& velocity_ref_rad_s() const { return qd_ref_; }
+  // The settling offset included in position_ref_rad() (see CoordinatorSettings::settle_*).
+  const host::VectorX& settle_offset_rad() const { return settle_offset_; }
   const std::array<protocol::JointReference, kMaxJoints>& references() const { return references_; }
   double replay_time_s() const { return replay_time_s_; }
   bool replay_finished() const;
@@ -151,6 +166,7 @@ class Coordinator {
   void read_states();
   void enter_mode(HostMode mode, double time_s);
   void compute_references(double time_s);
+  void apply_settle_offset();
   void fill_references();
   void queue_mode_command(protocol::ModeCommandKind kind, protocol::JointMode mode);
 
@@ -165,6 +181,7 @@ class Coordinator {
   host::VectorX q_full_, qd_full_;      // base coordinates (given) + measured joints
   host::VectorX q_meas_, qd_meas_, tau_ext_;
   host::VectorX q_ref_, qd_ref_, q_hold_;
+  host::VectorX settle_offset_;         // added to q_ref_ in hold and replay
   host::MatrixX arm_inertia_;           // M (or Hg) of the actuated joints
   std::array<uint32_t, kMaxJoints> received_at_last_cycle_{};
   std::array<protocol::JointReference, kMaxJoints> references_{};
