@@ -106,7 +106,7 @@ int run_list(ltp::cli::Args a) {
   return simple(a, "list", "list", [](const auto& w) { return w.empty(); });
 }
 int run_replay(ltp::cli::Args a) {
-  return simple(a, "replay", "replay NAME [--speed F] [--approach]", [](const auto& w) { return !w.empty(); });
+  return simple(a, "replay", "replay NAME [--speed F] [--tolerance RAD] [--approach]", [](const auto& w) { return !w.empty(); });
 }
 int run_stop(ltp::cli::Args a) {
   return simple(a, "stop", "stop", [](const auto& w) { return w.empty(); });
@@ -138,7 +138,7 @@ static const ltp::cli::Registration kAdmittance{"admittance", "ltpd: show or set
 static const ltp::cli::Registration kTeach{"teach", "ltpd: start | stop recording a demonstration", run_teach};
 static const ltp::cli::Registration kSave{"save", "ltpd: keep the last recording as NAME", run_save};
 static const ltp::cli::Registration kList{"list", "ltpd: the saved demonstrations", run_list};
-static const ltp::cli::Registration kReplay{"replay", "ltpd: replay NAME [--speed F] [--approach]", run_replay};
+static const ltp::cli::Registration kReplay{"replay", "ltpd: replay NAME [--speed F] [--tolerance RAD] [--approach]", run_replay};
 static const ltp::cli::Registration kStop{"stop", "ltpd: stop recording or replay, hold position", run_stop};
 static const ltp::cli::Registration kExport{"export", "ltpd: export NAME CSV_PATH", run_export};
 static const ltp::cli::Registration kShutdown{"shutdown", "ltpd: stop the daemon", run_shutdown};

@@ -182,6 +182,7 @@ std::vector<std::pair<std::string, double>> CoordinatorArm::admittance() const {
     p.emplace_back("damping_nms_per_rad" + s, a.damping_nms_per_rad[j]);
     p.emplace_back("velocity_limit_rad_s" + s, a.velocity_limit_rad_s[j]);
     p.emplace_back("acceleration_limit_rad_s2" + s, a.acceleration_limit_rad_s2[j]);
+    p.emplace_back("torque_deadband_nm" + s, a.torque_deadband_nm.size() == 0 ? 0.0 : a.torque_deadband_nm[j]);
   }
   return p;
 }
@@ -189,6 +190,7 @@ std::vector<std::pair<std::string, double>> CoordinatorArm::admittance() const {
 std::string CoordinatorArm::set_admittance(const std::vector<std::pair<std::string, double>>& changes) {
   host::AdmittanceSettings a = settings_.admittance;
   const int n = static_cast<int>(a.damping_nms_per_rad.size());
+  if (a.torque_deadband_nm.size() == 0) a.torque_deadband_nm = Eigen::VectorXd::Zero(n);
   for (const auto& [name, value] : changes) {
     const std::size_t dot = name.find('.');
     const std::string base = name.substr(0, dot);
@@ -196,6 +198,7 @@ std::string CoordinatorArm::set_admittance(const std::vector<std::pair<std::stri
     if (base == "damping_nms_per_rad") vec = &a.damping_nms_per_rad;
     else if (base == "velocity_limit_rad_s") vec = &a.velocity_limit_rad_s;
     else if (base == "acceleration_limit_rad_s2") vec = &a.acceleration_limit_rad_s2;
+    else if (base == "torque_deadband_nm") vec = &a.torque_deadband_nm;
     if (vec) {
       if (dot == std::string::npos) {
         vec->setConstant(value);
@@ -221,7 +224,7 @@ std::string CoordinatorArm::set_admittance(const std::vector<std::pair<std::stri
     else {
       return "unknown admittance parameter '" + name +
              "' (inertia_scale, wall_width_rad, wall_stiffness_nm_per_rad, ramp_time_s, damping_nms_per_rad[.J], "
-             "velocity_limit_rad_s[.J], acceleration_limit_rad_s2[.J])";
+             "velocity_limit_rad_s[.J], acceleration_limit_rad_s2[.J], torque_deadband_nm[.J])";
     }
   }
   try {

@@ -358,10 +358,11 @@ std::string Daemon::cmd_list() {
 }
 
 std::string Daemon::cmd_replay(const std::vector<std::string>& w) {
-  if (w.size() < 2) return response_error("usage", "replay NAME [--speed F] [--approach]");
+  if (w.size() < 2) return response_error("usage", "replay NAME [--speed F] [--tolerance RAD] [--approach]");
   teach::ReplayOptions options;
   options.start_tolerance_rad = settings_.start_tolerance_rad;
   options.approach_speed_fraction = settings_.approach_speed_fraction;
+  double tolerance_rad = settings_.waypoint_tolerance_rad;
   for (std::size_t i = 2; i < w.size(); ++i) {
     if (w[i] == "--approach") {
       options.approach_first = true;
@@ -369,8 +370,14 @@ std::string Daemon::cmd_replay(const std::vector<std::string>& w) {
       const auto f = parse_number(w[++i]);
       if (!f || !(*f > 0) || *f > 10) return response_error("usage", "--speed wants a factor in (0, 10]");
       options.speed_factor = *f;
+    } else if (w[i] == "--tolerance" && i + 1 < w.size()) {
+      // The waypoints' allowed deviation from the recorded path (the default: the daemon's
+      // waypoint_tolerance_rad). A coarser one drops the hand's jitter from the path.
+      const auto t = parse_number(w[++i]);
+      if (!t || !(*t >= 0) || *t > 0.1) return response_error("usage", "--tolerance wants radians in [0, 0.1]");
+      tolerance_rad = *t;
     } else {
-      return response_error("usage", "replay NAME [--speed F] [--approach]: unexpected '" + w[i] + "'");
+      return response_error("usage", "replay NAME [--speed F] [--tolerance RAD] [--approach]: unexpected '" + w[i] + "'");
     }
   }
   if (w[1] != kUnsavedName && !valid_demo_name(w[1])) return response_error("usage", "bad name '" + w[1] + "'");
@@ -389,7 +396,7 @@ std::string Daemon::cmd_replay(const std::vector<std::string>& w) {
     return response_error("refused", format("'%s' has %d joints, the arm %d", w[1].c_str(), demo.info.joint_count, arm_.joint_count()));
   }
   if (demo.samples.size() < 2) return response_error("refused", "'" + w[1] + "' has fewer than two samples");
-  const auto waypoints = teach::reduce_to_waypoints(demo, settings_.waypoint_tolerance_rad);
+  const auto waypoints = teach::reduce_to_waypoints(demo, tolerance_rad);
   teach::JointArray q{};
   for (int j = 0; j < v.joint_count; ++j) q[static_cast<std::size_t>(j)] = v.joints[static_cast<std::size_t>(j)].q_rad;
   teach::ReplayPlan plan;

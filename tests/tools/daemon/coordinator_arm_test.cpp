@@ -182,6 +182,15 @@ TEST_F(CoordinatorArmTest, AdmittanceParametersByName) {
   const std::string after = daemon->handle("admittance");
   EXPECT_NE(after.find("inertia_scale 2\n"), std::string::npos) << after;
   EXPECT_NE(after.find("damping_nms_per_rad.2 4\n"), std::string::npos) << after;
+  // The deadband: none by default, all joints at once or one, never negative.
+  EXPECT_NE(after.find("torque_deadband_nm.1 0\n"), std::string::npos) << after;
+  ASSERT_EQ(daemon->handle("admittance torque_deadband_nm 0.5 torque_deadband_nm.7 0.1").rfind("ok", 0), 0u);
+  const std::string banded = daemon->handle("admittance");
+  EXPECT_NE(banded.find("torque_deadband_nm.1 0.5\n"), std::string::npos) << banded;
+  EXPECT_NE(banded.find("torque_deadband_nm.7 0.1\n"), std::string::npos) << banded;
+  const std::string negative = daemon->handle("admittance torque_deadband_nm.3 -1");
+  EXPECT_NE(negative.find("torque_deadband_nm: entry 2"), std::string::npos) << negative;
+  EXPECT_NE(daemon->handle("admittance").find("torque_deadband_nm.3 0.5\n"), std::string::npos);
 }
 
 TEST_F(CoordinatorArmTest, ReplayLimitsComeFromTheModel) {

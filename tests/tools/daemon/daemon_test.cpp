@@ -210,6 +210,10 @@ TEST_F(DaemonTest, ReplayRefusesFarFromTheStartUnlessAskedToApproach) {
   EXPECT_TRUE(error_kind(req("replay move --speed x"), "usage"));
   EXPECT_TRUE(error_kind(req("replay move --fast"), "usage"));
   EXPECT_TRUE(error_kind(req("replay missing"), "refused"));
+  EXPECT_TRUE(error_kind(req("replay move --tolerance -1"), "usage"));
+  EXPECT_TRUE(error_kind(req("replay move --tolerance 0.5"), "usage"));
+  EXPECT_TRUE(error_kind(req("replay move --tolerance"), "usage"));
+  EXPECT_NE(arm.view().mode, ArmMode::replay);
 
   const std::string r = req("replay move --approach --speed 2");
   ASSERT_TRUE(ok(r)) << r;
@@ -219,8 +223,14 @@ TEST_F(DaemonTest, ReplayRefusesFarFromTheStartUnlessAskedToApproach) {
 
   // Back at the start the replay needs no approach.
   arm.mutable_view().joints[0].q_rad = 0.001;
-  ASSERT_TRUE(ok(req("replay move")));
+  const std::string fine = req("replay move");
+  ASSERT_TRUE(ok(fine)) << fine;
   EXPECT_EQ(arm.replay_phases, 1u);
+  // A coarser waypoint tolerance keeps fewer waypoints of the same path.
+  const std::string coarse = req("replay move --tolerance 0.05");
+  ASSERT_TRUE(ok(coarse)) << coarse;
+  const auto waypoints = [](const std::string& reply) { return std::stoi(reply.substr(reply.find("': ") + 3)); };
+  EXPECT_LE(waypoints(coarse), waypoints(fine)) << fine << " / " << coarse;
 }
 
 TEST_F(DaemonTest, ReplayRefusesWhileAJointIsMissing) {
