@@ -85,6 +85,20 @@ TEST(SimScenarios, Fig8TheFreeFloatingModelEstimatesTheContactForce) {
   EXPECT_LT(r.metric("H_g / H_m, joint 1 (diagonal, seed's posture)"), 0.7);
 }
 
+TEST(SimScenarios, ThePlantsEnergyErrorInFreeMotionIsSmallAndFirstOrder) {
+  const ScenarioResult r = find_scenario("energy").run(options("energy", 2.0));
+  // At the joints' working speeds (measured 1.2 and 2.1 rad/s peak) the 10 kHz step keeps the
+  // energy error over 2 s at 8.0e-5 and 1.1e-4 of the peak kinetic energy (bound: 3e-4) ...
+  for (const std::string robot : {"YuMi arm, no gravity, pushed", "air-floating robot, pushed"}) {
+    EXPECT_GT(r.metric(robot + ": peak joint speed"), 0.5) << robot;  // it did move
+    EXPECT_LT(r.metric(robot + ": largest energy error / peak kinetic energy"), 3e-4) << robot;
+    // ... and the error is first order: it halves with the step.
+    EXPECT_NEAR(r.metric(robot + ": error ratio step / half step"), 2.0, 0.3) << robot;
+  }
+  // A frictionless free fall whirls the wrist (tens of rad/s): still within 1 % over 2 s.
+  EXPECT_LT(r.metric("YuMi arm, falling under gravity: largest energy error / peak kinetic energy"), 1e-2);
+}
+
 TEST(SimScenarios, ResultsSectionsAreReplacedNotDuplicated) {
   const std::filesystem::path file = std::filesystem::path(LTP_TEST_OUT_DIR) / "results.md";
   std::ofstream(file) << "# Results\n\nintro\n";
@@ -100,6 +114,14 @@ TEST(SimScenarios, ResultsSectionsAreReplacedNotDuplicated) {
   EXPECT_NE(text.find("second"), std::string::npos);
   EXPECT_NE(text.find("intro"), std::string::npos);
   EXPECT_EQ(text.find("ltp-sim:x begin"), text.rfind("ltp-sim:x begin"));
+}
+
+TEST(SimScenarios, APipeInAMetricIsEscapedInItsTableCell) {
+  ScenarioResult r;
+  r.name = "x";
+  r.metrics.push_back({"mean |tau|", 1.0, "Nm", "a|b"});
+  const std::string md = markdown_section(r);
+  EXPECT_NE(md.find("| mean \\|tau\\| | 1 | Nm | a\\|b |"), std::string::npos) << md;
 }
 
 TEST(SimScenarios, BadConfigsNameFileLineAndKey) {

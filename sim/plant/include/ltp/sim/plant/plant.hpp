@@ -14,7 +14,8 @@
 //      parts implicit) and
 //        (M + h D_fric + h sum J^T G J) v1 = M qd0 + h (tau_motor - h - f0 + sum J^T F0)
 //      is solved (LDLT); a wall contact that would pull is dropped and the step solved again;
-//   4. q1 = q0 + h v1 (symplectic Euler in free motion).
+//   4. q1 = q0 + h v1 (semi-implicit Euler in free motion: first order; with M depending on q
+//      not symplectic, so its energy error drifts; `ltp-sim run energy` reports it).
 // The forces reported (hand, wall, friction, motor) are those applied during the last step:
 // the ground truth for the observers.
 //
