@@ -85,14 +85,17 @@ ReplayTrajectory::ReplayTrajectory(const std::vector<Waypoint>& waypoints, const
     q_.push_back(w.q_rad);
   }
   const size_t m = knots_s_.size();
+  const double nominal_s = knots_s_.back();
   slope_.assign(m, JointArray{});  // zero at both ends: the replay starts and stops at rest
 
   // Fritsch-Carlson slopes: zero at a local extremum or flat part, else a weighted harmonic
   // mean of the neighbouring secant slopes, which keeps every segment monotone.
-  for (size_t k = 1; k + 1 < m; ++k) {
+  const auto update_slope = [&](size_t k) {  // knot k: depends on the segments k - 1 and k
+    if (k == 0 || k + 1 >= m) return;
     const double h0 = knots_s_[k] - knots_s_[k - 1];
     const double h1 = knots_s_[k + 1] - knots_s_[k];
     for (int j = 0; j < n; ++j) {
+      slope_[k][j] = 0;
       const double d0 = (q_[k][j] - q_[k - 1][j]) / h0;
       const double d1 = (q_[k + 1][j] - q_[k][j]) / h1;
       if (d0 * d1 <= 0) continue;
@@ -100,13 +103,16 @@ ReplayTrajectory::ReplayTrajectory(const std::vector<Waypoint>& waypoints, const
       const double w1 = h1 + 2 * h0;
       slope_[k][j] = (w0 + w1) / (w0 / d0 + w1 / d1);
     }
-  }
-
-  // Peak velocity and acceleration relative to the limits, per segment, analytically:
-  // q(x) = c0 + c1 x + c2 x^2 + c3 x^3 on [0, h].
-  double worst_v = 0, worst_a = 0;
-  for (size_t k = 0; k + 1 < m; ++k) {
+  };
+  const auto compute_slopes = [&] {
+    for (size_t k = 1; k + 1 < m; ++k) update_slope(k);
+  };
+  // How much segment k must be slowed to respect the limits: peak velocity and acceleration
+  // relative to the limits, analytically (q(x) = c0 + c1 x + c2 x^2 + c3 x^3 on [0, h]);
+  // slowing a cubic down by s divides its velocities by s and accelerations by s^2.
+  const auto segment_stretch = [&](size_t k) {
     const double h = knots_s_[k + 1] - knots_s_[k];
+    double worst_v = 0, worst_a = 0;
     for (int j = 0; j < n; ++j) {
       const double delta = (q_[k + 1][j] - q_[k][j]) / h;
       const double m0 = slope_[k][j], m1 = slope_[k + 1][j];
@@ -122,15 +128,71 @@ ReplayTrajectory::ReplayTrajectory(const std::vector<Waypoint>& waypoints, const
       worst_v = std::max(worst_v, v_peak / limits.velocity_rad_s[j]);
       worst_a = std::max(worst_a, a_peak / limits.acceleration_rad_s2[j]);
     }
-  }
-  // Slowing down by s divides velocities by s and accelerations by s^2.
-  stretch_ = std::max({1.0, worst_v, std::sqrt(worst_a)});
-  if (stretch_ > 1) {
-    for (double& t : knots_s_) t *= stretch_;
-    for (auto& v : slope_) {
-      for (int j = 0; j < n; ++j) v[j] /= stretch_;
+    return std::max(worst_v, std::sqrt(worst_a));
+  };
+
+  // Two candidates, the shorter wins:
+  //   - uniform: the whole replay slowed by what its worst segment needs;
+  //   - per segment: only the segments that break a limit are slowed, a tenth of what each
+  //     needs per pass, until none does (a segment's knot slopes depend on its neighbours'
+  //     timing; full steps overshot and cascaded). Then a uniform stretch of what is left.
+  // The first is best for a demonstration that is fast throughout, the second for one with a
+  // quick moment: a 15 s demonstration with a 1 s push needed a uniform stretch of 9.3 (144 s)
+  // and replays per segment in 18 s.
+  const auto worst_stretch = [&] {
+    compute_slopes();
+    double worst = 1.0;
+    for (size_t k = 0; k + 1 < m; ++k) worst = std::max(worst, segment_stretch(k));
+    return worst;
+  };
+  const std::vector<double> nominal_knots_s = knots_s_;
+  const double uniform_s = nominal_s * worst_stretch();
+  // Segment k's stretch depends on the slopes at knots k and k + 1, i.e. on the durations of
+  // segments k - 1, k, k + 1: a pass re-checks only the segments next to one it slowed.
+  if (m > 1) {
+    compute_slopes();
+    std::vector<double> duration_s(m - 1);
+    for (size_t k = 0; k + 1 < m; ++k) duration_s[k] = knots_s_[k + 1] - knots_s_[k];
+    std::vector<size_t> check(m - 1), slowed;
+    for (size_t k = 0; k + 1 < m; ++k) check[k] = k;
+    std::vector<char> queued(m - 1, 0);
+    for (int pass = 0; pass < 1000 && !check.empty(); ++pass) {
+      slowed.clear();
+      for (const size_t k : check) {
+        const double r = segment_stretch(k);
+        if (r > 1 + 1e-9) {
+          duration_s[k] *= 1 + 0.1 * (r - 1);
+          slowed.push_back(k);
+        }
+      }
+      if (slowed.empty()) break;
+      for (size_t k = 0; k + 1 < m; ++k) knots_s_[k + 1] = knots_s_[k] + duration_s[k];
+      check.clear();
+      for (const size_t k : slowed) {
+        update_slope(k);
+        update_slope(k + 1);
+        for (size_t i = (k == 0 ? 0 : k - 1); i <= k + 1 && i + 1 < m; ++i) {
+          if (!queued[i]) {
+            queued[i] = 1;
+            check.push_back(i);
+          }
+        }
+      }
+      for (const size_t k : check) queued[k] = 0;
     }
   }
+  double rest = worst_stretch();
+  if (knots_s_.back() * rest > uniform_s) {
+    knots_s_ = nominal_knots_s;
+    rest = worst_stretch();
+  }
+  if (rest > 1) {
+    for (double& t : knots_s_) t *= rest;
+    for (auto& v : slope_) {
+      for (int j = 0; j < n; ++j) v[j] /= rest;
+    }
+  }
+  stretch_ = nominal_s > 0 ? knots_s_.back() / nominal_s : 1.0;
 }
 
 TrajectoryPoint ReplayTrajectory::sample(double t_s) const {

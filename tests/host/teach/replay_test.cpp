@@ -96,9 +96,9 @@ TEST(ReplayTrajectory, PassesThroughWaypointsAndStartsAndEndsAtRest) {
   const Demonstration d = smooth_demo(7, 5000, 1000);
   const auto w = reduce_to_waypoints(d, 1e-3);
   const ReplayTrajectory tr(w, limits(7, 3, 30), 1.0);
-  for (const Waypoint& wp : w) {
-    const TrajectoryPoint p = tr.sample(wp.time_s * tr.limit_stretch());
-    for (int j = 0; j < 7; ++j) EXPECT_NEAR(p.q_rad[j], wp.q_rad[j], 1e-12);
+  for (std::size_t k = 0; k < w.size(); ++k) {
+    const TrajectoryPoint p = tr.sample(tr.waypoint_time_s(k));
+    for (int j = 0; j < 7; ++j) EXPECT_NEAR(p.q_rad[j], w[k].q_rad[j], 1e-12);
   }
   const TrajectoryPoint start = tr.sample(0), end = tr.sample(tr.duration_s());
   for (int j = 0; j < 7; ++j) {
@@ -135,6 +135,24 @@ TEST(ReplayTrajectory, RespectsLimitsAtEverySpeedFactor) {
   EXPECT_LE(v, 1 + 1e-9);
   EXPECT_LE(a, 1 + 1e-9);
   EXPECT_GT(std::max(v, a), 0.99);  // the stretch is no larger than needed
+}
+
+// Only the part that breaks a limit is slowed: a quick push then ten seconds of rest replays
+// as the push at the limits (rest to rest: 0.5 rad needs 0.775 s at 5 rad/s^2) then the same
+// ten seconds, not the whole replay stretched by 3.9 (39.5 s).
+TEST(ReplayTrajectory, SlowsOnlyTheSegmentsThatBreakALimit) {
+  std::vector<Waypoint> w = {{0, {}}, {0.2, {}}, {10.2, {}}};
+  w[1].q_rad[0] = 0.5;
+  w[2].q_rad[0] = 0.5;
+  const JointLimits l = limits(1, 1.0, 5.0);
+  const ReplayTrajectory tr(w, l, 1.0);
+  const auto [v, a] = worst_ratios(tr, l);
+  EXPECT_LE(v, 1 + 1e-9);
+  EXPECT_LE(a, 1 + 1e-9);
+  EXPECT_NEAR(tr.waypoint_time_s(1), std::sqrt(6 * 0.5 / 5.0), 1e-6);
+  EXPECT_NEAR(tr.waypoint_time_s(2) - tr.waypoint_time_s(1), 10.0, 1e-6);  // the last pass may leave 1e-9 of stretch
+  EXPECT_NEAR(tr.limit_stretch(), tr.duration_s() / 10.2, 1e-12);
+  EXPECT_LT(tr.duration_s(), 10.8);
 }
 
 TEST(ReplayTrajectory, NeverOvershootsBetweenWaypoints) {

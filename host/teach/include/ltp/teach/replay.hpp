@@ -5,9 +5,10 @@
 //    every joint (Ramer-Douglas-Peucker with the time-aligned max-norm distance).
 // 2. ReplayTrajectory: per joint a shape-preserving piecewise cubic (PCHIP, Fritsch-Carlson
 //    slopes) through the waypoints, at rest at both ends, timed like the demonstration divided
-//    by the speed factor, then uniformly slowed down, if needed, until every joint's velocity
-//    and acceleration limit holds everywhere (checked analytically: a cubic's velocity peaks at
-//    a segment end or its vertex, its acceleration at a segment end). PCHIP rather than a C2
+//    by the speed factor, then, where needed, slowed down segment by segment until every
+//    joint's velocity and acceleration limit holds everywhere (checked analytically: a cubic's
+//    velocity peaks at a segment end or its vertex, its acceleration at a segment end): only
+//    the fast parts of a demonstration are slowed, not the whole replay. PCHIP rather than a C2
 //    spline because it never overshoots: between two waypoints each joint stays between their
 //    values, so a pause in the demonstration is a pause in the replay and no joint leaves the
 //    range the operator showed. The price is C1 continuity (acceleration steps at waypoints,
@@ -17,6 +18,7 @@
 //    `approach_speed_fraction` of the limits comes before the replay.
 #pragma once
 
+#include <cstddef>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -55,8 +57,11 @@ class ReplayTrajectory {
   ReplayTrajectory(const std::vector<Waypoint>& waypoints, const JointLimits& limits, double speed_factor);
 
   double duration_s() const { return knots_s_.back(); }
-  // Extra slow-down applied to respect the limits (1 when none was needed).
+  // Duration over the demonstrated duration at this speed factor: the slow-down the limits
+  // cost (1 when none was needed).
   double limit_stretch() const { return stretch_; }
+  // Replay time at waypoint k.
+  double waypoint_time_s(std::size_t k) const { return knots_s_.at(k); }
   // Clamped to the first point before 0 and the last after the end (at rest there).
   TrajectoryPoint sample(double t_s) const;
   int joint_count() const { return joint_count_; }
