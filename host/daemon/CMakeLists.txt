@@ -1,13 +1,16 @@
 # ltpd's parts as a library (docs/daemon.md): the deadline cycle clock and its statistics,
 # real-time settings, the control socket (server and client), and the daemon's logic (cycle,
-# control requests, teach/save/list/replay/export) over the ArmControl interface.
+# control requests, teach/save/list/replay/export) over the ArmControl interface, and the
+# worker thread that does the file requests' work off the cycle thread.
+find_package(Threads REQUIRED)
 add_library(ltp_daemon
   src/cycle_clock.cpp
   src/realtime.cpp
   src/control_socket.cpp
+  src/file_worker.cpp
   src/daemon.cpp)
 target_include_directories(ltp_daemon PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(ltp_daemon PUBLIC ltp_teach ltp_protocol)
+target_link_libraries(ltp_daemon PUBLIC ltp_teach ltp_protocol Threads::Threads)
 ltp_project_warnings(ltp_daemon)
 
 # The adapter of the host's Coordinator (host/coordinator) to ArmControl: what ltpd runs.

@@ -212,21 +212,35 @@ int main(int argc, char** argv) {
              (classic ? " classic" : " fd") + " at " + std::to_string(rate_hz) + " Hz; control socket " + socket_path);
     ltp::daemon::CycleClock clock(static_cast<int64_t>(1e9 / rate_hz + 0.5));
     clock.start();
-    const auto handler = [&](std::string_view line) {
+    // Requests start in this thread between cycles; the file requests' work (save, list,
+    // export, replay's read and planning) runs in the daemon's worker thread and is answered
+    // by collect() in a later cycle, so no file sits in a cycle.
+    // Made once: the loop converts no lambda (and allocates no std::function) per cycle.
+    const ltp::daemon::ControlServer::DeferringHandler handler = [&](ltp::daemon::ControlServer::RequestId id,
+                                                                     std::string_view line) {
       daemon.set_cycle_statistics(clock.statistics());
-      return daemon.handle(line);
+      return daemon.submit(id, line);
+    };
+    const ltp::daemon::Daemon::Answer answer = [&](ltp::daemon::Daemon::RequestId id, std::string response) {
+      (void)server.answer(id, response);  // false: that client has gone
     };
     double next_stats_s = stats_every_s;
     double t = 0;
     while (!g_stop && !daemon.shutdown_requested() && (duration_s == 0 || t < duration_s)) {
       t = clock.wait_next();
       daemon.cycle(t);
+      daemon.collect(answer);
       server.poll(handler);
       if (stats_every_s > 0 && t >= next_stats_s) {
         print_statistics(clock.statistics(), daemon.frames_dropped());
         next_stats_s += stats_every_s;
       }
     }
+    // The file request running finishes (the cycles have ended), queued ones are answered
+    // "shutting down"; what the sockets take of the answers is written before they close.
+    daemon.stop_worker();
+    daemon.collect(answer);
+    server.flush_all();
     print_statistics(clock.statistics(), daemon.frames_dropped());
     log_line("stopped");
     return 0;

@@ -135,6 +135,12 @@ void ControlServer::flush(Client& c) {
 }
 
 int ControlServer::poll(const Handler& handler) {
+  return poll(DeferringHandler([&handler](RequestId, std::string_view line) -> std::optional<std::string> {
+    return handler(line);
+  }));
+}
+
+int ControlServer::poll(const DeferringHandler& handler) {
   constexpr std::size_t kMaxClients = 16;
   for (;;) {
     const int fd = ::accept4(listen_fd_, nullptr, nullptr, SOCK_NONBLOCK | SOCK_CLOEXEC);
@@ -145,26 +151,26 @@ int ControlServer::poll(const Handler& handler) {
       ::close(fd);
       continue;
     }
-    clients_.push_back(Client{fd, {}, {}, false});
+    clients_.push_back(Client{fd, {}, {}, 0, false, false});
   }
   int handled = 0;
   for (auto& c : clients_) {
     char buf[1024];
-    bool eof = false;
-    for (;;) {
+    // Reads until the socket is empty or enough is buffered; a client that sends more while it
+    // waits for a deferred answer is left in the kernel's buffer (it cannot grow ours).
+    while (!c.eof && c.in.size() <= 4 * kMaxLineBytes) {
       const ssize_t n = ::recv(c.fd, buf, sizeof buf, MSG_DONTWAIT);
       if (n > 0) {
         c.in.append(buf, static_cast<std::size_t>(n));
-        if (c.in.size() > 4 * kMaxLineBytes) break;
         continue;
       }
       if (n < 0 && errno == EINTR) continue;
-      if (n == 0) eof = true;
-      if (n < 0 && errno != EAGAIN && errno != EWOULDBLOCK) eof = true;
+      if (n == 0) c.eof = true;
+      if (n < 0 && errno != EAGAIN && errno != EWOULDBLOCK) c.eof = true;
       break;
     }
     std::size_t nl;
-    while (!c.closing && (nl = c.in.find('\n')) != std::string::npos) {
+    while (!c.closing && c.waiting == 0 && (nl = c.in.find('\n')) != std::string::npos) {
       std::string line = c.in.substr(0, nl);
       c.in.erase(0, nl + 1);
       if (!line.empty() && line.back() == '\r') line.pop_back();
@@ -173,23 +179,59 @@ int ControlServer::poll(const Handler& handler) {
         c.closing = true;
         break;
       }
-      c.out += handler(line);
+      const RequestId id = ++next_id_;
+      std::optional<std::string> response = handler(id, line);
       ++handled;
+      if (response) {
+        c.out += *response;
+      } else {
+        c.waiting = id;
+      }
     }
-    if (!c.closing && c.in.size() > kMaxLineBytes) {
+    const bool has_line = c.in.find('\n') != std::string::npos;
+    if (!c.closing && c.waiting == 0 && !has_line && c.in.size() > kMaxLineBytes) {
       c.out += response_error("usage", "request line longer than " + std::to_string(kMaxLineBytes) + " bytes");
       c.closing = true;
     }
     flush(c);
-    if (eof && c.out.empty()) c.closing = true;
+    // Done with a client that sent everything once all it asked is answered and written.
+    if (c.eof && c.out.empty() && c.waiting == 0 && !has_line) c.closing = true;
   }
+  drop_finished();
+  return handled;
+}
+
+bool ControlServer::answer(RequestId id, std::string_view response) {
+  if (id == 0) return false;
+  for (auto& c : clients_) {
+    if (c.waiting != id) continue;
+    c.waiting = 0;
+    if (c.closing) return false;  // its socket failed meanwhile
+    c.out.append(response);
+    flush(c);
+    return true;
+  }
+  return false;
+}
+
+void ControlServer::flush_all() {
+  for (auto& c : clients_) flush(c);
+  drop_finished();
+}
+
+std::size_t ControlServer::deferred() const {
+  std::size_t n = 0;
+  for (const auto& c : clients_) n += c.waiting != 0 ? 1 : 0;
+  return n;
+}
+
+void ControlServer::drop_finished() {
   for (std::size_t i = clients_.size(); i-- > 0;) {
     if (clients_[i].closing && clients_[i].out.empty()) {
       ::close(clients_[i].fd);
       clients_.erase(clients_.begin() + static_cast<std::ptrdiff_t>(i));
     }
   }
-  return handled;
 }
 
 ControlReply control_request(const std::string& socket_path, std::string_view request_line, int timeout_ms) {

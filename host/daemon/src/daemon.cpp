@@ -1,6 +1,7 @@
 #include "ltp/daemon/daemon.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <charconv>
 #include <chrono>
 #include <cmath>
@@ -9,7 +10,10 @@
 #include <stdexcept>
 #include <system_error>
 
+#include <fcntl.h>
+
 #include "ltp/daemon/control_socket.hpp"
+#include "ltp/daemon/file_worker.hpp"
 
 namespace ltp::daemon {
 namespace {
@@ -42,7 +46,175 @@ const char* joint_mode_name(protocol::JointMode m) {
   return "?";
 }
 
+
+// Ids handle() gives its own requests: never one of a control server's (which count from 1).
+constexpr uint64_t kInternalIdBit = uint64_t{1} << 63;
+
+// Renames without ever replacing `to` (another process may create it between a check and a
+// plain rename): renameat2(RENAME_NOREPLACE), or on a file system without it, check + rename.
+std::error_code rename_no_replace(const std::filesystem::path& from, const std::filesystem::path& to) {
+  if (::renameat2(AT_FDCWD, from.c_str(), AT_FDCWD, to.c_str(), RENAME_NOREPLACE) == 0) return {};
+  const int err = errno;
+  if (err != EINVAL && err != ENOSYS) return std::error_code(err, std::generic_category());
+  std::error_code ec;
+  if (std::filesystem::exists(to, ec)) return std::make_error_code(std::errc::file_exists);
+  std::filesystem::rename(from, to, ec);
+  return ec;
+}
+
 }  // namespace
+
+// One file request as the worker sees it: what it needs, copied from the cycle thread's state
+// when the request arrived, and what it produces, taken back by the cycle thread.
+struct Daemon::FileJob final : WorkerJob {
+  enum class Kind : uint8_t { save, list, export_csv, replay };
+  Kind kind = Kind::list;
+  RequestId id = 0;
+  bool uses_unsaved = false;  // reads or renames "unsaved": a teach start waits for it
+  std::string line;           // the request, for the test hook
+  const std::function<void(std::string_view)>* hook = nullptr;
+  std::filesystem::path dir;
+  std::string name;           // save: the new name; export, replay: the demonstration
+  std::string csv_path;
+  // replay
+  int joint_count = 0;
+  teach::JointArray q_at_request{};
+  teach::JointLimits limits{};
+  teach::ReplayOptions options{};
+  double tolerance_rad = 0;
+
+  // Results. `response` is complete unless a replay's plan is ready for the cycle thread.
+  std::string response;
+  bool plan_ready = false;
+  teach::ReplayPlan plan;
+  std::size_t waypoints = 0;
+  double plan_duration_s = 0, plan_stretch = 1;
+  std::size_t plan_phases = 0;
+  double work_ms = 0;
+
+  std::filesystem::path path_of(std::string_view n) const { return dir / (std::string(n) + ".ltpdemo"); }
+  void run() override;  // never throws: a failure becomes the response
+  void save();
+  void list();
+  void export_csv();
+  void replay();
+};
+
+void Daemon::FileJob::run() {
+  const auto started = std::chrono::steady_clock::now();
+  try {
+    if (hook && *hook) (*hook)(line);
+    switch (kind) {
+      case Kind::save: save(); break;
+      case Kind::list: list(); break;
+      case Kind::export_csv: export_csv(); break;
+      case Kind::replay: replay(); break;
+    }
+  } catch (const std::exception& e) {
+    plan_ready = false;
+    response = response_error("failed", e.what());
+  }
+  work_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count();
+}
+
+void Daemon::FileJob::save() {
+  const auto from = path_of(kUnsavedName);
+  const auto to = path_of(name);
+  std::error_code ec;
+  if (!std::filesystem::exists(from, ec)) {
+    response = response_error("refused", "nothing to save: no teach session recorded");
+    return;
+  }
+  if (std::filesystem::exists(to, ec)) {
+    response = response_error("refused", "a demonstration called '" + name + "' exists");
+    return;
+  }
+  teach::ReadReport report;
+  (void)teach::read_demonstration(from, &report);  // refuse a file that is not one (throws)
+  ec = rename_no_replace(from, to);
+  if (ec == std::errc::file_exists) {
+    response = response_error("refused", "a demonstration called '" + name + "' exists");
+    return;
+  }
+  if (ec) {
+    response = response_error("failed", "cannot rename " + from.string() + " to " + to.string() + ": " + ec.message());
+    return;
+  }
+  std::string note;
+  if (report.dropped_bytes > 0) {
+    note = format(" (%lld bytes of a torn tail not kept: %s)", static_cast<long long>(report.dropped_bytes),
+                  report.dropped_reason.c_str());
+  }
+  response = response_ok({}, format("saved '%s': %lld samples", name.c_str(), static_cast<long long>(report.records)) + note);
+}
+
+void Daemon::FileJob::list() {
+  std::vector<std::filesystem::path> files;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    if (e.is_regular_file() && e.path().extension() == ".ltpdemo") files.push_back(e.path());
+  }
+  std::sort(files.begin(), files.end());
+  std::string d;
+  for (const auto& f : files) {
+    const std::string n = f.stem().string();
+    try {
+      teach::ReadReport report;
+      const teach::Demonstration demo = teach::read_demonstration(f, &report);
+      const double duration = demo.samples.empty() ? 0.0 : demo.samples.back().time_s - demo.samples.front().time_s;
+      d += format("%s joints %d samples %lld seconds %.3f robot %s%s\n", n.c_str(), demo.info.joint_count,
+                  static_cast<long long>(report.records), duration, demo.info.robot_name.c_str(),
+                  n == kUnsavedName ? " (not saved)" : "");
+    } catch (const teach::FileError& e) {
+      d += n + " unreadable: " + e.what() + "\n";
+    }
+  }
+  response = response_ok(d, format("%zu demonstrations", files.size()));
+}
+
+void Daemon::FileJob::export_csv() {
+  const auto path = path_of(name);
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) {
+    response = response_error("refused", "no demonstration called '" + name + "'");
+    return;
+  }
+  teach::ReadReport report;
+  const teach::Demonstration demo = teach::read_demonstration(path, &report);
+  teach::export_csv(demo, csv_path);
+  // (not format(): its 512-byte buffer would cut a long path)
+  response = response_ok({}, std::to_string(report.records) + " samples written to " + csv_path);
+}
+
+void Daemon::FileJob::replay() {
+  const auto path = path_of(name);
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) {
+    response = response_error("refused", "no demonstration called '" + name + "'");
+    return;
+  }
+  const teach::Demonstration demo = teach::read_demonstration(path);
+  if (demo.info.joint_count != joint_count) {
+    response = response_error("refused", format("'%s' has %d joints, the arm %d", name.c_str(), demo.info.joint_count, joint_count));
+    return;
+  }
+  if (demo.samples.size() < 2) {
+    response = response_error("refused", "'" + name + "' has fewer than two samples");
+    return;
+  }
+  const auto points = teach::reduce_to_waypoints(demo, tolerance_rad);
+  try {
+    plan = teach::plan_replay(q_at_request, points, limits, options);
+  } catch (const teach::ReplayError& e) {
+    response = response_error("refused", std::string(e.what()) + (options.approach_first ? "" : " (--approach moves there slowly first)"));
+    return;
+  }
+  waypoints = points.size();
+  plan_duration_s = plan.duration_s();
+  plan_phases = plan.phases.size();
+  plan_stretch = plan.phases.back().limit_stretch();
+  plan_ready = true;
+}
+
 
 const char* to_string(ArmMode mode) {
   switch (mode) {
@@ -76,9 +248,13 @@ Daemon::Daemon(ArmControl& arm, FrameIo& bus, DaemonSettings settings, Log log)
   if (!std::filesystem::is_directory(settings_.demo_dir, ec)) {
     throw std::invalid_argument("demonstration folder '" + settings_.demo_dir.string() + "' does not exist");
   }
+  // Room for the answers of every job the worker can hold, so collect() never reallocates.
+  held_.reserve(FileWorker::kMaxJobs);
+  worker_ = std::make_unique<FileWorker>();
 }
 
 Daemon::~Daemon() {
+  worker_->stop();  // a file job still running finishes first; none reads this object
   if (writer_) {
     try {
       writer_->close();
@@ -147,8 +323,43 @@ void Daemon::cycle(double time_s) {
   }
 }
 
-std::string Daemon::handle(std::string_view request_line) {
+std::optional<std::string> Daemon::submit(RequestId id, std::string_view request_line) {
   const std::vector<std::string> w = split_words(request_line);
+  if (w.empty()) return response_error("usage", "empty request");
+  const std::string& c = w[0];
+  try {
+    if (c == "save" || c == "list" || c == "export" || c == "replay") {
+      auto job = std::make_unique<FileJob>();
+      job->line = std::string(request_line);
+      std::optional<std::string> refusal;
+      if (c == "save") {
+        refusal = cmd_save(w, *job);
+      } else if (c == "list") {
+        if (w.size() != 1) return response_error("usage", "list takes no arguments");
+        job->kind = FileJob::Kind::list;
+        job->uses_unsaved = true;  // reads it too
+      }
+      else if (c == "export") {
+        refusal = cmd_export(w, *job);
+      } else {
+        refusal = cmd_replay(w, *job);
+      }
+      if (refusal) return refusal;
+      return start_file_job(id, std::move(job));
+    }
+    // A new session truncates "unsaved": not while a file request reads or renames it.
+    if (c == "teach" && w.size() == 2 && w[1] == "start" && (unsaved_users_ > 0 || !held_.empty())) {
+      if (held_.size() >= FileWorker::kMaxJobs) return response_error("failed", "too many requests waiting; try again");
+      held_.emplace_back(id, std::string(request_line));
+      return std::nullopt;
+    }
+    return run_quick(w);
+  } catch (const std::exception& e) {
+    return response_error("failed", e.what());
+  }
+}
+
+std::string Daemon::run_quick(const std::vector<std::string>& w) {
   if (w.empty()) return response_error("usage", "empty request");
   const std::string& c = w[0];
   try {
@@ -157,11 +368,7 @@ std::string Daemon::handle(std::string_view request_line) {
     if (c == "rearm") return w.size() == 1 ? cmd_rearm() : response_error("usage", "rearm takes no arguments");
     if (c == "admittance") return cmd_admittance(w);
     if (c == "teach") return cmd_teach(w);
-    if (c == "save") return cmd_save(w);
-    if (c == "list") return w.size() == 1 ? cmd_list() : response_error("usage", "list takes no arguments");
-    if (c == "replay") return cmd_replay(w);
     if (c == "stop") return w.size() == 1 ? cmd_stop() : response_error("usage", "stop takes no arguments");
-    if (c == "export") return cmd_export(w);
     if (c == "shutdown") {
       shutdown_ = true;
       return response_ok({}, "shutting down");
@@ -171,6 +378,107 @@ std::string Daemon::handle(std::string_view request_line) {
   }
   return response_error("usage", "unknown request '" + c + "'");
 }
+
+std::optional<std::string> Daemon::start_file_job(RequestId id, std::unique_ptr<FileJob> job) {
+  job->id = id;
+  job->dir = settings_.demo_dir;
+  job->hook = &settings_.file_work_hook;
+  const bool uses_unsaved = job->uses_unsaved;
+  if (worker_->submit(std::move(job))) {  // given back: not taken
+    if (worker_->stopped()) return response_error("failed", "ltpd is shutting down");
+    return response_error("failed", "too many file requests pending; try again");
+  }
+  if (uses_unsaved) ++unsaved_users_;
+  return std::nullopt;
+}
+
+int Daemon::collect(const Answer& answer) {
+  int answered = 0;
+  if (!undelivered_.empty()) {
+    auto pending = std::move(undelivered_);
+    undelivered_.clear();
+    for (auto& [id, response] : pending) {
+      answer(id, std::move(response));
+      ++answered;
+    }
+  }
+  while (std::unique_ptr<WorkerJob> done = worker_->take_done()) {
+    auto& job = static_cast<FileJob&>(*done);
+    if (job.uses_unsaved) --unsaved_users_;
+    std::string response = job.cancelled ? response_error("failed", "ltpd is shutting down; the request did not run")
+                                         : finish_file_job(job);
+    answer(job.id, std::move(response));
+    ++answered;
+  }
+  if (unsaved_users_ == 0 && !held_.empty()) {
+    // In the order they came; each runs now as it would have then (state permitting).
+    for (std::size_t i = 0; i < held_.size(); ++i) {
+      answer(held_[i].first, run_quick(split_words(held_[i].second)));
+      ++answered;
+    }
+    held_.clear();
+  }
+  return answered;
+}
+
+std::string Daemon::finish_file_job(FileJob& job) {
+  ++file_requests_done_;
+  file_work_longest_ms_ = std::max(file_work_longest_ms_, job.work_ms);
+  if (job.kind == FileJob::Kind::replay && job.plan_ready) {
+    try {
+      return hand_over_replay(job);
+    } catch (const std::exception& e) {
+      return response_error("failed", e.what());
+    }
+  }
+  return std::move(job.response);
+}
+
+// The plan was made from the arm's state when the request came; the arm may have changed since.
+// It starts only if it still may: the same checks as at the request, and the arm still within
+// the start tolerance of the plan's first point (with --approach: where the arm was).
+std::string Daemon::hand_over_replay(FileJob& job) {
+  if (writer_) return response_error("refused", "a teach session started while the replay was planned");
+  const ArmView& v = arm_.view();
+  if (v.safe_stop) return response_error("refused", "the arm entered safe stop while the replay was planned; 'ltp rearm' first");
+  const teach::JointArray start = job.plan.phases.front().sample(0).q_rad;
+  for (int j = 0; j < v.joint_count; ++j) {
+    const auto& jv = v.joints[static_cast<std::size_t>(j)];
+    if (!jv.seen || jv.missing) return response_error("refused", format("joint %d does not answer", j + 1));
+    const double off_rad = std::abs(jv.q_rad - start[static_cast<std::size_t>(j)]);
+    if (off_rad > settings_.start_tolerance_rad) {
+      return response_error("refused", format("joint %d moved while the replay was planned: %.4f rad from its start "
+                                              "(tolerance %.4f); ask again", j + 1, off_rad, settings_.start_tolerance_rad));
+    }
+  }
+  const std::string why = arm_.start_replay(std::move(job.plan));
+  if (!why.empty()) return response_error("refused", why);
+  replay_name_ = job.name;
+  return response_ok({}, format("replaying '%s': %zu waypoints, %.3f s%s, limit stretch %.3f", job.name.c_str(),
+                                job.waypoints, job.plan_duration_s, job.plan_phases > 1 ? " including the approach" : "",
+                                job.plan_stretch));
+}
+
+std::string Daemon::handle(std::string_view request_line) {
+  const RequestId id = kInternalIdBit | ++internal_ids_;
+  if (auto response = submit(id, request_line)) return std::move(*response);
+  std::optional<std::string> mine;
+  for (;;) {
+    collect([&](RequestId got, std::string response) {
+      if (got == id) {
+        mine = std::move(response);
+      } else {
+        undelivered_.emplace_back(got, std::move(response));
+      }
+    });
+    if (mine) return std::move(*mine);
+    (void)worker_->wait_done(100);
+  }
+}
+
+void Daemon::stop_worker() { worker_->stop(); }
+
+std::size_t Daemon::requests_pending() const { return worker_->in_flight() + held_.size(); }
 
 std::string Daemon::cmd_status() {
   const ArmView& v = arm_.view();
@@ -209,6 +517,8 @@ std::string Daemon::cmd_status() {
   d += format("latency_us min %.1f mean %.1f max %.1f p99 %.1f\n", stats_.latency_min_us, stats_.latency_mean_us,
               stats_.latency_max_us, stats_.latency_p99_us);
   d += format("work_us mean %.1f max %.1f p99 %.1f\n", stats_.work_mean_us, stats_.work_max_us, stats_.work_p99_us);
+  d += format("file_requests pending %zu done %llu longest_ms %.1f\n", requests_pending(),
+              static_cast<unsigned long long>(file_requests_done_), file_work_longest_ms_);
   d += format("frames received %llu sent %llu dropped %llu decode_errors %llu\n",
               static_cast<unsigned long long>(frames_received_), static_cast<unsigned long long>(frames_sent_),
               static_cast<unsigned long long>(frames_dropped_), static_cast<unsigned long long>(v.decode_errors));
@@ -314,50 +624,19 @@ std::string Daemon::cmd_teach(const std::vector<std::string>& w) {
   return response_ok({}, "recording into " + demo_path(kUnsavedName).string());
 }
 
-std::string Daemon::cmd_save(const std::vector<std::string>& w) {
+std::optional<std::string> Daemon::cmd_save(const std::vector<std::string>& w, FileJob& job) {
   if (w.size() != 2) return response_error("usage", "save NAME");
   if (!valid_demo_name(w[1])) {
     return response_error("usage", "bad name '" + w[1] + "' (1 to 64 of A-Z a-z 0-9 _ . -, not starting with '.', not 'unsaved')");
   }
   if (writer_) return response_error("refused", "a teach session is recording; 'ltp teach stop' first");
-  const auto from = demo_path(kUnsavedName);
-  const auto to = demo_path(w[1]);
-  std::error_code ec;
-  if (!std::filesystem::exists(from, ec)) return response_error("refused", "nothing to save: no teach session recorded");
-  if (std::filesystem::exists(to, ec)) return response_error("refused", "a demonstration called '" + w[1] + "' exists");
-  teach::ReadReport report;
-  const teach::Demonstration demo = teach::read_demonstration(from, &report);  // refuse a file that is not one
-  std::filesystem::rename(from, to, ec);
-  if (ec) return response_error("failed", "cannot rename " + from.string() + " to " + to.string() + ": " + ec.message());
-  std::string note;
-  if (report.dropped_bytes > 0) note = format(" (%lld bytes of a torn tail not kept: %s)", static_cast<long long>(report.dropped_bytes), report.dropped_reason.c_str());
-  return response_ok({}, format("saved '%s': %lld samples", w[1].c_str(), static_cast<long long>(report.records)) + note);
+  job.kind = FileJob::Kind::save;
+  job.name = w[1];
+  job.uses_unsaved = true;
+  return std::nullopt;
 }
 
-std::string Daemon::cmd_list() {
-  std::vector<std::filesystem::path> files;
-  for (const auto& e : std::filesystem::directory_iterator(settings_.demo_dir)) {
-    if (e.is_regular_file() && e.path().extension() == ".ltpdemo") files.push_back(e.path());
-  }
-  std::sort(files.begin(), files.end());
-  std::string d;
-  for (const auto& f : files) {
-    const std::string name = f.stem().string();
-    try {
-      teach::ReadReport report;
-      const teach::Demonstration demo = teach::read_demonstration(f, &report);
-      const double duration = demo.samples.empty() ? 0.0 : demo.samples.back().time_s - demo.samples.front().time_s;
-      d += format("%s joints %d samples %lld seconds %.3f robot %s%s\n", name.c_str(), demo.info.joint_count,
-                  static_cast<long long>(report.records), duration, demo.info.robot_name.c_str(),
-                  name == kUnsavedName ? " (not saved)" : "");
-    } catch (const teach::FileError& e) {
-      d += name + " unreadable: " + e.what() + "\n";
-    }
-  }
-  return response_ok(d, format("%zu demonstrations", files.size()));
-}
-
-std::string Daemon::cmd_replay(const std::vector<std::string>& w) {
+std::optional<std::string> Daemon::cmd_replay(const std::vector<std::string>& w, FileJob& job) {
   if (w.size() < 2) return response_error("usage", "replay NAME [--speed F] [--tolerance RAD] [--approach]");
   teach::ReplayOptions options;
   options.start_tolerance_rad = settings_.start_tolerance_rad;
@@ -388,31 +667,15 @@ std::string Daemon::cmd_replay(const std::vector<std::string>& w) {
     const auto& jv = v.joints[static_cast<std::size_t>(j)];
     if (!jv.seen || jv.missing) return response_error("refused", format("joint %d does not answer", j + 1));
   }
-  const auto path = demo_path(w[1]);
-  std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) return response_error("refused", "no demonstration called '" + w[1] + "'");
-  const teach::Demonstration demo = teach::read_demonstration(path);
-  if (demo.info.joint_count != arm_.joint_count()) {
-    return response_error("refused", format("'%s' has %d joints, the arm %d", w[1].c_str(), demo.info.joint_count, arm_.joint_count()));
-  }
-  if (demo.samples.size() < 2) return response_error("refused", "'" + w[1] + "' has fewer than two samples");
-  const auto waypoints = teach::reduce_to_waypoints(demo, tolerance_rad);
-  teach::JointArray q{};
-  for (int j = 0; j < v.joint_count; ++j) q[static_cast<std::size_t>(j)] = v.joints[static_cast<std::size_t>(j)].q_rad;
-  teach::ReplayPlan plan;
-  try {
-    plan = teach::plan_replay(q, waypoints, arm_.limits(), options);
-  } catch (const teach::ReplayError& e) {
-    return response_error("refused", std::string(e.what()) + (options.approach_first ? "" : " (--approach moves there slowly first)"));
-  }
-  const double duration = plan.duration_s();
-  const std::size_t phases = plan.phases.size();
-  const double stretch = plan.phases.back().limit_stretch();
-  const std::string why = arm_.start_replay(std::move(plan));
-  if (!why.empty()) return response_error("refused", why);
-  replay_name_ = w[1];
-  return response_ok({}, format("replaying '%s': %zu waypoints, %.3f s%s, limit stretch %.3f", w[1].c_str(),
-                                waypoints.size(), duration, phases > 1 ? " including the approach" : "", stretch));
+  job.kind = FileJob::Kind::replay;
+  job.name = w[1];
+  job.uses_unsaved = w[1] == kUnsavedName;
+  job.joint_count = arm_.joint_count();
+  for (int j = 0; j < v.joint_count; ++j) job.q_at_request[static_cast<std::size_t>(j)] = v.joints[static_cast<std::size_t>(j)].q_rad;
+  job.limits = arm_.limits();
+  job.options = options;
+  job.tolerance_rad = tolerance_rad;
+  return std::nullopt;
 }
 
 std::string Daemon::cmd_stop() {
@@ -430,17 +693,17 @@ std::string Daemon::cmd_stop() {
   return response_ok({}, text);
 }
 
-std::string Daemon::cmd_export(const std::vector<std::string>& w) {
+std::optional<std::string> Daemon::cmd_export(const std::vector<std::string>& w, FileJob& job) {
   if (w.size() != 3) return response_error("usage", "export NAME CSV_PATH");
   if (w[1] != kUnsavedName && !valid_demo_name(w[1])) return response_error("usage", "bad name '" + w[1] + "'");
-  const auto path = demo_path(w[1]);
-  std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) return response_error("refused", "no demonstration called '" + w[1] + "'");
+  // A recording in progress: what it has so far (its buffer handed to the kernel now, as the
+  // cycle does every flush interval anyway).
   if (w[1] == kUnsavedName && writer_) writer_->flush();
-  teach::ReadReport report;
-  const teach::Demonstration demo = teach::read_demonstration(path, &report);
-  teach::export_csv(demo, w[2]);
-  return response_ok({}, format("%lld samples written to %s", static_cast<long long>(report.records), w[2].c_str()));
+  job.kind = FileJob::Kind::export_csv;
+  job.name = w[1];
+  job.csv_path = w[2];
+  job.uses_unsaved = w[1] == kUnsavedName;
+  return std::nullopt;
 }
 
 }  // namespace ltp::daemon

@@ -9,13 +9,18 @@
 //
 // The server side is polled from the daemon's cycle (never blocks): it accepts clients, reads
 // what they sent, hands complete lines to the handler and writes the responses as the socket
-// takes them. A request line longer than kMaxLineBytes is answered with an error and the client
+// takes them. A handler may defer a request (file work done by another thread): the response
+// then comes later through answer(), and until it has, the server hands that client's next
+// lines to nobody, so every client gets its responses in the order of its requests while the
+// other clients are served on. A request line longer than kMaxLineBytes is answered with an error and the client
 // dropped. The client side (the `ltp` tool) connects, sends one request and reads the response
 // with a timeout.
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <functional>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -40,6 +45,9 @@ std::string response_error(std::string_view kind, std::string_view message);
 class ControlServer {
  public:
   using Handler = std::function<std::string(std::string_view request_line)>;
+  using RequestId = uint64_t;  // 1, 2, ... per server, one per request line handed out
+  // A complete response now, or nullopt: the handler answers `id` later through answer().
+  using DeferringHandler = std::function<std::optional<std::string>(RequestId id, std::string_view request_line)>;
 
   // Creates and listens on `path` (mode 0660). A stale socket file (nobody answers on it) is
   // replaced; a live one (another daemon) is not: throws ControlError saying so.
@@ -50,22 +58,35 @@ class ControlServer {
 
   // Accepts, reads, answers; returns the number of requests handled. Never blocks.
   int poll(const Handler& handler);
+  int poll(const DeferringHandler& handler);
+  // The response to a deferred request: queued for its client and written as far as the socket
+  // takes it now; the client's next request is handed out at the next poll. False when the
+  // client has gone (the response is dropped) or `id` is not waiting.
+  bool answer(RequestId id, std::string_view response);
+  // Writes what the sockets take now of every pending response, handling no new request (at
+  // shutdown). Never blocks.
+  void flush_all();
 
   const std::string& path() const { return path_; }
   std::size_t clients() const { return clients_.size(); }
+  std::size_t deferred() const;  // requests handed out and not yet answered
 
  private:
   struct Client {
     int fd = -1;
     std::string in;
     std::string out;
-    bool closing = false;  // drop once `out` is written
+    RequestId waiting = 0;  // a deferred request not answered yet: its later lines wait
+    bool eof = false;       // the client sent all it will
+    bool closing = false;   // drop once `out` is written
   };
   void flush(Client& c);
+  void drop_finished();
 
   std::string path_;
   int listen_fd_ = -1;
   std::vector<Client> clients_;
+  RequestId next_id_ = 0;
 };
 
 struct ControlReply {

@@ -7,9 +7,15 @@
 // by the next session), `save NAME` renames it to NAME.ltpdemo. After a crash (kill -9) the
 // unsaved file is still there, readable up to its last flush, and can still be saved.
 //
-// Control requests run between cycles in the cycle's thread. Most take microseconds; those that
-// read a demonstration (replay, export, list) take as long as the file read (about 1 ms per
-// 10 s of a 7-joint recording) and may cost a deadline, which the statistics then show.
+// Control requests start between cycles in the cycle's thread, which alone touches the arm and
+// the recording writer. The quick ones (status, mode, rearm, admittance, teach, stop, shutdown)
+// are answered there at once. Those that work on demonstration files (save, list, export,
+// replay's read and planning) take as long as their files, so after their checks of the
+// daemon's state they go to a worker thread (file_worker.hpp) and are answered by a later
+// collect(); a replay's plan comes back to the cycle thread, which hands it to the arm after
+// checking again that it may. A `teach start`, which truncates "unsaved", waits while a file
+// request that reads or renames "unsaved" is pending (so a save never renames, and a list or
+// export never reads, the next session's file).
 #pragma once
 
 #include <cstdint>
@@ -46,6 +52,9 @@ struct DaemonSettings {
   double approach_speed_fraction = 0.1;   // --approach: moves there at this share of the limits
   int max_frames_drained_per_cycle = 512; // bounds one cycle's receive work
   teach::RecordingOptions recording{};    // flush interval 50 ms by default
+  // Tests: called in the worker thread before each file request's work, with its request line
+  // (to hold or slow the file work). Empty in ltpd.
+  std::function<void(std::string_view request_line)> file_work_hook;
 };
 
 inline constexpr const char* kUnsavedName = "unsaved";
@@ -53,18 +62,39 @@ inline constexpr const char* kUnsavedName = "unsaved";
 // Valid demonstration names: 1..64 of [A-Za-z0-9_.-], not starting with '.', not "unsaved".
 bool valid_demo_name(std::string_view name);
 
+class FileWorker;
+
 class Daemon {
  public:
   using Log = std::function<void(const std::string&)>;
+  using RequestId = uint64_t;  // the control server's ids (ControlServer::RequestId)
+  using Answer = std::function<void(RequestId id, std::string response)>;
 
-  // Throws std::invalid_argument for bad settings and when the folder does not exist.
+  // Throws std::invalid_argument for bad settings and when the folder does not exist. Starts
+  // the worker thread, which inherits the caller's scheduling: construct the daemon before
+  // switching the cycle thread to SCHED_FIFO, so that file work runs below the cycle.
   Daemon(ArmControl& arm, FrameIo& bus, DaemonSettings settings, Log log = {});
-  ~Daemon();
+  ~Daemon();  // stops (joins) the worker, then closes a recording in progress
+  Daemon(const Daemon&) = delete;
+  Daemon& operator=(const Daemon&) = delete;
 
   // One host cycle at time_s (seconds of the daemon's monotonic time base).
   void cycle(double time_s);
-  // One control request line; returns the complete response (control_socket.hpp's form).
+  // Starts one control request line (cycle thread, between cycles): its complete response
+  // (control_socket.hpp's form), or nullopt when the worker does it or it waits for the worker;
+  // then collect() answers it under `id`. Never waits for file work.
+  std::optional<std::string> submit(RequestId id, std::string_view request_line);
+  // Cycle thread: answers the requests the worker has finished (handing a replay's plan to the
+  // arm), then those that waited for them, in that order. Never blocks. Returns how many.
+  int collect(const Answer& answer);
+  // One request's complete response: submit(), then wait for the worker if it went there.
+  // For callers without a control server (tests, scripts); it waits, so never in a cycle.
   std::string handle(std::string_view request_line);
+  // Stops the worker: the file request running finishes, the queued ones are answered "ltpd is
+  // shutting down" by the next collect(), later ones are refused so. Joins the thread.
+  void stop_worker();
+  // File requests handed to the worker and not answered, and teach starts waiting for them.
+  std::size_t requests_pending() const;
 
   void set_cycle_statistics(const CycleStatistics& s) { stats_ = s; }
   bool shutdown_requested() const { return shutdown_; }
@@ -78,13 +108,20 @@ class Daemon {
   std::string cmd_rearm();
   std::string cmd_admittance(const std::vector<std::string>& w);
   std::string cmd_teach(const std::vector<std::string>& w);
-  std::string cmd_save(const std::vector<std::string>& w);
-  std::string cmd_list();
-  std::string cmd_replay(const std::vector<std::string>& w);
   std::string cmd_stop();
-  std::string cmd_export(const std::vector<std::string>& w);
   std::string stop_recording(const char* why);
   void log(const std::string& s) const;
+
+  // The file requests' checks of the daemon's state (cycle thread): a refusal, or nullopt with
+  // the job filled in for the worker.
+  struct FileJob;
+  std::optional<std::string> cmd_save(const std::vector<std::string>& w, FileJob& job);
+  std::optional<std::string> cmd_export(const std::vector<std::string>& w, FileJob& job);
+  std::optional<std::string> cmd_replay(const std::vector<std::string>& w, FileJob& job);
+  std::string run_quick(const std::vector<std::string>& w);
+  std::optional<std::string> start_file_job(RequestId id, std::unique_ptr<FileJob> job);
+  std::string finish_file_job(FileJob& job);
+  std::string hand_over_replay(FileJob& job);
 
   ArmControl& arm_;
   FrameIo& bus_;
@@ -102,6 +139,14 @@ class Daemon {
   std::string recording_error_;
   bool was_safe_stop_ = false;
   std::string replay_name_;
+
+  std::unique_ptr<FileWorker> worker_;
+  int unsaved_users_ = 0;  // file requests pending that read or rename "unsaved"
+  std::vector<std::pair<RequestId, std::string>> held_;         // teach starts waiting for them
+  std::vector<std::pair<RequestId, std::string>> undelivered_;  // answers handle() took for others
+  RequestId internal_ids_ = 0;
+  uint64_t file_requests_done_ = 0;
+  double file_work_longest_ms_ = 0;
 };
 
 }  // namespace ltp::daemon
