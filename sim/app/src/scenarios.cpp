@@ -328,6 +328,30 @@ ScenarioResult run_fig6(const RunOptions& o) {
   g.name = "fig6 active";
   g.csv = &active_csv;
   const GuidedRun active = guided(config, o, g);
+  // The suspected cause of the disagreement, measured: the plant's motors reflect N^2 J_rotor
+  // (0.002 kg m^2 per joint) that the host's model (and so the observers and the admittance)
+  // lacks. The same pair with the rotor inertia removed from the plant, the boards' parameters
+  // unchanged (their PD gains were sized with it), and the active run once more with the PD
+  // re-derived for the lighter plant.
+  SimConfig no_rotor = config;
+  for (JointParameters& j : no_rotor.plant.joints) j.motor.rotor_inertia_kgm2 = 0.0;
+  const SimConfig no_rotor_new_pd = no_rotor;
+  {
+    const Simulation probe(config.robot, config.plant, config.initial_position, config.settings);
+    for (int j = 0; j < n; ++j) no_rotor.settings.arm.board_overrides.push_back(probe.arm().board_parameters_of(static_cast<std::size_t>(j)));
+  }
+  g.csv = nullptr;
+  g.mode = HostMode::passive;
+  g.name = "fig6 passive, no rotor inertia";
+  const GuidedRun passive_nr = guided(no_rotor, o, g);
+  g.mode = HostMode::active;
+  g.name = "fig6 active, no rotor inertia";
+  const GuidedRun active_nr = guided(no_rotor, o, g);
+  g.name = "fig6 active, no rotor inertia, PD re-derived";
+  const GuidedRun active_nr_pd = guided(no_rotor_new_pd, o, g);
+  const double ratio = rms(active.force_n) / rms(passive.force_n);
+  const double ratio_nr = rms(active_nr.force_n) / rms(passive_nr.force_n);
+  const double ratio_nr_pd = rms(active_nr_pd.force_n) / rms(passive_nr.force_n);
   const double hand_starts_s = 0.5;  // the configured path holds still for the first 0.5 s
   r.metrics.push_back({"operator force RMS, passive", rms(passive.force_n), "N", ""});
   r.metrics.push_back({"operator force RMS, active", rms(active.force_n), "N", ""});
@@ -337,13 +361,30 @@ ScenarioResult run_fig6(const RunOptions& o) {
   r.metrics.push_back({"onset of motion after the hand starts, passive", 1e3 * (passive.onset_s - hand_starts_s), "ms", "grasp point 5 mm from its start"});
   r.metrics.push_back({"onset of motion after the hand starts, active", 1e3 * (active.onset_s - hand_starts_s), "ms", ""});
   r.metrics.push_back({"safe stops", (passive.safe_stop ? 1.0 : 0.0) + (active.safe_stop ? 1.0 : 0.0), "", ""});
-  if (rms(active.force_n) / rms(passive.force_n) > 0.7) {
-    r.notes.push_back(
-        "Disagrees with the paper (active about half of passive). Likely cause, not verified by a separate run: in"
-        " active mode the operator also drives the admittance's virtual damping Dtilde (2 Nm s/rad per joint,"
-        " host::AdmittanceSettings::defaults_for) and the PD tracks the admittance reference, not the hand, so the"
-        " friction the feedforward leaves (20 % of the model plus the unmodelled stiction) is replaced by the"
-        " virtual damper rather than removed; seed 000 tuned Dtilde on the robot and gives no value. Not tuned.");
+  r.metrics.push_back({"without the plant's rotor inertia: operator force RMS, passive", rms(passive_nr.force_n), "N", "boards unchanged"});
+  r.metrics.push_back({"without the plant's rotor inertia: operator force RMS, active", rms(active_nr.force_n), "N", "boards unchanged"});
+  r.metrics.push_back({"without the plant's rotor inertia: active / passive", ratio_nr, "", "boards unchanged"});
+  r.metrics.push_back({"without the plant's rotor inertia, PD re-derived: active / passive", ratio_nr_pd, "",
+                       "force RMS active " + std::to_string(rms(active_nr_pd.force_n)) + " N"});
+  r.metrics.push_back({"safe stops without the rotor inertia", (passive_nr.safe_stop ? 1.0 : 0.0) + (active_nr.safe_stop ? 1.0 : 0.0) +
+                       (active_nr_pd.safe_stop ? 1.0 : 0.0), "", ""});
+  if (ratio > 0.7) {
+    std::ostringstream note;
+    note << std::setprecision(3)
+      << "Disagrees with the paper (active about half of passive). Measured cause, in part: the plant's motors"
+         " reflect N^2 J_rotor = 0.002 kg m^2 per joint that the host's model lacks, so the boards' observers"
+         " (momentum M_ii qd) and the admittance (Mtilde from M) leave the rotors for the operator to accelerate."
+         " Removed from the plant (boards unchanged) the ratio is " << ratio_nr << " instead of " << ratio
+      << " (passive " << rms(passive_nr.force_n) << " N, nearly unchanged; active " << rms(active_nr.force_n)
+      << " N); with the PD also re-derived for the lighter plant, " << ratio_nr_pd << ". The rest, likely but"
+         " not separated by a run: in active mode the operator also drives the admittance's virtual damping"
+         " Dtilde (2 Nm s/rad per joint, host::AdmittanceSettings::defaults_for) and the PD tracks the admittance"
+         " reference, not the hand, so the friction the feedforward leaves (20 % of the model plus the"
+         " unmodelled stiction) is replaced by the virtual damper rather than removed; seed 000 tuned Dtilde on"
+         " the robot and gives no value. What would remove the first part: the rotor inertia in the host's model"
+         " (host/: an armature term added to M's diagonal, so that M_ii, the coupled momentum and Mtilde include"
+         " it). Not tuned.";
+    r.notes.push_back(note.str());
   }
   // One CSV with both runs' forces side by side for the plot.
   active_csv.write(o.out_dir / "fig6_active.csv");
@@ -353,7 +394,7 @@ ScenarioResult run_fig6(const RunOptions& o) {
     both.row({static_cast<double>(k) * config.settings.host_cycle_s, passive.force_n[k], active.force_n[k]});
   }
   finish(r, o, both, "fig6: operator force, passive vs active lead-through", {"force_passive_n,force_active_n"}, start,
-         passive.duration_s + active.duration_s);
+         passive.duration_s + active.duration_s + passive_nr.duration_s + active_nr.duration_s + active_nr_pd.duration_s);
   return r;
 }
 
@@ -520,11 +561,21 @@ ScenarioResult run_fig4(const RunOptions& o) {
   const BenchRun plain = bench(config, o, profile, duration, 0.0, true, "fig4 no dither", &plain_csv);
   const double fraction = config.settings.arm.board.dither_fraction;
   const BenchRun dithered = bench(config, o, profile, duration, fraction, true, "fig4 dither", &dither_csv);
+  // The suspected cause of the disagreement, measured: the reflected rotor inertia (0.002 kg m^2,
+  // about the wrist link's own 0.0019 kg m^2 about its axis) that the host's model lacks. The same pair without it (passive:
+  // the boards' PD, the only parameter sized with it, is not used).
+  SimConfig no_rotor = config;
+  for (JointParameters& j : no_rotor.plant.joints) j.motor.rotor_inertia_kgm2 = 0.0;
+  const BenchRun plain_nr = bench(no_rotor, o, profile, duration, 0.0, true, "fig4 no dither, no rotor inertia", nullptr);
+  const BenchRun dithered_nr = bench(no_rotor, o, profile, duration, fraction, true, "fig4 dither, no rotor inertia", nullptr);
   const double fs = config.plant.joints[0].friction->stiction_nm;
   r.metrics.push_back({"plant breakaway (LuGre Fs)", fs, "Nm", "sliding Fc " + std::to_string(config.plant.joints[0].friction->coulomb_nm) + " Nm"});
   r.metrics.push_back({"operator torque to start, no dither", plain.onset_torque_nm, "Nm", ""});
   r.metrics.push_back({"operator torque to start, dither", dithered.onset_torque_nm, "Nm", "dither " + std::to_string(fraction) + " of the modelled Coulomb, 15 Hz"});
   r.metrics.push_back({"with / without dither", dithered.onset_torque_nm / plain.onset_torque_nm, "", "paper: about 0.5"});
+  const double ratio_nr = dithered_nr.onset_torque_nm / plain_nr.onset_torque_nm;
+  r.metrics.push_back({"with / without dither, plant without rotor inertia", ratio_nr, "",
+                       "start torques " + std::to_string(plain_nr.onset_torque_nm) + " and " + std::to_string(dithered_nr.onset_torque_nm) + " Nm"});
   {
     const double ratio = dithered.onset_torque_nm / plain.onset_torque_nm;
     const double coulomb_model_nm = config.robot.model.actuated(0).actuator.friction.coulomb_max_nm;
@@ -538,6 +589,7 @@ ScenarioResult run_fig4(const RunOptions& o) {
            " wave of that size can only bring the joint 0.04 Nm (plus the presliding it relaxes) closer to"
            " breakaway. The paper does not give its friction numbers; a joint whose breakaway exceeds the model by"
            " less, or a larger dither, would show more. Not tuned.";
+      n << " The unmodelled rotor inertia is not the cause: without it in the plant the ratio is " << ratio_nr << ".";
     }
     r.notes.push_back(n.str());
   }
@@ -549,7 +601,11 @@ ScenarioResult run_fig4(const RunOptions& o) {
   }
   finish(r, o, both, "fig4: push ramp on the wrist, without and with dither",
          {"tau_no_dither_nm,tau_dither_nm", "qd_no_dither_rad_s,qd_dither_rad_s"}, start,
-         plain.t.empty() ? 0.0 : plain.t.back() + dithered.t.back());
+         [&] {
+           double total = 0.0;
+           for (const BenchRun* b : {&plain, &dithered, &plain_nr, &dithered_nr}) total += b->t.empty() ? 0.0 : b->t.back();
+           return total;
+         }());
   return r;
 }
 
@@ -695,6 +751,8 @@ ScenarioResult run_fig8(const RunOptions& o) {
   if (!config.plant.hand || config.plant.hand->mode != OperatorHandParameters::Mode::force_profile) {
     throw ScenarioError(config.source.string() + ": fig8 needs a plant hand in mode force_profile on the end point");
   }
+  // Seed 001's eq. (13) is a pure PD: no host-side settling integrator in hold.
+  config.settings.coordinator.settle_rate_per_s = 0.0;
   const double duration = o.duration_s.value_or(3.0);
   // The contact (seed 001 Figs. 6-8): along -x, from 1.0 s to about 1.4 s. The seed does not
   // give its size; a 2 N pulse with 50 ms ramps (plausible for a push on a table-top robot).
