@@ -349,6 +349,21 @@ ScenarioResult run_fig6(const RunOptions& o) {
   const GuidedRun active_nr = guided(no_rotor, o, g);
   g.name = "fig6 active, no rotor inertia, PD re-derived";
   const GuidedRun active_nr_pd = guided(no_rotor_new_pd, o, g);
+  // The admittance's own parameters, measured the same way (active runs only; passive has no
+  // admittance): the virtual damping Dtilde either side of the config's value, and the lightest
+  // virtual inertia seed 000 allows, Mtilde = M / 2.
+  auto active_ratio_with = [&](double inertia_scale, double damping, const char* name) {
+    SimConfig c = config;
+    c.settings.coordinator.admittance.inertia_scale = inertia_scale;
+    c.settings.coordinator.admittance.damping_nms_per_rad.setConstant(damping);
+    g.name = name;
+    const GuidedRun run = guided(c, o, g);
+    return std::pair<double, bool>{rms(run.force_n) / rms(passive.force_n), run.safe_stop};
+  };
+  const double d0 = config.admittance_damping_nms_per_rad, a0 = config.admittance_inertia_scale;
+  const auto [ratio_low_d, stop_low_d] = active_ratio_with(a0, 0.25 * d0, "fig6 active, Dtilde / 4");
+  const auto [ratio_high_d, stop_high_d] = active_ratio_with(a0, 2.0 * d0, "fig6 active, Dtilde x 2");
+  const auto [ratio_half_m, stop_half_m] = active_ratio_with(0.5, d0, "fig6 active, Mtilde = M / 2");
   const double ratio = rms(active.force_n) / rms(passive.force_n);
   const double ratio_nr = rms(active_nr.force_n) / rms(passive_nr.force_n);
   const double ratio_nr_pd = rms(active_nr_pd.force_n) / rms(passive_nr.force_n);
@@ -366,6 +381,14 @@ ScenarioResult run_fig6(const RunOptions& o) {
   r.metrics.push_back({"without the plant's rotor inertia: active / passive", ratio_nr, "", "boards unchanged"});
   r.metrics.push_back({"without the plant's rotor inertia, PD re-derived: active / passive", ratio_nr_pd, "",
                        "force RMS active " + std::to_string(rms(active_nr_pd.force_n)) + " N"});
+  {
+    std::ostringstream d_low, d_high;
+    d_low << "active / passive with Dtilde = " << 0.25 * d0 << " Nm s/rad";
+    d_high << "active / passive with Dtilde = " << 2.0 * d0 << " Nm s/rad";
+    r.metrics.push_back({d_low.str(), ratio_low_d, "", stop_low_d ? "safe stop" : ""});
+    r.metrics.push_back({d_high.str(), ratio_high_d, "", stop_high_d ? "safe stop" : ""});
+    r.metrics.push_back({"active / passive with Mtilde = M / 2 (alpha 0.5)", ratio_half_m, "", stop_half_m ? "safe stop" : "seed 000's lower bound"});
+  }
   r.metrics.push_back({"safe stops without the rotor inertia", (passive_nr.safe_stop ? 1.0 : 0.0) + (active_nr.safe_stop ? 1.0 : 0.0) +
                        (active_nr_pd.safe_stop ? 1.0 : 0.0), "", ""});
   if (ratio > 0.7) {
@@ -376,14 +399,16 @@ ScenarioResult run_fig6(const RunOptions& o) {
          " (momentum M_ii qd) and the admittance (Mtilde from M) leave the rotors for the operator to accelerate."
          " Removed from the plant (boards unchanged) the ratio is " << ratio_nr << " instead of " << ratio
       << " (passive " << rms(passive_nr.force_n) << " N, nearly unchanged; active " << rms(active_nr.force_n)
-      << " N); with the PD also re-derived for the lighter plant, " << ratio_nr_pd << ". The rest, likely but"
-         " not separated by a run: in active mode the operator also drives the admittance's virtual damping"
-         " Dtilde (2 Nm s/rad per joint, host::AdmittanceSettings::defaults_for) and the PD tracks the admittance"
-         " reference, not the hand, so the friction the feedforward leaves (20 % of the model plus the"
-         " unmodelled stiction) is replaced by the virtual damper rather than removed; seed 000 tuned Dtilde on"
-         " the robot and gives no value. What would remove the first part: the rotor inertia in the host's model"
-         " (host/: an armature term added to M's diagonal, so that M_ii, the coupled momentum and Mtilde include"
-         " it). Not tuned.";
+      << " N); with the PD also re-derived for the lighter plant, " << ratio_nr_pd << ". The virtual damping is"
+         " not the lever (measured): Dtilde = " << 0.25 * d0 << " Nm s/rad gives " << ratio_low_d << ", "
+      << 2.0 * d0 << " gives " << ratio_high_d << " (the config's " << d0 << " sits near the best; likely, lighter damping"
+         " lets the arm run past the hand's spring, heavier resists the hand). The virtual inertia is: with Mtilde = M / 2, the"
+         " lightest seed 000 allows, the ratio is " << ratio_half_m << ". The config runs Mtilde = " << a0
+      << " M, so the operator still accelerates the arm's whole inertia (and, unmodelled, its rotors) in active"
+         " mode and is spared mainly the friction; seed 000 does not say which alpha its Fig. 6 used. What would"
+         " remove the rotor part: the rotor inertia in the host's model (host/: an armature term added to M's"
+         " diagonal, so that M_ii, the coupled momentum and Mtilde include it). Not tuned: the config keeps"
+         " alpha = " << a0 << ".";
     r.notes.push_back(note.str());
   }
   // One CSV with both runs' forces side by side for the plot.
@@ -394,7 +419,8 @@ ScenarioResult run_fig6(const RunOptions& o) {
     both.row({static_cast<double>(k) * config.settings.host_cycle_s, passive.force_n[k], active.force_n[k]});
   }
   finish(r, o, both, "fig6: operator force, passive vs active lead-through", {"force_passive_n,force_active_n"}, start,
-         passive.duration_s + active.duration_s + passive_nr.duration_s + active_nr.duration_s + active_nr_pd.duration_s);
+         passive.duration_s + active.duration_s + passive_nr.duration_s + active_nr.duration_s + active_nr_pd.duration_s +
+             3.0 * active.duration_s);
   return r;
 }
 
