@@ -2,6 +2,7 @@
 # need a real CAN stack run in the CAN VM: tests/vm/daemon_vcan.sh.
 ltp_add_gtest(daemon_test
   SOURCES daemon_test.cpp control_socket_test.cpp cycle_clock_test.cpp socketcan_port_test.cpp kill9_test.cpp
+          file_worker_test.cpp
   LIBS ltp_daemon ltp_can
   LABELS "host;daemon"
   TIMEOUT 60)

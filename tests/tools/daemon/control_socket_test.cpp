@@ -8,7 +8,9 @@
 #include <fstream>
 #include <future>
 #include <string>
+#include <optional>
 #include <thread>
+#include <vector>
 
 #include <sys/socket.h>
 #include <sys/un.h>
@@ -163,6 +165,84 @@ TEST(ControlSocket, ManyClientsInTurn) {
     return good;
   });
   EXPECT_EQ(serve_until(server, f, echo), 20);
+}
+
+// A deferred request (ltpd's file requests): the client's later requests wait for its answer,
+// other clients are served meanwhile, and the answers arrive in the order asked.
+TEST(ControlSocket, DeferredAnswerKeepsTheClientsOrderWhileOthersAreServed) {
+  const std::string path = socket_path("defer");
+  ControlServer server(path);
+  ControlServer::RequestId slow_id = 0;
+  std::vector<std::string> handled;
+  const ControlServer::DeferringHandler h = [&](ControlServer::RequestId id, std::string_view line) -> std::optional<std::string> {
+    handled.emplace_back(line);
+    if (line == "slow") {
+      slow_id = id;
+      return std::nullopt;
+    }
+    return echo(line);
+  };
+  const int fd = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
+  sockaddr_un a{};
+  a.sun_family = AF_UNIX;
+  std::snprintf(a.sun_path, sizeof a.sun_path, "%s", path.c_str());
+  ASSERT_EQ(::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
+  const std::string two = "slow\nafter\n";
+  ASSERT_EQ(::send(fd, two.data(), two.size(), 0), static_cast<ssize_t>(two.size()));
+  for (int i = 0; i < 1000 && slow_id == 0; ++i) {
+    server.poll(h);
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  ASSERT_NE(slow_id, 0u);
+  EXPECT_EQ(server.deferred(), 1u);
+  auto other = std::async(std::launch::async, [&] { return ltp::daemon::control_request(path, "other"); });
+  EXPECT_EQ(serve_until(server, other, echo).text, "got other");  // not held by the first client
+  for (int i = 0; i < 20; ++i) server.poll(h);
+  EXPECT_EQ(handled, (std::vector<std::string>{"slow"}));  // "after" waits for slow's answer
+  EXPECT_FALSE(server.answer(slow_id + 1000, "ok nobody\n"));
+  ASSERT_TRUE(server.answer(slow_id, ltp::daemon::response_ok("data line", "slow done")));
+  EXPECT_EQ(server.deferred(), 0u);
+  EXPECT_FALSE(server.answer(slow_id, "ok twice\n"));  // answered already
+  std::string in;
+  for (int i = 0; i < 2000 && in.find("ok got after\n") == std::string::npos; ++i) {
+    server.poll(h);
+    char buf[256];
+    const ssize_t n = ::recv(fd, buf, sizeof buf, MSG_DONTWAIT);
+    if (n > 0) in.append(buf, static_cast<std::size_t>(n));
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  EXPECT_EQ(in, "data line\nok slow done\nok got after\n");
+  ::close(fd);
+}
+
+// A client that gives up (closes) while its request is deferred: the late answer goes nowhere,
+// the client is dropped, the server goes on.
+TEST(ControlSocket, AClientGoneBeforeItsDeferredAnswerIsDropped) {
+  const std::string path = socket_path("gone");
+  ControlServer server(path);
+  ControlServer::RequestId id = 0;
+  const ControlServer::DeferringHandler h = [&](ControlServer::RequestId i, std::string_view) -> std::optional<std::string> {
+    id = i;
+    return std::nullopt;
+  };
+  auto f = std::async(std::launch::async, [&] {
+    try {
+      ltp::daemon::control_request(path, "slow", 100);
+    } catch (const ControlError& e) {
+      return std::string(e.what());
+    }
+    return std::string("answered");
+  });
+  while (f.wait_for(std::chrono::milliseconds(1)) != std::future_status::ready) server.poll(h);
+  EXPECT_NE(f.get().find("did not answer within 100 ms"), std::string::npos);
+  ASSERT_NE(id, 0u);
+  server.poll(h);
+  (void)server.answer(id, "ok late\n");  // to a closed socket: dropped
+  for (int i = 0; i < 50 && server.clients() > 0; ++i) server.poll(h);
+  EXPECT_EQ(server.clients(), 0u);
+  EXPECT_EQ(server.deferred(), 0u);
+  auto again = std::async(std::launch::async, [&] { return ltp::daemon::control_request(path, "next"); });
+  EXPECT_EQ(serve_until(server, again, echo).text, "got next");
 }
 
 TEST(ControlSocket, SplitWords) {

@@ -60,8 +60,8 @@ class ControlServer {
   int poll(const Handler& handler);
   int poll(const DeferringHandler& handler);
   // The response to a deferred request: queued for its client and written as far as the socket
-  // takes it now; the client's next request is handed out at the next poll. False when the
-  // client has gone (the response is dropped) or `id` is not waiting.
+  // takes it now; the client's next request is handed out at the next poll. False (the
+  // response dropped) when that client's connection has already failed or `id` is not waiting.
   bool answer(RequestId id, std::string_view response);
   // Writes what the sockets take now of every pending response, handling no new request (at
   // shutdown). Never blocks.
