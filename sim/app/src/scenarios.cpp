@@ -917,6 +917,8 @@ ScenarioResult run_fig8(const RunOptions& o) {
   r.metrics.push_back({"safe stops", (free.safe_stop ? 1.0 : 0.0) + (fixed.safe_stop ? 1.0 : 0.0), "", ""});
 
   {
+    double joint1_peak_nm = 0.0;  // the true J_g^T F on joint 1, which J_m^T F puts near 0 here
+    for (const Eigen::Vector3d& tau : free.tau_true_g_nm) joint1_peak_nm = std::max(joint1_peak_nm, std::abs(tau[0]));
     std::ostringstream n;
     n << std::setprecision(3);
     if (fixed_rms / free_rms < 1.3) {
@@ -925,8 +927,8 @@ ScenarioResult run_fig8(const RunOptions& o) {
            " model's (" << fixed_rms << " vs " << free_rms << " N). Causes, measured in this run: (1) at the"
            " seed's posture the end point lies on the base's x axis, so a push along -x passes about 1 cm from the"
            " robot's centre of mass and mostly translates it; the base's freedom changes the joints' share of"
-           " that force by only " << torque_share_change(free) << " of |J_m^T F| (joint 1 feels about 0.025 Nm,"
-           " less than two steps of the state frame's 1/64 Nm), although the models differ much (H_g / H_m on the"
+           " that force by only " << torque_share_change(free) << " of |J_m^T F| (joint 1 feels at most " <<
+           joint1_peak_nm << " Nm, " << joint1_peak_nm * 64.0 << " steps of the state frame's 1/64 Nm), although the models differ much (H_g / H_m on the"
            " diagonal " << inertia_ratio[0] << ", " << inertia_ratio[1] << ", " << inertia_ratio[2] << "; |J_g - J_m|"
            " / |J_m| = " << jacobian_change << "); (2) the seed's PD, read as mA per degree (" <<
            config.settings.arm.board.kp_nm_rad.value_or(kNaN) << " Nm/rad), keeps the joints within " <<
