@@ -861,6 +861,20 @@ ScenarioResult run_fig8(const RunOptions& o) {
     for (int j = 0; j < 3; ++j) inertia_ratio[static_cast<std::size_t>(j)] = fd.Hg(j, j) / bd.M(j, j);
     jacobian_change = (fd.Jg.topRows(3) - fd.J.topRows(3).rightCols(3)).norm() / fd.J.topRows(3).rightCols(3).norm();
   }
+  // The error of the observers' low-pass alone: the true force through g / (s + g) (backward
+  // Euler at the host cycle, as the boards' filter), against the true force.
+  double lag_rms = 0.0;
+  {
+    const double g_rad_s = config.robot.model.actuated(0).actuator.observer.cutoff_rad_s;
+    const double alpha = g_rad_s * config.settings.host_cycle_s / (1.0 + g_rad_s * config.settings.host_cycle_s);
+    Eigen::Vector2d z = Eigen::Vector2d::Zero();
+    std::vector<double> e;
+    for (std::size_t k = 0; k < free.t.size(); ++k) {
+      z += alpha * (free.force_true_n[k] - z);
+      if (free.t[k] >= kContactStart) e.push_back((z - free.force_true_n[k]).norm());
+    }
+    lag_rms = rms(e);
+  }
   const double side_free_rms = window_rms(side_free, kContactStart, end, force_error(side_free));
   const double side_fixed_rms = window_rms(side_fixed, kContactStart, end, force_error(side_fixed));
   // How much the base's freedom changes the joints' share of the contact force: |(J_g - J_m)^T F|
@@ -886,6 +900,8 @@ ScenarioResult run_fig8(const RunOptions& o) {
   r.metrics.push_back({"force error RMS from the boards' unquantised estimates, fixed-base", fixed_board, "N",
                        "ratio " + std::to_string(fixed_board / free_board)});
   r.metrics.push_back({"RMS difference between the two models' force estimates", model_difference, "N", window});
+  r.metrics.push_back({"force error RMS of the low-pass alone (true force through g / (s + g))", lag_rms, "N",
+                       window + "; the share of the error both models have"});
   r.metrics.push_back({"estimated moment about z RMS, free-floating", free_moment, "Nm", "truth 0 (a point force)"});
   r.metrics.push_back({"estimated moment about z RMS, fixed-base", fixed_moment, "Nm", ""});
   r.metrics.push_back({"norm(J_g - J_m) / norm(J_m) at the seed's posture", jacobian_change, "", "linear rows, Frobenius norm"});
@@ -933,8 +949,8 @@ ScenarioResult run_fig8(const RunOptions& o) {
            " / |J_m| = " << jacobian_change << "); (2) the seed's PD, read as mA per degree (" <<
            config.settings.arm.board.kp_nm_rad.value_or(kNaN) << " Nm/rad), keeps the joints within " <<
            joint_travel * 180.0 / std::numbers::pi << " deg, so the inertia terms where H_g and H_m differ are"
-           " likely small (not separated here); (3) the error both models share dominates: the observer's low-pass (g = 50 rad/s) lags the"
-           " 50 ms ramps, and at rest after the push joint 2 keeps a one-step (1/64 Nm) offset, friction the boards' Coulomb model"
+           " likely small (not separated here); (3) most of the error is common to both models: the observer's low-pass (g = 50 rad/s) lags"
+           " the 50 ms ramps (the true force through that filter alone is " << lag_rms << " N RMS off), and at rest after the push joint 2 keeps a one-step (1/64 Nm) offset, friction the boards' Coulomb model"
            " reads as 0 at rest. The"
            " same pulse sideways (along -y, about 0.65 m from the centre of mass) changes the joints' share by " <<
            torque_share_change(side_free) << ", and there the fixed-base model's error is " <<
