@@ -171,6 +171,10 @@ TEST(SimScenarios, TheCommandLineSaysWhatIsWrongWithExitCodes) {
   EXPECT_EQ(run("run demo --seed -1"), 2);
   EXPECT_EQ(run("run nosuch"), 1);
   EXPECT_EQ(run("run demo --config /nonexistent.yaml"), 1);
+  // fig8 on a config without the fixed-base comparison model.
+  EXPECT_EQ(run("run fig8 --no-plot --out " + std::string(LTP_TEST_OUT_DIR) + "/fig8-bad --config " + LTP_SOURCE_DIR +
+                "/sim/config/demo.yaml"),
+            1);
 }
 
 }  // namespace
