@@ -800,6 +800,15 @@ ScenarioResult run_fig8(const RunOptions& o) {
   side_config.plant.hand->waypoints = pulse(-Eigen::Vector3d::UnitY());
   const Fig8Run side_free = fig8_run(side_config, true, duration, o, "fig8 sideways, free-floating model");
   const Fig8Run side_fixed = fig8_run(side_config, false, duration, o, "fig8 sideways, fixed-base model");
+  // Diagnostic pair: the seed's push with a PD four times softer, so that the joints move and
+  // accelerate where H_g and H_m differ.
+  SimConfig soft_config = config;
+  BoardTuning& soft = soft_config.settings.arm.board;
+  if (!soft.kp_nm_rad || !soft.kd_nms_rad) throw ScenarioError(config.source.string() + ": fig8 needs explicit PD gains (board.kp_nm_rad, kd_nms_rad)");
+  soft.kp_nm_rad = 0.25 * *soft.kp_nm_rad;
+  soft.kd_nms_rad = 0.25 * *soft.kd_nms_rad;
+  const Fig8Run soft_free = fig8_run(soft_config, true, duration, o, "fig8 softer PD, free-floating model");
+  const Fig8Run soft_fixed = fig8_run(soft_config, false, duration, o, "fig8 softer PD, fixed-base model");
 
   // The observers do not act on the control (hold: PD on fixed references), so both runs must
   // move the plant identically; the comparison is then of the models alone.
@@ -875,6 +884,15 @@ ScenarioResult run_fig8(const RunOptions& o) {
     }
     lag_rms = rms(e);
   }
+  const double soft_free_rms = window_rms(soft_free, kContactStart, end, force_error(soft_free));
+  const double soft_fixed_rms = window_rms(soft_fixed, kContactStart, end, force_error(soft_fixed));
+  double soft_travel = 0.0;
+  for (std::size_t k = 0; k < soft_free.t.size(); ++k) {
+    for (int j = 0; j < 3; ++j) {
+      soft_travel = std::max(soft_travel, std::abs(soft_free.plant_q[k * 6 + 3 + static_cast<std::size_t>(j)] -
+                                                   config.initial_position[3 + j]));
+    }
+  }
   const double side_free_rms = window_rms(side_free, kContactStart, end, force_error(side_free));
   const double side_fixed_rms = window_rms(side_fixed, kContactStart, end, force_error(side_fixed));
   // How much the base's freedom changes the joints' share of the contact force: |(J_g - J_m)^T F|
@@ -914,6 +932,10 @@ ScenarioResult run_fig8(const RunOptions& o) {
   r.metrics.push_back({"diagnostic push along -y: force error RMS, fixed-base", side_fixed_rms, "N",
                        "ratio " + std::to_string(side_fixed_rms / side_free_rms)});
   r.metrics.push_back({"norm((J_g - J_m)^T F) / norm(J_m^T F) at the pulse's peak, push along -y", torque_share_change(side_free), "", ""});
+  r.metrics.push_back({"diagnostic PD / 4, push along -x: force error RMS, free-floating", soft_free_rms, "N",
+                       "joints deflect up to " + std::to_string(soft_travel * 180.0 / std::numbers::pi) + " deg"});
+  r.metrics.push_back({"diagnostic PD / 4, push along -x: force error RMS, fixed-base", soft_fixed_rms, "N",
+                       "ratio " + std::to_string(soft_fixed_rms / soft_free_rms)});
   for (int j = 0; j < 3; ++j) {
     const auto tau_error = [j](const Fig8Run& run) {
       return [&run, j](std::size_t k) { return run.tau_hat_nm[k][j] - run.tau_true_g_nm[k][j]; };
@@ -948,8 +970,10 @@ ScenarioResult run_fig8(const RunOptions& o) {
            " diagonal " << inertia_ratio[0] << ", " << inertia_ratio[1] << ", " << inertia_ratio[2] << "; |J_g - J_m|"
            " / |J_m| = " << jacobian_change << "); (2) the seed's PD, read as mA per degree (" <<
            config.settings.arm.board.kp_nm_rad.value_or(kNaN) << " Nm/rad), keeps the joints within " <<
-           joint_travel * 180.0 / std::numbers::pi << " deg, so the inertia terms where H_g and H_m differ are"
-           " likely small (not separated here); (3) most of the error is common to both models: the observer's low-pass (g = 50 rad/s) lags"
+           joint_travel * 180.0 / std::numbers::pi << " deg, so the inertia terms where H_g and H_m differ stay"
+           " small: with a PD four times softer the joints move up to " << soft_travel * 180.0 / std::numbers::pi
+        << " deg and the ratio becomes " << soft_fixed_rms / soft_free_rms << " (" << soft_fixed_rms << " vs "
+        << soft_free_rms << " N); (3) most of the error is common to both models: the observer's low-pass (g = 50 rad/s) lags"
            " the 50 ms ramps (the true force through that filter alone is " << lag_rms << " N RMS off), and at rest after the push joint 2 keeps a one-step (1/64 Nm) offset, friction the boards' Coulomb model"
            " reads as 0 at rest. The"
            " same pulse sideways (along -y, about 0.65 m from the centre of mass) changes the joints' share by " <<
@@ -1000,7 +1024,8 @@ ScenarioResult run_fig8(const RunOptions& o) {
           "tau_true_g_nm_2,tau_free_nm_2,tau_fixed_nm_2", "tau_true_g_nm_3,tau_free_nm_3,tau_fixed_nm_3",
           "fx_true_n,fx_free_n,fx_fixed_n", "fy_true_n,fy_free_n,fy_fixed_n",
           "side_fy_true_n,side_fy_free_n,side_fy_fixed_n"},
-         start, free.duration_s + fixed.duration_s + side_free.duration_s + side_fixed.duration_s);
+         start, free.duration_s + fixed.duration_s + side_free.duration_s + side_fixed.duration_s + soft_free.duration_s +
+                    soft_fixed.duration_s);
   return r;
 }
 

@@ -81,6 +81,9 @@ TEST(SimScenarios, Fig8TheFreeFloatingModelEstimatesTheContactForce) {
   // ... and clearly better once the contact turns the base (measured 2.1 x).
   EXPECT_GT(r.metric("diagnostic push along -y: force error RMS, fixed-base"),
             1.5 * r.metric("diagnostic push along -y: force error RMS, free-floating"));
+  // With a softer PD the joints move and the fixed-base model's inertia error shows (measured 1.2 x).
+  EXPECT_GT(r.metric("diagnostic PD / 4, push along -x: force error RMS, fixed-base"),
+            1.1 * r.metric("diagnostic PD / 4, push along -x: force error RMS, free-floating"));
   // The two models really differ at the seed's posture (joint 1 sees about half the inertia).
   EXPECT_LT(r.metric("H_g / H_m, joint 1 (diagonal, seed's posture)"), 0.7);
 }
