@@ -2,9 +2,12 @@
 
 #include <chrono>
 
+#include <sys/resource.h>
+#include <unistd.h>
+
 namespace ltp::daemon {
 
-FileWorker::FileWorker() : thread_([this] { loop(); }) {}
+FileWorker::FileWorker(int nice_increment) : thread_([this, nice_increment] { loop(nice_increment); }) {}
 
 FileWorker::~FileWorker() { stop(); }
 
@@ -38,7 +41,14 @@ void FileWorker::stop() {
   thread_.join();
 }
 
-void FileWorker::loop() {
+void FileWorker::loop(int nice_increment) {
+  // Linux keeps a nice value per thread: this lowers the worker's alone. A failure (a limit)
+  // leaves it at the cycle thread's, which only costs the cycle its share of the CPU.
+  if (nice_increment > 0) {
+    const auto tid = static_cast<id_t>(::gettid());
+    const int now = ::getpriority(PRIO_PROCESS, tid);
+    (void)::setpriority(PRIO_PROCESS, tid, now + nice_increment);
+  }
   for (;;) {
     todo_ready_.acquire();
     std::unique_ptr<WorkerJob> job;

@@ -21,3 +21,12 @@ if(TARGET ltp)
   add_test(NAME daemon.cli_exit_codes COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_exit_codes.sh $<TARGET_FILE:ltp>)
   set_tests_properties(daemon.cli_exit_codes PROPERTIES LABELS "host;daemon" TIMEOUT 30)
 endif()
+
+# What a file request costs the cycle, in the cycle thread (as before the worker) and on the
+# worker (docs/daemon.md has the figures). The ctest smoke run uses a 12 s recording.
+find_package(benchmark REQUIRED)
+add_executable(daemon_bench daemon_bench.cpp)
+target_link_libraries(daemon_bench PRIVATE ltp_daemon benchmark::benchmark)
+ltp_project_warnings(daemon_bench)
+add_test(NAME daemon.bench_smoke COMMAND daemon_bench --recording-minutes=0.2 --benchmark_filter=OnTheWorker)
+set_tests_properties(daemon.bench_smoke PROPERTIES LABELS "host;daemon;bench" TIMEOUT 60)

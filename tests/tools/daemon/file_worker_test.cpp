@@ -7,6 +7,7 @@
 // needs it, so the tests do not depend on how fast the machine reads files.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
@@ -20,6 +21,7 @@
 #include <utility>
 #include <vector>
 
+#include <sys/resource.h>
 #include <sys/socket.h>
 #include <sys/un.h>
 #include <unistd.h>
@@ -124,6 +126,22 @@ TEST(FileWorker, RunsJobsInOrderInItsOwnThread) {
   }
   EXPECT_EQ(w.in_flight(), 0u);
   EXPECT_EQ(w.take_done(), nullptr);
+}
+
+struct NiceJob final : WorkerJob {
+  void run() override { nice = ::getpriority(PRIO_PROCESS, static_cast<id_t>(::gettid())); }
+  int nice = -100;
+};
+
+// The worker runs below the cycle thread under the normal scheduler: nice + 10.
+TEST(FileWorker, RunsAtALowerPriorityThanItsCreator) {
+  const int mine = ::getpriority(PRIO_PROCESS, static_cast<id_t>(::gettid()));
+  FileWorker w;
+  ASSERT_EQ(w.submit(std::make_unique<NiceJob>()), nullptr);
+  const auto got = take(w, 1);
+  ASSERT_EQ(got.size(), 1u);
+  EXPECT_EQ(static_cast<const NiceJob&>(*got[0]).nice, std::min(mine + 10, 19));
+  EXPECT_EQ(::getpriority(PRIO_PROCESS, static_cast<id_t>(::gettid())), mine);  // the caller's unchanged
 }
 
 TEST(FileWorker, AFullQueueGivesTheJobBack) {

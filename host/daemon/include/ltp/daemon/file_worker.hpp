@@ -60,8 +60,11 @@ class FileWorker {
   // control client (16 clients), so 32 leaves room.
   static constexpr std::size_t kMaxJobs = 32;
 
-  FileWorker();   // starts the thread (it inherits the caller's scheduling: start it before
-                  // switching the cycle thread to SCHED_FIFO, so file work runs below the cycle)
+  // Starts the thread. It inherits the caller's scheduling (start it before switching the
+  // cycle thread to SCHED_FIFO, so file work runs below the cycle) and lowers its own nice
+  // value by `nice_increment` (10: under the normal scheduler the cycle thread then gets about
+  // nine times the worker's share of a busy CPU; no privilege needed).
+  explicit FileWorker(int nice_increment = 10);
   ~FileWorker();  // stop()
   FileWorker(const FileWorker&) = delete;
   FileWorker& operator=(const FileWorker&) = delete;
@@ -83,7 +86,7 @@ class FileWorker {
   bool stopped() const { return stopped_; }
 
  private:
-  void loop();
+  void loop(int nice_increment);
 
   SpscQueue<std::unique_ptr<WorkerJob>, kMaxJobs> todo_;
   SpscQueue<std::unique_ptr<WorkerJob>, kMaxJobs> done_;
