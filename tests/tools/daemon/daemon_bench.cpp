@@ -8,6 +8,9 @@
 //   OnTheWorker       as ltpd does now: submit() between cycles, the worker does the file work,
 //                     collect() answers it in a later cycle
 //
+// NoRequest is the same loop for 600 cycles without a request: the machine's own wake-up
+// latency and misses, to tell them from the request's.
+//
 // Reported per run (the worst of the iterations): the cycle's worst work time (wake-up to the
 // wait for the next deadline, CycleClock's statistics), the deadline misses, the worst wake-up
 // latency, the longest collect() (where a replay's plan is handed over), the cycles that ran
@@ -114,6 +117,11 @@ RunFigures run_session(const std::string& request, bool on_worker) {
     fig.response = std::move(r);
     fig.request_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - asked_at).count();
   };
+  // No request (the machine's own latency, the baseline): 600 cycles.
+  if (request.empty()) {
+    asked = answered = true;
+    after = -575;
+  }
   for (int cycle = 0; after < 25; ++cycle) {
     const double t = clock.wait_next();
     daemon.cycle(t);
@@ -121,7 +129,7 @@ RunFigures run_session(const std::string& request, bool on_worker) {
     daemon.collect(answer);
     fig.collect_max_us = std::max(
         fig.collect_max_us, std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - c0).count());
-    if (cycle == 10) {
+    if (cycle == 10 && !asked) {
       asked = true;
       asked_at = std::chrono::steady_clock::now();
       if (on_worker) {
@@ -140,7 +148,7 @@ RunFigures run_session(const std::string& request, bool on_worker) {
   fig.misses = st.deadline_misses;
   fig.latency_max_us = st.latency_max_us;
   fig.cycles = st.cycles;
-  fig.ok = fig.response.rfind("ok", 0) == 0 || fig.response.find("\nok") != std::string::npos;
+  fig.ok = request.empty() || fig.response.rfind("ok", 0) == 0 || fig.response.find("\nok") != std::string::npos;
   return fig;
 }
 
@@ -170,6 +178,7 @@ void session(benchmark::State& state, const std::string& request, bool on_worker
   std::filesystem::remove(g_dir / "big.csv");
 }
 
+void BM_NoRequest(benchmark::State& state) { session(state, "", true); }
 void BM_ExportInTheCycleThread(benchmark::State& state) {
   session(state, "export big " + (g_dir / "big.csv").string(), false);
 }
@@ -181,6 +190,7 @@ void BM_ListOnTheWorker(benchmark::State& state) { session(state, "list", true);
 void BM_ReplayInTheCycleThread(benchmark::State& state) { session(state, "replay big", false); }
 void BM_ReplayOnTheWorker(benchmark::State& state) { session(state, "replay big", true); }
 
+BENCHMARK(BM_NoRequest)->Iterations(3)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_ExportInTheCycleThread)->Iterations(3)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_ExportOnTheWorker)->Iterations(3)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_ListInTheCycleThread)->Iterations(3)->Unit(benchmark::kMillisecond)->UseRealTime();
