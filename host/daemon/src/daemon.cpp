@@ -411,9 +411,12 @@ int Daemon::collect(const Answer& answer) {
     ++answered;
   }
   if (unsaved_users_ == 0 && !held_.empty()) {
-    // In the order they came; each runs now as it would have then (state permitting).
+    // In the order they came; each runs now as it would have then (state permitting). Not
+    // after shutdown began: a save the shutdown cancelled left "unsaved" to keep.
+    const bool stopping = worker_->stopped();
     for (std::size_t i = 0; i < held_.size(); ++i) {
-      answer(held_[i].first, run_quick(split_words(held_[i].second)));
+      answer(held_[i].first, stopping ? response_error("failed", "ltpd is shutting down; the request did not run")
+                                      : run_quick(split_words(held_[i].second)));
       ++answered;
     }
     held_.clear();

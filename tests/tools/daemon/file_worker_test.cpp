@@ -558,6 +558,37 @@ TEST_F(DaemonWorkerTest, StopWorkerFinishesTheRunningRequestAndAnswersTheQueued)
   EXPECT_TRUE(is_ok(quick("status")));  // quick requests still work
 }
 
+// Shutdown while a save is queued and a teach start waits for it: neither runs, the recording
+// stays in "unsaved" to be saved after a restart.
+TEST_F(DaemonWorkerTest, ShutdownDoesNotStartAHeldTeachSession) {
+  record(12);
+  gate.close();
+  const auto list = deferred("list");
+  ASSERT_TRUE(gate.wait_entered(1));
+  const auto save = deferred("save kept");
+  const auto start = deferred("teach start");
+  std::atomic<bool> stopping{false};
+  std::thread opener([&] {
+    while (!stopping.load()) std::this_thread::sleep_for(1ms);
+    std::this_thread::sleep_for(100ms);
+    gate.open();
+  });
+  stopping.store(true);
+  daemon->stop_worker();
+  opener.join();
+  collect();
+  ASSERT_EQ(answers.size(), 3u);
+  EXPECT_EQ(answers[0].first, list);
+  EXPECT_EQ(answers[1].first, save);
+  EXPECT_EQ(answers[2].first, start);
+  EXPECT_TRUE(is_ok(answers[0].second));
+  EXPECT_NE(answers[1].second.find("shutting down"), std::string::npos) << answers[1].second;
+  EXPECT_NE(answers[2].second.find("shutting down"), std::string::npos) << answers[2].second;
+  EXPECT_FALSE(daemon->recording());
+  EXPECT_FALSE(std::filesystem::exists(daemon->demo_path("kept")));
+  EXPECT_EQ(samples_in(daemon->demo_path("unsaved")), 12u);
+}
+
 // handle() (synchronous) beside requests of a control server: each gets its own answer.
 TEST_F(DaemonWorkerTest, HandleKeepsOtherRequestsAnswers) {
   record(10);
