@@ -266,6 +266,7 @@ void Coordinator::enter_mode(HostMode mode, double time_s) {
   status_.mode = mode;
   status_.requested_mode = mode;
   settle_offset_.setZero();
+  settle_sign_.fill(0);
   switch (mode) {
     case HostMode::active:
       // The references start at the measured state, so switching on moves nothing.
@@ -290,9 +291,20 @@ void Coordinator::enter_mode(HostMode mode, double time_s) {
 void Coordinator::apply_settle_offset() {
   const double step = settings_.settle_rate_per_s * settings_.cycle_s;
   for (int i = 0; i < joint_count_; ++i) {
-    if (step > 0.0 && std::abs(qd_ref_[i]) < settings_.settle_still_rad_s) {
+    const std::size_t k = u(i);
+    if (std::abs(qd_ref_[i]) >= settings_.settle_still_rad_s) {
+      settle_sign_[k] = 0;  // moving: the offset is kept, a new settling starts at the next stop
+    } else if (step > 0.0 && settle_sign_[k] != 2) {
       const double error_rad = q_ref_[i] - q_meas_[i];
-      if (std::abs(error_rad) > settings_.settle_deadband_rad) {
+      const int sign = error_rad > 0.0 ? 1 : -1;
+      if (std::abs(error_rad) <= settings_.settle_deadband_rad) {
+        // Inside the band: nothing to do (the offset stays).
+      } else if (settle_sign_[k] != 0 && sign != settle_sign_[k]) {
+        // It slipped past the target (a stiction joint breaks free and overshoots): settled.
+        // Integrating on would only make it hunt around the target.
+        settle_sign_[k] = 2;
+      } else {
+        settle_sign_[k] = static_cast<int8_t>(sign);
         settle_offset_[i] = std::clamp(settle_offset_[i] + step * error_rad, -settings_.settle_limit_rad,
                                        settings_.settle_limit_rad);
       }

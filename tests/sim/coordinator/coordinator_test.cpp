@@ -279,7 +279,13 @@ TEST(Coordinator, HoldSettlesAStaticErrorAndClearsItOnTheNextMode) {
   }
   for (int k = 0; k < 2000; ++k) f.step();
   EXPECT_DOUBLE_EQ(f.coordinator.settle_offset_rad()[stuck], 0.05);  // clamped
-  f.joints.q[2] = 0.2505;  // it broke free: inside the deadband, the offset stays
+  f.joints.q[2] = 0.2495;  // it broke free: inside the deadband, the offset stays
+  for (int k = 0; k < 100; ++k) f.step();
+  EXPECT_DOUBLE_EQ(f.coordinator.settle_offset_rad()[stuck], 0.05);
+  f.joints.q[2] = 0.256;  // it slipped past the target: settled, the offset is frozen ...
+  for (int k = 0; k < 100; ++k) f.step();
+  EXPECT_DOUBLE_EQ(f.coordinator.settle_offset_rad()[stuck], 0.05);
+  f.joints.q[2] = 0.24;  // ... even when it comes back short (no hunting around the target)
   for (int k = 0; k < 100; ++k) f.step();
   EXPECT_DOUBLE_EQ(f.coordinator.settle_offset_rad()[stuck], 0.05);
   ASSERT_TRUE(f.coordinator.request_mode(HostMode::passive));
@@ -287,7 +293,7 @@ TEST(Coordinator, HoldSettlesAStaticErrorAndClearsItOnTheNextMode) {
   ASSERT_TRUE(f.coordinator.request_mode(HostMode::hold));
   f.step();
   EXPECT_EQ(f.coordinator.settle_offset_rad().cwiseAbs().maxCoeff(), 0.0);
-  EXPECT_NEAR(f.joints.links[2].reference().q_ref_rad.to_double(), 0.2505, 1e-4);
+  EXPECT_NEAR(f.joints.links[2].reference().q_ref_rad.to_double(), 0.24, 1e-4);
 
   CoordinatorSettings bad;
   bad.settle_rate_per_s = -1.0;

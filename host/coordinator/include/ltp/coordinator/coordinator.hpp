@@ -71,8 +71,11 @@ struct CoordinatorSettings {
   // (|qd_ref| below settle_still_rad_s: in hold, and in replay after the end or in a pause)
   // the host integrates the position error into an offset added to the reference,
   //   offset += settle_rate_per_s * cycle_s * (q_ref - q), clamped to +-settle_limit_rad,
-  // and stops integrating within settle_deadband_rad of the target (a stiction joint would
-  // otherwise hunt around it). The offset is cleared on every mode change. 0 rate: off.
+  // pauses within settle_deadband_rad of the target, and stops for good (until the reference
+  // moves again or the mode changes) once the joint has slipped past it: a stiction joint that breaks
+  // free overshoots by about (stiction - Coulomb) / Kp, and integrating on makes it hunt
+  // (seen: +-0.017 rad on the simulated YuMi's joint 6). The offset is kept while the
+  // reference moves and cleared on every mode change. 0 rate: off.
   double settle_rate_per_s = 2.0;
   double settle_limit_rad = 0.05;
   double settle_deadband_rad = 0.001;
@@ -182,6 +185,8 @@ class Coordinator {
   host::VectorX q_meas_, qd_meas_, tau_ext_;
   host::VectorX q_ref_, qd_ref_, q_hold_;
   host::VectorX settle_offset_;         // added to q_ref_ in hold and replay
+  // Per joint: 0 not settling, +-1 settling (the error's sign when it began), 2 settled.
+  std::array<int8_t, kMaxJoints> settle_sign_{};
   host::MatrixX arm_inertia_;           // M (or Hg) of the actuated joints
   std::array<uint32_t, kMaxJoints> received_at_last_cycle_{};
   std::array<protocol::JointReference, kMaxJoints> references_{};
