@@ -5,6 +5,7 @@
 //   ltp-joint-sim --robot FILE --plant FILE --interface IF [--classic] [--initial Q1,..,Qn]
 //                 [--hand-delay S] [--silence JOINT:FROM_S:UNTIL_S] [--duration S]
 //                 [--silence-on-signal JOINT:SECONDS] [--tick-rate HZ] [--watchdog-ms MS]
+//                 [--pd-bandwidth RAD_S]
 //   ltp-joint-sim --robot FILE --plant FILE --bench SECONDS     (speed without a bus)
 //
 // Time: every 250 us of CLOCK_MONOTONIC the process hands the frames received since the last
@@ -18,7 +19,8 @@
 // SECONDS from the moment the process gets SIGUSR1 (a test's trigger). SIGUSR2 prints the
 // plant's true joint positions now, "q_rad t_s q1 ... qn" on stdout (the test's independent
 // check of where the arm really is). Board tick rate: the robot config's board_tick_s unless
-// --tick-rate is given.
+// --tick-rate is given. --pd-bandwidth sets the boards' position loop (Kp = J w^2, Kd = 2 J w
+// with J the joint's inertia; default the simulator's 30 rad/s).
 //
 // Exit: 0 after --duration or SIGTERM/SIGINT, printing the final true joint positions as
 // "final_q_rad q1 ... qn"; 1 when it cannot start (the message says why); 2 bad usage.
@@ -67,7 +69,8 @@ void sleep_until_ns(int64_t t) {
   std::fprintf(stderr,
                "ltp-joint-sim: %s\n"
                "usage: ltp-joint-sim --robot FILE --plant FILE --interface IF [--classic] [--initial Q1,..,Qn]\n"
-               "                     [--hand-delay S] [--silence JOINT:FROM_S:UNTIL_S] [--duration S] [--tick-rate HZ]\n",
+               "                     [--hand-delay S] [--silence JOINT:FROM_S:UNTIL_S] [--duration S] [--tick-rate HZ]\n"
+               "                     [--silence-on-signal JOINT:SECONDS] [--watchdog-ms MS] [--pd-bandwidth RAD_S]\n",
                why.c_str());
   std::exit(2);
 }
@@ -102,6 +105,7 @@ int main(int argc, char** argv) {
   Silence on_signal_silence;  // joint -1: none; until_s - from_s: its length
   double bench_s = 0;
   double watchdog_ms = 0;  // 0: the boards' default
+  double pd_bandwidth_rad_s = 0;  // 0: the simulator's default
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&]() -> std::string {
@@ -124,6 +128,9 @@ int main(int argc, char** argv) {
       const auto v = split_numbers(value(), ':', "--silence-on-signal");
       if (v.size() != 2 || v[0] < 1 || v[1] <= 0) bad_usage("--silence-on-signal wants JOINT:SECONDS (joint from 1)");
       on_signal_silence = {static_cast<int>(v[0]) - 1, 0, v[1]};
+    } else if (a == "--pd-bandwidth") {
+      pd_bandwidth_rad_s = to_number(value(), "--pd-bandwidth");
+      if (!(pd_bandwidth_rad_s > 0 && pd_bandwidth_rad_s <= 200)) bad_usage("--pd-bandwidth wants rad/s in (0, 200]");
     } else if (a == "--watchdog-ms") {
       watchdog_ms = to_number(value(), "--watchdog-ms");
       if (watchdog_ms < 1 || watchdog_ms > 10000) bad_usage("--watchdog-ms wants 1..10000");
@@ -167,6 +174,7 @@ int main(int argc, char** argv) {
     ltp::sim::SimulatedArmSettings settings;
     settings.profile = classic ? ltp::protocol::Profile::classic : ltp::protocol::Profile::fd;
     settings.board.tick_rate_hz = static_cast<uint32_t>(tick_rate_hz);
+    if (pd_bandwidth_rad_s > 0) settings.board.pd_bandwidth_rad_s = pd_bandwidth_rad_s;
     if (watchdog_ms > 0) {
       // The boards' own parameter blocks with a longer host watchdog (a slow emulated machine
       // where the host's cycles arrive late): taken from a first arm, then given to the real one.
