@@ -248,7 +248,7 @@ Daemon::Daemon(ArmControl& arm, FrameIo& bus, DaemonSettings settings, Log log)
   if (!std::filesystem::is_directory(settings_.demo_dir, ec)) {
     throw std::invalid_argument("demonstration folder '" + settings_.demo_dir.string() + "' does not exist");
   }
-  // Room for the answers of every job the worker can hold, so collect() never reallocates.
+  // Room for every teach start that may wait (submit refuses more), reserved once.
   held_.reserve(FileWorker::kMaxJobs);
   worker_ = std::make_unique<FileWorker>();
 }
@@ -338,8 +338,7 @@ std::optional<std::string> Daemon::submit(RequestId id, std::string_view request
         if (w.size() != 1) return response_error("usage", "list takes no arguments");
         job->kind = FileJob::Kind::list;
         job->uses_unsaved = true;  // reads it too
-      }
-      else if (c == "export") {
+      } else if (c == "export") {
         refusal = cmd_export(w, *job);
       } else {
         refusal = cmd_replay(w, *job);
