@@ -17,11 +17,9 @@ set_tests_properties(vm.socketcan_smoke PROPERTIES LABELS "vm" TIMEOUT 300 SKIP_
 
 # ltpd and ltp-joint-sim on vcan0 (tests/vm/daemon_vcan.sh): teach with the simulated hand,
 # save, replay to the taught end point, missing joint and rearm, kill -9 while recording, and
-# candump's log of the bus checked for identifiers and rates.
-# Not yet passing in the emulated VM on the loaded build machines (docs/daemon.md, "Status of the
-# VM test"): registered only on request until it does, so it never reports a pass it did not earn.
-option(LTP_VM_DAEMON_TEST "Register vm.daemon_vcan (ltpd + ltp-joint-sim in the CAN VM)" OFF)
-if(LTP_VM_DAEMON_TEST AND TARGET ltpd AND TARGET ltp-joint-sim AND TARGET ltp)
+# candump's log of the bus checked for identifiers and rates. About 1 to 3 minutes of one core
+# (the VM emulates the processor): a high COST makes ctest start it first, beside the others.
+if(TARGET ltpd AND TARGET ltp-joint-sim AND TARGET ltp)
   add_test(NAME vm.daemon_vcan
     COMMAND ${LTP_CAN_VM} --work ${LTP_CAN_VM_WORK} --out ${CMAKE_CURRENT_BINARY_DIR}/daemon_vcan --timeout 280
       --script ${CMAKE_CURRENT_SOURCE_DIR}/daemon_vcan.sh
@@ -30,5 +28,5 @@ if(LTP_VM_DAEMON_TEST AND TARGET ltpd AND TARGET ltp-joint-sim AND TARGET ltp)
       --file ${CMAKE_SOURCE_DIR}/models/yumi_arm/yumi_arm.urdf=/test/models/yumi_arm/yumi_arm.urdf
       --file ${CMAKE_CURRENT_SOURCE_DIR}/daemon_plant.yaml=/test/daemon_plant.yaml)
   set_tests_properties(vm.daemon_vcan PROPERTIES LABELS "vm;daemon" TIMEOUT 300 SKIP_RETURN_CODE 77
-    RESOURCE_LOCK can_vm)
+    RESOURCE_LOCK can_vm COST 10000)
 endif()

@@ -5,7 +5,7 @@
 #     software and the arm has to keep up with the wall clock there (the 7-joint arm measured
 #     natively on the loaded 2-core build machine: 31x real time at 1 kHz, 6.7x at 5 kHz, 2.3x
 #     at 10 kHz; ltp-joint-sim --bench);
-#   - an operator hand that pushes the flange for two seconds and lets go (force profile), so
+#   - an operator hand that pushes the flange for about a second and lets go (force profile), so
 #     that nothing holds the arm during the replay.
 # The hand's times are from the start of ltp-joint-sim, shifted by its --hand-delay.
 step_s: 1.0e-3          # 1 kHz (the board tick)
@@ -53,12 +53,12 @@ joints:
     friction: {coulomb_nm: 0.2, stiction_nm: 0.28, viscous_nms_rad: 0.08}
     motor: {torque_constant_nm_a: 0.04, current_limit_a: 1.0}
 
-hand:                   # pushes the flange sideways for 2 s, then lets go
+hand:                   # pushes the flange sideways for about 1 s, then lets go
   link: 6
   point_in_link_m: [0.0, 0.0, 0.05]
   mode: force_profile
   waypoints:
     - {time_s: 0.0, force_n: [0.0, 0.0, 0.0]}
-    - {time_s: 0.3, force_n: [0.0, 12.0, 0.0]}
-    - {time_s: 1.7, force_n: [0.0, 12.0, 0.0]}
-    - {time_s: 2.0, force_n: [0.0, 0.0, 0.0]}
+    - {time_s: 0.2, force_n: [0.0, 6.0, 0.0]}
+    - {time_s: 1.0, force_n: [0.0, 6.0, 0.0]}
+    - {time_s: 1.2, force_n: [0.0, 0.0, 0.0]}

@@ -2,9 +2,11 @@
 # 7-joint arm with the firmware on every joint) and ltpd on vcan0, candump -L logging the bus as
 # an independent observer. Steps, each checked:
 #   1. ltpd comes up; `ltp mode active` is confirmed by every joint;
-#   2. teach: the simulated hand pushes the flange for 2 s and lets go; the recording is saved;
+#   2. teach: the simulated hand pushes the flange for about 1 s and lets go; the arm comes to
+#      rest (admittance with a torque deadband); the recording is saved;
 #   3. `ltp replay` is refused (the arm is far from the taught start); `--approach` replays, and
-#      the plant's true joint positions end within TOL_RAD of the taught end point;
+#      the plant's true joint positions end within TOL_RAD of the taught end point (after
+#      SETTLE_S of hold at the end: the host's settling offset, coordinator.hpp);
 #   4. a joint stops answering: safe stop, reported; it comes back: still stopped, modes refused,
 #      until `ltp rearm`;
 #   5. kill -9 of ltpd mid-recording: the client says it is not running, a new ltpd starts on the
@@ -13,6 +15,8 @@
 # Lines starting with FIGURE are the measured numbers.
 set -u
 TOL_RAD=0.01        # replay end point vs taught end point, every joint (plant truth)
+SETTLE_S=3          # arm seconds after the replay's end before the end point is measured
+DEADBAND_NM=1.0     # admittance torque deadband: in the VM the estimates at rest swing up to +-0.8 Nm (natively +-0.4)
 # The VM emulates the processor in software (no KVM here), about 100 times slower than the host
 # for this floating-point code: the host cycle runs at 100 Hz instead of the YuMi config's
 # 250 Hz, the boards at the config's 1 kHz with a 1000 ms watchdog (ltpd answers save/list/export in its
@@ -46,6 +50,10 @@ arm_time_after() {  # yes when the simulated arm's time is past $1 seconds
   grep '^q_rad' /out/jointsim.out | tail -n 1 | awk -v t=$1 '{print ($2 > t) ? "yes" : "no"}'
 }
 start_ltpd() {
+  # No SCHED_FIFO here, unlike a real controller: ltpd and the simulated arm share the one
+  # emulated processor, and with ltpd at FIFO priority the arm fell behind the wall clock, so
+  # the host's references (integrated on the wall clock) ran faster than the arm's time; one
+  # run over-sped joint 3 (3.7 rad/s) during the push and another lost joint 1 for 250 ms.
   ltpd --robot $M --interface vcan0 --socket $S --demos $D --rate $RATE_HZ --missing-after 25 --stats-every 10 \
     2>> /out/ltpd.err &
   LTPD=$!
@@ -59,11 +67,17 @@ start_ltpd() {
 T0=$(now)
 candump -L vcan0 > /tmp/candump.log &
 DUMP=$!
+# The boards' position loop at 100 rad/s instead of the simulator's 30: Kp = J w^2 with the
+# wrist's small inertia (YuMi joint 5: J about 0.007 kg m^2 with the rotor) is 6 Nm/rad at
+# 30 rad/s, so 0.49 Nm of stiction holds it up to 0.08 rad off, beyond the host's settling
+# offset (+-0.05 rad), and a joint that breaks free slips by (stiction - Coulomb) / Kp and
+# more (seen at 30 rad/s: replay end 0.019 rad off; natively at 60 rad/s 0.0074, at 100 rad/s
+# 0.0058 rad after settling).
 # ltpd first, as a host that waits for its boards: the simulated arm has no brakes, and joints
 # that run without host data (mode off, zero current) let it fall.
 start_ltpd
 ltp-joint-sim --robot $M --plant $P --interface vcan0 --initial 0,-0.6,0,0.5,0,0.6,0 --hand-delay 5 --silence-on-signal 3:0.5 \
-  --watchdog-ms 1000 \
+  --watchdog-ms 1000 --pd-bandwidth 100 \
   > /out/jointsim.out 2> /out/jointsim.err &
 SIM=$!
 # ltpd held the arm in safe stop while the joints had not answered (never-seen joints count as
@@ -76,18 +90,28 @@ wait_for 10 "safe_stop no"
 ltpx 0 mode active
 wait_for 10 "confirmed yes"
 ltp status --socket $S | grep '^joint 1 '
+ltpx 0 admittance torque_deadband_nm $DEADBAND_NM
+ltpx 0 admittance
+echo "$OUT" | awk -v d=$DEADBAND_NM '$1 == "torque_deadband_nm.7" && $2 == d {ok = 1} END {exit !ok}' || fail "deadband not set: $OUT"
 
-# 2. teach: the hand pushes from 5 s to 7 s after ltp-joint-sim started
+# 2. teach: the hand pushes from 5 s to 6.2 s after ltp-joint-sim started
 ltpx 0 teach start
 [ "$(arm_time_after 4.8)" = no ] || fail "teach started after the hand's push began (arm time > 4.8 s)"
 Q_BEFORE=$(ltp status --socket $S | awk '/^joint /{printf "%s ", $7}')
 # The arm's time may slip behind the wall clock on a loaded machine: wait for the arm's own
-# time (ltp-joint-sim prints it on SIGUSR2) to pass the push's end plus 3 s of settling.
+# time (ltp-joint-sim prints it on SIGUSR2) to pass the push's end plus 2.8 s of coming to rest.
+until [ "$(arm_time_after 9.0)" = yes ]; do sleep 0.2; done
+Q_REST1=$(ltp status --socket $S | awk '/^joint /{printf "%s ", $7}')
 until [ "$(arm_time_after 10.0)" = yes ]; do sleep 0.2; done
+Q_REST2=$(ltp status --socket $S | awk '/^joint /{printf "%s ", $7}')
+# Released, the arm stays where the hand left it (it used to coast on into a limit).
+CREEP=$(echo "$Q_REST1|$Q_REST2" | awk -F'|' '{n=split($1,a," "); split($2,b," "); m=0; for(i=1;i<=n;i++){d=b[i]-a[i]; if(d<0)d=-d; if(d>m)m=d}; printf "%.4f", m}')
+echo "released, 1 s apart: $Q_REST1 / $Q_REST2"
+echo "FIGURE released_creep_max_joint_rad_per_s $CREEP"
+awk -v c=$CREEP 'BEGIN{exit !(c < 0.005)}' || fail "the released arm still moves: $CREEP rad in 1 s of arm time"
 ltp status --socket $S | grep -E '^(mode|safe_stop|joint)'
 # `ltp stop` ends the recording and holds position in the same request, as an operator would
-# at the end of a demonstration: in active lead-through the admittance reference still drifts
-# after the hand lets go (seen: joint 1 ran into its soft limit some seconds later).
+# at the end of a demonstration.
 ltpx 0 stop; echo "$OUT"
 ltpx 0 save taught
 ltpx 0 list; echo "$OUT"
@@ -103,10 +127,11 @@ echo "taught end point: $END_Q"
 ltpx 1 replay taught
 echo "$OUT" | grep -q -- "--approach" || fail "the refusal does not mention --approach: $OUT"
 echo "refused as expected: $OUT"
-ltpx 0 replay taught --approach --speed 0.3; echo "$OUT"
+ltpx 0 replay taught --approach --speed 1 --tolerance 0.002; echo "$OUT"
 wait_for 90 "finished"
-sleep 1
 kill -USR2 $SIM; sleep 0.3
+T_END=$(grep '^q_rad' /out/jointsim.out | tail -n 1 | cut -d' ' -f2)
+until [ "$(arm_time_after $(awk -v t=$T_END -v s=$SETTLE_S 'BEGIN{print t + s}'))" = yes ]; do sleep 0.2; done
 TRUE_Q=$(grep '^q_rad' /out/jointsim.out | tail -n 1 | cut -d' ' -f3-)
 ERR=$(echo "$END_Q|$TRUE_Q" | awk -F'|' '{n=split($1,a," "); split($2,b," "); m=0; for(i=1;i<=n;i++){d=b[i]-a[i]; if(d<0)d=-d; if(d>m)m=d}; printf "%.5f", m}')
 echo "replay end (plant truth): $TRUE_Q"
@@ -132,8 +157,13 @@ wait_for 10 "mode active requested active confirmed yes"
 T_START=$(now)
 ltpx 0 teach start
 sleep 1.5
+# The daemon's own clock of the recording just before the kill: `ltp status` reports the
+# seconds recorded so far, and the kill follows its answer at once.
+REC_S=$(ltp status --socket $S | awk '/^teach recording/{print $6}')
+T_ANSWERED=$(now)
 kill -9 $LTPD
 T_KILL=$(now)
+[ -n "$REC_S" ] || fail "status showed no recording before the kill"
 wait $LTPD 2>/dev/null
 ltpx 3 status
 echo "after kill -9: $OUT"
@@ -142,11 +172,16 @@ ltpx 0 list; echo "$OUT"
 ltpx 0 export unsaved /out/crash.csv
 ROWS=$(($(wc -l < /out/crash.csv) - 1))
 # The recording's own clock: the last sample's time since teach start (cycles the loaded VM
-# skipped are not samples, so the count alone would overstate the loss).
+# skipped are not samples, so the count alone would overstate the loss). Lost: the recording's
+# time at the kill (its time at the status answer plus what passed until the kill) less the
+# last sample that survived. The bound from the script's clock alone (from before `ltp teach
+# start`) also counts the client's start-up in the emulated VM, 0.1 to 0.2 s, so it is only
+# reported; the host test kill9_test holds a real ltpd to 100 ms natively.
 LAST_T=$(tail -n 1 /out/crash.csv | cut -d, -f1)
-LOST=$(awk -v a=$T_START -v b=$T_KILL -v l=$LAST_T 'BEGIN{printf "%.3f", (b - a) - l}')
-echo "FIGURE kill9_recorded_samples $ROWS last_sample_s $LAST_T of at most $(awk -v a=$T_START -v b=$T_KILL 'BEGIN{print b-a}') s"
-echo "FIGURE kill9_lost_s_upper_bound $LOST"
+LOST=$(awk -v r=$REC_S -v a=$T_ANSWERED -v b=$T_KILL -v l=$LAST_T 'BEGIN{printf "%.3f", r + (b - a) - l}')
+LOOSE=$(awk -v a=$T_START -v b=$T_KILL -v l=$LAST_T 'BEGIN{printf "%.3f", (b - a) - l}')
+echo "FIGURE kill9_recorded_samples $ROWS last_sample_s $LAST_T recording_s_at_kill $(awk -v r=$REC_S -v a=$T_ANSWERED -v b=$T_KILL 'BEGIN{printf "%.3f", r + b - a}')"
+echo "FIGURE kill9_lost_s $LOST (with the client's start-up counted as recording time: $LOOSE)"
 awk -v l=$LOST 'BEGIN{exit !(l <= 0.1)}' || fail "kill -9 lost $LOST s (> 0.1 s)"
 ltpx 0 save after-crash
 
@@ -170,7 +205,9 @@ cat /out/rates.txt
 rate() { awk -v id=$1 '$4 == id {print $8}' /out/rates.txt; }
 SYNC=$(rate 080)
 [ -n "$SYNC" ] || fail "no Sync frames (0x080) on the bus"
-awk -v r=$SYNC -v w=$RATE_HZ 'BEGIN{exit !(r > 0.95 * w && r < 1.05 * w)}' || fail "Sync at $SYNC Hz, not $RATE_HZ"
+# ltpd runs on absolute deadlines and skips the cycles it missed (counted as deadline misses):
+# in the emulated VM some are skipped, so the Sync rate may be a little below the nominal one.
+awk -v r=$SYNC -v w=$RATE_HZ 'BEGIN{exit !(r > 0.8 * w && r < 1.02 * w)}' || fail "Sync at $SYNC Hz, not $RATE_HZ"
 for id in 100 101 201 202 203 204 205 206 207; do
   R=$(rate $id)
   [ -n "$R" ] || fail "no frames with id $id"
