@@ -30,3 +30,11 @@ target_link_libraries(daemon_bench PRIVATE ltp_daemon benchmark::benchmark)
 ltp_project_warnings(daemon_bench)
 add_test(NAME daemon.bench_smoke COMMAND daemon_bench --recording-minutes=0.2 --benchmark_filter=OnTheWorker)
 set_tests_properties(daemon.bench_smoke PROPERTIES LABELS "host;daemon;bench" TIMEOUT 60)
+
+# The cycle path allocates nothing, also with a file request pending (its own executable: it
+# replaces the global operator new).
+ltp_add_gtest(daemon_alloc_test
+  SOURCES alloc_test.cpp
+  LIBS ltp_daemon
+  LABELS "host;daemon"
+  TIMEOUT 60)
