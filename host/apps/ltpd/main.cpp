@@ -198,6 +198,8 @@ int main(int argc, char** argv) {
     ltp::daemon::Daemon daemon(arm, io, ds, log_line);
     ltp::daemon::ControlServer server(socket_path);
 
+    // After the daemon (and its file worker thread) exists: SCHED_FIFO applies to this, the
+    // cycle thread, alone; the worker keeps the normal scheduler (file_worker.hpp).
     if (mlock) {
       if (const std::string w = ltp::daemon::lock_memory(); !w.empty()) log_line("warning: " + w);
     }
