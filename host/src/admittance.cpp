@@ -274,8 +274,8 @@ void AdmittanceController::step(const MatrixX& inertia, const VectorX& tau_ext_h
   }
   qdd_ref_ *= scale;
 
-  // Position with the new velocity (semi-implicit Euler), per-joint velocity limits (scaled down while a joint is being
-  // locked) and hard stops at the position limits.
+  // Position with the new velocity (semi-implicit Euler), per-joint velocity limits (scaled
+  // down while a joint is being locked) and hard stops at the position limits.
   for (int i = 0; i < n_; ++i) {
     if (lock_[i] >= 1.0) {
       qdd_ref_[i] = 0.0;
