@@ -168,13 +168,10 @@ TEST(FileWorker, StopLetsTheRunningJobFinishAndCancelsTheQueued) {
   for (int i = 1; i < 4; ++i) ASSERT_EQ(w.submit(std::make_unique<NoteJob>(i, nullptr)), nullptr);
   ASSERT_TRUE(gate.wait_entered(1));
   // Opens the gate once stop() has begun (it sets the stop flag first, then joins).
-  std::atomic<bool> stopping{false};
   std::thread opener([&] {
-    while (!stopping.load()) std::this_thread::sleep_for(1ms);
-    std::this_thread::sleep_for(100ms);
+    while (!w.stopping()) std::this_thread::sleep_for(1ms);
     gate.open();
   });
-  stopping.store(true);
   w.stop();
   opener.join();
   EXPECT_TRUE(w.stopped());
@@ -540,7 +537,7 @@ TEST_F(DaemonWorkerTest, StopWorkerFinishesTheRunningRequestAndAnswersTheQueued)
   std::atomic<bool> stopping{false};
   std::thread opener([&] {
     while (!stopping.load()) std::this_thread::sleep_for(1ms);
-    std::this_thread::sleep_for(100ms);
+    std::this_thread::sleep_for(300ms);  // stop() sets its flag long before
     gate.open();
   });
   stopping.store(true);
@@ -570,7 +567,7 @@ TEST_F(DaemonWorkerTest, ShutdownDoesNotStartAHeldTeachSession) {
   std::atomic<bool> stopping{false};
   std::thread opener([&] {
     while (!stopping.load()) std::this_thread::sleep_for(1ms);
-    std::this_thread::sleep_for(100ms);
+    std::this_thread::sleep_for(300ms);  // stop() sets its flag long before
     gate.open();
   });
   stopping.store(true);

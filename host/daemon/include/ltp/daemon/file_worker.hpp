@@ -84,6 +84,8 @@ class FileWorker {
   // take_done with `cancelled` set) and joins the thread. Idempotent.
   void stop();
   bool stopped() const { return stopped_; }
+  // Any thread: stop() has begun (no job starts any more).
+  bool stopping() const { return stopping_.load(std::memory_order_acquire); }
 
  private:
   void loop(int nice_increment);
