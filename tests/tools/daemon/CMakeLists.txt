@@ -28,7 +28,7 @@ find_package(benchmark REQUIRED)
 add_executable(daemon_bench daemon_bench.cpp)
 target_link_libraries(daemon_bench PRIVATE ltp_daemon benchmark::benchmark)
 ltp_project_warnings(daemon_bench)
-add_test(NAME daemon.bench_smoke COMMAND daemon_bench --recording-minutes=0.2 --benchmark_filter=OnTheWorker)
+add_test(NAME daemon.bench_smoke COMMAND daemon_bench --recording-minutes=0.2 --benchmark_filter=ExportOnTheWorker)
 set_tests_properties(daemon.bench_smoke PROPERTIES LABELS "host;daemon;bench" TIMEOUT 60)
 
 # The cycle path allocates nothing, also with a file request pending (its own executable: it

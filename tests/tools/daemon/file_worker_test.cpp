@@ -428,6 +428,27 @@ TEST_F(DaemonWorkerTest, ExportOfTheRecordingInProgressThenANewSession) {
   EXPECT_EQ(lines, 51);
 }
 
+// A list while recording reads the file being written: it shows what was flushed so far, and
+// the recording goes on undisturbed.
+TEST_F(DaemonWorkerTest, ListWhileRecordingShowsTheSessionSoFar) {
+  ASSERT_TRUE(is_ok(quick("mode passive")));
+  ASSERT_TRUE(is_ok(quick("teach start")));
+  run_cycles(100);  // 0.4 s: the writer has flushed at least every 50 ms of samples
+  const std::string list = file("list");
+  ASSERT_TRUE(is_ok(list)) << list;
+  const auto at = list.find("unsaved joints 3 samples ");
+  ASSERT_NE(at, std::string::npos) << list;
+  const int listed = std::stoi(list.substr(at + 25));
+  EXPECT_GE(listed, 85) << list;  // at most one flush interval (12.5 samples) behind
+  EXPECT_NE(list.find("(not saved)"), std::string::npos);
+  EXPECT_TRUE(daemon->recording());
+  ASSERT_TRUE(is_ok(quick("teach stop")));
+  // Every cycle (all since the session started) recorded one sample, also those that ran
+  // while the list was pending.
+  EXPECT_EQ(samples_in(daemon->demo_path("unsaved")), static_cast<std::size_t>(arm.cycles));
+  EXPECT_LE(static_cast<std::size_t>(listed), samples_in(daemon->demo_path("unsaved")));
+}
+
 // Replay: the plan is made in the worker from the arm's state at the request; when it comes back
 // the cycle thread checks again and refuses what changed meanwhile.
 class DaemonReplayTest : public DaemonWorkerTest {
