@@ -19,9 +19,10 @@ SETTLE_S=3          # arm seconds after the replay's end before the end point is
 DEADBAND_NM=1.0     # admittance torque deadband: in the VM the estimates at rest swing up to +-0.8 Nm (natively +-0.4)
 # The VM emulates the processor in software (no KVM here), about 100 times slower than the host
 # for this floating-point code: the host cycle runs at 100 Hz instead of the YuMi config's
-# 250 Hz, the boards at the config's 1 kHz with a 1000 ms watchdog (ltpd answers save/list/export in its
-# cycle thread: one took 0.55 to 0.76 s in the VM), ltpd declares a joint missing after 25
-# cycles (250 ms). The arm's time may slip behind the wall clock (ltp-joint-sim reports it);
+# 250 Hz, the boards at the config's 1 kHz with a 1000 ms host watchdog (the emulated VM stalls
+# processes for tens to hundreds of milliseconds: ltpd's wake-up latency up to 93 ms seen in
+# passing runs, 280 to 410 ms in earlier ones on a busier machine; ltpd's file requests no longer
+# run in its cycle thread), ltpd declares a joint missing after 25 cycles (250 ms). The arm's time may slip behind the wall clock (ltp-joint-sim reports it);
 # the script waits on the arm's own time.
 RATE_HZ=100
 M=/test/models/yumi_arm/yumi_arm.yaml
