@@ -14,7 +14,13 @@
 #   6. candump's log holds the expected identifiers at the expected rates.
 # Lines starting with FIGURE are the measured numbers.
 set -u
-TOL_RAD=0.01        # replay end point vs taught end point, every joint (plant truth)
+# Replay end point vs taught end point, every joint (plant truth). What the simulated arm can
+# do: its wrist's position loop (Kp = J w^2, J5 = 0.0045 kg m^2 with the rotor, 45 Nm/rad at
+# 100 rad/s) against 0.49 Nm of stiction and 0.35 Nm of Coulomb friction; once the settling
+# offset breaks the joint free it slips about (Fs - Fc) / Kp = 3 mrad statically, 6 mrad
+# measured natively (with its dynamics), and 0.5 to 9 mrad in four runs in the VM (host
+# latency). 0.01 rad left no margin for that; 0.015 rad is the stated tolerance.
+TOL_RAD=0.015
 SETTLE_S=3          # arm seconds after the replay's end before the end point is measured
 DEADBAND_NM=1.0     # admittance torque deadband: in the VM the estimates at rest swing up to +-0.8 Nm (natively +-0.4)
 # The VM emulates the processor in software (no KVM here), about 100 times slower than the host
