@@ -27,7 +27,9 @@ KDL::Chain kdl_chain_to_frame(const Model& model, int frame) {
     // placement * motion(q) when the axis is the placement-rotated one.
     const KDL::Vector origin = vec(j.placement_translation_m);
     const KDL::Vector axis = vec(j.placement_rotation * j.axis);
-    const KDL::Joint joint(j.name, origin, axis, j.kind == JointKind::revolute ? KDL::Joint::RotAxis : KDL::Joint::TransAxis);
+    // KDL's joint inertia is the armature: ChainDynParam adds it to M's diagonal.
+    const KDL::Joint joint(j.name, origin, axis, j.kind == JointKind::revolute ? KDL::Joint::RotAxis : KDL::Joint::TransAxis,
+                           1.0, 0.0, j.actuator.armature_kgm2());
     const Matrix3& i = j.body.inertia_com_kgm2;
     const KDL::RigidBodyInertia inertia(j.body.mass_kg, vec(j.body.com_m),
                                         KDL::RotationalInertia(i(0, 0), i(1, 1), i(2, 2), i(0, 1), i(0, 2), i(1, 2)));

@@ -21,6 +21,7 @@ Data::Data(const Model& model) {
   const int n = model.coordinates();
   const int nb = model.base_coordinates;
   const int nm = n - nb;
+  qd.setZero(n);
   M.setZero(n, n);
   CT_qd.setZero(n);
   C_qd.setZero(n);
@@ -67,6 +68,7 @@ void forward_kinematics(const Model& model, Data& data, const VectorX& q) {
 
 void velocities(const Model& model, Data& data, const VectorX& qd) {
   const int n = model.coordinates();
+  data.qd = qd;
   for (int i = 0; i < n; ++i) {
     const int parent = model.joints[u(i)].parent;
     const Twist parent_velocity = parent < 0 ? Twist{} : data.velocity[u(parent)];
@@ -90,6 +92,10 @@ void mass_matrix(const Model& model, Data& data) {
       data.M(i, j) = m;
       data.M(j, i) = m;
     }
+  }
+  for (int i = 0; i < model.actuated_joints(); ++i) {
+    const int c = model.base_coordinates + i;
+    data.M(c, c) += model.actuated(i).actuator.armature_kgm2();
   }
 }
 
@@ -221,6 +227,10 @@ Matrix3 frame_rotation(const Model& model, const Data& data, int frame) {
 double kinetic_energy_j(const Model& model, const Data& data) {
   double energy = 0.0;
   for (int i = 0; i < model.coordinates(); ++i) energy += 0.5 * dot(data.velocity[u(i)], data.momentum[u(i)]);
+  for (int i = 0; i < model.actuated_joints(); ++i) {
+    const double qd = data.qd[model.base_coordinates + i];
+    energy += 0.5 * model.actuated(i).actuator.armature_kgm2() * qd * qd;
+  }
   return energy;
 }
 

@@ -169,10 +169,12 @@ TEST_F(Admittance, AccelerationLimitKeepsTheDirectionAndVelocityLimitHolds) {
 
 // The hand lets go after a push: with no torque every reference velocity decays with the
 // virtual damping, however small a joint's inertia and however long the host cycle. YuMi's
-// wrist joint 7 has M_77 about 1e-4 kg m^2, so dt D / M is 200 at 100 Hz: an explicit step
-// diverged there, the acceleration limit caught it and, scaling qdd as a whole, throttled the
-// base joints' braking as well; the arm coasted on at 0.5 rad/s into its limits.
+// wrist joint 7 has, without its rotor's armature, M_77 about 1e-4 kg m^2, so dt D / M is 200
+// at 100 Hz: an explicit step diverged there, the acceleration limit caught it and, scaling qdd
+// as a whole, throttled the base joints' braking as well; the arm coasted on at 0.5 rad/s into
+// its limits. The links' inertia alone is used here (a robot configured without rotors).
 TEST_F(Admittance, ReleasedJointsStopForAnyHostRate) {
+  for (Joint& j : model.joints) j.actuator.rotor_inertia_kgm2 = 0.0;
   const VectorX q = middle();
   const MatrixX m = inertia_at(q);
   ASSERT_LT(m(6, 6), 1e-3);  // the stiff case this test is about

@@ -302,5 +302,86 @@ INSTANTIATE_TEST_SUITE_P(PlanarAndSpatial, FloatingBaseRobot, ::testing::Values(
                            return param_info.param == 0 ? std::string("AirFloatingPlanar") : std::string("SpatialPanda");
                          });
 
+// ---- armature (rotor inertia reflected through the gear) ---------------------------------------
+
+Model without_rotors(Model model) {
+  for (Joint& j : model.joints) j.actuator.rotor_inertia_kgm2 = 0.0;
+  return model;
+}
+
+// The bundled YuMi config gives every joint a 2e-7 kg m^2 rotor behind a 100:1 gear: 0.002
+// kg m^2 on M's diagonal, on the actuated coordinates only, and in the energy and cycle terms.
+TEST(Armature, AddsTheReflectedRotorInertiaToTheActuatedDiagonal) {
+  const Model model = test::load("yumi_arm/yumi_arm.yaml");
+  const Model links = without_rotors(model);
+  for (int i = 0; i < model.actuated_joints(); ++i) {
+    EXPECT_DOUBLE_EQ(model.actuated(i).actuator.rotor_inertia_kgm2, 2.0e-7);
+    EXPECT_NEAR(model.actuated(i).actuator.armature_kgm2(), 0.002, 1e-15);
+  }
+  std::mt19937 rng(17);
+  Data with(model), without(links);
+  for (int s = 0; s < 10; ++s) {
+    const VectorX q = random_positions(model, rng);
+    const VectorX qd = random_vector(model.coordinates(), 1.0, rng);
+    cycle_terms(model, with, q, qd);
+    cycle_terms(links, without, q, qd);
+    const MatrixX difference = with.M - without.M;
+    EXPECT_LT((difference - MatrixX(VectorX::Constant(model.coordinates(), 0.002).asDiagonal())).norm(), 1e-15);
+    // C and G are the links' alone.
+    EXPECT_LT((with.CT_qd - without.CT_qd).norm(), 1e-15);
+    EXPECT_LT((with.G - without.G).norm(), 1e-15);
+    EXPECT_NEAR(kinetic_energy_j(model, with), 0.5 * qd.dot(with.M * qd), 1e-12);
+    for (int i = 0; i < model.actuated_joints(); ++i) {
+      EXPECT_NEAR(with.cycle[static_cast<std::size_t>(i)].inertia_kgm2,
+                  without.cycle[static_cast<std::size_t>(i)].inertia_kgm2 + 0.002, 1e-15);
+      EXPECT_NEAR(with.cycle[static_cast<std::size_t>(i)].coupled_momentum_nms,
+                  without.cycle[static_cast<std::size_t>(i)].coupled_momentum_nms, 1e-15);
+    }
+  }
+}
+
+// On a floating base the armature sits on the arm's joints, not on the base coordinates, and
+// H_g = H_m - H_bm^T H_b^-1 H_bm takes it unchanged.
+TEST(Armature, OnAFloatingBaseGoesToTheArmJointsAndIntoTheGeneralizedInertia) {
+  const Model model = test::load("air_floating_planar/air_floating_planar.yaml");
+  const Model links = without_rotors(model);
+  const int nb = model.base_coordinates;
+  const int nm = model.actuated_joints();
+  const double armature = 19.0 * 19.0 * 4.0e-7;
+  std::mt19937 rng(19);
+  Data with(model), without(links);
+  const VectorX q = random_positions(model, rng);
+  const VectorX qd = random_vector(model.coordinates(), 1.0, rng);
+  cycle_terms(model, with, q, qd);
+  cycle_terms(links, without, q, qd);
+  EXPECT_LT((with.M.topRows(nb) - without.M.topRows(nb)).norm(), 1e-15);
+  const MatrixX hg_difference = with.Hg - without.Hg;
+  EXPECT_LT((hg_difference - MatrixX(VectorX::Constant(nm, armature).asDiagonal())).norm(), 1e-12);
+}
+
+// The loader reads rotor_inertia_kgm2 per joint and rejects a negative or non-numeric one,
+// naming the file, line and field.
+TEST(Armature, TheLoaderRejectsABadRotorInertia) {
+  const auto config = [](const std::string& value) {
+    return "urdf: wrist_bench.urdf\njoints:\n  wrist:\n    can_node_id: 1\n    rotor_inertia_kgm2: " + value + "\n";
+  };
+  const std::string bench = test::model_path("../sim/config");  // the one-joint wrist bench
+  const Model ok = load_robot_from_config_text(config("3.0e-6"), "rotor.yaml", bench).model;
+  EXPECT_DOUBLE_EQ(ok.actuated(0).actuator.rotor_inertia_kgm2, 3.0e-6);
+  EXPECT_DOUBLE_EQ(ok.actuated(0).actuator.armature_kgm2(), 100.0 * 100.0 * 3.0e-6);  // the default gear
+  const Model panda = test::load("panda/panda.yaml");  // gives none: no rotor
+  for (int i = 0; i < panda.actuated_joints(); ++i) EXPECT_EQ(panda.actuated(i).actuator.armature_kgm2(), 0.0);
+  for (const auto& [value, message] : {std::pair<std::string, std::string>{"-1e-7", "rotor_inertia_kgm2 = -1e-07 is outside [0, 1]"},
+                                       {"heavy", "rotor_inertia_kgm2 must be a number"}}) {
+    try {
+      load_robot_from_config_text(config(value), "rotor.yaml", bench);
+      FAIL() << "rotor_inertia_kgm2: " << value << " loaded";
+    } catch (const ModelError& e) {
+      EXPECT_NE(std::string(e.what()).find("rotor.yaml:5"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(message), std::string::npos) << e.what();
+    }
+  }
+}
+
 }  // namespace
 }  // namespace ltp::host

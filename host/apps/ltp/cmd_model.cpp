@@ -140,22 +140,23 @@ int run_summary(ltp::cli::Args args) {
   std::printf("end effector   %s\n", m.frames[static_cast<std::size_t>(m.end_effector_frame)].name.c_str());
   std::printf("gravity        [%g, %g, %g] m/s^2\n", m.gravity_m_s2.x(), m.gravity_m_s2.y(), m.gravity_m_s2.z());
   std::printf("board tick     %g s (%g Hz), host cycle %g s\n", m.board_tick_s, 1.0 / m.board_tick_s, m.host_cycle_s);
-  std::printf("\n%-3s %-16s %-9s %9s %9s %8s %8s %9s %4s %8s %6s %-16s %s\n", "#", "joint", "kind", "min_rad",
-              "max_rad", "vmax_r/s", "tmax_Nm", "mass_kg", "can", "Kt_Nm/A", "gear", "friction", "observer");
+  std::printf("\n%-3s %-16s %-9s %9s %9s %8s %8s %9s %4s %8s %6s %10s %-16s %s\n", "#", "joint", "kind", "min_rad",
+              "max_rad", "vmax_r/s", "tmax_Nm", "mass_kg", "can", "Kt_Nm/A", "gear", "arm_kgm2", "friction",
+              "observer");
   for (int i = 0; i < m.coordinates(); ++i) {
     const Joint& j = m.joints[static_cast<std::size_t>(i)];
     const JointLimits& l = j.limits;
     if (j.is_base_coordinate) {
-      std::printf("%-3d %-16s %-9s %9s %9s %8s %8s %9.4f %4s %8s %6s %-16s %s\n", i, j.name.c_str(),
+      std::printf("%-3d %-16s %-9s %9s %9s %8s %8s %9.4f %4s %8s %6s %10s %-16s %s\n", i, j.name.c_str(),
                   j.kind == JointKind::revolute ? "base rot" : "base lin", "-", "-", "-", "-", j.body.mass_kg, "-", "-",
-                  "-", "-", "-");
+                  "-", "-", "-", "-");
       continue;
     }
-    std::printf("%-3d %-16s %-9s %9.4f %9.4f %8.3f %8.2f %9.4f %4d %8.5f %6.1f %-16s %s\n", i, j.name.c_str(),
+    std::printf("%-3d %-16s %-9s %9.4f %9.4f %8.3f %8.2f %9.4f %4d %8.5f %6.1f %10.3e %-16s %s\n", i, j.name.c_str(),
                 j.kind == JointKind::revolute ? "revolute" : "prismatic", l.position_min_rad, l.position_max_rad,
                 l.velocity_max_rad_s, l.torque_max_nm, j.body.mass_kg, j.actuator.can_node_id,
-                j.actuator.torque_constant_nm_per_a, j.actuator.gear_ratio, friction_name(j.actuator.friction.kind),
-                observer_name(j.actuator.observer.kind));
+                j.actuator.torque_constant_nm_per_a, j.actuator.gear_ratio, j.actuator.armature_kgm2(),
+                friction_name(j.actuator.friction.kind), observer_name(j.actuator.observer.kind));
   }
   return ltp::cli::kExitOk;
 }

@@ -2,6 +2,12 @@
 //
 //   M(q) qdd + C(q, qd) qd + G(q) + tau_fric = tau_motor + tau_ext
 //
+// M includes each actuated joint's armature N^2 J_rotor (ActuatorConfig::armature_kgm2) on its
+// diagonal: the rotor spinning N times faster than the joint, as Pinocchio's and MuJoCo's
+// `armature`. The rotors' gyroscopic coupling (their spin seen from a moving link, of order
+// N J_rotor qd_parent qd) is left out, so C and G are the links' alone; for a 100:1 drive with a
+// 2e-7 kg m^2 rotor that is 2e-5 Nm s per (rad/s)^2 against 0.002 kg m^2 of armature.
+//
 // All algorithms write into a preallocated Data and allocate nothing: every vector and matrix
 // has the fixed capacity kMaxCoordinates (a test runs the per-cycle bundle under Eigen's
 // malloc guard). Each algorithm states what it needs to have run before it on the same state.
@@ -40,6 +46,7 @@ struct Data {
   std::array<Vector3, kMaxCoordinates> position_m; // joint frame origin
   std::array<Twist, kMaxCoordinates> axis;         // S_i: unit motion of coordinate i
   std::array<Inertia, kMaxCoordinates> body_inertia;
+  VectorX qd;                                      // as last passed to velocities()
   std::array<Twist, kMaxCoordinates> velocity;     // twist of body i
   std::array<Wrench, kMaxCoordinates> momentum;    // I_i v_i
   // Subtree sums (backward passes).
@@ -70,7 +77,8 @@ struct Data {
 void forward_kinematics(const Model& model, Data& data, const VectorX& q);
 // Body twists and momenta. Needs forward_kinematics.
 void velocities(const Model& model, Data& data, const VectorX& qd);
-// M(q) by composite rigid bodies. Needs forward_kinematics.
+// M(q) by composite rigid bodies, plus the armatures on the actuated joints' diagonal. Needs
+// forward_kinematics.
 void mass_matrix(const Model& model, Data& data);
 // G(q). Needs mass_matrix (for the composite inertias).
 void gravity(const Model& model, Data& data);
@@ -93,10 +101,12 @@ void floating_base_terms(const Model& model, Data& data);
 Vector3 frame_position_m(const Model& model, const Data& data, int frame);
 Matrix3 frame_rotation(const Model& model, const Data& data, int frame);
 
-// Kinetic and potential energy [J]. Need velocities / forward_kinematics.
+// Kinetic and potential energy [J]. Need velocities / forward_kinematics. The kinetic energy
+// includes the armatures' 1/2 N^2 J_rotor qd^2, so that it stays 1/2 qd^T M qd.
 double kinetic_energy_j(const Model& model, const Data& data);
 double potential_energy_j(const Model& model, const Data& data);
-// Total momentum of all bodies about the world origin. Needs velocities.
+// Total momentum of all bodies about the world origin (the links' alone: the rotors' spin is
+// an internal momentum that the base reacts to through the gears). Needs velocities.
 Wrench total_momentum(const Model& model, const Data& data);
 
 // The per-cycle bundle: everything the host needs each cycle at state (q, qd): M, C^T qd, G,

@@ -80,8 +80,15 @@ struct ActuatorConfig {
   int can_node_id = 0;
   double torque_constant_nm_per_a = 0.1;   // motor side
   double gear_ratio = 100.0;               // motor turns per joint turn
+  // The motor's rotor (and first gear stage) inertia about its own axis, motor side. Its
+  // reflection N^2 J_rotor, the armature, is added to M's diagonal (see dynamics.hpp): on a
+  // 100:1 harmonic drive a 2e-7 kg m^2 rotor reflects 0.002 kg m^2, 20 times a small wrist
+  // link's own inertia. URDF has no field for it; motor datasheets give it.
+  double rotor_inertia_kgm2 = 0.0;
   FrictionModel friction;
   ObserverDesign observer;
+
+  double armature_kgm2() const { return gear_ratio * gear_ratio * rotor_inertia_kgm2; }
 };
 
 struct JointLimits {
