@@ -3,7 +3,8 @@
 #   friction: Gaz et al., RA-L 4(4) 2019, Table (phi1, phi2, phi3) per joint, identified through
 #             the link-side torque sensors (small, little stiction);
 #   motors:   not published by Franka; plausible harmonic-drive values (gear 100 on joints 1-4,
-#             the wrist's smaller motors also 100), torque constants at the motor side;
+#             the wrist's smaller motors also 100), torque constants at the motor side; no rotor
+#             inertia (rotor_inertia_kgm2 left at 0: not published, and a guess would bias M);
 #   observer: seed 000's Kalman filter; noise intensities chosen for an estimator bandwidth of
 #             about 18 rad/s (see docs/host.md, "Observer gain design"), ten times more friction
 #             uncertainty when the joint is still than when it moves;

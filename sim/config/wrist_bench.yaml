@@ -10,5 +10,6 @@ joints:
     can_node_id: 1
     torque_constant_nm_per_a: 0.04
     gear_ratio: 100
+    rotor_inertia_kgm2: 2.0e-7   # reflects 100^2 x 2e-7 = 0.002 kg m^2
     friction: {model: two_sigmoid, coulomb_min_nm: -0.2, coulomb_max_nm: 0.2, sigmoid_slope_s_rad: 60.0, sigmoid_offset_rad_s: 0.01, viscous_nm_s_rad: 0.08}
     observer: {kind: kalman, process_noise_still: 0.1, process_noise_moving: 0.01, torque_noise: 1.0, measurement_noise: 1e-05, moving_threshold_rad_s: 0.02}

@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include "ltp/host/dynamics.hpp"
 #include "ltp/sim/loop/simulation.hpp"
 #include "ltp/sim/plant/plant_config.hpp"
 
@@ -20,6 +21,30 @@ struct YumiSetup {
 };
 
 Simulation make(const YumiSetup& s, SimulationSettings settings = {}) { return Simulation(s.robot, s.plant, s.q0, settings); }
+
+// The rotors are counted once: the plant's motors carry them (its rigid body drops the host
+// config's armature), and the host's model, whose config names the same 2e-7 kg m^2 rotors,
+// then has the plant's whole joint-space inertia.
+TEST(SimulationLoop, ThePlantCountsTheRotorsOnceAndTheHostModelHasThem) {
+  YumiSetup s;
+  Simulation sim = make(s);
+  const int n = s.robot.model.coordinates();
+  Eigen::MatrixXd plant_links(n, n);
+  sim.arm().rigid_body_model().mass_matrix(s.q0, plant_links);
+  host::Data data(s.robot.model);
+  host::forward_kinematics(s.robot.model, data, s.q0);
+  host::mass_matrix(s.robot.model, data);
+  for (int i = 0; i < n; ++i) {
+    const double rotor = sim.arm().plant().motor(static_cast<std::size_t>(i)).reflected_inertia_kgm2();
+    EXPECT_NEAR(rotor, 0.002, 1e-12);
+    EXPECT_NEAR(data.M(i, i), plant_links(i, i) + rotor, 1e-12) << "joint " << i;
+    for (int j = 0; j < n; ++j) {
+      if (j != i) {
+        EXPECT_NEAR(data.M(i, j), plant_links(i, j), 1e-12);
+      }
+    }
+  }
+}
 
 TEST(SimulationLoop, PassiveLeadThroughHoldsTheArmAgainstGravityWithoutAHand) {
   YumiSetup s;
