@@ -16,8 +16,10 @@ set(CMAKE_TRY_COMPILE_TARGET_TYPE STATIC_LIBRARY)
 
 set(LTP_CPU_FLAGS "-mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16")
 set(CMAKE_C_FLAGS_INIT "${LTP_CPU_FLAGS} -ffunction-sections -fdata-sections -fstack-usage")
+# -Wno-psabi: GCC notes on every by-value fx::Q argument that its passing changed in GCC 7.1;
+# the whole image is built by one compiler, so the note is noise (25 of them per build).
 set(CMAKE_CXX_FLAGS_INIT
-    "${LTP_CPU_FLAGS} -ffunction-sections -fdata-sections -fstack-usage -fno-exceptions -fno-rtti -fno-threadsafe-statics -fno-use-cxa-atexit")
+    "${LTP_CPU_FLAGS} -ffunction-sections -fdata-sections -fstack-usage -fno-exceptions -fno-rtti -fno-threadsafe-statics -fno-use-cxa-atexit -Wno-psabi")
 set(CMAKE_ASM_FLAGS_INIT "${LTP_CPU_FLAGS}")
 # nano newlib for memcpy/memset only; no start files (the board provides its own startup).
 set(CMAKE_EXE_LINKER_FLAGS_INIT "${LTP_CPU_FLAGS} -nostartfiles --specs=nano.specs -Wl,--gc-sections")
