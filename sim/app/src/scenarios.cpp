@@ -106,6 +106,24 @@ SimConfig load(const RunOptions& o, const char* default_config) {
 
 double cpu_s() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; }
 
+// The host's model without its armature (the rotor inertias its config names), the plant
+// unchanged: the coordinator and the boards' observers as they were before the host modelled
+// the rotors.
+SimConfig without_host_armature(SimConfig c) {
+  for (host::Joint& j : c.robot.model.joints) j.actuator.rotor_inertia_kgm2 = 0.0;
+  if (c.fixed_base_robot) {
+    for (host::Joint& j : c.fixed_base_robot->model.joints) j.actuator.rotor_inertia_kgm2 = 0.0;
+  }
+  return c;
+}
+
+// No rotors at all: neither the plant's motors nor the host's model have them (the boards' PD,
+// sized from the plant's inertia, follows the lighter joints).
+SimConfig without_rotors(SimConfig c) {
+  for (JointParameters& j : c.plant.joints) j.motor.rotor_inertia_kgm2 = 0.0;
+  return without_host_armature(std::move(c));
+}
+
 void finish(ScenarioResult& r, const RunOptions& o, const Csv& csv, const std::string& plot_title,
             const std::vector<std::string>& panels, Clock::time_point start, double simulated_s,
             const std::string& x = "t_s") {
@@ -328,27 +346,24 @@ ScenarioResult run_fig6(const RunOptions& o) {
   g.name = "fig6 active";
   g.csv = &active_csv;
   const GuidedRun active = guided(config, o, g);
-  // The suspected cause of the disagreement, measured: the plant's motors reflect N^2 J_rotor
-  // (0.002 kg m^2 per joint) that the host's model (and so the observers and the admittance)
-  // lacks. The same pair with the rotor inertia removed from the plant, the boards' parameters
-  // unchanged (their PD gains were sized with it), and the active run once more with the PD
-  // re-derived for the lighter plant.
-  SimConfig no_rotor = config;
-  for (JointParameters& j : no_rotor.plant.joints) j.motor.rotor_inertia_kgm2 = 0.0;
-  const SimConfig no_rotor_new_pd = no_rotor;
-  {
-    const Simulation probe(config.robot, config.plant, config.initial_position, config.settings);
-    for (int j = 0; j < n; ++j) no_rotor.settings.arm.board_overrides.push_back(probe.arm().board_parameters_of(static_cast<std::size_t>(j)));
-  }
+  // What the rotors cost, measured: the plant's motors reflect N^2 J_rotor = 0.002 kg m^2 per
+  // joint. The same pair with the host's model blind to it (as before the armature term: the
+  // boards' observers and Mtilde without the rotors), and with no rotors anywhere.
+  const SimConfig no_armature = without_host_armature(config);
+  const SimConfig no_rotor = without_rotors(config);
   g.csv = nullptr;
   g.mode = HostMode::passive;
-  g.name = "fig6 passive, no rotor inertia";
+  g.name = "fig6 passive, host without armature";
+  const GuidedRun passive_na = guided(no_armature, o, g);
+  g.mode = HostMode::active;
+  g.name = "fig6 active, host without armature";
+  const GuidedRun active_na = guided(no_armature, o, g);
+  g.mode = HostMode::passive;
+  g.name = "fig6 passive, no rotors";
   const GuidedRun passive_nr = guided(no_rotor, o, g);
   g.mode = HostMode::active;
-  g.name = "fig6 active, no rotor inertia";
+  g.name = "fig6 active, no rotors";
   const GuidedRun active_nr = guided(no_rotor, o, g);
-  g.name = "fig6 active, no rotor inertia, PD re-derived";
-  const GuidedRun active_nr_pd = guided(no_rotor_new_pd, o, g);
   // The admittance's own parameters, measured the same way (active runs only; passive has no
   // admittance): the virtual damping Dtilde either side of the config's value, and the lightest
   // virtual inertia seed 000 allows, Mtilde = M / 2.
@@ -365,8 +380,8 @@ ScenarioResult run_fig6(const RunOptions& o) {
   const auto [ratio_high_d, stop_high_d] = active_ratio_with(a0, 2.0 * d0, "fig6 active, Dtilde x 2");
   const auto [ratio_half_m, stop_half_m] = active_ratio_with(0.5, d0, "fig6 active, Mtilde = M / 2");
   const double ratio = rms(active.force_n) / rms(passive.force_n);
+  const double ratio_na = rms(active_na.force_n) / rms(passive_na.force_n);
   const double ratio_nr = rms(active_nr.force_n) / rms(passive_nr.force_n);
-  const double ratio_nr_pd = rms(active_nr_pd.force_n) / rms(passive_nr.force_n);
   const double hand_starts_s = 0.5;  // the configured path holds still for the first 0.5 s
   r.metrics.push_back({"operator force RMS, passive", rms(passive.force_n), "N", ""});
   r.metrics.push_back({"operator force RMS, active", rms(active.force_n), "N", ""});
@@ -376,11 +391,12 @@ ScenarioResult run_fig6(const RunOptions& o) {
   r.metrics.push_back({"onset of motion after the hand starts, passive", 1e3 * (passive.onset_s - hand_starts_s), "ms", "grasp point 5 mm from its start"});
   r.metrics.push_back({"onset of motion after the hand starts, active", 1e3 * (active.onset_s - hand_starts_s), "ms", ""});
   r.metrics.push_back({"safe stops", (passive.safe_stop ? 1.0 : 0.0) + (active.safe_stop ? 1.0 : 0.0), "", ""});
-  r.metrics.push_back({"without the plant's rotor inertia: operator force RMS, passive", rms(passive_nr.force_n), "N", "boards unchanged"});
-  r.metrics.push_back({"without the plant's rotor inertia: operator force RMS, active", rms(active_nr.force_n), "N", "boards unchanged"});
-  r.metrics.push_back({"without the plant's rotor inertia: active / passive", ratio_nr, "", "boards unchanged"});
-  r.metrics.push_back({"without the plant's rotor inertia, PD re-derived: active / passive", ratio_nr_pd, "",
-                       "force RMS active " + std::to_string(rms(active_nr_pd.force_n)) + " N"});
+  r.metrics.push_back({"host model without armature: operator force RMS, passive", rms(passive_na.force_n), "N", "as before 18 Dec"});
+  r.metrics.push_back({"host model without armature: operator force RMS, active", rms(active_na.force_n), "N", ""});
+  r.metrics.push_back({"host model without armature: active / passive", ratio_na, "", ""});
+  r.metrics.push_back({"no rotors (plant and host): operator force RMS, passive", rms(passive_nr.force_n), "N", "PD sized for the lighter joints"});
+  r.metrics.push_back({"no rotors (plant and host): operator force RMS, active", rms(active_nr.force_n), "N", ""});
+  r.metrics.push_back({"no rotors (plant and host): active / passive", ratio_nr, "", ""});
   {
     std::ostringstream d_low, d_high;
     d_low << "active / passive with Dtilde = " << 0.25 * d0 << " Nm s/rad";
@@ -389,26 +405,22 @@ ScenarioResult run_fig6(const RunOptions& o) {
     r.metrics.push_back({d_high.str(), ratio_high_d, "", stop_high_d ? "safe stop" : ""});
     r.metrics.push_back({"active / passive with Mtilde = M / 2 (alpha 0.5)", ratio_half_m, "", stop_half_m ? "safe stop" : "seed 000's lower bound"});
   }
-  r.metrics.push_back({"safe stops without the rotor inertia", (passive_nr.safe_stop ? 1.0 : 0.0) + (active_nr.safe_stop ? 1.0 : 0.0) +
-                       (active_nr_pd.safe_stop ? 1.0 : 0.0), "", ""});
+  r.metrics.push_back({"safe stops in the rotor runs", (passive_na.safe_stop ? 1.0 : 0.0) + (active_na.safe_stop ? 1.0 : 0.0) +
+                       (passive_nr.safe_stop ? 1.0 : 0.0) + (active_nr.safe_stop ? 1.0 : 0.0), "", ""});
   if (ratio > 0.7) {
     std::ostringstream note;
     note << std::setprecision(3)
-      << "Disagrees with the paper (active about half of passive). Measured cause, in part: the plant's motors"
-         " reflect N^2 J_rotor = 0.002 kg m^2 per joint that the host's model lacks, so the boards' observers"
-         " (momentum M_ii qd) and the admittance (Mtilde from M) leave the rotors for the operator to accelerate."
-         " Removed from the plant (boards unchanged) the ratio is " << ratio_nr << " instead of " << ratio
-      << " (passive " << rms(passive_nr.force_n) << " N, nearly unchanged; active " << rms(active_nr.force_n)
-      << " N); with the PD also re-derived for the lighter plant, " << ratio_nr_pd << ". The virtual damping is"
-         " not the lever (measured): Dtilde = " << 0.25 * d0 << " Nm s/rad gives " << ratio_low_d << ", "
-      << 2.0 * d0 << " gives " << ratio_high_d << " (the config's " << d0 << " sits near the best; likely, lighter damping"
-         " lets the arm run past the hand's spring, heavier resists the hand). The virtual inertia is: with Mtilde = M / 2, the"
-         " lightest seed 000 allows, the ratio is " << ratio_half_m << ". The config runs Mtilde = " << a0
-      << " M, so the operator still accelerates the arm's whole inertia (and, unmodelled, its rotors) in active"
-         " mode and is spared mainly the friction; seed 000 does not say which alpha its Fig. 6 used. What would"
-         " remove the rotor part: the rotor inertia in the host's model (host/: an armature term added to M's"
-         " diagonal, so that M_ii, the coupled momentum and Mtilde include it). Not tuned: the config keeps"
-         " alpha = " << a0 << ".";
+      << "Disagrees with the paper (active about half of passive). Measured: the rotors (N^2 J_rotor = 0.002 kg m^2"
+         " per joint, 20 times the last wrist link) are a part. With the host's model blind to them, as before the"
+         " armature term, the ratio is " << ratio_na << " (active " << rms(active_na.force_n) << " N); with the armature in"
+         " the model, " << ratio << "; with no rotors in plant or model, " << ratio_nr << " (passive "
+      << rms(passive_nr.force_n) << " N, active " << rms(active_nr.force_n) << " N). The virtual damping is"
+         " not the lever: Dtilde = " << 0.25 * d0 << " Nm s/rad gives " << ratio_low_d << ", "
+      << 2.0 * d0 << " gives " << ratio_high_d << " (the config's " << d0 << "). The virtual inertia is: with Mtilde = M / 2,"
+         " the lightest seed 000 allows, the ratio is " << ratio_half_m << ". The config runs Mtilde = " << a0
+      << " M, so in active mode the operator still accelerates the arm's whole inertia, rotors included, and is"
+         " spared mainly the friction; seed 000 does not say which alpha its Fig. 6 used. Not tuned: the config"
+         " keeps alpha = " << a0 << ".";
     r.notes.push_back(note.str());
   }
   // One CSV with both runs' forces side by side for the plot.
@@ -419,8 +431,8 @@ ScenarioResult run_fig6(const RunOptions& o) {
     both.row({static_cast<double>(k) * config.settings.host_cycle_s, passive.force_n[k], active.force_n[k]});
   }
   finish(r, o, both, "fig6: operator force, passive vs active lead-through", {"force_passive_n,force_active_n"}, start,
-         passive.duration_s + active.duration_s + passive_nr.duration_s + active_nr.duration_s + active_nr_pd.duration_s +
-             3.0 * active.duration_s);
+         passive.duration_s + active.duration_s + passive_na.duration_s + active_na.duration_s + passive_nr.duration_s +
+             active_nr.duration_s + 3.0 * active.duration_s);
   return r;
 }
 
@@ -494,22 +506,37 @@ ScenarioResult run_wall(const RunOptions& o) {
   g.csv = &unsafe_csv;
   const GuidedRun unsafe = guided(configure(true), o, g);
   // Oscillation of the contact force in the last second (steady pressing).
-  auto tail_std = [](const std::vector<double>& v) {
-    const std::size_t k = v.size() > 1000 ? v.size() - 1000 : 0;
+  // The standard deviation of samples [begin, end) (host cycles, 1 ms).
+  auto window_std = [](const std::vector<double>& v, std::size_t begin, std::size_t end) {
+    end = std::min(end, v.size());
+    if (begin >= end) return 0.0;
     double mean = 0.0;
-    for (std::size_t i = k; i < v.size(); ++i) mean += v[i];
-    mean /= static_cast<double>(v.size() - k);
+    for (std::size_t i = begin; i < end; ++i) mean += v[i];
+    mean /= static_cast<double>(end - begin);
     double s = 0.0;
-    for (std::size_t i = k; i < v.size(); ++i) s += (v[i] - mean) * (v[i] - mean);
-    return std::sqrt(s / static_cast<double>(v.size() - k));
+    for (std::size_t i = begin; i < end; ++i) s += (v[i] - mean) * (v[i] - mean);
+    return std::sqrt(s / static_cast<double>(end - begin));
   };
+  auto tail_std = [&window_std](const std::vector<double>& v) { return window_std(v, v.size() > 1000 ? v.size() - 1000 : 0, v.size()); };
   r.metrics.push_back({"wall force peak, Mtilde = M", safe.peak_wall_force_n, "N", ""});
   r.metrics.push_back({"wall force std in the last 1 s, Mtilde = M", tail_std(safe.wall_force_n), "N", "bounded: no growing oscillation"});
   r.metrics.push_back({"wall force peak, Mtilde = 0.3 M (test-only override)", unsafe.peak_wall_force_n, "N", ""});
   r.metrics.push_back({"wall force std in the last 1 s, Mtilde = 0.3 M", tail_std(unsafe.wall_force_n), "N", ""});
+  const double fluctuation_ratio = tail_std(unsafe.wall_force_n) / tail_std(safe.wall_force_n);
+  r.metrics.push_back({"wall force std, 0.3 M / M", fluctuation_ratio, "", ""});
   r.metrics.push_back({"safe stop, Mtilde = M", safe.safe_stop ? 1.0 : 0.0, "", ""});
   r.metrics.push_back({"safe stop, Mtilde = 0.3 M", unsafe.safe_stop ? 1.0 : 0.0, "", ""});
-  if (tail_std(unsafe.wall_force_n) < 2.0 * tail_std(safe.wall_force_n) && !unsafe.safe_stop) {
+  if (fluctuation_ratio >= 2.0 && !unsafe.safe_stop) {
+    std::ostringstream n;
+    n << std::setprecision(3) << "With Mtilde = 0.3 M the contact force fluctuates " << fluctuation_ratio
+      << " times as much as with Mtilde = M (std " << tail_std(unsafe.wall_force_n) << " vs " << tail_std(safe.wall_force_n)
+      << " N in the last second), the arm bouncing on the table harder, and nothing stops: within this run seed"
+         " 000's rule shows as a worse contact, not as a divergence (a longer run, --duration, shows whether it"
+         " keeps bounded). Both runs lose contact between impacts (the force drops to 0): a hand pressing a stiff"
+         " (1e5 N/m) table through a 1 kHz admittance chatters even with Mtilde = M.";
+    r.notes.push_back(n.str());
+  }
+  if (fluctuation_ratio < 2.0 && !unsafe.safe_stop) {
     r.notes.push_back(
         "Mtilde = 0.3 M did not destabilise the contact here: this disagrees with the reason seed 000 gives for"
         " keeping Mtilde above M/2. Likely cause, not verified: the loop from the contact through each board's"
@@ -587,11 +614,10 @@ ScenarioResult run_fig4(const RunOptions& o) {
   const BenchRun plain = bench(config, o, profile, duration, 0.0, true, "fig4 no dither", &plain_csv);
   const double fraction = config.settings.arm.board.dither_fraction;
   const BenchRun dithered = bench(config, o, profile, duration, fraction, true, "fig4 dither", &dither_csv);
-  // The suspected cause of the disagreement, measured: the reflected rotor inertia (0.002 kg m^2,
-  // about the wrist link's own 0.0019 kg m^2 about its axis) that the host's model lacks. The same pair without it (passive:
-  // the boards' PD, the only parameter sized with it, is not used).
-  SimConfig no_rotor = config;
-  for (JointParameters& j : no_rotor.plant.joints) j.motor.rotor_inertia_kgm2 = 0.0;
+  // Whether the rotor (0.002 kg m^2 reflected, about the wrist link's own 0.0019 kg m^2 about
+  // its axis) matters here, measured: the same pair with no rotor in the plant or the host's
+  // model (passive: the boards' PD, the only parameter sized with it, is not used).
+  const SimConfig no_rotor = without_rotors(config);
   const BenchRun plain_nr = bench(no_rotor, o, profile, duration, 0.0, true, "fig4 no dither, no rotor inertia", nullptr);
   const BenchRun dithered_nr = bench(no_rotor, o, profile, duration, fraction, true, "fig4 dither, no rotor inertia", nullptr);
   const double fs = config.plant.joints[0].friction->stiction_nm;
@@ -600,7 +626,7 @@ ScenarioResult run_fig4(const RunOptions& o) {
   r.metrics.push_back({"operator torque to start, dither", dithered.onset_torque_nm, "Nm", "dither " + std::to_string(fraction) + " of the modelled Coulomb, 15 Hz"});
   r.metrics.push_back({"with / without dither", dithered.onset_torque_nm / plain.onset_torque_nm, "", "paper: about 0.5"});
   const double ratio_nr = dithered_nr.onset_torque_nm / plain_nr.onset_torque_nm;
-  r.metrics.push_back({"with / without dither, plant without rotor inertia", ratio_nr, "",
+  r.metrics.push_back({"with / without dither, no rotor inertia", ratio_nr, "",
                        "start torques " + std::to_string(plain_nr.onset_torque_nm) + " and " + std::to_string(dithered_nr.onset_torque_nm) + " Nm"});
   {
     const double ratio = dithered.onset_torque_nm / plain.onset_torque_nm;
@@ -615,7 +641,7 @@ ScenarioResult run_fig4(const RunOptions& o) {
            " wave of that size can only bring the joint 0.04 Nm (plus the presliding it relaxes) closer to"
            " breakaway. The paper does not give its friction numbers; a joint whose breakaway exceeds the model by"
            " less, or a larger dither, would show more. Not tuned.";
-      n << " The unmodelled rotor inertia is not the cause: without it in the plant the ratio is " << ratio_nr << ".";
+      n << " The rotor inertia is not the cause: without it (plant and model) the ratio is " << ratio_nr << ".";
     }
     r.notes.push_back(n.str());
   }
@@ -1170,7 +1196,7 @@ const std::vector<Scenario>& scenarios() {
       {"fig4", "wrist joint: operator torque to start it, without and with dither", 6.0, run_fig4},
       {"fig5", "the admittance controller's contribution during a guided motion", 5.0, run_fig5},
       {"fig6", "active vs passive lead-through on the same hand path: operator force, onset", 5.0, run_fig6},
-      {"wall", "stiff contact in active lead-through: Mtilde = M stays stable, 0.3 M (test-only) does not", 3.0, run_wall},
+      {"wall", "stiff contact in active lead-through: Mtilde = M against 0.3 M (test-only), force fluctuation and growth", 3.0, run_wall},
       {"energy", "the plant's energy error in free motion (YuMi under gravity, the floating robot), 10 kHz and half step", 10.0, run_energy},
       {"fig8", "seed 001 air-floating robot: contact force by the reaction force observer, free-floating vs fixed-base model", 3.0, run_fig8},
   };
