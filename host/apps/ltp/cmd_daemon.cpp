@@ -1,11 +1,16 @@
 // The `ltp` commands that talk to a running ltpd over its control socket (docs/daemon.md):
 //   status, mode, rearm, admittance, teach, save, list, replay, stop, export, shutdown.
 // Each takes `--socket PATH` (default: $LTPD_SOCKET, $XDG_RUNTIME_DIR/ltpd.sock or
-// /tmp/ltpd-<uid>.sock). Arguments are checked here first (exit 2 with the usage), then the
-// daemon decides. Exit statuses: 0 done, 1 refused or failed (the daemon says why),
-// 2 bad usage, 3 ltpd not running or not answering.
+// /tmp/ltpd-<uid>.sock) and `--timeout S`, how long to wait for the answer: 5 s by default,
+// 60 s for the file requests (save, list, export, replay), which ltpd's file worker answers
+// once the file work is done (an export of a long demonstration takes seconds). Arguments are
+// checked here first (exit 2 with the usage), then the daemon decides. Exit statuses: 0 done,
+// 1 refused or failed (the daemon says why), 2 bad usage, 3 ltpd not running or not answering.
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -16,19 +21,36 @@
 namespace {
 
 constexpr int kExitNoDaemon = 3;
+constexpr int kControlTimeoutMs = 5000;
+constexpr int kFileTimeoutMs = 60000;
+constexpr double kMaxTimeoutS = 3600.0;
 
 struct Parsed {
   std::string socket;
+  std::optional<int> timeout_ms;  // --timeout, when given
   std::vector<std::string> words;
 };
 
-// Takes --socket out of the arguments; false on a --socket without a path.
+// Seconds in (0, kMaxTimeoutS] as whole milliseconds (at least 1), or nothing.
+std::optional<int> parse_timeout_ms(std::string_view text) {
+  const std::string s(text);
+  char* end = nullptr;
+  const double v = std::strtod(s.c_str(), &end);
+  if (s.empty() || end != s.c_str() + s.size() || !std::isfinite(v) || v <= 0.0 || v > kMaxTimeoutS) return std::nullopt;
+  return std::max(1, static_cast<int>(std::lround(v * 1000.0)));
+}
+
+// Takes --socket and --timeout out of the arguments; false on either without a (valid) value.
 bool take_socket(ltp::cli::Args args, Parsed& p) {
   p.socket = ltp::daemon::default_socket_path();
   for (std::size_t i = 0; i < args.size(); ++i) {
     if (args[i] == "--socket") {
       if (i + 1 >= args.size()) return false;
       p.socket = std::string(args[++i]);
+    } else if (args[i] == "--timeout") {
+      if (i + 1 >= args.size()) return false;
+      p.timeout_ms = parse_timeout_ms(args[++i]);
+      if (!p.timeout_ms) return false;
     } else {
       p.words.emplace_back(args[i]);
     }
@@ -44,13 +66,16 @@ bool wants_help(ltp::cli::Args args) {
 }
 
 int usage(const char* text) {
-  std::fprintf(stderr, "usage: ltp %s [--socket PATH]\n", text);
+  std::fprintf(stderr, "usage: ltp %s [--socket PATH] [--timeout S]\n", text);
+  std::fprintf(stderr, "  --timeout S: wait up to S seconds (0 < S <= %g) for ltpd's answer (5; 60 for save, list, "
+                       "export, replay)\n", kMaxTimeoutS);
   return ltp::cli::kExitUsage;
 }
 
-int send_request(const std::string& socket, const std::string& line) {
+// file_request: answered by ltpd's file worker, which may finish after we stop waiting.
+int send_request(const std::string& socket, const std::string& line, int timeout_ms, bool file_request) {
   try {
-    const ltp::daemon::ControlReply r = ltp::daemon::control_request(socket, line);
+    const ltp::daemon::ControlReply r = ltp::daemon::control_request(socket, line, timeout_ms);
     for (const auto& d : r.data_lines) std::printf("%s\n", d.c_str());
     if (r.ok) {
       if (!r.text.empty()) std::printf("%s\n", r.text.c_str());
@@ -60,6 +85,10 @@ int send_request(const std::string& socket, const std::string& line) {
     return r.kind == "usage" ? ltp::cli::kExitUsage : ltp::cli::kExitFailure;
   } catch (const ltp::daemon::ControlError& e) {
     std::fprintf(stderr, "ltp: %s\n", e.what());
+    if (file_request && e.timed_out()) {
+      std::fprintf(stderr, "ltp: the request may still finish in ltpd ('ltp status' shows its file_requests); "
+                           "--timeout S waits longer\n");
+    }
     return kExitNoDaemon;
   }
 }
@@ -70,15 +99,18 @@ std::string join(const std::string& head, const std::vector<std::string>& words)
   return line;
 }
 
+enum class Kind { control, file };
+
 // A command whose words are checked by `ok(words)` and sent as "<name> words...".
 template <typename Check>
-int simple(ltp::cli::Args args, const char* name, const char* usage_text, Check ok) {
+int simple(ltp::cli::Args args, const char* name, const char* usage_text, Check ok, Kind kind = Kind::control) {
   Parsed p;
   if (wants_help(args) || !take_socket(args, p) || !ok(p.words)) return usage(usage_text);
   for (const auto& w : p.words) {
     if (w.find_first_of(" \t\n") != std::string::npos) return usage(usage_text);
   }
-  return send_request(p.socket, join(name, p.words));
+  const int timeout_ms = p.timeout_ms.value_or(kind == Kind::file ? kFileTimeoutMs : kControlTimeoutMs);
+  return send_request(p.socket, join(name, p.words), timeout_ms, kind == Kind::file);
 }
 
 int run_status(ltp::cli::Args a) {
@@ -100,13 +132,15 @@ int run_teach(ltp::cli::Args a) {
                 [](const auto& w) { return w.size() == 1 && (w[0] == "start" || w[0] == "stop"); });
 }
 int run_save(ltp::cli::Args a) {
-  return simple(a, "save", "save NAME", [](const auto& w) { return w.size() == 1; });
+  return simple(a, "save", "save NAME", [](const auto& w) { return w.size() == 1; }, Kind::file);
 }
 int run_list(ltp::cli::Args a) {
-  return simple(a, "list", "list", [](const auto& w) { return w.empty(); });
+  return simple(a, "list", "list", [](const auto& w) { return w.empty(); }, Kind::file);
 }
 int run_replay(ltp::cli::Args a) {
-  return simple(a, "replay", "replay NAME [--speed F] [--tolerance RAD] [--approach]", [](const auto& w) { return !w.empty(); });
+  return simple(
+      a, "replay", "replay NAME [--speed F] [--tolerance RAD] [--approach]", [](const auto& w) { return !w.empty(); },
+      Kind::file);
 }
 int run_stop(ltp::cli::Args a) {
   return simple(a, "stop", "stop", [](const auto& w) { return w.empty(); });
@@ -126,7 +160,7 @@ int run_export(ltp::cli::Args args) {
     std::fprintf(stderr, "ltp: export: the CSV path must not contain spaces\n");
     return ltp::cli::kExitUsage;
   }
-  return send_request(p.socket, "export " + p.words[0] + " " + csv.string());
+  return send_request(p.socket, "export " + p.words[0] + " " + csv.string(), p.timeout_ms.value_or(kFileTimeoutMs), true);
 }
 
 }  // namespace

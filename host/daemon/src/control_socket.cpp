@@ -285,7 +285,7 @@ ControlReply control_request(const std::string& socket_path, std::string_view re
       reply.data_lines.push_back(std::move(line));
     }
     const int64_t left_ms = (give_up_ns - monotonic_ns()) / 1000000;
-    if (left_ms <= 0) throw ControlError("ltpd did not answer within " + std::to_string(timeout_ms) + " ms");
+    if (left_ms <= 0) throw ControlError("ltpd did not answer within " + std::to_string(timeout_ms) + " ms", true);
     pollfd p{fd, POLLIN, 0};
     const int r = ::poll(&p, 1, static_cast<int>(left_ms));
     if (r < 0 && errno == EINTR) continue;

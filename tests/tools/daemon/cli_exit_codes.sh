@@ -20,6 +20,37 @@ expect 2 "usage: ltp save" save --socket "$sock"
 expect 2 "usage: ltp replay" replay --socket "$sock"
 expect 2 "usage: ltp export" export onlyname --socket "$sock"
 expect 2 "usage: ltp status" status --socket
+expect 2 "usage: ltp status \[--socket PATH\] \[--timeout S\]" status --timeout 0 --socket "$sock"
+expect 2 "usage: ltp list" list --timeout soon --socket "$sock"
+expect 2 "usage: ltp save" save demo --timeout 4000 --socket "$sock"
+expect 2 "usage: ltp export" export demo out.csv --timeout
+# A daemon that takes the request and never answers: --timeout bounds the wait, and a file
+# request's message says that it may still finish. (python3: a socket that accepts and sleeps.)
+if command -v python3 > /dev/null; then
+  slow=/tmp/ltp-cli-slow-$$.sock
+  rm -f "$slow"
+  python3 -c "
+import socket, sys, time
+s = socket.socket(socket.AF_UNIX)
+s.bind(sys.argv[1]); s.listen(4)
+held = []
+t = time.time()
+s.settimeout(0.2)
+while time.time() - t < 10:
+    try: held.append(s.accept()[0])
+    except socket.timeout: pass
+" "$slow" &
+  server=$!
+  for i in 1 2 3 4 5 6 7 8 9 10; do [ -S "$slow" ] && break; sleep 0.1; done
+  expect 3 "ltpd did not answer within 300 ms" status --timeout 0.3 --socket "$slow"
+  out=$("$ltp" status --timeout 0.3 --socket "$slow" 2>&1)
+  echo "$out" | grep -q "may still finish" && fail "a status request's timeout talks of a file request: $out"
+  expect 3 "the request may still finish in ltpd" save demo --timeout 0.3 --socket "$slow"
+  kill $server 2> /dev/null
+  rm -f "$slow"
+else
+  echo "skipped: the --timeout checks against a silent daemon need python3"
+fi
 # The default socket path comes from $LTPD_SOCKET.
 LTPD_SOCKET=$sock
 export LTPD_SOCKET

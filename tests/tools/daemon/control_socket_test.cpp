@@ -83,6 +83,7 @@ TEST(ControlSocket, NoDaemonIsReportedClearly) {
     FAIL() << "no exception";
   } catch (const ControlError& e) {
     EXPECT_NE(std::string(e.what()).find("ltpd is not running (no control socket at " + path), std::string::npos) << e.what();
+    EXPECT_FALSE(e.timed_out());
   }
 }
 
@@ -153,6 +154,7 @@ TEST(ControlSocket, SlowDaemonTimesOut) {
     FAIL() << "no exception";
   } catch (const ControlError& e) {
     EXPECT_NE(std::string(e.what()).find("did not answer within 100 ms"), std::string::npos) << e.what();
+    EXPECT_TRUE(e.timed_out());
   }
 }
 

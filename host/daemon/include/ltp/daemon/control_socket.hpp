@@ -30,6 +30,12 @@ namespace ltp::daemon {
 
 struct ControlError : std::runtime_error {
   using std::runtime_error::runtime_error;
+  ControlError(const std::string& what, bool timed_out) : std::runtime_error(what), timed_out_(timed_out) {}
+  // The daemon took the request but did not answer in time (it may still carry it out).
+  bool timed_out() const { return timed_out_; }
+
+ private:
+  bool timed_out_ = false;
 };
 
 inline constexpr std::size_t kMaxLineBytes = 4096;
@@ -98,7 +104,7 @@ struct ControlReply {
 
 // Sends one request and waits up to timeout_ms for the complete response. Throws ControlError
 // when the daemon cannot be reached ("ltpd is not running (no socket at PATH)", "... refused
-// the connection") or the response is malformed or late.
+// the connection") or the response is malformed or late (then timed_out() is true).
 ControlReply control_request(const std::string& socket_path, std::string_view request_line, int timeout_ms = 5000);
 
 // Splits a request line into words (runs of spaces and tabs separate them).
