@@ -52,4 +52,9 @@ double Model::total_mass_kg() const {
   return mass;
 }
 
+Model without_rotor_inertia(Model model) {
+  for (Joint& joint : model.joints) joint.actuator.rotor_inertia_kgm2 = 0.0;
+  return model;
+}
+
 }  // namespace ltp::host

@@ -174,7 +174,7 @@ TEST_F(Admittance, AccelerationLimitKeepsTheDirectionAndVelocityLimitHolds) {
 // as a whole, throttled the base joints' braking as well; the arm coasted on at 0.5 rad/s into
 // its limits. The links' inertia alone is used here (a robot configured without rotors).
 TEST_F(Admittance, ReleasedJointsStopForAnyHostRate) {
-  for (Joint& j : model.joints) j.actuator.rotor_inertia_kgm2 = 0.0;
+  model = without_rotor_inertia(model);
   const VectorX q = middle();
   const MatrixX m = inertia_at(q);
   ASSERT_LT(m(6, 6), 1e-3);  // the stiff case this test is about

@@ -304,16 +304,11 @@ INSTANTIATE_TEST_SUITE_P(PlanarAndSpatial, FloatingBaseRobot, ::testing::Values(
 
 // ---- armature (rotor inertia reflected through the gear) ---------------------------------------
 
-Model without_rotors(Model model) {
-  for (Joint& j : model.joints) j.actuator.rotor_inertia_kgm2 = 0.0;
-  return model;
-}
-
 // The bundled YuMi config gives every joint a 2e-7 kg m^2 rotor behind a 100:1 gear: 0.002
 // kg m^2 on M's diagonal, on the actuated coordinates only, and in the energy and cycle terms.
 TEST(Armature, AddsTheReflectedRotorInertiaToTheActuatedDiagonal) {
   const Model model = test::load("yumi_arm/yumi_arm.yaml");
-  const Model links = without_rotors(model);
+  const Model links = without_rotor_inertia(model);
   for (int i = 0; i < model.actuated_joints(); ++i) {
     EXPECT_DOUBLE_EQ(model.actuated(i).actuator.rotor_inertia_kgm2, 2.0e-7);
     EXPECT_NEAR(model.actuated(i).actuator.armature_kgm2(), 0.002, 1e-15);
@@ -344,7 +339,7 @@ TEST(Armature, AddsTheReflectedRotorInertiaToTheActuatedDiagonal) {
 // H_g = H_m - H_bm^T H_b^-1 H_bm takes it unchanged.
 TEST(Armature, OnAFloatingBaseGoesToTheArmJointsAndIntoTheGeneralizedInertia) {
   const Model model = test::load("air_floating_planar/air_floating_planar.yaml");
-  const Model links = without_rotors(model);
+  const Model links = without_rotor_inertia(model);
   const int nb = model.base_coordinates;
   const int nm = model.actuated_joints();
   const double armature = 19.0 * 19.0 * 4.0e-7;

@@ -110,10 +110,8 @@ double cpu_s() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; }
 // unchanged: the coordinator and the boards' observers as they were before the host modelled
 // the rotors.
 SimConfig without_host_armature(SimConfig c) {
-  for (host::Joint& j : c.robot.model.joints) j.actuator.rotor_inertia_kgm2 = 0.0;
-  if (c.fixed_base_robot) {
-    for (host::Joint& j : c.fixed_base_robot->model.joints) j.actuator.rotor_inertia_kgm2 = 0.0;
-  }
+  c.robot.model = host::without_rotor_inertia(std::move(c.robot.model));
+  if (c.fixed_base_robot) c.fixed_base_robot->model = host::without_rotor_inertia(std::move(c.fixed_base_robot->model));
   return c;
 }
 

@@ -9,15 +9,10 @@
 namespace ltp::sim {
 namespace {
 std::size_t u(int i) { return static_cast<std::size_t>(i); }
-
-host::Model without_rotors(host::Model model) {
-  for (host::Joint& joint : model.joints) joint.actuator.rotor_inertia_kgm2 = 0.0;
-  return model;
-}
 }  // namespace
 
 HostRigidBodyModel::HostRigidBodyModel(host::Model model)
-    : model_(without_rotors(std::move(model))), data_(model_) {
+    : model_(host::without_rotor_inertia(std::move(model))), data_(model_) {
   q_ = host::VectorX::Zero(model_.coordinates());
   qd_ = host::VectorX::Zero(model_.coordinates());
 }

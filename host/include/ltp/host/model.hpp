@@ -151,4 +151,8 @@ struct Model {
   double total_mass_kg() const;
 };
 
+// The same model with every rotor inertia set to zero: the links alone (for a plant whose
+// motors carry the rotors, and for measuring what the armature term does).
+Model without_rotor_inertia(Model model);
+
 }  // namespace ltp::host
