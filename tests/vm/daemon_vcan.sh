@@ -56,6 +56,18 @@ arm_time_after() {  # yes when the simulated arm's time is past $1 seconds
   kill -USR2 $SIM; sleep 0.1
   grep '^q_rad' /out/jointsim.out | tail -n 1 | awk -v t=$1 '{print ($2 > t) ? "yes" : "no"}'
 }
+arm_time() {  # the simulated arm's time [s]
+  kill -USR2 $SIM; sleep 0.1
+  grep '^q_rad' /out/jointsim.out | tail -n 1 | awk '{print $2}'
+}
+mean_q() {  # $1 readings of `ltp status`, 0.1 s apart: each joint's mean q, then "|" and the widest spread
+  k=0
+  while [ $k -lt $1 ]; do
+    ltp status --socket $S | awk '/^joint /{printf "%s ", $7} END{print ""}'
+    sleep 0.1; k=$((k + 1))
+  done | awk '{for(i=1;i<=NF;i++){s[i]+=$i; if(NR==1||$i<lo[i])lo[i]=$i; if(NR==1||$i>hi[i])hi[i]=$i}; n=NF}
+    END{for(i=1;i<=n;i++) printf "%.5f ", s[i]/NR; m=0; for(i=1;i<=n;i++){d=hi[i]-lo[i]; if(d>m)m=d}; printf "| %.4f", m}'
+}
 start_ltpd() {
   # No SCHED_FIFO here, unlike a real controller: ltpd and the simulated arm share the one
   # emulated processor, and with ltpd at FIFO priority the arm fell behind the wall clock, so
@@ -107,15 +119,25 @@ ltpx 0 teach start
 Q_BEFORE=$(ltp status --socket $S | awk '/^joint /{printf "%s ", $7}')
 # The arm's time may slip behind the wall clock on a loaded machine: wait for the arm's own
 # time (ltp-joint-sim prints it on SIGUSR2) to pass the push's end plus 2.8 s of coming to rest.
+# Released, the arm stays where the hand left it (it used to coast on at 0.5 rad/s into a
+# limit). At rest in active mode the shoulder (joint 2) hunts by about +-5 mrad in the VM
+# (plant truth before the push, 18 Dec: -0.5955 to -0.6065 rad), so one reading against one
+# reading 1 s later failed a 5 mrad/s check once in five runs: each side is the mean of 8
+# readings, and the creep is their difference per second of arm time, held below 0.02 rad/s
+# (the coasting this guards against is 25 times that).
 until [ "$(arm_time_after 9.0)" = yes ]; do sleep 0.2; done
-Q_REST1=$(ltp status --socket $S | awk '/^joint /{printf "%s ", $7}')
-until [ "$(arm_time_after 10.0)" = yes ]; do sleep 0.2; done
-Q_REST2=$(ltp status --socket $S | awk '/^joint /{printf "%s ", $7}')
-# Released, the arm stays where the hand left it (it used to coast on into a limit).
-CREEP=$(echo "$Q_REST1|$Q_REST2" | awk -F'|' '{n=split($1,a," "); split($2,b," "); m=0; for(i=1;i<=n;i++){d=b[i]-a[i]; if(d<0)d=-d; if(d>m)m=d}; printf "%.4f", m}')
-echo "released, 1 s apart: $Q_REST1 / $Q_REST2"
+T_REST1=$(arm_time)
+REST1=$(mean_q 8)
+until [ "$(arm_time_after $(awk -v t=$T_REST1 'BEGIN{print t + 1.5}'))" = yes ]; do sleep 0.2; done
+T_REST2=$(arm_time)
+REST2=$(mean_q 8)
+Q_REST1=${REST1%|*}
+Q_REST2=${REST2%|*}
+CREEP=$(echo "$Q_REST1|$Q_REST2|$T_REST1|$T_REST2" | awk -F'|' '{n=split($1,a," "); split($2,b," "); m=0; for(i=1;i<=n;i++){d=b[i]-a[i]; if(d<0)d=-d; if(d>m)m=d}; printf "%.4f", m / ($4 - $3)}')
+echo "released, means of 8 readings at arm time $T_REST1 and $T_REST2 s: $Q_REST1 / $Q_REST2"
 echo "FIGURE released_creep_max_joint_rad_per_s $CREEP"
-awk -v c=$CREEP 'BEGIN{exit !(c < 0.005)}' || fail "the released arm still moves: $CREEP rad in 1 s of arm time"
+echo "FIGURE rest_hunting_widest_spread_rad ${REST1#*| } ${REST2#*| }"
+awk -v c=$CREEP 'BEGIN{exit !(c < 0.02)}' || fail "the released arm still moves: $CREEP rad/s (means over 8 readings)"
 ltp status --socket $S | grep -E '^(mode|safe_stop|joint)'
 # `ltp stop` ends the recording and holds position in the same request, as an operator would
 # at the end of a demonstration.
