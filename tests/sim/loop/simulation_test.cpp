@@ -60,6 +60,44 @@ TEST(SimulationLoop, PassiveLeadThroughHoldsTheArmAgainstGravityWithoutAHand) {
   EXPECT_LT(drift, 0.02);
 }
 
+// Active lead-through with nobody touching the arm: the admittance must not walk it away,
+// and the joints should not hunt. Measured at two host rates:
+// 1 kHz, and 100 Hz as in the VM test, both with that test's 1 Nm torque deadband. (In the VM
+// the shoulder hunts by up to +-5 mrad: the emulated processor's stalls, not the loop.)
+TEST(SimulationLoop, ActiveLeadThroughStaysStillWithoutAHand) {
+  for (const double cycle_s : {1e-3, 1e-2}) {
+    YumiSetup s;
+    s.plant.hand.reset();
+    SimulationSettings settings;
+    settings.host_cycle_s = cycle_s;
+    settings.coordinator.admittance = host::AdmittanceSettings::defaults_for(s.robot.model);
+    settings.coordinator.admittance.torque_deadband_nm = Eigen::VectorXd::Constant(7, 1.0);
+    Simulation sim = make(s, settings);
+    ASSERT_TRUE(sim.coordinator().request_mode(coordinator::HostMode::active));
+    sim.run_until(1.0);
+    ASSERT_EQ(sim.coordinator().status().mode, coordinator::HostMode::active);
+    ASSERT_TRUE(sim.coordinator().status().mode_confirmed);
+    Eigen::VectorXd lo = sim.arm().plant().position(), hi = lo;
+    const Eigen::VectorXd at_1s = lo;
+    for (int k = 1; k <= 200; ++k) {
+      sim.run_until(1.0 + 0.01 * k);
+      lo = lo.cwiseMin(sim.arm().plant().position());
+      hi = hi.cwiseMax(sim.arm().plant().position());
+    }
+    const double spread = (hi - lo).maxCoeff();
+    const double drift = (sim.arm().plant().position() - at_1s).cwiseAbs().maxCoeff();
+    Eigen::Index worst = 0;
+    (hi - lo).maxCoeff(&worst);
+    std::cout << "active, no hand, host cycle " << cycle_s << " s, 1 to 3 s: widest joint spread " << spread
+              << " rad (joint " << worst + 1 << "), largest drift " << drift << " rad\n";
+    EXPECT_FALSE(sim.coordinator().status().safe_stop);
+    // Measured 18 Dec: 0.11 / 0.06 mrad at 1 kHz, 1.4 / 1.4 mrad at 100 Hz (joint 4).
+    const double bound_rad = cycle_s < 5e-3 ? 0.001 : 0.005;
+    EXPECT_LT(drift, bound_rad) << "cycle " << cycle_s;
+    EXPECT_LT(spread, bound_rad) << "cycle " << cycle_s;
+  }
+}
+
 TEST(SimulationLoop, PassiveLeadThroughFollowsTheHand) {
   YumiSetup s;
   Simulation sim = make(s);

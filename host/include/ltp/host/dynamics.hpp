@@ -6,7 +6,7 @@
 // diagonal: the rotor spinning N times faster than the joint, as Pinocchio's and MuJoCo's
 // `armature`. The rotors' gyroscopic coupling (their spin seen from a moving link, of order
 // N J_rotor qd_parent qd) is left out, so C and G are the links' alone; for a 100:1 drive with a
-// 2e-7 kg m^2 rotor that is 2e-5 Nm s per (rad/s)^2 against 0.002 kg m^2 of armature.
+// 2e-7 kg m^2 rotor that is N J_rotor = 2e-5 Nm per (rad/s)^2, against 0.002 kg m^2 of armature.
 //
 // All algorithms write into a preallocated Data and allocate nothing: every vector and matrix
 // has the fixed capacity kMaxCoordinates (a test runs the per-cycle bundle under Eigen's
