@@ -63,7 +63,7 @@ TEST(SimulationLoop, PassiveLeadThroughHoldsTheArmAgainstGravityWithoutAHand) {
 // Active lead-through with nobody touching the arm: the admittance must not walk it away,
 // and the joints should not hunt. Measured at two host rates:
 // 1 kHz, and 100 Hz as in the VM test, both with that test's 1 Nm torque deadband. (In the VM
-// the shoulder hunts by up to +-5 mrad: the emulated processor's stalls, not the loop.)
+// the shoulder hunts by up to +-5 mrad, most likely from the emulated processor's stalls.)
 TEST(SimulationLoop, ActiveLeadThroughStaysStillWithoutAHand) {
   for (const double cycle_s : {1e-3, 1e-2}) {
     YumiSetup s;
