@@ -52,13 +52,12 @@ wait_for() {  # wait_for SECONDS PATTERN: until `ltp status` matches
   done
   fail "status never showed '$2' within $1 s: $(ltp status --socket $S 2>&1)"
 }
-arm_time_after() {  # yes when the simulated arm's time is past $1 seconds
-  kill -USR2 $SIM; sleep 0.1
-  grep '^q_rad' /out/jointsim.out | tail -n 1 | awk -v t=$1 '{print ($2 > t) ? "yes" : "no"}'
-}
-arm_time() {  # the simulated arm's time [s]
+arm_time() {  # the simulated arm's time [s] (ltp-joint-sim prints it on SIGUSR2)
   kill -USR2 $SIM; sleep 0.1
   grep '^q_rad' /out/jointsim.out | tail -n 1 | awk '{print $2}'
+}
+arm_time_after() {  # yes when the simulated arm's time is past $1 seconds
+  arm_time | awk -v t=$1 '{print ($1 > t) ? "yes" : "no"}'
 }
 mean_q() {  # $1 readings of `ltp status`, 0.1 s apart: each joint's mean q, then "|" and the widest spread
   k=0

@@ -72,10 +72,14 @@ int usage(const char* text) {
   return ltp::cli::kExitUsage;
 }
 
-// file_request: answered by ltpd's file worker, which may finish after we stop waiting.
-int send_request(const std::string& socket, const std::string& line, int timeout_ms, bool file_request) {
+// control: answered in ltpd's cycle; file: answered by ltpd's file worker once the file work
+// is done, which may be after we stop waiting.
+enum class Kind { control, file };
+
+int send_request(const Parsed& p, const std::string& line, Kind kind) {
+  const int timeout_ms = p.timeout_ms.value_or(kind == Kind::file ? kFileTimeoutMs : kControlTimeoutMs);
   try {
-    const ltp::daemon::ControlReply r = ltp::daemon::control_request(socket, line, timeout_ms);
+    const ltp::daemon::ControlReply r = ltp::daemon::control_request(p.socket, line, timeout_ms);
     for (const auto& d : r.data_lines) std::printf("%s\n", d.c_str());
     if (r.ok) {
       if (!r.text.empty()) std::printf("%s\n", r.text.c_str());
@@ -85,7 +89,7 @@ int send_request(const std::string& socket, const std::string& line, int timeout
     return r.kind == "usage" ? ltp::cli::kExitUsage : ltp::cli::kExitFailure;
   } catch (const ltp::daemon::ControlError& e) {
     std::fprintf(stderr, "ltp: %s\n", e.what());
-    if (file_request && e.timed_out()) {
+    if (kind == Kind::file && e.timed_out()) {
       std::fprintf(stderr, "ltp: the request may still finish in ltpd ('ltp status' shows its file_requests); "
                            "--timeout S waits longer\n");
     }
@@ -99,8 +103,6 @@ std::string join(const std::string& head, const std::vector<std::string>& words)
   return line;
 }
 
-enum class Kind { control, file };
-
 // A command whose words are checked by `ok(words)` and sent as "<name> words...".
 template <typename Check>
 int simple(ltp::cli::Args args, const char* name, const char* usage_text, Check ok, Kind kind = Kind::control) {
@@ -109,8 +111,7 @@ int simple(ltp::cli::Args args, const char* name, const char* usage_text, Check 
   for (const auto& w : p.words) {
     if (w.find_first_of(" \t\n") != std::string::npos) return usage(usage_text);
   }
-  const int timeout_ms = p.timeout_ms.value_or(kind == Kind::file ? kFileTimeoutMs : kControlTimeoutMs);
-  return send_request(p.socket, join(name, p.words), timeout_ms, kind == Kind::file);
+  return send_request(p, join(name, p.words), kind);
 }
 
 int run_status(ltp::cli::Args a) {
@@ -160,7 +161,7 @@ int run_export(ltp::cli::Args args) {
     std::fprintf(stderr, "ltp: export: the CSV path must not contain spaces\n");
     return ltp::cli::kExitUsage;
   }
-  return send_request(p.socket, "export " + p.words[0] + " " + csv.string(), p.timeout_ms.value_or(kFileTimeoutMs), true);
+  return send_request(p, "export " + p.words[0] + " " + csv.string(), Kind::file);
 }
 
 }  // namespace

@@ -504,30 +504,29 @@ ScenarioResult run_wall(const RunOptions& o) {
   g.csv = &unsafe_csv;
   const GuidedRun unsafe = guided(configure(true), o, g);
   // Oscillation of the contact force in the last second (steady pressing).
-  // The standard deviation of samples [begin, end) (host cycles, 1 ms).
-  auto window_std = [](const std::vector<double>& v, std::size_t begin, std::size_t end) {
-    end = std::min(end, v.size());
-    if (begin >= end) return 0.0;
+  auto tail_std = [](const std::vector<double>& v) {
+    const std::size_t k = v.size() > 1000 ? v.size() - 1000 : 0;
     double mean = 0.0;
-    for (std::size_t i = begin; i < end; ++i) mean += v[i];
-    mean /= static_cast<double>(end - begin);
+    for (std::size_t i = k; i < v.size(); ++i) mean += v[i];
+    mean /= static_cast<double>(v.size() - k);
     double s = 0.0;
-    for (std::size_t i = begin; i < end; ++i) s += (v[i] - mean) * (v[i] - mean);
-    return std::sqrt(s / static_cast<double>(end - begin));
+    for (std::size_t i = k; i < v.size(); ++i) s += (v[i] - mean) * (v[i] - mean);
+    return std::sqrt(s / static_cast<double>(v.size() - k));
   };
-  auto tail_std = [&window_std](const std::vector<double>& v) { return window_std(v, v.size() > 1000 ? v.size() - 1000 : 0, v.size()); };
+  const double std_full_n = tail_std(safe.wall_force_n);
+  const double std_light_n = tail_std(unsafe.wall_force_n);
   r.metrics.push_back({"wall force peak, Mtilde = M", safe.peak_wall_force_n, "N", ""});
-  r.metrics.push_back({"wall force std in the last 1 s, Mtilde = M", tail_std(safe.wall_force_n), "N", "bounded: no growing oscillation"});
+  r.metrics.push_back({"wall force std in the last 1 s, Mtilde = M", std_full_n, "N", "bounded: no growing oscillation"});
   r.metrics.push_back({"wall force peak, Mtilde = 0.3 M (test-only override)", unsafe.peak_wall_force_n, "N", ""});
-  r.metrics.push_back({"wall force std in the last 1 s, Mtilde = 0.3 M", tail_std(unsafe.wall_force_n), "N", ""});
-  const double fluctuation_ratio = tail_std(unsafe.wall_force_n) / tail_std(safe.wall_force_n);
+  r.metrics.push_back({"wall force std in the last 1 s, Mtilde = 0.3 M", std_light_n, "N", ""});
+  const double fluctuation_ratio = std_light_n / std_full_n;
   r.metrics.push_back({"wall force std, 0.3 M / M", fluctuation_ratio, "", ""});
   r.metrics.push_back({"safe stop, Mtilde = M", safe.safe_stop ? 1.0 : 0.0, "", ""});
   r.metrics.push_back({"safe stop, Mtilde = 0.3 M", unsafe.safe_stop ? 1.0 : 0.0, "", ""});
   if (fluctuation_ratio >= 2.0 && !unsafe.safe_stop) {
     std::ostringstream n;
     n << std::setprecision(3) << "With Mtilde = 0.3 M the contact force fluctuates " << fluctuation_ratio
-      << " times as much as with Mtilde = M (std " << tail_std(unsafe.wall_force_n) << " vs " << tail_std(safe.wall_force_n)
+      << " times as much as with Mtilde = M (std " << std_light_n << " vs " << std_full_n
       << " N in the last second), the arm bouncing on the table harder, and nothing stops: within this run seed"
          " 000's rule shows as a worse contact, not as a divergence (a longer run, --duration, shows whether it"
          " keeps bounded). Both runs lose contact between impacts (the force drops to 0): a hand pressing a stiff"
