@@ -16,6 +16,7 @@
 
 #include "ltp/host/dynamics.hpp"
 #include "ltp/host/wrench.hpp"
+#include "ltp/sim/app/estimate_quality.hpp"
 #include "ltp/sim/app/sim_config.hpp"
 #include "ltp/sim/loop/host_rigid_body_model.hpp"
 #include "ltp/teach/recording_file.hpp"
@@ -154,6 +155,7 @@ struct GuidedRun {
   std::vector<double> force_n;        // |F_hand| per host cycle
   std::vector<double> follow_error_m; // |hand - grasp|
   std::vector<double> tau_error_moving_nm;  // estimate - truth on moving joints
+  std::vector<std::vector<double>> tau_true_nm, tau_hat_nm;  // per joint, per host cycle
   double onset_s = kNaN;               // first time the grasp point is 5 mm from where it started
   double peak_force_n = 0.0;
   double peak_wall_force_n = 0.0;
@@ -198,6 +200,8 @@ GuidedRun guided(const SimConfig& config, const RunOptions& o, const GuidedOptio
   GuidedRun r;
   const Eigen::Vector3d start = grasp_position(sim);
   std::vector<std::vector<double>> pd(static_cast<std::size_t>(n)), ff(static_cast<std::size_t>(n)), op(static_cast<std::size_t>(n));
+  r.tau_true_nm.assign(static_cast<std::size_t>(n), {});
+  r.tau_hat_nm.assign(static_cast<std::size_t>(n), {});
   while (sim.time_s() < g.duration_s) {
     sim.run_host_cycle();
     const double t = sim.time_s();
@@ -217,6 +221,8 @@ GuidedRun guided(const SimConfig& config, const RunOptions& o, const GuidedOptio
     const Eigen::VectorXd& tau_true = plant.hand_torque_nm();
     for (int j = 0; j < n; ++j) {
       if (std::abs(plant.velocity()[j]) > 0.05) r.tau_error_moving_nm.push_back(tau_hat[j] - tau_true[j]);
+      r.tau_true_nm[static_cast<std::size_t>(j)].push_back(tau_true[j]);
+      r.tau_hat_nm[static_cast<std::size_t>(j)].push_back(tau_hat[j]);
       const joint::TickTerms& terms = sim.arm().node(static_cast<std::size_t>(j)).module().terms();
       pd[static_cast<std::size_t>(j)].push_back(terms.pd_nm.to_double());
       ff[static_cast<std::size_t>(j)].push_back(terms.friction_feedforward_nm.to_double() + terms.dither_nm.to_double());
@@ -238,6 +244,13 @@ GuidedRun guided(const SimConfig& config, const RunOptions& o, const GuidedOptio
       std::vector<double> row = {t, f, grasp.x(), grasp.y(), grasp.z(), hand.x(), hand.y(), hand.z(), wall_f};
       for (int j = 0; j < n; ++j) row.push_back(tau_true[j]);
       for (int j = 0; j < n; ++j) row.push_back(tau_hat[j]);
+      // Where the estimate's error comes from: the plant's true friction against the board's
+      // model of it (the observer's error is, to first order, their difference, low-passed).
+      for (int j = 0; j < n; ++j) row.push_back(plant.friction_torque_nm()[plant.joint_coordinate(static_cast<std::size_t>(j))]);
+      for (int j = 0; j < n; ++j) {
+        row.push_back(sim.arm().node(static_cast<std::size_t>(j)).module().terms().friction_mean_nm.to_double());
+      }
+      for (int j = 0; j < n; ++j) row.push_back(plant.velocity()[plant.joint_coordinate(static_cast<std::size_t>(j))]);
       if (g.detail_joint >= 0) {
         const std::size_t d = static_cast<std::size_t>(g.detail_joint);
         const joint::TickTerms& terms = sim.arm().node(d).module().terms();
@@ -283,10 +296,49 @@ std::vector<std::string> guided_columns(int n, bool detail) {
                                 "hand_x_m", "hand_y_m", "hand_z_m", "wall_force_n"};
   for (int j = 0; j < n; ++j) c.push_back(joint_col("tau_true_nm_", j));
   for (int j = 0; j < n; ++j) c.push_back(joint_col("tau_hat_nm_", j));
+  for (int j = 0; j < n; ++j) c.push_back(joint_col("friction_true_nm_", j));
+  for (int j = 0; j < n; ++j) c.push_back(joint_col("friction_model_nm_", j));
+  for (int j = 0; j < n; ++j) c.push_back(joint_col("velocity_true_rad_s_", j));
   if (detail) {
     for (const char* s : {"qd_ref_rad_s", "qd_rad_s", "pd_torque_nm", "friction_ff_dither_nm", "gravity_nm"}) c.push_back(s);
   }
   return c;
+}
+
+// The estimate's quality per joint where the operator loads it (estimate_quality.hpp), as
+// metrics "<prefix>joint k (name) estimate error / true RMS", "... correlation", "... slope",
+// "... true torque RMS", and the worst of each over the joints the hand loads by more than
+// kLoadedJointRmsNm (a joint the hand barely turns says little about the estimate).
+constexpr double kLoadedJointRmsNm = 0.02;
+
+void add_estimate_metrics(ScenarioResult& r, const GuidedRun& run, const host::Model& model, const std::string& prefix) {
+  double worst_ratio = 0.0, worst_correlation = 1.0;
+  int loaded = 0;
+  for (std::size_t j = 0; j < run.tau_true_nm.size(); ++j) {
+    const JointEstimateQuality q = estimate_quality(run.tau_true_nm[j], run.tau_hat_nm[j]);
+    const std::string joint = prefix + "joint " + std::to_string(j + 1) + " (" + model.actuated(static_cast<int>(j)).name + ") ";
+    r.metrics.push_back({joint + "true torque RMS", q.true_rms_nm, "Nm", "samples above 5 % of the joint's peak"});
+    r.metrics.push_back({joint + "estimate error / true RMS", q.error_ratio, "", ""});
+    r.metrics.push_back({joint + "estimate correlation", q.correlation, "", ""});
+    r.metrics.push_back({joint + "estimate slope", q.slope, "", "least squares, tau_hat on tau_true"});
+    if (q.true_rms_nm > kLoadedJointRmsNm) {
+      ++loaded;
+      // A NaN (no variance) is the worst there is: it must not vanish in max/min.
+      worst_ratio = std::isnan(q.error_ratio) || std::isnan(worst_ratio) ? kNaN : std::max(worst_ratio, q.error_ratio);
+      worst_correlation = std::isnan(q.correlation) || std::isnan(worst_correlation) ? kNaN
+                                                                                     : std::min(worst_correlation, q.correlation);
+    }
+  }
+  const std::string over = std::to_string(loaded) + " joints with true RMS above 0.02 Nm";
+  r.metrics.push_back({prefix + "worst estimate error / true RMS", loaded ? worst_ratio : kNaN, "", over});
+  r.metrics.push_back({prefix + "lowest estimate correlation", loaded ? worst_correlation : kNaN, "", over});
+}
+
+std::string hand_summary(const SimConfig& config) {
+  if (!config.plant.hand) return "no hand";
+  std::ostringstream s;
+  s << "spring of the hand: " << config.plant.hand->stiffness_n_m << " N/m";
+  return s.str();
 }
 
 // ---- demo -------------------------------------------------------------------------------------
@@ -294,7 +346,7 @@ std::vector<std::string> guided_columns(int n, bool detail) {
 ScenarioResult run_demo(const RunOptions& o) {
   const auto start = Clock::now();
   SimConfig config = load(o, "demo.yaml");
-  ScenarioResult r{"demo", "Teach session: the operator guides the YuMi arm along a square (active lead-through)", {}, {}, {}, {}, {}, 0, 0, cpu_s()};
+  ScenarioResult r{"demo", "Teach session: the operator guides the " + config.robot.model.name + " arm along its hand path (active lead-through)", {}, {}, {}, {}, {}, 0, 0, cpu_s()};
   const int n = config.robot.model.actuated_joints();
   Csv csv(guided_columns(n, false));
   GuidedOptions g;
@@ -309,7 +361,7 @@ ScenarioResult run_demo(const RunOptions& o) {
   r.metrics.push_back({"joints (firmware nodes)", static_cast<double>(n), "", "4 kHz ticks, plant 10 kHz, host 1 kHz"});
   r.metrics.push_back({"samples recorded", static_cast<double>(run.recorded), "", g.record_to->filename().string()});
   r.metrics.push_back({"samples read back", static_cast<double>(report.records), "", report.dropped_reason});
-  r.metrics.push_back({"hand-to-grasp distance RMS", 1e3 * rms(run.follow_error_m), "mm", "spring of the hand: 300 N/m"});
+  r.metrics.push_back({"hand-to-grasp distance RMS", 1e3 * rms(run.follow_error_m), "mm", hand_summary(config)});
   r.metrics.push_back({"operator force RMS", rms(run.force_n), "N", ""});
   r.metrics.push_back({"operator force peak", run.peak_force_n, "N", ""});
   r.metrics.push_back({"tau_ext estimate error RMS (moving joints)", rms(run.tau_error_moving_nm), "Nm", "host view, wire resolution 1/64 Nm"});
@@ -317,6 +369,7 @@ ScenarioResult run_demo(const RunOptions& o) {
   r.metrics.push_back({"decode errors", static_cast<double>(run.decode_errors), "", ""});
   r.metrics.push_back({"safe stop", run.safe_stop ? 1.0 : 0.0, "", run.safe_stop ? "at " + std::to_string(run.safe_stop_s) + " s: " + run.safe_stop_reason : "none"});
   r.metrics.push_back({"joints with inertia below the wire's LSB", static_cast<double>(run.inertia_clamped), "", "sent as 2^-10 kg m^2"});
+  add_estimate_metrics(r, run, config.robot.model, "");
   (void)demo;
   finish(r, o, csv, "demo: active lead-through, operator force and estimated vs true joint torques",
          {"hand_force_n", "grasp_x_m,hand_x_m,grasp_y_m,hand_y_m", "tau_true_nm_1,tau_hat_nm_1,tau_true_nm_2,tau_hat_nm_2",
@@ -389,6 +442,8 @@ ScenarioResult run_fig6(const RunOptions& o) {
   r.metrics.push_back({"onset of motion after the hand starts, passive", 1e3 * (passive.onset_s - hand_starts_s), "ms", "grasp point 5 mm from its start"});
   r.metrics.push_back({"onset of motion after the hand starts, active", 1e3 * (active.onset_s - hand_starts_s), "ms", ""});
   r.metrics.push_back({"safe stops", (passive.safe_stop ? 1.0 : 0.0) + (active.safe_stop ? 1.0 : 0.0), "", ""});
+  add_estimate_metrics(r, active, config.robot.model, "active: ");
+  add_estimate_metrics(r, passive, config.robot.model, "passive: ");
   r.metrics.push_back({"host model without armature: operator force RMS, passive", rms(passive_na.force_n), "N", "as before 18 Dec"});
   r.metrics.push_back({"host model without armature: operator force RMS, active", rms(active_na.force_n), "N", ""});
   r.metrics.push_back({"host model without armature: active / passive", ratio_na, "", ""});
@@ -461,6 +516,7 @@ ScenarioResult run_fig5(const RunOptions& o) {
   r.metrics.push_back({"operator torque RMS, joint 1", run.operator_rms_nm[detail], "Nm", ""});
   r.metrics.push_back({"admittance share of the assist, all joints", pd_sum / (pd_sum + ff_sum), "", "RMS PD / (RMS PD + RMS feedforward)"});
   r.metrics.push_back({"operator torque RMS summed over joints", op_sum, "Nm", ""});
+  add_estimate_metrics(r, run, config.robot.model, "");
   finish(r, o, csv, "fig5: joint 1 in active lead-through: admittance reference and torque terms",
          {"tau_true_nm_1,tau_hat_nm_1", "qd_ref_rad_s,qd_rad_s", "pd_torque_nm,friction_ff_dither_nm"}, start, run.duration_s);
   return r;
@@ -523,6 +579,7 @@ ScenarioResult run_wall(const RunOptions& o) {
   r.metrics.push_back({"wall force std, 0.3 M / M", fluctuation_ratio, "", ""});
   r.metrics.push_back({"safe stop, Mtilde = M", safe.safe_stop ? 1.0 : 0.0, "", ""});
   r.metrics.push_back({"safe stop, Mtilde = 0.3 M", unsafe.safe_stop ? 1.0 : 0.0, "", ""});
+  add_estimate_metrics(r, safe, load(o, "demo.yaml").robot.model, "Mtilde = M: ");
   if (fluctuation_ratio >= 2.0 && !unsafe.safe_stop) {
     std::ostringstream n;
     n << std::setprecision(3) << "With Mtilde = 0.3 M the contact force fluctuates " << fluctuation_ratio
