@@ -9,6 +9,16 @@ double sigmoid(double x) { return 1.0 / (1.0 + std::exp(-x)); }
 
 }  // namespace
 
+double FrictionModel::sliding_half_band_nm() const {
+  switch (kind) {
+    case Kind::coulomb_viscous: return coulomb_nm;
+    case Kind::two_sigmoid: return 0.5 * (coulomb_max_nm - coulomb_min_nm);
+    case Kind::none:
+    case Kind::gaz_sigmoid: break;
+  }
+  return 0.0;
+}
+
 double FrictionModel::torque_nm(double velocity_rad_s) const {
   const double qd = velocity_rad_s;
   switch (kind) {

@@ -311,14 +311,14 @@ FrictionModel read_friction(const ConfigReader& r, const YAML::Node& node, const
   if (kind == "none") {
     r.expect_map(node, what, {"model"});
   } else if (kind == "coulomb_viscous") {
-    r.expect_map(node, what, {"model", "coulomb_nm", "linear_zone_rad_s", "viscous_nm_s_rad"});
+    r.expect_map(node, what, {"model", "coulomb_nm", "linear_zone_rad_s", "viscous_nm_s_rad", "presliding"});
     f.kind = FrictionModel::Kind::coulomb_viscous;
     f.coulomb_nm = r.number(node, "coulomb_nm", 0.0, 0.0, kInf, what);
     f.linear_zone_rad_s = r.number(node, "linear_zone_rad_s", 0.0, 0.0, kInf, what);
     f.viscous_nm_s_rad = r.number(node, "viscous_nm_s_rad", 0.0, 0.0, kInf, what);
   } else if (kind == "two_sigmoid") {
     r.expect_map(node, what, {"model", "coulomb_min_nm", "coulomb_max_nm", "sigmoid_slope_s_rad",
-                              "sigmoid_offset_rad_s", "viscous_nm_s_rad"});
+                              "sigmoid_offset_rad_s", "viscous_nm_s_rad", "presliding"});
     f.kind = FrictionModel::Kind::two_sigmoid;
     f.coulomb_min_nm = r.number(node, "coulomb_min_nm", 0.0, -kInf, kInf, what);
     f.coulomb_max_nm = r.number(node, "coulomb_max_nm", 0.0, -kInf, kInf, what);
@@ -334,6 +334,24 @@ FrictionModel read_friction(const ConfigReader& r, const YAML::Node& node, const
     f.phi3_rad_s = r.number(node, "phi3_rad_s", 0.0, -kInf, kInf, what);
   } else {
     r.fail(node["model"], what + ".model '" + kind + "' is not one of none, coulomb_viscous, two_sigmoid, gaz_sigmoid");
+  }
+  if (const YAML::Node pre = node["presliding"]) {
+    const std::string pw = what + ".presliding";
+    r.expect_map(pre, pw, {"stiffness_nm_rad", "breakaway_nm", "stribeck_velocity_rad_s"});
+    for (const char* key : {"stiffness_nm_rad", "breakaway_nm", "stribeck_velocity_rad_s"}) {
+      if (!pre[key]) r.fail(pre, pw + "." + key + " is missing (presliding needs all three)");
+    }
+    FrictionModel::Presliding p;
+    p.stiffness_nm_rad = r.number(pre, "stiffness_nm_rad", 0.0, 1.0, 8e6, pw);
+    p.breakaway_nm = r.number(pre, "breakaway_nm", 0.0, 0.0, kInf, pw);
+    p.stribeck_velocity_rad_s = r.number(pre, "stribeck_velocity_rad_s", 0.0, 1e-4, 10.0, pw);
+    const double half = f.sliding_half_band_nm();
+    if (!(half > 0.0)) r.fail(pre, pw + ": needs a sliding level (a coulomb_viscous or two_sigmoid model with Coulomb friction > 0)");
+    if (p.breakaway_nm < half) {
+      r.fail(pre["breakaway_nm"], pw + ".breakaway_nm " + std::to_string(p.breakaway_nm) +
+                                      " is below the sliding Coulomb level " + std::to_string(half) + " Nm");
+    }
+    f.presliding = p;
   }
   return f;
 }

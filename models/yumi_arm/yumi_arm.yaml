@@ -6,6 +6,11 @@
 #             in between), sigmoid slope A = 60 s/rad, half width B = 0.01 rad/s;
 #   motors:   gear 100 (harmonic drive), torque constants scaled to the torque limits, rotors of
 #             2e-7 kg m^2 (small servo motor class; the simulated plant's motors have the same);
+#   presliding: the bristle the boards' observers model while a joint sticks (docs/firmware.md):
+#             stiffness 1e4 Nm/rad (the Coulomb level within about 1e-4 rad), breakaway 1.4 x
+#             Coulomb within 0.015 rad/s (facts.md's ranges for harmonic drives). These equal the
+#             simulated plant's LuGre values (sim/config/yumi_arm_plant.yaml): an identification
+#             as good as can be; docs/results.md measures the estimate with them off by 2x;
 #   observer: seed 000's Kalman filter, two friction-uncertainty levels (still / moving), the
 #             moving threshold at 0.02 rad/s; seed 000 gives no numbers; see docs/host.md;
 #   CAN node ids 1..7 in chain order (ABB joints 1, 2, 7, 3, 4, 5, 6).
@@ -20,47 +25,47 @@ joints:
     torque_constant_nm_per_a: 0.12
     gear_ratio: 100
     rotor_inertia_kgm2: 2.0e-7   # reflects 100^2 x 2e-7 = 0.002 kg m^2
-    friction: {model: two_sigmoid, coulomb_min_nm: -1.2, coulomb_max_nm: 1.2, sigmoid_slope_s_rad: 60.0, sigmoid_offset_rad_s: 0.01, viscous_nm_s_rad: 0.8}
+    friction: {model: two_sigmoid, coulomb_min_nm: -1.2, coulomb_max_nm: 1.2, sigmoid_slope_s_rad: 60.0, sigmoid_offset_rad_s: 0.01, viscous_nm_s_rad: 0.8, presliding: {stiffness_nm_rad: 1.0e4, breakaway_nm: 1.68, stribeck_velocity_rad_s: 0.015}}
     observer: {kind: kalman, process_noise_still: 1.0, process_noise_moving: 0.1, torque_noise: 10.0, measurement_noise: 0.0001, moving_threshold_rad_s: 0.02}
   yumi_joint_2:
     can_node_id: 2
     torque_constant_nm_per_a: 0.12
     gear_ratio: 100
     rotor_inertia_kgm2: 2.0e-7   # reflects 100^2 x 2e-7 = 0.002 kg m^2
-    friction: {model: two_sigmoid, coulomb_min_nm: -1.2, coulomb_max_nm: 1.2, sigmoid_slope_s_rad: 60.0, sigmoid_offset_rad_s: 0.01, viscous_nm_s_rad: 0.8}
+    friction: {model: two_sigmoid, coulomb_min_nm: -1.2, coulomb_max_nm: 1.2, sigmoid_slope_s_rad: 60.0, sigmoid_offset_rad_s: 0.01, viscous_nm_s_rad: 0.8, presliding: {stiffness_nm_rad: 1.0e4, breakaway_nm: 1.68, stribeck_velocity_rad_s: 0.015}}
     observer: {kind: kalman, process_noise_still: 1.0, process_noise_moving: 0.1, torque_noise: 10.0, measurement_noise: 0.0001, moving_threshold_rad_s: 0.02}
   yumi_joint_7:
     can_node_id: 3
     torque_constant_nm_per_a: 0.08
     gear_ratio: 100
     rotor_inertia_kgm2: 2.0e-7   # reflects 100^2 x 2e-7 = 0.002 kg m^2
-    friction: {model: two_sigmoid, coulomb_min_nm: -0.8, coulomb_max_nm: 0.8, sigmoid_slope_s_rad: 60.0, sigmoid_offset_rad_s: 0.01, viscous_nm_s_rad: 0.5}
+    friction: {model: two_sigmoid, coulomb_min_nm: -0.8, coulomb_max_nm: 0.8, sigmoid_slope_s_rad: 60.0, sigmoid_offset_rad_s: 0.01, viscous_nm_s_rad: 0.5, presliding: {stiffness_nm_rad: 1.0e4, breakaway_nm: 1.12, stribeck_velocity_rad_s: 0.015}}
     observer: {kind: kalman, process_noise_still: 1.0, process_noise_moving: 0.1, torque_noise: 10.0, measurement_noise: 0.0001, moving_threshold_rad_s: 0.02}
   yumi_joint_3:
     can_node_id: 4
     torque_constant_nm_per_a: 0.08
     gear_ratio: 100
     rotor_inertia_kgm2: 2.0e-7   # reflects 100^2 x 2e-7 = 0.002 kg m^2
-    friction: {model: two_sigmoid, coulomb_min_nm: -0.8, coulomb_max_nm: 0.8, sigmoid_slope_s_rad: 60.0, sigmoid_offset_rad_s: 0.01, viscous_nm_s_rad: 0.5}
+    friction: {model: two_sigmoid, coulomb_min_nm: -0.8, coulomb_max_nm: 0.8, sigmoid_slope_s_rad: 60.0, sigmoid_offset_rad_s: 0.01, viscous_nm_s_rad: 0.5, presliding: {stiffness_nm_rad: 1.0e4, breakaway_nm: 1.12, stribeck_velocity_rad_s: 0.015}}
     observer: {kind: kalman, process_noise_still: 1.0, process_noise_moving: 0.1, torque_noise: 10.0, measurement_noise: 0.0001, moving_threshold_rad_s: 0.02}
   yumi_joint_4:
     can_node_id: 5
     torque_constant_nm_per_a: 0.04
     gear_ratio: 100
     rotor_inertia_kgm2: 2.0e-7   # reflects 100^2 x 2e-7 = 0.002 kg m^2
-    friction: {model: two_sigmoid, coulomb_min_nm: -0.35, coulomb_max_nm: 0.35, sigmoid_slope_s_rad: 60.0, sigmoid_offset_rad_s: 0.01, viscous_nm_s_rad: 0.15}
+    friction: {model: two_sigmoid, coulomb_min_nm: -0.35, coulomb_max_nm: 0.35, sigmoid_slope_s_rad: 60.0, sigmoid_offset_rad_s: 0.01, viscous_nm_s_rad: 0.15, presliding: {stiffness_nm_rad: 1.0e4, breakaway_nm: 0.49, stribeck_velocity_rad_s: 0.015}}
     observer: {kind: kalman, process_noise_still: 0.1, process_noise_moving: 0.01, torque_noise: 1.0, measurement_noise: 1e-05, moving_threshold_rad_s: 0.02}
   yumi_joint_5:
     can_node_id: 6
     torque_constant_nm_per_a: 0.04
     gear_ratio: 100
     rotor_inertia_kgm2: 2.0e-7   # reflects 100^2 x 2e-7 = 0.002 kg m^2
-    friction: {model: two_sigmoid, coulomb_min_nm: -0.35, coulomb_max_nm: 0.35, sigmoid_slope_s_rad: 60.0, sigmoid_offset_rad_s: 0.01, viscous_nm_s_rad: 0.15}
+    friction: {model: two_sigmoid, coulomb_min_nm: -0.35, coulomb_max_nm: 0.35, sigmoid_slope_s_rad: 60.0, sigmoid_offset_rad_s: 0.01, viscous_nm_s_rad: 0.15, presliding: {stiffness_nm_rad: 1.0e4, breakaway_nm: 0.49, stribeck_velocity_rad_s: 0.015}}
     observer: {kind: kalman, process_noise_still: 0.1, process_noise_moving: 0.01, torque_noise: 1.0, measurement_noise: 1e-05, moving_threshold_rad_s: 0.02}
   yumi_joint_6:
     can_node_id: 7
     torque_constant_nm_per_a: 0.04
     gear_ratio: 100
     rotor_inertia_kgm2: 2.0e-7   # reflects 100^2 x 2e-7 = 0.002 kg m^2
-    friction: {model: two_sigmoid, coulomb_min_nm: -0.2, coulomb_max_nm: 0.2, sigmoid_slope_s_rad: 60.0, sigmoid_offset_rad_s: 0.01, viscous_nm_s_rad: 0.08}
+    friction: {model: two_sigmoid, coulomb_min_nm: -0.2, coulomb_max_nm: 0.2, sigmoid_slope_s_rad: 60.0, sigmoid_offset_rad_s: 0.01, viscous_nm_s_rad: 0.08, presliding: {stiffness_nm_rad: 1.0e4, breakaway_nm: 0.28, stribeck_velocity_rad_s: 0.015}}
     observer: {kind: kalman, process_noise_still: 0.1, process_noise_moving: 0.01, torque_noise: 1.0, measurement_noise: 1e-05, moving_threshold_rad_s: 0.02}

@@ -466,6 +466,56 @@ TEST(JointObservers, EstimateTheOperatorsTorqueOnARigidJoint) {
   }
 }
 
+// A push below breakaway deflects a sticking joint by a few encoder counts (the bristle of
+// presliding friction). The static model says zero friction at rest, so its observer sees
+// nothing; the presliding model turns the deflection into the friction that holds the joint,
+// which is the operator's push (docs/firmware.md).
+TEST(JointObservers, PreslidingShowsAPushBelowBreakawayThatTheStaticModelMisses) {
+  for (FrictionDynamics friction : {FrictionDynamics::kStatic, FrictionDynamics::kPresliding}) {
+    JointParameters p;  // two-sigmoid band +-0.3 Nm, sigma0 3000 Nm/rad, 311296 counts per turn
+    p.friction_dynamics = friction;
+    Bench b(p);
+    const HostCommand c = command_at();
+    b.send(c);
+    b.run(400, 0.0, &c);
+    // The operator pushes 0.12 Nm: the bristle takes it at 0.12 / 3000 = 4e-5 rad, 2 counts.
+    const double counts = 2.0;
+    const double rad_per_count = 2 * std::numbers::pi / p.encoder_counts_per_rev;
+    // The two counts arrive in one tick: one linearised step of the approach from the centre,
+    // which is the spring sigma0 dx exactly (the bristle's slope at rest).
+    const double push_nm = counts * rad_per_count * p.presliding_stiffness_nm_rad.to_double();
+    b.q_ = counts * rad_per_count;
+    b.run(4000, 0.0, &c);  // 1 s stuck at the deflected position, motor idle
+    const double estimate = nm(b.joint.state().external_torque_nm);
+    if (friction == FrictionDynamics::kStatic) {
+      EXPECT_NEAR(estimate, 0.0, 0.01) << "the static model should not see a push while sticking";
+    } else {
+      EXPECT_NEAR(push_nm, 0.121, 0.001);
+      EXPECT_NEAR(nm(b.joint.terms().friction_mean_nm), push_nm, 2e-3);
+      EXPECT_NEAR(estimate, push_nm, 5e-3);
+    }
+  }
+}
+
+// Sliding: the bristle sits at the band's edge plus the faded breakaway excess, the static
+// model's level; a reversal takes it across the band within 2 h / sigma0 of travel.
+TEST(JointObservers, PreslidingFrictionSaturatesAtTheSlidingLevelAndCrossesOnReversal) {
+  JointParameters p;
+  p.friction_dynamics = FrictionDynamics::kPresliding;
+  Bench b(p);
+  b.run(4000, 0.5);  // 0.5 rad/s: far above 2 v_s, the excess has faded
+  const double viscous = p.sigmoid_viscous_nms_rad.to_double() * 0.5;
+  EXPECT_NEAR(nm(b.joint.terms().friction_mean_nm), 0.30 + viscous, 2e-3);
+  // Reverse at 0.5 rad/s: the crossing takes 2 * 0.3 / 3000 = 2e-4 rad, under one tick's 1.25e-4 rad x 2.
+  b.run(4, -0.5);
+  EXPECT_NEAR(nm(b.joint.terms().friction_mean_nm), -0.30 - viscous, 0.05);
+  // Creeping at 1e-3 rad/s (below v_s): the level includes most of the breakaway excess.
+  b.run(400, 0.0);
+  b.run(8000, 1e-3);
+  const double excess = p.stiction_excess_nm.to_double() * (1 - 1e-3 / (2 * p.stribeck_velocity_rad_s.to_double()));
+  EXPECT_NEAR(nm(b.joint.terms().friction_mean_nm), 0.30 + excess, 0.01);
+}
+
 // The Kalman estimate's step response follows its continuous model: the filter
 // k2/(s^2 + k1 s + k2) (k1 switched by speed) behind the tracking loop's w^2/(s + w)^2 (the
 // momentum is formed from the estimated velocity), integrated here finely in double, within 3 %

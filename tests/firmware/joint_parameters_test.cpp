@@ -2,6 +2,7 @@
 // own error code, the previous block kept on rejection, and the byte form round-tripping.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cstring>
 #include <functional>
@@ -55,6 +56,24 @@ std::vector<BadCase> bad_cases() {
       {"coulomb above limit", [](JointParameters& p) { p.coulomb_nm = Q16::from_real(4.5); }, E::k_coulomb_nm},
       {"zero linear zone", [](JointParameters& p) { p.coulomb_linear_zone_rad_s = Q20::zero(); }, E::k_coulomb_linear_zone_rad_s},
       {"negative viscous D", [](JointParameters& p) { p.viscous_nms_rad = Q24::from_real(-1e-3); }, E::k_viscous_nms_rad},
+      {"unknown friction dynamics", [](JointParameters& p) { p.friction_dynamics = static_cast<FrictionDynamics>(2); }, E::k_friction_dynamics},
+      {"presliding without a static model", [](JointParameters& p) {
+         p.friction_dynamics = FrictionDynamics::kPresliding;
+         p.friction_model = FrictionModel::kNone;
+       }, E::k_friction_dynamics},
+      {"presliding on a zero Coulomb band", [](JointParameters& p) {
+         p.friction_dynamics = FrictionDynamics::kPresliding;
+         p.friction_model = FrictionModel::kCoulombViscous;
+         p.coulomb_nm = Q16::zero();
+       }, E::k_friction_dynamics},
+      {"stiffness below 1 Nm/rad", [](JointParameters& p) { p.presliding_stiffness_nm_rad = Q8::from_real(0.5); }, E::k_presliding_stiffness_nm_rad},
+      {"over 1000 Nm per encoder count", [](JointParameters& p) {
+         p.encoder_counts_per_rev = 16;
+         p.presliding_stiffness_nm_rad = Q8::from_real(3000.0);  // 1178 Nm per count
+       }, E::k_presliding_stiffness_nm_rad},
+      {"negative stiction excess", [](JointParameters& p) { p.stiction_excess_nm = Q16::from_real(-0.1); }, E::k_stiction_excess_nm},
+      {"stiction excess above the limit", [](JointParameters& p) { p.stiction_excess_nm = Q16::from_real(4.5); }, E::k_stiction_excess_nm},
+      {"zero Stribeck velocity", [](JointParameters& p) { p.stribeck_velocity_rad_s = Q20::zero(); }, E::k_stribeck_velocity_rad_s},
       {"epsilon above 1", [](JointParameters& p) { p.friction_feedforward_fraction = Q30::from_real(1.01); }, E::k_friction_feedforward_fraction},
       {"motion on above limit", [](JointParameters& p) { p.motion_on_velocity_rad_s = Q20::from_real(7); }, E::k_motion_on_velocity_rad_s},
       {"motion off above on", [](JointParameters& p) { p.motion_off_velocity_rad_s = Q20::from_real(0.03); }, E::k_motion_off_velocity_rad_s},
@@ -152,7 +171,9 @@ TEST(JointParameters, ByteFormRoundTripsAndRejectsDamage) {
   expect_rejected(bytes.data(), n + 1, ParameterError::kWrongLength);
   expect_rejected(nullptr, n, ParameterError::kWrongLength);
   auto damaged = bytes;
-  damaged[0] = 2;
+  damaged[0] = kParameterFormatVersion - 1;  // a block of the previous version (an old flash record)
+  expect_rejected(damaged.data(), n, ParameterError::kWrongVersion);
+  damaged[0] = kParameterFormatVersion + 1;
   expect_rejected(damaged.data(), n, ParameterError::kWrongVersion);
   damaged = bytes;
   damaged[2] = 1;
@@ -171,7 +192,14 @@ TEST(JointParameters, ExtremeValidBlocksDeriveEveryConstant) {
   // Corners of the valid ranges: every derived factor must still be representable.
   for (uint32_t f : {1000u, 20000u}) {
     for (uint32_t counts : {16u, 1u << 26}) {
+     // Presliding stiffness at both ends: 1 Nm/rad, and the most validate() allows for the
+     // encoder (1000 Nm per count) or the format.
+     const int64_t stiffest_raw = std::min<int64_t>(int64_t{1000} * 256 * counts / 7, ltp::fx::kRawMax);
+     for (int64_t stiffness_raw : {int64_t{256}, stiffest_raw}) {
       JointParameters p;
+      p.presliding_stiffness_nm_rad = Q8::from_raw(static_cast<int32_t>(stiffness_raw));
+      p.stiction_excess_nm = p.torque_limit_nm;
+      p.stribeck_velocity_rad_s = Q20::from_real(1e-4);
       p.tick_rate_hz = f;
       p.encoder_counts_per_rev = counts;
       p.gear_ratio = Q16::from_real(0.01);
@@ -183,7 +211,8 @@ TEST(JointParameters, ExtremeValidBlocksDeriveEveryConstant) {
       p.watchdog_timeout_us = 1000000;
       ASSERT_EQ(validate(p), ParameterError::kOk) << parameter_error_name(validate(p));
       DerivedConstants k{};
-      EXPECT_TRUE(derive_constants(p, &k)) << f << " Hz, " << counts << " counts";
+      EXPECT_TRUE(derive_constants(p, &k)) << f << " Hz, " << counts << " counts, stiffness raw " << stiffness_raw;
+     }
     }
   }
 }

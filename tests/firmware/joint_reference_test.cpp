@@ -118,6 +118,7 @@ class Drive {
       const double external_error = std::fabs(joint_.state().external_torque_nm.to_double() - r.external_torque_nm);
       const double current_error = std::fabs(out.to_double() - r.current_command_a);
       ASSERT_LE(torque_error, 1e-3 * limit_) << "tick " << k;
+      ASSERT_LE(std::fabs(t.friction_mean_nm.to_double() - r.friction_mean_nm), 1e-3 * limit_) << "tick " << k;
       ASSERT_LE(external_error, 2e-3 * limit_) << "tick " << k;
       worst->torque_nm = std::max(worst->torque_nm, torque_error);
       worst->external_nm = std::max(worst->external_nm, external_error);
@@ -153,6 +154,7 @@ struct Case {
   uint32_t rate_hz;
   ObserverKind observer;
   FrictionModel friction;
+  FrictionDynamics friction_dynamics = FrictionDynamics::kStatic;
 };
 
 class JointReferenceEquivalence : public ::testing::TestWithParam<Case> {};
@@ -163,6 +165,7 @@ TEST_P(JointReferenceEquivalence, TorqueAndExternalTorqueWithinBoundsDitherOnThe
   p.tick_rate_hz = c.rate_hz;
   p.observer = c.observer;
   p.friction_model = c.friction;
+  p.friction_dynamics = c.friction_dynamics;
   Drive drive(p, 1000 + c.rate_hz);
   Worst worst;
   // 60 s of joint time: the script repeats every 8 s, the host does something every ~0.2 s.
@@ -182,7 +185,11 @@ INSTANTIATE_TEST_SUITE_P(
                       Case{"rfob_sigmoid_4k", 4000, ObserverKind::kReactionForce, FrictionModel::kTwoSigmoid},
                       Case{"kalman_coulomb_1k", 1000, ObserverKind::kKalman, FrictionModel::kCoulombViscous},
                       Case{"rfob_coulomb_20k", 20000, ObserverKind::kReactionForce, FrictionModel::kCoulombViscous},
-                      Case{"kalman_none_7919", 7919, ObserverKind::kKalman, FrictionModel::kNone}),
+                      Case{"kalman_none_7919", 7919, ObserverKind::kKalman, FrictionModel::kNone},
+                      Case{"kalman_sigmoid_presliding_4k", 4000, ObserverKind::kKalman, FrictionModel::kTwoSigmoid,
+                           FrictionDynamics::kPresliding},
+                      Case{"rfob_coulomb_presliding_1k", 1000, ObserverKind::kReactionForce, FrictionModel::kCoulombViscous,
+                           FrictionDynamics::kPresliding}),
     [](const ::testing::TestParamInfo<Case>& param_info) { return std::string(param_info.param.name); });
 
 }  // namespace

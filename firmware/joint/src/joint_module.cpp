@@ -35,6 +35,7 @@ ParameterError JointModule::load_parameters(const JointParameters& p) {
   k_ = derived;
   velocity_.reset();
   kalman_.reset();
+  presliding_.reset();
   rfob_.reset();
   dither_.reset(k_);
   return ParameterError::kOk;
@@ -127,11 +128,12 @@ Q16 JointModule::tick(const BoardInputs& in) {
   uint16_t new_faults = 0;
 
   // Time base: exactly one count per tick. A stalled counter would freeze the watchdog.
+  int32_t step_counts = 0;
   if (started_) {
     if (in.tick_count - last_tick_count_ != 1u) new_faults |= fault::kTimeBase;
     // Unwrap: the difference of two wrapped counters, modulo 2^32, is the signed step.
-    encoder_counts_ += static_cast<int32_t>(static_cast<uint32_t>(in.encoder_counts) -
-                                            static_cast<uint32_t>(last_encoder_counts_));
+    step_counts = static_cast<int32_t>(static_cast<uint32_t>(in.encoder_counts) - static_cast<uint32_t>(last_encoder_counts_));
+    encoder_counts_ += step_counts;
   } else {
     started_ = true;
     encoder_counts_ = in.encoder_counts;
@@ -160,7 +162,12 @@ Q16 JointModule::tick(const BoardInputs& in) {
   const bool moving = was_moving ? speed > params_.motion_off_velocity_rad_s : speed > params_.motion_on_velocity_rad_s;
   const bool high_speed = speed > params_.kalman_switch_velocity_rad_s;
 
-  const FrictionEstimate friction = friction_estimate(params_, k_, velocity);
+  // One friction estimate for the feedforward and the observer: the static model, or its
+  // presliding extension (which integrates in every mode: the bristle is the joint's mechanical
+  // state, not a control term).
+  const FrictionEstimate friction = params_.friction_dynamics == FrictionDynamics::kPresliding
+                                        ? FrictionEstimate{presliding_.update(step_counts, velocity, params_, k_), Q16::zero()}
+                                        : friction_estimate(params_, k_, velocity);
   const bool dither_positive = dither_.step(k_);
 
   // Observer input w = tau_motor + model_torque - tau_fric_hat; momentum from the board's own

@@ -11,6 +11,7 @@ template <int F>
 constexpr uint32_t raw_bits(Q<F> v) { return static_cast<uint32_t>(v.raw()); }
 constexpr uint32_t raw_bits(FrictionModel v) { return static_cast<uint32_t>(v); }
 constexpr uint32_t raw_bits(ObserverKind v) { return static_cast<uint32_t>(v); }
+constexpr uint32_t raw_bits(FrictionDynamics v) { return static_cast<uint32_t>(v); }
 
 constexpr void from_bits(uint32_t bits, uint32_t& v) { v = bits; }
 constexpr void from_bits(uint32_t bits, int32_t& v) { v = static_cast<int32_t>(bits); }
@@ -18,6 +19,7 @@ template <int F>
 constexpr void from_bits(uint32_t bits, Q<F>& v) { v = Q<F>::from_raw(static_cast<int32_t>(bits)); }
 constexpr void from_bits(uint32_t bits, FrictionModel& v) { v = static_cast<FrictionModel>(bits); }
 constexpr void from_bits(uint32_t bits, ObserverKind& v) { v = static_cast<ObserverKind>(bits); }
+constexpr void from_bits(uint32_t bits, FrictionDynamics& v) { v = static_cast<FrictionDynamics>(bits); }
 
 void put_u32(uint8_t* out, uint32_t v) {
   out[0] = static_cast<uint8_t>(v);
@@ -100,6 +102,26 @@ ParameterError validate(const JointParameters& p) {
     return E::k_coulomb_linear_zone_rad_s;
   }
   if (!(p.viscous_nms_rad >= Q24::zero() && p.viscous_nms_rad <= c<24>(100.0))) return E::k_viscous_nms_rad;
+  // The presliding extension needs a static model with a sliding band to saturate at.
+  if (p.friction_dynamics != FrictionDynamics::kStatic && p.friction_dynamics != FrictionDynamics::kPresliding) {
+    return E::k_friction_dynamics;
+  }
+  if (p.friction_dynamics == FrictionDynamics::kPresliding) {
+    const bool band = (p.friction_model == FrictionModel::kTwoSigmoid && p.sigmoid_coulomb_max_nm > p.sigmoid_coulomb_min_nm) ||
+                      (p.friction_model == FrictionModel::kCoulombViscous && p.coulomb_nm > Q16::zero());
+    if (!band) return E::k_friction_dynamics;
+  }
+  // Stiffness from 1 Nm/rad; at most 1000 Nm of bristle torque per encoder count (2 pi < 7:
+  // sigma0 2 pi / cpr <= 1000 holds when sigma0_raw * 7 <= 1000 * 2^8 * cpr).
+  if (!(p.presliding_stiffness_nm_rad >= c<8>(1.0) &&
+        int64_t{p.presliding_stiffness_nm_rad.raw()} * 7 <= int64_t{1000} * 256 * int64_t{p.encoder_counts_per_rev})) {
+    return E::k_presliding_stiffness_nm_rad;
+  }
+  // At most the torque limit: the presliding band's edge stays within 2 torque limits.
+  if (!(p.stiction_excess_nm >= Q16::zero() && p.stiction_excess_nm <= tl)) return E::k_stiction_excess_nm;
+  if (!(p.stribeck_velocity_rad_s >= c<20>(1e-4) && p.stribeck_velocity_rad_s <= c<20>(10.0))) {
+    return E::k_stribeck_velocity_rad_s;
+  }
   if (!(p.friction_feedforward_fraction >= Q30::zero() && p.friction_feedforward_fraction <= c<30>(1.0))) {
     return E::k_friction_feedforward_fraction;
   }

@@ -311,9 +311,24 @@ std::vector<std::string> guided_columns(int n, bool detail) {
 // kLoadedJointRmsNm (a joint the hand barely turns says little about the estimate).
 constexpr double kLoadedJointRmsNm = 0.02;
 
-void add_estimate_metrics(ScenarioResult& r, const GuidedRun& run, const host::Model& model, const std::string& prefix) {
+// Only the worst-joint figures of the per-joint figures (for variant runs).
+void add_estimate_summary(ScenarioResult& r, const GuidedRun& run, const std::string& prefix) {
   double worst_ratio = 0.0, worst_correlation = 1.0;
   int loaded = 0;
+  for (std::size_t j = 0; j < run.tau_true_nm.size(); ++j) {
+    const JointEstimateQuality q = estimate_quality(run.tau_true_nm[j], run.tau_hat_nm[j]);
+    if (!(q.true_rms_nm > kLoadedJointRmsNm)) continue;
+    ++loaded;
+    worst_ratio = std::isnan(q.error_ratio) || std::isnan(worst_ratio) ? kNaN : std::max(worst_ratio, q.error_ratio);
+    worst_correlation = std::isnan(q.correlation) || std::isnan(worst_correlation) ? kNaN
+                                                                                   : std::min(worst_correlation, q.correlation);
+  }
+  const std::string over = std::to_string(loaded) + " joints with true RMS above 0.02 Nm";
+  r.metrics.push_back({prefix + "worst estimate error / true RMS", loaded ? worst_ratio : kNaN, "", over});
+  r.metrics.push_back({prefix + "lowest estimate correlation", loaded ? worst_correlation : kNaN, "", over});
+}
+
+void add_estimate_metrics(ScenarioResult& r, const GuidedRun& run, const host::Model& model, const std::string& prefix) {
   for (std::size_t j = 0; j < run.tau_true_nm.size(); ++j) {
     const JointEstimateQuality q = estimate_quality(run.tau_true_nm[j], run.tau_hat_nm[j]);
     const std::string joint = prefix + "joint " + std::to_string(j + 1) + " (" + model.actuated(static_cast<int>(j)).name + ") ";
@@ -321,17 +336,15 @@ void add_estimate_metrics(ScenarioResult& r, const GuidedRun& run, const host::M
     r.metrics.push_back({joint + "estimate error / true RMS", q.error_ratio, "", ""});
     r.metrics.push_back({joint + "estimate correlation", q.correlation, "", ""});
     r.metrics.push_back({joint + "estimate slope", q.slope, "", "least squares, tau_hat on tau_true"});
-    if (q.true_rms_nm > kLoadedJointRmsNm) {
-      ++loaded;
-      // A NaN (no variance) is the worst there is: it must not vanish in max/min.
-      worst_ratio = std::isnan(q.error_ratio) || std::isnan(worst_ratio) ? kNaN : std::max(worst_ratio, q.error_ratio);
-      worst_correlation = std::isnan(q.correlation) || std::isnan(worst_correlation) ? kNaN
-                                                                                     : std::min(worst_correlation, q.correlation);
-    }
   }
-  const std::string over = std::to_string(loaded) + " joints with true RMS above 0.02 Nm";
-  r.metrics.push_back({prefix + "worst estimate error / true RMS", loaded ? worst_ratio : kNaN, "", over});
-  r.metrics.push_back({prefix + "lowest estimate correlation", loaded ? worst_correlation : kNaN, "", over});
+  add_estimate_summary(r, run, prefix);
+}
+
+bool has_presliding(const host::Model& model) {
+  for (int j = 0; j < model.actuated_joints(); ++j) {
+    if (model.actuated(j).actuator.friction.presliding) return true;
+  }
+  return false;
 }
 
 std::string hand_summary(const SimConfig& config) {
@@ -370,6 +383,40 @@ ScenarioResult run_demo(const RunOptions& o) {
   r.metrics.push_back({"safe stop", run.safe_stop ? 1.0 : 0.0, "", run.safe_stop ? "at " + std::to_string(run.safe_stop_s) + " s: " + run.safe_stop_reason : "none"});
   r.metrics.push_back({"joints with inertia below the wire's LSB", static_cast<double>(run.inertia_clamped), "", "sent as 2^-10 kg m^2"});
   add_estimate_metrics(r, run, config.robot.model, "");
+  // What the boards' friction model is worth, and how much it needs to be right: the same run
+  // with the seed-000 static model only (the config's presliding block removed), and with the
+  // presliding stiffness or the breakaway excess over the sliding level off by a factor of 2
+  // (an identification that missed). Only where the config has presliding.
+  if (has_presliding(config.robot.model)) {
+    GuidedOptions v = g;
+    v.record_to.reset();
+    v.csv = nullptr;
+    auto variant = [&](const char* label, double stiffness_factor, double excess_factor, bool remove) {
+      SimConfig c = config;
+      for (host::Joint& joint : c.robot.model.joints) {
+        std::optional<host::FrictionModel::Presliding>& pre = joint.actuator.friction.presliding;
+        if (!pre) continue;
+        if (remove) {
+          pre.reset();
+          continue;
+        }
+        const double level = joint.actuator.friction.sliding_half_band_nm();
+        pre->stiffness_nm_rad *= stiffness_factor;
+        pre->breakaway_nm = level + excess_factor * (pre->breakaway_nm - level);
+      }
+      v.name = label;
+      const GuidedRun vr = guided(c, o, v);
+      const std::string prefix = std::string(label) + ": ";
+      r.metrics.push_back({prefix + "operator force RMS", rms(vr.force_n), "N", ""});
+      r.metrics.push_back({prefix + "hand-to-grasp distance RMS", 1e3 * rms(vr.follow_error_m), "mm", ""});
+      add_estimate_summary(r, vr, prefix);
+    };
+    variant("static friction model (seed 000)", 1.0, 1.0, true);
+    variant("presliding stiffness x 0.5", 0.5, 1.0, false);
+    variant("presliding stiffness x 2", 2.0, 1.0, false);
+    variant("breakaway excess x 0.5", 1.0, 0.5, false);
+    variant("breakaway excess x 2", 1.0, 2.0, false);
+  }
   (void)demo;
   finish(r, o, csv, "demo: active lead-through, operator force and estimated vs true joint torques",
          {"hand_force_n", "grasp_x_m,hand_x_m,grasp_y_m,hand_y_m", "tau_true_nm_1,tau_hat_nm_1,tau_true_nm_2,tau_hat_nm_2",

@@ -61,6 +61,12 @@ joint::JointParameters board_parameters(const host::Model& model, int index, con
     case host::FrictionModel::Kind::gaz_sigmoid:
       throw BoardParameterError(where + ": friction model gaz_sigmoid has no board implementation");
   }
+  if (f.presliding) {
+    p.friction_dynamics = joint::FrictionDynamics::kPresliding;
+    p.presliding_stiffness_nm_rad = q<8>(f.presliding->stiffness_nm_rad);
+    p.stiction_excess_nm = q<16>(f.presliding->breakaway_nm - f.sliding_half_band_nm());
+    p.stribeck_velocity_rad_s = q<20>(f.presliding->stribeck_velocity_rad_s);
+  }
   p.friction_feedforward_fraction = q<30>(tuning.friction_feedforward_fraction);
   p.dither_fraction = q<30>(tuning.dither_fraction);
   p.observer = hj.actuator.observer.kind == host::ObserverKind::kalman ? joint::ObserverKind::kKalman

@@ -38,9 +38,11 @@ HostCommand host_command() {
 
 // Average instructions of JointModule::tick over `batches` batches of kCalls ticks, the host
 // command refreshed between batches (outside the measurement) so the watchdog stays quiet.
-uint64_t full_tick_x100(ltp::test::Report& report, ObserverKind observer, int32_t counts_per_16, uint32_t batches) {
+uint64_t full_tick_x100(ltp::test::Report& report, ObserverKind observer, int32_t counts_per_16, uint32_t batches,
+                        FrictionDynamics friction = FrictionDynamics::kStatic) {
   JointParameters p;
   p.observer = observer;
+  p.friction_dynamics = friction;
   p.watchdog_timeout_us = 1000000;  // 4000 ticks: one batch
   JointModule joint;
   LTP_CHECK(report, joint.load_parameters(p) == ParameterError::kOk);
@@ -91,6 +93,14 @@ int main() {
   ltp::test::print_bench("tick_kalman_moving", kalman_moving);
   ltp::test::print_bench("tick_rfob_still", full_tick_x100(report, ObserverKind::kReactionForce, kCreepingCountsPer16, 4));
   ltp::test::print_bench("tick_rfob_moving", full_tick_x100(report, ObserverKind::kReactionForce, kMovingCountsPer16, 4));
+  // The observer on the presliding friction model (the bundled robot configs' setting).
+  const uint64_t presliding_still =
+      full_tick_x100(report, ObserverKind::kKalman, kCreepingCountsPer16, 4, FrictionDynamics::kPresliding);
+  const uint64_t presliding_moving =
+      full_tick_x100(report, ObserverKind::kKalman, kMovingCountsPer16, 4, FrictionDynamics::kPresliding);
+  ltp::test::print_bench("tick_kalman_presliding_still", presliding_still);
+  ltp::test::print_bench("tick_kalman_presliding_moving", presliding_moving);
+  LTP_CHECK(report, presliding_still <= 600 * 100 && presliding_moving <= 600 * 100);
   // Issue 3 asks for at most 600 instructions per full tick (aim 300). Measured 579 (still) and
   // 550 (moving) at the time of writing (docs/firmware.md has the breakdown): the bound is met,
   // the aim is not. The check is the issue's bound itself (the measured figure plus 10 % would
@@ -113,6 +123,11 @@ int main() {
   }, kCalls));
   ltp::test::print_bench("friction_coulomb_viscous", instructions_per_call_x100([](uint32_t i) {
     ltp::test::keep(coulomb_viscous_friction(p, k, Q20::from_raw(g_raw[i % kTable] >> 8)).mean_nm.raw());
+  }, kCalls));
+  static PreslidingFriction presliding;
+  ltp::test::print_bench("friction_presliding", instructions_per_call_x100([](uint32_t i) {
+    // A step of -2..+1 counts per tick (creeping, reversing) and a velocity from the table.
+    ltp::test::keep(presliding.update(static_cast<int32_t>(i & 3u) - 2, Q20::from_raw(g_raw[i % kTable] >> 8), p, k).raw());
   }, kCalls));
   static DitherGenerator dither;
   dither.reset(k);

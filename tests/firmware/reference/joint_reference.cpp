@@ -83,9 +83,11 @@ void JointReference::begin_tick(int32_t encoder_counts, double motor_current_a, 
     if (step > INT32_MAX) step -= int64_t{1} << 32;
     if (step < INT32_MIN) step += int64_t{1} << 32;
     encoder_counts_ += step;
+    step_counts_ = step;
   } else {
     started_ = true;
     encoder_counts_ = encoder_counts;
+    step_counts_ = 0;
   }
   last_tick_count_ = tick_count;
   last_encoder_counts_ = encoder_counts;
@@ -122,7 +124,7 @@ void JointReference::begin_tick(int32_t encoder_counts, double motor_current_a, 
 
 Output JointReference::finish_tick() {
   Output out;
-  const Friction fr = friction(p_, velocity_);
+  Friction fr = friction(p_, velocity_);
   out.friction_mean_nm = fr.mean_nm;
   out.friction_uncertainty_nm = fr.uncertainty_nm;
   // Dither: edge n on the tick nearest n / (2 f_dither); level flips at each edge. Exact
@@ -134,6 +136,22 @@ Output JointReference::finish_tick() {
 
   const double motor_torque = motor_current_ * d(p_.torque_constant_nm_a) * d(p_.gear_ratio);
   const double momentum = command_.inertia_kgm2 * velocity_ + command_.coupled_momentum_nms;
+  // Presliding (docs/firmware.md): df/dx = sigma0 (g_s - f) / (h + e_0) over the tick's encoder
+  // step, the exponential approach linearised and stopped at the target. It replaces the static
+  // model for the feedforward and the observer alike (no uncertainty).
+  if (p_.friction_dynamics == FrictionDynamics::kPresliding) {
+    const bool sigmoid = p_.friction_model == FrictionModel::kTwoSigmoid;
+    const double half = sigmoid ? (d(p_.sigmoid_coulomb_max_nm) - d(p_.sigmoid_coulomb_min_nm)) / 2 : d(p_.coulomb_nm);
+    const double centre = sigmoid ? (d(p_.sigmoid_coulomb_max_nm) + d(p_.sigmoid_coulomb_min_nm)) / 2 : 0.0;
+    const double excess = std::max(0.0, d(p_.stiction_excess_nm) * (1 - std::fabs(velocity_) / (2 * d(p_.stribeck_velocity_rad_s))));
+    const double s = step_counts_ >= 0 ? 1.0 : -1.0;
+    const double target = centre + s * (half + excess);
+    const double travel = d(p_.presliding_stiffness_nm_rad) * std::fabs(static_cast<double>(step_counts_)) * rad_per_count_;
+    bristle_nm_ += std::min(1.0, travel / (half + d(p_.stiction_excess_nm))) * (target - bristle_nm_);
+    fr = Friction{bristle_nm_ + (sigmoid ? d(p_.sigmoid_viscous_nms_rad) : d(p_.viscous_nms_rad)) * velocity_, 0.0};
+    out.friction_mean_nm = fr.mean_nm;
+    out.friction_uncertainty_nm = 0.0;
+  }
   const double input = motor_torque + command_.model_torque_nm - fr.mean_nm;
   if (p_.observer == ObserverKind::kKalman) {
     if (!kalman_started_) {

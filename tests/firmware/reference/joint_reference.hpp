@@ -83,6 +83,9 @@ class JointReference {
   bool kalman_started_ = false;
   double rfob_z_ = 0;
   bool rfob_started_ = false;
+  // Presliding bristle torque [Nm] and this tick's encoder step [counts].
+  double bristle_nm_ = 0;
+  int64_t step_counts_ = 0;
   // Time, encoder, host.
   bool started_ = false;
   uint32_t last_tick_count_ = 0;

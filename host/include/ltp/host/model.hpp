@@ -13,6 +13,7 @@
 #include <array>
 #include <cstddef>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -52,6 +53,20 @@ struct FrictionModel {
   double phi1_nm = 0.0;
   double phi2_s_rad = 0.0;
   double phi3_rad_s = 0.0;
+  // Presliding (optional, coulomb_viscous and two_sigmoid only): the bristle the boards'
+  // observers model while a joint sticks (firmware/joint friction.hpp). stiffness_nm_rad is
+  // the presliding stiffness sigma0 (torque per radian of deflection before sliding),
+  // breakaway_nm the static friction (at least the sliding Coulomb level), stribeck_velocity
+  // the speed over which it falls to the sliding level.
+  struct Presliding {
+    double stiffness_nm_rad = 0.0;
+    double breakaway_nm = 0.0;
+    double stribeck_velocity_rad_s = 0.0;
+  };
+  std::optional<Presliding> presliding;
+
+  // Half the sliding band: the Coulomb level of coulomb_viscous, (max - min) / 2 of two_sigmoid.
+  double sliding_half_band_nm() const;
 
   // Mean friction torque [Nm] at velocity qd (opposing motion is positive for qd > 0).
   double torque_nm(double velocity_rad_s) const;

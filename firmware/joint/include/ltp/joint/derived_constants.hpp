@@ -25,6 +25,12 @@ struct DerivedConstants {
   Q16 sigmoid_delta_nm;                 // tau_C,max - tau_C,min
   Q16 sigmoid_slope_width;              // A B, the sigmoids' shift in their argument
   ScaleFactor coulomb_slope;            // tau_C / linear zone: Q20 rad/s -> Q16 Nm
+  // Presliding friction (friction.hpp): the sliding band is centre +- coulomb_friction_nm.
+  uint32_t bristle_approach_q30;        // sigma0 (2 pi / counts_per_rev) / (h + e_0): the fraction of
+                                        // the way to the target one count moves, Q30, at most 1
+  int32_t stiction_fade_q8;             // e_0 / (2 v_s) [Nm per rad/s], Q8
+  Q20 stiction_fade_end_rad_s;          // 2 v_s: no excess left at or above this speed
+  Q16 sliding_centre_nm;                // (upper + lower) / 2 of the sliding band
   // Dither: Bresenham phase accumulator, in units of 1/1000 Hz.
   Q16 dither_amplitude_nm;
   uint32_t dither_phase_step;           // 2 f_dither [mHz] per tick ...

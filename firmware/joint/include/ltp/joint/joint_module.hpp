@@ -153,6 +153,7 @@ class JointModule {
   VelocityEstimator velocity_;
   DitherGenerator dither_;
   KalmanObserver kalman_;
+  PreslidingFriction presliding_;  // used when friction_dynamics is kPresliding
   ReactionForceObserver rfob_;
 
   HostCommand command_{};

@@ -24,11 +24,19 @@ using fx::Q24;
 using fx::Q30;
 using Q20 = fx::Q<20>;  // velocities [rad/s] (+-2048, step 9.5e-7), inertias [kg m^2]
 using Q12 = fx::Q<12>;  // observer gains [1/s], [1/s^2] (+-524288, step 2.4e-4)
+using Q8 = fx::Q<8>;    // stiffnesses [Nm/rad] (+-8388608, step 0.0039)
 
 enum class FrictionModel : uint32_t {
   kNone = 0,
   kTwoSigmoid = 1,      // seed 000, section II-B
   kCoulombViscous = 2,  // seed 001, section 2.3: Coulomb with a linear zone, plus viscous
+};
+
+// Whether the friction model (friction_model) is used as it is, a function of velocity, or
+// with a presliding state. The one estimate serves the feedforward and the observer.
+enum class FrictionDynamics : uint32_t {
+  kStatic = 0,      // the static model's mean (seed 000: zero at rest, whatever holds the joint)
+  kPresliding = 1,  // the static model's sliding band with a bristle state (friction.hpp)
 };
 
 enum class ObserverKind : uint32_t {
@@ -60,6 +68,10 @@ enum class ObserverKind : uint32_t {
   X(coulomb_nm)                        \
   X(coulomb_linear_zone_rad_s)         \
   X(viscous_nms_rad)                   \
+  X(friction_dynamics)                 \
+  X(presliding_stiffness_nm_rad)       \
+  X(stiction_excess_nm)                \
+  X(stribeck_velocity_rad_s)           \
   X(friction_feedforward_fraction)     \
   X(motion_on_velocity_rad_s)          \
   X(motion_off_velocity_rad_s)         \
@@ -100,6 +112,14 @@ struct JointParameters {
   Q16 coulomb_nm = Q16::from_real(0.02);               // seed 001
   Q20 coulomb_linear_zone_rad_s = Q20::from_real(0.017453292519943295);  // 1 deg/s, seed 001
   Q24 viscous_nms_rad = Q24::from_real(1.50e-3);       // 2.62e-5 Nm/(deg/s), seed 001
+  // Presliding extension of the static model (friction.hpp): the
+  // bristle stiffness sigma0 (a harmonic drive's presliding: the Coulomb level reached within
+  // about 1e-4 rad, plausible), the breakaway torque's excess over the sliding level and the
+  // speed over which it fades (Stribeck; 1.4 x Coulomb within 0.015 rad/s, facts.md's range).
+  FrictionDynamics friction_dynamics = FrictionDynamics::kStatic;
+  Q8 presliding_stiffness_nm_rad = Q8::from_real(3000.0);
+  Q16 stiction_excess_nm = Q16::from_real(0.12);
+  Q20 stribeck_velocity_rad_s = Q20::from_real(0.015);
   Q30 friction_feedforward_fraction = Q30::from_real(0.8);  // epsilon, seed 000
   Q20 motion_on_velocity_rad_s = Q20::from_real(0.02);   // "moving" above this ...
   Q20 motion_off_velocity_rad_s = Q20::from_real(0.01);  // ... until below this (hysteresis)
@@ -146,7 +166,7 @@ ParameterError validate(const JointParameters& p);
 
 // Byte form: [version u8][field count u8][reserved u16 = 0] then each field as 4 bytes,
 // little-endian (a Q field's raw int32, an unsigned or enum field as uint32).
-inline constexpr uint8_t kParameterFormatVersion = 1;
+inline constexpr uint8_t kParameterFormatVersion = 2;  // 2: the presliding friction fields
 inline constexpr size_t kParameterFieldCount = 0
 #define LTP_JOINT_PARAMETER_COUNT(name) +1
     LTP_JOINT_PARAMETER_FIELDS(LTP_JOINT_PARAMETER_COUNT);
