@@ -266,5 +266,47 @@ TEST(CliModel, BadInputGivesClearErrorsAndExitStatuses) {
   EXPECT_NE(r.err.find(broken + ":2: base 'wobbly' is not one of fixed, planar, spatial"), std::string::npos) << r.err;
 }
 
+// The presliding block: loaded into the model, and refused whole when a value is missing or
+// breakaway is below the sliding level, with the file and line.
+TEST(ModelLoader, PreslidingFrictionIsLoadedAndCheckedAgainstTheSlidingLevel) {
+  const std::string file = ::testing::TempDir() + "ltp_presliding_" + std::to_string(getpid()) + ".yaml";
+  auto write = [&](const std::string& presliding) {
+    std::ofstream(file) << "urdf: " << test::model_path("yumi_arm/yumi_arm.urdf") << "\nbase: fixed\njoints:\n"
+                        << "  yumi_joint_1:\n    can_node_id: 1\n"
+                        << "    friction: {model: two_sigmoid, coulomb_min_nm: -1.0, coulomb_max_nm: 1.2, sigmoid_slope_s_rad: 60,"
+                        << " sigmoid_offset_rad_s: 0.01, viscous_nm_s_rad: 0.5" << presliding << "}\n";
+    int id = 2;
+    for (const char* name : {"yumi_joint_2", "yumi_joint_7", "yumi_joint_3", "yumi_joint_4", "yumi_joint_5", "yumi_joint_6"}) {
+      std::ofstream(file, std::ios::app) << "  " << name << ": {can_node_id: " << id++ << "}\n";
+    }
+  };
+  write(", presliding: {stiffness_nm_rad: 2.0e4, breakaway_nm: 1.5, stribeck_velocity_rad_s: 0.02}");
+  const LoadedRobot robot = load_robot(file);
+  const FrictionModel& f = robot.model.actuated(0).actuator.friction;
+  ASSERT_TRUE(f.presliding.has_value());
+  EXPECT_DOUBLE_EQ(f.presliding->stiffness_nm_rad, 2.0e4);
+  EXPECT_DOUBLE_EQ(f.presliding->breakaway_nm, 1.5);
+  EXPECT_DOUBLE_EQ(f.sliding_half_band_nm(), 1.1);
+  EXPECT_FALSE(robot.model.actuated(1).actuator.friction.presliding.has_value());
+  auto error_of = [&](const std::string& presliding) {
+    write(presliding);
+    try {
+      load_robot(file);
+    } catch (const std::exception& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  std::string e = error_of(", presliding: {stiffness_nm_rad: 2.0e4, breakaway_nm: 1.0, stribeck_velocity_rad_s: 0.02}");
+  EXPECT_NE(e.find(file + ":"), std::string::npos) << e;
+  EXPECT_NE(e.find("breakaway_nm 1.0"), std::string::npos) << e;
+  EXPECT_NE(e.find("below the sliding Coulomb level 1.1"), std::string::npos) << e;
+  e = error_of(", presliding: {stiffness_nm_rad: 2.0e4, breakaway_nm: 1.5}");
+  EXPECT_NE(e.find("presliding.stribeck_velocity_rad_s is missing"), std::string::npos) << e;
+  e = error_of(", presliding: {stiffness_nm_rad: 0.1, breakaway_nm: 1.5, stribeck_velocity_rad_s: 0.02}");
+  EXPECT_NE(e.find("presliding.stiffness_nm_rad = 0.1 is outside"), std::string::npos) << e;
+  std::remove(file.c_str());
+}
+
 }  // namespace
 }  // namespace ltp::host
