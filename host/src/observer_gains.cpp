@@ -146,29 +146,32 @@ double discrete_riccati_residual(const KalmanNoise& noise, double tick_s, const 
   return res.norm() / qd.norm();
 }
 
-std::vector<JointObserverDesign> design_observers(const Model& model) {
-  std::vector<JointObserverDesign> designs;
-  for (int i = 0; i < model.actuated_joints(); ++i) {
-    const Joint& joint = model.actuated(i);
-    const ObserverDesign& o = joint.actuator.observer;
-    JointObserverDesign d;
-    d.joint = joint.name;
-    d.kind = o.kind;
-    d.tick_s = model.board_tick_s;
-    d.switch_velocity_rad_s = o.moving_threshold_rad_s;
-    d.noise[0] = KalmanNoise{o.process_noise_still, o.torque_noise, o.measurement_noise};
-    d.noise[1] = KalmanNoise{o.process_noise_moving, o.torque_noise, o.measurement_noise};
-    d.rfob_cutoff_rad_s = o.cutoff_rad_s;
-    try {
-      for (int level = 0; level < 2; ++level) {
-        d.continuous[level] = continuous_kalman_gains(d.noise[level]);
-        d.discrete[level] = discrete_kalman_gains(d.noise[level], d.tick_s);
-      }
-    } catch (const GainDesignError& e) {
-      throw GainDesignError(model.source + ": joint '" + joint.name + "': " + e.what());
+JointObserverDesign design_observer(const Model& model, int index, std::optional<double> tick_s) {
+  const Joint& joint = model.actuated(index);
+  const ObserverDesign& o = joint.actuator.observer;
+  JointObserverDesign d;
+  d.joint = joint.name;
+  d.kind = o.kind;
+  d.tick_s = tick_s.value_or(model.board_tick_s);
+  d.switch_velocity_rad_s = o.moving_threshold_rad_s;
+  d.noise[0] = KalmanNoise{o.process_noise_still, o.torque_noise, o.measurement_noise};
+  d.noise[1] = KalmanNoise{o.process_noise_moving, o.torque_noise, o.measurement_noise};
+  d.rfob_cutoff_rad_s = o.cutoff_rad_s;
+  try {
+    if (!(std::isfinite(d.tick_s) && d.tick_s > 0.0)) throw GainDesignError("board tick must be finite and > 0");
+    for (int level = 0; level < 2; ++level) {
+      d.continuous[level] = continuous_kalman_gains(d.noise[level]);
+      d.discrete[level] = discrete_kalman_gains(d.noise[level], d.tick_s);
     }
-    designs.push_back(d);
+  } catch (const GainDesignError& e) {
+    throw GainDesignError(model.source + ": joint '" + joint.name + "': " + e.what());
   }
+  return d;
+}
+
+std::vector<JointObserverDesign> design_observers(const Model& model, std::optional<double> tick_s) {
+  std::vector<JointObserverDesign> designs;
+  for (int i = 0; i < model.actuated_joints(); ++i) designs.push_back(design_observer(model, i, tick_s));
   return designs;
 }
 

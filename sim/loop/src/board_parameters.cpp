@@ -1,5 +1,7 @@
 #include "ltp/sim/loop/board_parameters.hpp"
 
+#include "ltp/host/observer_gains.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -69,9 +71,6 @@ joint::JointParameters board_parameters(const host::Model& model, int index, con
   }
   p.friction_feedforward_fraction = q<30>(tuning.friction_feedforward_fraction);
   p.dither_fraction = q<30>(tuning.dither_fraction);
-  p.observer = hj.actuator.observer.kind == host::ObserverKind::kalman ? joint::ObserverKind::kKalman
-                                                                       : joint::ObserverKind::kReactionForce;
-  p.rfob_cutoff_rad_s = q<16>(hj.actuator.observer.cutoff_rad_s);
   p.motion_on_velocity_rad_s = q<20>(hj.actuator.observer.moving_threshold_rad_s);
   p.motion_off_velocity_rad_s = q<20>(0.5 * hj.actuator.observer.moving_threshold_rad_s);
 
@@ -92,6 +91,13 @@ joint::JointParameters board_parameters(const host::Model& model, int index, con
     p.kd_nms_rad = q<16>(2.0 * tuning.pd_damping_ratio * w * inertia);
   }
   p.safe_stop_torque_limit_nm = p.torque_limit_nm;
+  // The observer as the host designs it from the config's noise levels (Riccati, discrete, at
+  // the tick this board runs): gains, switch velocity, kind, cut-off.
+  try {
+    p = host::to_joint_parameters(host::design_observer(model, index, 1.0 / static_cast<double>(tuning.tick_rate_hz)), p);
+  } catch (const host::GainDesignError& e) {
+    throw BoardParameterError(where + ": observer design: " + e.what());
+  }
   p.safe_stop_damping_nms_rad = q<16>(std::max(1.0, 20.0 * inertia));
 
   const joint::ParameterError e = joint::validate(p);

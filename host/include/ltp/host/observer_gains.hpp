@@ -30,6 +30,7 @@
 // model config per joint.
 #pragma once
 
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -88,9 +89,12 @@ struct JointObserverDesign {
   double rfob_cutoff_rad_s = 0.0;
 };
 
-// Every actuated joint of the model, at its board tick. Throws GainDesignError naming the
-// joint and field for an unusable design.
-std::vector<JointObserverDesign> design_observers(const Model& model);
+// Every actuated joint of the model, at its board tick (the config's board_tick_s, or tick_s
+// when given: the tick the boards really run). Throws GainDesignError naming the joint and
+// field for an unusable design.
+std::vector<JointObserverDesign> design_observers(const Model& model, std::optional<double> tick_s = std::nullopt);
+// The same for one actuated joint.
+JointObserverDesign design_observer(const Model& model, int joint, std::optional<double> tick_s = std::nullopt);
 
 // The observer fields of a joint's parameter block from a design: tick_rate_hz (1 / tick),
 // observer, the four Kalman gains (the discrete design, which is what the board runs),

@@ -29,7 +29,7 @@ struct BoardTuning {
   std::optional<double> kd_nms_rad;
   double dither_fraction = 0.2;          // of the modelled Coulomb friction (seed 000)
   double friction_feedforward_fraction = 0.8;  // epsilon (seed 000)
-  // Kalman gains: with no host-designed gains, the joint module's defaults (docs/firmware.md).
+  // Observer gains: designed by the host from the robot config (host/observer_gains.hpp).
 };
 
 class BoardParameterError : public std::invalid_argument {
