@@ -139,7 +139,8 @@ TEST(JointModes, HoldAndReplayArePdWithoutDither) {
     EXPECT_NEAR(nm(t.pd_nm), 40.0 * -0.02 + 0.8 * 0.1, 2e-3);
     EXPECT_NEAR(nm(t.torque_command_nm), -0.25 + nm(t.pd_nm), 1e-4);
     // Torque to current through Kt and the gear ratio.
-    EXPECT_NEAR(nm(t.current_command_a), nm(t.torque_command_nm) / (0.213 * 19.0), 1e-4);
+    // Kt 0.01121 Nm/A on the motor (seed 001's EC-max22), 100:1.
+    EXPECT_NEAR(nm(t.current_command_a), nm(t.torque_command_nm) / (0.213 / 19.0 * 100.0), 1e-4);
   }
 }
 
@@ -240,7 +241,7 @@ TEST(JointWatchdog, OffAndSafeStopDoNotNeedTheHost) {
 
 TEST(JointLimits, TorqueAndCurrentSaturateWithStatusFlags) {
   JointParameters p;
-  p.current_limit_a = Q16::from_real(0.5);  // 0.5 A * 0.213 * 19 = 2.02 Nm, below the 4 Nm torque limit
+  p.current_limit_a = Q16::from_real(0.5);  // 0.5 A * 0.01121 * 100 = 0.56 Nm, below the 4 Nm torque limit
   Bench b(p);
   const HostCommand c = command_at(0.5, 0.0, 0.0);  // Kp * 0.5 = 20 Nm demanded
   b.send(c);
@@ -278,7 +279,7 @@ TEST(JointLimits, OverspeedLatchesAndStopsAndRearmWaitsUntilItEnds) {
 TEST(JointLimits, OvercurrentLatchesInEveryMode) {
   Bench b;
   b.step(0.0, 0.2);
-  b.step(0.0, 1.6);  // above current_fault_a = 1.5 A, while off
+  b.step(0.0, 6.4);  // above current_fault_a = 6 A, while off
   EXPECT_EQ(b.joint.state().mode, Mode::kSafeStop);
   EXPECT_TRUE(b.joint.state().fault_flags & fault::kOvercurrent);
   b.send(command_at());
@@ -431,7 +432,7 @@ double estimate_after(ObserverKind observer, double tau_ext, double current_a, d
   const double inertia = 0.02;
   const double f = p.tick_rate_hz;
   const double rad_per_count = 2 * std::numbers::pi / p.encoder_counts_per_rev;
-  const double motor_torque = current_a * 0.213 * 19.0;
+  const double motor_torque = current_a * p.torque_constant_nm_a.to_double() * p.gear_ratio.to_double();
   HostCommand c = command_at();
   c.inertia_kgm2 = Q20::from_real(0.02);
   double q = 0, qd = 0;
@@ -478,10 +479,10 @@ TEST(JointObservers, PreslidingShowsAPushBelowBreakawayThatTheStaticModelMisses)
     const HostCommand c = command_at();
     b.send(c);
     b.run(400, 0.0, &c);
-    // The operator pushes 0.12 Nm: the bristle takes it at 0.12 / 3000 = 4e-5 rad, 2 counts.
-    const double counts = 2.0;
+    // The operator pushes 0.115 Nm: the bristle takes it at 0.115 / 3000 = 3.8e-5 rad, 10 counts.
+    const double counts = 10.0;
     const double rad_per_count = 2 * std::numbers::pi / p.encoder_counts_per_rev;
-    // The two counts arrive in one tick: one linearised step of the approach from the centre,
+    // The ten counts arrive in one tick: one linearised step of the approach from the centre,
     // which is the spring sigma0 dx exactly (the bristle's slope at rest).
     const double push_nm = counts * rad_per_count * p.presliding_stiffness_nm_rad.to_double();
     b.q_ = counts * rad_per_count;
@@ -490,7 +491,7 @@ TEST(JointObservers, PreslidingShowsAPushBelowBreakawayThatTheStaticModelMisses)
     if (friction == FrictionDynamics::kStatic) {
       EXPECT_NEAR(estimate, 0.0, 0.01) << "the static model should not see a push while sticking";
     } else {
-      EXPECT_NEAR(push_nm, 0.121, 0.001);
+      EXPECT_NEAR(push_nm, 0.115, 0.001);
       EXPECT_NEAR(nm(b.joint.terms().friction_mean_nm), push_nm, 2e-3);
       EXPECT_NEAR(estimate, push_nm, 5e-3);
     }

@@ -63,7 +63,7 @@ void run(Report& report, const Config& c) {
     }
     position_q16 += velocity_q16 + uniform(rng, 1 << 13);
     const auto counts = static_cast<int32_t>(position_q16 >> 16);
-    const Q16 current = Q16::from_raw(uniform(rng, 1 << 15) + ((k % 9973u) == 5000u ? (2 << 16) : 0));
+    const Q16 current = Q16::from_raw(uniform(rng, 1 << 15) + ((k % 9973u) == 5000u ? (7 << 16) : 0));
 
     if (k % host_period == 0 && (k % 37000u) > 1000u) {  // a host lapse (1000 ticks) every 37000
       HostCommand h;

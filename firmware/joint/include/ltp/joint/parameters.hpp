@@ -3,8 +3,10 @@
 // carries as an opaque (chunked, CRC-protected) block.
 //
 // Defaults: a wrist-class joint. From the papers: epsilon = 0.8, dither 15 Hz at 20 % of the
-// Coulomb friction (seed 000); torque constant 0.213 Nm/A, gear 19:1, Coulomb 0.02 Nm with a
-// linear zone below 1 deg/s, viscous 1.50e-3 Nm s/rad (seed 001). Seed 000 publishes the shape
+// Coulomb friction (seed 000); the motor's torque constant 0.01121 Nm/A (seed 001's Maxon
+// EC-max22: its Kn = 0.213 Nm/A is measured behind the 19:1 gear), Coulomb 0.02 Nm with a
+// linear zone below 1 deg/s, viscous 1.50e-3 Nm s/rad (seed 001). The gear is a 100:1
+// harmonic drive, not seed 001's 19:1, so that the motor reaches the wrist's 4 Nm at 3.6 A. Seed 000 publishes the shape
 // of its two-sigmoid model but no numbers: the sigmoid values below are plausible choices for
 // a harmonic-drive wrist, and so are the limits, PD gains and estimator bandwidths (each is
 // commented). The Kalman gains are the closed-form stationary gains of the 2-state filter for
@@ -92,13 +94,13 @@ enum class ObserverKind : uint32_t {
 
 struct JointParameters {
   uint32_t tick_rate_hz = 4000;                        // 1000 .. 20000
-  uint32_t encoder_counts_per_rev = 16384 * 19;        // joint-side counts per joint turn: 4096-line quadrature on the motor, 19:1
+  uint32_t encoder_counts_per_rev = 16384 * 100;       // joint-side counts per joint turn: 4096-line quadrature on the motor, 100:1
   int32_t encoder_zero_counts = 0;                     // counts at q = 0
-  Q24 torque_constant_nm_a = Q24::from_real(0.213);    // motor side (seed 001)
-  Q16 gear_ratio = Q16::from_real(19.0);               // seed 001
-  Q16 torque_limit_nm = Q16::from_real(4.0);           // joint side: 0.213 * 19 * 1 A (plausible)
-  Q16 current_limit_a = Q16::from_real(1.0);           // command saturation
-  Q16 current_fault_a = Q16::from_real(1.5);           // measured current above this latches a fault
+  Q24 torque_constant_nm_a = Q24::from_real(0.213 / 19.0);  // motor side: 0.01121 Nm/A (seed 001)
+  Q16 gear_ratio = Q16::from_real(100.0);              // harmonic drive (plausible for a wrist)
+  Q16 torque_limit_nm = Q16::from_real(4.0);           // joint side (plausible); 1.121 Nm/A x 3.57 A
+  Q16 current_limit_a = Q16::from_real(4.0);           // command saturation: 4.48 Nm at the joint
+  Q16 current_fault_a = Q16::from_real(6.0);           // measured current above this latches a fault
   Q20 velocity_limit_rad_s = Q20::from_real(6.98);     // 400 deg/s (YuMi wrist)
   Q24 position_min_rad = Q24::from_real(-2.94);        // -168.5 deg (YuMi joint 1)
   Q24 position_max_rad = Q24::from_real(2.94);
