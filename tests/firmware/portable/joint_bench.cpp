@@ -22,8 +22,9 @@ constexpr uint32_t kTable = 64;
 constexpr uint32_t kCalls = 4000;
 int32_t g_raw[kTable];
 // Encoder speed of a full-tick run, in counts per 16 ticks.
-constexpr int32_t kCreepingCountsPer16 = 1;  // 0.005 rad/s: still, dither on
-constexpr int32_t kMovingCountsPer16 = 48;   // 0.24 rad/s: moving, friction feedforward on
+// (default encoder: 1638400 counts per turn, 4 kHz ticks: 1 count per 16 ticks = 9.6e-4 rad/s)
+constexpr int32_t kCreepingCountsPer16 = 5;   // 0.0048 rad/s: still, dither on
+constexpr int32_t kMovingCountsPer16 = 250;   // 0.24 rad/s: moving, friction feedforward on
 
 HostCommand host_command() {
   HostCommand c;
