@@ -1,5 +1,6 @@
 # ltp project config of the wrist bench (wrist_bench.urdf): the YuMi wrist joint's identified
-# models (models/yumi_arm/yumi_arm.yaml, yumi_joint_6).
+# models (models/yumi_arm/yumi_arm.yaml, yumi_joint_6) with seed 000's static friction model
+# (no presliding block: fig3 and fig4 reproduce the paper's method; fig3 adds a presliding run).
 urdf: wrist_bench.urdf
 base: fixed
 gravity_m_s2: [0.0, 0.0, -9.81]
@@ -12,4 +13,4 @@ joints:
     gear_ratio: 100
     rotor_inertia_kgm2: 2.0e-7   # reflects 100^2 x 2e-7 = 0.002 kg m^2
     friction: {model: two_sigmoid, coulomb_min_nm: -0.2, coulomb_max_nm: 0.2, sigmoid_slope_s_rad: 60.0, sigmoid_offset_rad_s: 0.01, viscous_nm_s_rad: 0.08}
-    observer: {kind: kalman, process_noise_still: 0.1, process_noise_moving: 0.01, torque_noise: 1.0, measurement_noise: 1e-05, moving_threshold_rad_s: 0.02}
+    observer: {kind: kalman, process_noise_still: 4.0e-3, process_noise_moving: 1.4e-3, torque_noise: 6.25, measurement_noise: 1.0e-6, moving_threshold_rad_s: 0.02}

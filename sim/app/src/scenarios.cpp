@@ -387,6 +387,7 @@ ScenarioResult run_demo(const RunOptions& o) {
   // with the seed-000 static model only (the config's presliding block removed), and with the
   // presliding stiffness or the breakaway excess over the sliding level off by a factor of 2
   // (an identification that missed). Only where the config has presliding.
+  double variants_simulated_s = 0.0;  // counted in the real-time factor with the main run
   if (has_presliding(config.robot.model)) {
     GuidedOptions v = g;
     v.record_to.reset();
@@ -406,6 +407,7 @@ ScenarioResult run_demo(const RunOptions& o) {
       }
       v.name = label;
       const GuidedRun vr = guided(c, o, v);
+      variants_simulated_s += vr.duration_s;
       const std::string prefix = std::string(label) + ": ";
       r.metrics.push_back({prefix + "operator force RMS", rms(vr.force_n), "N", ""});
       r.metrics.push_back({prefix + "hand-to-grasp distance RMS", 1e3 * rms(vr.follow_error_m), "mm", ""});
@@ -421,7 +423,7 @@ ScenarioResult run_demo(const RunOptions& o) {
   finish(r, o, csv, "demo: active lead-through, operator force and estimated vs true joint torques",
          {"hand_force_n", "grasp_x_m,hand_x_m,grasp_y_m,hand_y_m", "tau_true_nm_1,tau_hat_nm_1,tau_true_nm_2,tau_hat_nm_2",
           "tau_true_nm_6,tau_hat_nm_6,tau_true_nm_7,tau_hat_nm_7"},
-         start, run.duration_s);
+         start, run.duration_s + variants_simulated_s);
   return r;
 }
 
@@ -616,6 +618,14 @@ ScenarioResult run_wall(const RunOptions& o) {
     for (std::size_t i = k; i < v.size(); ++i) s += (v[i] - mean) * (v[i] - mean);
     return std::sqrt(s / static_cast<double>(v.size() - k));
   };
+  // Fraction of the last second with no contact (the force at 0: the arm bounced off).
+  auto tail_lost = [](const std::vector<double>& v) {
+    const std::size_t k = v.size() > 1000 ? v.size() - 1000 : 0;
+    std::size_t lost = 0;
+    for (std::size_t i = k; i < v.size(); ++i) lost += v[i] <= 0.0 ? 1u : 0u;
+    return v.size() > k ? static_cast<double>(lost) / static_cast<double>(v.size() - k) : kNaN;
+  };
+  const double lost_full = tail_lost(safe.wall_force_n), lost_light = tail_lost(unsafe.wall_force_n);
   const double std_full_n = tail_std(safe.wall_force_n);
   const double std_light_n = tail_std(unsafe.wall_force_n);
   r.metrics.push_back({"wall force peak, Mtilde = M", safe.peak_wall_force_n, "N", ""});
@@ -624,6 +634,8 @@ ScenarioResult run_wall(const RunOptions& o) {
   r.metrics.push_back({"wall force std in the last 1 s, Mtilde = 0.3 M", std_light_n, "N", ""});
   const double fluctuation_ratio = std_light_n / std_full_n;
   r.metrics.push_back({"wall force std, 0.3 M / M", fluctuation_ratio, "", ""});
+  r.metrics.push_back({"share of the last 1 s without contact, Mtilde = M", lost_full, "", "force 0: bounced off the table"});
+  r.metrics.push_back({"share of the last 1 s without contact, Mtilde = 0.3 M", lost_light, "", ""});
   r.metrics.push_back({"safe stop, Mtilde = M", safe.safe_stop ? 1.0 : 0.0, "", ""});
   r.metrics.push_back({"safe stop, Mtilde = 0.3 M", unsafe.safe_stop ? 1.0 : 0.0, "", ""});
   add_estimate_metrics(r, safe, load(o, "demo.yaml").robot.model, "Mtilde = M: ");
@@ -633,8 +645,8 @@ ScenarioResult run_wall(const RunOptions& o) {
       << " times as much as with Mtilde = M (std " << std_light_n << " vs " << std_full_n
       << " N in the last second), the arm bouncing on the table harder, and nothing stops: within this run seed"
          " 000's rule shows as a worse contact, not as a divergence (a longer run, --duration, shows whether it"
-         " keeps bounded). Both runs lose contact between impacts (the force drops to 0): a hand pressing a stiff"
-         " (1e5 N/m) table through a 1 kHz admittance chatters even with Mtilde = M.";
+         " keeps bounded). In the last second the arm is off the table " << 100.0 * lost_light << " % of the time with"
+         " Mtilde = 0.3 M and " << 100.0 * lost_full << " % with Mtilde = M.";
     r.notes.push_back(n.str());
   }
   if (fluctuation_ratio < 2.0 && !unsafe.safe_stop) {
@@ -779,31 +791,60 @@ ScenarioResult run_fig3(const RunOptions& o) {
   auto at = [](double t, double y) { return TimedVector{t, Eigen::Vector3d(0.0, y, 0.0)}; };
   const std::vector<TimedVector> profile = {at(0.0, 0.0), at(0.3, 0.0), at(0.8, 0.005), at(1.3, 0.005),
                                             at(2.3, 0.105), at(2.8, 0.105), at(3.8, 0.005), at(4.0, 0.0)};
+  struct Fig3Figures {
+    double stuck_true = kNaN, stuck_hat = kNaN, moving_error = kNaN, latency_ms = kNaN;
+  };
+  auto figures = [](const BenchRun& run) {
+    std::vector<double> moving_err, stuck_hat, stuck_true;
+    double detect_s = kNaN;
+    double first_moving_s = kNaN;
+    for (std::size_t k = 0; k < run.t.size(); ++k) {
+      const bool moving = std::abs(run.qd[k]) > 0.02;
+      if (moving) {
+        moving_err.push_back(run.tau_hat[k] - run.tau_true[k]);
+        if (std::isnan(first_moving_s)) first_moving_s = run.t[k];
+      } else if (std::isnan(first_moving_s) && run.t[k] > 0.8 && run.t[k] < 1.3) {
+        stuck_hat.push_back(run.tau_hat[k]);
+        stuck_true.push_back(run.tau_true[k]);
+      }
+      if (!std::isnan(first_moving_s) && std::isnan(detect_s) &&
+          std::abs(run.tau_hat[k] - run.tau_true[k]) < 0.2 * std::abs(run.tau_true[k])) {
+        detect_s = run.t[k];
+      }
+    }
+    Fig3Figures f;
+    f.stuck_true = stuck_true.empty() ? kNaN : stuck_true.back();
+    f.stuck_hat = stuck_hat.empty() ? kNaN : rms(stuck_hat);
+    f.moving_error = rms(moving_err);
+    f.latency_ms = 1e3 * (detect_s - first_moving_s);
+    return f;
+  };
   Csv csv({"t_s", "tau_true_nm", "tau_hat_nm", "qd_rad_s", "dither_nm"});
   const BenchRun run = bench(path_config, o, profile, duration, config.settings.arm.board.dither_fraction, false, "fig3", &csv);
-  std::vector<double> moving_err, stuck_hat, stuck_true;
-  double detect_s = kNaN;
-  double first_moving_s = kNaN;
-  for (std::size_t k = 0; k < run.t.size(); ++k) {
-    const bool moving = std::abs(run.qd[k]) > 0.02;
-    if (moving) {
-      moving_err.push_back(run.tau_hat[k] - run.tau_true[k]);
-      if (std::isnan(first_moving_s)) first_moving_s = run.t[k];
-    } else if (std::isnan(first_moving_s) && run.t[k] > 0.8 && run.t[k] < 1.3) {
-      stuck_hat.push_back(run.tau_hat[k]);
-      stuck_true.push_back(run.tau_true[k]);
-    }
-    if (!std::isnan(first_moving_s) && std::isnan(detect_s) &&
-        std::abs(run.tau_hat[k] - run.tau_true[k]) < 0.2 * std::abs(run.tau_true[k])) {
-      detect_s = run.t[k];
+  const Fig3Figures paper = figures(run);
+  r.metrics.push_back({"true torque while sticking", paper.stuck_true, "Nm", "below breakaway 0.28 Nm; hand spring stretched 5 mm"});
+  r.metrics.push_back({"estimate while sticking (mean |tau_hat|)", paper.stuck_hat, "Nm", "paper: undetected (near 0)"});
+  r.metrics.push_back({"estimate RMS error while moving", paper.moving_error, "Nm", ""});
+  r.metrics.push_back({"detection latency (motion onset to within 20 %)", paper.latency_ms, "ms", ""});
+  // The same push with the boards' presliding friction (the YuMi config's yumi_joint_6 values:
+  // stiffness 1e4 Nm/rad, breakaway 0.28 Nm, v_s 0.015 rad/s): what the paper's static model
+  // cannot see while the joint sticks.
+  SimConfig presliding_config = path_config;
+  for (host::Joint& joint : presliding_config.robot.model.joints) {
+    if (joint.actuator.friction.sliding_half_band_nm() > 0.0) {
+      joint.actuator.friction.presliding = host::FrictionModel::Presliding{1.0e4, 0.28, 0.015};
     }
   }
-  r.metrics.push_back({"true torque while sticking", stuck_true.empty() ? kNaN : stuck_true.back(), "Nm", "below breakaway 0.28 Nm; hand spring stretched 5 mm"});
-  r.metrics.push_back({"estimate while sticking (mean |tau_hat|)", stuck_hat.empty() ? kNaN : rms(stuck_hat), "Nm", "paper: undetected (near 0)"});
-  r.metrics.push_back({"estimate RMS error while moving", rms(moving_err), "Nm", ""});
-  r.metrics.push_back({"detection latency (motion onset to within 20 %)", 1e3 * (detect_s - first_moving_s), "ms", ""});
+  Csv presliding_csv({"t_s", "tau_true_nm", "tau_hat_nm", "qd_rad_s", "dither_nm"});
+  const BenchRun pre_run = bench(presliding_config, o, profile, duration, config.settings.arm.board.dither_fraction, false,
+                                 "fig3 presliding", &presliding_csv);
+  const Fig3Figures pre = figures(pre_run);
+  r.metrics.push_back({"presliding: estimate while sticking (mean |tau_hat|)", pre.stuck_hat, "Nm", "the true torque above"});
+  r.metrics.push_back({"presliding: estimate RMS error while moving", pre.moving_error, "Nm", ""});
+  r.metrics.push_back({"presliding: detection latency", pre.latency_ms, "ms", ""});
+  presliding_csv.write(o.out_dir / "fig3_presliding.csv");
   finish(r, o, csv, "fig3: wrist joint, estimated vs true external torque", {"tau_true_nm,tau_hat_nm", "qd_rad_s"}, start,
-         run.t.empty() ? 0.0 : run.t.back());
+         (run.t.empty() ? 0.0 : run.t.back()) + (pre_run.t.empty() ? 0.0 : pre_run.t.back()));
   return r;
 }
 

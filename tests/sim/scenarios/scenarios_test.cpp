@@ -41,6 +41,9 @@ TEST(SimScenarios, TheEstimateIsNearZeroWhileStickingAndFollowsOnceMoving) {
   EXPECT_LT(r.metric("estimate while sticking (mean |tau_hat|)"), 0.05);
   EXPECT_LT(r.metric("estimate RMS error while moving"), 0.25);
   EXPECT_LT(r.metric("detection latency (motion onset to within 20 %)"), 500.0);
+  // The boards' presliding friction sees the push the paper's static model misses.
+  EXPECT_NEAR(r.metric("presliding: estimate while sticking (mean |tau_hat|)"), r.metric("true torque while sticking"), 0.03);
+  EXPECT_LT(r.metric("presliding: estimate RMS error while moving"), r.metric("estimate RMS error while moving"));
 }
 
 TEST(SimScenarios, TheDemoRecordsItsDemonstrationWithoutASafeStop) {
@@ -54,6 +57,18 @@ TEST(SimScenarios, TheDemoRecordsItsDemonstrationWithoutASafeStop) {
   std::string first;
   std::getline(md, first);
   EXPECT_EQ(first, "<!-- ltp-sim:demo begin -->");
+}
+
+// The operator-torque estimate on the demo's first 4 s: the boards' presliding friction
+// against seed 000's static model on the same run (docs/results.md has the 9 s figures).
+TEST(SimScenarios, ThePreslidingModelHalvesTheDemosEstimateError) {
+  const ScenarioResult r = find_scenario("demo").run(options("demo_estimate", 4.0));
+  const double presliding = r.metric("worst estimate error / true RMS");
+  const double paper = r.metric("static friction model (seed 000): worst estimate error / true RMS");
+  EXPECT_LT(presliding, 0.55);  // 0.44 measured
+  EXPECT_GT(paper, 0.85);       // 0.99 measured
+  EXPECT_LT(presliding, 0.6 * paper);
+  EXPECT_LT(r.metric("operator force RMS"), r.metric("static friction model (seed 000): operator force RMS"));
 }
 
 TEST(SimScenarios, StiffContactStaysBoundedWithMtildeEqualToM) {
