@@ -1,5 +1,7 @@
 #include "ltp/sim/loop/simulated_arm.hpp"
 
+#include "ltp/coordinator/parameter_download.hpp"
+
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -15,6 +17,30 @@ uint64_t period_ns(double period_s, const char* what) {
                                 " s is not a whole number of nanoseconds");
   }
   return static_cast<uint64_t>(rounded);
+}
+
+// Drives the host's download against one board until it is verified; throws
+// BoardParameterError with the download's reason (naming the joint and the field) otherwise.
+void download_over_can(node::JointNode& board, uint8_t can_id, const joint::JointParameters& block, protocol::Profile profile,
+                       const std::string& where) {
+  coordinator::ParameterDownload download(can_id, block, profile);
+  for (uint32_t tick = 0; !download.finished(); ++tick) {
+    const std::optional<protocol::CanFrame> request = download.next_request();
+    if (!request) break;
+    board.receive(*request, tick);
+    bool answered = false;
+    protocol::CanFrame frame;
+    while (board.next_transmit(frame)) {
+      protocol::ParameterResponse response;
+      if (protocol::decode(frame, response) != protocol::DecodeStatus::ok) continue;
+      download.on_response(response);
+      answered = true;
+    }
+    if (!answered) download.on_timeout();
+  }
+  if (download.state() != coordinator::ParameterDownload::State::verified) {
+    throw BoardParameterError(where + ": parameter download: " + download.error());
+  }
 }
 
 }  // namespace
@@ -57,11 +83,11 @@ SimulatedArm::SimulatedArm(const host::Model& model, const PlantParameters& plan
                                   " is outside 1.." + std::to_string(protocol::kMaxJoints));
     }
     auto node = std::make_unique<node::JointNode>(static_cast<uint8_t>(id), settings.profile);
-    const joint::ParameterError e = node->module().load_parameters(p);
-    if (e != joint::ParameterError::kOk) {
-      throw BoardParameterError("joint " + std::to_string(i) + ": the board rejects its parameters at '" +
-                                joint::parameter_error_name(e) + "'");
-    }
+    // The block reaches the board as on a robot: the host's parameter download over the CAN
+    // codec to the board's ParameterServer, verified by read-back (no side door into the
+    // module). The exchange is direct, before the bus starts: no bus timing is simulated for it.
+    download_over_can(*node, static_cast<uint8_t>(id), p, settings.profile,
+                      "joint " + std::to_string(i) + " (" + model.actuated(i).name + ")");
     nodes_.push_back(std::move(node));
     parameters_.push_back(p);
   }

@@ -23,3 +23,9 @@ target_compile_definitions(coordinator_bench PRIVATE LTP_MODELS_DIR="${PROJECT_S
 ltp_project_warnings(coordinator_bench)
 add_test(NAME sim.coordinator.bench_smoke COMMAND coordinator_bench --benchmark_min_time=0.01)
 set_tests_properties(sim.coordinator.bench_smoke PROPERTIES LABELS "sim;bench" TIMEOUT 60)
+
+# The host's parameter download against the boards' own ParameterServer (node::JointNode).
+ltp_add_gtest(parameter_download_test
+  SOURCES parameter_download_test.cpp
+  LIBS ltp_coordinator ltp_node
+  LABELS "sim;coordinator")
