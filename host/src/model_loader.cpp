@@ -382,14 +382,20 @@ ObserverDesign read_observer(const ConfigReader& r, const YAML::Node& node, cons
 
 void read_joint(const ConfigReader& r, const YAML::Node& node, Joint& joint) {
   const std::string what = "joint '" + joint.name + "'";
-  r.expect_map(node, what, {"can_node_id", "torque_constant_nm_per_a", "gear_ratio", "rotor_inertia_kgm2", "friction",
-                             "observer", "limits"});
+  r.expect_map(node, what, {"can_node_id", "torque_constant_nm_per_a", "gear_ratio", "rotor_inertia_kgm2",
+                             "current_limit_a", "encoder_counts_per_rev", "friction", "observer", "limits"});
   ActuatorConfig& a = joint.actuator;
   a.can_node_id = static_cast<int>(r.number(node, "can_node_id", 0, 1, 127, what));
   if (!node["can_node_id"]) r.fail(node, what + " needs a can_node_id");
   a.torque_constant_nm_per_a = r.number(node, "torque_constant_nm_per_a", a.torque_constant_nm_per_a, 1e-6, 1e3, what);
   a.gear_ratio = r.number(node, "gear_ratio", a.gear_ratio, 1e-3, 1e5, what);
   a.rotor_inertia_kgm2 = r.number(node, "rotor_inertia_kgm2", a.rotor_inertia_kgm2, 0.0, 1.0, what);
+  if (node["current_limit_a"]) a.current_limit_a = r.number(node, "current_limit_a", 0.0, 1e-3, 200.0, what);
+  if (node["encoder_counts_per_rev"]) {
+    const double counts = r.number(node, "encoder_counts_per_rev", 0.0, 16.0, 67108864.0, what);  // 16 .. 2^26
+    if (counts != std::floor(counts)) r.fail(node["encoder_counts_per_rev"], what + ".encoder_counts_per_rev must be a whole number");
+    a.encoder_counts_per_rev = static_cast<int64_t>(counts);
+  }
   a.friction = read_friction(r, node["friction"], what + ".friction");
   a.observer = read_observer(r, node["observer"], what + ".observer");
   if (const YAML::Node l = node["limits"]) {

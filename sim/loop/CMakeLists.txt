@@ -3,7 +3,6 @@
 # and the timed virtual bus between them. docs/simulation.md.
 add_library(ltp_sim_loop STATIC
   src/host_rigid_body_model.cpp
-  src/board_parameters.cpp
   src/simulated_arm.cpp
   src/simulation.cpp)
 target_include_directories(ltp_sim_loop PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

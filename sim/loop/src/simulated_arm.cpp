@@ -75,7 +75,7 @@ SimulatedArm::SimulatedArm(const host::Model& model, const PlantParameters& plan
     const int c = model.base_coordinates + i;
     joint::JointParameters p =
         settings.board_overrides.empty()
-            ? board_parameters(model, i, plant.joints[static_cast<std::size_t>(i)], mass(c, c), settings.board)
+            ? host::board_parameters(model, i, drive_hardware(plant.joints[static_cast<std::size_t>(i)]), mass(c, c), settings.board)
             : settings.board_overrides[static_cast<std::size_t>(i)];
     const int id = model.actuated(i).actuator.can_node_id;
     if (id < 1 || id > protocol::kMaxJoints) {

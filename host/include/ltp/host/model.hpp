@@ -100,6 +100,11 @@ struct ActuatorConfig {
   // 100:1 harmonic drive a 2e-7 kg m^2 rotor reflects 0.002 kg m^2, 20 times a small wrist
   // link's own inertia. URDF has no field for it; motor datasheets give it.
   double rotor_inertia_kgm2 = 0.0;
+  // The drive's current limit and the encoder's counts per joint turn: what a board's
+  // parameter block needs besides the models (board_parameters.hpp). Optional: the simulators
+  // read them off their plant; ltpd refuses to configure a board without them.
+  std::optional<double> current_limit_a;
+  std::optional<int64_t> encoder_counts_per_rev;
   FrictionModel friction;
   ObserverDesign observer;
 

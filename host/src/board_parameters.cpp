@@ -1,11 +1,11 @@
-#include "ltp/sim/loop/board_parameters.hpp"
+#include "ltp/host/board_parameters.hpp"
 
 #include "ltp/host/observer_gains.hpp"
 
 #include <algorithm>
 #include <cmath>
 
-namespace ltp::sim {
+namespace ltp::host {
 namespace {
 
 template <int F>
@@ -17,20 +17,37 @@ double finite_or(double v, double fallback) { return std::isfinite(v) ? v : fall
 
 }  // namespace
 
-joint::JointParameters board_parameters(const host::Model& model, int index, const JointParameters& plant_joint,
-                                        double inertia_kgm2, const BoardTuning& tuning) {
-  const host::Joint& hj = model.actuated(index);
+DriveHardware drive_hardware_from_config(const Model& model, int index) {
+  const Joint& hj = model.actuated(index);
+  const std::string where = "joint " + std::to_string(index) + " (" + hj.name + ")";
+  const ActuatorConfig& a = hj.actuator;
+  if (!a.current_limit_a) throw BoardParameterError(where + ": the robot config gives no current_limit_a (the drive's limit)");
+  if (!a.encoder_counts_per_rev) {
+    throw BoardParameterError(where + ": the robot config gives no encoder_counts_per_rev (counts per joint turn)");
+  }
+  DriveHardware d;
+  d.torque_constant_nm_a = a.torque_constant_nm_per_a;
+  d.gear_ratio = a.gear_ratio;
+  d.current_limit_a = *a.current_limit_a;
+  d.rotor_inertia_kgm2 = a.rotor_inertia_kgm2;
+  d.encoder_counts_per_rev = *a.encoder_counts_per_rev;
+  return d;
+}
+
+joint::JointParameters board_parameters(const Model& model, int index, const DriveHardware& drive, double inertia_kgm2,
+                                        const BoardTuning& tuning) {
+  const Joint& hj = model.actuated(index);
   const std::string where = "joint " + std::to_string(index) + " (" + hj.name + ")";
   joint::JointParameters p;  // defaults for whatever is not set here
   p.tick_rate_hz = tuning.tick_rate_hz;
-  const int64_t cpr = plant_joint.encoder.counts_per_turn;
+  const int64_t cpr = drive.encoder_counts_per_rev;
   if (cpr < 16 || cpr > (int64_t{1} << 26)) {
     throw BoardParameterError(where + ": encoder.counts_per_turn " + std::to_string(cpr) +
                               " is outside what the board takes (16 .. 2^26)");
   }
   p.encoder_counts_per_rev = static_cast<uint32_t>(cpr);
   p.encoder_zero_counts = 0;
-  const MotorParameters& m = plant_joint.motor;
+  const DriveHardware& m = drive;
   p.torque_constant_nm_a = q<24>(m.torque_constant_nm_a);
   p.gear_ratio = q<16>(m.gear_ratio);
   p.current_limit_a = q<16>(m.current_limit_a);
@@ -41,9 +58,9 @@ joint::JointParameters board_parameters(const host::Model& model, int index, con
   p.position_min_rad = q<24>(std::max(finite_or(hj.limits.position_min_rad, -99.0), -99.0));
   p.position_max_rad = q<24>(std::min(finite_or(hj.limits.position_max_rad, 99.0), 99.0));
 
-  const host::FrictionModel& f = hj.actuator.friction;
+  const FrictionModel& f = hj.actuator.friction;
   switch (f.kind) {
-    case host::FrictionModel::Kind::two_sigmoid:
+    case FrictionModel::Kind::two_sigmoid:
       p.friction_model = joint::FrictionModel::kTwoSigmoid;
       p.sigmoid_coulomb_min_nm = q<16>(f.coulomb_min_nm);
       p.sigmoid_coulomb_max_nm = q<16>(f.coulomb_max_nm);
@@ -51,16 +68,16 @@ joint::JointParameters board_parameters(const host::Model& model, int index, con
       p.sigmoid_width_rad_s = q<20>(f.sigmoid_offset_rad_s);
       p.sigmoid_viscous_nms_rad = q<24>(f.viscous_nm_s_rad);
       break;
-    case host::FrictionModel::Kind::coulomb_viscous:
+    case FrictionModel::Kind::coulomb_viscous:
       p.friction_model = joint::FrictionModel::kCoulombViscous;
       p.coulomb_nm = q<16>(f.coulomb_nm);
       p.coulomb_linear_zone_rad_s = q<20>(f.linear_zone_rad_s);
       p.viscous_nms_rad = q<24>(f.viscous_nm_s_rad);
       break;
-    case host::FrictionModel::Kind::none:
+    case FrictionModel::Kind::none:
       p.friction_model = joint::FrictionModel::kNone;
       break;
-    case host::FrictionModel::Kind::gaz_sigmoid:
+    case FrictionModel::Kind::gaz_sigmoid:
       throw BoardParameterError(where + ": friction model gaz_sigmoid has no board implementation");
   }
   if (f.presliding) {
@@ -94,8 +111,8 @@ joint::JointParameters board_parameters(const host::Model& model, int index, con
   // The observer as the host designs it from the config's noise levels (Riccati, discrete, at
   // the tick this board runs): gains, switch velocity, kind, cut-off.
   try {
-    p = host::to_joint_parameters(host::design_observer(model, index, 1.0 / static_cast<double>(tuning.tick_rate_hz)), p);
-  } catch (const host::GainDesignError& e) {
+    p = to_joint_parameters(design_observer(model, index, 1.0 / static_cast<double>(tuning.tick_rate_hz)), p);
+  } catch (const GainDesignError& e) {
     throw BoardParameterError(where + ": observer design: " + e.what());
   }
   p.safe_stop_damping_nms_rad = q<16>(std::max(1.0, 20.0 * inertia));
@@ -108,4 +125,4 @@ joint::JointParameters board_parameters(const host::Model& model, int index, con
   return p;
 }
 
-}  // namespace ltp::sim
+}  // namespace ltp::host

@@ -1,0 +1,59 @@
+// The parameter block each joint board runs (joint::JointParameters), from what the host knows
+// about the joint: its drive hardware (torque constant, gear, current limit, encoder
+// resolution), the identified models of the robot config (friction, presliding, observer
+// design, limits) and the board tuning (tick rate, PD bandwidth, dither, feedforward
+// fraction). One rule for every user: ltpd downloads these blocks to real boards, the
+// firmware-in-the-loop simulation and ltp-joint-sim to simulated ones (both over the CAN
+// parameter transfer, coordinator/parameter_download.hpp).
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <stdexcept>
+#include <string>
+
+#include "ltp/host/model.hpp"
+#include "ltp/joint/parameters.hpp"
+
+namespace ltp::host {
+
+// The motor and encoder of one joint as the board drives them.
+struct DriveHardware {
+  double torque_constant_nm_a = 0.0;   // motor side
+  double gear_ratio = 0.0;             // motor turns per joint turn
+  double current_limit_a = 0.0;        // the drive's continuous limit (the command saturates here)
+  double rotor_inertia_kgm2 = 0.0;     // motor side (its reflection sizes the PD)
+  int64_t encoder_counts_per_rev = 0;  // joint-side counts per joint turn
+};
+
+struct BoardTuning {
+  uint32_t tick_rate_hz = 4000;
+  // PD on (q_ref, qd_ref): kp = M w^2, kd = 2 zeta w M with M the joint's inertia at the
+  // initial posture plus the reflected rotor inertia (plausible; seed 000 gives no gains).
+  double pd_bandwidth_rad_s = 30.0;
+  double pd_damping_ratio = 1.0;
+  // Explicit PD gains for every joint instead of the bandwidth rule (a paper's published gains,
+  // e.g. seed 001's Figure 8 experiment). Both or neither; board_parameters() checks.
+  std::optional<double> kp_nm_rad;
+  std::optional<double> kd_nms_rad;
+  double dither_fraction = 0.2;                // of the modelled Coulomb friction (seed 000)
+  double friction_feedforward_fraction = 0.8;  // epsilon (seed 000)
+};
+
+class BoardParameterError : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
+
+// The drive hardware the robot config states for actuated joint `joint` (torque constant,
+// gear and rotor from the actuator; current limit and encoder resolution from its optional
+// fields). Throws BoardParameterError naming the joint and the missing field.
+DriveHardware drive_hardware_from_config(const Model& model, int joint);
+
+// joint: actuated index in the model; inertia_kgm2: M_ii at the posture the PD is sized for.
+// The observer gains are the host's discrete design at tuning.tick_rate_hz. Throws
+// BoardParameterError naming the joint and the field the firmware rejects.
+joint::JointParameters board_parameters(const Model& model, int joint, const DriveHardware& drive, double inertia_kgm2,
+                                        const BoardTuning& tuning);
+
+}  // namespace ltp::host
