@@ -6,6 +6,8 @@
 #             in between), sigmoid slope A = 60 s/rad, half width B = 0.01 rad/s;
 #   motors:   gear 100 (harmonic drive), torque constants scaled to the torque limits, rotors of
 #             2e-7 kg m^2 (small servo motor class; the simulated plant's motors have the same);
+#             current limits 3 A (shoulder, elbow), 2 A and 1 A (wrist) and a 14-bit encoder on
+#             each motor (16384 x 100 counts per joint turn), the simulated plant's drives;
 #   presliding: the bristle the boards' observers model while a joint sticks (docs/firmware.md):
 #             stiffness 1e4 Nm/rad (the Coulomb level within about 1e-4 rad), breakaway 1.4 x
 #             Coulomb within 0.015 rad/s (facts.md's ranges for harmonic drives). These equal the
@@ -28,6 +30,8 @@ joints:
     torque_constant_nm_per_a: 0.12
     gear_ratio: 100
     rotor_inertia_kgm2: 2.0e-7   # reflects 100^2 x 2e-7 = 0.002 kg m^2
+    current_limit_a: 3
+    encoder_counts_per_rev: 1638400   # 14-bit motor encoder x 100
     friction: {model: two_sigmoid, coulomb_min_nm: -1.2, coulomb_max_nm: 1.2, sigmoid_slope_s_rad: 60.0, sigmoid_offset_rad_s: 0.01, viscous_nm_s_rad: 0.8, presliding: {stiffness_nm_rad: 1.0e4, breakaway_nm: 1.68, stribeck_velocity_rad_s: 0.015}}
     observer: {kind: kalman, process_noise_still: 4.0e-3, process_noise_moving: 1.4e-3, torque_noise: 6.25, measurement_noise: 1.0e-6, moving_threshold_rad_s: 0.02}
   yumi_joint_2:
@@ -35,6 +39,8 @@ joints:
     torque_constant_nm_per_a: 0.12
     gear_ratio: 100
     rotor_inertia_kgm2: 2.0e-7   # reflects 100^2 x 2e-7 = 0.002 kg m^2
+    current_limit_a: 3
+    encoder_counts_per_rev: 1638400   # 14-bit motor encoder x 100
     friction: {model: two_sigmoid, coulomb_min_nm: -1.2, coulomb_max_nm: 1.2, sigmoid_slope_s_rad: 60.0, sigmoid_offset_rad_s: 0.01, viscous_nm_s_rad: 0.8, presliding: {stiffness_nm_rad: 1.0e4, breakaway_nm: 1.68, stribeck_velocity_rad_s: 0.015}}
     observer: {kind: kalman, process_noise_still: 4.0e-3, process_noise_moving: 1.4e-3, torque_noise: 6.25, measurement_noise: 1.0e-6, moving_threshold_rad_s: 0.02}
   yumi_joint_7:
@@ -42,6 +48,8 @@ joints:
     torque_constant_nm_per_a: 0.08
     gear_ratio: 100
     rotor_inertia_kgm2: 2.0e-7   # reflects 100^2 x 2e-7 = 0.002 kg m^2
+    current_limit_a: 3
+    encoder_counts_per_rev: 1638400   # 14-bit motor encoder x 100
     friction: {model: two_sigmoid, coulomb_min_nm: -0.8, coulomb_max_nm: 0.8, sigmoid_slope_s_rad: 60.0, sigmoid_offset_rad_s: 0.01, viscous_nm_s_rad: 0.5, presliding: {stiffness_nm_rad: 1.0e4, breakaway_nm: 1.12, stribeck_velocity_rad_s: 0.015}}
     observer: {kind: kalman, process_noise_still: 4.0e-3, process_noise_moving: 1.4e-3, torque_noise: 6.25, measurement_noise: 1.0e-6, moving_threshold_rad_s: 0.02}
   yumi_joint_3:
@@ -49,6 +57,8 @@ joints:
     torque_constant_nm_per_a: 0.08
     gear_ratio: 100
     rotor_inertia_kgm2: 2.0e-7   # reflects 100^2 x 2e-7 = 0.002 kg m^2
+    current_limit_a: 3
+    encoder_counts_per_rev: 1638400   # 14-bit motor encoder x 100
     friction: {model: two_sigmoid, coulomb_min_nm: -0.8, coulomb_max_nm: 0.8, sigmoid_slope_s_rad: 60.0, sigmoid_offset_rad_s: 0.01, viscous_nm_s_rad: 0.5, presliding: {stiffness_nm_rad: 1.0e4, breakaway_nm: 1.12, stribeck_velocity_rad_s: 0.015}}
     observer: {kind: kalman, process_noise_still: 4.0e-3, process_noise_moving: 1.4e-3, torque_noise: 6.25, measurement_noise: 1.0e-6, moving_threshold_rad_s: 0.02}
   yumi_joint_4:
@@ -56,6 +66,8 @@ joints:
     torque_constant_nm_per_a: 0.04
     gear_ratio: 100
     rotor_inertia_kgm2: 2.0e-7   # reflects 100^2 x 2e-7 = 0.002 kg m^2
+    current_limit_a: 2
+    encoder_counts_per_rev: 1638400   # 14-bit motor encoder x 100
     friction: {model: two_sigmoid, coulomb_min_nm: -0.35, coulomb_max_nm: 0.35, sigmoid_slope_s_rad: 60.0, sigmoid_offset_rad_s: 0.01, viscous_nm_s_rad: 0.15, presliding: {stiffness_nm_rad: 1.0e4, breakaway_nm: 0.49, stribeck_velocity_rad_s: 0.015}}
     observer: {kind: kalman, process_noise_still: 4.0e-3, process_noise_moving: 1.4e-3, torque_noise: 6.25, measurement_noise: 1.0e-6, moving_threshold_rad_s: 0.02}
   yumi_joint_5:
@@ -63,6 +75,8 @@ joints:
     torque_constant_nm_per_a: 0.04
     gear_ratio: 100
     rotor_inertia_kgm2: 2.0e-7   # reflects 100^2 x 2e-7 = 0.002 kg m^2
+    current_limit_a: 2
+    encoder_counts_per_rev: 1638400   # 14-bit motor encoder x 100
     friction: {model: two_sigmoid, coulomb_min_nm: -0.35, coulomb_max_nm: 0.35, sigmoid_slope_s_rad: 60.0, sigmoid_offset_rad_s: 0.01, viscous_nm_s_rad: 0.15, presliding: {stiffness_nm_rad: 1.0e4, breakaway_nm: 0.49, stribeck_velocity_rad_s: 0.015}}
     observer: {kind: kalman, process_noise_still: 4.0e-3, process_noise_moving: 1.4e-3, torque_noise: 6.25, measurement_noise: 1.0e-6, moving_threshold_rad_s: 0.02}
   yumi_joint_6:
@@ -70,5 +84,7 @@ joints:
     torque_constant_nm_per_a: 0.04
     gear_ratio: 100
     rotor_inertia_kgm2: 2.0e-7   # reflects 100^2 x 2e-7 = 0.002 kg m^2
+    current_limit_a: 1
+    encoder_counts_per_rev: 1638400   # 14-bit motor encoder x 100
     friction: {model: two_sigmoid, coulomb_min_nm: -0.2, coulomb_max_nm: 0.2, sigmoid_slope_s_rad: 60.0, sigmoid_offset_rad_s: 0.01, viscous_nm_s_rad: 0.08, presliding: {stiffness_nm_rad: 1.0e4, breakaway_nm: 0.28, stribeck_velocity_rad_s: 0.015}}
     observer: {kind: kalman, process_noise_still: 4.0e-3, process_noise_moving: 1.4e-3, torque_noise: 6.25, measurement_noise: 1.0e-6, moving_threshold_rad_s: 0.02}

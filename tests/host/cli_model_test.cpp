@@ -19,6 +19,7 @@
 #include <kdl/chainjnttojacsolver.hpp>
 
 #include "kdl_chain.hpp"
+#include "ltp/host/board_parameters.hpp"
 #include "ltp/host/observer_gains.hpp"
 #include "test_support.hpp"
 
@@ -306,6 +307,22 @@ TEST(ModelLoader, PreslidingFrictionIsLoadedAndCheckedAgainstTheSlidingLevel) {
   e = error_of(", presliding: {stiffness_nm_rad: 0.1, breakaway_nm: 1.5, stribeck_velocity_rad_s: 0.02}");
   EXPECT_NE(e.find("presliding.stiffness_nm_rad = 0.1 is outside"), std::string::npos) << e;
   std::remove(file.c_str());
+}
+
+TEST(ModelLoader, DriveHardwareComesFromTheConfigOrIsNamedMissing) {
+  const LoadedRobot yumi = load_robot(test::model_path("yumi_arm/yumi_arm.yaml"));
+  const DriveHardware wrist = drive_hardware_from_config(yumi.model, 6);
+  EXPECT_DOUBLE_EQ(wrist.current_limit_a, 1.0);
+  EXPECT_EQ(wrist.encoder_counts_per_rev, 1638400);
+  EXPECT_DOUBLE_EQ(wrist.torque_constant_nm_a, 0.04);
+  const LoadedRobot panda = load_robot(test::model_path("panda/panda.yaml"));
+  try {
+    drive_hardware_from_config(panda.model, 0);
+    ADD_FAILURE() << "no error";
+  } catch (const BoardParameterError& e) {
+    EXPECT_NE(std::string(e.what()).find("joint 0 (panda_joint1): the robot config gives no current_limit_a"), std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace

@@ -77,6 +77,19 @@ SimulatedArm::SimulatedArm(const host::Model& model, const PlantParameters& plan
         settings.board_overrides.empty()
             ? host::board_parameters(model, i, drive_hardware(plant.joints[static_cast<std::size_t>(i)]), mass(c, c), settings.board)
             : settings.board_overrides[static_cast<std::size_t>(i)];
+    // Where the robot config states the drive hardware, it must be the plant's (the hardware).
+    const host::ActuatorConfig& actuator = model.actuated(i).actuator;
+    const JointParameters& plant_joint = plant.joints[static_cast<std::size_t>(i)];
+    if (actuator.current_limit_a && *actuator.current_limit_a != plant_joint.motor.current_limit_a) {
+      throw std::invalid_argument("joint " + std::to_string(i) + " (" + model.actuated(i).name + "): the robot config's current_limit_a " +
+                                  std::to_string(*actuator.current_limit_a) + " A is not the plant motor's " +
+                                  std::to_string(plant_joint.motor.current_limit_a) + " A");
+    }
+    if (actuator.encoder_counts_per_rev && *actuator.encoder_counts_per_rev != plant_joint.encoder.counts_per_turn) {
+      throw std::invalid_argument("joint " + std::to_string(i) + " (" + model.actuated(i).name +
+                                  "): the robot config's encoder_counts_per_rev " + std::to_string(*actuator.encoder_counts_per_rev) +
+                                  " is not the plant encoder's " + std::to_string(plant_joint.encoder.counts_per_turn));
+    }
     const int id = model.actuated(i).actuator.can_node_id;
     if (id < 1 || id > protocol::kMaxJoints) {
       throw std::invalid_argument("joint " + std::to_string(i) + ": can_node_id " + std::to_string(id) +
