@@ -84,6 +84,7 @@ AdmittanceController::AdmittanceController(const Model& model, const AdmittanceS
   }
   to_ = to_parameters(s);
   from_ = to_;
+  damp_measured_ = s.damp_measured_velocity;
   ramp_time_s_ = s.ramp_time_s;
   ramp_progress_ = 1.0;
   blend(1.0);
@@ -175,6 +176,7 @@ void AdmittanceController::change_settings(const AdmittanceSettings& s) {
   from_.wall_stiffness = wall_stiffness_;
   from_.lock = lock_;
   to_ = std::move(next);
+  damp_measured_ = s.damp_measured_velocity;  // not ramped: a switch
   ramp_time_s_ = s.ramp_time_s;
   ramp_progress_ = 0.0;
   if (ramp_time_s_ <= 0.0) {
@@ -185,7 +187,11 @@ void AdmittanceController::change_settings(const AdmittanceSettings& s) {
 
 bool AdmittanceController::is_locked(int joint) const { return lock_[joint] >= 1.0; }
 
-void AdmittanceController::step(const MatrixX& inertia, const VectorX& tau_ext_hat_nm, double dt_s) {
+void AdmittanceController::step(const MatrixX& inertia, const VectorX& tau_ext_hat_nm, double dt_s,
+                                 const VectorX* measured_qd_rad_s) {
+  if (damp_measured_ && (measured_qd_rad_s == nullptr || measured_qd_rad_s->size() != n_ || !measured_qd_rad_s->allFinite())) {
+    throw std::invalid_argument("AdmittanceController::step: damp_measured_velocity needs the n measured velocities, finite");
+  }
   // Checks first: a bad call changes nothing.
   if (inertia.rows() != n_ || inertia.cols() != n_ || tau_ext_hat_nm.size() != n_) {
     throw std::invalid_argument("AdmittanceController::step: inertia must be n x n and tau_ext_hat n long (n = " +
@@ -248,7 +254,7 @@ void AdmittanceController::step(const MatrixX& inertia, const VectorX& tau_ext_h
     const double t = tau_ext_hat_nm[i];
     tau_driving_[i] = t > deadband_[i] ? t - deadband_[i] : (t < -deadband_[i] ? t + deadband_[i] : 0.0);
   }
-  rhs_ = tau_driving_ - damping_.cwiseProduct(qd_ref_) + tau_constraint_;
+  rhs_ = tau_driving_ - damping_.cwiseProduct(damp_measured_ ? *measured_qd_rad_s : qd_ref_) + tau_constraint_;
   for (int i = 0; i < n_; ++i) {
     if (lock_[i] >= 1.0) {
       inertia_tilde_.row(i).setZero();

@@ -124,6 +124,31 @@ TEST_F(Admittance, FollowsTheVirtualMassDamperInClosedForm) {
 // With the arm's full M(q), the first step's acceleration is (alpha M + dt D)^-1 (tau - D qd),
 // eq. (5) implicit in the damping: the coupling makes a push on one joint move others, and
 // doubling alpha about halves the response.
+// Eq. (5) as seed 000 writes it: Dtilde damps the measured velocity, not the reference's own.
+TEST_F(Admittance, MeasuredVelocityDampingUsesTheMeasuredVelocityAndNeedsIt) {
+  settings.acceleration_limit_rad_s2.setConstant(n, 1e6);
+  settings.velocity_limit_rad_s.setConstant(n, 1e3);
+  settings.damping_nms_per_rad.setConstant(n, 3.0);
+  settings.damp_measured_velocity = true;
+  const VectorX q = middle();
+  const MatrixX m = inertia_at(q);
+  AdmittanceController c(model, settings);
+  c.reset(q, VectorX::Zero(n));  // qd_ref = 0
+  VectorX measured = VectorX::Zero(n);
+  measured[2] = 0.4;              // the arm moves although the reference does not
+  const VectorX tau = VectorX::Zero(n);
+  c.step(m, tau, 1e-3, &measured);
+  VectorX rhs = VectorX::Zero(n);
+  rhs[2] = -3.0 * 0.4;
+  const VectorX expected = (m + 1e-3 * 3.0 * MatrixX::Identity(n, n)).llt().solve(rhs);
+  EXPECT_LT(test::relative_error(c.acceleration_ref_rad_s2(), expected), 1e-12);
+  // Without the measured velocities the step refuses and changes nothing.
+  const VectorX before = c.velocity_ref_rad_s();
+  EXPECT_NE(message_of([&] { c.step(m, tau, 1e-3); }).find("damp_measured_velocity needs the n measured velocities"),
+            std::string::npos);
+  EXPECT_EQ(c.velocity_ref_rad_s(), before);
+}
+
 TEST_F(Admittance, AccelerationIsTheCoupledSolveAndScalesWithAlpha) {
   settings.acceleration_limit_rad_s2.setConstant(n, 1e6);
   settings.velocity_limit_rad_s.setConstant(n, 1e3);

@@ -479,6 +479,12 @@ ScenarioResult run_fig6(const RunOptions& o) {
   const auto [ratio_low_d, stop_low_d] = active_ratio_with(a0, 0.25 * d0, "fig6 active, Dtilde / 4");
   const auto [ratio_high_d, stop_high_d] = active_ratio_with(a0, 2.0 * d0, "fig6 active, Dtilde x 2");
   const auto [ratio_half_m, stop_half_m] = active_ratio_with(0.5, d0, "fig6 active, Mtilde = M / 2");
+  // Seed 000's eq. (5) damps the measured velocity; the admittance damps its own qd_ref by
+  // default (admittance.hpp). The same active run with eq. (5) as written:
+  SimConfig measured_damping = config;
+  measured_damping.settings.coordinator.admittance.damp_measured_velocity = true;
+  g.name = "fig6 active, eq. (5) damping on the measured velocity";
+  const GuidedRun active_measured = guided(measured_damping, o, g);
   const double ratio = rms(active.force_n) / rms(passive.force_n);
   const double ratio_na = rms(active_na.force_n) / rms(passive_na.force_n);
   const double ratio_nr = rms(active_nr.force_n) / rms(passive_nr.force_n);
@@ -506,6 +512,11 @@ ScenarioResult run_fig6(const RunOptions& o) {
     r.metrics.push_back({d_low.str(), ratio_low_d, "", stop_low_d ? "safe stop" : ""});
     r.metrics.push_back({d_high.str(), ratio_high_d, "", stop_high_d ? "safe stop" : ""});
     r.metrics.push_back({"active / passive with Mtilde = M / 2 (alpha 0.5)", ratio_half_m, "", stop_half_m ? "safe stop" : "seed 000's lower bound"});
+    r.metrics.push_back({"active / passive with eq. (5)'s damping of the measured velocity", rms(active_measured.force_n) / rms(passive.force_n),
+                         "", active_measured.safe_stop ? "safe stop" : "the default damps qd_ref"});
+    r.metrics.push_back({"eq. (5)'s measured-velocity damping: hand-to-grasp distance RMS", 1e3 * rms(active_measured.follow_error_m), "mm",
+                         "active, qd_ref damping: " + std::to_string(1e3 * rms(active.follow_error_m)) + " mm"});
+    add_estimate_summary(r, active_measured, "eq. (5)'s measured-velocity damping: ");
   }
   r.metrics.push_back({"safe stops in the rotor runs", (passive_na.safe_stop ? 1.0 : 0.0) + (active_na.safe_stop ? 1.0 : 0.0) +
                        (passive_nr.safe_stop ? 1.0 : 0.0) + (active_nr.safe_stop ? 1.0 : 0.0), "", ""});
@@ -534,7 +545,7 @@ ScenarioResult run_fig6(const RunOptions& o) {
   }
   finish(r, o, both, "fig6: operator force, passive vs active lead-through", {"force_passive_n,force_active_n"}, start,
          passive.duration_s + active.duration_s + passive_na.duration_s + active_na.duration_s + passive_nr.duration_s +
-             active_nr.duration_s + 3.0 * active.duration_s);
+             active_nr.duration_s + 4.0 * active.duration_s);
   return r;
 }
 

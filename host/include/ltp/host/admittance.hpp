@@ -55,6 +55,12 @@ struct AdmittanceSettings {
   double wall_stiffness_nm_per_rad = 50.0;
   std::vector<bool> locked;  // size n, or empty: no joint locked
   double ramp_time_s = 0.5;  // parameter changes are ramped over this time (0: at once)
+  // Which velocity Dtilde damps. false (the default): the reference's own qd_ref, stepped
+  // implicitly (a released reference decays whatever the arm does). true: eq. (5) as seed 000
+  // writes it, Dtilde qd with qd the measured velocity (step() then needs it); the matrix keeps
+  // the dt Dtilde term, so the step is eq. (5) with Mtilde + dt Dtilde as its inertia. The
+  // measured comparison of the two is in docs/results.md (fig6).
+  bool damp_measured_velocity = false;
 
   // Settings that fit a model: alpha = 1, 2 Nm s/rad of damping, half of each joint's velocity
   // limit (1 rad/s where the model has none), 5 rad/s^2, walls 0.1 rad wide at 50 Nm/rad, no
@@ -80,7 +86,9 @@ class AdmittanceController {
   // (the caller has it; H_g for a floating base). Throws std::invalid_argument, changing
   // nothing, on wrong sizes, non-finite input, dt <= 0, an inertia whose diagonal is not
   // positive, or one for which Mtilde + dt Dtilde is not positive definite.
-  void step(const MatrixX& inertia, const VectorX& tau_ext_hat_nm, double dt_s);
+  // measured_qd_rad_s: the joints' measured velocities, used (and required) only with
+  // damp_measured_velocity.
+  void step(const MatrixX& inertia, const VectorX& tau_ext_hat_nm, double dt_s, const VectorX* measured_qd_rad_s = nullptr);
 
   // Validated (throws std::invalid_argument, changing nothing), then ramped from the values in
   // effect now over s.ramp_time_s.
@@ -118,6 +126,7 @@ class AdmittanceController {
   double ramp_progress_ = 1.0;  // 1: at to_
 
   // In effect (blended).
+  bool damp_measured_ = false;
   double alpha_ = 1.0;
   VectorX damping_, velocity_limit_, acceleration_limit_, deadband_, lock_;
   double wall_width_ = 0.0, wall_stiffness_ = 0.0;
