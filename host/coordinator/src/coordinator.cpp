@@ -363,6 +363,7 @@ void Coordinator::fill_references() {
   // counted, so its observer runs with an inertia too large rather than not at all.
   constexpr double kMinWireInertia = 1.0 / 1024.0;
   int clamped = 0;
+  int clipped_values = 0;
   for (int i = 0; i < joint_count_; ++i) {
     const host::JointCycleTerms& t = data_.cycle[u(i)];
     protocol::JointReference& r = references_[u(node_of_joint_[u(i)] - 1)];
@@ -377,8 +378,29 @@ void Coordinator::fill_references() {
     }
     r.inertia_kgm2 = wire(inertia);
     r.coupled_momentum_nms = wire(t.coupled_momentum_nms);
+    // The codec saturates a value beyond its signal's range: count it (the first one named).
+    const struct {
+      const protocol::SignalSpec& signal;
+      double value;
+    } sent[] = {{protocol::kRefQ, q_ref_[i]},
+                {protocol::kRefQd, qd_ref_[i]},
+                {protocol::kRefGravity, t.gravity_torque_nm},
+                {protocol::kRefModelTorque, t.model_torque_nm},
+                {protocol::kRefInertia, inertia},
+                {protocol::kRefCoupledMomentum, t.coupled_momentum_nms}};
+    for (const auto& s : sent) {
+      if (s.value > protocol::signal_max(s.signal) || s.value < protocol::signal_min(s.signal)) {
+        ++clipped_values;
+        if (status_.first_clipped_joint < 0) {
+          status_.first_clipped_joint = i;
+          status_.first_clipped_signal = s.signal.name;
+        }
+      }
+    }
   }
   status_.inertia_clamped_joints = clamped;
+  status_.wire_clipped_values = clipped_values;
+  status_.wire_clipped_total += static_cast<uint64_t>(clipped_values);
 }
 
 std::size_t Coordinator::cycle(double time_s, std::span<protocol::CanFrame> out) {

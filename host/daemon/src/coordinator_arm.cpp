@@ -130,6 +130,9 @@ void CoordinatorArm::update_view() {
   v.replay_duration_s = replay_duration_s_;
   v.replay_finished = coordinator_.replay_finished();
   v.decode_errors = s.decode_errors.total();
+  v.wire_clipped_total = s.wire_clipped_total;
+  v.first_clipped_joint = s.first_clipped_joint;
+  v.first_clipped_signal = s.first_clipped_signal;
 }
 
 std::string CoordinatorArm::request_mode(ArmMode mode) {

@@ -524,6 +524,12 @@ std::string Daemon::cmd_status() {
   d += format("frames received %llu sent %llu dropped %llu decode_errors %llu\n",
               static_cast<unsigned long long>(frames_received_), static_cast<unsigned long long>(frames_sent_),
               static_cast<unsigned long long>(frames_dropped_), static_cast<unsigned long long>(v.decode_errors));
+  if (v.wire_clipped_total > 0) {
+    d += format("wire_clipped %llu first joint %d %s (a host value beyond its CAN signal's range, saturated)\n",
+                static_cast<unsigned long long>(v.wire_clipped_total), v.first_clipped_joint + 1, v.first_clipped_signal);
+  } else {
+    d += "wire_clipped 0\n";
+  }
   d += "bus " + bus_.describe();
   return response_ok(d);
 }

@@ -166,6 +166,8 @@ struct GuidedRun {
   double safe_stop_s = kNaN;
   std::string safe_stop_reason;
   int inertia_clamped = 0;
+  uint64_t wire_clipped = 0;  // host reference values beyond their CAN signal's range
+  std::string first_clipped;
   std::vector<double> wall_force_n;
   std::vector<double> pd_rms_nm, feedforward_rms_nm, operator_rms_nm;  // per joint (fig5)
   int64_t recorded = 0;
@@ -274,6 +276,10 @@ GuidedRun guided(const SimConfig& config, const RunOptions& o, const GuidedOptio
       }
     }
     r.inertia_clamped = std::max(r.inertia_clamped, sim.coordinator().status().inertia_clamped_joints);
+    r.wire_clipped = sim.coordinator().status().wire_clipped_total;
+    if (r.first_clipped.empty() && st.first_clipped_joint >= 0) {
+      r.first_clipped = "first: joint " + std::to_string(st.first_clipped_joint + 1) + " " + st.first_clipped_signal;
+    }
     progress.update(t);
   }
   r.duration_s = sim.time_s();
@@ -382,6 +388,8 @@ ScenarioResult run_demo(const RunOptions& o) {
   r.metrics.push_back({"decode errors", static_cast<double>(run.decode_errors), "", ""});
   r.metrics.push_back({"safe stop", run.safe_stop ? 1.0 : 0.0, "", run.safe_stop ? "at " + std::to_string(run.safe_stop_s) + " s: " + run.safe_stop_reason : "none"});
   r.metrics.push_back({"joints with inertia below the wire's LSB", static_cast<double>(run.inertia_clamped), "", "sent as 2^-10 kg m^2"});
+  r.metrics.push_back({"host values clipped to the wire's range", static_cast<double>(run.wire_clipped), "",
+                       run.first_clipped.empty() ? "none" : run.first_clipped});
   add_estimate_metrics(r, run, config.robot.model, "");
   // What the boards' friction model is worth, and how much it needs to be right: the same run
   // with the seed-000 static model only (the config's presliding block removed), and with the

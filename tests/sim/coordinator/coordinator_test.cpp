@@ -115,6 +115,36 @@ TEST(Coordinator, SendsSyncAndReferencesCarryingTheModelTermsAtTheMeasuredState)
   EXPECT_GT(largest_nm, 0.1);
 }
 
+// A Panda-class shoulder holds about 49 Nm of gravity stretched out; the wire's gravity signal
+// carries +-32 Nm. The codec saturates it, and the coordinator counts and names it.
+TEST(Coordinator, AValueBeyondTheWiresRangeIsCountedAndNamedNotSilent) {
+  const host::LoadedRobot panda = host::load_robot(std::string(LTP_MODELS_DIR) + "/panda/panda.yaml");
+  Coordinator coordinator(panda, CoordinatorSettings{});
+  WireJoints joints(panda.model.actuated_joints());
+  const std::vector<double> q = {0.0, 1.57, 0.0, -0.1, 0.0, 1.6, 0.0};
+  std::array<CanFrame, kMaxFramesPerCycle> frames{};
+  for (int cycle = 0; cycle < 2; ++cycle) {
+    for (int i = 0; i < 7; ++i) {
+      const int node = panda.model.actuated(i).actuator.can_node_id;
+      joints.q[static_cast<std::size_t>(node - 1)] = q[static_cast<std::size_t>(i)];
+      coordinator.receive(joints.state_frame(node - 1));
+    }
+    coordinator.cycle(1e-3 * cycle, frames);
+  }
+  const CoordinatorStatus& s = coordinator.status();
+  // Joint 2's gravity (-49 Nm) and its observer's model torque (C^T qd - G = +49 Nm at rest).
+  EXPECT_EQ(s.wire_clipped_values, 2);
+  EXPECT_EQ(s.wire_clipped_total, 4u);  // in each of the two cycles
+  EXPECT_EQ(s.first_clipped_joint, 1);
+  EXPECT_STREQ(s.first_clipped_signal, "gravity_torque");
+  // The YuMi at rest carries nothing beyond the wire's range.
+  Fixture f;
+  f.step();
+  f.step();
+  EXPECT_EQ(f.coordinator.status().wire_clipped_total, 0u);
+  EXPECT_EQ(f.coordinator.status().first_clipped_joint, -1);
+}
+
 TEST(Coordinator, AJointSilentForMoreThanNCyclesStopsTheArmAndIsReported) {
   Fixture f;
   for (int k = 0; k < 5; ++k) f.step();

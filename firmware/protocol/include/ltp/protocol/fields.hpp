@@ -38,6 +38,19 @@ constexpr int64_t raw_max(const SignalSpec& s) {
   const int64_t highest = s.is_signed ? (int64_t{1} << (s.bit_count - 1)) - 1 : (int64_t{1} << s.bit_count) - 1;
   return (!s.is_signed && s.has_no_value) ? highest - 1 : highest;
 }
+// The largest and smallest values a signal carries, in its unit (raw_max / raw_min x its LSB).
+constexpr double signal_max(const SignalSpec& s) {
+  double lsb = 1.0;
+  for (int e = s.lsb_exponent; e < 0; ++e) lsb *= 0.5;
+  for (int e = s.lsb_exponent; e > 0; --e) lsb *= 2.0;
+  return static_cast<double>(raw_max(s)) * lsb;
+}
+constexpr double signal_min(const SignalSpec& s) {
+  double lsb = 1.0;
+  for (int e = s.lsb_exponent; e < 0; ++e) lsb *= 0.5;
+  for (int e = s.lsb_exponent; e > 0; --e) lsb *= 2.0;
+  return static_cast<double>(raw_min(s)) * lsb;
+}
 constexpr int64_t raw_no_value(const SignalSpec& s) {
   return s.is_signed ? -(int64_t{1} << (s.bit_count - 1)) : (int64_t{1} << s.bit_count) - 1;
 }

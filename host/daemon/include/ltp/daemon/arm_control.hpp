@@ -50,6 +50,11 @@ struct ArmView {
   double replay_time_s = 0, replay_duration_s = 0;
   bool replay_finished = false;
   uint64_t decode_errors = 0;
+  // Host values beyond the wire's range, saturated (coordinator.hpp): since start, and the
+  // first (model joint index, signal name; -1 while none).
+  uint64_t wire_clipped_total = 0;
+  int first_clipped_joint = -1;
+  const char* first_clipped_signal = "";
 };
 
 class ArmControl {
