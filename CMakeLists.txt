@@ -14,6 +14,18 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
+# ccache, when installed (scripts/setup-deps.sh installs it), for the host trees: the README's
+# test command builds two of them from scratch on every clone, and scripts/test.sh points
+# ccache's base directory at the clone, so a second clone of the same commit compiles almost
+# nothing. Not for the Cortex-M4 tree: its footprint test reads the compiler's -fstack-usage and
+# -fcallgraph-info files, which a cache hit would not write.
+option(LTP_CCACHE "Compile the host trees through ccache when it is installed" ON)
+find_program(LTP_CCACHE_PROGRAM ccache)
+if(LTP_CCACHE AND LTP_CCACHE_PROGRAM AND NOT CMAKE_CROSSCOMPILING)
+  set(CMAKE_C_COMPILER_LAUNCHER ${LTP_CCACHE_PROGRAM})
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${LTP_CCACHE_PROGRAM})
+endif()
+
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(LtpCompileOptions)
 

@@ -5,7 +5,7 @@ set -euo pipefail
 
 packages=(
   # build
-  cmake ninja-build g++ pkg-config
+  cmake ninja-build g++ pkg-config ccache
   # host libraries (and test-only reference: Orocos KDL)
   libeigen3-dev liburdfdom-dev liborocos-kdl-dev
   # tests and benchmarks
