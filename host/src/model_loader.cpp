@@ -86,7 +86,15 @@ class UrdfBuilder {
       model_.joints[static_cast<std::size_t>(holder)].body = link_body(*root, source_);
     }
     add_frame(root->name, holder, Placement{}, 0);
+    visited_links_.insert(root->name);
     visit_children(*root, holder, Placement{}, 0);
+    // Every link must hang from the root (a joint that is its own parent leaves its link out).
+    for (const auto& [name, link] : urdf_model.links_) {
+      if (visited_links_.count(name) == 0) {
+        throw ModelError(source_ + ": link '" + name + "' is not connected to the root link '" + root->name +
+                         "' (a joint that is its own parent, or a link no joint leads to)");
+      }
+    }
     if (holder >= 0) check_base_body(model_.joints[static_cast<std::size_t>(holder)].body, root->name);
     if (model_.actuated_joints() == 0) throw ModelError(source_ + ": the URDF has no movable joint");
     if (model_.coordinates() > kMaxCoordinates) {
@@ -163,6 +171,12 @@ class UrdfBuilder {
   void visit_children(const urdf::Link& link, int holder, const Placement& in_holder, int depth) {
     for (const urdf::JointSharedPtr& uj : link.child_joints) {
       const urdf::LinkConstSharedPtr child = find_child(uj->child_link_name, link);
+      // A tree reaches each link once. urdfdom accepts a link with two parent joints, or a joint
+      // whose child is its parent, and then a recursive walk never ends (a stack overflow).
+      if (!visited_links_.insert(child->name).second) {
+        throw ModelError(source_ + ": joint '" + uj->name + "' leads to link '" + child->name +
+                         "' a second time: the URDF is not a tree (a link with two parent joints, or a cycle)");
+      }
       const Placement origin{to_rotation(uj->parent_to_joint_origin_transform.rotation),
                              to_vector(uj->parent_to_joint_origin_transform.position)};
       const Placement joint_in_holder = in_holder.then(origin);
@@ -225,6 +239,7 @@ class UrdfBuilder {
 
   Model& model_;
   std::string source_;
+  std::set<std::string> visited_links_;
 };
 
 Model model_from_urdf_text(const std::string& text, const std::string& source, BaseKind base) {

@@ -325,5 +325,44 @@ TEST(ModelLoader, DriveHardwareComesFromTheConfigOrIsNamedMissing) {
   }
 }
 
+// A URDF that is not a tree (a link with two parent joints; a joint that is its own parent)
+// made every program that loads a robot overflow its stack (issue 14). It is an error now,
+// naming the joint and the link, or urdfdom's own refusal.
+TEST(ModelLoader, AUrdfThatIsNotATreeIsRefusedNotACrash) {
+  auto urdf = [](const std::string& joints) {
+    return std::string("<robot name='bad'>") +
+           "<link name='base'/><link name='a'><inertial><mass value='1'/><inertia ixx='0.01' iyy='0.01' izz='0.01' ixy='0' "
+           "ixz='0' iyz='0'/></inertial></link>"
+           "<link name='b'><inertial><mass value='1'/><inertia ixx='0.01' iyy='0.01' izz='0.01' ixy='0' ixz='0' "
+           "iyz='0'/></inertial></link>" +
+           joints + "</robot>";
+  };
+  const std::string revolute = "type='revolute'><axis xyz='0 0 1'/><limit lower='-1' upper='1' velocity='1' effort='1'/>";
+  const std::string two_parents = urdf("<joint name='j1' " + revolute + "<parent link='base'/><child link='a'/></joint>"
+                                       "<joint name='j2' " + revolute + "<parent link='base'/><child link='b'/></joint>"
+                                       "<joint name='j3' " + revolute + "<parent link='b'/><child link='a'/></joint>");
+  const std::string own_parent = urdf("<joint name='j1' " + revolute + "<parent link='base'/><child link='a'/></joint>"
+                                      "<joint name='j2' " + revolute + "<parent link='b'/><child link='b'/></joint>");
+  auto error_of = [](const std::string& text) {
+    try {
+      load_robot_from_urdf_text(text, "bad.urdf");
+    } catch (const std::exception& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  const std::string e1 = error_of(two_parents);
+  EXPECT_NE(e1.find("bad.urdf: joint 'j3' leads to link 'a' a second time: the URDF is not a tree"), std::string::npos) << e1;
+  // A cycle (base -> a -> b -> a): the walk that overflowed the stack.
+  const std::string cycle = urdf("<joint name='j1' " + revolute + "<parent link='base'/><child link='a'/></joint>"
+                                 "<joint name='j2' " + revolute + "<parent link='a'/><child link='b'/></joint>"
+                                 "<joint name='j3' " + revolute + "<parent link='b'/><child link='a'/></joint>");
+  const std::string e3 = error_of(cycle);
+  EXPECT_NE(e3.find("bad.urdf"), std::string::npos) << e3;
+  EXPECT_NE(e3.find("not a tree"), std::string::npos) << e3;
+  const std::string e2 = error_of(own_parent);
+  EXPECT_NE(e2.find("bad.urdf: link 'b' is not connected to the root link 'base'"), std::string::npos) << e2;
+}
+
 }  // namespace
 }  // namespace ltp::host
