@@ -245,6 +245,18 @@ class UrdfBuilder {
 Model model_from_urdf_text(const std::string& text, const std::string& source, BaseKind base) {
   const urdf::ModelInterfaceSharedPtr parsed = urdf::parseURDF(text);
   if (!parsed) throw ModelError(source + ": not a valid URDF (urdfdom's message is on stderr above)");
+  // urdfdom's links own their children by shared_ptr, so a URDF with a cycle (refused below)
+  // leaves a reference cycle that outlives the model: cut the child lists when done, whichever
+  // way the build ends.
+  struct CutChildLists {
+    const urdf::ModelInterface& m;
+    ~CutChildLists() {
+      for (const auto& entry : m.links_) {
+        entry.second->child_links.clear();
+        entry.second->child_joints.clear();
+      }
+    }
+  } cut{*parsed};
   Model model;
   model.source = source;
   model.base = base;
