@@ -156,7 +156,7 @@ ltpx 1 replay taught
 echo "$OUT" | grep -q -- "--approach" || fail "the refusal does not mention --approach: $OUT"
 echo "refused as expected: $OUT"
 ltpx 0 replay taught --approach --speed 1 --tolerance 0.002; echo "$OUT"
-wait_for 90 "finished"
+wait_for 240 "finished"  # replays of up to 111 s planned (18 Dec): the push teaches more since the arm follows better
 kill -USR2 $SIM; sleep 0.3
 T_END=$(grep '^q_rad' /out/jointsim.out | tail -n 1 | cut -d' ' -f2)
 until [ "$(arm_time_after $(awk -v t=$T_END -v s=$SETTLE_S 'BEGIN{print t + s}'))" = yes ]; do sleep 0.2; done
