@@ -36,12 +36,16 @@ ParameterDownload::ParameterDownload(uint8_t joint, const joint::JointParameters
   }
   crc_ = crc::crc32(block_.data(), block_.size());
   chunks_ = protocol::parameter_chunk_count(static_cast<uint16_t>(block_.size()));
+  send(write_begin());
+}
+
+protocol::ParameterRequest ParameterDownload::write_begin() const {
   protocol::ParameterRequest begin;
   begin.joint = joint_;
   begin.op = protocol::ParameterOp::write_begin;
   begin.block_length = static_cast<uint16_t>(block_.size());
   begin.block_crc = crc_;
-  send(begin);
+  return begin;
 }
 
 void ParameterDownload::send(protocol::ParameterRequest request) {
@@ -75,12 +79,7 @@ void ParameterDownload::on_timeout() {
   // A repeated chunk is harmless on the joint side only for reads; a write restarts from begin
   // (the server answers an out-of-order chunk with bad_sequence).
   if (pending_.op == protocol::ParameterOp::write_chunk || pending_.op == protocol::ParameterOp::write_commit) {
-    protocol::ParameterRequest begin;
-    begin.joint = joint_;
-    begin.op = protocol::ParameterOp::write_begin;
-    begin.block_length = static_cast<uint16_t>(block_.size());
-    begin.block_crc = crc_;
-    send(begin);
+    send(write_begin());
   } else {
     send(pending_);
   }

@@ -49,6 +49,7 @@ class ParameterDownload {
   uint32_t block_crc() const { return crc_; }
 
  private:
+  protocol::ParameterRequest write_begin() const;  // begin(length, CRC) of the block
   void send(protocol::ParameterRequest request);
   void fail(const std::string& why);
   void finish_read_back();
