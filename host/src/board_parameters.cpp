@@ -116,6 +116,10 @@ joint::JointParameters board_parameters(const Model& model, int index, const Dri
     throw BoardParameterError(where + ": observer design: " + e.what());
   }
   p.safe_stop_damping_nms_rad = q<16>(std::max(1.0, 20.0 * inertia));
+  if (!(std::isfinite(tuning.watchdog_timeout_ms) && tuning.watchdog_timeout_ms >= 1.0 && tuning.watchdog_timeout_ms <= 1000.0)) {
+    throw BoardParameterError(where + ": board watchdog_ms must be in 1..1000 (what the firmware takes)");
+  }
+  p.watchdog_timeout_us = static_cast<uint32_t>(std::lround(tuning.watchdog_timeout_ms * 1000.0));
 
   const joint::ParameterError e = joint::validate(p);
   if (e != joint::ParameterError::kOk) {

@@ -331,6 +331,57 @@ class ConfigReader {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
+// The config's optional `board:` section (BoardTuning, model.hpp); the tick comes from
+// board_tick_s, which must be a whole number of hertz.
+void read_board_tuning(const ConfigReader& r, const YAML::Node& root, Model& model) {
+  const double hz = 1.0 / model.board_tick_s;
+  if (std::abs(hz - std::round(hz)) > 1e-6 * hz || std::round(hz) < 100.0 || std::round(hz) > 40000.0) {
+    r.fail(root["board_tick_s"] ? root["board_tick_s"] : root,
+           "board_tick_s = " + std::to_string(model.board_tick_s) + " is not a whole number of hertz in 100..40000");
+  }
+  BoardTuning& t = model.board;
+  t.tick_rate_hz = static_cast<uint32_t>(std::lround(hz));
+  const YAML::Node b = root["board"];
+  if (!b) return;
+  const std::string what = "board";
+  r.expect_map(b, what,
+               {"pd_bandwidth_rad_s", "pd_damping_ratio", "kp_nm_rad", "kd_nms_rad", "dither_fraction",
+                "friction_feedforward_fraction", "watchdog_ms", "sizing_posture_rad"});
+  t.pd_bandwidth_rad_s = r.number(b, "pd_bandwidth_rad_s", t.pd_bandwidth_rad_s, 0.0, 1000.0, what);
+  t.pd_damping_ratio = r.number(b, "pd_damping_ratio", t.pd_damping_ratio, 0.0, 10.0, what);
+  if (static_cast<bool>(b["kp_nm_rad"]) != static_cast<bool>(b["kd_nms_rad"])) {
+    r.fail(b, "board: kp_nm_rad and kd_nms_rad go together (explicit PD gains), one is missing");
+  }
+  if (b["kp_nm_rad"]) {
+    t.kp_nm_rad = r.number(b, "kp_nm_rad", 0.0, 0.0, 20000.0, what);
+    t.kd_nms_rad = r.number(b, "kd_nms_rad", 0.0, 0.0, 2000.0, what);
+  }
+  t.dither_fraction = r.number(b, "dither_fraction", t.dither_fraction, 0.0, 1.0, what);
+  t.friction_feedforward_fraction = r.number(b, "friction_feedforward_fraction", t.friction_feedforward_fraction, 0.0, 1.0, what);
+  t.watchdog_timeout_ms = r.number(b, "watchdog_ms", t.watchdog_timeout_ms, 1.0, 1000.0, what);
+  if (const YAML::Node q = b["sizing_posture_rad"]) {
+    const int n = model.actuated_joints();
+    if (!q.IsSequence() || static_cast<int>(q.size()) != n) {
+      r.fail(q, "board.sizing_posture_rad must be a list of " + std::to_string(n) + " numbers (one per actuated joint)");
+    }
+    t.sizing_posture_rad.clear();
+    for (int j = 0; j < n; ++j) {
+      double v = 0.0;
+      try {
+        v = q[static_cast<std::size_t>(j)].as<double>();
+      } catch (const YAML::Exception&) {
+        r.fail(q, "board.sizing_posture_rad[" + std::to_string(j) + "] must be a number");
+      }
+      const JointLimits& l = model.actuated(j).limits;
+      if (!std::isfinite(v) || v < l.position_min_rad || v > l.position_max_rad) {
+        r.fail(q, "board.sizing_posture_rad[" + std::to_string(j) + "] = " + std::to_string(v) + " is outside joint " +
+                      std::to_string(j + 1) + "'s limits");
+      }
+      t.sizing_posture_rad.push_back(v);
+    }
+  }
+}
+
 FrictionModel read_friction(const ConfigReader& r, const YAML::Node& node, const std::string& what) {
   FrictionModel f;
   if (!node) return f;
@@ -454,6 +505,7 @@ LoadedRobot load_robot_from_urdf_text(const std::string& urdf_text, const std::s
   LoadedRobot loaded{model_from_urdf_text(urdf_text, source_name, BaseKind::fixed), {}};
   int node_id = 1;
   for (Joint& j : loaded.model.joints) j.actuator.can_node_id = node_id++;
+  loaded.model.board.tick_rate_hz = static_cast<uint32_t>(std::lround(1.0 / loaded.model.board_tick_s));
   loaded.warnings.push_back(source_name +
                             ": bare URDF, no project config: fixed base, default motor (0.1 Nm/A, gear 100), "
                             "no friction model, default Kalman observer noise, CAN node ids 1.." +
@@ -470,7 +522,7 @@ LoadedRobot load_robot_from_config_text(const std::string& yaml_text, const std:
   } catch (const YAML::ParserException& e) {
     throw ModelError(source_name + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
   }
-  r.expect_map(root, "the config", {"urdf", "base", "gravity_m_s2", "board_tick_s", "host_cycle_s", "joints"});
+  r.expect_map(root, "the config", {"urdf", "base", "gravity_m_s2", "board_tick_s", "host_cycle_s", "board", "joints"});
   const std::string urdf_name = r.text(root, "urdf", "the config");
   const std::filesystem::path urdf_path = std::filesystem::path(base_directory) / urdf_name;
   BaseKind base = BaseKind::fixed;
@@ -500,6 +552,7 @@ LoadedRobot load_robot_from_config_text(const std::string& yaml_text, const std:
   }
   model.board_tick_s = r.number(root, "board_tick_s", model.board_tick_s, 1e-6, 1.0, "the config");
   model.host_cycle_s = r.number(root, "host_cycle_s", model.host_cycle_s, 1e-5, 1.0, "the config");
+  read_board_tuning(r, root, model);
 
   const YAML::Node joints = root["joints"];
   if (!joints || !joints.IsMap()) r.fail(joints ? joints : root, "joints must be a map from URDF joint name to its settings");

@@ -24,6 +24,9 @@ base: fixed
 gravity_m_s2: [0.0, 0.0, -9.81]
 board_tick_s: 0.001
 host_cycle_s: 0.004   # YuMi's external research interface (seed 000) runs at 250 Hz
+# The boards' tuning (docs/host.md): the PD gains ltpd downloads are sized at the demo's working
+# posture (kp = M_ii w^2 with the links' M_ii there and the rotor's N^2 J_rotor).
+board: {sizing_posture_rad: [0.0, -0.6, 0.0, 0.5, 0.0, 0.6, 0.0]}
 joints:
   yumi_joint_1:
     can_node_id: 1

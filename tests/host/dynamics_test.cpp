@@ -378,5 +378,33 @@ TEST(Armature, TheLoaderRejectsABadRotorInertia) {
   }
 }
 
+// The robot config's board section: what ltpd downloads to each board (watchdog, PD, dither,
+// feedforward), its tick from board_tick_s; bad values named with file:line.
+TEST(ConfigBoardSection, IsReadIntoTheModelAndBadValuesAreNamed) {
+  const std::string head = "urdf: wrist_bench.urdf\nboard_tick_s: 0.0005\njoints:\n  wrist:\n    can_node_id: 1\n";
+  const std::string bench = test::model_path("../sim/config");
+  const Model plain = load_robot_from_config_text(head, "board.yaml", bench).model;
+  EXPECT_EQ(plain.board.tick_rate_hz, 2000u);
+  EXPECT_DOUBLE_EQ(plain.board.watchdog_timeout_ms, 20.0);
+  const Model tuned = load_robot_from_config_text(head + "board: {pd_bandwidth_rad_s: 80, watchdog_ms: 500, dither_fraction: 0.1}\n",
+                                                  "board.yaml", bench)
+                          .model;
+  EXPECT_DOUBLE_EQ(tuned.board.pd_bandwidth_rad_s, 80.0);
+  EXPECT_DOUBLE_EQ(tuned.board.watchdog_timeout_ms, 500.0);
+  EXPECT_DOUBLE_EQ(tuned.board.dither_fraction, 0.1);
+  for (const auto& [section, message] :
+       {std::pair<std::string, std::string>{"board: {watchdog_ms: 5000}", "board.watchdog_ms = 5000 is outside [1, 1000]"},
+        {"board: {kp_nm_rad: 10}", "kp_nm_rad and kd_nms_rad go together"},
+        {"board: {tick_rate_hz: 1000}", "unknown key 'tick_rate_hz' in board"}}) {
+    try {
+      load_robot_from_config_text(head + section + "\n", "board.yaml", bench);
+      FAIL() << section << " loaded";
+    } catch (const ModelError& e) {
+      EXPECT_NE(std::string(e.what()).find("board.yaml:6"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(message), std::string::npos) << e.what();
+    }
+  }
+}
+
 }  // namespace
 }  // namespace ltp::host

@@ -133,7 +133,7 @@ int main(int argc, char** argv) {
       if (!(pd_bandwidth_rad_s > 0 && pd_bandwidth_rad_s <= 200)) bad_usage("--pd-bandwidth wants rad/s in (0, 200]");
     } else if (a == "--watchdog-ms") {
       watchdog_ms = to_number(value(), "--watchdog-ms");
-      if (watchdog_ms < 1 || watchdog_ms > 10000) bad_usage("--watchdog-ms wants 1..10000");
+      if (watchdog_ms < 1 || watchdog_ms > 1000) bad_usage("--watchdog-ms wants 1..1000 (what the firmware takes)");
     } else if (a == "--bench") {
       bench_s = to_number(value(), "--bench");
       if (bench_s <= 0) bad_usage("--bench wants seconds > 0");
@@ -173,18 +173,12 @@ int main(int argc, char** argv) {
     if (tick_rate_hz == 0) tick_rate_hz = 1.0 / robot.model.board_tick_s;
     ltp::sim::SimulatedArmSettings settings;
     settings.profile = classic ? ltp::protocol::Profile::classic : ltp::protocol::Profile::fd;
+    // The boards start with the blocks the robot config designs (as boards whose flash holds
+    // the config's last download); ltpd checks them over the bus and re-sends what differs.
+    settings.board = robot.model.board;
     settings.board.tick_rate_hz = static_cast<uint32_t>(tick_rate_hz);
     if (pd_bandwidth_rad_s > 0) settings.board.pd_bandwidth_rad_s = pd_bandwidth_rad_s;
-    if (watchdog_ms > 0) {
-      // The boards' own parameter blocks with a longer host watchdog (a slow emulated machine
-      // where the host's cycles arrive late): taken from a first arm, then given to the real one.
-      const ltp::sim::SimulatedArm defaults(robot.model, plant, q0, settings);
-      for (std::size_t j = 0; j < defaults.joint_count(); ++j) {
-        ltp::joint::JointParameters p = defaults.board_parameters_of(j);
-        p.watchdog_timeout_us = static_cast<uint32_t>(watchdog_ms * 1000.0);
-        settings.board_overrides.push_back(p);
-      }
-    }
+    if (watchdog_ms > 0) settings.board.watchdog_timeout_ms = watchdog_ms;
     ltp::sim::SimulatedArm arm(robot.model, plant, q0, settings);
 
     if (bench_s > 0) {

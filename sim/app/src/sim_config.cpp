@@ -116,6 +116,9 @@ SimConfig load_sim_config(const std::filesystem::path& path) {
         r.number(q[k], "initial_position_rad[" + std::to_string(k) + "]", -100.0, 100.0);
   }
   if (root["host_cycle_s"]) c.settings.host_cycle_s = r.number(root["host_cycle_s"], "host_cycle_s", 1e-4, 0.1);
+  // The robot config's board tuning (its board section, its tick), which the simulation's own
+  // board section may override key by key.
+  c.settings.arm.board = c.robot.model.board;
   if (const YAML::Node b = root["board"]) {
     r.check_keys(b, "board", {"tick_rate_hz", "pd_bandwidth_rad_s", "pd_damping_ratio", "kp_nm_rad", "kd_nms_rad",
                               "dither_fraction", "friction_feedforward_fraction"});

@@ -26,19 +26,8 @@ struct DriveHardware {
   int64_t encoder_counts_per_rev = 0;  // joint-side counts per joint turn
 };
 
-struct BoardTuning {
-  uint32_t tick_rate_hz = 4000;
-  // PD on (q_ref, qd_ref): kp = M w^2, kd = 2 zeta w M with M the joint's inertia at the
-  // initial posture plus the reflected rotor inertia (plausible; seed 000 gives no gains).
-  double pd_bandwidth_rad_s = 30.0;
-  double pd_damping_ratio = 1.0;
-  // Explicit PD gains for every joint instead of the bandwidth rule (a paper's published gains,
-  // e.g. seed 001's Figure 8 experiment). Both or neither; board_parameters() checks.
-  std::optional<double> kp_nm_rad;
-  std::optional<double> kd_nms_rad;
-  double dither_fraction = 0.2;                // of the modelled Coulomb friction (seed 000)
-  double friction_feedforward_fraction = 0.8;  // epsilon (seed 000)
-};
+// BoardTuning (the robot config's board section) is defined in model.hpp.
+
 
 class BoardParameterError : public std::invalid_argument {
  public:
@@ -50,7 +39,9 @@ class BoardParameterError : public std::invalid_argument {
 // fields). Throws BoardParameterError naming the joint and the missing field.
 DriveHardware drive_hardware_from_config(const Model& model, int joint);
 
-// joint: actuated index in the model; inertia_kgm2: M_ii at the posture the PD is sized for.
+// joint: actuated index in the model; inertia_kgm2: the links' M_ii at the posture the PD is
+// sized for, without the rotor (the reflected N^2 J_rotor is added here: a model whose M has
+// the armature on its diagonal would count it twice).
 // The observer gains are the host's discrete design at tuning.tick_rate_hz. Throws
 // BoardParameterError naming the joint and the field the firmware rejects.
 joint::JointParameters board_parameters(const Model& model, int joint, const DriveHardware& drive, double inertia_kgm2,

@@ -12,6 +12,7 @@
 
 #include <array>
 #include <cstddef>
+#include <cstdint>
 #include <limits>
 #include <optional>
 #include <string>
@@ -149,6 +150,31 @@ struct Frame {
   int depth = 0;  // number of URDF joints (fixed ones included) from the root link
 };
 
+// How the joint boards are tuned (the robot config's optional `board:` section): what
+// host::board_parameters() turns, with each joint's drive hardware and identified models, into
+// the parameter block the board runs. The tick rate is the config's board_tick_s.
+struct BoardTuning {
+  uint32_t tick_rate_hz = 4000;
+  // PD on (q_ref, qd_ref): kp = M w^2, kd = 2 zeta w M with M the joint's inertia at the
+  // posture the blocks are sized at plus the reflected rotor inertia (plausible; seed 000 gives
+  // no gains).
+  double pd_bandwidth_rad_s = 30.0;
+  double pd_damping_ratio = 1.0;
+  // Explicit PD gains for every joint instead of the bandwidth rule (a paper's published gains,
+  // e.g. seed 001's Figure 8 experiment). Both or neither; board_parameters() checks.
+  std::optional<double> kp_nm_rad;
+  std::optional<double> kd_nms_rad;
+  double dither_fraction = 0.2;                // of the modelled Coulomb friction (seed 000)
+  double friction_feedforward_fraction = 0.8;  // epsilon (seed 000)
+  // The board's host watchdog: no valid reference for this long and the joint stops (safe
+  // stop). 20 ms is the firmware's default; a slow host (an emulated VM) needs more.
+  double watchdog_timeout_ms = 20.0;
+  // The posture (actuated joints) at which ltpd sizes the PD gains (kp = M_ii w^2); empty: every
+  // joint at 0, clamped into its limits. The gains are then right near this posture and stiffer
+  // or softer elsewhere as M_ii changes, so give the working posture.
+  std::vector<double> sizing_posture_rad;
+};
+
 struct Model {
   std::string name;
   std::string source;  // the file it was loaded from
@@ -160,6 +186,7 @@ struct Model {
   Vector3 gravity_m_s2{0.0, 0.0, -9.81};
   double board_tick_s = 1e-3;       // the joints' control and observer tick
   double host_cycle_s = 1e-3;       // the host's admittance cycle
+  BoardTuning board;  // a loaded config sets tick_rate_hz = 1 / board_tick_s
 
   int coordinates() const { return static_cast<int>(joints.size()); }
   int actuated_joints() const { return coordinates() - base_coordinates; }
