@@ -15,7 +15,7 @@ ltp_project_warnings(ltp_daemon)
 
 # The adapter of the host's Coordinator (host/coordinator) to ArmControl: what ltpd runs.
 if(TARGET ltp_coordinator)
-  add_library(ltp_daemon_coordinator src/coordinator_arm.cpp)
+  add_library(ltp_daemon_coordinator src/coordinator_arm.cpp src/board_configuration.cpp)
   target_link_libraries(ltp_daemon_coordinator PUBLIC ltp_daemon ltp_coordinator ltp_host)
   ltp_project_warnings(ltp_daemon_coordinator)
 endif()

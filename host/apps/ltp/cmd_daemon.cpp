@@ -1,5 +1,5 @@
 // The `ltp` commands that talk to a running ltpd over its control socket (docs/daemon.md):
-//   status, mode, rearm, admittance, teach, save, list, replay, stop, export, shutdown.
+//   status, mode, rearm, admittance, teach, save, list, replay, stop, export, params, shutdown.
 // Each takes `--socket PATH` (default: $LTPD_SOCKET, $XDG_RUNTIME_DIR/ltpd.sock or
 // /tmp/ltpd-<uid>.sock) and `--timeout S`, how long to wait for the answer: 5 s by default,
 // 60 s for the file requests (save, list, export, replay), which ltpd's file worker answers
@@ -146,22 +146,28 @@ int run_replay(ltp::cli::Args a) {
 int run_stop(ltp::cli::Args a) {
   return simple(a, "stop", "stop", [](const auto& w) { return w.empty(); });
 }
+int run_params(ltp::cli::Args a) {
+  return simple(a, "params", "params [show | push [JOINT]]", [](const auto& w) {
+    return w.empty() || (w.size() == 1 && (w[0] == "show" || w[0] == "push")) || (w.size() == 2 && w[0] == "push");
+  });
+}
 int run_shutdown(ltp::cli::Args a) {
   return simple(a, "shutdown", "shutdown", [](const auto& w) { return w.empty(); });
 }
 
 int run_export(ltp::cli::Args args) {
   Parsed p;
-  const char* text = "export NAME CSV_PATH";
-  if (wants_help(args) || !take_socket(args, p) || p.words.size() != 2) return usage(text);
-  // The daemon writes the file: give it an absolute path (it does not share our working folder).
-  std::error_code ec;
-  const std::filesystem::path csv = std::filesystem::absolute(p.words[1], ec);
-  if (ec || csv.string().find_first_of(" \t\n") != std::string::npos) {
-    std::fprintf(stderr, "ltp: export: the CSV path must not contain spaces\n");
+  const char* text = "export NAME FILE.csv [--overwrite]";
+  if (wants_help(args) || !take_socket(args, p)) return usage(text);
+  const bool overwrite = p.words.size() == 3 && p.words[2] == "--overwrite";
+  if (p.words.size() != 2 && !overwrite) return usage(text);
+  // ltpd writes the file into its export folder (its demonstration folder unless started with
+  // --exports), by name: it writes nowhere a client names.
+  if (p.words[1].find_first_of("/ \t\n") != std::string::npos) {
+    std::fprintf(stderr, "ltp: export: give a file name (FILE.csv), not a path: ltpd writes it into its export folder\n");
     return ltp::cli::kExitUsage;
   }
-  return send_request(p, "export " + p.words[0] + " " + csv.string(), Kind::file);
+  return send_request(p, "export " + p.words[0] + " " + p.words[1] + (overwrite ? " --overwrite" : ""), Kind::file);
 }
 
 }  // namespace
@@ -175,5 +181,8 @@ static const ltp::cli::Registration kSave{"save", "ltpd: keep the last recording
 static const ltp::cli::Registration kList{"list", "ltpd: the saved demonstrations", run_list};
 static const ltp::cli::Registration kReplay{"replay", "ltpd: replay NAME [--speed F] [--tolerance RAD] [--approach]", run_replay};
 static const ltp::cli::Registration kStop{"stop", "ltpd: stop recording or replay, hold position", run_stop};
-static const ltp::cli::Registration kExport{"export", "ltpd: export NAME CSV_PATH", run_export};
+static const ltp::cli::Registration kExport{"export", "ltpd: export NAME FILE.csv [--overwrite] (into ltpd's export folder)", run_export};
+static const ltp::cli::Registration kParams{"params",
+                                            "ltpd: the boards' parameters against the config's design; push re-sends them",
+                                            run_params};
 static const ltp::cli::Registration kShutdown{"shutdown", "ltpd: stop the daemon", run_shutdown};

@@ -2,8 +2,14 @@
 // runs the host coordinator on absolute deadlines; controlled through a Unix domain socket by
 // the `ltp` tool (docs/daemon.md).
 //
-//   ltpd --robot FILE --interface IF [--classic] [--rate HZ] [--socket PATH] [--demos DIR]
+//   ltpd --robot FILE --interface IF [--classic] [--rate HZ] [--socket PATH] [--demos DIR] [--exports DIR]
 //        [--fifo PRIORITY] [--mlock] [--missing-after CYCLES] [--stats-every S] [--duration S]
+//        [--keep-board-parameters]
+//
+// Before it arms anything, ltpd proves that every board runs the parameter block the robot
+// config designs for it (checks it over CAN, writes it where it differs, reads it back), and
+// again after every safe stop (daemon/board_configuration.hpp); --keep-board-parameters leaves
+// the boards as they are (boards configured by other means), and says so in the log.
 //
 // Exit statuses: 0 stopped by SIGTERM/SIGINT, `ltp shutdown` or --duration; 1 it could not
 // start (robot, interface, socket: the message says which); 2 bad usage.
@@ -39,11 +45,13 @@ void usage(std::FILE* out) {
                "  --rate HZ             host cycle rate (default: the robot config's host cycle)\n"
                "  --socket PATH         control socket (default %s)\n"
                "  --demos DIR           demonstration folder (default: the working folder)\n"
+               "  --exports DIR         where `ltp export` writes its CSV files (default: the demonstration folder)\n"
                "  --fifo PRIORITY       SCHED_FIFO at PRIORITY (1..99; needs CAP_SYS_NICE)\n"
                "  --mlock               lock memory (needs CAP_IPC_LOCK)\n"
                "  --missing-after N     cycles without a joint's state before safe stop (default 20)\n"
                "  --stats-every S       print cycle statistics every S seconds (default 0: at exit)\n"
-               "  --duration S          stop after S seconds (tests)\n",
+               "  --duration S          stop after S seconds (tests)\n"
+               "  --keep-board-parameters  do not check or download the boards' parameter blocks\n",
                ltp::daemon::default_socket_path().c_str());
 }
 
@@ -114,8 +122,8 @@ void print_statistics(const ltp::daemon::CycleStatistics& s, uint64_t dropped) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string robot_path, interface, socket_path = ltp::daemon::default_socket_path(), demos = ".";
-  bool classic = false, mlock = false;
+  std::string robot_path, interface, socket_path = ltp::daemon::default_socket_path(), demos = ".", exports;
+  bool classic = false, mlock = false, keep_board_parameters = false;
   double rate_hz = 0, stats_every_s = 0, duration_s = 0;
   int fifo = 0, missing_after = 20;
   const std::vector<std::string_view> args(argv + 1, argv + argc);
@@ -150,8 +158,10 @@ int main(int argc, char** argv) {
     else if (a == "--interface") text(interface);
     else if (a == "--socket") text(socket_path);
     else if (a == "--demos") text(demos);
+    else if (a == "--exports") text(exports);
     else if (a == "--classic") classic = true;
     else if (a == "--mlock") mlock = true;
+    else if (a == "--keep-board-parameters") keep_board_parameters = true;
     else if (a == "--rate") num(rate_hz, 10, 10000);
     else if (a == "--stats-every") num(stats_every_s, 0, 86400);
     else if (a == "--duration") num(duration_s, 0, 1e9);
@@ -177,7 +187,8 @@ int main(int argc, char** argv) {
     cs.profile = classic ? ltp::protocol::Profile::classic : ltp::protocol::Profile::fd;
     cs.cycle_s = 1.0 / rate_hz;
     cs.missing_after_cycles = missing_after;
-    ltp::daemon::CoordinatorArm arm(robot, cs);
+    if (keep_board_parameters) log_line("--keep-board-parameters: the boards' parameter blocks are neither checked nor sent");
+    ltp::daemon::CoordinatorArm arm(robot, cs, !keep_board_parameters);
 
     ltp::can::PortOptions po;
     po.fd = !classic;
@@ -194,6 +205,7 @@ int main(int argc, char** argv) {
 
     ltp::daemon::DaemonSettings ds;
     ds.demo_dir = demos;
+    ds.export_dir = exports;
     ds.rate_hz = rate_hz;
     ltp::daemon::Daemon daemon(arm, io, ds, log_line);
     ltp::daemon::ControlServer server(socket_path);

@@ -138,9 +138,10 @@ Coordinator::Coordinator(const host::LoadedRobot& robot, CoordinatorSettings set
   for (int i = 0; i < joint_count_; ++i) status_.joints[u(i)].can_node_id = node_of_joint_[u(i)];
 }
 
-void Coordinator::receive(const protocol::CanFrame& frame) {
+protocol::HostEvent Coordinator::receive(const protocol::CanFrame& frame) {
   protocol::HostEvent event = protocol::HostEvent::none;
-  link_.receive(frame, event);
+  if (link_.receive(frame, event) != protocol::DecodeStatus::ok) return protocol::HostEvent::none;
+  return event;
 }
 
 void Coordinator::set_base_state(const host::VectorX& q_base, const host::VectorX& qd_base) {
@@ -178,6 +179,7 @@ bool Coordinator::request_rearm() {
   status_.first_missing_joint = -1;
   status_.first_stopped_joint = -1;
   rearm_grace_cycles_ = settings_.missing_after_cycles;
+  confirmed_mode_.fill(false);
   queue_mode_command(protocol::ModeCommandKind::rearm, protocol::JointMode::off);
   status_.mode = HostMode::off;
   status_.requested_mode = HostMode::off;
@@ -218,6 +220,8 @@ void Coordinator::queue_mode_command(protocol::ModeCommandKind kind, protocol::J
 
 void Coordinator::update_ages() {
   status_.missing_joints = 0;
+  status_.reset_joints = 0;
+  status_.disagreeing_joints = 0;
   status_.faulted_joints = 0;
   int stopped = 0;
   for (int i = 0; i < joint_count_; ++i) {
@@ -241,7 +245,27 @@ void Coordinator::update_ages() {
       if (status_.first_missing_joint < 0) status_.first_missing_joint = i;
     }
     if (js.seen && js.state.fault) ++status_.faulted_joints;
-    if (js.seen && !js.missing && js.state.mode == protocol::JointMode::safe_stop) {
+    // A joint that confirmed the arm's mode and then reports off has reset (a board that
+    // rebooted comes up in off, at zero current, with whatever parameters it boots with): it
+    // stops the arm like a joint in safe stop, and the arm is re-armed only by the user.
+    const protocol::JointMode wanted = joint_mode_for(status_.mode);
+    if (js.seen && !js.missing && js.state.mode == wanted) confirmed_mode_[u(i)] = true;
+    const bool reset = js.seen && !js.missing && confirmed_mode_[u(i)] && wanted != protocol::JointMode::off &&
+                       js.state.mode == protocol::JointMode::off;
+    if (reset) ++status_.reset_joints;
+    // A joint that keeps reporting another mode than the arm's once the mode command is done
+    // (its repeats sent, the rearm's grace over) disagrees: a joint still active from a host
+    // that died (a restarted ltpd finds it so while its watchdog is fed by the new host's
+    // references), or one that refused the mode. The arm must not pretend: it stops.
+    const bool settled = !mode_command_ && rearm_grace_cycles_ == 0;
+    if (js.seen && !js.missing && settled && js.state.mode != wanted && js.state.mode != protocol::JointMode::safe_stop) {
+      ++disagree_cycles_[u(i)];
+    } else {
+      disagree_cycles_[u(i)] = 0;
+    }
+    const bool disagrees = disagree_cycles_[u(i)] > settings_.mode_command_repeats;
+    if (disagrees) ++status_.disagreeing_joints;
+    if (js.seen && !js.missing && (js.state.mode == protocol::JointMode::safe_stop || reset || disagrees)) {
       ++stopped;
       if (status_.first_stopped_joint < 0 && rearm_grace_cycles_ == 0 && !status_.safe_stop) status_.first_stopped_joint = i;
     }
@@ -263,6 +287,7 @@ void Coordinator::read_states() {
 }
 
 void Coordinator::enter_mode(HostMode mode, double time_s) {
+  confirmed_mode_.fill(false);
   status_.mode = mode;
   status_.requested_mode = mode;
   settle_offset_.setZero();

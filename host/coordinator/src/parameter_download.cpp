@@ -23,7 +23,8 @@ std::string first_differing_field(const uint8_t* a, const uint8_t* b, std::size_
   return "";
 }
 
-ParameterDownload::ParameterDownload(uint8_t joint, const joint::JointParameters& block, protocol::Profile profile)
+ParameterDownload::ParameterDownload(uint8_t joint, const joint::JointParameters& block, protocol::Profile profile,
+                                     Start start)
     : joint_(joint), profile_(profile), block_(joint::kParameterBlockBytes) {
   const std::size_t n = joint::serialize(block, block_.data(), block_.size());
   if (n != joint::kParameterBlockBytes) {
@@ -36,7 +37,16 @@ ParameterDownload::ParameterDownload(uint8_t joint, const joint::JointParameters
   }
   crc_ = crc::crc32(block_.data(), block_.size());
   chunks_ = protocol::parameter_chunk_count(static_cast<uint16_t>(block_.size()));
-  send(write_begin());
+  if (start == Start::check_first) {
+    state_ = State::checking;
+    protocol::ParameterRequest check;
+    check.joint = joint_;
+    check.op = protocol::ParameterOp::read_begin;
+    send(check);
+  } else {
+    state_ = State::writing;
+    send(write_begin());
+  }
 }
 
 protocol::ParameterRequest ParameterDownload::write_begin() const {
@@ -108,6 +118,8 @@ void ParameterDownload::on_response(const protocol::ParameterResponse& r) {
   next.joint = joint_;
   switch (r.op) {
     case protocol::ParameterOp::write_begin:
+      wrote_ = true;
+      [[fallthrough]];
     case protocol::ParameterOp::write_chunk: {
       const uint8_t index = r.op == protocol::ParameterOp::write_begin ? 0 : static_cast<uint8_t>(pending_.chunk_index + 1);
       if (index < chunks_) {
@@ -131,6 +143,11 @@ void ParameterDownload::on_response(const protocol::ParameterResponse& r) {
     case protocol::ParameterOp::read_begin:
       if (r.block_length == block_.size() && r.block_crc == crc_) {
         state_ = State::verified;
+        return;
+      }
+      if (state_ == State::checking) {  // it runs something else: write ours
+        state_ = State::writing;
+        send(write_begin());
         return;
       }
       // It runs something else: read it back to say what.

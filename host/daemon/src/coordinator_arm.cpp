@@ -1,6 +1,7 @@
 #include "ltp/daemon/coordinator_arm.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 
 namespace ltp::daemon {
@@ -23,11 +24,67 @@ coordinator::CoordinatorSettings with_defaults(coordinator::CoordinatorSettings 
   return s;
 }
 
+// Parameter requests not answered within this long are repeated (the download gives up after
+// its retries): long enough for a loaded host whose cycles arrive late.
+constexpr double kParameterAnswerTimeoutS = 0.25;
+
+std::array<uint8_t, coordinator::kMaxJoints> node_ids(const coordinator::Coordinator& c) {
+  std::array<uint8_t, coordinator::kMaxJoints> ids{};
+  for (int j = 0; j < c.joint_count(); ++j) ids[static_cast<std::size_t>(j)] = c.status().joints[static_cast<std::size_t>(j)].can_node_id;
+  return ids;
+}
+
 }  // namespace
 
-CoordinatorArm::CoordinatorArm(const host::LoadedRobot& robot, coordinator::CoordinatorSettings settings)
+CoordinatorArm::CoordinatorArm(const host::LoadedRobot& robot, coordinator::CoordinatorSettings settings, bool configure_boards)
     : settings_(with_defaults(std::move(settings), robot.model)), coordinator_(robot, settings_) {
+  if (configure_boards) {
+    const int timeout_cycles = static_cast<int>(std::ceil(kParameterAnswerTimeoutS / settings_.cycle_s));
+    boards_.emplace(robot.model, node_ids(coordinator_), settings_.profile, timeout_cycles);
+  }
   update_view();
+}
+
+void CoordinatorArm::receive(const protocol::CanFrame& frame) {
+  if (coordinator_.receive(frame) == protocol::HostEvent::parameter_response && boards_) {
+    boards_->on_response(coordinator_.parameter_response());
+  }
+}
+
+std::string CoordinatorArm::board_parameters_report() const {
+  if (!boards_) return ArmControl::board_parameters_report();
+  std::string d;
+  const auto& s = coordinator_.status();
+  for (int j = 0; j < boards_->joint_count(); ++j) {
+    const BoardStatus& b = boards_->status(j);
+    char line[200];
+    std::snprintf(line, sizeof line, "joint %d node %d %s designed_crc 0x%08x checks %u writes %u", j + 1,
+                  s.joints[static_cast<std::size_t>(j)].can_node_id, to_string(b.state), static_cast<unsigned>(b.block_crc),
+                  static_cast<unsigned>(b.checks), static_cast<unsigned>(b.writes));
+    d += line;
+    {
+      const joint::JointParameters& p = boards_->block(j);
+      std::snprintf(line, sizeof line, " kp_nm_rad %.4g kd_nms_rad %.4g kalman_k2_low_speed_per_s2 %.4g watchdog_us %u", p.kp_nm_rad.to_double(),
+                    p.kd_nms_rad.to_double(), p.kalman_k2_low_speed_per_s2.to_double(), static_cast<unsigned>(p.watchdog_timeout_us));
+      d += line;
+    }
+    if (b.state == BoardState::failed) d += " error " + b.error;
+    d += "\n";
+  }
+  return d;
+}
+
+std::string CoordinatorArm::push_board_parameters(int joint) {
+  if (!boards_) return ArmControl::push_board_parameters(joint);
+  if (joint >= boards_->joint_count()) return "no joint " + std::to_string(joint + 1);
+  boards_->push(joint);
+  return "";
+}
+
+std::vector<std::string> CoordinatorArm::take_log_lines() {
+  std::vector<std::string> lines;
+  lines.swap(log_lines_);
+  return lines;
 }
 
 teach::JointLimits CoordinatorArm::limits() const {
@@ -44,6 +101,11 @@ teach::JointLimits CoordinatorArm::limits() const {
 
 std::size_t CoordinatorArm::cycle(double time_s, std::span<protocol::CanFrame> out) {
   std::size_t n = coordinator_.cycle(time_s, out);
+  if (boards_) {
+    // After the coordinator's frames: a board handles its parameter requests between ticks,
+    // and checks run only in off or safe stop.
+    n += boards_->cycle(coordinator_.status(), out.subspan(n), [this](const std::string& line) { log_lines_.push_back(line); });
+  }
   if (hold_after_rearm_) {
     hold_after_rearm_ = false;
     // The coordinator's rearm leaves safe stop to off (zero current): an arm without brakes
@@ -133,6 +195,15 @@ void CoordinatorArm::update_view() {
   v.wire_clipped_total = s.wire_clipped_total;
   v.first_clipped_joint = s.first_clipped_joint;
   v.first_clipped_signal = s.first_clipped_signal;
+  v.boards_verified = -1;
+  v.boards_failed = 0;
+  if (boards_) {
+    v.boards_verified = 0;
+    for (int j = 0; j < boards_->joint_count(); ++j) {
+      v.boards_verified += boards_->status(j).state == BoardState::verified ? 1 : 0;
+      v.boards_failed += boards_->status(j).state == BoardState::failed ? 1 : 0;
+    }
+  }
 }
 
 std::string CoordinatorArm::request_mode(ArmMode mode) {
@@ -145,6 +216,9 @@ std::string CoordinatorArm::request_mode(ArmMode mode) {
     case ArmMode::replay: return "replay starts with a plan (replay NAME)";
     case ArmMode::safe_stop: m = coordinator::HostMode::safe_stop; break;
   }
+  if (boards_ && m != coordinator::HostMode::off && m != coordinator::HostMode::safe_stop && !boards_->ready()) {
+    return boards_->not_ready_reason();
+  }
   if (!coordinator_.request_mode(m)) {
     return coordinator_.status().safe_stop ? "the arm is in safe stop; 'ltp rearm' first" : "the coordinator refused the mode";
   }
@@ -152,6 +226,8 @@ std::string CoordinatorArm::request_mode(ArmMode mode) {
 }
 
 std::string CoordinatorArm::request_rearm() {
+  // A rearm ends in position hold: only on boards that run their designed parameters.
+  if (boards_ && !boards_->ready()) return boards_->not_ready_reason();
   if (!coordinator_.request_rearm()) {
     return coordinator_.status().missing_joints > 0 ? "a joint still does not answer" : "the arm is not in safe stop";
   }
@@ -161,6 +237,7 @@ std::string CoordinatorArm::request_rearm() {
 }
 
 std::string CoordinatorArm::start_replay(teach::ReplayPlan plan) {
+  if (boards_ && !boards_->ready()) return boards_->not_ready_reason();
   const double duration = plan.duration_s();
   try {
     coordinator_.set_replay_plan(std::move(plan));

@@ -76,6 +76,7 @@ struct Daemon::FileJob final : WorkerJob {
   std::filesystem::path dir;
   std::string name;           // save: the new name; export, replay: the demonstration
   std::string csv_path;
+  bool overwrite = false;     // export: replace an existing CSV file
   // replay
   int joint_count = 0;
   teach::JointArray q_at_request{};
@@ -180,7 +181,12 @@ void Daemon::FileJob::export_csv() {
   }
   teach::ReadReport report;
   const teach::Demonstration demo = teach::read_demonstration(path, &report);
-  teach::export_csv(demo, csv_path);
+  try {
+    teach::export_csv(demo, csv_path, overwrite);
+  } catch (const teach::FileError& e) {
+    response = response_error("refused", e.what());
+    return;
+  }
   // (not format(): its 512-byte buffer would cut a long path)
   response = response_ok({}, std::to_string(report.records) + " samples written to " + csv_path);
 }
@@ -289,6 +295,7 @@ void Daemon::cycle(double time_s) {
       ++frames_dropped_;
     }
   }
+  for (const std::string& line : arm_.take_log_lines()) log(line);
   const ArmView& v = arm_.view();
   if (v.safe_stop && !was_safe_stop_) {
     std::string why = "arm entered safe stop";
@@ -296,7 +303,7 @@ void Daemon::cycle(double time_s) {
       why += format(": joint %d (CAN node %d) stopped answering", v.first_missing_joint + 1,
                     v.joints[static_cast<std::size_t>(v.first_missing_joint)].can_node_id);
     } else if (v.first_stopped_joint >= 0) {
-      why += format(": joint %d stopped by itself (fault or watchdog)", v.first_stopped_joint + 1);
+      why += format(": joint %d stopped by itself (fault, watchdog or reset)", v.first_stopped_joint + 1);
     }
     log(why + "; 'ltp rearm' once it answers again");
     if (writer_) log(stop_recording("safe stop"));
@@ -366,6 +373,7 @@ std::string Daemon::run_quick(const std::vector<std::string>& w) {
     if (c == "mode") return cmd_mode(w);
     if (c == "rearm") return w.size() == 1 ? cmd_rearm() : response_error("usage", "rearm takes no arguments");
     if (c == "admittance") return cmd_admittance(w);
+    if (c == "params") return cmd_params(w);
     if (c == "teach") return cmd_teach(w);
     if (c == "stop") return w.size() == 1 ? cmd_stop() : response_error("usage", "stop takes no arguments");
     if (c == "shutdown") {
@@ -530,6 +538,11 @@ std::string Daemon::cmd_status() {
   } else {
     d += "wire_clipped 0\n";
   }
+  if (v.boards_verified < 0) {
+    d += "parameters not_managed\n";
+  } else {
+    d += format("parameters verified %d/%d failed %d\n", v.boards_verified, v.joint_count, v.boards_failed);
+  }
   d += "bus " + bus_.describe();
   return response_ok(d);
 }
@@ -564,6 +577,27 @@ std::string Daemon::cmd_rearm() {
   const std::string why = arm_.request_rearm();
   if (!why.empty()) return response_error("refused", why);
   return response_ok({}, "re-armed: holding the measured position, choose a mode");
+}
+
+std::string Daemon::cmd_params(const std::vector<std::string>& w) {
+  if (w.size() == 1 || (w.size() == 2 && w[1] == "show")) return response_ok(arm_.board_parameters_report());
+  if (w[1] != "push" || w.size() > 3) return response_error("usage", "params [show | push [JOINT]]");
+  int joint = -1;
+  if (w.size() == 3) {
+    const auto j = parse_number(w[2]);
+    if (!j || *j != static_cast<int>(*j) || *j < 1 || *j > arm_.joint_count()) {
+      return response_error("usage", format("params push: '%s' is not a joint (1..%d)", w[2].c_str(), arm_.joint_count()));
+    }
+    joint = static_cast<int>(*j) - 1;
+  }
+  const ArmView& v = arm_.view();
+  if (!v.safe_stop && v.mode != ArmMode::off) {
+    return response_error("refused", "boards take parameters only in off or safe stop: 'ltp mode off' first");
+  }
+  const std::string why = arm_.push_board_parameters(joint);
+  if (!why.empty()) return response_error("refused", why);
+  return response_ok({}, joint < 0 ? "checking every board's parameters ('ltp params' shows the outcome)"
+                                   : format("checking joint %d's parameters ('ltp params' shows the outcome)", joint + 1));
 }
 
 std::string Daemon::cmd_admittance(const std::vector<std::string>& w) {
@@ -702,14 +736,22 @@ std::string Daemon::cmd_stop() {
 }
 
 std::optional<std::string> Daemon::cmd_export(const std::vector<std::string>& w, FileJob& job) {
-  if (w.size() != 3) return response_error("usage", "export NAME CSV_PATH");
+  const bool overwrite = w.size() == 4 && w[3] == "--overwrite";
+  if (w.size() != 3 && !overwrite) return response_error("usage", "export NAME FILE.csv [--overwrite]");
   if (w[1] != kUnsavedName && !valid_demo_name(w[1])) return response_error("usage", "bad name '" + w[1] + "'");
+  // A file name, not a path: ltpd writes into its export folder and nowhere else.
+  const std::string& file = w[2];
+  if (file.size() < 5 || file.compare(file.size() - 4, 4, ".csv") != 0 || !valid_demo_name(file.substr(0, file.size() - 4))) {
+    return response_error("usage", "export writes FILE.csv into ltpd's export folder (" + export_dir().string() +
+                                       "): give a file name of A-Z a-z 0-9 _ . - ending in .csv, not a path ('" + file + "')");
+  }
   // A recording in progress: what it has so far (its buffer handed to the kernel now, as the
   // cycle does every flush interval anyway).
   if (w[1] == kUnsavedName && writer_) writer_->flush();
   job.kind = FileJob::Kind::export_csv;
   job.name = w[1];
-  job.csv_path = w[2];
+  job.csv_path = (export_dir() / file).string();
+  job.overwrite = overwrite;
   job.uses_unsaved = w[1] == kUnsavedName;
   return std::nullopt;
 }

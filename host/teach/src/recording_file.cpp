@@ -10,6 +10,8 @@
 #include <cstring>
 #include <fstream>
 #include <iomanip>
+#include <ostream>
+#include <sstream>
 
 namespace ltp::teach {
 namespace {
@@ -88,8 +90,10 @@ RecordingWriter::RecordingWriter(const std::filesystem::path& path, const Demons
   if (!(options.flush_interval_s > 0 && options.flush_interval_s <= 0.1)) {
     throw FileError(path.string() + ": flush interval must be in (0, 0.1] s");
   }
-  const int flags = O_WRONLY | O_CREAT | O_CLOEXEC | (options.overwrite ? O_TRUNC : O_EXCL);
-  fd_ = ::open(path.c_str(), flags, 0644);
+  // Never through a symbolic link; owner read-write, group read (a demonstration is the
+  // operator's data, not the world's).
+  const int flags = O_WRONLY | O_CREAT | O_CLOEXEC | O_NOFOLLOW | (options.overwrite ? O_TRUNC : O_EXCL);
+  fd_ = ::open(path.c_str(), flags, 0640);
   if (fd_ < 0) throw FileError(path.string() + ": cannot create: " + errno_text());
 
   std::array<uint8_t, kHeaderSizeBytes> header{};
@@ -232,9 +236,7 @@ Demonstration read_demonstration(const std::filesystem::path& path, ReadReport* 
   return demo;
 }
 
-void export_csv(const Demonstration& demo, const std::filesystem::path& csv_path) {
-  std::ofstream out(csv_path);
-  if (!out) throw FileError(csv_path.string() + ": cannot create");
+void write_csv(const Demonstration& demo, std::ostream& out) {
   const int n = demo.info.joint_count;
   out << "time_s";
   for (const char* prefix : {"q", "qd", "tau_ext"}) {
@@ -250,7 +252,32 @@ void export_csv(const Demonstration& demo, const std::filesystem::path& csv_path
     for (double v : s.wrench) out << ',' << v;
     out << '\n';
   }
-  if (!out) throw FileError(csv_path.string() + ": write failed");
+}
+
+void export_csv(const Demonstration& demo, const std::filesystem::path& csv_path, bool overwrite) {
+  const int flags = O_WRONLY | O_CREAT | O_CLOEXEC | O_NOFOLLOW | (overwrite ? O_TRUNC : O_EXCL);
+  const int fd = ::open(csv_path.c_str(), flags, 0640);
+  if (fd < 0) {
+    const int err = errno;
+    if (err == EEXIST) throw FileError(csv_path.string() + ": exists (overwrite not asked for)");
+    if (err == ELOOP) throw FileError(csv_path.string() + ": is a symbolic link; not writing through it");
+    throw FileError(csv_path.string() + ": cannot create: " + std::strerror(err));
+  }
+  std::ostringstream text;
+  write_csv(demo, text);
+  const std::string bytes = text.str();
+  std::size_t done = 0;
+  while (done < bytes.size()) {
+    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const int err = errno;
+      ::close(fd);
+      throw FileError(csv_path.string() + ": write failed: " + std::strerror(err));
+    }
+    done += static_cast<std::size_t>(n);
+  }
+  if (::close(fd) != 0) throw FileError(csv_path.string() + ": write failed: " + std::strerror(errno));
 }
 
 }  // namespace ltp::teach

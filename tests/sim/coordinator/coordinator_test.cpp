@@ -29,18 +29,27 @@ struct WireJoints {
     tau_ext.assign(static_cast<std::size_t>(n), 0.0);
     modes.assign(static_cast<std::size_t>(n), protocol::JointMode::off);
   }
-  // Every joint decodes every frame; returns the mode commands seen.
+  // Every joint decodes every frame; returns the mode commands seen. With `follow`, each joint
+  // then reports the mode it was commanded (set_mode; a rearm leaves it in off), as a joint
+  // that obeys would.
   std::vector<protocol::ModeCommand> hear(const CanFrame* frames, std::size_t count) {
     std::vector<protocol::ModeCommand> commands;
     for (std::size_t k = 0; k < count; ++k) {
       for (auto& link : links) {
         protocol::JointEvent event{};
         EXPECT_EQ(link.receive(frames[k], event), protocol::DecodeStatus::ok);
-        if (event == protocol::JointEvent::mode_command && link.joint() == 1) commands.push_back(link.mode_command());
+        if (event != protocol::JointEvent::mode_command) continue;
+        const protocol::ModeCommand& m = link.mode_command();
+        if (link.joint() == 1) commands.push_back(m);
+        if (follow && (m.joint == 0 || m.joint == link.joint())) {
+          modes[static_cast<std::size_t>(link.joint() - 1)] =
+              m.kind == protocol::ModeCommandKind::set_mode ? m.mode : protocol::JointMode::off;
+        }
       }
     }
     return commands;
   }
+  bool follow = true;
   CanFrame state_frame(int index) const {
     protocol::JointState s;
     s.joint = static_cast<uint8_t>(index + 1);
@@ -193,6 +202,7 @@ TEST(Coordinator, AJointThatStopsByItselfStopsTheWholeArm) {
 
 TEST(Coordinator, ModeCommandIsRepeatedUntilEveryJointReportsTheMode) {
   Fixture f;
+  f.joints.follow = false;  // the test moves the joints' modes itself
   f.step();
   ASSERT_TRUE(f.coordinator.request_mode(HostMode::passive));
   f.step();
@@ -207,16 +217,26 @@ TEST(Coordinator, ModeCommandIsRepeatedUntilEveryJointReportsTheMode) {
   EXPECT_TRUE(f.coordinator.status().mode_confirmed);
 }
 
-TEST(Coordinator, ARefusingJointIsNotSpammedForever) {
+TEST(Coordinator, ARefusingJointIsNotSpammedAndStopsTheArm) {
+  // The joints stay in off whatever they are told (a refusing board): the command is repeated
+  // mode_command_repeats times, then, the joints still disagreeing with the arm's mode after as
+  // many cycles again, the arm goes to safe stop instead of claiming hold.
   Fixture f;
+  f.joints.follow = false;
   ASSERT_TRUE(f.coordinator.request_mode(HostMode::hold));
   int sent = 0;
-  for (int k = 0; k < 50; ++k) {
+  const int repeats = CoordinatorSettings{}.mode_command_repeats;
+  for (int k = 0; k < 2 * repeats; ++k) {
     f.step();
     sent += static_cast<int>(f.commands.size());
   }
-  EXPECT_EQ(sent, CoordinatorSettings{}.mode_command_repeats);
+  EXPECT_EQ(sent, repeats);
   EXPECT_FALSE(f.coordinator.status().mode_confirmed);
+  EXPECT_FALSE(f.coordinator.status().safe_stop);
+  for (int k = 0; k < 3; ++k) f.step();
+  EXPECT_TRUE(f.coordinator.status().safe_stop);
+  EXPECT_EQ(f.coordinator.status().mode, HostMode::safe_stop);
+  EXPECT_EQ(f.coordinator.status().first_stopped_joint, 0);
 }
 
 TEST(Coordinator, AModeWaitsUntilEveryJointHasReportedItsState) {

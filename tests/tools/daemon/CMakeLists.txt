@@ -14,6 +14,13 @@ if(TARGET ltp_daemon_coordinator)
     LABELS "host;daemon"
     TIMEOUT 60)
   target_compile_definitions(daemon_coordinator_test PRIVATE LTP_MODELS_DIR="${CMAKE_SOURCE_DIR}/models")
+  # ltpd's parameter download against the real joint nodes (the firmware's CAN side).
+  ltp_add_gtest(daemon_board_configuration_test
+    SOURCES board_configuration_test.cpp
+    LIBS ltp_daemon_coordinator ltp_node
+    LABELS "host;daemon"
+    TIMEOUT 60)
+  target_compile_definitions(daemon_board_configuration_test PRIVATE LTP_MODELS_DIR="${CMAKE_SOURCE_DIR}/models")
 endif()
 
 # The `ltp` client's exit statuses without a daemon (3: not running; 2: bad usage).

@@ -111,7 +111,7 @@ TEST(DaemonAllocation, TheCyclePathAllocatesNothingAlsoWithAFileRequestPending) 
       std::lock_guard<std::mutex> lock(m);
       open = false;
     }
-    ASSERT_FALSE(daemon.submit(1, "export unsaved " + (dir / "x.csv").string()).has_value());
+    ASSERT_FALSE(daemon.submit(1, "export unsaved x.csv").has_value());
     {
       std::unique_lock<std::mutex> lock(m);
       ASSERT_TRUE(cv.wait_for(lock, 20s, [&] { return entered; }));

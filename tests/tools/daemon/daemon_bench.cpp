@@ -180,10 +180,10 @@ void session(benchmark::State& state, const std::string& request, bool on_worker
 
 void BM_NoRequest(benchmark::State& state) { session(state, "", true); }
 void BM_ExportInTheCycleThread(benchmark::State& state) {
-  session(state, "export big " + (g_dir / "big.csv").string(), false);
+  session(state, "export big big.csv --overwrite", false);
 }
 void BM_ExportOnTheWorker(benchmark::State& state) {
-  session(state, "export big " + (g_dir / "big.csv").string(), true);
+  session(state, "export big big.csv --overwrite", true);
 }
 void BM_ListInTheCycleThread(benchmark::State& state) { session(state, "list", false); }
 void BM_ListOnTheWorker(benchmark::State& state) { session(state, "list", true); }

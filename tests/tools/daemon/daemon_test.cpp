@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include "ltp/daemon/daemon.hpp"
@@ -172,13 +173,39 @@ TEST_F(DaemonTest, TeachRecordsOneSampleEveryCycleAndSaveListExportWork) {
   EXPECT_NE(list.find("pick-1 joints 3 samples 250 seconds 0.996"), std::string::npos) << list;
 
   const auto csv = dir / "pick.csv";
-  ASSERT_TRUE(ok(req("export pick-1 " + csv.string())));
+  ASSERT_TRUE(ok(req("export pick-1 pick.csv")));
   std::ifstream in(csv);
   std::string line;
   int lines = 0;
   while (std::getline(in, line)) ++lines;
   EXPECT_EQ(lines, 251);  // header + samples
-  EXPECT_TRUE(error_kind(req("export nothing " + csv.string()), "refused"));
+  EXPECT_TRUE(error_kind(req("export nothing pick.csv"), "refused"));
+
+  // Files only where they belong: into the export folder, by name, owner rw + group r, never
+  // replacing a file unless asked, never through a link.
+  struct stat st{};
+  ASSERT_EQ(::stat(csv.c_str(), &st), 0);
+  EXPECT_EQ(st.st_mode & 0777, 0640u);
+  const auto outside = std::filesystem::temp_directory_path() / ("ltp_outside_" + std::to_string(::getpid()) + ".csv");
+  for (const std::string& where : {outside.string(), std::string("../escape.csv"), std::string("sub/x.csv"), std::string("x.txt")}) {
+    EXPECT_TRUE(error_kind(req("export pick-1 " + where), "usage")) << where;
+  }
+  EXPECT_FALSE(std::filesystem::exists(outside));
+  EXPECT_FALSE(std::filesystem::exists(dir.parent_path() / "escape.csv"));
+  const std::string again = req("export pick-1 pick.csv");
+  EXPECT_TRUE(error_kind(again, "refused")) << again;
+  EXPECT_NE(again.find("exists"), std::string::npos) << again;
+  EXPECT_TRUE(ok(req("export pick-1 pick.csv --overwrite")));
+  std::ofstream(outside) << "precious\n";
+  std::filesystem::create_symlink(outside, dir / "link.csv");
+  const std::string linked = req("export pick-1 link.csv --overwrite");
+  EXPECT_TRUE(error_kind(linked, "refused")) << linked;
+  EXPECT_NE(linked.find("symbolic link"), std::string::npos) << linked;
+  std::ifstream kept(outside);
+  std::string first;
+  std::getline(kept, first);
+  EXPECT_EQ(first, "precious");
+  std::filesystem::remove(outside);
 }
 
 TEST_F(DaemonTest, SavingRefusesToReplaceADemonstration) {

@@ -306,7 +306,7 @@ TEST_F(DaemonWorkerTest, FileRequestsGoToTheWorkerQuickOnesDoNot) {
   EXPECT_TRUE(hook_lines.empty());
   const auto save = deferred("save a");
   const auto list = deferred("list");
-  const auto exp = deferred("export a " + (dir / "a.csv").string());
+  const auto exp = deferred("export a a.csv");
   ASSERT_TRUE(cycle_until_answers(3));
   EXPECT_EQ(answers[0].first, save);
   EXPECT_EQ(answers[1].first, list);
@@ -410,7 +410,7 @@ TEST_F(DaemonWorkerTest, ExportOfTheRecordingInProgressThenANewSession) {
   run_cycles(50);
   gate.close();
   const auto csv = dir / "live.csv";
-  const auto exp = deferred("export unsaved " + csv.string());
+  const auto exp = deferred("export unsaved live.csv");
   ASSERT_TRUE(is_ok(quick("teach stop")));
   const auto start = deferred("teach start");
   run_cycles(5);
@@ -553,7 +553,7 @@ TEST_F(DaemonWorkerTest, StopWorkerFinishesTheRunningRequestAndAnswersTheQueued)
   record(10);
   gate.close();
   const auto running = deferred("list");
-  const auto queued = deferred("export unsaved " + (dir / "x.csv").string());
+  const auto queued = deferred("export unsaved x.csv");
   ASSERT_TRUE(gate.wait_entered(1));
   std::atomic<bool> stopping{false};
   std::thread opener([&] {
@@ -616,7 +616,7 @@ TEST_F(DaemonWorkerTest, HandleKeepsOtherRequestsAnswers) {
     std::this_thread::sleep_for(50ms);
     gate.open();
   });
-  const std::string mine = daemon->handle("export unsaved " + (dir / "y.csv").string());
+  const std::string mine = daemon->handle("export unsaved y.csv");
   opener.join();
   EXPECT_NE(mine.find("ok 10 samples written"), std::string::npos) << mine;
   EXPECT_TRUE(answers.empty());
@@ -675,7 +675,7 @@ TEST_F(DaemonWorkerTest, CyclesKeepTheirDeadlinesWhileAnExportIsPending) {
   clock.start();
   const auto csv = dir / "pick.csv";
   auto exported = std::async(std::launch::async, [&] {
-    return ltp::daemon::control_request(server.path(), "export pick " + csv.string(), 15000);
+    return ltp::daemon::control_request(server.path(), "export pick pick.csv", 15000);
   });
   std::future<ltp::daemon::ControlReply> status;
   int cycles_at_request = -1;
@@ -728,7 +728,7 @@ TEST_F(DaemonWorkerTest, OneClientsAnswersComeInTheOrderOfItsRequests) {
   addr.sun_family = AF_UNIX;
   std::snprintf(addr.sun_path, sizeof addr.sun_path, "%s", server.path().c_str());
   ASSERT_EQ(::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr), 0);
-  const std::string requests = "export a " + (dir / "a.csv").string() + "\nstatus\nlist\nmode passive\n";
+  const std::string requests = "export a a.csv\nstatus\nlist\nmode passive\n";
   ASSERT_EQ(::send(fd, requests.data(), requests.size(), 0), static_cast<ssize_t>(requests.size()));
   ::shutdown(fd, SHUT_WR);  // all sent: the server must still answer everything, then close
   std::string in;

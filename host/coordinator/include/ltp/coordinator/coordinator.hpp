@@ -112,7 +112,11 @@ struct CoordinatorStatus {
   int missing_joints = 0;         // how many joints are missing now
   int first_missing_joint = -1;   // model index of the first joint found missing (since rearm)
   int faulted_joints = 0;         // joints reporting a fault flag
-  int stopped_joints = 0;         // joints reporting safe stop
+  int stopped_joints = 0;         // joints reporting safe stop, or reset (below)
+  int reset_joints = 0;           // joints that confirmed the arm's mode and now report off
+  // Joints reporting another mode than the arm's for more than mode_command_repeats cycles
+  // after the mode command was done (counted in stopped_joints: the arm stops).
+  int disagreeing_joints = 0;
   int first_stopped_joint = -1;   // model index of the first joint that stopped by itself
   bool mode_confirmed = false;    // every joint reports the commanded mode
   // Joints whose M_ii is below the wire's resolution (2^-10 kg m^2) this cycle: sent as one
@@ -136,8 +140,11 @@ class Coordinator {
   // Copies the model. Throws CoordinatorError for bad settings or node ids.
   Coordinator(const host::LoadedRobot& robot, CoordinatorSettings settings);
 
-  // One received frame; frames meant for the joints are ignored, bad ones counted.
-  void receive(const protocol::CanFrame& frame);
+  // One received frame; frames meant for the joints are ignored, bad ones counted. Returns
+  // what it was; a parameter response is then in parameter_response() (the coordinator itself
+  // does not use them: daemon/board_configuration.hpp does).
+  protocol::HostEvent receive(const protocol::CanFrame& frame);
+  const protocol::ParameterResponse& parameter_response() const { return link_.parameter_response(); }
 
   // One host cycle at time_s; writes the frames to send into out (capacity at least
   // kMaxFramesPerCycle, else CoordinatorError) and returns how many.
@@ -204,6 +211,8 @@ class Coordinator {
   std::optional<protocol::ModeCommand> mode_command_;
   int mode_command_left_ = 0;
   int rearm_grace_cycles_ = 0;
+  std::array<bool, kMaxJoints> confirmed_mode_{};  // each joint reported the mode since it was entered
+  std::array<int, kMaxJoints> disagree_cycles_{};   // cycles in another mode than the arm's, settled
   std::optional<teach::ReplayPlan> replay_plan_;
   double replay_start_s_ = 0.0;
   double replay_time_s_ = 0.0;

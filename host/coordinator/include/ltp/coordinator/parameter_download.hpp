@@ -27,11 +27,16 @@ namespace ltp::coordinator {
 
 class ParameterDownload {
  public:
-  enum class State { writing, verifying, reading_back, verified, failed };
+  enum class State { checking, writing, verifying, reading_back, verified, failed };
   static constexpr int kMaxRetries = 3;
+  // write: write the block, then verify it. check_first: ask the board for its block's length
+  // and CRC first and write only if they differ (a board that already runs the block, from its
+  // flash or an earlier download, is verified with one request and nothing is written).
+  enum class Start { write, check_first };
 
   // joint: the CAN joint number (1..14); block: what the board is to run.
-  ParameterDownload(uint8_t joint, const joint::JointParameters& block, protocol::Profile profile);
+  ParameterDownload(uint8_t joint, const joint::JointParameters& block, protocol::Profile profile,
+                    Start start = Start::write);
 
   // The request due now, or nothing (waiting for an answer, or finished).
   std::optional<protocol::CanFrame> next_request();
@@ -43,6 +48,9 @@ class ParameterDownload {
 
   State state() const { return state_; }
   bool finished() const { return state_ == State::verified || state_ == State::failed; }
+  // Whether a write was sent (false: the board already ran the block, or the download failed
+  // before writing).
+  bool wrote() const { return wrote_; }
   // Why it failed, naming the joint and, where the board said or the read-back shows, the field.
   const std::string& error() const { return error_; }
   uint8_t joint() const { return joint_; }
@@ -60,6 +68,7 @@ class ParameterDownload {
   uint32_t crc_ = 0;
   uint8_t chunks_ = 0;
   State state_ = State::writing;
+  bool wrote_ = false;
   std::string error_;
   protocol::ParameterRequest pending_{};  // the request outstanding
   bool awaiting_ = false;                 // pending_ sent, no answer yet

@@ -55,6 +55,10 @@ struct ArmView {
   uint64_t wire_clipped_total = 0;
   int first_clipped_joint = -1;
   const char* first_clipped_signal = "";
+  // Boards proven to run the parameters the robot config designs (board_configuration.hpp);
+  // -1: this arm does not manage the boards' parameters.
+  int boards_verified = -1;
+  int boards_failed = 0;
 };
 
 class ArmControl {
@@ -75,6 +79,13 @@ class ArmControl {
   // All of the changes or none: "" when applied, else why not (an unknown name, a bad value).
   virtual std::string set_admittance(const std::vector<std::pair<std::string, double>>& changes) = 0;
   virtual const ArmView& view() const = 0;
+  // The boards' parameters: one line per joint (what each runs against what the config
+  // designs), and a new check-and-write of one joint (model index) or all (-1). An arm that
+  // does not manage them says so.
+  virtual std::string board_parameters_report() const { return "the boards' parameters are not managed by this arm\n"; }
+  virtual std::string push_board_parameters(int /*joint*/) { return "the boards' parameters are not managed by this arm"; }
+  // Lines for the daemon's log since the last call (called once per cycle).
+  virtual std::vector<std::string> take_log_lines() { return {}; }
 };
 
 }  // namespace ltp::daemon

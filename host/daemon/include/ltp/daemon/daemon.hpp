@@ -46,6 +46,9 @@ class FrameIo {
 
 struct DaemonSettings {
   std::filesystem::path demo_dir = ".";
+  // Where `export` writes its CSV files, by name only (empty: demo_dir). ltpd writes nowhere
+  // else: no path, no symbolic link followed, no file replaced unless asked (--overwrite).
+  std::filesystem::path export_dir;
   double rate_hz = 1000;
   double waypoint_tolerance_rad = 0.001;  // replay: max deviation of the waypoints' path
   double start_tolerance_rad = 0.02;      // replay refuses farther than this from the start
@@ -107,6 +110,8 @@ class Daemon {
   std::string cmd_mode(const std::vector<std::string>& w);
   std::string cmd_rearm();
   std::string cmd_admittance(const std::vector<std::string>& w);
+  std::string cmd_params(const std::vector<std::string>& w);
+  std::filesystem::path export_dir() const { return settings_.export_dir.empty() ? settings_.demo_dir : settings_.export_dir; }
   std::string cmd_teach(const std::vector<std::string>& w);
   std::string cmd_stop();
   std::string stop_recording(const char* why);

@@ -14,6 +14,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <iosfwd>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -73,7 +74,10 @@ struct ReadReport {
 Demonstration read_demonstration(const std::filesystem::path& path, ReadReport* report = nullptr);
 
 // Writes the samples as CSV: time_s, q1..qn, qd1..qn, tau_ext1..tau_extn, fx, fy, fz, tx, ty, tz.
-void export_csv(const Demonstration& demo, const std::filesystem::path& csv_path);
+// Creates csv_path (0640, never through a symbolic link; an existing file is kept unless
+// overwrite) and writes the CSV; FileError says why not.
+void export_csv(const Demonstration& demo, const std::filesystem::path& csv_path, bool overwrite = false);
+void write_csv(const Demonstration& demo, std::ostream& out);
 
 size_t record_size_bytes(int joint_count);
 inline constexpr size_t kHeaderSizeBytes = 64;
