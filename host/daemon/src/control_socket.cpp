@@ -89,7 +89,8 @@ std::vector<std::string> split_words(std::string_view line) {
   return words;
 }
 
-ControlServer::ControlServer(const std::string& path) : path_(path) {
+ControlServer::ControlServer(const std::string& path, ControlLimits limits) : path_(path), limits_(limits) {
+  if (limits_.max_clients < 1 || limits_.requests_per_poll < 1) throw ControlError("control limits: at least one client and one request per poll");
   const sockaddr_un addr = make_address(path);
   struct stat st{};
   if (::lstat(path.c_str(), &st) == 0) {
@@ -103,7 +104,7 @@ ControlServer::ControlServer(const std::string& path) : path_(path) {
   const int b = ::bind(listen_fd_, reinterpret_cast<const sockaddr*>(&addr), sizeof addr);
   const int bind_errno = errno;
   ::umask(old_mask);
-  if (b != 0 || ::listen(listen_fd_, 8) != 0) {
+  if (b != 0 || ::listen(listen_fd_, static_cast<int>(limits_.max_clients)) != 0) {
     const int err = b != 0 ? bind_errno : errno;
     ::close(listen_fd_);
     listen_fd_ = -1;
@@ -124,6 +125,7 @@ void ControlServer::flush(Client& c) {
     const ssize_t n = ::send(c.fd, c.out.data(), c.out.size(), MSG_DONTWAIT | MSG_NOSIGNAL);
     if (n > 0) {
       c.out.erase(0, static_cast<std::size_t>(n));
+      c.last_active_ns = monotonic_ns();
       continue;
     }
     if (n < 0 && errno == EINTR) continue;
@@ -140,52 +142,90 @@ int ControlServer::poll(const Handler& handler) {
   }));
 }
 
-int ControlServer::poll(const DeferringHandler& handler) {
-  constexpr std::size_t kMaxClients = 16;
+void ControlServer::accept_new(int64_t now_ns) {
   for (;;) {
     const int fd = ::accept4(listen_fd_, nullptr, nullptr, SOCK_NONBLOCK | SOCK_CLOEXEC);
     if (fd < 0) break;
-    if (clients_.size() >= kMaxClients) {
-      const std::string busy = response_error("failed", "too many control clients");
-      (void)::send(fd, busy.data(), busy.size(), MSG_DONTWAIT | MSG_NOSIGNAL);
-      ::close(fd);
-      continue;
-    }
-    clients_.push_back(Client{fd, {}, {}, 0, false, false});
-  }
-  int handled = 0;
-  for (auto& c : clients_) {
-    char buf[1024];
-    // Reads until the socket is empty or enough is buffered; a client that sends more while it
-    // waits for a deferred answer is left in the kernel's buffer (it cannot grow ours).
-    while (!c.eof && c.in.size() <= 4 * kMaxLineBytes) {
-      const ssize_t n = ::recv(c.fd, buf, sizeof buf, MSG_DONTWAIT);
-      if (n > 0) {
-        c.in.append(buf, static_cast<std::size_t>(n));
+    if (clients_.size() >= limits_.max_clients) {
+      // Make room: the connection that made no progress (sent us nothing, took nothing of its
+      // answers) for the longest goes, unless it waits for a deferred answer.
+      std::size_t victim = clients_.size();
+      for (std::size_t i = 0; i < clients_.size(); ++i) {
+        const Client& c = clients_[i];
+        if (c.closing || c.waiting != 0) continue;
+        if (victim == clients_.size() || c.last_active_ns < clients_[victim].last_active_ns) victim = i;
+      }
+      if (victim == clients_.size()) {
+        const std::string busy = response_error("failed", "too many control clients, all busy; try again");
+        (void)::send(fd, busy.data(), busy.size(), MSG_DONTWAIT | MSG_NOSIGNAL);
+        ::close(fd);
+        ++dropped_.refused;
         continue;
       }
-      if (n < 0 && errno == EINTR) continue;
-      if (n == 0) c.eof = true;
-      if (n < 0 && errno != EAGAIN && errno != EWOULDBLOCK) c.eof = true;
-      break;
+      Client& v = clients_[victim];
+      const std::string bye = response_error("failed", "closed to make room for a new control client");
+      (void)::send(v.fd, bye.data(), bye.size(), MSG_DONTWAIT | MSG_NOSIGNAL);
+      ::close(v.fd);
+      clients_.erase(clients_.begin() + static_cast<std::ptrdiff_t>(victim));
+      ++dropped_.evicted;
     }
+    Client c;
+    c.fd = fd;
+    c.last_active_ns = now_ns;
+    clients_.push_back(std::move(c));
+  }
+}
+
+void ControlServer::read_from(Client& c, int64_t now_ns) {
+  char buf[1024];
+  // Reads until the socket is empty or enough is buffered; a client that sends more while it
+  // waits for an answer, or while its output is unsent, is left in the kernel's buffer (it
+  // cannot grow ours).
+  while (!c.eof && c.out.empty() && c.in.size() <= 4 * kMaxLineBytes) {
+    const ssize_t n = ::recv(c.fd, buf, sizeof buf, MSG_DONTWAIT);
+    if (n > 0) {
+      c.in.append(buf, static_cast<std::size_t>(n));
+      c.last_active_ns = now_ns;
+      continue;
+    }
+    if (n < 0 && errno == EINTR) continue;
+    if (n == 0) c.eof = true;
+    if (n < 0 && errno != EAGAIN && errno != EWOULDBLOCK) c.eof = true;
+    break;
+  }
+}
+
+int ControlServer::poll(const DeferringHandler& handler) {
+  const int64_t now = monotonic_ns();
+  accept_new(now);
+  int handled = 0;
+  const std::size_t n = clients_.size();
+  const std::size_t first = n == 0 ? 0 : next_turn_ % n;
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::size_t index = (first + k) % n;
+    Client& c = clients_[index];
+    read_from(c, now);
+    // One request per client per poll, and no more than requests_per_poll in all: the rest
+    // wait for their turn in the next poll.
     std::size_t nl;
-    while (!c.closing && c.waiting == 0 && (nl = c.in.find('\n')) != std::string::npos) {
+    if (!c.closing && c.waiting == 0 && c.out.empty() && handled < limits_.requests_per_poll &&
+        (nl = c.in.find('\n')) != std::string::npos) {
       std::string line = c.in.substr(0, nl);
       c.in.erase(0, nl + 1);
       if (!line.empty() && line.back() == '\r') line.pop_back();
       if (line.size() > kMaxLineBytes) {
         c.out += response_error("usage", "request line longer than " + std::to_string(kMaxLineBytes) + " bytes");
         c.closing = true;
-        break;
-      }
-      const RequestId id = ++next_id_;
-      std::optional<std::string> response = handler(id, line);
-      ++handled;
-      if (response) {
-        c.out += *response;
       } else {
-        c.waiting = id;
+        const RequestId id = ++next_id_;
+        std::optional<std::string> response = handler(id, line);
+        ++handled;
+        next_turn_ = index + 1;
+        if (response) {
+          c.out += *response;
+        } else {
+          c.waiting = id;
+        }
       }
     }
     const bool has_line = c.in.find('\n') != std::string::npos;
@@ -194,8 +234,22 @@ int ControlServer::poll(const DeferringHandler& handler) {
       c.closing = true;
     }
     flush(c);
+    if (c.out.size() > limits_.max_output_bytes) {  // it writes and does not read
+      c.out.clear();
+      c.closing = true;
+      ++dropped_.output_overflow;
+    }
     // Done with a client that sent everything once all it asked is answered and written.
     if (c.eof && c.out.empty() && c.waiting == 0 && !has_line) c.closing = true;
+    // Idle: nothing received from it and nothing of its answers taken for idle_timeout_ms
+    // (a reader that stopped reading counts too), and no deferred answer due.
+    if (!c.closing && c.waiting == 0 && now - c.last_active_ns > limits_.idle_timeout_ms * 1000000) {
+      const std::string bye = response_error("failed", "idle for " + std::to_string(limits_.idle_timeout_ms / 1000) + " s; closed");
+      (void)::send(c.fd, bye.data(), bye.size(), MSG_DONTWAIT | MSG_NOSIGNAL);
+      c.out.clear();  // what it did not take in all that time, it will not
+      c.closing = true;
+      ++dropped_.idle;
+    }
   }
   drop_finished();
   return handled;
@@ -207,6 +261,7 @@ bool ControlServer::answer(RequestId id, std::string_view response) {
     if (c.waiting != id) continue;
     c.waiting = 0;
     if (c.closing) return false;  // its socket failed meanwhile
+    c.last_active_ns = monotonic_ns();  // the idle time counts from its answer
     c.out.append(response);
     flush(c);
     return true;

@@ -2,7 +2,10 @@
 // polled as the daemon's cycle does, the client in another thread.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
+#include <cstdio>
+#include <memory>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -245,6 +248,144 @@ TEST(ControlSocket, AClientGoneBeforeItsDeferredAnswerIsDropped) {
   EXPECT_EQ(server.deferred(), 0u);
   auto again = std::async(std::launch::async, [&] { return ltp::daemon::control_request(path, "next"); });
   EXPECT_EQ(serve_until(server, again, echo).text, "got next");
+}
+
+// A raw connection: connects and sends `bytes` (possibly nothing), reads only when asked.
+class RawClient {
+ public:
+  explicit RawClient(const std::string& path) {
+    fd_ = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
+    sockaddr_un addr{};
+    addr.sun_family = AF_UNIX;
+    std::snprintf(addr.sun_path, sizeof addr.sun_path, "%s", path.c_str());
+    connected_ = ::connect(fd_, reinterpret_cast<const sockaddr*>(&addr), sizeof addr) == 0;
+  }
+  ~RawClient() { ::close(fd_); }
+  bool connected() const { return connected_; }
+  // Sends what the socket takes without blocking; returns the bytes sent.
+  std::size_t send_some(const std::string& bytes) {
+    const ssize_t n = ::send(fd_, bytes.data(), bytes.size(), MSG_DONTWAIT | MSG_NOSIGNAL);
+    return n > 0 ? static_cast<std::size_t>(n) : 0;
+  }
+  // Whatever has arrived (nonblocking); "" when nothing, and closed() once the server hung up.
+  std::string read_available() {
+    std::string got;
+    char buf[4096];
+    for (;;) {
+      const ssize_t n = ::recv(fd_, buf, sizeof buf, MSG_DONTWAIT);
+      if (n > 0) {
+        got.append(buf, static_cast<std::size_t>(n));
+        continue;
+      }
+      if (n == 0) closed_ = true;
+      break;
+    }
+    return got;
+  }
+  bool closed() const { return closed_; }
+
+ private:
+  int fd_ = -1;
+  bool connected_ = false;
+  bool closed_ = false;
+};
+
+// Clients that pipeline thousands of requests get one each per poll, and no poll hands out
+// more than requests_per_poll: the operator's stop, sent on its own connection while 15 such
+// floods are pending (the server's client limit full), is handed out within
+// ceil(max_clients / requests_per_poll) = 4 polls (at 250 Hz: 16 ms), not after the floods.
+TEST(ControlSocket, APipeliningFloodDoesNotDelayTheOperatorsStop) {
+  const std::string path = socket_path("flood");
+  ControlServer server(path);
+  std::string flood;
+  for (int i = 0; i < 3000; ++i) flood += "status\n";
+  std::vector<std::unique_ptr<RawClient>> flooders;
+  int handled_total = 0, stops = 0, max_per_poll = 0;
+  auto h = [&](std::string_view l) {
+    ++handled_total;
+    if (l == "stop") ++stops;
+    return ltp::daemon::response_ok(std::string(200, 's'), "status");
+  };
+  auto poll_once = [&] {
+    for (auto& f : flooders) (void)f->read_available();  // they read, as fast as they like
+    const int before = handled_total;
+    server.poll(h);
+    max_per_poll = std::max(max_per_poll, handled_total - before);
+  };
+  for (int i = 0; i < 15; ++i) {
+    flooders.push_back(std::make_unique<RawClient>(path));
+    ASSERT_TRUE(flooders.back()->connected());
+    ASSERT_GT(flooders.back()->send_some(flood), 0u);
+    poll_once();  // accepted (a full listen backlog would block the next connect)
+  }
+  for (int i = 0; i < 20; ++i) poll_once();
+  ASSERT_EQ(server.clients(), 15u);
+  RawClient stop(path);
+  ASSERT_EQ(stop.send_some("stop\n"), 5u);
+  int polls = 0;
+  while (stops == 0 && polls < 100) {
+    poll_once();
+    ++polls;
+  }
+  EXPECT_EQ(stops, 1);
+  EXPECT_LE(polls, 4) << "polls until the stop was handed out";
+  EXPECT_LE(max_per_poll, ltp::daemon::ControlLimits{}.requests_per_poll);
+  EXPECT_LT(handled_total, 200) << "the floods (45000 requests) were served before the stop";
+  std::string answer;
+  for (int i = 0; i < 10 && answer.find("ok status") == std::string::npos; ++i) {
+    poll_once();
+    answer += stop.read_available();
+  }
+  EXPECT_NE(answer.find("ok status"), std::string::npos) << answer;
+}
+
+// Connections that send nothing cannot lock the operator out: with every slot taken by idle
+// connections, a new request evicts the one idle longest and is answered.
+TEST(ControlSocket, IdleConnectionsCannotLockTheOperatorOut) {
+  const std::string path = socket_path("lockout");
+  ControlServer server(path);
+  std::vector<std::unique_ptr<RawClient>> idle;
+  for (std::size_t i = 0; i < ltp::daemon::ControlLimits{}.max_clients; ++i) {
+    idle.push_back(std::make_unique<RawClient>(path));
+    server.poll(echo);
+  }
+  ASSERT_EQ(server.clients(), ltp::daemon::ControlLimits{}.max_clients);
+  auto f = std::async(std::launch::async, [&] { return ltp::daemon::control_request(path, "stop"); });
+  const ControlReply r = serve_until(server, f, echo);
+  EXPECT_TRUE(r.ok) << r.text;
+  EXPECT_EQ(r.text, "got stop");
+  EXPECT_GE(server.dropped().evicted, 1u);
+  const std::string bye = idle.front()->read_available();
+  EXPECT_NE(bye.find("closed to make room"), std::string::npos) << bye;
+}
+
+// An idle connection times out; so does one that stopped reading its answers (a writer that
+// never reads fills the socket, then makes no progress), and the server's buffer for it holds
+// at most one answer meanwhile.
+TEST(ControlSocket, IdleAndNonReadingClientsTimeOut) {
+  const std::string path = socket_path("idle");
+  ltp::daemon::ControlLimits limits;
+  limits.idle_timeout_ms = 100;
+  ControlServer server(path, limits);
+  RawClient idle(path);
+  RawClient writer(path);
+  std::string flood;
+  for (int i = 0; i < 20000; ++i) flood += "status\n";
+  std::size_t sent = 0;
+  const std::string big(8000, 'b');
+  auto h = [&](std::string_view) { return ltp::daemon::response_ok(big, "status"); };
+  server.poll(h);
+  ASSERT_EQ(server.clients(), 2u);
+  for (int i = 0; i < 5000 && server.clients() > 0; ++i) {
+    if (sent < flood.size()) sent += writer.send_some(flood.substr(sent));
+    server.poll(h);
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  EXPECT_EQ(server.clients(), 0u) << "idle " << server.dropped().idle << " overflow " << server.dropped().output_overflow
+                                  << " sent " << sent;
+  EXPECT_EQ(server.dropped().idle, 2u);
+  const std::string idle_bye = idle.read_available();
+  EXPECT_NE(idle_bye.find("idle for"), std::string::npos) << idle_bye;
 }
 
 TEST(ControlSocket, SplitWords) {

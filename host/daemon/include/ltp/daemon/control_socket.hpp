@@ -15,6 +15,20 @@
 // other clients are served on. A request line longer than kMaxLineBytes is answered with an error and the client
 // dropped. The client side (the `ltp` tool) connects, sends one request and reads the response
 // with a timeout.
+//
+// The cycle's time is the arm's, so no client can take much of it (ControlLimits):
+//   - at most requests_per_poll requests are handed out per poll, one per client, in turn
+//     (round robin from where the last poll stopped): a client that pipelines thousands of
+//     requests gets one per turn, and any other client's request is handed out within
+//     ceil(max_clients / requests_per_poll) polls;
+//   - a client's lines are read only while it has no unsent output, and a client whose unsent
+//     output passes max_output_bytes is dropped (it writes and does not read);
+//   - a client that makes no progress for idle_timeout_ms (sends nothing, takes nothing of its
+//     answers) and waits for no deferred answer is closed;
+//   - when max_clients are connected, a new connection evicts the one that made no progress
+//     for the longest (unless it waits for a deferred answer), so idle or stuck connections
+//     cannot lock the operator out; only when every client waits for a deferred answer is the
+//     new one refused ("too many control clients").
 #pragma once
 
 #include <cstddef>
@@ -48,6 +62,13 @@ std::string default_socket_path();
 std::string response_ok(std::string_view data_lines = {}, std::string_view text = {});
 std::string response_error(std::string_view kind, std::string_view message);
 
+struct ControlLimits {
+  std::size_t max_clients = 16;
+  int requests_per_poll = 4;
+  std::size_t max_output_bytes = 256 * 1024;
+  int64_t idle_timeout_ms = 30000;
+};
+
 class ControlServer {
  public:
   using Handler = std::function<std::string(std::string_view request_line)>;
@@ -57,7 +78,7 @@ class ControlServer {
 
   // Creates and listens on `path` (mode 0660). A stale socket file (nobody answers on it) is
   // replaced; a live one (another daemon) is not: throws ControlError saying so.
-  explicit ControlServer(const std::string& path);
+  explicit ControlServer(const std::string& path, ControlLimits limits = {});
   ~ControlServer();  // closes every connection and removes the socket file
   ControlServer(const ControlServer&) = delete;
   ControlServer& operator=(const ControlServer&) = delete;
@@ -76,6 +97,11 @@ class ControlServer {
   const std::string& path() const { return path_; }
   std::size_t clients() const { return clients_.size(); }
   std::size_t deferred() const;  // requests handed out and not yet answered
+  // Connections closed by the limits: idle, evicted for a new one, output overflow; refused.
+  struct Dropped {
+    uint64_t idle = 0, evicted = 0, output_overflow = 0, refused = 0;
+  };
+  const Dropped& dropped() const { return dropped_; }
 
  private:
   struct Client {
@@ -85,11 +111,17 @@ class ControlServer {
     RequestId waiting = 0;  // a deferred request not answered yet: its later lines wait
     bool eof = false;       // the client sent all it will
     bool closing = false;   // drop once `out` is written
+    int64_t last_active_ns = 0;  // connected, last sent us something or took some output
   };
   void flush(Client& c);
   void drop_finished();
+  void accept_new(int64_t now_ns);
+  void read_from(Client& c, int64_t now_ns);
 
   std::string path_;
+  ControlLimits limits_;
+  Dropped dropped_;
+  std::size_t next_turn_ = 0;  // the client whose request is handed out first next poll
   int listen_fd_ = -1;
   std::vector<Client> clients_;
   RequestId next_id_ = 0;
