@@ -177,6 +177,14 @@ bool Coordinator::request_rearm() {
   if (status_.missing_joints > 0) return false;
   status_.safe_stop = false;
   status_.first_missing_joint = -1;
+  status_.first_implausible_joint = -1;
+  status_.first_implausible_reason = "";
+  // The user re-armed: states that came before (a spoofer's, a second transmitter's) are
+  // forgiven; from now on each joint again answers at most once per Sync.
+  for (int i = 0; i < joint_count_; ++i) {
+    state_excess_base_[u(i)] =
+        static_cast<int64_t>(link_.states_received(node_of_joint_[u(i)])) - static_cast<int64_t>(status_.cycles);
+  }
   status_.first_stopped_joint = -1;
   rearm_grace_cycles_ = settings_.missing_after_cycles;
   confirmed_mode_.fill(false);
@@ -218,25 +226,82 @@ void Coordinator::queue_mode_command(protocol::ModeCommandKind kind, protocol::J
   mode_command_left_ = settings_.mode_command_repeats;
 }
 
-void Coordinator::update_ages() {
+const char* Coordinator::implausible(int i, const protocol::JointState& s, double time_s, double& value) const {
+  const JointStatus& js = status_.joints[u(i)];
+  const host::JointLimits& l = model_.actuated(i).limits;
+  const double q = s.q_rad.to_double();
+  const double qd = s.qd_rad_s.to_double();
+  // A board answers each Sync once: more states than Syncs sent is a second transmitter on
+  // the joint's identifier (a spoofer, a misconfigured node id). Two of slack: a late state and
+  // the one the cycle is about to send for.
+  const int64_t excess = static_cast<int64_t>(js.states_received) - static_cast<int64_t>(status_.cycles) - state_excess_base_[u(i)];
+  if (excess > 2) {
+    value = static_cast<double>(excess);
+    return "more states than Syncs sent (a second transmitter on its identifier)";
+  }
+  // The boards stop a joint at 1.5 x its velocity limit; twice the limit is no state of this
+  // joint (20 rad/s where the model gives none).
+  const double v_limit = std::isfinite(l.velocity_max_rad_s) && l.velocity_max_rad_s > 0 ? 2.0 * l.velocity_max_rad_s : 20.0;
+  if (std::abs(qd) > v_limit) {
+    value = qd;
+    return "velocity beyond twice the joint's limit";
+  }
+  if ((std::isfinite(l.position_min_rad) && q < l.position_min_rad - kPlausibleLimitMarginRad) ||
+      (std::isfinite(l.position_max_rad) && q > l.position_max_rad + kPlausibleLimitMarginRad)) {
+    value = q;
+    return "position beyond the joint's limits";
+  }
+  if (!js.seen) return nullptr;
+  // The step from the last accepted state: at most the larger of the two velocities (plus a
+  // margin for the acceleration in between) over the time since, plus two cycles of latency.
+  const double q_last = js.state.q_rad.to_double();
+  const double qd_last = js.state.qd_rad_s.to_double();
+  const double dt = std::max(time_s - accepted_at_s_[u(i)], 0.0) + 2.0 * settings_.cycle_s;
+  const double allowed = (std::max(std::abs(qd), std::abs(qd_last)) + kPlausibleVelocityMarginRadS) * dt + kPlausibleStepRad;
+  if (std::abs(q - q_last) > allowed) {
+    value = q - q_last;
+    return "position jump larger than its velocity allows";
+  }
+  return nullptr;
+}
+
+void Coordinator::update_ages(double time_s) {
   status_.missing_joints = 0;
   status_.reset_joints = 0;
   status_.disagreeing_joints = 0;
+  status_.implausible_joints = 0;
   status_.faulted_joints = 0;
   int stopped = 0;
   for (int i = 0; i < joint_count_; ++i) {
     JointStatus& js = status_.joints[u(i)];
     const uint8_t node = node_of_joint_[u(i)];
     const uint32_t received = link_.states_received(node);
+    js.states_received = received;
+    bool rejected = false, accepted = false;
     if (received != received_at_last_cycle_[u(i)]) {
       received_at_last_cycle_[u(i)] = received;
-      js.seen = true;
-      js.cycles_since_state = 0;
-      js.state = link_.state(node);
-    } else if (js.cycles_since_state < 1 << 30) {
-      ++js.cycles_since_state;
+      // Nothing is computed from a state that fails its check (no reference, gravity term or
+      // recording sample): the last accepted one stays, and the arm stops (below).
+      const protocol::JointState& s = link_.state(node);
+      double value = 0.0;
+      if (const char* why = implausible(i, s, time_s, value)) {
+        rejected = true;
+        ++js.implausible_states;
+        ++status_.implausible_states_total;
+        if (status_.first_implausible_joint < 0) {
+          status_.first_implausible_joint = i;
+          status_.first_implausible_reason = why;
+          status_.first_implausible_value = value;
+        }
+      } else {
+        js.seen = true;
+        js.cycles_since_state = 0;
+        js.state = s;
+        accepted_at_s_[u(i)] = time_s;
+        accepted = true;
+      }
     }
-    js.states_received = received;
+    if (!accepted && js.cycles_since_state < 1 << 30) ++js.cycles_since_state;
     // A joint never heard from counts as missing once the start-up grace (the same N cycles)
     // has passed.
     js.missing = js.cycles_since_state > settings_.missing_after_cycles;
@@ -265,7 +330,8 @@ void Coordinator::update_ages() {
     }
     const bool disagrees = disagree_cycles_[u(i)] > settings_.mode_command_repeats;
     if (disagrees) ++status_.disagreeing_joints;
-    if (js.seen && !js.missing && (js.state.mode == protocol::JointMode::safe_stop || reset || disagrees)) {
+    if (rejected) ++status_.implausible_joints;
+    if ((js.seen && !js.missing && (js.state.mode == protocol::JointMode::safe_stop || reset || disagrees)) || rejected) {
       ++stopped;
       if (status_.first_stopped_joint < 0 && rearm_grace_cycles_ == 0 && !status_.safe_stop) status_.first_stopped_joint = i;
     }
@@ -433,7 +499,7 @@ std::size_t Coordinator::cycle(double time_s, std::span<protocol::CanFrame> out)
     throw CoordinatorError("cycle: the output span holds " + std::to_string(out.size()) + " frames, needs " +
                            std::to_string(kMaxFramesPerCycle));
   }
-  update_ages();
+  update_ages(time_s);
   read_states();
 
   // A joint that stopped by itself (its watchdog, a limit, a fault) stops the whole arm: the

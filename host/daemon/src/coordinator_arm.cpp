@@ -195,6 +195,10 @@ void CoordinatorArm::update_view() {
   v.wire_clipped_total = s.wire_clipped_total;
   v.first_clipped_joint = s.first_clipped_joint;
   v.first_clipped_signal = s.first_clipped_signal;
+  v.implausible_states = s.implausible_states_total;
+  v.first_implausible_joint = s.first_implausible_joint;
+  v.first_implausible_reason = s.first_implausible_reason;
+  v.first_implausible_value = s.first_implausible_value;
   v.boards_verified = -1;
   v.boards_failed = 0;
   if (boards_) {

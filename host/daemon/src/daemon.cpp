@@ -299,7 +299,11 @@ void Daemon::cycle(double time_s) {
   const ArmView& v = arm_.view();
   if (v.safe_stop && !was_safe_stop_) {
     std::string why = "arm entered safe stop";
-    if (v.first_missing_joint >= 0) {
+    if (v.first_implausible_joint >= 0) {
+      why += format(": joint %d (CAN node %d) sent an implausible state: %s (%.4g); nothing was computed from it",
+                    v.first_implausible_joint + 1, v.joints[static_cast<std::size_t>(v.first_implausible_joint)].can_node_id,
+                    v.first_implausible_reason, v.first_implausible_value);
+    } else if (v.first_missing_joint >= 0) {
       why += format(": joint %d (CAN node %d) stopped answering", v.first_missing_joint + 1,
                     v.joints[static_cast<std::size_t>(v.first_missing_joint)].can_node_id);
     } else if (v.first_stopped_joint >= 0) {
@@ -499,6 +503,7 @@ std::string Daemon::cmd_status() {
   if (v.safe_stop) {
     std::string why = "safe_stop yes";
     if (v.first_missing_joint >= 0) why += format(" missing_joint %d", v.first_missing_joint + 1);
+    if (v.first_implausible_joint >= 0) why += format(" implausible_joint %d", v.first_implausible_joint + 1);
     if (v.first_stopped_joint >= 0) why += format(" stopped_joint %d", v.first_stopped_joint + 1);
     d += why + " (ltp rearm)\n";
   } else {
@@ -537,6 +542,12 @@ std::string Daemon::cmd_status() {
                 static_cast<unsigned long long>(v.wire_clipped_total), v.first_clipped_joint + 1, v.first_clipped_signal);
   } else {
     d += "wire_clipped 0\n";
+  }
+  if (v.first_implausible_joint >= 0) {
+    d += format("implausible_states %llu first joint %d %s (%.4g)\n", static_cast<unsigned long long>(v.implausible_states),
+                v.first_implausible_joint + 1, v.first_implausible_reason, v.first_implausible_value);
+  } else {
+    d += format("implausible_states %llu\n", static_cast<unsigned long long>(v.implausible_states));
   }
   if (v.boards_verified < 0) {
     d += "parameters not_managed\n";

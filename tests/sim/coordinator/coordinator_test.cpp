@@ -9,6 +9,8 @@
 
 #include <gtest/gtest.h>
 
+#include <functional>
+
 #include "ltp/coordinator/coordinator.hpp"
 #include "ltp/host/model_loader.hpp"
 #include "ltp/protocol/links.hpp"
@@ -26,6 +28,7 @@ struct WireJoints {
   explicit WireJoints(int n) {
     for (int j = 1; j <= n; ++j) links.emplace_back(static_cast<uint8_t>(j), protocol::Profile::fd);
     q.assign(static_cast<std::size_t>(n), 0.0);
+    qd.assign(static_cast<std::size_t>(n), 0.0);
     tau_ext.assign(static_cast<std::size_t>(n), 0.0);
     modes.assign(static_cast<std::size_t>(n), protocol::JointMode::off);
   }
@@ -54,12 +57,13 @@ struct WireJoints {
     protocol::JointState s;
     s.joint = static_cast<uint8_t>(index + 1);
     s.q_rad = fx::Q16::from_double_saturating(q[static_cast<std::size_t>(index)]);
+    s.qd_rad_s = fx::Q16::from_double_saturating(qd[static_cast<std::size_t>(index)]);
     s.tau_ext_nm = fx::Q16::from_double_saturating(tau_ext[static_cast<std::size_t>(index)]);
     s.mode = modes[static_cast<std::size_t>(index)];
     return protocol::encode(protocol::Profile::fd, s);
   }
   std::vector<protocol::JointLink> links;
-  std::vector<double> q, tau_ext;
+  std::vector<double> q, qd, tau_ext;
   std::vector<protocol::JointMode> modes;
 };
 
@@ -310,7 +314,15 @@ TEST(Coordinator, HoldSettlesAStaticErrorAndClearsItOnTheNextMode) {
   f.step();
   ASSERT_TRUE(f.coordinator.request_mode(HostMode::hold));
   f.step();
-  f.joints.q[2] = 0.23;  // node 3 stuck 0.02 rad short
+  // Node 3 slips in one cycle (reported with the velocity of a slip, 5 rad/s: the coordinator
+  // rejects a step its velocity does not explain) and sticks there.
+  auto slip_to = [&](double q) {
+    f.joints.qd[2] = q > f.joints.q[2] ? 5.0 : -5.0;
+    f.joints.q[2] = q;
+    f.step();
+    f.joints.qd[2] = 0.0;
+  };
+  slip_to(0.23);  // 0.02 rad short
   const int stuck = [&] {
     for (int i = 0; i < 7; ++i) {
       if (f.node(i) == 3) return i;
@@ -318,7 +330,7 @@ TEST(Coordinator, HoldSettlesAStaticErrorAndClearsItOnTheNextMode) {
     return -1;
   }();
   ASSERT_GE(stuck, 0);
-  for (int k = 0; k < 500; ++k) f.step();
+  for (int k = 0; k < 499; ++k) f.step();
   // 500 cycles of 1 ms at 2 /s on a 0.02 rad error: 0.02 rad of offset.
   EXPECT_NEAR(f.coordinator.settle_offset_rad()[stuck], 0.02, 1e-4);
   EXPECT_NEAR(f.joints.links[2].reference().q_ref_rad.to_double(), 0.27, 2e-4);
@@ -329,14 +341,14 @@ TEST(Coordinator, HoldSettlesAStaticErrorAndClearsItOnTheNextMode) {
   }
   for (int k = 0; k < 2000; ++k) f.step();
   EXPECT_DOUBLE_EQ(f.coordinator.settle_offset_rad()[stuck], 0.05);  // clamped
-  f.joints.q[2] = 0.2495;  // it broke free: inside the deadband, the offset stays
-  for (int k = 0; k < 100; ++k) f.step();
+  slip_to(0.2495);  // it broke free: inside the deadband, the offset stays
+  for (int k = 0; k < 99; ++k) f.step();
   EXPECT_DOUBLE_EQ(f.coordinator.settle_offset_rad()[stuck], 0.05);
-  f.joints.q[2] = 0.256;  // it slipped past the target: settled, the offset is frozen ...
-  for (int k = 0; k < 100; ++k) f.step();
+  slip_to(0.256);  // it slipped past the target: settled, the offset is frozen ...
+  for (int k = 0; k < 99; ++k) f.step();
   EXPECT_DOUBLE_EQ(f.coordinator.settle_offset_rad()[stuck], 0.05);
-  f.joints.q[2] = 0.24;  // ... even when it comes back short (no hunting around the target)
-  for (int k = 0; k < 100; ++k) f.step();
+  slip_to(0.24);  // ... even when it comes back short (no hunting around the target)
+  for (int k = 0; k < 99; ++k) f.step();
   EXPECT_DOUBLE_EQ(f.coordinator.settle_offset_rad()[stuck], 0.05);
   ASSERT_TRUE(f.coordinator.request_mode(HostMode::passive));
   f.step();
@@ -407,4 +419,68 @@ TEST(Coordinator, BadFramesAreCountedAndChangeNothing) {
 }
 
 }  // namespace
+// Plausibility of every state (issue 13): a frame on a joint's identifier whose position jumps
+// further than its velocity allows, whose velocity is beyond twice the joint's limit or whose
+// position is beyond its limits is rejected (nothing is computed from it: the measured state
+// stays the last accepted one) and the arm stops; a second transmitter on the identifier
+// (more states than Syncs) too. After the user's rearm, with the bad frames gone, the joint is
+// accepted again.
+TEST(Coordinator, ImplausibleStatesAreRejectedAndStopTheArm) {
+  struct Case {
+    const char* reason;
+    std::function<void(Fixture&, int)> spoof;
+  };
+  const std::vector<Case> cases{
+      {"position jump", [](Fixture& f, int node) {
+         WireJoints w(7);
+         w.q = f.joints.q;
+         w.q[static_cast<std::size_t>(node - 1)] = 1.3;  // a random payload's position
+         f.coordinator.receive(w.state_frame(node - 1));
+       }},
+      {"velocity beyond", [](Fixture& f, int node) {
+         WireJoints w(7);
+         w.q = f.joints.q;
+         w.qd.assign(7, 40.0);
+         f.coordinator.receive(w.state_frame(node - 1));
+       }},
+      {"second transmitter", [](Fixture& f, int node) {
+         for (int k = 0; k < 3; ++k) f.coordinator.receive(f.joints.state_frame(node - 1));
+       }},
+  };
+  for (const Case& c : cases) {
+    Fixture f;
+    f.joints.q.assign(7, 0.3);
+    for (int k = 0; k < 5; ++k) f.step();
+    ASSERT_TRUE(f.coordinator.request_mode(HostMode::hold));
+    for (int k = 0; k < 5; ++k) f.step();
+    ASSERT_FALSE(f.coordinator.status().safe_stop) << c.reason;
+    const int node = 3, index = [&] {
+      for (int i = 0; i < 7; ++i) {
+        if (f.node(i) == node) return i;
+      }
+      return -1;
+    }();
+    const double gravity_before = f.coordinator.references()[static_cast<std::size_t>(index)].gravity_torque_nm.to_double();
+    // One cycle whose newest frame on node 3's identifier is the spoof (after the real states).
+    for (int i = 0; i < 7; ++i) f.coordinator.receive(f.joints.state_frame(f.node(i) - 1));
+    c.spoof(f, node);
+    f.coordinator.cycle(f.time_s, f.frames);
+    f.time_s += 1e-3;
+    const CoordinatorStatus& s = f.coordinator.status();
+    EXPECT_TRUE(s.safe_stop) << c.reason;
+    EXPECT_EQ(s.first_implausible_joint, index) << c.reason;
+    EXPECT_NE(std::string(s.first_implausible_reason).find(c.reason), std::string::npos) << s.first_implausible_reason;
+    EXPECT_GE(s.implausible_states_total, 1u);
+    EXPECT_NEAR(f.coordinator.measured_position_rad()[index], 0.3, 1e-4) << c.reason << ": computed from the bad state";
+    EXPECT_NEAR(f.coordinator.references()[static_cast<std::size_t>(index)].gravity_torque_nm.to_double(), gravity_before, 1e-3)
+        << c.reason;
+    // The bad frames stop; the joints answer in safe stop; the user re-arms.
+    for (auto& m : f.joints.modes) m = protocol::JointMode::safe_stop;
+    for (int k = 0; k < 5; ++k) f.step();
+    ASSERT_TRUE(f.coordinator.request_rearm()) << c.reason;
+    for (int k = 0; k < 30; ++k) f.step();
+    EXPECT_FALSE(f.coordinator.status().safe_stop) << c.reason << ": " << f.coordinator.status().first_implausible_reason;
+  }
+}
+
 }  // namespace ltp::coordinator

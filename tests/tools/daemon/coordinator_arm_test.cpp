@@ -61,8 +61,10 @@ class CoordinatorArmTest : public ::testing::Test {
   void cycle(int silent = 0, uint8_t stale_sequence_q_scale = 1) {
     for (int j = 1; j <= arm->joint_count(); ++j) {
       if (j == silent) continue;
-      // Two states in one cycle: the newest (the second) must win.
-      for (int copy = 0; copy < 2; ++copy) {
+      // Two states in the first cycle (a late one and the cycle's own): the newest (the
+      // second) must win. Only then: a board answers each Sync once, and more states than
+      // Syncs is a second transmitter, which stops the arm (coordinator.hpp).
+      for (int copy = t == 0 ? 0 : 1; copy < 2; ++copy) {
         ltp::protocol::JointState s;
         s.joint = static_cast<uint8_t>(j);
         s.q_rad = ltp::fx::Q16::from_double_saturating((copy == 0 ? -1.0 : 0.1 * stale_sequence_q_scale) * j);

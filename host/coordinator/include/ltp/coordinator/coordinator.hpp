@@ -91,6 +91,12 @@ struct CoordinatorSettings {
 void validate(const CoordinatorSettings& settings, const host::Model& model);
 
 inline constexpr int kMaxJoints = protocol::kMaxJoints;
+// State plausibility (Coordinator::implausible): a state beyond its joint's limits by more
+// than this, or a step from the last accepted state larger than
+// (max(|qd|, |qd_last|) + velocity margin) x (time since + 2 cycles) + step, is rejected.
+inline constexpr double kPlausibleLimitMarginRad = 0.2;
+inline constexpr double kPlausibleVelocityMarginRadS = 0.5;
+inline constexpr double kPlausibleStepRad = 0.01;
 // Frames cycle() may write: one mode command, the Sync, the reference frames.
 inline constexpr std::size_t kMaxFramesPerCycle = 2 + protocol::kClassicReferenceChunks;
 
@@ -100,7 +106,8 @@ struct JointStatus {
   bool missing = false;           // newest state older than missing_after_cycles
   int cycles_since_state = 0;
   uint32_t states_received = 0;
-  protocol::JointState state{};   // the newest
+  uint32_t implausible_states = 0;  // rejected by the plausibility check
+  protocol::JointState state{};   // the newest accepted
 };
 
 struct CoordinatorStatus {
@@ -117,6 +124,13 @@ struct CoordinatorStatus {
   // Joints reporting another mode than the arm's for more than mode_command_repeats cycles
   // after the mode command was done (counted in stopped_joints: the arm stops).
   int disagreeing_joints = 0;
+  // States that failed their plausibility check (Coordinator::implausible): rejected (nothing
+  // is computed from them) and the arm stops. This cycle, since start, and the first one.
+  int implausible_joints = 0;
+  uint64_t implausible_states_total = 0;
+  int first_implausible_joint = -1;
+  const char* first_implausible_reason = "";
+  double first_implausible_value = 0.0;
   int first_stopped_joint = -1;   // model index of the first joint that stopped by itself
   bool mode_confirmed = false;    // every joint reports the commanded mode
   // Joints whose M_ii is below the wire's resolution (2^-10 kg m^2) this cycle: sent as one
@@ -180,7 +194,9 @@ class Coordinator {
   bool replay_finished() const;
 
  private:
-  void update_ages();
+  void update_ages(double time_s);
+  // Why joint i's new state s cannot be its state (nullptr: plausible); value: the figure.
+  const char* implausible(int i, const protocol::JointState& s, double time_s, double& value) const;
   void read_states();
   void enter_mode(HostMode mode, double time_s);
   void compute_references(double time_s);
@@ -213,6 +229,8 @@ class Coordinator {
   int rearm_grace_cycles_ = 0;
   std::array<bool, kMaxJoints> confirmed_mode_{};  // each joint reported the mode since it was entered
   std::array<int, kMaxJoints> disagree_cycles_{};   // cycles in another mode than the arm's, settled
+  std::array<double, kMaxJoints> accepted_at_s_{};  // host time of each joint's last accepted state
+  std::array<int64_t, kMaxJoints> state_excess_base_{};  // states received - Syncs sent, at the last rearm
   std::optional<teach::ReplayPlan> replay_plan_;
   double replay_start_s_ = 0.0;
   double replay_time_s_ = 0.0;

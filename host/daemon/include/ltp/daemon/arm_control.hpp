@@ -59,6 +59,12 @@ struct ArmView {
   // -1: this arm does not manage the boards' parameters.
   int boards_verified = -1;
   int boards_failed = 0;
+  // Joint states rejected by the plausibility check (coordinator.hpp): since start, and the
+  // first since the last rearm (model joint index, why, the figure; -1 while none).
+  uint64_t implausible_states = 0;
+  int first_implausible_joint = -1;
+  const char* first_implausible_reason = "";
+  double first_implausible_value = 0.0;
 };
 
 class ArmControl {
