@@ -1,7 +1,9 @@
 # Runs inside the CAN VM (tools/can-vm/run-in-vm.sh; busybox sh): ltp-joint-sim (the simulated
 # 7-joint arm with the firmware on every joint) and ltpd on vcan0, candump -L logging the bus as
 # an independent observer. Steps, each checked:
-#   1. ltpd comes up; `ltp mode active` is confirmed by every joint;
+#   1. ltpd comes up, checks every board's parameter block against the robot config's design,
+#      writes the ones that differ and reads them back (`ltp params`: 7 verified) before it
+#      arms; `ltp mode active` is confirmed by every joint;
 #   2. teach: the simulated hand pushes the flange for about 1 s and lets go; the arm comes to
 #      rest (admittance with a torque deadband); the recording is saved;
 #   3. `ltp replay` is refused (the arm is far from the taught start); `--approach` replays, and
@@ -10,7 +12,8 @@
 #   4. a joint stops answering: safe stop, reported; it comes back: still stopped, modes refused,
 #      until `ltp rearm`;
 #   5. kill -9 of ltpd mid-recording: the client says it is not running, a new ltpd starts on the
-#      stale socket, the file opens and lost at most 100 ms;
+#      stale socket, finds every board already running its block (nothing written), the file
+#      opens and lost at most 100 ms;
 #   6. candump's log holds the expected identifiers at the expected rates.
 # Lines starting with FIGURE are the measured numbers.
 set -u
@@ -31,7 +34,15 @@ DEADBAND_NM=1.0     # admittance torque deadband: in the VM the estimates at res
 # run in its cycle thread), ltpd declares a joint missing after 25 cycles (250 ms). The arm's time may slip behind the wall clock (ltp-joint-sim reports it);
 # the script waits on the arm's own time.
 RATE_HZ=100
-M=/test/models/yumi_arm/yumi_arm.yaml
+# The YuMi config with the board tuning this slow machine needs (boards' position loop at
+# 100 rad/s, their host watchdog at 1000 ms: see below), as a user would write it; ltpd
+# downloads it to the boards. ltp-joint-sim's boards start from the same config with an older
+# tuning (--pd-bandwidth 80, as boards whose flash holds an earlier download), so the first
+# ltpd has to write every block, and a restarted one finds them all in place.
+M=/tmp/yumi_vm.yaml
+sed -e 's#^urdf: .*#urdf: /test/models/yumi_arm/yumi_arm.urdf#' -e 's#^board: {#board: {pd_bandwidth_rad_s: 100, watchdog_ms: 1000, #' \
+  /test/models/yumi_arm/yumi_arm.yaml > $M
+grep -q "^board: {pd_bandwidth_rad_s: 100, watchdog_ms: 1000, " $M || { echo "FAIL: the VM robot config has no board tuning"; exit 1; }
 P=/test/daemon_plant.yaml
 S=/tmp/ltpd.sock
 D=/tmp/demos
@@ -95,12 +106,21 @@ DUMP=$!
 # that run without host data (mode off, zero current) let it fall.
 start_ltpd
 ltp-joint-sim --robot $M --plant $P --interface vcan0 --initial 0,-0.6,0,0.5,0,0.6,0 --hand-delay 5 --silence-on-signal 3:0.5 \
-  --watchdog-ms 1000 --pd-bandwidth 100 \
-  > /out/jointsim.out 2> /out/jointsim.err &
+  --pd-bandwidth 80 > /out/jointsim.out 2> /out/jointsim.err &
 SIM=$!
 # ltpd held the arm in safe stop while the joints had not answered (never-seen joints count as
 # missing); once every joint answers the user re-arms, as with boards powered after the host.
 wait_for 20 "joint 7 node 7 ok"
+# The boards' blocks: checked, written where they differ, read back; arming waits for it.
+wait_for 30 "parameters verified 7/7 failed 0"
+ltpx 0 params
+echo "$OUT"
+[ "$(echo "$OUT" | grep -c ' verified designed_crc')" = 7 ] || fail "not every board verified: $OUT"
+[ "$(grep -c 'parameters verified (CRC' /out/ltpd.err)" = 7 ] || fail "ltpd did not verify 7 blocks"
+WRITTEN=$(grep -c 'parameters verified (CRC .*, written)' /out/ltpd.err)
+echo "FIGURE parameter_blocks_written $WRITTEN of 7"
+[ "$WRITTEN" = 7 ] || fail "ltpd wrote $WRITTEN of the 7 blocks that differed (80 rad/s on the boards, 100 in the config)"
+echo "FIGURE parameter_download_s $(awk -v a=$T0 -v b=$(now) 'BEGIN{printf "%.1f", b-a}') (from the script's start, 7 joints, written and read back)"
 if ltp status --socket $S | grep -q "safe_stop yes"; then ltpx 0 rearm; echo "start-up: $OUT"; fi
 wait_for 10 "safe_stop no"
 
@@ -147,7 +167,8 @@ Q_AFTER=$(ltp status --socket $S | awk '/^joint /{printf "%s ", $7}')
 MOVED=$(echo "$Q_BEFORE|$Q_AFTER" | awk -F'|' '{n=split($1,a," "); split($2,b," "); m=0; for(i=1;i<=n;i++){d=b[i]-a[i]; if(d<0)d=-d; if(d>m)m=d}; printf "%.4f", m}')
 echo "FIGURE taught_motion_max_joint_rad $MOVED"
 awk -v m=$MOVED 'BEGIN{exit !(m > 0.05)}' || fail "the hand moved no joint by more than 0.05 rad ($MOVED)"
-ltpx 0 export taught /out/taught.csv
+ltpx 0 export taught taught.csv
+cp $D/taught.csv /out/taught.csv
 END_Q=$(tail -n 1 /out/taught.csv | awk -F, '{for(i=2;i<=8;i++) printf "%s ", $i}')
 echo "taught end point: $END_Q"
 
@@ -175,6 +196,8 @@ sleep 1
 wait_for 15 "joint 3 node 3 ok"
 ltp status --socket $S | grep -q "safe_stop yes" || fail "the arm left safe stop by itself"
 ltpx 1 mode active; echo "refused as expected: $OUT"
+# A board that went missing may have rebooted: every block is checked again before a rearm.
+wait_for 15 "parameters verified 7/7 failed 0"
 ltpx 0 rearm
 wait_for 10 "safe_stop no"
 echo "safe stop on a missing joint, left only by rearm"
@@ -195,9 +218,16 @@ T_KILL=$(now)
 wait $LTPD 2>/dev/null
 ltpx 3 status
 echo "after kill -9: $OUT"
+LOG_LINES=$(wc -l < /out/ltpd.err)
 start_ltpd
+wait_for 30 "parameters verified 7/7 failed 0"
+KEPT=$(tail -n +$((LOG_LINES + 1)) /out/ltpd.err | grep -c 'parameters verified (CRC .*, already on the board)')
+[ "$KEPT" = 7 ] || fail "the restarted ltpd found $KEPT of 7 blocks already on their boards"
 ltpx 0 list; echo "$OUT"
-ltpx 0 export unsaved /out/crash.csv
+# export writes by name into ltpd's export folder (here its demonstration folder), nowhere else
+ltpx 2 export unsaved /out/crash.csv; echo "refused as expected: $OUT"
+ltpx 0 export unsaved crash.csv
+cp $D/crash.csv /out/crash.csv
 ROWS=$(($(wc -l < /out/crash.csv) - 1))
 # The recording's own clock: the last sample's time since teach start (cycles the loaded VM
 # skipped are not samples, so the count alone would overstate the loss). Lost: the recording's
@@ -242,7 +272,7 @@ for id in 100 101 201 202 203 204 205 206 207; do
   awk -v r=$R -v s=$SYNC 'BEGIN{exit !(r > 0.9 * s && r < 1.1 * s)}' || fail "id $id at $R Hz, Sync at $SYNC Hz"
 done
 grep -q ' 040' /out/rates.txt || fail "no mode commands (0x040) seen"
-UNEXPECTED=$(awk '$4 !~ /^(000|01[0-9A-F]|040|080|10[0-2]|20[1-7])$/ {print $4}' /out/rates.txt)
+UNEXPECTED=$(awk '$4 !~ /^(000|01[0-9A-F]|040|080|10[0-2]|20[1-7]|30[1-7]|38[1-7])$/ {print $4}' /out/rates.txt)
 [ -z "$UNEXPECTED" ] || fail "unexpected identifiers on the bus: $UNEXPECTED"
 NONFD=$(awk '$4 ~ /^(080|10[0-2]|20[1-7])$/ && $10 != $6 {print $4}' /out/rates.txt)
 [ -z "$NONFD" ] || fail "classic frames where FD was expected: $NONFD"
