@@ -154,13 +154,37 @@ TEST(JointModes, SafeStopIsDampedTorqueLimitedAndLeftOnlyByRearm) {
   b.run(20, 0.0, &c);
   EXPECT_EQ(nm(b.joint.terms().torque_command_nm), 2.0);
   EXPECT_TRUE(b.joint.state().status_flags & status::kTorqueLimited);
-  // Damping: moving at +0.5 rad/s with gravity 0 gives -1.0 Nm s/rad * 0.5.
-  c = command_at(0.0, 0.0, 0.0);
-  b.send(c);
-  b.run(400, 0.5, &c);
-  EXPECT_NEAR(nm(b.joint.terms().torque_command_nm), -0.5, 2e-3);
-  EXPECT_EQ(b.joint.terms().dither_nm, Q16::zero());
-  EXPECT_EQ(b.joint.terms().friction_feedforward_nm, Q16::zero());
+  // A stopped joint holds the gravity term it had when it stopped: new host terms (computed
+  // from spoofed states, say) are not followed until the rearm.
+  c = command_at(0.0, 0.0, -1.5);
+  b.run(40, 0.0, &c);
+  EXPECT_EQ(nm(b.joint.terms().gravity_nm), 3.5);
+  EXPECT_EQ(nm(b.joint.terms().torque_command_nm), 2.0);
+  {
+    // Damping: moving at +0.5 rad/s with gravity 0 gives -1.0 Nm s/rad * 0.5.
+    Bench d;
+    const HostCommand z = command_at(0.0, 0.0, 0.0);
+    d.send(z);
+    d.step(0.0);
+    ASSERT_EQ(d.joint.request_mode(Mode::kSafeStop), ModeError::kOk);
+    d.run(400, 0.5, &z);
+    EXPECT_NEAR(nm(d.joint.terms().torque_command_nm), -0.5, 2e-3);
+    EXPECT_EQ(d.joint.terms().dither_nm, Q16::zero());
+    EXPECT_EQ(d.joint.terms().friction_feedforward_nm, Q16::zero());
+  }
+  {
+    // A joint that stopped before any host command (a board powered after the host, told safe
+    // stop) takes the first gravity term, then holds it.
+    Bench e;
+    ASSERT_EQ(e.joint.request_mode(Mode::kSafeStop), ModeError::kOk);
+    e.step(0.0);
+    HostCommand first = command_at(0.0, 0.0, 0.7);
+    e.run(8, 0.0, &first);
+    EXPECT_NEAR(nm(e.joint.terms().gravity_nm), 0.7, 1e-4);
+    HostCommand later = command_at(0.0, 0.0, 1.9);
+    e.run(8, 0.0, &later);
+    EXPECT_NEAR(nm(e.joint.terms().gravity_nm), 0.7, 1e-4);
+  }
   for (Mode m : {Mode::kOff, Mode::kPassiveLeadThrough, Mode::kPositionHold}) {
     EXPECT_EQ(b.joint.request_mode(m), ModeError::kInSafeStop);
   }
@@ -169,6 +193,8 @@ TEST(JointModes, SafeStopIsDampedTorqueLimitedAndLeftOnlyByRearm) {
   EXPECT_EQ(b.joint.rearm(), ModeError::kOk);
   EXPECT_EQ(b.joint.state().mode, Mode::kOff);
   EXPECT_EQ(b.joint.request_mode(Mode::kPositionHold), ModeError::kOk);
+  b.run(8, 0.0, &c);
+  EXPECT_NEAR(nm(b.joint.terms().gravity_nm), -1.5, 1e-4);  // re-armed: it follows the host again
   EXPECT_EQ(b.joint.rearm(), ModeError::kNotInSafeStopOrOff);
 }
 

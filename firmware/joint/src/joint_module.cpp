@@ -60,7 +60,19 @@ CommandError JointModule::accept_host_command(const HostCommand& c, uint32_t arr
     state_.fault_flags |= fault::kBadHostCommand;
     return error;
   }
+  const Q16 held_gravity_nm = command_.gravity_torque_nm;
   command_ = c;
+  if (state_.mode == Mode::kSafeStop) {
+    // A stopped joint holds the gravity term it had when it stopped, whatever the host sends
+    // until the rearm: a host computing from spoofed or implausible states, or a spoofer on the
+    // reference identifier, must not move it. (A joint that stopped before any host command
+    // takes the first one: without it an unbraked arm would fall.)
+    if (gravity_held_) {
+      command_.gravity_torque_nm = held_gravity_nm;
+    } else {
+      gravity_held_ = true;
+    }
+  }
   have_command_ = true;
   command_tick_ = arrival_tick;
   state_.host_sequence = c.sequence;

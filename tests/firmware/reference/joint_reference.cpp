@@ -46,7 +46,14 @@ JointReference::JointReference(const JointParameters& p)
     : p_(p), f_(p.tick_rate_hz), rad_per_count_(2 * std::numbers::pi / p.encoder_counts_per_rev) {}
 
 void JointReference::accept_host_command(const Command& c, uint32_t arrival_tick) {
+  // In safe stop the gravity term is the one held since the stop (or the first one, when the
+  // joint stopped before any command).
+  const double held_gravity = command_.gravity_torque_nm;
   command_ = c;
+  if (mode_ == Mode::kSafeStop) {
+    if (gravity_held_) command_.gravity_torque_nm = held_gravity;
+    gravity_held_ = true;
+  }
   have_command_ = true;
   command_tick_ = arrival_tick;
 }
@@ -59,7 +66,7 @@ bool JointReference::host_fresh() const {
 }
 
 void JointReference::request_mode(Mode m) {
-  if (m == Mode::kSafeStop) { mode_ = m; return; }
+  if (m == Mode::kSafeStop) { enter_safe_stop(); return; }
   if (mode_ == Mode::kSafeStop) return;
   if (m == Mode::kOff) { mode_ = m; return; }
   const bool inside = !started_ || (position_ >= d(p_.position_min_rad) && position_ <= d(p_.position_max_rad));
@@ -115,7 +122,7 @@ void JointReference::begin_tick(int32_t encoder_counts, double motor_current_a, 
   }
   if (needs_host(mode_) && !host_fresh()) new_faults |= fault::kWatchdog;
   faults_ |= new_faults;
-  if ((new_faults & fault::kStopMask) != 0) mode_ = Mode::kSafeStop;
+  if ((new_faults & fault::kStopMask) != 0) enter_safe_stop();
 
   const double speed = std::fabs(velocity_);
   decisions_.moving = decisions_.moving ? speed > d(p_.motion_off_velocity_rad_s) : speed > d(p_.motion_on_velocity_rad_s);

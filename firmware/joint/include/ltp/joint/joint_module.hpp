@@ -146,7 +146,10 @@ class JointModule {
   bool host_fresh() const;
   uint16_t limit_faults(Q24 position, Q20 velocity, Q16 current, bool check_position) const;
   bool inside_position_limits(Q24 position) const;
-  void enter_safe_stop() { state_.mode = Mode::kSafeStop; }
+  void enter_safe_stop() {
+    if (state_.mode != Mode::kSafeStop) gravity_held_ = have_command_;
+    state_.mode = Mode::kSafeStop;
+  }
 
   JointParameters params_;
   DerivedConstants k_{};
@@ -158,6 +161,9 @@ class JointModule {
 
   HostCommand command_{};
   bool have_command_ = false;
+  // In safe stop the gravity term is the one the joint had when it stopped (see
+  // accept_host_command); false: it stopped before any host command, the first one sets it.
+  bool gravity_held_ = false;
   uint32_t command_tick_ = 0;
 
   bool started_ = false;
