@@ -43,7 +43,40 @@ bool starts_with(std::string_view s, std::string_view p) { return s.substr(0, p.
 std::string default_socket_path() {
   if (const char* s = std::getenv("LTPD_SOCKET"); s && *s) return s;
   if (const char* r = std::getenv("XDG_RUNTIME_DIR"); r && *r) return std::string(r) + "/ltpd.sock";
-  return "/tmp/ltpd-" + std::to_string(::getuid()) + ".sock";
+  if (::geteuid() == 0) return "/run/ltpd/ltpd.sock";
+  // Not a name in the shared folder itself, which anyone could take first: a folder of ours
+  // in it (created 0700 by ltpd, refused if someone else's).
+  return "/tmp/ltpd-" + std::to_string(::geteuid()) + "/ltpd.sock";
+}
+
+bool trusted_server(uid_t server_uid, uid_t my_uid, uid_t folder_owner, mode_t folder_mode) {
+  if (server_uid == my_uid || server_uid == 0) return true;
+  // A daemon's own user (a service account): trusted where it owns the socket's folder and
+  // nobody else can write there, so nobody else could have put the socket there.
+  return server_uid == folder_owner && (folder_mode & (S_IWGRP | S_IWOTH)) == 0;
+}
+
+void prepare_socket_folder(const std::string& socket_path) {
+  const std::string folder = socket_path.substr(0, socket_path.find_last_of('/') == std::string::npos ? 0 : socket_path.find_last_of('/'));
+  if (folder.empty()) return;  // the working folder: the user's choice
+  struct stat st{};
+  if (::lstat(folder.c_str(), &st) != 0) {
+    if (errno != ENOENT) throw ControlError("control socket folder '" + folder + "': " + std::strerror(errno));
+    if (::mkdir(folder.c_str(), 0700) != 0 && errno != EEXIST) {
+      throw ControlError("cannot create the control socket folder '" + folder + "': " + std::strerror(errno));
+    }
+    if (::lstat(folder.c_str(), &st) != 0) throw ControlError("control socket folder '" + folder + "': " + std::strerror(errno));
+  }
+  if (!S_ISDIR(st.st_mode)) throw ControlError("control socket folder '" + folder + "' is not a folder (a link?); not using it");
+  const bool shared = (st.st_mode & (S_IWGRP | S_IWOTH)) != 0;
+  if (st.st_uid != ::geteuid() && st.st_uid != 0) {
+    throw ControlError("control socket folder '" + folder + "' belongs to uid " + std::to_string(st.st_uid) +
+                       ", not to this user or root: someone may have taken it first; not using it");
+  }
+  if (shared && (st.st_mode & S_ISVTX) == 0) {
+    throw ControlError("control socket folder '" + folder + "' is writable by others without the sticky bit: anyone could "
+                       "replace the socket; not using it");
+  }
 }
 
 std::string response_ok(std::string_view data_lines, std::string_view text) {
@@ -90,11 +123,16 @@ std::vector<std::string> split_words(std::string_view line) {
 }
 
 ControlServer::ControlServer(const std::string& path, ControlLimits limits) : path_(path), limits_(limits) {
+  prepare_socket_folder(path);
   if (limits_.max_clients < 1 || limits_.requests_per_poll < 1) throw ControlError("control limits: at least one client and one request per poll");
   const sockaddr_un addr = make_address(path);
   struct stat st{};
   if (::lstat(path.c_str(), &st) == 0) {
     if (!S_ISSOCK(st.st_mode)) throw ControlError("'" + path + "' exists and is not a socket; not replacing it");
+    if (st.st_uid != ::geteuid() && st.st_uid != 0) {
+      throw ControlError("'" + path + "' is a socket of uid " + std::to_string(st.st_uid) +
+                         " (not this user): someone took the control socket's name first; not replacing it");
+    }
     if (someone_listens(addr)) throw ControlError("another ltpd is already running on '" + path + "'");
     ::unlink(path.c_str());  // stale: its daemon died
   }
@@ -303,6 +341,21 @@ ControlReply control_request(const std::string& socket_path, std::string_view re
     if (err == ECONNREFUSED) throw ControlError("ltpd is not running (" + socket_path + " refused the connection: a stale socket)");
     if (err == EACCES) throw ControlError("no permission to use " + socket_path + " (join the daemon's group)");
     throw ControlError("cannot connect to " + socket_path + ": " + std::strerror(err));
+  }
+  // Who serves it: not trusted unless it is us, root, or the owner of a folder only it can
+  // write (another user could have started an impostor on the name first).
+  ucred peer{};
+  socklen_t peer_len = sizeof peer;
+  if (::getsockopt(fd, SOL_SOCKET, SO_PEERCRED, &peer, &peer_len) != 0) {
+    throw ControlError("cannot tell who serves " + socket_path + ": " + std::strerror(errno));
+  }
+  const std::string folder = socket_path.find('/') == std::string::npos ? "." : socket_path.substr(0, socket_path.find_last_of('/'));
+  struct stat folder_st{};
+  const bool have_folder = ::stat(folder.empty() ? "/" : folder.c_str(), &folder_st) == 0;
+  if (!trusted_server(peer.uid, ::geteuid(), have_folder ? folder_st.st_uid : static_cast<uid_t>(-1),
+                      have_folder ? folder_st.st_mode : 0777)) {
+    throw ControlError("the control socket " + socket_path + " is served by uid " + std::to_string(peer.uid) +
+                       " (pid " + std::to_string(peer.pid) + "), not by you, root or the owner of its folder: not trusting it");
   }
   std::string request(request_line);
   if (request.find('\n') != std::string::npos) throw ControlError("a request is one line");

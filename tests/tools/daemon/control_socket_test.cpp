@@ -16,6 +16,7 @@
 #include <vector>
 
 #include <sys/socket.h>
+#include <sys/stat.h>
 #include <sys/un.h>
 #include <unistd.h>
 
@@ -386,6 +387,52 @@ TEST(ControlSocket, IdleAndNonReadingClientsTimeOut) {
   EXPECT_EQ(server.dropped().idle, 2u);
   const std::string idle_bye = idle.read_available();
   EXPECT_NE(idle_bye.find("idle for"), std::string::npos) << idle_bye;
+}
+
+// Squatting (issue 13): the default socket is in a folder of the user's, never a bare name in
+// the shared temporary folder; ltpd creates that folder 0700 and refuses one that is a link,
+// someone else's, or writable by others without the sticky bit; the client trusts a server
+// only if it runs as the client's user, root, or the owner of a folder nobody else can write.
+TEST(ControlSocket, TheSocketsFolderAndServerAreCheckedAgainstSquatting) {
+  ::unsetenv("LTPD_SOCKET");
+  ::unsetenv("XDG_RUNTIME_DIR");
+  const std::string def = ltp::daemon::default_socket_path();
+  EXPECT_TRUE(def == "/run/ltpd/ltpd.sock" || def == "/tmp/ltpd-" + std::to_string(::geteuid()) + "/ltpd.sock") << def;
+
+  const auto base = std::filesystem::temp_directory_path() / ("ltp_squat_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(base);
+  std::filesystem::create_directories(base);
+  const auto fresh = base / "mine";
+  {
+    ControlServer server((fresh / "ltpd.sock").string());
+    struct stat st{};
+    ASSERT_EQ(::stat(fresh.c_str(), &st), 0);
+    EXPECT_EQ(st.st_mode & 0777, 0700u);
+    auto f = std::async(std::launch::async, [&] { return ltp::daemon::control_request(server.path(), "status"); });
+    EXPECT_TRUE(serve_until(server, f, echo).ok);  // served by us: trusted
+  }
+  std::filesystem::create_directories(base / "real");
+  std::filesystem::create_directory_symlink(base / "real", base / "link");
+  EXPECT_THROW(ControlServer((base / "link" / "ltpd.sock").string()), ControlError);
+  std::filesystem::create_directories(base / "open");
+  ::chmod((base / "open").c_str(), 0777);  // world-writable, no sticky bit
+  try {
+    ControlServer server((base / "open" / "ltpd.sock").string());
+    FAIL() << "a world-writable folder without the sticky bit was used";
+  } catch (const ControlError& e) {
+    EXPECT_NE(std::string(e.what()).find("sticky"), std::string::npos) << e.what();
+  }
+  ::chmod((base / "open").c_str(), 01777);  // as /tmp: allowed
+  EXPECT_NO_THROW(ControlServer((base / "open" / "ltpd.sock").string()));
+  std::filesystem::remove_all(base);
+
+  // Who may serve: us, root, a service account in a folder only it can write; not another user.
+  EXPECT_TRUE(ltp::daemon::trusted_server(1000, 1000, 0, 01777));
+  EXPECT_TRUE(ltp::daemon::trusted_server(0, 1000, 0, 01777));
+  EXPECT_TRUE(ltp::daemon::trusted_server(998, 1000, 998, 0755));
+  EXPECT_FALSE(ltp::daemon::trusted_server(1001, 1000, 0, 01777)) << "another user in /tmp";
+  EXPECT_FALSE(ltp::daemon::trusted_server(998, 1000, 998, 0775)) << "its folder is group-writable";
+  EXPECT_FALSE(ltp::daemon::trusted_server(1001, 0, 1000, 0700)) << "root's client, someone else's daemon";
 }
 
 TEST(ControlSocket, SplitWords) {

@@ -40,6 +40,8 @@
 #include <string_view>
 #include <vector>
 
+#include <sys/types.h>
+
 namespace ltp::daemon {
 
 struct ControlError : std::runtime_error {
@@ -55,8 +57,18 @@ struct ControlError : std::runtime_error {
 inline constexpr std::size_t kMaxLineBytes = 4096;
 
 // The path both sides use when none is given: $LTPD_SOCKET, else $XDG_RUNTIME_DIR/ltpd.sock,
-// else /tmp/ltpd-<uid>.sock.
+// else /run/ltpd/ltpd.sock for root, else /tmp/ltpd-<uid>/ltpd.sock (a folder of the user's,
+// not a name in the shared folder that anyone could take first).
 std::string default_socket_path();
+
+// The server's side of squatting: the socket's folder is created (0700) if missing, and used
+// only if it is a real folder of this user or root, and not writable by others unless sticky
+// (as /tmp); throws ControlError saying which. ControlServer calls it.
+void prepare_socket_folder(const std::string& socket_path);
+// The client's: whether a server process of uid server_uid (SO_PEERCRED) may be trusted by a
+// client of my_uid: itself, root, or the owner of the socket's folder when nobody else may
+// write there (a service account's /run/ltpd).
+bool trusted_server(uid_t server_uid, uid_t my_uid, uid_t folder_owner, mode_t folder_mode);
 
 // Builds responses in the protocol's form.
 std::string response_ok(std::string_view data_lines = {}, std::string_view text = {});
