@@ -10,7 +10,8 @@
 #      the plant's true joint positions end within TOL_RAD of the taught end point (after
 #      SETTLE_S of hold at the end: the host's settling offset, coordinator.hpp);
 #   4. a joint stops answering: safe stop, reported; it comes back: still stopped, modes refused,
-#      until `ltp rearm`;
+#      until `ltp rearm`; random states on joint 3's identifier and a spoofed "all joints off"
+#      each stop the arm, which moves less than the tolerance (FIGURE lines);
 #   5. kill -9 of ltpd mid-recording: the client says it is not running, a new ltpd starts on the
 #      stale socket, finds every board already running its block (nothing written), the file
 #      opens and lost at most 100 ms;
@@ -201,6 +202,46 @@ wait_for 15 "parameters verified 7/7 failed 0"
 ltpx 0 rearm
 wait_for 10 "safe_stop no"
 echo "safe stop on a missing joint, left only by rearm"
+
+# 4b. spoofed frames on the bus (issue 13): states with random payloads on joint 3's identifier,
+# then a host mode command "every joint off" from someone else; the arm holds, each time
+# within the tolerance, and ltpd says why it stopped. The plant's true positions decide.
+true_q() { kill -USR2 $SIM; sleep 0.2; grep '^q_rad' /out/jointsim.out | tail -n 1 | cut -d' ' -f3-; }
+max_move() { echo "$1|$2" | awk -F'|' '{n=split($1,a," "); split($2,b," "); m=0; for(i=1;i<=n;i++){d=b[i]-a[i]; if(d<0)d=-d; if(d>m)m=d}; printf "%.5f", m}'; }
+SPOOF_TOL_RAD=0.01
+ltpx 0 mode hold
+wait_for 10 "mode hold requested hold confirmed yes"
+sleep 1
+Q_BEFORE=$(true_q)
+k=0
+while [ $k -lt 20 ]; do
+  cansend vcan0 203##5$(hexdump -n 8 -e '8/1 "%02X"' /dev/urandom)
+  usleep 10000; k=$((k + 1))
+done
+wait_for 5 "safe_stop yes.*implausible_joint 3"
+sleep 1
+Q_AFTER=$(true_q)
+MOVED=$(max_move "$Q_BEFORE" "$Q_AFTER")
+echo "FIGURE spoofed_random_states_max_joint_move_rad $MOVED (tolerance $SPOOF_TOL_RAD)"
+grep -q "joint 3 (CAN node 3) sent an implausible state" /out/ltpd.err || fail "ltpd did not name the implausible state"
+awk -v m=$MOVED -v t=$SPOOF_TOL_RAD 'BEGIN{exit !(m <= t)}' || fail "random states on 0x203 moved a joint $MOVED rad"
+ltp status --socket $S | grep '^implausible_states'
+wait_for 15 "parameters verified 7/7 failed 0"
+ltpx 0 rearm
+wait_for 10 "mode hold requested hold confirmed yes"
+sleep 1
+Q_BEFORE=$(true_q)
+cansend vcan0 040##5000000   # set_mode off, every joint: not from ltpd
+wait_for 5 "safe_stop yes"
+sleep 1
+Q_AFTER=$(true_q)
+MOVED=$(max_move "$Q_BEFORE" "$Q_AFTER")
+echo "FIGURE spoofed_mode_off_max_joint_move_rad $MOVED (the boards obey it; ltpd stops the arm when they report it)"
+grep -q "stopped by itself (fault, watchdog or reset)" /out/ltpd.err || fail "ltpd did not report the joints that left its mode"
+awk -v m=$MOVED 'BEGIN{exit !(m <= 0.05)}' || fail "a spoofed mode command let a joint move $MOVED rad"
+wait_for 15 "parameters verified 7/7 failed 0"
+ltpx 0 rearm
+wait_for 10 "safe_stop no"
 
 # 5. kill -9 mid-recording
 ltpx 0 mode active

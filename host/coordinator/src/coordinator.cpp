@@ -179,12 +179,6 @@ bool Coordinator::request_rearm() {
   status_.first_missing_joint = -1;
   status_.first_implausible_joint = -1;
   status_.first_implausible_reason = "";
-  // The user re-armed: states that came before (a spoofer's, a second transmitter's) are
-  // forgiven; from now on each joint again answers at most once per Sync.
-  for (int i = 0; i < joint_count_; ++i) {
-    state_excess_base_[u(i)] =
-        static_cast<int64_t>(link_.states_received(node_of_joint_[u(i)])) - static_cast<int64_t>(status_.cycles);
-  }
   status_.first_stopped_joint = -1;
   rearm_grace_cycles_ = settings_.missing_after_cycles;
   confirmed_mode_.fill(false);
@@ -231,12 +225,12 @@ const char* Coordinator::implausible(int i, const protocol::JointState& s, doubl
   const host::JointLimits& l = model_.actuated(i).limits;
   const double q = s.q_rad.to_double();
   const double qd = s.qd_rad_s.to_double();
-  // A board answers each Sync once: more states than Syncs sent is a second transmitter on
-  // the joint's identifier (a spoofer, a misconfigured node id). Two of slack: a late state and
-  // the one the cycle is about to send for.
-  const int64_t excess = static_cast<int64_t>(js.states_received) - static_cast<int64_t>(status_.cycles) - state_excess_base_[u(i)];
-  if (excess > 2) {
-    value = static_cast<double>(excess);
+  // A board answers each Sync once: more states than Syncs is a second transmitter on the
+  // joint's identifier (a spoofer, a misconfigured node id). state_excess_[i] is a leaky sum of
+  // (states this cycle - 1): a late state and the next one together leave it near 1, a
+  // transmitter adding one frame per cycle drives it to 10, a burst of three to 3.
+  if (state_excess_[u(i)] > kPlausibleStateExcess) {
+    value = state_excess_[u(i)];
     return "more states than Syncs sent (a second transmitter on its identifier)";
   }
   // The boards stop a joint at 1.5 x its velocity limit; twice the limit is no state of this
@@ -278,6 +272,10 @@ void Coordinator::update_ages(double time_s) {
     const uint32_t received = link_.states_received(node);
     js.states_received = received;
     bool rejected = false, accepted = false;
+    // One Sync per cycle, one state per Sync: the excess decays by 10 % a cycle, and a joint
+    // that is silent for a while does not bank credit for a burst (floor -2).
+    const double new_states = static_cast<double>(received - received_at_last_cycle_[u(i)]);
+    state_excess_[u(i)] = std::max(0.9 * state_excess_[u(i)] + (new_states - 1.0), -2.0);
     if (received != received_at_last_cycle_[u(i)]) {
       received_at_last_cycle_[u(i)] = received;
       // Nothing is computed from a state that fails its check (no reference, gravity term or

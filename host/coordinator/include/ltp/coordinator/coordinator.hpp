@@ -97,6 +97,8 @@ inline constexpr int kMaxJoints = protocol::kMaxJoints;
 inline constexpr double kPlausibleLimitMarginRad = 0.2;
 inline constexpr double kPlausibleVelocityMarginRadS = 0.5;
 inline constexpr double kPlausibleStepRad = 0.01;
+// More states than Syncs: the leaky excess (coordinator.cpp) above this is a second transmitter.
+inline constexpr double kPlausibleStateExcess = 2.5;
 // Frames cycle() may write: one mode command, the Sync, the reference frames.
 inline constexpr std::size_t kMaxFramesPerCycle = 2 + protocol::kClassicReferenceChunks;
 
@@ -230,7 +232,7 @@ class Coordinator {
   std::array<bool, kMaxJoints> confirmed_mode_{};  // each joint reported the mode since it was entered
   std::array<int, kMaxJoints> disagree_cycles_{};   // cycles in another mode than the arm's, settled
   std::array<double, kMaxJoints> accepted_at_s_{};  // host time of each joint's last accepted state
-  std::array<int64_t, kMaxJoints> state_excess_base_{};  // states received - Syncs sent, at the last rearm
+  std::array<double, kMaxJoints> state_excess_{};  // leaky sum of (states per cycle - 1), see implausible()
   std::optional<teach::ReplayPlan> replay_plan_;
   double replay_start_s_ = 0.0;
   double replay_time_s_ = 0.0;
