@@ -8,6 +8,11 @@ find_package(yaml-cpp REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(URDFDOM REQUIRED IMPORTED_TARGET urdfdom)
 
+# The duplicate-key check every YAML config reader runs (robot, simulation, plant).
+add_library(ltp_yaml_checks INTERFACE)
+target_include_directories(ltp_yaml_checks INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/yaml/include)
+target_link_libraries(ltp_yaml_checks INTERFACE yaml-cpp)
+
 set(LTP_HOST_SOURCES
   src/model.cpp
   src/model_loader.cpp
@@ -22,7 +27,7 @@ set(LTP_HOST_SOURCES
 function(ltp_host_library name)
   add_library(${name} ${ARGN} ${LTP_HOST_SOURCES})
   target_include_directories(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-  target_link_libraries(${name} PUBLIC Eigen3::Eigen ltp_fx ltp_joint PRIVATE PkgConfig::URDFDOM yaml-cpp)
+  target_link_libraries(${name} PUBLIC Eigen3::Eigen ltp_fx ltp_joint PRIVATE PkgConfig::URDFDOM yaml-cpp ltp_yaml_checks)
   target_compile_definitions(${name} PUBLIC EIGEN_RUNTIME_NO_MALLOC)
   ltp_project_warnings(${name})
 endfunction()

@@ -11,6 +11,8 @@
 #include <urdf_parser/urdf_parser.h>
 #include <yaml-cpp/yaml.h>
 
+#include "ltp/host/yaml_duplicates.hpp"
+
 namespace ltp::host {
 namespace {
 
@@ -205,8 +207,17 @@ class UrdfBuilder {
           j.body = link_body(*child, source_);
           if (uj->limits) {
             if (uj->type != urdf::Joint::CONTINUOUS) {
+              if (!(std::isfinite(uj->limits->lower) && std::isfinite(uj->limits->upper))) {
+                throw ModelError(where + "limit lower and upper must be finite numbers");
+              }
               if (!(uj->limits->lower <= uj->limits->upper)) throw ModelError(where + "limit lower > upper");
-              if (uj->limits->lower != uj->limits->upper) {  // urdfdom reads a missing range as 0..0
+              // urdfdom reads a missing range as 0..0 (then: no position limits); any other
+              // lower == upper is a joint that cannot move, which a movable joint must not be.
+              if (uj->limits->lower == uj->limits->upper && uj->limits->lower != 0.0) {
+                throw ModelError(where + "limit lower == upper (" + std::to_string(uj->limits->lower) +
+                                 "): a joint that cannot move; make it fixed, or give its range");
+              }
+              if (uj->limits->lower != uj->limits->upper) {
                 j.limits.position_min_rad = uj->limits->lower;
                 j.limits.position_max_rad = uj->limits->upper;
               }
@@ -522,6 +533,7 @@ LoadedRobot load_robot_from_config_text(const std::string& yaml_text, const std:
   } catch (const YAML::ParserException& e) {
     throw ModelError(source_name + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
   }
+  if (const auto d = first_duplicate_key(root)) throw ModelError(source_name + ":" + std::to_string(d->mark.line + 1) + ": " + d->message);
   r.expect_map(root, "the config", {"urdf", "base", "gravity_m_s2", "board_tick_s", "host_cycle_s", "board", "joints"});
   const std::string urdf_name = r.text(root, "urdf", "the config");
   const std::filesystem::path urdf_path = std::filesystem::path(base_directory) / urdf_name;

@@ -3,10 +3,10 @@
 find_package(yaml-cpp REQUIRED)
 add_library(ltp_sim_scenarios STATIC src/sim_config.cpp src/estimate_quality.cpp src/scenarios.cpp)
 target_include_directories(ltp_sim_scenarios PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(ltp_sim_scenarios PUBLIC ltp_sim_loop ltp_teach PRIVATE yaml-cpp)
+target_link_libraries(ltp_sim_scenarios PUBLIC ltp_sim_loop ltp_teach PRIVATE yaml-cpp ltp_yaml_checks)
 target_compile_definitions(ltp_sim_scenarios PUBLIC LTP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 ltp_project_warnings(ltp_sim_scenarios)
 
 add_executable(ltp-sim src/main.cpp)
-target_link_libraries(ltp-sim PRIVATE ltp_sim_scenarios)
+target_link_libraries(ltp-sim PRIVATE ltp_sim_scenarios ltp_program_options)
 ltp_project_warnings(ltp-sim)

@@ -13,5 +13,5 @@ add_library(ltp_sim_plant STATIC
   src/plant.cpp
   src/plant_config.cpp)
 target_include_directories(ltp_sim_plant PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(ltp_sim_plant PUBLIC Eigen3::Eigen PRIVATE yaml-cpp)
+target_link_libraries(ltp_sim_plant PUBLIC Eigen3::Eigen PRIVATE yaml-cpp ltp_yaml_checks)
 ltp_project_warnings(ltp_sim_plant)

@@ -406,5 +406,16 @@ TEST(ConfigBoardSection, IsReadIntoTheModelAndBadValuesAreNamed) {
   }
 }
 
+// A key given twice (yaml-cpp would keep one silently) is an error naming both lines.
+TEST(ConfigBoardSection, AKeyGivenTwiceIsAnError) {
+  const std::string text = "urdf: wrist_bench.urdf\nbase: fixed\nbase: planar\njoints:\n  wrist:\n    can_node_id: 1\n";
+  try {
+    load_robot_from_config_text(text, "twice.yaml", test::model_path("../sim/config"));
+    FAIL() << "a duplicate key loaded";
+  } catch (const ModelError& e) {
+    EXPECT_NE(std::string(e.what()).find("twice.yaml:3: key 'base' is given twice (lines 2 and 3)"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace ltp::host

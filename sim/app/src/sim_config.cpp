@@ -6,6 +6,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "ltp/host/yaml_duplicates.hpp"
 #include "ltp/sim/plant/plant_config.hpp"
 
 namespace ltp::sim::app {
@@ -70,6 +71,9 @@ SimConfig load_sim_config(const std::filesystem::path& path) {
   } catch (const YAML::ParserException& e) {
     throw SimConfigError(path.string() + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1) +
                          ": " + e.msg);
+  }
+  if (const auto d = host::first_duplicate_key(root)) {
+    throw SimConfigError(path.string() + ":" + std::to_string(d->mark.line + 1) + ": " + d->message);
   }
   r.check_keys(root, "", {"robot", "plant", "initial_position_rad", "host_cycle_s", "board", "bus", "admittance",
                           "fixed_base_robot"});

@@ -13,6 +13,8 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "ltp/host/yaml_duplicates.hpp"
+
 namespace ltp::sim {
 
 namespace {
@@ -42,14 +44,9 @@ class Reader {
   }
   void check_keys(const YAML::Node& node, const std::string& what,
                   std::span<const std::string_view> allowed) const {
-    std::vector<std::string> seen;
+    // (A key given twice is refused for the whole document first: host::first_duplicate_key.)
     for (const auto& entry : node) {
       const std::string key = entry.first.as<std::string>();
-      // yaml-cpp keeps duplicate keys silently; which one wins would be a guess.
-      if (std::find(seen.begin(), seen.end(), key) != seen.end()) {
-        fail(entry.first, "key '" + key + "' appears twice in " + what);
-      }
-      seen.push_back(key);
       if (std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {
         std::string list;
         for (std::string_view a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
@@ -342,6 +339,7 @@ PlantParameters parse_plant_config(std::string_view yaml_text, const std::string
   } catch (const YAML::ParserException& e) {
     throw ConfigError(reader.location(e.mark) + "YAML syntax error: " + e.msg);
   }
+  if (const auto d = host::first_duplicate_key(root)) throw ConfigError(reader.location(d->mark) + d->message);
   try {
     return read_plant(reader, root);
   } catch (const YAML::Exception& e) {

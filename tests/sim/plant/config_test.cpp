@@ -85,6 +85,14 @@ TEST(PlantConfig, AnUnknownKeyIsAnErrorAtItsLine) {
   EXPECT_THAT(error, HasSubstr("unknown key 'colomb_nm'"));
 }
 
+TEST(PlantConfig, AKeyGivenTwiceIsAnErrorNamingBothLines) {
+  std::string text = kMinimal;
+  text.replace(text.find("    coulomb_nm: 1.0\n"), 0, "    coulomb_nm: 2.0\n");
+  const std::string error = error_of(text);
+  EXPECT_THAT(error, StartsWith("arm.yaml:8:"));
+  EXPECT_THAT(error, HasSubstr("key 'coulomb_nm' is given twice (lines 7 and 8)"));
+}
+
 TEST(PlantConfig, StictionBelowCoulombNamesTheJointAndTheField) {
   const std::string error = error_of(std::string(kMinimal) +
                                      "  - name: weak\n    friction: {stiction_nm: 0.5}\n");
@@ -125,7 +133,7 @@ TEST(PlantConfig, SyntaxErrorsAndBadScriptsAreReportedWithTheirLine) {
   slow.replace(0, 14, "step_s: 1.0");
   EXPECT_THAT(error_of(slow), HasSubstr("step_s = 1.0"));
   EXPECT_THAT(error_of(std::string(kMinimal) + "seed: 1\nseed: 2\n"),
-              HasSubstr("key 'seed' appears twice"));
+              HasSubstr("key 'seed' is given twice (lines 17 and 18)"));
 }
 
 TEST(PlantConfig, AMissingFileIsAClearError) {
