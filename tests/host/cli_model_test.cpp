@@ -213,6 +213,15 @@ TEST(CliModel, BareUrdfLoadsWithAWarning) {
   EXPECT_NE(s.err.find("default motor"), std::string::npos);
 }
 
+// Non-finite terms are not JSON: refused with the term named, nothing on stdout (issue 14:
+// `--qd 1e200,...` printed nan and -inf with exit 0).
+TEST(CliModel, EvalRefusesInputsThatMakeNonFiniteTerms) {
+  const CliRun r = run_ltp("model eval --robot " + test::model_path("panda/panda.yaml") + " --q 0,0,0,0,0,0,0 --qd 1e200,0,0,0,0,0,0");
+  EXPECT_EQ(r.status, 1);
+  EXPECT_EQ(r.out, "");
+  EXPECT_NE(r.err.find("is not finite"), std::string::npos) << r.err;
+}
+
 TEST(CliModel, FloatingBaseEvalHasTheGeneralizedTerms) {
   const CliRun r = run_ltp("model eval --robot " + test::model_path("air_floating_planar/air_floating_planar.yaml") +
                         " --q 0.1,0.2,0.3,0.4,-0.5,0.6 --qd 0,0,0.1,0.2,0.3,-0.4");
@@ -362,6 +371,22 @@ TEST(ModelLoader, AUrdfThatIsNotATreeIsRefusedNotACrash) {
   EXPECT_NE(e3.find("not a tree"), std::string::npos) << e3;
   const std::string e2 = error_of(own_parent);
   EXPECT_NE(e2.find("bad.urdf: link 'b' is not connected to the root link 'base'"), std::string::npos) << e2;
+}
+
+// A revolute joint with lower == upper (not urdfdom's 0..0 for "none given") cannot move: it
+// was loaded with no limits at all (issue 14). Refused, naming the joint.
+TEST(ModelLoader, ARevoluteJointWithEqualLimitsIsRefused) {
+  const std::string text =
+      "<robot name='r'><link name='base'/><link name='a'><inertial><mass value='1'/><inertia ixx='0.01' iyy='0.01' "
+      "izz='0.01' ixy='0' ixz='0' iyz='0'/></inertial></link><joint name='stuck' type='revolute'><axis xyz='0 0 1'/>"
+      "<limit lower='0.5' upper='0.5' velocity='1' effort='1'/><parent link='base'/><child link='a'/></joint></robot>";
+  try {
+    load_robot_from_urdf_text(text, "eq.urdf");
+    FAIL() << "equal limits loaded";
+  } catch (const ModelError& e) {
+    EXPECT_NE(std::string(e.what()).find("stuck"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("lower == upper"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

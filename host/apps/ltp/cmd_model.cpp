@@ -213,6 +213,22 @@ int run_eval(ltp::cli::Args args) {
   cycle_terms(m, d, qv, qdv);
   coriolis_times_velocity(m, d);
   coriolis_matrix(m, d);
+  // JSON has no NaN or infinity: an input that makes a term non-finite (a velocity of 1e200
+  // squares past the doubles' range) is refused, naming the term, rather than printed.
+  const std::pair<const char*, bool> finite[] = {
+      {"M", d.M.allFinite()}, {"C", d.C.allFinite()}, {"CT_qd", d.CT_qd.allFinite()}, {"G", d.G.allFinite()},
+      {"J", d.J.allFinite()}};
+  for (const auto& [name, ok] : finite) {
+    if (!ok) {
+      std::fprintf(stderr, "ltp model eval: %s is not finite at this --q/--qd (values too large for doubles); nothing printed\n",
+                   name);
+      return ltp::cli::kExitFailure;
+    }
+  }
+  if (m.base_coordinates > 0 && !(d.Hg.allFinite() && d.cg.allFinite() && d.Jg.allFinite())) {
+    std::fprintf(stderr, "ltp model eval: the floating-base terms are not finite at this --q/--qd; nothing printed\n");
+    return ltp::cli::kExitFailure;
+  }
   std::printf("{");
   print_matrix("M", d.M);
   print_matrix("C", d.C);
