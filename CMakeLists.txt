@@ -14,6 +14,11 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
+# --help, -h and --version alike in every program (tools/common/include/ltp/program_options.hpp).
+add_library(ltp_program_options INTERFACE)
+target_include_directories(ltp_program_options INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/tools/common/include)
+target_compile_definitions(ltp_program_options INTERFACE LTP_VERSION="${PROJECT_VERSION}")
+
 # ccache, when installed (scripts/setup-deps.sh installs it), for the host trees: the README's
 # test command builds two of them from scratch on every clone, and scripts/test.sh points
 # ccache's base directory at the clone, so a second clone of the same commit compiles almost

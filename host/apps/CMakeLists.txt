@@ -4,7 +4,7 @@
 file(GLOB LTP_CLI_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/ltp/cmd_*.cpp)
 add_library(ltp_cli_commands OBJECT ltp/command.cpp ${LTP_CLI_COMMAND_SOURCES})
 target_include_directories(ltp_cli_commands PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(ltp_cli_commands PUBLIC ltp_firmware $<TARGET_NAME_IF_EXISTS:ltp_host>)
+target_link_libraries(ltp_cli_commands PUBLIC ltp_firmware ltp_program_options $<TARGET_NAME_IF_EXISTS:ltp_host>)
 ltp_project_warnings(ltp_cli_commands)
 
 add_executable(ltp ltp/main.cpp)
@@ -21,7 +21,7 @@ target_link_libraries(ltp_cli_commands PUBLIC ltp_daemon)
 # ltpd: the daemon (needs the coordinator).
 if(TARGET ltp_daemon_coordinator)
   add_executable(ltpd ltpd/main.cpp)
-  target_link_libraries(ltpd PRIVATE ltp_daemon_coordinator ltp_can)
+  target_link_libraries(ltpd PRIVATE ltp_daemon_coordinator ltp_can ltp_program_options)
   ltp_project_warnings(ltpd)
 endif()
 
@@ -29,6 +29,6 @@ endif()
 # after host/; the target name resolves at generate time).
 if(EXISTS ${CMAKE_SOURCE_DIR}/sim/loop/CMakeLists.txt)
   add_executable(ltp-joint-sim ltp-joint-sim/main.cpp)
-  target_link_libraries(ltp-joint-sim PRIVATE ltp_sim_loop ltp_can ltp_host)
+  target_link_libraries(ltp-joint-sim PRIVATE ltp_sim_loop ltp_can ltp_host ltp_program_options)
   ltp_project_warnings(ltp-joint-sim)
 endif()

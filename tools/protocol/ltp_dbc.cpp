@@ -21,6 +21,7 @@
 #include <string_view>
 #include <vector>
 
+#include "ltp/program_options.hpp"
 #include "ltp/protocol/messages.hpp"
 #include "ltp/protocol/parameters.hpp"
 
@@ -268,8 +269,14 @@ void write_dbc(std::ostream& os, Profile profile, int joints) {
   }
 }
 
+void print_usage(std::FILE* out) {
+  std::fprintf(out, "usage: ltp-dbc [--profile fd|classic] [--joints 1..14] [--output FILE]\n       ltp-dbc --help | --version\n");
+}
+
 int usage(const std::string& message) {
-  std::cerr << "ltp-dbc: " << message << "\nusage: ltp-dbc [--profile fd|classic] [--joints 1..14] [--output FILE]\n";
+  std::cerr << "ltp-dbc: " << message << "\n";
+  std::cerr.flush();
+  print_usage(stderr);
   return 2;
 }
 
@@ -281,6 +288,10 @@ int main(int argc, char** argv) {
   std::string output;
   for (int i = 1; i < argc; ++i) {
     const std::string_view option = argv[i];
+    if (const auto status = ltp::cli::standard_option(option, "ltp-dbc", print_usage)) return *status;
+    if (option != "--profile" && option != "--joints" && option != "--output") {
+      return usage("unknown option '" + std::string(option) + "'");
+    }
     if (i + 1 >= argc) return usage("option '" + std::string(option) + "' needs a value");
     const std::string value = argv[++i];
     if (option == "--profile") {

@@ -38,6 +38,7 @@
 
 #include <Eigen/Core>
 
+#include "ltp/program_options.hpp"
 #include "ltp/can/socketcan_port.hpp"
 #include "ltp/host/model_loader.hpp"
 #include "ltp/protocol/messages.hpp"
@@ -65,13 +66,18 @@ void sleep_until_ns(int64_t t) {
   }
 }
 
-[[noreturn]] void bad_usage(const std::string& why) {
-  std::fprintf(stderr,
-               "ltp-joint-sim: %s\n"
+void print_usage(std::FILE* out) {
+  std::fprintf(out,
                "usage: ltp-joint-sim --robot FILE --plant FILE --interface IF [--classic] [--initial Q1,..,Qn]\n"
                "                     [--hand-delay S] [--silence JOINT:FROM_S:UNTIL_S] [--duration S] [--tick-rate HZ]\n"
-               "                     [--silence-on-signal JOINT:SECONDS] [--watchdog-ms MS] [--pd-bandwidth RAD_S]\n",
-               why.c_str());
+               "                     [--silence-on-signal JOINT:SECONDS] [--watchdog-ms MS] [--pd-bandwidth RAD_S]\n"
+               "       ltp-joint-sim --robot FILE --plant FILE --bench SECONDS   (speed without a bus)\n"
+               "       ltp-joint-sim --help | --version\n");
+}
+
+[[noreturn]] void bad_usage(const std::string& why) {
+  std::fprintf(stderr, "ltp-joint-sim: %s\n", why.c_str());
+  print_usage(stderr);
   std::exit(2);
 }
 
@@ -137,8 +143,8 @@ int main(int argc, char** argv) {
     } else if (a == "--bench") {
       bench_s = to_number(value(), "--bench");
       if (bench_s <= 0) bad_usage("--bench wants seconds > 0");
-    } else if (a == "--help" || a == "-h") {
-      bad_usage("help");
+    } else if (const auto status = ltp::cli::standard_option(a, "ltp-joint-sim", print_usage)) {
+      return *status;
     } else {
       bad_usage("unknown option '" + a + "'");
     }

@@ -2,6 +2,7 @@
 #include <cstdio>
 
 #include "ltp/command.hpp"
+#include "ltp/program_options.hpp"
 
 namespace {
 
@@ -10,7 +11,7 @@ int run_version(ltp::cli::Args args) {
     std::fprintf(stderr, "usage: ltp version\n");
     return ltp::cli::kExitUsage;
   }
-  std::printf("ltp 0.1.0\n");
+  std::printf("ltp %s\n", ltp::cli::kVersion);
   return ltp::cli::kExitOk;
 }
 

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "ltp/command.hpp"
+#include "ltp/program_options.hpp"
 
 namespace {
 
@@ -25,10 +26,11 @@ int main(int argc, char** argv) {
     print_usage(stderr);
     return ltp::cli::kExitUsage;
   }
-  if (args[0] == "help" || args[0] == "--help" || args[0] == "-h") {
+  if (args[0] == "help") {
     print_usage(stdout);
     return ltp::cli::kExitOk;
   }
+  if (const auto status = ltp::cli::standard_option(args[0], "ltp", print_usage)) return *status;
   for (const auto& c : ltp::cli::commands()) {
     if (c.name == args[0]) {
       return c.run(ltp::cli::Args(args).subspan(1));

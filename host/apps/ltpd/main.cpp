@@ -29,6 +29,7 @@
 #include "ltp/daemon/daemon.hpp"
 #include "ltp/daemon/realtime.hpp"
 #include "ltp/host/model_loader.hpp"
+#include "ltp/program_options.hpp"
 #include "ltp/protocol/messages.hpp"
 
 namespace {
@@ -151,9 +152,8 @@ int main(int argc, char** argv) {
       out = std::string(*v);
     };
     double d = 0;
-    if (a == "--help" || a == "-h") {
-      usage(stdout);
-      return 0;
+    if (const auto status = ltp::cli::standard_option(a, "ltpd", usage)) {
+      return *status;
     } else if (a == "--robot") text(robot_path);
     else if (a == "--interface") text(interface);
     else if (a == "--socket") text(socket_path);

@@ -10,6 +10,7 @@
 #include <string>
 #include <unistd.h>
 
+#include "ltp/program_options.hpp"
 #include "ltp/sim/app/scenarios.hpp"
 #include "ltp/sim/app/sim_config.hpp"
 
@@ -17,11 +18,18 @@ namespace {
 
 using namespace ltp::sim::app;
 
+void print_usage(std::FILE* out) {
+  std::fprintf(out,
+               "usage: ltp-sim list\n"
+               "       ltp-sim run SCENARIO [--config FILE] [--duration S] [--out DIR] [--seed N]\n"
+               "                            [--results FILE] [--no-plot] [--progress|--no-progress]\n"
+               "       ltp-sim --help | --version\n");
+}
+
 int usage(const std::string& error) {
   if (!error.empty()) std::cerr << "ltp-sim: " << error << "\n";
-  std::cerr << "usage: ltp-sim list\n"
-               "       ltp-sim run SCENARIO [--config FILE] [--duration S] [--out DIR] [--seed N]\n"
-               "                            [--results FILE] [--no-plot] [--progress|--no-progress]\n";
+  std::cerr.flush();
+  print_usage(stderr);
   return 2;
 }
 
@@ -42,6 +50,7 @@ double parse_number(const std::string& flag, const std::string& text) {
 int main(int argc, char** argv) {
   if (argc < 2) return usage("no command");
   const std::string command = argv[1];
+  if (const auto status = ltp::cli::standard_option(command, "ltp-sim", print_usage)) return *status;
   if (command == "list") {
     for (const Scenario& s : scenarios()) {
       std::cout << std::left << std::setw(6) << s.name << "  " << std::setw(5) << s.default_duration_s << " s  " << s.summary
