@@ -3,6 +3,7 @@
 //   ltp-sim run SCENARIO [--config FILE] [--duration S] [--out DIR] [--seed N] [--results FILE]
 //                        [--no-plot] [--progress | --no-progress]
 // Exit codes: 0 done, 1 the run failed (config error, file error), 2 bad command line.
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <iomanip>
@@ -106,6 +107,17 @@ int main(int argc, char** argv) {
     }
     for (const std::string& n : r.notes) std::cout << "  note: " << n << "\n";
     std::cout << "  files: " << r.csv_path.string() << ", " << r.png_path.string() << ", " << r.markdown_path.string() << "\n";
+    // A figure the run could not measure (too short a run, an arm that never moved) is not a
+    // result: the run fails, naming them, and no results section is written from it.
+    std::string unmeasured;
+    for (const Metric& m : r.metrics) {
+      if (!std::isfinite(m.value)) unmeasured += (unmeasured.empty() ? "" : "; ") + m.name;
+    }
+    if (!unmeasured.empty()) {
+      std::cerr << "ltp-sim: " << r.name << ": figures this run could not measure (not finite): " << unmeasured
+                << " (a longer --duration, or a config whose arm moves?)\n";
+      return 1;
+    }
     if (results_file) {
       update_results_file(*results_file, r);
       std::cout << "  results section updated in " << results_file->string() << "\n";

@@ -57,6 +57,16 @@ SimulatedArm::SimulatedArm(const host::Model& model, const PlantParameters& plan
     throw std::invalid_argument("plant has " + std::to_string(plant.joints.size()) + " joints but robot '" + model.name +
                                 "' has " + std::to_string(n) + " actuated joints");
   }
+  // Plant joints are matched to the robot's by position; a named one must be the same joint
+  // (a plant file written for another robot, or with its joints in another order).
+  for (int i = 0; i < n; ++i) {
+    const std::string& plant_name = plant.joints[static_cast<std::size_t>(i)].name;
+    if (!plant_name.empty() && plant_name != model.actuated(i).name) {
+      throw std::invalid_argument("plant joint " + std::to_string(i + 1) + " is named '" + plant_name + "' but robot '" +
+                                  model.name + "' has '" + model.actuated(i).name +
+                                  "' there (plant joints are matched by position, in the robot's actuated order)");
+    }
+  }
   if (!settings.board_overrides.empty() && static_cast<int>(settings.board_overrides.size()) != n) {
     throw std::invalid_argument("board_overrides: " + std::to_string(settings.board_overrides.size()) +
                                 " blocks for " + std::to_string(n) + " joints");

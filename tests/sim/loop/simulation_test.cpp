@@ -177,6 +177,19 @@ TEST(SimulationLoop, AHostModelWithOtherJointsIsRefused) {
   }
 }
 
+// Plant joints are matched by position; one named for another joint is refused (issue 14:
+// the names were never checked).
+TEST(SimulationLoop, APlantJointNamedForAnotherJointIsRefused) {
+  YumiSetup s;
+  std::swap(s.plant.joints[2].name, s.plant.joints[3].name);
+  try {
+    make(s);
+    ADD_FAILURE() << "a plant with two joints swapped was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("plant joint 3 is named 'yumi_joint_3'"), std::string::npos) << e.what();
+  }
+}
+
 TEST(SimulationLoop, TheSameSeedGivesTheSameRunAndAnotherSeedAnother) {
   auto run = [](uint64_t seed) {
     YumiSetup s;

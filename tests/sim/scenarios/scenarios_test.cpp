@@ -193,6 +193,10 @@ TEST(SimScenarios, TheCommandLineSaysWhatIsWrongWithExitCodes) {
   EXPECT_EQ(run("run fig8 --no-plot --out " + std::string(LTP_TEST_OUT_DIR) + "/fig8-bad --config " + LTP_SOURCE_DIR +
                 "/sim/config/demo.yaml"),
             1);
+  // A run too short to measure its figures (fig4's ramp never starts the wrist in 2 s; the
+  // demo's estimate in 1 ms) is a failure, not nan figures with exit 0 (issue 14).
+  EXPECT_EQ(run("run fig4 --duration 2 --no-plot --out " + std::string(LTP_TEST_OUT_DIR) + "/fig4-short"), 1);
+  EXPECT_EQ(run("run demo --duration 0.001 --no-plot --out " + std::string(LTP_TEST_OUT_DIR) + "/demo-short"), 1);
 }
 
 }  // namespace
