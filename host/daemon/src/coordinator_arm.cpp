@@ -90,11 +90,14 @@ std::vector<std::string> CoordinatorArm::take_log_lines() {
 teach::JointLimits CoordinatorArm::limits() const {
   teach::JointLimits l;
   l.joint_count = joint_count();
+  l.has_position_limits = true;
   const host::Model& m = coordinator_.model();
   for (int j = 0; j < l.joint_count; ++j) {
     const double v = m.actuated(j).limits.velocity_max_rad_s;
     l.velocity_rad_s[static_cast<std::size_t>(j)] = std::isfinite(v) && v > 0 ? v : 1.0;
     l.acceleration_rad_s2[static_cast<std::size_t>(j)] = settings_.admittance.acceleration_limit_rad_s2[j];
+    l.position_min_rad[static_cast<std::size_t>(j)] = m.actuated(j).limits.position_min_rad;  // -inf where none
+    l.position_max_rad[static_cast<std::size_t>(j)] = m.actuated(j).limits.position_max_rad;
   }
   return l;
 }

@@ -5,6 +5,7 @@
 #include <charconv>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <cstdarg>
 #include <cstdio>
 #include <stdexcept>
@@ -101,6 +102,19 @@ struct Daemon::FileJob final : WorkerJob {
   void replay();
 };
 
+// A recorded position may lie this far beyond a joint's limit (the boards stop a joint that
+// leaves its range; what they recorded on the way is no further out than this).
+constexpr double kReplayLimitMarginRad = 0.01;
+
+// "3 records skipped in 1 place from record 20 (record 20: CRC mismatch)" for a file the
+// reader resynchronised in, the tail's reason otherwise.
+static std::string damage_text(const teach::ReadReport& r) {
+  if (r.damaged_spans == 0) return r.dropped_reason;
+  return std::to_string(r.skipped_records) + " records skipped in " + std::to_string(r.damaged_spans) +
+         (r.damaged_spans == 1 ? " place" : " places") + " from record " + std::to_string(r.first_damaged_record) + " (" +
+         r.dropped_reason + ")";
+}
+
 void Daemon::FileJob::run() {
   const auto started = std::chrono::steady_clock::now();
   try {
@@ -142,7 +156,9 @@ void Daemon::FileJob::save() {
     return;
   }
   std::string note;
-  if (report.dropped_bytes > 0) {
+  if (report.damaged_spans > 0) {
+    note = " (damaged: " + damage_text(report) + ")";
+  } else if (report.dropped_bytes > 0) {
     note = format(" (%lld bytes of a torn tail not kept: %s)", static_cast<long long>(report.dropped_bytes),
                   report.dropped_reason.c_str());
   }
@@ -162,9 +178,10 @@ void Daemon::FileJob::list() {
       teach::ReadReport report;
       const teach::Demonstration demo = teach::read_demonstration(f, &report);
       const double duration = demo.samples.empty() ? 0.0 : demo.samples.back().time_s - demo.samples.front().time_s;
-      d += format("%s joints %d samples %lld seconds %.3f robot %s%s\n", n.c_str(), demo.info.joint_count,
+      d += format("%s joints %d samples %lld seconds %.3f robot %s%s", n.c_str(), demo.info.joint_count,
                   static_cast<long long>(report.records), duration, demo.info.robot_name.c_str(),
                   n == kUnsavedName ? " (not saved)" : "");
+      d += report.damaged_spans > 0 ? " damaged: " + damage_text(report) + "\n" : "\n";
     } catch (const teach::FileError& e) {
       d += n + " unreadable: " + e.what() + "\n";
     }
@@ -188,7 +205,8 @@ void Daemon::FileJob::export_csv() {
     return;
   }
   // (not format(): its 512-byte buffer would cut a long path)
-  response = response_ok({}, std::to_string(report.records) + " samples written to " + csv_path);
+  response = response_ok({}, std::to_string(report.records) + " samples written to " + csv_path +
+                                 (report.damaged() ? " (the file is damaged: " + damage_text(report) + ")" : ""));
 }
 
 void Daemon::FileJob::replay() {
@@ -198,7 +216,32 @@ void Daemon::FileJob::replay() {
     response = response_error("refused", "no demonstration called '" + name + "'");
     return;
   }
-  const teach::Demonstration demo = teach::read_demonstration(path);
+  teach::ReadReport report;
+  const teach::Demonstration demo = teach::read_demonstration(path, &report);
+  // The arm moves along what the file says: not along a file with holes, nor along positions
+  // no joint can take.
+  if (report.damaged_spans > 0) {
+    response = response_error("refused", "'" + name + "' is damaged: " + damage_text(report) +
+                                             "; not replaying it ('ltp export' shows what is left)");
+    return;
+  }
+  for (std::size_t k = 0; k < demo.samples.size(); ++k) {
+    const teach::Sample& s = demo.samples[k];
+    for (int j = 0; j < demo.info.joint_count && j < teach::kMaxJoints; ++j) {
+      const auto i = static_cast<std::size_t>(j);
+      const double q = s.q_rad[i];
+      const bool outside = limits.has_position_limits &&
+                           (q < limits.position_min_rad[i] - kReplayLimitMarginRad || q > limits.position_max_rad[i] + kReplayLimitMarginRad);
+      if (!std::isfinite(q) || !std::isfinite(s.qd_rad_s[i]) || !std::isfinite(s.time_s) || outside) {
+        response = response_error("refused", format("'%s' sample %zu: joint %d at %g rad (%g rad/s) is not a position of this arm "
+                                                    "(limits %g..%g); not replaying it",
+                                                    name.c_str(), k, j + 1, q, s.qd_rad_s[i],
+                                                    limits.has_position_limits ? limits.position_min_rad[i] : -std::numeric_limits<double>::infinity(),
+                                                    limits.has_position_limits ? limits.position_max_rad[i] : std::numeric_limits<double>::infinity()));
+        return;
+      }
+    }
+  }
   if (demo.info.joint_count != joint_count) {
     response = response_error("refused", format("'%s' has %d joints, the arm %d", name.c_str(), demo.info.joint_count, joint_count));
     return;

@@ -7,6 +7,7 @@
 
 #include <array>
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 #include <fstream>
 #include <iomanip>
@@ -201,35 +202,75 @@ Demonstration read_demonstration(const std::filesystem::path& path, ReadReport* 
   const int n = demo.info.joint_count;
   if (n < 1 || n > kMaxJoints) throw FileError(path.string() + ": joint count " + std::to_string(n) + " out of range");
 
+  if (!(std::isfinite(demo.info.rate_hz) && demo.info.rate_hz > 0)) {
+    throw FileError(path.string() + ": sample rate " + std::to_string(demo.info.rate_hz) + " Hz is not a positive number");
+  }
+
+  // Records are fixed-size, CRC-checked and numbered. A damaged one is skipped, counted and
+  // reported, and reading goes on at the next record that checks out (its CRC right and its
+  // number above the last good one): a flipped byte costs its record, not the rest of the
+  // file. Found by scanning byte by byte from the damage, so inserted or lost bytes resync too.
   const size_t size = record_size_bytes(n);
-  size_t offset = kHeaderSizeBytes;
-  ReadReport local;
-  while (offset < bytes.size()) {
-    if (bytes.size() - offset < size) {
-      local.dropped_reason = "torn last record";
-      break;
-    }
-    const uint8_t* rec = bytes.data() + offset;
+  auto record_at = [&](size_t at, Sample& s, uint32_t& sequence) {
+    if (bytes.size() - at < size) return false;
+    const uint8_t* rec = bytes.data() + at;
     ByteReader r(rec);
-    const uint32_t sequence = r.u32();
-    Sample s;
+    sequence = r.u32();
     s.time_s = r.f64();
     for (int j = 0; j < n; ++j) s.q_rad[j] = r.f64();
     for (int j = 0; j < n; ++j) s.qd_rad_s[j] = r.f64();
     for (int j = 0; j < n; ++j) s.tau_ext_nm[j] = r.f64();
     for (double& v : s.wrench) v = r.f64();
     const size_t body = r.pos();
-    if (crc::crc32(rec, body) != r.u32()) {
-      local.dropped_reason = "record " + std::to_string(local.records) + ": CRC mismatch";
+    return crc::crc32(rec, body) == r.u32();
+  };
+  size_t offset = kHeaderSizeBytes;
+  ReadReport local;
+  int64_t next_sequence = 0;  // the number the next good record must have at least
+  while (offset < bytes.size()) {
+    if (bytes.size() - offset < size) {
+      if (local.dropped_reason.empty()) local.dropped_reason = "torn last record";
       break;
     }
-    if (sequence != static_cast<uint32_t>(local.records)) {
-      local.dropped_reason = "record " + std::to_string(local.records) + ": sequence " + std::to_string(sequence);
-      break;
+    Sample s;
+    uint32_t sequence = 0;
+    const bool crc_ok = record_at(offset, s, sequence);
+    if (crc_ok && static_cast<int64_t>(sequence) == next_sequence) {
+      demo.samples.push_back(s);
+      ++local.records;
+      ++next_sequence;
+      offset += size;
+      continue;
     }
-    demo.samples.push_back(s);
-    ++local.records;
-    offset += size;
+    // Damage at this record: its reason is the first one reported; look for the next record
+    // that checks out.
+    const std::string why = crc_ok ? "sequence " + std::to_string(sequence) + " where " + std::to_string(next_sequence) + " was due"
+                                   : std::string("CRC mismatch");
+    if (local.dropped_reason.empty()) local.dropped_reason = "record " + std::to_string(next_sequence) + ": " + why;
+    if (local.first_damaged_record < 0) local.first_damaged_record = next_sequence;
+    size_t found = 0;
+    for (size_t at = offset + 1; at + size <= bytes.size(); ++at) {
+      Sample t;
+      uint32_t seq = 0;
+      if (record_at(at, t, seq) && static_cast<int64_t>(seq) > next_sequence - 1 && seq < next_sequence + (1u << 24)) {
+        found = at;
+        break;
+      }
+    }
+    if (found == 0) {
+      local.dropped_bytes = static_cast<int64_t>(bytes.size() - offset);
+      if (report) *report = local;
+      return demo;
+    }
+    // What lies between is lost: the records it held (by their numbers), and its bytes.
+    Sample t;
+    uint32_t seq = 0;
+    (void)record_at(found, t, seq);
+    local.skipped_records += static_cast<int64_t>(seq) - next_sequence;
+    local.skipped_bytes += static_cast<int64_t>(found - offset);
+    ++local.damaged_spans;
+    next_sequence = seq;
+    offset = found;
   }
   local.dropped_bytes = static_cast<int64_t>(bytes.size() - offset);
   if (report) *report = local;

@@ -118,7 +118,9 @@ TEST(RecordingFile, TornTailIsDroppedAndReportedEverythingBeforeItSurvives) {
   EXPECT_EQ(report.dropped_reason, "torn last record");
 }
 
-TEST(RecordingFile, CorruptRecordStopsTheReadThere) {
+// One flipped byte in record 20 of 50: that record is skipped and reported, the 29 after it
+// are read (issue 14: everything after the damage was dropped, silently to replay and export).
+TEST(RecordingFile, ACorruptRecordIsSkippedAndTheRestIsRead) {
   TempDir dir;
   {
     RecordingWriter w(dir / "d.ltpdemo", info7());
@@ -131,8 +133,41 @@ TEST(RecordingFile, CorruptRecordStopsTheReadThere) {
   }
   ReadReport report;
   const Demonstration demo = read_demonstration(dir / "d.ltpdemo", &report);
-  EXPECT_EQ(demo.samples.size(), 20u);
+  EXPECT_EQ(demo.samples.size(), 49u);
+  EXPECT_EQ(report.records, 49);
   EXPECT_EQ(report.dropped_reason, "record 20: CRC mismatch");
+  EXPECT_EQ(report.damaged_spans, 1);
+  EXPECT_EQ(report.skipped_records, 1);
+  EXPECT_EQ(report.first_damaged_record, 20);
+  EXPECT_EQ(report.skipped_bytes, static_cast<int64_t>(record_size_bytes(7)));
+  EXPECT_EQ(report.dropped_bytes, 0);
+  EXPECT_TRUE(report.damaged());
+  EXPECT_DOUBLE_EQ(demo.samples[19].time_s, make_sample(19).time_s);
+  EXPECT_DOUBLE_EQ(demo.samples[20].time_s, make_sample(21).time_s);  // 20 is gone
+}
+
+// Bytes lost from the middle (a record cut short): the reader finds the next good record by
+// scanning and goes on; the records lost are counted by their numbers.
+TEST(RecordingFile, LostBytesInTheMiddleResynchroniseOnTheNextRecord) {
+  TempDir dir;
+  {
+    RecordingWriter w(dir / "d.ltpdemo", info7());
+    for (int k = 0; k < 50; ++k) w.append(make_sample(k));
+  }
+  std::vector<char> bytes;
+  {
+    std::ifstream in(dir / "d.ltpdemo", std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  const std::size_t cut_at = kHeaderSizeBytes + 10 * record_size_bytes(7) + 100;
+  bytes.erase(bytes.begin() + static_cast<std::ptrdiff_t>(cut_at), bytes.begin() + static_cast<std::ptrdiff_t>(cut_at + 37));
+  { std::ofstream(dir / "d.ltpdemo", std::ios::binary | std::ios::trunc).write(bytes.data(), static_cast<std::streamsize>(bytes.size())); }
+  ReadReport report;
+  const Demonstration demo = read_demonstration(dir / "d.ltpdemo", &report);
+  EXPECT_EQ(demo.samples.size(), 49u);
+  EXPECT_EQ(report.skipped_records, 1);
+  EXPECT_EQ(report.first_damaged_record, 10);
+  EXPECT_DOUBLE_EQ(demo.samples.back().time_s, make_sample(49).time_s);
 }
 
 TEST(RecordingFile, NotADemonstrationIsAnError) {

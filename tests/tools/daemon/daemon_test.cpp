@@ -6,6 +6,7 @@
 #include <deque>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <string>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -219,6 +220,46 @@ TEST_F(DaemonTest, SavingRefusesToReplaceADemonstration) {
     else EXPECT_TRUE(error_kind(r, "refused")) << r;
   }
   EXPECT_TRUE(std::filesystem::exists(daemon->demo_path("unsaved")));  // the second is kept
+}
+
+// Recordings that resynchronised around damage, or hold positions no joint can take, are not
+// replayed; export and list say the file is damaged (issue 14: replay and export used the part
+// before the damage without a word).
+TEST_F(DaemonTest, ReplayRefusesADamagedOrImplausibleFileAndExportAndListSaySo) {
+  ASSERT_TRUE(ok(req("mode passive")));
+  ASSERT_TRUE(ok(req("teach start")));
+  run_cycles(100, 0.001);
+  ASSERT_TRUE(ok(req("teach stop")));
+  ASSERT_TRUE(ok(req("save move")));
+  const auto file = daemon->demo_path("move");
+  const ltp::teach::Demonstration good = ltp::teach::read_demonstration(file);
+  {
+    std::fstream f(file, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(static_cast<std::streamoff>(ltp::teach::kHeaderSizeBytes + 50 * ltp::teach::record_size_bytes(good.info.joint_count) + 30));
+    f.put('\x7F');
+  }
+  const std::string replay = req("replay move --approach");
+  EXPECT_TRUE(error_kind(replay, "refused")) << replay;
+  EXPECT_NE(replay.find("is damaged: 1 records skipped in 1 place from record 50"), std::string::npos) << replay;
+  EXPECT_NE(arm.view().mode, ArmMode::replay);
+  const std::string exported = req("export move move.csv");
+  EXPECT_TRUE(ok(exported)) << exported;
+  EXPECT_NE(exported.find("the file is damaged"), std::string::npos) << exported;
+  EXPECT_NE(req("list").find("move joints"), std::string::npos);
+  EXPECT_NE(req("list").find("damaged: 1 records skipped"), std::string::npos) << req("list");
+
+  // A whole file whose positions are not numbers.
+  {
+    ltp::teach::RecordingWriter w(daemon->demo_path("nan"), good.info);
+    for (std::size_t k = 0; k < 10; ++k) {
+      ltp::teach::Sample s = good.samples[k];
+      if (k == 5) s.q_rad[0] = std::numeric_limits<double>::quiet_NaN();
+      w.append(s);
+    }
+  }
+  const std::string nan = req("replay nan --approach");
+  EXPECT_TRUE(error_kind(nan, "refused")) << nan;
+  EXPECT_NE(nan.find("sample 5: joint 1"), std::string::npos) << nan;
 }
 
 TEST_F(DaemonTest, ReplayRefusesFarFromTheStartUnlessAskedToApproach) {

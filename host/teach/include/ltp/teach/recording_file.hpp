@@ -64,13 +64,21 @@ class RecordingWriter {
 };
 
 struct ReadReport {
-  int64_t records = 0;
-  int64_t dropped_bytes = 0;  // a torn or corrupt tail, not read
-  std::string dropped_reason; // empty when the file ended cleanly
+  int64_t records = 0;             // good records read
+  int64_t dropped_bytes = 0;       // a torn or corrupt tail, not read
+  std::string dropped_reason;      // the first damage (empty when the file is whole)
+  // Damage inside the file: the reader skipped it and went on at the next good record.
+  int64_t damaged_spans = 0;       // places where records were skipped
+  int64_t skipped_records = 0;     // records lost there (by their numbers)
+  int64_t skipped_bytes = 0;
+  int64_t first_damaged_record = -1;
+  bool damaged() const { return damaged_spans > 0 || !dropped_reason.empty(); }
 };
 
 // Reads a whole demonstration. Throws FileError for a file that is not a demonstration (bad
-// magic, version or header CRC); a damaged tail is reported, not thrown.
+// magic, version or header CRC, a sample rate that is not a positive number); damaged records
+// are skipped and reported (the reading resynchronises on the next good record), a damaged
+// tail is reported, never thrown.
 Demonstration read_demonstration(const std::filesystem::path& path, ReadReport* report = nullptr);
 
 // Writes the samples as CSV: time_s, q1..qn, qd1..qn, tau_ext1..tau_extn, fx, fy, fz, tx, ty, tz.

@@ -43,6 +43,10 @@ struct JointLimits {
   int joint_count = 0;
   JointArray velocity_rad_s{};
   JointArray acceleration_rad_s2{};
+  // The joints' position range, when known (a replay refuses a file that leaves it).
+  bool has_position_limits = false;
+  JointArray position_min_rad{};
+  JointArray position_max_rad{};
 };
 
 struct TrajectoryPoint {
