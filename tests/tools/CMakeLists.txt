@@ -8,3 +8,9 @@ if(TARGET ltp AND TARGET ltpd AND TARGET ltp-sim AND TARGET ltp-joint-sim AND TA
       $<TARGET_FILE:ltp-sim> $<TARGET_FILE:ltp-joint-sim> $<TARGET_FILE:ltp-dbc>)
   set_tests_properties(tools.program_options PROPERTIES LABELS "host;tools" TIMEOUT 30)
 endif()
+
+# `ltp demo info|check|export FILE` offline, on a whole and a damaged recording.
+if(TARGET ltp AND TARGET ltp-sim)
+  add_test(NAME tools.demo_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/demo_cli.sh $<TARGET_FILE:ltp> $<TARGET_FILE:ltp-sim>)
+  set_tests_properties(tools.demo_cli PROPERTIES LABELS "host;tools" TIMEOUT 60)
+endif()
