@@ -286,6 +286,10 @@ ltpx 0 save after-crash
 
 # 6. the bus, as candump saw it
 ltp status --socket $S | grep -E '^(cycles|latency_us|work_us|frames|bus)'
+# The kernel's receive-queue drops (SO_RXQ_OVFL) are counted in status, not silent.
+DROPS=$(ltp status --socket $S | awk '/^bus /{for(i=1;i<=NF;i++) if($i=="rx_queue_drops") print $(i+1)}')
+[ -n "$DROPS" ] || fail "status does not count the kernel's receive-queue drops"
+echo "FIGURE rx_queue_drops $DROPS"
 ltpx 0 shutdown
 wait $LTPD
 kill $SIM; wait $SIM

@@ -96,7 +96,8 @@ class PortIo final : public ltp::daemon::FrameIo {
     const auto& c = port_.counters();
     std::string s = port_.interface() + (port_.fd() ? " fd" : " classic") + " rx " + std::to_string(c.frames_received) +
                     " tx " + std::to_string(c.frames_sent) + " tx_queue_full " + std::to_string(c.send_queue_full) +
-                    " error_frames " + std::to_string(c.error_frames) + " rejected " + std::to_string(c.rejected_frames);
+                    " error_frames " + std::to_string(c.error_frames) + " rejected " + std::to_string(c.rejected_frames) +
+                    " rx_queue_drops " + std::to_string(c.receive_queue_drops);
     if (!port_.last_error_frame().empty()) s += " last_error " + port_.last_error_frame();
     return s;
   }

@@ -131,6 +131,12 @@ SocketCanPort::SocketCanPort(const std::string& interface, PortOptions options)
       fail("CAN_RAW_RECV_OWN_MSGS: " + errno_text(errno));
     }
   }
+  {
+    // The kernel reports, with every frame read, how many it dropped on this socket's full
+    // receive queue: counted, not silent.
+    const int on = 1;
+    if (::setsockopt(fd_, SOL_SOCKET, SO_RXQ_OVFL, &on, sizeof on) < 0) fail("SO_RXQ_OVFL: " + errno_text(errno));
+  }
   const can_err_mask_t err_mask = CAN_ERR_TX_TIMEOUT | CAN_ERR_CRTL | CAN_ERR_PROT | CAN_ERR_TRX |
                                   CAN_ERR_ACK | CAN_ERR_BUSOFF | CAN_ERR_BUSERROR | CAN_ERR_RESTARTED;
   if (::setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &err_mask, sizeof err_mask) < 0) {
@@ -172,7 +178,14 @@ void SocketCanPort::set_filters(std::span<const IdFilter> filters) {
 bool SocketCanPort::receive(protocol::CanFrame& out) {
   for (;;) {
     ::canfd_frame k{};
-    const ssize_t n = ::read(fd_, &k, sizeof k);
+    iovec iov{&k, sizeof k};
+    alignas(cmsghdr) char control[CMSG_SPACE(sizeof(uint32_t))];
+    msghdr msg{};
+    msg.msg_iov = &iov;
+    msg.msg_iovlen = 1;
+    msg.msg_control = control;
+    msg.msg_controllen = sizeof control;
+    const ssize_t n = ::recvmsg(fd_, &msg, MSG_DONTWAIT);
     if (n < 0) {
       const int err = errno;
       if (err == EAGAIN || err == EWOULDBLOCK) return false;
@@ -180,6 +193,13 @@ bool SocketCanPort::receive(protocol::CanFrame& out) {
       if (err == ENETDOWN) throw CanError("interface '" + interface_ + "' went down");
       if (err == ENODEV) throw CanError("interface '" + interface_ + "' disappeared");
       throw CanError("read from '" + interface_ + "': " + errno_text(err));
+    }
+    for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
+      if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SO_RXQ_OVFL) {
+        uint32_t dropped = 0;
+        std::memcpy(&dropped, CMSG_DATA(c), sizeof dropped);
+        counters_.receive_queue_drops = dropped;  // cumulative in the kernel
+      }
     }
     const auto bytes = static_cast<std::size_t>(n);
     if (bytes >= CAN_MTU && (k.can_id & CAN_ERR_FLAG)) {

@@ -44,6 +44,9 @@ struct PortCounters {
   uint64_t send_queue_full = 0;   // send() found the queue full (ENOBUFS / EAGAIN): frame dropped
   uint64_t error_frames = 0;      // kernel error frames (bus-off, controller, no ack, ...)
   uint64_t rejected_frames = 0;   // remote frames, FD frames on a classic port, bad lengths
+  // Frames the kernel dropped because this socket's receive queue was full (SO_RXQ_OVFL: the
+  // host did not read fast enough), since the socket was opened.
+  uint64_t receive_queue_drops = 0;
 };
 
 struct PortOptions {
