@@ -11,7 +11,7 @@ set(LTP_FUZZ_RUNS 10000 CACHE STRING "libFuzzer executions per fuzz target in ct
 set(LTP_FUZZ_TARGETS
   fuzz_decode_emergency_stop fuzz_decode_fault_report fuzz_decode_mode_command fuzz_decode_sync
   fuzz_decode_state fuzz_decode_fd_reference fuzz_decode_parameter_request fuzz_decode_parameter_response
-  fuzz_links fuzz_joint_node fuzz_bit_timing)
+  fuzz_links fuzz_joint_node fuzz_bit_timing fuzz_recording_reader)
 
 if(CMAKE_CXX_FLAGS MATCHES "-fsanitize")
   return()

@@ -176,6 +176,10 @@ Demonstration read_demonstration(const std::filesystem::path& path, ReadReport* 
   std::ifstream in(path, std::ios::binary);
   if (!in) throw FileError(path.string() + ": cannot open");
   const std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  return read_demonstration_bytes(bytes, path, report);
+}
+
+Demonstration read_demonstration_bytes(std::span<const uint8_t> bytes, const std::filesystem::path& path, ReadReport* report) {
   if (bytes.size() < kHeaderSizeBytes) {
     throw FileError(path.string() + ": " + std::to_string(bytes.size()) + " bytes, shorter than the header");
   }

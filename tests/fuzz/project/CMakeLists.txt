@@ -51,3 +51,9 @@ ltp_fuzz_target(fuzz_decode_parameter_response decoders_fuzz.cpp LTP_FUZZ_DECODE
 ltp_fuzz_target(fuzz_links links_fuzz.cpp)
 ltp_fuzz_target(fuzz_joint_node node_fuzz.cpp)
 ltp_fuzz_target(fuzz_bit_timing bit_timing_fuzz.cpp)
+# The demonstration file reader (host code, not firmware: no firmware rules for it).
+add_executable(fuzz_recording_reader ${CMAKE_CURRENT_SOURCE_DIR}/../recording_fuzz.cpp ${LTP_SOURCE_DIR}/host/teach/src/recording_file.cpp)
+target_include_directories(fuzz_recording_reader PRIVATE ${LTP_SOURCE_DIR}/host/teach/include ${fw}/crc/include)
+target_link_libraries(fuzz_recording_reader PRIVATE ltp_fuzz_firmware)
+target_compile_options(fuzz_recording_reader PRIVATE ${sanitizers} -fsanitize=fuzzer)
+target_link_options(fuzz_recording_reader PRIVATE ${sanitizers} -fsanitize=fuzzer)

@@ -15,6 +15,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <iosfwd>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -80,6 +81,10 @@ struct ReadReport {
 // are skipped and reported (the reading resynchronises on the next good record), a damaged
 // tail is reported, never thrown.
 Demonstration read_demonstration(const std::filesystem::path& path, ReadReport* report = nullptr);
+// The same from a file's bytes (path names it in messages): what read_demonstration does after
+// reading the file, for tests and the fuzzer.
+Demonstration read_demonstration_bytes(std::span<const uint8_t> bytes, const std::filesystem::path& path,
+                                       ReadReport* report = nullptr);
 
 // Writes the samples as CSV: time_s, q1..qn, qd1..qn, tau_ext1..tau_extn, fx, fy, fz, tx, ty, tz.
 // Creates csv_path (0640, never through a symbolic link; an existing file is kept unless
