@@ -8,6 +8,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
+#include <console_bridge/console.h>
 #include <urdf_parser/urdf_parser.h>
 #include <yaml-cpp/yaml.h>
 
@@ -253,9 +254,39 @@ class UrdfBuilder {
   std::set<std::string> visited_links_;
 };
 
+// urdfdom reports through console_bridge (to stderr, naming its own source file and line) and
+// goes on after some errors: `<mass value="abc"/>` loaded the link with mass 0, exit 0. While
+// it parses, its messages are collected instead; any error refuses the file, in the user's
+// terms (the file, urdfdom's words), with nothing on stderr.
+class UrdfdomMessages final : public console_bridge::OutputHandler {
+ public:
+  UrdfdomMessages() { console_bridge::useOutputHandler(this); }
+  ~UrdfdomMessages() override { console_bridge::restorePreviousOutputHandler(); }
+  UrdfdomMessages(const UrdfdomMessages&) = delete;
+  UrdfdomMessages& operator=(const UrdfdomMessages&) = delete;
+  void log(const std::string& text, console_bridge::LogLevel level, const char*, int) override {
+    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR) errors += (errors.empty() ? "" : "; ") + text;
+  }
+  std::string errors;
+};
+
 Model model_from_urdf_text(const std::string& text, const std::string& source, BaseKind base) {
-  const urdf::ModelInterfaceSharedPtr parsed = urdf::parseURDF(text);
-  if (!parsed) throw ModelError(source + ": not a valid URDF (urdfdom's message is on stderr above)");
+  urdf::ModelInterfaceSharedPtr parsed;
+  std::string urdfdom_errors;
+  {
+    UrdfdomMessages messages;
+    parsed = urdf::parseURDF(text);
+    urdfdom_errors = messages.errors;
+  }
+  if (!parsed) throw ModelError(source + ": not a valid URDF: " + (urdfdom_errors.empty() ? "urdfdom refused it" : urdfdom_errors));
+  if (!urdfdom_errors.empty()) {
+    // Refused whole (cut the child lists first, as below: a refused model must not leak).
+    for (const auto& entry : parsed->links_) {
+      entry.second->child_links.clear();
+      entry.second->child_joints.clear();
+    }
+    throw ModelError(source + ": " + urdfdom_errors);
+  }
   // urdfdom's links own their children by shared_ptr, so a URDF with a cycle (refused below)
   // leaves a reference cycle that outlives the model: cut the child lists when done, whichever
   // way the build ends.

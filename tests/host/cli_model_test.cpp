@@ -10,6 +10,7 @@
 #include <map>
 #include <sstream>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include <sys/wait.h>
@@ -387,6 +388,30 @@ TEST(ModelLoader, ARevoluteJointWithEqualLimitsIsRefused) {
     EXPECT_NE(std::string(e.what()).find("stuck"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("lower == upper"), std::string::npos) << e.what();
   }
+}
+
+// urdfdom goes on after an inertial it cannot parse (the link then had mass 0, exit 0) and
+// prints its errors naming its own source line: refused now, the user's file named, urdfdom's
+// words kept, for a mass that is not a number and an inertia entry that is nan (issue 14).
+TEST(ModelLoader, AnInertialUrdfdomCannotParseRefusesTheFile) {
+  auto urdf = [](const std::string& mass, const std::string& ixx) {
+    return "<robot name='r'><link name='base'/><link name='a'><inertial><mass value='" + mass + "'/><inertia ixx='" + ixx +
+           "' iyy='0.01' izz='0.01' ixy='0' ixz='0' iyz='0'/></inertial></link><joint name='j' type='revolute'>"
+           "<axis xyz='0 0 1'/><limit lower='-1' upper='1' velocity='1' effort='1'/><parent link='base'/><child link='a'/>"
+           "</joint></robot>";
+  };
+  for (const auto& [mass, ixx, words] : {std::tuple<std::string, std::string, std::string>{"abc", "0.01", "mass [abc] is not a float"},
+                                         {"1", "nan", "ixx is not a valid double"}}) {
+    try {
+      load_robot_from_urdf_text(urdf(mass, ixx), "inertial.urdf");
+      ADD_FAILURE() << "mass " << mass << ", ixx " << ixx << " loaded";
+    } catch (const ModelError& e) {
+      EXPECT_NE(std::string(e.what()).find("inertial.urdf: "), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(words), std::string::npos) << e.what();
+      EXPECT_EQ(std::string(e.what()).find("link.cpp"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_NO_THROW(load_robot_from_urdf_text(urdf("1", "0.01"), "inertial.urdf"));
 }
 
 }  // namespace
