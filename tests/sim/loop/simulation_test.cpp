@@ -3,7 +3,9 @@
 // their timing, a silent joint stops the arm, and runs are deterministic.
 #include <cmath>
 #include <iostream>
+#include <algorithm>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -211,4 +213,76 @@ TEST(SimulationLoop, TheSameSeedGivesTheSameRunAndAnotherSeedAnother) {
 }
 
 }  // namespace
+// Fault campaign (issue 13, docs/reliability.md): every frame on the bus lost with
+// probability p (acknowledged, never delivered: states, references, mode commands alike),
+// active lead-through with the hand guiding the arm for 3 s. What the user feels: the hand's
+// force, the arm's distance from the lossless run, whether and when it stops.
+TEST(FaultCampaign, LostFramesAtOneTenAndFiftyPercent) {
+  struct Run {
+    double force_rms_n = 0, worst_deviation_rad = 0, stop_s = -1, moved_after_stop_rad = 0;
+  };
+  std::vector<Eigen::VectorXd> lossless;
+  auto run = [&](double p, bool hand) {
+    YumiSetup s;
+    if (!hand) s.plant.hand.reset();
+    Simulation sim = make(s);
+    if (p > 0) {
+      can::FaultRule lose;
+      lose.action = can::FaultAction::drop;
+      lose.probability = p;
+      sim.bus()->add_fault_rule(lose);
+    }
+    EXPECT_TRUE(sim.coordinator().request_mode(coordinator::HostMode::active));
+    Run r;
+    double force2 = 0;
+    int n = 0;
+    Eigen::VectorXd at_stop;
+    for (int k = 1; k <= 300; ++k) {
+      sim.run_until(0.01 * k);
+      const Eigen::VectorXd q = sim.arm().plant().position();
+      if (!hand) {
+        // no comparison run without the hand
+      } else if (p == 0) {
+        lossless.push_back(q);
+      } else {
+        r.worst_deviation_rad = std::max(r.worst_deviation_rad, (q - lossless[static_cast<std::size_t>(k - 1)]).cwiseAbs().maxCoeff());
+      }
+      force2 += sim.arm().plant().hand_force_n().squaredNorm();
+      ++n;
+      if (sim.coordinator().status().safe_stop && r.stop_s < 0) {
+        r.stop_s = sim.time_s();
+        at_stop = q;
+      }
+      if (r.stop_s >= 0) r.moved_after_stop_rad = std::max(r.moved_after_stop_rad, (q - at_stop).cwiseAbs().maxCoeff());
+    }
+    r.force_rms_n = std::sqrt(force2 / n);
+    std::cout << "FAULT lost frames " << p * 100 << " %" << (hand ? ", hand guiding" : ", no hand") << ": hand force RMS " << r.force_rms_n << " N, worst joint off the lossless run "
+              << r.worst_deviation_rad << " rad, safe stop " << (r.stop_s < 0 ? std::string("none") : "at " + std::to_string(r.stop_s) + " s")
+              << ", moved after the stop " << r.moved_after_stop_rad << " rad, implausible states "
+              << sim.coordinator().status().implausible_states_total << " (first stopped joint "
+              << sim.coordinator().status().first_stopped_joint << ", first missing " << sim.coordinator().status().first_missing_joint
+              << ", joint modes";
+    for (std::size_t j = 0; j < 7; ++j) std::cout << " " << static_cast<int>(sim.arm().node(j).module().state().mode)
+                                                  << "/f" << sim.arm().node(j).module().state().fault_flags;
+    std::cout << ")\n";
+    return r;
+  };
+  const Run clean = run(0.0, true);
+  EXPECT_LT(clean.stop_s, 0.0);
+  for (const double p : {0.01, 0.10, 0.50}) {
+    const Run r = run(p, true);
+    if (p <= 0.10) {
+      // A frame in ten lost: the arm keeps following the hand as it did, no stop.
+      EXPECT_LT(r.stop_s, 0.0) << p;
+      EXPECT_LT(r.force_rms_n, 1.5 * clean.force_rms_n) << p;
+    }
+    // Without a hand, an arm that stops stays where it stopped: damped, its gravity held (a
+    // hand still moves a stopped arm: safe stop is damping, not a brake).
+    const Run alone = run(p, false);
+    if (alone.stop_s >= 0) {
+      EXPECT_LT(alone.moved_after_stop_rad, 0.01) << p;
+    }
+  }
+}
+
 }  // namespace ltp::sim
