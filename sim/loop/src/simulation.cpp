@@ -67,7 +67,13 @@ void Simulation::send_from_host(const protocol::CanFrame* frames, std::size_t co
 
 void Simulation::grid_step() {
   const uint64_t t = now_ns_;
-  if (bus_) {
+  const double t_s = static_cast<double>(t) * 1e-9;
+  bool stalled = false;
+  for (const SimulationSettings::HostStall& s : settings_.host_stalls) {
+    stalled = stalled || (t_s >= s.start_s && t_s < s.start_s + s.duration_s);
+  }
+  if (bus_ && stalled) bus_->advance_to(t);  // the bus goes on; the host reads nothing
+  if (bus_ && !stalled) {
     bus_->advance_to(t);
     can::RxFrame rx;
     while (bus_->receive(host_node_, rx)) {
@@ -81,7 +87,17 @@ void Simulation::grid_step() {
       }
     }
   }
-  if (t % host_ns_ == 0) {
+  if (bus_ && stalled) {
+    // The joints still receive what is on the bus (nothing new from the host).
+    can::RxFrame rx;
+    for (std::size_t j = 0; j < joint_nodes_.size(); ++j) {
+      while (bus_->receive(joint_nodes_[j], rx)) {
+        arm_->deliver_to(j, rx.frame);
+        ++stats_.frames_to_joints;
+      }
+    }
+  }
+  if (t % host_ns_ == 0 && !stalled) {
     const std::size_t n = coordinator_->cycle(static_cast<double>(t) * 1e-9, host_frames_);
     send_from_host(host_frames_.data(), n);
     last_cycle_ns_ = t;

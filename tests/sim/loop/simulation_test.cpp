@@ -285,4 +285,45 @@ TEST(FaultCampaign, LostFramesAtOneTenAndFiftyPercent) {
   }
 }
 
+// Fault campaign: the host stalls (ltpd descheduled) for 5, 20 and 100 ms at 1 s, active lead-
+// through with the hand guiding, host at 1 kHz, the boards' 20 ms watchdog. What the arm does:
+// a stall shorter than the watchdog is ridden through; a longer one stops every joint on its
+// own watchdog (safe stop: damped, gravity held), and the host, back, finds them stopped.
+TEST(FaultCampaign, HostStallsOf5_20And100ms) {
+  for (const double stall_s : {0.005, 0.020, 0.100}) {
+    for (const bool hand : {true, false}) {
+      YumiSetup s;
+      if (!hand) s.plant.hand.reset();
+      SimulationSettings settings;
+      settings.host_stalls.push_back({1.0, stall_s});
+      Simulation sim = make(s, settings);
+      ASSERT_TRUE(sim.coordinator().request_mode(coordinator::HostMode::active));
+      sim.run_until(0.99);
+      const Eigen::VectorXd before = sim.arm().plant().position();
+      double worst_speed = 0, moved = 0;
+      for (int k = 1; k <= 100; ++k) {  // 0.99 .. 1.49 s
+        sim.run_until(0.99 + 0.005 * k);
+        worst_speed = std::max(worst_speed, sim.arm().plant().velocity().cwiseAbs().maxCoeff());
+        moved = std::max(moved, (sim.arm().plant().position() - before).cwiseAbs().maxCoeff());
+      }
+      bool joint_stopped = false;
+      for (std::size_t j = 0; j < 7; ++j) joint_stopped = joint_stopped || sim.arm().node(j).module().state().mode == joint::Mode::kSafeStop;
+      const auto& st = sim.coordinator().status();
+      std::cout << "FAULT host stall " << stall_s * 1e3 << " ms" << (hand ? ", hand guiding" : ", no hand") << ": arm stopped "
+                << (st.safe_stop ? "yes" : "no") << " (boards " << (joint_stopped ? "in safe stop" : "running")
+                << "), worst joint moved " << moved << " rad in 0.5 s, fastest joint " << worst_speed << " rad/s\n";
+      if (stall_s < 0.02) {
+        EXPECT_FALSE(st.safe_stop) << stall_s;  // shorter than the watchdog: ridden through
+      }
+      if (stall_s > 0.05) {
+        EXPECT_TRUE(st.safe_stop) << stall_s;  // the boards stopped on their watchdog; the host says so
+        EXPECT_TRUE(joint_stopped) << stall_s;
+        if (!hand) {
+          EXPECT_LT(moved, 0.01) << stall_s;  // and the arm stays
+        }
+      }
+    }
+  }
+}
+
 }  // namespace ltp::sim

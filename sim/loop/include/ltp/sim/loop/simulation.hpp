@@ -39,6 +39,15 @@ struct SimulationSettings {
   protocol::Profile profile = protocol::Profile::fd;
   can::BusSettings bus;                           // bus.fd follows the profile
   bool ideal_bus = false;
+  // Fault injection: windows [start_s, start_s + duration_s) in which the host stalls (a
+  // descheduled ltpd): it neither reads the bus (frames wait in its receive queue) nor runs its
+  // cycle; it resumes at the first cycle time after the window, as ltpd's deadline clock does.
+  // (On the timed bus; with ideal_bus the joints' frames still reach the host at once.)
+  struct HostStall {
+    double start_s = 0;
+    double duration_s = 0;
+  };
+  std::vector<HostStall> host_stalls;
 };
 
 struct LoopStatistics {
