@@ -256,6 +256,29 @@ TEST(JointWatchdog, RearmRefusedWithStaleData) {
   EXPECT_EQ(b.joint.rearm(), ModeError::kOk);
 }
 
+// An encoder step no motion can make (beyond twice the velocity limit in one tick) is a fault
+// in that tick: safe stop, and the step is left out, so the position stays continuous and the
+// velocity estimate (which safe stop's damping acts on) never sees it. A step just under the
+// bound is a motion.
+TEST(JointFaults, AnEncoderJumpStopsTheJointInThatTickAndIsLeftOut) {
+  JointParameters p;
+  Bench b(p);
+  const HostCommand c = command_at(0.0, 0.0, 0.3);
+  b.send(c);
+  b.step(0.0);
+  ASSERT_EQ(b.joint.request_mode(Mode::kPositionHold), ModeError::kOk);
+  b.run(20, 0.0, &c);
+  const double limit_rad = 2.0 * p.velocity_limit_rad_s.to_double() / p.tick_rate_hz;
+  b.step(0.9 * limit_rad);  // fast, but a motion
+  EXPECT_EQ(b.joint.state().fault_flags & fault::kEncoderJump, 0);
+  EXPECT_EQ(b.joint.state().mode, Mode::kPositionHold);
+  b.step(0.9 * limit_rad + 0.05);  // 0.05 rad in one tick
+  EXPECT_TRUE(b.joint.state().fault_flags & fault::kEncoderJump);
+  EXPECT_EQ(b.joint.state().mode, Mode::kSafeStop);
+  EXPECT_NEAR(b.joint.state().position_rad.to_double(), 0.9 * limit_rad, 1e-4);  // the jump left out
+  EXPECT_LT(std::fabs(b.joint.state().velocity_rad_s.to_double()), 2.0 * p.velocity_limit_rad_s.to_double());
+}
+
 TEST(JointWatchdog, OffAndSafeStopDoNotNeedTheHost) {
   Bench b;
   b.run(1000);

@@ -90,6 +90,13 @@ bool derive_constants(const JointParameters& p, DerivedConstants* out) {
   const uint64_t g = u(p.rfob_cutoff_rad_s.raw());  // Q16
   d.rfob_alpha = ratio(g << 16, (f << 16) + g);
   d.watchdog_ticks = static_cast<uint32_t>(uint64_t{p.watchdog_timeout_us} * f / 1000000u);
+  // 2 v_max [Q20 rad/s] x counts per rad / f, rounded up, + 2: counts per rad = cpr / (2 pi).
+  {
+    const uint64_t v2 = 2 * u(p.velocity_limit_rad_s.raw());              // Q20 rad/s
+    const uint64_t num = v2 * uint64_t{p.encoder_counts_per_rev};           // Q20 counts x 2 pi / s
+    const uint64_t den = (uint64_t{205887} * f) << 5;                       // 2 pi 2^20 f (205887 = 2 pi 2^15)
+    d.encoder_step_limit_counts = static_cast<uint32_t>((num + den - 1) / (den == 0 ? 1 : den)) + 2;
+  }
   if (out != nullptr) *out = d;
   return all_ok;
 }

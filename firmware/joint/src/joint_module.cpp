@@ -146,6 +146,14 @@ Q16 JointModule::tick(const BoardInputs& in) {
     // Unwrap: the difference of two wrapped counters, modulo 2^32, is the signed step.
     step_counts = static_cast<int32_t>(static_cast<uint32_t>(in.encoder_counts) - static_cast<uint32_t>(last_encoder_counts_));
     encoder_counts_ += step_counts;
+    const uint32_t step_magnitude = step_counts < 0 ? 0u - static_cast<uint32_t>(step_counts) : static_cast<uint32_t>(step_counts);
+    if (step_magnitude > k_.encoder_step_limit_counts) {
+      // Not a motion: the step is left out (the position stays continuous), else the velocity
+      // estimate would see it and safe stop's damping would kick the joint against it.
+      new_faults |= fault::kEncoderJump;
+      encoder_counts_ -= step_counts;
+      step_counts = 0;
+    }
   } else {
     started_ = true;
     encoder_counts_ = in.encoder_counts;

@@ -115,6 +115,11 @@ SimulatedArm::SimulatedArm(const host::Model& model, const PlantParameters& plan
     parameters_.push_back(p);
   }
   commanded_current_a_.assign(static_cast<std::size_t>(n), 0.0);
+  for (const SimulatedArmSettings::SensorFault& f : settings.sensor_faults) {
+    if (f.joint >= static_cast<std::size_t>(n)) throw std::invalid_argument("sensor_faults: no joint " + std::to_string(f.joint));
+  }
+  sensor_faults_ = settings.sensor_faults;
+  stuck_current_counts_.assign(static_cast<std::size_t>(n), std::nullopt);
   pending_.assign(static_cast<std::size_t>(n), PendingCommand{});
 }
 
@@ -131,8 +136,17 @@ void SimulatedArm::run_tick(uint64_t time_ns, uint64_t apply_at_ns) {
   in.tick_count = board_tick_;
   for (std::size_t j = 0; j < nodes_.size(); ++j) {
     // The board's counter is 32 bits and wraps; the module unwraps it.
-    in.encoder_counts = static_cast<int32_t>(static_cast<uint32_t>(plant_->read_encoder(j).total_counts));
-    const int32_t counts = plant_->sample_current_counts(j);
+    int64_t encoder = plant_->read_encoder(j).total_counts;
+    int32_t counts = plant_->sample_current_counts(j);
+    for (const SimulatedArmSettings::SensorFault& f : sensor_faults_) {
+      if (f.joint != j || static_cast<double>(time_ns) * 1e-9 < f.start_s) continue;
+      encoder += f.encoder_jump_counts;
+      if (f.current_stuck) {
+        if (!stuck_current_counts_[j]) stuck_current_counts_[j] = counts;
+        counts = *stuck_current_counts_[j];
+      }
+    }
+    in.encoder_counts = static_cast<int32_t>(static_cast<uint32_t>(encoder));
     in.motor_current_a = fx::Q16::from_double_saturating(
         static_cast<double>(counts) * plant_->parameters().joints[j].current_sensor.lsb_a);
     const double current_a = nodes_[j]->tick(in).to_double();

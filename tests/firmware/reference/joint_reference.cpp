@@ -91,6 +91,13 @@ void JointReference::begin_tick(int32_t encoder_counts, double motor_current_a, 
     if (step < INT32_MIN) step += int64_t{1} << 32;
     encoder_counts_ += step;
     step_counts_ = step;
+    // A step beyond twice the velocity limit over one tick (+2 counts) is an encoder jump.
+    const double limit_counts = std::ceil(2.0 * d(p_.velocity_limit_rad_s) / (rad_per_count_ * f_)) + 2.0;
+    if (std::fabs(static_cast<double>(step)) > limit_counts) {
+      new_faults |= fault::kEncoderJump;  // left out: not a motion
+      encoder_counts_ -= step;
+      step_counts_ = 0;
+    }
   } else {
     started_ = true;
     encoder_counts_ = encoder_counts;

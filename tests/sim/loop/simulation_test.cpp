@@ -326,4 +326,49 @@ TEST(FaultCampaign, HostStallsOf5_20And100ms) {
   }
 }
 
+// Fault campaign: a board's sensors fail at 1 s in active lead-through without a hand: joint 2's
+// encoder jumps by 0.05 rad for good, or its current sensor sticks. What the arm does, how far
+// the worst joint moves in the 1 s after, and who says so.
+TEST(FaultCampaign, AnEncoderJumpAndAStuckCurrentSensor) {
+  struct Case {
+    const char* name;
+    SimulatedArmSettings::SensorFault fault;
+  };
+  const double counts_per_rad = 1638400.0 / (2.0 * 3.14159265358979);
+  const std::vector<Case> cases{{"encoder jump 0.05 rad", {1, 1.0, static_cast<int64_t>(0.05 * counts_per_rad), false}},
+                                {"current sensor stuck", {1, 1.0, 0, true}}};
+  for (const Case& c : cases) {
+    YumiSetup s;
+    s.plant.hand.reset();
+    SimulationSettings settings;
+    settings.arm.sensor_faults.push_back(c.fault);
+    Simulation sim = make(s, settings);
+    ASSERT_TRUE(sim.coordinator().request_mode(coordinator::HostMode::active));
+    sim.run_until(1.0);
+    const Eigen::VectorXd before = sim.arm().plant().position();
+    double moved = 0, stop_s = -1;
+    Eigen::Index worst_joint = 0;
+    for (int k = 1; k <= 200; ++k) {
+      sim.run_until(1.0 + 0.005 * k);
+      Eigen::Index j = 0;
+      const double m = (sim.arm().plant().position() - before).cwiseAbs().maxCoeff(&j);
+      if (m > moved) {
+        moved = m;
+        worst_joint = j;
+      }
+      if (stop_s < 0 && sim.coordinator().status().safe_stop) stop_s = sim.time_s();
+    }
+    const auto& st = sim.coordinator().status();
+    std::cout << "FAULT " << c.name << " (joint 2): arm stopped " << (stop_s < 0 ? std::string("no") : "at " + std::to_string(stop_s) + " s")
+              << ", implausible states " << st.implausible_states_total << " (first "
+              << (st.first_implausible_joint >= 0 ? st.first_implausible_reason : "none") << "), board fault flags "
+              << sim.arm().node(1).module().state().fault_flags << ", worst joint (" << worst_joint + 1 << ") moved " << moved << " rad in 1 s\n";
+    if (c.fault.encoder_jump_counts != 0) {
+      // The jump is no motion of the arm: rejected, the arm stopped, and it stays where it was.
+      EXPECT_GE(stop_s, 0.0) << c.name;
+      EXPECT_LT(moved, 0.01) << c.name;
+    }
+  }
+}
+
 }  // namespace ltp::sim

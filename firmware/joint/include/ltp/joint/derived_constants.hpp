@@ -42,6 +42,9 @@ struct DerivedConstants {
   ScaleFactor rfob_alpha;               // g / (f + g): Q16 Nm -> Q32 Nm
   // Watchdog: host data older than this many ticks is stale.
   uint32_t watchdog_ticks;
+  // Encoder: a step of more counts than this in one tick is a jump (fault::kEncoderJump):
+  // twice the velocity limit over one tick, plus two counts.
+  uint32_t encoder_step_limit_counts;
 };
 
 // Derives the constants of a block that passed validate(). Returns false only for a block that

@@ -40,7 +40,11 @@ inline constexpr uint16_t kOvercurrent = 1u << 2;     // measured |current| abov
 inline constexpr uint16_t kOverspeed = 1u << 3;       // |velocity| above velocity_limit_rad_s
 inline constexpr uint16_t kPositionLimit = 1u << 4;   // position outside the soft limits in a torque mode
 inline constexpr uint16_t kBadHostCommand = 1u << 5;  // a host command was rejected (reported only)
-inline constexpr uint16_t kStopMask = kWatchdog | kTimeBase | kOvercurrent | kOverspeed | kPositionLimit;
+// The encoder moved more in one tick than twice the velocity limit allows: no motion of the
+// joint does that (a glitched or slipped encoder, a wiring fault). Stops the joint in that
+// tick, before the PD acts on the false position.
+inline constexpr uint16_t kEncoderJump = 1u << 6;
+inline constexpr uint16_t kStopMask = kWatchdog | kTimeBase | kOvercurrent | kOverspeed | kPositionLimit | kEncoderJump;
 }  // namespace fault
 
 // Status flags of the last tick (not latched).

@@ -22,6 +22,7 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include <Eigen/Core>
@@ -41,6 +42,16 @@ struct SimulatedArmSettings {
   // Per-joint board parameters to use instead of board_parameters() (size 0 or n), e.g. the
   // host's designed observer gains.
   std::vector<joint::JointParameters> board_overrides;
+  // Fault injection on a board's sensors from start_s on: its encoder reading jumps by
+  // encoder_jump_counts (a slipped or glitched encoder, for good), or its current reading
+  // sticks at the value it had (a dead current sensor).
+  struct SensorFault {
+    std::size_t joint = 0;  // model index
+    double start_s = 0;
+    int64_t encoder_jump_counts = 0;
+    bool current_stuck = false;
+  };
+  std::vector<SensorFault> sensor_faults;
 };
 
 struct TimedFrame {
@@ -95,6 +106,8 @@ class SimulatedArm {
   std::vector<std::unique_ptr<node::JointNode>> nodes_;
   std::vector<joint::JointParameters> parameters_;
   std::vector<double> commanded_current_a_;
+  std::vector<SimulatedArmSettings::SensorFault> sensor_faults_;
+  std::vector<std::optional<int32_t>> stuck_current_counts_;  // per joint, once stuck
   std::vector<PendingCommand> pending_;
   uint64_t now_ns_ = 0;
   uint64_t tick_ns_ = 0;
