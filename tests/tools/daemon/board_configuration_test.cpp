@@ -19,6 +19,7 @@
 #include "ltp/crc/crc32.hpp"
 #include "ltp/daemon/coordinator_arm.hpp"
 #include "ltp/daemon/daemon.hpp"
+#include "memory_bus.hpp"
 #include "ltp/host/model_loader.hpp"
 #include "ltp/node/joint_node.hpp"
 #include "ltp/protocol/parameters.hpp"
@@ -27,22 +28,7 @@ namespace {
 
 using ltp::protocol::CanFrame;
 
-class MemoryBus final : public ltp::daemon::FrameIo {
- public:
-  bool receive(CanFrame& f) override {
-    if (incoming.empty()) return false;
-    f = incoming.front();
-    incoming.pop_front();
-    return true;
-  }
-  bool send(const CanFrame& f) override {
-    sent.push_back(f);
-    return true;
-  }
-  std::string describe() const override { return "memory\n"; }
-  std::deque<CanFrame> incoming;
-  std::vector<CanFrame> sent;
-};
+using ltp::daemon::testing::MemoryBus;
 
 std::size_t field_offset(const char* name) {
   for (std::size_t i = 0; i < ltp::joint::kParameterFieldCount; ++i) {

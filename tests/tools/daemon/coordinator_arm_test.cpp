@@ -11,6 +11,7 @@
 
 #include "ltp/daemon/coordinator_arm.hpp"
 #include "ltp/daemon/daemon.hpp"
+#include "memory_bus.hpp"
 #include "ltp/host/model_loader.hpp"
 #include "ltp/protocol/messages.hpp"
 
@@ -19,22 +20,7 @@ namespace {
 using ltp::daemon::ArmMode;
 using ltp::protocol::CanFrame;
 
-class MemoryBus final : public ltp::daemon::FrameIo {
- public:
-  bool receive(CanFrame& f) override {
-    if (incoming.empty()) return false;
-    f = incoming.front();
-    incoming.pop_front();
-    return true;
-  }
-  bool send(const CanFrame& f) override {
-    sent.push_back(f);
-    return true;
-  }
-  std::string describe() const override { return "memory\n"; }
-  std::deque<CanFrame> incoming;
-  std::vector<CanFrame> sent;
-};
+using ltp::daemon::testing::MemoryBus;
 
 class CoordinatorArmTest : public ::testing::Test {
  protected:

@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include "ltp/daemon/daemon.hpp"
+#include "memory_bus.hpp"
 #include "ltp/teach/recording_file.hpp"
 #include "stand_in_arm.hpp"
 
@@ -22,24 +23,7 @@ using ltp::daemon::Daemon;
 using ltp::daemon::DaemonSettings;
 using ltp::daemon::testing::StandInArm;
 
-class MemoryBus final : public ltp::daemon::FrameIo {
- public:
-  bool receive(ltp::protocol::CanFrame& f) override {
-    if (incoming.empty()) return false;
-    f = incoming.front();
-    incoming.pop_front();
-    return true;
-  }
-  bool send(const ltp::protocol::CanFrame& f) override {
-    if (refuse_sends) return false;
-    sent.push_back(f);
-    return true;
-  }
-  std::string describe() const override { return "memory\n"; }
-  std::deque<ltp::protocol::CanFrame> incoming;
-  std::vector<ltp::protocol::CanFrame> sent;
-  bool refuse_sends = false;
-};
+using ltp::daemon::testing::MemoryBus;
 
 class DaemonTest : public ::testing::Test {
  protected:
