@@ -24,17 +24,6 @@ int usage() {
   return ltp::cli::kExitUsage;
 }
 
-std::string damage(const ltp::teach::ReadReport& r) {
-  std::string s;
-  if (r.damaged_spans > 0) {
-    s += std::to_string(r.skipped_records) + " records (" + std::to_string(r.skipped_bytes) + " bytes) skipped in " +
-         std::to_string(r.damaged_spans) + " place(s) from record " + std::to_string(r.first_damaged_record);
-  }
-  if (r.dropped_bytes > 0) s += (s.empty() ? "" : "; ") + std::to_string(r.dropped_bytes) + " bytes of a torn tail not read";
-  if (!s.empty()) s += " (first: " + r.dropped_reason + ")";
-  return s;
-}
-
 // The first sample that cannot be a state of an arm: not finite, or earlier than the one before.
 std::string implausible(const ltp::teach::Demonstration& d) {
   for (std::size_t k = 0; k < d.samples.size(); ++k) {
@@ -67,7 +56,7 @@ int run_demo(ltp::cli::Args args) {
     std::fprintf(stderr, "ltp demo: %s\n", e.what());
     return ltp::cli::kExitFailure;
   }
-  const std::string damaged = damage(report);
+  const std::string damaged = ltp::teach::describe_damage(report);
   const std::string odd = implausible(demo);
   if (verb == "info") {
     const double duration = demo.samples.size() < 2 ? 0.0 : demo.samples.back().time_s - demo.samples.front().time_s;

@@ -106,15 +106,6 @@ struct Daemon::FileJob final : WorkerJob {
 // leaves its range; what they recorded on the way is no further out than this).
 constexpr double kReplayLimitMarginRad = 0.01;
 
-// "3 records skipped in 1 place from record 20 (record 20: CRC mismatch)" for a file the
-// reader resynchronised in, the tail's reason otherwise.
-static std::string damage_text(const teach::ReadReport& r) {
-  if (r.damaged_spans == 0) return r.dropped_reason;
-  return std::to_string(r.skipped_records) + " records skipped in " + std::to_string(r.damaged_spans) +
-         (r.damaged_spans == 1 ? " place" : " places") + " from record " + std::to_string(r.first_damaged_record) + " (" +
-         r.dropped_reason + ")";
-}
-
 void Daemon::FileJob::run() {
   const auto started = std::chrono::steady_clock::now();
   try {
@@ -157,7 +148,7 @@ void Daemon::FileJob::save() {
   }
   std::string note;
   if (report.damaged_spans > 0) {
-    note = " (damaged: " + damage_text(report) + ")";
+    note = " (damaged: " + teach::describe_damage(report) + ")";
   } else if (report.dropped_bytes > 0) {
     note = format(" (%lld bytes of a torn tail not kept: %s)", static_cast<long long>(report.dropped_bytes),
                   report.dropped_reason.c_str());
@@ -181,7 +172,7 @@ void Daemon::FileJob::list() {
       d += format("%s joints %d samples %lld seconds %.3f robot %s%s", n.c_str(), demo.info.joint_count,
                   static_cast<long long>(report.records), duration, demo.info.robot_name.c_str(),
                   n == kUnsavedName ? " (not saved)" : "");
-      d += report.damaged_spans > 0 ? " damaged: " + damage_text(report) + "\n" : "\n";
+      d += report.damaged_spans > 0 ? " damaged: " + teach::describe_damage(report) + "\n" : "\n";
     } catch (const teach::FileError& e) {
       d += n + " unreadable: " + e.what() + "\n";
     }
@@ -206,7 +197,7 @@ void Daemon::FileJob::export_csv() {
   }
   // (not format(): its 512-byte buffer would cut a long path)
   response = response_ok({}, std::to_string(report.records) + " samples written to " + csv_path +
-                                 (report.damaged() ? " (the file is damaged: " + damage_text(report) + ")" : ""));
+                                 (report.damaged() ? " (the file is damaged: " + teach::describe_damage(report) + ")" : ""));
 }
 
 void Daemon::FileJob::replay() {
@@ -221,7 +212,7 @@ void Daemon::FileJob::replay() {
   // The arm moves along what the file says: not along a file with holes, nor along positions
   // no joint can take.
   if (report.damaged_spans > 0) {
-    response = response_error("refused", "'" + name + "' is damaged: " + damage_text(report) +
+    response = response_error("refused", "'" + name + "' is damaged: " + teach::describe_damage(report) +
                                              "; not replaying it ('ltp export' shows what is left)");
     return;
   }

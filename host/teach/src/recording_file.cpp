@@ -281,6 +281,20 @@ Demonstration read_demonstration_bytes(std::span<const uint8_t> bytes, const std
   return demo;
 }
 
+std::string describe_damage(const ReadReport& r) {
+  std::string s;
+  if (r.damaged_spans > 0) {
+    s = std::to_string(r.skipped_records) + " records skipped in " + std::to_string(r.damaged_spans) +
+        (r.damaged_spans == 1 ? " place" : " places") + " from record " + std::to_string(r.first_damaged_record) + " (" +
+        std::to_string(r.skipped_bytes) + " bytes; first: " + r.dropped_reason + ")";
+  }
+  if (r.dropped_bytes > 0) {
+    s += (s.empty() ? "" : "; ") + std::to_string(r.dropped_bytes) + " bytes of a torn tail not read";
+    if (r.damaged_spans == 0) s += " (" + r.dropped_reason + ")";
+  }
+  return s;
+}
+
 void write_csv(const Demonstration& demo, std::ostream& out) {
   const int n = demo.info.joint_count;
   out << "time_s";

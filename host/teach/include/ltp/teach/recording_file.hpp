@@ -76,6 +76,10 @@ struct ReadReport {
   bool damaged() const { return damaged_spans > 0 || !dropped_reason.empty(); }
 };
 
+// What a damaged file lost, in words ("" for a whole file): "3 records skipped in 1 place from
+// record 20 (696 bytes; first: record 20: CRC mismatch); 10 bytes of a torn tail not read".
+std::string describe_damage(const ReadReport& report);
+
 // Reads a whole demonstration. Throws FileError for a file that is not a demonstration (bad
 // magic, version or header CRC, a sample rate that is not a positive number); damaged records
 // are skipped and reported (the reading resynchronises on the next good record), a damaged
