@@ -27,7 +27,7 @@ set(LTP_HOST_SOURCES
 function(ltp_host_library name)
   add_library(${name} ${ARGN} ${LTP_HOST_SOURCES})
   target_include_directories(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-  target_link_libraries(${name} PUBLIC Eigen3::Eigen ltp_fx ltp_joint PRIVATE PkgConfig::URDFDOM yaml-cpp ltp_yaml_checks)
+  target_link_libraries(${name} PUBLIC Eigen3::Eigen ltp_fx ltp_joint ltp_protocol PRIVATE PkgConfig::URDFDOM yaml-cpp ltp_yaml_checks)
   target_compile_definitions(${name} PUBLIC EIGEN_RUNTIME_NO_MALLOC)
   ltp_project_warnings(${name})
 endfunction()

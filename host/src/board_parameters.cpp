@@ -1,5 +1,6 @@
 #include "ltp/host/board_parameters.hpp"
 
+#include "ltp/host/dynamics.hpp"
 #include "ltp/host/observer_gains.hpp"
 
 #include <algorithm>
@@ -16,6 +17,57 @@ fx::Q<F> q(double v) {
 double finite_or(double v, double fallback) { return std::isfinite(v) ? v : fallback; }
 
 }  // namespace
+
+VectorX sizing_posture_rad(const Model& model) {
+  VectorX q = VectorX::Zero(model.actuated_joints());
+  const std::vector<double>& given = model.board.sizing_posture_rad;
+  if (static_cast<int>(given.size()) == model.actuated_joints()) {
+    for (int j = 0; j < model.actuated_joints(); ++j) q[j] = given[static_cast<std::size_t>(j)];
+    return q;
+  }
+  for (int j = 0; j < model.actuated_joints(); ++j) {
+    const JointLimits& l = model.actuated(j).limits;
+    if (std::isfinite(l.position_min_rad) && q[j] < l.position_min_rad) q[j] = l.position_min_rad;
+    if (std::isfinite(l.position_max_rad) && q[j] > l.position_max_rad) q[j] = l.position_max_rad;
+  }
+  return q;
+}
+
+protocol::WireScales wire_scales_for(double torque_limit_nm, double inertia_kgm2) {
+  const auto exponent = [](double v, int lo, int hi) {
+    // floor(log2(v)): the largest power of two at or below v.
+    const int e = std::isfinite(v) && v > 0.0 ? static_cast<int>(std::floor(std::log2(v))) : lo;
+    return static_cast<int8_t>(std::clamp(e, lo, hi));
+  };
+  protocol::WireScales w;
+  w.torque_lsb_exponent = exponent(torque_limit_nm / 4000.0, protocol::kTorqueLsbExponentMin, protocol::kTorqueLsbExponentMax);
+  w.momentum_lsb_exponent = exponent(inertia_kgm2 * 1e-3, protocol::kMomentumLsbExponentMin, protocol::kMomentumLsbExponentMax);
+  // M_ii in octave 3 or 4 of 0..7: 3 octaves of room below (a joint whose inertia falls as the
+  // arm folds), 4 above.
+  w.inertia_min_exponent =
+      static_cast<int8_t>(std::clamp(exponent(inertia_kgm2, -100, 100) - 3, int{protocol::kInertiaMinExponentMin},
+                                     int{protocol::kInertiaMinExponentMax}));
+  return w;
+}
+
+double wire_inertia_at_sizing_posture(const Model& model, int joint) {
+  Data data(model);
+  VectorX q = VectorX::Zero(model.coordinates());
+  q.tail(model.actuated_joints()) = sizing_posture_rad(model);
+  forward_kinematics(model, data, q);
+  mass_matrix(model, data);
+  const int c = model.base_coordinates + joint;
+  return data.M(c, c);
+}
+
+std::vector<protocol::WireScales> designed_wire_scales(const Model& model) {
+  std::vector<protocol::WireScales> out;
+  for (int j = 0; j < model.actuated_joints(); ++j) {
+    const DriveHardware d = drive_hardware_from_config(model, j);
+    out.push_back(wire_scales_for(d.torque_constant_nm_a * d.gear_ratio * d.current_limit_a, wire_inertia_at_sizing_posture(model, j)));
+  }
+  return out;
+}
 
 DriveHardware drive_hardware_from_config(const Model& model, int index) {
   const Joint& hj = model.actuated(index);
@@ -108,6 +160,12 @@ joint::JointParameters board_parameters(const Model& model, int index, const Dri
     p.kd_nms_rad = q<16>(2.0 * tuning.pd_damping_ratio * w * inertia);
   }
   p.safe_stop_torque_limit_nm = p.torque_limit_nm;
+  // The wire's scales for this joint, at the config's sizing posture (not the posture this
+  // block is sized at: the scales must not change when the blocks are re-sized).
+  const protocol::WireScales scales = wire_scales_for(torque_limit_nm, wire_inertia_at_sizing_posture(model, index));
+  p.wire_torque_lsb_exponent = scales.torque_lsb_exponent;
+  p.wire_momentum_lsb_exponent = scales.momentum_lsb_exponent;
+  p.wire_inertia_min_exponent = scales.inertia_min_exponent;
   // The observer as the host designs it from the config's noise levels (Riccati, discrete, at
   // the tick this board runs): gains, switch velocity, kind, cut-off.
   try {

@@ -26,8 +26,8 @@ HostCommand command_at(double q_ref = 0.0, double qd_ref = 0.0, double gravity =
   c.position_ref_rad = Q24::from_double_saturating(q_ref);
   c.velocity_ref_rad_s = Q20::from_double_saturating(qd_ref);
   c.gravity_torque_nm = Q16::from_double_saturating(gravity);
-  c.inertia_kgm2 = Q20::from_double_saturating(0.01);
-  c.coupled_momentum_nms = Q16::zero();
+  c.inertia_kgm2 = ltp::fx::Q<26>::from_double_saturating(0.01);
+  c.coupled_momentum_nms = ltp::fx::Q24::zero();
   c.model_torque_nm = Q16::zero();
   return c;
 }
@@ -367,7 +367,7 @@ TEST(JointLimits, BadHostCommandIsReportedButDoesNotStop) {
   b.step(0.0);
   ASSERT_EQ(b.joint.request_mode(Mode::kPositionHold), ModeError::kOk);
   HostCommand bad = c;
-  bad.inertia_kgm2 = Q20::zero();
+  bad.inertia_kgm2 = ltp::fx::Q<26>::zero();
   EXPECT_EQ(b.send(bad), CommandError::kInertiaNotPositive);
   b.run(10, 0.0, &c);
   EXPECT_EQ(b.joint.state().mode, Mode::kPositionHold);
@@ -483,7 +483,7 @@ double estimate_after(ObserverKind observer, double tau_ext, double current_a, d
   const double rad_per_count = 2 * std::numbers::pi / p.encoder_counts_per_rev;
   const double motor_torque = current_a * p.torque_constant_nm_a.to_double() * p.gear_ratio.to_double();
   HostCommand c = command_at();
-  c.inertia_kgm2 = Q20::from_real(0.02);
+  c.inertia_kgm2 = ltp::fx::Q<26>::from_real(0.02);
   double q = 0, qd = 0;
   uint32_t tick = 0;
   const auto ticks = static_cast<int>(seconds * f);
@@ -608,8 +608,8 @@ TEST(JointBadInput, NoValueSentinelInAnyFieldRejectsTheWholeCommand) {
       [](HostCommand& c) { c.position_ref_rad = Q24::from_raw(kNoValue); },
       [](HostCommand& c) { c.velocity_ref_rad_s = Q20::from_raw(kNoValue); },
       [](HostCommand& c) { c.gravity_torque_nm = Q16::from_raw(kNoValue); },
-      [](HostCommand& c) { c.inertia_kgm2 = Q20::from_raw(kNoValue); },
-      [](HostCommand& c) { c.coupled_momentum_nms = Q16::from_raw(kNoValue); },
+      [](HostCommand& c) { c.inertia_kgm2 = ltp::fx::Q<26>::from_raw(kNoValue); },
+      [](HostCommand& c) { c.coupled_momentum_nms = ltp::fx::Q24::from_raw(kNoValue); },
       [](HostCommand& c) { c.model_torque_nm = Q16::from_raw(kNoValue); },
   };
   for (auto spoil : spoilers) {
@@ -633,7 +633,7 @@ TEST(JointBadInput, OutOfRangeReferencesAreRejected) {
   c = command_at(0.0, 0.0, 4.5);
   EXPECT_EQ(b.send(c), CommandError::kGravityOutOfLimits);
   c = command_at();
-  c.inertia_kgm2 = Q20::from_real(-0.1);
+  c.inertia_kgm2 = ltp::fx::Q<26>::from_real(-0.1);
   EXPECT_EQ(b.send(c), CommandError::kInertiaNotPositive);
   // None was accepted: no torque mode is possible.
   b.step(0.0);
@@ -702,8 +702,8 @@ TEST(JointBadInput, GarbageInputsNeverExceedTheLimitsOrCrash) {
       c.position_ref_rad = Q24::from_raw(static_cast<int32_t>(rng()));
       c.velocity_ref_rad_s = Q20::from_raw(static_cast<int32_t>(rng()) >> (rng() % 32));
       c.gravity_torque_nm = Q16::from_raw(static_cast<int32_t>(rng()) >> (rng() % 32));
-      c.inertia_kgm2 = Q20::from_raw(static_cast<int32_t>(rng()) >> (rng() % 32));
-      c.coupled_momentum_nms = Q16::from_raw(static_cast<int32_t>(rng()));
+      c.inertia_kgm2 = ltp::fx::Q<26>::from_raw(static_cast<int32_t>(rng()) >> (rng() % 32));
+      c.coupled_momentum_nms = ltp::fx::Q24::from_raw(static_cast<int32_t>(rng()));
       c.model_torque_nm = Q16::from_raw(static_cast<int32_t>(rng()));
       joint.accept_host_command(c, tick + static_cast<uint32_t>(rng() % 3));
       if (rng() % 50 == 0) joint.request_mode(static_cast<Mode>(rng() % 7));

@@ -93,6 +93,12 @@ std::vector<BadCase> bad_cases() {
       {"watchdog above 1 s", [](JointParameters& p) { p.watchdog_timeout_us = 1000001; }, E::k_watchdog_timeout_us},
       {"negative stop damping", [](JointParameters& p) { p.safe_stop_damping_nms_rad = Q16::from_real(-1); }, E::k_safe_stop_damping_nms_rad},
       {"stop limit above limit", [](JointParameters& p) { p.safe_stop_torque_limit_nm = Q16::from_real(5); }, E::k_safe_stop_torque_limit_nm},
+      {"torque wire step below Q16", [](JointParameters& p) { p.wire_torque_lsb_exponent = -17; }, E::k_wire_torque_lsb_exponent},
+      {"torque wire step above 1 Nm", [](JointParameters& p) { p.wire_torque_lsb_exponent = 1; }, E::k_wire_torque_lsb_exponent},
+      {"momentum wire step below Q24", [](JointParameters& p) { p.wire_momentum_lsb_exponent = -25; }, E::k_wire_momentum_lsb_exponent},
+      {"momentum wire range beyond Q24", [](JointParameters& p) { p.wire_momentum_lsb_exponent = -6; }, E::k_wire_momentum_lsb_exponent},
+      {"inertia minifloat below Q26", [](JointParameters& p) { p.wire_inertia_min_exponent = -18; }, E::k_wire_inertia_min_exponent},
+      {"inertia minifloat beyond Q26", [](JointParameters& p) { p.wire_inertia_min_exponent = -2; }, E::k_wire_inertia_min_exponent},
   };
 }
 
@@ -125,7 +131,7 @@ TEST(JointParameters, EveryBadFieldIsNamedByItsOwnErrorAndThePreviousBlockStays)
 TEST(JointParameters, LoadsOnlyWhileOffOrInSafeStop) {
   JointModule joint;
   HostCommand c;
-  c.inertia_kgm2 = Q20::from_real(0.01);
+  c.inertia_kgm2 = ltp::fx::Q<26>::from_real(0.01);
   ASSERT_EQ(joint.accept_host_command(c, 0), CommandError::kOk);
   joint.tick({0, Q16::zero(), 0});
   ASSERT_EQ(joint.request_mode(Mode::kPositionHold), ModeError::kOk);

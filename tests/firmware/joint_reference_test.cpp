@@ -72,8 +72,8 @@ class Drive {
         c.position_ref_rad = Q24::from_double_saturating(q + 0.01 * unit(rng_));
         c.velocity_ref_rad_s = Q20::from_double_saturating(0.2 * unit(rng_));
         c.gravity_torque_nm = Q16::from_double_saturating(1.5 * std::sin(q) + 0.1 * unit(rng_));
-        c.inertia_kgm2 = Q20::from_double_saturating(0.02 + 0.01 * unit(rng_));
-        c.coupled_momentum_nms = Q16::from_double_saturating(0.002 * unit(rng_));
+        c.inertia_kgm2 = ltp::fx::Q<26>::from_double_saturating(0.02 + 0.01 * unit(rng_));
+        c.coupled_momentum_nms = ltp::fx::Q24::from_double_saturating(0.002 * unit(rng_));
         c.model_torque_nm = Q16::from_double_saturating(-1.5 * std::sin(q) + 0.05 * unit(rng_));
         ASSERT_EQ(joint_.accept_host_command(c, tick - 1), CommandError::kOk);
         ref_.accept_host_command(reference::to_reference(c), tick - 1);

@@ -23,7 +23,8 @@ std::string num(double v) {
   std::snprintf(buf, sizeof buf, "%.17g", v);
   return buf;
 }
-std::string q(ltp::fx::Q16 v) { return v == kNoValue ? std::string("null") : num(v.to_double()); }
+template <int F>
+std::string q(ltp::fx::Q<F> v) { return v.raw() == kNoValueRaw ? std::string("null") : num(v.to_double()); }
 
 void emit(const CanFrame& f, const Values& values) {
   std::printf("{\"id\": %u, \"fd\": %s, \"data\": \"", f.id, f.fd ? "true" : "false");
@@ -41,10 +42,13 @@ JointReference reference(int joint, int variant) {
   JointReference r;
   r.q_ref_rad = ltp::fx::Q16::from_raw((variant == 1 ? -1 : 1) * (100003 + 4099 * joint));
   r.qd_ref_rad_s = ltp::fx::Q16::from_raw((-2000 + 301 * joint) << 6);
+  // On the default WireScales' grids and inside their ranges (2^-10 Nm, +-8 Nm; 2^-18 N m s).
   r.gravity_torque_nm = ltp::fx::Q16::from_raw((1200 - 170 * joint) << 8);
   r.model_torque_nm = variant == 2 && joint == 2 ? kNoValue : ltp::fx::Q16::from_raw((-55 * joint) << 8);
-  r.inertia_kgm2 = variant == 2 && joint == 1 ? kNoValue : ltp::fx::Q16::from_raw((40 + 97 * joint) << 6);
-  r.coupled_momentum_nms = ltp::fx::Q16::from_raw((7 * joint - 50) << 6);
+  // An exact minifloat code: octave joint % 8, mantissa 23 joint.
+  r.inertia_kgm2 = variant == 2 && joint == 1 ? ltp::fx::Q<26>::from_raw(kNoValueRaw)
+                                              : ltp::fx::Q<26>::from_raw((512 + 23 * joint) << (WireScales{}.inertia_min_exponent + 26 - 9 + joint % 8));
+  r.coupled_momentum_nms = ltp::fx::Q24::from_raw((7 * joint - 50) << 6);
   return r;
 }
 
@@ -54,7 +58,10 @@ void add_reference(Values& v, int joint, const JointReference& r) {
   v[p + "qd_ref"] = q(r.qd_ref_rad_s);
   v[p + "gravity_torque"] = q(r.gravity_torque_nm);
   v[p + "model_torque"] = q(r.model_torque_nm);
-  v[p + "inertia"] = q(r.inertia_kgm2);
+  // The minifloat as its two DBC parts, from the values above (not from the codec).
+  const bool none = r.inertia_kgm2.raw() == kNoValueRaw;
+  v[p + "inertia_mantissa"] = std::to_string(none ? 511 : 23 * joint);
+  v[p + "inertia_octave"] = std::to_string(none ? 7 : joint % 8);
   v[p + "coupled_momentum"] = q(r.coupled_momentum_nms);
 }
 
@@ -85,8 +92,8 @@ int main(int argc, char** argv) {
     s.joint = static_cast<uint8_t>(j);
     s.q_rad = ltp::fx::Q16::from_raw(-300007 + 40009 * j);
     s.qd_rad_s = ltp::fx::Q16::from_raw((4000 - 613 * j) << 6);
-    s.motor_torque_nm = j == 3 ? kNoValue : ltp::fx::Q16::from_raw((20 * j - 150) << 12);
-    s.tau_ext_nm = ltp::fx::Q16::from_raw((-900 + 111 * j) << 10);
+    s.motor_torque_nm = j == 3 ? kNoValue : ltp::fx::Q16::from_raw((10 * j - 60) << 12);  // 2^-4 Nm, +-7.9 Nm
+    s.tau_ext_nm = ltp::fx::Q16::from_raw((-900 + 111 * j) << 6);                         // 2^-10 Nm
     s.mode = static_cast<JointMode>(j % kJointModeCount);
     s.fault = j % 3 == 0;
     s.sequence_echo = static_cast<uint8_t>(j % 4);

@@ -169,16 +169,16 @@ TEST(ProtocolMessages, ReferenceRecordRoundTripSaturationAndNoValue) {
   big.qd_ref_rad_s = Q16::from_real(50.0);
   big.gravity_torque_nm = Q16::from_real(-500.0);
   big.model_torque_nm = kNoValue;
-  big.inertia_kgm2 = Q16::from_real(-3.0);  // unsigned: saturates at zero
-  big.coupled_momentum_nms = Q16::from_real(9.0);
+  big.inertia_kgm2 = fx::Q<26>::from_real(-3.0);  // below the minifloat's range: its smallest value
+  big.coupled_momentum_nms = fx::Q24::from_real(9.0);
   encode_reference_record(record, big);
   const JointReference out = decode_reference_record(record);
   EXPECT_EQ(out.q_ref_rad, q16_from_raw(kRefQ, raw_min(kRefQ)));
   EXPECT_EQ(out.qd_ref_rad_s, q16_from_raw(kRefQd, raw_max(kRefQd)));
   EXPECT_EQ(out.gravity_torque_nm, q16_from_raw(kRefGravity, raw_min(kRefGravity)));
   EXPECT_EQ(out.model_torque_nm, kNoValue);
-  EXPECT_EQ(out.inertia_kgm2, Q16::zero());
-  EXPECT_EQ(out.coupled_momentum_nms, q16_from_raw(kRefCoupledMomentum, raw_max(kRefCoupledMomentum)));
+  EXPECT_EQ(out.inertia_kgm2.to_double(), inertia_wire_min(WireScales{}));
+  EXPECT_EQ(out.coupled_momentum_nms.raw(), fixed_from_raw(kRefCoupledMomentum, raw_max(kRefCoupledMomentum), 24));
 }
 
 TEST(ProtocolMessages, FdReferencesRoundTripForEveryJointCount) {

@@ -26,8 +26,8 @@ protocol::JointReference valid_reference() {
   r.qd_ref_rad_s = Q16::from_real(0.5);
   r.gravity_torque_nm = Q16::from_real(0.75);
   r.model_torque_nm = Q16::from_real(-0.125);
-  r.inertia_kgm2 = Q16::from_real(0.0625);
-  r.coupled_momentum_nms = Q16::from_real(0.03125);
+  r.inertia_kgm2 = fx::Q<26>::from_real(0.0625);
+  r.coupled_momentum_nms = fx::Q24::from_real(0.03125 / 4);  // inside the default scale's +-0.031
   return r;
 }
 
@@ -155,14 +155,14 @@ TEST(ProtocolNode, WireToHostCommandConversionIsExact) {
   EXPECT_EQ(c.position_ref_rad.raw(), r.q_ref_rad.raw() * 256);
   EXPECT_EQ(c.velocity_ref_rad_s.raw(), r.qd_ref_rad_s.raw() * 16);
   EXPECT_EQ(c.gravity_torque_nm, r.gravity_torque_nm);
-  EXPECT_EQ(c.inertia_kgm2.raw(), r.inertia_kgm2.raw() * 16);
+  EXPECT_EQ(c.inertia_kgm2, r.inertia_kgm2);
   EXPECT_EQ(c.coupled_momentum_nms, r.coupled_momentum_nms);
   EXPECT_EQ(c.model_torque_nm, r.model_torque_nm);
   EXPECT_EQ(c.sequence, 77);
   // "No value" stays "no value" (INT32_MIN raw) in every target format.
   protocol::JointReference missing = r;
   missing.q_ref_rad = protocol::kNoValue;
-  missing.inertia_kgm2 = protocol::kNoValue;
+  missing.inertia_kgm2 = fx::Q<26>::from_raw(protocol::kNoValueRaw);
   const joint::HostCommand m = to_host_command(missing, 0);
   EXPECT_EQ(m.position_ref_rad.raw(), fx::kRawMin);
   EXPECT_EQ(m.inertia_kgm2.raw(), fx::kRawMin);
@@ -269,15 +269,17 @@ TEST(ProtocolNode, WatchdogFaultIsReportedOnceUntilRearmed) {
 TEST(ProtocolNode, RejectedReferenceKeepsTheOldCommandAndIsReported) {
   Harness h(1, Profile::fd);
   h.cycle(1, valid_reference());
+  // The wire's inertia minifloat cannot carry M_ii <= 0 (its smallest code is positive): a
+  // missing inertia is the reference the module must refuse.
   protocol::JointReference bad = valid_reference();
-  bad.inertia_kgm2 = Q16::zero();  // the module needs M_ii > 0
+  bad.inertia_kgm2 = fx::Q<26>::from_raw(protocol::kNoValueRaw);
   h.cycle(2, bad);
-  EXPECT_EQ(h.node.last_command_error(), joint::CommandError::kInertiaNotPositive);
+  EXPECT_EQ(h.node.last_command_error(), joint::CommandError::kMissingValue);
   EXPECT_EQ(h.node.counters().references_rejected, 1u);
   EXPECT_EQ(h.node.module().state().host_sequence, 1);  // the old command stays
   ASSERT_EQ(h.faults.size(), 1u);
   EXPECT_EQ(h.faults[0].fault_flags, joint::fault::kBadHostCommand);
-  EXPECT_EQ(h.faults[0].detail_code, static_cast<uint8_t>(joint::CommandError::kInertiaNotPositive));
+  EXPECT_EQ(h.faults[0].detail_code, static_cast<uint8_t>(joint::CommandError::kMissingValue));
   protocol::JointReference missing = valid_reference();
   missing.gravity_torque_nm = protocol::kNoValue;
   h.cycle(3, missing);

@@ -19,8 +19,8 @@ JointReference reference() {
   r.qd_ref_rad_s = Q16::from_real(0.5);
   r.gravity_torque_nm = Q16::from_real(0.75);
   r.model_torque_nm = Q16::from_real(-0.125);
-  r.inertia_kgm2 = Q16::from_real(0.0625);
-  r.coupled_momentum_nms = Q16::from_real(0.03125);
+  r.inertia_kgm2 = ltp::fx::Q<26>::from_real(0.0625);
+  r.coupled_momentum_nms = ltp::fx::Q24::from_real(0.03125);
   return r;
 }
 

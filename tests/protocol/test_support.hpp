@@ -19,8 +19,10 @@ inline JointReference sample_reference(int joint) {
   r.qd_ref_rad_s = fx::Q16::from_raw((1500 - joint * 37) << 6);    // 2^-10 grid
   r.gravity_torque_nm = fx::Q16::from_raw((-900 + joint * 11) << 8);
   r.model_torque_nm = fx::Q16::from_raw((77 * joint) << 8);
-  r.inertia_kgm2 = fx::Q16::from_raw((100 + joint * 13) << 6);
-  r.coupled_momentum_nms = fx::Q16::from_raw((-20 * joint) << 6);
+  // On the default scales' grids: inertia a minifloat code (octave 3 above 2^-11 kg m^2,
+  // mantissa 13 joint: about 0.005 kg m^2), momentum a multiple of 2^-18 N m s.
+  r.inertia_kgm2 = fx::Q<26>::from_raw((512 + joint * 13) << (-11 + 26 + 3 - 9));
+  r.coupled_momentum_nms = fx::Q24::from_raw((-20 * joint) << 6);
   return r;
 }
 

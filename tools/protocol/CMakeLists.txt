@@ -1,6 +1,6 @@
 # ltp-dbc: the DBC file of the CAN protocol, generated from the codec's signal tables.
 add_executable(ltp-dbc ltp_dbc.cpp)
-target_link_libraries(ltp-dbc PRIVATE ltp_protocol ltp_program_options)
+target_link_libraries(ltp-dbc PRIVATE ltp_protocol ltp_host ltp_program_options)
 ltp_project_warnings(ltp-dbc)
 
 # The DBC files of the three configurations the docs name, in the build tree.

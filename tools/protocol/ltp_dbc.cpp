@@ -1,8 +1,12 @@
 // ltp-dbc: writes the protocol's DBC file from the codec's own signal tables
 // (firmware/protocol messages.hpp, parameters.hpp), so the DBC and the code cannot drift.
 //
-//   ltp-dbc [--profile fd|classic] [--joints N] [--output FILE]
+//   ltp-dbc [--profile fd|classic] [--joints N | --robot CONFIG] [--output FILE]
 //
+// The torque, momentum and inertia signals are scaled per joint (WireScales): without --robot
+// every joint has the protocol's default scales (the default parameter block's); with
+// --robot, each joint the scales its designed block states (host::designed_wire_scales),
+// so the DBC decodes that robot's bus.
 // One DBC describes one bus configuration: the FD reference parts' lengths depend on the joint
 // count, and on classic buses the reference records run across 8-byte chunks, so a signal
 // that straddles two chunks cannot be described in DBC terms (it is listed in the chunk's
@@ -21,6 +25,8 @@
 #include <string_view>
 #include <vector>
 
+#include "ltp/host/board_parameters.hpp"
+#include "ltp/host/model_loader.hpp"
 #include "ltp/program_options.hpp"
 #include "ltp/protocol/messages.hpp"
 #include "ltp/protocol/parameters.hpp"
@@ -78,7 +84,31 @@ std::string all_joints(int joints) {
   return out;
 }
 
-std::vector<Message> messages(Profile profile, int joints) {
+// A reference record's signals as DBC signals at a joint's scales: the inertia minifloat as
+// its two linear parts (a DBC signal is raw x factor + offset; a minifloat is not).
+std::vector<SignalSpec> dbc_reference_signals(const WireScales& w) {
+  std::vector<SignalSpec> out;
+  for (const SignalSpec& s : kReferenceSignals) {
+    if (s.name == kRefInertia.name) {
+      out.push_back(kRefInertiaMantissa);
+      out.push_back(kRefInertiaOctave);
+    } else {
+      out.push_back(scaled_signal(s, w));
+    }
+  }
+  return out;
+}
+
+Signal described(const SignalSpec& s, std::string name, const WireScales& w) {
+  Signal sig = plain(s, std::move(name));
+  if (s.name == kRefInertiaMantissa.name || s.name == kRefInertiaOctave.name) {
+    sig.comment = "inertia M_ii [kg.m2] = (1 + inertia_mantissa / 512) * 2^(" + std::to_string(w.inertia_min_exponent) +
+                  " + inertia_octave); mantissa 511 with octave 7 means no value";
+  }
+  return sig;
+}
+
+std::vector<Message> messages(Profile profile, int joints, const std::vector<WireScales>& scales) {
   std::vector<Message> out;
   const std::string every = all_joints(joints);
   const std::string host_and_joints = "HOST," + every;
@@ -129,10 +159,10 @@ std::vector<Message> messages(Profile profile, int joints) {
         const int joint = part * kReferencesPerFdPart + r + 1;
         if (joint > joints) break;
         last = joint;
-        for (const SignalSpec& s : kReferenceSignals) {
+        for (const SignalSpec& s : dbc_reference_signals(scales[static_cast<std::size_t>(joint - 1)])) {
           SignalSpec placed = s;
           placed.start_bit = static_cast<uint16_t>(8 * kFdReferenceHeaderBytes + r * 8 * kReferenceRecordBytes + s.start_bit);
-          m.signals.push_back(plain(placed, joint_node(joint) + "_" + s.name));
+          m.signals.push_back(described(placed, joint_node(joint) + "_" + s.name, scales[static_cast<std::size_t>(joint - 1)]));
         }
       }
       m.comment += std::to_string(last);
@@ -145,7 +175,7 @@ std::vector<Message> messages(Profile profile, int joints) {
                     " of the concatenated reference records (11 bytes a joint)."};
       std::string split;
       for (int joint = 1; joint <= joints; ++joint) {
-        for (const SignalSpec& s : kReferenceSignals) {
+        for (const SignalSpec& s : dbc_reference_signals(scales[static_cast<std::size_t>(joint - 1)])) {
           const uint32_t first = static_cast<uint32_t>(joint - 1) * 8 * kReferenceRecordBytes + s.start_bit;
           const uint32_t last = first + s.bit_count - 1;
           const uint32_t lo = 64u * chunk;
@@ -154,7 +184,7 @@ std::vector<Message> messages(Profile profile, int joints) {
           if (first >= lo && last < hi) {
             SignalSpec placed = s;
             placed.start_bit = static_cast<uint16_t>(first - lo);
-            m.signals.push_back(plain(placed, name));
+            m.signals.push_back(described(placed, name, scales[static_cast<std::size_t>(joint - 1)]));
           } else if ((first >= lo && first < hi) || (last >= lo && last < hi)) {
             split += " " + name;
           }
@@ -169,7 +199,7 @@ std::vector<Message> messages(Profile profile, int joints) {
     Message m{kIdStateBase + static_cast<uint32_t>(j), "State_" + joint_node(j), kStateBytes, joint_node(j), "HOST", {},
               "Once per host cycle (after the Sync, or on FD the first reference part of a new sequence)."};
     for (const SignalSpec& s : kStateSignals) {
-      Signal sig = plain(s);
+      Signal sig = plain(scaled_signal(s, scales[static_cast<std::size_t>(j - 1)]));
       if (&s == &kStateSignals[4]) sig.values = mode_values();
       m.signals.push_back(sig);
     }
@@ -221,8 +251,8 @@ std::string quoted(const std::string& text) {
   return out + "\"";
 }
 
-void write_dbc(std::ostream& os, Profile profile, int joints) {
-  const std::vector<Message> all = messages(profile, joints);
+void write_dbc(std::ostream& os, Profile profile, int joints, const std::vector<WireScales>& scales) {
+  const std::vector<Message> all = messages(profile, joints, scales);
   os << "VERSION \"ltp protocol, generated by ltp-dbc from firmware/protocol; profile "
      << (profile == Profile::fd ? "fd" : "classic") << ", " << joints << " joints\"\n\n";
   os << "NS_ :\n\tCM_\n\tBA_DEF_\n\tBA_\n\tVAL_\n\tBA_DEF_DEF_\n\n";
@@ -270,7 +300,7 @@ void write_dbc(std::ostream& os, Profile profile, int joints) {
 }
 
 void print_usage(std::FILE* out) {
-  std::fprintf(out, "usage: ltp-dbc [--profile fd|classic] [--joints 1..14] [--output FILE]\n       ltp-dbc --help | --version\n");
+  std::fprintf(out, "usage: ltp-dbc [--profile fd|classic] [--joints 1..14 | --robot CONFIG] [--output FILE]\n       ltp-dbc --help | --version\n");
 }
 
 int usage(const std::string& message) {
@@ -286,10 +316,11 @@ int main(int argc, char** argv) {
   Profile profile = Profile::fd;
   int joints = 7;
   std::string output;
+  std::string robot;
   for (int i = 1; i < argc; ++i) {
     const std::string_view option = argv[i];
     if (const auto status = ltp::cli::standard_option(option, "ltp-dbc", print_usage)) return *status;
-    if (option != "--profile" && option != "--joints" && option != "--output") {
+    if (option != "--profile" && option != "--joints" && option != "--output" && option != "--robot") {
       return usage("unknown option '" + std::string(option) + "'");
     }
     if (i + 1 >= argc) return usage("option '" + std::string(option) + "' needs a value");
@@ -309,12 +340,32 @@ int main(int argc, char** argv) {
       joints = static_cast<int>(n);
     } else if (option == "--output") {
       output = value;
+    } else if (option == "--robot") {
+      robot = value;
     } else {
       return usage("unknown option '" + std::string(option) + "'");
     }
   }
+  std::vector<WireScales> scales(kMaxJoints);
+  if (!robot.empty()) {
+    try {
+      const ltp::host::LoadedRobot loaded = ltp::host::load_robot(robot);
+      joints = loaded.model.actuated_joints();
+      if (joints < 1 || joints > kMaxJoints) return usage(robot + ": " + std::to_string(joints) + " actuated joints, the bus carries 1..14");
+      const std::vector<WireScales> designed = ltp::host::designed_wire_scales(loaded.model);
+      // The DBC's joints are the CAN nodes: joint i of the robot is node can_node_id.
+      for (int j = 0; j < joints; ++j) {
+        const int node = loaded.model.actuated(j).actuator.can_node_id;
+        if (node < 1 || node > kMaxJoints) return usage(robot + ": joint " + std::to_string(j + 1) + " has can_node_id " + std::to_string(node));
+        scales[static_cast<std::size_t>(node - 1)] = designed[static_cast<std::size_t>(j)];
+      }
+    } catch (const std::exception& e) {
+      std::cerr << "ltp-dbc: " << e.what() << "\n";
+      return 1;
+    }
+  }
   std::ostringstream text;
-  write_dbc(text, profile, joints);
+  write_dbc(text, profile, joints, scales);
   if (output.empty()) {
     std::cout << text.str();
     return std::cout ? 0 : 1;

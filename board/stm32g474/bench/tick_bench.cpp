@@ -56,8 +56,8 @@ void prepare_cycle(uint32_t cycle, CycleFrames& out) {
     refs[j].qd_ref_rad_s = Q16::from_raw(static_cast<int32_t>(655 - 20 * (cycle % 7)));
     refs[j].gravity_torque_nm = Q16::from_real(0.5);
     refs[j].model_torque_nm = Q16::from_real(-0.5);
-    refs[j].inertia_kgm2 = Q16::from_real(0.01);
-    refs[j].coupled_momentum_nms = Q16::from_raw(0);
+    refs[j].inertia_kgm2 = ltp::fx::Q<26>::from_real(0.01);
+    refs[j].coupled_momentum_nms = ltp::fx::Q24::from_raw(0);
   }
   n += proto::encode_references(proto::Profile::fd, static_cast<uint8_t>(cycle), refs, kArmJoints, frames + n);
   out.count = 0;

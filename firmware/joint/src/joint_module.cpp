@@ -53,7 +53,7 @@ CommandError JointModule::accept_host_command(const HostCommand& c, uint32_t arr
     error = CommandError::kVelocityOutOfLimits;
   } else if (magnitude_above(c.gravity_torque_nm, params_.torque_limit_nm)) {
     error = CommandError::kGravityOutOfLimits;
-  } else if (c.inertia_kgm2 <= Q20::zero()) {
+  } else if (c.inertia_kgm2 <= Q<26>::zero()) {
     error = CommandError::kInertiaNotPositive;
   }
   if (error != CommandError::kOk) {
@@ -192,9 +192,10 @@ Q16 JointModule::tick(const BoardInputs& in) {
 
   // Observer input w = tau_motor + model_torque - tau_fric_hat; momentum from the board's own
   // velocity and the host's inertia terms. Both summed exactly in 64 bits, rounded once.
-  const int64_t momentum_q40 = fx::mul_wide(command_.inertia_kgm2.raw(), velocity.raw()) +
-                               int64_t{command_.coupled_momentum_nms.raw()} * (int64_t{1} << 24);
-  const Q24 momentum = Q24::from_raw(fx::saturate_i32((momentum_q40 + (int64_t{1} << 15)) >> 16));
+  // Q26 x Q20 = Q46 (|product| < 2^62); the Q24 coupled term shifted to Q46 (< 2^53).
+  const int64_t momentum_q46 = fx::mul_wide(command_.inertia_kgm2.raw(), velocity.raw()) +
+                               int64_t{command_.coupled_momentum_nms.raw()} * (int64_t{1} << 22);
+  const Q24 momentum = Q24::from_raw(fx::saturate_i32((momentum_q46 + (int64_t{1} << 21)) >> 22));
   const Q16 observer_input = Q16::from_raw(fx::saturate_i32(int64_t{motor_torque.raw()} + command_.model_torque_nm.raw() -
                                                             friction.mean_nm.raw()));
   const Q16 external_torque = params_.observer == ObserverKind::kKalman

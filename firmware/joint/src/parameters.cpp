@@ -7,6 +7,7 @@ namespace {
 // Raw 32-bit images of the field kinds, for the byte form.
 constexpr uint32_t raw_bits(uint32_t v) { return v; }
 constexpr uint32_t raw_bits(int32_t v) { return static_cast<uint32_t>(v); }
+constexpr uint32_t raw_bits(int8_t v) { return static_cast<uint32_t>(int32_t{v}); }
 template <int F>
 constexpr uint32_t raw_bits(Q<F> v) { return static_cast<uint32_t>(v.raw()); }
 constexpr uint32_t raw_bits(FrictionModel v) { return static_cast<uint32_t>(v); }
@@ -15,6 +16,11 @@ constexpr uint32_t raw_bits(FrictionDynamics v) { return static_cast<uint32_t>(v
 
 constexpr void from_bits(uint32_t bits, uint32_t& v) { v = bits; }
 constexpr void from_bits(uint32_t bits, int32_t& v) { v = static_cast<int32_t>(bits); }
+// A 4-byte field outside int8 becomes INT8_MIN, which every int8 field's range excludes.
+constexpr void from_bits(uint32_t bits, int8_t& v) {
+  const auto wide = static_cast<int32_t>(bits);
+  v = wide >= INT8_MIN + 1 && wide <= INT8_MAX ? static_cast<int8_t>(wide) : int8_t{INT8_MIN};
+}
 template <int F>
 constexpr void from_bits(uint32_t bits, Q<F>& v) { v = Q<F>::from_raw(static_cast<int32_t>(bits)); }
 constexpr void from_bits(uint32_t bits, FrictionModel& v) { v = static_cast<FrictionModel>(bits); }
@@ -165,6 +171,17 @@ ParameterError validate(const JointParameters& p) {
   }
   if (!(p.safe_stop_torque_limit_nm > Q16::zero() && p.safe_stop_torque_limit_nm <= tl)) {
     return E::k_safe_stop_torque_limit_nm;
+  }
+  // The wire scales' ranges follow from the formats the node converts into (torque Q16,
+  // momentum Q24, inertia Q26; protocol::WireScales, checked equal in joint_node.cpp).
+  if (!(p.wire_torque_lsb_exponent >= kWireTorqueLsbExponentMin && p.wire_torque_lsb_exponent <= kWireTorqueLsbExponentMax)) {
+    return E::k_wire_torque_lsb_exponent;
+  }
+  if (!(p.wire_momentum_lsb_exponent >= kWireMomentumLsbExponentMin && p.wire_momentum_lsb_exponent <= kWireMomentumLsbExponentMax)) {
+    return E::k_wire_momentum_lsb_exponent;
+  }
+  if (!(p.wire_inertia_min_exponent >= kWireInertiaMinExponentMin && p.wire_inertia_min_exponent <= kWireInertiaMinExponentMax)) {
+    return E::k_wire_inertia_min_exponent;
   }
   return E::kOk;
 }

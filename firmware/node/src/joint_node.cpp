@@ -13,7 +13,27 @@ fx::Q<To> from_wire(Q16 value) {
   return fx::convert<To>(value);
 }
 
+static_assert(joint::kWireTorqueLsbExponentMin == protocol::kTorqueLsbExponentMin &&
+                  joint::kWireTorqueLsbExponentMax == protocol::kTorqueLsbExponentMax &&
+                  joint::kWireMomentumLsbExponentMin == protocol::kMomentumLsbExponentMin &&
+                  joint::kWireMomentumLsbExponentMax == protocol::kMomentumLsbExponentMax &&
+                  joint::kWireInertiaMinExponentMin == protocol::kInertiaMinExponentMin &&
+                  joint::kWireInertiaMinExponentMax == protocol::kInertiaMinExponentMax,
+              "the module's wire-scale ranges are the protocol's");
+static_assert(protocol::WireScales{}.torque_lsb_exponent == joint::JointParameters{}.wire_torque_lsb_exponent &&
+                  protocol::WireScales{}.momentum_lsb_exponent == joint::JointParameters{}.wire_momentum_lsb_exponent &&
+                  protocol::WireScales{}.inertia_min_exponent == joint::JointParameters{}.wire_inertia_min_exponent,
+              "the protocol's default scales are the default block's");
+
 }  // namespace
+
+protocol::WireScales wire_scales(const joint::JointParameters& p) {
+  protocol::WireScales w;
+  w.torque_lsb_exponent = p.wire_torque_lsb_exponent;
+  w.momentum_lsb_exponent = p.wire_momentum_lsb_exponent;
+  w.inertia_min_exponent = p.wire_inertia_min_exponent;
+  return w;
+}
 
 joint::Mode to_joint_mode(protocol::JointMode mode) {
   switch (mode) {
@@ -44,8 +64,8 @@ joint::HostCommand to_host_command(const protocol::JointReference& r, uint8_t se
   c.position_ref_rad = from_wire<24>(r.q_ref_rad);
   c.velocity_ref_rad_s = from_wire<20>(r.qd_ref_rad_s);
   c.gravity_torque_nm = from_wire<16>(r.gravity_torque_nm);
-  c.inertia_kgm2 = from_wire<20>(r.inertia_kgm2);
-  c.coupled_momentum_nms = from_wire<16>(r.coupled_momentum_nms);
+  c.inertia_kgm2 = r.inertia_kgm2;  // same formats: no conversion, "no value" stays
+  c.coupled_momentum_nms = r.coupled_momentum_nms;
   c.model_torque_nm = from_wire<16>(r.model_torque_nm);
   c.sequence = sequence;
   return c;
@@ -123,6 +143,8 @@ void JointNode::handle_mode_command(const protocol::ModeCommand& command) {
 }
 
 protocol::DecodeStatus JointNode::receive(const protocol::CanFrame& frame, uint32_t board_tick) {
+  // The scales of the block the module runs, however it was loaded (CAN transfer or flash).
+  link_.set_wire_scales(wire_scales(module_.parameters()));
   protocol::JointEvent event = protocol::JointEvent::none;
   const protocol::DecodeStatus status = link_.receive(frame, event);
   if (status != protocol::DecodeStatus::ok) return status;
@@ -173,7 +195,8 @@ Q16 JointNode::tick(const joint::BoardInputs& in) {
   }
   if (state_due_) {
     state_due_ = false;
-    push(protocol::encode(profile_, to_state_frame(link_.joint(), s, state_frames_sent_)));
+    link_.set_wire_scales(wire_scales(module_.parameters()));  // a block loaded since the last frame
+    push(protocol::encode(profile_, to_state_frame(link_.joint(), s, state_frames_sent_), link_.wire_scales()));
     ++state_frames_sent_;
     ++counters_.state_frames_queued;
   }

@@ -34,11 +34,11 @@ uint32_t get_bits(const uint8_t* payload, uint16_t start_bit, uint8_t bit_count)
   return value;
 }
 
-int64_t raw_from_q16(const SignalSpec& s, fx::Q16 value) {
-  if (value == kNoValue) return s.has_no_value ? raw_no_value(s) : raw_min(s);
-  // raw = value * 2^-16 / 2^e = value.raw() * 2^-(16 + e), rounded half up.
-  const int shift = 16 + s.lsb_exponent;
-  int64_t raw = value.raw();
+int64_t raw_from_fixed(const SignalSpec& s, int32_t value_raw, int frac_bits) {
+  if (value_raw == kNoValueRaw) return s.has_no_value ? raw_no_value(s) : raw_min(s);
+  // raw = value * 2^-F / 2^e = value_raw * 2^-(F + e), rounded half up.
+  const int shift = frac_bits + s.lsb_exponent;
+  int64_t raw = value_raw;
   if (shift > 0) {
     raw = (raw + (int64_t{1} << (shift - 1))) >> shift;
   } else if (shift < 0) {
@@ -49,25 +49,29 @@ int64_t raw_from_q16(const SignalSpec& s, fx::Q16 value) {
   return raw;
 }
 
-fx::Q16 q16_from_raw(const SignalSpec& s, int64_t raw) {
-  if (s.has_no_value && raw == raw_no_value(s)) return kNoValue;
-  const int shift = 16 + s.lsb_exponent;
+int32_t fixed_from_raw(const SignalSpec& s, int64_t raw, int frac_bits) {
+  if (s.has_no_value && raw == raw_no_value(s)) return kNoValueRaw;
+  const int shift = frac_bits + s.lsb_exponent;
   const int64_t q = shift >= 0 ? raw * (int64_t{1} << shift) : raw >> -shift;
-  return fx::Q16::from_raw(fx::saturate_i32(q));
+  // A value that saturates must not become the "no value" code.
+  const int32_t v = fx::saturate_i32(q);
+  return v == kNoValueRaw ? kNoValueRaw + 1 : v;
 }
 
 void encode_q16(uint8_t* payload, const SignalSpec& s, fx::Q16 value) {
   put_bits(payload, s.start_bit, s.bit_count, static_cast<uint32_t>(raw_from_q16(s, value)));
 }
 
-fx::Q16 decode_q16(const uint8_t* payload, const SignalSpec& s) {
+int64_t decode_raw(const uint8_t* payload, const SignalSpec& s) {
   const uint32_t bits = get_bits(payload, s.start_bit, s.bit_count);
   int64_t raw = bits;
   if (s.is_signed && s.bit_count < 33 && ((bits >> (s.bit_count - 1)) & 1u) != 0) {
     raw -= int64_t{1} << s.bit_count;  // sign-extend
   }
-  return q16_from_raw(s, raw);
+  return raw;
 }
+
+fx::Q16 decode_q16(const uint8_t* payload, const SignalSpec& s) { return q16_from_raw(s, decode_raw(payload, s)); }
 
 void encode_uint(uint8_t* payload, const SignalSpec& s, uint32_t value) {
   const uint32_t top = static_cast<uint32_t>(raw_max(s));

@@ -7,6 +7,18 @@ bool in_block(uint32_t id, uint32_t base, uint32_t count) { return id >= base &&
 
 }  // namespace
 
+bool JointLink::set_wire_scales(const WireScales& scales) {
+  if (!is_valid(scales)) return false;
+  scales_ = scales;
+  return true;
+}
+
+bool HostLink::set_wire_scales(uint8_t joint, const WireScales& scales) {
+  if (joint < 1 || joint > kMaxJoints || !is_valid(scales)) return false;
+  scales_[joint - 1] = scales;
+  return true;
+}
+
 DecodeStatus JointLink::receive(const CanFrame& frame, JointEvent& event) {
   event = JointEvent::none;
   DecodeStatus status = DecodeStatus::ok;
@@ -69,7 +81,7 @@ DecodeStatus JointLink::receive_fd_part(const CanFrame& frame, JointEvent& event
   if ((joint_ - 1) / kReferencesPerFdPart != part) return DecodeStatus::ok;  // not ours
   uint8_t sequence = 0;
   JointReference r;
-  const DecodeStatus status = decode_fd_reference(frame, joint_, sequence, r);
+  const DecodeStatus status = decode_fd_reference(frame, joint_, sequence, r, scales_);
   if (status != DecodeStatus::ok) return status;
   if (have_sync_) {
     // The host sends Syncs: the part must belong to the cycle the last one opened.
@@ -111,7 +123,7 @@ DecodeStatus JointLink::receive_classic_chunk(const CanFrame& frame, JointEvent&
     }
   }
   if (record_bytes_received_ == kReferenceRecordBytes && last >= mine_last && first < mine_last) {
-    reference_ = decode_reference_record(record_);
+    reference_ = decode_reference_record(record_, scales_);
     reference_sequence_ = sync_sequence_;
     have_reference_ = true;
     event = JointEvent::reference;
@@ -134,7 +146,7 @@ DecodeStatus HostLink::receive(const CanFrame& frame, HostEvent& event) {
     }
   } else if (in_block(id, kIdStateBase + 1, kMaxJoints)) {
     JointState m;
-    status = decode(frame, m);
+    status = decode(frame, m, scales_[index(static_cast<uint8_t>(id - kIdStateBase))]);
     if (status == DecodeStatus::ok && m.joint > joint_count_) status = DecodeStatus::unknown_identifier;
     if (status == DecodeStatus::ok) {
       states_[index(m.joint)] = m;

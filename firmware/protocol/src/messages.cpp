@@ -12,6 +12,62 @@ uint8_t fd_part_length(uint8_t records) {
 
 }  // namespace
 
+bool is_valid(const WireScales& w) {
+  return w.torque_lsb_exponent >= kTorqueLsbExponentMin && w.torque_lsb_exponent <= kTorqueLsbExponentMax &&
+         w.momentum_lsb_exponent >= kMomentumLsbExponentMin && w.momentum_lsb_exponent <= kMomentumLsbExponentMax &&
+         w.inertia_min_exponent >= kInertiaMinExponentMin && w.inertia_min_exponent <= kInertiaMinExponentMax;
+}
+
+// The tables' signals are inline constexpr objects: a copy carries the same name pointer.
+SignalSpec scaled_signal(const SignalSpec& s, const WireScales& w) {
+  if (s.name == kRefGravity.name || s.name == kRefModelTorque.name || s.name == kStateTauExt.name) return with_lsb(s, w.torque_lsb_exponent);
+  if (s.name == kStateMotorTorque.name) return with_lsb(s, static_cast<int8_t>(w.torque_lsb_exponent + 6));
+  if (s.name == kRefCoupledMomentum.name) return with_lsb(s, w.momentum_lsb_exponent);
+  return s;
+}
+
+// The minifloat's unit: 2^(inertia_min_exponent) in Q26 raw is 1 << (e + 26); e >= -17 keeps
+// each mantissa step a whole Q26 raw count (2^(e + 26 - 9) >= 1), e <= -3 keeps the largest
+// code inside int32.
+uint32_t inertia_code(fx::Q<26> inertia, const WireScales& w) {
+  if (inertia.raw() == kNoValueRaw) return kInertiaNoValueCode;
+  const int unit_shift = w.inertia_min_exponent + 26;  // raw of the smallest value, as a shift
+  const int64_t v = inertia.raw();
+  if (v <= (int64_t{1} << unit_shift)) return 0;
+  // The octave from the highest set bit (v < 2^31): one CLZ instead of a loop.
+  const int top_bit = 31 - __builtin_clz(static_cast<uint32_t>(v));
+  uint32_t octave = top_bit - unit_shift > 7 ? 7u : static_cast<uint32_t>(top_bit - unit_shift);
+  const int step_shift = unit_shift + static_cast<int>(octave) - static_cast<int>(kInertiaMantissaBits);
+  const int64_t above = v - (int64_t{1} << (unit_shift + static_cast<int>(octave)));
+  int64_t mantissa = step_shift > 0 ? (above + (int64_t{1} << (step_shift - 1))) >> step_shift : above;
+  if (mantissa >= (int64_t{1} << kInertiaMantissaBits)) {  // rounded up into the next octave
+    mantissa = 0;
+    ++octave;
+  }
+  const uint32_t code = octave >= 8 ? kInertiaNoValueCode : (octave << kInertiaMantissaBits) | static_cast<uint32_t>(mantissa);
+  return code >= kInertiaNoValueCode ? kInertiaNoValueCode - 1 : code;
+}
+
+fx::Q<26> inertia_from_code(uint32_t code, const WireScales& w) {
+  if (code >= kInertiaNoValueCode) return fx::Q<26>::from_raw(kNoValueRaw);
+  const uint32_t octave = code >> kInertiaMantissaBits;
+  const uint32_t mantissa = code & ((1u << kInertiaMantissaBits) - 1u);
+  const int shift = w.inertia_min_exponent + 26 + static_cast<int>(octave) - static_cast<int>(kInertiaMantissaBits);
+  const int64_t raw = (int64_t{1 << kInertiaMantissaBits} + mantissa) << shift;
+  return fx::Q<26>::from_raw(fx::saturate_i32(raw));
+}
+
+double inertia_wire_min(const WireScales& w) {
+  double v = 1.0;
+  for (int e = w.inertia_min_exponent; e < 0; ++e) v *= 0.5;
+  for (int e = w.inertia_min_exponent; e > 0; --e) v *= 2.0;
+  return v;
+}
+double inertia_wire_max(const WireScales& w) {
+  // The largest code below "no value": octave 7, mantissa 510.
+  return inertia_wire_min(w) * 128.0 * (1.0 + 510.0 / 512.0);
+}
+
 void DecodeErrors::count(DecodeStatus status) {
   switch (status) {
     case DecodeStatus::ok: break;
@@ -125,12 +181,12 @@ DecodeStatus decode(const CanFrame& f, Sync& out) {
 }
 
 // ---- joint state -----------------------------------------------------------------------------
-CanFrame encode(Profile profile, const JointState& m) {
+CanFrame encode(Profile profile, const JointState& m, const WireScales& scales) {
   CanFrame f = make_frame(profile, kIdStateBase + m.joint, kStateBytes);
   encode_q16(f.data, kStateQ, m.q_rad);
   encode_q16(f.data, kStateQd, m.qd_rad_s);
-  encode_q16(f.data, kStateMotorTorque, m.motor_torque_nm);
-  encode_q16(f.data, kStateTauExt, m.tau_ext_nm);
+  encode_q16(f.data, with_lsb(kStateMotorTorque, static_cast<int8_t>(scales.torque_lsb_exponent + 6)), m.motor_torque_nm);
+  encode_q16(f.data, with_lsb(kStateTauExt, scales.torque_lsb_exponent), m.tau_ext_nm);
   encode_uint(f.data, kStateMode, static_cast<uint32_t>(m.mode));
   encode_uint(f.data, kStateFault, m.fault ? 1u : 0u);
   encode_uint(f.data, kStateSequenceEcho, m.sequence_echo & 3u);
@@ -138,7 +194,7 @@ CanFrame encode(Profile profile, const JointState& m) {
   return f;
 }
 
-DecodeStatus decode(const CanFrame& f, JointState& out) {
+DecodeStatus decode(const CanFrame& f, JointState& out, const WireScales& scales) {
   if (f.extended || f.id < kIdStateBase || !joint_in_range(f.id - kIdStateBase)) {
     return DecodeStatus::unknown_identifier;
   }
@@ -149,8 +205,8 @@ DecodeStatus decode(const CanFrame& f, JointState& out) {
   s.joint = static_cast<uint8_t>(f.id - kIdStateBase);
   s.q_rad = decode_q16(f.data, kStateQ);
   s.qd_rad_s = decode_q16(f.data, kStateQd);
-  s.motor_torque_nm = decode_q16(f.data, kStateMotorTorque);
-  s.tau_ext_nm = decode_q16(f.data, kStateTauExt);
+  s.motor_torque_nm = decode_q16(f.data, with_lsb(kStateMotorTorque, static_cast<int8_t>(scales.torque_lsb_exponent + 6)));
+  s.tau_ext_nm = decode_q16(f.data, with_lsb(kStateTauExt, scales.torque_lsb_exponent));
   s.mode = static_cast<JointMode>(mode);
   s.fault = decode_uint(f.data, kStateFault) != 0;
   s.sequence_echo = static_cast<uint8_t>(decode_uint(f.data, kStateSequenceEcho));
@@ -160,29 +216,31 @@ DecodeStatus decode(const CanFrame& f, JointState& out) {
 }
 
 // ---- references ------------------------------------------------------------------------------
-void encode_reference_record(uint8_t* record, const JointReference& r) {
+void encode_reference_record(uint8_t* record, const JointReference& r, const WireScales& scales) {
   encode_q16(record, kRefQ, r.q_ref_rad);
   encode_q16(record, kRefQd, r.qd_ref_rad_s);
-  encode_q16(record, kRefGravity, r.gravity_torque_nm);
-  encode_q16(record, kRefModelTorque, r.model_torque_nm);
-  encode_q16(record, kRefInertia, r.inertia_kgm2);
-  encode_q16(record, kRefCoupledMomentum, r.coupled_momentum_nms);
+  encode_q16(record, with_lsb(kRefGravity, scales.torque_lsb_exponent), r.gravity_torque_nm);
+  encode_q16(record, with_lsb(kRefModelTorque, scales.torque_lsb_exponent), r.model_torque_nm);
+  put_bits(record, kRefInertia.start_bit, kRefInertia.bit_count, inertia_code(r.inertia_kgm2, scales));  // 4095 included
+  encode_fixed(record, with_lsb(kRefCoupledMomentum, scales.momentum_lsb_exponent), r.coupled_momentum_nms);
 }
 
-JointReference decode_reference_record(const uint8_t* record) {
+JointReference decode_reference_record(const uint8_t* record, const WireScales& scales) {
   JointReference r;
   r.q_ref_rad = decode_q16(record, kRefQ);
   r.qd_ref_rad_s = decode_q16(record, kRefQd);
-  r.gravity_torque_nm = decode_q16(record, kRefGravity);
-  r.model_torque_nm = decode_q16(record, kRefModelTorque);
-  r.inertia_kgm2 = decode_q16(record, kRefInertia);
-  r.coupled_momentum_nms = decode_q16(record, kRefCoupledMomentum);
+  r.gravity_torque_nm = decode_q16(record, with_lsb(kRefGravity, scales.torque_lsb_exponent));
+  r.model_torque_nm = decode_q16(record, with_lsb(kRefModelTorque, scales.torque_lsb_exponent));
+  r.inertia_kgm2 = inertia_from_code(decode_uint(record, kRefInertia), scales);
+  r.coupled_momentum_nms = decode_fixed<24>(record, with_lsb(kRefCoupledMomentum, scales.momentum_lsb_exponent));
   return r;
 }
 
 uint8_t encode_references(Profile profile, uint8_t sequence, const JointReference* references,
-                          uint8_t joint_count, CanFrame* out) {
+                          uint8_t joint_count, CanFrame* out, const WireScales* scales) {
   if (joint_count < 1 || joint_count > kMaxJoints) return 0;
+  const WireScales defaults;
+  const auto scales_of = [&](uint32_t index) -> const WireScales& { return scales ? scales[index] : defaults; };
   if (profile == Profile::fd) {
     uint8_t parts = 0;
     for (uint8_t first = 0; first < joint_count; first = static_cast<uint8_t>(first + kReferencesPerFdPart)) {
@@ -192,7 +250,8 @@ uint8_t encode_references(Profile profile, uint8_t sequence, const JointReferenc
       encode_uint(f.data, kFdReferenceSequence, sequence);
       encode_uint(f.data, kFdReferenceCount, records);
       for (uint8_t r = 0; r < records; ++r) {
-        encode_reference_record(&f.data[kFdReferenceHeaderBytes + r * kReferenceRecordBytes], references[first + r]);
+        encode_reference_record(&f.data[kFdReferenceHeaderBytes + r * kReferenceRecordBytes], references[first + r],
+                                scales_of(uint32_t{first} + r));
       }
       out[parts++] = f;
     }
@@ -200,7 +259,7 @@ uint8_t encode_references(Profile profile, uint8_t sequence, const JointReferenc
   }
   uint8_t stream[kClassicReferenceChunks * 8] = {};
   for (uint8_t j = 0; j < joint_count; ++j) {
-    encode_reference_record(&stream[j * kReferenceRecordBytes], references[j]);
+    encode_reference_record(&stream[j * kReferenceRecordBytes], references[j], scales_of(j));
   }
   const uint32_t total = uint32_t{joint_count} * kReferenceRecordBytes;
   uint8_t chunks = 0;
@@ -213,7 +272,8 @@ uint8_t encode_references(Profile profile, uint8_t sequence, const JointReferenc
   return chunks;
 }
 
-DecodeStatus decode_fd_reference(const CanFrame& f, uint8_t joint, uint8_t& sequence, JointReference& out) {
+DecodeStatus decode_fd_reference(const CanFrame& f, uint8_t joint, uint8_t& sequence, JointReference& out,
+                                 const WireScales& scales) {
   if (f.extended || f.id < kIdReferenceFdBase || f.id >= kIdReferenceFdBase + kFdReferenceParts) {
     return DecodeStatus::unknown_identifier;
   }
@@ -227,7 +287,7 @@ DecodeStatus decode_fd_reference(const CanFrame& f, uint8_t joint, uint8_t& sequ
   if (index < 0 || index >= kReferencesPerFdPart) return DecodeStatus::unknown_identifier;
   if (index >= static_cast<int>(records)) return DecodeStatus::out_of_range;  // the host sends fewer joints
   sequence = static_cast<uint8_t>(decode_uint(f.data, kFdReferenceSequence));
-  out = decode_reference_record(&f.data[kFdReferenceHeaderBytes + index * kReferenceRecordBytes]);
+  out = decode_reference_record(&f.data[kFdReferenceHeaderBytes + index * kReferenceRecordBytes], scales);
   return DecodeStatus::ok;
 }
 

@@ -1,5 +1,7 @@
 #include "ltp/coordinator/coordinator.hpp"
 
+#include "ltp/host/board_parameters.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <string>
@@ -14,10 +16,11 @@ std::size_t u(int i) { return static_cast<std::size_t>(i); }
 // command and keeps its previous one rather than acting on garbage); finite ones saturate in
 // the codec to the signal's range. Q16::min() is the "no value" code, so finite values are
 // kept one step above it.
-fx::Q16 wire(double value) {
-  if (!std::isfinite(value)) return protocol::kNoValue;
-  const fx::Q16 q = fx::Q16::from_double_saturating(value);
-  return q == protocol::kNoValue ? fx::Q16::from_raw(protocol::kNoValue.raw() + 1) : q;
+template <int F = 16>
+fx::Q<F> wire(double value) {
+  if (!std::isfinite(value)) return fx::Q<F>::from_raw(protocol::kNoValueRaw);
+  const fx::Q<F> q = fx::Q<F>::from_double_saturating(value);
+  return q.raw() == protocol::kNoValueRaw ? fx::Q<F>::from_raw(protocol::kNoValueRaw + 1) : q;
 }
 
 std::string joint_field(int i, const char* field) { return "joint " + std::to_string(i) + ": " + field; }
@@ -60,6 +63,17 @@ void validate(const CoordinatorSettings& settings, const host::Model& model) {
   if (settings.mode_command_repeats < 1 || settings.mode_command_repeats > 1000) {
     throw CoordinatorError("coordinator settings: mode_command_repeats must be in 1..1000, got " +
                            std::to_string(settings.mode_command_repeats));
+  }
+  if (!settings.wire_scales.empty()) {
+    if (static_cast<int>(settings.wire_scales.size()) != model.actuated_joints()) {
+      throw CoordinatorError("coordinator settings: wire_scales has " + std::to_string(settings.wire_scales.size()) +
+                             " entries for " + std::to_string(model.actuated_joints()) + " joints");
+    }
+    for (std::size_t j = 0; j < settings.wire_scales.size(); ++j) {
+      if (!protocol::is_valid(settings.wire_scales[j])) {
+        throw CoordinatorError("coordinator settings: joint " + std::to_string(j) + "'s wire scales are outside the protocol's ranges");
+      }
+    }
   }
   const auto finite_at_least = [](double v, double lo) { return std::isfinite(v) && v >= lo; };
   if (!finite_at_least(settings.settle_rate_per_s, 0.0) || settings.settle_rate_per_s * settings.cycle_s > 0.5) {
@@ -108,6 +122,15 @@ namespace {
 CoordinatorSettings completed(CoordinatorSettings s, const host::Model& model) {
   validate(s, model);
   if (s.admittance.damping_nms_per_rad.size() == 0) s.admittance = host::AdmittanceSettings::defaults_for(model);
+  if (s.wire_scales.empty()) {
+    // The scales of the blocks the config designs (what ltpd downloads and verifies). A
+    // config without drive hardware designs no block: the protocol's defaults.
+    try {
+      s.wire_scales = host::designed_wire_scales(model);
+    } catch (const host::BoardParameterError&) {
+      s.wire_scales.assign(static_cast<std::size_t>(model.actuated_joints()), protocol::WireScales{});
+    }
+  }
   return s;
 }
 }  // namespace
@@ -122,6 +145,9 @@ Coordinator::Coordinator(const host::LoadedRobot& robot, CoordinatorSettings set
       pending_mode_(HostMode::off) {
   for (int i = 0; i < joint_count_; ++i) {
     node_of_joint_[u(i)] = static_cast<uint8_t>(model_.actuated(i).actuator.can_node_id);
+    const protocol::WireScales scales = settings_.wire_scales.empty() ? protocol::WireScales{} : settings_.wire_scales[u(i)];
+    scales_by_node_[u(node_of_joint_[u(i)] - 1)] = scales;
+    link_.set_wire_scales(node_of_joint_[u(i)], scales);
   }
   const int nc = model_.coordinates();
   q_full_ = host::VectorX::Zero(nc);
@@ -446,48 +472,46 @@ void Coordinator::compute_references(double time_s) {
 }
 
 void Coordinator::fill_references() {
-  // The wire's inertia field has a resolution of 2^-10 kg m^2 (protocol::kRefInertia): a
-  // light wrist's M_ii (1e-4 kg m^2 on the YuMi's last joint) would round to 0, which the
-  // board rejects as not positive. Such a joint gets the smallest positive wire value and is
-  // counted, so its observer runs with an inertia too large rather than not at all.
-  constexpr double kMinWireInertia = 1.0 / 1024.0;
-  int clamped = 0;
+  // Each value is sent at its joint's wire scale (CoordinatorSettings::wire_scales, the
+  // boards' blocks). A value beyond the range of its signal at that scale is saturated by the
+  // codec: it is counted here, and the first one named, never clipped silently.
   int clipped_values = 0;
   for (int i = 0; i < joint_count_; ++i) {
     const host::JointCycleTerms& t = data_.cycle[u(i)];
-    protocol::JointReference& r = references_[u(node_of_joint_[u(i)] - 1)];
+    const uint8_t node = node_of_joint_[u(i)];
+    const protocol::WireScales& scales = scales_by_node_[u(node - 1)];
+    protocol::JointReference& r = references_[u(node - 1)];
     r.q_ref_rad = wire(q_ref_[i]);
     r.qd_ref_rad_s = wire(qd_ref_[i]);
     r.gravity_torque_nm = wire(t.gravity_torque_nm);
     r.model_torque_nm = wire(t.model_torque_nm);
-    double inertia = t.inertia_kgm2;
-    if (inertia < kMinWireInertia) {
-      inertia = kMinWireInertia;
-      ++clamped;
-    }
-    r.inertia_kgm2 = wire(inertia);
-    r.coupled_momentum_nms = wire(t.coupled_momentum_nms);
-    // The codec saturates a value beyond its signal's range: count it (the first one named).
+    r.inertia_kgm2 = wire<26>(t.inertia_kgm2);
+    r.coupled_momentum_nms = wire<24>(t.coupled_momentum_nms);
+    const auto beyond = [](const protocol::SignalSpec& spec, double value) {
+      return value > protocol::signal_max(spec) || value < protocol::signal_min(spec);
+    };
     const struct {
-      const protocol::SignalSpec& signal;
-      double value;
-    } sent[] = {{protocol::kRefQ, q_ref_[i]},
-                {protocol::kRefQd, qd_ref_[i]},
-                {protocol::kRefGravity, t.gravity_torque_nm},
-                {protocol::kRefModelTorque, t.model_torque_nm},
-                {protocol::kRefInertia, inertia},
-                {protocol::kRefCoupledMomentum, t.coupled_momentum_nms}};
+      const char* signal;
+      bool clipped;
+    } sent[] = {
+        {protocol::kRefQ.name, beyond(protocol::kRefQ, q_ref_[i])},
+        {protocol::kRefQd.name, beyond(protocol::kRefQd, qd_ref_[i])},
+        {protocol::kRefGravity.name, beyond(protocol::scaled_signal(protocol::kRefGravity, scales), t.gravity_torque_nm)},
+        {protocol::kRefModelTorque.name, beyond(protocol::scaled_signal(protocol::kRefModelTorque, scales), t.model_torque_nm)},
+        {protocol::kRefInertia.name,
+         t.inertia_kgm2 < protocol::inertia_wire_min(scales) || t.inertia_kgm2 > protocol::inertia_wire_max(scales)},
+        {protocol::kRefCoupledMomentum.name,
+         beyond(protocol::scaled_signal(protocol::kRefCoupledMomentum, scales), t.coupled_momentum_nms)}};
     for (const auto& s : sent) {
-      if (s.value > protocol::signal_max(s.signal) || s.value < protocol::signal_min(s.signal)) {
+      if (s.clipped) {
         ++clipped_values;
         if (status_.first_clipped_joint < 0) {
           status_.first_clipped_joint = i;
-          status_.first_clipped_signal = s.signal.name;
+          status_.first_clipped_signal = s.signal;
         }
       }
     }
   }
-  status_.inertia_clamped_joints = clamped;
   status_.wire_clipped_values = clipped_values;
   status_.wire_clipped_total += static_cast<uint64_t>(clipped_values);
 }
@@ -546,7 +570,7 @@ std::size_t Coordinator::cycle(double time_s, std::span<protocol::CanFrame> out)
   sync.sequence = sequence;
   out[count++] = protocol::encode(settings_.profile, sync);
   count += protocol::encode_references(settings_.profile, sequence, references_.data(),
-                                       static_cast<uint8_t>(joint_count_), &out[count]);
+                                       static_cast<uint8_t>(joint_count_), &out[count], scales_by_node_.data());
   status_.sequence = sequence;
   ++status_.cycles;
   status_.decode_errors = link_.errors();

@@ -39,20 +39,7 @@ BoardConfiguration::BoardConfiguration(const host::Model& model,
   size_blocks(sizing_posture_rad(model));  // throws what the config cannot give
 }
 
-host::VectorX BoardConfiguration::sizing_posture_rad(const host::Model& model) {
-  host::VectorX q = host::VectorX::Zero(model.actuated_joints());
-  const std::vector<double>& given = model.board.sizing_posture_rad;
-  if (static_cast<int>(given.size()) == model.actuated_joints()) {
-    for (int j = 0; j < model.actuated_joints(); ++j) q[j] = given[static_cast<std::size_t>(j)];
-    return q;
-  }
-  for (int j = 0; j < model.actuated_joints(); ++j) {
-    const host::JointLimits& l = model.actuated(j).limits;
-    if (std::isfinite(l.position_min_rad) && q[j] < l.position_min_rad) q[j] = l.position_min_rad;
-    if (std::isfinite(l.position_max_rad) && q[j] > l.position_max_rad) q[j] = l.position_max_rad;
-  }
-  return q;
-}
+host::VectorX BoardConfiguration::sizing_posture_rad(const host::Model& model) { return host::sizing_posture_rad(model); }
 
 std::vector<joint::JointParameters> BoardConfiguration::blocks_at(const host::VectorX& q_rad) const {
   // board_parameters() adds the reflected rotor (N^2 J_rotor) itself: the links' M_ii here.

@@ -1,5 +1,6 @@
 #include "ltp/daemon/coordinator_arm.hpp"
 
+
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>

@@ -165,7 +165,6 @@ struct GuidedRun {
   bool safe_stop = false;
   double safe_stop_s = kNaN;
   std::string safe_stop_reason;
-  int inertia_clamped = 0;
   uint64_t wire_clipped = 0;  // host reference values beyond their CAN signal's range
   std::string first_clipped;
   std::vector<double> wall_force_n;
@@ -275,7 +274,6 @@ GuidedRun guided(const SimConfig& config, const RunOptions& o, const GuidedOptio
             [](unsigned v) { std::ostringstream h; h << std::hex << v; return h.str(); }(sim.arm().node(static_cast<std::size_t>(j)).module().state().fault_flags);
       }
     }
-    r.inertia_clamped = std::max(r.inertia_clamped, sim.coordinator().status().inertia_clamped_joints);
     r.wire_clipped = sim.coordinator().status().wire_clipped_total;
     if (r.first_clipped.empty() && st.first_clipped_joint >= 0) {
       r.first_clipped = "first: joint " + std::to_string(st.first_clipped_joint + 1) + " " + st.first_clipped_signal;
@@ -383,11 +381,10 @@ ScenarioResult run_demo(const RunOptions& o) {
   r.metrics.push_back({"hand-to-grasp distance RMS", 1e3 * rms(run.follow_error_m), "mm", hand_summary(config)});
   r.metrics.push_back({"operator force RMS", rms(run.force_n), "N", ""});
   r.metrics.push_back({"operator force peak", run.peak_force_n, "N", ""});
-  r.metrics.push_back({"tau_ext estimate error RMS (moving joints)", rms(run.tau_error_moving_nm), "Nm", "host view, wire resolution 1/64 Nm"});
+  r.metrics.push_back({"tau_ext estimate error RMS (moving joints)", rms(run.tau_error_moving_nm), "Nm", "host view, at each joint's wire scale"});
   r.metrics.push_back({"bus load", 100.0 * run.bus_load, "%", "CAN FD 1/5 Mbit/s"});
   r.metrics.push_back({"decode errors", static_cast<double>(run.decode_errors), "", ""});
   r.metrics.push_back({"safe stop", run.safe_stop ? 1.0 : 0.0, "", run.safe_stop ? "at " + std::to_string(run.safe_stop_s) + " s: " + run.safe_stop_reason : "none"});
-  r.metrics.push_back({"joints with inertia below the wire's LSB", static_cast<double>(run.inertia_clamped), "", "sent as 2^-10 kg m^2"});
   r.metrics.push_back({"host values clipped to the wire's range", static_cast<double>(run.wire_clipped), "",
                        run.first_clipped.empty() ? "none" : run.first_clipped});
   add_estimate_metrics(r, run, config.robot.model, "");

@@ -41,8 +41,15 @@ Simulation::Simulation(const host::LoadedRobot& robot, const host::LoadedRobot& 
   settings_.arm.profile = settings_.profile;
   settings_.bus.fd = settings_.profile == protocol::Profile::fd;
 
-  coordinator_ = std::make_unique<coordinator::Coordinator>(host_robot, settings_.coordinator);
   arm_ = std::make_unique<SimulatedArm>(robot.model, plant, initial_position, settings_.arm);
+  // The host scales each joint's values as the block its board runs says (as ltpd does with
+  // the blocks it verified).
+  if (settings_.coordinator.wire_scales.empty()) {
+    for (std::size_t j = 0; j < arm_->joint_count(); ++j) {
+      settings_.coordinator.wire_scales.push_back(node::wire_scales(arm_->board_parameters_of(j)));
+    }
+  }
+  coordinator_ = std::make_unique<coordinator::Coordinator>(host_robot, settings_.coordinator);
   grid_ns_ = std::gcd(std::gcd(arm_->tick_period_ns(), arm_->step_period_ns()), host_ns_);
   if (!settings_.ideal_bus) {
     bus_ = std::make_unique<can::VirtualBus>(settings_.bus);

@@ -31,8 +31,8 @@ HostCommand host_command() {
   c.position_ref_rad = Q24::from_real(0.001);
   c.velocity_ref_rad_s = Q20::from_real(0.01);
   c.gravity_torque_nm = Q16::from_real(0.7);
-  c.inertia_kgm2 = Q20::from_real(0.02);
-  c.coupled_momentum_nms = Q16::from_real(0.001);
+  c.inertia_kgm2 = ltp::fx::Q<26>::from_real(0.02);
+  c.coupled_momentum_nms = ltp::fx::Q24::from_real(0.001);
   c.model_torque_nm = Q16::from_real(-0.7);
   return c;
 }

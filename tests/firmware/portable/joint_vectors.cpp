@@ -70,8 +70,9 @@ void run(Report& report, const Config& c) {
       h.position_ref_rad = Q24::from_raw(ltp::fx::saturate_i32(int64_t{joint.state().position_rad.raw()} + uniform(rng, 1 << 17)));
       h.velocity_ref_rad_s = Q20::from_raw(uniform(rng, 1 << 18));
       h.gravity_torque_nm = Q16::from_raw(uniform(rng, 3 << 16));
-      h.inertia_kgm2 = Q20::from_raw((1 << 14) + uniform(rng, 1 << 12));
-      h.coupled_momentum_nms = Q16::from_raw(uniform(rng, 1 << 7));
+      // The values of the Q20/Q16 formats these vectors were made with, in today's Q26/Q24.
+      h.inertia_kgm2 = ltp::fx::convert<26>(Q20::from_raw((1 << 14) + uniform(rng, 1 << 12)));
+      h.coupled_momentum_nms = ltp::fx::convert<24>(Q16::from_raw(uniform(rng, 1 << 7)));
       h.model_torque_nm = Q16::from_raw(uniform(rng, 3 << 16));
       h.sequence = static_cast<uint16_t>(k);
       const CommandError e = joint.accept_host_command(h, tick);

@@ -57,8 +57,8 @@ JointReference reference_for(ltp::test::SplitMix64& rng) {
   r.qd_ref_rad_s = Q16::from_raw(static_cast<int32_t>(rng.next_u32() % 65536u) - 32768);
   r.gravity_torque_nm = Q16::from_raw(static_cast<int32_t>(rng.next_u32() % 262144u) - 131072);
   r.model_torque_nm = Q16::from_raw(static_cast<int32_t>(rng.next_u32() % 262144u) - 131072);
-  r.inertia_kgm2 = Q16::from_raw(static_cast<int32_t>(2048 + rng.next_u32() % 8192u));
-  r.coupled_momentum_nms = Q16::from_raw(static_cast<int32_t>(rng.next_u32() % 4096u) - 2048);
+  r.inertia_kgm2 = ltp::fx::convert<26>(Q16::from_raw(static_cast<int32_t>(2048 + rng.next_u32() % 8192u)));
+  r.coupled_momentum_nms = ltp::fx::convert<24>(Q16::from_raw(static_cast<int32_t>(rng.next_u32() % 4096u) - 2048));
   return r;
 }
 

@@ -53,64 +53,105 @@ void add_frame(Digest& d, const CanFrame& f) {
 }
 
 // ---- signal values ---------------------------------------------------------------------------
-// One raw step of a signal in Q16 raw units (every signal's LSB is 2^-16 or coarser).
-int64_t lsb_q16(const SignalSpec& s) { return int64_t{1} << (16 + s.lsb_exponent); }
+// One raw step of a signal in raw units of a format with F fraction bits (every signal's LSB is
+// 2^-F or coarser in the format it is decoded into).
+template <int F>
+int64_t lsb_raw(const SignalSpec& s) { return int64_t{1} << (F + s.lsb_exponent); }
 
 // A value for signal s: often on its grid inside its range, sometimes off the grid, sometimes
 // any 32-bit value (saturation), sometimes "no value".
-Q16 random_value(SplitMix64& rng, const SignalSpec& s) {
+template <int F = 16>
+ltp::fx::Q<F> random_value(SplitMix64& rng, const SignalSpec& s) {
   const uint32_t pick = below(rng, 16);
-  if (pick == 0) return kNoValue;
-  if (pick < 4) return Q16::from_raw(rng.next_raw_log_uniform());
+  if (pick == 0) return ltp::fx::Q<F>::from_raw(kNoValueRaw);
+  if (pick < 4) return ltp::fx::Q<F>::from_raw(rng.next_raw_log_uniform());
   const auto span = static_cast<uint64_t>(raw_max(s) - raw_min(s) + 1);
   const int64_t raw = raw_min(s) + static_cast<int64_t>(rng.next_u64() % span);
-  int64_t q = raw * lsb_q16(s);
-  if (pick >= 10) q += static_cast<int64_t>(rng.next_u64() % static_cast<uint64_t>(lsb_q16(s)));
-  return Q16::from_raw(static_cast<int32_t>(q));
+  int64_t q = raw * lsb_raw<F>(s);
+  if (pick >= 10) q += static_cast<int64_t>(rng.next_u64() % static_cast<uint64_t>(lsb_raw<F>(s)));
+  return ltp::fx::Q<F>::from_raw(ltp::fx::saturate_i32(q));
 }
 
 // What the wire must give back for `sent` (fields.hpp): "no value" stays (or becomes the range
-// minimum for a signal without the code); otherwise rounded half up to the grid and saturated.
-// Written here from the rules, not with the codec's functions.
-bool value_ok(const SignalSpec& s, Q16 sent, Q16 got) {
-  const int64_t lsb = lsb_q16(s);
-  const int64_t lo = raw_min(s) * lsb;
-  const int64_t hi = raw_max(s) * lsb;
-  if (sent == kNoValue) return s.has_no_value ? got == kNoValue : got.raw() == lo;
+// minimum for a signal without the code); otherwise rounded half up to the grid and saturated
+// (to int32 too, short of the "no value" raw). Written here from the rules, not with the
+// codec's functions.
+template <int F = 16>
+bool value_ok(const SignalSpec& s, ltp::fx::Q<F> sent, ltp::fx::Q<F> got) {
+  const int64_t lsb = lsb_raw<F>(s);
+  const auto clamp32 = [](int64_t v) { return v < int64_t{INT32_MIN} + 1 ? int64_t{INT32_MIN} + 1 : (v > INT32_MAX ? INT32_MAX : v); };
+  const int64_t lo = clamp32(raw_min(s) * lsb);
+  const int64_t hi = clamp32(raw_max(s) * lsb);
+  if (sent.raw() == kNoValueRaw) return s.has_no_value ? got.raw() == kNoValueRaw : got.raw() == lo;
   const int64_t x = sent.raw();
   const int64_t y = got.raw();
-  if (y % lsb != 0) return false;
   if (x - lsb / 2 >= hi) return y == hi;  // rounds to the top code or above it
   if (x < lo) return y == lo;
-  // Round half up: the error lies in (-lsb/2, +lsb/2]; none on a 2^-16 grid.
+  if (y % lsb != 0) return false;
+  // Round half up: the error lies in (-lsb/2, +lsb/2]; none on a 2^-F grid.
   const int64_t error = y - x;
   if (lsb == 1) return error == 0;
   return error > -(lsb / 2) && error <= lsb / 2;
+}
+
+// Valid wire scales, anywhere in the protocol's ranges.
+WireScales random_scales(SplitMix64& rng) {
+  WireScales w;
+  w.torque_lsb_exponent = static_cast<int8_t>(kTorqueLsbExponentMin + static_cast<int32_t>(below(rng, kTorqueLsbExponentMax - kTorqueLsbExponentMin + 1)));
+  w.momentum_lsb_exponent = static_cast<int8_t>(kMomentumLsbExponentMin + static_cast<int32_t>(below(rng, kMomentumLsbExponentMax - kMomentumLsbExponentMin + 1)));
+  w.inertia_min_exponent = static_cast<int8_t>(kInertiaMinExponentMin + static_cast<int32_t>(below(rng, kInertiaMinExponentMax - kInertiaMinExponentMin + 1)));
+  return w;
+}
+
+// An inertia for scales w: "no value", below, inside (log-uniform over the 8 octaves) or above.
+ltp::fx::Q<26> random_inertia(SplitMix64& rng, const WireScales& w) {
+  const uint32_t pick = below(rng, 16);
+  if (pick == 0) return ltp::fx::Q<26>::from_raw(kNoValueRaw);
+  const int unit_shift = w.inertia_min_exponent + 26;
+  if (pick == 1) return ltp::fx::Q<26>::from_raw(static_cast<int32_t>(below(rng, 1u << unit_shift)));  // below the range
+  if (pick == 2) return ltp::fx::Q<26>::from_raw(INT32_MAX - static_cast<int32_t>(below(rng, 1000)));       // above, for most scales
+  const uint32_t octave = below(rng, 8);
+  const int64_t base = int64_t{1} << (unit_shift + static_cast<int>(octave));
+  return ltp::fx::Q<26>::from_raw(ltp::fx::saturate_i32(base + static_cast<int64_t>(rng.next_u64() % static_cast<uint64_t>(base))));
+}
+
+// The minifloat's rules (messages.hpp): within 2^-10 of the value inside the range (plus one
+// raw count of rounding), the range's ends outside it, "no value" kept.
+bool inertia_ok(const WireScales& w, ltp::fx::Q<26> sent, ltp::fx::Q<26> got) {
+  if (sent.raw() == kNoValueRaw) return got.raw() == kNoValueRaw;
+  const int64_t lo = int64_t{1} << (w.inertia_min_exponent + 26);
+  const int64_t hi = ((int64_t{1} << 9) + 510) << (w.inertia_min_exponent + 26 + 7 - 9);
+  const int64_t x = sent.raw();
+  const int64_t y = got.raw();
+  if (x <= lo) return y == lo;
+  if (x >= hi) return y == hi;
+  const int64_t error = y > x ? y - x : x - y;
+  return error * 1024 <= x + 1024;
+}
+
+JointReference random_reference(SplitMix64& rng, const WireScales& w) {
+  JointReference r;
+  r.q_ref_rad = random_value(rng, kRefQ);
+  r.qd_ref_rad_s = random_value(rng, kRefQd);
+  r.gravity_torque_nm = random_value(rng, scaled_signal(kRefGravity, w));
+  r.model_torque_nm = random_value(rng, scaled_signal(kRefModelTorque, w));
+  r.inertia_kgm2 = random_inertia(rng, w);
+  r.coupled_momentum_nms = random_value<24>(rng, scaled_signal(kRefCoupledMomentum, w));
+  return r;
+}
+
+bool reference_ok(const WireScales& w, const JointReference& sent, const JointReference& got) {
+  return value_ok(kRefQ, sent.q_ref_rad, got.q_ref_rad) && value_ok(kRefQd, sent.qd_ref_rad_s, got.qd_ref_rad_s) &&
+         value_ok(scaled_signal(kRefGravity, w), sent.gravity_torque_nm, got.gravity_torque_nm) &&
+         value_ok(scaled_signal(kRefModelTorque, w), sent.model_torque_nm, got.model_torque_nm) &&
+         inertia_ok(w, sent.inertia_kgm2, got.inertia_kgm2) &&
+         value_ok<24>(scaled_signal(kRefCoupledMomentum, w), sent.coupled_momentum_nms, got.coupled_momentum_nms);
 }
 
 // ---- encode / decode round trips --------------------------------------------------------------
 bool frame_format_ok(Profile p, const CanFrame& f, uint8_t payload_bytes) {
   const uint8_t expected = p == Profile::fd ? fd_length_for_payload(payload_bytes) : payload_bytes;
   return is_well_formed(f) && !f.extended && f.fd == (p == Profile::fd) && f.bit_rate_switch == f.fd && f.length == expected;
-}
-
-JointReference random_reference(SplitMix64& rng) {
-  JointReference r;
-  r.q_ref_rad = random_value(rng, kRefQ);
-  r.qd_ref_rad_s = random_value(rng, kRefQd);
-  r.gravity_torque_nm = random_value(rng, kRefGravity);
-  r.model_torque_nm = random_value(rng, kRefModelTorque);
-  r.inertia_kgm2 = random_value(rng, kRefInertia);
-  r.coupled_momentum_nms = random_value(rng, kRefCoupledMomentum);
-  return r;
-}
-
-bool reference_ok(const JointReference& sent, const JointReference& got) {
-  return value_ok(kRefQ, sent.q_ref_rad, got.q_ref_rad) && value_ok(kRefQd, sent.qd_ref_rad_s, got.qd_ref_rad_s) &&
-         value_ok(kRefGravity, sent.gravity_torque_nm, got.gravity_torque_nm) &&
-         value_ok(kRefModelTorque, sent.model_torque_nm, got.model_torque_nm) &&
-         value_ok(kRefInertia, sent.inertia_kgm2, got.inertia_kgm2) &&
-         value_ok(kRefCoupledMomentum, sent.coupled_momentum_nms, got.coupled_momentum_nms);
 }
 
 void add_reference(Digest& d, const JointReference& r) {
@@ -175,20 +216,21 @@ void round_trips(Report& report, Profile p, uint64_t seed) {
     }
     {
       JointState m;
+      const WireScales w = random_scales(rng);
       m.joint = static_cast<uint8_t>(1 + below(rng, kMaxJoints));
       m.q_rad = random_value(rng, kStateQ);
       m.qd_rad_s = random_value(rng, kStateQd);
-      m.motor_torque_nm = random_value(rng, kStateMotorTorque);
-      m.tau_ext_nm = random_value(rng, kStateTauExt);
+      m.motor_torque_nm = random_value(rng, scaled_signal(kStateMotorTorque, w));
+      m.tau_ext_nm = random_value(rng, scaled_signal(kStateTauExt, w));
       m.mode = static_cast<JointMode>(below(rng, kJointModeCount));
       m.fault = (rng.next_u32() & 1u) != 0;
       m.sequence_echo = static_cast<uint8_t>(rng.next_u32());  // the wire keeps it modulo 4
       m.joint_counter = static_cast<uint8_t>(rng.next_u32());
-      const CanFrame f = encode(p, m);
+      const CanFrame f = encode(p, m, w);
       add_frame(d, f);
       LTP_CHECK(report, frame_format_ok(p, f, kStateBytes) && f.id == kIdStateBase + m.joint);
       JointState got;
-      const DecodeStatus st = decode(f, got);
+      const DecodeStatus st = decode(f, got, w);
       d.add_u32(static_cast<uint32_t>(st));
       d.add_i32(got.q_rad.raw());
       d.add_i32(got.qd_rad_s.raw());
@@ -197,10 +239,10 @@ void round_trips(Report& report, Profile p, uint64_t seed) {
       LTP_CHECK(report, st == DecodeStatus::ok && got.joint == m.joint && got.mode == m.mode && got.fault == m.fault &&
                             got.sequence_echo == (m.sequence_echo & 3u) && got.joint_counter == (m.joint_counter & 3u));
       LTP_CHECK(report, value_ok(kStateQ, m.q_rad, got.q_rad) && value_ok(kStateQd, m.qd_rad_s, got.qd_rad_s) &&
-                            value_ok(kStateMotorTorque, m.motor_torque_nm, got.motor_torque_nm) &&
-                            value_ok(kStateTauExt, m.tau_ext_nm, got.tau_ext_nm));
+                            value_ok(scaled_signal(kStateMotorTorque, w), m.motor_torque_nm, got.motor_torque_nm) &&
+                            value_ok(scaled_signal(kStateTauExt, w), m.tau_ext_nm, got.tau_ext_nm));
       // Encoding what was decoded gives the same bytes: the wire value is a fixed point.
-      LTP_CHECK(report, std::memcmp(encode(p, got).data, f.data, kStateBytes) == 0);
+      LTP_CHECK(report, std::memcmp(encode(p, got, w).data, f.data, kStateBytes) == 0);
     }
     {
       ParameterRequest m;
@@ -253,11 +295,15 @@ void round_trips(Report& report, Profile p, uint64_t seed) {
     {
       // One cycle's references for 1..14 joints, decoded by each joint's own link.
       static JointReference refs[kMaxJoints];
+      static WireScales scales[kMaxJoints];
       static CanFrame frames[kClassicReferenceChunks];
       const auto joints = static_cast<uint8_t>(1 + below(rng, kMaxJoints));
       const auto sequence = static_cast<uint8_t>(rng.next_u32());
-      for (uint8_t j = 0; j < joints; ++j) refs[j] = random_reference(rng);
-      const uint8_t n = encode_references(p, sequence, refs, joints, frames);
+      for (uint8_t j = 0; j < joints; ++j) {
+        scales[j] = random_scales(rng);
+        refs[j] = random_reference(rng, scales[j]);
+      }
+      const uint8_t n = encode_references(p, sequence, refs, joints, frames, scales);
       const uint32_t bytes = uint32_t{joints} * kReferenceRecordBytes;
       const uint32_t expected_frames = p == Profile::fd ? (joints + kReferencesPerFdPart - 1u) / kReferencesPerFdPart : (bytes + 7u) / 8u;
       LTP_CHECK(report, n == expected_frames);
@@ -269,6 +315,7 @@ void round_trips(Report& report, Profile p, uint64_t seed) {
       const CanFrame sync = encode(p, Sync{sequence});
       for (uint8_t j = 1; j <= joints; ++j) {
         JointLink link(j, p);
+        LTP_CHECK(report, link.set_wire_scales(scales[j - 1]));
         JointEvent event = JointEvent::none;
         LTP_CHECK(report, link.receive(sync, event) == DecodeStatus::ok && event == JointEvent::sync);
         uint32_t references = 0;
@@ -277,13 +324,13 @@ void round_trips(Report& report, Profile p, uint64_t seed) {
           if (event == JointEvent::reference) ++references;
         }
         LTP_CHECK(report, references == 1 && link.has_reference() && link.reference_sequence() == sequence);
-        LTP_CHECK(report, reference_ok(refs[j - 1], link.reference()));
+        LTP_CHECK(report, reference_ok(scales[j - 1], refs[j - 1], link.reference()));
         add_reference(d, link.reference());
         if (p == Profile::fd) {
           // The decoder on its own agrees with the link.
           uint8_t seq = 0;
           JointReference direct;
-          LTP_CHECK(report, decode_fd_reference(frames[(j - 1) / kReferencesPerFdPart], j, seq, direct) == DecodeStatus::ok);
+          LTP_CHECK(report, decode_fd_reference(frames[(j - 1) / kReferencesPerFdPart], j, seq, direct, scales[j - 1]) == DecodeStatus::ok);
           LTP_CHECK(report, seq == sequence && std::memcmp(&direct, &link.reference(), sizeof direct) == 0);
         }
       }
@@ -427,7 +474,7 @@ void malformed(Report& report, Profile p, uint64_t seed) {
   // links' sequence rules (classic chunk lost, FD part of another cycle).
   static JointReference refs[kMaxJoints];
   static CanFrame frames[kClassicReferenceChunks];
-  for (uint8_t j = 0; j < kMaxJoints; ++j) refs[j].inertia_kgm2 = Q16::from_real(0.0625);
+  for (uint8_t j = 0; j < kMaxJoints; ++j) refs[j].inertia_kgm2 = ltp::fx::Q<26>::from_real(0.0625);
   const uint8_t n = encode_references(p, 9, refs, 7, frames);
   LTP_CHECK(report, encode_references(p, 9, refs, 0, frames) == 0 && encode_references(p, 9, refs, 15, frames) == 0);
   if (p == Profile::fd) {
@@ -497,7 +544,7 @@ void malformed(Report& report, Profile p, uint64_t seed) {
       case 4: {
         static JointReference stream_refs[kMaxJoints];
         static CanFrame stream_frames[kClassicReferenceChunks];
-        for (JointReference& x : stream_refs) x = random_reference(rng);
+        for (JointReference& x : stream_refs) x = random_reference(rng, WireScales{});
         const auto sequence = static_cast<uint8_t>(rng.next_u32());
         const uint8_t count = encode_references(p, sequence, stream_refs, static_cast<uint8_t>(1 + rng.next_u32() % kMaxJoints), stream_frames);
         g = stream_frames[rng.next_u32() % count];
@@ -677,7 +724,7 @@ class NodeRun {
     // Faults: the lapse latched the watchdog, the zero-inertia reference was rejected.
     LTP_CHECK(*report_, (fault_flags_seen_ & ltp::joint::fault::kWatchdog) != 0);
     LTP_CHECK(*report_, (fault_flags_seen_ & ltp::joint::fault::kBadHostCommand) != 0);
-    LTP_CHECK(*report_, bad_command_detail_ == static_cast<uint8_t>(ltp::joint::CommandError::kInertiaNotPositive));
+    LTP_CHECK(*report_, bad_command_detail_ == static_cast<uint8_t>(ltp::joint::CommandError::kMissingValue));
     LTP_CHECK(*report_, n.references_rejected == 1 && n.references_accepted == syncs - 1);
     // Modes reached: off, active lead-through, safe stop, position hold, passive lead-through.
     constexpr uint32_t kExpectedModes = (1u << static_cast<uint8_t>(ltp::joint::Mode::kOff)) |
@@ -719,10 +766,10 @@ class NodeRun {
       r.qd_ref_rad_s = Q16::from_raw(sweep * 64);
       r.gravity_torque_nm = Q16::from_raw((j + 1) * 20000 - 70000);
       r.model_torque_nm = Q16::from_raw(-r.gravity_torque_nm.raw());
-      r.inertia_kgm2 = Q16::from_real(0.0625);
-      r.coupled_momentum_nms = Q16::from_raw(sweep * 8);
+      r.inertia_kgm2 = ltp::fx::Q<26>::from_real(0.0625);
+      r.coupled_momentum_nms = ltp::fx::convert<24>(Q16::from_raw(sweep * 8));
     }
-    if (bad) refs[kNodeJoint - 1].inertia_kgm2 = Q16::zero();  // the module needs M_ii > 0
+    if (bad) refs[kNodeJoint - 1].inertia_kgm2 = ltp::fx::Q<26>::from_raw(kNoValueRaw);  // the module needs every value
     const uint8_t n = encode_references(p_, sequence, refs, 7, frames);
     for (uint8_t i = 0; i < n; ++i) send(frames[i]);
   }

@@ -52,8 +52,8 @@ Result run_cycles(const protocol::BusConfig& config, Stuffing stuffing, int cycl
       refs[j].qd_ref_rad_s = fx::Q16::from_double_saturating(0.3 * std::cos(phase));
       refs[j].gravity_torque_nm = fx::Q16::from_double_saturating(12.0 * std::cos(phase));
       refs[j].model_torque_nm = fx::Q16::from_double_saturating(1.5 * std::sin(2 * phase));
-      refs[j].inertia_kgm2 = fx::Q16::from_double_saturating(0.4 + 0.01 * j);
-      refs[j].coupled_momentum_nms = fx::Q16::from_double_saturating(0.05 * std::sin(phase));
+      refs[j].inertia_kgm2 = fx::Q<26>::from_double_saturating(0.4 + 0.01 * j);
+      refs[j].coupled_momentum_nms = fx::Q24::from_double_saturating(0.05 * std::sin(phase));
     }
     protocol::CanFrame frames[protocol::kClassicReferenceChunks];
     const uint8_t n = protocol::encode_references(config.profile, seq, refs, config.joint_count, frames);

@@ -12,6 +12,7 @@
 #include <functional>
 
 #include "ltp/coordinator/coordinator.hpp"
+#include "ltp/host/board_parameters.hpp"
 #include "ltp/host/model_loader.hpp"
 #include "ltp/protocol/links.hpp"
 
@@ -31,6 +32,15 @@ struct WireJoints {
     qd.assign(static_cast<std::size_t>(n), 0.0);
     tau_ext.assign(static_cast<std::size_t>(n), 0.0);
     modes.assign(static_cast<std::size_t>(n), protocol::JointMode::off);
+    scales.assign(static_cast<std::size_t>(n), protocol::WireScales{});
+  }
+  // Each joint's wire scales as the coordinator uses them (its boards' blocks).
+  void use_scales_of(const Coordinator& c, const host::Model& model) {
+    for (int i = 0; i < c.joint_count(); ++i) {
+      const auto node = static_cast<std::size_t>(model.actuated(i).actuator.can_node_id - 1);
+      scales[node] = c.wire_scales(i);
+      EXPECT_TRUE(links[node].set_wire_scales(scales[node]));
+    }
   }
   // Every joint decodes every frame; returns the mode commands seen. With `follow`, each joint
   // then reports the mode it was commanded (set_mode; a rearm leaves it in off), as a joint
@@ -60,9 +70,10 @@ struct WireJoints {
     s.qd_rad_s = fx::Q16::from_double_saturating(qd[static_cast<std::size_t>(index)]);
     s.tau_ext_nm = fx::Q16::from_double_saturating(tau_ext[static_cast<std::size_t>(index)]);
     s.mode = modes[static_cast<std::size_t>(index)];
-    return protocol::encode(protocol::Profile::fd, s);
+    return protocol::encode(protocol::Profile::fd, s, scales[static_cast<std::size_t>(index)]);
   }
   std::vector<protocol::JointLink> links;
+  std::vector<protocol::WireScales> scales;
   std::vector<double> q, qd, tau_ext;
   std::vector<protocol::JointMode> modes;
 };
@@ -75,7 +86,9 @@ CoordinatorSettings without_settling() {
 
 struct Fixture {
   explicit Fixture(CoordinatorSettings settings = {})
-      : robot(yumi()), coordinator(robot, settings), joints(robot.model.actuated_joints()) {}
+      : robot(yumi()), coordinator(robot, settings), joints(robot.model.actuated_joints()) {
+    joints.use_scales_of(coordinator, robot.model);
+  }
   // States of every joint but `skip` (model index), then one cycle; returns the frames.
   std::size_t step(int skip = -1) {
     for (int i = 0; i < coordinator.joint_count(); ++i) {
@@ -115,12 +128,16 @@ TEST(Coordinator, SendsSyncAndReferencesCarryingTheModelTermsAtTheMeasuredState)
     const protocol::JointLink& link = f.joints.links[static_cast<std::size_t>(f.node(i) - 1)];
     EXPECT_EQ(link.reference_sequence(), f.coordinator.status().sequence);
     const protocol::JointReference& r = link.reference();
-    // Wire resolutions: q 2^-16 rad, torques 2^-8 Nm, inertia 2^-10 kg m^2.
+    // Wire resolutions: q 2^-16 rad; torques the joint's scale (at most 1/4000 of its torque
+    // limit), inertia 0.1 % (the minifloat's 2^-10), at the scales its designed block states.
+    const protocol::WireScales& w = f.coordinator.wire_scales(i);
+    const double torque_step_nm = std::ldexp(1.0, w.torque_lsb_exponent);
     EXPECT_NEAR(r.q_ref_rad.to_double(), qv[i], 1.0 / 65536) << i;  // off: q_ref = q
     EXPECT_NEAR(r.qd_ref_rad_s.to_double(), 0.0, 1e-9) << i;
-    EXPECT_NEAR(r.gravity_torque_nm.to_double(), data.cycle[static_cast<std::size_t>(i)].gravity_torque_nm, 1.0 / 256) << i;
-    EXPECT_NEAR(r.model_torque_nm.to_double(), data.cycle[static_cast<std::size_t>(i)].model_torque_nm, 1.0 / 256) << i;
-    EXPECT_NEAR(r.inertia_kgm2.to_double(), data.cycle[static_cast<std::size_t>(i)].inertia_kgm2, 1.0 / 1024) << i;
+    EXPECT_NEAR(r.gravity_torque_nm.to_double(), data.cycle[static_cast<std::size_t>(i)].gravity_torque_nm, torque_step_nm / 2 + 1.0 / 65536) << i;
+    EXPECT_NEAR(r.model_torque_nm.to_double(), data.cycle[static_cast<std::size_t>(i)].model_torque_nm, torque_step_nm / 2 + 1.0 / 65536) << i;
+    const double inertia = data.cycle[static_cast<std::size_t>(i)].inertia_kgm2;
+    EXPECT_NEAR(r.inertia_kgm2.to_double(), inertia, inertia * 1e-3) << i;
   }
   // Gravity is not trivially zero at this posture: the test compares something.
   double largest_nm = 0.0;
@@ -128,11 +145,38 @@ TEST(Coordinator, SendsSyncAndReferencesCarryingTheModelTermsAtTheMeasuredState)
   EXPECT_GT(largest_nm, 0.1);
 }
 
-// A Panda-class shoulder holds about 49 Nm of gravity stretched out; the wire's gravity signal
-// carries +-32 Nm. The codec saturates it, and the coordinator counts and names it.
+// A Panda-class shoulder holds about 49 Nm of gravity stretched out. At scales sized for its
+// joints (its URDF's 87 / 12 Nm effort limits; the config states no drive hardware, so it designs
+// no block) the wire carries it; at the default block's scales (a 4 Nm wrist: +-8 Nm) the codec
+// saturates it, and the coordinator counts and names it.
 TEST(Coordinator, AValueBeyondTheWiresRangeIsCountedAndNamedNotSilent) {
   const host::LoadedRobot panda = host::load_robot(std::string(LTP_MODELS_DIR) + "/panda/panda.yaml");
-  Coordinator coordinator(panda, CoordinatorSettings{});
+  {
+    CoordinatorSettings sized_scales;
+    for (int i = 0; i < 7; ++i) {
+      sized_scales.wire_scales.push_back(host::wire_scales_for(panda.model.actuated(i).limits.torque_max_nm,
+                                                               host::wire_inertia_at_sizing_posture(panda.model, i)));
+    }
+    Coordinator sized(panda, sized_scales);
+    WireJoints joints(panda.model.actuated_joints());
+    const std::vector<double> q = {0.0, 1.57, 0.0, -0.1, 0.0, 1.6, 0.0};
+    std::array<CanFrame, kMaxFramesPerCycle> frames{};
+    for (int cycle = 0; cycle < 2; ++cycle) {
+      for (int i = 0; i < 7; ++i) {
+        const int node = panda.model.actuated(i).actuator.can_node_id;
+        joints.q[static_cast<std::size_t>(node - 1)] = q[static_cast<std::size_t>(i)];
+        sized.receive(joints.state_frame(node - 1));
+      }
+      sized.cycle(1e-3 * cycle, frames);
+    }
+    EXPECT_EQ(sized.status().wire_clipped_total, 0u) << sized.status().first_clipped_signal;
+  }
+  // Torque scales of a 4 Nm wrist on every joint (the inertia sized for each: only torques clip).
+  CoordinatorSettings wrist_scales;
+  for (int i = 0; i < 7; ++i) {
+    wrist_scales.wire_scales.push_back(host::wire_scales_for(4.0, host::wire_inertia_at_sizing_posture(panda.model, i)));
+  }
+  Coordinator coordinator(panda, wrist_scales);
   WireJoints joints(panda.model.actuated_joints());
   const std::vector<double> q = {0.0, 1.57, 0.0, -0.1, 0.0, 1.6, 0.0};
   std::array<CanFrame, kMaxFramesPerCycle> frames{};
@@ -145,9 +189,21 @@ TEST(Coordinator, AValueBeyondTheWiresRangeIsCountedAndNamedNotSilent) {
     coordinator.cycle(1e-3 * cycle, frames);
   }
   const CoordinatorStatus& s = coordinator.status();
-  // Joint 2's gravity (-49 Nm) and its observer's model torque (C^T qd - G = +49 Nm at rest).
-  EXPECT_EQ(s.wire_clipped_values, 2);
-  EXPECT_EQ(s.wire_clipped_total, 4u);  // in each of the two cycles
+  // Every gravity and model torque (C^T qd - G = -G at rest) beyond the wrist scale's +-8 Nm,
+  // from the model itself; joint 2's -49 Nm is the first.
+  host::Data data(panda.model);
+  host::VectorX qv(7);
+  for (int i = 0; i < 7; ++i) qv[i] = fx::Q16::from_double_saturating(q[static_cast<std::size_t>(i)]).to_double();
+  host::cycle_terms(panda.model, data, qv, host::VectorX::Zero(7));
+  const double range_nm = protocol::signal_max(protocol::scaled_signal(protocol::kRefGravity, wrist_scales.wire_scales[0]));
+  int beyond = 0;
+  for (int i = 0; i < 7; ++i) {
+    beyond += std::abs(data.cycle[static_cast<std::size_t>(i)].gravity_torque_nm) > range_nm ? 1 : 0;
+    beyond += std::abs(data.cycle[static_cast<std::size_t>(i)].model_torque_nm) > range_nm ? 1 : 0;
+  }
+  EXPECT_GE(beyond, 2);
+  EXPECT_EQ(s.wire_clipped_values, beyond);
+  EXPECT_EQ(s.wire_clipped_total, 2u * static_cast<unsigned>(beyond));  // in each of the two cycles
   EXPECT_EQ(s.first_clipped_joint, 1);
   EXPECT_STREQ(s.first_clipped_signal, "gravity_torque");
   // The YuMi at rest carries nothing beyond the wire's range.

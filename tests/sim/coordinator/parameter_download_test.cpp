@@ -77,8 +77,9 @@ TEST(ParameterDownload, WritesTheBlockAndVerifiesItByReadBack) {
   const Exchange x = run(download, board);
   ASSERT_EQ(download.state(), ParameterDownload::State::verified) << download.error();
   EXPECT_EQ(bytes_of(board.module().parameters()), bytes_of(block));
-  // begin, 35 chunks of 172 bytes, commit, read_begin: one request each, no read-back needed.
-  EXPECT_EQ(x.requests, 1 + 35 + 1 + 1);
+  // begin, 37 chunks of 184 bytes, commit, read_begin: one request each, no read-back needed.
+  static_assert(joint::kParameterBlockBytes == 184);
+  EXPECT_EQ(x.requests, 1 + 37 + 1 + 1);
   EXPECT_EQ(x.timeouts, 0);
 }
 
@@ -101,7 +102,7 @@ TEST(ParameterDownload, ABoardRunningADifferentBlockIsNamedWithTheField) {
 TEST(ParameterDownload, AnActiveJointRefusesAndSaysWhy) {
   node::JointNode board(1, protocol::Profile::fd);
   joint::HostCommand c;
-  c.inertia_kgm2 = joint::Q20::from_real(0.01);
+  c.inertia_kgm2 = fx::Q<26>::from_real(0.01);
   ASSERT_EQ(board.module().accept_host_command(c, 0), joint::CommandError::kOk);
   board.tick({0, fx::Q16::zero(), 0});
   ASSERT_EQ(board.module().request_mode(joint::Mode::kPositionHold), joint::ModeError::kOk);

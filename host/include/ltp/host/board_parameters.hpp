@@ -11,9 +11,12 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
+#include "ltp/host/dynamics.hpp"
 #include "ltp/host/model.hpp"
 #include "ltp/joint/parameters.hpp"
+#include "ltp/protocol/messages.hpp"
 
 namespace ltp::host {
 
@@ -38,6 +41,22 @@ class BoardParameterError : public std::invalid_argument {
 // gear and rotor from the actuator; current limit and encoder resolution from its optional
 // fields). Throws BoardParameterError naming the joint and the missing field.
 DriveHardware drive_hardware_from_config(const Model& model, int joint);
+
+// Where a joint's values are sized: the config's board.sizing_posture_rad, else every joint at
+// 0 clamped into its limits (actuated joints, radians).
+VectorX sizing_posture_rad(const Model& model);
+
+// The wire scales of a joint (docs/protocol.md, "Wire scales"): torque steps of at most 1/4000
+// of torque_limit_nm with a range beyond it; coupled momentum steps of at most M_ii x 1e-3
+// rad/s; the inertia minifloat's 8 octaves from about M_ii / 12 to M_ii x 24. inertia_kgm2 is
+// the M_ii the wire carries (with the reflected rotor) at the sizing posture. Clamped to the
+// protocol's ranges (a joint beyond them is reported by the coordinator as clipped values).
+protocol::WireScales wire_scales_for(double torque_limit_nm, double inertia_kgm2);
+// The M_ii the wire carries for actuated joint `joint` at sizing_posture_rad(model).
+double wire_inertia_at_sizing_posture(const Model& model, int joint);
+// The scales each actuated joint's designed block states (board_parameters(), from the
+// config's drive hardware). Throws BoardParameterError where the config lacks it.
+std::vector<protocol::WireScales> designed_wire_scales(const Model& model);
 
 // joint: actuated index in the model; inertia_kgm2: the links' M_ii at the posture the PD is
 // sized for, without the rotor (the reflected N^2 J_rotor is added here: a model whose M has

@@ -69,8 +69,8 @@ struct HostCommand {
   Q24 position_ref_rad{};
   Q20 velocity_ref_rad_s{};
   Q16 gravity_torque_nm{};      // G_i(q)
-  Q20 inertia_kgm2{};           // M_ii(q), > 0
-  Q16 coupled_momentum_nms{};   // sum_{j != i} M_ij qd_j
+  Q<26> inertia_kgm2{};         // M_ii(q), > 0 (+-32 kg m^2, step 1.5e-8: a light wrist keeps 0.1 %)
+  Q24 coupled_momentum_nms{};   // sum_{j != i} M_ij qd_j (+-128 N m s, step 6e-8)
   Q16 model_torque_nm{};        // Kalman: (C^T qd)_i - G_i; RFOB: -(c_g)_i - G_i
   uint16_t sequence = 0;
 };

@@ -90,7 +90,10 @@ enum class ObserverKind : uint32_t {
   X(kd_nms_rad)                        \
   X(watchdog_timeout_us)               \
   X(safe_stop_damping_nms_rad)         \
-  X(safe_stop_torque_limit_nm)
+  X(safe_stop_torque_limit_nm)         \
+  X(wire_torque_lsb_exponent)          \
+  X(wire_momentum_lsb_exponent)        \
+  X(wire_inertia_min_exponent)
 
 struct JointParameters {
   uint32_t tick_rate_hz = 4000;                        // 1000 .. 20000
@@ -143,7 +146,19 @@ struct JointParameters {
   uint32_t watchdog_timeout_us = 20000;                 // 20 ms
   Q16 safe_stop_damping_nms_rad = Q16::from_real(1.0);
   Q16 safe_stop_torque_limit_nm = Q16::from_real(2.0);
+  // How this joint's values are scaled on the CAN wire (protocol::WireScales; the node
+  // checks their ranges, the module does not use them): torque 2^-10 Nm for the 4 Nm limit
+  // (<= 1/4000 of it), coupled momentum 2^-18 N m s, inertia 4.9e-4 .. 0.125 kg m^2.
+  // int8 in RAM (the module's 512 bytes), 4 bytes in the block like every field.
+  int8_t wire_torque_lsb_exponent = -10;
+  int8_t wire_momentum_lsb_exponent = -18;
+  int8_t wire_inertia_min_exponent = -11;
 };
+
+// Ranges of the wire_* fields (validate()).
+inline constexpr int8_t kWireTorqueLsbExponentMin = -16, kWireTorqueLsbExponentMax = 0;
+inline constexpr int8_t kWireMomentumLsbExponentMin = -24, kWireMomentumLsbExponentMax = -7;
+inline constexpr int8_t kWireInertiaMinExponentMin = -17, kWireInertiaMinExponentMax = -3;
 
 // The result of validation or loading: kOk, or the first bad field, or a problem of the
 // byte form or of the moment of loading.
@@ -168,7 +183,7 @@ ParameterError validate(const JointParameters& p);
 
 // Byte form: [version u8][field count u8][reserved u16 = 0] then each field as 4 bytes,
 // little-endian (a Q field's raw int32, an unsigned or enum field as uint32).
-inline constexpr uint8_t kParameterFormatVersion = 2;  // 2: the presliding friction fields
+inline constexpr uint8_t kParameterFormatVersion = 3;  // 2: the presliding friction fields; 3: wire scales
 inline constexpr size_t kParameterFieldCount = 0
 #define LTP_JOINT_PARAMETER_COUNT(name) +1
     LTP_JOINT_PARAMETER_FIELDS(LTP_JOINT_PARAMETER_COUNT);

@@ -60,6 +60,9 @@ using fx::Q16;
 joint::Mode to_joint_mode(protocol::JointMode mode);
 protocol::JointMode to_protocol_mode(joint::Mode mode);
 
+// The wire scales a parameter block states (its wire_* fields).
+protocol::WireScales wire_scales(const joint::JointParameters& parameters);
+
 // The conversions above, exposed for the tests and the host side's own checks.
 joint::HostCommand to_host_command(const protocol::JointReference& reference, uint8_t sequence);
 protocol::JointState to_state_frame(uint8_t joint, const joint::JointState& state, uint8_t frame_counter);

@@ -27,6 +27,10 @@ class JointLink {
   DecodeStatus receive(const CanFrame& frame, JointEvent& event);
 
   uint8_t joint() const { return joint_; }
+  // How this joint's references are scaled (its parameter block's wire_* fields). Invalid
+  // scales are refused (false) and the old ones stay.
+  bool set_wire_scales(const WireScales& scales);
+  const WireScales& wire_scales() const { return scales_; }
   // The newest complete reference, and the sequence of the cycle it belongs to.
   bool has_reference() const { return have_reference_; }
   const JointReference& reference() const { return reference_; }
@@ -43,6 +47,7 @@ class JointLink {
 
   uint8_t joint_;
   Profile profile_;
+  WireScales scales_;
   DecodeErrors errors_;
   bool have_sync_ = false;
   uint8_t sync_sequence_ = 0;
@@ -67,6 +72,11 @@ class HostLink {
 
   DecodeStatus receive(const CanFrame& frame, HostEvent& event);
 
+  // How joint 1..14's states are scaled (the wire_* fields of the block it runs); false and no
+  // change for a joint out of range or invalid scales.
+  bool set_wire_scales(uint8_t joint, const WireScales& scales);
+  const WireScales& wire_scales(uint8_t joint) const { return scales_[index(joint)]; }
+
   // The newest state of joint 1..joint_count, and how many valid ones arrived.
   const JointState& state(uint8_t joint) const { return states_[index(joint)]; }
   uint32_t states_received(uint8_t joint) const { return states_received_[index(joint)]; }
@@ -80,6 +90,7 @@ class HostLink {
 
   uint8_t joint_count_;
   DecodeErrors errors_;
+  WireScales scales_[kMaxJoints] = {};
   JointState states_[kMaxJoints] = {};
   uint32_t states_received_[kMaxJoints] = {};
   FaultReport fault_report_;

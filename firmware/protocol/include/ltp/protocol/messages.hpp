@@ -91,15 +91,36 @@ struct Sync {
   uint8_t sequence = 0;  // the cycle's sequence number; the references that follow belong to it
 };
 
-// The per-cycle content for one joint (the contract of docs/architecture.md). kNoValue marks a
-// value the host does not provide this cycle.
+// How one joint's values are scaled on the wire, so that a 0.2 Nm wrist and a 150 Nm shoulder
+// both get the resolution and range they need from the same bits (docs/protocol.md, "Wire
+// scales"). Each board gets its scales in its parameter block (joint::JointParameters
+// wire_*), the host from the same block; both ends of a joint's frames use the same ones.
+//   torque_lsb_exponent: gravity_torque, model_torque and tau_ext step 2^e Nm (14 bits:
+//     +-8191 steps), motor_torque 2^(e+6) Nm (8 bits); sized so that 2^e <= limit / 4000.
+//   momentum_lsb_exponent: coupled_momentum steps 2^e N m s (14 bits), 2^e <= M_ii x 1e-3 rad/s.
+//   inertia_min_exponent: inertia is a 12-bit minifloat from 2^e to 2^(e+8) kg m^2, relative
+//     step 2^-9 (error <= 0.098 %), sized so that the joint's M_ii lies well inside.
+struct WireScales {
+  int8_t torque_lsb_exponent = -10;   // the default block's 4 Nm wrist: 2^-10 Nm, range +-8 Nm
+  int8_t momentum_lsb_exponent = -18;  // 3.8e-6 N m s, range +-0.031 N m s
+  int8_t inertia_min_exponent = -11;   // 4.9e-4 .. 0.125 kg m^2
+};
+// The ranges the fixed-point formats below can hold (validated on both ends).
+inline constexpr int8_t kTorqueLsbExponentMin = -16, kTorqueLsbExponentMax = 0;
+inline constexpr int8_t kMomentumLsbExponentMin = -24, kMomentumLsbExponentMax = -7;
+inline constexpr int8_t kInertiaMinExponentMin = -17, kInertiaMinExponentMax = -3;
+bool is_valid(const WireScales& scales);
+
+// The per-cycle content for one joint (the contract of docs/architecture.md). "No value"
+// (kNoValueRaw in any format) marks a value the host does not provide this cycle. Momentum and
+// inertia are finer than Q16 so that a light wrist's values keep their resolution.
 struct JointReference {
   fx::Q16 q_ref_rad;
   fx::Q16 qd_ref_rad_s;
   fx::Q16 gravity_torque_nm;
   fx::Q16 model_torque_nm;
-  fx::Q16 inertia_kgm2;
-  fx::Q16 coupled_momentum_nms;
+  fx::Q<26> inertia_kgm2;           // +-32 kg m^2, step 1.5e-8
+  fx::Q24 coupled_momentum_nms;     // +-128 N m s, step 6e-8
 };
 
 struct JointState {
@@ -139,21 +160,28 @@ inline constexpr SignalSpec kSyncSequence{"sequence", "", 0, 8, false, 0, false}
 inline constexpr SignalSpec kSyncSignals[] = {kSyncSequence};
 inline constexpr uint8_t kSyncBytes = 1;
 
-// Bit offsets within one 88-bit (11-byte) reference record.
+// Bit offsets within one 88-bit (11-byte) reference record. The torque and momentum signals'
+// lsb_exponent here is the default WireScales'; a joint's own is with_lsb(...) of its scales
+// (reference_signal()). The inertia is one 12-bit minifloat code, described to DBC tools as
+// its two parts (mantissa bits 62..70, octave bits 71..73); code 4095 is "no value".
 inline constexpr uint8_t kReferenceRecordBytes = 11;
 inline constexpr SignalSpec kRefQ{"q_ref", "rad", 0, 20, true, -16, true};
 inline constexpr SignalSpec kRefQd{"qd_ref", "rad/s", 20, 14, true, -10, true};
-inline constexpr SignalSpec kRefGravity{"gravity_torque", "Nm", 34, 14, true, -8, true};
-inline constexpr SignalSpec kRefModelTorque{"model_torque", "Nm", 48, 14, true, -8, true};
-inline constexpr SignalSpec kRefInertia{"inertia", "kg.m2", 62, 12, false, -10, true};
-inline constexpr SignalSpec kRefCoupledMomentum{"coupled_momentum", "N.m.s", 74, 14, true, -10, true};
+inline constexpr SignalSpec kRefGravity{"gravity_torque", "Nm", 34, 14, true, -10, true};
+inline constexpr SignalSpec kRefModelTorque{"model_torque", "Nm", 48, 14, true, -10, true};
+inline constexpr SignalSpec kRefInertia{"inertia", "", 62, 12, false, 0, true};  // the minifloat code
+inline constexpr SignalSpec kRefInertiaMantissa{"inertia_mantissa", "", 62, 9, false, 0, false};
+inline constexpr SignalSpec kRefInertiaOctave{"inertia_octave", "", 71, 3, false, 0, false};
+inline constexpr SignalSpec kRefCoupledMomentum{"coupled_momentum", "N.m.s", 74, 14, true, -18, true};
 inline constexpr SignalSpec kReferenceSignals[] = {kRefQ, kRefQd, kRefGravity, kRefModelTorque, kRefInertia, kRefCoupledMomentum};
+inline constexpr uint32_t kInertiaMantissaBits = 9;
+inline constexpr uint32_t kInertiaNoValueCode = 4095;
 
 inline constexpr uint8_t kStateBytes = 8;
 inline constexpr SignalSpec kStateQ{"q", "rad", 0, 20, true, -16, true};
 inline constexpr SignalSpec kStateQd{"qd", "rad/s", 20, 14, true, -10, true};
-inline constexpr SignalSpec kStateMotorTorque{"motor_torque", "Nm", 34, 10, true, -4, true};
-inline constexpr SignalSpec kStateTauExt{"tau_ext", "Nm", 44, 12, true, -6, true};
+inline constexpr SignalSpec kStateMotorTorque{"motor_torque", "Nm", 34, 8, true, -4, true};
+inline constexpr SignalSpec kStateTauExt{"tau_ext", "Nm", 42, 14, true, -10, true};
 inline constexpr SignalSpec kStateMode{"mode", "", 56, 3, false, 0, false};
 inline constexpr SignalSpec kStateFault{"fault", "", 59, 1, false, 0, false};
 inline constexpr SignalSpec kStateSequenceEcho{"sequence_echo", "", 60, 2, false, 0, false};
@@ -170,6 +198,19 @@ inline constexpr uint8_t kFdReferenceParts = 3;
 // Classic reference chunks: the records of joints 1..n concatenated, 8 bytes a frame.
 inline constexpr uint8_t kClassicReferenceChunks = (kMaxJoints * kReferenceRecordBytes + 7) / 8;
 
+// A joint's copy of a scaled signal (kRefGravity, kRefModelTorque, kRefCoupledMomentum,
+// kStateTauExt, kStateMotorTorque); any other signal is returned as it is.
+SignalSpec scaled_signal(const SignalSpec& s, const WireScales& scales);
+
+// The inertia minifloat: code = octave << 9 | mantissa stands for (1 + mantissa / 512) x
+// 2^(inertia_min_exponent + octave) kg m^2. Encoding rounds to the nearest code and saturates
+// to [2^e, the largest code below "no value"]; a non-positive value gives the smallest.
+uint32_t inertia_code(fx::Q<26> inertia_kgm2, const WireScales& scales);
+fx::Q<26> inertia_from_code(uint32_t code, const WireScales& scales);
+// The smallest and largest inertia a joint's scales carry, kg m^2.
+double inertia_wire_min(const WireScales& scales);
+double inertia_wire_max(const WireScales& scales);
+
 // ---- encoders -------------------------------------------------------------------------------
 CanFrame make_frame(Profile profile, uint32_t id, uint8_t length);
 
@@ -177,29 +218,31 @@ CanFrame encode(Profile profile, const EmergencyStop& m);
 CanFrame encode(Profile profile, const FaultReport& m);
 CanFrame encode(Profile profile, const ModeCommand& m);
 CanFrame encode(Profile profile, const Sync& m);
-CanFrame encode(Profile profile, const JointState& m);
+CanFrame encode(Profile profile, const JointState& m, const WireScales& scales = {});
 
-void encode_reference_record(uint8_t* record, const JointReference& r);
-JointReference decode_reference_record(const uint8_t* record);
+void encode_reference_record(uint8_t* record, const JointReference& r, const WireScales& scales = {});
+JointReference decode_reference_record(const uint8_t* record, const WireScales& scales = {});
 
 // The reference frames of one cycle for joints 1..joint_count (1..14), written to `out`
 // (capacity: kClassicReferenceChunks frames). Returns the number of frames; 0 if joint_count
 // is out of range. FD: parts of 5 records after a sequence byte; classic: 8-byte chunks of the
 // concatenated records (the preceding Sync carries the sequence). Every record is encoded
-// with the saturating rules of fields.hpp.
+// with the saturating rules of fields.hpp, joint j (1-based) with scales[j - 1] (nullptr: the
+// default WireScales for every joint).
 uint8_t encode_references(Profile profile, uint8_t sequence, const JointReference* references,
-                          uint8_t joint_count, CanFrame* out);
+                          uint8_t joint_count, CanFrame* out, const WireScales* scales = nullptr);
 
 // ---- decoders -------------------------------------------------------------------------------
 DecodeStatus decode(const CanFrame& f, EmergencyStop& out);
 DecodeStatus decode(const CanFrame& f, FaultReport& out);
 DecodeStatus decode(const CanFrame& f, ModeCommand& out);
 DecodeStatus decode(const CanFrame& f, Sync& out);
-DecodeStatus decode(const CanFrame& f, JointState& out);
+DecodeStatus decode(const CanFrame& f, JointState& out, const WireScales& scales = {});
 
 // One joint's record from an FD reference part: the part's sequence and the record. A part
 // that does not carry this joint (another part, or fewer records) is rejected with
 // unknown_identifier (other part) or out_of_range (fewer records).
-DecodeStatus decode_fd_reference(const CanFrame& f, uint8_t joint, uint8_t& sequence, JointReference& out);
+DecodeStatus decode_fd_reference(const CanFrame& f, uint8_t joint, uint8_t& sequence, JointReference& out,
+                                 const WireScales& scales = {});
 
 }  // namespace ltp::protocol

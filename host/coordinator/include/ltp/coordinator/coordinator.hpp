@@ -80,6 +80,11 @@ struct CoordinatorSettings {
   double settle_limit_rad = 0.05;
   double settle_deadband_rad = 0.001;
   double settle_still_rad_s = 1e-3;
+  // How each actuated joint's values are scaled on the wire: the wire_* fields of the block
+  // its board runs. Empty: the scales of the blocks the robot config designs
+  // (host::designed_wire_scales, what ltpd downloads and verifies), or, for a config without
+  // drive hardware, the protocol's defaults (the default block's). wire_scales() says which.
+  std::vector<protocol::WireScales> wire_scales;
   // TEST ONLY: multiplies the M(q) handed to the admittance, so that Mtilde = alpha * factor * M
   // can go below the M/2 that AdmittanceSettings enforces (the stiff-wall scenario shows why
   // the rule exists). Honoured only with the flag set; validate() rejects it otherwise.
@@ -137,7 +142,6 @@ struct CoordinatorStatus {
   bool mode_confirmed = false;    // every joint reports the commanded mode
   // Joints whose M_ii is below the wire's resolution (2^-10 kg m^2) this cycle: sent as one
   // step (see fill_references), their observers' inertia is too large.
-  int inertia_clamped_joints = 0;
   // Reference values beyond their wire signal's range (protocol messages.hpp: gravity and model
   // torque +-32 Nm, coupled momentum +-8 N m s, q_ref +-8 rad, qd_ref +-8 rad/s, inertia 0..4
   // kg m^2), saturated by the codec: counted, never silent. This cycle, since start, and the
@@ -192,6 +196,8 @@ class Coordinator {
   // The settling offset included in position_ref_rad() (see CoordinatorSettings::settle_*).
   const host::VectorX& settle_offset_rad() const { return settle_offset_; }
   const std::array<protocol::JointReference, kMaxJoints>& references() const { return references_; }
+  // The scales each actuated joint's values travel at.
+  const protocol::WireScales& wire_scales(int joint) const { return settings_.wire_scales.at(static_cast<std::size_t>(joint)); }
   double replay_time_s() const { return replay_time_s_; }
   bool replay_finished() const;
 
@@ -223,6 +229,7 @@ class Coordinator {
   host::MatrixX arm_inertia_;           // M (or Hg) of the actuated joints
   std::array<uint32_t, kMaxJoints> received_at_last_cycle_{};
   std::array<protocol::JointReference, kMaxJoints> references_{};
+  std::array<protocol::WireScales, kMaxJoints> scales_by_node_{};
 
   HostMode pending_mode_;
   bool mode_change_pending_ = false;
