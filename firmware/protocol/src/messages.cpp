@@ -29,13 +29,12 @@ SignalSpec scaled_signal(const SignalSpec& s, const WireScales& w) {
 // The minifloat's unit: 2^(inertia_min_exponent) in Q26 raw is 1 << (e + 26); e >= -17 keeps
 // each mantissa step a whole Q26 raw count (2^(e + 26 - 9) >= 1), e <= -3 keeps the largest
 // code inside int32.
-uint32_t inertia_code(fx::Q<26> inertia, const WireScales& w) {
-  if (inertia.raw() == kNoValueRaw) return kInertiaNoValueCode;
-  const int unit_shift = w.inertia_min_exponent + 26;  // raw of the smallest value, as a shift
-  const int64_t v = inertia.raw();
+uint32_t inertia_code_raw(int64_t v, int frac_bits, const WireScales& w) {
+  if (frac_bits < 26 || frac_bits > 40) return kInertiaNoValueCode;
+  const int unit_shift = w.inertia_min_exponent + frac_bits;  // raw of the smallest value, as a shift
   if (v <= (int64_t{1} << unit_shift)) return 0;
-  // The octave from the highest set bit (v < 2^31): one CLZ instead of a loop.
-  const int top_bit = 31 - __builtin_clz(static_cast<uint32_t>(v));
+  // The octave from the highest set bit: one CLZ instead of a loop.
+  const int top_bit = 63 - __builtin_clzll(static_cast<uint64_t>(v));
   uint32_t octave = top_bit - unit_shift > 7 ? 7u : static_cast<uint32_t>(top_bit - unit_shift);
   const int step_shift = unit_shift + static_cast<int>(octave) - static_cast<int>(kInertiaMantissaBits);
   const int64_t above = v - (int64_t{1} << (unit_shift + static_cast<int>(octave)));
@@ -46,6 +45,11 @@ uint32_t inertia_code(fx::Q<26> inertia, const WireScales& w) {
   }
   const uint32_t code = octave >= 8 ? kInertiaNoValueCode : (octave << kInertiaMantissaBits) | static_cast<uint32_t>(mantissa);
   return code >= kInertiaNoValueCode ? kInertiaNoValueCode - 1 : code;
+}
+
+uint32_t inertia_code(fx::Q<26> inertia, const WireScales& w) {
+  if (inertia.raw() == kNoValueRaw) return kInertiaNoValueCode;
+  return inertia_code_raw(inertia.raw(), 26, w);
 }
 
 fx::Q<26> inertia_from_code(uint32_t code, const WireScales& w) {

@@ -485,7 +485,11 @@ void Coordinator::fill_references() {
     r.qd_ref_rad_s = wire(qd_ref_[i]);
     r.gravity_torque_nm = wire(t.gravity_torque_nm);
     r.model_torque_nm = wire(t.model_torque_nm);
-    r.inertia_kgm2 = wire<26>(t.inertia_kgm2);
+    // Rounded once, to the minifloat (from Q40), so the joint gets M_ii within its 0.098 %.
+    r.inertia_kgm2 = std::isfinite(t.inertia_kgm2) && t.inertia_kgm2 > 0.0 && t.inertia_kgm2 < 1e6
+                         ? protocol::inertia_from_code(
+                               protocol::inertia_code_raw(std::llround(std::ldexp(t.inertia_kgm2, 40)), 40, scales), scales)
+                         : wire<26>(t.inertia_kgm2);
     r.coupled_momentum_nms = wire<24>(t.coupled_momentum_nms);
     const auto beyond = [](const protocol::SignalSpec& spec, double value) {
       return value > protocol::signal_max(spec) || value < protocol::signal_min(spec);

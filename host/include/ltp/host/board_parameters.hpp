@@ -48,7 +48,7 @@ VectorX sizing_posture_rad(const Model& model);
 
 // The wire scales of a joint (docs/protocol.md, "Wire scales"): torque steps of at most 1/4000
 // of torque_limit_nm with a range beyond it; coupled momentum steps of at most M_ii x 1e-3
-// rad/s; the inertia minifloat's 8 octaves from about M_ii / 12 to M_ii x 24. inertia_kgm2 is
+// rad/s; the inertia minifloat's 8 octaves, at least M_ii / 8 .. M_ii x 15.9. inertia_kgm2 is
 // the M_ii the wire carries (with the reflected rotor) at the sizing posture. Clamped to the
 // protocol's ranges (a joint beyond them is reported by the coordinator as clipped values).
 protocol::WireScales wire_scales_for(double torque_limit_nm, double inertia_kgm2);

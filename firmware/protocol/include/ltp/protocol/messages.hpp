@@ -206,6 +206,10 @@ SignalSpec scaled_signal(const SignalSpec& s, const WireScales& scales);
 // 2^(inertia_min_exponent + octave) kg m^2. Encoding rounds to the nearest code and saturates
 // to [2^e, the largest code below "no value"]; a non-positive value gives the smallest.
 uint32_t inertia_code(fx::Q<26> inertia_kgm2, const WireScales& scales);
+// The same from a finer value (raw x 2^-frac_bits kg m^2, frac_bits 26..40; "no value" outside
+// that), so that a host rounds its M_ii once, to the minifloat, not first to Q26: every code's
+// value is exact in Q26 (inertia_from_code).
+uint32_t inertia_code_raw(int64_t value_raw, int frac_bits, const WireScales& scales);
 fx::Q<26> inertia_from_code(uint32_t code, const WireScales& scales);
 // The smallest and largest inertia a joint's scales carry, kg m^2.
 double inertia_wire_min(const WireScales& scales);
