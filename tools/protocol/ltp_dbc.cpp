@@ -89,7 +89,7 @@ std::string all_joints(int joints) {
 std::vector<SignalSpec> dbc_reference_signals(const WireScales& w) {
   std::vector<SignalSpec> out;
   for (const SignalSpec& s : kReferenceSignals) {
-    if (s.name == kRefInertia.name) {
+    if (std::string_view(s.name) == kRefInertia.name) {
       out.push_back(kRefInertiaMantissa);
       out.push_back(kRefInertiaOctave);
     } else {
@@ -101,7 +101,7 @@ std::vector<SignalSpec> dbc_reference_signals(const WireScales& w) {
 
 Signal described(const SignalSpec& s, std::string name, const WireScales& w) {
   Signal sig = plain(s, std::move(name));
-  if (s.name == kRefInertiaMantissa.name || s.name == kRefInertiaOctave.name) {
+  if (std::string_view(s.name) == kRefInertiaMantissa.name || std::string_view(s.name) == kRefInertiaOctave.name) {
     sig.comment = "inertia M_ii [kg.m2] = (1 + inertia_mantissa / 512) * 2^(" + std::to_string(w.inertia_min_exponent) +
                   " + inertia_octave); mantissa 511 with octave 7 means no value";
   }

@@ -18,11 +18,22 @@ bool is_valid(const WireScales& w) {
          w.inertia_min_exponent >= kInertiaMinExponentMin && w.inertia_min_exponent <= kInertiaMinExponentMax;
 }
 
-// The tables' signals are inline constexpr objects: a copy carries the same name pointer.
+// By name, compared as text: the same literal may sit at different addresses in different
+// translation units (an unoptimised build does not merge them).
+static bool same_name(const char* a, const char* b) {
+  while (*a != '\0' && *a == *b) {
+    ++a;
+    ++b;
+  }
+  return *a == *b;
+}
+
 SignalSpec scaled_signal(const SignalSpec& s, const WireScales& w) {
-  if (s.name == kRefGravity.name || s.name == kRefModelTorque.name || s.name == kStateTauExt.name) return with_lsb(s, w.torque_lsb_exponent);
-  if (s.name == kStateMotorTorque.name) return with_lsb(s, static_cast<int8_t>(w.torque_lsb_exponent + 6));
-  if (s.name == kRefCoupledMomentum.name) return with_lsb(s, w.momentum_lsb_exponent);
+  if (same_name(s.name, kRefGravity.name) || same_name(s.name, kRefModelTorque.name) || same_name(s.name, kStateTauExt.name)) {
+    return with_lsb(s, w.torque_lsb_exponent);
+  }
+  if (same_name(s.name, kStateMotorTorque.name)) return with_lsb(s, static_cast<int8_t>(w.torque_lsb_exponent + 6));
+  if (same_name(s.name, kRefCoupledMomentum.name)) return with_lsb(s, w.momentum_lsb_exponent);
   return s;
 }
 
