@@ -59,6 +59,21 @@ TEST(SimScenarios, TheDemoRecordsItsDemonstrationWithoutASafeStop) {
   EXPECT_EQ(first, "<!-- ltp-sim:demo begin -->");
 }
 
+// Issue 12: a 6-joint arm with a 150 Nm, 101:1 shoulder (models/cobot6, its shoulder's gravity
+// 32.5 Nm at the working posture: beyond the old fixed +-32 Nm wire) runs the demo from its
+// own config: every value fits its joint's wire scale, no safe stop, the arm follows the hand.
+TEST(SimScenarios, ASixJointArmWithA150NmShoulderRunsTheDemoWithNothingClipped) {
+  RunOptions o = options("demo_cobot6", 4.0);
+  o.config = std::filesystem::path(LTP_SOURCE_DIR) / "sim/config/cobot6_demo.yaml";
+  const ScenarioResult r = find_scenario("demo").run(o);
+  EXPECT_EQ(r.metric("joints (firmware nodes)"), 6.0);
+  EXPECT_EQ(r.metric("host values clipped to the wire's range"), 0.0);
+  EXPECT_EQ(r.metric("safe stop"), 0.0);
+  EXPECT_EQ(r.metric("decode errors"), 0.0);
+  EXPECT_LT(r.metric("hand-to-grasp distance RMS"), 30.0);  // mm: the arm follows the hand
+  EXPECT_GT(r.metric("joint 2 (shoulder_lift_joint) estimate correlation"), 0.8);
+}
+
 // The operator-torque estimate on the demo's first 4 s: the boards' presliding friction
 // against seed 000's static model on the same run (docs/results.md has the 9 s figures).
 TEST(SimScenarios, ThePreslidingModelHalvesTheDemosEstimateError) {
