@@ -15,7 +15,10 @@
 #   5. kill -9 of ltpd mid-recording: the client says it is not running, a new ltpd starts on the
 #      stale socket, finds every board already running its block (nothing written), the file
 #      opens and lost at most 100 ms;
-#   6. candump's log holds the expected identifiers at the expected rates.
+#   6. a board that corrupts the block it stores (joint 4 flips a bit of kp_nm_rad from SIGHUP
+#      on): after `ltp params push 4` ltpd's read-back names the joint and the field, and the
+#      rearm is refused with the same words;
+#   7. candump's log holds the expected identifiers at the expected rates.
 # Lines starting with FIGURE are the measured numbers.
 set -u
 # Replay end point vs taught end point, every joint (plant truth). What the simulated arm can
@@ -107,7 +110,7 @@ DUMP=$!
 # that run without host data (mode off, zero current) let it fall.
 start_ltpd
 ltp-joint-sim --robot $M --plant $P --interface vcan0 --initial 0,-0.6,0,0.5,0,0.6,0 --hand-delay 5 --silence-on-signal 3:0.5 \
-  --pd-bandwidth 80 > /out/jointsim.out 2> /out/jointsim.err &
+  --pd-bandwidth 80 --corrupt-block-on-signal 4 > /out/jointsim.out 2> /out/jointsim.err &
 SIM=$!
 # ltpd held the arm in safe stop while the joints had not answered (never-seen joints count as
 # missing); once every joint answers the user re-arms, as with boards powered after the host.
@@ -284,7 +287,19 @@ echo "FIGURE kill9_lost_s $LOST (with the client's start-up counted as recording
 awk -v l=$LOST 'BEGIN{exit !(l <= 0.1)}' || fail "kill -9 lost $LOST s (> 0.1 s)"
 ltpx 0 save after-crash
 
-# 6. the bus, as candump saw it
+# 6. a board given a block keeps a different one: refused, with the joint and the field named
+kill -HUP $SIM
+ltpx 0 params push 4
+wait_for 30 "parameters verified 6/7 failed 1"
+ltpx 0 params
+echo "$OUT" | grep '^joint 4 ' | grep -q 'kp_nm_rad' || fail "ltp params does not name joint 4's kp_nm_rad: $OUT"
+ltpx 1 rearm   # the restarted ltpd holds the arm in safe stop: the rearm is what must refuse
+echo "$OUT" | grep -q 'joint 4' || fail "the refusal does not name joint 4: $OUT"
+echo "$OUT" | grep -q 'kp_nm_rad' || fail "the refusal does not name the field kp_nm_rad: $OUT"
+echo "refused as expected: $OUT"
+echo "FIGURE corrupted_block_refused joint 4 field kp_nm_rad"
+
+# 7. the bus, as candump saw it
 ltp status --socket $S | grep -E '^(cycles|latency_us|work_us|frames|bus)'
 # The kernel's receive-queue drops (SO_RXQ_OVFL) are counted in status, not silent.
 DROPS=$(ltp status --socket $S | awk '/^bus /{for(i=1;i<=NF;i++) if($i=="rx_queue_drops") print $(i+1)}')

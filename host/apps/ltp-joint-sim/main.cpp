@@ -5,7 +5,7 @@
 //   ltp-joint-sim --robot FILE --plant FILE --interface IF [--classic] [--initial Q1,..,Qn]
 //                 [--hand-delay S] [--silence JOINT:FROM_S:UNTIL_S] [--duration S]
 //                 [--silence-on-signal JOINT:SECONDS] [--tick-rate HZ] [--watchdog-ms MS]
-//                 [--pd-bandwidth RAD_S]
+//                 [--pd-bandwidth RAD_S] [--corrupt-block-on-signal JOINT]
 //   ltp-joint-sim --robot FILE --plant FILE --bench SECONDS     (speed without a bus)
 //
 // Time: every 250 us of CLOCK_MONOTONIC the process hands the frames received since the last
@@ -20,7 +20,10 @@
 // plant's true joint positions now, "q_rad t_s q1 ... qn" on stdout (the test's independent
 // check of where the arm really is). Board tick rate: the robot config's board_tick_s unless
 // --tick-rate is given. --pd-bandwidth sets the boards' position loop (Kp = J w^2, Kd = 2 J w
-// with J the joint's inertia; default the simulator's 30 rad/s).
+// with J the joint's inertia; default the simulator's 30 rad/s). --corrupt-block-on-signal
+// makes one joint's board, from the moment the process gets SIGHUP, store every block it is
+// given with one bit of kp_nm_rad flipped (a board whose flash corrupts what it keeps): the
+// test of ltpd's read-back, which must name the joint and the field and refuse to arm.
 //
 // Exit: 0 after --duration or SIGTERM/SIGINT, printing the final true joint positions as
 // "final_q_rad q1 ... qn"; 1 when it cannot start (the message says why); 2 bad usage.
@@ -50,8 +53,10 @@ namespace {
 volatile std::sig_atomic_t g_stop = 0;
 volatile std::sig_atomic_t g_silence_requested = 0;
 volatile std::sig_atomic_t g_print_requested = 0;
+volatile std::sig_atomic_t g_corrupt_requested = 0;
 void on_signal(int) { g_stop = 1; }
 void on_usr1(int) { g_silence_requested = 1; }
+void on_hup(int) { g_corrupt_requested = 1; }
 void on_usr2(int) { g_print_requested = 1; }
 
 int64_t now_ns() {
@@ -71,6 +76,7 @@ void print_usage(std::FILE* out) {
                "usage: ltp-joint-sim --robot FILE --plant FILE --interface IF [--classic] [--initial Q1,..,Qn]\n"
                "                     [--hand-delay S] [--silence JOINT:FROM_S:UNTIL_S] [--duration S] [--tick-rate HZ]\n"
                "                     [--silence-on-signal JOINT:SECONDS] [--watchdog-ms MS] [--pd-bandwidth RAD_S]\n"
+               "                     [--corrupt-block-on-signal JOINT]   (SIGHUP: that board flips a bit of its stored kp)\n"
                "       ltp-joint-sim --robot FILE --plant FILE --bench SECONDS   (speed without a bus)\n"
                "       ltp-joint-sim --help | --version\n");
 }
@@ -111,6 +117,9 @@ int main(int argc, char** argv) {
   Silence on_signal_silence;  // joint -1: none; until_s - from_s: its length
   double bench_s = 0;
   double watchdog_ms = 0;  // 0: the boards' default
+  int corrupt_joint = -1;  // --corrupt-block-on-signal, from 0
+  bool corrupting = false;
+  int32_t corrupted_kp_raw = INT32_MIN;
   double pd_bandwidth_rad_s = 0;  // 0: the simulator's default
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -137,6 +146,9 @@ int main(int argc, char** argv) {
     } else if (a == "--pd-bandwidth") {
       pd_bandwidth_rad_s = to_number(value(), "--pd-bandwidth");
       if (!(pd_bandwidth_rad_s > 0 && pd_bandwidth_rad_s <= 200)) bad_usage("--pd-bandwidth wants rad/s in (0, 200]");
+    } else if (a == "--corrupt-block-on-signal") {
+      corrupt_joint = static_cast<int>(to_number(value(), "--corrupt-block-on-signal")) - 1;
+      if (corrupt_joint < 0) bad_usage("--corrupt-block-on-signal wants a joint number from 1");
     } else if (a == "--watchdog-ms") {
       watchdog_ms = to_number(value(), "--watchdog-ms");
       if (watchdog_ms < 1 || watchdog_ms > 1000) bad_usage("--watchdog-ms wants 1..1000 (what the firmware takes)");
@@ -176,6 +188,7 @@ int main(int argc, char** argv) {
       if (s.joint >= robot.model.actuated_joints()) bad_usage("--silence: no joint " + std::to_string(s.joint + 1));
     }
     if (on_signal_silence.joint >= robot.model.actuated_joints()) bad_usage("--silence-on-signal: no such joint");
+    if (corrupt_joint >= robot.model.actuated_joints()) bad_usage("--corrupt-block-on-signal: no such joint");
     if (tick_rate_hz == 0) tick_rate_hz = 1.0 / robot.model.board_tick_s;
     ltp::sim::SimulatedArmSettings settings;
     settings.profile = classic ? ltp::protocol::Profile::classic : ltp::protocol::Profile::fd;
@@ -211,6 +224,7 @@ int main(int argc, char** argv) {
     std::signal(SIGTERM, on_signal);
     std::signal(SIGINT, on_signal);
     std::signal(SIGUSR1, on_usr1);
+    std::signal(SIGHUP, on_hup);
     std::signal(SIGUSR2, on_usr2);
     std::fprintf(stderr, "ltp-joint-sim: %s, %d joints on %s (%s), boards at %.0f Hz, plant step %.0f us\n",
                  robot.model.name.c_str(), robot.model.actuated_joints(), interface.c_str(), classic ? "classic" : "fd",
@@ -251,6 +265,22 @@ int main(int argc, char** argv) {
         for (int j = robot.model.base_coordinates; j < n; ++j) std::printf(" %.6f", qt[j]);
         std::printf("\n");
         std::fflush(stdout);
+      }
+      if (g_corrupt_requested && corrupt_joint >= 0 && !corrupting) {
+        g_corrupt_requested = 0;
+        corrupting = true;
+        std::fprintf(stderr, "ltp-joint-sim: joint %d's board now stores kp_nm_rad with its lowest bit flipped\n", corrupt_joint + 1);
+        std::fflush(stderr);
+      }
+      if (corrupting) {
+        // Whatever block the board was last given, what it keeps has kp's lowest bit flipped
+        // (applied once per block: a block equal to the last corrupted one is left alone).
+        ltp::node::JointNode& board = arm.node(static_cast<std::size_t>(corrupt_joint));
+        ltp::joint::JointParameters p = board.module().parameters();
+        if (p.kp_nm_rad.raw() != corrupted_kp_raw) {
+          p.kp_nm_rad = ltp::fx::Q16::from_raw(p.kp_nm_rad.raw() ^ 1);
+          if (board.module().load_parameters(p) == ltp::joint::ParameterError::kOk) corrupted_kp_raw = p.kp_nm_rad.raw();
+        }
       }
       while (arm.next_transmit(out)) {
         bool quiet = false;
