@@ -337,6 +337,9 @@ void add_estimate_metrics(ScenarioResult& r, const GuidedRun& run, const host::M
     const JointEstimateQuality q = estimate_quality(run.tau_true_nm[j], run.tau_hat_nm[j]);
     const std::string joint = prefix + "joint " + std::to_string(j + 1) + " (" + model.actuated(static_cast<int>(j)).name + ") ";
     r.metrics.push_back({joint + "true torque RMS", q.true_rms_nm, "Nm", "samples above 5 % of the joint's peak"});
+    // A joint the hand does not load (true torque at rounding level, e.g. an axis through the
+    // grasp point) has no estimate quality to score: its ratios would divide by noise.
+    if (!(q.true_rms_nm > 1e-6)) continue;
     r.metrics.push_back({joint + "estimate error / true RMS", q.error_ratio, "", ""});
     r.metrics.push_back({joint + "estimate correlation", q.correlation, "", ""});
     r.metrics.push_back({joint + "estimate slope", q.slope, "", "least squares, tau_hat on tau_true"});
@@ -425,9 +428,12 @@ ScenarioResult run_demo(const RunOptions& o) {
     variant("breakaway excess x 2", 1.0, 2.0, false);
   }
   (void)demo;
+  // The last panel shows the arm's last two joints, whatever its joint count.
+  const int joints = config.robot.model.actuated_joints();
+  const std::string a = std::to_string(std::max(1, joints - 1)), b = std::to_string(joints);
   finish(r, o, csv, "demo: active lead-through, operator force and estimated vs true joint torques",
          {"hand_force_n", "grasp_x_m,hand_x_m,grasp_y_m,hand_y_m", "tau_true_nm_1,tau_hat_nm_1,tau_true_nm_2,tau_hat_nm_2",
-          "tau_true_nm_6,tau_hat_nm_6,tau_true_nm_7,tau_hat_nm_7"},
+          "tau_true_nm_" + a + ",tau_hat_nm_" + a + ",tau_true_nm_" + b + ",tau_hat_nm_" + b},
          start, run.duration_s + variants_simulated_s);
   return r;
 }
