@@ -490,6 +490,12 @@ ScenarioResult run_fig6(const RunOptions& o) {
   const auto [ratio_low_d, stop_low_d] = active_ratio_with(a0, 0.25 * d0, "fig6 active, Dtilde / 4");
   const auto [ratio_high_d, stop_high_d] = active_ratio_with(a0, 2.0 * d0, "fig6 active, Dtilde x 2");
   const auto [ratio_half_m, stop_half_m] = active_ratio_with(0.5, d0, "fig6 active, Mtilde = M / 2");
+  // Dtilde / 2 runs the whole guided session (not only the ratio): what it costs the estimate.
+  SimConfig half_damping = config;
+  half_damping.settings.coordinator.admittance.damping_nms_per_rad.setConstant(0.5 * d0);
+  g.name = "fig6 active, Dtilde / 2";
+  const GuidedRun active_half_d = guided(half_damping, o, g);
+  const double ratio_half_d = rms(active_half_d.force_n) / rms(passive.force_n);
   // Seed 000's eq. (5) damps the measured velocity; the admittance damps its own qd_ref by
   // default (admittance.hpp). The same active run with eq. (5) as written:
   SimConfig measured_damping = config;
@@ -522,6 +528,11 @@ ScenarioResult run_fig6(const RunOptions& o) {
     d_high << "active / passive with Dtilde = " << 2.0 * d0 << " Nm s/rad";
     r.metrics.push_back({d_low.str(), ratio_low_d, "", stop_low_d ? "safe stop" : ""});
     r.metrics.push_back({d_high.str(), ratio_high_d, "", stop_high_d ? "safe stop" : ""});
+    std::ostringstream d_half;
+    d_half << "active / passive with Dtilde = " << 0.5 * d0 << " Nm s/rad";
+    r.metrics.push_back({d_half.str(), ratio_half_d, "", active_half_d.safe_stop ? "safe stop" : ""});
+    r.metrics.push_back({"Dtilde / 2: hand-to-grasp distance RMS", 1e3 * rms(active_half_d.follow_error_m), "mm", ""});
+    add_estimate_summary(r, active_half_d, "Dtilde / 2: ");
     r.metrics.push_back({"active / passive with Mtilde = M / 2 (alpha 0.5)", ratio_half_m, "", stop_half_m ? "safe stop" : "seed 000's lower bound"});
     r.metrics.push_back({"active / passive with eq. (5)'s damping of the measured velocity", rms(active_measured.force_n) / rms(passive.force_n),
                          "", active_measured.safe_stop ? "safe stop" : "the default damps qd_ref"});
