@@ -90,14 +90,22 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       LTP_FUZZ_CHECK(decode(encode(profile_of(f), a), b) == DecodeStatus::ok && a.sequence == b.sequence);
     }
 #elif LTP_FUZZ_DECODER == 5
+    const WireScales w = in.scales();
     const CanFrame f = in.frame(kIdStateBase + (in.byte() % 16));
-    plain_decoder<JointState>(f, [](const JointState& m) {
-      return m.joint >= 1 && m.joint <= kMaxJoints && static_cast<uint8_t>(m.mode) < kJointModeCount &&
-             m.sequence_echo < 4 && m.joint_counter < 4;
-    });
+    {
+      JointState out;
+      pattern(out);
+      const JointState before = out;
+      if (decode(f, out, w) != DecodeStatus::ok) {
+        LTP_FUZZ_CHECK(same_bytes(out, before));
+      } else {
+        LTP_FUZZ_CHECK(out.joint >= 1 && out.joint <= kMaxJoints && static_cast<uint8_t>(out.mode) < kJointModeCount &&
+                       out.sequence_echo < 4 && out.joint_counter < 4);
+      }
+    }
     JointState a, b;
-    if (decode(f, a) == DecodeStatus::ok) {
-      LTP_FUZZ_CHECK(decode(encode(profile_of(f), a), b) == DecodeStatus::ok);
+    if (decode(f, a, w) == DecodeStatus::ok) {
+      LTP_FUZZ_CHECK(decode(encode(profile_of(f), a, w), b, w) == DecodeStatus::ok);
       LTP_FUZZ_CHECK(a.joint == b.joint && a.q_rad == b.q_rad && a.qd_rad_s == b.qd_rad_s &&
                      a.motor_torque_nm == b.motor_torque_nm && a.tau_ext_nm == b.tau_ext_nm && a.mode == b.mode &&
                      a.fault == b.fault && a.sequence_echo == b.sequence_echo && a.joint_counter == b.joint_counter);
@@ -109,15 +117,19 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     JointReference out;
     pattern(out);
     const JointReference before = out;
-    const DecodeStatus status = decode_fd_reference(f, joint, sequence, out);
+    const WireScales w = in.scales();
+    const DecodeStatus status = decode_fd_reference(f, joint, sequence, out, w);
     if (status != DecodeStatus::ok) {
       LTP_FUZZ_CHECK(same_bytes(out, before) && sequence == 0x5A);
     } else {
       LTP_FUZZ_CHECK(joint >= 1 && joint <= kMaxJoints);
-      // Re-encoding the record gives the same values (every raw code is exact in Q16).
+      // Re-encoding the record at the same scales gives the same values (every raw code, and
+      // every inertia minifloat code, is exact in its fixed-point format).
       uint8_t record[kReferenceRecordBytes] = {};
-      encode_reference_record(record, out);
-      LTP_FUZZ_CHECK(same(decode_reference_record(record), out));
+      encode_reference_record(record, out, w);
+      LTP_FUZZ_CHECK(same(decode_reference_record(record, w), out));
+      // A decoded inertia is positive or "no value": the module never sees M_ii <= 0 from the wire.
+      LTP_FUZZ_CHECK(out.inertia_kgm2.raw() == kNoValueRaw || out.inertia_kgm2.raw() > 0);
     }
 #elif LTP_FUZZ_DECODER == 7
     const CanFrame f = in.frame(kIdParameterRequestBase + (in.byte() % 16));

@@ -7,6 +7,7 @@
 #include <cstdint>
 
 #include "ltp/protocol/frame.hpp"
+#include "ltp/protocol/messages.hpp"
 
 namespace ltp::fuzz {
 
@@ -16,6 +17,16 @@ class Input {
   bool empty() const { return at_ >= size_; }
   uint8_t byte() { return at_ < size_ ? data_[at_++] : 0; }
   uint16_t u16() { return static_cast<uint16_t>(byte() | (byte() << 8)); }
+
+  // Wire scales anywhere in the protocol's ranges (a joint's parameter block states them).
+  protocol::WireScales scales() {
+    const auto in_range = [this](int lo, int hi) { return static_cast<int8_t>(lo + byte() % (hi - lo + 1)); };
+    protocol::WireScales w;
+    w.torque_lsb_exponent = in_range(protocol::kTorqueLsbExponentMin, protocol::kTorqueLsbExponentMax);
+    w.momentum_lsb_exponent = in_range(protocol::kMomentumLsbExponentMin, protocol::kMomentumLsbExponentMax);
+    w.inertia_min_exponent = in_range(protocol::kInertiaMinExponentMin, protocol::kInertiaMinExponentMax);
+    return w;
+  }
 
   // One frame: a flags byte, an identifier (near `base` or anywhere), a length, the data.
   protocol::CanFrame frame(uint32_t base) {
