@@ -14,7 +14,7 @@ target_compile_features(ltp_fx INTERFACE cxx_std_20)
 add_library(ltp_firmware INTERFACE)
 target_link_libraries(ltp_firmware INTERFACE ltp_fx)
 
-add_library(ltp_crc STATIC crc/src/crc32.cpp)
+add_library(ltp_crc STATIC crc/src/crc32.cpp crc/src/crc8.cpp)
 target_include_directories(ltp_crc PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/crc/include)
 ltp_firmware_rules(ltp_crc)
 target_link_libraries(ltp_firmware INTERFACE ltp_crc)

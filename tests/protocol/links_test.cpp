@@ -159,14 +159,27 @@ TEST(ProtocolJointLink, ModeCommandsEmergencyStopAndParameterRequests) {
   for (Profile p : kProfiles) {
     JointLink link(3, p);
     JointEvent e;
-    ASSERT_EQ(link.receive(encode(p, ModeCommand{3, ModeCommandKind::set_mode, JointMode::active_lead_through}), e),
+    // Before any cycle a joint has no sequence to check a mode command against: it takes none.
+    EXPECT_EQ(link.receive(encode(p, ModeCommand{3, ModeCommandKind::set_mode, JointMode::active_lead_through, 5}), e),
+              DecodeStatus::bad_sequence);
+    EXPECT_EQ(e, JointEvent::none);
+    ASSERT_EQ(link.receive(encode(p, Sync{5}), e), DecodeStatus::ok);
+    // The cycle's sequence (the Sync came first) and the next one (the command before its Sync).
+    ASSERT_EQ(link.receive(encode(p, ModeCommand{3, ModeCommandKind::set_mode, JointMode::active_lead_through, 5}), e),
               DecodeStatus::ok);
     EXPECT_EQ(e, JointEvent::mode_command);
     EXPECT_EQ(link.mode_command().mode, JointMode::active_lead_through);
-    ASSERT_EQ(link.receive(encode(p, ModeCommand{0, ModeCommandKind::rearm, JointMode::off}), e), DecodeStatus::ok);
+    ASSERT_EQ(link.receive(encode(p, ModeCommand{0, ModeCommandKind::rearm, JointMode::off, 6}), e), DecodeStatus::ok);
     EXPECT_EQ(e, JointEvent::mode_command);  // joint 0: every joint
     EXPECT_EQ(link.mode_command().kind, ModeCommandKind::rearm);
-    ASSERT_EQ(link.receive(encode(p, ModeCommand{4, ModeCommandKind::set_mode, JointMode::off}), e), DecodeStatus::ok);
+    // A command of another cycle (replayed, or late) is refused and changes nothing.
+    for (const uint8_t stale : {uint8_t{4}, uint8_t{7}, uint8_t{133}}) {
+      EXPECT_EQ(link.receive(encode(p, ModeCommand{3, ModeCommandKind::set_mode, JointMode::off, stale}), e),
+                DecodeStatus::bad_sequence);
+      EXPECT_EQ(e, JointEvent::none);
+      EXPECT_EQ(link.mode_command().kind, ModeCommandKind::rearm);
+    }
+    ASSERT_EQ(link.receive(encode(p, ModeCommand{4, ModeCommandKind::set_mode, JointMode::off, 5}), e), DecodeStatus::ok);
     EXPECT_EQ(e, JointEvent::none);  // another joint's
     EXPECT_EQ(link.mode_command().kind, ModeCommandKind::rearm);
 
@@ -187,17 +200,21 @@ TEST(ProtocolJointLink, ModeCommandsEmergencyStopAndParameterRequests) {
     ASSERT_EQ(link.receive(encode(p, FaultReport{}), e), DecodeStatus::ok);
     ASSERT_EQ(link.receive(encode(p, ParameterResponse{}), e), DecodeStatus::ok);
     EXPECT_EQ(e, JointEvent::none);
-    EXPECT_EQ(link.errors().total(), 0u);
+    EXPECT_EQ(link.errors().total(), 4u);  // the four commands out of their cycle
+    EXPECT_EQ(link.errors().bad_sequence, 4u);
   }
 }
 
 TEST(ProtocolJointLink, RejectedFramesAreCountedAndChangeNothing) {
   JointLink link(3, Profile::fd);
   JointEvent e;
-  ASSERT_EQ(link.receive(encode(Profile::fd, ModeCommand{3, ModeCommandKind::set_mode, JointMode::position_hold}), e),
+  ASSERT_EQ(link.receive(encode(Profile::fd, Sync{0}), e), DecodeStatus::ok);
+  ASSERT_EQ(link.receive(encode(Profile::fd, ModeCommand{3, ModeCommandKind::set_mode, JointMode::position_hold, 0}), e),
             DecodeStatus::ok);
-  CanFrame bad = encode(Profile::fd, ModeCommand{3, ModeCommandKind::set_mode, JointMode::off});
+  CanFrame bad = encode(Profile::fd, ModeCommand{3, ModeCommandKind::set_mode, JointMode::off, 0});
   bad.data[2] = 6;
+  EXPECT_EQ(link.receive(bad, e), DecodeStatus::bad_crc);  // its CRC no longer fits
+  bad.data[4] = mode_command_crc(bad.data);
   EXPECT_EQ(link.receive(bad, e), DecodeStatus::out_of_range);
   EXPECT_EQ(e, JointEvent::none);
   EXPECT_EQ(link.mode_command().mode, JointMode::position_hold);
@@ -214,6 +231,7 @@ TEST(ProtocolJointLink, RejectedFramesAreCountedAndChangeNothing) {
   // A classic chunk on an FD link is not a frame of this bus.
   EXPECT_EQ(link.receive(make_cycle(Profile::classic, 1, 7).frames[1], e), DecodeStatus::unknown_identifier);
   EXPECT_EQ(link.errors().out_of_range, 1u);
+  EXPECT_EQ(link.errors().bad_crc, 1u);
   EXPECT_EQ(link.errors().wrong_length, 1u);
   EXPECT_EQ(link.errors().unknown_identifier, 3u);
   // A link configured for a joint that cannot exist accepts nothing.

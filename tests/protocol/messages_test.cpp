@@ -3,6 +3,7 @@
 // output untouched.
 #include <gtest/gtest.h>
 
+#include "ltp/crc/crc8.hpp"
 #include "ltp/protocol/messages.hpp"
 #include "ltp/protocol/parameters.hpp"
 #include "test_support.hpp"
@@ -63,14 +64,16 @@ TEST(ProtocolMessages, ModeCommandRoundTrip) {
     for (uint8_t joint = 0; joint <= kMaxJoints; ++joint) {
       for (uint8_t kind = 0; kind < kModeCommandKindCount; ++kind) {
         for (uint8_t mode = 0; mode < kJointModeCount; ++mode) {
-          const ModeCommand m{joint, static_cast<ModeCommandKind>(kind), static_cast<JointMode>(mode)};
+          const auto sequence = static_cast<uint8_t>(37 * joint + 11 * kind + mode);
+          const ModeCommand m{joint, static_cast<ModeCommandKind>(kind), static_cast<JointMode>(mode), sequence};
           const CanFrame f = encode(p, m);
-          expect_format(f, p, kIdModeCommand, 3);
+          expect_format(f, p, kIdModeCommand, kModeCommandBytes);
           ModeCommand out;
           ASSERT_EQ(decode(f, out), DecodeStatus::ok);
           EXPECT_EQ(out.joint, joint);
           EXPECT_EQ(out.kind, m.kind);
           EXPECT_EQ(out.mode, m.mode);
+          EXPECT_EQ(out.sequence, sequence);
         }
       }
     }
@@ -302,6 +305,8 @@ TEST(ProtocolMessages, DecodersRejectOutOfRangeValues) {
   for (int byte = 0; byte < 3; ++byte) {
     f = encode(Profile::classic, ModeCommand{});
     f.data[byte] = byte == 0 ? kMaxJoints + 1 : (byte == 1 ? kModeCommandKindCount : kJointModeCount);
+    // With its CRC right for the bad value: the range check is what rejects it.
+    f.data[4] = mode_command_crc(f.data);
     expect_rejected<ModeCommand>(f, DecodeStatus::out_of_range, "mode command field");
   }
 
@@ -383,4 +388,31 @@ TEST(ProtocolMessages, DecodeErrorsCountEveryReason) {
 }
 
 }  // namespace
+// The mode command's CRC-8 (SAE J1850 over the data id and bytes 0..3): any single changed bit
+// and any changed byte is rejected as bad_crc, before its values are looked at.
+TEST(ProtocolMessages, AModeCommandWithAnyByteChangedIsRejectedByItsCrc) {
+  const uint8_t check[] = {'1', '2', '3', '4', '5', '6', '7', '8', '9'};
+  EXPECT_EQ(crc::crc8_sae_j1850(check, sizeof check), 0x4B);  // the published check value
+  const CanFrame good = encode(Profile::fd, ModeCommand{0, ModeCommandKind::set_mode, JointMode::off, 200});
+  ModeCommand out;
+  ASSERT_EQ(decode(good, out), DecodeStatus::ok);
+  for (int bit = 0; bit < 8 * kModeCommandBytes; ++bit) {
+    CanFrame f = good;
+    f.data[bit / 8] = static_cast<uint8_t>(f.data[bit / 8] ^ (1u << (bit % 8)));
+    expect_rejected<ModeCommand>(f, DecodeStatus::bad_crc, "one flipped bit");
+  }
+  for (int byte = 0; byte < 4; ++byte) {
+    for (int v = 0; v < 256; ++v) {
+      CanFrame f = good;
+      if (f.data[byte] == v) continue;
+      f.data[byte] = static_cast<uint8_t>(v);
+      expect_rejected<ModeCommand>(f, DecodeStatus::bad_crc, "a changed byte");
+    }
+  }
+  // The old 3-byte command (and a spoofed "all joints off" of that form) is the wrong length.
+  CanFrame old = good;
+  old.length = 3;
+  expect_rejected<ModeCommand>(old, DecodeStatus::wrong_length, "a 3-byte mode command");
+}
+
 }  // namespace ltp::protocol

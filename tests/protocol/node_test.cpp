@@ -37,6 +37,7 @@ class Harness {
 
   // One host cycle: Sync + references for joints 1..7 (all the same reference), then ticks.
   void cycle(uint8_t sequence, const protocol::JointReference& r, int ticks = 4) {
+    last_sequence = sequence;
     send(protocol::encode(profile_, protocol::Sync{sequence}));
     protocol::JointReference refs[protocol::kMaxJoints];
     for (auto& x : refs) x = r;
@@ -46,6 +47,7 @@ class Harness {
     for (int i = 0; i < ticks; ++i) tick();
   }
   void send(const CanFrame& f) { last_status = node.receive(f, tick_count_); }
+  uint8_t last_sequence = 0;  // of the last cycle: a mode command carries it
   Q16 tick() {
     joint::BoardInputs in;
     in.tick_count = tick_count_++;
@@ -220,15 +222,14 @@ TEST(ProtocolNode, FdCycleWithoutSyncAnswersOncePerPart) {
 
 TEST(ProtocolNode, ModeCommandsRearmAndEmergencyStop) {
   Harness h(2, Profile::fd);
-  // Without a fresh host command the module refuses an active mode.
-  h.send(protocol::encode(Profile::fd, protocol::ModeCommand{2, protocol::ModeCommandKind::set_mode,
-                                                             protocol::JointMode::active_lead_through}));
+  // A cycle opened by a Sync alone: without a fresh host command the module refuses an active mode.
+  h.send(protocol::encode(Profile::fd, protocol::Sync{0}));
+  h.send(protocol::encode(Profile::fd, protocol::ModeCommand{2, protocol::ModeCommandKind::set_mode, protocol::JointMode::active_lead_through, h.last_sequence}));
   EXPECT_EQ(h.node.last_mode_error(), joint::ModeError::kNoFreshHostCommand);
   EXPECT_EQ(h.node.counters().mode_requests_rejected, 1u);
   EXPECT_EQ(h.node.module().state().mode, joint::Mode::kOff);
   h.cycle(1, valid_reference());
-  h.send(protocol::encode(Profile::fd, protocol::ModeCommand{0, protocol::ModeCommandKind::set_mode,
-                                                             protocol::JointMode::active_lead_through}));
+  h.send(protocol::encode(Profile::fd, protocol::ModeCommand{0, protocol::ModeCommandKind::set_mode, protocol::JointMode::active_lead_through, h.last_sequence}));
   EXPECT_EQ(h.node.last_mode_error(), joint::ModeError::kOk);
   h.cycle(2, valid_reference());
   EXPECT_EQ(h.host.state(2).mode, protocol::JointMode::active_lead_through);
@@ -237,10 +238,9 @@ TEST(ProtocolNode, ModeCommandsRearmAndEmergencyStop) {
   h.cycle(3, valid_reference());
   EXPECT_EQ(h.host.state(2).mode, protocol::JointMode::safe_stop);
   // Safe stop is left only by a re-arm.
-  h.send(protocol::encode(Profile::fd, protocol::ModeCommand{2, protocol::ModeCommandKind::set_mode,
-                                                             protocol::JointMode::position_hold}));
+  h.send(protocol::encode(Profile::fd, protocol::ModeCommand{2, protocol::ModeCommandKind::set_mode, protocol::JointMode::position_hold, h.last_sequence}));
   EXPECT_EQ(h.node.last_mode_error(), joint::ModeError::kInSafeStop);
-  h.send(protocol::encode(Profile::fd, protocol::ModeCommand{2, protocol::ModeCommandKind::rearm, protocol::JointMode::off}));
+  h.send(protocol::encode(Profile::fd, protocol::ModeCommand{2, protocol::ModeCommandKind::rearm, protocol::JointMode::off, h.last_sequence}));
   EXPECT_EQ(h.node.last_mode_error(), joint::ModeError::kOk);
   EXPECT_EQ(h.node.module().state().mode, joint::Mode::kOff);
 }
@@ -248,8 +248,7 @@ TEST(ProtocolNode, ModeCommandsRearmAndEmergencyStop) {
 TEST(ProtocolNode, WatchdogFaultIsReportedOnceUntilRearmed) {
   Harness h(4, Profile::classic);
   h.cycle(1, valid_reference());
-  h.send(protocol::encode(Profile::classic, protocol::ModeCommand{4, protocol::ModeCommandKind::set_mode,
-                                                                  protocol::JointMode::position_hold}));
+  h.send(protocol::encode(Profile::classic, protocol::ModeCommand{4, protocol::ModeCommandKind::set_mode, protocol::JointMode::position_hold, h.last_sequence}));
   ASSERT_EQ(h.node.module().state().mode, joint::Mode::kPositionHold);
   // No host data for longer than the watchdog (20 ms = 80 ticks at 4 kHz).
   for (int i = 0; i < 200; ++i) h.tick();
@@ -259,7 +258,7 @@ TEST(ProtocolNode, WatchdogFaultIsReportedOnceUntilRearmed) {
   EXPECT_EQ(h.faults[0].mode, protocol::JointMode::safe_stop);
   h.cycle(2, valid_reference());
   EXPECT_TRUE(h.host.state(4).fault);
-  h.send(protocol::encode(Profile::classic, protocol::ModeCommand{4, protocol::ModeCommandKind::rearm, protocol::JointMode::off}));
+  h.send(protocol::encode(Profile::classic, protocol::ModeCommand{4, protocol::ModeCommandKind::rearm, protocol::JointMode::off, h.last_sequence}));
   ASSERT_EQ(h.node.last_mode_error(), joint::ModeError::kOk);
   h.cycle(3, valid_reference());
   EXPECT_FALSE(h.host.state(4).fault);
@@ -289,8 +288,7 @@ TEST(ProtocolNode, RejectedReferenceKeepsTheOldCommandAndIsReported) {
 TEST(ProtocolNode, BadFramesAreCountedByTheLinkAndChangeNothing) {
   Harness h(1, Profile::fd);
   h.cycle(1, valid_reference());
-  CanFrame f = protocol::encode(Profile::fd, protocol::ModeCommand{1, protocol::ModeCommandKind::set_mode,
-                                                                   protocol::JointMode::position_hold});
+  CanFrame f = protocol::encode(Profile::fd, protocol::ModeCommand{1, protocol::ModeCommandKind::set_mode, protocol::JointMode::position_hold, h.last_sequence});
   f.length = 4;
   h.send(f);
   EXPECT_EQ(h.last_status, DecodeStatus::wrong_length);
@@ -383,14 +381,13 @@ TEST(ProtocolNode, ParameterBlockRejectedByTheModuleKeepsTheOldOne) {
 TEST(ProtocolNode, ParameterWriteRefusedWhileActiveAndOutOfOrderChunks) {
   Harness h(6, Profile::fd);
   h.cycle(1, valid_reference());
-  h.send(protocol::encode(Profile::fd, protocol::ModeCommand{6, protocol::ModeCommandKind::set_mode,
-                                                             protocol::JointMode::passive_lead_through}));
+  h.send(protocol::encode(Profile::fd, protocol::ModeCommand{6, protocol::ModeCommandKind::set_mode, protocol::JointMode::passive_lead_through, h.last_sequence}));
   ASSERT_EQ(h.node.module().state().mode, joint::Mode::kPassiveLeadThrough);
   const std::vector<uint8_t> block = block_of(h.node.module().parameters());
   auto a = h.write_block(block.data(), static_cast<uint16_t>(block.size()), crc::crc32(block.data(), block.size()));
   EXPECT_EQ(a.op, protocol::ParameterOp::write_begin);
   EXPECT_EQ(a.status, protocol::ParameterStatus::not_allowed);
-  h.send(protocol::encode(Profile::fd, protocol::ModeCommand{6, protocol::ModeCommandKind::set_mode, protocol::JointMode::off}));
+  h.send(protocol::encode(Profile::fd, protocol::ModeCommand{6, protocol::ModeCommandKind::set_mode, protocol::JointMode::off, h.last_sequence}));
 
   protocol::ParameterRequest r;
   r.joint = 6;

@@ -10,8 +10,9 @@
 #      the plant's true joint positions end within TOL_RAD of the taught end point (after
 #      SETTLE_S of hold at the end: the host's settling offset, coordinator.hpp);
 #   4. a joint stops answering: safe stop, reported; it comes back: still stopped, modes refused,
-#      until `ltp rearm`; random states on joint 3's identifier and a spoofed "all joints off"
-#      each stop the arm, which moves less than the tolerance (FIGURE lines);
+#      until `ltp rearm`; random states on joint 3's identifier stop the arm, spoofed "all
+#      joints off" commands (old form, bad CRC, random) are refused by the boards and the arm
+#      holds; it moves less than the tolerance each time (FIGURE lines);
 #   5. kill -9 of ltpd mid-recording: the client says it is not running, a new ltpd starts on the
 #      stale socket, finds every board already running its block (nothing written), the file
 #      opens and lost at most 100 ms;
@@ -234,17 +235,24 @@ ltpx 0 rearm
 wait_for 10 "mode hold requested hold confirmed yes"
 sleep 1
 Q_BEFORE=$(true_q)
-cansend vcan0 040##5000000   # set_mode off, every joint: not from ltpd
-wait_for 5 "safe_stop yes"
+# "set_mode off, every joint" not from ltpd: in the old 3-byte form, as 5 bytes with a CRC that
+# does not fit, and as random 5-byte payloads. The boards check each mode command (CRC-8 over
+# the payload, the host cycle's sequence: docs/protocol.md) and take none of them.
+cansend vcan0 040##5000000
+cansend vcan0 040##50000000000
+k=0
+while [ $k -lt 20 ]; do
+  cansend vcan0 040##5$(hexdump -n 5 -e '5/1 "%02X"' /dev/urandom)
+  usleep 10000; k=$((k + 1))
+done
 sleep 1
 Q_AFTER=$(true_q)
 MOVED=$(max_move "$Q_BEFORE" "$Q_AFTER")
-echo "FIGURE spoofed_mode_off_max_joint_move_rad $MOVED (the boards obey it; ltpd stops the arm when they report it)"
-grep -q "stopped by itself (fault, watchdog or reset)" /out/ltpd.err || fail "ltpd did not report the joints that left its mode"
-awk -v m=$MOVED 'BEGIN{exit !(m <= 0.05)}' || fail "a spoofed mode command let a joint move $MOVED rad"
-wait_for 15 "parameters verified 7/7 failed 0"
-ltpx 0 rearm
-wait_for 10 "safe_stop no"
+ltpx 0 status
+echo "$OUT" | grep -q "safe_stop no" || fail "spoofed mode commands stopped the arm (the boards took one): $OUT"
+echo "$OUT" | grep -q "mode hold requested hold confirmed yes" || fail "the joints left hold after spoofed mode commands: $OUT"
+echo "FIGURE spoofed_mode_off_max_joint_move_rad $MOVED (22 spoofed mode commands, none taken: the arm held)"
+awk -v m=$MOVED -v t=$SPOOF_TOL_RAD 'BEGIN{exit !(m <= t)}' || fail "spoofed mode commands let a joint move $MOVED rad"
 
 # 5. kill -9 mid-recording
 ltpx 0 mode active

@@ -119,6 +119,7 @@ int main() {
   mode.joint = kJoint;
   mode.kind = proto::ModeCommandKind::set_mode;
   mode.mode = proto::JointMode::active_lead_through;
+  mode.sequence = node().link().last_sync_sequence();  // a command of the current cycle
   node().receive(proto::encode(proto::Profile::fd, mode), g_tick);
   LTP_CHECK(report, node().module().state().mode == ltp::joint::Mode::kActiveLeadThrough);
 

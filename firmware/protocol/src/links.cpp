@@ -37,6 +37,7 @@ DecodeStatus JointLink::receive(const CanFrame& frame, JointEvent& event) {
   } else if (id == kIdModeCommand) {
     ModeCommand m;
     status = decode(frame, m);
+    if (status == DecodeStatus::ok && !mode_command_in_cycle(m.sequence)) status = DecodeStatus::bad_sequence;
     if (status == DecodeStatus::ok && (m.joint == 0 || m.joint == joint_)) {
       mode_command_ = m;
       event = JointEvent::mode_command;
@@ -73,6 +74,17 @@ DecodeStatus JointLink::receive(const CanFrame& frame, JointEvent& event) {
   }
   errors_.count(status);
   return status;
+}
+
+// The host sends a cycle's mode command just before its Sync (or, on FD without Syncs, before
+// its first reference part): the command carries that cycle's sequence, which is the last one
+// this joint saw plus one, or the last one itself if the Sync came first. Before the first
+// cycle the joint has nothing to compare with, and takes none.
+bool JointLink::mode_command_in_cycle(uint8_t sequence) const {
+  const bool have_cycle = have_sync_ || have_reference_;
+  if (!have_cycle) return false;
+  const uint8_t last = have_sync_ ? sync_sequence_ : reference_sequence_;
+  return sequence == last || sequence == static_cast<uint8_t>(last + 1);
 }
 
 DecodeStatus JointLink::receive_fd_part(const CanFrame& frame, JointEvent& event) {

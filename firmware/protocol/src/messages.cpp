@@ -1,5 +1,7 @@
 #include "ltp/protocol/messages.hpp"
 
+#include "ltp/crc/crc8.hpp"
+
 namespace ltp::protocol {
 namespace {
 
@@ -160,17 +162,26 @@ DecodeStatus decode(const CanFrame& f, FaultReport& out) {
 }
 
 // ---- mode command: joint u8, kind u8, mode u8 ------------------------------------------------
+uint8_t mode_command_crc(const uint8_t* payload) {
+  const uint8_t covered[6] = {static_cast<uint8_t>(kModeCommandDataId & 0xFF), static_cast<uint8_t>(kModeCommandDataId >> 8),
+                              payload[0], payload[1], payload[2], payload[3]};
+  return crc::crc8_sae_j1850(covered, sizeof covered);
+}
+
 CanFrame encode(Profile profile, const ModeCommand& m) {
   CanFrame f = make_frame(profile, kIdModeCommand, kModeCommandBytes);
   encode_uint(f.data, kModeJoint, m.joint);
   encode_uint(f.data, kModeKind, static_cast<uint32_t>(m.kind));
   encode_uint(f.data, kModeMode, static_cast<uint32_t>(m.mode));
+  encode_uint(f.data, kModeSequence, m.sequence);
+  encode_uint(f.data, kModeCrc, mode_command_crc(f.data));
   return f;
 }
 
 DecodeStatus decode(const CanFrame& f, ModeCommand& out) {
   if (f.extended || f.id != kIdModeCommand) return DecodeStatus::unknown_identifier;
   if (f.length != kModeCommandBytes) return DecodeStatus::wrong_length;
+  if (decode_uint(f.data, kModeCrc) != mode_command_crc(f.data)) return DecodeStatus::bad_crc;
   const uint32_t joint = decode_uint(f.data, kModeJoint);
   const uint32_t kind = decode_uint(f.data, kModeKind);
   const uint32_t mode = decode_uint(f.data, kModeMode);
@@ -178,6 +189,7 @@ DecodeStatus decode(const CanFrame& f, ModeCommand& out) {
   out.joint = static_cast<uint8_t>(joint);
   out.kind = static_cast<ModeCommandKind>(kind);
   out.mode = static_cast<JointMode>(mode);
+  out.sequence = static_cast<uint8_t>(decode_uint(f.data, kModeSequence));
   return DecodeStatus::ok;
 }
 

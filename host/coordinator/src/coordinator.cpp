@@ -565,6 +565,7 @@ std::size_t Coordinator::cycle(double time_s, std::span<protocol::CanFrame> out)
     if (!rearm && confirmed) {
       mode_command_.reset();
     } else {
+      mode_command_->sequence = static_cast<uint8_t>(status_.cycles & 0xFF);  // the Sync that follows
       out[count++] = protocol::encode(settings_.profile, *mode_command_);
       if (--mode_command_left_ == 0 || rearm) mode_command_.reset();
     }

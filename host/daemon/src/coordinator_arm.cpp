@@ -120,11 +120,13 @@ std::size_t CoordinatorArm::cycle(double time_s, std::span<protocol::CanFrame> o
     // The coordinator itself enters hold in the next cycle (hold position = the measured one
     // then) and repeats its own hold command until every joint confirms it.
     bool rearm_sent = false;
+    uint8_t rearm_sequence = 0;
     for (std::size_t i = 0; i < n; ++i) {
       protocol::ModeCommand m;
       if (out[i].id == protocol::kIdModeCommand && protocol::decode(out[i], m) == protocol::DecodeStatus::ok &&
           m.kind == protocol::ModeCommandKind::rearm) {
         rearm_sent = true;
+        rearm_sequence = m.sequence;
       }
     }
     if (rearm_sent && n < out.size()) {
@@ -132,6 +134,7 @@ std::size_t CoordinatorArm::cycle(double time_s, std::span<protocol::CanFrame> o
       hold.joint = 0;  // every joint
       hold.kind = protocol::ModeCommandKind::set_mode;
       hold.mode = protocol::JointMode::position_hold;
+      hold.sequence = rearm_sequence;  // this cycle's, as the rearm's
       out[n++] = protocol::encode(settings_.profile, hold);
     }
     // Refused only when the arm fell back into safe stop in this very cycle (a joint missing

@@ -272,7 +272,9 @@ uint64_t node_host_cycle_active_x100(ltp::test::Report& report) {
   sent = 0;
   // Enter active lead-through: a first cycle (a fresh host command), then the mode command.
   for (uint8_t k = 0; k < g_cycle_frames[1][0]; ++k) node.receive(g_cycle[1][0][k], tick);
-  node.receive(encode(Profile::fd, ModeCommand{kNodeJoint, ModeCommandKind::set_mode, JointMode::active_lead_through}), tick);
+  node.receive(encode(Profile::fd, ModeCommand{kNodeJoint, ModeCommandKind::set_mode, JointMode::active_lead_through,
+                                               node.link().last_sync_sequence()}),
+               tick);
   LTP_CHECK(report, node.module().state().mode == ltp::joint::Mode::kActiveLeadThrough);
   constexpr uint32_t kCycles = 2000;
   const uint64_t x100 = instructions_per_call_x100([](uint32_t i) {

@@ -195,14 +195,14 @@ void round_trips(Report& report, Profile p, uint64_t seed) {
     }
     {
       ModeCommand m{static_cast<uint8_t>(below(rng, kMaxJoints + 1)), static_cast<ModeCommandKind>(below(rng, kModeCommandKindCount)),
-                    static_cast<JointMode>(below(rng, kJointModeCount))};
+                    static_cast<JointMode>(below(rng, kJointModeCount)), static_cast<uint8_t>(rng.next_u32())};
       const CanFrame f = encode(p, m);
       add_frame(d, f);
       LTP_CHECK(report, frame_format_ok(p, f, kModeCommandBytes) && f.id == kIdModeCommand);
       ModeCommand got;
       const DecodeStatus st = decode(f, got);
       d.add_u32(static_cast<uint32_t>(st));
-      LTP_CHECK(report, st == DecodeStatus::ok && got.joint == m.joint && got.kind == m.kind && got.mode == m.mode);
+      LTP_CHECK(report, st == DecodeStatus::ok && got.joint == m.joint && got.kind == m.kind && got.mode == m.mode && got.sequence == m.sequence);
     }
     {
       const Sync m{static_cast<uint8_t>(rng.next_u32())};
@@ -441,13 +441,17 @@ void malformed(Report& report, Profile p, uint64_t seed) {
     expect_reject<FaultReport>(report, d, f, DecodeStatus::out_of_range, "fault report: mode out of range");
     f = mode;
     f.data[2] = static_cast<uint8_t>(m);
+    expect_reject<ModeCommand>(report, d, f, DecodeStatus::bad_crc, "mode command: a changed byte");
+    f.data[4] = mode_command_crc(f.data);  // a CRC that fits the bad value: the range check rejects it
     expect_reject<ModeCommand>(report, d, f, DecodeStatus::out_of_range, "mode command: mode out of range");
   }
   f = mode;
   f.data[0] = kMaxJoints + 1;
+  f.data[4] = mode_command_crc(f.data);
   expect_reject<ModeCommand>(report, d, f, DecodeStatus::out_of_range, "mode command: joint 15");
   f = mode;
   f.data[1] = kModeCommandKindCount;
+  f.data[4] = mode_command_crc(f.data);
   expect_reject<ModeCommand>(report, d, f, DecodeStatus::out_of_range, "mode command: kind 2");
   f = stop;
   f.data[0] = kMaxJoints + 1;
@@ -691,17 +695,17 @@ class NodeRun {
         send(encode(p_, r));
       }
       // Modes, faults and stray frames.
-      if (c == 90) send(encode(p_, ModeCommand{kNodeJoint, ModeCommandKind::set_mode, JointMode::active_lead_through}));
-      if (c == 185) send(encode(p_, ModeCommand{0, ModeCommandKind::rearm, JointMode::off}));
-      if (c == 190) send(encode(p_, ModeCommand{0, ModeCommandKind::set_mode, JointMode::position_hold}));
+      if (c == 90) send(encode(p_, ModeCommand{kNodeJoint, ModeCommandKind::set_mode, JointMode::active_lead_through, sequence}));
+      if (c == 185) send(encode(p_, ModeCommand{0, ModeCommandKind::rearm, JointMode::off, sequence}));
+      if (c == 190) send(encode(p_, ModeCommand{0, ModeCommandKind::set_mode, JointMode::position_hold, sequence}));
       if (c == 250) send(encode(p_, EmergencyStop{0, StopReason::operator_button}));
-      if (c == 260) send(encode(p_, ModeCommand{kNodeJoint, ModeCommandKind::rearm, JointMode::off}));
-      if (c == 265) send(encode(p_, ModeCommand{kNodeJoint, ModeCommandKind::set_mode, JointMode::passive_lead_through}));
+      if (c == 260) send(encode(p_, ModeCommand{kNodeJoint, ModeCommandKind::rearm, JointMode::off, sequence}));
+      if (c == 265) send(encode(p_, ModeCommand{kNodeJoint, ModeCommandKind::set_mode, JointMode::passive_lead_through, sequence}));
       if (c % 37 == 36) {
         CanFrame stray = encode(p_, Sync{sequence});
         stray.id = 0x7F0;  // nobody's identifier
         send(stray);
-        stray = encode(p_, ModeCommand{kNodeJoint, ModeCommandKind::set_mode, JointMode::off});
+        stray = encode(p_, ModeCommand{kNodeJoint, ModeCommandKind::set_mode, JointMode::off, sequence});
         stray.length = 2;
         send(stray);
       }

@@ -17,6 +17,7 @@ set(sanitizers -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-
 set(fw ${LTP_SOURCE_DIR}/firmware)
 add_library(ltp_fuzz_firmware STATIC
   ${fw}/crc/src/crc32.cpp
+  ${fw}/crc/src/crc8.cpp
   ${fw}/protocol/src/bit_timing.cpp ${fw}/protocol/src/bus_budget.cpp ${fw}/protocol/src/fields.cpp
   ${fw}/protocol/src/links.cpp ${fw}/protocol/src/messages.cpp ${fw}/protocol/src/parameters.cpp
   ${fw}/joint/src/parameters.cpp ${fw}/joint/src/derived_constants.cpp ${fw}/joint/src/joint_module.cpp

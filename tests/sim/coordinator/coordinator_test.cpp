@@ -50,7 +50,14 @@ struct WireJoints {
     for (std::size_t k = 0; k < count; ++k) {
       for (auto& link : links) {
         protocol::JointEvent event{};
-        EXPECT_EQ(link.receive(frames[k], event), protocol::DecodeStatus::ok);
+        const protocol::DecodeStatus status = link.receive(frames[k], event);
+        // A mode command in the very first cycle comes before any Sync: a joint refuses it
+        // (nothing to check its sequence against) and takes the coordinator's repeat.
+        if (frames[k].id == protocol::kIdModeCommand && status == protocol::DecodeStatus::bad_sequence) {
+          ++refused_mode_commands;
+          continue;
+        }
+        EXPECT_EQ(status, protocol::DecodeStatus::ok);
         if (event != protocol::JointEvent::mode_command) continue;
         const protocol::ModeCommand& m = link.mode_command();
         if (link.joint() == 1) commands.push_back(m);
@@ -63,6 +70,7 @@ struct WireJoints {
     return commands;
   }
   bool follow = true;
+  int refused_mode_commands = 0;
   CanFrame state_frame(int index) const {
     protocol::JointState s;
     s.joint = static_cast<uint8_t>(index + 1);
@@ -287,10 +295,11 @@ TEST(Coordinator, ARefusingJointIsNotSpammedAndStopsTheArm) {
   int sent = 0;
   const int repeats = CoordinatorSettings{}.mode_command_repeats;
   for (int k = 0; k < 2 * repeats; ++k) {
-    f.step();
-    sent += static_cast<int>(f.commands.size());
+    const std::size_t n = f.step();
+    for (std::size_t i = 0; i < n; ++i) sent += f.frames[i].id == protocol::kIdModeCommand ? 1 : 0;
   }
-  EXPECT_EQ(sent, repeats);
+  EXPECT_EQ(sent, repeats);  // on the bus (the first, before any Sync, each joint refuses)
+  EXPECT_EQ(f.joints.refused_mode_commands, 7);
   EXPECT_FALSE(f.coordinator.status().mode_confirmed);
   EXPECT_FALSE(f.coordinator.status().safe_stop);
   for (int k = 0; k < 3; ++k) f.step();

@@ -43,6 +43,7 @@ class JointLink {
 
  private:
   DecodeStatus receive_classic_chunk(const CanFrame& frame, JointEvent& event);
+  bool mode_command_in_cycle(uint8_t sequence) const;
   DecodeStatus receive_fd_part(const CanFrame& frame, JointEvent& event);
 
   uint8_t joint_;

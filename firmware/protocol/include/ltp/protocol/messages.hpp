@@ -81,10 +81,16 @@ struct FaultReport {
   uint16_t joint_counter = 0;
 };
 
+// A mode command moves (or drops) the arm, so a joint takes one only if it fits (AUTOSAR
+// E2E-style): a CRC-8 (SAE J1850) over a data id and the payload rejects random and stray
+// frames, and the host's cycle sequence rejects one replayed from another moment (the joint
+// accepts the sequence of its last Sync or the next one; docs/protocol.md). Not a MAC: a
+// deliberate forger who knows the protocol can compute both.
 struct ModeCommand {
   uint8_t joint = 0;  // 0 every joint, 1..14 one joint
   ModeCommandKind kind = ModeCommandKind::set_mode;
   JointMode mode = JointMode::position_hold;  // for set_mode
+  uint8_t sequence = 0;  // the host cycle it belongs to: the sequence of the Sync sent with it
 };
 
 struct Sync {
@@ -153,8 +159,13 @@ inline constexpr uint8_t kFaultReportBytes = 8;
 inline constexpr SignalSpec kModeJoint{"joint", "", 0, 8, false, 0, false};
 inline constexpr SignalSpec kModeKind{"kind", "", 8, 8, false, 0, false};
 inline constexpr SignalSpec kModeMode{"mode", "", 16, 8, false, 0, false};
-inline constexpr SignalSpec kModeCommandSignals[] = {kModeJoint, kModeKind, kModeMode};
-inline constexpr uint8_t kModeCommandBytes = 3;
+inline constexpr SignalSpec kModeSequence{"sequence", "", 24, 8, false, 0, false};
+inline constexpr SignalSpec kModeCrc{"crc", "", 32, 8, false, 0, false};
+inline constexpr SignalSpec kModeCommandSignals[] = {kModeJoint, kModeKind, kModeMode, kModeSequence, kModeCrc};
+inline constexpr uint8_t kModeCommandBytes = 5;
+// The CRC covers these two bytes (the message's data id, little-endian) and bytes 0..3.
+inline constexpr uint16_t kModeCommandDataId = 0x0040;
+uint8_t mode_command_crc(const uint8_t* payload);
 
 inline constexpr SignalSpec kSyncSequence{"sequence", "", 0, 8, false, 0, false};
 inline constexpr SignalSpec kSyncSignals[] = {kSyncSequence};
