@@ -52,8 +52,11 @@ class Harness {
     joint::BoardInputs in;
     in.tick_count = tick_count_++;
     in.encoder_counts = encoder_counts;
-    in.motor_current_a = current_a;
+    // Unless a test sets current_a, the measured current follows the command (a current loop
+    // faster than a tick): a reading frozen while the command moves is a stuck sensor.
+    in.motor_current_a = measured_current_follows ? last_command_ : current_a;
     const Q16 out = node.tick(in);
+    last_command_ = out;
     drain();
     return out;
   }
@@ -132,6 +135,8 @@ class Harness {
   DecodeStatus last_status = DecodeStatus::ok;
   int32_t encoder_counts = 0;
   Q16 current_a{};
+  bool measured_current_follows = true;
+  Q16 last_command_{};
 
  private:
   Profile profile_;

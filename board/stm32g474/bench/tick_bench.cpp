@@ -85,9 +85,13 @@ void board_tick(uint32_t i) {
   g_encoder += (i & 8) != 0 ? 3 : -2;  // a joint moving back and forth
   ltp::joint::BoardInputs in;
   in.encoder_counts = g_encoder;
-  in.motor_current_a = Q16::from_real(0.1);
+  // The measured current follows the command, as a current loop faster than a tick makes it
+  // (plus 0.1 A of offset): a constant reading while the command moves is a stuck sensor.
+  static Q16 last_command{};
+  in.motor_current_a = Q16::from_raw(last_command.raw() + Q16::from_real(0.1).raw());
   in.tick_count = tick;
   const Q16 command = n.tick(in);
+  last_command = command;
   const bs::CurrentCommand clamped = bs::clamp_to_power_stage(command, Q16::from_real(2.0));
   bs::CurrentSetpoint& s = g_setpoint.begin_write();
   s.iq_a = clamped.iq_a;

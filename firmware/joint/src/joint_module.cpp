@@ -104,6 +104,11 @@ uint16_t JointModule::limit_faults(Q24 position, Q20 velocity, Q16 current, bool
   return faults;
 }
 
+void JointModule::latch_fault(uint16_t flags) {
+  state_.fault_flags = static_cast<uint16_t>(state_.fault_flags | flags);
+  if ((flags & fault::kStopMask) != 0) enter_safe_stop();
+}
+
 ModeError JointModule::request_mode(Mode mode) {
   if (mode == Mode::kSafeStop) {
     enter_safe_stop();

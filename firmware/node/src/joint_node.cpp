@@ -176,8 +176,32 @@ protocol::DecodeStatus JointNode::receive(const protocol::CanFrame& frame, uint3
   return status;
 }
 
+void JointNode::check_current_sensor(Q16 measured_a, Q16 commanded_a) {
+  // A reading shows the command of the tick before (the current loop acts between ticks): the
+  // span is taken over the commands the frozen readings should have shown.
+  const int32_t measured = measured_a.raw();
+  const int32_t shown = previous_command_raw_;
+  previous_command_raw_ = commanded_a.raw();
+  if (measured != frozen_current_raw_) {
+    frozen_current_raw_ = measured;
+    frozen_current_ticks_ = 0;
+    frozen_command_min_raw_ = shown;
+    frozen_command_max_raw_ = shown;
+    return;
+  }
+  if (frozen_current_ticks_ < UINT16_MAX) ++frozen_current_ticks_;
+  if (shown < frozen_command_min_raw_) frozen_command_min_raw_ = shown;
+  if (shown > frozen_command_max_raw_) frozen_command_max_raw_ = shown;
+  const int64_t span = int64_t{frozen_command_max_raw_} - frozen_command_min_raw_;
+  if (frozen_current_ticks_ >= kFrozenCurrentTicks && span > module_.parameters().current_limit_a.raw() / kCommandSpanDivisor &&
+      (module_.state().fault_flags & joint::fault::kCurrentSensor) == 0) {
+    module_.latch_fault(joint::fault::kCurrentSensor);
+  }
+}
+
 Q16 JointNode::tick(const joint::BoardInputs& in) {
   const Q16 current_a = module_.tick(in);
+  check_current_sensor(in.motor_current_a, current_a);
   const joint::JointState s = module_.state();
   // Flags cleared by a re-arm may be reported again when they latch again.
   reported_fault_flags_ = static_cast<uint16_t>(reported_fault_flags_ & s.fault_flags);

@@ -244,13 +244,16 @@ uint64_t node_tick_x100(ltp::test::Report& report, bool with_sync) {
   uint64_t net = 0;
   uint64_t empty = 0;
   uint32_t states = 0;
+  Q16 last_command{};
   for (uint32_t b = 0; b < kBatches; ++b) {
     if (with_sync) node.receive(encode(Profile::fd, Sync{static_cast<uint8_t>(b)}), b);
     ltp::joint::BoardInputs in;
     in.tick_count = b;
     in.encoder_counts = 1000;
+    in.motor_current_a = last_command;  // follows the command (a frozen reading is a stuck sensor)
     const uint64_t t0 = instructions_now();
     const Q16 out = node.tick(in);
+    last_command = out;
     const uint64_t t1 = instructions_now();
     asm volatile("" : : "r"(out.raw()) : "memory");
     const uint64_t t2 = instructions_now();
@@ -284,7 +287,10 @@ uint64_t node_host_cycle_active_x100(ltp::test::Report& report) {
       ltp::joint::BoardInputs in;
       in.tick_count = ++tick;
       in.encoder_counts = static_cast<int32_t>(tick / 16u);  // creeping: 0.005 rad/s, dither on
-      ltp::test::keep(node.tick(in).raw());
+      static Q16 last_command{};
+      in.motor_current_a = last_command;  // follows the command (a frozen reading is a stuck sensor)
+      last_command = node.tick(in);
+      ltp::test::keep(last_command.raw());
     }
     CanFrame f;
     while (node.next_transmit(f)) ++sent;

@@ -367,6 +367,14 @@ TEST(FaultCampaign, AnEncoderJumpAndAStuckCurrentSensor) {
       // The jump is no motion of the arm: rejected, the arm stopped, and it stays where it was.
       EXPECT_GE(stop_s, 0.0) << c.name;
       EXPECT_LT(moved, 0.01) << c.name;
+    } else {
+      // The frozen reading while the command moves is a current-sensor fault on joint 2's
+      // board: safe stop there, then the whole arm (before the check the arm drifted 0.25 rad
+      // in this second: the observer took the frozen current for the motor's torque).
+      EXPECT_NE(sim.arm().node(1).module().state().fault_flags & joint::fault::kCurrentSensor, 0u) << c.name;
+      EXPECT_GE(stop_s, 0.0) << c.name;
+      EXPECT_LT(stop_s, 1.2) << c.name;  // measured 1.105 s: the command must move by limit / 32 first
+      EXPECT_LT(moved, 0.01) << c.name;
     }
   }
 }

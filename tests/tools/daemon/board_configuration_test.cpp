@@ -76,8 +76,11 @@ class BoardConfigurationTest : public ::testing::Test {
     for (int k = 0; k < kTicksPerCycle; ++k, ++tick) {
       ltp::joint::BoardInputs in;
       in.tick_count = tick;
-      for (auto& b : boards) {
-        b->tick(in);
+      for (std::size_t i = 0; i < boards.size(); ++i) {
+        auto& b = boards[i];
+        // The measured current follows the command (a frozen reading is a stuck sensor).
+        in.motor_current_a = last_command[i];
+        last_command[i] = b->tick(in);
         CanFrame out;
         while (b->next_transmit(out)) bus.incoming.push_back(out);
       }
@@ -115,6 +118,7 @@ class BoardConfigurationTest : public ::testing::Test {
   std::filesystem::path dir;
   std::unique_ptr<ltp::daemon::Daemon> daemon;
   std::vector<std::unique_ptr<ltp::node::JointNode>> boards;
+  std::vector<ltp::fx::Q16> last_command = std::vector<ltp::fx::Q16>(7);  // per board, the measured current next tick
   std::function<void(CanFrame&)> tamper;
   std::vector<std::string> logs;
   double t = 0;

@@ -44,7 +44,13 @@ inline constexpr uint16_t kBadHostCommand = 1u << 5;  // a host command was reje
 // joint does that (a glitched or slipped encoder, a wiring fault). Stops the joint in that
 // tick, before the PD acts on the false position.
 inline constexpr uint16_t kEncoderJump = 1u << 6;
-inline constexpr uint16_t kStopMask = kWatchdog | kTimeBase | kOvercurrent | kOverspeed | kPositionLimit | kEncoderJump;
+// The measured current stayed frozen (the same raw value tick after tick) while the current
+// command moved by more than a fraction of the limit: a stuck or disconnected sensor. The
+// observer would take the frozen value for the motor's torque. Detected outside the tick, by
+// the board's node (node/joint_node.hpp), and latched with latch_fault().
+inline constexpr uint16_t kCurrentSensor = 1u << 7;
+inline constexpr uint16_t kStopMask =
+    kWatchdog | kTimeBase | kOvercurrent | kOverspeed | kPositionLimit | kEncoderJump | kCurrentSensor;
 }  // namespace fault
 
 // Status flags of the last tick (not latched).
@@ -128,6 +134,9 @@ class JointModule {
   // resets the estimators (a new tick rate or gain set starts from the next sample).
   ParameterError load_parameters(const JointParameters& p);
   const JointParameters& parameters() const { return params_; }
+  // A fault detected outside the tick (the node's sensor checks): latched like the tick's own,
+  // and a stopping one puts the joint in safe stop at once. A rearm clears it.
+  void latch_fault(uint16_t flags);
 
   // The newest host command and the board tick at which it arrived. A rejected command changes
   // nothing but the kBadHostCommand flag: the previous one stays, and so does its age.

@@ -117,8 +117,21 @@ class JointNode {
   void handle_mode_command(const protocol::ModeCommand& command);
   void open_cycle(uint8_t sequence);
 
+  // The current sensor check (joint::fault::kCurrentSensor): a sensor whose raw reading stays
+  // the same for kFrozenCurrentTicks ticks while the command spans more than the current limit
+  // / kCommandSpanDivisor is stuck. A live sensor moves with the command (the current loop is
+  // faster than a tick) and with its own noise; a constant command proves nothing.
+  static constexpr uint16_t kFrozenCurrentTicks = 16;   // 4 ms at 4 kHz
+  static constexpr int32_t kCommandSpanDivisor = 32;    // 3 A limit: 94 mA, 48 steps of a 12-bit +-4 A ADC
+  void check_current_sensor(Q16 measured_a, Q16 commanded_a);
+
   protocol::Profile profile_;
   joint::JointModule module_;
+  int32_t frozen_current_raw_ = INT32_MIN;
+  uint16_t frozen_current_ticks_ = 0;
+  int32_t frozen_command_min_raw_ = 0;
+  int32_t frozen_command_max_raw_ = 0;
+  int32_t previous_command_raw_ = 0;
   protocol::JointLink link_;
   protocol::ParameterServer parameters_;
   NodeCounters counters_;
