@@ -301,6 +301,10 @@ ltpx 0 params push 4
 wait_for 30 "parameters verified 6/7 failed 1"
 ltpx 0 params
 echo "$OUT" | grep '^joint 4 ' | grep -q 'kp_nm_rad' || fail "ltp params does not name joint 4's kp_nm_rad: $OUT"
+ltpx 0 params diff
+echo "$OUT" | grep -q '^joint 4: kp_nm_rad designed .* board ' || fail "ltp params diff does not show joint 4's kp_nm_rad: $OUT"
+echo "$OUT" | grep -q '^joint 1: same as designed' || fail "ltp params diff does not show joint 1 as designed: $OUT"
+echo "$OUT" | grep '^joint 4:' 
 ltpx 1 rearm   # the restarted ltpd holds the arm in safe stop: the rearm is what must refuse
 echo "$OUT" | grep -q 'joint 4' || fail "the refusal does not name joint 4: $OUT"
 echo "$OUT" | grep -q 'kp_nm_rad' || fail "the refusal does not name the field kp_nm_rad: $OUT"

@@ -147,8 +147,8 @@ int run_stop(ltp::cli::Args a) {
   return simple(a, "stop", "stop", [](const auto& w) { return w.empty(); });
 }
 int run_params(ltp::cli::Args a) {
-  return simple(a, "params", "params [show | push [JOINT]]", [](const auto& w) {
-    return w.empty() || (w.size() == 1 && (w[0] == "show" || w[0] == "push")) || (w.size() == 2 && w[0] == "push");
+  return simple(a, "params", "params [show | diff | push [JOINT]]", [](const auto& w) {
+    return w.empty() || (w.size() == 1 && (w[0] == "show" || w[0] == "diff" || w[0] == "push")) || (w.size() == 2 && w[0] == "push");
   });
 }
 int run_shutdown(ltp::cli::Args a) {

@@ -1,6 +1,8 @@
 #include "ltp/coordinator/parameter_download.hpp"
 
+#include <cmath>
 #include <cstring>
+#include <type_traits>
 
 #include "ltp/crc/crc32.hpp"
 
@@ -21,6 +23,42 @@ std::string first_differing_field(const uint8_t* a, const uint8_t* b, std::size_
     }
   }
   return "";
+}
+
+namespace {
+
+uint32_t field_bits(const uint8_t* block, std::size_t index) {
+  const uint8_t* p = block + 4 + 4 * index;
+  return uint32_t{p[0]} | (uint32_t{p[1]} << 8) | (uint32_t{p[2]} << 16) | (uint32_t{p[3]} << 24);
+}
+
+// A field's 4 bytes as a number in its unit, by the field's own type.
+template <class T>
+double field_value(uint32_t bits) {
+  if constexpr (requires { T::kFracBits; }) {
+    return std::ldexp(static_cast<double>(static_cast<int32_t>(bits)), -T::kFracBits);
+  } else if constexpr (std::is_enum_v<T> || std::is_unsigned_v<T>) {
+    return static_cast<double>(bits);
+  } else {
+    return static_cast<double>(static_cast<int32_t>(bits));
+  }
+}
+
+}  // namespace
+
+std::vector<FieldDifference> differing_fields(const uint8_t* designed, const uint8_t* board, std::size_t length) {
+  std::vector<FieldDifference> out;
+  if (length != joint::kParameterBlockBytes) return out;
+  std::size_t index = 0;
+#define LTP_FIELD_DIFFERENCE(name)                                                                          \
+  if (field_bits(designed, index) != field_bits(board, index)) {                                            \
+    using Type = decltype(joint::JointParameters::name);                                                    \
+    out.push_back({#name, field_value<Type>(field_bits(designed, index)), field_value<Type>(field_bits(board, index))}); \
+  }                                                                                                         \
+  ++index;
+  LTP_JOINT_PARAMETER_FIELDS(LTP_FIELD_DIFFERENCE)
+#undef LTP_FIELD_DIFFERENCE
+  return out;
 }
 
 ParameterDownload::ParameterDownload(uint8_t joint, const joint::JointParameters& block, protocol::Profile profile,

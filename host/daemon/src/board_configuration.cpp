@@ -148,10 +148,12 @@ std::size_t BoardConfiguration::cycle(const coordinator::CoordinatorStatus& stat
       if (d->state() == coordinator::ParameterDownload::State::verified) {
         b.state = BoardState::verified;
         b.error.clear();
+        b.board_block.clear();
         log(who + ": parameters verified (CRC " + hex(d->block_crc()) + (d->wrote() ? ", written" : ", already on the board") + ")");
       } else {
         b.state = BoardState::failed;
         b.error = d->error();
+        b.board_block = d->board_block();
         log(who + ": parameter download failed: " + b.error);
       }
       d.reset();

@@ -52,6 +52,43 @@ void CoordinatorArm::receive(const protocol::CanFrame& frame) {
   }
 }
 
+std::string CoordinatorArm::board_parameters_diff() const {
+  if (!boards_) return ArmControl::board_parameters_diff();
+  std::string d;
+  for (int j = 0; j < boards_->joint_count(); ++j) {
+    const BoardStatus& b = boards_->status(j);
+    char line[240];
+    switch (b.state) {
+      case BoardState::verified:
+        std::snprintf(line, sizeof line, "joint %d: same as designed (CRC 0x%08x read back)\n", j + 1, static_cast<unsigned>(b.block_crc));
+        d += line;
+        continue;
+      case BoardState::unchecked:
+      case BoardState::checking:
+        std::snprintf(line, sizeof line, "joint %d: not read yet (%s)\n", j + 1, to_string(b.state));
+        d += line;
+        continue;
+      case BoardState::failed: break;
+    }
+    uint8_t designed[joint::kParameterBlockBytes];
+    joint::serialize(boards_->block(j), designed, sizeof designed);
+    if (b.board_block.size() != sizeof designed) {
+      d += "joint " + std::to_string(j + 1) + ": differs, its block was not read back: " + b.error + "\n";
+      continue;
+    }
+    const auto diffs = coordinator::differing_fields(designed, b.board_block.data(), sizeof designed);
+    if (diffs.empty()) {
+      d += "joint " + std::to_string(j + 1) + ": the header differs (format version), no field\n";
+      continue;
+    }
+    for (const coordinator::FieldDifference& f : diffs) {
+      std::snprintf(line, sizeof line, "joint %d: %s designed %.9g board %.9g\n", j + 1, f.field.c_str(), f.designed, f.board);
+      d += line;
+    }
+  }
+  return d;
+}
+
 std::string CoordinatorArm::board_parameters_report() const {
   if (!boards_) return ArmControl::board_parameters_report();
   std::string d;

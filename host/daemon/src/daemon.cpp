@@ -626,7 +626,8 @@ std::string Daemon::cmd_rearm() {
 
 std::string Daemon::cmd_params(const std::vector<std::string>& w) {
   if (w.size() == 1 || (w.size() == 2 && w[1] == "show")) return response_ok(arm_.board_parameters_report());
-  if (w[1] != "push" || w.size() > 3) return response_error("usage", "params [show | push [JOINT]]");
+  if (w.size() == 2 && w[1] == "diff") return response_ok(arm_.board_parameters_diff());
+  if (w[1] != "push" || w.size() > 3) return response_error("usage", "params [show | diff | push [JOINT]]");
   int joint = -1;
   if (w.size() == 3) {
     const auto j = parse_number(w[2]);

@@ -185,6 +185,18 @@ TEST_F(BoardConfigurationTest, ABoardThatRunsADifferentBlockIsRefusedWithTheJoin
   EXPECT_NE(why.find("kp_nm_rad"), std::string::npos) << why;
   EXPECT_EQ(arm->view().mode, ltp::daemon::ArmMode::off);
   EXPECT_TRUE(logged("joint 3 (CAN node 3): parameter download failed"));
+  // `params diff`: field by field, the designed value against what the board read back; only
+  // joint 3's kp_nm_rad differs, by its lowest byte's bit (2^-16 Nm/rad).
+  const std::string diff = daemon->handle("params diff");
+  const double designed_kp = arm->boards()->block(2).kp_nm_rad.to_double();
+  char expected[160];
+  std::snprintf(expected, sizeof expected, "joint 3: kp_nm_rad designed %.9g board %.9g", designed_kp,
+                ltp::fx::Q16::from_raw(arm->boards()->block(2).kp_nm_rad.raw() ^ 1).to_double());
+  EXPECT_NE(diff.find(expected), std::string::npos) << diff;
+  std::size_t joint_lines = 0;
+  for (std::size_t p = 0; (p = diff.find("joint ", p)) != std::string::npos; ++p) joint_lines += p == 0 || diff[p - 1] == '\n';
+  EXPECT_EQ(joint_lines, 7u) << diff;  // one line a joint: one field differs
+  EXPECT_NE(diff.find("joint 1: same as designed (CRC 0x"), std::string::npos) << diff;
 
   // The wire repaired, a push writes it again and the arm can be armed.
   tamper = nullptr;

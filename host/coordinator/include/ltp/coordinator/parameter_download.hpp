@@ -55,6 +55,10 @@ class ParameterDownload {
   const std::string& error() const { return error_; }
   uint8_t joint() const { return joint_; }
   uint32_t block_crc() const { return crc_; }
+  // What the board runs, as read back when it differed from the block written (empty if it
+  // did not differ or was never read back), and the block written.
+  const std::vector<uint8_t>& board_block() const { return read_back_; }
+  const std::vector<uint8_t>& sent_block() const { return block_; }
 
  private:
   protocol::ParameterRequest write_begin() const;  // begin(length, CRC) of the block
@@ -81,5 +85,15 @@ class ParameterDownload {
 // The name of the first field in which two serialized blocks of this firmware's format differ,
 // or an empty string if they are equal (both must have the current length).
 std::string first_differing_field(const uint8_t* a, const uint8_t* b, std::size_t length);
+
+// Every field in which a board's block differs from the designed one, with both values in the
+// field's unit (a Q field as its real value, a count or an enum as the integer): what
+// `ltp params diff` prints. Both blocks must have the current length and format.
+struct FieldDifference {
+  std::string field;
+  double designed = 0.0;
+  double board = 0.0;
+};
+std::vector<FieldDifference> differing_fields(const uint8_t* designed, const uint8_t* board, std::size_t length);
 
 }  // namespace ltp::coordinator

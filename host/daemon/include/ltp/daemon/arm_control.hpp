@@ -89,6 +89,8 @@ class ArmControl {
   // designs), and a new check-and-write of one joint (model index) or all (-1). An arm that
   // does not manage them says so.
   virtual std::string board_parameters_report() const { return "the boards' parameters are not managed by this arm\n"; }
+  // Field by field, what each board runs against the config's design (`ltp params diff`).
+  virtual std::string board_parameters_diff() const { return board_parameters_report(); }
   virtual std::string push_board_parameters(int /*joint*/) { return "the boards' parameters are not managed by this arm"; }
   // Lines for the daemon's log since the last call (called once per cycle).
   virtual std::vector<std::string> take_log_lines() { return {}; }

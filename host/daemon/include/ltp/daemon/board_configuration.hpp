@@ -49,6 +49,7 @@ struct BoardStatus {
   uint32_t checks = 0;      // downloads finished (verified or failed)
   uint32_t writes = 0;      // of them, the ones that had to write the block
   std::string error;        // the last failure, naming the joint and the field
+  std::vector<uint8_t> board_block;  // what the board runs, read back when it differed (else empty)
 };
 
 class BoardConfiguration {

@@ -44,6 +44,7 @@ class CoordinatorArm final : public ArmControl {
   std::string set_admittance(const std::vector<std::pair<std::string, double>>& changes) override;
   const ArmView& view() const override { return view_; }
   std::string board_parameters_report() const override;
+  std::string board_parameters_diff() const override;
   std::string push_board_parameters(int joint) override;
   std::vector<std::string> take_log_lines() override;
 
