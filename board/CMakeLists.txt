@@ -11,9 +11,7 @@ if(CMAKE_CROSSCOMPILING)
 endif()
 # The STM32G474 board builds its images in the Cortex-M4 tree and its register-level unit tests
 # in the host tree; its CMakeLists tells the two apart.
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/stm32g474/CMakeLists.txt)
-  add_subdirectory(stm32g474)
-endif()
+add_subdirectory(stm32g474)
 if(NOT CMAKE_CROSSCOMPILING)
   add_library(ltp_board_host STATIC host/console_host.cpp)
   target_link_libraries(ltp_board_host PUBLIC ltp_board_interface)

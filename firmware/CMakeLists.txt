@@ -19,9 +19,6 @@ target_include_directories(ltp_crc PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/crc/includ
 ltp_firmware_rules(ltp_crc)
 target_link_libraries(ltp_firmware INTERFACE ltp_crc)
 
-foreach(module protocol joint
-        node)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
-    add_subdirectory(${module})
-  endif()
-endforeach()
+add_subdirectory(protocol)
+add_subdirectory(joint)
+add_subdirectory(node)

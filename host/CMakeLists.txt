@@ -56,4 +56,7 @@ add_subdirectory(bench)
 add_subdirectory(coordinator)
 add_subdirectory(teach)
 
+# The daemon and its parts (docs/daemon.md), then the programs.
+add_subdirectory(can)
+add_subdirectory(daemon)
 add_subdirectory(apps)

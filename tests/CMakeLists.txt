@@ -14,9 +14,7 @@ endforeach()
 add_subdirectory(firmware)
 
 foreach(dir board host protocol sim fuzz tools vm)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
-    add_subdirectory(${dir})
-  endif()
+  add_subdirectory(${dir})
 endforeach()
 
 if(LTP_TARGET_TESTS)

@@ -11,10 +11,6 @@ add_executable(ltp ltp/main.cpp)
 target_link_libraries(ltp PRIVATE ltp_cli_commands)
 ltp_project_warnings(ltp)
 
-# The daemon and its parts (docs/daemon.md). host/can and host/daemon are added from here
-# because host/CMakeLists.txt is not this part's to edit; they are libraries of their own.
-add_subdirectory(${CMAKE_CURRENT_SOURCE_DIR}/../can ${CMAKE_BINARY_DIR}/host/can)
-add_subdirectory(${CMAKE_CURRENT_SOURCE_DIR}/../daemon ${CMAKE_BINARY_DIR}/host/daemon)
 # The `ltp` client commands of the daemon (cmd_daemon.cpp) use the control socket's client.
 target_link_libraries(ltp_cli_commands PUBLIC ltp_daemon)
 
@@ -25,10 +21,8 @@ if(TARGET ltp_daemon_coordinator)
   ltp_project_warnings(ltpd)
 endif()
 
-# ltp-joint-sim: the simulated arm on SocketCAN (needs the simulation's loop, which is added
+# ltp-joint-sim: the simulated arm on SocketCAN (links the simulation's loop, which sim/ adds
 # after host/; the target name resolves at generate time).
-if(EXISTS ${CMAKE_SOURCE_DIR}/sim/loop/CMakeLists.txt)
-  add_executable(ltp-joint-sim ltp-joint-sim/main.cpp)
-  target_link_libraries(ltp-joint-sim PRIVATE ltp_sim_loop ltp_can ltp_host ltp_program_options)
-  ltp_project_warnings(ltp-joint-sim)
-endif()
+add_executable(ltp-joint-sim ltp-joint-sim/main.cpp)
+target_link_libraries(ltp-joint-sim PRIVATE ltp_sim_loop ltp_can ltp_host ltp_program_options)
+ltp_project_warnings(ltp-joint-sim)
