@@ -939,7 +939,7 @@ Fig8Run fig8_run(const SimConfig& c, bool free_floating_model, double duration_s
     const host::Vector6& w = wrench.estimate_from(free_floating_model ? data.Jg : jm, tau_hat);
     r.force_hat_n.push_back(w.head<2>());
     r.moment_hat_nm.push_back(w[5]);
-    // The same from the boards' estimates before the state frame's 1/64 Nm quantisation (the
+    // The same from the boards' estimates before the state frame's quantisation (the
     // boards' newest, one tick fresher than the host's: a diagnostic, not the stack's path).
     for (int j = 0; j < n; ++j) {
       tau_board[j] = sim.arm().node(static_cast<std::size_t>(j)).module().state().external_torque_nm.to_double();
@@ -1115,7 +1115,7 @@ ScenarioResult run_fig8(const RunOptions& o) {
   r.metrics.push_back({"estimated force peak, free-floating", peak_free, "N", ""});
   r.metrics.push_back({"estimated force peak, fixed-base", peak_fixed, "N", ""});
   r.metrics.push_back({"force error RMS from the boards' unquantised estimates, free-floating", free_board, "N",
-                       "diagnostic: before the state frame's 1/64 Nm step"});
+                       "diagnostic: before the state frame's tau_ext step"});
   r.metrics.push_back({"force error RMS from the boards' unquantised estimates, fixed-base", fixed_board, "N",
                        "ratio " + std::to_string(fixed_board / free_board)});
   r.metrics.push_back({"RMS difference between the two models' force estimates", model_difference, "N", window});
@@ -1167,7 +1167,7 @@ ScenarioResult run_fig8(const RunOptions& o) {
            " seed's posture the end point lies on the base's x axis, so a push along -x passes about 1 cm from the"
            " robot's centre of mass and mostly translates it; the base's freedom changes the joints' share of"
            " that force by only " << torque_share_change(free) << " of |J_m^T F| (joint 1 feels at most " <<
-           joint1_peak_nm << " Nm, " << joint1_peak_nm * 64.0 << " steps of the state frame's 1/64 Nm), although the models differ much (H_g / H_m on the"
+           joint1_peak_nm << " Nm), although the models differ much (H_g / H_m on the"
            " diagonal " << inertia_ratio[0] << ", " << inertia_ratio[1] << ", " << inertia_ratio[2] << "; |J_g - J_m|"
            " / |J_m| = " << jacobian_change << "); (2) the seed's PD, read as mA per degree (" <<
            config.settings.arm.board.kp_nm_rad.value_or(kNaN) << " Nm/rad), keeps the joints within " <<
@@ -1175,7 +1175,7 @@ ScenarioResult run_fig8(const RunOptions& o) {
            " small: with a PD four times softer the joints move up to " << soft_travel * 180.0 / std::numbers::pi
         << " deg and the ratio becomes " << soft_fixed_rms / soft_free_rms << " (" << soft_fixed_rms << " vs "
         << soft_free_rms << " N); (3) most of the error is common to both models: the observer's low-pass (g = 50 rad/s) lags"
-           " the 50 ms ramps (the true force through that filter alone is " << lag_rms << " N RMS off), and at rest after the push joint 2 keeps a one-step (1/64 Nm) offset, friction the boards' Coulomb model"
+           " the 50 ms ramps (the true force through that filter alone is " << lag_rms << " N RMS off), and at rest after the push joint 2 keeps an offset, friction the boards' Coulomb model"
            " reads as 0 at rest. The"
            " same pulse sideways (along -y, about 0.65 m from the centre of mass) changes the joints' share by " <<
            torque_share_change(side_free) << ", and there the fixed-base model's error is " <<
