@@ -72,13 +72,17 @@ void Simulation::send_from_host(const protocol::CanFrame* frames, std::size_t co
   }
 }
 
+bool Simulation::host_stalled_at(uint64_t t_ns) const {
+  const double t_s = static_cast<double>(t_ns) * 1e-9;
+  for (const SimulationSettings::HostStall& s : settings_.host_stalls) {
+    if (t_s >= s.start_s && t_s < s.start_s + s.duration_s) return true;
+  }
+  return false;
+}
+
 void Simulation::grid_step() {
   const uint64_t t = now_ns_;
-  const double t_s = static_cast<double>(t) * 1e-9;
-  bool stalled = false;
-  for (const SimulationSettings::HostStall& s : settings_.host_stalls) {
-    stalled = stalled || (t_s >= s.start_s && t_s < s.start_s + s.duration_s);
-  }
+  const bool stalled = host_stalled_at(t);
   if (bus_ && stalled) bus_->advance_to(t);  // the bus goes on; the host reads nothing
   if (bus_ && !stalled) {
     bus_->advance_to(t);
@@ -128,8 +132,16 @@ void Simulation::grid_step() {
 }
 
 void Simulation::run_host_cycle() {
+  // Up to and including the next host cycle; while the host is stalled, no cycle runs and the
+  // call ends at the next cycle time instead (so that run_until can stop inside a stall and a
+  // test can watch the arm during it).
   cycled_ = false;
-  while (!cycled_) grid_step();
+  bool stepped = false;
+  while (!cycled_) {
+    if (stepped && now_ns_ % host_ns_ == 0 && host_stalled_at(now_ns_)) break;
+    grid_step();
+    stepped = true;
+  }
 }
 
 void Simulation::run_until(double t_s) {

@@ -9,6 +9,8 @@
 
 #include <gtest/gtest.h>
 
+#include "ltp/teach/replay.hpp"
+
 #include "ltp/host/dynamics.hpp"
 #include "ltp/sim/loop/simulation.hpp"
 #include "ltp/sim/plant/plant_config.hpp"
@@ -324,6 +326,57 @@ TEST(FaultCampaign, HostStallsOf5_20And100ms) {
       }
     }
   }
+}
+
+// Fault campaign: the host dies in the middle of a replay (its cycle stops for good, as when
+// ltpd is killed). The boards stop on their watchdog, hold the gravity term they stopped with,
+// and the arm stays near where the replay left it: it neither runs on nor falls.
+TEST(FaultCampaign, TheHostDiesInTheMiddleOfAReplay) {
+  YumiSetup s;
+  s.plant.hand.reset();
+  SimulationSettings settings;
+  settings.host_stalls.push_back({1.5, 100.0});  // from 1.5 s on, no host cycle at all
+  Simulation sim = make(s, settings);
+  ASSERT_TRUE(sim.coordinator().request_mode(coordinator::HostMode::hold));  // not off: the arm would fall
+  sim.run_until(0.2);
+  // Joints 2 and 4 (the shoulder and the elbow, which carry gravity) move 0.3 rad in 2 s.
+  std::vector<teach::Waypoint> waypoints(2);
+  teach::JointArray start{};
+  for (int i = 0; i < 7; ++i) {
+    const auto u = static_cast<std::size_t>(i);
+    start[u] = sim.arm().plant().position()[i];
+    waypoints[0].q_rad[u] = start[u];
+    waypoints[1].q_rad[u] = start[u] + (i == 1 || i == 3 ? 0.3 : 0.0);
+  }
+  waypoints[1].time_s = 2.0;
+  teach::JointLimits limits;
+  limits.joint_count = 7;
+  for (std::size_t i = 0; i < 7; ++i) {
+    limits.velocity_rad_s[i] = 1.0;
+    limits.acceleration_rad_s2[i] = 5.0;
+  }
+  sim.coordinator().set_replay_plan(teach::plan_replay(start, waypoints, limits, {}));
+  ASSERT_TRUE(sim.coordinator().request_mode(coordinator::HostMode::replay));
+  sim.run_until(1.5);
+  const Eigen::VectorXd at_death = sim.arm().plant().position();
+  const double speed_at_death = sim.arm().plant().velocity().cwiseAbs().maxCoeff();
+  ASSERT_GT(speed_at_death, 0.1) << "the replay was moving the arm when the host died";
+  double moved = 0, stopped_s = -1;
+  for (int k = 1; k <= 400; ++k) {  // 2 s
+    sim.run_until(1.5 + 0.005 * k);
+    moved = std::max(moved, (sim.arm().plant().position() - at_death).cwiseAbs().maxCoeff());
+    bool all_stopped = true;
+    for (std::size_t j = 0; j < 7; ++j) all_stopped = all_stopped && sim.arm().node(j).module().state().mode == joint::Mode::kSafeStop;
+    if (all_stopped && stopped_s < 0) stopped_s = 0.005 * k;  // (time_s() is the host's last cycle: it stopped at 1.5 s)
+  }
+  const double still_speed = sim.arm().plant().velocity().cwiseAbs().maxCoeff();
+  std::cout << "FAULT host dies mid-replay (arm at " << speed_at_death << " rad/s): every board in safe stop "
+            << (stopped_s < 0 ? std::string("never") : "after " + std::to_string(stopped_s * 1e3) + " ms") << ", worst joint moved "
+            << moved << " rad in the 2 s after, fastest joint at the end " << still_speed << " rad/s\n";
+  EXPECT_GE(stopped_s, 0.0);
+  EXPECT_LT(stopped_s, 0.05);  // the boards' 20 ms watchdog (run_until's 5 ms steps)
+  EXPECT_LT(moved, 0.02);      // coasts on the PD's last reference, then safe stop's damping holds it
+  EXPECT_LT(still_speed, 0.005);
 }
 
 // Fault campaign: a board's sensors fail at 1 s in active lead-through without a hand: joint 2's

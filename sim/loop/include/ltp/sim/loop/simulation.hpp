@@ -68,8 +68,11 @@ class Simulation {
   Simulation(const host::LoadedRobot& robot, const host::LoadedRobot& host_robot, const PlantParameters& plant,
              const Eigen::VectorXd& initial_position, SimulationSettings settings);
 
-  // Runs up to and including the next host cycle (the coordinator's cycle at time_s()).
+  // Runs up to and including the next host cycle (the coordinator's cycle at time_s()); while
+  // the host is stalled (host_stalls), one host period without a cycle.
   void run_host_cycle();
+  // Whether the host is stalled (host_stalls) at t_ns.
+  bool host_stalled_at(uint64_t t_ns) const;
   // Runs host cycles while their time is below t_s.
   void run_until(double t_s);
 
