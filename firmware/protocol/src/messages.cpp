@@ -34,7 +34,7 @@ SignalSpec scaled_signal(const SignalSpec& s, const WireScales& w) {
   if (same_name(s.name, kRefGravity.name) || same_name(s.name, kRefModelTorque.name) || same_name(s.name, kStateTauExt.name)) {
     return with_lsb(s, w.torque_lsb_exponent);
   }
-  if (same_name(s.name, kStateMotorTorque.name)) return with_lsb(s, static_cast<int8_t>(w.torque_lsb_exponent + 6));
+  if (same_name(s.name, kStateMotorTorque.name)) return with_lsb(s, motor_torque_lsb_exponent(w));
   if (same_name(s.name, kRefCoupledMomentum.name)) return with_lsb(s, w.momentum_lsb_exponent);
   return s;
 }
@@ -212,7 +212,7 @@ CanFrame encode(Profile profile, const JointState& m, const WireScales& scales) 
   CanFrame f = make_frame(profile, kIdStateBase + m.joint, kStateBytes);
   encode_q16(f.data, kStateQ, m.q_rad);
   encode_q16(f.data, kStateQd, m.qd_rad_s);
-  encode_q16(f.data, with_lsb(kStateMotorTorque, static_cast<int8_t>(scales.torque_lsb_exponent + 6)), m.motor_torque_nm);
+  encode_q16(f.data, with_lsb(kStateMotorTorque, motor_torque_lsb_exponent(scales)), m.motor_torque_nm);
   encode_q16(f.data, with_lsb(kStateTauExt, scales.torque_lsb_exponent), m.tau_ext_nm);
   encode_uint(f.data, kStateMode, static_cast<uint32_t>(m.mode));
   encode_uint(f.data, kStateFault, m.fault ? 1u : 0u);
@@ -232,7 +232,7 @@ DecodeStatus decode(const CanFrame& f, JointState& out, const WireScales& scales
   s.joint = static_cast<uint8_t>(f.id - kIdStateBase);
   s.q_rad = decode_q16(f.data, kStateQ);
   s.qd_rad_s = decode_q16(f.data, kStateQd);
-  s.motor_torque_nm = decode_q16(f.data, with_lsb(kStateMotorTorque, static_cast<int8_t>(scales.torque_lsb_exponent + 6)));
+  s.motor_torque_nm = decode_q16(f.data, with_lsb(kStateMotorTorque, motor_torque_lsb_exponent(scales)));
   s.tau_ext_nm = decode_q16(f.data, with_lsb(kStateTauExt, scales.torque_lsb_exponent));
   s.mode = static_cast<JointMode>(mode);
   s.fault = decode_uint(f.data, kStateFault) != 0;

@@ -36,10 +36,8 @@ BoardConfiguration::BoardConfiguration(const host::Model& model,
       profile_(profile),
       timeout_cycles_(answer_timeout_cycles < 1 ? 1 : answer_timeout_cycles),
       joint_count_(model.actuated_joints()) {
-  size_blocks(sizing_posture_rad(model));  // throws what the config cannot give
+  size_blocks(host::sizing_posture_rad(model));  // throws what the config cannot give
 }
-
-host::VectorX BoardConfiguration::sizing_posture_rad(const host::Model& model) { return host::sizing_posture_rad(model); }
 
 std::vector<joint::JointParameters> BoardConfiguration::blocks_at(const host::VectorX& q_rad) const {
   // board_parameters() adds the reflected rotor (N^2 J_rotor) itself: the links' M_ii here.

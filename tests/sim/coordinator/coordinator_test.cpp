@@ -153,6 +153,22 @@ TEST(Coordinator, SendsSyncAndReferencesCarryingTheModelTermsAtTheMeasuredState)
   EXPECT_GT(largest_nm, 0.1);
 }
 
+// Two cycles of a coordinator whose joints all report standing at q (model order).
+void two_cycles_at(Coordinator& c, const host::Model& model, const std::vector<double>& q) {
+  WireJoints joints(model.actuated_joints());
+  std::array<CanFrame, kMaxFramesPerCycle> frames{};
+  for (int cycle = 0; cycle < 2; ++cycle) {
+    for (int i = 0; i < model.actuated_joints(); ++i) {
+      const int node = model.actuated(i).actuator.can_node_id;
+      joints.q[static_cast<std::size_t>(node - 1)] = q[static_cast<std::size_t>(i)];
+      c.receive(joints.state_frame(node - 1));
+    }
+    c.cycle(1e-3 * cycle, frames);
+  }
+}
+
+const std::vector<double> kPandaStretchedRad = {0.0, 1.57, 0.0, -0.1, 0.0, 1.6, 0.0};
+
 // A Panda-class shoulder holds about 49 Nm of gravity stretched out. At scales sized for its
 // joints (its URDF's 87 / 12 Nm effort limits; the config states no drive hardware, so it designs
 // no block) the wire carries it; at the default block's scales (a 4 Nm wrist: +-8 Nm) the codec
@@ -166,17 +182,7 @@ TEST(Coordinator, AValueBeyondTheWiresRangeIsCountedAndNamedNotSilent) {
                                                                host::wire_inertia_at_sizing_posture(panda.model, i)));
     }
     Coordinator sized(panda, sized_scales);
-    WireJoints joints(panda.model.actuated_joints());
-    const std::vector<double> q = {0.0, 1.57, 0.0, -0.1, 0.0, 1.6, 0.0};
-    std::array<CanFrame, kMaxFramesPerCycle> frames{};
-    for (int cycle = 0; cycle < 2; ++cycle) {
-      for (int i = 0; i < 7; ++i) {
-        const int node = panda.model.actuated(i).actuator.can_node_id;
-        joints.q[static_cast<std::size_t>(node - 1)] = q[static_cast<std::size_t>(i)];
-        sized.receive(joints.state_frame(node - 1));
-      }
-      sized.cycle(1e-3 * cycle, frames);
-    }
+    two_cycles_at(sized, panda.model, kPandaStretchedRad);
     EXPECT_EQ(sized.status().wire_clipped_total, 0u) << sized.status().first_clipped_signal;
   }
   // Torque scales of a 4 Nm wrist on every joint (the inertia sized for each: only torques clip).
@@ -185,17 +191,8 @@ TEST(Coordinator, AValueBeyondTheWiresRangeIsCountedAndNamedNotSilent) {
     wrist_scales.wire_scales.push_back(host::wire_scales_for(4.0, host::wire_inertia_at_sizing_posture(panda.model, i)));
   }
   Coordinator coordinator(panda, wrist_scales);
-  WireJoints joints(panda.model.actuated_joints());
-  const std::vector<double> q = {0.0, 1.57, 0.0, -0.1, 0.0, 1.6, 0.0};
-  std::array<CanFrame, kMaxFramesPerCycle> frames{};
-  for (int cycle = 0; cycle < 2; ++cycle) {
-    for (int i = 0; i < 7; ++i) {
-      const int node = panda.model.actuated(i).actuator.can_node_id;
-      joints.q[static_cast<std::size_t>(node - 1)] = q[static_cast<std::size_t>(i)];
-      coordinator.receive(joints.state_frame(node - 1));
-    }
-    coordinator.cycle(1e-3 * cycle, frames);
-  }
+  two_cycles_at(coordinator, panda.model, kPandaStretchedRad);
+  const std::vector<double>& q = kPandaStretchedRad;
   const CoordinatorStatus& s = coordinator.status();
   // Every gravity and model torque (C^T qd - G = -G at rest) beyond the wrist scale's +-8 Nm,
   // from the model itself; joint 2's -49 Nm is the first.

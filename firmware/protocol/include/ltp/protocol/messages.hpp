@@ -116,6 +116,8 @@ inline constexpr int8_t kTorqueLsbExponentMin = -16, kTorqueLsbExponentMax = 0;
 inline constexpr int8_t kMomentumLsbExponentMin = -24, kMomentumLsbExponentMax = -7;
 inline constexpr int8_t kInertiaMinExponentMin = -17, kInertiaMinExponentMax = -3;
 bool is_valid(const WireScales& scales);
+// The display-only motor torque's exponent: 2^6 coarser than the other torques (8 bits).
+constexpr int8_t motor_torque_lsb_exponent(const WireScales& w) { return static_cast<int8_t>(w.torque_lsb_exponent + 6); }
 
 // The per-cycle content for one joint (the contract of docs/architecture.md). "No value"
 // (kNoValueRaw in any format) marks a value the host does not provide this cycle. Momentum and

@@ -80,9 +80,6 @@ class BoardConfiguration {
   const BoardStatus& status(int joint) const { return boards_[static_cast<std::size_t>(joint)]; }
   // The designed block.
   const joint::JointParameters& block(int joint) const { return blocks_[static_cast<std::size_t>(joint)]; }
-  // Where the PD gains are sized: the config's board.sizing_posture_rad, else every joint at 0
-  // clamped into its limits.
-  static host::VectorX sizing_posture_rad(const host::Model& model);
 
  private:
   void size_blocks(const host::VectorX& measured_q_rad);
