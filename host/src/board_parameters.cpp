@@ -92,6 +92,8 @@ joint::JointParameters board_parameters(const Model& model, int index, const Dri
   const std::string where = "joint " + std::to_string(index) + " (" + hj.name + ")";
   joint::JointParameters p;  // defaults for whatever is not set here
   p.tick_rate_hz = tuning.tick_rate_hz;
+  p.velocity_bandwidth_rad_s =
+      q<16>(tuning.velocity_bandwidth_rad_s.value_or(default_velocity_bandwidth_rad_s(tuning.tick_rate_hz)));
   const int64_t cpr = drive.encoder_counts_per_rev;
   if (cpr < 16 || cpr > (int64_t{1} << 26)) {
     throw BoardParameterError(where + ": encoder.counts_per_turn " + std::to_string(cpr) +

@@ -1,4 +1,5 @@
 #include <cmath>
+#include <algorithm>
 
 #include "ltp/host/model.hpp"
 
@@ -60,6 +61,10 @@ double Model::total_mass_kg() const {
   double mass = 0.0;
   for (const Joint& j : joints) mass += j.body.mass_kg;
   return mass;
+}
+
+double default_velocity_bandwidth_rad_s(uint32_t tick_rate_hz) {
+  return std::min(1000.0, static_cast<double>(tick_rate_hz) / 4.0);
 }
 
 Model without_rotor_inertia(Model model) {

@@ -388,7 +388,7 @@ void read_board_tuning(const ConfigReader& r, const YAML::Node& root, Model& mod
   const std::string what = "board";
   r.expect_map(b, what,
                {"pd_bandwidth_rad_s", "pd_damping_ratio", "kp_nm_rad", "kd_nms_rad", "dither_fraction",
-                "friction_feedforward_fraction", "watchdog_ms", "sizing_posture_rad"});
+                "friction_feedforward_fraction", "watchdog_ms", "sizing_posture_rad", "velocity_bandwidth_rad_s"});
   t.pd_bandwidth_rad_s = r.number(b, "pd_bandwidth_rad_s", t.pd_bandwidth_rad_s, 0.0, 1000.0, what);
   t.pd_damping_ratio = r.number(b, "pd_damping_ratio", t.pd_damping_ratio, 0.0, 10.0, what);
   if (static_cast<bool>(b["kp_nm_rad"]) != static_cast<bool>(b["kd_nms_rad"])) {
@@ -397,6 +397,9 @@ void read_board_tuning(const ConfigReader& r, const YAML::Node& root, Model& mod
   if (b["kp_nm_rad"]) {
     t.kp_nm_rad = r.number(b, "kp_nm_rad", 0.0, 0.0, 20000.0, what);
     t.kd_nms_rad = r.number(b, "kd_nms_rad", 0.0, 0.0, 2000.0, what);
+  }
+  if (b["velocity_bandwidth_rad_s"]) {
+    t.velocity_bandwidth_rad_s = r.number(b, "velocity_bandwidth_rad_s", 0.0, 1.0, 20000.0, what);
   }
   t.dither_fraction = r.number(b, "dither_fraction", t.dither_fraction, 0.0, 1.0, what);
   t.friction_feedforward_fraction = r.number(b, "friction_feedforward_fraction", t.friction_feedforward_fraction, 0.0, 1.0, what);

@@ -125,7 +125,7 @@ SimConfig load_sim_config(const std::filesystem::path& path) {
   c.settings.arm.board = c.robot.model.board;
   if (const YAML::Node b = root["board"]) {
     r.check_keys(b, "board", {"tick_rate_hz", "pd_bandwidth_rad_s", "pd_damping_ratio", "kp_nm_rad", "kd_nms_rad",
-                              "dither_fraction", "friction_feedforward_fraction"});
+                              "dither_fraction", "friction_feedforward_fraction", "velocity_bandwidth_rad_s"});
     BoardTuning& t = c.settings.arm.board;
     if (b["tick_rate_hz"]) t.tick_rate_hz = static_cast<uint32_t>(r.number(b["tick_rate_hz"], "board.tick_rate_hz", 1000, 20000));
     if (b["pd_bandwidth_rad_s"]) t.pd_bandwidth_rad_s = r.number(b["pd_bandwidth_rad_s"], "board.pd_bandwidth_rad_s", 0.0, 1000.0);
@@ -137,6 +137,9 @@ SimConfig load_sim_config(const std::filesystem::path& path) {
     if (b["kp_nm_rad"]) {
       t.kp_nm_rad = r.number(b["kp_nm_rad"], "board.kp_nm_rad", 0.0, 20000.0);
       t.kd_nms_rad = r.number(b["kd_nms_rad"], "board.kd_nms_rad", 0.0, 2000.0);
+    }
+    if (b["velocity_bandwidth_rad_s"]) {
+      t.velocity_bandwidth_rad_s = r.number(b["velocity_bandwidth_rad_s"], "board.velocity_bandwidth_rad_s", 1.0, 20000.0);
     }
     if (b["dither_fraction"]) t.dither_fraction = r.number(b["dither_fraction"], "board.dither_fraction", 0.0, 1.0);
     if (b["friction_feedforward_fraction"]) {

@@ -164,6 +164,12 @@ struct BoardTuning {
   // e.g. seed 001's Figure 8 experiment). Both or neither; board_parameters() checks.
   std::optional<double> kp_nm_rad;
   std::optional<double> kd_nms_rad;
+  // Bandwidth of the board's velocity estimator (a type-2 tracking loop, group delay 2 / w).
+  // The observer compares the momentum formed from this velocity with the integral of the
+  // torques, which have no such delay: the lag turns every fast change of the motor torque
+  // into estimate error, about (2 / w) d(tau_motor)/dt (docs/results.md measures it). Empty:
+  // default_velocity_bandwidth_rad_s(tick_rate_hz).
+  std::optional<double> velocity_bandwidth_rad_s;
   double dither_fraction = 0.2;                // of the modelled Coulomb friction (seed 000)
   double friction_feedforward_fraction = 0.8;  // epsilon (seed 000)
   // The board's host watchdog: no valid reference for this long and the joint stops (safe
@@ -174,6 +180,12 @@ struct BoardTuning {
   // or softer elsewhere as M_ii changes, so give the working posture.
   std::vector<double> sizing_posture_rad;
 };
+
+// The velocity estimator's bandwidth when the config gives none: a quarter of the tick rate
+// (per-tick loop gain 2 w / f = 0.5, inside the discrete loop's stable range; the firmware
+// accepts up to f / 2), at most 1000 rad/s (2 ms of delay; beyond it the estimate's error no
+// longer falls, docs/results.md "Velocity lag").
+double default_velocity_bandwidth_rad_s(uint32_t tick_rate_hz);
 
 struct Model {
   std::string name;
