@@ -123,6 +123,18 @@ SimConfig without_rotors(SimConfig c) {
   return without_host_armature(std::move(c));
 }
 
+// Motor encoders `factor` times finer (the plant's, which the simulated boards read, and the
+// robot config's): 8 turns the YuMi's 14-bit motor encoders into 17-bit ones. While a joint
+// sticks, the boards' presliding friction moves in steps of sigma0 x one count (1e4 Nm/rad x
+// 3.8e-6 rad = 0.038 Nm at 14 bits), the size of a wrist's whole operator torque.
+SimConfig with_finer_encoders(SimConfig c, int64_t factor) {
+  for (JointParameters& j : c.plant.joints) j.encoder.counts_per_turn *= factor;
+  for (host::Joint& j : c.robot.model.joints) {
+    if (j.actuator.encoder_counts_per_rev) *j.actuator.encoder_counts_per_rev *= factor;
+  }
+  return c;
+}
+
 void finish(ScenarioResult& r, const RunOptions& o, const Csv& csv, const std::string& plot_title,
             const std::vector<std::string>& panels, Clock::time_point start, double simulated_s,
             const std::string& x = "t_s") {
@@ -427,6 +439,27 @@ ScenarioResult run_demo(const RunOptions& o) {
     variant("breakaway excess x 0.5", 1.0, 0.5, false);
     variant("breakaway excess x 2", 1.0, 2.0, false);
   }
+  // What the encoder costs the estimate: the same run with 17-bit motor encoders, at the
+  // config's Dtilde and at Dtilde / 2 (fig6's lever for the operator's force).
+  {
+    GuidedOptions v = g;
+    v.record_to.reset();
+    v.csv = nullptr;
+    auto encoder_variant = [&](const char* label, double damping_scale) {
+      SimConfig c = with_finer_encoders(config, 8);
+      c.settings.coordinator.admittance.damping_nms_per_rad *= damping_scale;
+      v.name = label;
+      const GuidedRun vr = guided(c, o, v);
+      variants_simulated_s += vr.duration_s;
+      const std::string prefix = std::string(label) + ": ";
+      r.metrics.push_back({prefix + "operator force RMS", rms(vr.force_n), "N", ""});
+      r.metrics.push_back({prefix + "hand-to-grasp distance RMS", 1e3 * rms(vr.follow_error_m), "mm", ""});
+      r.metrics.push_back({prefix + "safe stop", vr.safe_stop ? 1.0 : 0.0, "", ""});
+      add_estimate_summary(r, vr, prefix);
+    };
+    encoder_variant("17-bit motor encoders", 1.0);
+    encoder_variant("17-bit motor encoders, Dtilde / 2", 0.5);
+  }
   (void)demo;
   // The last panel shows the arm's last two joints, whatever its joint count.
   const int joints = config.robot.model.actuated_joints();
@@ -502,6 +535,19 @@ ScenarioResult run_fig6(const RunOptions& o) {
   measured_damping.settings.coordinator.admittance.damp_measured_velocity = true;
   g.name = "fig6 active, eq. (5) damping on the measured velocity";
   const GuidedRun active_measured = guided(measured_damping, o, g);
+  // The same pair with 17-bit motor encoders (plant and config) at Dtilde / 2: the setting at
+  // which the demo's estimate and this ratio are both within issue 12's figures (docs/results.md).
+  const SimConfig fine = [&] {
+    SimConfig c = with_finer_encoders(config, 8);
+    c.settings.coordinator.admittance.damping_nms_per_rad *= 0.5;
+    return c;
+  }();
+  g.mode = HostMode::passive;
+  g.name = "fig6 passive, 17-bit encoders";
+  const GuidedRun passive_fine = guided(fine, o, g);
+  g.mode = HostMode::active;
+  g.name = "fig6 active, 17-bit encoders, Dtilde / 2";
+  const GuidedRun active_fine = guided(fine, o, g);
   const double ratio = rms(active.force_n) / rms(passive.force_n);
   const double ratio_na = rms(active_na.force_n) / rms(passive_na.force_n);
   const double ratio_nr = rms(active_nr.force_n) / rms(passive_nr.force_n);
@@ -539,6 +585,9 @@ ScenarioResult run_fig6(const RunOptions& o) {
     r.metrics.push_back({"eq. (5)'s measured-velocity damping: hand-to-grasp distance RMS", 1e3 * rms(active_measured.follow_error_m), "mm",
                          "active, qd_ref damping: " + std::to_string(1e3 * rms(active.follow_error_m)) + " mm"});
     add_estimate_summary(r, active_measured, "eq. (5)'s measured-velocity damping: ");
+    r.metrics.push_back({"17-bit motor encoders, Dtilde / 2: active / passive", rms(active_fine.force_n) / rms(passive_fine.force_n), "",
+                         (passive_fine.safe_stop || active_fine.safe_stop) ? "safe stop" : "passive with the same encoders"});
+    add_estimate_summary(r, active_fine, "17-bit motor encoders, Dtilde / 2: ");
   }
   r.metrics.push_back({"safe stops in the rotor runs", (passive_na.safe_stop ? 1.0 : 0.0) + (active_na.safe_stop ? 1.0 : 0.0) +
                        (passive_nr.safe_stop ? 1.0 : 0.0) + (active_nr.safe_stop ? 1.0 : 0.0), "", ""});
@@ -567,7 +616,7 @@ ScenarioResult run_fig6(const RunOptions& o) {
   }
   finish(r, o, both, "fig6: operator force, passive vs active lead-through", {"force_passive_n,force_active_n"}, start,
          passive.duration_s + active.duration_s + passive_na.duration_s + active_na.duration_s + passive_nr.duration_s +
-             active_nr.duration_s + 4.0 * active.duration_s);
+             active_nr.duration_s + 4.0 * active.duration_s + passive_fine.duration_s + active_fine.duration_s);
   return r;
 }
 

@@ -84,6 +84,11 @@ TEST(SimScenarios, ThePreslidingModelHalvesTheDemosEstimateError) {
   EXPECT_GT(paper, 0.85);       // 0.99 measured
   EXPECT_LT(presliding, 0.6 * paper);
   EXPECT_LT(r.metric("operator force RMS"), r.metric("static friction model (seed 000): operator force RMS"));
+  // The same run with 17-bit motor encoders: the stuck wrist's presliding friction moves in
+  // steps 8 times smaller than at 14 bits (0.038 Nm), and its estimate follows.
+  EXPECT_LT(r.metric("17-bit motor encoders: worst estimate error / true RMS"), 0.75 * presliding);  // 0.25 measured
+  EXPECT_EQ(r.metric("17-bit motor encoders, Dtilde / 2: safe stop"), 0.0);
+  EXPECT_LT(r.metric("17-bit motor encoders, Dtilde / 2: operator force RMS"), 0.8 * r.metric("operator force RMS"));
 }
 
 TEST(SimScenarios, StiffContactStaysBoundedWithMtildeEqualToM) {
