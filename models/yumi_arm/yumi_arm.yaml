@@ -15,10 +15,9 @@
 #             as good as can be; docs/results.md measures the estimate with them off by 2x;
 #   observer: seed 000's Kalman filter, two friction-uncertainty levels (still / moving), the
 #             moving threshold at 0.02 rad/s. Only the ratios of the intensities set the
-#             stationary gains: natural frequency (Q_tau / R)^(1/4) = 71 rad/s, damping 0.84
-#             still and 0.75 moving (docs/host.md, "Observer design"); the absolute values are
-#             not measured noise intensities. 71 rather than 50 rad/s since the boards' velocity
-#             estimator runs at 1000 rad/s (docs/results.md, "Velocity lag")
+#             stationary gains: natural frequency (Q_tau / R)^(1/4) = 50 rad/s, damping 0.95
+#             still and 0.80 moving (docs/host.md, "Observer design"); the absolute values are
+#             not measured noise intensities
 #   CAN node ids 1..7 in chain order (ABB joints 1, 2, 7, 3, 4, 5, 6).
 urdf: yumi_arm.urdf
 base: fixed
@@ -37,7 +36,7 @@ joints:
     current_limit_a: 3
     encoder_counts_per_rev: 1638400   # 14-bit motor encoder x 100
     friction: {model: two_sigmoid, coulomb_min_nm: -1.2, coulomb_max_nm: 1.2, sigmoid_slope_s_rad: 60.0, sigmoid_offset_rad_s: 0.01, viscous_nm_s_rad: 0.8, presliding: {stiffness_nm_rad: 1.0e4, breakaway_nm: 1.68, stribeck_velocity_rad_s: 0.015}}
-    observer: {kind: kalman, process_noise_still: 4.0e-3, process_noise_moving: 1.4e-3, torque_noise: 25.0, measurement_noise: 1.0e-6, moving_threshold_rad_s: 0.02}
+    observer: {kind: kalman, process_noise_still: 4.0e-3, process_noise_moving: 1.4e-3, torque_noise: 6.25, measurement_noise: 1.0e-6, moving_threshold_rad_s: 0.02}
   yumi_joint_2:
     can_node_id: 2
     torque_constant_nm_per_a: 0.12
@@ -46,7 +45,7 @@ joints:
     current_limit_a: 3
     encoder_counts_per_rev: 1638400   # 14-bit motor encoder x 100
     friction: {model: two_sigmoid, coulomb_min_nm: -1.2, coulomb_max_nm: 1.2, sigmoid_slope_s_rad: 60.0, sigmoid_offset_rad_s: 0.01, viscous_nm_s_rad: 0.8, presliding: {stiffness_nm_rad: 1.0e4, breakaway_nm: 1.68, stribeck_velocity_rad_s: 0.015}}
-    observer: {kind: kalman, process_noise_still: 4.0e-3, process_noise_moving: 1.4e-3, torque_noise: 25.0, measurement_noise: 1.0e-6, moving_threshold_rad_s: 0.02}
+    observer: {kind: kalman, process_noise_still: 4.0e-3, process_noise_moving: 1.4e-3, torque_noise: 6.25, measurement_noise: 1.0e-6, moving_threshold_rad_s: 0.02}
   yumi_joint_7:
     can_node_id: 3
     torque_constant_nm_per_a: 0.08
@@ -55,7 +54,7 @@ joints:
     current_limit_a: 3
     encoder_counts_per_rev: 1638400   # 14-bit motor encoder x 100
     friction: {model: two_sigmoid, coulomb_min_nm: -0.8, coulomb_max_nm: 0.8, sigmoid_slope_s_rad: 60.0, sigmoid_offset_rad_s: 0.01, viscous_nm_s_rad: 0.5, presliding: {stiffness_nm_rad: 1.0e4, breakaway_nm: 1.12, stribeck_velocity_rad_s: 0.015}}
-    observer: {kind: kalman, process_noise_still: 4.0e-3, process_noise_moving: 1.4e-3, torque_noise: 25.0, measurement_noise: 1.0e-6, moving_threshold_rad_s: 0.02}
+    observer: {kind: kalman, process_noise_still: 4.0e-3, process_noise_moving: 1.4e-3, torque_noise: 6.25, measurement_noise: 1.0e-6, moving_threshold_rad_s: 0.02}
   yumi_joint_3:
     can_node_id: 4
     torque_constant_nm_per_a: 0.08
@@ -64,7 +63,7 @@ joints:
     current_limit_a: 3
     encoder_counts_per_rev: 1638400   # 14-bit motor encoder x 100
     friction: {model: two_sigmoid, coulomb_min_nm: -0.8, coulomb_max_nm: 0.8, sigmoid_slope_s_rad: 60.0, sigmoid_offset_rad_s: 0.01, viscous_nm_s_rad: 0.5, presliding: {stiffness_nm_rad: 1.0e4, breakaway_nm: 1.12, stribeck_velocity_rad_s: 0.015}}
-    observer: {kind: kalman, process_noise_still: 4.0e-3, process_noise_moving: 1.4e-3, torque_noise: 25.0, measurement_noise: 1.0e-6, moving_threshold_rad_s: 0.02}
+    observer: {kind: kalman, process_noise_still: 4.0e-3, process_noise_moving: 1.4e-3, torque_noise: 6.25, measurement_noise: 1.0e-6, moving_threshold_rad_s: 0.02}
   yumi_joint_4:
     can_node_id: 5
     torque_constant_nm_per_a: 0.04
@@ -73,7 +72,7 @@ joints:
     current_limit_a: 2
     encoder_counts_per_rev: 1638400   # 14-bit motor encoder x 100
     friction: {model: two_sigmoid, coulomb_min_nm: -0.35, coulomb_max_nm: 0.35, sigmoid_slope_s_rad: 60.0, sigmoid_offset_rad_s: 0.01, viscous_nm_s_rad: 0.15, presliding: {stiffness_nm_rad: 1.0e4, breakaway_nm: 0.49, stribeck_velocity_rad_s: 0.015}}
-    observer: {kind: kalman, process_noise_still: 4.0e-3, process_noise_moving: 1.4e-3, torque_noise: 25.0, measurement_noise: 1.0e-6, moving_threshold_rad_s: 0.02}
+    observer: {kind: kalman, process_noise_still: 4.0e-3, process_noise_moving: 1.4e-3, torque_noise: 6.25, measurement_noise: 1.0e-6, moving_threshold_rad_s: 0.02}
   yumi_joint_5:
     can_node_id: 6
     torque_constant_nm_per_a: 0.04
@@ -82,7 +81,7 @@ joints:
     current_limit_a: 2
     encoder_counts_per_rev: 1638400   # 14-bit motor encoder x 100
     friction: {model: two_sigmoid, coulomb_min_nm: -0.35, coulomb_max_nm: 0.35, sigmoid_slope_s_rad: 60.0, sigmoid_offset_rad_s: 0.01, viscous_nm_s_rad: 0.15, presliding: {stiffness_nm_rad: 1.0e4, breakaway_nm: 0.49, stribeck_velocity_rad_s: 0.015}}
-    observer: {kind: kalman, process_noise_still: 4.0e-3, process_noise_moving: 1.4e-3, torque_noise: 25.0, measurement_noise: 1.0e-6, moving_threshold_rad_s: 0.02}
+    observer: {kind: kalman, process_noise_still: 4.0e-3, process_noise_moving: 1.4e-3, torque_noise: 6.25, measurement_noise: 1.0e-6, moving_threshold_rad_s: 0.02}
   yumi_joint_6:
     can_node_id: 7
     torque_constant_nm_per_a: 0.04
@@ -91,4 +90,4 @@ joints:
     current_limit_a: 1
     encoder_counts_per_rev: 1638400   # 14-bit motor encoder x 100
     friction: {model: two_sigmoid, coulomb_min_nm: -0.2, coulomb_max_nm: 0.2, sigmoid_slope_s_rad: 60.0, sigmoid_offset_rad_s: 0.01, viscous_nm_s_rad: 0.08, presliding: {stiffness_nm_rad: 1.0e4, breakaway_nm: 0.28, stribeck_velocity_rad_s: 0.015}}
-    observer: {kind: kalman, process_noise_still: 4.0e-3, process_noise_moving: 1.4e-3, torque_noise: 25.0, measurement_noise: 1.0e-6, moving_threshold_rad_s: 0.02}
+    observer: {kind: kalman, process_noise_still: 4.0e-3, process_noise_moving: 1.4e-3, torque_noise: 6.25, measurement_noise: 1.0e-6, moving_threshold_rad_s: 0.02}

@@ -1,5 +1,7 @@
 #include "ltp/sim/loop/simulation.hpp"
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <numeric>
 #include <stdexcept>
@@ -109,7 +111,13 @@ void Simulation::grid_step() {
     }
   }
   if (t % host_ns_ == 0 && !stalled) {
+    const auto work_start = std::chrono::steady_clock::now();
     const std::size_t n = coordinator_->cycle(static_cast<double>(t) * 1e-9, host_frames_);
+    const auto work_ns = static_cast<uint64_t>(
+        std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - work_start).count());
+    stats_.host_cycle_work_max_ns = std::max(stats_.host_cycle_work_max_ns, work_ns);
+    stats_.host_cycle_work_total_ns += work_ns;
+    if (work_ns > host_ns_) ++stats_.host_cycles_over_period;
     send_from_host(host_frames_.data(), n);
     last_cycle_ns_ = t;
     cycled_ = true;

@@ -140,12 +140,11 @@ struct CoordinatorStatus {
   double first_implausible_value = 0.0;
   int first_stopped_joint = -1;   // model index of the first joint that stopped by itself
   bool mode_confirmed = false;    // every joint reports the commanded mode
-  // Joints whose M_ii is below the wire's resolution (2^-10 kg m^2) this cycle: sent as one
-  // step (see fill_references), their observers' inertia is too large.
-  // Reference values beyond their wire signal's range (protocol messages.hpp: gravity and model
-  // torque +-32 Nm, coupled momentum +-8 N m s, q_ref +-8 rad, qd_ref +-8 rad/s, inertia 0..4
-  // kg m^2), saturated by the codec: counted, never silent. This cycle, since start, and the
-  // first one seen (model joint index, the signal's name; -1 and "" while none).
+  // Reference values beyond their wire signal's range at the joint's wire scales
+  // (protocol::WireScales, docs/protocol.md: gravity and model torque, coupled momentum, q_ref,
+  // qd_ref, the inertia's minifloat), saturated by the codec: counted, never silent. This
+  // cycle, since start, and the first one seen (model joint index, the signal's name; -1 and ""
+  // while none).
   int wire_clipped_values = 0;
   uint64_t wire_clipped_total = 0;
   int first_clipped_joint = -1;
