@@ -361,9 +361,12 @@ void Daemon::cycle(double time_s) {
     try {
       writer_->append(s);
     } catch (const teach::FileError& e) {
-      recording_error_ = e.what();
+      // A full disk (or any failed write) ends the recording, not the session: the arm keeps its
+      // mode, and what reached the file before the failed write stays readable ("unsaved";
+      // the reader drops a torn last record).
+      recording_error_ = std::string(e.what()) + "; the samples written before it are in 'unsaved' ('ltp save NAME')";
       writer_.reset();
-      log(std::string("recording stopped: ") + e.what());
+      log("recording stopped: " + recording_error_);
     }
   }
 }

@@ -8,6 +8,9 @@
 #include <fstream>
 #include <limits>
 #include <string>
+#include <csignal>
+#include <cstdio>
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -191,6 +194,53 @@ TEST_F(DaemonTest, TeachRecordsOneSampleEveryCycleAndSaveListExportWork) {
   std::getline(kept, first);
   EXPECT_EQ(first, "precious");
   std::filesystem::remove(outside);
+}
+
+// A full disk while recording (issue 13's fault table). The process's file-size limit
+// (RLIMIT_FSIZE, SIGXFSZ ignored) makes the recording's write() fail past 16 kB, with EFBIG
+// where a full disk gives ENOSPC: the same failed write to the daemon.
+TEST_F(DaemonTest, AFullDiskEndsTheRecordingKeepsWhatWasWrittenAndLeavesTheArmAlone) {
+  ASSERT_TRUE(ok(req("mode active")));
+  ASSERT_TRUE(ok(req("teach start")));
+  rlimit saved{};
+  ASSERT_EQ(::getrlimit(RLIMIT_FSIZE, &saved), 0);
+  const auto saved_handler = std::signal(SIGXFSZ, SIG_IGN);
+  rlimit small = saved;
+  small.rlim_cur = 16 * 1024;
+  ASSERT_EQ(::setrlimit(RLIMIT_FSIZE, &small), 0);
+  run_cycles(1000, 0.0005);  // 4 s at 250 Hz: about 150 kB, far more than fits
+  ASSERT_EQ(::setrlimit(RLIMIT_FSIZE, &saved), 0);
+  std::signal(SIGXFSZ, saved_handler);
+
+  // The arm is untouched: same mode, no safe stop, cycles went on.
+  EXPECT_EQ(arm.view().mode, ArmMode::active);
+  EXPECT_FALSE(arm.view().safe_stop);
+  const std::string status = req("status");
+  EXPECT_NE(status.find("teach stopped_by_error"), std::string::npos) << status;
+  EXPECT_NE(status.find("File too large"), std::string::npos) << status;
+  EXPECT_NE(status.find("'ltp save NAME'"), std::string::npos) << status;
+  bool logged = false;
+  for (const std::string& l : logs) logged = logged || l.find("recording stopped: ") != std::string::npos;
+  EXPECT_TRUE(logged);
+  EXPECT_TRUE(error_kind(req("teach stop"), "refused"));  // nothing recording any more
+
+  // What reached the disk is kept and reads back: whole records from the start, in order.
+  ASSERT_TRUE(ok(req("save partial")));
+  ltp::teach::ReadReport report;
+  const ltp::teach::Demonstration demo = ltp::teach::read_demonstration(daemon->demo_path("partial"), &report);
+  EXPECT_GT(demo.samples.size(), 50u);
+  EXPECT_LT(demo.samples.size(), 1000u);
+  EXPECT_LE(std::filesystem::file_size(daemon->demo_path("partial")), 16u * 1024u);
+  for (std::size_t k = 0; k < demo.samples.size(); ++k) {
+    ASSERT_NEAR(demo.samples[k].q_rad[0], 0.0005 * static_cast<double>(k + 1), 1e-9) << k;
+  }
+  EXPECT_EQ(report.damaged_spans, 0);
+  std::printf("full disk at 16 kB: %zu of 1000 samples kept (%.3f s), tail dropped: %s\n", demo.samples.size(),
+              demo.samples.back().time_s, report.dropped_reason.empty() ? "none" : report.dropped_reason.c_str());
+  // And recording works again once there is room.
+  ASSERT_TRUE(ok(req("teach start")));
+  run_cycles(10);
+  EXPECT_TRUE(ok(req("teach stop")));
 }
 
 TEST_F(DaemonTest, SavingRefusesToReplaceADemonstration) {
