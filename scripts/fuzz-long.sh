@@ -12,6 +12,8 @@ runs=${1:-10000000}
 seconds=${2:-86400}
 dir=build/host/fuzz
 [ -d "$dir" ] || { echo "no fuzz build in $dir (cmake --build --preset host with clang and libclang-rt installed)"; exit 2; }
+# urdfdom's own leak on a refused URDF (tests/fuzz/lsan_urdfdom.supp says which).
+export LSAN_OPTIONS="suppressions=$PWD/tests/fuzz/lsan_urdfdom.supp"
 status=0
 for t in "$dir"/fuzz_*; do
   [ -x "$t" ] || continue

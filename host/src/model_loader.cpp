@@ -330,6 +330,7 @@ class ConfigReader {
   void expect_map(const YAML::Node& node, const std::string& what, std::initializer_list<const char*> allowed) const {
     if (!node.IsMap()) fail(node, what + " must be a map");
     for (const auto& kv : node) {
+      if (!kv.first.IsScalar()) fail(kv.first, "a key in " + what + " must be a plain name, not a list or a map");
       const std::string key = kv.first.as<std::string>();
       bool known = false;
       std::string list;
@@ -558,8 +559,24 @@ LoadedRobot load_robot_from_urdf_text(const std::string& urdf_text, const std::s
   return loaded;
 }
 
+namespace {
+LoadedRobot load_config_text(const std::string& yaml_text, const std::string& source_name, const std::string& base_directory);
+}  // namespace
+
 LoadedRobot load_robot_from_config_text(const std::string& yaml_text, const std::string& source_name,
                                         const std::string& base_directory) {
+  // The readers check every node's kind before converting it; a conversion that still fails (a
+  // node of a kind no check foresaw) is the user's file, named with its line, never a yaml-cpp
+  // exception.
+  try {
+    return load_config_text(yaml_text, source_name, base_directory);
+  } catch (const YAML::Exception& e) {
+    throw ModelError(source_name + (e.mark.is_null() ? "" : ":" + std::to_string(e.mark.line + 1)) + ": " + e.msg);
+  }
+}
+
+namespace {
+LoadedRobot load_config_text(const std::string& yaml_text, const std::string& source_name, const std::string& base_directory) {
   const ConfigReader r(source_name);
   YAML::Node root;
   try {
@@ -604,6 +621,7 @@ LoadedRobot load_robot_from_config_text(const std::string& yaml_text, const std:
   if (!joints || !joints.IsMap()) r.fail(joints ? joints : root, "joints must be a map from URDF joint name to its settings");
   std::set<std::string> seen;
   for (const auto& kv : joints) {
+    if (!kv.first.IsScalar()) r.fail(kv.first, "a key in joints must be a URDF joint's name, not a list or a map");
     const std::string name = kv.first.as<std::string>();
     Joint* joint = nullptr;
     for (int i = 0; i < model.actuated_joints(); ++i) {
@@ -626,6 +644,7 @@ LoadedRobot load_robot_from_config_text(const std::string& yaml_text, const std:
   check_observers_fit_base(model);
   return LoadedRobot{std::move(model), {}};
 }
+}  // namespace
 
 LoadedRobot load_robot(const std::string& path) {
   const std::filesystem::path p(path);

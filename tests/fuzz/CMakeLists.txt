@@ -11,7 +11,7 @@ set(LTP_FUZZ_RUNS 10000 CACHE STRING "libFuzzer executions per fuzz target in ct
 set(LTP_FUZZ_TARGETS
   fuzz_decode_emergency_stop fuzz_decode_fault_report fuzz_decode_mode_command fuzz_decode_sync
   fuzz_decode_state fuzz_decode_fd_reference fuzz_decode_parameter_request fuzz_decode_parameter_response
-  fuzz_links fuzz_joint_node fuzz_bit_timing fuzz_recording_reader)
+  fuzz_links fuzz_joint_node fuzz_bit_timing fuzz_recording_reader fuzz_urdf_loader fuzz_config_loader)
 
 if(CMAKE_CXX_FLAGS MATCHES "-fsanitize")
   return()
@@ -64,5 +64,6 @@ foreach(target IN LISTS LTP_FUZZ_TARGETS)
     COMMAND ${LTP_FUZZ_BINARY_DIR}/${target} -runs=${LTP_FUZZ_RUNS} -seed=1 -max_len=512
             -artifact_prefix=${LTP_FUZZ_BINARY_DIR}/crash-${target}-)
   set_tests_properties(fuzz.${target} PROPERTIES LABELS fuzz TIMEOUT 120
+    ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan_urdfdom.supp"
     FAIL_REGULAR_EXPRESSION "ERROR: (AddressSanitizer|UndefinedBehaviorSanitizer|libFuzzer)|runtime error|fuzz invariant failed")
 endforeach()

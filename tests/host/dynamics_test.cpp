@@ -395,7 +395,12 @@ TEST(ConfigBoardSection, IsReadIntoTheModelAndBadValuesAreNamed) {
   for (const auto& [section, message] :
        {std::pair<std::string, std::string>{"board: {watchdog_ms: 5000}", "board.watchdog_ms = 5000 is outside [1, 1000]"},
         {"board: {kp_nm_rad: 10}", "kp_nm_rad and kd_nms_rad go together"},
-        {"board: {tick_rate_hz: 1000}", "unknown key 'tick_rate_hz' in board"}}) {
+        {"board: {tick_rate_hz: 1000}", "unknown key 'tick_rate_hz' in board"},
+        // Found by fuzz_config_loader: a map where a key belongs used to escape as yaml-cpp's
+        // own "bad conversion", with no file name.
+        {"board: {dither_fraction: 0.1, {pd_bandwidth_rad_s: 30}}", "a key in board must be a plain name"},
+        {"board: {[1, 2]: 3}", "a key in board must be a plain name"},
+        {"board: {sizing_posture_rad: {a: 1}}", "board.sizing_posture_rad must be a list"}}) {
     try {
       load_robot_from_config_text(head + section + "\n", "board.yaml", bench);
       FAIL() << section << " loaded";

@@ -23,6 +23,7 @@ class Reader {
   void check_keys(const YAML::Node& map, const std::string& where, const std::set<std::string>& allowed) const {
     if (!map.IsMap()) fail(map, where + " must be a map");
     for (const auto& kv : map) {
+      if (!kv.first.IsScalar()) fail(kv.first, (where.empty() ? std::string("a key") : "a key in " + where) + " must be a plain name, not a list or a map");
       const std::string key = kv.first.as<std::string>();
       if (!allowed.count(key)) {
         std::string list;

@@ -46,6 +46,7 @@ class Reader {
                   std::span<const std::string_view> allowed) const {
     // (A key given twice is refused for the whole document first: host::first_duplicate_key.)
     for (const auto& entry : node) {
+      if (!entry.first.IsScalar()) fail(entry.first, "a key in " + what + " must be a plain name, not a list or a map");
       const std::string key = entry.first.as<std::string>();
       if (std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {
         std::string list;

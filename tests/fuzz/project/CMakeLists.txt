@@ -58,3 +58,26 @@ target_include_directories(fuzz_recording_reader PRIVATE ${LTP_SOURCE_DIR}/host/
 target_link_libraries(fuzz_recording_reader PRIVATE ltp_fuzz_firmware)
 target_compile_options(fuzz_recording_reader PRIVATE ${sanitizers} -fsanitize=fuzzer)
 target_link_options(fuzz_recording_reader PRIVATE ${sanitizers} -fsanitize=fuzzer)
+
+# The robot loaders (host code): the URDF and the project config, each from the bundled YuMi
+# files edited by the fuzzer. Linked against Debian's urdfdom and yaml-cpp (built with gcc: same
+# libstdc++), which are not instrumented; the loaders' own code is.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(URDFDOM REQUIRED IMPORTED_TARGET urdfdom)
+find_package(yaml-cpp REQUIRED)
+find_package(Eigen3 REQUIRED NO_MODULE)
+foreach(loader 1 2)
+  if(loader EQUAL 1)
+    set(name fuzz_urdf_loader)
+  else()
+    set(name fuzz_config_loader)
+  endif()
+  add_executable(${name} ${CMAKE_CURRENT_SOURCE_DIR}/../robot_loader_fuzz.cpp
+    ${LTP_SOURCE_DIR}/host/src/model_loader.cpp ${LTP_SOURCE_DIR}/host/src/model.cpp)
+  target_include_directories(${name} PRIVATE ${LTP_SOURCE_DIR}/host/include ${LTP_SOURCE_DIR}/host/yaml/include
+    ${fw}/fx/include ${fw}/joint/include ${fw}/protocol/include)
+  target_link_libraries(${name} PRIVATE PkgConfig::URDFDOM yaml-cpp Eigen3::Eigen)
+  target_compile_definitions(${name} PRIVATE LTP_FUZZ_LOADER=${loader} LTP_MODELS_DIR="${LTP_SOURCE_DIR}/models")
+  target_compile_options(${name} PRIVATE ${sanitizers} -fsanitize=fuzzer)
+  target_link_options(${name} PRIVATE ${sanitizers} -fsanitize=fuzzer)
+endforeach()
