@@ -1561,11 +1561,14 @@ ScenarioResult run_soak(const RunOptions& o) {
   r.metrics.push_back({"resident memory growth after the first window", static_cast<double>(memory_end_kb - memory_after_first_window_kb), "kB", ""});
   r.metrics.push_back({"host cycles", static_cast<double>(stats.host_cycles), "", "1 kHz"});
   r.metrics.push_back({"host cycle work, max", 1e-3 * static_cast<double>(stats.host_cycle_work_max_ns), "us",
-                       "wall clock of the coordinator's cycle on this machine, shared with the plant"});
+                       "CPU time of the coordinator's cycle (thread clock) on this machine"});
   r.metrics.push_back({"host cycle work, mean",
                        stats.host_cycles ? 1e-3 * static_cast<double>(stats.host_cycle_work_total_ns) / static_cast<double>(stats.host_cycles) : 0.0,
                        "us", ""});
-  r.metrics.push_back({"host cycles whose work exceeded the 1 ms period", static_cast<double>(stats.host_cycles_over_period), "", ""});
+  r.metrics.push_back({"host cycles whose work exceeded the 1 ms period", static_cast<double>(stats.host_cycles_over_period), "", "CPU time"});
+  r.metrics.push_back({"host cycle wall time, max", 1e-3 * static_cast<double>(stats.host_cycle_wall_max_ns), "us",
+                       "includes being descheduled by other work on the machine"});
+  r.metrics.push_back({"host cycles whose wall time exceeded the 1 ms period", static_cast<double>(stats.host_cycles_wall_over_period), "", ""});
   r.metrics.push_back({"safe stop", safe_stop ? 1.0 : 0.0, "", safe_stop ? "at " + std::to_string(safe_stop_s) + " s" : "none"});
   r.metrics.push_back({"board fault flags at the end (OR over the joints)", static_cast<double>(fault_flags), "", ""});
   r.metrics.push_back({"decode errors", static_cast<double>(st.decode_errors.total()), "", ""});

@@ -8,7 +8,17 @@
 #include <string>
 #include <utility>
 
+#include <time.h>
+
 namespace ltp::sim {
+namespace {
+uint64_t thread_cpu_ns() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<uint64_t>(ts.tv_sec) * 1000000000u + static_cast<uint64_t>(ts.tv_nsec);
+}
+}  // namespace
+
 
 Simulation::Simulation(const host::LoadedRobot& robot, const PlantParameters& plant,
                        const Eigen::VectorXd& initial_position, SimulationSettings settings)
@@ -111,13 +121,17 @@ void Simulation::grid_step() {
     }
   }
   if (t % host_ns_ == 0 && !stalled) {
-    const auto work_start = std::chrono::steady_clock::now();
+    const uint64_t cpu_start = thread_cpu_ns();
+    const auto wall_start = std::chrono::steady_clock::now();
     const std::size_t n = coordinator_->cycle(static_cast<double>(t) * 1e-9, host_frames_);
-    const auto work_ns = static_cast<uint64_t>(
-        std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - work_start).count());
-    stats_.host_cycle_work_max_ns = std::max(stats_.host_cycle_work_max_ns, work_ns);
-    stats_.host_cycle_work_total_ns += work_ns;
-    if (work_ns > host_ns_) ++stats_.host_cycles_over_period;
+    const auto wall_ns = static_cast<uint64_t>(
+        std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - wall_start).count());
+    const uint64_t cpu_ns = thread_cpu_ns() - cpu_start;
+    stats_.host_cycle_work_max_ns = std::max(stats_.host_cycle_work_max_ns, cpu_ns);
+    stats_.host_cycle_work_total_ns += cpu_ns;
+    if (cpu_ns > host_ns_) ++stats_.host_cycles_over_period;
+    stats_.host_cycle_wall_max_ns = std::max(stats_.host_cycle_wall_max_ns, wall_ns);
+    if (wall_ns > host_ns_) ++stats_.host_cycles_wall_over_period;
     send_from_host(host_frames_.data(), n);
     last_cycle_ns_ = t;
     cycled_ = true;

@@ -55,12 +55,15 @@ struct LoopStatistics {
   uint64_t frames_to_joints = 0;
   uint64_t frames_to_host = 0;
   uint64_t send_rejected = 0;  // bus refused a frame (queue full, bus-off)
-  // Wall-clock time of the coordinator's cycle (what ltpd's cycle thread computes each period;
-  // the frames' reception is not in it). Measured, so it varies with the machine's load; the
-  // simulation's behaviour does not depend on it.
-  uint64_t host_cycle_work_max_ns = 0;
-  uint64_t host_cycle_work_total_ns = 0;
-  uint64_t host_cycles_over_period = 0;  // work longer than the host period: a real host's missed deadline
+  // Time of the coordinator's cycle (what ltpd's cycle thread computes each period; the
+  // frames' reception is not in it): the thread's CPU time, which a real-time thread that is
+  // not preempted would need, and the wall clock, which on a shared machine includes being
+  // descheduled. Measured, so they vary with the machine; the simulation does not depend on them.
+  uint64_t host_cycle_work_max_ns = 0;         // CPU time
+  uint64_t host_cycle_work_total_ns = 0;       // CPU time
+  uint64_t host_cycles_over_period = 0;        // CPU time longer than the host period: a missed deadline
+  uint64_t host_cycle_wall_max_ns = 0;
+  uint64_t host_cycles_wall_over_period = 0;
 };
 
 class Simulation {
