@@ -49,6 +49,17 @@ struct FakeFlash {
   bool cs_low_during_frame = true;
   std::vector<uint16_t> commands;
 
+  // ADC1's enable sequence (RM0440): calibration runs for a few polls of CR after ADCAL is set;
+  // ADEN written within 4 ADC clocks after ADCAL clears (16 HCLK cycles at HCLK / 4; here: the
+  // next six ADC register accesses) is dropped by the calibration logic; an accepted ADEN sets
+  // ADRDY two ISR reads later.
+  int adc_calibration_polls = 0;
+  int adc_after_calibration = 0;
+  int adc_ready_in = -1;
+  int aden_writes = 0;
+  int aden_dropped = 0;
+  static bool is_adc(uintptr_t a) { return a >= hw::adc1::kBase && a < hw::adc1::kBase + 0x100; }
+
   static uintptr_t at(uint32_t offset) { return hw::flash::kBase + offset; }
   static bool in_flash(uintptr_t a) { return a >= fl::kBase && a < fl::kBase + 2 * fl::kBankBytes; }
 
@@ -61,11 +72,54 @@ struct FakeFlash {
     if (a == at(hw::flash::kSr)) return regs[a] & ~hw::flash::kSrBsy;  // operations finish at once
     if (a == hw::spi1::kBase + hw::spi1::kSr) return rxne ? hw::spi1::kSrRxne : 0u;
     if (a == hw::dwt::kBase + hw::dwt::kCyccnt) return regs[a] += 5;  // the core keeps running
+    if (is_adc(a)) return adc_read(a);
     return regs[a];
+  }
+
+  uint32_t adc_read(uintptr_t a) {
+    if (adc_after_calibration > 0) --adc_after_calibration;
+    const uintptr_t cr = hw::adc1::kBase + hw::adc1::kCr, isr = hw::adc1::kBase + hw::adc1::kIsr;
+    if (a == cr && adc_calibration_polls > 0 && --adc_calibration_polls == 0) {
+      regs[cr] &= ~hw::adc1::kCrAdcal;
+      adc_after_calibration = 6;
+    }
+    if (a == isr && adc_ready_in > 0 && --adc_ready_in == 0) regs[isr] |= hw::adc1::kIsrAdrdy;
+    return regs[a];
+  }
+
+  void adc_write(uintptr_t a, uint32_t v) {
+    const uintptr_t cr = hw::adc1::kBase + hw::adc1::kCr, isr = hw::adc1::kBase + hw::adc1::kIsr;
+    const bool window = adc_after_calibration > 0;
+    if (adc_after_calibration > 0) --adc_after_calibration;
+    if (a == isr) {
+      regs[a] &= ~v;  // write 1 to clear
+      return;
+    }
+    if (a == cr) {
+      const uint32_t before = regs[a];
+      uint32_t now = v;
+      if ((v & hw::adc1::kCrAdcal) != 0 && (before & hw::adc1::kCrAdcal) == 0) adc_calibration_polls = 3;
+      if ((v & hw::adc1::kCrAden) != 0 && (before & hw::adc1::kCrAden) == 0) {
+        ++aden_writes;
+        if (window || (before & hw::adc1::kCrAdcal) != 0) {
+          now &= ~hw::adc1::kCrAden;  // reset by the calibration logic
+          ++aden_dropped;
+        } else {
+          adc_ready_in = 2;
+        }
+      }
+      regs[a] = now;
+      return;
+    }
+    regs[a] = v;
   }
 
   void write(uintptr_t a, uint32_t v) {
     log.emplace_back(a, v);
+    if (is_adc(a)) {
+      adc_write(a, v);
+      return;
+    }
     if (in_flash(a)) {
       program_word(a, v);
       return;
@@ -254,6 +308,19 @@ TEST(FlashDriver, TwoCopyStoreEndToEndThroughTheDriver) {
 
 // IWDG (RM0440): start key first (it also starts the LSI), then the access key, prescaler and
 // reload, wait for the update, then the first refresh.
+// issue 16's board audit: ADEN set right after calibration is dropped by the ADC (RM0440); the
+// driver must set it again until ADRDY, else every current read fails on a real board.
+TEST(PeripheralDriver, TheAdcIsEnabledAfterCalibrationThoughItsFirstAdenIsDropped) {
+  g_flash = FakeFlash{};
+  target::adc_init();
+  const uintptr_t cr = hw::adc1::kBase + hw::adc1::kCr, isr = hw::adc1::kBase + hw::adc1::kIsr;
+  EXPECT_EQ(g_flash.regs[cr] & hw::adc1::kCrAdcal, 0u);  // calibration finished
+  EXPECT_GE(g_flash.aden_dropped, 1);                     // the model dropped the first ADEN
+  EXPECT_NE(g_flash.regs[cr] & hw::adc1::kCrAden, 0u);    // and the driver set it again
+  EXPECT_NE(g_flash.regs[isr] & hw::adc1::kIsrAdrdy, 0u);
+  EXPECT_EQ(g_flash.aden_writes, g_flash.aden_dropped + 1);
+}
+
 TEST(PeripheralDriver, WatchdogStartSequence) {
   g_flash = FakeFlash{};
   bs::IwdgConfig config;

@@ -85,9 +85,12 @@ void adc_init() {
   cr |= hw::adc1::kCrAdcal;                   // single-ended calibration
   for (uint32_t i = 0; i < 1'000'000 && (cr & hw::adc1::kCrAdcal) != 0; ++i) {
   }
+  // ADEN written less than 4 ADC clocks after ADCAL clears is reset by the calibration logic
+  // (RM0440, ADC on-off control; ST's HAL sets it again until ADRDY): set it until the ADC
+  // reports ready, not once.
   hw::reg(hw::adc1::kBase, hw::adc1::kIsr) = hw::adc1::kIsrAdrdy;
-  cr |= hw::adc1::kCrAden;
   for (uint32_t i = 0; i < 1'000'000 && (hw::reg(hw::adc1::kBase, hw::adc1::kIsr) & hw::adc1::kIsrAdrdy) == 0; ++i) {
+    if ((cr & hw::adc1::kCrAden) == 0) cr |= hw::adc1::kCrAden;
   }
   // One conversion of the current channel; overrun keeps the newest sample.
   hw::reg(hw::adc1::kBase, hw::adc1::kCfgr) |= hw::adc1::kCfgrOvrmod;  // other fields: reset values
