@@ -19,18 +19,21 @@ set_tests_properties(vm.socketcan_smoke PROPERTIES LABELS "vm" TIMEOUT 300 SKIP_
 # save, replay to the taught end point, missing joint and rearm, kill -9 while recording, and
 # candump's log of the bus checked for identifiers and rates. About 1.5 to 3.5 minutes of one
 # core (the VM emulates the processor): a high COST makes ctest start it first, beside the
-# others. Budget 480 s in the VM, 500 s for ctest: since the arm follows the hand better (18 Dec:
-# presliding friction, designed observer gains) the test's fixed 6 N push teaches up to 1.0 rad
+# others. Budget 720 s in the VM, 750 s for ctest: since the arm follows the hand better (18 Dec:
+# presliding friction, designed observer gains) the test's fixed 6 N push teaches up to 1.3 rad
 # instead of 0.6, and its replay, slowed to the joints' limits, was planned at 111 s in one run
-# (30 s before); the runs took 83 to 195 s against a budget of 280.
+# (30 s before). The recording lasts as long as the script waits for the arm's own clock, so a
+# slow emulated VM makes it longer: on 19 Dec one run recorded 49 s (36 s in the run before),
+# its replay was planned at 147 s, and the script ran into the 480 s budget it had then. Most
+# runs take 90 to 200 s.
 if(TARGET ltpd AND TARGET ltp-joint-sim AND TARGET ltp)
   add_test(NAME vm.daemon_vcan
-    COMMAND ${LTP_CAN_VM} --work ${LTP_CAN_VM_WORK} --out ${CMAKE_CURRENT_BINARY_DIR}/daemon_vcan --timeout 480
+    COMMAND ${LTP_CAN_VM} --work ${LTP_CAN_VM_WORK} --out ${CMAKE_CURRENT_BINARY_DIR}/daemon_vcan --timeout 720
       --script ${CMAKE_CURRENT_SOURCE_DIR}/daemon_vcan.sh
       --bin $<TARGET_FILE:ltpd> --bin $<TARGET_FILE:ltp> --bin $<TARGET_FILE:ltp-joint-sim>
       --file ${CMAKE_SOURCE_DIR}/models/yumi_arm/yumi_arm.yaml=/test/models/yumi_arm/yumi_arm.yaml
       --file ${CMAKE_SOURCE_DIR}/models/yumi_arm/yumi_arm.urdf=/test/models/yumi_arm/yumi_arm.urdf
       --file ${CMAKE_CURRENT_SOURCE_DIR}/daemon_plant.yaml=/test/daemon_plant.yaml)
-  set_tests_properties(vm.daemon_vcan PROPERTIES LABELS "vm;daemon" TIMEOUT 500 SKIP_RETURN_CODE 77
+  set_tests_properties(vm.daemon_vcan PROPERTIES LABELS "vm;daemon" TIMEOUT 750 SKIP_RETURN_CODE 77
     RESOURCE_LOCK can_vm COST 10000)
 endif()

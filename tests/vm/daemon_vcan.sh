@@ -295,6 +295,47 @@ echo "FIGURE kill9_lost_s $LOST (with the client's start-up counted as recording
 awk -v l=$LOST 'BEGIN{exit !(l <= 0.1)}' || fail "kill -9 lost $LOST s (> 0.1 s)"
 ltpx 0 save after-crash
 
+# 5b. kill -9 mid-replay (issue 13): the boards keep the last reference until their watchdog
+# (1000 ms here) stops them; the arm must come to rest near where the replay left it, and the
+# restarted ltpd must find it stopped, not report a replay or a mode the boards are not in.
+if ltp status --socket $S | grep -q "safe_stop yes"; then ltpx 0 rearm; fi
+wait_for 10 "safe_stop no"
+ltpx 0 mode hold
+wait_for 10 "mode hold requested hold confirmed yes"
+ltpx 0 replay taught --approach --speed 1 --tolerance 0.002; echo "$OUT"
+# Kill while the arm moves: the first status with a joint faster than 0.05 rad/s.
+i=0
+until ltp status --socket $S | awk '/^joint /{v=$9; if(v<0)v=-v; if(v>0.05)f=1} END{exit !f}'; do
+  i=$((i + 1)); [ $i -lt 600 ] || fail "the replay never moved a joint faster than 0.05 rad/s"
+  sleep 0.1
+done
+kill -USR2 $SIM; sleep 0.05
+Q_KILL=$(grep '^q_rad' /out/jointsim.out | tail -n 1 | cut -d' ' -f3-)
+T_KILL_ARM=$(grep '^q_rad' /out/jointsim.out | tail -n 1 | cut -d' ' -f2)
+kill -9 $LTPD
+wait $LTPD 2>/dev/null
+# Rest: the watchdog's 1 s, then 2 s of the safe stop's damping, on the arm's own clock.
+until [ "$(arm_time_after $(awk -v t=$T_KILL_ARM 'BEGIN{print t + 3.0}'))" = yes ]; do sleep 0.2; done
+Q_REST=$(grep '^q_rad' /out/jointsim.out | tail -n 1 | cut -d' ' -f3-)
+T_REST_ARM=$(grep '^q_rad' /out/jointsim.out | tail -n 1 | cut -d' ' -f2)
+until [ "$(arm_time_after $(awk -v t=$T_REST_ARM 'BEGIN{print t + 1.0}'))" = yes ]; do sleep 0.2; done
+Q_LATER=$(grep '^q_rad' /out/jointsim.out | tail -n 1 | cut -d' ' -f3-)
+maxdiff() { echo "$1|$2" | awk -F'|' '{n=split($1,a," "); split($2,b," "); m=0; for(i=1;i<=n;i++){d=b[i]-a[i]; if(d<0)d=-d; if(d>m)m=d}; printf "%.4f", m}'; }
+MOVED_AFTER_KILL=$(maxdiff "$Q_KILL" "$Q_REST")
+STILL=$(maxdiff "$Q_REST" "$Q_LATER")
+echo "kill -9 mid-replay at arm time $T_KILL_ARM s: $Q_KILL; at rest: $Q_REST"
+echo "FIGURE kill9_replay_moved_after_kill_rad $MOVED_AFTER_KILL (worst joint, kill to 3 s later, plant truth)"
+echo "FIGURE kill9_replay_creep_after_rest_rad $STILL (the next 1 s)"
+awk -v m=$STILL 'BEGIN{exit !(m < 0.01)}' || fail "the arm still moved $STILL rad in the second after it came to rest"
+awk -v m=$MOVED_AFTER_KILL 'BEGIN{exit !(m < 0.1)}' || fail "the arm moved $MOVED_AFTER_KILL rad after ltpd died mid-replay"
+start_ltpd
+wait_for 30 "parameters verified 7/7 failed 0"
+ltpx 0 status; echo "restarted after kill -9 mid-replay: $(echo "$OUT" | grep -E '^(mode|safe_stop|replay)')"
+echo "$OUT" | grep -q "safe_stop yes" || fail "the restarted ltpd does not show the stopped arm: $OUT"
+echo "$OUT" | grep -q "^replay " && fail "the restarted ltpd reports a replay: $OUT"
+echo "FIGURE kill9_replay_restart_status $(echo "$OUT" | grep '^safe_stop')"
+# (Left in safe stop: step 6 needs the rearm to be what refuses.)
+
 # 6. a board given a block keeps a different one: refused, with the joint and the field named
 kill -HUP $SIM
 ltpx 0 params push 4
