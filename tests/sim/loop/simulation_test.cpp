@@ -215,64 +215,75 @@ TEST(SimulationLoop, TheSameSeedGivesTheSameRunAndAnotherSeedAnother) {
 }
 
 }  // namespace
-// Fault campaign (issue 13, docs/reliability.md): every frame on the bus lost with
-// probability p (acknowledged, never delivered: states, references, mode commands alike),
-// active lead-through with the hand guiding the arm for 3 s. What the user feels: the hand's
-// force, the arm's distance from the lossless run, whether and when it stops.
+// Fault campaign (issue 13, docs/reliability.md): a fault rule on every frame of the bus with
+// probability p, active lead-through with the hand guiding the arm for 3 s (or without a
+// hand). What the user feels: the hand's force, the arm's distance from the fault-free run,
+// whether and when it stops, and how far it moves after.
+namespace {
+
+struct BusFaultRun {
+  double force_rms_n = 0, worst_deviation_rad = 0, stop_s = -1, moved_after_stop_rad = 0;
+  uint64_t error_frames = 0, bus_off_events = 0;
+};
+
+BusFaultRun run_with_bus_fault(can::FaultAction action, double p, bool hand, std::vector<Eigen::VectorXd>* fault_free) {
+  YumiSetup s;
+  if (!hand) s.plant.hand.reset();
+  Simulation sim = make(s);
+  if (p > 0) {
+    can::FaultRule rule;
+    rule.action = action;
+    rule.probability = p;
+    sim.bus()->add_fault_rule(rule);
+  }
+  EXPECT_TRUE(sim.coordinator().request_mode(coordinator::HostMode::active));
+  BusFaultRun r;
+  double force2 = 0;
+  int n = 0;
+  Eigen::VectorXd at_stop;
+  for (int k = 1; k <= 300; ++k) {
+    sim.run_until(0.01 * k);
+    const Eigen::VectorXd q = sim.arm().plant().position();
+    if (hand && p == 0) {
+      fault_free->push_back(q);
+    } else if (hand) {
+      r.worst_deviation_rad = std::max(r.worst_deviation_rad, (q - (*fault_free)[static_cast<std::size_t>(k - 1)]).cwiseAbs().maxCoeff());
+    }
+    force2 += sim.arm().plant().hand_force_n().squaredNorm();
+    ++n;
+    if (sim.coordinator().status().safe_stop && r.stop_s < 0) {
+      r.stop_s = sim.time_s();
+      at_stop = q;
+    }
+    if (r.stop_s >= 0) r.moved_after_stop_rad = std::max(r.moved_after_stop_rad, (q - at_stop).cwiseAbs().maxCoeff());
+  }
+  r.force_rms_n = std::sqrt(force2 / n);
+  r.error_frames = sim.bus()->statistics().error_frames;
+  r.bus_off_events = sim.bus()->node_statistics(sim.host_node()).bus_off_events;
+  for (std::size_t j = 0; j < 7; ++j) r.bus_off_events += sim.bus()->node_statistics(sim.joint_node(j)).bus_off_events;
+  std::cout << "FAULT " << (action == can::FaultAction::drop ? "lost" : "corrupted") << " frames " << p * 100 << " %"
+            << (hand ? ", hand guiding" : ", no hand") << ": hand force RMS " << r.force_rms_n << " N, worst joint off the fault-free run "
+            << r.worst_deviation_rad << " rad, safe stop " << (r.stop_s < 0 ? std::string("none") : "at " + std::to_string(r.stop_s) + " s")
+            << ", moved after the stop " << r.moved_after_stop_rad << " rad, error frames " << r.error_frames << ", bus-off events "
+            << r.bus_off_events << ", implausible states " << sim.coordinator().status().implausible_states_total << " (first stopped joint "
+            << sim.coordinator().status().first_stopped_joint << ", first missing " << sim.coordinator().status().first_missing_joint
+            << ", joint modes";
+  for (std::size_t j = 0; j < 7; ++j) std::cout << " " << static_cast<int>(sim.arm().node(j).module().state().mode)
+                                                << "/f" << sim.arm().node(j).module().state().fault_flags;
+  std::cout << ")\n";
+  return r;
+}
+
+}  // namespace
+
+// Every frame lost with probability p (acknowledged, never delivered: states, references, mode
+// commands alike).
 TEST(FaultCampaign, LostFramesAtOneTenAndFiftyPercent) {
-  struct Run {
-    double force_rms_n = 0, worst_deviation_rad = 0, stop_s = -1, moved_after_stop_rad = 0;
-  };
-  std::vector<Eigen::VectorXd> lossless;
-  auto run = [&](double p, bool hand) {
-    YumiSetup s;
-    if (!hand) s.plant.hand.reset();
-    Simulation sim = make(s);
-    if (p > 0) {
-      can::FaultRule lose;
-      lose.action = can::FaultAction::drop;
-      lose.probability = p;
-      sim.bus()->add_fault_rule(lose);
-    }
-    EXPECT_TRUE(sim.coordinator().request_mode(coordinator::HostMode::active));
-    Run r;
-    double force2 = 0;
-    int n = 0;
-    Eigen::VectorXd at_stop;
-    for (int k = 1; k <= 300; ++k) {
-      sim.run_until(0.01 * k);
-      const Eigen::VectorXd q = sim.arm().plant().position();
-      if (!hand) {
-        // no comparison run without the hand
-      } else if (p == 0) {
-        lossless.push_back(q);
-      } else {
-        r.worst_deviation_rad = std::max(r.worst_deviation_rad, (q - lossless[static_cast<std::size_t>(k - 1)]).cwiseAbs().maxCoeff());
-      }
-      force2 += sim.arm().plant().hand_force_n().squaredNorm();
-      ++n;
-      if (sim.coordinator().status().safe_stop && r.stop_s < 0) {
-        r.stop_s = sim.time_s();
-        at_stop = q;
-      }
-      if (r.stop_s >= 0) r.moved_after_stop_rad = std::max(r.moved_after_stop_rad, (q - at_stop).cwiseAbs().maxCoeff());
-    }
-    r.force_rms_n = std::sqrt(force2 / n);
-    std::cout << "FAULT lost frames " << p * 100 << " %" << (hand ? ", hand guiding" : ", no hand") << ": hand force RMS " << r.force_rms_n << " N, worst joint off the lossless run "
-              << r.worst_deviation_rad << " rad, safe stop " << (r.stop_s < 0 ? std::string("none") : "at " + std::to_string(r.stop_s) + " s")
-              << ", moved after the stop " << r.moved_after_stop_rad << " rad, implausible states "
-              << sim.coordinator().status().implausible_states_total << " (first stopped joint "
-              << sim.coordinator().status().first_stopped_joint << ", first missing " << sim.coordinator().status().first_missing_joint
-              << ", joint modes";
-    for (std::size_t j = 0; j < 7; ++j) std::cout << " " << static_cast<int>(sim.arm().node(j).module().state().mode)
-                                                  << "/f" << sim.arm().node(j).module().state().fault_flags;
-    std::cout << ")\n";
-    return r;
-  };
-  const Run clean = run(0.0, true);
+  std::vector<Eigen::VectorXd> fault_free;
+  const BusFaultRun clean = run_with_bus_fault(can::FaultAction::drop, 0.0, true, &fault_free);
   EXPECT_LT(clean.stop_s, 0.0);
   for (const double p : {0.01, 0.10, 0.50}) {
-    const Run r = run(p, true);
+    const BusFaultRun r = run_with_bus_fault(can::FaultAction::drop, p, true, &fault_free);
     if (p <= 0.10) {
       // A frame in ten lost: the arm keeps following the hand as it did, no stop.
       EXPECT_LT(r.stop_s, 0.0) << p;
@@ -280,7 +291,30 @@ TEST(FaultCampaign, LostFramesAtOneTenAndFiftyPercent) {
     }
     // Without a hand, an arm that stops stays where it stopped: damped, its gravity held (a
     // hand still moves a stopped arm: safe stop is damping, not a brake).
-    const Run alone = run(p, false);
+    const BusFaultRun alone = run_with_bus_fault(can::FaultAction::drop, p, false, nullptr);
+    if (alone.stop_s >= 0) {
+      EXPECT_LT(alone.moved_after_stop_rad, 0.01) << p;
+    }
+  }
+}
+
+// Every transmission attempt corrupted with probability p: the receivers see a CRC error, an
+// error frame destroys the attempt and the sender retransmits (CAN's own recovery), so frames
+// arrive late rather than not at all; the error counters climb by 8 per error and fall by 1
+// per good frame, and at 50 % the senders go bus-off and recover.
+TEST(FaultCampaign, CorruptedFramesAtOneTenAndFiftyPercent) {
+  std::vector<Eigen::VectorXd> fault_free;
+  const BusFaultRun clean = run_with_bus_fault(can::FaultAction::corrupt, 0.0, true, &fault_free);
+  EXPECT_LT(clean.stop_s, 0.0);
+  EXPECT_EQ(clean.error_frames, 0u);
+  for (const double p : {0.01, 0.10, 0.50}) {
+    const BusFaultRun r = run_with_bus_fault(can::FaultAction::corrupt, p, true, &fault_free);
+    EXPECT_GT(r.error_frames, 0u) << p;
+    if (p <= 0.10) {
+      EXPECT_LT(r.stop_s, 0.0) << p;
+      EXPECT_LT(r.force_rms_n, 1.5 * clean.force_rms_n) << p;
+    }
+    const BusFaultRun alone = run_with_bus_fault(can::FaultAction::corrupt, p, false, nullptr);
     if (alone.stop_s >= 0) {
       EXPECT_LT(alone.moved_after_stop_rad, 0.01) << p;
     }
