@@ -428,11 +428,22 @@ ScenarioResult run_demo(const RunOptions& o) {
   // presliding stiffness or the breakaway excess over the sliding level off by a factor of 2
   // (an identification that missed). Only where the config has presliding.
   double variants_simulated_s = 0.0;  // counted in the real-time factor with the main run
+  GuidedOptions v = g;
+  v.record_to.reset();
+  v.csv = nullptr;
+  // One variant: the same guided session with config c, its figures under the label.
+  auto run_variant = [&](const std::string& label, const SimConfig& c, bool report_stop) {
+    v.name = label.c_str();
+    const GuidedRun vr = guided(c, o, v);
+    variants_simulated_s += vr.duration_s;
+    const std::string prefix = label + ": ";
+    r.metrics.push_back({prefix + "operator force RMS", rms(vr.force_n), "N", ""});
+    r.metrics.push_back({prefix + "hand-to-grasp distance RMS", 1e3 * rms(vr.follow_error_m), "mm", ""});
+    if (report_stop) r.metrics.push_back({prefix + "safe stop", vr.safe_stop ? 1.0 : 0.0, "", ""});
+    add_estimate_summary(r, vr, prefix);
+  };
   if (has_presliding(config.robot.model)) {
-    GuidedOptions v = g;
-    v.record_to.reset();
-    v.csv = nullptr;
-    auto variant = [&](const char* label, double stiffness_factor, double excess_factor, bool remove) {
+    auto friction_variant = [&](const char* label, double stiffness_factor, double excess_factor, bool remove) {
       SimConfig c = config;
       for (host::Joint& joint : c.robot.model.joints) {
         std::optional<host::FrictionModel::Presliding>& pre = joint.actuator.friction.presliding;
@@ -445,40 +456,18 @@ ScenarioResult run_demo(const RunOptions& o) {
         pre->stiffness_nm_rad *= stiffness_factor;
         pre->breakaway_nm = level + excess_factor * (pre->breakaway_nm - level);
       }
-      v.name = label;
-      const GuidedRun vr = guided(c, o, v);
-      variants_simulated_s += vr.duration_s;
-      const std::string prefix = std::string(label) + ": ";
-      r.metrics.push_back({prefix + "operator force RMS", rms(vr.force_n), "N", ""});
-      r.metrics.push_back({prefix + "hand-to-grasp distance RMS", 1e3 * rms(vr.follow_error_m), "mm", ""});
-      add_estimate_summary(r, vr, prefix);
+      run_variant(label, c, false);
     };
-    variant("static friction model (seed 000)", 1.0, 1.0, true);
-    variant("presliding stiffness x 0.5", 0.5, 1.0, false);
-    variant("presliding stiffness x 2", 2.0, 1.0, false);
-    variant("breakaway excess x 0.5", 1.0, 0.5, false);
-    variant("breakaway excess x 2", 1.0, 2.0, false);
+    friction_variant("static friction model (seed 000)", 1.0, 1.0, true);
+    friction_variant("presliding stiffness x 0.5", 0.5, 1.0, false);
+    friction_variant("presliding stiffness x 2", 2.0, 1.0, false);
+    friction_variant("breakaway excess x 0.5", 1.0, 0.5, false);
+    friction_variant("breakaway excess x 2", 1.0, 2.0, false);
   }
   // What the encoder costs the estimate: the same run with 17-bit motor encoders, and with
   // them, observers at 71 rad/s and Dtilde / 2 (fig6's lever for the operator's force).
-  {
-    GuidedOptions v = g;
-    v.record_to.reset();
-    v.csv = nullptr;
-    auto encoder_variant = [&](const char* label, bool combination) {
-      const SimConfig c = combination ? with_issue12_combination(config) : with_finer_encoders(config, 8);
-      v.name = label;
-      const GuidedRun vr = guided(c, o, v);
-      variants_simulated_s += vr.duration_s;
-      const std::string prefix = std::string(label) + ": ";
-      r.metrics.push_back({prefix + "operator force RMS", rms(vr.force_n), "N", ""});
-      r.metrics.push_back({prefix + "hand-to-grasp distance RMS", 1e3 * rms(vr.follow_error_m), "mm", ""});
-      r.metrics.push_back({prefix + "safe stop", vr.safe_stop ? 1.0 : 0.0, "", ""});
-      add_estimate_summary(r, vr, prefix);
-    };
-    encoder_variant("17-bit motor encoders", false);
-    encoder_variant("17-bit motor encoders, observers x 1.41, Dtilde / 2", true);
-  }
+  run_variant("17-bit motor encoders", with_finer_encoders(config, 8), true);
+  run_variant("17-bit motor encoders, observers x 1.41, Dtilde / 2", with_issue12_combination(config), true);
   (void)demo;
   // The last panel shows the arm's last two joints, whatever its joint count.
   const int joints = config.robot.model.actuated_joints();

@@ -19,7 +19,6 @@ uint64_t thread_cpu_ns() {
 }
 }  // namespace
 
-
 Simulation::Simulation(const host::LoadedRobot& robot, const PlantParameters& plant,
                        const Eigen::VectorXd& initial_position, SimulationSettings settings)
     : Simulation(robot, robot, plant, initial_position, std::move(settings)) {}
