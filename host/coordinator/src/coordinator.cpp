@@ -285,6 +285,32 @@ const char* Coordinator::implausible(int i, const protocol::JointState& s, doubl
   return nullptr;
 }
 
+bool Coordinator::all_joints_seen() const {
+  for (int i = 0; i < joint_count_; ++i) {
+    if (!status_.joints[u(i)].seen) return false;
+  }
+  return true;
+}
+
+void Coordinator::keep_joints_in_safe_stop() {
+  // Boards powered after the host (or reset) boot in mode off, zero current, while the arm is
+  // in safe stop: its safe-stop command went out before they listened. Safe stop on the joint
+  // holds gravity (the references keep coming), off lets an unbraked arm fall, so a joint that
+  // answers in another mode while the arm is stopped is told safe stop again in the cycle that
+  // first hears it, beside that cycle's references (repeated until confirmed; re-sent at most
+  // every missing_after_cycles cycles, so a board that refuses is not flooded).
+  if (safe_stop_resend_cooldown_ > 0) --safe_stop_resend_cooldown_;
+  if (!status_.safe_stop || status_.mode != HostMode::safe_stop || safe_stop_resend_cooldown_ > 0) return;
+  for (int i = 0; i < joint_count_; ++i) {
+    const JointStatus& js = status_.joints[u(i)];
+    if (js.seen && !js.missing && js.state.mode != protocol::JointMode::safe_stop) {
+      queue_mode_command(protocol::ModeCommandKind::set_mode, protocol::JointMode::safe_stop);
+      safe_stop_resend_cooldown_ = settings_.missing_after_cycles;
+      return;
+    }
+  }
+}
+
 void Coordinator::update_ages(double time_s) {
   status_.missing_joints = 0;
   status_.reset_joints = 0;
@@ -538,15 +564,15 @@ std::size_t Coordinator::cycle(double time_s, std::span<protocol::CanFrame> out)
   } else if (mode_change_pending_) {
     // A mode starts from the measured state (hold position, admittance references): it waits
     // until every joint has reported one, rather than start from zeros.
-    bool all_seen = true;
-    for (int i = 0; i < joint_count_; ++i) all_seen = all_seen && status_.joints[u(i)].seen;
-    if (all_seen || pending_mode_ == HostMode::off || pending_mode_ == HostMode::safe_stop) {
+    if (all_joints_seen() || pending_mode_ == HostMode::off || pending_mode_ == HostMode::safe_stop) {
       enter_mode(pending_mode_, time_s);
       mode_change_pending_ = false;
     } else {
       status_.requested_mode = pending_mode_;
     }
   }
+
+  keep_joints_in_safe_stop();
 
   host::cycle_terms(model_, data_, q_full_, qd_full_);
   compute_references(time_s);
@@ -574,8 +600,17 @@ std::size_t Coordinator::cycle(double time_s, std::span<protocol::CanFrame> out)
   protocol::Sync sync;
   sync.sequence = sequence;
   out[count++] = protocol::encode(settings_.profile, sync);
-  count += protocol::encode_references(settings_.profile, sequence, references_.data(),
-                                       static_cast<uint8_t>(joint_count_), &out[count], scales_by_node_.data());
+  // No references until every joint has reported a state: the gravity and model terms depend
+  // on every joint's position, and a term computed from a joint never heard from (taken as 0)
+  // is a lie a board would act on. A board that boots into the arm's safe stop keeps the
+  // gravity term of the first reference it gets (joint_module.hpp), so a guessed one made the
+  // unbraked arm fall under "safe stop" (the VM test, 19 Dec: the shoulder from -0.6 to -3.6
+  // rad, its first reference computed at q = 0). Until then a board runs on its own: off, or
+  // safe stop with damping and no gravity term.
+  if (all_joints_seen()) {
+    count += protocol::encode_references(settings_.profile, sequence, references_.data(),
+                                         static_cast<uint8_t>(joint_count_), &out[count], scales_by_node_.data());
+  }
   status_.sequence = sequence;
   ++status_.cycles;
   status_.decode_errors = link_.errors();

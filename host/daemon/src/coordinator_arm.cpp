@@ -178,29 +178,8 @@ std::size_t CoordinatorArm::cycle(double time_s, std::span<protocol::CanFrame> o
     // again): it then stays stopped, which is what it must do.
     (void)coordinator_.request_mode(coordinator::HostMode::hold);
   }
-  keep_joints_in_safe_stop();
   update_view();
   return n;
-}
-
-void CoordinatorArm::keep_joints_in_safe_stop() {
-  // Boards powered after the host (or reset) boot in mode off, zero current, while the host is
-  // in safe stop: its safe-stop command went out before they listened. Safe stop on the joint
-  // holds gravity (the host's references keep coming), off lets an unbraked arm fall, so a
-  // joint that answers in another mode while the arm is stopped gets the safe-stop command
-  // again (repeated by the coordinator until confirmed; re-sent at most every
-  // missing_after_cycles cycles).
-  if (safe_stop_resend_cooldown_ > 0) --safe_stop_resend_cooldown_;
-  const coordinator::CoordinatorStatus& s = coordinator_.status();
-  if (!s.safe_stop || s.mode != coordinator::HostMode::safe_stop || safe_stop_resend_cooldown_ > 0) return;
-  for (int j = 0; j < coordinator_.joint_count(); ++j) {
-    const coordinator::JointStatus& js = s.joints[static_cast<std::size_t>(j)];
-    if (js.seen && !js.missing && js.state.mode != protocol::JointMode::safe_stop) {
-      (void)coordinator_.request_mode(coordinator::HostMode::safe_stop);
-      safe_stop_resend_cooldown_ = settings_.missing_after_cycles;
-      return;
-    }
-  }
 }
 
 void CoordinatorArm::update_view() {

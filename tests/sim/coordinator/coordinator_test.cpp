@@ -326,6 +326,42 @@ TEST(Coordinator, AModeWaitsUntilEveryJointHasReportedItsState) {
   EXPECT_NEAR(c.position_ref_rad()[3], 0.4, 1e-3);
 }
 
+// The gravity and model terms depend on every joint's position: none is sent before every
+// joint has reported one. A board that boots into the arm's safe stop keeps the gravity term of
+// the first reference it gets; one computed with an unheard joint at 0 let the VM test's
+// unbraked arm fall under safe stop (19 Dec).
+TEST(Coordinator, NoReferenceBeforeEveryJointHasReportedItsState) {
+  Fixture f;
+  const std::vector<double> q = {0.3, -0.6, 0.2, 0.5, -0.4, 0.6, 0.1};
+  for (int i = 0; i < 7; ++i) f.joints.q[static_cast<std::size_t>(f.node(i) - 1)] = q[static_cast<std::size_t>(i)];
+  const auto references_in = [&](std::size_t n) {
+    int refs = 0;
+    for (std::size_t k = 0; k < n; ++k) refs += (f.frames[k].id & 0x7C0u) == protocol::kIdReferenceFdBase ? 1 : 0;
+    return refs;
+  };
+  // Nobody answers yet (the host started first), then every joint but joint 3.
+  for (int k = 0; k < 3; ++k) {
+    const std::size_t n = f.coordinator.cycle(f.time_s, f.frames);
+    f.time_s += 1e-3;
+    f.joints.hear(f.frames.data(), n);
+    EXPECT_EQ(references_in(n), 0) << "cycle " << k << ": references before any joint answered";
+  }
+  for (int k = 0; k < 3; ++k) EXPECT_EQ(references_in(f.step(2)), 0) << "references while joint 3 was never heard";
+  for (const protocol::JointLink& link : f.joints.links) EXPECT_FALSE(link.has_reference()) << int(link.joint());
+  // Joint 3 answers: the next cycle's references carry the terms at the measured posture.
+  f.step();
+  ASSERT_EQ(references_in(f.step()), 2);
+  host::Data data(f.robot.model);
+  host::VectorX qv(7), qdv = host::VectorX::Zero(7);
+  for (int i = 0; i < 7; ++i) qv[i] = fx::Q16::from_double_saturating(q[static_cast<std::size_t>(i)]).to_double();
+  host::cycle_terms(f.robot.model, data, qv, qdv);
+  const int shoulder = 1;
+  const protocol::JointLink& link = f.joints.links[static_cast<std::size_t>(f.node(shoulder) - 1)];
+  const double step_nm = std::ldexp(1.0, f.coordinator.wire_scales(shoulder).torque_lsb_exponent);
+  EXPECT_GT(std::abs(data.cycle[shoulder].gravity_torque_nm), 1.0);  // the term the arm hangs on
+  EXPECT_NEAR(link.reference().gravity_torque_nm.to_double(), data.cycle[shoulder].gravity_torque_nm, step_nm);
+}
+
 TEST(Coordinator, HoldKeepsThePositionWhereHoldBegan) {
   Fixture f(without_settling());
   f.joints.q.assign(7, 0.25);

@@ -45,3 +45,15 @@ ltp_add_gtest(daemon_alloc_test
   LIBS ltp_daemon
   LABELS "host;daemon"
   TIMEOUT 60)
+
+# ltpd's start-up against the simulated arm (firmware and plant) in one process: boards
+# powered after the host, an unbraked arm held through the parameter download.
+if(TARGET ltp_daemon_coordinator AND TARGET ltp_sim_loop)
+  ltp_add_gtest(daemon_start_up_test
+    SOURCES start_up_test.cpp
+    LIBS ltp_daemon_coordinator ltp_sim_loop
+    LABELS "host;daemon;sim"
+    TIMEOUT 60)
+  target_compile_definitions(daemon_start_up_test PRIVATE LTP_MODELS_DIR="${CMAKE_SOURCE_DIR}/models"
+    LTP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+endif()

@@ -4,14 +4,18 @@
 // joint wins. Once per host cycle, cycle() does, in order:
 //   1. ages: a joint whose newest state is older than `missing_after_cycles` cycles is missing;
 //      one missing joint puts the whole arm into safe stop (a broadcast mode command) and is
-//      reported in status() until the user re-arms (request_rearm());
+//      reported in status() until the user re-arms (request_rearm()); in safe stop a joint
+//      that answers in another mode (a board that booted, in off) is told safe stop again at
+//      once, so that it holds gravity instead of letting an unbraked arm fall;
 //   2. the arm model at the measured state: cycle_terms() gives M, C^T qd, G and per joint
 //      G_i, M_ii, sum_{j!=i} M_ij qd_j and the observer's model torque;
 //   3. the references of the host mode: passive (q_ref = q, qd_ref = 0: the boards run no PD),
 //      active (the admittance of seed 000 eq. 5 driven by the joints' estimated tau_ext),
 //      hold (the position where hold began), replay (a planned trajectory);
 //   4. the frames to send, in bus priority order: a pending mode command, the Sync with the
-//      cycle's sequence, then the packed reference frames (protocol::encode_references).
+//      cycle's sequence, then the packed reference frames (protocol::encode_references) once
+//      every joint has reported a state (the model terms need every joint's position; none
+//      is computed from a position the host never heard).
 //
 // Joint i of the model (actuated order) is CAN joint number can_node_id; the node ids must be
 // 1..n, each once. Nothing is allocated per cycle: Data, the admittance and every buffer are
@@ -201,7 +205,9 @@ class Coordinator {
   bool replay_finished() const;
 
  private:
+  bool all_joints_seen() const;  // every joint has reported at least one valid state
   void update_ages(double time_s);
+  void keep_joints_in_safe_stop();
   // Why joint i's new state s cannot be its state (nullptr: plausible); value: the figure.
   const char* implausible(int i, const protocol::JointState& s, double time_s, double& value) const;
   void read_states();
@@ -235,6 +241,7 @@ class Coordinator {
   std::optional<protocol::ModeCommand> mode_command_;
   int mode_command_left_ = 0;
   int rearm_grace_cycles_ = 0;
+  int safe_stop_resend_cooldown_ = 0;  // cycles until a joint found outside safe stop is told again
   std::array<bool, kMaxJoints> confirmed_mode_{};  // each joint reported the mode since it was entered
   std::array<int, kMaxJoints> disagree_cycles_{};   // cycles in another mode than the arm's, settled
   std::array<double, kMaxJoints> accepted_at_s_{};  // host time of each joint's last accepted state

@@ -6,8 +6,8 @@
 //   damping_nms_per_rad.J, velocity_limit_rad_s.J, acceleration_limit_rad_s2.J   (joint J, 1-based)
 // Rearm: the coordinator leaves safe stop to off (zero current); CoordinatorArm commands position
 // hold at the measured positions in the same cycle, so that an arm without brakes does not fall.
-// In safe stop, a joint that answers in another mode (a board powered after the host boots in
-// off) is sent safe stop again, which holds gravity.
+// (In safe stop, a joint that answers in another mode is told safe stop again by the
+// coordinator itself: coordinator.hpp.)
 // Board parameters (when constructed with configure_boards): a BoardConfiguration checks and
 // downloads every board's designed block; no mode but off and no rearm is accepted until every
 // board is verified (the refusal names the joint and why).
@@ -53,7 +53,6 @@ class CoordinatorArm final : public ArmControl {
 
  private:
   void update_view();
-  void keep_joints_in_safe_stop();
 
   coordinator::CoordinatorSettings settings_;
   coordinator::Coordinator coordinator_;
@@ -61,7 +60,6 @@ class CoordinatorArm final : public ArmControl {
   std::vector<std::string> log_lines_;
   double replay_duration_s_ = 0;
   bool hold_after_rearm_ = false;  // a rearm was accepted; its cycle also commands hold
-  int safe_stop_resend_cooldown_ = 0;  // cycles until a joint found outside safe stop is told again
   ArmView view_{};
 };
 
