@@ -154,12 +154,20 @@ TEST(JointModes, SafeStopIsDampedTorqueLimitedAndLeftOnlyByRearm) {
   b.run(20, 0.0, &c);
   EXPECT_EQ(nm(b.joint.terms().torque_command_nm), 2.0);
   EXPECT_TRUE(b.joint.state().status_flags & status::kTorqueLimited);
-  // A stopped joint holds the gravity term it had when it stopped: new host terms (computed
-  // from spoofed states, say) are not followed until the rearm.
-  c = command_at(0.0, 0.0, -1.5);
+  // A stopped joint takes a new gravity term only from a reference computed at the position
+  // it measures (0 here): one 0.06 rad off (a host computing from spoofed or stale states, a
+  // spoofer) is not followed, one 0.04 rad off is (the host hears the joint a cycle late).
+  c = command_at(0.06, 0.0, -1.5);
   b.run(40, 0.0, &c);
   EXPECT_EQ(nm(b.joint.terms().gravity_nm), 3.5);
   EXPECT_EQ(nm(b.joint.terms().torque_command_nm), 2.0);
+  c = command_at(-0.06, 0.0, -1.5);
+  b.run(40, 0.0, &c);
+  EXPECT_EQ(nm(b.joint.terms().gravity_nm), 3.5);
+  c = command_at(0.04, 0.0, 1.2);
+  b.run(8, 0.0, &c);
+  EXPECT_NEAR(nm(b.joint.terms().gravity_nm), 1.2, 1e-4) << "an arm that moves in safe stop needs its new posture's term";
+  c = command_at(0.0, 0.0, -1.5);
   {
     // Damping: moving at +0.5 rad/s with gravity 0 gives -1.0 Nm s/rad * 0.5.
     Bench d;
@@ -174,16 +182,19 @@ TEST(JointModes, SafeStopIsDampedTorqueLimitedAndLeftOnlyByRearm) {
   }
   {
     // A joint that stopped before any host command (a board powered after the host, told safe
-    // stop) takes the first gravity term, then holds it.
+    // stop) has no gravity term until an agreeing one comes; a disagreeing one is not taken.
     Bench e;
     ASSERT_EQ(e.joint.request_mode(Mode::kSafeStop), ModeError::kOk);
     e.step(0.0);
+    HostCommand stray = command_at(1.0, 0.0, 0.9);
+    e.run(8, 0.0, &stray);
+    EXPECT_EQ(nm(e.joint.terms().gravity_nm), 0.0);
     HostCommand first = command_at(0.0, 0.0, 0.7);
     e.run(8, 0.0, &first);
     EXPECT_NEAR(nm(e.joint.terms().gravity_nm), 0.7, 1e-4);
     HostCommand later = command_at(0.0, 0.0, 1.9);
     e.run(8, 0.0, &later);
-    EXPECT_NEAR(nm(e.joint.terms().gravity_nm), 0.7, 1e-4);
+    EXPECT_NEAR(nm(e.joint.terms().gravity_nm), 1.9, 1e-4);
   }
   for (Mode m : {Mode::kOff, Mode::kPassiveLeadThrough, Mode::kPositionHold}) {
     EXPECT_EQ(b.joint.request_mode(m), ModeError::kInSafeStop);

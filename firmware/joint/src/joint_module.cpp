@@ -63,15 +63,16 @@ CommandError JointModule::accept_host_command(const HostCommand& c, uint32_t arr
   const Q16 held_gravity_nm = command_.gravity_torque_nm;
   command_ = c;
   if (state_.mode == Mode::kSafeStop) {
-    // A stopped joint holds the gravity term it had when it stopped, whatever the host sends
-    // until the rearm: a host computing from spoofed or implausible states, or a spoofer on the
-    // reference identifier, must not move it. (A joint that stopped before any host command
-    // takes the first one: without it an unbraked arm would fall.)
-    if (gravity_held_) {
-      command_.gravity_torque_nm = held_gravity_nm;
-    } else {
-      gravity_held_ = true;
-    }
+    // A stopped joint follows the host's gravity term only while the host computes it at the
+    // position this joint measures (kSafeStopGravityAgreementRad); otherwise the last term
+    // that agreed stays (zero before any). A host computing from spoofed or implausible states,
+    // or a spoofer on the reference identifier, must not move it; but an unbraked arm that
+    // moves in safe stop (it was falling when it stopped, or a person pushes it) needs the term
+    // of its new posture, or it falls: on 19 Dec, holding the term of the moment it stopped let
+    // the VM test's arm fall from a start-up posture to its limits.
+    const int64_t disagreement = int64_t{c.position_ref_rad.raw()} - state_.position_rad.raw();
+    const int64_t bound = kSafeStopGravityAgreementRad.raw();
+    if (disagreement > bound || disagreement < -bound) command_.gravity_torque_nm = held_gravity_nm;
   }
   have_command_ = true;
   command_tick_ = arrival_tick;
@@ -218,7 +219,7 @@ Q16 JointModule::tick(const BoardInputs& in) {
   t.dither_positive = dither_positive;
   Q16 limit = params_.torque_limit_nm;
   if (mode == Mode::kSafeStop) {
-    t.gravity_nm = command_.gravity_torque_nm;  // the last accepted: right while the damped joint barely moves
+    t.gravity_nm = command_.gravity_torque_nm;  // the last one that agreed with this joint's position
     t.pd_nm = fx::neg(fx::mul<16>(params_.safe_stop_damping_nms_rad, velocity));
     limit = params_.safe_stop_torque_limit_nm;
   } else if (mode != Mode::kOff) {

@@ -46,13 +46,13 @@ JointReference::JointReference(const JointParameters& p)
     : p_(p), f_(p.tick_rate_hz), rad_per_count_(2 * std::numbers::pi / p.encoder_counts_per_rev) {}
 
 void JointReference::accept_host_command(const Command& c, uint32_t arrival_tick) {
-  // In safe stop the gravity term is the one held since the stop (or the first one, when the
-  // joint stopped before any command).
+  // In safe stop a new gravity term is taken only from a reference within 0.05 rad of the
+  // position the joint measures (joint_module.hpp: kSafeStopGravityAgreementRad); otherwise the
+  // last one that agreed stays.
   const double held_gravity = command_.gravity_torque_nm;
   command_ = c;
-  if (mode_ == Mode::kSafeStop) {
-    if (gravity_held_) command_.gravity_torque_nm = held_gravity;
-    gravity_held_ = true;
+  if (mode_ == Mode::kSafeStop && std::abs(c.position_ref_rad - position_) > 0.05) {
+    command_.gravity_torque_nm = held_gravity;
   }
   have_command_ = true;
   command_tick_ = arrival_tick;

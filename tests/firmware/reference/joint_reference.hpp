@@ -94,11 +94,7 @@ class JointReference {
   uint64_t ticks_since_load_ = 0;
   Command command_{};
   bool have_command_ = false;
-  bool gravity_held_ = false;  // safe stop holds the gravity term it stopped with
-  void enter_safe_stop() {
-    if (mode_ != Mode::kSafeStop) gravity_held_ = have_command_;
-    mode_ = Mode::kSafeStop;
-  }
+  void enter_safe_stop() { mode_ = Mode::kSafeStop; }
   uint32_t command_tick_ = 0;
   Mode mode_ = Mode::kOff;
   uint16_t faults_ = 0;

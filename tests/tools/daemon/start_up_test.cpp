@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -29,7 +30,8 @@ struct StartUp {
     cs.missing_after_cycles = 25;
     host = std::make_unique<ltp::daemon::CoordinatorArm>(robot, cs, /*configure_boards=*/true);
     plant = ltp::sim::load_plant_config(std::string(LTP_SOURCE_DIR) + "/tests/vm/daemon_plant.yaml");
-    plant.hand.reset();  // nobody touches the arm
+    hand = plant.hand;   // the VM test's: 6 N sideways on the flange for about 1 s
+    plant.hand.reset();  // nobody touches the arm, unless a test says so
     q0 = Eigen::VectorXd::Zero(robot.model.coordinates());
     const double posture[] = {0.0, -0.6, 0.0, 0.5, 0.0, 0.6, 0.0};  // the VM test's; gravity on the shoulder
     for (int j = 0; j < 7; ++j) q0[robot.model.base_coordinates + j] = posture[j];
@@ -70,6 +72,7 @@ struct StartUp {
   ltp::host::LoadedRobot robot;
   std::unique_ptr<ltp::daemon::CoordinatorArm> host;
   ltp::sim::PlantParameters plant;
+  std::optional<ltp::sim::OperatorHandParameters> hand;
   Eigen::VectorXd q0;
   std::unique_ptr<ltp::sim::SimulatedArm> arm;
   uint64_t arm_start_ns = 0;
@@ -136,6 +139,28 @@ TEST(DaemonStartUp, NoBoardGetsAGravityTermUntilEveryJointHasAnswered) {
   EXPECT_GT(std::abs(expected_nm), 1.0);
   const double step_nm = std::ldexp(1.0, s.host->coordinator().wire_scales(1).torque_lsb_exponent);
   EXPECT_NEAR(s.arm->node(1).module().terms().gravity_nm.to_double(), expected_nm, step_nm);
+}
+
+// A person pushes the stopped arm (safe stop, not re-armed) with 6 N for about a second and
+// lets go. The arm moves, so the gravity term of the moment it stopped no longer fits: the
+// boards take the host's term for the posture they are at (it agrees with their own position)
+// and the arm stays where it was left. With the term of the moment it stopped (the rule until
+// 19 Dec) it fell to its limits after such a push in the VM.
+TEST(DaemonStartUp, AnArmPushedInSafeStopStaysWhereItIsLeft) {
+  StartUp s;
+  for (int k = 0; k < 50; ++k) s.cycle();
+  s.plant.hand = s.hand;
+  for (auto& w : s.plant.hand->waypoints) w.time_s += 1.0;  // from 1 s after power-up
+  s.power_boards();
+  for (int k = 0; k < 300; ++k) s.cycle();  // push 1.0 to 2.2 s, then 0.8 s at rest
+  ASSERT_TRUE(s.host->view().safe_stop);
+  const double pushed_rad = s.largest_fall_rad();
+  EXPECT_GT(pushed_rad, 0.05) << "the push moved nothing: the test would show nothing";
+  const Eigen::VectorXd q_left = s.arm->plant().position();
+  for (int k = 0; k < 300; ++k) s.cycle();  // 3 s more, nobody touching it
+  const double drift_rad = (s.arm->plant().position() - q_left).cwiseAbs().maxCoeff();
+  std::printf("pushed %.3f rad; drift in the 3 s after %.4f rad\n", pushed_rad, drift_rad);
+  EXPECT_LT(drift_rad, 0.01);
 }
 
 }  // namespace

@@ -28,7 +28,7 @@ enum class Mode : uint8_t {
   kActiveLeadThrough = 2,   // passive + PD on the host's admittance references
   kPositionHold = 3,        // gravity + friction feedforward + PD on references
   kTrajectoryReplay = 4,    // same torque law as hold; references move
-  kSafeStop = 5,            // held gravity minus damping, torque-limited; left only by rearm()
+  kSafeStop = 5,            // gravity (agreeing host terms only) minus damping, torque-limited; left only by rearm()
 };
 
 // Latched fault flags (cleared only by rearm()). Every flag but kBadHostCommand puts the joint
@@ -80,6 +80,13 @@ struct HostCommand {
   Q16 model_torque_nm{};        // Kalman: (C^T qd)_i - G_i; RFOB: -(c_g)_i - G_i
   uint16_t sequence = 0;
 };
+
+// In safe stop a joint takes a new gravity term only from a reference whose position is within
+// this of the position it measures: the host's reference in safe stop is the position it heard
+// from the joint (coordinator.cpp), so one further off was computed from another state (spoofed,
+// implausible, stale) or is not the host's. 0.05 rad: a joint falling or pushed at 1 rad/s moves
+// 0.03 rad in the host's cycle and latency (30 ms).
+inline constexpr Q24 kSafeStopGravityAgreementRad = Q24::from_real(0.05);
 
 // The joint's report to the host.
 struct JointState {
@@ -159,10 +166,7 @@ class JointModule {
   bool host_fresh() const;
   uint16_t limit_faults(Q24 position, Q20 velocity, Q16 current, bool check_position) const;
   bool inside_position_limits(Q24 position) const;
-  void enter_safe_stop() {
-    if (state_.mode != Mode::kSafeStop) gravity_held_ = have_command_;
-    state_.mode = Mode::kSafeStop;
-  }
+  void enter_safe_stop() { state_.mode = Mode::kSafeStop; }
 
   JointParameters params_;
   DerivedConstants k_{};
@@ -174,9 +178,6 @@ class JointModule {
 
   HostCommand command_{};
   bool have_command_ = false;
-  // In safe stop the gravity term is the one the joint had when it stopped (see
-  // accept_host_command); false: it stopped before any host command, the first one sets it.
-  bool gravity_held_ = false;
   uint32_t command_tick_ = 0;
 
   bool started_ = false;
