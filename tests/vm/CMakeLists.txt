@@ -18,8 +18,7 @@ set_tests_properties(vm.socketcan_smoke PROPERTIES LABELS "vm" TIMEOUT 300 SKIP_
 # ltpd and ltp-joint-sim on vcan0 (tests/vm/daemon_vcan.sh): teach with the simulated hand,
 # save, replay to the taught end point, missing joint and rearm, kill -9 while recording, and
 # candump's log of the bus checked for identifiers and rates. About 1.5 to 3.5 minutes of one
-# core (the VM emulates the processor): a high COST makes ctest start it first, beside the
-# others. Budget 720 s in the VM, 750 s for ctest: since the arm follows the hand better (18 Dec:
+# core (the VM emulates the processor), run alone (below). Budget 720 s in the VM, 750 s for ctest: since the arm follows the hand better (18 Dec:
 # presliding friction, designed observer gains) the test's fixed 6 N push teaches up to 1.3 rad
 # instead of 0.6, and its replay, slowed to the joints' limits, was planned at 111 s in one run
 # (30 s before). The recording lasts as long as the script waits for the arm's own clock, so a
@@ -34,6 +33,9 @@ if(TARGET ltpd AND TARGET ltp-joint-sim AND TARGET ltp)
       --file ${CMAKE_SOURCE_DIR}/models/yumi_arm/yumi_arm.yaml=/test/models/yumi_arm/yumi_arm.yaml
       --file ${CMAKE_SOURCE_DIR}/models/yumi_arm/yumi_arm.urdf=/test/models/yumi_arm/yumi_arm.urdf
       --file ${CMAKE_CURRENT_SOURCE_DIR}/daemon_plant.yaml=/test/daemon_plant.yaml)
+  # RUN_SERIAL: the simulated arm in the emulated VM needs most of a host core to keep up with
+  # the wall clock; beside the other tests (19 Dec, an ASan build beside it) its joints' states
+  # went missing for 250 ms at a time and the parameter checks restarted 14 times.
   set_tests_properties(vm.daemon_vcan PROPERTIES LABELS "vm;daemon" TIMEOUT 750 SKIP_RETURN_CODE 77
-    RESOURCE_LOCK can_vm COST 10000)
+    RESOURCE_LOCK can_vm RUN_SERIAL TRUE)
 endif()

@@ -19,7 +19,8 @@
 #   6. a board that corrupts the block it stores (joint 4 flips a bit of kp_nm_rad from SIGHUP
 #      on): after `ltp params push 4` ltpd's read-back names the joint and the field, and the
 #      rearm is refused with the same words;
-#   7. candump's log holds the expected identifiers at the expected rates.
+#   7. candump's log holds the expected identifiers at the expected rates (measured during the
+#      replay of step 3; otherwise it logs the low-rate identifiers only, see its start).
 # Lines starting with FIGURE are the measured numbers.
 set -u
 # Replay end point vs taught end point, every joint (plant truth). What the simulated arm can
@@ -39,6 +40,10 @@ DEADBAND_NM=1.0     # admittance torque deadband: in the VM the estimates at res
 # run in its cycle thread), ltpd declares a joint missing after 25 cycles (250 ms). The arm's time may slip behind the wall clock (ltp-joint-sim reports it);
 # the script waits on the arm's own time.
 RATE_HZ=100
+# The hand pushes from HAND_DELAY_S to HAND_DELAY_S + 1.2 s of the arm's time. The arm's time
+# now follows the wall clock (ltp-joint-sim), so the start-up (download 3.8 to 4.2 s, rearm,
+# mode, settings: each `ltp` call 0.13 s of the emulated processor) must fit before it: 10 s.
+HAND_DELAY_S=10
 # The YuMi config with the board tuning this slow machine needs (boards' position loop at
 # 100 rad/s, their host watchdog at 1000 ms: see below), as a user would write it; ltpd
 # downloads it to the boards. ltp-joint-sim's boards start from the same config with an older
@@ -52,7 +57,7 @@ P=/test/daemon_plant.yaml
 S=/tmp/ltpd.sock
 D=/tmp/demos
 mkdir -p $D
-fail() { echo "FAIL: $*"; echo "fault reports and mode commands on the bus:"; grep -E ' vcan0 0[14]' /tmp/candump.log | head -n 20; [ -f /out/ltpd.err ] && tail -n 20 /out/ltpd.err; [ -f /out/jointsim.err ] && tail -n 5 /out/jointsim.err; exit 1; }
+fail() { echo "FAIL: $*"; echo "fault reports and mode commands on the bus:"; cat /tmp/candump*.log | grep -E ' vcan0 0[14]' | head -n 20; [ -f /out/ltpd.err ] && tail -n 20 /out/ltpd.err; [ -n "${SIM:-}" ] && kill $SIM 2>/dev/null && sleep 1; [ -f /out/jointsim.err ] && tail -n 8 /out/jointsim.err; exit 1; }
 now() { cut -d' ' -f1 /proc/uptime; }
 # ltpx STATUS ARGS...: runs ltp, requires the exit status, keeps the output in $OUT
 ltpx() {
@@ -60,11 +65,15 @@ ltpx() {
   OUT=$(ltp "$@" --socket $S 2>&1); got=$?
   [ "$got" = "$want" ] || fail "ltp $* exited $got (wanted $want): $OUT"
 }
+# One `ltp status` costs about 130 ms of the emulated processor (a dynamically linked C++
+# program started: measured 19 Dec, 10 in 1.28 s), the one the simulated arm needs to keep up
+# with the wall clock: polled every 0.1 s it took more than half of it, and the arm fell behind
+# (see ltp-joint-sim). So the waits poll every 0.5 s, on the uptime clock.
 wait_for() {  # wait_for SECONDS PATTERN: until `ltp status` matches
-  i=0
-  while [ $i -lt $(( $1 * 10 )) ]; do
+  until_s=$(awk -v a=$(now) -v d=$1 'BEGIN{print a + d}')
+  while awk -v a=$(now) -v b=$until_s 'BEGIN{exit !(a < b)}'; do
     if ltp status --socket $S 2>/dev/null | grep -q -- "$2"; then return 0; fi
-    sleep 0.1; i=$((i + 1))
+    sleep 0.5
   done
   fail "status never showed '$2' within $1 s: $(ltp status --socket $S 2>&1)"
 }
@@ -99,7 +108,13 @@ start_ltpd() {
 }
 
 T0=$(now)
-candump -L vcan0 > /tmp/candump.log &
+# candump costs about a quarter of the emulated processor at the bus's 1000 frames/s (19 Dec:
+# 8.6 s of 33 s, beside 16.4 s for the simulated arm and 4.9 s for ltpd), which the arm needs
+# to keep up with the wall clock. So it logs every frame only during the first 8 s of the replay
+# of step 3 (the rates of step 7 are measured there, with the loop running steadily), and otherwise only the
+# identifiers below 0x080 (emergency stop, fault reports, mode commands) and 0x300-0x3FF
+# (parameter transfers).
+candump -L vcan0,000:780,300:700 > /tmp/candump-rest.log &
 DUMP=$!
 # The boards' position loop at 100 rad/s instead of the simulator's 30: Kp = J w^2 with the
 # wrist's small inertia (YuMi joint 5: J about 0.007 kg m^2 with the rotor) is 6 Nm/rad at
@@ -110,7 +125,7 @@ DUMP=$!
 # ltpd first, as a host that waits for its boards: the simulated arm has no brakes, and joints
 # that run without host data (mode off, zero current) let it fall.
 start_ltpd
-ltp-joint-sim --robot $M --plant $P --interface vcan0 --initial 0,-0.6,0,0.5,0,0.6,0 --hand-delay 5 --silence-on-signal 3:0.5 \
+ltp-joint-sim --robot $M --plant $P --interface vcan0 --initial 0,-0.6,0,0.5,0,0.6,0 --hand-delay $HAND_DELAY_S --silence-on-signal 3:0.5 \
   --pd-bandwidth 80 --corrupt-block-on-signal 4 > /out/jointsim.out 2> /out/jointsim.err &
 SIM=$!
 # ltpd held the arm in safe stop while the joints had not answered (never-seen joints count as
@@ -137,19 +152,19 @@ ltpx 0 admittance torque_deadband_nm $DEADBAND_NM
 ltpx 0 admittance
 echo "$OUT" | awk -v d=$DEADBAND_NM '$1 == "torque_deadband_nm.7" && $2 == d {ok = 1} END {exit !ok}' || fail "deadband not set: $OUT"
 
-# 2. teach: the hand pushes from 5 s to 6.2 s after ltp-joint-sim started
+# 2. teach: the hand pushes from HAND_DELAY_S to HAND_DELAY_S + 1.2 s after ltp-joint-sim started
 ltpx 0 teach start
-[ "$(arm_time_after 4.8)" = no ] || fail "teach started after the hand's push began (arm time > 4.8 s)"
+[ "$(arm_time_after $(( HAND_DELAY_S - 1 )).8)" = no ] || fail "teach started after the hand's push began (arm time > $HAND_DELAY_S s - 0.2 s)"
 Q_BEFORE=$(ltp status --socket $S | awk '/^joint /{printf "%s ", $7}')
-# The arm's time may slip behind the wall clock on a loaded machine: wait for the arm's own
-# time (ltp-joint-sim prints it on SIGUSR2) to pass the push's end plus 2.8 s of coming to rest.
+# The arm's time may slip behind the wall clock in a long stall (ltp-joint-sim): wait for the
+# arm's own time (printed on SIGUSR2) to pass the push's end plus 2.8 s of coming to rest.
 # Released, the arm stays where the hand left it (it used to coast on at 0.5 rad/s into a
 # limit). At rest in active mode the shoulder (joint 2) hunts by about +-5 mrad in the VM
 # (plant truth before the push, 18 Dec: -0.5955 to -0.6065 rad), so one reading against one
 # reading 1 s later failed a 5 mrad/s check once in five runs: each side is the mean of 8
 # readings, and the creep is their difference per second of arm time, held below 0.02 rad/s
 # (the coasting this guards against is 25 times that).
-until [ "$(arm_time_after 9.0)" = yes ]; do sleep 0.2; done
+until [ "$(arm_time_after $(( HAND_DELAY_S + 4 )).0)" = yes ]; do sleep 0.2; done
 T_REST1=$(arm_time)
 REST1=$(mean_q 8)
 until [ "$(arm_time_after $(awk -v t=$T_REST1 'BEGIN{print t + 1.5}'))" = yes ]; do sleep 0.2; done
@@ -181,7 +196,11 @@ echo "taught end point: $END_Q"
 ltpx 1 replay taught
 echo "$OUT" | grep -q -- "--approach" || fail "the refusal does not mention --approach: $OUT"
 echo "refused as expected: $OUT"
+candump -L vcan0 > /tmp/candump.log &
+FULLDUMP=$!
 ltpx 0 replay taught --approach --speed 1 --tolerance 0.002; echo "$OUT"
+sleep 8  # the full log: 8 s of the replay
+kill $FULLDUMP; wait $FULLDUMP 2>/dev/null
 wait_for 240 "finished"  # replays of up to 111 s planned (18 Dec): the push teaches more since the arm follows better
 kill -USR2 $SIM; sleep 0.3
 T_END=$(grep '^q_rad' /out/jointsim.out | tail -n 1 | cut -d' ' -f2)
@@ -385,7 +404,8 @@ for id in 100 101 201 202 203 204 205 206 207; do
   awk -v r=$R -v s=$SYNC 'BEGIN{exit !(r > 0.9 * s && r < 1.1 * s)}' || fail "id $id at $R Hz, Sync at $SYNC Hz"
 done
 grep -q ' 040' /out/rates.txt || fail "no mode commands (0x040) seen"
-UNEXPECTED=$(awk '$4 !~ /^(000|01[0-9A-F]|040|080|10[0-2]|20[1-7]|30[1-7]|38[1-7])$/ {print $4}' /out/rates.txt)
+UNEXPECTED=$( (awk '$4 !~ /^(000|01[0-9A-F]|040|080|10[0-2]|20[1-7]|30[1-7]|38[1-7])$/ {print $4}' /out/rates.txt;
+  awk '{split($3, f, "#"); if (f[1] !~ /^(000|01[0-9A-F]|040|30[1-7]|38[1-7])$/) print f[1]}' /tmp/candump-rest.log) | sort -u)
 [ -z "$UNEXPECTED" ] || fail "unexpected identifiers on the bus: $UNEXPECTED"
 NONFD=$(awk '$4 ~ /^(080|10[0-2]|20[1-7])$/ && $10 != $6 {print $4}' /out/rates.txt)
 [ -z "$NONFD" ] || fail "classic frames where FD was expected: $NONFD"

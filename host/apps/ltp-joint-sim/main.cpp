@@ -8,10 +8,11 @@
 //                 [--pd-bandwidth RAD_S] [--corrupt-block-on-signal JOINT]
 //   ltp-joint-sim --robot FILE --plant FILE --bench SECONDS     (speed without a bus)
 //
-// Time: every 250 us of CLOCK_MONOTONIC the process hands the frames received since the last
-// pass to every joint, advances the arm by 250 us and sends the frames the joints queued. A pass
-// that comes late is not made up (see the loop): on a slow or loaded machine the arm's time
-// slips behind the wall clock, by at most the reported lag, and the hand's script with it.
+// Time: once per board tick of CLOCK_MONOTONIC the process hands each frame received since the
+// last pass to the joints at the arm time it arrived (the kernel's receive stamp), advances the
+// arm to the wall clock and sends the frames the joints queued. A pass that comes late (a late
+// wake-up) is made up, so the arm's time follows the wall clock as a real arm's does; a stall
+// longer than 50 ms is not: the arm's time slips by it (reported at exit with the worst lag).
 //
 // The operator's hand is the plant config's `hand:`; --hand-delay shifts its script later (so
 // a test can start the daemon first). --silence makes one joint stop sending in a time window
@@ -62,6 +63,12 @@ void on_usr2(int) { g_print_requested = 1; }
 int64_t now_ns() {
   timespec ts{};
   clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
+}
+
+int64_t realtime_ns() {
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
   return static_cast<int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
 }
 
@@ -210,6 +217,7 @@ int main(int argc, char** argv) {
     }
     ltp::can::PortOptions po;
     po.fd = !classic;
+    po.timestamps = true;  // each frame reaches the joints at its arrival time (the loop)
     ltp::can::SocketCanPort port(interface, po);
     // What a joint decodes: emergency stop, mode commands, sync, references, parameter requests.
     const ltp::can::IdFilter filters[] = {
@@ -231,25 +239,99 @@ int main(int argc, char** argv) {
                  tick_rate_hz, plant.step_s * 1e6);
     std::fflush(stderr);
 
-    const int64_t pass_ns = 250000;
-    const int64_t start = now_ns();
-    int64_t next = start;
+    // One pass per board tick (the joints act on frames at their ticks: passing them more
+    // often changes nothing, and in the emulated VM every wake-up costs).
+    const int64_t pass_ns = std::max<int64_t>(250000, static_cast<int64_t>(std::llround(1e9 / tick_rate_hz)));
+    const int64_t began = now_ns();
+    int64_t start = began;  // the wall time of arm time 0 (moved on by a slip)
+    int64_t slipped_ns = 0;
+    uint64_t slips = 0;
     int64_t max_lag_ns = 0;
-    uint64_t rx = 0, tx = 0, tx_full = 0, silenced = 0;
+    double max_lag_at_s = 0;  // arm time of the worst lag
+    uint64_t rx = 0, tx = 0, tx_full = 0, silenced = 0, superseded_states = 0, stamps_in_the_future = 0;
     ltp::protocol::CanFrame frame;
     ltp::sim::TimedFrame out;
+    // What the joints queued in this pass (their states, parameter answers), sent at its end
+    // but for a silenced joint's. A pass that caught up over several host cycles has a state of
+    // a joint for each of their Syncs: only the newest goes out, as the older ones are late
+    // already, and a burst of them is what the host rightly takes for a second transmitter on
+    // the joint's identifier.
+    std::vector<ltp::sim::TimedFrame> pending;
+    const auto collect = [&] {
+      const double now_s = static_cast<double>(arm.now_ns()) * 1e-9;
+      while (arm.next_transmit(out)) {
+        bool quiet = false;
+        for (const auto& s : silences) quiet = quiet || (out.joint == s.joint && now_s >= s.from_s && now_s < s.until_s);
+        if (quiet) {
+          ++silenced;
+          continue;
+        }
+        pending.push_back(out);
+      }
+    };
+    const auto is_state = [](const ltp::protocol::CanFrame& f) {
+      return f.id > ltp::protocol::kIdStateBase && f.id <= ltp::protocol::kIdStateBase + ltp::protocol::kMaxJoints;
+    };
+    const auto send_pending = [&] {
+      for (std::size_t k = 0; k < pending.size(); ++k) {
+        bool superseded = false;
+        if (is_state(pending[k].frame)) {
+          for (std::size_t later = k + 1; later < pending.size() && !superseded; ++later) {
+            superseded = pending[later].frame.id == pending[k].frame.id;
+          }
+        }
+        if (superseded) {
+          ++superseded_states;
+          continue;
+        }
+        if (port.send(pending[k].frame)) ++tx;
+        else ++tx_full;
+      }
+      pending.clear();
+    };
     while (!g_stop) {
-      const int64_t wall = now_ns() - start;
+      const int64_t wall = now_ns() - began;
       if (duration_s > 0 && static_cast<double>(wall) * 1e-9 >= duration_s) break;
-      while (port.receive(frame)) {
+      // The arm's time follows the wall clock, and each frame reaches the joints at the arm time
+      // of its arrival (the kernel's stamp), however late this pass runs. In the emulated VM
+      // wake-ups come late all the time: an arm that let them slip ran at 0.6 to 0.16 of the wall
+      // clock (19 Dec), so the host's admittance, integrated on the wall clock, moved it up to 6
+      // times too fast (the released arm hunted by 0.6 rad). A stall longer than kSlipAfterNs
+      // is not made up: the arm's time is re-anchored (counted as slipped), because a catch-up
+      // that long would send the states of several Syncs at once, which the host rightly takes
+      // for a second transmitter on the joints' identifiers.
+      constexpr int64_t kSlipAfterNs = 50000000;
+      const int64_t late_ns = (now_ns() - start) - static_cast<int64_t>(arm.now_ns());
+      if (late_ns > kSlipAfterNs) {
+        start += late_ns - pass_ns;
+        slipped_ns += late_ns - pass_ns;
+        ++slips;
+        if (slips <= 20) {  // each one named (a test's failure is then explained), then only counted
+          std::fprintf(stderr, "ltp-joint-sim: stalled %.1f ms at arm time %.3f s: the arm's time slipped by it\n",
+                       static_cast<double>(late_ns) * 1e-6, static_cast<double>(arm.now_ns()) * 1e-9);
+          std::fflush(stderr);
+        }
+      }
+      const int64_t realtime_minus_monotonic_ns = realtime_ns() - now_ns();
+      int64_t arrival_realtime_ns = 0;
+      while (port.receive(frame, &arrival_realtime_ns)) {
+        int64_t arrival_ns = arrival_realtime_ns - realtime_minus_monotonic_ns - start;
+        // No frame arrives in the future: a stamp beyond now (the realtime clock stepped, as the
+        // emulated VM's may) would make the arm run ahead alone, answering no Sync meanwhile.
+        const int64_t received_ns = now_ns() - start;
+        if (arrival_ns > received_ns) {
+          arrival_ns = received_ns;
+          ++stamps_in_the_future;
+        }
+        if (arrival_realtime_ns > 0 && arrival_ns > static_cast<int64_t>(arm.now_ns())) {
+          arm.advance_to(static_cast<uint64_t>(arrival_ns));
+          collect();
+        }
         arm.deliver(frame);
         ++rx;
       }
-      // One pass of arm time per pass of the wall clock, never more: a pass that comes late
-      // (the process was not scheduled) is not made up by running the arm faster, because the
-      // joints would then see the host's frames arrive at a fraction of their rate and their
-      // watchdogs would trip. The arm's time slips behind the wall clock instead (reported).
-      arm.advance_to(arm.now_ns() + static_cast<uint64_t>(pass_ns));
+      const int64_t behind_ns = (now_ns() - start) - static_cast<int64_t>(arm.now_ns());
+      arm.advance_to(arm.now_ns() + static_cast<uint64_t>(std::max(behind_ns / pass_ns * pass_ns, pass_ns)));
       const double t_s = static_cast<double>(arm.now_ns()) * 1e-9;
       if (g_silence_requested && on_signal_silence.joint >= 0) {
         g_silence_requested = 0;
@@ -282,28 +364,23 @@ int main(int argc, char** argv) {
           if (board.module().load_parameters(p) == ltp::joint::ParameterError::kOk) corrupted_kp_raw = p.kp_nm_rad.raw();
         }
       }
-      while (arm.next_transmit(out)) {
-        bool quiet = false;
-        for (const auto& s : silences) quiet = quiet || (out.joint == s.joint && t_s >= s.from_s && t_s < s.until_s);
-        if (quiet) {
-          ++silenced;
-          continue;
-        }
-        if (port.send(out.frame)) ++tx;
-        else ++tx_full;
+      collect();
+      send_pending();
+      if (late_ns > max_lag_ns) {
+        max_lag_ns = late_ns;
+        max_lag_at_s = t_s;
       }
-      max_lag_ns = std::max<int64_t>(max_lag_ns, wall - static_cast<int64_t>(arm.now_ns()));
-      next += pass_ns;
-      if (next < now_ns()) next = now_ns();  // behind: run on at once, do not bank the time
-      sleep_until_ns(next);
+      sleep_until_ns(start + static_cast<int64_t>(arm.now_ns()));  // behind: at once
     }
-    const double wall_s = static_cast<double>(now_ns() - start) * 1e-9;
+    const double wall_s = static_cast<double>(now_ns() - began) * 1e-9;
     std::fprintf(stderr,
-                 "ltp-joint-sim: ran %.3f s of arm time in %.3f s; max lag %.3f ms; frames rx %llu tx %llu "
-                 "tx_queue_full %llu silenced %llu\n",
-                 static_cast<double>(arm.now_ns()) * 1e-9, wall_s, static_cast<double>(max_lag_ns) * 1e-6,
+                 "ltp-joint-sim: ran %.3f s of arm time in %.3f s; max lag %.3f ms (at %.3f s); slipped %.3f s in %llu stalls; frames rx %llu tx %llu "
+                 "tx_queue_full %llu silenced %llu superseded_states %llu stamps_in_the_future %llu\n",
+                 static_cast<double>(arm.now_ns()) * 1e-9, wall_s, static_cast<double>(max_lag_ns) * 1e-6, max_lag_at_s,
+                 static_cast<double>(slipped_ns) * 1e-9, static_cast<unsigned long long>(slips),
                  static_cast<unsigned long long>(rx), static_cast<unsigned long long>(tx),
-                 static_cast<unsigned long long>(tx_full), static_cast<unsigned long long>(silenced));
+                 static_cast<unsigned long long>(tx_full), static_cast<unsigned long long>(silenced),
+                 static_cast<unsigned long long>(superseded_states), static_cast<unsigned long long>(stamps_in_the_future));
     std::printf("final_q_rad");
     const Eigen::VectorXd& q = arm.plant().position();
     for (int j = robot.model.base_coordinates; j < n; ++j) std::printf(" %.6f", q[j]);

@@ -2,6 +2,7 @@
 
 #include <cerrno>
 #include <cstring>
+#include <ctime>
 #include <utility>
 
 #include <fcntl.h>
@@ -137,6 +138,10 @@ SocketCanPort::SocketCanPort(const std::string& interface, PortOptions options)
     const int on = 1;
     if (::setsockopt(fd_, SOL_SOCKET, SO_RXQ_OVFL, &on, sizeof on) < 0) fail("SO_RXQ_OVFL: " + errno_text(errno));
   }
+  if (options.timestamps) {
+    const int on = 1;
+    if (::setsockopt(fd_, SOL_SOCKET, SO_TIMESTAMPNS, &on, sizeof on) < 0) fail("SO_TIMESTAMPNS: " + errno_text(errno));
+  }
   const can_err_mask_t err_mask = CAN_ERR_TX_TIMEOUT | CAN_ERR_CRTL | CAN_ERR_PROT | CAN_ERR_TRX |
                                   CAN_ERR_ACK | CAN_ERR_BUSOFF | CAN_ERR_BUSERROR | CAN_ERR_RESTARTED;
   if (::setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &err_mask, sizeof err_mask) < 0) {
@@ -175,11 +180,12 @@ void SocketCanPort::set_filters(std::span<const IdFilter> filters) {
   }
 }
 
-bool SocketCanPort::receive(protocol::CanFrame& out) {
+bool SocketCanPort::receive(protocol::CanFrame& out, int64_t* arrival_realtime_ns) {
   for (;;) {
+    if (arrival_realtime_ns != nullptr) *arrival_realtime_ns = 0;
     ::canfd_frame k{};
     iovec iov{&k, sizeof k};
-    alignas(cmsghdr) char control[CMSG_SPACE(sizeof(uint32_t))];
+    alignas(cmsghdr) char control[CMSG_SPACE(sizeof(uint32_t)) + CMSG_SPACE(sizeof(timespec))];
     msghdr msg{};
     msg.msg_iov = &iov;
     msg.msg_iovlen = 1;
@@ -199,6 +205,10 @@ bool SocketCanPort::receive(protocol::CanFrame& out) {
         uint32_t dropped = 0;
         std::memcpy(&dropped, CMSG_DATA(c), sizeof dropped);
         counters_.receive_queue_drops = dropped;  // cumulative in the kernel
+      } else if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SO_TIMESTAMPNS && arrival_realtime_ns != nullptr) {
+        timespec ts{};
+        std::memcpy(&ts, CMSG_DATA(c), sizeof ts);
+        *arrival_realtime_ns = static_cast<int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
       }
     }
     const auto bytes = static_cast<std::size_t>(n);

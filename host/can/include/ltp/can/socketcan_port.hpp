@@ -52,6 +52,7 @@ struct PortCounters {
 struct PortOptions {
   bool fd = true;             // CAN FD frames (CAN_RAW_FD_FRAMES); false: classic only
   bool receive_own = false;   // also receive the frames this socket sent (tests)
+  bool timestamps = false;    // the kernel stamps each received frame (SO_TIMESTAMPNS, CLOCK_REALTIME)
 };
 
 struct IdFilter {
@@ -75,7 +76,9 @@ class SocketCanPort {
 
   // The next received data frame, if any (never blocks). Throws CanError on a socket error
   // other than "nothing there" (e.g. the interface went away: ENETDOWN, ENODEV).
-  bool receive(protocol::CanFrame& out);
+  // With PortOptions::timestamps, *arrival_realtime_ns gets the kernel's CLOCK_REALTIME stamp
+  // of the frame's arrival (0 when the kernel gave none).
+  bool receive(protocol::CanFrame& out, int64_t* arrival_realtime_ns = nullptr);
   // Sends one frame without blocking. Returns false and counts send_queue_full when the
   // transmit queue is full. Throws CanError for a frame the port cannot send (not well formed,
   // FD on a classic port) or another socket error.
