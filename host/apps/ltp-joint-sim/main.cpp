@@ -312,6 +312,12 @@ int main(int argc, char** argv) {
           std::fflush(stderr);
         }
       }
+      // Only the frames that had arrived when the pass began: on a busy machine new ones keep
+      // coming while the arm catches up to each, and a pass that drained them all could run on
+      // for longer than the host's missing-joint limit without sending a state (the likely cause
+      // of two VM runs that stopped at the replay's start on 19 Dec, every joint "stopped
+      // answering" while ltpd planned the replay on its worker and no stall was logged).
+      const int64_t pass_began_ns = now_ns() - start;
       const int64_t realtime_minus_monotonic_ns = realtime_ns() - now_ns();
       int64_t arrival_realtime_ns = 0;
       while (port.receive(frame, &arrival_realtime_ns)) {
@@ -329,6 +335,7 @@ int main(int argc, char** argv) {
         }
         arm.deliver(frame);
         ++rx;
+        if (arrival_realtime_ns > 0 && arrival_ns >= pass_began_ns) break;  // the next pass takes the rest
       }
       const int64_t behind_ns = (now_ns() - start) - static_cast<int64_t>(arm.now_ns());
       arm.advance_to(arm.now_ns() + static_cast<uint64_t>(std::max(behind_ns / pass_ns * pass_ns, pass_ns)));
