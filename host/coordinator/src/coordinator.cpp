@@ -553,6 +553,7 @@ std::size_t Coordinator::cycle(double time_s, std::span<protocol::CanFrame> out)
   }
   update_ages(time_s);
   read_states();
+  const bool all_seen = all_joints_seen();
 
   // A joint that stopped by itself (its watchdog, a limit, a fault) stops the whole arm: the
   // others must not keep pushing against it. After a rearm the joints get a grace period to
@@ -564,7 +565,7 @@ std::size_t Coordinator::cycle(double time_s, std::span<protocol::CanFrame> out)
   } else if (mode_change_pending_) {
     // A mode starts from the measured state (hold position, admittance references): it waits
     // until every joint has reported one, rather than start from zeros.
-    if (all_joints_seen() || pending_mode_ == HostMode::off || pending_mode_ == HostMode::safe_stop) {
+    if (all_seen || pending_mode_ == HostMode::off || pending_mode_ == HostMode::safe_stop) {
       enter_mode(pending_mode_, time_s);
       mode_change_pending_ = false;
     } else {
@@ -602,12 +603,11 @@ std::size_t Coordinator::cycle(double time_s, std::span<protocol::CanFrame> out)
   out[count++] = protocol::encode(settings_.profile, sync);
   // No references until every joint has reported a state: the gravity and model terms depend
   // on every joint's position, and a term computed from a joint never heard from (taken as 0)
-  // is a lie a board would act on. A board that boots into the arm's safe stop keeps the
-  // gravity term of the first reference it gets (joint_module.hpp), so a guessed one made the
-  // unbraked arm fall under "safe stop" (the VM test, 19 Dec: the shoulder from -0.6 to -3.6
-  // rad, its first reference computed at q = 0). Until then a board runs on its own: off, or
-  // safe stop with damping and no gravity term.
-  if (all_joints_seen()) {
+  // is a lie a board would act on (the VM test, 19 Dec: boards that booted into safe stop took
+  // the first reference's gravity term, computed at q = 0, and the shoulder fell from -0.6 to
+  // -3.6 rad). Until then a board runs on its own: off, or safe stop with damping and no
+  // gravity term.
+  if (all_seen) {
     count += protocol::encode_references(settings_.profile, sequence, references_.data(),
                                          static_cast<uint8_t>(joint_count_), &out[count], scales_by_node_.data());
   }
