@@ -169,9 +169,12 @@ joint::JointParameters board_parameters(const Model& model, int index, const Dri
   p.wire_momentum_lsb_exponent = scales.momentum_lsb_exponent;
   p.wire_inertia_min_exponent = scales.inertia_min_exponent;
   // The observer as the host designs it from the config's noise levels (Riccati, discrete, at
-  // the tick this board runs): gains, switch velocity, kind, cut-off.
+  // the tick this board runs, no faster than its velocity estimate allows): gains, switch
+  // velocity, kind, cut-off.
   try {
-    p = to_joint_parameters(design_observer(model, index, 1.0 / static_cast<double>(tuning.tick_rate_hz)), p);
+    p = to_joint_parameters(design_observer(model, index, 1.0 / static_cast<double>(tuning.tick_rate_hz),
+                                            p.velocity_bandwidth_rad_s.to_double()),
+                            p);
   } catch (const GainDesignError& e) {
     throw BoardParameterError(where + ": observer design: " + e.what());
   }

@@ -1,5 +1,6 @@
 #include "ltp/host/observer_gains.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <complex>
 #include <sstream>
@@ -146,7 +147,8 @@ double discrete_riccati_residual(const KalmanNoise& noise, double tick_s, const 
   return res.norm() / qd.norm();
 }
 
-JointObserverDesign design_observer(const Model& model, int index, std::optional<double> tick_s) {
+JointObserverDesign design_observer(const Model& model, int index, std::optional<double> tick_s,
+                                    std::optional<double> velocity_bandwidth_rad_s) {
   const Joint& joint = model.actuated(index);
   const ObserverDesign& o = joint.actuator.observer;
   JointObserverDesign d;
@@ -159,6 +161,22 @@ JointObserverDesign design_observer(const Model& model, int index, std::optional
   d.rfob_cutoff_rad_s = o.cutoff_rad_s;
   try {
     if (!(std::isfinite(d.tick_s) && d.tick_s > 0.0)) throw GainDesignError("board tick must be finite and > 0");
+    const double tick_rate_hz = std::round(1.0 / d.tick_s);
+    d.velocity_bandwidth_rad_s = velocity_bandwidth_rad_s.value_or(model.board.velocity_bandwidth_rad_s.value_or(
+        default_velocity_bandwidth_rad_s(static_cast<uint32_t>(std::clamp(tick_rate_hz, 1.0, 4.0e9)))));
+    if (!(std::isfinite(d.velocity_bandwidth_rad_s) && d.velocity_bandwidth_rad_s > 0.0)) {
+      throw GainDesignError("velocity_bandwidth_rad_s must be finite and > 0");
+    }
+    if (o.kind == ObserverKind::kalman && o.torque_noise > 0.0 && o.measurement_noise > 0.0) {
+      d.configured_natural_frequency_rad_s = std::pow(o.torque_noise / o.measurement_noise, 0.25);
+      const double cap_rad_s = d.velocity_bandwidth_rad_s / kObserverBelowVelocityLoop;
+      if (d.configured_natural_frequency_rad_s > cap_rad_s) {
+        d.natural_frequency_capped = true;
+        const double torque_noise = std::pow(cap_rad_s, 4.0) * o.measurement_noise;
+        d.noise[0].torque_noise = torque_noise;
+        d.noise[1].torque_noise = torque_noise;
+      }
+    }
     for (int level = 0; level < 2; ++level) {
       d.continuous[level] = continuous_kalman_gains(d.noise[level]);
       d.discrete[level] = discrete_kalman_gains(d.noise[level], d.tick_s);
@@ -169,9 +187,10 @@ JointObserverDesign design_observer(const Model& model, int index, std::optional
   return d;
 }
 
-std::vector<JointObserverDesign> design_observers(const Model& model, std::optional<double> tick_s) {
+std::vector<JointObserverDesign> design_observers(const Model& model, std::optional<double> tick_s,
+                                                  std::optional<double> velocity_bandwidth_rad_s) {
   std::vector<JointObserverDesign> designs;
-  for (int i = 0; i < model.actuated_joints(); ++i) designs.push_back(design_observer(model, i, tick_s));
+  for (int i = 0; i < model.actuated_joints(); ++i) designs.push_back(design_observer(model, i, tick_s, velocity_bandwidth_rad_s));
   return designs;
 }
 

@@ -15,8 +15,10 @@
 #             as good as can be; docs/results.md measures the estimate with them off by 2x;
 #   observer: seed 000's Kalman filter, two friction-uncertainty levels (still / moving), the
 #             moving threshold at 0.02 rad/s. Only the ratios of the intensities set the
-#             stationary gains: natural frequency (Q_tau / R)^(1/4) = 50 rad/s, damping 0.95
-#             still and 0.80 moving (docs/host.md, "Observer design"); the absolute values are
+#             stationary gains: natural frequency (Q_tau / R)^(1/4) = 70.7 rad/s (docs/host.md,
+#             "Observer design"); the host designs it at most a fifth of the boards' velocity
+#             estimate, so boards at this config's 1 kHz tick (250 rad/s) run 50 rad/s, the
+#             demo's 4 kHz boards 70.7 (docs/results.md, issue 12); the absolute values are
 #             not measured noise intensities
 #   CAN node ids 1..7 in chain order (ABB joints 1, 2, 7, 3, 4, 5, 6).
 urdf: yumi_arm.urdf
@@ -36,7 +38,7 @@ joints:
     current_limit_a: 3
     encoder_counts_per_rev: 1638400   # 14-bit motor encoder x 100
     friction: {model: two_sigmoid, coulomb_min_nm: -1.2, coulomb_max_nm: 1.2, sigmoid_slope_s_rad: 60.0, sigmoid_offset_rad_s: 0.01, viscous_nm_s_rad: 0.8, presliding: {stiffness_nm_rad: 1.0e4, breakaway_nm: 1.68, stribeck_velocity_rad_s: 0.015}}
-    observer: {kind: kalman, process_noise_still: 4.0e-3, process_noise_moving: 1.4e-3, torque_noise: 6.25, measurement_noise: 1.0e-6, moving_threshold_rad_s: 0.02}
+    observer: {kind: kalman, process_noise_still: 4.0e-3, process_noise_moving: 1.4e-3, torque_noise: 25.0, measurement_noise: 1.0e-6, moving_threshold_rad_s: 0.02}
   yumi_joint_2:
     can_node_id: 2
     torque_constant_nm_per_a: 0.12
@@ -45,7 +47,7 @@ joints:
     current_limit_a: 3
     encoder_counts_per_rev: 1638400   # 14-bit motor encoder x 100
     friction: {model: two_sigmoid, coulomb_min_nm: -1.2, coulomb_max_nm: 1.2, sigmoid_slope_s_rad: 60.0, sigmoid_offset_rad_s: 0.01, viscous_nm_s_rad: 0.8, presliding: {stiffness_nm_rad: 1.0e4, breakaway_nm: 1.68, stribeck_velocity_rad_s: 0.015}}
-    observer: {kind: kalman, process_noise_still: 4.0e-3, process_noise_moving: 1.4e-3, torque_noise: 6.25, measurement_noise: 1.0e-6, moving_threshold_rad_s: 0.02}
+    observer: {kind: kalman, process_noise_still: 4.0e-3, process_noise_moving: 1.4e-3, torque_noise: 25.0, measurement_noise: 1.0e-6, moving_threshold_rad_s: 0.02}
   yumi_joint_7:
     can_node_id: 3
     torque_constant_nm_per_a: 0.08
@@ -54,7 +56,7 @@ joints:
     current_limit_a: 3
     encoder_counts_per_rev: 1638400   # 14-bit motor encoder x 100
     friction: {model: two_sigmoid, coulomb_min_nm: -0.8, coulomb_max_nm: 0.8, sigmoid_slope_s_rad: 60.0, sigmoid_offset_rad_s: 0.01, viscous_nm_s_rad: 0.5, presliding: {stiffness_nm_rad: 1.0e4, breakaway_nm: 1.12, stribeck_velocity_rad_s: 0.015}}
-    observer: {kind: kalman, process_noise_still: 4.0e-3, process_noise_moving: 1.4e-3, torque_noise: 6.25, measurement_noise: 1.0e-6, moving_threshold_rad_s: 0.02}
+    observer: {kind: kalman, process_noise_still: 4.0e-3, process_noise_moving: 1.4e-3, torque_noise: 25.0, measurement_noise: 1.0e-6, moving_threshold_rad_s: 0.02}
   yumi_joint_3:
     can_node_id: 4
     torque_constant_nm_per_a: 0.08
@@ -63,7 +65,7 @@ joints:
     current_limit_a: 3
     encoder_counts_per_rev: 1638400   # 14-bit motor encoder x 100
     friction: {model: two_sigmoid, coulomb_min_nm: -0.8, coulomb_max_nm: 0.8, sigmoid_slope_s_rad: 60.0, sigmoid_offset_rad_s: 0.01, viscous_nm_s_rad: 0.5, presliding: {stiffness_nm_rad: 1.0e4, breakaway_nm: 1.12, stribeck_velocity_rad_s: 0.015}}
-    observer: {kind: kalman, process_noise_still: 4.0e-3, process_noise_moving: 1.4e-3, torque_noise: 6.25, measurement_noise: 1.0e-6, moving_threshold_rad_s: 0.02}
+    observer: {kind: kalman, process_noise_still: 4.0e-3, process_noise_moving: 1.4e-3, torque_noise: 25.0, measurement_noise: 1.0e-6, moving_threshold_rad_s: 0.02}
   yumi_joint_4:
     can_node_id: 5
     torque_constant_nm_per_a: 0.04
@@ -72,7 +74,7 @@ joints:
     current_limit_a: 2
     encoder_counts_per_rev: 1638400   # 14-bit motor encoder x 100
     friction: {model: two_sigmoid, coulomb_min_nm: -0.35, coulomb_max_nm: 0.35, sigmoid_slope_s_rad: 60.0, sigmoid_offset_rad_s: 0.01, viscous_nm_s_rad: 0.15, presliding: {stiffness_nm_rad: 1.0e4, breakaway_nm: 0.49, stribeck_velocity_rad_s: 0.015}}
-    observer: {kind: kalman, process_noise_still: 4.0e-3, process_noise_moving: 1.4e-3, torque_noise: 6.25, measurement_noise: 1.0e-6, moving_threshold_rad_s: 0.02}
+    observer: {kind: kalman, process_noise_still: 4.0e-3, process_noise_moving: 1.4e-3, torque_noise: 25.0, measurement_noise: 1.0e-6, moving_threshold_rad_s: 0.02}
   yumi_joint_5:
     can_node_id: 6
     torque_constant_nm_per_a: 0.04
@@ -81,7 +83,7 @@ joints:
     current_limit_a: 2
     encoder_counts_per_rev: 1638400   # 14-bit motor encoder x 100
     friction: {model: two_sigmoid, coulomb_min_nm: -0.35, coulomb_max_nm: 0.35, sigmoid_slope_s_rad: 60.0, sigmoid_offset_rad_s: 0.01, viscous_nm_s_rad: 0.15, presliding: {stiffness_nm_rad: 1.0e4, breakaway_nm: 0.49, stribeck_velocity_rad_s: 0.015}}
-    observer: {kind: kalman, process_noise_still: 4.0e-3, process_noise_moving: 1.4e-3, torque_noise: 6.25, measurement_noise: 1.0e-6, moving_threshold_rad_s: 0.02}
+    observer: {kind: kalman, process_noise_still: 4.0e-3, process_noise_moving: 1.4e-3, torque_noise: 25.0, measurement_noise: 1.0e-6, moving_threshold_rad_s: 0.02}
   yumi_joint_6:
     can_node_id: 7
     torque_constant_nm_per_a: 0.04
@@ -90,4 +92,4 @@ joints:
     current_limit_a: 1
     encoder_counts_per_rev: 1638400   # 14-bit motor encoder x 100
     friction: {model: two_sigmoid, coulomb_min_nm: -0.2, coulomb_max_nm: 0.2, sigmoid_slope_s_rad: 60.0, sigmoid_offset_rad_s: 0.01, viscous_nm_s_rad: 0.08, presliding: {stiffness_nm_rad: 1.0e4, breakaway_nm: 0.28, stribeck_velocity_rad_s: 0.015}}
-    observer: {kind: kalman, process_noise_still: 4.0e-3, process_noise_moving: 1.4e-3, torque_noise: 6.25, measurement_noise: 1.0e-6, moving_threshold_rad_s: 0.02}
+    observer: {kind: kalman, process_noise_still: 4.0e-3, process_noise_moving: 1.4e-3, torque_noise: 25.0, measurement_noise: 1.0e-6, moving_threshold_rad_s: 0.02}

@@ -7,4 +7,4 @@ initial_position_rad: [0.0, -0.6, 0.0, 0.5, 0.0, 0.6, 0.0]
 host_cycle_s: 0.001
 board: {tick_rate_hz: 4000, pd_bandwidth_rad_s: 30.0, pd_damping_ratio: 1.0, dither_fraction: 0.2, friction_feedforward_fraction: 0.8}
 bus: {profile: fd, nominal_bit_s: 1000000, data_bit_s: 5000000, rx_latency_ns: 0, ideal: false}
-admittance: {inertia_scale: 1.0, damping_nms_per_rad: 2.0}
+admittance: {inertia_scale: 1.0, damping_nms_per_rad: 1.0}

@@ -130,6 +130,31 @@ TEST(Design, EveryJointBothLevelsOfTheBundledRobots) {
   }
 }
 
+// The YuMi config asks for 70.7 rad/s (torque_noise 25, R 1e-6). Boards at 4 kHz estimate the
+// velocity at 1000 rad/s and get it; boards at 1 kHz (250 rad/s) get 50 rad/s, 5x below their
+// velocity estimate, with the cap named in the design.
+TEST(Design, TheObserverStaysFiveTimesBelowTheBoardsVelocityEstimate) {
+  const Model model = test::load("yumi_arm/yumi_arm.yaml");
+  auto natural_frequency = [](const JointObserverDesign& d) { return std::pow(d.discrete[1].k2_per_s2, 0.5); };
+  const JointObserverDesign fast = design_observer(model, 0, 2.5e-4);
+  EXPECT_FALSE(fast.natural_frequency_capped);
+  EXPECT_DOUBLE_EQ(fast.velocity_bandwidth_rad_s, 1000.0);
+  EXPECT_NEAR(fast.configured_natural_frequency_rad_s, 70.71, 0.01);
+  EXPECT_NEAR(natural_frequency(fast), 70.7, 2.0);
+  const JointObserverDesign slow = design_observer(model, 0, 1e-3);
+  EXPECT_TRUE(slow.natural_frequency_capped);
+  EXPECT_DOUBLE_EQ(slow.velocity_bandwidth_rad_s, 250.0);
+  EXPECT_NEAR(slow.noise[0].torque_noise, 6.25, 1e-9);
+  EXPECT_NEAR(natural_frequency(slow), 50.0, 2.0);
+  // A velocity estimate the user set faster lifts the cap.
+  const JointObserverDesign wide = design_observer(model, 0, 1e-3, 400.0);
+  EXPECT_FALSE(wide.natural_frequency_capped);
+  const JointObserverDesign narrow = design_observer(model, 0, 2.5e-4, 100.0);
+  EXPECT_TRUE(narrow.natural_frequency_capped);
+  EXPECT_NEAR(natural_frequency(narrow), 20.0, 1.0);
+  EXPECT_THROW(design_observer(model, 0, 1e-3, 0.0), GainDesignError);
+}
+
 TEST(Conversion, QuantizesToTheNearestStepAndKeepsOtherFields) {
   JointObserverDesign d;
   d.joint = "j";

@@ -291,6 +291,15 @@ int run_gains(ltp::cli::Args args) {
     }
     std::printf("%-16s switch velocity %g rad/s, reaction force observer cut-off g = %g rad/s\n", "",
                 d.switch_velocity_rad_s, d.rfob_cutoff_rad_s);
+    if (d.natural_frequency_capped) {
+      std::printf("%-16s Qtau lowered from the config's %g (wn %.1f rad/s): the observer stays %gx below the boards'\n"
+                  "%-16s velocity estimate (%g rad/s at this tick; docs/host.md, \"Observer design\")\n",
+                  "", d.configured_natural_frequency_rad_s * d.configured_natural_frequency_rad_s *
+                          d.configured_natural_frequency_rad_s * d.configured_natural_frequency_rad_s *
+                          d.noise[0].measurement_noise,
+                  d.configured_natural_frequency_rad_s, ltp::host::kObserverBelowVelocityLoop, "",
+                  d.velocity_bandwidth_rad_s);
+    }
     if (!error.empty()) std::fprintf(stderr, "ltp model: %s\n", error.c_str());
   }
   return status;

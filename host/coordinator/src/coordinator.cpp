@@ -466,7 +466,8 @@ void Coordinator::compute_references(double time_s) {
         arm_inertia_ = data_.M.topLeftCorner(joint_count_, joint_count_);
       }
       if (settings_.test_only_allow_unsafe_inertia) arm_inertia_ *= settings_.test_only_inertia_factor;
-      admittance_.step(arm_inertia_, tau_ext_, settings_.cycle_s, &qd_meas_);
+      const bool analysis = settings_.analysis_only_external_torque && analysis_tau_ext_.size() == joint_count_;
+      admittance_.step(arm_inertia_, analysis ? analysis_tau_ext_ : tau_ext_, settings_.cycle_s, &qd_meas_);
       q_ref_ = admittance_.position_ref_rad();
       qd_ref_ = admittance_.velocity_ref_rad_s();
       break;

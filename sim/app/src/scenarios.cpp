@@ -138,23 +138,6 @@ SimConfig with_finer_encoders(SimConfig c, int64_t factor) {
   return c;
 }
 
-// The boards' observers `factor` times faster: Q_tau scaled by factor^4 (the natural frequency
-// is (Q_tau / R)^(1/4), docs/host.md).
-SimConfig with_faster_observers(SimConfig c, double factor) {
-  for (host::Joint& j : c.robot.model.joints) j.actuator.observer.torque_noise *= std::pow(factor, 4.0);
-  return c;
-}
-
-// What issue 12's figures took together in the demo and fig6 (docs/results.md): 17-bit motor
-// encoders, the observers at sqrt(2) times the config's natural frequency (71 rad/s for the
-// YuMi's 50), Dtilde halved. Measured with 4 kHz boards only: at 1 kHz the faster observer
-// doubles the estimate's error.
-SimConfig with_issue12_combination(const SimConfig& config) {
-  SimConfig c = with_faster_observers(with_finer_encoders(config, 8), std::sqrt(2.0));
-  c.settings.coordinator.admittance.damping_nms_per_rad *= 0.5;
-  return c;
-}
-
 void finish(ScenarioResult& r, const RunOptions& o, const Csv& csv, const std::string& plot_title,
             const std::vector<std::string>& panels, Clock::time_point start, double simulated_s,
             const std::string& x = "t_s") {
@@ -464,10 +447,8 @@ ScenarioResult run_demo(const RunOptions& o) {
     friction_variant("breakaway excess x 0.5", 1.0, 0.5, false);
     friction_variant("breakaway excess x 2", 1.0, 2.0, false);
   }
-  // What the encoder costs the estimate: the same run with 17-bit motor encoders, and with
-  // them, observers at 71 rad/s and Dtilde / 2 (fig6's lever for the operator's force).
+  // What the encoder costs the estimate: the same run with 17-bit motor encoders.
   run_variant("17-bit motor encoders", with_finer_encoders(config, 8), true);
-  run_variant("17-bit motor encoders, observers x 1.41, Dtilde / 2", with_issue12_combination(config), true);
   (void)demo;
   // The last panel shows the arm's last two joints, whatever its joint count.
   const int joints = config.robot.model.actuated_joints();
@@ -531,6 +512,19 @@ ScenarioResult run_fig6(const RunOptions& o) {
   const auto [ratio_low_d, stop_low_d] = active_ratio_with(a0, 0.25 * d0, "fig6 active, Dtilde / 4");
   const auto [ratio_high_d, stop_high_d] = active_ratio_with(a0, 2.0 * d0, "fig6 active, Dtilde x 2");
   const auto [ratio_half_m, stop_half_m] = active_ratio_with(0.5, d0, "fig6 active, Mtilde = M / 2");
+  // What the admittance itself delivers, and what the estimate costs: the admittance driven by
+  // the plant's true hand torque J^T F instead of the boards' estimates (analysis only; no
+  // sensor gives this), at the config's Dtilde and at Dtilde x 2.
+  auto true_torque_ratio_with = [&](double damping, const char* name) {
+    SimConfig c = config;
+    c.settings.coordinator.analysis_only_external_torque = true;
+    c.settings.coordinator.admittance.damping_nms_per_rad.setConstant(damping);
+    g.name = name;
+    const GuidedRun run = guided(c, o, g);
+    return std::pair<double, bool>{rms(run.force_n) / rms(passive.force_n), run.safe_stop};
+  };
+  const auto [ratio_true, stop_true] = true_torque_ratio_with(d0, "fig6 active, admittance on the true torque");
+  const auto [ratio_true_high_d, stop_true_high_d] = true_torque_ratio_with(2.0 * d0, "fig6 active, true torque, Dtilde x 2");
   // Dtilde / 2 runs the whole guided session (not only the ratio): what it costs the estimate.
   SimConfig half_damping = config;
   half_damping.settings.coordinator.admittance.damping_nms_per_rad.setConstant(0.5 * d0);
@@ -543,15 +537,14 @@ ScenarioResult run_fig6(const RunOptions& o) {
   measured_damping.settings.coordinator.admittance.damp_measured_velocity = true;
   g.name = "fig6 active, eq. (5) damping on the measured velocity";
   const GuidedRun active_measured = guided(measured_damping, o, g);
-  // The same pair with 17-bit motor encoders, observers at 71 rad/s and Dtilde / 2: the
-  // setting at which the demo's estimate and this ratio are both within issue 12's figures
-  // (docs/results.md).
-  const SimConfig fine = with_issue12_combination(config);
+  // The same pair with 17-bit motor encoders (counts x 8): what the 14-bit encoder's step in
+  // the presliding friction costs (docs/results.md, "Joint 6 is limited by the motor encoder").
+  const SimConfig fine = with_finer_encoders(config, 8);
   g.mode = HostMode::passive;
-  g.name = "fig6 passive, 17-bit encoders, observers x 1.41";
+  g.name = "fig6 passive, 17-bit encoders";
   const GuidedRun passive_fine = guided(fine, o, g);
   g.mode = HostMode::active;
-  g.name = "fig6 active, 17-bit encoders, observers x 1.41, Dtilde / 2";
+  g.name = "fig6 active, 17-bit encoders";
   const GuidedRun active_fine = guided(fine, o, g);
   const double ratio = rms(active.force_n) / rms(passive.force_n);
   const double ratio_na = rms(active_na.force_n) / rms(passive_na.force_n);
@@ -590,27 +583,23 @@ ScenarioResult run_fig6(const RunOptions& o) {
     r.metrics.push_back({"eq. (5)'s measured-velocity damping: hand-to-grasp distance RMS", 1e3 * rms(active_measured.follow_error_m), "mm",
                          "active, qd_ref damping: " + std::to_string(1e3 * rms(active.follow_error_m)) + " mm"});
     add_estimate_summary(r, active_measured, "eq. (5)'s measured-velocity damping: ");
-    r.metrics.push_back({"17-bit motor encoders, observers x 1.41, Dtilde / 2: active / passive",
-                         rms(active_fine.force_n) / rms(passive_fine.force_n), "",
-                         (passive_fine.safe_stop || active_fine.safe_stop) ? "safe stop" : "passive with the same encoders and observers"});
-    add_estimate_summary(r, active_fine, "17-bit motor encoders, observers x 1.41, Dtilde / 2: ");
+    r.metrics.push_back({"17-bit motor encoders: active / passive", rms(active_fine.force_n) / rms(passive_fine.force_n), "",
+                         (passive_fine.safe_stop || active_fine.safe_stop) ? "safe stop" : "passive with the same encoders"});
+    add_estimate_summary(r, active_fine, "17-bit motor encoders: ");
+    std::ostringstream t_cfg, t_high;
+    t_cfg << "admittance on the true hand torque, Dtilde = " << d0 << ": active / passive";
+    t_high << "admittance on the true hand torque, Dtilde = " << 2.0 * d0 << ": active / passive";
+    r.metrics.push_back({t_cfg.str(), ratio_true, "", stop_true ? "safe stop" : "analysis only: what the admittance delivers"});
+    r.metrics.push_back({t_high.str(), ratio_true_high_d, "", stop_true_high_d ? "safe stop" : ""});
   }
   r.metrics.push_back({"safe stops in the rotor runs", (passive_na.safe_stop ? 1.0 : 0.0) + (active_na.safe_stop ? 1.0 : 0.0) +
                        (passive_nr.safe_stop ? 1.0 : 0.0) + (active_nr.safe_stop ? 1.0 : 0.0), "", ""});
-  if (ratio > 0.7) {
+  if (ratio > 0.5) {
     std::ostringstream note;
-    note << std::setprecision(3)
-      << "Disagrees with the paper (active about half of passive). Measured: the rotors (N^2 J_rotor = 0.002 kg m^2"
-         " per joint, 20 times the last wrist link) are a part. With the host's model blind to them, as before the"
-         " armature term, the ratio is " << ratio_na << " (active " << rms(active_na.force_n) << " N); with the armature in"
-         " the model, " << ratio << "; with no rotors in plant or model, " << ratio_nr << " (passive "
-      << rms(passive_nr.force_n) << " N, active " << rms(active_nr.force_n) << " N). The virtual damping is"
-         " not the lever: Dtilde = " << 0.25 * d0 << " Nm s/rad gives " << ratio_low_d << ", "
-      << 2.0 * d0 << " gives " << ratio_high_d << " (the config's " << d0 << "). The virtual inertia is: with Mtilde = M / 2,"
-         " the lightest seed 000 allows, the ratio is " << ratio_half_m << ". The config runs Mtilde = " << a0
-      << " M, so in active mode the operator still accelerates the arm's whole inertia, rotors included, and is"
-         " spared mainly the friction; seed 000 does not say which alpha its Fig. 6 used. Not tuned: the config"
-         " keeps alpha = " << a0 << ".";
+    note << std::setprecision(3) << "Misses the paper's ratio (active about half of passive): " << ratio
+         << ". The admittance driven by the true hand torque gives " << ratio_true << " at the same Dtilde ("
+         << d0 << " Nm s/rad) and " << ratio_true_high_d << " at " << 2.0 * d0
+         << ": the difference to the measured ratio is what the estimate costs, the rest is the admittance's damping.";
     r.notes.push_back(note.str());
   }
   // One CSV with both runs' forces side by side for the plot.
@@ -622,7 +611,7 @@ ScenarioResult run_fig6(const RunOptions& o) {
   }
   finish(r, o, both, "fig6: operator force, passive vs active lead-through", {"force_passive_n,force_active_n"}, start,
          passive.duration_s + active.duration_s + passive_na.duration_s + active_na.duration_s + passive_nr.duration_s +
-             active_nr.duration_s + 4.0 * active.duration_s + passive_fine.duration_s + active_fine.duration_s);
+             active_nr.duration_s + 6.0 * active.duration_s + passive_fine.duration_s + active_fine.duration_s);
   return r;
 }
 

@@ -122,6 +122,11 @@ void Simulation::grid_step() {
   if (t % host_ns_ == 0 && !stalled) {
     const uint64_t cpu_start = thread_cpu_ns();
     const auto wall_start = std::chrono::steady_clock::now();
+    if (settings_.coordinator.analysis_only_external_torque) {
+      host::VectorX tau(coordinator_->joint_count());
+      for (int j = 0; j < tau.size(); ++j) tau[j] = arm_->plant().hand_torque_nm()[arm_->plant().joint_coordinate(static_cast<std::size_t>(j))];
+      coordinator_->set_analysis_external_torque(tau);
+    }
     const std::size_t n = coordinator_->cycle(static_cast<double>(t) * 1e-9, host_frames_);
     const auto wall_ns = static_cast<uint64_t>(
         std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - wall_start).count());

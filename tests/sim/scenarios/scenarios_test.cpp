@@ -80,15 +80,16 @@ TEST(SimScenarios, ThePreslidingModelHalvesTheDemosEstimateError) {
   const ScenarioResult r = find_scenario("demo").run(options("demo_estimate", 4.0));
   const double presliding = r.metric("worst estimate error / true RMS");
   const double paper = r.metric("static friction model (seed 000): worst estimate error / true RMS");
-  EXPECT_LT(presliding, 0.55);  // 0.44 measured
-  EXPECT_GT(paper, 0.85);       // 0.99 measured
+  // The worst joint is the stuck wrist (joint 6, 0.022 Nm of operator torque at Dtilde = 1):
+  // 0.76 measured, 0.44 at Dtilde = 2 where the wrist carried 0.038 Nm (docs/results.md).
+  EXPECT_LT(presliding, 0.9);
+  EXPECT_GT(paper, 1.2);  // 1.84 measured
   EXPECT_LT(presliding, 0.6 * paper);
   EXPECT_LT(r.metric("operator force RMS"), r.metric("static friction model (seed 000): operator force RMS"));
   // The same run with 17-bit motor encoders: the stuck wrist's presliding friction moves in
   // steps 8 times smaller than at 14 bits (0.038 Nm); the wrist stops being the worst joint.
-  EXPECT_LT(r.metric("17-bit motor encoders: worst estimate error / true RMS"), presliding);  // 0.34 against 0.43 measured
-  EXPECT_EQ(r.metric("17-bit motor encoders, observers x 1.41, Dtilde / 2: safe stop"), 0.0);
-  EXPECT_LT(r.metric("17-bit motor encoders, observers x 1.41, Dtilde / 2: operator force RMS"), 0.8 * r.metric("operator force RMS"));
+  EXPECT_LT(r.metric("17-bit motor encoders: worst estimate error / true RMS"), 0.6 * presliding);  // 0.37 against 0.76 measured
+  EXPECT_EQ(r.metric("17-bit motor encoders: safe stop"), 0.0);
 }
 
 // Issue 13's soak, one simulated minute of it (docs/results.md has the hour): active
@@ -108,6 +109,20 @@ TEST(SimScenarios, ASoakKeepsTheEstimateAndTheMemorySteady) {
 #else
   EXPECT_LT(r.metric("resident memory growth after the first window"), 1024.0);  // kB; 64 measured
 #endif
+}
+
+// Seed 000 Fig. 6 and issue 12: on the same hand path, active lead-through (Mtilde = M) needs
+// at most half the operator's force of passive lead-through, and the arm starts moving
+// earlier. 0.42 measured over 3 s (0.44 .. 0.47 over the 5 s of docs/results.md, seeds 1-10);
+// the same admittance on the true hand torque gives 0.40. (Mtilde = M / 2 reads 0.49 .. 0.51
+// over those seeds: not asserted.)
+TEST(SimScenarios, ActiveLeadThroughHalvesTheOperatorsForce) {
+  const ScenarioResult r = find_scenario("fig6").run(options("fig6", 3.0));
+  EXPECT_EQ(r.metric("safe stops"), 0.0);
+  EXPECT_LE(r.metric("active / passive force RMS"), 0.5);
+  EXPECT_LT(r.metric("onset of motion after the hand starts, active"), r.metric("onset of motion after the hand starts, passive"));
+  // What the estimate costs against the admittance on the true torque: a tenth of the passive force at most.
+  EXPECT_LT(r.metric("active / passive force RMS") - r.metric("admittance on the true hand torque, Dtilde = 1: active / passive"), 0.1);
 }
 
 TEST(SimScenarios, StiffContactStaysBoundedWithMtildeEqualToM) {

@@ -87,14 +87,31 @@ struct JointObserverDesign {
   KalmanGains continuous[2];
   KalmanGains discrete[2];
   double rfob_cutoff_rad_s = 0.0;
+  // The observer is never designed faster than its input: the board's velocity estimate (the
+  // momentum p = M qd is built from it) lags by about 1 / velocity_bandwidth. When the
+  // config's torque_noise would put the natural frequency (Q_tau / R)^(1/4) above
+  // velocity_bandwidth / kObserverBelowVelocityLoop, Q_tau is lowered to that frequency here.
+  double velocity_bandwidth_rad_s = 0.0;
+  double configured_natural_frequency_rad_s = 0.0;  // (Q_tau / R)^(1/4) of the config
+  bool natural_frequency_capped = false;
 };
+
+// How far below the velocity estimate's bandwidth the observer's natural frequency stays.
+// Measured (docs/results.md, "A faster observer"): with 1 kHz boards (velocity loop 250 rad/s)
+// a 71 rad/s observer (ratio 3.5) read a worst error / true of 0.82 against 0.46 at 50 rad/s
+// (ratio 5); with 4 kHz boards (1000 rad/s) 71 rad/s is the better of the two.
+inline constexpr double kObserverBelowVelocityLoop = 5.0;
 
 // Every actuated joint of the model, at its board tick (the config's board_tick_s, or tick_s
 // when given: the tick the boards really run). Throws GainDesignError naming the joint and
 // field for an unusable design.
-std::vector<JointObserverDesign> design_observers(const Model& model, std::optional<double> tick_s = std::nullopt);
+// velocity_bandwidth_rad_s: the boards' velocity estimator (default: the config's board
+// section, or default_velocity_bandwidth_rad_s of the tick).
+std::vector<JointObserverDesign> design_observers(const Model& model, std::optional<double> tick_s = std::nullopt,
+                                                  std::optional<double> velocity_bandwidth_rad_s = std::nullopt);
 // The same for one actuated joint.
-JointObserverDesign design_observer(const Model& model, int joint, std::optional<double> tick_s = std::nullopt);
+JointObserverDesign design_observer(const Model& model, int joint, std::optional<double> tick_s = std::nullopt,
+                                    std::optional<double> velocity_bandwidth_rad_s = std::nullopt);
 
 // The observer fields of a joint's parameter block from a design: tick_rate_hz (1 / tick),
 // observer, the four Kalman gains (the discrete design, which is what the board runs),

@@ -94,6 +94,10 @@ struct CoordinatorSettings {
   // the rule exists). Honoured only with the flag set; validate() rejects it otherwise.
   bool test_only_allow_unsafe_inertia = false;
   double test_only_inertia_factor = 1.0;
+  // ANALYSIS ONLY (the simulation's "true torque" runs): the admittance is driven by the
+  // torque handed to set_analysis_external_torque() before each cycle instead of the boards'
+  // estimates, to tell what the admittance delivers from what the estimate costs.
+  bool analysis_only_external_torque = false;
 };
 
 // Throws CoordinatorError naming the field.
@@ -172,6 +176,8 @@ class Coordinator {
   // One host cycle at time_s; writes the frames to send into out (capacity at least
   // kMaxFramesPerCycle, else CoordinatorError) and returns how many.
   std::size_t cycle(double time_s, std::span<protocol::CanFrame> out);
+  // With settings.analysis_only_external_torque: the admittance's input for the next cycle.
+  void set_analysis_external_torque(const host::VectorX& tau_nm) { analysis_tau_ext_ = tau_nm; }
 
   // Mode changes take effect at the next cycle. Returns false (and changes nothing) when the
   // mode cannot be entered now: replay without a plan, anything but off while in safe stop.
@@ -226,7 +232,7 @@ class Coordinator {
   host::AdmittanceController admittance_;
 
   host::VectorX q_full_, qd_full_;      // base coordinates (given) + measured joints
-  host::VectorX q_meas_, qd_meas_, tau_ext_;
+  host::VectorX q_meas_, qd_meas_, tau_ext_, analysis_tau_ext_;
   host::VectorX q_ref_, qd_ref_, q_hold_;
   host::VectorX settle_offset_;         // added to q_ref_ in hold and replay
   // Per joint: 0 not settling, +-1 settling (the error's sign when it began), 2 settled.
