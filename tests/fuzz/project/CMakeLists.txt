@@ -53,9 +53,14 @@ ltp_fuzz_target(fuzz_links links_fuzz.cpp)
 ltp_fuzz_target(fuzz_joint_node node_fuzz.cpp)
 ltp_fuzz_target(fuzz_bit_timing bit_timing_fuzz.cpp)
 # The demonstration file reader (host code, not firmware: no firmware rules for it).
+# Its CRC is built without coverage feedback: a straight loop with nothing for the fuzzer to
+# learn, which took two thirds of every execution instrumented (perf, 20 Dec).
+add_library(ltp_fuzz_crc32_uninstrumented STATIC ${fw}/crc/src/crc32.cpp)
+target_include_directories(ltp_fuzz_crc32_uninstrumented PUBLIC ${fw}/crc/include)
+target_compile_options(ltp_fuzz_crc32_uninstrumented PRIVATE ${sanitizers})
 add_executable(fuzz_recording_reader ${CMAKE_CURRENT_SOURCE_DIR}/../recording_fuzz.cpp ${LTP_SOURCE_DIR}/host/teach/src/recording_file.cpp)
 target_include_directories(fuzz_recording_reader PRIVATE ${LTP_SOURCE_DIR}/host/teach/include ${fw}/crc/include)
-target_link_libraries(fuzz_recording_reader PRIVATE ltp_fuzz_firmware)
+target_link_libraries(fuzz_recording_reader PRIVATE ltp_fuzz_crc32_uninstrumented)
 target_compile_options(fuzz_recording_reader PRIVATE ${sanitizers} -fsanitize=fuzzer)
 target_link_options(fuzz_recording_reader PRIVATE ${sanitizers} -fsanitize=fuzzer)
 
