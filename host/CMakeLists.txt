@@ -55,6 +55,8 @@ add_subdirectory(bench)
 # Teach and replay: demonstration files, waypoints, replay trajectories (docs/teach.md).
 add_subdirectory(coordinator)
 add_subdirectory(teach)
+# Friction identification: plan and fits (docs/identification.md).
+add_subdirectory(identify)
 
 # The daemon and its parts (docs/daemon.md), then the programs.
 add_subdirectory(can)

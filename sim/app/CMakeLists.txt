@@ -1,9 +1,10 @@
 # ltp-sim: scenarios (the default demo, the papers' figures) on the firmware-in-the-loop
 # simulation; the scenarios are a library so that tests run them with short durations.
 find_package(yaml-cpp REQUIRED)
-add_library(ltp_sim_scenarios STATIC src/sim_config.cpp src/estimate_quality.cpp src/scenarios.cpp)
+add_library(ltp_sim_scenarios STATIC src/sim_config.cpp src/estimate_quality.cpp src/scenario_output.cpp src/scenarios.cpp
+  src/identify_scenario.cpp)
 target_include_directories(ltp_sim_scenarios PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(ltp_sim_scenarios PUBLIC ltp_sim_loop ltp_teach PRIVATE yaml-cpp ltp_yaml_checks)
+target_link_libraries(ltp_sim_scenarios PUBLIC ltp_sim_loop ltp_teach PRIVATE ltp_identify yaml-cpp ltp_yaml_checks)
 target_compile_definitions(ltp_sim_scenarios PUBLIC LTP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 ltp_project_warnings(ltp_sim_scenarios)
 

@@ -32,6 +32,11 @@ endif()
 
 add_subdirectory(teach)
 
+ltp_add_gtest(host_friction_identification_test
+  SOURCES friction_identification_test.cpp
+  LIBS ltp_identify
+  LABELS host)
+
 # `ltp model` as a program (needs the ltp tool, built in this tree).
 if(TARGET ltp)
   ltp_add_gtest(host_cli_model_test

@@ -125,6 +125,21 @@ TEST(SimScenarios, ActiveLeadThroughHalvesTheOperatorsForce) {
   EXPECT_LT(r.metric("active / passive force RMS") - r.metric("admittance on the true hand torque, Dtilde = 1: active / passive"), 0.1);
 }
 
+// Issue 15: the friction identification on the firmware-in-the-loop wrist bench (one YuMi
+// wrist joint, the plant's LuGre friction Fc 0.2, Fs 0.28 Nm, viscous 0.08 Nm s/rad, which the
+// identification never reads): sliding Coulomb level within 5 %, viscous and breakaway within
+// 10 %. Measured: -0.21 %, +3.3 %, -3.0 %.
+TEST(SimScenarios, IdentifyFindsTheWristsFriction) {
+  RunOptions o = options("identify_wrist", 0.0);
+  o.config = std::filesystem::path(LTP_SOURCE_DIR) / "sim/config/wrist_bench_sim.yaml";
+  const ScenarioResult r = find_scenario("identify").run(o);
+  EXPECT_LT(std::abs(r.metric("joint 1 (wrist) Coulomb error")), 5.0);
+  EXPECT_LT(std::abs(r.metric("joint 1 (wrist) viscous error")), 10.0);
+  EXPECT_LT(std::abs(r.metric("joint 1 (wrist) breakaway error")), 10.0);
+  EXPECT_GE(r.metric("joint 1 (wrist) points"), 10.0);
+  EXPECT_GT(r.metric("joint 1 (wrist) Q_p still (2 sigma^2 tau_c)"), 0.0);
+}
+
 TEST(SimScenarios, StiffContactStaysBoundedWithMtildeEqualToM) {
   const ScenarioResult r = find_scenario("wall").run(options("wall", 2.0));
   EXPECT_EQ(r.metric("safe stop, Mtilde = M"), 0.0);

@@ -1,0 +1,252 @@
+// ltp-sim run identify: issue 15's friction identification, run joint by joint on the
+// firmware-in-the-loop arm through the coordinator's replay mode (the PD of the real boards on
+// a planned constant-velocity trajectory), scored against the plant's LuGre friction, which the
+// identification never reads. The experiment and the fits: host/identify.
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <memory>
+#include <sstream>
+
+#include "ltp/host/dynamics.hpp"
+#include "ltp/identify/friction_identification.hpp"
+#include "ltp/sim/loop/simulation.hpp"
+#include "ltp/teach/replay.hpp"
+#include "scenario_output.hpp"
+#include "scenario_list.hpp"
+
+namespace ltp::sim::app {
+namespace {
+
+using coordinator::HostMode;
+
+// The identification's settings for a joint: the range is the joint's position at start +-
+// 0.3 rad, inside its limits by 0.05 rad (what a user would confirm for a first run).
+identify::ExperimentSettings settings_for(const host::Joint& joint, double start_rad) {
+  identify::ExperimentSettings s;
+  const double lo = std::isfinite(joint.limits.position_min_rad) ? joint.limits.position_min_rad + 0.05 : -1e9;
+  const double hi = std::isfinite(joint.limits.position_max_rad) ? joint.limits.position_max_rad - 0.05 : 1e9;
+  s.range_min_rad = std::max(lo, start_rad - 0.3);
+  s.range_max_rad = std::min(hi, start_rad + 0.3);
+  return s;
+}
+
+// What the boards run during identification (the block ltpd would download for it): no
+// friction model, so that the momentum observer's estimate is the friction itself at constant
+// velocity (tau_hat = tau_ext - tau_friction, no hand on the arm), computed on the board from
+// the measured current at full resolution (the state frame's motor torque is an 8-bit display
+// value); no feedforward and no dither; a stiffer PD (the stiffest of 100, 70, 50 rad/s that
+// the boards accept: kp = M w^2 has a ceiling; the demo runs 30) so that the slow moves slide
+// instead of sticking and slipping.
+constexpr double kIdentificationPdBandwidthsRadS[] = {100.0, 70.0, 50.0};
+
+SimConfig identification_config(SimConfig c, double pd_bandwidth_rad_s) {
+  for (host::Joint& joint : c.robot.model.joints) {
+    joint.actuator.friction = host::FrictionModel{};
+  }
+  c.settings.arm.board.friction_feedforward_fraction = 0.0;
+  c.settings.arm.board.dither_fraction = 0.0;
+  c.settings.arm.board.pd_bandwidth_rad_s = pd_bandwidth_rad_s;
+  // Nobody touches the arm while it identifies itself (the demo's plant has a hand on it).
+  c.plant.hand.reset();
+  c.plant.walls.clear();
+  return c;
+}
+
+struct JointRun {
+  identify::JointPlan plan;
+  std::vector<identify::Sample> samples;
+  std::vector<identify::FrictionPoint> points;
+  double simulated_s = 0.0;
+  bool safe_stop = false;
+  int stick_slip_moves = 0;
+  identify::Breakaway breakaway;
+  double pd_bandwidth_rad_s = 0.0;
+};
+
+// One joint's experiment on a fresh simulated arm: hold for 0.5 s, then replay the plan for
+// that joint (the others held where they are), sampling every host cycle.
+std::unique_ptr<Simulation> identification_arm(const SimConfig& config_in, SimConfig& config, double& bandwidth_rad_s) {
+  std::string refused;
+  for (double w : kIdentificationPdBandwidthsRadS) {
+    config = identification_config(config_in, w);
+    try {
+      auto sim = std::make_unique<Simulation>(config.robot, config.plant, config.initial_position, config.settings);
+      bandwidth_rad_s = w;
+      return sim;
+    } catch (const std::exception& e) {
+      refused = e.what();  // the block at this bandwidth is refused (kp out of range): a softer one
+    }
+  }
+  throw ScenarioError("no identification PD the boards accept: " + refused);
+}
+
+JointRun run_joint(const SimConfig& config_in, int j) {
+  SimConfig config;
+  JointRun run;
+  const std::unique_ptr<Simulation> arm = identification_arm(config_in, config, run.pd_bandwidth_rad_s);
+  Simulation& sim = *arm;
+  const host::Model& model = config.robot.model;
+  const int n = model.actuated_joints();
+  if (!sim.coordinator().request_mode(HostMode::hold)) throw ScenarioError("the coordinator refused hold");
+  sim.run_until(0.5);
+  const host::VectorX q0 = sim.coordinator().measured_position_rad();
+  const host::Joint& joint = model.actuated(j);
+  const identify::ExperimentSettings settings = settings_for(joint, q0[j]);
+  const double velocity_limit = std::isfinite(joint.limits.velocity_max_rad_s) ? joint.limits.velocity_max_rad_s : 2.0;
+  run.plan = identify::plan_joint(j, q0[j], velocity_limit, 10.0, settings);
+  std::vector<teach::Waypoint> waypoints;
+  for (std::size_t k = 0; k < run.plan.waypoint_times_s.size(); ++k) {
+    teach::Waypoint w;
+    w.time_s = run.plan.waypoint_times_s[k];
+    for (int i = 0; i < n; ++i) w.q_rad[static_cast<std::size_t>(i)] = q0[i];
+    w.q_rad[static_cast<std::size_t>(j)] = run.plan.waypoint_positions_rad[k];
+    waypoints.push_back(w);
+  }
+  teach::JointLimits limits;
+  limits.joint_count = n;
+  for (int i = 0; i < n; ++i) {
+    const host::JointLimits& l = model.actuated(i).limits;
+    limits.velocity_rad_s[static_cast<std::size_t>(i)] = std::isfinite(l.velocity_max_rad_s) ? l.velocity_max_rad_s : 2.0;
+    limits.acceleration_rad_s2[static_cast<std::size_t>(i)] = 50.0;
+  }
+  teach::ReplayPlan plan;
+  plan.phases.emplace_back(waypoints, limits, 1.0);
+  sim.coordinator().set_replay_plan(std::move(plan));
+  if (!sim.coordinator().request_mode(HostMode::replay)) throw ScenarioError("the coordinator refused replay");
+  const double end_s = sim.time_s() + run.plan.duration_s + 2.0;
+  while (sim.time_s() < end_s && !sim.coordinator().replay_finished()) {
+    sim.run_host_cycle();
+    if (sim.coordinator().status().safe_stop) {
+      run.safe_stop = true;
+      break;
+    }
+    if (sim.coordinator().status().mode != HostMode::replay) continue;
+    const host::VectorX& qd = sim.coordinator().measured_velocity_rad_s();
+    identify::Sample s;
+    s.time_s = sim.coordinator().replay_time_s();
+    s.velocity_rad_s = qd[j];
+    // The board's estimate with no friction model: minus the friction (gravity and the
+    // velocity terms are the host's, in the references the board's observer uses).
+    s.friction_nm = -sim.coordinator().estimated_external_torque_nm()[j];
+    run.samples.push_back(s);
+  }
+  run.simulated_s = sim.time_s();
+  run.points = identify::friction_points(run.plan, run.samples, settings, &run.stick_slip_moves);
+  run.breakaway = identify::breakaway_from_rest(run.plan, run.samples);
+  return run;
+}
+
+double lugre_steady_nm(const LuGreParameters& p, double v) {
+  const double x = v / p.stribeck_velocity_rad_s;
+  return std::copysign(p.coulomb_nm + (p.stiction_nm - p.coulomb_nm) * std::exp(-x * x), v) + p.viscous_nms_rad * v;
+}
+
+}  // namespace
+
+ScenarioResult run_identify(const RunOptions& o) {
+  const auto start = Clock::now();
+  SimConfig config = load(o, "demo.yaml");
+  const host::Model& model = config.robot.model;
+  ScenarioResult r{"identify", "Friction identification of the " + model.name + " arm (issue 15), against the plant's LuGre friction",
+                   {}, {}, {}, {}, {}, 0, 0, cpu_s()};
+  const int n = model.actuated_joints();
+  double simulated_s = 0.0;
+  double worst_coulomb = 0.0, worst_viscous = 0.0, worst_breakaway = 0.0;
+  std::map<double, std::vector<double>> rows;  // velocity -> per joint: measured, fit, truth
+  const double nan = kNaN;
+  for (int j = 0; j < n; ++j) {
+    const std::optional<LuGreParameters>& truth = config.plant.joints[static_cast<std::size_t>(j)].friction;
+    if (!truth) continue;
+    const JointRun run = run_joint(config, j);
+    simulated_s += run.simulated_s;
+    const std::string prefix = "joint " + std::to_string(j + 1) + " (" + model.actuated(j).name + ") ";
+    r.metrics.push_back({prefix + "points", static_cast<double>(run.points.size()), "", run.safe_stop ? "safe stop" : ""});
+    r.metrics.push_back({prefix + "moves that stuck and slipped (no point)", static_cast<double>(run.stick_slip_moves), "", ""});
+    r.metrics.push_back({prefix + "PD bandwidth during identification", run.pd_bandwidth_rad_s, "rad/s", "the stiffest the boards accept"});
+    identify::JointFrictionFit fit;
+    auto add_rows = [&](const identify::JointFrictionFit* fitted) {
+      for (const identify::FrictionPoint& p : run.points) {
+        std::vector<double>& row = rows[p.velocity_rad_s];
+        row.resize(static_cast<std::size_t>(3 * n), nan);
+        row[static_cast<std::size_t>(3 * j)] = p.friction_nm;
+        row[static_cast<std::size_t>(3 * j + 1)] = fitted ? identify::stribeck_torque_nm(*fitted, p.velocity_rad_s) : nan;
+        row[static_cast<std::size_t>(3 * j + 2)] = lugre_steady_nm(*truth, p.velocity_rad_s);
+      }
+    };
+    try {
+      fit = identify::fit_joint(run.points);
+    } catch (const identify::IdentificationError& e) {
+      add_rows(nullptr);
+      r.notes.push_back(prefix + "not identified: " + e.what());
+      worst_coulomb = worst_viscous = worst_breakaway = nan;
+      continue;
+    }
+    const identify::UncertaintyLevels u = identify::uncertainty_levels(
+        run.plan, run.samples, fit, identify::ExperimentSettings{}, model.actuated(j).actuator.observer.moving_threshold_rad_s,
+        config.settings.host_cycle_s);
+    const double e_c = fit.coulomb_nm / truth->coulomb_nm - 1.0;
+    const double e_v = truth->viscous_nms_rad > 0.0 ? fit.viscous_nms_rad / truth->viscous_nms_rad - 1.0 : nan;
+    const double breakaway_nm = run.breakaway.positive_moves && run.breakaway.negative_moves
+                                    ? 0.5 * (run.breakaway.positive_nm + run.breakaway.negative_nm)
+                                    : nan;
+    const double e_b = breakaway_nm / truth->stiction_nm - 1.0;
+    worst_coulomb = std::max(worst_coulomb, std::abs(e_c));
+    worst_viscous = std::max(worst_viscous, std::abs(e_v));
+    worst_breakaway = std::max(worst_breakaway, std::abs(e_b));
+    std::ostringstream truth_note;
+    truth_note << "plant: Fc " << truth->coulomb_nm << ", Fs " << truth->stiction_nm << ", viscous " << truth->viscous_nms_rad
+               << ", vs " << truth->stribeck_velocity_rad_s;
+    r.metrics.push_back({prefix + "Coulomb (sliding)", fit.coulomb_nm, "Nm", truth_note.str()});
+    r.metrics.push_back({prefix + "Coulomb error", 100.0 * e_c, "%", ""});
+    r.metrics.push_back({prefix + "viscous", fit.viscous_nms_rad, "Nm s/rad", ""});
+    r.metrics.push_back({prefix + "viscous error", 100.0 * e_v, "%", ""});
+    r.metrics.push_back({prefix + "breakaway (from rest, slowest move)", breakaway_nm, "Nm",
+                         "+" + std::to_string(run.breakaway.positive_nm) + " / -" + std::to_string(run.breakaway.negative_nm)});
+    r.metrics.push_back({prefix + "breakaway error", 100.0 * e_b, "%", ""});
+    r.metrics.push_back({prefix + "breakaway / sliding", breakaway_nm / fit.coulomb_nm, "", ""});
+    r.metrics.push_back({prefix + "breakaway of the Stribeck fit", fit.breakaway_nm, "Nm", ""});
+    r.metrics.push_back({prefix + "Stribeck velocity", fit.stribeck_velocity_rad_s, "rad/s", ""});
+    r.metrics.push_back({prefix + "two-sigmoid coulomb_min / coulomb_max", fit.coulomb_min_nm, "Nm",
+                         "coulomb_max " + std::to_string(fit.coulomb_max_nm)});
+    r.metrics.push_back({prefix + "Stribeck fit residual RMS (positive direction)", fit.positive.stribeck.residual_rms_nm, "Nm", ""});
+    r.metrics.push_back({prefix + "Coulomb-viscous (seed 001) Coulomb, positive direction", fit.positive.coulomb_viscous.coulomb_nm, "Nm",
+                         "residual " + std::to_string(fit.positive.coulomb_viscous.residual_rms_nm) + " Nm"});
+    r.metrics.push_back({prefix + "Q_p still (2 sigma^2 tau_c)", u.still.process_noise_nm2_s, "Nm^2 s",
+                         "sigma " + std::to_string(u.still.sigma_nm) + " Nm, tau_c " + std::to_string(u.still.correlation_time_s) + " s"});
+    r.metrics.push_back({prefix + "Q_p moving (2 sigma^2 tau_c)", u.moving.process_noise_nm2_s, "Nm^2 s",
+                         "sigma " + std::to_string(u.moving.sigma_nm) + " Nm, tau_c " + std::to_string(u.moving.correlation_time_s) + " s"});
+    add_rows(&fit);
+  }
+  r.metrics.push_back({"worst Coulomb error", 100.0 * worst_coulomb, "%", "issue 15: within 5 %"});
+  r.metrics.push_back({"worst viscous error", 100.0 * worst_viscous, "%", "issue 15: within 10 %"});
+  r.metrics.push_back({"worst breakaway error", 100.0 * worst_breakaway, "%", "issue 15: within 10 %"});
+  std::vector<std::string> columns = {"velocity_rad_s"};
+  for (int j = 0; j < n; ++j) {
+    const std::string k = std::to_string(j + 1);
+    columns.push_back("measured_nm_" + k);
+    columns.push_back("fit_nm_" + k);
+    columns.push_back("plant_nm_" + k);
+  }
+  Csv csv(columns);
+  for (auto& [v, row] : rows) {
+    std::vector<double> out = {v};
+    row.resize(static_cast<std::size_t>(3 * n), nan);
+    out.insert(out.end(), row.begin(), row.end());
+    csv.row(std::move(out));
+  }
+  std::vector<std::string> panels;
+  for (int j = 0; j < n; j += 2) {
+    std::string p;
+    for (int k = j; k < std::min(n, j + 2); ++k) {
+      const std::string s = std::to_string(k + 1);
+      p += (p.empty() ? "" : ",") + ("measured_nm_" + s + ",fit_nm_" + s + ",plant_nm_" + s);
+    }
+    panels.push_back(p);
+  }
+  finish(r, o, csv, "identify: friction against velocity, measured, fitted (Stribeck) and the plant (LuGre)", panels, start,
+         simulated_s, "velocity_rad_s");
+  return r;
+}
+
+}  // namespace ltp::sim::app

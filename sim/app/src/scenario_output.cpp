@@ -1,0 +1,89 @@
+#include "scenario_output.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <ctime>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+
+namespace ltp::sim::app {
+
+void Csv::write(const std::filesystem::path& path) const {
+  std::ofstream out(path);
+  if (!out) throw ScenarioError("cannot write " + path.string());
+  for (std::size_t c = 0; c < columns_.size(); ++c) out << (c ? "," : "") << columns_[c];
+  out << "\n" << std::setprecision(9);
+  for (const auto& r : rows_) {
+    for (std::size_t c = 0; c < r.size(); ++c) out << (c ? "," : "") << r[c];
+    out << "\n";
+  }
+}
+
+void Progress::update(double t_s) {
+  if (!enabled_) return;
+  const auto now = Clock::now();
+  if (now - last_ < std::chrono::milliseconds(250)) return;
+  last_ = now;
+  const double wall = std::chrono::duration<double>(now - start_).count();
+  std::fprintf(stderr, "\r[%s] %6.2f / %.2f s simulated, %5.1fx real time ", name_.c_str(), t_s, duration_s_,
+               wall > 0 ? t_s / wall : 0.0);
+  std::fflush(stderr);
+  shown_ = true;
+}
+
+Progress::~Progress() {
+  if (shown_) std::fprintf(stderr, "\n");
+}
+
+double rms(const std::vector<double>& v) {
+  if (v.empty()) return 0.0;
+  double s = 0.0;
+  for (double x : v) s += x * x;
+  return std::sqrt(s / static_cast<double>(v.size()));
+}
+
+void plot(const RunOptions& o, const std::filesystem::path& csv, const std::filesystem::path& png, const std::string& title,
+          const std::vector<std::string>& panels, const std::string& x) {
+  if (!o.plot) return;
+  const std::filesystem::path script = o.source_dir / "sim/plots/plot.py";
+  // Debian's interpreter, which has python3-matplotlib (scripts/setup-deps.sh), before any other.
+  const std::string python = std::filesystem::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+  std::string cmd = python + " '" + script.string() + "' '" + csv.string() + "' '" + png.string() + "' --x " + x +
+                    " --title '" + title + "'";
+  for (const auto& p : panels) cmd += " --panel '" + p + "'";
+  cmd += " > /dev/null 2>&1";
+  if (std::system(cmd.c_str()) != 0) {
+    std::cerr << "ltp-sim: plotting " << png.string() << " failed (python3 with matplotlib missing?); the CSV is there\n";
+  }
+}
+
+SimConfig load(const RunOptions& o, const char* default_config) {
+  SimConfig c = load_sim_config(o.config.value_or(o.source_dir / "sim/config" / default_config));
+  c.plant.seed = o.seed;
+  return c;
+}
+
+double cpu_s() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; }
+
+void finish(ScenarioResult& r, const RunOptions& o, const Csv& csv, const std::string& plot_title,
+            const std::vector<std::string>& panels, Clock::time_point start, double simulated_s,
+            const std::string& x) {
+  r.wall_s = std::chrono::duration<double>(Clock::now() - start).count();
+  const double cpu = cpu_s() - r.cpu_start_s;
+  r.simulated_s = simulated_s;
+  r.csv_path = o.out_dir / (r.name + ".csv");
+  r.png_path = o.out_dir / (r.name + ".png");
+  csv.write(r.csv_path);
+  plot(o, r.csv_path, r.png_path, plot_title, panels, x);
+  r.metrics.push_back({"simulated time", r.simulated_s, "s", ""});
+  r.metrics.push_back({"real-time factor (wall clock)", r.real_time_factor(), "x",
+                       "wall " + std::to_string(r.wall_s) + " s, logging and recording included"});
+  r.metrics.push_back({"real-time factor (CPU time)", cpu > 0.0 ? r.simulated_s / cpu : 0.0, "x",
+                       "CPU " + std::to_string(cpu) + " s; differs from wall when other jobs share the cores"});
+  r.markdown_path = o.out_dir / (r.name + ".md");
+  std::ofstream(r.markdown_path) << markdown_section(r);
+}
+
+}  // namespace ltp::sim::app
