@@ -6,6 +6,7 @@
 #include <cmath>
 #include <map>
 #include <memory>
+#include <optional>
 #include <sstream>
 
 #include "ltp/host/dynamics.hpp"
@@ -35,10 +36,14 @@ identify::ExperimentSettings settings_for(const host::Joint& joint, double start
 // friction model, so that the momentum observer's estimate is the friction itself at constant
 // velocity (tau_hat = tau_ext - tau_friction, no hand on the arm), computed on the board from
 // the measured current at full resolution (the state frame's motor torque is an 8-bit display
-// value); no feedforward and no dither; a stiffer PD (the stiffest of 100, 70, 50 rad/s that
-// the boards accept: kp = M w^2 has a ceiling; the demo runs 30) so that the slow moves slide
-// instead of sticking and slipping.
-constexpr double kIdentificationPdBandwidthsRadS[] = {100.0, 70.0, 50.0};
+// value); no feedforward and no dither. The PD: a stiff one lets a light joint slide at the slow
+// speeds instead of sticking and slipping, but biases the estimate of a heavy one (YuMi joint 2
+// at 0.5 rad/s: -1.70 Nm at 100 rad/s, -1.60 at 30, the friction 1.60; docs/identification.md).
+// So each joint starts at 30 rad/s and is stiffened, run again, until at most
+// kMaxStickSlipMoves of its moves stuck and slipped (the three slowest speeds), or it reaches
+// the stiffest bandwidth the boards accept (kp = M w^2 has a ceiling in the firmware).
+constexpr double kIdentificationPdBandwidthsRadS[] = {30.0, 50.0, 70.0, 100.0};
+constexpr int kMaxStickSlipMoves = 6;
 
 SimConfig identification_config(SimConfig c, double pd_bandwidth_rad_s) {
   for (host::Joint& joint : c.robot.model.joints) {
@@ -62,29 +67,31 @@ struct JointRun {
   int stick_slip_moves = 0;
   identify::Breakaway breakaway;
   double pd_bandwidth_rad_s = 0.0;
+  int pd_tries = 0;  // bandwidths run before this one slid, this one included
 };
 
 // One joint's experiment on a fresh simulated arm: hold for 0.5 s, then replay the plan for
 // that joint (the others held where they are), sampling every host cycle.
-std::unique_ptr<Simulation> identification_arm(const SimConfig& config_in, SimConfig& config, double& bandwidth_rad_s) {
-  std::string refused;
-  for (double w : kIdentificationPdBandwidthsRadS) {
-    config = identification_config(config_in, w);
-    try {
-      auto sim = std::make_unique<Simulation>(config.robot, config.plant, config.initial_position, config.settings);
-      bandwidth_rad_s = w;
-      return sim;
-    } catch (const std::exception& e) {
-      refused = e.what();  // the block at this bandwidth is refused (kp out of range): a softer one
-    }
+// The arm with the identification block at this PD bandwidth, or none when the boards refuse
+// the block (kp out of its range).
+std::unique_ptr<Simulation> identification_arm(const SimConfig& config_in, double bandwidth_rad_s, SimConfig& config,
+                                               std::string& refused) {
+  config = identification_config(config_in, bandwidth_rad_s);
+  try {
+    return std::make_unique<Simulation>(config.robot, config.plant, config.initial_position, config.settings);
+  } catch (const std::exception& e) {
+    refused = e.what();
+    return nullptr;
   }
-  throw ScenarioError("no identification PD the boards accept: " + refused);
 }
 
-JointRun run_joint(const SimConfig& config_in, int j) {
+JointRun run_joint_at(const SimConfig& config_in, int j, double bandwidth_rad_s, bool& refused_block, std::string& refused) {
   SimConfig config;
   JointRun run;
-  const std::unique_ptr<Simulation> arm = identification_arm(config_in, config, run.pd_bandwidth_rad_s);
+  run.pd_bandwidth_rad_s = bandwidth_rad_s;
+  const std::unique_ptr<Simulation> arm = identification_arm(config_in, bandwidth_rad_s, config, refused);
+  refused_block = !arm;
+  if (!arm) return run;
   Simulation& sim = *arm;
   const host::Model& model = config.robot.model;
   const int n = model.actuated_joints();
@@ -137,6 +144,22 @@ JointRun run_joint(const SimConfig& config_in, int j) {
   return run;
 }
 
+JointRun run_joint(const SimConfig& config, int j) {
+  std::optional<JointRun> last;
+  std::string refused;
+  for (double w : kIdentificationPdBandwidthsRadS) {
+    bool refused_block = false;
+    JointRun run = run_joint_at(config, j, w, refused_block, refused);
+    if (refused_block) break;  // stiffer blocks are refused too
+    run.pd_tries = last ? last->pd_tries + 1 : 1;
+    const bool slides = run.stick_slip_moves <= kMaxStickSlipMoves;
+    last = std::move(run);
+    if (slides) break;
+  }
+  if (!last) throw ScenarioError("no identification PD the boards accept: " + refused);
+  return std::move(*last);
+}
+
 double lugre_steady_nm(const LuGreParameters& p, double v) {
   const double x = v / p.stribeck_velocity_rad_s;
   return std::copysign(p.coulomb_nm + (p.stiction_nm - p.coulomb_nm) * std::exp(-x * x), v) + p.viscous_nms_rad * v;
@@ -163,7 +186,9 @@ ScenarioResult run_identify(const RunOptions& o) {
     const std::string prefix = "joint " + std::to_string(j + 1) + " (" + model.actuated(j).name + ") ";
     r.metrics.push_back({prefix + "points", static_cast<double>(run.points.size()), "", run.safe_stop ? "safe stop" : ""});
     r.metrics.push_back({prefix + "moves that stuck and slipped (no point)", static_cast<double>(run.stick_slip_moves), "", ""});
-    r.metrics.push_back({prefix + "PD bandwidth during identification", run.pd_bandwidth_rad_s, "rad/s", "the stiffest the boards accept"});
+    r.metrics.push_back({prefix + "PD bandwidth during identification", run.pd_bandwidth_rad_s, "rad/s",
+                         "run " + std::to_string(run.pd_tries) + " of 30, 50, 70, 100: the first at which at most " +
+                             std::to_string(kMaxStickSlipMoves) + " moves stuck"});
     identify::JointFrictionFit fit;
     auto add_rows = [&](const identify::JointFrictionFit* fitted) {
       for (const identify::FrictionPoint& p : run.points) {
