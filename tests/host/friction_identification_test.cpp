@@ -1,4 +1,4 @@
-// host/identify: the experiment's plan and the fits, on synthetic data whose friction is known
+// host/identify: the experiment's plan, the fits and the config writer, on synthetic data whose friction is known
 // (the firmware-in-the-loop run against the plant is SimScenarios.IdentifyFindsTheWristsFriction).
 #include <gtest/gtest.h>
 
@@ -8,6 +8,7 @@
 #include <random>
 #include <vector>
 
+#include "ltp/identify/config_update.hpp"
 #include "ltp/identify/friction_identification.hpp"
 
 namespace ltp::identify {
@@ -222,6 +223,74 @@ TEST(Uncertainty, QpIsTwiceTheVarianceTimesTheCorrelationTime) {
   EXPECT_NEAR(u.moving.process_noise_nm2_s, 2.0 * sigma * sigma * tau_c, 0.5 * 2.0 * sigma * sigma * tau_c);
   EXPECT_GT(u.still.samples, 0);
   EXPECT_THROW(uncertainty_levels(plan, samples, f, s, 0.02, 0.0), IdentificationError);
+}
+
+}  // namespace
+}  // namespace ltp::identify
+
+// ---- writing the identified values into a config (config_update.hpp) ------------------------
+
+namespace ltp::identify {
+namespace {
+
+const char* kConfig =
+    "# a robot config\n"
+    "joints:\n"
+    "  shoulder:\n"
+    "    gear_ratio: 100   # harmonic drive\n"
+    "    friction: {model: two_sigmoid, coulomb_min_nm: -1.2, coulomb_max_nm: 1.2, sigmoid_slope_s_rad: 60.0, "
+    "viscous_nm_s_rad: 0.8, presliding: {stiffness_nm_rad: 1.0e4, breakaway_nm: 1.68, stribeck_velocity_rad_s: 0.015}}\n"
+    "  wrist:\n"
+    "    # the wrist\n"
+    "    friction: {model: coulomb_viscous, coulomb_nm: 0.2, linear_zone_rad_s: 0.01, viscous_nm_s_rad: 0.08}\n"
+    "  elbow:\n"
+    "    friction:\n"
+    "      model: coulomb_viscous\n";
+
+TEST(ConfigUpdate, OnlyTheJointsFrictionNumbersChangeCommentsStay) {
+  FrictionUpdate u;
+  u.coulomb_min_nm = -1.1;
+  u.coulomb_max_nm = 1.15;
+  u.viscous_nm_s_rad = 0.8123456;
+  u.breakaway_nm = 1.6;
+  std::vector<ChangedLine> changes;
+  const std::string out = update_friction(kConfig, "shoulder", u, &changes);
+  ASSERT_EQ(changes.size(), 1u);
+  EXPECT_EQ(changes[0].line, 5);
+  EXPECT_NE(out.find("coulomb_min_nm: -1.1,"), std::string::npos) << out;
+  EXPECT_NE(out.find("coulomb_max_nm: 1.15,"), std::string::npos);
+  EXPECT_NE(out.find("viscous_nm_s_rad: 0.8123,"), std::string::npos);  // four significant digits
+  EXPECT_NE(out.find("breakaway_nm: 1.6,"), std::string::npos);
+  EXPECT_NE(out.find("stribeck_velocity_rad_s: 0.015}"), std::string::npos);  // not identified: kept
+  EXPECT_NE(out.find("# harmonic drive"), std::string::npos);
+  EXPECT_NE(out.find("# the wrist"), std::string::npos);
+  EXPECT_NE(out.find("coulomb_nm: 0.2,"), std::string::npos);  // the other joint untouched
+  // Every other line is byte for byte the same.
+  std::string a = kConfig, b = out;
+  const std::string before = changes[0].before + "\n", after = changes[0].after + "\n";
+  a.replace(a.find(before), before.size(), after);
+  EXPECT_EQ(a, b);
+  EXPECT_NE(describe_changes("robot.yaml", changes).find("robot.yaml:5\n-"), std::string::npos);
+}
+
+TEST(ConfigUpdate, WhatCannotBeWrittenIsRefusedWithTheJointNamed) {
+  FrictionUpdate u;
+  u.coulomb_nm = 0.3;
+  EXPECT_NO_THROW(update_friction(kConfig, "wrist", u));
+  auto refused = [&](const char* joint, const FrictionUpdate& update, const char* why) {
+    try {
+      update_friction(kConfig, joint, update);
+      ADD_FAILURE() << joint << ": written";
+    } catch (const ConfigUpdateError& e) {
+      EXPECT_NE(std::string(e.what()).find(joint), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(why), std::string::npos) << e.what();
+    }
+  };
+  refused("elbow", u, "one-line flow map");
+  refused("knee", u, "not found");
+  FrictionUpdate b;
+  b.breakaway_nm = 0.3;
+  refused("wrist", b, "no 'breakaway_nm'");
 }
 
 }  // namespace

@@ -241,8 +241,9 @@ StribeckFit fit_stribeck(const std::vector<FrictionPoint>& points) {
   const int n = static_cast<int>(points.size());
   StribeckFit best;
   best.residual_rms_nm = 1e300;
-  // vs from a tenth of the slowest speed to the fastest: 400 steps on a log grid.
-  const double lo = 0.1 * vmin, hi = vmax;
+  // vs from half the slowest speed to the fastest, 400 steps on a log grid: below the slowest
+  // point the excess is unconstrained (a tiny vs with a huge excess fits the same points).
+  const double lo = 0.5 * vmin, hi = vmax;
   for (int k = 0; k <= 400; ++k) {
     const double vs = lo * std::pow(hi / lo, k / 400.0);
     for (int with_excess = 1; with_excess >= 0; --with_excess) {

@@ -4,12 +4,16 @@
 // identification never reads. The experiment and the fits: host/identify.
 #include <algorithm>
 #include <cmath>
+#include <fstream>
+#include <iterator>
 #include <map>
+#include <regex>
 #include <memory>
 #include <optional>
 #include <sstream>
 
 #include "ltp/host/dynamics.hpp"
+#include "ltp/identify/config_update.hpp"
 #include "ltp/identify/friction_identification.hpp"
 #include "ltp/sim/loop/simulation.hpp"
 #include "ltp/teach/replay.hpp"
@@ -165,6 +169,28 @@ double lugre_steady_nm(const LuGreParameters& p, double v) {
   return std::copysign(p.coulomb_nm + (p.stiction_nm - p.coulomb_nm) * std::exp(-x * x), v) + p.viscous_nms_rad * v;
 }
 
+std::string read_text(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) throw ScenarioError("cannot read " + path.string());
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+void write_text(const std::filesystem::path& path, const std::string& text) {
+  std::ofstream out(path);
+  if (!out || !(out << text)) throw ScenarioError("cannot write " + path.string());
+}
+
+// `key: relative/path` made absolute against dir (so that a config written elsewhere still
+// finds its URDF, plant and robot).
+std::string absolute_path_line(const std::string& text, const std::string& key, const std::filesystem::path& dir) {
+  const std::regex re("(^|\n)(" + key + ":\\s*)([^\\s#]+)");
+  std::smatch m;
+  if (!std::regex_search(text, m, re)) return text;
+  const std::filesystem::path value = m[3].str();
+  const std::filesystem::path absolute = value.is_absolute() ? value : std::filesystem::weakly_canonical(dir / value);
+  return m.prefix().str() + m[1].str() + m[2].str() + absolute.string() + m.suffix().str();
+}
+
 }  // namespace
 
 ScenarioResult run_identify(const RunOptions& o) {
@@ -177,6 +203,11 @@ ScenarioResult run_identify(const RunOptions& o) {
   double simulated_s = 0.0;
   double worst_coulomb = 0.0, worst_viscous = 0.0, worst_breakaway = 0.0;
   std::map<double, std::vector<double>> rows;  // velocity -> per joint: measured, fit, truth
+  // The robot config with what was identified written in (identified_robot.yaml in the output
+  // folder, the shipped file untouched), and an ltp-sim config that runs it (identified_sim.yaml).
+  const std::filesystem::path robot_file = model.source;
+  std::string identified_text = read_text(robot_file);
+  std::vector<identify::ChangedLine> changes;
   const double nan = kNaN;
   for (int j = 0; j < n; ++j) {
     const std::optional<LuGreParameters>& truth = config.plant.joints[static_cast<std::size_t>(j)].friction;
@@ -242,7 +273,50 @@ ScenarioResult run_identify(const RunOptions& o) {
     r.metrics.push_back({prefix + "Q_p moving (2 sigma^2 tau_c)", u.moving.process_noise_nm2_s, "Nm^2 s",
                          "sigma " + std::to_string(u.moving.sigma_nm) + " Nm, tau_c " + std::to_string(u.moving.correlation_time_s) + " s"});
     add_rows(&fit);
+    const host::FrictionModel& configured = model.actuated(j).actuator.friction;
+    identify::FrictionUpdate update;
+    if (configured.kind == host::FrictionModel::Kind::two_sigmoid) {
+      update.coulomb_min_nm = fit.coulomb_min_nm;
+      update.coulomb_max_nm = fit.coulomb_max_nm;
+      update.viscous_nm_s_rad = fit.viscous_nms_rad;
+    } else if (configured.kind == host::FrictionModel::Kind::coulomb_viscous) {
+      update.coulomb_nm = fit.coulomb_nm;
+      update.viscous_nm_s_rad = fit.viscous_nms_rad;
+    }
+    if (configured.presliding) {
+      if (std::isfinite(breakaway_nm)) update.breakaway_nm = breakaway_nm;
+      // The Stribeck velocity only where the sliding points reach into its zone and the fit's
+      // excess over the sliding level agrees with the breakaway measured from rest (at least
+      // half of it): a joint that stuck at the slow speeds has a fitted "zone" that is only
+      // curvature in the noise (the YuMi wrists: 0.17 rad/s, excess 0.005 Nm against 0.13), and
+      // keeps the config's.
+      double slowest_point = 1e300;
+      for (const identify::FrictionPoint& p : run.points) slowest_point = std::min(slowest_point, std::abs(p.velocity_rad_s));
+      const double fitted_excess = fit.breakaway_nm - fit.coulomb_nm, measured_excess = breakaway_nm - fit.coulomb_nm;
+      if (slowest_point < fit.stribeck_velocity_rad_s && std::isfinite(measured_excess) && fitted_excess >= 0.5 * measured_excess) {
+        update.stribeck_velocity_rad_s = fit.stribeck_velocity_rad_s;
+      }
+    }
+    try {
+      identified_text = identify::update_friction(identified_text, model.actuated(j).name, update, &changes);
+    } catch (const identify::ConfigUpdateError& e) {
+      r.notes.push_back(prefix + "not written into the config: " + e.what());
+    }
   }
+  const std::filesystem::path identified_robot = o.out_dir / "identified_robot.yaml";
+  write_text(identified_robot, absolute_path_line(identified_text, "urdf", robot_file.parent_path()));
+  write_text(o.out_dir / "identified_robot.diff", identify::describe_changes(robot_file.string(), changes));
+  {
+    const std::filesystem::path sim_file = config.source;
+    std::string sim_text = read_text(sim_file);
+    sim_text = absolute_path_line(sim_text, "plant", sim_file.parent_path());
+    const std::regex robot_re("(^|\\n)(robot:\\s*)([^\\s#]+)");
+    sim_text = std::regex_replace(sim_text, robot_re, "$1$2" + std::filesystem::absolute(identified_robot).string(),
+                                  std::regex_constants::format_first_only);
+    write_text(o.out_dir / "identified_sim.yaml", sim_text);
+  }
+  r.metrics.push_back({"config lines changed", static_cast<double>(changes.size()), "",
+                       "identified_robot.yaml, identified_robot.diff, identified_sim.yaml in the output folder"});
   r.metrics.push_back({"worst Coulomb error", 100.0 * worst_coulomb, "%", "issue 15: within 5 %"});
   r.metrics.push_back({"worst viscous error", 100.0 * worst_viscous, "%", "issue 15: within 10 %"});
   r.metrics.push_back({"worst breakaway error", 100.0 * worst_breakaway, "%", "issue 15: within 10 %"});
