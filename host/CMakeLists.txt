@@ -20,7 +20,8 @@ set(LTP_HOST_SOURCES
   src/admittance.cpp
   src/wrench.cpp
   src/observer_gains.cpp
-  src/board_parameters.cpp)
+  src/board_parameters.cpp
+  src/admittance_stability.cpp)
 # Eigen's run-time allocation guard is compiled into every user of ltp_host (it costs one test
 # per allocation, and the per-cycle path makes none), so a test can forbid allocations in the
 # library's own code with Eigen::internal::set_is_malloc_allowed(false).
