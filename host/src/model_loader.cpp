@@ -1,5 +1,6 @@
 #include "ltp/host/model_loader.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -271,6 +272,16 @@ class UrdfdomMessages final : public console_bridge::OutputHandler {
 };
 
 Model model_from_urdf_text(const std::string& text, const std::string& source, BaseKind base) {
+  // urdfdom 3.0 passes its XML parser's error text to console_bridge as the printf format
+  // (`CONSOLE_BRIDGE_logError(xml_doc.ErrorStr())`), so a broken URDF with a '%' in it makes
+  // printf read arguments that are not there: a crash (fuzz_urdf_loader, 20 Dec) or worse. No
+  // URDF this project loads needs a '%'; one is refused before urdfdom sees it.
+  if (const std::size_t at = text.find('%'); at != std::string::npos) {
+    const long line = 1 + std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(at), '\n');
+    throw ModelError(source + ":" + std::to_string(line) +
+                     ": a '%' in the URDF is refused: urdfdom 3.0 would pass it to printf as a format "
+                     "(write names and paths without it)");
+  }
   urdf::ModelInterfaceSharedPtr parsed;
   std::string urdfdom_errors;
   {

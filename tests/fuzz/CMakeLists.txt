@@ -67,3 +67,15 @@ foreach(target IN LISTS LTP_FUZZ_TARGETS)
     ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan_urdfdom.supp"
     FAIL_REGULAR_EXPRESSION "ERROR: (AddressSanitizer|UndefinedBehaviorSanitizer|libFuzzer)|runtime error|fuzz invariant failed")
 endforeach()
+
+# Inputs the long runs found (scripts/fuzz-long.sh), replayed on every run: tests/fuzz/regressions,
+# named <target>.<what>.bin.
+file(GLOB _regressions ${CMAKE_CURRENT_SOURCE_DIR}/regressions/*.bin)
+foreach(input IN LISTS _regressions)
+  get_filename_component(_full ${input} NAME)
+  string(REGEX MATCH "^[a-z_]+" _target "${_full}")
+  add_test(NAME fuzz.regression.${_full} COMMAND ${LTP_FUZZ_BINARY_DIR}/${_target} ${input})
+  set_tests_properties(fuzz.regression.${_full} PROPERTIES LABELS fuzz TIMEOUT 60
+    ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan_urdfdom.supp"
+    FAIL_REGULAR_EXPRESSION "ERROR: (AddressSanitizer|UndefinedBehaviorSanitizer|libFuzzer)|runtime error|fuzz invariant failed")
+endforeach()

@@ -414,5 +414,22 @@ TEST(ModelLoader, AnInertialUrdfdomCannotParseRefusesTheFile) {
   EXPECT_NO_THROW(load_robot_from_urdf_text(urdf("1", "0.01"), "inertial.urdf"));
 }
 
+// Found by fuzz_urdf_loader's 10^7 run (20 Dec, after 117,573 executions): urdfdom 3.0 hands
+// its XML parser's error text to printf as the format, so a broken URDF with a '%' in it
+// crashed every program that loaded it (SEGV in vfprintf). The loader refuses a '%' first,
+// naming the file and line.
+TEST(ModelLoader, APercentSignInTheUrdfIsRefusedNotACrash) {
+  for (const std::string& text : {std::string("<robot name='r'><link name='base'/>\n<link name='a%n%n%n%n%s%s'></robot>"),
+                                  std::string("<robot name='r'><link name='base'/>\n<%3]\n</robot>")}) {
+    try {
+      load_robot_from_urdf_text(text, "percent.urdf");
+      ADD_FAILURE() << "loaded: " << text;
+    } catch (const ModelError& e) {
+      EXPECT_NE(std::string(e.what()).find("percent.urdf:2: "), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("'%'"), std::string::npos) << e.what();
+    }
+  }
+}
+
 }  // namespace
 }  // namespace ltp::host
