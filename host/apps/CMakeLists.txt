@@ -21,8 +21,3 @@ if(TARGET ltp_daemon_coordinator)
   ltp_project_warnings(ltpd)
 endif()
 
-# ltp-joint-sim: the simulated arm on SocketCAN (links the simulation's loop, which sim/ adds
-# after host/; the target name resolves at generate time).
-add_executable(ltp-joint-sim ltp-joint-sim/main.cpp)
-target_link_libraries(ltp-joint-sim PRIVATE ltp_sim_loop ltp_can ltp_host ltp_program_options)
-ltp_project_warnings(ltp-joint-sim)
