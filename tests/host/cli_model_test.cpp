@@ -248,6 +248,30 @@ TEST(CliModel, GainsPrintsTheDesign) {
   }
 }
 
+// `ltp model margin`: the loop's least damped mode per joint; a grip it cannot hold is named
+// and fails the command (docs/results.md, "The loop's stability margin").
+TEST(CliModel, MarginNamesTheJointsWhoseLoopWouldRing) {
+  const std::string yumi = test::model_path("yumi_arm/yumi_arm.yaml");
+  const std::string q = " --q 0,-0.6,0,0.5,0,0.6,0 --tick-hz 4000 --host-cycle 0.001";
+  CliRun r = run_ltp("model margin --robot " + yumi + q);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("yumi_joint_2"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("GROWS"), std::string::npos) << r.out;
+  r = run_ltp("model margin --robot " + yumi + q + " --grip 1000,10");
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find("GROWS"), std::string::npos) << r.out;
+  r = run_ltp("model margin --robot " + yumi + q + " --grip 1000,10 --dtilde 4");
+  EXPECT_EQ(r.status, 0) << r.out;
+  r = run_ltp("model margin --robot " + yumi + q + " --alpha 0.2");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("--alpha"), std::string::npos) << r.err;
+  r = run_ltp("model margin --robot " + yumi);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("--q is required"), std::string::npos) << r.err;
+  r = run_ltp("model margin --robot " + yumi + " --q 1,2");
+  EXPECT_EQ(r.status, 2);
+}
+
 TEST(CliModel, BadInputGivesClearErrorsAndExitStatuses) {
   const std::string yumi = test::model_path("yumi_arm/yumi_arm.yaml");
   CliRun r = run_ltp("model eval --robot " + yumi + " --q 1,2");

@@ -2,17 +2,20 @@
 //   ltp model summary --robot FILE                      joints, limits, masses, actuators
 //   ltp model eval --robot FILE --q a,b,.. [--qd a,b,..]  M, C, C^T qd, G, J as one JSON object
 //   ltp model gains --robot FILE                        the designed observer gains
+//   ltp model margin --robot FILE --q a,b,.. [...]       the lead-through loop's damping per joint
 // FILE is a project config (.yaml) or a bare URDF (default actuators, with a warning on stderr).
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include "ltp/command.hpp"
+#include "ltp/host/admittance_stability.hpp"
 #include "ltp/host/dynamics.hpp"
 #include "ltp/host/model_loader.hpp"
 #include "ltp/host/observer_gains.hpp"
@@ -25,11 +28,19 @@ constexpr const char* kUsage =
     "usage: ltp model summary --robot FILE\n"
     "       ltp model eval --robot FILE --q a,b,... [--qd a,b,...]\n"
     "       ltp model gains --robot FILE\n"
+    "       ltp model margin --robot FILE --q a,b,... [--dtilde D] [--alpha A] [--grip K,C]\n"
+    "                        [--pd-bandwidth W] [--tick-hz H] [--host-cycle S]\n"
     "FILE: a project config (.yaml) or a bare URDF (.urdf: default motors, no friction model).\n"
     "eval prints one JSON object: M, C, CT_qd, G and J (the deepest link's geometric Jacobian,\n"
     "fixed children included, in the base frame at that link's origin, linear rows first), and\n"
     "for a floating base also Hg, cg, Jg. q and qd have one entry per coordinate (a floating\n"
-    "base's x, y[, z], yaw[, pitch, roll] first); qd defaults to zeros.\n";
+    "base's x, y[, z], yaw[, pitch, roll] first); qd defaults to zeros.\n"
+    "margin: per joint, the damping ratio and frequency of the least damped mode of active\n"
+    "lead-through's loop (the operator's grip K N/m, C N s/m at the end effector, default\n"
+    "300,10; Dtilde in Nm s/rad, default 1; alpha = Mtilde / M, default 1; the boards' PD from\n"
+    "the config's board section or W; observer gains designed at H Hz, default the config's\n"
+    "tick; one host cycle S of delay, default the config's). A linear, per-joint model:\n"
+    "docs/results.md, \"The loop's stability margin\".\n";
 
 int usage_error(const std::string& message) {
   std::fprintf(stderr, "ltp model: %s\n%s", message.c_str(), kUsage);
@@ -305,6 +316,101 @@ int run_gains(ltp::cli::Args args) {
   return status;
 }
 
+
+int run_margin(ltp::cli::Args args) {
+  std::string robot, q_text, grip_text;
+  double dtilde = 1.0, alpha = 1.0;
+  std::optional<double> pd_bandwidth, tick_hz, host_cycle;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const std::string_view a = args[i];
+    if (i + 1 >= args.size()) return usage_error("'" + std::string(a) + "' needs a value (or is unknown)");
+    const std::string v(args[++i]);
+    auto number = [&](double& into, double lo, double hi) {
+      char* end = nullptr;
+      errno = 0;
+      into = std::strtod(v.c_str(), &end);
+      return end == v.c_str() + v.size() && !v.empty() && errno != ERANGE && std::isfinite(into) && into >= lo && into <= hi;
+    };
+    double x = 0.0;
+    if (a == "--robot") {
+      robot = v;
+    } else if (a == "--q") {
+      q_text = v;
+    } else if (a == "--grip") {
+      grip_text = v;
+    } else if (a == "--dtilde") {
+      if (!number(dtilde, 0.0, 1e4)) return usage_error("--dtilde '" + v + "' must be a number in 0 .. 1e4 Nm s/rad");
+    } else if (a == "--alpha") {
+      if (!number(alpha, 0.5, 100.0)) return usage_error("--alpha '" + v + "' must be in 0.5 .. 100 (seed 000: Mtilde >= M / 2)");
+    } else if (a == "--pd-bandwidth") {
+      if (!number(x, 0.1, 1e4)) return usage_error("--pd-bandwidth '" + v + "' must be in 0.1 .. 1e4 rad/s");
+      pd_bandwidth = x;
+    } else if (a == "--tick-hz") {
+      if (!number(x, 100.0, 1e5)) return usage_error("--tick-hz '" + v + "' must be in 100 .. 1e5");
+      tick_hz = x;
+    } else if (a == "--host-cycle") {
+      if (!number(x, 1e-5, 1.0)) return usage_error("--host-cycle '" + v + "' must be in 1e-5 .. 1 s");
+      host_cycle = x;
+    } else {
+      return usage_error("unknown argument '" + std::string(a) + "'");
+    }
+  }
+  if (robot.empty()) return usage_error("--robot FILE is required");
+  if (q_text.empty()) return usage_error("--q is required (the posture the margin is computed at)");
+  LoadedRobot loaded;
+  if (!load(robot, loaded)) return ltp::cli::kExitFailure;
+  const Model& m = loaded.model;
+  std::vector<double> q_values, grip_values;
+  std::string reason;
+  if (!parse_list(q_text, q_values, reason)) return usage_error("--q: " + reason);
+  if (static_cast<int>(q_values.size()) != m.coordinates()) {
+    return usage_error("--q has " + std::to_string(q_values.size()) + " entries, the model " + std::to_string(m.coordinates()) + " coordinates");
+  }
+  LoopSettings s;
+  if (!grip_text.empty()) {
+    if (!parse_list(grip_text, grip_values, reason) || grip_values.size() != 2 || grip_values[0] < 0.0 || grip_values[1] < 0.0) {
+      return usage_error("--grip takes K,C: the grip's stiffness N/m and damping N s/m, both >= 0");
+    }
+    s.grip.stiffness_n_m = grip_values[0];
+    s.grip.damping_ns_m = grip_values[1];
+  }
+  VectorX q(m.coordinates());
+  for (int i = 0; i < m.coordinates(); ++i) q[i] = q_values[static_cast<std::size_t>(i)];
+  Data data(m);
+  forward_kinematics(m, data, q);
+  mass_matrix(m, data);
+  const int n = m.actuated_joints();
+  const double w = pd_bandwidth.value_or(m.board.pd_bandwidth_rad_s), zeta = m.board.pd_damping_ratio;
+  for (int j = 0; j < n; ++j) {
+    const double inertia = data.M(m.base_coordinates + j, m.base_coordinates + j);
+    const bool explicit_gains = !pd_bandwidth && m.board.kp_nm_rad && m.board.kd_nms_rad;
+    s.kp_nm_rad.push_back(explicit_gains ? *m.board.kp_nm_rad : inertia * w * w);
+    s.kd_nms_rad.push_back(explicit_gains ? *m.board.kd_nms_rad : 2.0 * zeta * w * inertia);
+  }
+  s.damping_nms_per_rad.assign(static_cast<std::size_t>(n), dtilde);
+  s.inertia_scale = alpha;
+  s.tick_s = tick_hz ? 1.0 / *tick_hz : m.board_tick_s;
+  s.host_cycle_s = host_cycle.value_or(m.host_cycle_s);
+  const std::vector<JointLoop> loops = joint_loops(m, q, s);
+  std::printf("lead-through loop of %s at q = %s: grip %g N/m, %g N s/m; Dtilde %g Nm s/rad, Mtilde = %g M;\n"
+              "PD %s; observer at %g Hz; delay %g s. Least damped mode per joint (linear, decoupled):\n\n",
+              m.source.c_str(), q_text.c_str(), s.grip.stiffness_n_m, s.grip.damping_ns_m, dtilde, alpha,
+              (!pd_bandwidth && m.board.kp_nm_rad) ? "the config's explicit gains"
+                                                    : ("kp = M w^2, kd = 2 zeta w M, w " + std::to_string(w) + " rad/s").c_str(),
+              1.0 / s.tick_s, s.host_cycle_s);
+  std::printf("%-16s %10s %10s %10s %10s %9s %8s  %s\n", "joint", "M_kgm2", "k_Nm/rad", "c_Nms/rad", "zeta", "w_rad/s", "f_Hz", "");
+  int status = ltp::cli::kExitOk;
+  for (int j = 0; j < n; ++j) {
+    const JointLoop& l = loops[static_cast<std::size_t>(j)];
+    const LoopMargin mg = loop_margin(l);
+    std::printf("%-16s %10.4g %10.4g %10.4g %10.3f %9.2f %8.2f  %s\n", m.actuated(j).name.c_str(), l.inertia_kgm2,
+                l.grip_stiffness_nm_rad, l.grip_damping_nms_rad, mg.damping_ratio, mg.frequency_rad_s,
+                mg.frequency_rad_s / (2.0 * M_PI), mg.stable ? (mg.damping_ratio < 0.1 ? "lightly damped" : "") : "GROWS");
+    if (!mg.stable) status = ltp::cli::kExitFailure;
+  }
+  return status;
+}
+
 int run_model(ltp::cli::Args args) {
   if (args.empty()) return usage_error("a subcommand is required");
   const std::string_view sub = args[0];
@@ -313,6 +419,7 @@ int run_model(ltp::cli::Args args) {
     if (sub == "summary") return run_summary(rest);
     if (sub == "eval") return run_eval(rest);
     if (sub == "gains") return run_gains(rest);
+    if (sub == "margin") return run_margin(rest);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "ltp model: %s\n", e.what());
     return ltp::cli::kExitFailure;
@@ -326,5 +433,5 @@ int run_model(ltp::cli::Args args) {
 
 }  // namespace
 
-static const ltp::cli::Registration kModel{"model", "check a robot model: summary, eval (JSON), observer gains",
+static const ltp::cli::Registration kModel{"model", "check a robot model: summary, eval (JSON), observer gains, loop margin",
                                            run_model};
