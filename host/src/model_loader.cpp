@@ -185,6 +185,12 @@ class UrdfBuilder {
                              to_vector(uj->parent_to_joint_origin_transform.position)};
       const Placement joint_in_holder = in_holder.then(origin);
       const std::string where = source_ + ": joint '" + uj->name + "': ";
+      // urdfdom takes name="" (fuzz_urdf_loader, 20 Dec): a joint nobody can name in a config,
+      // a message or a recording. Links too: a frame is found by its link's name.
+      if (uj->name.empty()) {
+        throw ModelError(source_ + ": a joint from link '" + link.name + "' to '" + child->name + "' has an empty name");
+      }
+      if (child->name.empty()) throw ModelError(where + "its child link has an empty name");
       switch (uj->type) {
         case urdf::Joint::FIXED: {
           if (holder >= 0) {

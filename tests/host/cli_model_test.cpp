@@ -455,5 +455,29 @@ TEST(ModelLoader, APercentSignInTheUrdfIsRefusedNotACrash) {
   }
 }
 
+// fuzz_urdf_loader, 20 Dec (after about 700,000 executions): 12 bytes cut from the YuMi URDF
+// left name="" on a joint, and urdfdom loaded it.
+TEST(ModelLoader, AJointOrLinkWithAnEmptyNameIsRefused) {
+  auto urdf = [](const std::string& joint, const std::string& child) {
+    return "<robot name='r'><link name='base'/><link name='" + child + "'><inertial><mass value='1'/><inertia ixx='0.01' "
+           "iyy='0.01' izz='0.01' ixy='0' ixz='0' iyz='0'/></inertial></link><joint name='" + joint + "' type='revolute'>"
+           "<axis xyz='0 0 1'/><limit lower='-1' upper='1' velocity='1' effort='1'/><parent link='base'/><child link='" + child +
+           "'/></joint></robot>";
+  };
+  EXPECT_NO_THROW(load_robot_from_urdf_text(urdf("j", "a"), "named.urdf"));
+  for (const auto& [joint, child] : {std::pair<std::string, std::string>{"", "a"}, {"j", ""}}) {
+    try {
+      load_robot_from_urdf_text(urdf(joint, child), "unnamed.urdf");
+      ADD_FAILURE() << "joint '" << joint << "', link '" << child << "' loaded";
+    } catch (const ModelError& e) {
+      EXPECT_NE(std::string(e.what()).find("unnamed.urdf: "), std::string::npos) << e.what();
+      // An empty link name urdfdom refuses itself (no child link); an empty joint name is ours.
+      if (joint.empty()) {
+        EXPECT_NE(std::string(e.what()).find("empty name"), std::string::npos) << e.what();
+      }
+    }
+  }
+}
+
 }  // namespace
 }  // namespace ltp::host

@@ -1,7 +1,8 @@
 #include "ltp/identify/config_update.hpp"
 
+#include <cctype>
 #include <cstdio>
-#include <regex>
+#include <cstring>
 #include <sstream>
 
 namespace ltp::identify {
@@ -33,13 +34,22 @@ std::string number(double v) {
   return buf;
 }
 
-// Replaces `key: <number>` on the line; false when the key is not there.
+// Replaces `key: <number>` on the line (the key as a whole word); false when it is not there.
+// Plain string code: GCC 12's std::regex trips -Wmaybe-uninitialized in the sanitizer build.
 bool replace_value(std::string& line, const std::string& key, double value) {
-  const std::regex re("(\\b" + key + ":\\s*)([-+0-9.eE]+)");
-  std::smatch m;
-  if (!std::regex_search(line, m, re)) return false;
-  line = m.prefix().str() + m[1].str() + number(value) + m.suffix().str();
-  return true;
+  const std::string pattern = key + ":";
+  for (std::size_t at = line.find(pattern); at != std::string::npos; at = line.find(pattern, at + 1)) {
+    const bool word_start = at == 0 || !(std::isalnum(static_cast<unsigned char>(line[at - 1])) || line[at - 1] == '_');
+    if (!word_start) continue;
+    std::size_t begin = at + pattern.size();
+    while (begin < line.size() && line[begin] == ' ') ++begin;
+    std::size_t end = begin;
+    while (end < line.size() && std::strchr("+-0123456789.eE", line[end]) != nullptr) ++end;
+    if (end == begin) return false;
+    line.replace(begin, end - begin, number(value));
+    return true;
+  }
+  return false;
 }
 
 }  // namespace

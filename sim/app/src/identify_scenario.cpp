@@ -7,7 +7,6 @@
 #include <fstream>
 #include <iterator>
 #include <map>
-#include <regex>
 #include <memory>
 #include <optional>
 #include <sstream>
@@ -180,15 +179,32 @@ void write_text(const std::filesystem::path& path, const std::string& text) {
   if (!out || !(out << text)) throw ScenarioError("cannot write " + path.string());
 }
 
+// The value of a top-level `key: value` line replaced by replace(value) (comments after it
+// kept); the text unchanged when there is no such line.
+template <typename F>
+std::string with_top_level_value(const std::string& text, const std::string& key, F replace) {
+  std::size_t line = 0;
+  while (line < text.size()) {
+    const std::size_t end = std::min(text.find('\n', line), text.size());
+    if (text.compare(line, key.size() + 1, key + ":") == 0) {
+      std::size_t begin = line + key.size() + 1;
+      while (begin < end && text[begin] == ' ') ++begin;
+      std::size_t stop = begin;
+      while (stop < end && text[stop] != ' ' && text[stop] != '#') ++stop;
+      return text.substr(0, begin) + replace(text.substr(begin, stop - begin)) + text.substr(stop);
+    }
+    line = end + 1;
+  }
+  return text;
+}
+
 // `key: relative/path` made absolute against dir (so that a config written elsewhere still
 // finds its URDF, plant and robot).
 std::string absolute_path_line(const std::string& text, const std::string& key, const std::filesystem::path& dir) {
-  const std::regex re("(^|\n)(" + key + ":\\s*)([^\\s#]+)");
-  std::smatch m;
-  if (!std::regex_search(text, m, re)) return text;
-  const std::filesystem::path value = m[3].str();
-  const std::filesystem::path absolute = value.is_absolute() ? value : std::filesystem::weakly_canonical(dir / value);
-  return m.prefix().str() + m[1].str() + m[2].str() + absolute.string() + m.suffix().str();
+  return with_top_level_value(text, key, [&](const std::string& value) {
+    const std::filesystem::path p = value;
+    return (p.is_absolute() ? p : std::filesystem::weakly_canonical(dir / p)).string();
+  });
 }
 
 }  // namespace
@@ -310,9 +326,8 @@ ScenarioResult run_identify(const RunOptions& o) {
     const std::filesystem::path sim_file = config.source;
     std::string sim_text = read_text(sim_file);
     sim_text = absolute_path_line(sim_text, "plant", sim_file.parent_path());
-    const std::regex robot_re("(^|\\n)(robot:\\s*)([^\\s#]+)");
-    sim_text = std::regex_replace(sim_text, robot_re, "$1$2" + std::filesystem::absolute(identified_robot).string(),
-                                  std::regex_constants::format_first_only);
+    sim_text = with_top_level_value(sim_text, "robot",
+                                    [&](const std::string&) { return std::filesystem::absolute(identified_robot).string(); });
     write_text(o.out_dir / "identified_sim.yaml", sim_text);
   }
   r.metrics.push_back({"config lines changed", static_cast<double>(changes.size()), "",
