@@ -2,6 +2,7 @@
 // bandwidth comes from the config's board section, else from the tick rate's rule, and the
 // block the firmware gets validates.
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <string>
 
@@ -47,6 +48,23 @@ TEST(BoardParameters, TheVelocityBandwidthIsAQuarterOfTheTickRateUpTo1000) {
     EXPECT_NEAR(p.velocity_bandwidth_rad_s.to_double(), default_velocity_bandwidth_rad_s(hz), 1e-4) << hz << " Hz";
     EXPECT_EQ(joint::validate(p), joint::ParameterError::kOk) << hz << " Hz";
   }
+}
+
+// The observer in the block is the design capped by the block's own velocity estimate: the
+// YuMi config asks for 70.7 rad/s; its 1 kHz boards (velocity estimate 250 rad/s) get 50 rad/s,
+// 4 kHz boards (1000 rad/s) 70.7, and a 1 kHz board told to estimate at 400 rad/s gets 70.7 too.
+// k2 of the moving level is about wn^2 (discrete design: a few per cent below).
+TEST(BoardParameters, TheBlocksObserverIsCappedByItsOwnVelocityEstimate) {
+  const Model model = test::load("yumi_arm/yumi_arm.yaml");
+  auto k2 = [&](uint32_t hz, std::optional<double> velocity_bandwidth) {
+    BoardTuning tuning = model.board;
+    tuning.tick_rate_hz = hz;
+    tuning.velocity_bandwidth_rad_s = velocity_bandwidth;
+    return block(model, tuning).kalman_k2_high_speed_per_s2.to_double();
+  };
+  EXPECT_NEAR(k2(1000, std::nullopt), 50.0 * 50.0, 0.05 * 2500.0);
+  EXPECT_NEAR(k2(4000, std::nullopt), 70.71 * 70.71, 0.05 * 5000.0);
+  EXPECT_NEAR(k2(1000, 400.0), 70.71 * 70.71, 0.08 * 5000.0);
 }
 
 TEST(BoardParameters, TheConfigsVelocityBandwidthReachesTheBlock) {
