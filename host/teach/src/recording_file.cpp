@@ -256,8 +256,7 @@ Demonstration read_demonstration_bytes(std::span<const uint8_t> bytes, const std
     for (size_t at = offset + 1; at + size <= bytes.size(); ++at) {
       // The record's number first (4 bytes, little-endian): most offsets fail it, and only the
       // rest pay for decoding and the CRC over the whole record.
-      const uint32_t candidate = static_cast<uint32_t>(bytes[at]) | static_cast<uint32_t>(bytes[at + 1]) << 8 |
-                                 static_cast<uint32_t>(bytes[at + 2]) << 16 | static_cast<uint32_t>(bytes[at + 3]) << 24;
+      const uint32_t candidate = ByteReader(bytes.data() + at).u32();
       if (static_cast<int64_t>(candidate) < next_sequence || candidate >= next_sequence + (1u << 24)) continue;
       Sample t;
       uint32_t seq = 0;

@@ -73,11 +73,13 @@ ScenarioResult run_fig6(const RunOptions& o) {
   const GuidedRun active_nr = guided(no_rotor, o, g);
   // The admittance's own parameters, measured the same way (active runs only; passive has no
   // admittance): the virtual damping Dtilde either side of the config's value, and the lightest
-  // virtual inertia seed 000 allows, Mtilde = M / 2.
-  auto active_ratio_with = [&](double inertia_scale, double damping, const char* name) {
+  // virtual inertia seed 000 allows, Mtilde = M / 2. With true_torque, the admittance is driven
+  // by the plant's hand torque J^T F instead of the boards' estimates (analysis only).
+  auto active_ratio_with = [&](double inertia_scale, double damping, const char* name, bool true_torque = false) {
     SimConfig c = config;
     c.settings.coordinator.admittance.inertia_scale = inertia_scale;
     c.settings.coordinator.admittance.damping_nms_per_rad.setConstant(damping);
+    c.settings.coordinator.analysis_only_external_torque = true_torque;
     g.name = name;
     const GuidedRun run = guided(c, o, g);
     return std::pair<double, bool>{rms(run.force_n) / rms(passive.force_n), run.safe_stop};
@@ -89,16 +91,8 @@ ScenarioResult run_fig6(const RunOptions& o) {
   // What the admittance itself delivers, and what the estimate costs: the admittance driven by
   // the plant's true hand torque J^T F instead of the boards' estimates (analysis only; no
   // sensor gives this), at the config's Dtilde and at Dtilde x 2.
-  auto true_torque_ratio_with = [&](double damping, const char* name) {
-    SimConfig c = config;
-    c.settings.coordinator.analysis_only_external_torque = true;
-    c.settings.coordinator.admittance.damping_nms_per_rad.setConstant(damping);
-    g.name = name;
-    const GuidedRun run = guided(c, o, g);
-    return std::pair<double, bool>{rms(run.force_n) / rms(passive.force_n), run.safe_stop};
-  };
-  const auto [ratio_true, stop_true] = true_torque_ratio_with(d0, "fig6 active, admittance on the true torque");
-  const auto [ratio_true_high_d, stop_true_high_d] = true_torque_ratio_with(2.0 * d0, "fig6 active, true torque, Dtilde x 2");
+  const auto [ratio_true, stop_true] = active_ratio_with(a0, d0, "fig6 active, admittance on the true torque", true);
+  const auto [ratio_true_high_d, stop_true_high_d] = active_ratio_with(a0, 2.0 * d0, "fig6 active, true torque, Dtilde x 2", true);
   // Dtilde / 2 runs the whole guided session (not only the ratio): what it costs the estimate.
   SimConfig half_damping = config;
   half_damping.settings.coordinator.admittance.damping_nms_per_rad.setConstant(0.5 * d0);

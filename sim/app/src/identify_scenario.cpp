@@ -163,11 +163,6 @@ JointRun run_joint(const SimConfig& config, int j) {
   return std::move(*last);
 }
 
-double lugre_steady_nm(const LuGreParameters& p, double v) {
-  const double x = v / p.stribeck_velocity_rad_s;
-  return std::copysign(p.coulomb_nm + (p.stiction_nm - p.coulomb_nm) * std::exp(-x * x), v) + p.viscous_nms_rad * v;
-}
-
 std::string read_text(const std::filesystem::path& path) {
   std::ifstream in(path);
   if (!in) throw ScenarioError("cannot read " + path.string());
@@ -228,6 +223,7 @@ ScenarioResult run_identify(const RunOptions& o) {
   for (int j = 0; j < n; ++j) {
     const std::optional<LuGreParameters>& truth = config.plant.joints[static_cast<std::size_t>(j)].friction;
     if (!truth) continue;
+    const LuGreFriction plant_friction(*truth);  // the truth the fits are scored against, never read by them
     const JointRun run = run_joint(config, j);
     simulated_s += run.simulated_s;
     const std::string prefix = "joint " + std::to_string(j + 1) + " (" + model.actuated(j).name + ") ";
@@ -243,7 +239,7 @@ ScenarioResult run_identify(const RunOptions& o) {
         row.resize(static_cast<std::size_t>(3 * n), nan);
         row[static_cast<std::size_t>(3 * j)] = p.friction_nm;
         row[static_cast<std::size_t>(3 * j + 1)] = fitted ? identify::stribeck_torque_nm(*fitted, p.velocity_rad_s) : nan;
-        row[static_cast<std::size_t>(3 * j + 2)] = lugre_steady_nm(*truth, p.velocity_rad_s);
+        row[static_cast<std::size_t>(3 * j + 2)] = plant_friction.steady_state_torque_nm(p.velocity_rad_s);
       }
     };
     try {
