@@ -18,6 +18,7 @@ set(LTP_HOST_SOURCES
   src/model_loader.cpp
   src/dynamics.cpp
   src/admittance.cpp
+  src/grip_damping.cpp
   src/wrench.cpp
   src/observer_gains.cpp
   src/board_parameters.cpp

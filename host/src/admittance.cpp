@@ -49,6 +49,7 @@ AdmittanceSettings AdmittanceSettings::defaults_for(const Model& model) {
   }
   s.acceleration_limit_rad_s2 = Eigen::VectorXd::Constant(n, 5.0);
   s.torque_deadband_nm = Eigen::VectorXd::Zero(n);
+  s.grip_damping.max_factor = kDefaultGripDampingMaxFactor;
   return s;
 }
 
@@ -67,6 +68,7 @@ void validate(const AdmittanceSettings& s, int joints) {
   check_scalar(s.wall_width_rad, "wall_width_rad", 0.0, true);
   check_scalar(s.wall_stiffness_nm_per_rad, "wall_stiffness_nm_per_rad", 0.0, true);
   check_scalar(s.ramp_time_s, "ramp_time_s", 0.0, true);
+  validate(s.grip_damping);
   if (!s.locked.empty() && static_cast<int>(s.locked.size()) != joints) {
     reject("locked", "has " + std::to_string(s.locked.size()) + " entries, the model has " + std::to_string(joints) +
                          " actuated joints (or leave it empty)");
@@ -88,6 +90,9 @@ AdmittanceController::AdmittanceController(const Model& model, const AdmittanceS
   ramp_time_s_ = s.ramp_time_s;
   ramp_progress_ = 1.0;
   blend(1.0);
+  grip_.change_settings(s.grip_damping);
+  grip_.reset(n_);
+  damping_used_ = damping_;
   q_ref_.setZero(n_);
   qd_ref_.setZero(n_);
   qdd_ref_.setZero(n_);
@@ -161,6 +166,8 @@ void AdmittanceController::reset(const VectorX& q_rad, const VectorX& qd_rad_s) 
   }
   qdd_ref_.setZero(n_);
   tau_constraint_.setZero(n_);
+  grip_.reset(n_);
+  damping_used_ = damping_;
 }
 
 void AdmittanceController::change_settings(const AdmittanceSettings& s) {
@@ -177,6 +184,7 @@ void AdmittanceController::change_settings(const AdmittanceSettings& s) {
   from_.lock = lock_;
   to_ = std::move(next);
   damp_measured_ = s.damp_measured_velocity;  // not ramped: a switch
+  grip_.change_settings(s.grip_damping);
   ramp_time_s_ = s.ramp_time_s;
   ramp_progress_ = 0.0;
   if (ramp_time_s_ <= 0.0) {
@@ -212,6 +220,8 @@ void AdmittanceController::step(const MatrixX& inertia, const VectorX& tau_ext_h
   const double progress = ramp_time_s_ > 0.0 ? std::min(1.0, ramp_progress_ + dt_s / ramp_time_s_) : 1.0;
   const double previous_progress = ramp_progress_;
   blend(progress);
+  const GripDamping grip_before = grip_;  // fixed capacity: no allocation
+  damping_used_ = grip_.update(tau_ext_hat_nm, dt_s) * damping_;
 
   // Virtual walls: a spring inside wall_width_ of each finite limit, pushing back. wall_gain_
   // keeps each joint's spring rate (0 outside the walls) for the implicit step below.
@@ -247,14 +257,14 @@ void AdmittanceController::step(const MatrixX& inertia, const VectorX& tau_ext_h
   // A fully locked joint is held: its row and column replaced by the identity and its
   // right-hand side by 0, so qdd_l = 0 and the free joints see exactly the free sub-block.
   inertia_tilde_.noalias() = alpha_ * inertia;
-  inertia_tilde_.diagonal() += dt_s * damping_ + (dt_s * dt_s) * wall_rate_;
+  inertia_tilde_.diagonal() += dt_s * damping_used_ + (dt_s * dt_s) * wall_rate_;
   // The deadband: an estimate within +-deadband of zero drives nothing, a larger one drives
   // by its excess (continuous, so crossing the band does not jolt the reference).
   for (int i = 0; i < n_; ++i) {
     const double t = tau_ext_hat_nm[i];
     tau_driving_[i] = t > deadband_[i] ? t - deadband_[i] : (t < -deadband_[i] ? t + deadband_[i] : 0.0);
   }
-  rhs_ = tau_driving_ - damping_.cwiseProduct(damp_measured_ ? *measured_qd_rad_s : qd_ref_) + tau_constraint_;
+  rhs_ = tau_driving_ - damping_used_.cwiseProduct(damp_measured_ ? *measured_qd_rad_s : qd_ref_) + tau_constraint_;
   for (int i = 0; i < n_; ++i) {
     if (lock_[i] >= 1.0) {
       inertia_tilde_.row(i).setZero();
@@ -266,6 +276,8 @@ void AdmittanceController::step(const MatrixX& inertia, const VectorX& tau_ext_h
   llt_.compute(inertia_tilde_);
   if (llt_.info() != Eigen::Success) {
     blend(previous_progress);
+    grip_ = grip_before;
+    damping_used_ = grip_.factor() * damping_;
     throw std::invalid_argument("AdmittanceController::step: the inertia matrix is not positive definite");
   }
   ramp_progress_ = progress;

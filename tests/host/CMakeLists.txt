@@ -12,7 +12,7 @@ ltp_add_gtest(host_admittance_test
   LABELS host)
 target_compile_definitions(host_admittance_test PRIVATE LTP_MODELS_DIR="${CMAKE_SOURCE_DIR}/models")
 
-foreach(name observer_gains wrench wire_scales board_parameters admittance_stability)
+foreach(name observer_gains wrench wire_scales board_parameters admittance_stability grip_damping)
   ltp_add_gtest(host_${name}_test
     SOURCES ${name}_test.cpp
     LIBS ltp_host

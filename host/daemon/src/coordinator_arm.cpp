@@ -283,6 +283,7 @@ std::vector<std::pair<std::string, double>> CoordinatorArm::admittance() const {
       {"wall_width_rad", a.wall_width_rad},
       {"wall_stiffness_nm_per_rad", a.wall_stiffness_nm_per_rad},
       {"ramp_time_s", a.ramp_time_s},
+      {"grip_damping_max_factor", a.grip_damping.max_factor},
   };
   for (int j = 0; j < a.damping_nms_per_rad.size(); ++j) {
     const std::string s = "." + std::to_string(j + 1);
@@ -328,9 +329,10 @@ std::string CoordinatorArm::set_admittance(const std::vector<std::pair<std::stri
     else if (name == "wall_width_rad") a.wall_width_rad = value;
     else if (name == "wall_stiffness_nm_per_rad") a.wall_stiffness_nm_per_rad = value;
     else if (name == "ramp_time_s") a.ramp_time_s = value;
+    else if (name == "grip_damping_max_factor") a.grip_damping.max_factor = value;
     else {
       return "unknown admittance parameter '" + name +
-             "' (inertia_scale, wall_width_rad, wall_stiffness_nm_per_rad, ramp_time_s, damping_nms_per_rad[.J], "
+             "' (inertia_scale, wall_width_rad, wall_stiffness_nm_per_rad, ramp_time_s, grip_damping_max_factor, damping_nms_per_rad[.J], "
              "velocity_limit_rad_s[.J], acceleration_limit_rad_s2[.J], torque_deadband_nm[.J])";
     }
   }

@@ -57,6 +57,8 @@ ScenarioResult run_demo(const RunOptions& o) {
   r.metrics.push_back({"hand-to-grasp distance RMS", 1e3 * rms(run.follow_error_m), "mm", hand_summary(config)});
   r.metrics.push_back({"operator force RMS", rms(run.force_n), "N", ""});
   r.metrics.push_back({"operator force peak", run.peak_force_n, "N", ""});
+  r.metrics.push_back({"grip damping factor, mean", mean(run.grip_factor), "", grip_damping_summary(config)});
+  r.metrics.push_back({"grip damping factor, peak", max_of(run.grip_factor), "", ""});
   r.metrics.push_back({"tau_ext estimate error RMS (moving joints)", rms(run.tau_error_moving_nm), "Nm", "host view, at each joint's wire scale"});
   r.metrics.push_back({"bus load", 100.0 * run.bus_load, "%", "CAN FD 1/5 Mbit/s"});
   r.metrics.push_back({"decode errors", static_cast<double>(run.decode_errors), "", ""});
@@ -81,6 +83,7 @@ ScenarioResult run_demo(const RunOptions& o) {
     r.metrics.push_back({prefix + "operator force RMS", rms(vr.force_n), "N", ""});
     r.metrics.push_back({prefix + "hand-to-grasp distance RMS", 1e3 * rms(vr.follow_error_m), "mm", ""});
     if (report_stop) r.metrics.push_back({prefix + "safe stop", vr.safe_stop ? 1.0 : 0.0, "", ""});
+    if (report_stop) r.metrics.push_back({prefix + "grip damping factor, mean", mean(vr.grip_factor), "", ""});
     add_estimate_summary(r, vr, prefix);
   };
   if (has_presliding(config.robot.model)) {
@@ -104,6 +107,25 @@ ScenarioResult run_demo(const RunOptions& o) {
     friction_variant("presliding stiffness x 2", 2.0, 1.0, false);
     friction_variant("breakaway excess x 0.5", 1.0, 0.5, false);
     friction_variant("breakaway excess x 2", 1.0, 2.0, false);
+  }
+  // Damping that follows the grip (host/grip_damping.hpp): the same path held by a firmer hand,
+  // with the grip damping as configured and with Dtilde fixed, and this hand with it off.
+  const double max_factor = config.settings.coordinator.admittance.grip_damping.max_factor;
+  if (config.plant.hand && max_factor > 1.0) {
+    const auto grip_variant = [&](double stiffness_n_m, bool adaptive) {
+      SimConfig c = config;
+      std::ostringstream label;
+      if (stiffness_n_m != config.plant.hand->stiffness_n_m) label << "grip " << stiffness_n_m << " N/m, ";
+      label << (adaptive ? "grip damping on" : "grip damping off (Dtilde fixed)");
+      c.plant.hand->stiffness_n_m = stiffness_n_m;
+      if (!adaptive) c.settings.coordinator.admittance.grip_damping.max_factor = 1.0;
+      run_variant(label.str(), c, true);
+    };
+    grip_variant(config.plant.hand->stiffness_n_m, false);
+    for (const double firm_n_m : {1000.0, 3000.0}) {
+      grip_variant(firm_n_m, true);
+      grip_variant(firm_n_m, false);
+    }
   }
   // What the encoder costs the estimate: the same run with 17-bit motor encoders.
   run_variant("17-bit motor encoders", with_finer_encoders(config, 8), true);

@@ -72,6 +72,7 @@ GuidedRun guided(const SimConfig& config, const RunOptions& o, const GuidedOptio
     const double f = plant.hand_force_n().norm();
     r.force_n.push_back(f);
     r.peak_force_n = std::max(r.peak_force_n, f);
+    r.grip_factor.push_back(sim.coordinator().grip_damping_factor());
     r.follow_error_m.push_back((hand - grasp).norm());
     if (std::isnan(r.onset_s) && (grasp - start).norm() > 0.005) r.onset_s = t;
     double wall_f = 0.0;
@@ -211,6 +212,14 @@ std::string hand_summary(const SimConfig& config) {
   if (!config.plant.hand) return "no hand";
   std::ostringstream s;
   s << "spring of the hand: " << config.plant.hand->stiffness_n_m << " N/m";
+  return s.str();
+}
+
+std::string grip_damping_summary(const SimConfig& config) {
+  const host::AdmittanceSettings& a = config.settings.coordinator.admittance;
+  if (a.grip_damping.max_factor <= 1.0) return "off";
+  std::ostringstream s;
+  s << "on Dtilde " << a.damping_nms_per_rad[0] << " Nm s/rad, at most x" << a.grip_damping.max_factor;
   return s.str();
 }
 

@@ -48,6 +48,8 @@ struct GuidedRun {
   std::vector<std::vector<double>> tau_true_nm, tau_hat_nm;  // per joint, per host cycle
   double onset_s = kNaN;               // first time the grasp point is 5 mm from where it started
   double peak_force_n = 0.0;
+  // The admittance's grip damping factor on Dtilde (host/grip_damping.hpp), per host cycle.
+  std::vector<double> grip_factor;
   double peak_wall_force_n = 0.0;
   double duration_s = 0.0;
   double bus_load = 0.0;
@@ -89,5 +91,7 @@ void add_estimate_metrics(ScenarioResult& r, const GuidedRun& run, const host::M
 bool has_presliding(const host::Model& model);
 
 std::string hand_summary(const SimConfig& config);
+// The admittance's grip damping as configured ("off", or Dtilde and the largest factor).
+std::string grip_damping_summary(const SimConfig& config);
 
 }  // namespace ltp::sim::app

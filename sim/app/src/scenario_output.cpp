@@ -1,3 +1,4 @@
+#include <algorithm>
 #include "scenario_output.hpp"
 
 #include <cmath>
@@ -42,6 +43,19 @@ double rms(const std::vector<double>& v) {
   double s = 0.0;
   for (double x : v) s += x * x;
   return std::sqrt(s / static_cast<double>(v.size()));
+}
+
+double mean(const std::vector<double>& v) {
+  if (v.empty()) return 0.0;
+  double s = 0.0;
+  for (double x : v) s += x;
+  return s / static_cast<double>(v.size());
+}
+
+double max_of(const std::vector<double>& v) {
+  double m = v.empty() ? 0.0 : v.front();
+  for (double x : v) m = std::max(m, x);
+  return m;
 }
 
 void plot(const RunOptions& o, const std::filesystem::path& csv, const std::filesystem::path& png, const std::string& title,

@@ -48,6 +48,8 @@ class Progress {
 };
 
 double rms(const std::vector<double>& v);
+double mean(const std::vector<double>& v);    // 0 for an empty vector
+double max_of(const std::vector<double>& v);  // 0 for an empty vector
 double cpu_s();  // the process's CPU time
 
 // sim/plots/plot.py on the CSV (one panel per comma-separated column list); a missing

@@ -161,15 +161,19 @@ SimConfig load_sim_config(const std::filesystem::path& path) {
     if (b["ideal"]) c.settings.ideal_bus = r.boolean(b["ideal"], "bus.ideal");
   }
   if (const YAML::Node a = root["admittance"]) {
-    r.check_keys(a, "admittance", {"inertia_scale", "damping_nms_per_rad"});
+    r.check_keys(a, "admittance", {"inertia_scale", "damping_nms_per_rad", "grip_damping_max_factor"});
     if (a["inertia_scale"]) c.admittance_inertia_scale = r.number(a["inertia_scale"], "admittance.inertia_scale", 0.5, 100.0);
     if (a["damping_nms_per_rad"]) {
       c.admittance_damping_nms_per_rad = r.number(a["damping_nms_per_rad"], "admittance.damping_nms_per_rad", 0.0, 1000.0);
+    }
+    if (a["grip_damping_max_factor"]) {
+      c.grip_damping_max_factor = r.number(a["grip_damping_max_factor"], "admittance.grip_damping_max_factor", 1.0, 100.0);
     }
   }
   c.settings.coordinator.admittance = host::AdmittanceSettings::defaults_for(c.robot.model);
   c.settings.coordinator.admittance.inertia_scale = c.admittance_inertia_scale;
   c.settings.coordinator.admittance.damping_nms_per_rad.setConstant(c.admittance_damping_nms_per_rad);
+  c.settings.coordinator.admittance.grip_damping.max_factor = c.grip_damping_max_factor;
   return c;
 }
 

@@ -92,6 +92,24 @@ TEST(SimScenarios, ThePreslidingModelHalvesTheDemosEstimateError) {
   EXPECT_EQ(r.metric("17-bit motor encoders: safe stop"), 0.0);
 }
 
+// Damping that follows the grip (host/grip_damping.hpp), on the demo's first 4 s: a firm grip
+// that rings with Dtilde fixed is damped, the relaxed hand's run is left exactly as it was.
+// Measured over 4 s: 1000 N/m 3.78 -> 2.98 N, 3000 N/m 11.6 -> 6.8 N (the 9 s figures are in
+// docs/results.md).
+TEST(SimScenarios, AFirmGripIsDampedAndARelaxedOneLeftAlone) {
+  const ScenarioResult r = find_scenario("demo").run(options("demo_grip", 4.0));
+  EXPECT_EQ(r.metric("grip damping factor, peak"), 1.0);
+  EXPECT_EQ(r.metric("operator force RMS"), r.metric("grip damping off (Dtilde fixed): operator force RMS"));
+  EXPECT_EQ(r.metric("17-bit motor encoders: grip damping factor, mean"), 1.0);
+  EXPECT_LT(r.metric("grip 1000 N/m, grip damping on: operator force RMS"),
+            0.9 * r.metric("grip 1000 N/m, grip damping off (Dtilde fixed): operator force RMS"));
+  EXPECT_LT(r.metric("grip 3000 N/m, grip damping on: operator force RMS"),
+            0.7 * r.metric("grip 3000 N/m, grip damping off (Dtilde fixed): operator force RMS"));
+  EXPECT_GT(r.metric("grip 3000 N/m, grip damping on: grip damping factor, mean"), 1.5);
+  EXPECT_EQ(r.metric("grip 1000 N/m, grip damping on: safe stop"), 0.0);
+  EXPECT_EQ(r.metric("grip 3000 N/m, grip damping on: safe stop"), 0.0);
+}
+
 // Issue 13's soak, one simulated minute of it (docs/results.md has the hour): active
 // lead-through with a wandering hand, no stop, no fault, the estimate's mean error steady from
 // the first window to the last, and the process's memory not growing after the first window.

@@ -179,6 +179,14 @@ TEST_F(CoordinatorArmTest, AdmittanceParametersByName) {
   const std::string negative = daemon->handle("admittance torque_deadband_nm.3 -1");
   EXPECT_NE(negative.find("torque_deadband_nm: entry 2"), std::string::npos) << negative;
   EXPECT_NE(daemon->handle("admittance").find("torque_deadband_nm.3 0.5\n"), std::string::npos);
+  // The grip damping (host/grip_damping.hpp): on by default, settable, 1 turns it off, below 1
+  // is refused and changes nothing.
+  EXPECT_NE(banded.find("grip_damping_max_factor 3\n"), std::string::npos) << banded;
+  const std::string below = daemon->handle("admittance grip_damping_max_factor 0.5");
+  EXPECT_NE(below.find("GripDampingSettings.max_factor"), std::string::npos) << below;
+  EXPECT_NE(daemon->handle("admittance").find("grip_damping_max_factor 3\n"), std::string::npos);
+  ASSERT_EQ(daemon->handle("admittance grip_damping_max_factor 1").rfind("ok", 0), 0u);
+  EXPECT_NE(daemon->handle("admittance").find("grip_damping_max_factor 1\n"), std::string::npos);
 }
 
 TEST_F(CoordinatorArmTest, ReplayLimitsComeFromTheModel) {

@@ -33,6 +33,7 @@
 #include <Eigen/Core>
 
 #include "ltp/host/dynamics.hpp"
+#include "ltp/host/grip_damping.hpp"
 #include "ltp/host/model.hpp"
 
 namespace ltp::host {
@@ -61,10 +62,13 @@ struct AdmittanceSettings {
   // the dt Dtilde term, so the step is eq. (5) with Mtilde + dt Dtilde as its inertia. The
   // measured comparison of the two is in docs/results.md (fig6).
   bool damp_measured_velocity = false;
+  // Dtilde raised while the estimate rings in the grip mode's band (host/grip_damping.hpp);
+  // max_factor 1: off. Not ramped: its own attack and release are its ramp.
+  GripDampingSettings grip_damping;
 
   // Settings that fit a model: alpha = 1, 2 Nm s/rad of damping, half of each joint's velocity
   // limit (1 rad/s where the model has none), 5 rad/s^2, walls 0.1 rad wide at 50 Nm/rad, no
-  // deadband.
+  // deadband, grip damping up to kDefaultGripDampingMaxFactor.
   static AdmittanceSettings defaults_for(const Model& model);
 };
 
@@ -101,7 +105,10 @@ class AdmittanceController {
   const VectorX& constraint_torque_nm() const { return tau_constraint_; }
   // The parameters in effect in the last step (ramped).
   double effective_inertia_scale() const { return alpha_; }
-  const VectorX& effective_damping_nms_per_rad() const { return damping_; }
+  // Dtilde of the last step: the ramped setting times the grip damping's factor.
+  const VectorX& effective_damping_nms_per_rad() const { return damping_used_; }
+  double grip_damping_factor() const { return grip_.factor(); }
+  double grip_ringing_ratio() const { return grip_.ringing_ratio(); }
   const VectorX& effective_velocity_limit_rad_s() const { return velocity_limit_; }
   // 0 while nothing ramps, else the fraction of the ramp still to go.
   double ramp_remaining() const { return 1.0 - ramp_progress_; }
@@ -131,6 +138,8 @@ class AdmittanceController {
   VectorX damping_, velocity_limit_, acceleration_limit_, deadband_, lock_;
   double wall_width_ = 0.0, wall_stiffness_ = 0.0;
 
+  GripDamping grip_;
+  VectorX damping_used_;  // damping_ x the grip factor
   VectorX q_ref_, qd_ref_, qdd_ref_, tau_constraint_, rhs_;
   VectorX wall_rate_;    // per joint: the wall's spring rate this step (0 outside the walls)
   VectorX tau_driving_;  // tau_ext_hat after the deadband

@@ -209,6 +209,10 @@ class Coordinator {
   const protocol::WireScales& wire_scales(int joint) const { return settings_.wire_scales.at(static_cast<std::size_t>(joint)); }
   double replay_time_s() const { return replay_time_s_; }
   bool replay_finished() const;
+  // The admittance's grip damping (host/grip_damping.hpp): the factor on Dtilde in effect and
+  // the ringing share it was set from (1 and 0 outside active mode's first cycle).
+  double grip_damping_factor() const { return admittance_.grip_damping_factor(); }
+  double grip_ringing_ratio() const { return admittance_.grip_ringing_ratio(); }
 
  private:
   bool all_joints_seen() const;  // every joint has reported at least one valid state

@@ -1,7 +1,8 @@
 // ArmControl over the project's Coordinator (host/coordinator): what ltpd runs. Maps the
 // coordinator's modes and status to the daemon's view, and its admittance settings to named
 // parameters:
-//   inertia_scale, wall_width_rad, wall_stiffness_nm_per_rad, ramp_time_s   (scalars)
+//   inertia_scale, wall_width_rad, wall_stiffness_nm_per_rad, ramp_time_s,
+//   grip_damping_max_factor (host/grip_damping.hpp; 1: off)   (scalars)
 //   damping_nms_per_rad, velocity_limit_rad_s, acceleration_limit_rad_s2   (set every joint)
 //   damping_nms_per_rad.J, velocity_limit_rad_s.J, acceleration_limit_rad_s2.J   (joint J, 1-based)
 // Rearm: the coordinator leaves safe stop to off (zero current); CoordinatorArm commands position

@@ -23,6 +23,7 @@
 
 #include <Eigen/Core>
 
+#include "ltp/host/grip_damping.hpp"
 #include "ltp/host/model_loader.hpp"
 #include "ltp/sim/loop/simulation.hpp"
 #include "ltp/sim/plant/plant.hpp"
@@ -43,6 +44,8 @@ struct SimConfig {
   std::optional<host::LoadedRobot> fixed_base_robot;
   double admittance_inertia_scale = 1.0;
   double admittance_damping_nms_per_rad = 2.0;
+  // Admittance grip damping (host/grip_damping.hpp): the most Dtilde is raised by; 1: off.
+  double grip_damping_max_factor = host::kDefaultGripDampingMaxFactor;
 };
 
 SimConfig load_sim_config(const std::filesystem::path& path);
