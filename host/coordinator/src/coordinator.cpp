@@ -27,18 +27,6 @@ std::string joint_field(int i, const char* field) { return "joint " + std::to_st
 
 }  // namespace
 
-const char* to_string(HostMode mode) {
-  switch (mode) {
-    case HostMode::off: return "off";
-    case HostMode::passive: return "passive";
-    case HostMode::active: return "active";
-    case HostMode::hold: return "hold";
-    case HostMode::replay: return "replay";
-    case HostMode::safe_stop: return "safe_stop";
-  }
-  return "?";
-}
-
 protocol::JointMode joint_mode_for(HostMode mode) {
   switch (mode) {
     case HostMode::off: return protocol::JointMode::off;

@@ -8,17 +8,8 @@
 namespace ltp::daemon {
 namespace {
 
-ArmMode to_arm_mode(coordinator::HostMode m) {
-  switch (m) {
-    case coordinator::HostMode::off: return ArmMode::off;
-    case coordinator::HostMode::passive: return ArmMode::passive;
-    case coordinator::HostMode::active: return ArmMode::active;
-    case coordinator::HostMode::hold: return ArmMode::hold;
-    case coordinator::HostMode::replay: return ArmMode::replay;
-    case coordinator::HostMode::safe_stop: return ArmMode::safe_stop;
-  }
-  return ArmMode::off;
-}
+// The daemon's interface writes at most its own kMaxFramesPerCycle frames per cycle.
+static_assert(coordinator::kMaxFramesPerCycle <= kMaxFramesPerCycle, "ArmControl's frame capacity is below the coordinator's");
 
 coordinator::CoordinatorSettings with_defaults(coordinator::CoordinatorSettings s, const host::Model& model) {
   if (s.admittance.damping_nms_per_rad.size() == 0) s.admittance = host::AdmittanceSettings::defaults_for(model);
@@ -176,7 +167,7 @@ std::size_t CoordinatorArm::cycle(double time_s, std::span<protocol::CanFrame> o
     }
     // Refused only when the arm fell back into safe stop in this very cycle (a joint missing
     // again): it then stays stopped, which is what it must do.
-    (void)coordinator_.request_mode(coordinator::HostMode::hold);
+    (void)coordinator_.request_mode(HostMode::hold);
   }
   update_view();
   return n;
@@ -186,8 +177,8 @@ void CoordinatorArm::update_view() {
   const coordinator::CoordinatorStatus& s = coordinator_.status();
   ArmView& v = view_;
   v.joint_count = coordinator_.joint_count();
-  v.mode = to_arm_mode(s.mode);
-  v.requested_mode = to_arm_mode(s.requested_mode);
+  v.mode = s.mode;
+  v.requested_mode = s.requested_mode;
   v.mode_confirmed = s.mode_confirmed;
   v.safe_stop = s.safe_stop;
   v.first_missing_joint = s.first_missing_joint;
@@ -233,20 +224,12 @@ void CoordinatorArm::update_view() {
   }
 }
 
-std::string CoordinatorArm::request_mode(ArmMode mode) {
-  coordinator::HostMode m = coordinator::HostMode::off;
-  switch (mode) {
-    case ArmMode::off: m = coordinator::HostMode::off; break;
-    case ArmMode::passive: m = coordinator::HostMode::passive; break;
-    case ArmMode::active: m = coordinator::HostMode::active; break;
-    case ArmMode::hold: m = coordinator::HostMode::hold; break;
-    case ArmMode::replay: return "replay starts with a plan (replay NAME)";
-    case ArmMode::safe_stop: m = coordinator::HostMode::safe_stop; break;
-  }
-  if (boards_ && m != coordinator::HostMode::off && m != coordinator::HostMode::safe_stop && !boards_->ready()) {
+std::string CoordinatorArm::request_mode(HostMode mode) {
+  if (mode == HostMode::replay) return "replay starts with a plan (replay NAME)";
+  if (boards_ && mode != HostMode::off && mode != HostMode::safe_stop && !boards_->ready()) {
     return boards_->not_ready_reason();
   }
-  if (!coordinator_.request_mode(m)) {
+  if (!coordinator_.request_mode(mode)) {
     return coordinator_.status().safe_stop ? "the arm is in safe stop; 'ltp rearm' first" : "the coordinator refused the mode";
   }
   return "";
@@ -271,7 +254,7 @@ std::string CoordinatorArm::start_replay(teach::ReplayPlan plan) {
   } catch (const coordinator::CoordinatorError& e) {
     return e.what();
   }
-  if (!coordinator_.request_mode(coordinator::HostMode::replay)) return "the coordinator refused replay";
+  if (!coordinator_.request_mode(HostMode::replay)) return "the coordinator refused replay";
   replay_duration_s_ = duration;
   return "";
 }

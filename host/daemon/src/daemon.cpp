@@ -256,18 +256,6 @@ void Daemon::FileJob::replay() {
 }
 
 
-const char* to_string(ArmMode mode) {
-  switch (mode) {
-    case ArmMode::off: return "off";
-    case ArmMode::passive: return "passive";
-    case ArmMode::active: return "active";
-    case ArmMode::hold: return "hold";
-    case ArmMode::replay: return "replay";
-    case ArmMode::safe_stop: return "safe_stop";
-  }
-  return "?";
-}
-
 bool valid_demo_name(std::string_view name) {
   if (name.empty() || name.size() > 64 || name.front() == '.' || name == kUnsavedName) return false;
   return std::all_of(name.begin(), name.end(), [](char c) {
@@ -560,7 +548,7 @@ std::string Daemon::cmd_status() {
   } else {
     d += "teach idle\n";
   }
-  if (v.mode == ArmMode::replay) {
+  if (v.mode == HostMode::replay) {
     d += format("replay %s t_s %.3f of %.3f%s\n", replay_name_.c_str(), v.replay_time_s, v.replay_duration_s,
                 v.replay_finished ? " finished" : "");
   }
@@ -597,16 +585,16 @@ std::string Daemon::cmd_status() {
 
 std::string Daemon::cmd_mode(const std::vector<std::string>& w) {
   if (w.size() != 2) return response_error("usage", "mode passive|active|hold|off");
-  ArmMode m;
-  if (w[1] == "passive") m = ArmMode::passive;
-  else if (w[1] == "active") m = ArmMode::active;
-  else if (w[1] == "hold") m = ArmMode::hold;
-  else if (w[1] == "off") m = ArmMode::off;
+  HostMode m;
+  if (w[1] == "passive") m = HostMode::passive;
+  else if (w[1] == "active") m = HostMode::active;
+  else if (w[1] == "hold") m = HostMode::hold;
+  else if (w[1] == "off") m = HostMode::off;
   else return response_error("usage", "unknown mode '" + w[1] + "' (passive, active, hold, off)");
-  if (arm_.view().safe_stop && m != ArmMode::off) {
+  if (arm_.view().safe_stop && m != HostMode::off) {
     return response_error("refused", "the arm is in safe stop; 'ltp rearm' first");
   }
-  if (writer_ && (m == ArmMode::hold || m == ArmMode::off)) {
+  if (writer_ && (m == HostMode::hold || m == HostMode::off)) {
     return response_error("refused", "a teach session is recording; 'ltp teach stop' first");
   }
   const std::string why = arm_.request_mode(m);
@@ -640,7 +628,7 @@ std::string Daemon::cmd_params(const std::vector<std::string>& w) {
     joint = static_cast<int>(*j) - 1;
   }
   const ArmView& v = arm_.view();
-  if (!v.safe_stop && v.mode != ArmMode::off) {
+  if (!v.safe_stop && v.mode != HostMode::off) {
     return response_error("refused", "boards take parameters only in off or safe stop: 'ltp mode off' first");
   }
   const std::string why = arm_.push_board_parameters(joint);
@@ -697,7 +685,7 @@ std::string Daemon::cmd_teach(const std::vector<std::string>& w) {
   if (writer_) return response_error("refused", "a teach session is already recording");
   const ArmView& v = arm_.view();
   if (v.safe_stop) return response_error("refused", "the arm is in safe stop; 'ltp rearm' first");
-  if (v.mode != ArmMode::passive && v.mode != ArmMode::active) {
+  if (v.mode != HostMode::passive && v.mode != HostMode::active) {
     return response_error("refused", std::string("teaching needs lead-through (mode is ") + to_string(v.mode) +
                                          "): 'ltp mode passive' or 'ltp mode active' first");
   }
@@ -774,8 +762,8 @@ std::string Daemon::cmd_stop() {
   if (writer_) text = stop_recording("stop") + "; ";
   const ArmView& v = arm_.view();
   if (v.safe_stop) return response_ok({}, text + "the arm is in safe stop");
-  if (v.mode != ArmMode::off) {
-    const std::string why = arm_.request_mode(ArmMode::hold);
+  if (v.mode != HostMode::off) {
+    const std::string why = arm_.request_mode(HostMode::hold);
     if (!why.empty()) return response_error("failed", text + "could not hold: " + why);
     text += "holding position";
   } else {

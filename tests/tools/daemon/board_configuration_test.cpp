@@ -153,7 +153,7 @@ TEST_F(BoardConfigurationTest, EveryBoardRunsTheDesignedBlockBeforeTheArmIsArmed
 
   const std::string r = daemon->handle("mode active");
   ASSERT_EQ(r.rfind("ok", 0), 0u) << r;
-  EXPECT_TRUE(run_until([&] { return arm->view().mode == ltp::daemon::ArmMode::active && arm->view().mode_confirmed; }, 100));
+  EXPECT_TRUE(run_until([&] { return arm->view().mode == ltp::daemon::HostMode::active && arm->view().mode_confirmed; }, 100));
 }
 
 TEST_F(BoardConfigurationTest, ABoardThatRunsADifferentBlockIsRefusedWithTheJointAndTheFieldNamed) {
@@ -183,7 +183,7 @@ TEST_F(BoardConfigurationTest, ABoardThatRunsADifferentBlockIsRefusedWithTheJoin
   EXPECT_NE(why.find("error refused"), std::string::npos) << why;
   EXPECT_NE(why.find("joint 3"), std::string::npos) << why;
   EXPECT_NE(why.find("kp_nm_rad"), std::string::npos) << why;
-  EXPECT_EQ(arm->view().mode, ltp::daemon::ArmMode::off);
+  EXPECT_EQ(arm->view().mode, ltp::daemon::HostMode::off);
   EXPECT_TRUE(logged("joint 3 (CAN node 3): parameter download failed"));
   // `params diff`: field by field, the designed value against what the board read back; only
   // joint 3's kp_nm_rad differs, by its lowest byte's bit (2^-16 Nm/rad).
@@ -209,7 +209,7 @@ TEST_F(BoardConfigurationTest, ABoardThatRunsADifferentBlockIsRefusedWithTheJoin
 TEST_F(BoardConfigurationTest, ABoardThatRebootsIsGivenItsBlockAgainBeforeTheArmMayBeReArmed) {
   ASSERT_TRUE(run_until([&] { return verified(); }));
   ASSERT_EQ(daemon->handle("mode hold").rfind("ok", 0), 0u);
-  ASSERT_TRUE(run_until([&] { return arm->view().mode == ltp::daemon::ArmMode::hold && arm->view().mode_confirmed; }, 100));
+  ASSERT_TRUE(run_until([&] { return arm->view().mode == ltp::daemon::HostMode::hold && arm->view().mode_confirmed; }, 100));
 
   // Joint 2's board resets (power glitch): it comes back at once, in off, with its defaults.
   boards[1] = std::make_unique<ltp::node::JointNode>(2, ltp::protocol::Profile::fd);

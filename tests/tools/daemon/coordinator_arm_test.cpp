@@ -17,7 +17,7 @@
 
 namespace {
 
-using ltp::daemon::ArmMode;
+using ltp::daemon::HostMode;
 using ltp::protocol::CanFrame;
 
 using ltp::daemon::testing::MemoryBus;
@@ -134,8 +134,8 @@ TEST_F(CoordinatorArmTest, AMissingJointStopsTheArmUntilTheUserRearms) {
   // The next cycle the coordinator itself is in hold, at the measured positions (0.1 * joint).
   joint_mode = ltp::protocol::JointMode::position_hold;
   cycle();
-  EXPECT_EQ(arm->view().mode, ArmMode::hold);
-  EXPECT_EQ(arm->view().requested_mode, ArmMode::hold);
+  EXPECT_EQ(arm->view().mode, HostMode::hold);
+  EXPECT_EQ(arm->view().requested_mode, HostMode::hold);
   for (int i = 0; i < 3; ++i) cycle();
   EXPECT_TRUE(arm->view().mode_confirmed);
   EXPECT_FALSE(arm->view().safe_stop);

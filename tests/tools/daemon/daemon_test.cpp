@@ -21,7 +21,7 @@
 
 namespace {
 
-using ltp::daemon::ArmMode;
+using ltp::daemon::HostMode;
 using ltp::daemon::Daemon;
 using ltp::daemon::DaemonSettings;
 using ltp::daemon::testing::StandInArm;
@@ -103,7 +103,7 @@ TEST_F(DaemonTest, UnknownAndMalformedRequestsAreUsageErrors) {
   EXPECT_TRUE(error_kind(req("status now"), "usage"));
   EXPECT_TRUE(error_kind(req("replay"), "usage"));
   EXPECT_TRUE(error_kind(req("export x"), "usage"));
-  EXPECT_EQ(arm.view().mode, ArmMode::off);
+  EXPECT_EQ(arm.view().mode, HostMode::off);
 }
 
 TEST_F(DaemonTest, StatusReportsJointsModeAndTiming) {
@@ -213,7 +213,7 @@ TEST_F(DaemonTest, AFullDiskEndsTheRecordingKeepsWhatWasWrittenAndLeavesTheArmAl
   std::signal(SIGXFSZ, saved_handler);
 
   // The arm is untouched: same mode, no safe stop, cycles went on.
-  EXPECT_EQ(arm.view().mode, ArmMode::active);
+  EXPECT_EQ(arm.view().mode, HostMode::active);
   EXPECT_FALSE(arm.view().safe_stop);
   const std::string status = req("status");
   EXPECT_NE(status.find("teach stopped_by_error"), std::string::npos) << status;
@@ -275,7 +275,7 @@ TEST_F(DaemonTest, ReplayRefusesADamagedOrImplausibleFileAndExportAndListSaySo) 
   const std::string replay = req("replay move --approach");
   EXPECT_TRUE(error_kind(replay, "refused")) << replay;
   EXPECT_NE(replay.find("is damaged: 1 records skipped in 1 place from record 50"), std::string::npos) << replay;
-  EXPECT_NE(arm.view().mode, ArmMode::replay);
+  EXPECT_NE(arm.view().mode, HostMode::replay);
   const std::string exported = req("export move move.csv");
   EXPECT_TRUE(ok(exported)) << exported;
   EXPECT_NE(exported.find("the file is damaged"), std::string::npos) << exported;
@@ -306,7 +306,7 @@ TEST_F(DaemonTest, ReplayRefusesFarFromTheStartUnlessAskedToApproach) {
   const std::string far = req("replay move");
   EXPECT_TRUE(error_kind(far, "refused")) << far;
   EXPECT_NE(far.find("--approach"), std::string::npos) << far;
-  EXPECT_NE(arm.view().mode, ArmMode::replay);
+  EXPECT_NE(arm.view().mode, HostMode::replay);
 
   EXPECT_TRUE(error_kind(req("replay move --speed 0"), "usage"));
   EXPECT_TRUE(error_kind(req("replay move --speed x"), "usage"));
@@ -315,11 +315,11 @@ TEST_F(DaemonTest, ReplayRefusesFarFromTheStartUnlessAskedToApproach) {
   EXPECT_TRUE(error_kind(req("replay move --tolerance -1"), "usage"));
   EXPECT_TRUE(error_kind(req("replay move --tolerance 0.5"), "usage"));
   EXPECT_TRUE(error_kind(req("replay move --tolerance"), "usage"));
-  EXPECT_NE(arm.view().mode, ArmMode::replay);
+  EXPECT_NE(arm.view().mode, HostMode::replay);
 
   const std::string r = req("replay move --approach --speed 2");
   ASSERT_TRUE(ok(r)) << r;
-  EXPECT_EQ(arm.view().mode, ArmMode::replay);
+  EXPECT_EQ(arm.view().mode, HostMode::replay);
   EXPECT_EQ(arm.replay_phases, 2u);  // approach + replay
   EXPECT_GT(arm.replay_duration_s, 0.5);
 
@@ -352,7 +352,7 @@ TEST_F(DaemonTest, SafeStopStopsRecordingRefusesModesUntilRearm) {
   run_cycles(5);
   auto& v = arm.mutable_view();
   v.safe_stop = true;
-  v.mode = ArmMode::safe_stop;
+  v.mode = HostMode::safe_stop;
   v.first_missing_joint = 1;
   v.joints[1].missing = true;
   run_cycles(1);
@@ -404,7 +404,7 @@ TEST_F(DaemonTest, StopEndsRecordingAndHolds) {
   const std::string r = req("stop");
   ASSERT_TRUE(ok(r)) << r;
   EXPECT_FALSE(daemon->recording());
-  EXPECT_EQ(arm.view().mode, ArmMode::hold);
+  EXPECT_EQ(arm.view().mode, HostMode::hold);
 }
 
 TEST_F(DaemonTest, ShutdownIsRequested) {

@@ -36,7 +36,7 @@
 namespace {
 
 using namespace std::chrono_literals;
-using ltp::daemon::ArmMode;
+using ltp::daemon::HostMode;
 using ltp::daemon::Daemon;
 using ltp::daemon::DaemonSettings;
 using ltp::daemon::FileWorker;
@@ -466,11 +466,11 @@ TEST_F(DaemonReplayTest, APlanComesBackAndStarts) {
   gate.close();
   deferred("replay move");
   run_cycles(20);
-  EXPECT_NE(arm.view().mode, ArmMode::replay);  // not before the plan is there
+  EXPECT_NE(arm.view().mode, HostMode::replay);  // not before the plan is there
   gate.open();
   ASSERT_TRUE(cycle_until_answers(1));
   EXPECT_NE(answers[0].second.find("ok replaying 'move'"), std::string::npos) << answers[0].second;
-  EXPECT_EQ(arm.view().mode, ArmMode::replay);
+  EXPECT_EQ(arm.view().mode, HostMode::replay);
   EXPECT_EQ(arm.replay_phases, 1u);
   EXPECT_NE(quick("status").find("replay move"), std::string::npos);
 }
@@ -485,7 +485,7 @@ TEST_F(DaemonReplayTest, RefusedWhenATeachSessionStartedMeanwhile) {
   ASSERT_TRUE(cycle_until_answers(1));
   EXPECT_TRUE(is_error(answers[0].second, "refused")) << answers[0].second;
   EXPECT_NE(answers[0].second.find("teach session started"), std::string::npos) << answers[0].second;
-  EXPECT_EQ(arm.view().mode, ArmMode::passive);
+  EXPECT_EQ(arm.view().mode, HostMode::passive);
   EXPECT_TRUE(daemon->recording());
 }
 
@@ -498,7 +498,7 @@ TEST_F(DaemonReplayTest, RefusedWhenTheArmMovedMeanwhile) {
   ASSERT_TRUE(cycle_until_answers(1));
   EXPECT_TRUE(is_error(answers[0].second, "refused")) << answers[0].second;
   EXPECT_NE(answers[0].second.find("joint 1 moved while the replay was planned"), std::string::npos) << answers[0].second;
-  EXPECT_NE(arm.view().mode, ArmMode::replay);
+  EXPECT_NE(arm.view().mode, HostMode::replay);
   // With --approach the plan starts where the arm was at the request: the same check.
   gate.close();
   deferred("replay move --approach");
@@ -518,14 +518,14 @@ TEST_F(DaemonReplayTest, RefusedWhenSafeStopCameMeanwhile) {
   ASSERT_TRUE(gate.wait_entered(1));
   auto& v = arm.mutable_view();
   v.safe_stop = true;
-  v.mode = ArmMode::safe_stop;
+  v.mode = HostMode::safe_stop;
   v.first_missing_joint = 2;
   v.joints[2].missing = true;
   gate.open();
   ASSERT_TRUE(cycle_until_answers(1));
   EXPECT_TRUE(is_error(answers[0].second, "refused")) << answers[0].second;
   EXPECT_NE(answers[0].second.find("safe stop"), std::string::npos) << answers[0].second;
-  EXPECT_EQ(arm.view().mode, ArmMode::safe_stop);
+  EXPECT_EQ(arm.view().mode, HostMode::safe_stop);
 }
 
 TEST_F(DaemonReplayTest, ReplayOfUnsavedHoldsATeachStart) {

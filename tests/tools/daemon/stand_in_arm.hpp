@@ -38,15 +38,15 @@ class StandInArm final : public ArmControl {
     out[0].length = 1;
     return 1;
   }
-  std::string request_mode(ArmMode mode) override {
-    if (view_.safe_stop && mode != ArmMode::off) return "stand-in: safe stop";
+  std::string request_mode(HostMode mode) override {
+    if (view_.safe_stop && mode != HostMode::off) return "stand-in: safe stop";
     view_.mode = mode;
     view_.requested_mode = mode;
     return "";
   }
   std::string request_rearm() override {
     view_.safe_stop = false;
-    view_.mode = ArmMode::off;
+    view_.mode = HostMode::off;
     view_.first_missing_joint = -1;
     ++rearms;
     return "";
@@ -54,7 +54,7 @@ class StandInArm final : public ArmControl {
   std::string start_replay(teach::ReplayPlan plan) override {
     replay_duration_s = plan.duration_s();
     replay_phases = plan.phases.size();
-    view_.mode = ArmMode::replay;
+    view_.mode = HostMode::replay;
     return "";
   }
   std::vector<std::pair<std::string, double>> admittance() const override { return admittance_; }

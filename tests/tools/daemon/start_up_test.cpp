@@ -107,7 +107,7 @@ TEST(DaemonStartUp, BoardsPoweredAfterTheHostHoldTheUnbrakedArmThroughTheDownloa
   ASSERT_GT(cycles, 10) << "nothing was written: the test would not cover the download";
   EXPECT_LT((s.arm->plant().position() - q_held).cwiseAbs().maxCoeff(), 1e-3) << "through the download (" << cycles * kCycleS << " s)";
   for (int k = 0; k < 200; ++k) s.cycle();  // 2 s in hold
-  EXPECT_EQ(s.host->view().mode, ltp::daemon::ArmMode::hold);
+  EXPECT_EQ(s.host->view().mode, ltp::daemon::HostMode::hold);
   EXPECT_FALSE(s.host->view().safe_stop);
   EXPECT_LT((s.arm->plant().position() - q_held).cwiseAbs().maxCoeff(), 2e-3) << "in hold";
   std::printf("fall before the first gravity term %.4f rad; download %.2f s\n", before_gravity_rad, cycles * kCycleS);

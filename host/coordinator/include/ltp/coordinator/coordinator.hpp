@@ -30,6 +30,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "ltp/coordinator/host_mode.hpp"
 #include "ltp/host/admittance.hpp"
 #include "ltp/host/dynamics.hpp"
 #include "ltp/host/model.hpp"
@@ -40,16 +41,6 @@
 
 namespace ltp::coordinator {
 
-// What the host asks of the arm. Each maps to one joint-module mode (see joint_mode_for()).
-enum class HostMode : uint8_t {
-  off,        // zero current
-  passive,    // passive lead-through: gravity + friction feedforward + dither, no PD
-  active,     // active lead-through: passive + PD on the admittance references
-  hold,       // PD on the position where hold began
-  replay,     // PD on a planned trajectory (set_replay_plan first)
-  safe_stop,  // entered on a missing joint or a joint's fault; left by request_rearm()
-};
-const char* to_string(HostMode mode);
 
 // Protocol mode the joints are commanded into for a host mode.
 protocol::JointMode joint_mode_for(HostMode mode);

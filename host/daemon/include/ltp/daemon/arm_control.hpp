@@ -12,6 +12,7 @@
 #include <utility>
 #include <vector>
 
+#include "ltp/coordinator/host_mode.hpp"
 #include "ltp/protocol/frame.hpp"
 #include "ltp/protocol/messages.hpp"
 #include "ltp/teach/demonstration.hpp"
@@ -19,9 +20,13 @@
 
 namespace ltp::daemon {
 
-enum class ArmMode : uint8_t { off, passive, active, hold, replay, safe_stop };
-const char* to_string(ArmMode mode);
+// The arm's modes: the host's one definition (ltp/coordinator/host_mode.hpp).
+using coordinator::HostMode;
+using coordinator::to_string;
 
+// The frames one cycle of any ArmControl may write: the interface's capacity, above what the
+// project's Coordinator needs (coordinator::kMaxFramesPerCycle; coordinator_arm.cpp asserts it),
+// with room for an implementation that sends more (a stand-in, a second bus's frames).
 inline constexpr std::size_t kMaxFramesPerCycle = 24;
 
 struct JointView {
@@ -37,8 +42,8 @@ struct JointView {
 // The arm as the last cycle saw it. Plain fixed-size data: taken every cycle for the recording.
 struct ArmView {
   int joint_count = 0;
-  ArmMode mode = ArmMode::off;
-  ArmMode requested_mode = ArmMode::off;
+  HostMode mode = HostMode::off;
+  HostMode requested_mode = HostMode::off;
   bool mode_confirmed = false;
   bool safe_stop = false;
   int first_missing_joint = -1;  // model index, since the last rearm
@@ -77,7 +82,7 @@ class ArmControl {
   // Writes at most kMaxFramesPerCycle frames.
   virtual std::size_t cycle(double time_s, std::span<protocol::CanFrame> out) = 0;
   // Each returns "" when accepted, else why not (nothing changed).
-  virtual std::string request_mode(ArmMode mode) = 0;
+  virtual std::string request_mode(HostMode mode) = 0;
   virtual std::string request_rearm() = 0;
   virtual std::string start_replay(teach::ReplayPlan plan) = 0;
   // Parameters of the active lead-through admittance, by name.

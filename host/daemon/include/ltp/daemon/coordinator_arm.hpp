@@ -38,7 +38,7 @@ class CoordinatorArm final : public ArmControl {
   teach::JointLimits limits() const override;
   void receive(const protocol::CanFrame& frame) override;
   std::size_t cycle(double time_s, std::span<protocol::CanFrame> out) override;
-  std::string request_mode(ArmMode mode) override;
+  std::string request_mode(HostMode mode) override;
   std::string request_rearm() override;
   std::string start_replay(teach::ReplayPlan plan) override;
   std::vector<std::pair<std::string, double>> admittance() const override;
