@@ -195,6 +195,7 @@ void AdmittanceController::change_settings(const AdmittanceSettings& s) {
 
 bool AdmittanceController::is_locked(int joint) const { return lock_[joint] >= 1.0; }
 
+// Implements seed 000 eq. (5) (docs/equations.md).
 void AdmittanceController::step(const MatrixX& inertia, const VectorX& tau_ext_hat_nm, double dt_s,
                                  const VectorX* measured_qd_rad_s) {
   if (damp_measured_ && (measured_qd_rad_s == nullptr || measured_qd_rad_s->size() != n_ || !measured_qd_rad_s->allFinite())) {

@@ -77,6 +77,7 @@ void velocities(const Model& model, Data& data, const VectorX& qd) {
   }
 }
 
+// Implements seed 000 eq. (1) (docs/equations.md).
 void mass_matrix(const Model& model, Data& data) {
   const int n = model.coordinates();
   for (int i = 0; i < n; ++i) data.composite_inertia[u(i)] = data.body_inertia[u(i)];
@@ -195,6 +196,7 @@ void frame_jacobian(const Model& model, Data& data, int frame) {
   }
 }
 
+// Implements seed 001 eq. (1)-(5) (docs/equations.md).
 void floating_base_terms(const Model& model, Data& data) {
   const int nb = model.base_coordinates;
   if (nb == 0) return;
@@ -248,6 +250,7 @@ Wrench total_momentum(const Model& model, const Data& data) {
   return sum;
 }
 
+// Implements seed 000 eq. (1), eq. (8)-(11) (docs/equations.md).
 void cycle_terms(const Model& model, Data& data, const VectorX& q, const VectorX& qd) {
   bool needs_bias = model.base_coordinates > 0;
   for (int i = 0; i < model.actuated_joints(); ++i) {

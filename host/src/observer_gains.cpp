@@ -53,6 +53,7 @@ void check(const KalmanNoise& noise) {
   positive(noise.measurement_noise, "measurement_noise");
 }
 
+// Implements seed 000 eq. (17)-(19) (docs/equations.md).
 KalmanGains continuous_kalman_gains(const KalmanNoise& noise) {
   check(noise);
   // Filter ARE A P + P A^T - P C^T R^-1 C P + Q = 0 is the control ARE of (A^T, C^T). Its
@@ -97,6 +98,7 @@ KalmanGains continuous_kalman_gains_closed_form(const KalmanNoise& noise) {
   return g;
 }
 
+// Implements seed 000 eq. (17)-(19) (docs/equations.md).
 KalmanGains discrete_kalman_gains(const KalmanNoise& noise, double tick_s) {
   check(noise);
   check_tick(tick_s);

@@ -25,6 +25,7 @@ WrenchEstimator::WrenchEstimator(const Model& model, const WrenchSettings& setti
   ldltn_.compute(identity);
 }
 
+// Implements seed 001 eq. (6) (docs/equations.md).
 const Vector6& WrenchEstimator::estimate(const Data& data, const VectorX& tau_ext_hat_nm) {
   if (floating_) return estimate_from(data.Jg, tau_ext_hat_nm);
   return estimate_from(data.J, tau_ext_hat_nm);

@@ -14,3 +14,11 @@ if(TARGET ltp AND TARGET ltp-sim)
   add_test(NAME tools.demo_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/demo_cli.sh $<TARGET_FILE:ltp> $<TARGET_FILE:ltp-sim>)
   set_tests_properties(tools.demo_cli PROPERTIES LABELS "host;tools" TIMEOUT 60)
 endif()
+
+# docs/equations.md against the code's "// Implements seed ..." tags, and that the check can fail
+# (the same docs against a tree without any code).
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME tools.equation_tags COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/equation_tags.py ${CMAKE_SOURCE_DIR})
+add_test(NAME tools.equation_tags_detects_a_missing_tag
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/equation_tags_detects.sh ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/equation_tags.py ${CMAKE_SOURCE_DIR})
+set_tests_properties(tools.equation_tags tools.equation_tags_detects_a_missing_tag PROPERTIES LABELS "host;tools" TIMEOUT 30)

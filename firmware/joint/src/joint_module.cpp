@@ -173,6 +173,7 @@ Q16 JointModule::tick(const BoardInputs& in) {
   const int32_t relative_counts = fx::saturate_i32(relative);
   const Q24 position = Q24::from_raw(k_.position_q24_per_count.apply(relative_counts));
   const Q20 velocity = velocity_.update(position, k_, params_.tick_rate_hz);
+  // Implements seed 001 eq. (7) (docs/equations.md).
   const Q16 motor_torque = Q16::from_raw(k_.motor_torque_per_amp.apply(in.motor_current_a.raw()));
   last_measured_current_ = in.motor_current_a;
 
@@ -196,6 +197,7 @@ Q16 JointModule::tick(const BoardInputs& in) {
                                         : friction_estimate(params_, k_, velocity);
   const bool dither_positive = dither_.step(k_);
 
+  // Implements seed 000 eq. (8)-(11) (docs/equations.md).
   // Observer input w = tau_motor + model_torque - tau_fric_hat; momentum from the board's own
   // velocity and the host's inertia terms. Both summed exactly in 64 bits, rounded once.
   // Q26 x Q20 = Q46 (|product| < 2^62); the Q24 coupled term shifted to Q46 (< 2^53).
@@ -208,6 +210,7 @@ Q16 JointModule::tick(const BoardInputs& in) {
                                   ? kalman_.update(momentum, observer_input, high_speed, k_)
                                   : rfob_.update(momentum, observer_input, params_.rfob_cutoff_rad_s, k_);
 
+  // Implements seed 000 eq. (2)-(3) (docs/equations.md).
   // Torque by mode, summed in 64 bits (each term is a Q16: no overflow) and limited once.
   TickTerms& t = terms_;
   t.gravity_nm = Q16::zero();

@@ -57,6 +57,7 @@ double mean(const std::vector<double>& v) {
 
 }  // namespace
 
+// Implements seed 000 II-B (docs/equations.md).
 JointPlan plan_joint(int joint, double start_rad, double velocity_limit_rad_s, double acceleration_limit_rad_s2,
                      const ExperimentSettings& s) {
   const std::string where = "joint " + std::to_string(joint + 1) + ": ";
@@ -274,6 +275,7 @@ StribeckFit fit_stribeck(const std::vector<FrictionPoint>& points) {
   return best;
 }
 
+// Implements seed 001 2.3 (docs/equations.md).
 CoulombViscousFit fit_coulomb_viscous(const std::vector<FrictionPoint>& points, double min_speed_rad_s) {
   std::vector<const FrictionPoint*> used;
   for (const FrictionPoint& p : points) {
@@ -297,6 +299,7 @@ CoulombViscousFit fit_coulomb_viscous(const std::vector<FrictionPoint>& points, 
   return f;
 }
 
+// Implements seed 000 II-B (docs/equations.md).
 JointFrictionFit fit_joint(const std::vector<FrictionPoint>& points) {
   std::vector<FrictionPoint> positive, negative;
   for (const FrictionPoint& p : points) (p.velocity_rad_s > 0.0 ? positive : negative).push_back(p);
@@ -337,6 +340,7 @@ double stribeck_torque_nm(const JointFrictionFit& fit, double velocity_rad_s) {
   return std::copysign(magnitude, velocity_rad_s);
 }
 
+// Implements seed 000 II-B (docs/equations.md).
 UncertaintyLevels uncertainty_levels(const JointPlan& plan, const std::vector<Sample>& samples, const JointFrictionFit& fit,
                                      const ExperimentSettings& settings, double switch_velocity_rad_s,
                                      double sample_period_s) {

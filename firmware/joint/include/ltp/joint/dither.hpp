@@ -13,6 +13,7 @@
 
 namespace ltp::joint {
 
+// Implements seed 000 II-D (docs/equations.md).
 class DitherGenerator {
  public:
   void reset(const DerivedConstants& k) {

@@ -28,6 +28,7 @@ struct FrictionEstimate {
 
 // Cost-shaped for a 32-bit core: A v once (A B is a derived constant), the two sigmoids from
 // the table, and the mean summed in 64 bits with one rounding.
+// Implements seed 000 eq. (6)-(7) (docs/equations.md).
 inline FrictionEstimate two_sigmoid_friction(const JointParameters& p, const DerivedConstants& k, Q20 velocity) {
   const Q16 a_v = fx::mul<16>(p.sigmoid_slope_s_rad, velocity);
   const Q30 upper = fx::sigmoid(fx::add(a_v, k.sigmoid_slope_width));
@@ -48,6 +49,7 @@ inline FrictionEstimate two_sigmoid_friction(const JointParameters& p, const Der
   return {Q16::from_raw(mean), Q16::from_raw(uncertainty)};
 }
 
+// Implements seed 001 eq. (11)-(12) (docs/equations.md).
 inline FrictionEstimate coulomb_viscous_friction(const JointParameters& p, const DerivedConstants& k, Q20 velocity) {
   const Q16 coulomb = fx::clamp(Q16::from_raw(k.coulomb_slope.apply(velocity.raw())), fx::neg(p.coulomb_nm), p.coulomb_nm);
   return {fx::add(coulomb, fx::mul<16>(p.viscous_nms_rad, velocity)), Q16::zero()};

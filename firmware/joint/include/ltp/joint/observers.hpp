@@ -29,6 +29,7 @@ namespace ltp::joint {
 class KalmanObserver {
  public:
   void reset() { started_ = false; }
+  // Implements seed 000 eq. (12)-(16), eq. (13) (docs/equations.md).
   Q16 update(Q24 momentum_nms, Q16 input_torque_nm, bool high_speed, const DerivedConstants& k) {
     if (!started_) {
       started_ = true;
@@ -53,6 +54,7 @@ class KalmanObserver {
 class ReactionForceObserver {
  public:
   void reset() { started_ = false; }
+  // Implements seed 001 eq. (8)-(10) (docs/equations.md).
   Q16 update(Q24 momentum_nms, Q16 input_torque_nm, Q16 cutoff_rad_s, const DerivedConstants& k) {
     const Q16 g_p = fx::mul<16>(cutoff_rad_s, momentum_nms);
     const int64_t x_q32 = int64_t{fx::add(g_p, input_torque_nm).raw()} * 65536;
