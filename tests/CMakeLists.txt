@@ -1,7 +1,13 @@
-# Host tree test suite. Layout:
+# Host tree test suite. The folders mirror the source tree:
 #   firmware/portable/  firmware test programs run on the host and on the Cortex-M4 target
-#   firmware/           GoogleTest tests of the firmware code on the host (properties, reference)
+#   firmware/           GoogleTest tests of the firmware code on the host (fx, joint, node)
 #   firmware/rules/     the canary image of the forbidden-symbol rule (Cortex-M4 tree only)
+#   board/              the board support (register models, drivers)
+#   host/               host/: dynamics, admittance, observer design, identify, teach,
+#                       coordinator/ and daemon/ (with host/can)
+#   protocol/           firmware/protocol, the codec shared by boards and host
+#   sim/                sim/: can, plant, loop, scenarios
+#   fuzz/, tools/, vm/  libFuzzer targets, the programs as programs, the CAN VM tests
 include(LtpTesting)
 
 add_subdirectory(firmware/portable)

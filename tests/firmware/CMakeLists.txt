@@ -11,6 +11,8 @@ ltp_project_warnings(ltp_joint_reference)
 ltp_add_gtest(joint_parameters_test SOURCES joint_parameters_test.cpp LIBS ltp_joint LABELS "firmware")
 ltp_add_gtest(joint_module_test SOURCES joint_module_test.cpp LIBS ltp_joint LABELS "firmware")
 ltp_add_gtest(joint_reference_test SOURCES joint_reference_test.cpp LIBS ltp_joint_reference LABELS "firmware")
+# The joint node (firmware/node): the module behind its CAN side, the parameter server.
+ltp_add_gtest(node_test SOURCES node_test.cpp LIBS ltp_node ltp_protocol ltp_joint ltp_crc LABELS "firmware;protocol")
 
 # Footprint of the joint module in the Cortex-M4 tree (built by cmake/LtpTargetTests.cmake):
 # flash <= 16 KiB, worst-case stack of tick() <= 512 B (RAM per instance: a static_assert in

@@ -31,6 +31,9 @@ if(LTP_ALLOCATION_TESTS)
 endif()
 
 add_subdirectory(teach)
+# The coordinator (host/coordinator) and the daemon's parts (host/daemon, host/can).
+add_subdirectory(coordinator)
+add_subdirectory(daemon)
 
 ltp_add_gtest(host_friction_identification_test
   SOURCES friction_identification_test.cpp

@@ -1,8 +1,8 @@
 
-# CAN protocol tests (docs/protocol.md): codec, links, parameter transfer through the joint
-# node, bus budget; `ltp bus-budget` exit codes; the DBC file against the codec.
+# CAN protocol tests (docs/protocol.md): codec, links, bus budget; `ltp bus-budget` exit codes;
+# the DBC file against the codec. (The joint node's side of the transfer: tests/firmware.)
 ltp_add_gtest(protocol_test
-  SOURCES fields_test.cpp messages_test.cpp links_test.cpp node_test.cpp bus_budget_test.cpp
+  SOURCES fields_test.cpp messages_test.cpp links_test.cpp bus_budget_test.cpp
   LIBS ltp_protocol ltp_node ltp_joint ltp_crc
   LABELS protocol TIMEOUT 60)
 

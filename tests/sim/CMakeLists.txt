@@ -1,3 +1,3 @@
-foreach(part can plant coordinator loop scenarios)
+foreach(part can plant loop scenarios)
   add_subdirectory(${part})
 endforeach()

@@ -1,5 +1,5 @@
-# Tests of host tools and programs that need no hardware: the daemon's parts (tests/tools/daemon).
-add_subdirectory(daemon)
+# Tests of the programs as programs (command lines, offline file commands) and of the docs'
+# index of the papers (the daemon's parts are tested in tests/host/daemon).
 
 # --help, -h, --version and unknown options alike in every program (tools/common program_options.hpp).
 if(TARGET ltp AND TARGET ltpd AND TARGET ltp-sim AND TARGET ltp-joint-sim AND TARGET ltp-dbc)

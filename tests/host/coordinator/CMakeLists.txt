@@ -2,7 +2,7 @@
 ltp_add_gtest(coordinator_test
   SOURCES coordinator_test.cpp
   LIBS ltp_coordinator
-  LABELS "sim;coordinator")
+  LABELS "host;coordinator")
 target_compile_definitions(coordinator_test PRIVATE LTP_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
 
 # The no-allocation test needs Eigen's malloc guard live (an eigen_assert): it runs in the tree
@@ -11,7 +11,7 @@ if(LTP_ALLOCATION_TESTS)
   ltp_add_gtest(coordinator_alloc_test
     SOURCES alloc_test.cpp
     LIBS ltp_coordinator ltp_host ltp_protocol ltp_teach
-    LABELS "sim;coordinator")
+    LABELS "host;coordinator")
   target_compile_definitions(coordinator_alloc_test PRIVATE LTP_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
 endif()
 
@@ -21,11 +21,11 @@ add_executable(coordinator_bench coordinator_bench.cpp)
 target_link_libraries(coordinator_bench PRIVATE ltp_coordinator benchmark::benchmark)
 target_compile_definitions(coordinator_bench PRIVATE LTP_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
 ltp_project_warnings(coordinator_bench)
-add_test(NAME sim.coordinator.bench_smoke COMMAND coordinator_bench --benchmark_min_time=0.01)
-set_tests_properties(sim.coordinator.bench_smoke PROPERTIES LABELS "sim;bench" TIMEOUT 60)
+add_test(NAME coordinator.bench_smoke COMMAND coordinator_bench --benchmark_min_time=0.01)
+set_tests_properties(coordinator.bench_smoke PROPERTIES LABELS "host;coordinator;bench" TIMEOUT 60)
 
 # The host's parameter download against the boards' own ParameterServer (node::JointNode).
 ltp_add_gtest(parameter_download_test
   SOURCES parameter_download_test.cpp
   LIBS ltp_coordinator ltp_node
-  LABELS "sim;coordinator")
+  LABELS "host;coordinator")

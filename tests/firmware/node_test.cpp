@@ -9,10 +9,11 @@
 #include "ltp/crc/crc32.hpp"
 #include "ltp/joint/parameters.hpp"
 #include "ltp/node/joint_node.hpp"
-#include "test_support.hpp"
 
 namespace ltp::node {
 namespace {
+
+constexpr protocol::Profile kProfiles[] = {protocol::Profile::classic, protocol::Profile::fd};
 
 using fx::Q16;
 using protocol::CanFrame;
@@ -180,7 +181,7 @@ TEST(ProtocolNode, WireToHostCommandConversionIsExact) {
 }
 
 TEST(ProtocolNode, OneStateFramePerSyncAfterTheTick) {
-  for (Profile p : protocol::test::kProfiles) {
+  for (Profile p : kProfiles) {
     Harness h(3, p);
     h.encoder_counts = 1000;  // from the first tick on: a step would be an overspeed
     for (int i = 0; i < 5; ++i) h.tick();
@@ -327,7 +328,7 @@ std::vector<uint8_t> block_of(const joint::JointParameters& p) {
 }
 
 TEST(ProtocolNode, ParameterWriteThenReadBackInBothProfiles) {
-  for (Profile p : protocol::test::kProfiles) {
+  for (Profile p : kProfiles) {
     Harness h(5, p);
     joint::JointParameters params = h.node.module().parameters();
     params.kp_nm_rad = Q16::from_real(12.5);
