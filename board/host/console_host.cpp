@@ -11,7 +11,9 @@ void console_write(const char* text) {
   std::fflush(stdout);
 }
 
-void exit_program(int status) { std::exit(status); }
+void exit_program(int status) {
+  std::exit(status);
+}
 
 const char* platform_name() {
 #if defined(__x86_64__)

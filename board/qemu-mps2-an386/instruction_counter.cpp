@@ -3,9 +3,15 @@
 namespace {
 
 // SysTick registers (ARMv7-M Architecture Reference Manual, B3.3).
-volatile uint32_t& systick_ctrl() { return *reinterpret_cast<volatile uint32_t*>(0xE000E010u); }
-volatile uint32_t& systick_load() { return *reinterpret_cast<volatile uint32_t*>(0xE000E014u); }
-volatile uint32_t& systick_val() { return *reinterpret_cast<volatile uint32_t*>(0xE000E018u); }
+volatile uint32_t& systick_ctrl() {
+  return *reinterpret_cast<volatile uint32_t*>(0xE000E010u);
+}
+volatile uint32_t& systick_load() {
+  return *reinterpret_cast<volatile uint32_t*>(0xE000E014u);
+}
+volatile uint32_t& systick_val() {
+  return *reinterpret_cast<volatile uint32_t*>(0xE000E018u);
+}
 
 constexpr uint32_t kCtrlEnable = 1u << 0;
 constexpr uint32_t kCtrlTickInt = 1u << 1;
@@ -16,7 +22,9 @@ volatile uint32_t g_overflows = 0;
 
 }  // namespace
 
-extern "C" void systick_handler() { g_overflows = g_overflows + 1; }
+extern "C" void systick_handler() {
+  g_overflows = g_overflows + 1;
+}
 
 namespace ltp::board {
 

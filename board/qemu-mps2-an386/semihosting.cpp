@@ -6,10 +6,10 @@
 
 namespace {
 
-constexpr uint32_t kSysWrite0 = 0x04;          // write a NUL-terminated string
-constexpr uint32_t kSysExit = 0x18;            // exit (reason only)
-constexpr uint32_t kSysExitExtended = 0x20;    // exit with reason and status
-constexpr uint32_t kApplicationExit = 0x20026; // ADP_Stopped_ApplicationExit
+constexpr uint32_t kSysWrite0 = 0x04;           // write a NUL-terminated string
+constexpr uint32_t kSysExit = 0x18;             // exit (reason only)
+constexpr uint32_t kSysExitExtended = 0x20;     // exit with reason and status
+constexpr uint32_t kApplicationExit = 0x20026;  // ADP_Stopped_ApplicationExit
 
 uint32_t semihost_call(uint32_t op, const void* arg) {
   register uint32_t r0 asm("r0") = op;
@@ -22,7 +22,9 @@ uint32_t semihost_call(uint32_t op, const void* arg) {
 
 namespace ltp::board {
 
-void console_write(const char* text) { semihost_call(kSysWrite0, text); }
+void console_write(const char* text) {
+  semihost_call(kSysWrite0, text);
+}
 
 void exit_program(int status) {
   const uint32_t block[2] = {kApplicationExit, static_cast<uint32_t>(status)};
@@ -33,6 +35,8 @@ void exit_program(int status) {
   }
 }
 
-const char* platform_name() { return "cortex-m4-qemu-mps2-an386"; }
+const char* platform_name() {
+  return "cortex-m4-qemu-mps2-an386";
+}
 
 }  // namespace ltp::board

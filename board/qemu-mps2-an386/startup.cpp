@@ -29,12 +29,24 @@ constexpr uintptr_t kCpacr = 0xE000ED88;  // Coprocessor Access Control Register
   ltp::board::exit_program(3);
 }
 
-void nmi_handler() { fault("NMI"); }
-void hard_fault_handler() { fault("HardFault"); }
-void mem_manage_handler() { fault("MemManage"); }
-void bus_fault_handler() { fault("BusFault"); }
-void usage_fault_handler() { fault("UsageFault"); }
-void unexpected_handler() { fault("unexpected interrupt"); }
+void nmi_handler() {
+  fault("NMI");
+}
+void hard_fault_handler() {
+  fault("HardFault");
+}
+void mem_manage_handler() {
+  fault("MemManage");
+}
+void bus_fault_handler() {
+  fault("BusFault");
+}
+void usage_fault_handler() {
+  fault("UsageFault");
+}
+void unexpected_handler() {
+  fault("unexpected interrupt");
+}
 
 }  // namespace
 

@@ -20,7 +20,9 @@ namespace {
 
 using namespace ltp::host;
 
-Model load(const char* relative) { return load_robot(std::string(LTP_MODELS_DIR) + "/" + relative).model; }
+Model load(const char* relative) {
+  return load_robot(std::string(LTP_MODELS_DIR) + "/" + relative).model;
+}
 
 // A fixed set of states inside the limits, cycled through so no branch predictor or cache
 // learns one state.
@@ -121,10 +123,12 @@ BENCHMARK_CAPTURE(cycle_bundle, yumi_arm_7, "yumi_arm/yumi_arm.yaml");
 BENCHMARK_CAPTURE(kdl_bundle, yumi_arm_7, "yumi_arm/yumi_arm.yaml");
 BENCHMARK_CAPTURE(cycle_bundle, panda_7, "panda/panda.yaml");
 BENCHMARK_CAPTURE(kdl_bundle, panda_7, "panda/panda.yaml");
-BENCHMARK_CAPTURE(cycle_bundle, air_floating_planar_3p3, "air_floating_planar/air_floating_planar.yaml");
+BENCHMARK_CAPTURE(cycle_bundle, air_floating_planar_3p3,
+                  "air_floating_planar/air_floating_planar.yaml");
 BENCHMARK_CAPTURE(admittance_step, yumi_arm_7, "yumi_arm/yumi_arm.yaml");
 BENCHMARK_CAPTURE(wrench_estimate, yumi_arm_7, "yumi_arm/yumi_arm.yaml");
-BENCHMARK_CAPTURE(wrench_estimate, air_floating_planar_3p3, "air_floating_planar/air_floating_planar.yaml");
+BENCHMARK_CAPTURE(wrench_estimate, air_floating_planar_3p3,
+                  "air_floating_planar/air_floating_planar.yaml");
 
 }  // namespace
 

@@ -15,14 +15,15 @@ namespace {
 
 void check_vector(const Eigen::VectorXd& v, const char* field, int joints, bool zero_allowed) {
   if (v.size() != joints) {
-    reject(field, "has " + std::to_string(v.size()) + " entries, the model has " + std::to_string(joints) +
-                      " actuated joints");
+    reject(field, "has " + std::to_string(v.size()) + " entries, the model has " +
+                      std::to_string(joints) + " actuated joints");
   }
   for (int i = 0; i < joints; ++i) {
     const double x = v[i];
     if (!std::isfinite(x) || x < 0.0 || (!zero_allowed && x == 0.0)) {
       std::ostringstream msg;
-      msg << "entry " << i << " = " << x << " must be finite and " << (zero_allowed ? ">= 0" : "> 0");
+      msg << "entry " << i << " = " << x << " must be finite and "
+          << (zero_allowed ? ">= 0" : "> 0");
       reject(field, msg.str());
     }
   }
@@ -64,14 +65,15 @@ void validate(const AdmittanceSettings& s, int joints) {
   check_vector(s.damping_nms_per_rad, "damping_nms_per_rad", joints, true);
   check_vector(s.velocity_limit_rad_s, "velocity_limit_rad_s", joints, false);
   check_vector(s.acceleration_limit_rad_s2, "acceleration_limit_rad_s2", joints, false);
-  if (s.torque_deadband_nm.size() != 0) check_vector(s.torque_deadband_nm, "torque_deadband_nm", joints, true);
+  if (s.torque_deadband_nm.size() != 0)
+    check_vector(s.torque_deadband_nm, "torque_deadband_nm", joints, true);
   check_scalar(s.wall_width_rad, "wall_width_rad", 0.0, true);
   check_scalar(s.wall_stiffness_nm_per_rad, "wall_stiffness_nm_per_rad", 0.0, true);
   check_scalar(s.ramp_time_s, "ramp_time_s", 0.0, true);
   validate(s.grip_damping);
   if (!s.locked.empty() && static_cast<int>(s.locked.size()) != joints) {
-    reject("locked", "has " + std::to_string(s.locked.size()) + " entries, the model has " + std::to_string(joints) +
-                         " actuated joints (or leave it empty)");
+    reject("locked", "has " + std::to_string(s.locked.size()) + " entries, the model has " +
+                         std::to_string(joints) + " actuated joints (or leave it empty)");
   }
 }
 
@@ -105,17 +107,20 @@ AdmittanceController::AdmittanceController(const Model& model, const AdmittanceS
   for (int i = 0; i < n_; ++i) q_ref_[i] = std::clamp(0.0, position_min_[i], position_max_[i]);
 }
 
-AdmittanceController::Parameters AdmittanceController::to_parameters(const AdmittanceSettings& s) const {
+AdmittanceController::Parameters AdmittanceController::to_parameters(
+    const AdmittanceSettings& s) const {
   Parameters p;
   p.alpha = s.inertia_scale;
   p.damping = s.damping_nms_per_rad;
   p.velocity_limit = s.velocity_limit_rad_s;
   p.acceleration_limit = s.acceleration_limit_rad_s2;
-  p.deadband = s.torque_deadband_nm.size() == 0 ? VectorX(VectorX::Zero(n_)) : VectorX(s.torque_deadband_nm);
+  p.deadband =
+      s.torque_deadband_nm.size() == 0 ? VectorX(VectorX::Zero(n_)) : VectorX(s.torque_deadband_nm);
   p.wall_width = s.wall_width_rad;
   p.wall_stiffness = s.wall_stiffness_nm_per_rad;
   p.lock.setZero(n_);
-  for (std::size_t i = 0; i < s.locked.size(); ++i) p.lock[static_cast<int>(i)] = s.locked[i] ? 1.0 : 0.0;
+  for (std::size_t i = 0; i < s.locked.size(); ++i)
+    p.lock[static_cast<int>(i)] = s.locked[i] ? 1.0 : 0.0;
   return p;
 }
 
@@ -146,7 +151,8 @@ void AdmittanceController::blend(double progress) {
 
 void AdmittanceController::reset(const VectorX& q_rad, const VectorX& qd_rad_s) {
   if (q_rad.size() != n_ || qd_rad_s.size() != n_) {
-    throw std::invalid_argument("AdmittanceController::reset: q and qd need " + std::to_string(n_) + " entries");
+    throw std::invalid_argument("AdmittanceController::reset: q and qd need " + std::to_string(n_) +
+                                " entries");
   }
   if (!q_rad.allFinite() || !qd_rad_s.allFinite()) {
     throw std::invalid_argument("AdmittanceController::reset: q and qd must be finite");
@@ -193,32 +199,42 @@ void AdmittanceController::change_settings(const AdmittanceSettings& s) {
   }
 }
 
-bool AdmittanceController::is_locked(int joint) const { return lock_[joint] >= 1.0; }
+bool AdmittanceController::is_locked(int joint) const {
+  return lock_[joint] >= 1.0;
+}
 
 // Implements seed 000 eq. (5) (docs/equations.md).
 void AdmittanceController::step(const MatrixX& inertia, const VectorX& tau_ext_hat_nm, double dt_s,
-                                 const VectorX* measured_qd_rad_s) {
-  if (damp_measured_ && (measured_qd_rad_s == nullptr || measured_qd_rad_s->size() != n_ || !measured_qd_rad_s->allFinite())) {
-    throw std::invalid_argument("AdmittanceController::step: damp_measured_velocity needs the n measured velocities, finite");
+                                const VectorX* measured_qd_rad_s) {
+  if (damp_measured_ && (measured_qd_rad_s == nullptr || measured_qd_rad_s->size() != n_ ||
+                         !measured_qd_rad_s->allFinite())) {
+    throw std::invalid_argument(
+        "AdmittanceController::step: damp_measured_velocity needs the n measured velocities, "
+        "finite");
   }
   // Checks first: a bad call changes nothing.
   if (inertia.rows() != n_ || inertia.cols() != n_ || tau_ext_hat_nm.size() != n_) {
-    throw std::invalid_argument("AdmittanceController::step: inertia must be n x n and tau_ext_hat n long (n = " +
-                                std::to_string(n_) + ")");
+    throw std::invalid_argument(
+        "AdmittanceController::step: inertia must be n x n and tau_ext_hat n long (n = " +
+        std::to_string(n_) + ")");
   }
   if (!std::isfinite(dt_s) || dt_s <= 0.0) {
     throw std::invalid_argument("AdmittanceController::step: dt_s must be finite and > 0");
   }
   if (!inertia.allFinite() || !tau_ext_hat_nm.allFinite()) {
-    throw std::invalid_argument("AdmittanceController::step: inertia and tau_ext_hat must be finite");
+    throw std::invalid_argument(
+        "AdmittanceController::step: inertia and tau_ext_hat must be finite");
   }
   if ((inertia.diagonal().array() <= 0.0).any()) {
-    throw std::invalid_argument("AdmittanceController::step: the inertia matrix is not positive definite (a diagonal entry <= 0)");
+    throw std::invalid_argument(
+        "AdmittanceController::step: the inertia matrix is not positive definite (a diagonal entry "
+        "<= 0)");
   }
 
   // Parameters in effect this cycle (the ramp advances by dt; the blend uses fixed-capacity
   // members, so the scratch state is restored below if the inertia turns out to be bad).
-  const double progress = ramp_time_s_ > 0.0 ? std::min(1.0, ramp_progress_ + dt_s / ramp_time_s_) : 1.0;
+  const double progress =
+      ramp_time_s_ > 0.0 ? std::min(1.0, ramp_progress_ + dt_s / ramp_time_s_) : 1.0;
   const double previous_progress = ramp_progress_;
   blend(progress);
   const GripDamping grip_before = grip_;  // fixed capacity: no allocation
@@ -263,9 +279,11 @@ void AdmittanceController::step(const MatrixX& inertia, const VectorX& tau_ext_h
   // by its excess (continuous, so crossing the band does not jolt the reference).
   for (int i = 0; i < n_; ++i) {
     const double t = tau_ext_hat_nm[i];
-    tau_driving_[i] = t > deadband_[i] ? t - deadband_[i] : (t < -deadband_[i] ? t + deadband_[i] : 0.0);
+    tau_driving_[i] =
+        t > deadband_[i] ? t - deadband_[i] : (t < -deadband_[i] ? t + deadband_[i] : 0.0);
   }
-  rhs_ = tau_driving_ - damping_used_.cwiseProduct(damp_measured_ ? *measured_qd_rad_s : qd_ref_) + tau_constraint_;
+  rhs_ = tau_driving_ - damping_used_.cwiseProduct(damp_measured_ ? *measured_qd_rad_s : qd_ref_) +
+         tau_constraint_;
   for (int i = 0; i < n_; ++i) {
     if (lock_[i] >= 1.0) {
       inertia_tilde_.row(i).setZero();
@@ -279,7 +297,8 @@ void AdmittanceController::step(const MatrixX& inertia, const VectorX& tau_ext_h
     blend(previous_progress);
     grip_ = grip_before;
     damping_used_ = grip_.factor() * damping_;
-    throw std::invalid_argument("AdmittanceController::step: the inertia matrix is not positive definite");
+    throw std::invalid_argument(
+        "AdmittanceController::step: the inertia matrix is not positive definite");
   }
   ramp_progress_ = progress;
   qdd_ref_ = rhs_;

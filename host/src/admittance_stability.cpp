@@ -35,14 +35,16 @@ std::vector<std::complex<double>> roots(Poly p) {
   if (n < 1) return {};
   Eigen::MatrixXd c = Eigen::MatrixXd::Zero(n, n);
   for (int i = 1; i < n; ++i) c(i, i - 1) = 1.0;
-  for (int i = 0; i < n; ++i) c(i, n - 1) = -p[static_cast<std::size_t>(i)] / p[static_cast<std::size_t>(n)];
+  for (int i = 0; i < n; ++i)
+    c(i, n - 1) = -p[static_cast<std::size_t>(i)] / p[static_cast<std::size_t>(n)];
   const Eigen::VectorXcd ev = Eigen::EigenSolver<Eigen::MatrixXd>(c, false).eigenvalues();
   return std::vector<std::complex<double>>(ev.data(), ev.data() + ev.size());
 }
 
 void check(double v, const char* name, bool positive) {
   if (!std::isfinite(v) || (positive ? v <= 0.0 : v < 0.0)) {
-    throw StabilityError(std::string(name) + " = " + std::to_string(v) + " must be finite and " + (positive ? "> 0" : ">= 0"));
+    throw StabilityError(std::string(name) + " = " + std::to_string(v) + " must be finite and " +
+                         (positive ? "> 0" : ">= 0"));
   }
 }
 
@@ -59,9 +61,9 @@ std::vector<std::complex<double>> loop_poles(const JointLoop& l) {
   check(l.kd_nms_rad, "kd_nms_rad", false);
   check(l.observer_k1_per_s, "observer_k1_per_s", false);
   check(l.delay_s, "delay_s", false);
-  const Poly plant = {l.kp_nm_rad, l.kd_nms_rad, l.inertia_kgm2};               // P
-  const Poly grip = {l.grip_stiffness_nm_rad, l.grip_damping_nms_rad};         // H
-  const Poly pd = {l.kp_nm_rad, l.kd_nms_rad};                                 // C
+  const Poly plant = {l.kp_nm_rad, l.kd_nms_rad, l.inertia_kgm2};       // P
+  const Poly grip = {l.grip_stiffness_nm_rad, l.grip_damping_nms_rad};  // H
+  const Poly pd = {l.kp_nm_rad, l.kd_nms_rad};                          // C
   const Poly admittance = {0.0, l.admittance_damping_nms_rad, l.admittance_inertia_kgm2};
   const Poly observer = {l.observer_k2_per_s2, l.observer_k1_per_s, 1.0};
   const Poly delay_den = {1.0, 0.5 * l.delay_s}, delay_num = {1.0, -0.5 * l.delay_s};
@@ -94,11 +96,13 @@ LoopMargin loop_margin(const JointLoop& l) {
 
 std::vector<JointLoop> joint_loops(const Model& model, const VectorX& q, const LoopSettings& s) {
   const int n = model.actuated_joints();
-  if (q.size() != model.coordinates()) throw StabilityError("q has " + std::to_string(q.size()) + " entries, the model " +
-                                                            std::to_string(model.coordinates()));
+  if (q.size() != model.coordinates())
+    throw StabilityError("q has " + std::to_string(q.size()) + " entries, the model " +
+                         std::to_string(model.coordinates()));
   auto sized = [&](const std::vector<double>& v, const char* name) {
     if (static_cast<int>(v.size()) != n) {
-      throw StabilityError(std::string(name) + ": " + std::to_string(v.size()) + " values for " + std::to_string(n) + " joints");
+      throw StabilityError(std::string(name) + ": " + std::to_string(v.size()) + " values for " +
+                           std::to_string(n) + " joints");
     }
   };
   sized(s.damping_nms_per_rad, "damping_nms_per_rad");

@@ -14,7 +14,9 @@ fx::Q<F> q(double v) {
   return fx::Q<F>::from_double_saturating(v);
 }
 
-double finite_or(double v, double fallback) { return std::isfinite(v) ? v : fallback; }
+double finite_or(double v, double fallback) {
+  return std::isfinite(v) ? v : fallback;
+}
 
 }  // namespace
 
@@ -40,13 +42,15 @@ protocol::WireScales wire_scales_for(double torque_limit_nm, double inertia_kgm2
     return static_cast<int8_t>(std::clamp(e, lo, hi));
   };
   protocol::WireScales w;
-  w.torque_lsb_exponent = exponent(torque_limit_nm / 4000.0, protocol::kTorqueLsbExponentMin, protocol::kTorqueLsbExponentMax);
-  w.momentum_lsb_exponent = exponent(inertia_kgm2 * 1e-3, protocol::kMomentumLsbExponentMin, protocol::kMomentumLsbExponentMax);
+  w.torque_lsb_exponent = exponent(torque_limit_nm / 4000.0, protocol::kTorqueLsbExponentMin,
+                                   protocol::kTorqueLsbExponentMax);
+  w.momentum_lsb_exponent = exponent(inertia_kgm2 * 1e-3, protocol::kMomentumLsbExponentMin,
+                                     protocol::kMomentumLsbExponentMax);
   // M_ii in octave 3 or 4 of 0..7: 3 octaves of room below (a joint whose inertia falls as the
   // arm folds), 4 above.
-  w.inertia_min_exponent =
-      static_cast<int8_t>(std::clamp(exponent(inertia_kgm2, -100, 100) - 3, int{protocol::kInertiaMinExponentMin},
-                                     int{protocol::kInertiaMinExponentMax}));
+  w.inertia_min_exponent = static_cast<int8_t>(std::clamp(exponent(inertia_kgm2, -100, 100) - 3,
+                                                          int{protocol::kInertiaMinExponentMin},
+                                                          int{protocol::kInertiaMinExponentMax}));
   return w;
 }
 
@@ -64,7 +68,8 @@ std::vector<protocol::WireScales> designed_wire_scales(const Model& model) {
   std::vector<protocol::WireScales> out;
   for (int j = 0; j < model.actuated_joints(); ++j) {
     const DriveHardware d = drive_hardware_from_config(model, j);
-    out.push_back(wire_scales_for(d.torque_constant_nm_a * d.gear_ratio * d.current_limit_a, wire_inertia_at_sizing_posture(model, j)));
+    out.push_back(wire_scales_for(d.torque_constant_nm_a * d.gear_ratio * d.current_limit_a,
+                                  wire_inertia_at_sizing_posture(model, j)));
   }
   return out;
 }
@@ -73,9 +78,12 @@ DriveHardware drive_hardware_from_config(const Model& model, int index) {
   const Joint& hj = model.actuated(index);
   const std::string where = "joint " + std::to_string(index) + " (" + hj.name + ")";
   const ActuatorConfig& a = hj.actuator;
-  if (!a.current_limit_a) throw BoardParameterError(where + ": the robot config gives no current_limit_a (the drive's limit)");
+  if (!a.current_limit_a)
+    throw BoardParameterError(where +
+                              ": the robot config gives no current_limit_a (the drive's limit)");
   if (!a.encoder_counts_per_rev) {
-    throw BoardParameterError(where + ": the robot config gives no encoder_counts_per_rev (counts per joint turn)");
+    throw BoardParameterError(
+        where + ": the robot config gives no encoder_counts_per_rev (counts per joint turn)");
   }
   DriveHardware d;
   d.torque_constant_nm_a = a.torque_constant_nm_per_a;
@@ -86,14 +94,14 @@ DriveHardware drive_hardware_from_config(const Model& model, int index) {
   return d;
 }
 
-joint::JointParameters board_parameters(const Model& model, int index, const DriveHardware& drive, double inertia_kgm2,
-                                        const BoardTuning& tuning) {
+joint::JointParameters board_parameters(const Model& model, int index, const DriveHardware& drive,
+                                        double inertia_kgm2, const BoardTuning& tuning) {
   const Joint& hj = model.actuated(index);
   const std::string where = "joint " + std::to_string(index) + " (" + hj.name + ")";
   joint::JointParameters p;  // defaults for whatever is not set here
   p.tick_rate_hz = tuning.tick_rate_hz;
-  p.velocity_bandwidth_rad_s =
-      q<16>(tuning.velocity_bandwidth_rad_s.value_or(default_velocity_bandwidth_rad_s(tuning.tick_rate_hz)));
+  p.velocity_bandwidth_rad_s = q<16>(tuning.velocity_bandwidth_rad_s.value_or(
+      default_velocity_bandwidth_rad_s(tuning.tick_rate_hz)));
   const int64_t cpr = drive.encoder_counts_per_rev;
   if (cpr < 16 || cpr > (int64_t{1} << 26)) {
     throw BoardParameterError(where + ": encoder.counts_per_turn " + std::to_string(cpr) +
@@ -108,7 +116,8 @@ joint::JointParameters board_parameters(const Model& model, int index, const Dri
   p.current_fault_a = q<16>(1.5 * m.current_limit_a);
   const double torque_limit_nm = m.torque_constant_nm_a * m.gear_ratio * m.current_limit_a;
   p.torque_limit_nm = q<16>(torque_limit_nm);
-  p.velocity_limit_rad_s = q<20>(std::min(finite_or(hj.limits.velocity_max_rad_s, 6.0) * 1.5, 99.0));
+  p.velocity_limit_rad_s =
+      q<20>(std::min(finite_or(hj.limits.velocity_max_rad_s, 6.0) * 1.5, 99.0));
   p.position_min_rad = q<24>(std::max(finite_or(hj.limits.position_min_rad, -99.0), -99.0));
   p.position_max_rad = q<24>(std::min(finite_or(hj.limits.position_max_rad, 99.0), 99.0));
 
@@ -151,8 +160,8 @@ joint::JointParameters board_parameters(const Model& model, int index, const Dri
     throw BoardParameterError(where + ": explicit PD gains need both kp_nm_rad and kd_nms_rad");
   }
   if (tuning.kp_nm_rad) {
-    if (!(std::isfinite(*tuning.kp_nm_rad) && *tuning.kp_nm_rad >= 0.0 && std::isfinite(*tuning.kd_nms_rad) &&
-          *tuning.kd_nms_rad >= 0.0)) {
+    if (!(std::isfinite(*tuning.kp_nm_rad) && *tuning.kp_nm_rad >= 0.0 &&
+          std::isfinite(*tuning.kd_nms_rad) && *tuning.kd_nms_rad >= 0.0)) {
       throw BoardParameterError(where + ": explicit PD gains must be finite and >= 0");
     }
     p.kp_nm_rad = q<16>(*tuning.kp_nm_rad);
@@ -164,7 +173,8 @@ joint::JointParameters board_parameters(const Model& model, int index, const Dri
   p.safe_stop_torque_limit_nm = p.torque_limit_nm;
   // The wire's scales for this joint, at the config's sizing posture (not the posture this
   // block is sized at: the scales must not change when the blocks are re-sized).
-  const protocol::WireScales scales = wire_scales_for(torque_limit_nm, wire_inertia_at_sizing_posture(model, index));
+  const protocol::WireScales scales =
+      wire_scales_for(torque_limit_nm, wire_inertia_at_sizing_posture(model, index));
   p.wire_torque_lsb_exponent = scales.torque_lsb_exponent;
   p.wire_momentum_lsb_exponent = scales.momentum_lsb_exponent;
   p.wire_inertia_min_exponent = scales.inertia_min_exponent;
@@ -172,15 +182,18 @@ joint::JointParameters board_parameters(const Model& model, int index, const Dri
   // the tick this board runs, no faster than its velocity estimate allows): gains, switch
   // velocity, kind, cut-off.
   try {
-    p = to_joint_parameters(design_observer(model, index, 1.0 / static_cast<double>(tuning.tick_rate_hz),
-                                            p.velocity_bandwidth_rad_s.to_double()),
-                            p);
+    p = to_joint_parameters(
+        design_observer(model, index, 1.0 / static_cast<double>(tuning.tick_rate_hz),
+                        p.velocity_bandwidth_rad_s.to_double()),
+        p);
   } catch (const GainDesignError& e) {
     throw BoardParameterError(where + ": observer design: " + e.what());
   }
   p.safe_stop_damping_nms_rad = q<16>(std::max(1.0, 20.0 * inertia));
-  if (!(std::isfinite(tuning.watchdog_timeout_ms) && tuning.watchdog_timeout_ms >= 1.0 && tuning.watchdog_timeout_ms <= 1000.0)) {
-    throw BoardParameterError(where + ": board watchdog_ms must be in 1..1000 (what the firmware takes)");
+  if (!(std::isfinite(tuning.watchdog_timeout_ms) && tuning.watchdog_timeout_ms >= 1.0 &&
+        tuning.watchdog_timeout_ms <= 1000.0)) {
+    throw BoardParameterError(where +
+                              ": board watchdog_ms must be in 1..1000 (what the firmware takes)");
   }
   p.watchdog_timeout_us = static_cast<uint32_t>(std::lround(tuning.watchdog_timeout_ms * 1000.0));
 

@@ -8,7 +8,9 @@
 namespace ltp::host {
 namespace {
 
-std::size_t u(int i) { return static_cast<std::size_t>(i); }
+std::size_t u(int i) {
+  return static_cast<std::size_t>(i);
+}
 
 // Rotation by angle about a unit axis (Rodrigues).
 Matrix3 axis_rotation(const Vector3& axis, double angle_rad) {
@@ -61,8 +63,9 @@ void forward_kinematics(const Model& model, Data& data, const VectorX& q) {
     data.rotation[u(i)] = rotation;
     data.position_m[u(i)] = position;
     const Body& body = joint.body;
-    data.body_inertia[u(i)] = Inertia::from_body(body.mass_kg, position + rotation * body.com_m,
-                                                 rotation * body.inertia_com_kgm2 * rotation.transpose());
+    data.body_inertia[u(i)] =
+        Inertia::from_body(body.mass_kg, position + rotation * body.com_m,
+                           rotation * body.inertia_com_kgm2 * rotation.transpose());
   }
 }
 
@@ -118,7 +121,8 @@ void coriolis_transpose_times_velocity(const Model& model, Data& data) {
     const int parent = model.joints[u(i)].parent;
     if (parent >= 0) {
       data.subtree_momentum[u(parent)] += data.subtree_momentum[u(i)];
-      data.CT_qd[i] = -dot(cross(data.axis[u(i)], data.velocity[u(parent)]), data.subtree_momentum[u(i)]);
+      data.CT_qd[i] =
+          -dot(cross(data.axis[u(i)], data.velocity[u(parent)]), data.subtree_momentum[u(i)]);
     } else {
       data.CT_qd[i] = 0.0;  // the world does not move
     }
@@ -137,7 +141,8 @@ void coriolis_times_velocity(const Model& model, Data& data) {
     // v_i x (S_i qd_i) = v_i x (v_i - v_parent) = -v_i x v_parent
     const Twist parent_velocity = parent < 0 ? Twist{} : data.velocity[u(parent)];
     acceleration[u(i)] = parent_acceleration - cross(data.velocity[u(i)], parent_velocity);
-    force[u(i)] = data.body_inertia[u(i)] * acceleration[u(i)] + cross(data.velocity[u(i)], data.momentum[u(i)]);
+    force[u(i)] = data.body_inertia[u(i)] * acceleration[u(i)] +
+                  cross(data.velocity[u(i)], data.momentum[u(i)]);
   }
   for (int i = n - 1; i >= 0; --i) {
     data.C_qd[i] = dot(data.axis[u(i)], force[u(i)]);
@@ -146,10 +151,10 @@ void coriolis_times_velocity(const Model& model, Data& data) {
   }
 }
 
-
 void coriolis_matrix(const Model& model, Data& data) {
   const int n = model.coordinates();
-  // C = sum_k J_k^T (I_k Jdot_k + B_k J_k) with B_k = (v_k x* I_k - I_k v_k x + (. x* I_k v_k)) / 2:
+  // C = sum_k J_k^T (I_k Jdot_k + B_k J_k) with B_k = (v_k x* I_k - I_k v_k x + (. x* I_k v_k)) /
+  // 2:
   // B_k + B_k^T = d(I_k)/dt gives Mdot = C + C^T, and B_k v_k = v_k x* I_k v_k makes C qd the
   // Coriolis/centrifugal torque. Composite sums over subtrees turn the sum over bodies into
   // C_ij = S_i^T (Ic_d Sdot_j + Bc_d S_j), d the deeper of i and j.
@@ -228,7 +233,8 @@ Matrix3 frame_rotation(const Model& model, const Data& data, int frame) {
 
 double kinetic_energy_j(const Model& model, const Data& data) {
   double energy = 0.0;
-  for (int i = 0; i < model.coordinates(); ++i) energy += 0.5 * dot(data.velocity[u(i)], data.momentum[u(i)]);
+  for (int i = 0; i < model.coordinates(); ++i)
+    energy += 0.5 * dot(data.velocity[u(i)], data.momentum[u(i)]);
   for (int i = 0; i < model.actuated_joints(); ++i) {
     const double qd = data.qd[model.base_coordinates + i];
     energy += 0.5 * model.actuated(i).actuator.armature_kgm2() * qd * qd;
@@ -254,7 +260,8 @@ Wrench total_momentum(const Model& model, const Data& data) {
 void cycle_terms(const Model& model, Data& data, const VectorX& q, const VectorX& qd) {
   bool needs_bias = model.base_coordinates > 0;
   for (int i = 0; i < model.actuated_joints(); ++i) {
-    needs_bias = needs_bias || model.actuated(i).actuator.observer.kind == ObserverKind::reaction_force;
+    needs_bias =
+        needs_bias || model.actuated(i).actuator.observer.kind == ObserverKind::reaction_force;
   }
   forward_kinematics(model, data, q);
   velocities(model, data, qd);

@@ -23,10 +23,12 @@ void check_positive(const char* field, double value) {
 }  // namespace
 
 void validate(const GripDampingSettings& s) {
-  if (!std::isfinite(s.max_factor) || s.max_factor < 1.0) reject("max_factor", s.max_factor, "must be finite and >= 1 (1: off)");
+  if (!std::isfinite(s.max_factor) || s.max_factor < 1.0)
+    reject("max_factor", s.max_factor, "must be finite and >= 1 (1: off)");
   check_positive("band_low_hz", s.band_low_hz);
   check_positive("band_high_hz", s.band_high_hz);
-  if (s.band_high_hz <= s.band_low_hz) reject("band_high_hz", s.band_high_hz, "must be above band_low_hz");
+  if (s.band_high_hz <= s.band_low_hz)
+    reject("band_high_hz", s.band_high_hz, "must be above band_low_hz");
   check_positive("window_s", s.window_s);
   if (!std::isfinite(s.ratio_start) || s.ratio_start < 0.0 || s.ratio_start >= 1.0) {
     reject("ratio_start", s.ratio_start, "must be in [0, 1)");
@@ -34,13 +36,15 @@ void validate(const GripDampingSettings& s) {
   if (!std::isfinite(s.ratio_full) || s.ratio_full <= s.ratio_start || s.ratio_full > 1.0) {
     reject("ratio_full", s.ratio_full, "must be above ratio_start and at most 1");
   }
-  if (!std::isfinite(s.floor_nm) || s.floor_nm < 0.0) reject("floor_nm", s.floor_nm, "must be finite and >= 0");
+  if (!std::isfinite(s.floor_nm) || s.floor_nm < 0.0)
+    reject("floor_nm", s.floor_nm, "must be finite and >= 0");
   check_positive("attack_s", s.attack_s);
   check_positive("release_s", s.release_s);
 }
 
-GripDamping::GripDamping(const GripDampingSettings& s) : s_(s) { validate(s_); }
-
+GripDamping::GripDamping(const GripDampingSettings& s) : s_(s) {
+  validate(s_);
+}
 
 void GripDamping::reset(int joints) {
   n_ = joints;
@@ -84,11 +88,14 @@ void GripDamping::design(double dt_s) {
 
 double GripDamping::update(const VectorX& tau_ext_hat_nm, double dt_s) {
   if (tau_ext_hat_nm.size() != n_) {
-    throw std::invalid_argument("GripDamping::update: tau_ext_hat has " + std::to_string(tau_ext_hat_nm.size()) +
+    throw std::invalid_argument("GripDamping::update: tau_ext_hat has " +
+                                std::to_string(tau_ext_hat_nm.size()) +
                                 " entries, reset() was given " + std::to_string(n_));
   }
-  if (!std::isfinite(dt_s) || dt_s <= 0.0) throw std::invalid_argument("GripDamping::update: dt_s must be finite and > 0");
-  if (!tau_ext_hat_nm.allFinite()) throw std::invalid_argument("GripDamping::update: tau_ext_hat must be finite");
+  if (!std::isfinite(dt_s) || dt_s <= 0.0)
+    throw std::invalid_argument("GripDamping::update: dt_s must be finite and > 0");
+  if (!tau_ext_hat_nm.allFinite())
+    throw std::invalid_argument("GripDamping::update: tau_ext_hat must be finite");
   if (s_.max_factor <= 1.0) {
     factor_ = 1.0;
     ratio_ = 0.0;
@@ -116,7 +123,8 @@ double GripDamping::update(const VectorX& tau_ext_hat_nm, double dt_s) {
     }
   }
   ratio_ = counted > 0 ? ratio_sum / counted : 0.0;
-  const double drive = std::clamp((ratio_ - s_.ratio_start) / (s_.ratio_full - s_.ratio_start), 0.0, 1.0);
+  const double drive =
+      std::clamp((ratio_ - s_.ratio_start) / (s_.ratio_full - s_.ratio_start), 0.0, 1.0);
   const double target = 1.0 + (s_.max_factor - 1.0) * drive;
   const double time_constant_s = target > factor_ ? s_.attack_s : s_.release_s;
   factor_ += std::min(1.0, dt_s / time_constant_s) * (target - factor_);

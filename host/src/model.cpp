@@ -6,16 +6,21 @@
 namespace ltp::host {
 namespace {
 
-double sigmoid(double x) { return 1.0 / (1.0 + std::exp(-x)); }
+double sigmoid(double x) {
+  return 1.0 / (1.0 + std::exp(-x));
+}
 
 }  // namespace
 
 double FrictionModel::sliding_half_band_nm() const {
   switch (kind) {
-    case Kind::coulomb_viscous: return coulomb_nm;
-    case Kind::two_sigmoid: return 0.5 * (coulomb_max_nm - coulomb_min_nm);
+    case Kind::coulomb_viscous:
+      return coulomb_nm;
+    case Kind::two_sigmoid:
+      return 0.5 * (coulomb_max_nm - coulomb_min_nm);
     case Kind::none:
-    case Kind::gaz_sigmoid: break;
+    case Kind::gaz_sigmoid:
+      break;
   }
   return 0.0;
 }
@@ -33,12 +38,15 @@ double FrictionModel::torque_nm(double velocity_rad_s) const {
     }
     case Kind::two_sigmoid: {
       const double span = coulomb_max_nm - coulomb_min_nm;
-      const double upper = coulomb_min_nm + span * sigmoid(sigmoid_slope_s_rad * (qd + sigmoid_offset_rad_s));
-      const double lower = coulomb_min_nm + span * sigmoid(sigmoid_slope_s_rad * (qd - sigmoid_offset_rad_s));
+      const double upper =
+          coulomb_min_nm + span * sigmoid(sigmoid_slope_s_rad * (qd + sigmoid_offset_rad_s));
+      const double lower =
+          coulomb_min_nm + span * sigmoid(sigmoid_slope_s_rad * (qd - sigmoid_offset_rad_s));
       return 0.5 * (upper + lower) + viscous_nm_s_rad * qd;
     }
     case Kind::gaz_sigmoid:
-      return phi1_nm * sigmoid(phi2_s_rad * (qd + phi3_rad_s)) - phi1_nm * sigmoid(phi2_s_rad * phi3_rad_s);
+      return phi1_nm * sigmoid(phi2_s_rad * (qd + phi3_rad_s)) -
+             phi1_nm * sigmoid(phi2_s_rad * phi3_rad_s);
   }
   return 0.0;
 }

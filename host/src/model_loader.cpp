@@ -7,11 +7,11 @@
 #include <set>
 #include <sstream>
 
-#include <Eigen/Eigenvalues>
-#include <Eigen/Geometry>
 #include <console_bridge/console.h>
 #include <urdf_parser/urdf_parser.h>
 #include <yaml-cpp/yaml.h>
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
 
 #include "ltp/host/yaml_duplicates.hpp"
 
@@ -23,7 +23,9 @@ namespace {
 Matrix3 to_rotation(const urdf::Rotation& r) {
   return Eigen::Quaterniond(r.w, r.x, r.y, r.z).normalized().toRotationMatrix();
 }
-Vector3 to_vector(const urdf::Vector3& v) { return {v.x, v.y, v.z}; }
+Vector3 to_vector(const urdf::Vector3& v) {
+  return {v.x, v.y, v.z};
+}
 
 struct Placement {
   Matrix3 rotation = Matrix3::Identity();
@@ -43,9 +45,10 @@ void merge_body(Body& into, const Body& body, const Placement& where) {
     const Vector3 d = c - com;
     return Matrix3(i_c + m * (d.squaredNorm() * Matrix3::Identity() - d * d.transpose()));
   };
-  const Matrix3 inertia = shifted(into.mass_kg, into.com_m, into.inertia_com_kgm2) +
-                          shifted(body.mass_kg, com_added,
-                                  where.rotation * body.inertia_com_kgm2 * where.rotation.transpose());
+  const Matrix3 inertia =
+      shifted(into.mass_kg, into.com_m, into.inertia_com_kgm2) +
+      shifted(body.mass_kg, com_added,
+              where.rotation * body.inertia_com_kgm2 * where.rotation.transpose());
   into.mass_kg = mass;
   into.com_m = com;
   into.inertia_com_kgm2 = inertia;
@@ -56,7 +59,8 @@ Body link_body(const urdf::Link& link, const std::string& source) {
   if (!link.inertial) return body;
   const urdf::Inertial& in = *link.inertial;
   const std::string where = source + ": link '" + link.name + "': ";
-  if (!std::isfinite(in.mass) || in.mass < 0.0) throw ModelError(where + "mass must be finite and >= 0");
+  if (!std::isfinite(in.mass) || in.mass < 0.0)
+    throw ModelError(where + "mass must be finite and >= 0");
   Matrix3 i;
   i << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
   if (!i.allFinite()) throw ModelError(where + "inertia must be finite");
@@ -64,7 +68,8 @@ Body link_body(const urdf::Link& link, const std::string& source) {
   // triangle inequality (each at most the sum of the other two).
   const Eigen::Vector3d principal = Eigen::SelfAdjointEigenSolver<Matrix3>(i).eigenvalues();
   const double tolerance = 1e-9 * std::max(1.0, principal.cwiseAbs().maxCoeff());
-  if (principal.minCoeff() < -tolerance) throw ModelError(where + "inertia is not positive semi-definite");
+  if (principal.minCoeff() < -tolerance)
+    throw ModelError(where + "inertia is not positive semi-definite");
   for (int k = 0; k < 3; ++k) {
     if (principal[k] > principal[(k + 1) % 3] + principal[(k + 2) % 3] + tolerance) {
       throw ModelError(where + "inertia violates the triangle inequality of principal moments");
@@ -95,19 +100,23 @@ class UrdfBuilder {
     // Every link must hang from the root (a joint that is its own parent leaves its link out).
     for (const auto& [name, link] : urdf_model.links_) {
       if (visited_links_.count(name) == 0) {
-        throw ModelError(source_ + ": link '" + name + "' is not connected to the root link '" + root->name +
+        throw ModelError(source_ + ": link '" + name + "' is not connected to the root link '" +
+                         root->name +
                          "' (a joint that is its own parent, or a link no joint leads to)");
       }
     }
-    if (holder >= 0) check_base_body(model_.joints[static_cast<std::size_t>(holder)].body, root->name);
-    if (model_.actuated_joints() == 0) throw ModelError(source_ + ": the URDF has no movable joint");
+    if (holder >= 0)
+      check_base_body(model_.joints[static_cast<std::size_t>(holder)].body, root->name);
+    if (model_.actuated_joints() == 0)
+      throw ModelError(source_ + ": the URDF has no movable joint");
     if (model_.coordinates() > kMaxCoordinates) {
-      throw ModelError(source_ + ": " + std::to_string(model_.coordinates()) + " coordinates exceed the capacity of " +
-                       std::to_string(kMaxCoordinates));
+      throw ModelError(source_ + ": " + std::to_string(model_.coordinates()) +
+                       " coordinates exceed the capacity of " + std::to_string(kMaxCoordinates));
     }
     int deepest = 0;
     for (std::size_t f = 0; f < model_.frames.size(); ++f) {
-      if (model_.frames[f].depth > model_.frames[static_cast<std::size_t>(deepest)].depth) deepest = static_cast<int>(f);
+      if (model_.frames[f].depth > model_.frames[static_cast<std::size_t>(deepest)].depth)
+        deepest = static_cast<int>(f);
     }
     model_.end_effector_frame = deepest;
   }
@@ -150,19 +159,25 @@ class UrdfBuilder {
   // massless base, a motion of the base against the first joint costs no kinetic energy, M(q)
   // and H_g = H_m - H_bm^T H_b^-1 H_bm are singular, and the forward dynamics is undefined.
   void check_base_body(const Body& body, const std::string& root_name) const {
-    const std::string where = source_ + ": root link '" + root_name + "' (the floating base, with the links fixed to it): ";
+    const std::string where = source_ + ": root link '" + root_name +
+                              "' (the floating base, with the links fixed to it): ";
     if (!(body.mass_kg > 0.0)) {
-      throw ModelError(where + "mass is 0 kg; a free-floating base needs a positive mass and inertia (give the root link an <inertial>)");
+      throw ModelError(where +
+                       "mass is 0 kg; a free-floating base needs a positive mass and inertia (give "
+                       "the root link an <inertial>)");
     }
     double smallest_moment = 0.0;
     if (model_.base == BaseKind::planar) {
       smallest_moment = body.inertia_com_kgm2(2, 2);  // yaw about the world z axis
     } else {
-      smallest_moment = Eigen::SelfAdjointEigenSolver<Matrix3>(body.inertia_com_kgm2).eigenvalues().minCoeff();
+      smallest_moment =
+          Eigen::SelfAdjointEigenSolver<Matrix3>(body.inertia_com_kgm2).eigenvalues().minCoeff();
     }
     if (!(smallest_moment > 1e-12 * std::max(1.0, body.inertia_com_kgm2.norm()))) {
-      throw ModelError(where + "rotational inertia about its centre of mass is singular; a free-floating base needs "
-                               "a positive moment of inertia about every axis it can turn about");
+      throw ModelError(
+          where +
+          "rotational inertia about its centre of mass is singular; a free-floating base needs "
+          "a positive moment of inertia about every axis it can turn about");
     }
   }
 
@@ -178,8 +193,9 @@ class UrdfBuilder {
       // A tree reaches each link once. urdfdom accepts a link with two parent joints, or a joint
       // whose child is its parent, and then a recursive walk never ends (a stack overflow).
       if (!visited_links_.insert(child->name).second) {
-        throw ModelError(source_ + ": joint '" + uj->name + "' leads to link '" + child->name +
-                         "' a second time: the URDF is not a tree (a link with two parent joints, or a cycle)");
+        throw ModelError(
+            source_ + ": joint '" + uj->name + "' leads to link '" + child->name +
+            "' a second time: the URDF is not a tree (a link with two parent joints, or a cycle)");
       }
       const Placement origin{to_rotation(uj->parent_to_joint_origin_transform.rotation),
                              to_vector(uj->parent_to_joint_origin_transform.position)};
@@ -188,13 +204,15 @@ class UrdfBuilder {
       // urdfdom takes name="" (fuzz_urdf_loader, 20 Dec): a joint nobody can name in a config,
       // a message or a recording. Links too: a frame is found by its link's name.
       if (uj->name.empty()) {
-        throw ModelError(source_ + ": a joint from link '" + link.name + "' to '" + child->name + "' has an empty name");
+        throw ModelError(source_ + ": a joint from link '" + link.name + "' to '" + child->name +
+                         "' has an empty name");
       }
       if (child->name.empty()) throw ModelError(where + "its child link has an empty name");
       switch (uj->type) {
         case urdf::Joint::FIXED: {
           if (holder >= 0) {
-            merge_body(model_.joints[static_cast<std::size_t>(holder)].body, link_body(*child, source_), joint_in_holder);
+            merge_body(model_.joints[static_cast<std::size_t>(holder)].body,
+                       link_body(*child, source_), joint_in_holder);
           }
           add_frame(child->name, holder, joint_in_holder, depth + 1);
           visit_children(*child, holder, joint_in_holder, depth + 1);
@@ -218,11 +236,13 @@ class UrdfBuilder {
               if (!(std::isfinite(uj->limits->lower) && std::isfinite(uj->limits->upper))) {
                 throw ModelError(where + "limit lower and upper must be finite numbers");
               }
-              if (!(uj->limits->lower <= uj->limits->upper)) throw ModelError(where + "limit lower > upper");
+              if (!(uj->limits->lower <= uj->limits->upper))
+                throw ModelError(where + "limit lower > upper");
               // urdfdom reads a missing range as 0..0 (then: no position limits); any other
               // lower == upper is a joint that cannot move, which a movable joint must not be.
               if (uj->limits->lower == uj->limits->upper && uj->limits->lower != 0.0) {
-                throw ModelError(where + "limit lower == upper (" + std::to_string(uj->limits->lower) +
+                throw ModelError(where + "limit lower == upper (" +
+                                 std::to_string(uj->limits->lower) +
                                  "): a joint that cannot move; make it fixed, or give its range");
               }
               if (uj->limits->lower != uj->limits->upper) {
@@ -241,8 +261,10 @@ class UrdfBuilder {
         }
         case urdf::Joint::FLOATING:
         case urdf::Joint::PLANAR:
-          throw ModelError(where + "floating and planar URDF joints are not supported; declare the base in the "
-                                   "project config (base: planar | spatial)");
+          throw ModelError(
+              where +
+              "floating and planar URDF joints are not supported; declare the base in the "
+              "project config (base: planar | spatial)");
         default:
           throw ModelError(where + "unknown joint type");
       }
@@ -272,7 +294,8 @@ class UrdfdomMessages final : public console_bridge::OutputHandler {
   UrdfdomMessages(const UrdfdomMessages&) = delete;
   UrdfdomMessages& operator=(const UrdfdomMessages&) = delete;
   void log(const std::string& text, console_bridge::LogLevel level, const char*, int) override {
-    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR) errors += (errors.empty() ? "" : "; ") + text;
+    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR)
+      errors += (errors.empty() ? "" : "; ") + text;
   }
   std::string errors;
 };
@@ -283,10 +306,12 @@ Model model_from_urdf_text(const std::string& text, const std::string& source, B
   // printf read arguments that are not there: a crash (fuzz_urdf_loader, 20 Dec) or worse. No
   // URDF this project loads needs a '%'; one is refused before urdfdom sees it.
   if (const std::size_t at = text.find('%'); at != std::string::npos) {
-    const long line = 1 + std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(at), '\n');
-    throw ModelError(source + ":" + std::to_string(line) +
-                     ": a '%' in the URDF is refused: urdfdom 3.0 would pass it to printf as a format "
-                     "(write names and paths without it)");
+    const long line =
+        1 + std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(at), '\n');
+    throw ModelError(
+        source + ":" + std::to_string(line) +
+        ": a '%' in the URDF is refused: urdfdom 3.0 would pass it to printf as a format "
+        "(write names and paths without it)");
   }
   urdf::ModelInterfaceSharedPtr parsed;
   std::string urdfdom_errors;
@@ -295,7 +320,9 @@ Model model_from_urdf_text(const std::string& text, const std::string& source, B
     parsed = urdf::parseURDF(text);
     urdfdom_errors = messages.errors;
   }
-  if (!parsed) throw ModelError(source + ": not a valid URDF: " + (urdfdom_errors.empty() ? "urdfdom refused it" : urdfdom_errors));
+  if (!parsed)
+    throw ModelError(source + ": not a valid URDF: " +
+                     (urdfdom_errors.empty() ? "urdfdom refused it" : urdfdom_errors));
   if (!urdfdom_errors.empty()) {
     // Refused whole (cut the child lists first, as below: a refused model must not leak).
     for (const auto& entry : parsed->links_) {
@@ -344,10 +371,12 @@ class ConfigReader {
     throw ModelError(where + ": " + what);
   }
 
-  void expect_map(const YAML::Node& node, const std::string& what, std::initializer_list<const char*> allowed) const {
+  void expect_map(const YAML::Node& node, const std::string& what,
+                  std::initializer_list<const char*> allowed) const {
     if (!node.IsMap()) fail(node, what + " must be a map");
     for (const auto& kv : node) {
-      if (!kv.first.IsScalar()) fail(kv.first, "a key in " + what + " must be a plain name, not a list or a map");
+      if (!kv.first.IsScalar())
+        fail(kv.first, "a key in " + what + " must be a plain name, not a list or a map");
       const std::string key = kv.first.as<std::string>();
       bool known = false;
       std::string list;
@@ -355,7 +384,8 @@ class ConfigReader {
         known = known || key == a;
         list += std::string(list.empty() ? "" : ", ") + a;
       }
-      if (!known) fail(kv.first, "unknown key '" + key + "' in " + what + " (allowed: " + list + ")");
+      if (!known)
+        fail(kv.first, "unknown key '" + key + "' in " + what + " (allowed: " + list + ")");
     }
   }
 
@@ -395,9 +425,11 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // board_tick_s, which must be a whole number of hertz.
 void read_board_tuning(const ConfigReader& r, const YAML::Node& root, Model& model) {
   const double hz = 1.0 / model.board_tick_s;
-  if (std::abs(hz - std::round(hz)) > 1e-6 * hz || std::round(hz) < 100.0 || std::round(hz) > 40000.0) {
+  if (std::abs(hz - std::round(hz)) > 1e-6 * hz || std::round(hz) < 100.0 ||
+      std::round(hz) > 40000.0) {
     r.fail(root["board_tick_s"] ? root["board_tick_s"] : root,
-           "board_tick_s = " + std::to_string(model.board_tick_s) + " is not a whole number of hertz in 100..40000");
+           "board_tick_s = " + std::to_string(model.board_tick_s) +
+               " is not a whole number of hertz in 100..40000");
   }
   BoardTuning& t = model.board;
   t.tick_rate_hz = static_cast<uint32_t>(std::lround(hz));
@@ -405,8 +437,9 @@ void read_board_tuning(const ConfigReader& r, const YAML::Node& root, Model& mod
   if (!b) return;
   const std::string what = "board";
   r.expect_map(b, what,
-               {"pd_bandwidth_rad_s", "pd_damping_ratio", "kp_nm_rad", "kd_nms_rad", "dither_fraction",
-                "friction_feedforward_fraction", "watchdog_ms", "sizing_posture_rad", "velocity_bandwidth_rad_s"});
+               {"pd_bandwidth_rad_s", "pd_damping_ratio", "kp_nm_rad", "kd_nms_rad",
+                "dither_fraction", "friction_feedforward_fraction", "watchdog_ms",
+                "sizing_posture_rad", "velocity_bandwidth_rad_s"});
   t.pd_bandwidth_rad_s = r.number(b, "pd_bandwidth_rad_s", t.pd_bandwidth_rad_s, 0.0, 1000.0, what);
   t.pd_damping_ratio = r.number(b, "pd_damping_ratio", t.pd_damping_ratio, 0.0, 10.0, what);
   if (static_cast<bool>(b["kp_nm_rad"]) != static_cast<bool>(b["kd_nms_rad"])) {
@@ -420,12 +453,14 @@ void read_board_tuning(const ConfigReader& r, const YAML::Node& root, Model& mod
     t.velocity_bandwidth_rad_s = r.number(b, "velocity_bandwidth_rad_s", 0.0, 1.0, 20000.0, what);
   }
   t.dither_fraction = r.number(b, "dither_fraction", t.dither_fraction, 0.0, 1.0, what);
-  t.friction_feedforward_fraction = r.number(b, "friction_feedforward_fraction", t.friction_feedforward_fraction, 0.0, 1.0, what);
+  t.friction_feedforward_fraction =
+      r.number(b, "friction_feedforward_fraction", t.friction_feedforward_fraction, 0.0, 1.0, what);
   t.watchdog_timeout_ms = r.number(b, "watchdog_ms", t.watchdog_timeout_ms, 1.0, 1000.0, what);
   if (const YAML::Node q = b["sizing_posture_rad"]) {
     const int n = model.actuated_joints();
     if (!q.IsSequence() || static_cast<int>(q.size()) != n) {
-      r.fail(q, "board.sizing_posture_rad must be a list of " + std::to_string(n) + " numbers (one per actuated joint)");
+      r.fail(q, "board.sizing_posture_rad must be a list of " + std::to_string(n) +
+                    " numbers (one per actuated joint)");
     }
     t.sizing_posture_rad.clear();
     for (int j = 0; j < n; ++j) {
@@ -437,36 +472,40 @@ void read_board_tuning(const ConfigReader& r, const YAML::Node& root, Model& mod
       }
       const JointLimits& l = model.actuated(j).limits;
       if (!std::isfinite(v) || v < l.position_min_rad || v > l.position_max_rad) {
-        r.fail(q, "board.sizing_posture_rad[" + std::to_string(j) + "] = " + std::to_string(v) + " is outside joint " +
-                      std::to_string(j + 1) + "'s limits");
+        r.fail(q, "board.sizing_posture_rad[" + std::to_string(j) + "] = " + std::to_string(v) +
+                      " is outside joint " + std::to_string(j + 1) + "'s limits");
       }
       t.sizing_posture_rad.push_back(v);
     }
   }
 }
 
-FrictionModel read_friction(const ConfigReader& r, const YAML::Node& node, const std::string& what) {
+FrictionModel read_friction(const ConfigReader& r, const YAML::Node& node,
+                            const std::string& what) {
   FrictionModel f;
   if (!node) return f;
   const std::string kind = r.text(node, "model", what);
   if (kind == "none") {
     r.expect_map(node, what, {"model"});
   } else if (kind == "coulomb_viscous") {
-    r.expect_map(node, what, {"model", "coulomb_nm", "linear_zone_rad_s", "viscous_nm_s_rad", "presliding"});
+    r.expect_map(node, what,
+                 {"model", "coulomb_nm", "linear_zone_rad_s", "viscous_nm_s_rad", "presliding"});
     f.kind = FrictionModel::Kind::coulomb_viscous;
     f.coulomb_nm = r.number(node, "coulomb_nm", 0.0, 0.0, kInf, what);
     f.linear_zone_rad_s = r.number(node, "linear_zone_rad_s", 0.0, 0.0, kInf, what);
     f.viscous_nm_s_rad = r.number(node, "viscous_nm_s_rad", 0.0, 0.0, kInf, what);
   } else if (kind == "two_sigmoid") {
-    r.expect_map(node, what, {"model", "coulomb_min_nm", "coulomb_max_nm", "sigmoid_slope_s_rad",
-                              "sigmoid_offset_rad_s", "viscous_nm_s_rad", "presliding"});
+    r.expect_map(node, what,
+                 {"model", "coulomb_min_nm", "coulomb_max_nm", "sigmoid_slope_s_rad",
+                  "sigmoid_offset_rad_s", "viscous_nm_s_rad", "presliding"});
     f.kind = FrictionModel::Kind::two_sigmoid;
     f.coulomb_min_nm = r.number(node, "coulomb_min_nm", 0.0, -kInf, kInf, what);
     f.coulomb_max_nm = r.number(node, "coulomb_max_nm", 0.0, -kInf, kInf, what);
     f.sigmoid_slope_s_rad = r.number(node, "sigmoid_slope_s_rad", 0.0, 0.0, kInf, what);
     f.sigmoid_offset_rad_s = r.number(node, "sigmoid_offset_rad_s", 0.0, 0.0, kInf, what);
     f.viscous_nm_s_rad = r.number(node, "viscous_nm_s_rad", 0.0, 0.0, kInf, what);
-    if (f.coulomb_min_nm > f.coulomb_max_nm) r.fail(node, what + ": coulomb_min_nm > coulomb_max_nm");
+    if (f.coulomb_min_nm > f.coulomb_max_nm)
+      r.fail(node, what + ": coulomb_min_nm > coulomb_max_nm");
   } else if (kind == "gaz_sigmoid") {
     r.expect_map(node, what, {"model", "phi1_nm", "phi2_s_rad", "phi3_rad_s"});
     f.kind = FrictionModel::Kind::gaz_sigmoid;
@@ -474,7 +513,8 @@ FrictionModel read_friction(const ConfigReader& r, const YAML::Node& node, const
     f.phi2_s_rad = r.number(node, "phi2_s_rad", 0.0, 0.0, kInf, what);
     f.phi3_rad_s = r.number(node, "phi3_rad_s", 0.0, -kInf, kInf, what);
   } else {
-    r.fail(node["model"], what + ".model '" + kind + "' is not one of none, coulomb_viscous, two_sigmoid, gaz_sigmoid");
+    r.fail(node["model"], what + ".model '" + kind +
+                              "' is not one of none, coulomb_viscous, two_sigmoid, gaz_sigmoid");
   }
   if (const YAML::Node pre = node["presliding"]) {
     const std::string pw = what + ".presliding";
@@ -487,21 +527,26 @@ FrictionModel read_friction(const ConfigReader& r, const YAML::Node& node, const
     p.breakaway_nm = r.number(pre, "breakaway_nm", 0.0, 0.0, kInf, pw);
     p.stribeck_velocity_rad_s = r.number(pre, "stribeck_velocity_rad_s", 0.0, 1e-4, 10.0, pw);
     const double half = f.sliding_half_band_nm();
-    if (!(half > 0.0)) r.fail(pre, pw + ": needs a sliding level (a coulomb_viscous or two_sigmoid model with Coulomb friction > 0)");
+    if (!(half > 0.0))
+      r.fail(pre, pw + ": needs a sliding level (a coulomb_viscous or two_sigmoid model with "
+                       "Coulomb friction > 0)");
     if (p.breakaway_nm < half) {
       r.fail(pre["breakaway_nm"], pw + ".breakaway_nm " + std::to_string(p.breakaway_nm) +
-                                      " is below the sliding Coulomb level " + std::to_string(half) + " Nm");
+                                      " is below the sliding Coulomb level " +
+                                      std::to_string(half) + " Nm");
     }
     f.presliding = p;
   }
   return f;
 }
 
-ObserverDesign read_observer(const ConfigReader& r, const YAML::Node& node, const std::string& what) {
+ObserverDesign read_observer(const ConfigReader& r, const YAML::Node& node,
+                             const std::string& what) {
   ObserverDesign o;
   if (!node) return o;
-  r.expect_map(node, what, {"kind", "process_noise_still", "process_noise_moving", "torque_noise",
-                            "measurement_noise", "moving_threshold_rad_s", "cutoff_rad_s"});
+  r.expect_map(node, what,
+               {"kind", "process_noise_still", "process_noise_moving", "torque_noise",
+                "measurement_noise", "moving_threshold_rad_s", "cutoff_rad_s"});
   if (node["kind"]) {
     const std::string kind = r.text(node, "kind", what);
     if (kind == "kalman") {
@@ -512,42 +557,54 @@ ObserverDesign read_observer(const ConfigReader& r, const YAML::Node& node, cons
       r.fail(node["kind"], what + ".kind '" + kind + "' is not one of kalman, reaction_force");
     }
   }
-  o.process_noise_still = r.number(node, "process_noise_still", o.process_noise_still, 1e-12, 1e12, what);
-  o.process_noise_moving = r.number(node, "process_noise_moving", o.process_noise_moving, 1e-12, 1e12, what);
+  o.process_noise_still =
+      r.number(node, "process_noise_still", o.process_noise_still, 1e-12, 1e12, what);
+  o.process_noise_moving =
+      r.number(node, "process_noise_moving", o.process_noise_moving, 1e-12, 1e12, what);
   o.torque_noise = r.number(node, "torque_noise", o.torque_noise, 1e-12, 1e12, what);
   o.measurement_noise = r.number(node, "measurement_noise", o.measurement_noise, 1e-15, 1e12, what);
-  o.moving_threshold_rad_s = r.number(node, "moving_threshold_rad_s", o.moving_threshold_rad_s, 0.0, 1e3, what);
+  o.moving_threshold_rad_s =
+      r.number(node, "moving_threshold_rad_s", o.moving_threshold_rad_s, 0.0, 1e3, what);
   o.cutoff_rad_s = r.number(node, "cutoff_rad_s", o.cutoff_rad_s, 1e-3, 1e6, what);
   return o;
 }
 
 void read_joint(const ConfigReader& r, const YAML::Node& node, Joint& joint) {
   const std::string what = "joint '" + joint.name + "'";
-  r.expect_map(node, what, {"can_node_id", "torque_constant_nm_per_a", "gear_ratio", "rotor_inertia_kgm2",
-                             "current_limit_a", "encoder_counts_per_rev", "friction", "observer", "limits"});
+  r.expect_map(node, what,
+               {"can_node_id", "torque_constant_nm_per_a", "gear_ratio", "rotor_inertia_kgm2",
+                "current_limit_a", "encoder_counts_per_rev", "friction", "observer", "limits"});
   ActuatorConfig& a = joint.actuator;
   a.can_node_id = static_cast<int>(r.number(node, "can_node_id", 0, 1, 127, what));
   if (!node["can_node_id"]) r.fail(node, what + " needs a can_node_id");
-  a.torque_constant_nm_per_a = r.number(node, "torque_constant_nm_per_a", a.torque_constant_nm_per_a, 1e-6, 1e3, what);
+  a.torque_constant_nm_per_a =
+      r.number(node, "torque_constant_nm_per_a", a.torque_constant_nm_per_a, 1e-6, 1e3, what);
   a.gear_ratio = r.number(node, "gear_ratio", a.gear_ratio, 1e-3, 1e5, what);
   a.rotor_inertia_kgm2 = r.number(node, "rotor_inertia_kgm2", a.rotor_inertia_kgm2, 0.0, 1.0, what);
-  if (node["current_limit_a"]) a.current_limit_a = r.number(node, "current_limit_a", 0.0, 1e-3, 200.0, what);
+  if (node["current_limit_a"])
+    a.current_limit_a = r.number(node, "current_limit_a", 0.0, 1e-3, 200.0, what);
   if (node["encoder_counts_per_rev"]) {
-    const double counts = r.number(node, "encoder_counts_per_rev", 0.0, 16.0, 67108864.0, what);  // 16 .. 2^26
-    if (counts != std::floor(counts)) r.fail(node["encoder_counts_per_rev"], what + ".encoder_counts_per_rev must be a whole number");
+    const double counts =
+        r.number(node, "encoder_counts_per_rev", 0.0, 16.0, 67108864.0, what);  // 16 .. 2^26
+    if (counts != std::floor(counts))
+      r.fail(node["encoder_counts_per_rev"],
+             what + ".encoder_counts_per_rev must be a whole number");
     a.encoder_counts_per_rev = static_cast<int64_t>(counts);
   }
   a.friction = read_friction(r, node["friction"], what + ".friction");
   a.observer = read_observer(r, node["observer"], what + ".observer");
   if (const YAML::Node l = node["limits"]) {
     const std::string lw = what + ".limits";
-    r.expect_map(l, lw, {"position_min_rad", "position_max_rad", "velocity_max_rad_s", "torque_max_nm"});
+    r.expect_map(l, lw,
+                 {"position_min_rad", "position_max_rad", "velocity_max_rad_s", "torque_max_nm"});
     JointLimits& lim = joint.limits;
     lim.position_min_rad = r.number(l, "position_min_rad", lim.position_min_rad, -kInf, kInf, lw);
     lim.position_max_rad = r.number(l, "position_max_rad", lim.position_max_rad, -kInf, kInf, lw);
-    lim.velocity_max_rad_s = r.number(l, "velocity_max_rad_s", lim.velocity_max_rad_s, 1e-6, kInf, lw);
+    lim.velocity_max_rad_s =
+        r.number(l, "velocity_max_rad_s", lim.velocity_max_rad_s, 1e-6, kInf, lw);
     lim.torque_max_nm = r.number(l, "torque_max_nm", lim.torque_max_nm, 1e-6, kInf, lw);
-    if (lim.position_min_rad > lim.position_max_rad) r.fail(l, lw + ": position_min_rad > position_max_rad");
+    if (lim.position_min_rad > lim.position_max_rad)
+      r.fail(l, lw + ": position_min_rad > position_max_rad");
   }
 }
 
@@ -555,32 +612,38 @@ void check_observers_fit_base(const Model& model) {
   for (int i = 0; i < model.actuated_joints(); ++i) {
     const Joint& j = model.actuated(i);
     if (model.base != BaseKind::fixed && j.actuator.observer.kind == ObserverKind::kalman) {
-      throw ModelError(model.source + ": joint '" + j.name +
-                       "': the generalized-momentum Kalman observer (seed 000) is derived for a fixed base; "
-                       "use observer kind reaction_force on a floating base");
+      throw ModelError(
+          model.source + ": joint '" + j.name +
+          "': the generalized-momentum Kalman observer (seed 000) is derived for a fixed base; "
+          "use observer kind reaction_force on a floating base");
     }
   }
 }
 
 }  // namespace
 
-LoadedRobot load_robot_from_urdf_text(const std::string& urdf_text, const std::string& source_name) {
+LoadedRobot load_robot_from_urdf_text(const std::string& urdf_text,
+                                      const std::string& source_name) {
   LoadedRobot loaded{model_from_urdf_text(urdf_text, source_name, BaseKind::fixed), {}};
   int node_id = 1;
   for (Joint& j : loaded.model.joints) j.actuator.can_node_id = node_id++;
-  loaded.model.board.tick_rate_hz = static_cast<uint32_t>(std::lround(1.0 / loaded.model.board_tick_s));
-  loaded.warnings.push_back(source_name +
-                            ": bare URDF, no project config: fixed base, default motor (0.1 Nm/A, gear 100), "
-                            "no friction model, default Kalman observer noise, CAN node ids 1.." +
-                            std::to_string(node_id - 1) + " in URDF order");
+  loaded.model.board.tick_rate_hz =
+      static_cast<uint32_t>(std::lround(1.0 / loaded.model.board_tick_s));
+  loaded.warnings.push_back(
+      source_name +
+      ": bare URDF, no project config: fixed base, default motor (0.1 Nm/A, gear 100), "
+      "no friction model, default Kalman observer noise, CAN node ids 1.." +
+      std::to_string(node_id - 1) + " in URDF order");
   return loaded;
 }
 
 namespace {
-LoadedRobot load_config_text(const std::string& yaml_text, const std::string& source_name, const std::string& base_directory);
+LoadedRobot load_config_text(const std::string& yaml_text, const std::string& source_name,
+                             const std::string& base_directory);
 }  // namespace
 
-LoadedRobot load_robot_from_config_text(const std::string& yaml_text, const std::string& source_name,
+LoadedRobot load_robot_from_config_text(const std::string& yaml_text,
+                                        const std::string& source_name,
                                         const std::string& base_directory) {
   // The readers check every node's kind before converting it; a conversion that still fails (a
   // node of a kind no check foresaw) is the user's file, named with its line, never a yaml-cpp
@@ -588,12 +651,14 @@ LoadedRobot load_robot_from_config_text(const std::string& yaml_text, const std:
   try {
     return load_config_text(yaml_text, source_name, base_directory);
   } catch (const YAML::Exception& e) {
-    throw ModelError(source_name + (e.mark.is_null() ? "" : ":" + std::to_string(e.mark.line + 1)) + ": " + e.msg);
+    throw ModelError(source_name + (e.mark.is_null() ? "" : ":" + std::to_string(e.mark.line + 1)) +
+                     ": " + e.msg);
   }
 }
 
 namespace {
-LoadedRobot load_config_text(const std::string& yaml_text, const std::string& source_name, const std::string& base_directory) {
+LoadedRobot load_config_text(const std::string& yaml_text, const std::string& source_name,
+                             const std::string& base_directory) {
   const ConfigReader r(source_name);
   YAML::Node root;
   try {
@@ -601,8 +666,10 @@ LoadedRobot load_config_text(const std::string& yaml_text, const std::string& so
   } catch (const YAML::ParserException& e) {
     throw ModelError(source_name + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
   }
-  if (const auto d = first_duplicate_key(root)) throw ModelError(source_name + ":" + std::to_string(d->mark.line + 1) + ": " + d->message);
-  r.expect_map(root, "the config", {"urdf", "base", "gravity_m_s2", "board_tick_s", "host_cycle_s", "board", "joints"});
+  if (const auto d = first_duplicate_key(root))
+    throw ModelError(source_name + ":" + std::to_string(d->mark.line + 1) + ": " + d->message);
+  r.expect_map(root, "the config",
+               {"urdf", "base", "gravity_m_s2", "board_tick_s", "host_cycle_s", "board", "joints"});
   const std::string urdf_name = r.text(root, "urdf", "the config");
   const std::filesystem::path urdf_path = std::filesystem::path(base_directory) / urdf_name;
   BaseKind base = BaseKind::fixed;
@@ -635,26 +702,31 @@ LoadedRobot load_config_text(const std::string& yaml_text, const std::string& so
   read_board_tuning(r, root, model);
 
   const YAML::Node joints = root["joints"];
-  if (!joints || !joints.IsMap()) r.fail(joints ? joints : root, "joints must be a map from URDF joint name to its settings");
+  if (!joints || !joints.IsMap())
+    r.fail(joints ? joints : root, "joints must be a map from URDF joint name to its settings");
   std::set<std::string> seen;
   for (const auto& kv : joints) {
-    if (!kv.first.IsScalar()) r.fail(kv.first, "a key in joints must be a URDF joint's name, not a list or a map");
+    if (!kv.first.IsScalar())
+      r.fail(kv.first, "a key in joints must be a URDF joint's name, not a list or a map");
     const std::string name = kv.first.as<std::string>();
     Joint* joint = nullptr;
     for (int i = 0; i < model.actuated_joints(); ++i) {
       Joint& j = model.joints[static_cast<std::size_t>(model.base_coordinates + i)];
       if (j.name == name) joint = &j;
     }
-    if (!joint) r.fail(kv.first, "joint '" + name + "' is not a movable joint of " + urdf_path.string());
+    if (!joint)
+      r.fail(kv.first, "joint '" + name + "' is not a movable joint of " + urdf_path.string());
     if (!seen.insert(name).second) r.fail(kv.first, "joint '" + name + "' is configured twice");
     read_joint(r, kv.second, *joint);
   }
   std::set<int> node_ids;
   for (int i = 0; i < model.actuated_joints(); ++i) {
     const Joint& j = model.actuated(i);
-    if (!seen.count(j.name)) r.fail(joints, "joint '" + j.name + "' of the URDF has no entry under joints");
+    if (!seen.count(j.name))
+      r.fail(joints, "joint '" + j.name + "' of the URDF has no entry under joints");
     if (!node_ids.insert(j.actuator.can_node_id).second) {
-      r.fail(joints[j.name], "joint '" + j.name + "': can_node_id " + std::to_string(j.actuator.can_node_id) +
+      r.fail(joints[j.name], "joint '" + j.name + "': can_node_id " +
+                                 std::to_string(j.actuator.can_node_id) +
                                  " is already used by another joint");
     }
   }

@@ -16,9 +16,13 @@ using Matrix4 = Eigen::Matrix4d;
 const Matrix2 kA = (Matrix2() << 0.0, 1.0, 0.0, 0.0).finished();
 const Eigen::RowVector2d kC(1.0, 0.0);
 
-Matrix2 process_noise(const KalmanNoise& n) { return Vector2(n.process_noise, n.torque_noise).asDiagonal(); }
+Matrix2 process_noise(const KalmanNoise& n) {
+  return Vector2(n.process_noise, n.torque_noise).asDiagonal();
+}
 
-Matrix2 discrete_transition(double t) { return (Matrix2() << 1.0, t, 0.0, 1.0).finished(); }
+Matrix2 discrete_transition(double t) {
+  return (Matrix2() << 1.0, t, 0.0, 1.0).finished();
+}
 
 // Q_d = int_0^T e^{As} Q e^{A^T s} ds for A = [0 1; 0 0], Q = diag(Q_p, Q_tau).
 Matrix2 discrete_process_noise(const KalmanNoise& n, double t) {
@@ -69,9 +73,11 @@ KalmanGains continuous_kalman_gains(const KalmanNoise& noise) {
   Eigen::Matrix<std::complex<double>, 4, 2> stable;
   int found = 0;
   for (int i = 0; i < 4; ++i) {
-    if (eig.eigenvalues()[i].real() < 0.0 && found < 2) stable.col(found++) = eig.eigenvectors().col(i);
+    if (eig.eigenvalues()[i].real() < 0.0 && found < 2)
+      stable.col(found++) = eig.eigenvectors().col(i);
   }
-  if (found != 2) throw GainDesignError("continuous Riccati equation: no stable invariant subspace");
+  if (found != 2)
+    throw GainDesignError("continuous Riccati equation: no stable invariant subspace");
   const Eigen::Matrix2cd u1 = stable.topRows<2>();
   const Eigen::Matrix2cd u2 = stable.bottomRows<2>();
   Matrix2 p = (u2 * u1.inverse()).real();
@@ -121,7 +127,8 @@ KalmanGains discrete_kalman_gains(const KalmanNoise& noise, double tick_s) {
     gm = g_next;
     x = x_next;
   }
-  if (!converged || !x.allFinite()) throw GainDesignError("discrete Riccati equation: doubling did not converge");
+  if (!converged || !x.allFinite())
+    throw GainDesignError("discrete Riccati equation: doubling did not converge");
   x = 0.5 * (x + x.transpose());
   KalmanGains g;
   g.covariance = x;
@@ -136,7 +143,8 @@ KalmanGains discrete_kalman_gains(const KalmanNoise& noise, double tick_s) {
 
 double continuous_riccati_residual(const KalmanNoise& noise, const Matrix2& p) {
   const Matrix2 q = process_noise(noise);
-  const Matrix2 res = kA * p + p * kA.transpose() - p * kC.transpose() * kC * p / noise.measurement_noise + q;
+  const Matrix2 res =
+      kA * p + p * kA.transpose() - p * kC.transpose() * kC * p / noise.measurement_noise + q;
   return res.norm() / q.norm();
 }
 
@@ -145,7 +153,8 @@ double discrete_riccati_residual(const KalmanNoise& noise, double tick_s, const 
   const Matrix2 qd = discrete_process_noise(noise, tick_s);
   const double rd = noise.measurement_noise / tick_s;
   const Vector2 pc = ad * p * kC.transpose();
-  const Matrix2 res = ad * p * ad.transpose() - pc * pc.transpose() / (kC * p * kC.transpose() + rd) + qd - p;
+  const Matrix2 res =
+      ad * p * ad.transpose() - pc * pc.transpose() / (kC * p * kC.transpose() + rd) + qd - p;
   return res.norm() / qd.norm();
 }
 
@@ -162,10 +171,12 @@ JointObserverDesign design_observer(const Model& model, int index, std::optional
   d.noise[1] = KalmanNoise{o.process_noise_moving, o.torque_noise, o.measurement_noise};
   d.rfob_cutoff_rad_s = o.cutoff_rad_s;
   try {
-    if (!(std::isfinite(d.tick_s) && d.tick_s > 0.0)) throw GainDesignError("board tick must be finite and > 0");
+    if (!(std::isfinite(d.tick_s) && d.tick_s > 0.0))
+      throw GainDesignError("board tick must be finite and > 0");
     const double tick_rate_hz = std::round(1.0 / d.tick_s);
-    d.velocity_bandwidth_rad_s = velocity_bandwidth_rad_s.value_or(model.board.velocity_bandwidth_rad_s.value_or(
-        default_velocity_bandwidth_rad_s(static_cast<uint32_t>(std::clamp(tick_rate_hz, 1.0, 4.0e9)))));
+    d.velocity_bandwidth_rad_s = velocity_bandwidth_rad_s.value_or(
+        model.board.velocity_bandwidth_rad_s.value_or(default_velocity_bandwidth_rad_s(
+            static_cast<uint32_t>(std::clamp(tick_rate_hz, 1.0, 4.0e9)))));
     if (!(std::isfinite(d.velocity_bandwidth_rad_s) && d.velocity_bandwidth_rad_s > 0.0)) {
       throw GainDesignError("velocity_bandwidth_rad_s must be finite and > 0");
     }
@@ -192,11 +203,13 @@ JointObserverDesign design_observer(const Model& model, int index, std::optional
 std::vector<JointObserverDesign> design_observers(const Model& model, std::optional<double> tick_s,
                                                   std::optional<double> velocity_bandwidth_rad_s) {
   std::vector<JointObserverDesign> designs;
-  for (int i = 0; i < model.actuated_joints(); ++i) designs.push_back(design_observer(model, i, tick_s, velocity_bandwidth_rad_s));
+  for (int i = 0; i < model.actuated_joints(); ++i)
+    designs.push_back(design_observer(model, i, tick_s, velocity_bandwidth_rad_s));
   return designs;
 }
 
-joint::JointParameters to_joint_parameters(const JointObserverDesign& design, const joint::JointParameters& base) {
+joint::JointParameters to_joint_parameters(const JointObserverDesign& design,
+                                           const joint::JointParameters& base) {
   const std::string where = "joint '" + design.joint + "': ";
   joint::JointParameters p = base;
   const double rate = 1.0 / design.tick_s;
@@ -206,13 +219,15 @@ joint::JointParameters to_joint_parameters(const JointObserverDesign& design, co
                           " s is not a whole number of ticks per second");
   }
   p.tick_rate_hz = static_cast<uint32_t>(rounded);
-  p.observer = design.kind == ObserverKind::kalman ? joint::ObserverKind::kKalman : joint::ObserverKind::kReactionForce;
+  p.observer = design.kind == ObserverKind::kalman ? joint::ObserverKind::kKalman
+                                                   : joint::ObserverKind::kReactionForce;
 
   // Each value must fit its format (from_double_saturating would silently saturate).
   auto fits = [&](double v, double lo, double hi, const char* field) {
     if (!std::isfinite(v) || v < lo || v > hi) {
       std::ostringstream msg;
-      msg << where << field << " = " << v << " does not fit its fixed-point format [" << lo << ", " << hi << "]";
+      msg << where << field << " = " << v << " does not fit its fixed-point format [" << lo << ", "
+          << hi << "]";
       throw GainDesignError(msg.str());
     }
     return v;
@@ -230,12 +245,13 @@ joint::JointParameters to_joint_parameters(const JointObserverDesign& design, co
       fits(design.discrete[1].k2_per_s2, 0.0, Q12::max_real(), "kalman_k2_high_speed_per_s2"));
   p.kalman_switch_velocity_rad_s = Q20::from_double_saturating(
       fits(design.switch_velocity_rad_s, 0.0, Q20::max_real(), "kalman_switch_velocity_rad_s"));
-  p.rfob_cutoff_rad_s =
-      Q16::from_double_saturating(fits(design.rfob_cutoff_rad_s, 0.0, Q16::max_real(), "rfob_cutoff_rad_s"));
+  p.rfob_cutoff_rad_s = Q16::from_double_saturating(
+      fits(design.rfob_cutoff_rad_s, 0.0, Q16::max_real(), "rfob_cutoff_rad_s"));
   const joint::ParameterError error = joint::validate(p);
   if (error != joint::ParameterError::kOk) {
     throw GainDesignError(where + "the firmware rejects the parameter block: field " +
-                          joint::parameter_error_name(error) + " is out of its range (docs/firmware.md)");
+                          joint::parameter_error_name(error) +
+                          " is out of its range (docs/firmware.md)");
   }
   return p;
 }

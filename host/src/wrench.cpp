@@ -9,7 +9,8 @@ namespace ltp::host {
 
 WrenchEstimator::WrenchEstimator(const Model& model, const WrenchSettings& settings)
     : floating_(model.base_coordinates > 0), joints_(model.actuated_joints()), settings_(settings) {
-  if (!std::isfinite(settings.singular_value_threshold) || settings.singular_value_threshold < 0.0) {
+  if (!std::isfinite(settings.singular_value_threshold) ||
+      settings.singular_value_threshold < 0.0) {
     throw std::invalid_argument("WrenchSettings.singular_value_threshold must be finite and >= 0");
   }
   if (!std::isfinite(settings.max_damping) || settings.max_damping < 0.0) {
@@ -31,7 +32,8 @@ const Vector6& WrenchEstimator::estimate(const Data& data, const VectorX& tau_ex
   return estimate_from(data.J, tau_ext_hat_nm);
 }
 
-const Vector6& WrenchEstimator::estimate_from(const Jacobian& jacobian, const VectorX& tau_ext_hat_nm) {
+const Vector6& WrenchEstimator::estimate_from(const Jacobian& jacobian,
+                                              const VectorX& tau_ext_hat_nm) {
   const int n = joints_;
   if (jacobian.cols() != n || tau_ext_hat_nm.size() != n) {
     throw std::invalid_argument("WrenchEstimator: the Jacobian needs " + std::to_string(n) +

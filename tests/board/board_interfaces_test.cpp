@@ -82,8 +82,10 @@ TEST(As5047p, JointAngleWithZeroAndDirection) {
 TEST(PhaseCurrent, ConversionAndCalibration) {
   const Q24 amps_per_count = Q24::from_real(3.3 / 4096.0 / (0.002 * 20.0));
   EXPECT_EQ(bs::current_a(2048, 2048, amps_per_count).raw(), 0);
-  EXPECT_NEAR(bs::current_a(2548, 2048, amps_per_count).to_double(), 500 * 3.3 / 4096.0 / 0.04, 1e-3);
-  EXPECT_NEAR(bs::current_a(1548, 2048, amps_per_count).to_double(), -500 * 3.3 / 4096.0 / 0.04, 1e-3);
+  EXPECT_NEAR(bs::current_a(2548, 2048, amps_per_count).to_double(), 500 * 3.3 / 4096.0 / 0.04,
+              1e-3);
+  EXPECT_NEAR(bs::current_a(1548, 2048, amps_per_count).to_double(), -500 * 3.3 / 4096.0 / 0.04,
+              1e-3);
   EXPECT_EQ(bs::current_a(0xF000 | 2048, 2048, amps_per_count).raw(), 0);  // only 12 bits count
 
   bs::CurrentOffsetCalibration calibration;
@@ -96,14 +98,17 @@ TEST(PhaseCurrent, ConversionAndCalibration) {
 }
 
 TEST(TorqueCommand, PowerStageLimitClampsTheModulesCommand) {
-  const bs::CurrentCommand small = bs::clamp_to_power_stage(Q16::from_real(1.5), Q16::from_real(2.0));
+  const bs::CurrentCommand small =
+      bs::clamp_to_power_stage(Q16::from_real(1.5), Q16::from_real(2.0));
   EXPECT_EQ(small.iq_a, Q16::from_real(1.5));
   EXPECT_FALSE(small.saturated);
-  const bs::CurrentCommand big = bs::clamp_to_power_stage(Q16::from_real(-20.0), Q16::from_real(2.0));
+  const bs::CurrentCommand big =
+      bs::clamp_to_power_stage(Q16::from_real(-20.0), Q16::from_real(2.0));
   EXPECT_EQ(big.iq_a, Q16::from_real(-2.0));
   EXPECT_TRUE(big.saturated);
   // A negative limit is read as its magnitude, never as "clamp to nothing".
-  EXPECT_EQ(bs::clamp_to_power_stage(Q16::from_real(3.0), Q16::from_real(-2.0)).iq_a, Q16::from_real(2.0));
+  EXPECT_EQ(bs::clamp_to_power_stage(Q16::from_real(3.0), Q16::from_real(-2.0)).iq_a,
+            Q16::from_real(2.0));
   EXPECT_EQ(bs::clamp_to_power_stage(Q16::min(), Q16::from_real(2.0)).iq_a, Q16::from_real(-2.0));
 }
 
@@ -130,14 +135,18 @@ TEST(BoardParameters, DefaultsAreValidAndEachBadFieldIsNamed) {
     return bs::validate(p, kClock, kClock);
   };
   EXPECT_EQ(with([](auto& p) { p.node_id = 0; }), bs::ParameterError::kNodeId);
-  EXPECT_EQ(with([](auto& p) { p.node_id = 15; }), bs::ParameterError::kNodeId);  // protocol: joints 1..14
+  EXPECT_EQ(with([](auto& p) { p.node_id = 15; }),
+            bs::ParameterError::kNodeId);  // protocol: joints 1..14
   EXPECT_EQ(with([](auto& p) { p.node_id = 14; }), bs::ParameterError::kNone);
-  EXPECT_EQ(with([](auto& p) { p.nominal_bit_rate_bps = 3'000'000; }), bs::ParameterError::kNominalBitRate);
-  EXPECT_EQ(with([](auto& p) { p.data_bit_rate_bps = 3'000'000; }), bs::ParameterError::kDataBitRate);
+  EXPECT_EQ(with([](auto& p) { p.nominal_bit_rate_bps = 3'000'000; }),
+            bs::ParameterError::kNominalBitRate);
+  EXPECT_EQ(with([](auto& p) { p.data_bit_rate_bps = 3'000'000; }),
+            bs::ParameterError::kDataBitRate);
   EXPECT_EQ(with([](auto& p) { p.data_bit_rate_bps = 500'000; }), bs::ParameterError::kDataBitRate);
   EXPECT_EQ(with([](auto& p) { p.tick_rate_hz = 7; }), bs::ParameterError::kTickRate);
   EXPECT_EQ(with([](auto& p) { p.tick_rate_hz = 2'000; }), bs::ParameterError::kNone);
-  EXPECT_EQ(with([](auto& p) { p.tick_rate_hz = 3'000; }), bs::ParameterError::kTickRate);  // 56666.7 clocks
+  EXPECT_EQ(with([](auto& p) { p.tick_rate_hz = 3'000; }),
+            bs::ParameterError::kTickRate);  // 56666.7 clocks
   EXPECT_EQ(with([](auto& p) { p.current_limit_a_q16 = 0; }), bs::ParameterError::kCurrentScale);
   EXPECT_EQ(with([](auto& p) { p.amps_per_count_q24 = -1; }), bs::ParameterError::kCurrentScale);
 }
@@ -169,14 +178,18 @@ TEST(FlashLayout, BankAndPageOfAddresses) {
 
 TEST(FlashLayout, OnlyDoubleEccErrorsInTheParameterPagesAreSurvivable) {
   namespace fl = ltp::board::stm32g474::flash;
-  const uint32_t in_page_a = fl::kParameterPageA - fl::kBank2Base + 0x10;  // offset within bank 2
+  const uint32_t in_page_a = fl::kParameterPageA - fl::kBank2Base + 0x10;   // offset within bank 2
   const uint32_t in_page_b = fl::kParameterPageB - fl::kBank2Base + 0x7F8;  // last double word
-  EXPECT_TRUE(fl::ecc_double_error_in_parameter_pages(fl::kEccrDoubleError | fl::kEccrBank2 | in_page_a));
-  EXPECT_TRUE(fl::ecc_double_error_in_parameter_pages(fl::kEccrDoubleError | fl::kEccrBank2 | in_page_b));
+  EXPECT_TRUE(
+      fl::ecc_double_error_in_parameter_pages(fl::kEccrDoubleError | fl::kEccrBank2 | in_page_a));
+  EXPECT_TRUE(
+      fl::ecc_double_error_in_parameter_pages(fl::kEccrDoubleError | fl::kEccrBank2 | in_page_b));
   // The page below the parameter pages, bank 1 (code), system flash, or no double error: not.
-  EXPECT_FALSE(fl::ecc_double_error_in_parameter_pages(fl::kEccrDoubleError | fl::kEccrBank2 | (in_page_a - 0x20)));
+  EXPECT_FALSE(fl::ecc_double_error_in_parameter_pages(fl::kEccrDoubleError | fl::kEccrBank2 |
+                                                       (in_page_a - 0x20)));
   EXPECT_FALSE(fl::ecc_double_error_in_parameter_pages(fl::kEccrDoubleError | in_page_a));
-  EXPECT_FALSE(fl::ecc_double_error_in_parameter_pages(fl::kEccrDoubleError | fl::kEccrBank2 | fl::kEccrSystemFlash | in_page_a));
+  EXPECT_FALSE(fl::ecc_double_error_in_parameter_pages(fl::kEccrDoubleError | fl::kEccrBank2 |
+                                                       fl::kEccrSystemFlash | in_page_a));
   EXPECT_FALSE(fl::ecc_double_error_in_parameter_pages(fl::kEccrBank2 | in_page_a));
   // The same pages given as an offset from the start of flash (0x7F000..) are still in bank 2's.
   EXPECT_TRUE(fl::ecc_double_error_in_parameter_pages(fl::kEccrDoubleError | fl::kEccrBank2 |

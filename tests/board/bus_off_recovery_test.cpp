@@ -39,7 +39,7 @@ TEST(BusOffRecovery, PersistentFaultBacksOffExponentiallyUpToTheCap) {
     ASSERT_EQ(r.poll(true, t + expected_hold_off), fd::BusAction::kLeaveInit);
     t += expected_hold_off;
     ASSERT_EQ(r.poll(false, t + 2), fd::BusAction::kNone);  // back on the bus briefly...
-    t += 5;                                                   // ...and bus-off again 5 ms later
+    t += 5;                                                 // ...and bus-off again 5 ms later
     expected_hold_off = expected_hold_off * 2 > 1'000 ? 1'000 : expected_hold_off * 2;
   }
   EXPECT_EQ(r.hold_off_ms(), 1'000u);
@@ -63,6 +63,6 @@ TEST(BusOffRecovery, MillisecondClockWrapIsHarmless) {
   fd::BusOffRecovery r;
   const uint32_t t0 = 0xFFFFFFFBu;
   r.poll(true, t0);
-  EXPECT_EQ(r.poll(true, t0 + 9), fd::BusAction::kNone);   // wraps to 4
+  EXPECT_EQ(r.poll(true, t0 + 9), fd::BusAction::kNone);  // wraps to 4
   EXPECT_EQ(r.poll(true, t0 + 10), fd::BusAction::kLeaveInit);
 }

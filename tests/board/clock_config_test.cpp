@@ -32,24 +32,29 @@ bool exact_setting_exists(uint32_t source_hz, uint32_t sysclk_hz) {
 
 TEST(ClockConfig, Hsi16To170MHz) {
   bs::PllConfig pll;
-  ASSERT_EQ(bs::pll_for_sysclk(bs::ClockSource::kHsi16, 16'000'000, 170'000'000, pll), bs::ClockStatus::kOk);
+  ASSERT_EQ(bs::pll_for_sysclk(bs::ClockSource::kHsi16, 16'000'000, 170'000'000, pll),
+            bs::ClockStatus::kOk);
   EXPECT_EQ(pll.m, 4u);
   EXPECT_EQ(pll.n, 85u);
   EXPECT_EQ(pll.r, 2u);
   EXPECT_EQ(pll.vco_input_hz, 4'000'000u);
   EXPECT_EQ(pll.vco_hz, 340'000'000u);
   // RCC_PLLCFGR: PLLSRC 10 (HSI16), PLLM = 3 in 7:4, PLLN = 85 in 14:8, PLLREN bit 24, PLLR 00.
-  EXPECT_EQ(bs::pllcfgr_register(bs::ClockSource::kHsi16, pll), 0x2u | (3u << 4) | (85u << 8) | (1u << 24));
+  EXPECT_EQ(bs::pllcfgr_register(bs::ClockSource::kHsi16, pll),
+            0x2u | (3u << 4) | (85u << 8) | (1u << 24));
 }
 
 TEST(ClockConfig, CommonCrystals) {
   struct Case {
     uint32_t hse_hz, m, n, r;
   };
-  for (const Case c : {Case{8'000'000, 2, 85, 2}, Case{12'000'000, 3, 85, 2}, Case{16'000'000, 4, 85, 2},
-                       Case{24'000'000, 6, 85, 2}, Case{25'000'000, 5, 68, 2}}) {
+  for (const Case c :
+       {Case{8'000'000, 2, 85, 2}, Case{12'000'000, 3, 85, 2}, Case{16'000'000, 4, 85, 2},
+        Case{24'000'000, 6, 85, 2}, Case{25'000'000, 5, 68, 2}}) {
     bs::PllConfig pll;
-    ASSERT_EQ(bs::pll_for_sysclk(bs::ClockSource::kHse, c.hse_hz, 170'000'000, pll), bs::ClockStatus::kOk) << c.hse_hz;
+    ASSERT_EQ(bs::pll_for_sysclk(bs::ClockSource::kHse, c.hse_hz, 170'000'000, pll),
+              bs::ClockStatus::kOk)
+        << c.hse_hz;
     EXPECT_EQ(pll.m, c.m) << c.hse_hz;
     EXPECT_EQ(pll.n, c.n) << c.hse_hz;
     EXPECT_EQ(pll.r, c.r) << c.hse_hz;
@@ -84,11 +89,16 @@ TEST(ClockConfig, EverySettingObeysTheRangesAndFailuresAreReal) {
 TEST(ClockConfig, OutOfRangeRequestsAreRefused) {
   bs::PllConfig pll;
   pll.m = 99;
-  EXPECT_EQ(bs::pll_for_sysclk(bs::ClockSource::kHse, 3'000'000, 170'000'000, pll), bs::ClockStatus::kSourceOutOfRange);
-  EXPECT_EQ(bs::pll_for_sysclk(bs::ClockSource::kHse, 49'000'000, 170'000'000, pll), bs::ClockStatus::kSourceOutOfRange);
-  EXPECT_EQ(bs::pll_for_sysclk(bs::ClockSource::kHsi16, 8'000'000, 170'000'000, pll), bs::ClockStatus::kSourceOutOfRange);
-  EXPECT_EQ(bs::pll_for_sysclk(bs::ClockSource::kHse, 8'000'000, 171'000'000, pll), bs::ClockStatus::kSysclkOutOfRange);
-  EXPECT_EQ(bs::pll_for_sysclk(bs::ClockSource::kHse, 8'000'000, 0, pll), bs::ClockStatus::kSysclkOutOfRange);
+  EXPECT_EQ(bs::pll_for_sysclk(bs::ClockSource::kHse, 3'000'000, 170'000'000, pll),
+            bs::ClockStatus::kSourceOutOfRange);
+  EXPECT_EQ(bs::pll_for_sysclk(bs::ClockSource::kHse, 49'000'000, 170'000'000, pll),
+            bs::ClockStatus::kSourceOutOfRange);
+  EXPECT_EQ(bs::pll_for_sysclk(bs::ClockSource::kHsi16, 8'000'000, 170'000'000, pll),
+            bs::ClockStatus::kSourceOutOfRange);
+  EXPECT_EQ(bs::pll_for_sysclk(bs::ClockSource::kHse, 8'000'000, 171'000'000, pll),
+            bs::ClockStatus::kSysclkOutOfRange);
+  EXPECT_EQ(bs::pll_for_sysclk(bs::ClockSource::kHse, 8'000'000, 0, pll),
+            bs::ClockStatus::kSysclkOutOfRange);
   EXPECT_EQ(pll.m, 99u);  // untouched
 }
 
@@ -129,7 +139,8 @@ TEST(IwdgConfig, EveryTimeoutIsAtLeastTheRequestAndTheFinestFit) {
     ASSERT_LE(c.reload, 4095u);
     if (c.prescaler_code > 0) {
       // A finer prescaler would have needed more than 4096 counts.
-      const double counts_finer = static_cast<double>(t_us) * 1e-6 * bs::kLsiMaxHz / static_cast<double>(divider / 2);
+      const double counts_finer =
+          static_cast<double>(t_us) * 1e-6 * bs::kLsiMaxHz / static_cast<double>(divider / 2);
       ASSERT_GT(counts_finer, 4096.0) << t_us;
     }
   }

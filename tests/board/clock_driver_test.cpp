@@ -37,7 +37,8 @@ struct FakeClockRegisters {
     if (a == hw::dwt::kBase + hw::dwt::kCyccnt) return cycles += 7;  // the core keeps running
     if (a == rcc(hw::rcc::kCfgr)) {
       const uint32_t v = regs[a];
-      return (v & ~(0x3u << hw::rcc::kCfgrSwsShift)) | ((v & hw::rcc::kCfgrSwMask) << hw::rcc::kCfgrSwsShift);
+      return (v & ~(0x3u << hw::rcc::kCfgrSwsShift)) |
+             ((v & hw::rcc::kCfgrSwMask) << hw::rcc::kCfgrSwsShift);
     }
     return regs[a];
   }
@@ -66,8 +67,12 @@ FakeClockRegisters g_regs;
 }  // namespace
 
 namespace ltp::board::stm32g474::hw {
-uint32_t fake_register_read(uintptr_t address) { return g_regs.read(address); }
-void fake_register_write(uintptr_t address, uint32_t value) { g_regs.write(address, value); }
+uint32_t fake_register_read(uintptr_t address) {
+  return g_regs.read(address);
+}
+void fake_register_write(uintptr_t address, uint32_t value) {
+  g_regs.write(address, value);
+}
 }  // namespace ltp::board::stm32g474::hw
 
 // The fault path: on the board it never returns; here it throws so the test sees it.
@@ -79,8 +84,9 @@ namespace ltp::board::stm32g474::target {
 
 TEST(ClockDriver, BoostSequenceInTheOrderOfTheReferenceManual) {
   g_regs = FakeClockRegisters{};
-  g_regs.regs[FakeClockRegisters::rcc(hw::rcc::kCr)] = hw::rcc::kCrHsiOn | hw::rcc::kCrHsiRdy;  // reset state
-  g_regs.regs[hw::pwr::kBase + hw::pwr::kCr5] = hw::pwr::kCr5R1Mode;                            // normal mode
+  g_regs.regs[FakeClockRegisters::rcc(hw::rcc::kCr)] =
+      hw::rcc::kCrHsiOn | hw::rcc::kCrHsiRdy;                         // reset state
+  g_regs.regs[hw::pwr::kBase + hw::pwr::kCr5] = hw::pwr::kCr5R1Mode;  // normal mode
   ASSERT_NO_THROW(target::clock_init());
 
   const uintptr_t cr = FakeClockRegisters::rcc(hw::rcc::kCr);
@@ -88,14 +94,19 @@ TEST(ClockDriver, BoostSequenceInTheOrderOfTheReferenceManual) {
   const uintptr_t acr = hw::flash::kBase + hw::flash::kAcr;
   const uintptr_t cr5 = hw::pwr::kBase + hw::pwr::kCr5;
   bs::PllConfig pll;
-  ASSERT_EQ(bs::pll_for_sysclk(bs::ClockSource::kHsi16, 16'000'000, 170'000'000, pll), bs::ClockStatus::kOk);
-  EXPECT_EQ(g_regs.regs[FakeClockRegisters::rcc(hw::rcc::kPllcfgr)], bs::pllcfgr_register(bs::ClockSource::kHsi16, pll));
+  ASSERT_EQ(bs::pll_for_sysclk(bs::ClockSource::kHsi16, 16'000'000, 170'000'000, pll),
+            bs::ClockStatus::kOk);
+  EXPECT_EQ(g_regs.regs[FakeClockRegisters::rcc(hw::rcc::kPllcfgr)],
+            bs::pllcfgr_register(bs::ClockSource::kHsi16, pll));
 
   const int pll_on = g_regs.first(cr, [](uint32_t v) { return (v & hw::rcc::kCrPllOn) != 0; });
-  const int ahb_half = g_regs.first(cfgr, [](uint32_t v) { return (v & hw::rcc::kCfgrHpreMask) == hw::rcc::kCfgrHpreDiv2; });
+  const int ahb_half = g_regs.first(
+      cfgr, [](uint32_t v) { return (v & hw::rcc::kCfgrHpreMask) == hw::rcc::kCfgrHpreDiv2; });
   const int boost = g_regs.first(cr5, [](uint32_t v) { return (v & hw::pwr::kCr5R1Mode) == 0; });
-  const int latency = g_regs.first(acr, [](uint32_t v) { return (v & hw::flash::kAcrLatencyMask) == 4; });
-  const int switch_pll = g_regs.first(cfgr, [](uint32_t v) { return (v & hw::rcc::kCfgrSwMask) == hw::rcc::kCfgrSwPll; });
+  const int latency =
+      g_regs.first(acr, [](uint32_t v) { return (v & hw::flash::kAcrLatencyMask) == 4; });
+  const int switch_pll = g_regs.first(
+      cfgr, [](uint32_t v) { return (v & hw::rcc::kCfgrSwMask) == hw::rcc::kCfgrSwPll; });
   const int ahb_full = g_regs.first(cfgr, [](uint32_t v) {
     return (v & hw::rcc::kCfgrSwMask) == hw::rcc::kCfgrSwPll && (v & hw::rcc::kCfgrHpreMask) == 0;
   });
@@ -105,19 +116,21 @@ TEST(ClockDriver, BoostSequenceInTheOrderOfTheReferenceManual) {
   ASSERT_GE(latency, 0);
   ASSERT_GE(switch_pll, 0);
   ASSERT_GE(ahb_full, 0);
-  EXPECT_LT(pll_on, switch_pll);   // the PLL runs before SYSCLK uses it
-  EXPECT_LT(ahb_half, boost);      // 1. HCLK halved, 2. boost mode,
-  EXPECT_LT(boost, latency);       // 3. wait states,
-  EXPECT_LT(latency, switch_pll);  // 4. switch to the PLL,
-  EXPECT_LT(switch_pll, ahb_full); // 5. then HCLK back to SYSCLK
+  EXPECT_LT(pll_on, switch_pll);    // the PLL runs before SYSCLK uses it
+  EXPECT_LT(ahb_half, boost);       // 1. HCLK halved, 2. boost mode,
+  EXPECT_LT(boost, latency);        // 3. wait states,
+  EXPECT_LT(latency, switch_pll);   // 4. switch to the PLL,
+  EXPECT_LT(switch_pll, ahb_full);  // 5. then HCLK back to SYSCLK
   const uint32_t final_cfgr = g_regs.regs[cfgr];
   EXPECT_EQ(final_cfgr & hw::rcc::kCfgrHpreMask, 0u);
   EXPECT_EQ(final_cfgr & (hw::rcc::kCfgrPpre1Mask | hw::rcc::kCfgrPpre2Mask), 0u);  // APB1, APB2 /1
   EXPECT_EQ(g_regs.regs[acr] & hw::flash::kAcrLatencyMask, 4u);
   EXPECT_NE(g_regs.regs[acr] & hw::flash::kAcrPrften, 0u);
   EXPECT_EQ(g_regs.regs[cr5] & hw::pwr::kCr5R1Mode, 0u);
-  EXPECT_NE(g_regs.regs[FakeClockRegisters::rcc(hw::rcc::kApb1enr1)] & hw::rcc::kApb1Pwr, 0u);  // PWR clocked first
-  EXPECT_LT(g_regs.first(FakeClockRegisters::rcc(hw::rcc::kApb1enr1), [](uint32_t v) { return (v & hw::rcc::kApb1Pwr) != 0; }),
+  EXPECT_NE(g_regs.regs[FakeClockRegisters::rcc(hw::rcc::kApb1enr1)] & hw::rcc::kApb1Pwr,
+            0u);  // PWR clocked first
+  EXPECT_LT(g_regs.first(FakeClockRegisters::rcc(hw::rcc::kApb1enr1),
+                         [](uint32_t v) { return (v & hw::rcc::kApb1Pwr) != 0; }),
             boost);
 }
 
@@ -126,7 +139,8 @@ TEST(ClockDriver, APllThatNeverLocksIsAFaultNotAHang) {
   g_regs.pll_locks = false;
   EXPECT_THROW(target::clock_init(), std::runtime_error);
   // SYSCLK was never switched to the unlocked PLL.
-  EXPECT_EQ(g_regs.first(FakeClockRegisters::rcc(hw::rcc::kCfgr),
-                         [](uint32_t v) { return (v & hw::rcc::kCfgrSwMask) == hw::rcc::kCfgrSwPll; }),
-            -1);
+  EXPECT_EQ(
+      g_regs.first(FakeClockRegisters::rcc(hw::rcc::kCfgr),
+                   [](uint32_t v) { return (v & hw::rcc::kCfgrSwMask) == hw::rcc::kCfgrSwPll; }),
+      -1);
 }

@@ -14,7 +14,8 @@ constexpr uint32_t kClockHz = 170'000'000;
 
 TEST(FdcanBitTiming, Nominal1MbitAt170MHz) {
   fd::BitTiming t;
-  ASSERT_EQ(fd::compute_bit_timing(kClockHz, 1'000'000, 800, fd::kNominalLimits, t), fd::TimingStatus::kOk);
+  ASSERT_EQ(fd::compute_bit_timing(kClockHz, 1'000'000, 800, fd::kNominalLimits, t),
+            fd::TimingStatus::kOk);
   // 170 quanta of one clock: 1 + 135 + 34, sample point 136/170 = 80.0 %.
   EXPECT_EQ(t.prescaler, 1u);
   EXPECT_EQ(t.tseg1, 135u);
@@ -28,7 +29,8 @@ TEST(FdcanBitTiming, Nominal1MbitAt170MHz) {
 
 TEST(FdcanBitTiming, Data5MbitAt170MHz) {
   fd::BitTiming t;
-  ASSERT_EQ(fd::compute_bit_timing(kClockHz, 5'000'000, 800, fd::kDataLimits, t), fd::TimingStatus::kOk);
+  ASSERT_EQ(fd::compute_bit_timing(kClockHz, 5'000'000, 800, fd::kDataLimits, t),
+            fd::TimingStatus::kOk);
   // 34 quanta: 1 + 26 + 7, sample point 27/34 = 79.4 % (7 = round(34 * 0.2)).
   EXPECT_EQ(t.prescaler, 1u);
   EXPECT_EQ(t.tseg1, 26u);
@@ -46,7 +48,8 @@ TEST(FdcanBitTiming, Data5MbitAt170MHz) {
 TEST(FdcanBitTiming, Data1MbitNeedsALargerPrescalerThanTheFieldsAllow) {
   fd::BitTiming t;
   // 170 clocks per bit; DTSEG1 <= 32 and DTSEG2 <= 16 hold at most 49 quanta, so 170 = 5 * 34.
-  ASSERT_EQ(fd::compute_bit_timing(kClockHz, 1'000'000, 800, fd::kDataLimits, t), fd::TimingStatus::kOk);
+  ASSERT_EQ(fd::compute_bit_timing(kClockHz, 1'000'000, 800, fd::kDataLimits, t),
+            fd::TimingStatus::kOk);
   EXPECT_EQ(t.prescaler, 5u);
   EXPECT_EQ(t.quanta_per_bit(), 34u);
   EXPECT_EQ(fd::bit_rate_bps(kClockHz, t), 1'000'000u);
@@ -57,7 +60,9 @@ TEST(FdcanBitTiming, Data1MbitNeedsALargerPrescalerThanTheFieldsAllow) {
 TEST(FdcanBitTiming, OtherCommonRates) {
   for (uint32_t rate : {125'000u, 250'000u, 500'000u}) {
     fd::BitTiming t;
-    ASSERT_EQ(fd::compute_bit_timing(kClockHz, rate, 875, fd::kNominalLimits, t), fd::TimingStatus::kOk) << rate;
+    ASSERT_EQ(fd::compute_bit_timing(kClockHz, rate, 875, fd::kNominalLimits, t),
+              fd::TimingStatus::kOk)
+        << rate;
     EXPECT_EQ(fd::bit_rate_bps(kClockHz, t), rate);
     EXPECT_LE(t.tseg1, fd::kNominalLimits.max_tseg1);
     EXPECT_LE(t.tseg2, fd::kNominalLimits.max_tseg2);
@@ -67,17 +72,23 @@ TEST(FdcanBitTiming, OtherCommonRates) {
     EXPECT_LE(std::abs(error_x2q), 1000) << rate;
   }
   fd::BitTiming t2;
-  ASSERT_EQ(fd::compute_bit_timing(kClockHz, 2'000'000, 750, fd::kDataLimits, t2), fd::TimingStatus::kOk);
+  ASSERT_EQ(fd::compute_bit_timing(kClockHz, 2'000'000, 750, fd::kDataLimits, t2),
+            fd::TimingStatus::kOk);
   EXPECT_EQ(fd::bit_rate_bps(kClockHz, t2), 2'000'000u);
 }
 
 TEST(FdcanBitTiming, RefusesRatesTheClockCannotMakeExactly) {
   fd::BitTiming t;
-  EXPECT_EQ(fd::compute_bit_timing(kClockHz, 3'000'000, 800, fd::kDataLimits, t), fd::TimingStatus::kNotExact);
+  EXPECT_EQ(fd::compute_bit_timing(kClockHz, 3'000'000, 800, fd::kDataLimits, t),
+            fd::TimingStatus::kNotExact);
   // 8 Mbit/s: 21.25 clocks per bit.
-  EXPECT_EQ(fd::compute_bit_timing(kClockHz, 8'000'000, 800, fd::kDataLimits, t), fd::TimingStatus::kNotExact);
+  EXPECT_EQ(fd::compute_bit_timing(kClockHz, 8'000'000, 800, fd::kDataLimits, t),
+            fd::TimingStatus::kNotExact);
   // 85 Mbit/s: 2 clocks per bit, too few quanta.
-  EXPECT_EQ(fd::compute_bit_timing(kClockHz, 85'000'000, 800, fd::kDataLimits, t), fd::TimingStatus::kNotExact);
-  EXPECT_EQ(fd::compute_bit_timing(kClockHz, 0, 800, fd::kDataLimits, t), fd::TimingStatus::kBadArgument);
-  EXPECT_EQ(fd::compute_bit_timing(kClockHz, 1'000'000, 990, fd::kDataLimits, t), fd::TimingStatus::kBadArgument);
+  EXPECT_EQ(fd::compute_bit_timing(kClockHz, 85'000'000, 800, fd::kDataLimits, t),
+            fd::TimingStatus::kNotExact);
+  EXPECT_EQ(fd::compute_bit_timing(kClockHz, 0, 800, fd::kDataLimits, t),
+            fd::TimingStatus::kBadArgument);
+  EXPECT_EQ(fd::compute_bit_timing(kClockHz, 1'000'000, 990, fd::kDataLimits, t),
+            fd::TimingStatus::kBadArgument);
 }

@@ -32,8 +32,8 @@ struct FakeFdcan {
   uint32_t acknowledged[2] = {~0u, ~0u};  // last index written to RXFxA
   uint32_t tx_put = 0;
   uint32_t tx_pending = 0;
-  bool init_stuck_low = false;   // a controller that never acknowledges INIT
-  bool rx_fill_stuck = false;    // a FIFO whose fill level never drops
+  bool init_stuck_low = false;  // a controller that never acknowledges INIT
+  bool rx_fill_stuck = false;   // a FIFO whose fill level never drops
 
   void reset() { *this = FakeFdcan{}; }
   static uintptr_t at(uint32_t offset) { return f::kBase + offset; }
@@ -41,7 +41,8 @@ struct FakeFdcan {
   uint32_t read(uintptr_t a) {
     if (a == at(f::kRxf0s)) return rx_fill[0] | (rx_get[0] << 8);
     if (a == at(f::kRxf1s)) return rx_fill[1] | (rx_get[1] << 8);
-    if (a == at(f::kTxfqs)) return (tx_put << 16) | (tx_pending == 3 ? f::kTxfqsFull : 0u) | (3u - tx_pending);
+    if (a == at(f::kTxfqs))
+      return (tx_put << 16) | (tx_pending == 3 ? f::kTxfqsFull : 0u) | (3u - tx_pending);
     if (a == at(f::kCccr) && init_stuck_low) return regs[a] & ~f::kCccrInit;
     return regs[a];
   }
@@ -69,8 +70,10 @@ struct FakeFdcan {
 
   uint32_t ram(uint32_t offset) { return regs[f::kMessageRam + offset]; }
   void put_rx(int fifo, uint32_t index, const fd::BufferElement& e) {
-    const uint32_t base = fd::element_offset(fifo == 0 ? fd::kRxFifo0Offset : fd::kRxFifo1Offset, index);
-    for (uint32_t i = 0; i < fd::kBufferElementWords; ++i) regs[f::kMessageRam + base + 4 * i] = e[i];
+    const uint32_t base =
+        fd::element_offset(fifo == 0 ? fd::kRxFifo0Offset : fd::kRxFifo1Offset, index);
+    for (uint32_t i = 0; i < fd::kBufferElementWords; ++i)
+      regs[f::kMessageRam + base + 4 * i] = e[i];
   }
 };
 
@@ -102,13 +105,18 @@ fd::FdcanRegisterPlan joint_plan(uint8_t joint) {
 }  // namespace
 
 namespace ltp::board::stm32g474::hw {
-uint32_t fake_register_read(uintptr_t address) { return g_fake.read(address); }
-void fake_register_write(uintptr_t address, uint32_t value) { g_fake.write(address, value); }
+uint32_t fake_register_read(uintptr_t address) {
+  return g_fake.read(address);
+}
+void fake_register_write(uintptr_t address, uint32_t value) {
+  g_fake.write(address, value);
+}
 }  // namespace ltp::board::stm32g474::hw
 
 TEST(FdcanDriver, InitWritesThePlanTheFiltersAndJoinsTheBus) {
   g_fake.reset();
-  for (uint32_t offset = 0; offset < fd::kInstanceBytes; offset += 4) g_fake.regs[f::kMessageRam + offset] = 0xFFFFFFFFu;
+  for (uint32_t offset = 0; offset < fd::kInstanceBytes; offset += 4)
+    g_fake.regs[f::kMessageRam + offset] = 0xFFFFFFFFu;
   g_fake.regs[FakeFdcan::at(f::kCccr)] = f::kCccrInit;  // the reset value: in initialisation
   const fd::FdcanRegisterPlan plan = joint_plan(3);
   ASSERT_TRUE(target::fdcan_init(plan));
@@ -133,7 +141,8 @@ TEST(FdcanDriver, InitWritesThePlanTheFiltersAndJoinsTheBus) {
   // Kernel clock PCLK1 (FDCANSEL = 10), bus clock on, PA11/PA12 in AF9.
   EXPECT_EQ((g_fake.regs[hw::rcc::kBase + hw::rcc::kCcipr] >> 24) & 0x3u, 0x2u);
   EXPECT_NE(g_fake.regs[hw::rcc::kBase + hw::rcc::kApb1enr1] & hw::rcc::kApb1Fdcan, 0u);
-  EXPECT_EQ((g_fake.regs[hw::gpio::kPortA + hw::gpio::kModer] >> 22) & 0xFu, 0xAu);  // pins 11, 12: AF
+  EXPECT_EQ((g_fake.regs[hw::gpio::kPortA + hw::gpio::kModer] >> 22) & 0xFu,
+            0xAu);  // pins 11, 12: AF
   EXPECT_EQ((g_fake.regs[hw::gpio::kPortA + hw::gpio::kAfrh] >> 12) & 0xFFu, 0x99u);
   // Both interrupt lines enabled in the NVIC, the receive line at the higher priority.
   const uint32_t iser0 = g_fake.regs[hw::nvic::kIser];
@@ -227,7 +236,8 @@ TEST(FdcanDriver, SendWritesTheElementAtThePutIndexAndRequestsIt) {
   fd::BufferElement want{};
   const uint8_t marker = static_cast<uint8_t>(g_fake.ram(base + 4) >> 24);
   ASSERT_EQ(fd::encode_tx_element(frame, marker, want), fd::EncodeStatus::kOk);
-  for (uint32_t i = 0; i < fd::element_words_for_dlc(9, true); ++i) EXPECT_EQ(g_fake.ram(base + 4 * i), want[i]) << i;
+  for (uint32_t i = 0; i < fd::element_words_for_dlc(9, true); ++i)
+    EXPECT_EQ(g_fake.ram(base + 4 * i), want[i]) << i;
 }
 
 TEST(FdcanDriver, SendRefusesAFullFifoABusOffControllerAndABadFrame) {
@@ -267,7 +277,7 @@ TEST(FdcanDriver, BusOffIsCountedAndRecoveredAfterTheHoldOff) {
   target::fdcan_poll_bus(t0 + 9);
   EXPECT_NE(g_fake.regs[FakeFdcan::at(f::kCccr)] & f::kCccrInit, 0u);  // still waiting
   target::fdcan_poll_bus(t0 + 10);
-  EXPECT_EQ(g_fake.regs[FakeFdcan::at(f::kCccr)] & f::kCccrInit, 0u);  // restarted
+  EXPECT_EQ(g_fake.regs[FakeFdcan::at(f::kCccr)] & f::kCccrInit, 0u);   // restarted
   EXPECT_NE(g_fake.regs[FakeFdcan::at(f::kCccr)] & fd::kCccrFdoe, 0u);  // nothing else touched
   g_fake.regs[FakeFdcan::at(f::kPsr)] = 0;  // 129 x 11 recessive bits later: back on the bus
   target::fdcan_poll_bus(t0 + 30);

@@ -34,9 +34,9 @@ TEST(FdcanMessageRam, ClassicStandardFrameHeaderAndData) {
   CanFrame f = frame_with_bytes(0x123, 8, false);
   fd::BufferElement e{};
   ASSERT_EQ(fd::encode_tx_element(f, 0x5A, e), fd::EncodeStatus::kOk);
-  EXPECT_EQ(e[0], 0x123u << 18);                        // T0: 11-bit ID in 28:18, XTD 0
-  EXPECT_EQ(e[1], (0x5Au << 24) | (8u << 16));          // T1: MM, DLC 8, FDF 0, BRS 0, EFC 0
-  EXPECT_EQ(e[2], 0xA3A2A1A0u);                         // byte 0 in bits 7:0
+  EXPECT_EQ(e[0], 0x123u << 18);                // T0: 11-bit ID in 28:18, XTD 0
+  EXPECT_EQ(e[1], (0x5Au << 24) | (8u << 16));  // T1: MM, DLC 8, FDF 0, BRS 0, EFC 0
+  EXPECT_EQ(e[2], 0xA3A2A1A0u);                 // byte 0 in bits 7:0
   EXPECT_EQ(e[3], 0xA7A6A5A4u);
   EXPECT_EQ(e[4], 0u);
 }
@@ -146,8 +146,8 @@ TEST(FdcanFilters, StandardElementAcceptsWhatItShould) {
   EXPECT_TRUE(fd::standard_filter_accepts(range, 0x30F));
   EXPECT_FALSE(fd::standard_filter_accepts(range, 0x310));
   uint32_t rejecting = 0;
-  ASSERT_TRUE(fd::encode_standard_filter(fd::FilterType::kDual, fd::FilterAction::kReject,
-                                         0x300, 0x301, rejecting));
+  ASSERT_TRUE(fd::encode_standard_filter(fd::FilterType::kDual, fd::FilterAction::kReject, 0x300,
+                                         0x301, rejecting));
   EXPECT_FALSE(fd::standard_filter_accepts(rejecting, 0x300));
 }
 
@@ -179,7 +179,8 @@ TEST(CanDlc, LengthCodesOfIso11898) {
 TEST(FdcanMessageRam, ElementAddressingOfTheFifos) {
   EXPECT_EQ(fd::element_offset(fd::kRxFifo0Offset, 0), 0x0B0u);
   EXPECT_EQ(fd::element_offset(fd::kRxFifo0Offset, 2), 0x0B0u + 2 * 72);
-  EXPECT_EQ(fd::element_offset(fd::kRxFifo0Offset, 3), fd::kRxFifo1Offset);  // the next FIFO starts there
+  EXPECT_EQ(fd::element_offset(fd::kRxFifo0Offset, 3),
+            fd::kRxFifo1Offset);  // the next FIFO starts there
   EXPECT_EQ(fd::element_offset(fd::kTxBufferOffset, 2) + 72, fd::kInstanceBytes);
   EXPECT_EQ(fd::element_words_for_dlc(0, false), 2u);
   EXPECT_EQ(fd::element_words_for_dlc(8, false), 4u);
@@ -200,7 +201,8 @@ TEST(FdcanMessageRam, PartialElementAccessCarriesTheWholeFrame) {
       ASSERT_EQ(fd::encode_tx_element(f, 7, full), fd::EncodeStatus::kOk);
       fd::BufferElement partial{};
       partial.fill(0xA5A5A5A5u);
-      const uint32_t words = fd::element_words_for_dlc(static_cast<uint8_t>((full[1] >> 16) & 0xF), fd_format);
+      const uint32_t words =
+          fd::element_words_for_dlc(static_cast<uint8_t>((full[1] >> 16) & 0xF), fd_format);
       for (uint32_t i = 0; i < words; ++i) partial[i] = full[i];
       const fd::RxElement a = fd::decode_rx_element(full);
       const fd::RxElement b = fd::decode_rx_element(partial);

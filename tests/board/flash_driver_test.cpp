@@ -41,11 +41,11 @@ struct FakeFlash {
   // SPI1 with an AS5047P on it: each 16-bit frame returns the answer to the previous command.
   uint16_t angle_counts = 0;
   uint16_t diaagc = 0;
-  uint16_t next_answer = 0;   // what the encoder shifts out in the next frame
+  uint16_t next_answer = 0;  // what the encoder shifts out in the next frame
   uint16_t spi_rx = 0;
   bool rxne = false;
-  bool spi_dead = false;      // no clock / no encoder: RXNE never comes
-  bool corrupt_angle = false; // flip a data bit of the next angle answer (parity error)
+  bool spi_dead = false;       // no clock / no encoder: RXNE never comes
+  bool corrupt_angle = false;  // flip a data bit of the next angle answer (parity error)
   bool cs_low_during_frame = true;
   std::vector<uint16_t> commands;
 
@@ -98,7 +98,8 @@ struct FakeFlash {
     if (a == cr) {
       const uint32_t before = regs[a];
       uint32_t now = v;
-      if ((v & hw::adc1::kCrAdcal) != 0 && (before & hw::adc1::kCrAdcal) == 0) adc_calibration_polls = 3;
+      if ((v & hw::adc1::kCrAdcal) != 0 && (before & hw::adc1::kCrAdcal) == 0)
+        adc_calibration_polls = 3;
       if ((v & hw::adc1::kCrAden) != 0 && (before & hw::adc1::kCrAden) == 0) {
         ++aden_writes;
         if (window || (before & hw::adc1::kCrAdcal) != 0) {
@@ -125,7 +126,9 @@ struct FakeFlash {
       return;
     }
     if (a == at(hw::flash::kKeyr)) {
-      key_state = (key_state == 0 && v == hw::flash::kKey1) ? 1 : (key_state == 1 && v == hw::flash::kKey2 ? 2 : 0);
+      key_state = (key_state == 0 && v == hw::flash::kKey1)
+                      ? 1
+                      : (key_state == 1 && v == hw::flash::kKey2 ? 2 : 0);
       if (key_state == 2) locked = false;
       return;
     }
@@ -151,7 +154,8 @@ struct FakeFlash {
     ASSERT_TRUE(dual);
     erased_bank = (cr & hw::flash::kCrBker) != 0 ? 2 : 1;
     erased_page = (cr & hw::flash::kCrPnbMask) >> hw::flash::kCrPnbShift;
-    const uintptr_t start = fl::kBase + (erased_bank - 1) * fl::kBankBytes + erased_page * fl::kPageBytes;
+    const uintptr_t start =
+        fl::kBase + (erased_bank - 1) * fl::kBankBytes + erased_page * fl::kPageBytes;
     for (uintptr_t w = start; w < start + fl::kPageBytes; w += 4) memory.erase(w);
     ++erases;
   }
@@ -207,13 +211,19 @@ uint16_t spi_frame(uint16_t command) {
   return out;
 }
 
-void dual_bank() { g_flash.regs[FakeFlash::at(hw::flash::kOptr)] = hw::flash::kOptrDbank; }
+void dual_bank() {
+  g_flash.regs[FakeFlash::at(hw::flash::kOptr)] = hw::flash::kOptrDbank;
+}
 
 }  // namespace
 
 namespace ltp::board::stm32g474::hw {
-uint32_t fake_register_read(uintptr_t address) { return g_flash.read(address); }
-void fake_register_write(uintptr_t address, uint32_t value) { g_flash.write(address, value); }
+uint32_t fake_register_read(uintptr_t address) {
+  return g_flash.read(address);
+}
+void fake_register_write(uintptr_t address, uint32_t value) {
+  g_flash.write(address, value);
+}
 uint16_t fake_register_read16(uintptr_t address) {
   if (address == hw::spi1::kBase + hw::spi1::kDr) {
     g_flash.rxne = false;
@@ -235,7 +245,9 @@ void fake_register_write16(uintptr_t address, uint16_t value) {
 }  // namespace ltp::board::stm32g474::hw
 
 namespace ltp::board::stm32g474::target {
-[[noreturn]] void enter_fault(FaultKind, uint32_t) { throw std::runtime_error("fault"); }
+[[noreturn]] void enter_fault(FaultKind, uint32_t) {
+  throw std::runtime_error("fault");
+}
 }  // namespace ltp::board::stm32g474::target
 
 TEST(FlashDriver, ErasesTheParameterPageInBank2AndRelocks) {
@@ -255,9 +267,9 @@ TEST(FlashDriver, RefusesPagesOutsideTheParameterPagesAndSingleBankMode) {
   g_flash = FakeFlash{};
   dual_bank();
   target::BoardFlash flash;
-  EXPECT_FALSE(flash.erase_page(fl::kBase));                        // the code
+  EXPECT_FALSE(flash.erase_page(fl::kBase));  // the code
   EXPECT_FALSE(flash.erase_page(fl::kParameterPageA - fl::kPageBytes));
-  EXPECT_FALSE(flash.erase_page(fl::kParameterPageA + 8));          // not a page start
+  EXPECT_FALSE(flash.erase_page(fl::kParameterPageA + 8));  // not a page start
   EXPECT_FALSE(flash.program_double_word(fl::kBase, 0));
   EXPECT_FALSE(flash.program_double_word(fl::kParameterPageA + 4, 0));  // not double-word aligned
   EXPECT_EQ(g_flash.erases, 0u);
@@ -289,15 +301,20 @@ TEST(FlashDriver, TwoCopyStoreEndToEndThroughTheDriver) {
   g_flash = FakeFlash{};
   dual_bank();
   target::BoardFlash flash;
-  bs::ParameterStore<target::BoardFlash> store(flash, target::parameter_page_a(), target::parameter_page_b(), 0x0201);
+  bs::ParameterStore<target::BoardFlash> store(flash, target::parameter_page_a(),
+                                               target::parameter_page_b(), 0x0201);
   std::array<uint8_t, 300> block{};
-  EXPECT_EQ(store.load(block.data(), static_cast<uint16_t>(block.size())), bs::LoadStatus::kNoValidCopy);
+  EXPECT_EQ(store.load(block.data(), static_cast<uint16_t>(block.size())),
+            bs::LoadStatus::kNoValidCopy);
   for (uint32_t round = 0; round < 5; ++round) {
     for (uint32_t i = 0; i < block.size(); ++i) block[i] = static_cast<uint8_t>(i * 7 + round);
-    ASSERT_EQ(store.save(block.data(), static_cast<uint16_t>(block.size())), bs::SaveStatus::kSaved) << round;
-    bs::ParameterStore<target::BoardFlash> reboot(flash, target::parameter_page_a(), target::parameter_page_b(), 0x0201);
+    ASSERT_EQ(store.save(block.data(), static_cast<uint16_t>(block.size())), bs::SaveStatus::kSaved)
+        << round;
+    bs::ParameterStore<target::BoardFlash> reboot(flash, target::parameter_page_a(),
+                                                  target::parameter_page_b(), 0x0201);
     std::array<uint8_t, 300> loaded{};
-    ASSERT_EQ(reboot.load(loaded.data(), static_cast<uint16_t>(loaded.size())), bs::LoadStatus::kLoaded);
+    ASSERT_EQ(reboot.load(loaded.data(), static_cast<uint16_t>(loaded.size())),
+              bs::LoadStatus::kLoaded);
     EXPECT_EQ(loaded, block) << round;
     EXPECT_EQ(reboot.generation(), round);
   }
@@ -315,8 +332,8 @@ TEST(PeripheralDriver, TheAdcIsEnabledAfterCalibrationThoughItsFirstAdenIsDroppe
   target::adc_init();
   const uintptr_t cr = hw::adc1::kBase + hw::adc1::kCr, isr = hw::adc1::kBase + hw::adc1::kIsr;
   EXPECT_EQ(g_flash.regs[cr] & hw::adc1::kCrAdcal, 0u);  // calibration finished
-  EXPECT_GE(g_flash.aden_dropped, 1);                     // the model dropped the first ADEN
-  EXPECT_NE(g_flash.regs[cr] & hw::adc1::kCrAden, 0u);    // and the driver set it again
+  EXPECT_GE(g_flash.aden_dropped, 1);                    // the model dropped the first ADEN
+  EXPECT_NE(g_flash.regs[cr] & hw::adc1::kCrAden, 0u);   // and the driver set it again
   EXPECT_NE(g_flash.regs[isr] & hw::adc1::kIsrAdrdy, 0u);
   EXPECT_EQ(g_flash.aden_writes, g_flash.aden_dropped + 1);
 }
@@ -328,8 +345,11 @@ TEST(PeripheralDriver, WatchdogStartSequence) {
   target::watchdog_start(config);
   const uintptr_t kr = hw::iwdg::kBase + hw::iwdg::kKr;
   std::vector<std::pair<uintptr_t, uint32_t>> want = {
-      {kr, hw::iwdg::kKeyStart}, {kr, hw::iwdg::kKeyAccess}, {hw::iwdg::kBase + hw::iwdg::kPr, config.prescaler_code},
-      {hw::iwdg::kBase + hw::iwdg::kRlr, config.reload}, {kr, hw::iwdg::kKeyReload}};
+      {kr, hw::iwdg::kKeyStart},
+      {kr, hw::iwdg::kKeyAccess},
+      {hw::iwdg::kBase + hw::iwdg::kPr, config.prescaler_code},
+      {hw::iwdg::kBase + hw::iwdg::kRlr, config.reload},
+      {kr, hw::iwdg::kKeyReload}};
   EXPECT_EQ(g_flash.log, want);
   g_flash.log.clear();
   target::watchdog_refresh();
@@ -354,14 +374,17 @@ TEST(PeripheralDriver, TickTimerStartsAtTheExactRate) {
   EXPECT_NE(cr1 & hw::tim6::kCr1Urs, 0u);
   int update = -1, enable = -1;
   for (size_t i = 0; i < g_flash.log.size(); ++i) {
-    if (g_flash.log[i].first == hw::tim6::kBase + hw::tim6::kEgr && update < 0) update = static_cast<int>(i);
-    if (g_flash.log[i].first == hw::tim6::kBase + hw::tim6::kCr1 && (g_flash.log[i].second & hw::tim6::kCr1Cen) != 0) {
+    if (g_flash.log[i].first == hw::tim6::kBase + hw::tim6::kEgr && update < 0)
+      update = static_cast<int>(i);
+    if (g_flash.log[i].first == hw::tim6::kBase + hw::tim6::kCr1 &&
+        (g_flash.log[i].second & hw::tim6::kCr1Cen) != 0) {
       enable = static_cast<int>(i);
     }
   }
   ASSERT_GE(update, 0);
   EXPECT_LT(update, enable);
-  EXPECT_NE(r.at(hw::nvic::kIser + 4 * (hw::irq::kTim6Dac / 32)) & (1u << (hw::irq::kTim6Dac % 32)), 0u);
+  EXPECT_NE(r.at(hw::nvic::kIser + 4 * (hw::irq::kTim6Dac / 32)) & (1u << (hw::irq::kTim6Dac % 32)),
+            0u);
 }
 
 // The AS5047P on SPI1: mode 1, 16-bit frames, CSn low around each frame; the angle comes

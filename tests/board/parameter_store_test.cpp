@@ -7,8 +7,8 @@
 #include <cstring>
 #include <vector>
 
-#include "ltp/crc/crc32.hpp"
 #include "ltp/board/stm32g474/parameter_store.hpp"
+#include "ltp/crc/crc32.hpp"
 
 namespace bs = ltp::board::stm32g474;
 
@@ -70,7 +70,9 @@ class FakeFlash {
   void power_restored() { limited_ = false; }
   uint32_t operations() const { return operations_; }
   bool programmed_non_erased() const { return programmed_non_erased_; }
-  void flip_bit(uint32_t address, int bit) { memory_[address - kBase] ^= static_cast<uint8_t>(1u << bit); }
+  void flip_bit(uint32_t address, int bit) {
+    memory_[address - kBase] ^= static_cast<uint8_t>(1u << bit);
+  }
 
  private:
   bool operation_allowed() {
@@ -108,15 +110,22 @@ struct Parameters {
 Parameters make(uint32_t seed) {
   Parameters p{};
   p.node_id = seed;
-  for (int i = 0; i < 5; ++i) p.gains[i] = static_cast<int32_t>(seed * 1000 + static_cast<uint32_t>(i));
+  for (int i = 0; i < 5; ++i)
+    p.gains[i] = static_cast<int32_t>(seed * 1000 + static_cast<uint32_t>(i));
   for (int i = 0; i < 17; ++i) p.name[i] = static_cast<uint8_t>(seed + static_cast<uint32_t>(i));
   return p;
 }
 
-bool same(const Parameters& a, const Parameters& b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+bool same(const Parameters& a, const Parameters& b) {
+  return std::memcmp(&a, &b, sizeof a) == 0;
+}
 
-const uint8_t* bytes(const Parameters& p) { return reinterpret_cast<const uint8_t*>(&p); }
-uint8_t* bytes(Parameters& p) { return reinterpret_cast<uint8_t*>(&p); }
+const uint8_t* bytes(const Parameters& p) {
+  return reinterpret_cast<const uint8_t*>(&p);
+}
+uint8_t* bytes(Parameters& p) {
+  return reinterpret_cast<uint8_t*>(&p);
+}
 constexpr uint16_t kSize = sizeof(Parameters);
 
 }  // namespace
@@ -124,7 +133,8 @@ constexpr uint16_t kSize = sizeof(Parameters);
 TEST(Crc32, CheckValueAndIncrementalUpdate) {
   const char* text = "123456789";
   EXPECT_EQ(ltp::crc::crc32(reinterpret_cast<const uint8_t*>(text), 9), 0xCBF43926u);
-  uint32_t state = ltp::crc::crc32_update(ltp::crc::kCrc32Init, reinterpret_cast<const uint8_t*>(text), 4);
+  uint32_t state =
+      ltp::crc::crc32_update(ltp::crc::kCrc32Init, reinterpret_cast<const uint8_t*>(text), 4);
   state = ltp::crc::crc32_update(state, reinterpret_cast<const uint8_t*>(text) + 4, 5);
   EXPECT_EQ(ltp::crc::crc32_finish(state), 0xCBF43926u);
   EXPECT_EQ(ltp::crc::crc32(nullptr, 0), 0u);
@@ -228,7 +238,8 @@ TEST(ParameterStore, GenerationCounterWrapsWithoutLosingOrder) {
   // does, then save twice: 0xFFFFFFFE -> 0 (skipping the erased value) -> 1.
   const Parameters old = make(5);
   const uint32_t header[3] = {bs::kParameterMagic, 1u | (uint32_t{kSize} << 16), 0xFFFFFFFEu};
-  uint32_t crc = ltp::crc::crc32_update(ltp::crc::kCrc32Init, reinterpret_cast<const uint8_t*>(header), 12);
+  uint32_t crc =
+      ltp::crc::crc32_update(ltp::crc::kCrc32Init, reinterpret_cast<const uint8_t*>(header), 12);
   crc = ltp::crc::crc32_finish(ltp::crc::crc32_update(crc, bytes(old), kSize));
   ASSERT_TRUE(flash.program_double_word(kBase, uint64_t{header[0]} | (uint64_t{header[1]} << 32)));
   ASSERT_TRUE(flash.program_double_word(kBase + 8, uint64_t{header[2]} | (uint64_t{crc} << 32)));

@@ -32,7 +32,8 @@ class Operands {
   int32_t next() {
     const uint64_t r = rng_();
     if ((r & 63u) == 0) {
-      constexpr int32_t kExtremes[] = {0, 1, -1, kRawMax, kRawMin, kRawMax - 1, kRawMin + 1, 1 << 16, -(1 << 16)};
+      constexpr int32_t kExtremes[] = {0,           1,           -1,      kRawMax,   kRawMin,
+                                       kRawMax - 1, kRawMin + 1, 1 << 16, -(1 << 16)};
       return kExtremes[(r >> 6) % std::size(kExtremes)];
     }
     const int width = static_cast<int>((r >> 8) % 32);
@@ -78,11 +79,15 @@ void check_rounded(Tally& t, int32_t result, long double exact, const std::strin
   ++t.in_range;
   const long double error = static_cast<long double>(result) - exact;
   if (std::fabs(error) > t.worst_error_lsb) t.worst_error_lsb = std::fabs(error);
-  if (error > 0.5L || error < -0.5L) fail("error " + std::to_string(static_cast<double>(error)) + " LSB");
-  else if (error == -0.5L) fail("tie rounded down");
+  if (error > 0.5L || error < -0.5L)
+    fail("error " + std::to_string(static_cast<double>(error)) + " LSB");
+  else if (error == -0.5L)
+    fail("tie rounded down");
 }
 
-long double exact_shift(long double v, int shift) { return std::ldexp(v, -shift); }
+long double exact_shift(long double v, int shift) {
+  return std::ldexp(v, -shift);
+}
 
 template <int Out, int A, int B, class MulFn>
 Tally run_mul(MulFn mul_fn, uint64_t seed) {
@@ -91,7 +96,8 @@ Tally run_mul(MulFn mul_fn, uint64_t seed) {
   for (int i = 0; i < kPairs; ++i) {
     const auto a = Q<A>::from_raw(ops.next());
     const auto b = Q<B>::from_raw(ops.next());
-    const long double exact = exact_shift(static_cast<long double>(int64_t{a.raw()} * b.raw()), A + B - Out);
+    const long double exact =
+        exact_shift(static_cast<long double>(int64_t{a.raw()} * b.raw()), A + B - Out);
     check_rounded(t, mul_fn(a, b).raw(), exact,
                   "mul(" + std::to_string(a.raw()) + ", " + std::to_string(b.raw()) + ")");
   }
@@ -107,8 +113,8 @@ Tally run_mac(uint64_t seed) {
     const auto a = Q<A>::from_raw(ops.next());
     const auto b = Q<B>::from_raw(ops.next());
     constexpr int s = A + B - Out;
-    const long double exact =
-        static_cast<long double>(acc.raw()) + exact_shift(static_cast<long double>(int64_t{a.raw()} * b.raw()), s);
+    const long double exact = static_cast<long double>(acc.raw()) +
+                              exact_shift(static_cast<long double>(int64_t{a.raw()} * b.raw()), s);
     check_rounded(t, mac<Out>(acc, a, b).raw(), exact, "mac");
   }
   return t;
@@ -156,27 +162,61 @@ struct MulFormat {
   static Q<Out> apply(Q<A> a, Q<B> b) { return mul<Out>(a, b); }
 };
 
-TEST(FixedPointProperty, MulQ16Q16ToQ16) { expect_clean(run_mul<16, 16, 16>(MulFormat<16, 16, 16>::apply, 1)); }
-TEST(FixedPointProperty, MulQ24Q16ToQ16) { expect_clean(run_mul<16, 24, 16>(MulFormat<16, 24, 16>::apply, 2)); }
-TEST(FixedPointProperty, MulQ30Q30ToQ30) { expect_clean(run_mul<30, 30, 30>(MulFormat<30, 30, 30>::apply, 3)); }
-TEST(FixedPointProperty, MulQ30Q16ToQ16) { expect_clean(run_mul<16, 30, 16>(MulFormat<16, 30, 16>::apply, 4)); }
-TEST(FixedPointProperty, MulQ8Q8ToQ24) { expect_clean(run_mul<24, 8, 8>(MulFormat<24, 8, 8>::apply, 5)); }
-TEST(FixedPointProperty, MulQ0Q0ToQ0) { expect_clean(run_mul<0, 0, 0>(MulFormat<0, 0, 0>::apply, 6)); }
-TEST(FixedPointProperty, MulQ31Q31ToQ31) { expect_clean(run_mul<31, 31, 31>(MulFormat<31, 31, 31>::apply, 7), false); }
+TEST(FixedPointProperty, MulQ16Q16ToQ16) {
+  expect_clean(run_mul<16, 16, 16>(MulFormat<16, 16, 16>::apply, 1));
+}
+TEST(FixedPointProperty, MulQ24Q16ToQ16) {
+  expect_clean(run_mul<16, 24, 16>(MulFormat<16, 24, 16>::apply, 2));
+}
+TEST(FixedPointProperty, MulQ30Q30ToQ30) {
+  expect_clean(run_mul<30, 30, 30>(MulFormat<30, 30, 30>::apply, 3));
+}
+TEST(FixedPointProperty, MulQ30Q16ToQ16) {
+  expect_clean(run_mul<16, 30, 16>(MulFormat<16, 30, 16>::apply, 4));
+}
+TEST(FixedPointProperty, MulQ8Q8ToQ24) {
+  expect_clean(run_mul<24, 8, 8>(MulFormat<24, 8, 8>::apply, 5));
+}
+TEST(FixedPointProperty, MulQ0Q0ToQ0) {
+  expect_clean(run_mul<0, 0, 0>(MulFormat<0, 0, 0>::apply, 6));
+}
+TEST(FixedPointProperty, MulQ31Q31ToQ31) {
+  expect_clean(run_mul<31, 31, 31>(MulFormat<31, 31, 31>::apply, 7), false);
+}
 
-TEST(FixedPointProperty, MacQ16PlusQ24TimesQ16) { expect_clean(run_mac<16, 24, 16>(11)); }
-TEST(FixedPointProperty, MacQ30PlusQ30TimesQ30) { expect_clean(run_mac<30, 30, 30>(12)); }
-TEST(FixedPointProperty, MacQ16PlusQ16TimesQ16) { expect_clean(run_mac<16, 16, 16>(13)); }
+TEST(FixedPointProperty, MacQ16PlusQ24TimesQ16) {
+  expect_clean(run_mac<16, 24, 16>(11));
+}
+TEST(FixedPointProperty, MacQ30PlusQ30TimesQ30) {
+  expect_clean(run_mac<30, 30, 30>(12));
+}
+TEST(FixedPointProperty, MacQ16PlusQ16TimesQ16) {
+  expect_clean(run_mac<16, 16, 16>(13));
+}
 
-TEST(FixedPointProperty, AddQ16) { expect_clean(run_add_sub<16>(false, 21)); }
-TEST(FixedPointProperty, SubQ16) { expect_clean(run_add_sub<16>(true, 22)); }
-TEST(FixedPointProperty, AddQ30) { expect_clean(run_add_sub<30>(false, 23)); }
-TEST(FixedPointProperty, SubQ0) { expect_clean(run_add_sub<0>(true, 24)); }
+TEST(FixedPointProperty, AddQ16) {
+  expect_clean(run_add_sub<16>(false, 21));
+}
+TEST(FixedPointProperty, SubQ16) {
+  expect_clean(run_add_sub<16>(true, 22));
+}
+TEST(FixedPointProperty, AddQ30) {
+  expect_clean(run_add_sub<30>(false, 23));
+}
+TEST(FixedPointProperty, SubQ0) {
+  expect_clean(run_add_sub<0>(true, 24));
+}
 
 // Conversions to fewer fraction bits round; to more bits they saturate.
-TEST(FixedPointProperty, ConvertQ30ToQ16) { expect_clean(run_convert<16, 30>(31), false); }
-TEST(FixedPointProperty, ConvertQ16ToQ24) { expect_clean(run_convert<24, 16>(32)); }
-TEST(FixedPointProperty, ConvertQ16ToQ0) { expect_clean(run_convert<0, 16>(33), false); }
+TEST(FixedPointProperty, ConvertQ30ToQ16) {
+  expect_clean(run_convert<16, 30>(31), false);
+}
+TEST(FixedPointProperty, ConvertQ16ToQ24) {
+  expect_clean(run_convert<24, 16>(32));
+}
+TEST(FixedPointProperty, ConvertQ16ToQ0) {
+  expect_clean(run_convert<0, 16>(33), false);
+}
 
 // ---- the checker catches wrong implementations -------------------------------------------
 
@@ -190,7 +230,8 @@ Q16 mul_ties_down(Q16 a, Q16 b) {  // rounds to nearest, but ties toward -infini
 }
 Q16 mul_wrapping(Q16 a, Q16 b) {  // correct rounding, but wraps instead of saturating
   const int64_t p = int64_t{a.raw()} * b.raw();
-  return Q16::from_raw(static_cast<int32_t>(static_cast<uint32_t>(static_cast<uint64_t>((p + (int64_t{1} << 15)) >> 16))));
+  return Q16::from_raw(static_cast<int32_t>(
+      static_cast<uint32_t>(static_cast<uint64_t>((p + (int64_t{1} << 15)) >> 16))));
 }
 
 TEST(FixedPointPropertyChecker, CatchesTruncatingMultiply) {
@@ -206,7 +247,7 @@ TEST(FixedPointPropertyChecker, CatchesWrapAroundInsteadOfSaturation) {
 // ---- conversions of constants --------------------------------------------------------------
 
 TEST(FixedPointConstants, FromRealRoundsToNearestAtCompileTime) {
-  static_assert(Q16::from_real(0.8).raw() == 52429);   // 52428.8
+  static_assert(Q16::from_real(0.8).raw() == 52429);  // 52428.8
   static_assert(Q16::from_real(-0.8).raw() == -52429);
   static_assert(Q30::from_real(1.0).raw() == (1 << 30));
   static_assert(Q30::from_real(-2.0).raw() == kRawMin);

@@ -15,7 +15,9 @@ namespace {
 
 using namespace ltp::fx;
 
-long double exact_value(const ScaleFactor& s) { return std::ldexp(static_cast<long double>(s.mantissa()), -s.shift()); }
+long double exact_value(const ScaleFactor& s) {
+  return std::ldexp(static_cast<long double>(s.mantissa()), -s.shift());
+}
 
 TEST(ScaleFactor, RatioIsNormalizedAndWithinHalfAUnitOfTheMantissa) {
   std::mt19937_64 rng(7);
@@ -59,11 +61,14 @@ TEST(ScaleFactor, ApplyRoundsHalfUpExactlyForEveryOperandScale) {
   std::mt19937_64 rng(11);
   for (int i = 0; i < 200000; ++i) {
     const ScaleFactor s = ScaleFactor::ratio(rng() >> (rng() % 64), (rng() >> (rng() % 64)) | 1u);
-    const auto x = static_cast<int32_t>(static_cast<uint32_t>(rng()) >> (rng() % 32)) * ((rng() & 1) ? -1 : 1);
+    const auto x =
+        static_cast<int32_t>(static_cast<uint32_t>(rng()) >> (rng() % 32)) * ((rng() & 1) ? -1 : 1);
     const long double exact = static_cast<long double>(x) * exact_value(s);
     const long double expected = std::floor(exact + 0.5L);
-    ASSERT_EQ(static_cast<long double>(s.apply_wide(x)), expected) << x << " * " << s.mantissa() << "/2^" << s.shift();
-    const long double saturated = std::clamp(expected, static_cast<long double>(kRawMin), static_cast<long double>(kRawMax));
+    ASSERT_EQ(static_cast<long double>(s.apply_wide(x)), expected)
+        << x << " * " << s.mantissa() << "/2^" << s.shift();
+    const long double saturated =
+        std::clamp(expected, static_cast<long double>(kRawMin), static_cast<long double>(kRawMax));
     ASSERT_EQ(static_cast<long double>(s.apply(x)), saturated);
   }
   const ScaleFactor big = ScaleFactor::ratio((uint64_t{1} << 31) - 1, 1);

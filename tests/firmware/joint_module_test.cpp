@@ -47,7 +47,8 @@ class Bench {
   // One tick at position q [rad].
   Q16 step(double q, double current_a = 0.0) {
     ++tick_;
-    const auto counts = static_cast<int32_t>(std::llround(q / rad_per_count_)) + p_.encoder_zero_counts;
+    const auto counts =
+        static_cast<int32_t>(std::llround(q / rad_per_count_)) + p_.encoder_zero_counts;
     return joint.tick({counts, Q16::from_double_saturating(current_a), tick_});
   }
   // n ticks at constant velocity v from the current position, refreshing the host command every
@@ -55,7 +56,8 @@ class Bench {
   void run(int n, double v = 0.0, const HostCommand* refresh_with = nullptr, int refresh = 4) {
     for (int i = 0; i < n; ++i) {
       q_ += v / p_.tick_rate_hz;
-      if (refresh_with != nullptr && refresh > 0 && tick_ % static_cast<uint32_t>(refresh) == 0) send(*refresh_with);
+      if (refresh_with != nullptr && refresh > 0 && tick_ % static_cast<uint32_t>(refresh) == 0)
+        send(*refresh_with);
       step(q_);
     }
   }
@@ -69,7 +71,9 @@ class Bench {
   double rad_per_count_;
 };
 
-double nm(Q16 v) { return v.to_double(); }
+double nm(Q16 v) {
+  return v.to_double();
+}
 
 // ---- modes -----------------------------------------------------------------------------------
 
@@ -85,7 +89,8 @@ TEST(JointModes, OffGivesZeroCurrentWhateverTheHostSends) {
 
 TEST(JointModes, TorqueModesNeedAFreshHostCommand) {
   Bench b;
-  for (Mode m : {Mode::kPassiveLeadThrough, Mode::kActiveLeadThrough, Mode::kPositionHold, Mode::kTrajectoryReplay}) {
+  for (Mode m : {Mode::kPassiveLeadThrough, Mode::kActiveLeadThrough, Mode::kPositionHold,
+                 Mode::kTrajectoryReplay}) {
     EXPECT_EQ(b.joint.request_mode(m), ModeError::kNoFreshHostCommand);
   }
   EXPECT_EQ(b.joint.request_mode(static_cast<Mode>(9)), ModeError::kUnknownMode);
@@ -166,7 +171,8 @@ TEST(JointModes, SafeStopIsDampedTorqueLimitedAndLeftOnlyByRearm) {
   EXPECT_EQ(nm(b.joint.terms().gravity_nm), 3.5);
   c = command_at(0.04, 0.0, 1.2);
   b.run(8, 0.0, &c);
-  EXPECT_NEAR(nm(b.joint.terms().gravity_nm), 1.2, 1e-4) << "an arm that moves in safe stop needs its new posture's term";
+  EXPECT_NEAR(nm(b.joint.terms().gravity_nm), 1.2, 1e-4)
+      << "an arm that moves in safe stop needs its new posture's term";
   c = command_at(0.0, 0.0, -1.5);
   {
     // Damping: moving at +0.5 rad/s with gravity 0 gives -1.0 Nm s/rad * 0.5.
@@ -286,8 +292,10 @@ TEST(JointFaults, AnEncoderJumpStopsTheJointInThatTickAndIsLeftOut) {
   b.step(0.9 * limit_rad + 0.05);  // 0.05 rad in one tick
   EXPECT_TRUE(b.joint.state().fault_flags & fault::kEncoderJump);
   EXPECT_EQ(b.joint.state().mode, Mode::kSafeStop);
-  EXPECT_NEAR(b.joint.state().position_rad.to_double(), 0.9 * limit_rad, 1e-4);  // the jump left out
-  EXPECT_LT(std::fabs(b.joint.state().velocity_rad_s.to_double()), 2.0 * p.velocity_limit_rad_s.to_double());
+  EXPECT_NEAR(b.joint.state().position_rad.to_double(), 0.9 * limit_rad,
+              1e-4);  // the jump left out
+  EXPECT_LT(std::fabs(b.joint.state().velocity_rad_s.to_double()),
+            2.0 * p.velocity_limit_rad_s.to_double());
 }
 
 TEST(JointWatchdog, OffAndSafeStopDoNotNeedTheHost) {
@@ -301,7 +309,8 @@ TEST(JointWatchdog, OffAndSafeStopDoNotNeedTheHost) {
 
 TEST(JointLimits, TorqueAndCurrentSaturateWithStatusFlags) {
   JointParameters p;
-  p.current_limit_a = Q16::from_real(0.5);  // 0.5 A * 0.01121 * 100 = 0.56 Nm, below the 4 Nm torque limit
+  p.current_limit_a =
+      Q16::from_real(0.5);  // 0.5 A * 0.01121 * 100 = 0.56 Nm, below the 4 Nm torque limit
   Bench b(p);
   const HostCommand c = command_at(0.5, 0.0, 0.0);  // Kp * 0.5 = 20 Nm demanded
   b.send(c);
@@ -424,7 +433,8 @@ TEST(JointFriction, CoulombViscousModelOfSeed001) {
   EXPECT_NEAR(nm(b.joint.terms().friction_mean_nm), 0.02 + 1.5e-3 * 0.5, 2e-5);
   EXPECT_EQ(b.joint.terms().friction_uncertainty_nm, Q16::zero());
   b.run(800, 0.01, &c);  // inside the 1 deg/s linear zone
-  EXPECT_NEAR(nm(b.joint.terms().friction_mean_nm), 0.02 * 0.01 / (std::numbers::pi / 180) + 1.5e-3 * 0.01, 5e-5);
+  EXPECT_NEAR(nm(b.joint.terms().friction_mean_nm),
+              0.02 * 0.01 / (std::numbers::pi / 180) + 1.5e-3 * 0.01, 5e-5);
   // Dither amplitude: 20 % of the 0.02 Nm Coulomb level.
   b.run(800, 0.0, &c);
   EXPECT_NEAR(std::fabs(nm(b.joint.terms().dither_nm)), 0.004, 2e-5);
@@ -436,7 +446,8 @@ void expect_exact_dither(uint32_t rate_hz, uint32_t dither_mhz, uint64_t ticks) 
   JointParameters p;
   p.tick_rate_hz = rate_hz;
   p.dither_frequency_mhz = dither_mhz;
-  if (p.velocity_bandwidth_rad_s.to_double() > rate_hz / 2.0) p.velocity_bandwidth_rad_s = Q16::from_real(400.0);
+  if (p.velocity_bandwidth_rad_s.to_double() > rate_hz / 2.0)
+    p.velocity_bandwidth_rad_s = Q16::from_real(400.0);
   JointModule joint;
   ASSERT_EQ(joint.load_parameters(p), ParameterError::kOk) << rate_hz;
   const uint64_t modulus = uint64_t{rate_hz} * 1000;
@@ -457,7 +468,8 @@ void expect_exact_dither(uint32_t rate_hz, uint32_t dither_mhz, uint64_t ticks) 
       }
       last_edge_tick = k;
     }
-    ASSERT_EQ(joint.terms().dither_positive, level) << rate_hz << " Hz tick, " << dither_mhz << " mHz, tick " << k;
+    ASSERT_EQ(joint.terms().dither_positive, level)
+        << rate_hz << " Hz tick, " << dither_mhz << " mHz, tick " << k;
   }
   // Half periods are the two integers around f_tick / (2 f_dither).
   const double half = rate_hz * 1000.0 / (2.0 * dither_mhz);
@@ -483,7 +495,8 @@ TEST(JointDither, ExactPeriodByIntegerTickCountingAtAnyRate) {
 // are exact), the motor torque from a measured current, the operator's torque a step. Both
 // observers must estimate tau_ext with the right sign and value (the reference equivalence test
 // cannot catch an error both implementations share).
-double estimate_after(ObserverKind observer, double tau_ext, double current_a, double seconds, double* velocity_out) {
+double estimate_after(ObserverKind observer, double tau_ext, double current_a, double seconds,
+                      double* velocity_out) {
   JointParameters p;
   p.observer = observer;
   p.friction_model = FrictionModel::kNone;
@@ -492,7 +505,8 @@ double estimate_after(ObserverKind observer, double tau_ext, double current_a, d
   const double inertia = 0.02;
   const double f = p.tick_rate_hz;
   const double rad_per_count = 2 * std::numbers::pi / p.encoder_counts_per_rev;
-  const double motor_torque = current_a * p.torque_constant_nm_a.to_double() * p.gear_ratio.to_double();
+  const double motor_torque =
+      current_a * p.torque_constant_nm_a.to_double() * p.gear_ratio.to_double();
   HostCommand c = command_at();
   c.inertia_kgm2 = ltp::fx::Q<26>::from_real(0.02);
   double q = 0, qd = 0;
@@ -502,7 +516,8 @@ double estimate_after(ObserverKind observer, double tau_ext, double current_a, d
     if (k % 4 == 0) joint.accept_host_command(c, tick);
     qd += (motor_torque + tau_ext) / inertia / f;  // semi-implicit Euler at the tick
     q += qd / f;
-    joint.tick({static_cast<int32_t>(std::llround(q / rad_per_count)), Q16::from_double_saturating(current_a), ++tick});
+    joint.tick({static_cast<int32_t>(std::llround(q / rad_per_count)),
+                Q16::from_double_saturating(current_a), ++tick});
   }
   *velocity_out = joint.state().velocity_rad_s.to_double();
   // The tracking loop's velocity is w^2/(s + w)^2 of the true one: under a constant
@@ -520,10 +535,12 @@ TEST(JointObservers, EstimateTheOperatorsTorqueOnARigidJoint) {
     EXPECT_NEAR(estimate_after(observer, 0.0, 0.0, 0.5, &v), 0.0, 1e-3);
     // A push of +0.05 Nm, the motor idle: after 0.5 s (9 Kalman delays of 55 ms, 25 of the
     // reaction force observer's 20 ms) the estimate is within 2 %.
-    EXPECT_NEAR(estimate_after(observer, 0.05, 0.0, 0.5, &v), 0.05, 1e-3) << static_cast<int>(observer);
+    EXPECT_NEAR(estimate_after(observer, 0.05, 0.0, 0.5, &v), 0.05, 1e-3)
+        << static_cast<int>(observer);
     EXPECT_GT(v, 0.5);  // it really moved
     // A pull of -0.03 Nm against a motor torque of +0.04 Nm: the motor part is not external.
-    EXPECT_NEAR(estimate_after(observer, -0.03, 0.01, 0.5, &v), -0.03, 1e-3) << static_cast<int>(observer);
+    EXPECT_NEAR(estimate_after(observer, -0.03, 0.01, 0.5, &v), -0.03, 1e-3)
+        << static_cast<int>(observer);
   }
 }
 
@@ -567,13 +584,15 @@ TEST(JointObservers, PreslidingFrictionSaturatesAtTheSlidingLevelAndCrossesOnRev
   b.run(4000, 0.5);  // 0.5 rad/s: far above 2 v_s, the excess has faded
   const double viscous = p.sigmoid_viscous_nms_rad.to_double() * 0.5;
   EXPECT_NEAR(nm(b.joint.terms().friction_mean_nm), 0.30 + viscous, 2e-3);
-  // Reverse at 0.5 rad/s: the crossing takes 2 * 0.3 / 3000 = 2e-4 rad, under one tick's 1.25e-4 rad x 2.
+  // Reverse at 0.5 rad/s: the crossing takes 2 * 0.3 / 3000 = 2e-4 rad, under one tick's 1.25e-4
+  // rad x 2.
   b.run(4, -0.5);
   EXPECT_NEAR(nm(b.joint.terms().friction_mean_nm), -0.30 - viscous, 0.05);
   // Creeping at 1e-3 rad/s (below v_s): the level includes most of the breakaway excess.
   b.run(400, 0.0);
   b.run(8000, 1e-3);
-  const double excess = p.stiction_excess_nm.to_double() * (1 - 1e-3 / (2 * p.stribeck_velocity_rad_s.to_double()));
+  const double excess =
+      p.stiction_excess_nm.to_double() * (1 - 1e-3 / (2 * p.stribeck_velocity_rad_s.to_double()));
   EXPECT_NEAR(nm(b.joint.terms().friction_mean_nm), 0.30 + excess, 0.01);
 }
 
@@ -583,7 +602,8 @@ TEST(JointObservers, PreslidingFrictionSaturatesAtTheSlidingLevelAndCrossesOnRev
 // of the step at every sample. A wrong gain, sign, switch or discretization shows.
 TEST(JointObservers, KalmanStepResponseMatchesItsContinuousModel) {
   // Gains switch with the estimated speed at 0.05 rad/s, as in the module (seed 000).
-  const double tau = 0.05, inertia = 0.02, w = 200.0, k1_low = 54.772, k1_high = 45.826, k2 = 1000.0;
+  const double tau = 0.05, inertia = 0.02, w = 200.0, k1_low = 54.772, k1_high = 45.826,
+               k2 = 1000.0;
   const double dt = 1e-6;
   double x = 0, v = 0, p_hat = 0, tau_hat = 0, t = 0;
   for (double sample : {0.01, 0.02, 0.04, 0.055, 0.08, 0.12, 0.2}) {
@@ -721,13 +741,15 @@ TEST(JointBadInput, GarbageInputsNeverExceedTheLimitsOrCrash) {
       if (rng() % 100 == 0) joint.rearm();
       tick += (rng() % 100 == 0) ? static_cast<uint32_t>(rng()) : 1u;
       const int32_t encoder = static_cast<int32_t>(rng());
-      const Q16 current = Q16::from_raw(rng() % 10 == 0 ? INT32_MIN : static_cast<int32_t>(rng()) >> (rng() % 32));
+      const Q16 current =
+          Q16::from_raw(rng() % 10 == 0 ? INT32_MIN : static_cast<int32_t>(rng()) >> (rng() % 32));
       const Q16 out = joint.tick({encoder, current, tick});
       const TickTerms& t = joint.terms();
       ASSERT_LE(std::fabs(out.to_double()), p.current_limit_a.to_double());
       ASSERT_LE(std::fabs(t.torque_command_nm.to_double()), p.torque_limit_nm.to_double());
       if (joint.state().mode == Mode::kSafeStop) {
-        ASSERT_LE(std::fabs(t.torque_command_nm.to_double()), p.safe_stop_torque_limit_nm.to_double());
+        ASSERT_LE(std::fabs(t.torque_command_nm.to_double()),
+                  p.safe_stop_torque_limit_nm.to_double());
       }
       if (joint.state().mode == Mode::kOff) {
         ASSERT_EQ(out, Q16::zero());

@@ -39,7 +39,8 @@ double scripted_position(uint64_t k, double f) {
   if (phase < 2.0) return 0.2 + 0.004 * (phase - 1.0);                  // creep 4 mrad/s
   if (phase < 4.0) return 0.204 + 0.3 * std::sin(1.7 * (phase - 2.0));  // swing, up to 0.5 rad/s
   if (phase < 5.0) return 0.204 + 0.3 * std::sin(3.4) - 0.02 * (phase - 4.0);
-  return 0.204 + 0.3 * std::sin(3.4) - 0.02 + 0.6 * std::sin(2.0 * (phase - 5.0)) * std::exp(-(phase - 5.0));
+  return 0.204 + 0.3 * std::sin(3.4) - 0.02 +
+         0.6 * std::sin(2.0 * (phase - 5.0)) * std::exp(-(phase - 5.0));
 }
 
 class Drive {
@@ -66,7 +67,9 @@ class Drive {
       const double q = scripted_position(k, f) + walk;
       const auto counts = static_cast<int32_t>(std::llround(q / rad_per_count_));
       // Now and then an overcurrent spike (latched fault, safe stop) on both.
-      const double current = (k % 30011 == 15000) ? 1.6 : 0.2 * std::sin(static_cast<double>(k) * 0.01) + 0.05 * unit(rng_);
+      const double current =
+          (k % 30011 == 15000) ? 1.6
+                               : 0.2 * std::sin(static_cast<double>(k) * 0.01) + 0.05 * unit(rng_);
       // Host cycle.
       if (k % host_period == 0 && k >= silent_until) {
         c.position_ref_rad = Q24::from_double_saturating(q + 0.01 * unit(rng_));
@@ -98,9 +101,11 @@ class Drive {
       // A decision may differ where the two velocities straddle a threshold by rounding: check
       // that it is so, then follow the module's decision.
       const uint8_t flags = joint_.state().status_flags;
-      const reference::Decisions module_decisions{(flags & status::kMoving) != 0, (flags & status::kHighSpeedGains) != 0};
+      const reference::Decisions module_decisions{(flags & status::kMoving) != 0,
+                                                  (flags & status::kHighSpeedGains) != 0};
       const reference::Decisions ref_decisions = ref_.decisions();
-      if (module_decisions.moving != ref_decisions.moving || module_decisions.high_speed != ref_decisions.high_speed) {
+      if (module_decisions.moving != ref_decisions.moving ||
+          module_decisions.high_speed != ref_decisions.high_speed) {
         const double v = std::fabs(ref_.velocity_rad_s());
         const double near = std::min({std::fabs(v - p_.motion_on_velocity_rad_s.to_double()),
                                       std::fabs(v - p_.motion_off_velocity_rad_s.to_double()),
@@ -115,10 +120,12 @@ class Drive {
       ASSERT_EQ(joint_.state().fault_flags, r.fault_flags) << "tick " << k;
       ASSERT_EQ(t.dither_positive, r.dither_positive) << "dither edge on a different tick: " << k;
       const double torque_error = std::fabs(t.torque_command_nm.to_double() - r.torque_command_nm);
-      const double external_error = std::fabs(joint_.state().external_torque_nm.to_double() - r.external_torque_nm);
+      const double external_error =
+          std::fabs(joint_.state().external_torque_nm.to_double() - r.external_torque_nm);
       const double current_error = std::fabs(out.to_double() - r.current_command_a);
       ASSERT_LE(torque_error, 1e-3 * limit_) << "tick " << k;
-      ASSERT_LE(std::fabs(t.friction_mean_nm.to_double() - r.friction_mean_nm), 1e-3 * limit_) << "tick " << k;
+      ASSERT_LE(std::fabs(t.friction_mean_nm.to_double() - r.friction_mean_nm), 1e-3 * limit_)
+          << "tick " << k;
       ASSERT_LE(external_error, 2e-3 * limit_) << "tick " << k;
       worst->torque_nm = std::max(worst->torque_nm, torque_error);
       worst->external_nm = std::max(worst->external_nm, external_error);
@@ -141,12 +148,17 @@ class Drive {
 };
 
 void report(const char* name, const Worst& w, double limit) {
-  std::printf("%s: %llu ticks, max |torque error| %.3g Nm (%.3g of the limit), max |tau_ext error| %.3g Nm (%.3g), "
-              "max |current error| %.3g A, decision splits %llu\n",
-              name, static_cast<unsigned long long>(w.ticks), w.torque_nm, w.torque_nm / limit, w.external_nm,
-              w.external_nm / limit, w.current_a, static_cast<unsigned long long>(w.decision_splits));
-  ::testing::Test::RecordProperty(std::string(name) + "_torque_error_nm", std::to_string(w.torque_nm));
-  ::testing::Test::RecordProperty(std::string(name) + "_external_error_nm", std::to_string(w.external_nm));
+  std::printf(
+      "%s: %llu ticks, max |torque error| %.3g Nm (%.3g of the limit), max |tau_ext error| %.3g Nm "
+      "(%.3g), "
+      "max |current error| %.3g A, decision splits %llu\n",
+      name, static_cast<unsigned long long>(w.ticks), w.torque_nm, w.torque_nm / limit,
+      w.external_nm, w.external_nm / limit, w.current_a,
+      static_cast<unsigned long long>(w.decision_splits));
+  ::testing::Test::RecordProperty(std::string(name) + "_torque_error_nm",
+                                  std::to_string(w.torque_nm));
+  ::testing::Test::RecordProperty(std::string(name) + "_external_error_nm",
+                                  std::to_string(w.external_nm));
 }
 
 struct Case {
@@ -173,23 +185,28 @@ TEST_P(JointReferenceEquivalence, TorqueAndExternalTorqueWithinBoundsDitherOnThe
   drive.run(ticks, &worst);
   report(c.name, worst, p.torque_limit_nm.to_double());
   // Every mode was exercised.
-  for (Mode m : {Mode::kOff, Mode::kPassiveLeadThrough, Mode::kActiveLeadThrough, Mode::kPositionHold,
-                 Mode::kTrajectoryReplay, Mode::kSafeStop}) {
-    EXPECT_TRUE(drive.modes_seen() & (1u << static_cast<unsigned>(m))) << "mode " << static_cast<int>(m) << " never ran";
+  for (Mode m : {Mode::kOff, Mode::kPassiveLeadThrough, Mode::kActiveLeadThrough,
+                 Mode::kPositionHold, Mode::kTrajectoryReplay, Mode::kSafeStop}) {
+    EXPECT_TRUE(drive.modes_seen() & (1u << static_cast<unsigned>(m)))
+        << "mode " << static_cast<int>(m) << " never ran";
   }
 }
 
 INSTANTIATE_TEST_SUITE_P(
     Modes, JointReferenceEquivalence,
-    ::testing::Values(Case{"kalman_sigmoid_4k", 4000, ObserverKind::kKalman, FrictionModel::kTwoSigmoid},
-                      Case{"rfob_sigmoid_4k", 4000, ObserverKind::kReactionForce, FrictionModel::kTwoSigmoid},
-                      Case{"kalman_coulomb_1k", 1000, ObserverKind::kKalman, FrictionModel::kCoulombViscous},
-                      Case{"rfob_coulomb_20k", 20000, ObserverKind::kReactionForce, FrictionModel::kCoulombViscous},
-                      Case{"kalman_none_7919", 7919, ObserverKind::kKalman, FrictionModel::kNone},
-                      Case{"kalman_sigmoid_presliding_4k", 4000, ObserverKind::kKalman, FrictionModel::kTwoSigmoid,
-                           FrictionDynamics::kPresliding},
-                      Case{"rfob_coulomb_presliding_1k", 1000, ObserverKind::kReactionForce, FrictionModel::kCoulombViscous,
-                           FrictionDynamics::kPresliding}),
-    [](const ::testing::TestParamInfo<Case>& param_info) { return std::string(param_info.param.name); });
+    ::testing::Values(
+        Case{"kalman_sigmoid_4k", 4000, ObserverKind::kKalman, FrictionModel::kTwoSigmoid},
+        Case{"rfob_sigmoid_4k", 4000, ObserverKind::kReactionForce, FrictionModel::kTwoSigmoid},
+        Case{"kalman_coulomb_1k", 1000, ObserverKind::kKalman, FrictionModel::kCoulombViscous},
+        Case{"rfob_coulomb_20k", 20000, ObserverKind::kReactionForce,
+             FrictionModel::kCoulombViscous},
+        Case{"kalman_none_7919", 7919, ObserverKind::kKalman, FrictionModel::kNone},
+        Case{"kalman_sigmoid_presliding_4k", 4000, ObserverKind::kKalman,
+             FrictionModel::kTwoSigmoid, FrictionDynamics::kPresliding},
+        Case{"rfob_coulomb_presliding_1k", 1000, ObserverKind::kReactionForce,
+             FrictionModel::kCoulombViscous, FrictionDynamics::kPresliding}),
+    [](const ::testing::TestParamInfo<Case>& param_info) {
+      return std::string(param_info.param.name);
+    });
 
 }  // namespace

@@ -34,7 +34,8 @@ protocol::JointReference valid_reference() {
 
 class Harness {
  public:
-  Harness(uint8_t joint, Profile profile) : node(joint, profile), host(protocol::kMaxJoints), profile_(profile) {}
+  Harness(uint8_t joint, Profile profile)
+      : node(joint, profile), host(protocol::kMaxJoints), profile_(profile) {}
 
   // One host cycle: Sync + references for joints 1..7 (all the same reference), then ticks.
   void cycle(uint8_t sequence, const protocol::JointReference& r, int ticks = 4) {
@@ -68,7 +69,8 @@ class Harness {
       protocol::HostEvent e;
       ASSERT_EQ(host.receive(f, e), DecodeStatus::ok);
       sent.push_back(f);
-      if (e == protocol::HostEvent::parameter_response) responses.push_back(host.parameter_response());
+      if (e == protocol::HostEvent::parameter_response)
+        responses.push_back(host.parameter_response());
       if (e == protocol::HostEvent::fault_report) faults.push_back(host.fault_report());
     }
   }
@@ -81,7 +83,8 @@ class Harness {
   }
 
   // The host's side of a whole-block write; returns the commit's response.
-  protocol::ParameterResponse write_block(const uint8_t* block, uint16_t length, uint32_t announced_crc) {
+  protocol::ParameterResponse write_block(const uint8_t* block, uint16_t length,
+                                          uint32_t announced_crc) {
     protocol::ParameterRequest r;
     r.joint = node.joint();
     r.op = protocol::ParameterOp::write_begin;
@@ -149,8 +152,10 @@ TEST(ProtocolNode, ModeMappingIsOneToOneBothWays) {
     const auto p = static_cast<protocol::JointMode>(m);
     EXPECT_EQ(to_protocol_mode(to_joint_mode(p)), p);
   }
-  EXPECT_EQ(to_joint_mode(protocol::JointMode::passive_lead_through), joint::Mode::kPassiveLeadThrough);
-  EXPECT_EQ(to_joint_mode(protocol::JointMode::active_lead_through), joint::Mode::kActiveLeadThrough);
+  EXPECT_EQ(to_joint_mode(protocol::JointMode::passive_lead_through),
+            joint::Mode::kPassiveLeadThrough);
+  EXPECT_EQ(to_joint_mode(protocol::JointMode::active_lead_through),
+            joint::Mode::kActiveLeadThrough);
   EXPECT_EQ(to_joint_mode(protocol::JointMode::position_hold), joint::Mode::kPositionHold);
   EXPECT_EQ(to_joint_mode(protocol::JointMode::trajectory_replay), joint::Mode::kTrajectoryReplay);
   EXPECT_EQ(to_joint_mode(protocol::JointMode::safe_stop), joint::Mode::kSafeStop);
@@ -230,23 +235,34 @@ TEST(ProtocolNode, ModeCommandsRearmAndEmergencyStop) {
   Harness h(2, Profile::fd);
   // A cycle opened by a Sync alone: without a fresh host command the module refuses an active mode.
   h.send(protocol::encode(Profile::fd, protocol::Sync{0}));
-  h.send(protocol::encode(Profile::fd, protocol::ModeCommand{2, protocol::ModeCommandKind::set_mode, protocol::JointMode::active_lead_through, h.last_sequence}));
+  h.send(protocol::encode(
+      Profile::fd,
+      protocol::ModeCommand{2, protocol::ModeCommandKind::set_mode,
+                            protocol::JointMode::active_lead_through, h.last_sequence}));
   EXPECT_EQ(h.node.last_mode_error(), joint::ModeError::kNoFreshHostCommand);
   EXPECT_EQ(h.node.counters().mode_requests_rejected, 1u);
   EXPECT_EQ(h.node.module().state().mode, joint::Mode::kOff);
   h.cycle(1, valid_reference());
-  h.send(protocol::encode(Profile::fd, protocol::ModeCommand{0, protocol::ModeCommandKind::set_mode, protocol::JointMode::active_lead_through, h.last_sequence}));
+  h.send(protocol::encode(
+      Profile::fd,
+      protocol::ModeCommand{0, protocol::ModeCommandKind::set_mode,
+                            protocol::JointMode::active_lead_through, h.last_sequence}));
   EXPECT_EQ(h.node.last_mode_error(), joint::ModeError::kOk);
   h.cycle(2, valid_reference());
   EXPECT_EQ(h.host.state(2).mode, protocol::JointMode::active_lead_through);
-  h.send(protocol::encode(Profile::fd, protocol::EmergencyStop{0, protocol::StopReason::operator_button}));
+  h.send(protocol::encode(Profile::fd,
+                          protocol::EmergencyStop{0, protocol::StopReason::operator_button}));
   EXPECT_EQ(h.node.module().state().mode, joint::Mode::kSafeStop);
   h.cycle(3, valid_reference());
   EXPECT_EQ(h.host.state(2).mode, protocol::JointMode::safe_stop);
   // Safe stop is left only by a re-arm.
-  h.send(protocol::encode(Profile::fd, protocol::ModeCommand{2, protocol::ModeCommandKind::set_mode, protocol::JointMode::position_hold, h.last_sequence}));
+  h.send(protocol::encode(
+      Profile::fd, protocol::ModeCommand{2, protocol::ModeCommandKind::set_mode,
+                                         protocol::JointMode::position_hold, h.last_sequence}));
   EXPECT_EQ(h.node.last_mode_error(), joint::ModeError::kInSafeStop);
-  h.send(protocol::encode(Profile::fd, protocol::ModeCommand{2, protocol::ModeCommandKind::rearm, protocol::JointMode::off, h.last_sequence}));
+  h.send(protocol::encode(Profile::fd,
+                          protocol::ModeCommand{2, protocol::ModeCommandKind::rearm,
+                                                protocol::JointMode::off, h.last_sequence}));
   EXPECT_EQ(h.node.last_mode_error(), joint::ModeError::kOk);
   EXPECT_EQ(h.node.module().state().mode, joint::Mode::kOff);
 }
@@ -254,7 +270,10 @@ TEST(ProtocolNode, ModeCommandsRearmAndEmergencyStop) {
 TEST(ProtocolNode, WatchdogFaultIsReportedOnceUntilRearmed) {
   Harness h(4, Profile::classic);
   h.cycle(1, valid_reference());
-  h.send(protocol::encode(Profile::classic, protocol::ModeCommand{4, protocol::ModeCommandKind::set_mode, protocol::JointMode::position_hold, h.last_sequence}));
+  h.send(
+      protocol::encode(Profile::classic,
+                       protocol::ModeCommand{4, protocol::ModeCommandKind::set_mode,
+                                             protocol::JointMode::position_hold, h.last_sequence}));
   ASSERT_EQ(h.node.module().state().mode, joint::Mode::kPositionHold);
   // No host data for longer than the watchdog (20 ms = 80 ticks at 4 kHz).
   for (int i = 0; i < 200; ++i) h.tick();
@@ -264,7 +283,9 @@ TEST(ProtocolNode, WatchdogFaultIsReportedOnceUntilRearmed) {
   EXPECT_EQ(h.faults[0].mode, protocol::JointMode::safe_stop);
   h.cycle(2, valid_reference());
   EXPECT_TRUE(h.host.state(4).fault);
-  h.send(protocol::encode(Profile::classic, protocol::ModeCommand{4, protocol::ModeCommandKind::rearm, protocol::JointMode::off, h.last_sequence}));
+  h.send(protocol::encode(Profile::classic,
+                          protocol::ModeCommand{4, protocol::ModeCommandKind::rearm,
+                                                protocol::JointMode::off, h.last_sequence}));
   ASSERT_EQ(h.node.last_mode_error(), joint::ModeError::kOk);
   h.cycle(3, valid_reference());
   EXPECT_FALSE(h.host.state(4).fault);
@@ -294,7 +315,9 @@ TEST(ProtocolNode, RejectedReferenceKeepsTheOldCommandAndIsReported) {
 TEST(ProtocolNode, BadFramesAreCountedByTheLinkAndChangeNothing) {
   Harness h(1, Profile::fd);
   h.cycle(1, valid_reference());
-  CanFrame f = protocol::encode(Profile::fd, protocol::ModeCommand{1, protocol::ModeCommandKind::set_mode, protocol::JointMode::position_hold, h.last_sequence});
+  CanFrame f = protocol::encode(
+      Profile::fd, protocol::ModeCommand{1, protocol::ModeCommandKind::set_mode,
+                                         protocol::JointMode::position_hold, h.last_sequence});
   f.length = 4;
   h.send(f);
   EXPECT_EQ(h.last_status, DecodeStatus::wrong_length);
@@ -313,7 +336,8 @@ TEST(ProtocolNode, TransmitQueueOverflowIsCountedNotCorrupting) {
   protocol::ParameterRequest r;
   r.joint = 1;
   r.op = protocol::ParameterOp::abort;
-  for (int i = 0; i < JointNode::kTransmitQueueFrames + 3; ++i) h.node.receive(protocol::encode(Profile::fd, r), 0);
+  for (int i = 0; i < JointNode::kTransmitQueueFrames + 3; ++i)
+    h.node.receive(protocol::encode(Profile::fd, r), 0);
   EXPECT_EQ(h.node.queued_frames(), JointNode::kTransmitQueueFrames);
   EXPECT_EQ(h.node.counters().transmit_overflows, 3u);
   h.drain();
@@ -334,7 +358,8 @@ TEST(ProtocolNode, ParameterWriteThenReadBackInBothProfiles) {
     params.kp_nm_rad = Q16::from_real(12.5);
     params.watchdog_timeout_us = 15000;
     const std::vector<uint8_t> block = block_of(params);
-    const auto commit = h.write_block(block.data(), static_cast<uint16_t>(block.size()), crc::crc32(block.data(), block.size()));
+    const auto commit = h.write_block(block.data(), static_cast<uint16_t>(block.size()),
+                                      crc::crc32(block.data(), block.size()));
     EXPECT_EQ(commit.op, protocol::ParameterOp::write_commit);
     EXPECT_EQ(commit.status, protocol::ParameterStatus::ok) << protocol::to_string(commit.status);
     EXPECT_EQ(h.node.module().parameters().kp_nm_rad, Q16::from_real(12.5));
@@ -371,12 +396,14 @@ TEST(ProtocolNode, ParameterBlockRejectedByTheModuleKeepsTheOldOne) {
   joint::JointParameters params = h.node.module().parameters();
   params.tick_rate_hz = 5;  // outside 1000 .. 20000
   const std::vector<uint8_t> block = block_of(params);
-  auto commit = h.write_block(block.data(), static_cast<uint16_t>(block.size()), crc::crc32(block.data(), block.size()));
+  auto commit = h.write_block(block.data(), static_cast<uint16_t>(block.size()),
+                              crc::crc32(block.data(), block.size()));
   EXPECT_EQ(commit.status, protocol::ParameterStatus::rejected_by_module);
   EXPECT_EQ(commit.module_error, static_cast<int16_t>(joint::ParameterError::k_tick_rate_hz));
   // A block of the wrong length for the module's format (CRC right): the module says so.
   const std::vector<uint8_t> shorter(original.begin(), original.end() - 4);
-  commit = h.write_block(shorter.data(), static_cast<uint16_t>(shorter.size()), crc::crc32(shorter.data(), shorter.size()));
+  commit = h.write_block(shorter.data(), static_cast<uint16_t>(shorter.size()),
+                         crc::crc32(shorter.data(), shorter.size()));
   EXPECT_EQ(commit.status, protocol::ParameterStatus::rejected_by_module);
   EXPECT_EQ(commit.module_error, static_cast<int16_t>(joint::ParameterError::kWrongLength));
   std::vector<uint8_t> read;
@@ -387,13 +414,19 @@ TEST(ProtocolNode, ParameterBlockRejectedByTheModuleKeepsTheOldOne) {
 TEST(ProtocolNode, ParameterWriteRefusedWhileActiveAndOutOfOrderChunks) {
   Harness h(6, Profile::fd);
   h.cycle(1, valid_reference());
-  h.send(protocol::encode(Profile::fd, protocol::ModeCommand{6, protocol::ModeCommandKind::set_mode, protocol::JointMode::passive_lead_through, h.last_sequence}));
+  h.send(protocol::encode(
+      Profile::fd,
+      protocol::ModeCommand{6, protocol::ModeCommandKind::set_mode,
+                            protocol::JointMode::passive_lead_through, h.last_sequence}));
   ASSERT_EQ(h.node.module().state().mode, joint::Mode::kPassiveLeadThrough);
   const std::vector<uint8_t> block = block_of(h.node.module().parameters());
-  auto a = h.write_block(block.data(), static_cast<uint16_t>(block.size()), crc::crc32(block.data(), block.size()));
+  auto a = h.write_block(block.data(), static_cast<uint16_t>(block.size()),
+                         crc::crc32(block.data(), block.size()));
   EXPECT_EQ(a.op, protocol::ParameterOp::write_begin);
   EXPECT_EQ(a.status, protocol::ParameterStatus::not_allowed);
-  h.send(protocol::encode(Profile::fd, protocol::ModeCommand{6, protocol::ModeCommandKind::set_mode, protocol::JointMode::off, h.last_sequence}));
+  h.send(protocol::encode(Profile::fd,
+                          protocol::ModeCommand{6, protocol::ModeCommandKind::set_mode,
+                                                protocol::JointMode::off, h.last_sequence}));
 
   protocol::ParameterRequest r;
   r.joint = 6;
@@ -405,7 +438,8 @@ TEST(ProtocolNode, ParameterWriteRefusedWhileActiveAndOutOfOrderChunks) {
   r.chunk_index = 1;  // chunk 0 lost
   EXPECT_EQ(h.request(r).status, protocol::ParameterStatus::bad_sequence);
   r.op = protocol::ParameterOp::write_commit;
-  EXPECT_EQ(h.request(r).status, protocol::ParameterStatus::bad_sequence);  // the transfer was dropped
+  EXPECT_EQ(h.request(r).status,
+            protocol::ParameterStatus::bad_sequence);  // the transfer was dropped
   r.op = protocol::ParameterOp::write_begin;
   r.block_length = protocol::kMaxParameterBlockBytes + 1;
   EXPECT_EQ(h.request(r).status, protocol::ParameterStatus::bad_length);
@@ -432,7 +466,8 @@ TEST(ProtocolNode, ParameterWriteRefusedWhileActiveAndOutOfOrderChunks) {
   r.op = protocol::ParameterOp::read_begin;
   ASSERT_EQ(h.request(r).status, protocol::ParameterStatus::ok);
   r.op = protocol::ParameterOp::read_chunk;
-  r.chunk_index = protocol::parameter_chunk_count(static_cast<uint16_t>(joint::kParameterBlockBytes));
+  r.chunk_index =
+      protocol::parameter_chunk_count(static_cast<uint16_t>(joint::kParameterBlockBytes));
   EXPECT_EQ(h.request(r).status, protocol::ParameterStatus::bad_sequence);
   EXPECT_EQ(h.node.module().parameters().kp_nm_rad, joint::JointParameters{}.kp_nm_rad);
 }

@@ -23,12 +23,14 @@ void pattern(M& m) {
 }
 
 [[maybe_unused]] bool same(const JointReference& a, const JointReference& b) {
-  return a.q_ref_rad == b.q_ref_rad && a.qd_ref_rad_s == b.qd_ref_rad_s && a.gravity_torque_nm == b.gravity_torque_nm &&
-         a.model_torque_nm == b.model_torque_nm && a.inertia_kgm2 == b.inertia_kgm2 &&
-         a.coupled_momentum_nms == b.coupled_momentum_nms;
+  return a.q_ref_rad == b.q_ref_rad && a.qd_ref_rad_s == b.qd_ref_rad_s &&
+         a.gravity_torque_nm == b.gravity_torque_nm && a.model_torque_nm == b.model_torque_nm &&
+         a.inertia_kgm2 == b.inertia_kgm2 && a.coupled_momentum_nms == b.coupled_momentum_nms;
 }
 
-[[maybe_unused]] Profile profile_of(const CanFrame& f) { return f.fd ? Profile::fd : Profile::classic; }
+[[maybe_unused]] Profile profile_of(const CanFrame& f) {
+  return f.fd ? Profile::fd : Profile::classic;
+}
 
 // A decode into a patterned output: a rejected frame must leave it untouched, an accepted one
 // must hold in-range values. (The round trip of the accepted values is checked per message.)
@@ -63,7 +65,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
 #elif LTP_FUZZ_DECODER == 2
     const CanFrame f = in.frame(kIdFaultReportBase + (in.byte() % 16));
     plain_decoder<FaultReport>(f, [](const FaultReport& m) {
-      return m.joint >= 1 && m.joint <= kMaxJoints && static_cast<uint8_t>(m.mode) < kJointModeCount;
+      return m.joint >= 1 && m.joint <= kMaxJoints &&
+             static_cast<uint8_t>(m.mode) < kJointModeCount;
     });
     FaultReport a, b;
     if (decode(f, a) == DecodeStatus::ok) {
@@ -87,7 +90,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     plain_decoder<Sync>(f, [](const Sync&) { return true; });
     Sync a, b;
     if (decode(f, a) == DecodeStatus::ok) {
-      LTP_FUZZ_CHECK(decode(encode(profile_of(f), a), b) == DecodeStatus::ok && a.sequence == b.sequence);
+      LTP_FUZZ_CHECK(decode(encode(profile_of(f), a), b) == DecodeStatus::ok &&
+                     a.sequence == b.sequence);
     }
 #elif LTP_FUZZ_DECODER == 5
     const WireScales w = in.scales();
@@ -99,16 +103,18 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       if (decode(f, out, w) != DecodeStatus::ok) {
         LTP_FUZZ_CHECK(same_bytes(out, before));
       } else {
-        LTP_FUZZ_CHECK(out.joint >= 1 && out.joint <= kMaxJoints && static_cast<uint8_t>(out.mode) < kJointModeCount &&
-                       out.sequence_echo < 4 && out.joint_counter < 4);
+        LTP_FUZZ_CHECK(out.joint >= 1 && out.joint <= kMaxJoints &&
+                       static_cast<uint8_t>(out.mode) < kJointModeCount && out.sequence_echo < 4 &&
+                       out.joint_counter < 4);
       }
     }
     JointState a, b;
     if (decode(f, a, w) == DecodeStatus::ok) {
       LTP_FUZZ_CHECK(decode(encode(profile_of(f), a, w), b, w) == DecodeStatus::ok);
       LTP_FUZZ_CHECK(a.joint == b.joint && a.q_rad == b.q_rad && a.qd_rad_s == b.qd_rad_s &&
-                     a.motor_torque_nm == b.motor_torque_nm && a.tau_ext_nm == b.tau_ext_nm && a.mode == b.mode &&
-                     a.fault == b.fault && a.sequence_echo == b.sequence_echo && a.joint_counter == b.joint_counter);
+                     a.motor_torque_nm == b.motor_torque_nm && a.tau_ext_nm == b.tau_ext_nm &&
+                     a.mode == b.mode && a.fault == b.fault && a.sequence_echo == b.sequence_echo &&
+                     a.joint_counter == b.joint_counter);
     }
 #elif LTP_FUZZ_DECODER == 6
     const uint8_t joint = in.byte() % 16;
@@ -134,25 +140,29 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
 #elif LTP_FUZZ_DECODER == 7
     const CanFrame f = in.frame(kIdParameterRequestBase + (in.byte() % 16));
     plain_decoder<ParameterRequest>(f, [](const ParameterRequest& m) {
-      return m.joint >= 1 && m.joint <= kMaxJoints && static_cast<uint8_t>(m.op) >= 1 && static_cast<uint8_t>(m.op) <= 6;
+      return m.joint >= 1 && m.joint <= kMaxJoints && static_cast<uint8_t>(m.op) >= 1 &&
+             static_cast<uint8_t>(m.op) <= 6;
     });
     ParameterRequest a, b;
     if (decode(f, a) == DecodeStatus::ok) {
       LTP_FUZZ_CHECK(decode(encode(profile_of(f), a), b) == DecodeStatus::ok);
-      LTP_FUZZ_CHECK(a.joint == b.joint && a.op == b.op && a.block_length == b.block_length && a.block_crc == b.block_crc &&
-                     a.chunk_index == b.chunk_index && std::memcmp(a.data, b.data, sizeof a.data) == 0);
+      LTP_FUZZ_CHECK(a.joint == b.joint && a.op == b.op && a.block_length == b.block_length &&
+                     a.block_crc == b.block_crc && a.chunk_index == b.chunk_index &&
+                     std::memcmp(a.data, b.data, sizeof a.data) == 0);
     }
 #elif LTP_FUZZ_DECODER == 8
     const CanFrame f = in.frame(kIdParameterResponseBase + (in.byte() % 16));
     plain_decoder<ParameterResponse>(f, [](const ParameterResponse& m) {
-      return m.joint >= 1 && m.joint <= kMaxJoints && static_cast<uint8_t>(m.op) >= 1 && static_cast<uint8_t>(m.op) <= 6 &&
+      return m.joint >= 1 && m.joint <= kMaxJoints && static_cast<uint8_t>(m.op) >= 1 &&
+             static_cast<uint8_t>(m.op) <= 6 &&
              static_cast<uint8_t>(m.status) < kParameterStatusCount;
     });
     ParameterResponse a, b;
     if (decode(f, a) == DecodeStatus::ok) {
       LTP_FUZZ_CHECK(decode(encode(profile_of(f), a), b) == DecodeStatus::ok);
-      LTP_FUZZ_CHECK(a.joint == b.joint && a.op == b.op && a.status == b.status && a.block_length == b.block_length &&
-                     a.block_crc == b.block_crc && a.module_error == b.module_error && a.chunk_index == b.chunk_index &&
+      LTP_FUZZ_CHECK(a.joint == b.joint && a.op == b.op && a.status == b.status &&
+                     a.block_length == b.block_length && a.block_crc == b.block_crc &&
+                     a.module_error == b.module_error && a.chunk_index == b.chunk_index &&
                      std::memcmp(a.data, b.data, sizeof a.data) == 0);
     }
 #else

@@ -20,11 +20,16 @@ class Input {
 
   // Wire scales anywhere in the protocol's ranges (a joint's parameter block states them).
   protocol::WireScales scales() {
-    const auto in_range = [this](int lo, int hi) { return static_cast<int8_t>(lo + byte() % (hi - lo + 1)); };
+    const auto in_range = [this](int lo, int hi) {
+      return static_cast<int8_t>(lo + byte() % (hi - lo + 1));
+    };
     protocol::WireScales w;
-    w.torque_lsb_exponent = in_range(protocol::kTorqueLsbExponentMin, protocol::kTorqueLsbExponentMax);
-    w.momentum_lsb_exponent = in_range(protocol::kMomentumLsbExponentMin, protocol::kMomentumLsbExponentMax);
-    w.inertia_min_exponent = in_range(protocol::kInertiaMinExponentMin, protocol::kInertiaMinExponentMax);
+    w.torque_lsb_exponent =
+        in_range(protocol::kTorqueLsbExponentMin, protocol::kTorqueLsbExponentMax);
+    w.momentum_lsb_exponent =
+        in_range(protocol::kMomentumLsbExponentMin, protocol::kMomentumLsbExponentMax);
+    w.inertia_min_exponent =
+        in_range(protocol::kInertiaMinExponentMin, protocol::kInertiaMinExponentMax);
     return w;
   }
 
@@ -32,16 +37,20 @@ class Input {
   protocol::CanFrame frame(uint32_t base) {
     protocol::CanFrame f;
     const uint8_t flags = byte();
-    f.extended = (flags & 0x01) != 0 && (flags & 0x02) != 0;  // rarely: most of the protocol is 11-bit
+    f.extended =
+        (flags & 0x01) != 0 && (flags & 0x02) != 0;  // rarely: most of the protocol is 11-bit
     f.fd = (flags & 0x04) != 0;
     f.bit_rate_switch = (flags & 0x08) != 0;
     if ((flags & 0x10) != 0) {
-      f.id = (u16() | (uint32_t{byte()} << 16)) & (f.extended ? protocol::kMaxExtendedId : protocol::kMaxStandardId);
+      f.id = (u16() | (uint32_t{byte()} << 16)) &
+             (f.extended ? protocol::kMaxExtendedId : protocol::kMaxStandardId);
     } else {
-      f.id = (base + (flags >> 5) + protocol::kMaxStandardId - 2) % (protocol::kMaxStandardId + 1);  // base - 2 .. base + 5
+      f.id = (base + (flags >> 5) + protocol::kMaxStandardId - 2) %
+             (protocol::kMaxStandardId + 1);  // base - 2 .. base + 5
     }
     const uint8_t length = byte();
-    f.length = (flags & 0x02) != 0 ? length : static_cast<uint8_t>(length % (protocol::kFdMaxLength + 1));
+    f.length =
+        (flags & 0x02) != 0 ? length : static_cast<uint8_t>(length % (protocol::kFdMaxLength + 1));
     const uint8_t copy = f.length < protocol::kFdMaxLength ? f.length : protocol::kFdMaxLength;
     for (uint8_t i = 0; i < copy; ++i) f.data[i] = byte();
     return f;
@@ -58,7 +67,7 @@ class Input {
 
 }  // namespace ltp::fuzz
 
-#define LTP_FUZZ_CHECK(cond)                          \
-  do {                                                \
-    if (!(cond)) ::ltp::fuzz::fail(#cond);            \
+#define LTP_FUZZ_CHECK(cond)               \
+  do {                                     \
+    if (!(cond)) ::ltp::fuzz::fail(#cond); \
   } while (false)

@@ -12,15 +12,22 @@ namespace {
 using namespace ltp::protocol;
 
 bool same(const JointReference& a, const JointReference& b) {
-  return a.q_ref_rad == b.q_ref_rad && a.qd_ref_rad_s == b.qd_ref_rad_s && a.gravity_torque_nm == b.gravity_torque_nm &&
-         a.model_torque_nm == b.model_torque_nm && a.inertia_kgm2 == b.inertia_kgm2 &&
-         a.coupled_momentum_nms == b.coupled_momentum_nms;
+  return a.q_ref_rad == b.q_ref_rad && a.qd_ref_rad_s == b.qd_ref_rad_s &&
+         a.gravity_torque_nm == b.gravity_torque_nm && a.model_torque_nm == b.model_torque_nm &&
+         a.inertia_kgm2 == b.inertia_kgm2 && a.coupled_momentum_nms == b.coupled_momentum_nms;
 }
 
 // Identifier blocks the protocol uses, for the biased frame generator.
-constexpr uint32_t kBases[] = {kIdEmergencyStop, kIdFaultReportBase + 1, kIdModeCommand, kIdSync,
-                               kIdReferenceFdBase, kIdReferenceClassicBase, kIdReferenceClassicBase + 8,
-                               kIdStateBase + 1, kIdParameterRequestBase + 1, kIdParameterResponseBase + 7};
+constexpr uint32_t kBases[] = {kIdEmergencyStop,
+                               kIdFaultReportBase + 1,
+                               kIdModeCommand,
+                               kIdSync,
+                               kIdReferenceFdBase,
+                               kIdReferenceClassicBase,
+                               kIdReferenceClassicBase + 8,
+                               kIdStateBase + 1,
+                               kIdParameterRequestBase + 1,
+                               kIdParameterResponseBase + 7};
 
 struct JointCheck {
   JointLink link;
@@ -43,12 +50,14 @@ struct JointCheck {
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size == 0) return 0;
   ltp::fuzz::Input in(data, size);
-  JointCheck joints[] = {{JointLink(1, Profile::fd)}, {JointLink(7, Profile::fd)}, {JointLink(14, Profile::fd)},
-                         {JointLink(1, Profile::classic)}, {JointLink(7, Profile::classic)}, {JointLink(14, Profile::classic)}};
+  JointCheck joints[] = {{JointLink(1, Profile::fd)},      {JointLink(7, Profile::fd)},
+                         {JointLink(14, Profile::fd)},     {JointLink(1, Profile::classic)},
+                         {JointLink(7, Profile::classic)}, {JointLink(14, Profile::classic)}};
   HostLink host(static_cast<uint8_t>(1 + in.byte() % kMaxJoints));
   uint32_t host_rejected = 0;
   while (!in.empty()) {
-    const CanFrame f = in.frame(kBases[in.byte() % (sizeof kBases / sizeof kBases[0])] + (in.byte() % 8));
+    const CanFrame f =
+        in.frame(kBases[in.byte() % (sizeof kBases / sizeof kBases[0])] + (in.byte() % 8));
     for (JointCheck& j : joints) j.feed(f);
     HostEvent e = HostEvent::state;
     const DecodeStatus s = host.receive(f, e);

@@ -10,8 +10,14 @@ namespace {
 
 using namespace ltp::protocol;
 
-constexpr uint32_t kBases[] = {kIdEmergencyStop, kIdModeCommand, kIdSync, kIdReferenceFdBase, kIdReferenceClassicBase,
-                               kIdParameterRequestBase + 1, kIdParameterRequestBase + 3, kIdStateBase + 1};
+constexpr uint32_t kBases[] = {kIdEmergencyStop,
+                               kIdModeCommand,
+                               kIdSync,
+                               kIdReferenceFdBase,
+                               kIdReferenceClassicBase,
+                               kIdParameterRequestBase + 1,
+                               kIdParameterRequestBase + 3,
+                               kIdStateBase + 1};
 
 }  // namespace
 
@@ -26,7 +32,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   while (!in.empty()) {
     const uint8_t what = in.byte();
     if (what < 160) {
-      const CanFrame f = in.frame(kBases[what % (sizeof kBases / sizeof kBases[0])] + (in.byte() % 4));
+      const CanFrame f =
+          in.frame(kBases[what % (sizeof kBases / sizeof kBases[0])] + (in.byte() % 4));
       (void)node.receive(f, tick);
     } else {
       // A few ticks with the encoder moving by a fuzzed step (stays within the soft limits

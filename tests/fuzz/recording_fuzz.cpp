@@ -29,7 +29,8 @@ ltp::teach::Sample sample(int k) {
 
 const std::vector<uint8_t>& original() {
   static const std::vector<uint8_t> bytes = [] {
-    const auto path = std::filesystem::temp_directory_path() / ("ltp_fuzz_rec_" + std::to_string(::getpid()) + ".ltpdemo");
+    const auto path = std::filesystem::temp_directory_path() /
+                      ("ltp_fuzz_rec_" + std::to_string(::getpid()) + ".ltpdemo");
     {
       ltp::teach::DemonstrationInfo info;
       info.joint_count = 7;
@@ -64,26 +65,31 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     const uint8_t kind = data[i] % 4;
     const size_t at = (size_t{data[i + 1]} | size_t{data[i + 2]} << 8) % file.size();
     const uint8_t value = data[i + 3];
-    if (kind == 0) file[at] ^= value;                                                     // bytes changed
-    if (kind == 1) file.erase(file.begin() + static_cast<std::ptrdiff_t>(at),             // bytes lost
-                              file.begin() + static_cast<std::ptrdiff_t>(std::min(file.size(), at + value)));
-    if (kind == 2) {                                                                       // bytes repeated
-      const std::vector<uint8_t> copy(file.begin() + static_cast<std::ptrdiff_t>(at),
-                                      file.begin() + static_cast<std::ptrdiff_t>(std::min(file.size(), at + value)));
+    if (kind == 0) file[at] ^= value;  // bytes changed
+    if (kind == 1)
+      file.erase(file.begin() + static_cast<std::ptrdiff_t>(at),  // bytes lost
+                 file.begin() + static_cast<std::ptrdiff_t>(std::min(file.size(), at + value)));
+    if (kind == 2) {  // bytes repeated
+      const std::vector<uint8_t> copy(
+          file.begin() + static_cast<std::ptrdiff_t>(at),
+          file.begin() + static_cast<std::ptrdiff_t>(std::min(file.size(), at + value)));
       file.insert(file.begin() + static_cast<std::ptrdiff_t>(at), copy.begin(), copy.end());
     }
-    if (kind == 3) file.resize(std::max<size_t>(at, 1));                                   // tail cut
+    if (kind == 3) file.resize(std::max<size_t>(at, 1));  // tail cut
   }
   ltp::teach::ReadReport report;
   try {
-    const ltp::teach::Demonstration d = ltp::teach::read_demonstration_bytes(file, "fuzz.ltpdemo", &report);
+    const ltp::teach::Demonstration d =
+        ltp::teach::read_demonstration_bytes(file, "fuzz.ltpdemo", &report);
     invariant(static_cast<int64_t>(d.samples.size()) == report.records, "samples == records");
-    invariant(report.records + report.skipped_records <= kRecords + 1, "records + skipped within what was written");
+    invariant(report.records + report.skipped_records <= kRecords + 1,
+              "records + skipped within what was written");
     double last_time = -1.0;
     for (const auto& s : d.samples) {
       // Every sample is one of those written: its time is 0.004 k and its joints match k.
       const int k = static_cast<int>(s.time_s / 0.004 + 0.5);
-      invariant(k >= 0 && k < kRecords && s.q_rad[0] == sample(k).q_rad[0], "a sample that was never written");
+      invariant(k >= 0 && k < kRecords && s.q_rad[0] == sample(k).q_rad[0],
+                "a sample that was never written");
       invariant(s.time_s > last_time, "samples out of order");
       last_time = s.time_s;
     }

@@ -27,7 +27,9 @@ namespace {
 
 const std::string& original() {
   static const std::string text = [] {
-    const std::string path = std::string(LTP_MODELS_DIR) + (LTP_FUZZ_LOADER == 1 ? "/yumi_arm/yumi_arm.urdf" : "/yumi_arm/yumi_arm.yaml");
+    const std::string path =
+        std::string(LTP_MODELS_DIR) +
+        (LTP_FUZZ_LOADER == 1 ? "/yumi_arm/yumi_arm.urdf" : "/yumi_arm/yumi_arm.yaml");
     std::ifstream in(path, std::ios::binary);
     std::string t((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     if (t.empty()) {
@@ -47,11 +49,14 @@ const std::string& original() {
 void check(const ltp::host::Model& m) {
   for (std::size_t k = 0; k < m.joints.size(); ++k) {
     const ltp::host::Joint& j = m.joints[k];
-    if (!(std::isfinite(j.body.mass_kg) && j.body.mass_kg >= 0.0)) invariant_failed("a body loaded with a mass that is not finite and >= 0");
-    if (!j.body.inertia_com_kgm2.allFinite() || !j.body.com_m.allFinite()) invariant_failed("a body loaded with a non-finite inertia");
+    if (!(std::isfinite(j.body.mass_kg) && j.body.mass_kg >= 0.0))
+      invariant_failed("a body loaded with a mass that is not finite and >= 0");
+    if (!j.body.inertia_com_kgm2.allFinite() || !j.body.com_m.allFinite())
+      invariant_failed("a body loaded with a non-finite inertia");
     if (j.name.empty()) invariant_failed("a joint loaded without a name");
     if (j.parent >= static_cast<int>(k)) invariant_failed("joints not in topological order");
-    if (!(j.limits.position_min_rad < j.limits.position_max_rad)) invariant_failed("a joint loaded with empty or reversed limits");
+    if (!(j.limits.position_min_rad < j.limits.position_max_rad))
+      invariant_failed("a joint loaded with empty or reversed limits");
   }
 }
 
@@ -66,14 +71,16 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   text.append(reinterpret_cast<const char*>(data + 3), size - 3);
   text.append(base, offset + removed, std::string::npos);
   try {
-    const ltp::host::LoadedRobot r = LTP_FUZZ_LOADER == 1
-                                         ? ltp::host::load_robot_from_urdf_text(text, "fuzz.urdf")
-                                         : ltp::host::load_robot_from_config_text(text, "fuzz.yaml", std::string(LTP_MODELS_DIR) + "/yumi_arm");
+    const ltp::host::LoadedRobot r =
+        LTP_FUZZ_LOADER == 1 ? ltp::host::load_robot_from_urdf_text(text, "fuzz.urdf")
+                             : ltp::host::load_robot_from_config_text(
+                                   text, "fuzz.yaml", std::string(LTP_MODELS_DIR) + "/yumi_arm");
     check(r.model);
   } catch (const ltp::host::ModelError&) {
     // The loaders' one kind of refusal: fine.
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "fuzz invariant failed: an exception other than ModelError: %s\n", e.what());
+    std::fprintf(stderr, "fuzz invariant failed: an exception other than ModelError: %s\n",
+                 e.what());
     std::abort();
   }
   return 0;

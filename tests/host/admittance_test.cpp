@@ -47,24 +47,30 @@ std::string message_of(const std::function<void()>& f) {
 TEST_F(Admittance, RejectsBadSettingsNamingTheField) {
   AdmittanceSettings s = settings;
   s.inertia_scale = 0.45;
-  EXPECT_NE(message_of([&] { AdmittanceController(model, s); }).find("inertia_scale"), std::string::npos);
+  EXPECT_NE(message_of([&] { AdmittanceController(model, s); }).find("inertia_scale"),
+            std::string::npos);
   s = settings;
   s.damping_nms_per_rad.resize(n - 1);
-  EXPECT_NE(message_of([&] { AdmittanceController(model, s); }).find("damping_nms_per_rad: has 6 entries"),
+  EXPECT_NE(message_of([&] {
+              AdmittanceController(model, s);
+            }).find("damping_nms_per_rad: has 6 entries"),
             std::string::npos);
   s = settings;
   s.velocity_limit_rad_s[3] = 0.0;
-  EXPECT_NE(message_of([&] { AdmittanceController(model, s); }).find("velocity_limit_rad_s: entry 3"),
-            std::string::npos);
+  EXPECT_NE(
+      message_of([&] { AdmittanceController(model, s); }).find("velocity_limit_rad_s: entry 3"),
+      std::string::npos);
   s = settings;
   s.acceleration_limit_rad_s2[0] = std::nan("");
-  EXPECT_NE(message_of([&] { AdmittanceController(model, s); }).find("acceleration_limit_rad_s2"), std::string::npos);
+  EXPECT_NE(message_of([&] { AdmittanceController(model, s); }).find("acceleration_limit_rad_s2"),
+            std::string::npos);
   s = settings;
   s.locked = {true, false};
   EXPECT_NE(message_of([&] { AdmittanceController(model, s); }).find("locked"), std::string::npos);
   s = settings;
   s.ramp_time_s = -1.0;
-  EXPECT_NE(message_of([&] { AdmittanceController(model, s); }).find("ramp_time_s"), std::string::npos);
+  EXPECT_NE(message_of([&] { AdmittanceController(model, s); }).find("ramp_time_s"),
+            std::string::npos);
   // alpha = 0.5 is the boundary and allowed.
   s = settings;
   s.inertia_scale = 0.5;
@@ -135,7 +141,7 @@ TEST_F(Admittance, MeasuredVelocityDampingUsesTheMeasuredVelocityAndNeedsIt) {
   AdmittanceController c(model, settings);
   c.reset(q, VectorX::Zero(n));  // qd_ref = 0
   VectorX measured = VectorX::Zero(n);
-  measured[2] = 0.4;              // the arm moves although the reference does not
+  measured[2] = 0.4;  // the arm moves although the reference does not
   const VectorX tau = VectorX::Zero(n);
   c.step(m, tau, 1e-3, &measured);
   VectorX rhs = VectorX::Zero(n);
@@ -144,7 +150,9 @@ TEST_F(Admittance, MeasuredVelocityDampingUsesTheMeasuredVelocityAndNeedsIt) {
   EXPECT_LT(test::relative_error(c.acceleration_ref_rad_s2(), expected), 1e-12);
   // Without the measured velocities the step refuses and changes nothing.
   const VectorX before = c.velocity_ref_rad_s();
-  EXPECT_NE(message_of([&] { c.step(m, tau, 1e-3); }).find("damp_measured_velocity needs the n measured velocities"),
+  EXPECT_NE(message_of([&] {
+              c.step(m, tau, 1e-3);
+            }).find("damp_measured_velocity needs the n measured velocities"),
             std::string::npos);
   EXPECT_EQ(c.velocity_ref_rad_s(), before);
 }
@@ -169,7 +177,8 @@ TEST_F(Admittance, AccelerationIsTheCoupledSolveAndScalesWithAlpha) {
     const MatrixX system = alpha * m + 1e-3 * 3.0 * MatrixX::Identity(n, n);
     const VectorX expected = system.llt().solve(rhs);
     EXPECT_LT(test::relative_error(c.acceleration_ref_rad_s2(), expected), 1e-12);
-    EXPECT_GT(std::abs(c.acceleration_ref_rad_s2()[3]), 1e-3);  // joint 4 moves through the coupling
+    EXPECT_GT(std::abs(c.acceleration_ref_rad_s2()[3]),
+              1e-3);  // joint 4 moves through the coupling
   }
 }
 
@@ -246,11 +255,14 @@ TEST_F(Admittance, DeadbandIgnoresSmallEstimatesAndPassesTheExcess) {
   AdmittanceController plain(model, plain_settings);
   plain.reset(q, VectorX::Zero(n));
   plain.step(m, excess, 1e-3);
-  EXPECT_LT(test::relative_error(banded.acceleration_ref_rad_s2(), plain.acceleration_ref_rad_s2()), 1e-12);
+  EXPECT_LT(test::relative_error(banded.acceleration_ref_rad_s2(), plain.acceleration_ref_rad_s2()),
+            1e-12);
 
   AdmittanceSettings bad = settings;
   bad.torque_deadband_nm[2] = -0.1;
-  EXPECT_NE(message_of([&] { AdmittanceController(model, bad); }).find("torque_deadband_nm: entry 2"), std::string::npos);
+  EXPECT_NE(
+      message_of([&] { AdmittanceController(model, bad); }).find("torque_deadband_nm: entry 2"),
+      std::string::npos);
 }
 
 // Pushed steadily towards a limit, the joint slows in the wall and never passes the limit; let
@@ -275,7 +287,7 @@ TEST_F(Admittance, WallsRepelAndTheLimitIsNeverPassed) {
   }
   EXPECT_LE(deepest, l.position_max_rad);
   EXPECT_GT(c.position_ref_rad()[j], l.position_max_rad - 0.2);  // it is in the wall
-  EXPECT_NEAR(c.constraint_torque_nm()[j], -3.0, 0.05);           // balancing the push
+  EXPECT_NEAR(c.constraint_torque_nm()[j], -3.0, 0.05);          // balancing the push
   // A push far stronger than the wall: held at the limit, never beyond it.
   tau[j] = 100.0;
   for (int k = 0; k < 3000; ++k) {
@@ -352,7 +364,8 @@ TEST_F(Admittance, SettingsChangesAreRamped) {
       EXPECT_NEAR(c.ramp_remaining(), 0.5, 1e-9);
       EXPECT_FALSE(c.is_locked(4));
     }
-    largest_velocity_change = std::max(largest_velocity_change, std::abs(c.velocity_ref_rad_s()[4] - previous));
+    largest_velocity_change =
+        std::max(largest_velocity_change, std::abs(c.velocity_ref_rad_s()[4] - previous));
     previous = c.velocity_ref_rad_s()[4];
   }
   EXPECT_TRUE(c.is_locked(4));

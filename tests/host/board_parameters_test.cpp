@@ -45,7 +45,8 @@ TEST(BoardParameters, TheVelocityBandwidthIsAQuarterOfTheTickRateUpTo1000) {
     BoardTuning tuning = model.board;
     tuning.tick_rate_hz = hz;
     const joint::JointParameters p = block(model, tuning);
-    EXPECT_NEAR(p.velocity_bandwidth_rad_s.to_double(), default_velocity_bandwidth_rad_s(hz), 1e-4) << hz << " Hz";
+    EXPECT_NEAR(p.velocity_bandwidth_rad_s.to_double(), default_velocity_bandwidth_rad_s(hz), 1e-4)
+        << hz << " Hz";
     EXPECT_EQ(joint::validate(p), joint::ParameterError::kOk) << hz << " Hz";
   }
 }
@@ -68,8 +69,9 @@ TEST(BoardParameters, TheBlocksObserverIsCappedByItsOwnVelocityEstimate) {
 }
 
 TEST(BoardParameters, TheConfigsVelocityBandwidthReachesTheBlock) {
-  const Model model =
-      yumi_with_board("board: {sizing_posture_rad: [0.0, -0.6, 0.0, 0.5, 0.0, 0.6, 0.0], velocity_bandwidth_rad_s: 400}");
+  const Model model = yumi_with_board(
+      "board: {sizing_posture_rad: [0.0, -0.6, 0.0, 0.5, 0.0, 0.6, 0.0], velocity_bandwidth_rad_s: "
+      "400}");
   ASSERT_TRUE(model.board.velocity_bandwidth_rad_s.has_value());
   EXPECT_NEAR(block(model, model.board).velocity_bandwidth_rad_s.to_double(), 400.0, 1e-4);
 }
@@ -83,7 +85,8 @@ TEST(BoardParameters, AVelocityBandwidthTheBoardCannotRunIsRefusedNamingTheField
     block(model, model.board);
     FAIL() << "a 900 rad/s estimator at 1 kHz was accepted";
   } catch (const BoardParameterError& e) {
-    EXPECT_NE(std::string(e.what()).find("velocity_bandwidth_rad_s"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("velocity_bandwidth_rad_s"), std::string::npos)
+        << e.what();
   }
 }
 

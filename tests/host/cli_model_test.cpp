@@ -34,14 +34,16 @@ struct CliRun {
 
 CliRun run_ltp(const std::string& arguments) {
   // One file per process: ctest runs the cases of this program in parallel.
-  const std::string err_file = ::testing::TempDir() + "ltp_cli_model_stderr_" + std::to_string(getpid()) + ".txt";
+  const std::string err_file =
+      ::testing::TempDir() + "ltp_cli_model_stderr_" + std::to_string(getpid()) + ".txt";
   const std::string command = std::string(LTP_CLI) + " " + arguments + " 2>" + err_file;
   CliRun r;
   FILE* pipe = popen(command.c_str(), "r");
   if (!pipe) return r;
   std::array<char, 4096> buffer{};
   std::size_t got = 0;
-  while ((got = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0) r.out.append(buffer.data(), got);
+  while ((got = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0)
+    r.out.append(buffer.data(), got);
   const int raw = pclose(pipe);
   r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
   std::ifstream in(err_file);
@@ -140,7 +142,8 @@ MatrixX to_matrix(const std::vector<std::vector<double>>& rows) {
   MatrixX m(static_cast<int>(rows.size()), static_cast<int>(rows.empty() ? 0 : rows[0].size()));
   for (std::size_t r = 0; r < rows.size(); ++r) {
     EXPECT_EQ(rows[r].size(), rows[0].size());
-    for (std::size_t c = 0; c < rows[r].size(); ++c) m(static_cast<int>(r), static_cast<int>(c)) = rows[r][c];
+    for (std::size_t c = 0; c < rows[r].size(); ++c)
+      m(static_cast<int>(r), static_cast<int>(c)) = rows[r][c];
   }
   return m;
 }
@@ -166,7 +169,8 @@ TEST_P(CliEval, JsonMatchesKdl) {
   for (int s = 0; s < 3; ++s) {
     const VectorX q = test::random_positions(model, rng);
     const VectorX qd = test::random_vector(n, 1.5, rng);
-    const CliRun r = run_ltp("model eval --robot " + file + " --q " + list(q) + " --qd " + list(qd));
+    const CliRun r =
+        run_ltp("model eval --robot " + file + " --q " + list(q) + " --qd " + list(qd));
     ASSERT_EQ(r.status, 0) << r.err;
     std::map<std::string, std::vector<std::vector<double>>> json;
     ASSERT_TRUE(Json(r.out).parse(json)) << r.out;
@@ -199,10 +203,12 @@ TEST_P(CliEval, JsonMatchesKdl) {
 }
 
 INSTANTIATE_TEST_SUITE_P(BundledRobots, CliEval,
-                         ::testing::Values("yumi_arm/yumi_arm.yaml", "panda/panda.yaml", "panda/panda.urdf"));
+                         ::testing::Values("yumi_arm/yumi_arm.yaml", "panda/panda.yaml",
+                                           "panda/panda.urdf"));
 
 TEST(CliModel, BareUrdfLoadsWithAWarning) {
-  const CliRun r = run_ltp("model eval --robot " + test::model_path("panda/panda.urdf") + " --q 0,0.1,0,-1,0,1,0");
+  const CliRun r = run_ltp("model eval --robot " + test::model_path("panda/panda.urdf") +
+                           " --q 0,0.1,0,-1,0,1,0");
   EXPECT_EQ(r.status, 0);
   EXPECT_NE(r.err.find("warning"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("bare URDF"), std::string::npos) << r.err;
@@ -217,15 +223,17 @@ TEST(CliModel, BareUrdfLoadsWithAWarning) {
 // Non-finite terms are not JSON: refused with the term named, nothing on stdout (issue 14:
 // `--qd 1e200,...` printed nan and -inf with exit 0).
 TEST(CliModel, EvalRefusesInputsThatMakeNonFiniteTerms) {
-  const CliRun r = run_ltp("model eval --robot " + test::model_path("panda/panda.yaml") + " --q 0,0,0,0,0,0,0 --qd 1e200,0,0,0,0,0,0");
+  const CliRun r = run_ltp("model eval --robot " + test::model_path("panda/panda.yaml") +
+                           " --q 0,0,0,0,0,0,0 --qd 1e200,0,0,0,0,0,0");
   EXPECT_EQ(r.status, 1);
   EXPECT_EQ(r.out, "");
   EXPECT_NE(r.err.find("is not finite"), std::string::npos) << r.err;
 }
 
 TEST(CliModel, FloatingBaseEvalHasTheGeneralizedTerms) {
-  const CliRun r = run_ltp("model eval --robot " + test::model_path("air_floating_planar/air_floating_planar.yaml") +
-                        " --q 0.1,0.2,0.3,0.4,-0.5,0.6 --qd 0,0,0.1,0.2,0.3,-0.4");
+  const CliRun r = run_ltp("model eval --robot " +
+                           test::model_path("air_floating_planar/air_floating_planar.yaml") +
+                           " --q 0.1,0.2,0.3,0.4,-0.5,0.6 --qd 0,0,0.1,0.2,0.3,-0.4");
   ASSERT_EQ(r.status, 0) << r.err;
   std::map<std::string, std::vector<std::vector<double>>> json;
   ASSERT_TRUE(Json(r.out).parse(json)) << r.out;
@@ -294,28 +302,38 @@ TEST(CliModel, BadInputGivesClearErrorsAndExitStatuses) {
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find("--robot FILE is required"), std::string::npos) << r.err;
   // A broken config: the loader's message names the file and line.
-  const std::string broken = ::testing::TempDir() + "ltp_cli_broken_" + std::to_string(getpid()) + ".yaml";
-  std::ofstream(broken) << "urdf: " << test::model_path("panda/panda.urdf") << "\nbase: wobbly\njoints: {}\n";
+  const std::string broken =
+      ::testing::TempDir() + "ltp_cli_broken_" + std::to_string(getpid()) + ".yaml";
+  std::ofstream(broken) << "urdf: " << test::model_path("panda/panda.urdf")
+                        << "\nbase: wobbly\njoints: {}\n";
   r = run_ltp("model summary --robot " + broken);
   EXPECT_EQ(r.status, 1);
-  EXPECT_NE(r.err.find(broken + ":2: base 'wobbly' is not one of fixed, planar, spatial"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(broken + ":2: base 'wobbly' is not one of fixed, planar, spatial"),
+            std::string::npos)
+      << r.err;
 }
 
 // The presliding block: loaded into the model, and refused whole when a value is missing or
 // breakaway is below the sliding level, with the file and line.
 TEST(ModelLoader, PreslidingFrictionIsLoadedAndCheckedAgainstTheSlidingLevel) {
-  const std::string file = ::testing::TempDir() + "ltp_presliding_" + std::to_string(getpid()) + ".yaml";
+  const std::string file =
+      ::testing::TempDir() + "ltp_presliding_" + std::to_string(getpid()) + ".yaml";
   auto write = [&](const std::string& presliding) {
-    std::ofstream(file) << "urdf: " << test::model_path("yumi_arm/yumi_arm.urdf") << "\nbase: fixed\njoints:\n"
+    std::ofstream(file) << "urdf: " << test::model_path("yumi_arm/yumi_arm.urdf")
+                        << "\nbase: fixed\njoints:\n"
                         << "  yumi_joint_1:\n    can_node_id: 1\n"
-                        << "    friction: {model: two_sigmoid, coulomb_min_nm: -1.0, coulomb_max_nm: 1.2, sigmoid_slope_s_rad: 60,"
-                        << " sigmoid_offset_rad_s: 0.01, viscous_nm_s_rad: 0.5" << presliding << "}\n";
+                        << "    friction: {model: two_sigmoid, coulomb_min_nm: -1.0, "
+                           "coulomb_max_nm: 1.2, sigmoid_slope_s_rad: 60,"
+                        << " sigmoid_offset_rad_s: 0.01, viscous_nm_s_rad: 0.5" << presliding
+                        << "}\n";
     int id = 2;
-    for (const char* name : {"yumi_joint_2", "yumi_joint_7", "yumi_joint_3", "yumi_joint_4", "yumi_joint_5", "yumi_joint_6"}) {
+    for (const char* name : {"yumi_joint_2", "yumi_joint_7", "yumi_joint_3", "yumi_joint_4",
+                             "yumi_joint_5", "yumi_joint_6"}) {
       std::ofstream(file, std::ios::app) << "  " << name << ": {can_node_id: " << id++ << "}\n";
     }
   };
-  write(", presliding: {stiffness_nm_rad: 2.0e4, breakaway_nm: 1.5, stribeck_velocity_rad_s: 0.02}");
+  write(
+      ", presliding: {stiffness_nm_rad: 2.0e4, breakaway_nm: 1.5, stribeck_velocity_rad_s: 0.02}");
   const LoadedRobot robot = load_robot(file);
   const FrictionModel& f = robot.model.actuated(0).actuator.friction;
   ASSERT_TRUE(f.presliding.has_value());
@@ -332,13 +350,15 @@ TEST(ModelLoader, PreslidingFrictionIsLoadedAndCheckedAgainstTheSlidingLevel) {
     }
     return std::string("no error");
   };
-  std::string e = error_of(", presliding: {stiffness_nm_rad: 2.0e4, breakaway_nm: 1.0, stribeck_velocity_rad_s: 0.02}");
+  std::string e = error_of(
+      ", presliding: {stiffness_nm_rad: 2.0e4, breakaway_nm: 1.0, stribeck_velocity_rad_s: 0.02}");
   EXPECT_NE(e.find(file + ":"), std::string::npos) << e;
   EXPECT_NE(e.find("breakaway_nm 1.0"), std::string::npos) << e;
   EXPECT_NE(e.find("below the sliding Coulomb level 1.1"), std::string::npos) << e;
   e = error_of(", presliding: {stiffness_nm_rad: 2.0e4, breakaway_nm: 1.5}");
   EXPECT_NE(e.find("presliding.stribeck_velocity_rad_s is missing"), std::string::npos) << e;
-  e = error_of(", presliding: {stiffness_nm_rad: 0.1, breakaway_nm: 1.5, stribeck_velocity_rad_s: 0.02}");
+  e = error_of(
+      ", presliding: {stiffness_nm_rad: 0.1, breakaway_nm: 1.5, stribeck_velocity_rad_s: 0.02}");
   EXPECT_NE(e.find("presliding.stiffness_nm_rad = 0.1 is outside"), std::string::npos) << e;
   std::remove(file.c_str());
 }
@@ -354,7 +374,9 @@ TEST(ModelLoader, DriveHardwareComesFromTheConfigOrIsNamedMissing) {
     drive_hardware_from_config(panda.model, 0);
     ADD_FAILURE() << "no error";
   } catch (const BoardParameterError& e) {
-    EXPECT_NE(std::string(e.what()).find("joint 0 (panda_joint1): the robot config gives no current_limit_a"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find(
+                  "joint 0 (panda_joint1): the robot config gives no current_limit_a"),
+              std::string::npos)
         << e.what();
   }
 }
@@ -365,18 +387,27 @@ TEST(ModelLoader, DriveHardwareComesFromTheConfigOrIsNamedMissing) {
 TEST(ModelLoader, AUrdfThatIsNotATreeIsRefusedNotACrash) {
   auto urdf = [](const std::string& joints) {
     return std::string("<robot name='bad'>") +
-           "<link name='base'/><link name='a'><inertial><mass value='1'/><inertia ixx='0.01' iyy='0.01' izz='0.01' ixy='0' "
+           "<link name='base'/><link name='a'><inertial><mass value='1'/><inertia ixx='0.01' "
+           "iyy='0.01' izz='0.01' ixy='0' "
            "ixz='0' iyz='0'/></inertial></link>"
-           "<link name='b'><inertial><mass value='1'/><inertia ixx='0.01' iyy='0.01' izz='0.01' ixy='0' ixz='0' "
+           "<link name='b'><inertial><mass value='1'/><inertia ixx='0.01' iyy='0.01' izz='0.01' "
+           "ixy='0' ixz='0' "
            "iyz='0'/></inertial></link>" +
            joints + "</robot>";
   };
-  const std::string revolute = "type='revolute'><axis xyz='0 0 1'/><limit lower='-1' upper='1' velocity='1' effort='1'/>";
-  const std::string two_parents = urdf("<joint name='j1' " + revolute + "<parent link='base'/><child link='a'/></joint>"
-                                       "<joint name='j2' " + revolute + "<parent link='base'/><child link='b'/></joint>"
-                                       "<joint name='j3' " + revolute + "<parent link='b'/><child link='a'/></joint>");
-  const std::string own_parent = urdf("<joint name='j1' " + revolute + "<parent link='base'/><child link='a'/></joint>"
-                                      "<joint name='j2' " + revolute + "<parent link='b'/><child link='b'/></joint>");
+  const std::string revolute =
+      "type='revolute'><axis xyz='0 0 1'/><limit lower='-1' upper='1' velocity='1' effort='1'/>";
+  const std::string two_parents = urdf("<joint name='j1' " + revolute +
+                                       "<parent link='base'/><child link='a'/></joint>"
+                                       "<joint name='j2' " +
+                                       revolute +
+                                       "<parent link='base'/><child link='b'/></joint>"
+                                       "<joint name='j3' " +
+                                       revolute + "<parent link='b'/><child link='a'/></joint>");
+  const std::string own_parent = urdf("<joint name='j1' " + revolute +
+                                      "<parent link='base'/><child link='a'/></joint>"
+                                      "<joint name='j2' " +
+                                      revolute + "<parent link='b'/><child link='b'/></joint>");
   auto error_of = [](const std::string& text) {
     try {
       load_robot_from_urdf_text(text, "bad.urdf");
@@ -386,25 +417,36 @@ TEST(ModelLoader, AUrdfThatIsNotATreeIsRefusedNotACrash) {
     return std::string("no error");
   };
   const std::string e1 = error_of(two_parents);
-  EXPECT_NE(e1.find("bad.urdf: joint 'j3' leads to link 'a' a second time: the URDF is not a tree"), std::string::npos) << e1;
+  EXPECT_NE(e1.find("bad.urdf: joint 'j3' leads to link 'a' a second time: the URDF is not a tree"),
+            std::string::npos)
+      << e1;
   // A cycle (base -> a -> b -> a): the walk that overflowed the stack.
-  const std::string cycle = urdf("<joint name='j1' " + revolute + "<parent link='base'/><child link='a'/></joint>"
-                                 "<joint name='j2' " + revolute + "<parent link='a'/><child link='b'/></joint>"
-                                 "<joint name='j3' " + revolute + "<parent link='b'/><child link='a'/></joint>");
+  const std::string cycle = urdf("<joint name='j1' " + revolute +
+                                 "<parent link='base'/><child link='a'/></joint>"
+                                 "<joint name='j2' " +
+                                 revolute +
+                                 "<parent link='a'/><child link='b'/></joint>"
+                                 "<joint name='j3' " +
+                                 revolute + "<parent link='b'/><child link='a'/></joint>");
   const std::string e3 = error_of(cycle);
   EXPECT_NE(e3.find("bad.urdf"), std::string::npos) << e3;
   EXPECT_NE(e3.find("not a tree"), std::string::npos) << e3;
   const std::string e2 = error_of(own_parent);
-  EXPECT_NE(e2.find("bad.urdf: link 'b' is not connected to the root link 'base'"), std::string::npos) << e2;
+  EXPECT_NE(e2.find("bad.urdf: link 'b' is not connected to the root link 'base'"),
+            std::string::npos)
+      << e2;
 }
 
 // A revolute joint with lower == upper (not urdfdom's 0..0 for "none given") cannot move: it
 // was loaded with no limits at all (issue 14). Refused, naming the joint.
 TEST(ModelLoader, ARevoluteJointWithEqualLimitsIsRefused) {
   const std::string text =
-      "<robot name='r'><link name='base'/><link name='a'><inertial><mass value='1'/><inertia ixx='0.01' iyy='0.01' "
-      "izz='0.01' ixy='0' ixz='0' iyz='0'/></inertial></link><joint name='stuck' type='revolute'><axis xyz='0 0 1'/>"
-      "<limit lower='0.5' upper='0.5' velocity='1' effort='1'/><parent link='base'/><child link='a'/></joint></robot>";
+      "<robot name='r'><link name='base'/><link name='a'><inertial><mass value='1'/><inertia "
+      "ixx='0.01' iyy='0.01' "
+      "izz='0.01' ixy='0' ixz='0' iyz='0'/></inertial></link><joint name='stuck' "
+      "type='revolute'><axis xyz='0 0 1'/>"
+      "<limit lower='0.5' upper='0.5' velocity='1' effort='1'/><parent link='base'/><child "
+      "link='a'/></joint></robot>";
   try {
     load_robot_from_urdf_text(text, "eq.urdf");
     FAIL() << "equal limits loaded";
@@ -419,12 +461,16 @@ TEST(ModelLoader, ARevoluteJointWithEqualLimitsIsRefused) {
 // words kept, for a mass that is not a number and an inertia entry that is nan (issue 14).
 TEST(ModelLoader, AnInertialUrdfdomCannotParseRefusesTheFile) {
   auto urdf = [](const std::string& mass, const std::string& ixx) {
-    return "<robot name='r'><link name='base'/><link name='a'><inertial><mass value='" + mass + "'/><inertia ixx='" + ixx +
-           "' iyy='0.01' izz='0.01' ixy='0' ixz='0' iyz='0'/></inertial></link><joint name='j' type='revolute'>"
-           "<axis xyz='0 0 1'/><limit lower='-1' upper='1' velocity='1' effort='1'/><parent link='base'/><child link='a'/>"
+    return "<robot name='r'><link name='base'/><link name='a'><inertial><mass value='" + mass +
+           "'/><inertia ixx='" + ixx +
+           "' iyy='0.01' izz='0.01' ixy='0' ixz='0' iyz='0'/></inertial></link><joint name='j' "
+           "type='revolute'>"
+           "<axis xyz='0 0 1'/><limit lower='-1' upper='1' velocity='1' effort='1'/><parent "
+           "link='base'/><child link='a'/>"
            "</joint></robot>";
   };
-  for (const auto& [mass, ixx, words] : {std::tuple<std::string, std::string, std::string>{"abc", "0.01", "mass [abc] is not a float"},
+  for (const auto& [mass, ixx, words] : {std::tuple<std::string, std::string, std::string>{
+                                             "abc", "0.01", "mass [abc] is not a float"},
                                          {"1", "nan", "ixx is not a valid double"}}) {
     try {
       load_robot_from_urdf_text(urdf(mass, ixx), "inertial.urdf");
@@ -443,8 +489,9 @@ TEST(ModelLoader, AnInertialUrdfdomCannotParseRefusesTheFile) {
 // crashed every program that loaded it (SEGV in vfprintf). The loader refuses a '%' first,
 // naming the file and line.
 TEST(ModelLoader, APercentSignInTheUrdfIsRefusedNotACrash) {
-  for (const std::string& text : {std::string("<robot name='r'><link name='base'/>\n<link name='a%n%n%n%n%s%s'></robot>"),
-                                  std::string("<robot name='r'><link name='base'/>\n<%3]\n</robot>")}) {
+  for (const std::string& text :
+       {std::string("<robot name='r'><link name='base'/>\n<link name='a%n%n%n%n%s%s'></robot>"),
+        std::string("<robot name='r'><link name='base'/>\n<%3]\n</robot>")}) {
     try {
       load_robot_from_urdf_text(text, "percent.urdf");
       ADD_FAILURE() << "loaded: " << text;
@@ -459,10 +506,14 @@ TEST(ModelLoader, APercentSignInTheUrdfIsRefusedNotACrash) {
 // left name="" on a joint, and urdfdom loaded it.
 TEST(ModelLoader, AJointOrLinkWithAnEmptyNameIsRefused) {
   auto urdf = [](const std::string& joint, const std::string& child) {
-    return "<robot name='r'><link name='base'/><link name='" + child + "'><inertial><mass value='1'/><inertia ixx='0.01' "
-           "iyy='0.01' izz='0.01' ixy='0' ixz='0' iyz='0'/></inertial></link><joint name='" + joint + "' type='revolute'>"
-           "<axis xyz='0 0 1'/><limit lower='-1' upper='1' velocity='1' effort='1'/><parent link='base'/><child link='" + child +
-           "'/></joint></robot>";
+    return "<robot name='r'><link name='base'/><link name='" + child +
+           "'><inertial><mass value='1'/><inertia ixx='0.01' "
+           "iyy='0.01' izz='0.01' ixy='0' ixz='0' iyz='0'/></inertial></link><joint name='" +
+           joint +
+           "' type='revolute'>"
+           "<axis xyz='0 0 1'/><limit lower='-1' upper='1' velocity='1' effort='1'/><parent "
+           "link='base'/><child link='" +
+           child + "'/></joint></robot>";
   };
   EXPECT_NO_THROW(load_robot_from_urdf_text(urdf("j", "a"), "named.urdf"));
   for (const auto& [joint, child] : {std::pair<std::string, std::string>{"", "a"}, {"j", ""}}) {

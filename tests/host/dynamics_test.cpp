@@ -44,8 +44,8 @@ TEST_P(FixedBaseRobot, MatchesKdlOnRandomStates) {
   for (int s = 0; s < kStates; ++s) {
     const VectorX q = random_positions(model, rng);
     const VectorX qd = random_vector(n, 2.0, rng);
-    KDL::JntArray kq(static_cast<unsigned>(n)), kqd(static_cast<unsigned>(n)), kc(static_cast<unsigned>(n)),
-        kg(static_cast<unsigned>(n));
+    KDL::JntArray kq(static_cast<unsigned>(n)), kqd(static_cast<unsigned>(n)),
+        kc(static_cast<unsigned>(n)), kg(static_cast<unsigned>(n));
     kq.data = q;
     kqd.data = qd;
     KDL::JntSpaceInertiaMatrix km(static_cast<unsigned>(n));
@@ -184,7 +184,8 @@ TEST_P(FixedBaseRobot, FreeMotionConservesEnergy) {
 }
 
 INSTANTIATE_TEST_SUITE_P(BundledRobots, FixedBaseRobot,
-                         ::testing::Values("yumi_arm/yumi_arm.yaml", "panda/panda.yaml", "panda/panda.urdf"));
+                         ::testing::Values("yumi_arm/yumi_arm.yaml", "panda/panda.yaml",
+                                           "panda/panda.urdf"));
 
 // ---- floating bases --------------------------------------------------------------------------
 
@@ -202,10 +203,11 @@ std::string satellite_panda_urdf() {
   const std::size_t at = urdf.find(bare);
   EXPECT_NE(at, std::string::npos);
   if (at != std::string::npos) {
-    urdf.replace(at, bare.size(),
-                 "<link name=\"panda_link0\"><inertial><origin xyz=\"0 0 -0.1\" rpy=\"0 0 0\"/>"
-                 "<mass value=\"10.0\"/><inertia ixx=\"0.15\" ixy=\"0\" ixz=\"0\" iyy=\"0.20\" iyz=\"0\" "
-                 "izz=\"0.25\"/></inertial></link>");
+    urdf.replace(
+        at, bare.size(),
+        "<link name=\"panda_link0\"><inertial><origin xyz=\"0 0 -0.1\" rpy=\"0 0 0\"/>"
+        "<mass value=\"10.0\"/><inertia ixx=\"0.15\" ixy=\"0\" ixz=\"0\" iyy=\"0.20\" iyz=\"0\" "
+        "izz=\"0.25\"/></inertial></link>");
   }
   return urdf;
 }
@@ -220,16 +222,19 @@ std::string spatial_panda_config(const std::string& urdf_name) {
 }
 
 Model spatial_panda() {
-  const std::filesystem::path dir = std::filesystem::path(::testing::TempDir()) / "ltp_spatial_panda";
+  const std::filesystem::path dir =
+      std::filesystem::path(::testing::TempDir()) / "ltp_spatial_panda";
   std::filesystem::create_directories(dir);
   std::ofstream(dir / "satellite_panda.urdf") << satellite_panda_urdf();
-  return load_robot_from_config_text(spatial_panda_config("satellite_panda.urdf"), "spatial_panda.yaml", dir.string())
+  return load_robot_from_config_text(spatial_panda_config("satellite_panda.urdf"),
+                                     "spatial_panda.yaml", dir.string())
       .model;
 }
 
 TEST(FloatingBase, MasslessFloatingBaseIsRejected) {
   try {
-    load_robot_from_config_text(spatial_panda_config("panda.urdf"), "spatial_panda.yaml", test::model_path("panda"));
+    load_robot_from_config_text(spatial_panda_config("panda.urdf"), "spatial_panda.yaml",
+                                test::model_path("panda"));
     FAIL() << "a floating base without mass loaded";
   } catch (const ModelError& e) {
     EXPECT_NE(std::string(e.what()).find("root link 'panda_link0'"), std::string::npos) << e.what();
@@ -239,7 +244,8 @@ TEST(FloatingBase, MasslessFloatingBaseIsRejected) {
 
 class FloatingBaseRobot : public ::testing::TestWithParam<int> {
  protected:
-  Model model = GetParam() == 0 ? test::load("air_floating_planar/air_floating_planar.yaml") : spatial_panda();
+  Model model = GetParam() == 0 ? test::load("air_floating_planar/air_floating_planar.yaml")
+                                : spatial_panda();
 };
 
 TEST_P(FloatingBaseRobot, FreeMotionConservesMomentumAndEnergy) {
@@ -274,7 +280,8 @@ TEST_P(FloatingBaseRobot, GeneralizedInertiaIsSymmetricPositiveDefinite) {
     const Eigen::SelfAdjointEigenSolver<MatrixX> eig(d.Hg);
     EXPECT_GT(eig.eigenvalues().minCoeff(), 0.0);
     // Removing the base's reaction can only lower the arm's apparent inertia.
-    const Eigen::SelfAdjointEigenSolver<MatrixX> diff(MatrixX(d.M.bottomRightCorner(nm, nm) - d.Hg));
+    const Eigen::SelfAdjointEigenSolver<MatrixX> diff(
+        MatrixX(d.M.bottomRightCorner(nm, nm) - d.Hg));
     EXPECT_GT(diff.eigenvalues().minCoeff(), -1e-12);
   }
 }
@@ -291,7 +298,9 @@ TEST_P(FloatingBaseRobot, GeneralizedJacobianGivesEndPointTwistAtZeroMomentum) {
   VectorX qd = VectorX::Zero(model.coordinates());
   qd.tail(nm) = random_vector(nm, 1.0, rng);
   cycle_terms(model, d, q, qd);
-  qd.head(nb) = -MatrixX(d.M.topLeftCorner(nb, nb)).llt().solve(MatrixX(d.M.topRightCorner(nb, nm)) * qd.tail(nm));
+  qd.head(nb) = -MatrixX(d.M.topLeftCorner(nb, nb))
+                     .llt()
+                     .solve(MatrixX(d.M.topRightCorner(nb, nm)) * qd.tail(nm));
   cycle_terms(model, d, q, qd);
   EXPECT_LT(relative_error(VectorX(d.J * qd), VectorX(d.Jg * qd.tail(nm))), 1e-12);
   EXPECT_LT((d.M.topRows(nb) * qd).norm(), 1e-12);  // the base coordinates' momentum is zero
@@ -299,7 +308,8 @@ TEST_P(FloatingBaseRobot, GeneralizedJacobianGivesEndPointTwistAtZeroMomentum) {
 
 INSTANTIATE_TEST_SUITE_P(PlanarAndSpatial, FloatingBaseRobot, ::testing::Values(0, 1),
                          [](const ::testing::TestParamInfo<int>& param_info) {
-                           return param_info.param == 0 ? std::string("AirFloatingPlanar") : std::string("SpatialPanda");
+                           return param_info.param == 0 ? std::string("AirFloatingPlanar")
+                                                        : std::string("SpatialPanda");
                          });
 
 // ---- armature (rotor inertia reflected through the gear) ---------------------------------------
@@ -321,7 +331,9 @@ TEST(Armature, AddsTheReflectedRotorInertiaToTheActuatedDiagonal) {
     cycle_terms(model, with, q, qd);
     cycle_terms(links, without, q, qd);
     const MatrixX difference = with.M - without.M;
-    EXPECT_LT((difference - MatrixX(VectorX::Constant(model.coordinates(), 0.002).asDiagonal())).norm(), 1e-15);
+    EXPECT_LT(
+        (difference - MatrixX(VectorX::Constant(model.coordinates(), 0.002).asDiagonal())).norm(),
+        1e-15);
     // C and G are the links' alone.
     EXPECT_LT((with.CT_qd - without.CT_qd).norm(), 1e-15);
     EXPECT_LT((with.G - without.G).norm(), 1e-15);
@@ -358,16 +370,22 @@ TEST(Armature, OnAFloatingBaseGoesToTheArmJointsAndIntoTheGeneralizedInertia) {
 // naming the file, line and field.
 TEST(Armature, TheLoaderRejectsABadRotorInertia) {
   const auto config = [](const std::string& value) {
-    return "urdf: wrist_bench.urdf\njoints:\n  wrist:\n    can_node_id: 1\n    rotor_inertia_kgm2: " + value + "\n";
+    return "urdf: wrist_bench.urdf\njoints:\n  wrist:\n    can_node_id: 1\n    "
+           "rotor_inertia_kgm2: " +
+           value + "\n";
   };
   const std::string bench = test::model_path("../sim/config");  // the one-joint wrist bench
   const Model ok = load_robot_from_config_text(config("3.0e-6"), "rotor.yaml", bench).model;
   EXPECT_DOUBLE_EQ(ok.actuated(0).actuator.rotor_inertia_kgm2, 3.0e-6);
-  EXPECT_DOUBLE_EQ(ok.actuated(0).actuator.armature_kgm2(), 100.0 * 100.0 * 3.0e-6);  // the default gear
+  EXPECT_DOUBLE_EQ(ok.actuated(0).actuator.armature_kgm2(),
+                   100.0 * 100.0 * 3.0e-6);            // the default gear
   const Model panda = test::load("panda/panda.yaml");  // gives none: no rotor
-  for (int i = 0; i < panda.actuated_joints(); ++i) EXPECT_EQ(panda.actuated(i).actuator.armature_kgm2(), 0.0);
-  for (const auto& [value, message] : {std::pair<std::string, std::string>{"-1e-7", "rotor_inertia_kgm2 = -1e-07 is outside [0, 1]"},
-                                       {"heavy", "rotor_inertia_kgm2 must be a number"}}) {
+  for (int i = 0; i < panda.actuated_joints(); ++i)
+    EXPECT_EQ(panda.actuated(i).actuator.armature_kgm2(), 0.0);
+  for (const auto& [value, message] :
+       {std::pair<std::string, std::string>{"-1e-7",
+                                            "rotor_inertia_kgm2 = -1e-07 is outside [0, 1]"},
+        {"heavy", "rotor_inertia_kgm2 must be a number"}}) {
     try {
       load_robot_from_config_text(config(value), "rotor.yaml", bench);
       FAIL() << "rotor_inertia_kgm2: " << value << " loaded";
@@ -381,24 +399,29 @@ TEST(Armature, TheLoaderRejectsABadRotorInertia) {
 // The robot config's board section: what ltpd downloads to each board (watchdog, PD, dither,
 // feedforward), its tick from board_tick_s; bad values named with file:line.
 TEST(ConfigBoardSection, IsReadIntoTheModelAndBadValuesAreNamed) {
-  const std::string head = "urdf: wrist_bench.urdf\nboard_tick_s: 0.0005\njoints:\n  wrist:\n    can_node_id: 1\n";
+  const std::string head =
+      "urdf: wrist_bench.urdf\nboard_tick_s: 0.0005\njoints:\n  wrist:\n    can_node_id: 1\n";
   const std::string bench = test::model_path("../sim/config");
   const Model plain = load_robot_from_config_text(head, "board.yaml", bench).model;
   EXPECT_EQ(plain.board.tick_rate_hz, 2000u);
   EXPECT_DOUBLE_EQ(plain.board.watchdog_timeout_ms, 20.0);
-  const Model tuned = load_robot_from_config_text(head + "board: {pd_bandwidth_rad_s: 80, watchdog_ms: 500, dither_fraction: 0.1}\n",
-                                                  "board.yaml", bench)
-                          .model;
+  const Model tuned =
+      load_robot_from_config_text(
+          head + "board: {pd_bandwidth_rad_s: 80, watchdog_ms: 500, dither_fraction: 0.1}\n",
+          "board.yaml", bench)
+          .model;
   EXPECT_DOUBLE_EQ(tuned.board.pd_bandwidth_rad_s, 80.0);
   EXPECT_DOUBLE_EQ(tuned.board.watchdog_timeout_ms, 500.0);
   EXPECT_DOUBLE_EQ(tuned.board.dither_fraction, 0.1);
   for (const auto& [section, message] :
-       {std::pair<std::string, std::string>{"board: {watchdog_ms: 5000}", "board.watchdog_ms = 5000 is outside [1, 1000]"},
+       {std::pair<std::string, std::string>{"board: {watchdog_ms: 5000}",
+                                            "board.watchdog_ms = 5000 is outside [1, 1000]"},
         {"board: {kp_nm_rad: 10}", "kp_nm_rad and kd_nms_rad go together"},
         {"board: {tick_rate_hz: 1000}", "unknown key 'tick_rate_hz' in board"},
         // Found by fuzz_config_loader: a map where a key belongs used to escape as yaml-cpp's
         // own "bad conversion", with no file name.
-        {"board: {dither_fraction: 0.1, {pd_bandwidth_rad_s: 30}}", "a key in board must be a plain name"},
+        {"board: {dither_fraction: 0.1, {pd_bandwidth_rad_s: 30}}",
+         "a key in board must be a plain name"},
         {"board: {[1, 2]: 3}", "a key in board must be a plain name"},
         {"board: {sizing_posture_rad: {a: 1}}", "board.sizing_posture_rad must be a list"}}) {
     try {
@@ -413,12 +436,15 @@ TEST(ConfigBoardSection, IsReadIntoTheModelAndBadValuesAreNamed) {
 
 // A key given twice (yaml-cpp would keep one silently) is an error naming both lines.
 TEST(ConfigBoardSection, AKeyGivenTwiceIsAnError) {
-  const std::string text = "urdf: wrist_bench.urdf\nbase: fixed\nbase: planar\njoints:\n  wrist:\n    can_node_id: 1\n";
+  const std::string text =
+      "urdf: wrist_bench.urdf\nbase: fixed\nbase: planar\njoints:\n  wrist:\n    can_node_id: 1\n";
   try {
     load_robot_from_config_text(text, "twice.yaml", test::model_path("../sim/config"));
     FAIL() << "a duplicate key loaded";
   } catch (const ModelError& e) {
-    EXPECT_NE(std::string(e.what()).find("twice.yaml:3: key 'base' is given twice (lines 2 and 3)"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("twice.yaml:3: key 'base' is given twice (lines 2 and 3)"),
+              std::string::npos)
+        << e.what();
   }
 }
 

@@ -1,11 +1,12 @@
-// host/identify: the experiment's plan, the fits and the config writer, on synthetic data whose friction is known
+// host/identify: the experiment's plan, the fits and the config writer, on synthetic data whose
+// friction is known
 // (the firmware-in-the-loop run against the plant is SimScenarios.IdentifyFindsTheWristsFriction).
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
-#include <string>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "ltp/identify/config_update.hpp"
@@ -59,7 +60,8 @@ TEST(FrictionPlan, StaysInsideTheRangeAtRestAtBothEndsAndCoversBothDirectionsAtE
   // The waypoints are the plan, sampled.
   ASSERT_EQ(plan.waypoint_times_s.size(), plan.waypoint_positions_rad.size());
   for (std::size_t k = 0; k < plan.waypoint_times_s.size(); k += 37) {
-    EXPECT_DOUBLE_EQ(plan.waypoint_positions_rad[k], sample_plan(plan, plan.waypoint_times_s[k]).q_rad);
+    EXPECT_DOUBLE_EQ(plan.waypoint_positions_rad[k],
+                     sample_plan(plan, plan.waypoint_times_s[k]).q_rad);
   }
 }
 
@@ -67,9 +69,10 @@ TEST(FrictionPlan, TheJointsLimitsCapTheSpeedAndBadRangesAreNamed) {
   ExperimentSettings s = range(-1.0, 1.0);
   const JointPlan plan = plan_joint(0, 0.0, 0.4, 10.0, s);  // half of 0.4 rad/s at most
   for (const Move& m : plan.moves) EXPECT_LE(std::abs(m.velocity_rad_s), 0.2 + 1e-12);
-  EXPECT_THROW(plan_joint(0, 2.0, 1.0, 10.0, s), IdentificationError);           // start outside
+  EXPECT_THROW(plan_joint(0, 2.0, 1.0, 10.0, s), IdentificationError);  // start outside
   EXPECT_THROW(plan_joint(0, 0.0, 1.0, 10.0, range(0.5, -0.5)), IdentificationError);
-  EXPECT_THROW(plan_joint(0, 0.0, 1.0, 10.0, range(-1e-4, 1e-4)), IdentificationError);  // too short
+  EXPECT_THROW(plan_joint(0, 0.0, 1.0, 10.0, range(-1e-4, 1e-4)),
+               IdentificationError);  // too short
   s.speeds = 1;
   EXPECT_THROW(plan_joint(0, 0.0, 1.0, 10.0, s), IdentificationError);
   try {
@@ -80,7 +83,8 @@ TEST(FrictionPlan, TheJointsLimitsCapTheSpeedAndBadRangesAreNamed) {
 }
 
 // Points on LuGre's steady curve with a little noise, at the plan's speeds.
-std::vector<FrictionPoint> lugre_points(double fc, double fs, double vs, double b, double noise_nm, bool symmetric = true) {
+std::vector<FrictionPoint> lugre_points(double fc, double fs, double vs, double b, double noise_nm,
+                                        bool symmetric = true) {
   std::mt19937 rng(7);
   std::normal_distribution<double> n(0.0, noise_nm);
   std::vector<FrictionPoint> pts;
@@ -110,7 +114,8 @@ TEST(FrictionFit, TheStribeckFitRecoversLuGresSteadyCurve) {
   EXPECT_NEAR(f.coulomb_max_nm, 1.2, 0.01);
   EXPECT_NEAR(f.coulomb_min_nm, -1.2, 0.01);
   // Its curve through the points.
-  for (double v : {-0.3, -0.01, 0.002, 0.05}) EXPECT_NEAR(stribeck_torque_nm(f, v), lugre(v, 1.2, 1.68, 0.015, 0.8), 0.02) << v;
+  for (double v : {-0.3, -0.01, 0.002, 0.05})
+    EXPECT_NEAR(stribeck_torque_nm(f, v), lugre(v, 1.2, 1.68, 0.015, 0.8), 0.02) << v;
 }
 
 TEST(FrictionFit, AnAsymmetricJointGetsItsOwnLevelPerDirection) {
@@ -127,7 +132,9 @@ TEST(FrictionFit, WithoutAStribeckExcessTheFitFindsNone) {
 
 TEST(FrictionFit, TooFewPointsAreRefusedWithTheDirectionNamed) {
   std::vector<FrictionPoint> pts = lugre_points(1.0, 1.2, 0.01, 0.1, 0.0);
-  pts.erase(std::remove_if(pts.begin(), pts.end(), [](const FrictionPoint& p) { return p.velocity_rad_s < 0.0; }), pts.end());
+  pts.erase(std::remove_if(pts.begin(), pts.end(),
+                           [](const FrictionPoint& p) { return p.velocity_rad_s < 0.0; }),
+            pts.end());
   try {
     fit_joint(pts);
     FAIL() << "fitted a direction with no points";
@@ -139,7 +146,8 @@ TEST(FrictionFit, TooFewPointsAreRefusedWithTheDirectionNamed) {
 // Samples of a plan run on an ideal joint whose friction is LuGre's steady curve, with the PD
 // building up the static friction at the start of a move: the torque ramps at kp x v from
 // rest until it reaches fs, then the joint slides.
-std::vector<Sample> ideal_run(const JointPlan& plan, double kp, double fc, double fs, double vs, double b, double noise_nm) {
+std::vector<Sample> ideal_run(const JointPlan& plan, double kp, double fc, double fs, double vs,
+                              double b, double noise_nm) {
   std::mt19937 rng(3);
   std::normal_distribution<double> n(0.0, noise_nm);
   std::vector<Sample> out;
@@ -215,12 +223,14 @@ TEST(Uncertainty, QpIsTwiceTheVarianceTimesTheCorrelationTime) {
   for (double t = 0.0; t < plan.duration_s; t += dt) {
     x = a * x + sigma * std::sqrt(1.0 - a * a) * n(rng);
     const PlanPoint p = sample_plan(plan, t);
-    samples.push_back({t, p.qd_rad_s, stribeck_torque_nm(f, p.qd_rad_s == 0.0 ? 1e-9 : p.qd_rad_s) + x});
+    samples.push_back(
+        {t, p.qd_rad_s, stribeck_torque_nm(f, p.qd_rad_s == 0.0 ? 1e-9 : p.qd_rad_s) + x});
   }
   const UncertaintyLevels u = uncertainty_levels(plan, samples, f, s, 0.02, dt);
   EXPECT_NEAR(u.moving.sigma_nm, sigma, 0.2 * sigma);
   EXPECT_NEAR(u.moving.correlation_time_s, tau_c, 0.3 * tau_c);
-  EXPECT_NEAR(u.moving.process_noise_nm2_s, 2.0 * sigma * sigma * tau_c, 0.5 * 2.0 * sigma * sigma * tau_c);
+  EXPECT_NEAR(u.moving.process_noise_nm2_s, 2.0 * sigma * sigma * tau_c,
+              0.5 * 2.0 * sigma * sigma * tau_c);
   EXPECT_GT(u.still.samples, 0);
   EXPECT_THROW(uncertainty_levels(plan, samples, f, s, 0.02, 0.0), IdentificationError);
 }
@@ -238,11 +248,14 @@ const char* kConfig =
     "joints:\n"
     "  shoulder:\n"
     "    gear_ratio: 100   # harmonic drive\n"
-    "    friction: {model: two_sigmoid, coulomb_min_nm: -1.2, coulomb_max_nm: 1.2, sigmoid_slope_s_rad: 60.0, "
-    "viscous_nm_s_rad: 0.8, presliding: {stiffness_nm_rad: 1.0e4, breakaway_nm: 1.68, stribeck_velocity_rad_s: 0.015}}\n"
+    "    friction: {model: two_sigmoid, coulomb_min_nm: -1.2, coulomb_max_nm: 1.2, "
+    "sigmoid_slope_s_rad: 60.0, "
+    "viscous_nm_s_rad: 0.8, presliding: {stiffness_nm_rad: 1.0e4, breakaway_nm: 1.68, "
+    "stribeck_velocity_rad_s: 0.015}}\n"
     "  wrist:\n"
     "    # the wrist\n"
-    "    friction: {model: coulomb_viscous, coulomb_nm: 0.2, linear_zone_rad_s: 0.01, viscous_nm_s_rad: 0.08}\n"
+    "    friction: {model: coulomb_viscous, coulomb_nm: 0.2, linear_zone_rad_s: 0.01, "
+    "viscous_nm_s_rad: 0.08}\n"
     "  elbow:\n"
     "    friction:\n"
     "      model: coulomb_viscous\n";
@@ -261,7 +274,8 @@ TEST(ConfigUpdate, OnlyTheJointsFrictionNumbersChangeCommentsStay) {
   EXPECT_NE(out.find("coulomb_max_nm: 1.15,"), std::string::npos);
   EXPECT_NE(out.find("viscous_nm_s_rad: 0.8123,"), std::string::npos);  // four significant digits
   EXPECT_NE(out.find("breakaway_nm: 1.6,"), std::string::npos);
-  EXPECT_NE(out.find("stribeck_velocity_rad_s: 0.015}"), std::string::npos);  // not identified: kept
+  EXPECT_NE(out.find("stribeck_velocity_rad_s: 0.015}"),
+            std::string::npos);  // not identified: kept
   EXPECT_NE(out.find("# harmonic drive"), std::string::npos);
   EXPECT_NE(out.find("# the wrist"), std::string::npos);
   EXPECT_NE(out.find("coulomb_nm: 0.2,"), std::string::npos);  // the other joint untouched

@@ -24,8 +24,8 @@ GripDampingSettings on() {
 }
 
 // Feeds every joint offset + amplitude sin(2 pi f t) for duration_s; returns the last factor.
-double drive(GripDamping& g, int joints, double offset_nm, double amplitude_nm, double frequency_hz, double duration_s,
-             double t0_s = 0.0) {
+double drive(GripDamping& g, int joints, double offset_nm, double amplitude_nm, double frequency_hz,
+             double duration_s, double t0_s = 0.0) {
   VectorX tau(joints);
   double factor = 1.0;
   for (double t = t0_s; t < t0_s + duration_s; t += kDt) {
@@ -161,7 +161,8 @@ TEST(GripDamping, TheAdmittanceDampsWithTheFactor) {
     }
   }
   EXPECT_NEAR(a_adaptive.grip_damping_factor(), kDefaultGripDampingMaxFactor, 0.05);
-  EXPECT_NEAR(a_adaptive.effective_damping_nms_per_rad()[0], kDefaultGripDampingMaxFactor * fixed.damping_nms_per_rad[0], 0.1);
+  EXPECT_NEAR(a_adaptive.effective_damping_nms_per_rad()[0],
+              kDefaultGripDampingMaxFactor * fixed.damping_nms_per_rad[0], 0.1);
   EXPECT_EQ(a_fixed.effective_damping_nms_per_rad()[0], fixed.damping_nms_per_rad[0]);
   EXPECT_LT(travel_adaptive, 0.8 * travel_fixed);
 }

@@ -17,26 +17,29 @@ namespace ltp::host {
 namespace {
 
 const std::vector<KalmanNoise> kNoiseSets = {
-    {1.0, 10.0, 1e-4},   // the model config's defaults, low speed
-    {0.1, 10.0, 1e-4},   // ... high speed
-    {1e-3, 1.0, 1e-6},   // the firmware's default block (k2 = 1000, k1 = sqrt(3000))
-    {1e-4, 1.0, 1e-6},
-    {5.0, 1e-2, 1e-3},   // slow torque, large friction uncertainty
-    {1e-6, 1e3, 1e-2},   // fast torque, very small momentum noise
+    {1.0, 10.0, 1e-4},  // the model config's defaults, low speed
+    {0.1, 10.0, 1e-4},  // ... high speed
+    {1e-3, 1.0, 1e-6},  // the firmware's default block (k2 = 1000, k1 = sqrt(3000))
+    {1e-4, 1.0, 1e-6}, {5.0, 1e-2, 1e-3},  // slow torque, large friction uncertainty
+    {1e-6, 1e3, 1e-2},                     // fast torque, very small momentum noise
 };
 
-double rel(double a, double b) { return std::abs(a - b) / std::max(std::abs(b), 1e-300); }
+double rel(double a, double b) {
+  return std::abs(a - b) / std::max(std::abs(b), 1e-300);
+}
 
 TEST(ContinuousGains, NumericalRiccatiMatchesTheClosedForm) {
   for (const KalmanNoise& n : kNoiseSets) {
     const KalmanGains numeric = continuous_kalman_gains(n);
     const KalmanGains closed = continuous_kalman_gains_closed_form(n);
-    EXPECT_LT(rel(numeric.k1_per_s, closed.k1_per_s), 1e-9) << n.process_noise << " " << n.torque_noise;
+    EXPECT_LT(rel(numeric.k1_per_s, closed.k1_per_s), 1e-9)
+        << n.process_noise << " " << n.torque_noise;
     EXPECT_LT(rel(numeric.k2_per_s2, closed.k2_per_s2), 1e-9);
     EXPECT_LT((numeric.covariance - closed.covariance).norm() / closed.covariance.norm(), 1e-9);
     EXPECT_LT(continuous_riccati_residual(n, numeric.covariance), 1e-9);
     EXPECT_LT(continuous_riccati_residual(n, closed.covariance), 1e-12);
-    EXPECT_GT(Eigen::SelfAdjointEigenSolver<Matrix2>(closed.covariance).eigenvalues().minCoeff(), 0.0);
+    EXPECT_GT(Eigen::SelfAdjointEigenSolver<Matrix2>(closed.covariance).eigenvalues().minCoeff(),
+              0.0);
     EXPECT_LT(closed.poles_per_s.real().maxCoeff(), 0.0);
   }
   // The firmware's default block quotes these (parameters.hpp).
@@ -66,7 +69,9 @@ TEST(DiscreteGains, SolveTheRiccatiEquationAndAreOptimal) {
       const Matrix2 ad = (Matrix2() << 1, tick, 0, 1).finished();
       const Eigen::RowVector2d c(1, 0);
       const double qp = n.process_noise, qt = n.torque_noise, t = tick;
-      const Matrix2 qd = (Matrix2() << qp * t + qt * t * t * t / 3, qt * t * t / 2, qt * t * t / 2, qt * t).finished();
+      const Matrix2 qd =
+          (Matrix2() << qp * t + qt * t * t * t / 3, qt * t * t / 2, qt * t * t / 2, qt * t)
+              .finished();
       const double rd = n.measurement_noise / tick;
       // Stationary a-priori covariance of the predictor with gain L (Joseph form), by solving
       // the 4 x 4 Kronecker system of P = F P F^T + Q_d + L R_d L^T, F = A_d - L C.
@@ -76,14 +81,16 @@ TEST(DiscreteGains, SolveTheRiccatiEquationAndAreOptimal) {
         for (int i = 0; i < 2; ++i)
           for (int j = 0; j < 2; ++j) kron.block<2, 2>(2 * i, 2 * j) = f(i, j) * f;
         const Matrix2 w = qd + rd * l * l.transpose();
-        const Eigen::Vector4d vec_p =
-            (Eigen::Matrix4d::Identity() - kron).lu().solve(Eigen::Map<const Eigen::Vector4d>(w.data()));
+        const Eigen::Vector4d vec_p = (Eigen::Matrix4d::Identity() - kron)
+                                          .lu()
+                                          .solve(Eigen::Map<const Eigen::Vector4d>(w.data()));
         return vec_p[0] + vec_p[3];
       };
       const Vector2 l_opt(d.k1_per_s * tick, d.k2_per_s2 * tick);
       const double best = trace_of_error(l_opt);
       EXPECT_LT(std::abs(best - d.covariance.trace()) / best, 1e-6);
-      for (const Vector2& delta : {Vector2(0.02, 0), Vector2(-0.02, 0), Vector2(0, 0.02), Vector2(0, -0.02)}) {
+      for (const Vector2& delta :
+           {Vector2(0.02, 0), Vector2(-0.02, 0), Vector2(0, 0.02), Vector2(0, -0.02)}) {
         EXPECT_GT(trace_of_error(l_opt.cwiseProduct(Vector2::Ones() + delta)), best);
       }
     }
@@ -109,7 +116,8 @@ TEST(DiscreteGains, TendToTheContinuousGainsAsTheTickShrinks) {
 }
 
 TEST(Design, EveryJointBothLevelsOfTheBundledRobots) {
-  for (const char* file : {"yumi_arm/yumi_arm.yaml", "panda/panda.yaml", "air_floating_planar/air_floating_planar.yaml"}) {
+  for (const char* file : {"yumi_arm/yumi_arm.yaml", "panda/panda.yaml",
+                           "air_floating_planar/air_floating_planar.yaml"}) {
     const Model model = test::load(file);
     const std::vector<JointObserverDesign> designs = design_observers(model);
     ASSERT_EQ(static_cast<int>(designs.size()), model.actuated_joints());
@@ -122,7 +130,9 @@ TEST(Design, EveryJointBothLevelsOfTheBundledRobots) {
         EXPECT_GT(d.discrete[0].k1_per_s, d.discrete[1].k1_per_s);
       }
       for (int level = 0; level < 2; ++level) {
-        EXPECT_LT(rel(d.continuous[level].k1_per_s, continuous_kalman_gains_closed_form(d.noise[level]).k1_per_s), 1e-9);
+        EXPECT_LT(rel(d.continuous[level].k1_per_s,
+                      continuous_kalman_gains_closed_form(d.noise[level]).k1_per_s),
+                  1e-9);
       }
       const joint::JointParameters p = to_joint_parameters(d);
       EXPECT_EQ(joint::validate(p), joint::ParameterError::kOk);
@@ -135,7 +145,9 @@ TEST(Design, EveryJointBothLevelsOfTheBundledRobots) {
 // velocity estimate, with the cap named in the design.
 TEST(Design, TheObserverStaysFiveTimesBelowTheBoardsVelocityEstimate) {
   const Model model = test::load("yumi_arm/yumi_arm.yaml");
-  auto natural_frequency = [](const JointObserverDesign& d) { return std::pow(d.discrete[1].k2_per_s2, 0.5); };
+  auto natural_frequency = [](const JointObserverDesign& d) {
+    return std::pow(d.discrete[1].k2_per_s2, 0.5);
+  };
   const JointObserverDesign fast = design_observer(model, 0, 2.5e-4);
   EXPECT_FALSE(fast.natural_frequency_capped);
   EXPECT_DOUBLE_EQ(fast.velocity_bandwidth_rad_s, 1000.0);
@@ -174,9 +186,11 @@ TEST(Conversion, QuantizesToTheNearestStepAndKeepsOtherFields) {
   EXPECT_EQ(p.tick_rate_hz, 4000u);
   EXPECT_EQ(p.observer, joint::ObserverKind::kReactionForce);
   EXPECT_LE(std::abs(p.kalman_k1_low_speed_per_s.to_double() - d.discrete[0].k1_per_s), lsb12 / 2);
-  EXPECT_LE(std::abs(p.kalman_k2_low_speed_per_s2.to_double() - d.discrete[0].k2_per_s2), lsb12 / 2);
+  EXPECT_LE(std::abs(p.kalman_k2_low_speed_per_s2.to_double() - d.discrete[0].k2_per_s2),
+            lsb12 / 2);
   EXPECT_LE(std::abs(p.kalman_k1_high_speed_per_s.to_double() - d.discrete[1].k1_per_s), lsb12 / 2);
-  EXPECT_LE(std::abs(p.kalman_k2_high_speed_per_s2.to_double() - d.discrete[1].k2_per_s2), lsb12 / 2);
+  EXPECT_LE(std::abs(p.kalman_k2_high_speed_per_s2.to_double() - d.discrete[1].k2_per_s2),
+            lsb12 / 2);
   EXPECT_NEAR(p.kalman_switch_velocity_rad_s.to_double(), 0.03, 1e-6);
   EXPECT_NEAR(p.rfob_cutoff_rad_s.to_double(), 80.0, 1e-4);
   EXPECT_EQ(p.kp_nm_rad.raw(), base.kp_nm_rad.raw());
@@ -205,7 +219,8 @@ TEST(Conversion, RejectsGainsTheFirmwareCannotRunNamingTheField) {
     FAIL();
   } catch (const GainDesignError& e) {
     EXPECT_NE(std::string(e.what()).find("joint 'wrist'"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("kalman_k1_low_speed_per_s"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("kalman_k1_low_speed_per_s"), std::string::npos)
+        << e.what();
   }
   // Beyond the Q12 format altogether.
   d.discrete[0].k1_per_s = 1e6;
@@ -213,7 +228,8 @@ TEST(Conversion, RejectsGainsTheFirmwareCannotRunNamingTheField) {
     to_joint_parameters(d);
     FAIL();
   } catch (const GainDesignError& e) {
-    EXPECT_NE(std::string(e.what()).find("does not fit its fixed-point format"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("does not fit its fixed-point format"), std::string::npos)
+        << e.what();
   }
   d.discrete[0] = discrete_kalman_gains({1.0, 10.0, 1e-4}, d.tick_s);
   d.tick_s = 1.0 / 3333.3;
@@ -242,7 +258,9 @@ TEST(Conversion, FirmwareObserverFollowsTheDesignedPredictor) {
   double p_true = 0.0, p_hat = 0.0, tau_hat = 0.0, worst = 0.0;
   for (int step = 0; step < 4000; ++step) {  // 1 s, about 30 observer time constants
     const double e = p_true - p_hat;
-    const double estimate = fw.update(joint::Q24::from_double_saturating(p_true), joint::Q16::zero(), false, k).to_double();
+    const double estimate =
+        fw.update(joint::Q24::from_double_saturating(p_true), joint::Q16::zero(), false, k)
+            .to_double();
     p_hat += t * tau_hat + l1 * e;
     tau_hat += l2 * e;
     worst = std::max(worst, std::abs(estimate - tau_hat));

@@ -11,9 +11,13 @@
 
 namespace ltp::host::test {
 
-inline std::string model_path(const std::string& relative) { return std::string(LTP_MODELS_DIR) + "/" + relative; }
+inline std::string model_path(const std::string& relative) {
+  return std::string(LTP_MODELS_DIR) + "/" + relative;
+}
 
-inline Model load(const std::string& relative) { return load_robot(model_path(relative)).model; }
+inline Model load(const std::string& relative) {
+  return load_robot(model_path(relative)).model;
+}
 
 // Random joint state within +-range (positions inside the joint limits where they are finite).
 inline VectorX random_positions(const Model& model, std::mt19937& rng) {

@@ -17,7 +17,8 @@ namespace ltp {
 namespace {
 
 // One reference through an FD part and a joint's link at scales w.
-protocol::JointReference round_trip(const protocol::JointReference& sent, const protocol::WireScales& w) {
+protocol::JointReference round_trip(const protocol::JointReference& sent,
+                                    const protocol::WireScales& w) {
   protocol::CanFrame frames[protocol::kClassicReferenceChunks];
   const uint8_t n = protocol::encode_references(protocol::Profile::fd, 5, &sent, 1, frames, &w);
   EXPECT_EQ(n, 1);
@@ -29,7 +30,8 @@ protocol::JointReference round_trip(const protocol::JointReference& sent, const 
   return link.reference();
 }
 
-protocol::JointReference reference_with(double torque_nm, double inertia_kgm2, double momentum_nms) {
+protocol::JointReference reference_with(double torque_nm, double inertia_kgm2,
+                                        double momentum_nms) {
   protocol::JointReference r;
   r.q_ref_rad = fx::Q16::zero();
   r.qd_ref_rad_s = fx::Q16::zero();
@@ -58,15 +60,19 @@ TEST(WireScales, TorqueStepAtMostAQuarterThousandthOfTheLimitAndRangeBeyondIt) {
     std::uniform_real_distribution<double> within(-limit_nm, limit_nm);
     for (double torque : {limit_nm, -limit_nm, 0.0, within(rng), within(rng), within(rng)}) {
       const protocol::JointReference got = round_trip(reference_with(torque, 0.01, 0.0), w);
-      EXPECT_NEAR(got.gravity_torque_nm.to_double(), torque, step_nm / 2 + 1.0 / 65536) << limit_nm << " " << torque;
-      EXPECT_NEAR(got.model_torque_nm.to_double(), -torque, step_nm / 2 + 1.0 / 65536) << limit_nm << " " << torque;
+      EXPECT_NEAR(got.gravity_torque_nm.to_double(), torque, step_nm / 2 + 1.0 / 65536)
+          << limit_nm << " " << torque;
+      EXPECT_NEAR(got.model_torque_nm.to_double(), -torque, step_nm / 2 + 1.0 / 65536)
+          << limit_nm << " " << torque;
       // tau_ext in the joint's state frame, the other direction.
       protocol::JointState s;
       s.joint = 1;
       s.tau_ext_nm = fx::Q16::from_double_saturating(torque);
       protocol::JointState back;
-      ASSERT_EQ(protocol::decode(protocol::encode(protocol::Profile::fd, s, w), back, w), protocol::DecodeStatus::ok);
-      EXPECT_NEAR(back.tau_ext_nm.to_double(), torque, step_nm / 2 + 1.0 / 65536) << limit_nm << " " << torque;
+      ASSERT_EQ(protocol::decode(protocol::encode(protocol::Profile::fd, s, w), back, w),
+                protocol::DecodeStatus::ok);
+      EXPECT_NEAR(back.tau_ext_nm.to_double(), torque, step_nm / 2 + 1.0 / 65536)
+          << limit_nm << " " << torque;
     }
   }
 }
@@ -85,10 +91,12 @@ TEST(WireScales, InertiaWithinATenthOfAPercentFrom1em5To20) {
       ASSERT_LE(inertia, protocol::inertia_wire_max(w)) << inertia << " sized for " << sized_for;
       // As the coordinator sends it: rounded once, to the minifloat.
       protocol::JointReference sent = reference_with(0.0, inertia, 0.0);
-      sent.inertia_kgm2 = protocol::inertia_from_code(protocol::inertia_code_raw(std::llround(std::ldexp(inertia, 40)), 40, w), w);
+      sent.inertia_kgm2 = protocol::inertia_from_code(
+          protocol::inertia_code_raw(std::llround(std::ldexp(inertia, 40)), 40, w), w);
       const protocol::JointReference got = round_trip(sent, w);
       EXPECT_EQ(got.inertia_kgm2, sent.inertia_kgm2) << "the minifloat's values are exact in Q26";
-      EXPECT_LE(std::abs(got.inertia_kgm2.to_double() / inertia - 1.0), 1e-3) << inertia << " sized for " << sized_for;
+      EXPECT_LE(std::abs(got.inertia_kgm2.to_double() / inertia - 1.0), 1e-3)
+          << inertia << " sized for " << sized_for;
     }
   }
 }
@@ -105,12 +113,17 @@ TEST(WireScales, CoupledMomentumStepAtMostAThousandthOfInertiaPerRadPerSecond) {
       EXPECT_LE(step_nms, inertia * 1e-3) << inertia;
     }
     // The range carries at least the joint's own M_ii x 4 rad/s.
-    const double range_nms = protocol::signal_max(protocol::scaled_signal(protocol::kRefCoupledMomentum, w));
-    EXPECT_GE(range_nms, std::min(4.0 * inertia, 8191.0 * std::ldexp(1.0, protocol::kMomentumLsbExponentMax))) << inertia;
+    const double range_nms =
+        protocol::signal_max(protocol::scaled_signal(protocol::kRefCoupledMomentum, w));
+    EXPECT_GE(range_nms,
+              std::min(4.0 * inertia, 8191.0 * std::ldexp(1.0, protocol::kMomentumLsbExponentMax)))
+        << inertia;
     std::uniform_real_distribution<double> within(-range_nms, range_nms);
     for (double momentum : {0.0, within(rng), within(rng)}) {
       const protocol::JointReference got = round_trip(reference_with(0.0, inertia, momentum), w);
-      EXPECT_NEAR(got.coupled_momentum_nms.to_double(), momentum, step_nms / 2 + std::ldexp(1.0, -24)) << inertia;
+      EXPECT_NEAR(got.coupled_momentum_nms.to_double(), momentum,
+                  step_nms / 2 + std::ldexp(1.0, -24))
+          << inertia;
     }
   }
 }

@@ -63,7 +63,8 @@ TEST_P(FixedBaseWrench, TorqueNoiseGivesTheLeastSquaresWrench) {
   EXPECT_LT((data.J * (data.J.transpose() * f - tau)).norm(), 1e-10 * tau.norm());
 }
 
-INSTANTIATE_TEST_SUITE_P(BundledRobots, FixedBaseWrench, ::testing::Values("yumi_arm/yumi_arm.yaml", "panda/panda.yaml"));
+INSTANTIATE_TEST_SUITE_P(BundledRobots, FixedBaseWrench,
+                         ::testing::Values("yumi_arm/yumi_arm.yaml", "panda/panda.yaml"));
 
 // The Panda with joint 2 at zero has joints 1 and 3 on one line, and with joint 4 at zero also
 // joint 5: three equal columns, rank 5, a true singularity of the 6-D wrench map. Approaching

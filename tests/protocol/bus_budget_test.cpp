@@ -19,8 +19,12 @@ TEST(ProtocolBitTiming, ClassicFrameLengthsMatchTheReference) {
   EXPECT_EQ(worst_case_frame_bits(true, false, false, 8).nominal_bits, 160u);
   EXPECT_EQ(frame_duration_ns(worst_case_frame_bits(false, false, false, 8), kFdRates), 135'000u);
   // 7,407 frames per second of 8 bytes at 1 Mbit/s.
-  EXPECT_EQ(1'000'000'000u / frame_duration_ns(worst_case_frame_bits(false, false, false, 8), kFdRates), 7407u);
-  EXPECT_EQ(1'000'000'000u / frame_duration_ns(worst_case_frame_bits(true, false, false, 8), kFdRates), 6250u);
+  EXPECT_EQ(
+      1'000'000'000u / frame_duration_ns(worst_case_frame_bits(false, false, false, 8), kFdRates),
+      7407u);
+  EXPECT_EQ(
+      1'000'000'000u / frame_duration_ns(worst_case_frame_bits(true, false, false, 8), kFdRates),
+      6250u);
 }
 
 TEST(ProtocolBitTiming, FdFrameLengthsMatchTheReference) {
@@ -57,7 +61,8 @@ TEST(ProtocolBitTiming, ExactStuffingLiesBetweenNoneAndWorstCase) {
     const uint8_t fd_lengths[] = {0, 1, 8, 12, 16, 20, 24, 32, 48, 64};
     f.length = f.fd ? fd_lengths[rng() % 10] : static_cast<uint8_t>(rng() % 9);
     const uint32_t pattern = rng() % 3;  // random, all zeros, all ones: the last two stuff a lot
-    for (uint8_t i = 0; i < f.length; ++i) f.data[i] = pattern == 0 ? static_cast<uint8_t>(rng()) : (pattern == 1 ? 0 : 0xFF);
+    for (uint8_t i = 0; i < f.length; ++i)
+      f.data[i] = pattern == 0 ? static_cast<uint8_t>(rng()) : (pattern == 1 ? 0 : 0xFF);
     const FrameBits exact = exact_frame_bits(f);
     const FrameBits worst = worst_case_frame_bits(f);
     const FrameBits none = [&] {
@@ -124,7 +129,8 @@ TEST(ProtocolBitTiming, ExactClassicStuffingMatchesAnIndependentStuffer) {
     f.length = static_cast<uint8_t>(rng() % 9);
     const uint32_t pattern = rng() % 4;
     for (uint8_t i = 0; i < f.length; ++i) {
-      f.data[i] = pattern == 0 ? static_cast<uint8_t>(rng()) : (pattern == 1 ? 0 : (pattern == 2 ? 0xFF : 0x0F));
+      f.data[i] = pattern == 0 ? static_cast<uint8_t>(rng())
+                               : (pattern == 1 ? 0 : (pattern == 2 ? 0xFF : 0x0F));
     }
     ASSERT_EQ(exact_frame_bits(f).nominal_bits, stuffed_classic_bits(f)) << trial;
   }
@@ -158,8 +164,10 @@ TEST(ProtocolBusBudget, MeetsTheIssueFloors) {
     c.rates = BitRates{f.nominal_bit_s, f.data_bit_s};
     BusBudget b;
     ASSERT_EQ(compute_bus_budget(c, b), BudgetError::none);
-    EXPECT_LE(b.load_centipercent, f.max_centipercent) << int{f.joints} << " joints " << f.rate_hz << " Hz";
-    RecordProperty(std::to_string(f.joints) + "j_" + std::to_string(f.rate_hz) + "hz", std::to_string(b.load_centipercent));
+    EXPECT_LE(b.load_centipercent, f.max_centipercent)
+        << int{f.joints} << " joints " << f.rate_hz << " Hz";
+    RecordProperty(std::to_string(f.joints) + "j_" + std::to_string(f.rate_hz) + "hz",
+                   std::to_string(b.load_centipercent));
   }
 }
 
@@ -168,7 +176,9 @@ TEST(ProtocolBusBudget, SumsTheEncodersOwnFrames) {
   BusBudget b;
   ASSERT_EQ(compute_bus_budget(c, b), BudgetError::none);
   // Sync (1 byte), references (2 parts: 5 records in 64 bytes, 2 in 24), 7 states (8 bytes).
-  const auto ns = [](uint8_t length) { return frame_duration_ns(worst_case_frame_bits(false, true, true, length), kFdRates); };
+  const auto ns = [](uint8_t length) {
+    return frame_duration_ns(worst_case_frame_bits(false, true, true, length), kFdRates);
+  };
   EXPECT_EQ(b.lines[0].bus_time_ns, ns(1));
   EXPECT_EQ(b.lines[1].frames, 2);
   EXPECT_EQ(b.lines[1].bus_time_ns, ns(64) + ns(24));

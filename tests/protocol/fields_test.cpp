@@ -10,7 +10,7 @@ namespace {
 
 using fx::Q16;
 
-constexpr SignalSpec kSigned12{"s", "Nm", 5, 12, true, -6, true};      // +-32 Nm, 1/64 Nm
+constexpr SignalSpec kSigned12{"s", "Nm", 5, 12, true, -6, true};         // +-32 Nm, 1/64 Nm
 constexpr SignalSpec kUnsigned12{"u", "kg.m2", 3, 12, false, -10, true};  // 0..4 kg m2
 constexpr SignalSpec kPlain8{"p", "", 8, 8, false, 0, false};
 
@@ -27,7 +27,8 @@ TEST(ProtocolFields, PutGetBitsAtEveryOffsetAndWidth) {
       std::memset(reference, 0xA5, sizeof reference);
       for (uint32_t bit = 0; bit < 96; ++bit) {
         if (bit >= start && bit < start + width) continue;
-        ASSERT_EQ((payload[bit / 8] >> (bit % 8)) & 1, (reference[bit / 8] >> (bit % 8)) & 1) << bit;
+        ASSERT_EQ((payload[bit / 8] >> (bit % 8)) & 1, (reference[bit / 8] >> (bit % 8)) & 1)
+            << bit;
       }
     }
   }

@@ -21,7 +21,8 @@ Cycle make_cycle(Profile p, uint8_t sequence, uint8_t joint_count, int salt = 0)
   for (int j = 0; j < kMaxJoints; ++j) refs[j] = test::sample_reference(j + 1 + salt);
   Cycle c;
   c.frames[0] = encode(p, Sync{sequence});
-  c.count = static_cast<uint8_t>(1 + encode_references(p, sequence, refs, joint_count, &c.frames[1]));
+  c.count =
+      static_cast<uint8_t>(1 + encode_references(p, sequence, refs, joint_count, &c.frames[1]));
   return c;
 }
 
@@ -90,18 +91,21 @@ TEST(ProtocolJointLink, FdReferenceOfAnotherCycleIsABadSequence) {
 
 TEST(ProtocolJointLink, FdWithoutSyncAcceptsNewerPartsOnly) {
   JointLink link(7, Profile::fd);  // joint 7: part 1
-  const auto part = [](uint8_t sequence, int salt) { return make_cycle(Profile::fd, sequence, 7, salt).frames[2]; };
+  const auto part = [](uint8_t sequence, int salt) {
+    return make_cycle(Profile::fd, sequence, 7, salt).frames[2];
+  };
   JointEvent e;
   ASSERT_EQ(link.receive(part(250, 0), e), DecodeStatus::ok);
   EXPECT_EQ(e, JointEvent::reference);
   EXPECT_TRUE(link.has_reference());
   ASSERT_EQ(link.receive(part(251, 1), e), DecodeStatus::ok);  // next cycle
-  ASSERT_EQ(link.receive(part(4, 2), e), DecodeStatus::ok);    // 9 ahead across the wrap: lost cycles
+  ASSERT_EQ(link.receive(part(4, 2), e), DecodeStatus::ok);  // 9 ahead across the wrap: lost cycles
   EXPECT_EQ(link.reference_sequence(), 4);
   EXPECT_TRUE(test::same(link.reference(), test::sample_reference(7 + 2)));
   EXPECT_EQ(link.receive(part(4, 3), e), DecodeStatus::bad_sequence);    // repeated
   EXPECT_EQ(link.receive(part(200, 3), e), DecodeStatus::bad_sequence);  // 60 behind
-  EXPECT_EQ(link.receive(part(133, 3), e), DecodeStatus::bad_sequence);  // 129 ahead: as old as it is new
+  EXPECT_EQ(link.receive(part(133, 3), e),
+            DecodeStatus::bad_sequence);  // 129 ahead: as old as it is new
   EXPECT_EQ(e, JointEvent::none);
   EXPECT_TRUE(test::same(link.reference(), test::sample_reference(7 + 2)));
   EXPECT_EQ(link.errors().bad_sequence, 3u);
@@ -160,30 +164,39 @@ TEST(ProtocolJointLink, ModeCommandsEmergencyStopAndParameterRequests) {
     JointLink link(3, p);
     JointEvent e;
     // Before any cycle a joint has no sequence to check a mode command against: it takes none.
-    EXPECT_EQ(link.receive(encode(p, ModeCommand{3, ModeCommandKind::set_mode, JointMode::active_lead_through, 5}), e),
+    EXPECT_EQ(link.receive(encode(p, ModeCommand{3, ModeCommandKind::set_mode,
+                                                 JointMode::active_lead_through, 5}),
+                           e),
               DecodeStatus::bad_sequence);
     EXPECT_EQ(e, JointEvent::none);
     ASSERT_EQ(link.receive(encode(p, Sync{5}), e), DecodeStatus::ok);
     // The cycle's sequence (the Sync came first) and the next one (the command before its Sync).
-    ASSERT_EQ(link.receive(encode(p, ModeCommand{3, ModeCommandKind::set_mode, JointMode::active_lead_through, 5}), e),
+    ASSERT_EQ(link.receive(encode(p, ModeCommand{3, ModeCommandKind::set_mode,
+                                                 JointMode::active_lead_through, 5}),
+                           e),
               DecodeStatus::ok);
     EXPECT_EQ(e, JointEvent::mode_command);
     EXPECT_EQ(link.mode_command().mode, JointMode::active_lead_through);
-    ASSERT_EQ(link.receive(encode(p, ModeCommand{0, ModeCommandKind::rearm, JointMode::off, 6}), e), DecodeStatus::ok);
+    ASSERT_EQ(link.receive(encode(p, ModeCommand{0, ModeCommandKind::rearm, JointMode::off, 6}), e),
+              DecodeStatus::ok);
     EXPECT_EQ(e, JointEvent::mode_command);  // joint 0: every joint
     EXPECT_EQ(link.mode_command().kind, ModeCommandKind::rearm);
     // A command of another cycle (replayed, or late) is refused and changes nothing.
     for (const uint8_t stale : {uint8_t{4}, uint8_t{7}, uint8_t{133}}) {
-      EXPECT_EQ(link.receive(encode(p, ModeCommand{3, ModeCommandKind::set_mode, JointMode::off, stale}), e),
+      EXPECT_EQ(link.receive(
+                    encode(p, ModeCommand{3, ModeCommandKind::set_mode, JointMode::off, stale}), e),
                 DecodeStatus::bad_sequence);
       EXPECT_EQ(e, JointEvent::none);
       EXPECT_EQ(link.mode_command().kind, ModeCommandKind::rearm);
     }
-    ASSERT_EQ(link.receive(encode(p, ModeCommand{4, ModeCommandKind::set_mode, JointMode::off, 5}), e), DecodeStatus::ok);
+    ASSERT_EQ(
+        link.receive(encode(p, ModeCommand{4, ModeCommandKind::set_mode, JointMode::off, 5}), e),
+        DecodeStatus::ok);
     EXPECT_EQ(e, JointEvent::none);  // another joint's
     EXPECT_EQ(link.mode_command().kind, ModeCommandKind::rearm);
 
-    ASSERT_EQ(link.receive(encode(p, EmergencyStop{0, StopReason::host_fault}), e), DecodeStatus::ok);
+    ASSERT_EQ(link.receive(encode(p, EmergencyStop{0, StopReason::host_fault}), e),
+              DecodeStatus::ok);
     EXPECT_EQ(e, JointEvent::emergency_stop);
     EXPECT_EQ(link.emergency_stop().reason, StopReason::host_fault);
 
@@ -209,7 +222,9 @@ TEST(ProtocolJointLink, RejectedFramesAreCountedAndChangeNothing) {
   JointLink link(3, Profile::fd);
   JointEvent e;
   ASSERT_EQ(link.receive(encode(Profile::fd, Sync{0}), e), DecodeStatus::ok);
-  ASSERT_EQ(link.receive(encode(Profile::fd, ModeCommand{3, ModeCommandKind::set_mode, JointMode::position_hold, 0}), e),
+  ASSERT_EQ(link.receive(encode(Profile::fd, ModeCommand{3, ModeCommandKind::set_mode,
+                                                         JointMode::position_hold, 0}),
+                         e),
             DecodeStatus::ok);
   CanFrame bad = encode(Profile::fd, ModeCommand{3, ModeCommandKind::set_mode, JointMode::off, 0});
   bad.data[2] = 6;
@@ -229,7 +244,8 @@ TEST(ProtocolJointLink, RejectedFramesAreCountedAndChangeNothing) {
   EXPECT_EQ(link.receive(bad, e), DecodeStatus::unknown_identifier);
   EXPECT_EQ(link.last_sync_sequence(), 0);
   // A classic chunk on an FD link is not a frame of this bus.
-  EXPECT_EQ(link.receive(make_cycle(Profile::classic, 1, 7).frames[1], e), DecodeStatus::unknown_identifier);
+  EXPECT_EQ(link.receive(make_cycle(Profile::classic, 1, 7).frames[1], e),
+            DecodeStatus::unknown_identifier);
   EXPECT_EQ(link.errors().out_of_range, 1u);
   EXPECT_EQ(link.errors().bad_crc, 1u);
   EXPECT_EQ(link.errors().wrong_length, 1u);
@@ -254,7 +270,8 @@ TEST(ProtocolHostLink, StatesFaultReportsAndResponses) {
     EXPECT_EQ(host.states_received(5), 1u);
     EXPECT_EQ(host.states_received(4), 0u);
 
-    ASSERT_EQ(host.receive(encode(p, FaultReport{6, 0x11, JointMode::safe_stop, 2, 9}), e), DecodeStatus::ok);
+    ASSERT_EQ(host.receive(encode(p, FaultReport{6, 0x11, JointMode::safe_stop, 2, 9}), e),
+              DecodeStatus::ok);
     EXPECT_EQ(e, HostEvent::fault_report);
     EXPECT_EQ(host.fault_report().joint, 6);
     ParameterResponse r;
@@ -265,7 +282,8 @@ TEST(ProtocolHostLink, StatesFaultReportsAndResponses) {
     ASSERT_EQ(host.receive(encode(p, r), e), DecodeStatus::ok);
     EXPECT_EQ(e, HostEvent::parameter_response);
     EXPECT_EQ(host.parameter_response().module_error, -3);
-    ASSERT_EQ(host.receive(encode(p, EmergencyStop{4, StopReason::joint_fault}), e), DecodeStatus::ok);
+    ASSERT_EQ(host.receive(encode(p, EmergencyStop{4, StopReason::joint_fault}), e),
+              DecodeStatus::ok);
     EXPECT_EQ(e, HostEvent::emergency_stop);
     // Its own frames seen again: ignored.
     const Cycle c = make_cycle(p, 1, 7);

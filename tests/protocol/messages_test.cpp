@@ -43,8 +43,8 @@ TEST(ProtocolMessages, FaultReportRoundTrip) {
   for (Profile p : kProfiles) {
     for (uint8_t joint = 1; joint <= kMaxJoints; ++joint) {
       for (uint8_t mode = 0; mode < kJointModeCount; ++mode) {
-        const FaultReport m{joint, 0x80000021u + joint, static_cast<JointMode>(mode), static_cast<uint8_t>(200 + mode),
-                            static_cast<uint16_t>(65000 + joint)};
+        const FaultReport m{joint, 0x80000021u + joint, static_cast<JointMode>(mode),
+                            static_cast<uint8_t>(200 + mode), static_cast<uint16_t>(65000 + joint)};
         const CanFrame f = encode(p, m);
         expect_format(f, p, kIdFaultReportBase + joint, 8);
         FaultReport out;
@@ -65,7 +65,8 @@ TEST(ProtocolMessages, ModeCommandRoundTrip) {
       for (uint8_t kind = 0; kind < kModeCommandKindCount; ++kind) {
         for (uint8_t mode = 0; mode < kJointModeCount; ++mode) {
           const auto sequence = static_cast<uint8_t>(37 * joint + 11 * kind + mode);
-          const ModeCommand m{joint, static_cast<ModeCommandKind>(kind), static_cast<JointMode>(mode), sequence};
+          const ModeCommand m{joint, static_cast<ModeCommandKind>(kind),
+                              static_cast<JointMode>(mode), sequence};
           const CanFrame f = encode(p, m);
           expect_format(f, p, kIdModeCommand, kModeCommandBytes);
           ModeCommand out;
@@ -95,10 +96,10 @@ TEST(ProtocolMessages, SyncRoundTrip) {
 JointState sample_state(uint8_t joint) {
   JointState m;
   m.joint = joint;
-  m.q_rad = Q16::from_raw(200001 - joint * 7);   // 2^-16 grid
-  m.qd_rad_s = Q16::from_raw(-(3000 + joint) << 6);  // 2^-10 grid
+  m.q_rad = Q16::from_raw(200001 - joint * 7);            // 2^-16 grid
+  m.qd_rad_s = Q16::from_raw(-(3000 + joint) << 6);       // 2^-10 grid
   m.motor_torque_nm = Q16::from_raw((joint - 40) << 12);  // 2^-4 grid
-  m.tau_ext_nm = Q16::from_raw((joint * 30) << 10);        // 2^-6 grid
+  m.tau_ext_nm = Q16::from_raw((joint * 30) << 10);       // 2^-6 grid
   m.mode = static_cast<JointMode>(joint % kJointModeCount);
   m.fault = joint % 2 == 0;
   m.sequence_echo = static_cast<uint8_t>(joint % 4);
@@ -129,11 +130,11 @@ TEST(ProtocolMessages, JointStateRoundTripIsExactOnTheSignalGrid) {
 
 TEST(ProtocolMessages, JointStateSaturatesAndCarriesNoValue) {
   JointState m = sample_state(3);
-  m.q_rad = Q16::from_real(100.0);          // beyond +-8 rad
-  m.qd_rad_s = Q16::from_real(-100.0);      // beyond +-8 rad/s
+  m.q_rad = Q16::from_real(100.0);      // beyond +-8 rad
+  m.qd_rad_s = Q16::from_real(-100.0);  // beyond +-8 rad/s
   m.motor_torque_nm = kNoValue;
-  m.tau_ext_nm = Q16::from_real(1000.0);    // beyond +-32 Nm
-  m.sequence_echo = 7;                      // only the low two bits travel
+  m.tau_ext_nm = Q16::from_real(1000.0);  // beyond +-32 Nm
+  m.sequence_echo = 7;                    // only the low two bits travel
   JointState out;
   ASSERT_EQ(decode(encode(Profile::fd, m), out), DecodeStatus::ok);
   EXPECT_EQ(out.q_rad, q16_from_raw(kStateQ, raw_max(kStateQ)));
@@ -181,7 +182,8 @@ TEST(ProtocolMessages, ReferenceRecordRoundTripSaturationAndNoValue) {
   EXPECT_EQ(out.gravity_torque_nm, q16_from_raw(kRefGravity, raw_min(kRefGravity)));
   EXPECT_EQ(out.model_torque_nm, kNoValue);
   EXPECT_EQ(out.inertia_kgm2.to_double(), inertia_wire_min(WireScales{}));
-  EXPECT_EQ(out.coupled_momentum_nms.raw(), fixed_from_raw(kRefCoupledMomentum, raw_max(kRefCoupledMomentum), 24));
+  EXPECT_EQ(out.coupled_momentum_nms.raw(),
+            fixed_from_raw(kRefCoupledMomentum, raw_max(kRefCoupledMomentum), 24));
 }
 
 TEST(ProtocolMessages, FdReferencesRoundTripForEveryJointCount) {
@@ -199,7 +201,8 @@ TEST(ProtocolMessages, FdReferencesRoundTripForEveryJointCount) {
       const CanFrame& f = frames[(joint - 1) / kReferencesPerFdPart];
       uint8_t sequence = 0;
       JointReference out;
-      ASSERT_EQ(decode_fd_reference(f, joint, sequence, out), DecodeStatus::ok) << int{n} << " " << int{joint};
+      ASSERT_EQ(decode_fd_reference(f, joint, sequence, out), DecodeStatus::ok)
+          << int{n} << " " << int{joint};
       EXPECT_EQ(sequence, 42);
       EXPECT_TRUE(test::same(out, refs[joint - 1]));
     }
@@ -208,7 +211,8 @@ TEST(ProtocolMessages, FdReferencesRoundTripForEveryJointCount) {
       uint8_t sequence = 0;
       JointReference out;
       test::fill_pattern(out);
-      EXPECT_EQ(decode_fd_reference(frames[count - 1], static_cast<uint8_t>(n + 1), sequence, out), DecodeStatus::out_of_range);
+      EXPECT_EQ(decode_fd_reference(frames[count - 1], static_cast<uint8_t>(n + 1), sequence, out),
+                DecodeStatus::out_of_range);
       EXPECT_TRUE(test::still_pattern(out));
     }
   }
@@ -274,8 +278,10 @@ TEST(ProtocolMessages, DecodersRejectWrongLengthAndUnknownIdentifier) {
     expect_rejects_length_and_id<ModeCommand>(encode(p, ModeCommand{}), "mode command");
     expect_rejects_length_and_id<Sync>(encode(p, Sync{}), "sync");
     expect_rejects_length_and_id<JointState>(encode(p, JointState{}), "state");
-    expect_rejects_length_and_id<ParameterRequest>(encode(p, ParameterRequest{}), "parameter request");
-    expect_rejects_length_and_id<ParameterResponse>(encode(p, ParameterResponse{}), "parameter response");
+    expect_rejects_length_and_id<ParameterRequest>(encode(p, ParameterRequest{}),
+                                                   "parameter request");
+    expect_rejects_length_and_id<ParameterResponse>(encode(p, ParameterResponse{}),
+                                                    "parameter response");
   }
   // Joint numbers 0 and 15 are not joints.
   CanFrame f = encode(Profile::fd, FaultReport{});
@@ -304,7 +310,8 @@ TEST(ProtocolMessages, DecodersRejectOutOfRangeValues) {
 
   for (int byte = 0; byte < 3; ++byte) {
     f = encode(Profile::classic, ModeCommand{});
-    f.data[byte] = byte == 0 ? kMaxJoints + 1 : (byte == 1 ? kModeCommandKindCount : kJointModeCount);
+    f.data[byte] =
+        byte == 0 ? kMaxJoints + 1 : (byte == 1 ? kModeCommandKindCount : kJointModeCount);
     // With its CRC right for the bad value: the range check is what rejects it.
     f.data[4] = mode_command_crc(f.data);
     expect_rejected<ModeCommand>(f, DecodeStatus::out_of_range, "mode command field");
@@ -326,7 +333,8 @@ TEST(ProtocolMessages, DecodersRejectOutOfRangeValues) {
   }
   f = encode(Profile::fd, ParameterRequest{});
   f.data[1] = 1;  // reserved byte
-  expect_rejected<ParameterRequest>(f, DecodeStatus::out_of_range, "parameter request reserved byte");
+  expect_rejected<ParameterRequest>(f, DecodeStatus::out_of_range,
+                                    "parameter request reserved byte");
   f = encode(Profile::fd, ParameterResponse{});
   f.data[1] = kParameterStatusCount;
   expect_rejected<ParameterResponse>(f, DecodeStatus::out_of_range, "parameter response status");
@@ -393,7 +401,8 @@ TEST(ProtocolMessages, DecodeErrorsCountEveryReason) {
 TEST(ProtocolMessages, AModeCommandWithAnyByteChangedIsRejectedByItsCrc) {
   const uint8_t check[] = {'1', '2', '3', '4', '5', '6', '7', '8', '9'};
   EXPECT_EQ(crc::crc8_sae_j1850(check, sizeof check), 0x4B);  // the published check value
-  const CanFrame good = encode(Profile::fd, ModeCommand{0, ModeCommandKind::set_mode, JointMode::off, 200});
+  const CanFrame good =
+      encode(Profile::fd, ModeCommand{0, ModeCommandKind::set_mode, JointMode::off, 200});
   ModeCommand out;
   ASSERT_EQ(decode(good, out), DecodeStatus::ok);
   for (int bit = 0; bit < 8 * kModeCommandBytes; ++bit) {

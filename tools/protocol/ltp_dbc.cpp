@@ -60,7 +60,9 @@ std::string number(double v) {
   return buf;
 }
 
-double factor(const SignalSpec& s) { return std::ldexp(1.0, s.lsb_exponent); }
+double factor(const SignalSpec& s) {
+  return std::ldexp(1.0, s.lsb_exponent);
+}
 
 Signal plain(const SignalSpec& s, std::string name = {}) {
   Signal sig{name.empty() ? s.name : std::move(name), s, -1, {}, {}};
@@ -72,11 +74,13 @@ Signal plain(const SignalSpec& s, std::string name = {}) {
 }
 
 std::vector<std::pair<int64_t, std::string>> mode_values() {
-  return {{0, "off"}, {1, "passive_lead_through"}, {2, "active_lead_through"},
-          {3, "position_hold"}, {4, "trajectory_replay"}, {5, "safe_stop"}};
+  return {{0, "off"},           {1, "passive_lead_through"}, {2, "active_lead_through"},
+          {3, "position_hold"}, {4, "trajectory_replay"},    {5, "safe_stop"}};
 }
 
-std::string joint_node(int joint) { return "J" + std::to_string(joint); }
+std::string joint_node(int joint) {
+  return "J" + std::to_string(joint);
+}
 
 std::string all_joints(int joints) {
   std::string out;
@@ -101,8 +105,10 @@ std::vector<SignalSpec> dbc_reference_signals(const WireScales& w) {
 
 Signal described(const SignalSpec& s, std::string name, const WireScales& w) {
   Signal sig = plain(s, std::move(name));
-  if (std::string_view(s.name) == kRefInertiaMantissa.name || std::string_view(s.name) == kRefInertiaOctave.name) {
-    sig.comment = "inertia M_ii [kg.m2] = (1 + inertia_mantissa / 512) * 2^(" + std::to_string(w.inertia_min_exponent) +
+  if (std::string_view(s.name) == kRefInertiaMantissa.name ||
+      std::string_view(s.name) == kRefInertiaOctave.name) {
+    sig.comment = "inertia M_ii [kg.m2] = (1 + inertia_mantissa / 512) * 2^(" +
+                  std::to_string(w.inertia_min_exponent) +
                   " + inertia_octave); mantissa 511 with octave 7 means no value";
   }
   return sig;
@@ -113,7 +119,13 @@ std::vector<Message> messages(Profile profile, int joints, const std::vector<Wir
   const std::string every = all_joints(joints);
   const std::string host_and_joints = "HOST," + every;
 
-  Message stop{kIdEmergencyStop, "EmergencyStop", kEmergencyStopBytes, "HOST", host_and_joints, {}, "Highest priority. Sent by the host (source 0) or a joint (1..14)."};
+  Message stop{kIdEmergencyStop,
+               "EmergencyStop",
+               kEmergencyStopBytes,
+               "HOST",
+               host_and_joints,
+               {},
+               "Highest priority. Sent by the host (source 0) or a joint (1..14)."};
   stop.signals.push_back(plain(kStopSource));
   Signal reason = plain(kStopReasonSignal);
   reason.values = {{0, "operator_button"}, {1, "host_fault"}, {2, "joint_fault"}, {3, "bus_fault"}};
@@ -121,8 +133,13 @@ std::vector<Message> messages(Profile profile, int joints, const std::vector<Wir
   out.push_back(stop);
 
   for (int j = 1; j <= joints; ++j) {
-    Message m{kIdFaultReportBase + static_cast<uint32_t>(j), "FaultReport_" + joint_node(j), kFaultReportBytes,
-              joint_node(j), "HOST", {}, "Sent when a fault flag latches; flags as in docs/firmware.md."};
+    Message m{kIdFaultReportBase + static_cast<uint32_t>(j),
+              "FaultReport_" + joint_node(j),
+              kFaultReportBytes,
+              joint_node(j),
+              "HOST",
+              {},
+              "Sent when a fault flag latches; flags as in docs/firmware.md."};
     for (const SignalSpec& s : kFaultReportSignals) {
       Signal sig = plain(s);
       if (&s == &kFaultReportSignals[1]) sig.values = mode_values();
@@ -131,7 +148,13 @@ std::vector<Message> messages(Profile profile, int joints, const std::vector<Wir
     out.push_back(m);
   }
 
-  Message mode{kIdModeCommand, "ModeCommand", kModeCommandBytes, "HOST", every, {}, "joint 0 addresses every joint."};
+  Message mode{kIdModeCommand,
+               "ModeCommand",
+               kModeCommandBytes,
+               "HOST",
+               every,
+               {},
+               "joint 0 addresses every joint."};
   mode.signals.push_back(plain(kModeJoint));
   Signal kind = plain(kModeKind);
   kind.values = {{0, "set_mode"}, {1, "rearm"}};
@@ -141,7 +164,14 @@ std::vector<Message> messages(Profile profile, int joints, const std::vector<Wir
   mode.signals.push_back(mode_sig);
   out.push_back(mode);
 
-  Message sync{kIdSync, "Sync", kSyncBytes, "HOST", every, {}, "Opens a host cycle, each joint answers with its state. Required on classic buses; optional on FD buses, where the reference parts carry the sequence."};
+  Message sync{kIdSync,
+               "Sync",
+               kSyncBytes,
+               "HOST",
+               every,
+               {},
+               "Opens a host cycle, each joint answers with its state. Required on classic buses; "
+               "optional on FD buses, where the reference parts carry the sequence."};
   sync.signals.push_back(plain(kSyncSequence));
   out.push_back(sync);
 
@@ -150,8 +180,14 @@ std::vector<Message> messages(Profile profile, int joints, const std::vector<Wir
   const uint8_t count = encode_references(profile, 0, none, static_cast<uint8_t>(joints), frames);
   if (profile == Profile::fd) {
     for (uint8_t part = 0; part < count; ++part) {
-      Message m{frames[part].id, "References_P" + std::to_string(part), frames[part].length, "HOST", every, {},
-                "Reference records of joints " + std::to_string(part * kReferencesPerFdPart + 1) + ".."};
+      Message m{
+          frames[part].id,
+          "References_P" + std::to_string(part),
+          frames[part].length,
+          "HOST",
+          every,
+          {},
+          "Reference records of joints " + std::to_string(part * kReferencesPerFdPart + 1) + ".."};
       m.signals.push_back(plain(kFdReferenceSequence));
       m.signals.push_back(plain(kFdReferenceCount));
       int last = 0;
@@ -159,10 +195,13 @@ std::vector<Message> messages(Profile profile, int joints, const std::vector<Wir
         const int joint = part * kReferencesPerFdPart + r + 1;
         if (joint > joints) break;
         last = joint;
-        for (const SignalSpec& s : dbc_reference_signals(scales[static_cast<std::size_t>(joint - 1)])) {
+        for (const SignalSpec& s :
+             dbc_reference_signals(scales[static_cast<std::size_t>(joint - 1)])) {
           SignalSpec placed = s;
-          placed.start_bit = static_cast<uint16_t>(8 * kFdReferenceHeaderBytes + r * 8 * kReferenceRecordBytes + s.start_bit);
-          m.signals.push_back(described(placed, joint_node(joint) + "_" + s.name, scales[static_cast<std::size_t>(joint - 1)]));
+          placed.start_bit = static_cast<uint16_t>(8 * kFdReferenceHeaderBytes +
+                                                   r * 8 * kReferenceRecordBytes + s.start_bit);
+          m.signals.push_back(described(placed, joint_node(joint) + "_" + s.name,
+                                        scales[static_cast<std::size_t>(joint - 1)]));
         }
       }
       m.comment += std::to_string(last);
@@ -170,13 +209,21 @@ std::vector<Message> messages(Profile profile, int joints, const std::vector<Wir
     }
   } else {
     for (uint8_t chunk = 0; chunk < count; ++chunk) {
-      Message m{frames[chunk].id, "ReferenceChunk_" + std::to_string(chunk), frames[chunk].length, "HOST", every, {},
-                "Bytes " + std::to_string(8 * chunk) + ".." + std::to_string(8 * chunk + frames[chunk].length - 1) +
+      Message m{frames[chunk].id,
+                "ReferenceChunk_" + std::to_string(chunk),
+                frames[chunk].length,
+                "HOST",
+                every,
+                {},
+                "Bytes " + std::to_string(8 * chunk) + ".." +
+                    std::to_string(8 * chunk + frames[chunk].length - 1) +
                     " of the concatenated reference records (11 bytes a joint)."};
       std::string split;
       for (int joint = 1; joint <= joints; ++joint) {
-        for (const SignalSpec& s : dbc_reference_signals(scales[static_cast<std::size_t>(joint - 1)])) {
-          const uint32_t first = static_cast<uint32_t>(joint - 1) * 8 * kReferenceRecordBytes + s.start_bit;
+        for (const SignalSpec& s :
+             dbc_reference_signals(scales[static_cast<std::size_t>(joint - 1)])) {
+          const uint32_t first =
+              static_cast<uint32_t>(joint - 1) * 8 * kReferenceRecordBytes + s.start_bit;
           const uint32_t last = first + s.bit_count - 1;
           const uint32_t lo = 64u * chunk;
           const uint32_t hi = lo + 8u * frames[chunk].length;  // exclusive
@@ -184,7 +231,8 @@ std::vector<Message> messages(Profile profile, int joints, const std::vector<Wir
           if (first >= lo && last < hi) {
             SignalSpec placed = s;
             placed.start_bit = static_cast<uint16_t>(first - lo);
-            m.signals.push_back(described(placed, name, scales[static_cast<std::size_t>(joint - 1)]));
+            m.signals.push_back(
+                described(placed, name, scales[static_cast<std::size_t>(joint - 1)]));
           } else if ((first >= lo && first < hi) || (last >= lo && last < hi)) {
             split += " " + name;
           }
@@ -196,8 +244,14 @@ std::vector<Message> messages(Profile profile, int joints, const std::vector<Wir
   }
 
   for (int j = 1; j <= joints; ++j) {
-    Message m{kIdStateBase + static_cast<uint32_t>(j), "State_" + joint_node(j), kStateBytes, joint_node(j), "HOST", {},
-              "Once per host cycle (after the Sync, or on FD the first reference part of a new sequence)."};
+    Message m{kIdStateBase + static_cast<uint32_t>(j),
+              "State_" + joint_node(j),
+              kStateBytes,
+              joint_node(j),
+              "HOST",
+              {},
+              "Once per host cycle (after the Sync, or on FD the first reference part of a new "
+              "sequence)."};
     for (const SignalSpec& s : kStateSignals) {
       Signal sig = plain(scaled_signal(s, scales[static_cast<std::size_t>(j - 1)]));
       if (&s == &kStateSignals[4]) sig.values = mode_values();
@@ -207,13 +261,18 @@ std::vector<Message> messages(Profile profile, int joints, const std::vector<Wir
   }
 
   const auto parameter_message = [&](bool request, int j) {
-    Message m{(request ? kIdParameterRequestBase : kIdParameterResponseBase) + static_cast<uint32_t>(j),
-              std::string(request ? "ParameterRequest_" : "ParameterResponse_") + joint_node(j), kParameterFrameBytes,
-              request ? "HOST" : joint_node(j), request ? joint_node(j) : "HOST", {},
-              "Chunked parameter block transfer; op multiplexes the rest."};
+    Message m{
+        (request ? kIdParameterRequestBase : kIdParameterResponseBase) + static_cast<uint32_t>(j),
+        std::string(request ? "ParameterRequest_" : "ParameterResponse_") + joint_node(j),
+        kParameterFrameBytes,
+        request ? "HOST" : joint_node(j),
+        request ? joint_node(j) : "HOST",
+        {},
+        "Chunked parameter block transfer; op multiplexes the rest."};
     Signal op = plain(kParameterOp);
     op.mux = -2;
-    op.values = {{1, "write_begin"}, {2, "write_chunk"}, {3, "write_commit"}, {4, "read_begin"}, {5, "read_chunk"}, {6, "abort"}};
+    op.values = {{1, "write_begin"}, {2, "write_chunk"}, {3, "write_commit"},
+                 {4, "read_begin"},  {5, "read_chunk"},  {6, "abort"}};
     m.signals.push_back(op);
     const auto muxed = [](const SignalSpec& s, int value, std::string name) {
       Signal sig = plain(s, std::move(name));
@@ -224,19 +283,22 @@ std::vector<Message> messages(Profile profile, int joints, const std::vector<Wir
       m.signals.push_back(muxed(kParameterLength, 1, "block_length"));
       m.signals.push_back(muxed(kParameterCrc, 1, "block_crc"));
       m.signals.push_back(muxed(kParameterChunkIndex, 2, "write_chunk_index"));
-      for (const SignalSpec& d : kParameterData) m.signals.push_back(muxed(d, 2, std::string("write_") + d.name));
+      for (const SignalSpec& d : kParameterData)
+        m.signals.push_back(muxed(d, 2, std::string("write_") + d.name));
       m.signals.push_back(muxed(kParameterChunkIndex, 5, "read_chunk_index"));
     } else {
       Signal status = plain(kParameterStatusSignal);
-      status.values = {{0, "ok"}, {1, "bad_length"}, {2, "bad_crc"}, {3, "bad_sequence"}, {4, "rejected_by_module"},
-                       {5, "not_allowed"}, {6, "bad_request"}};
+      status.values = {{0, "ok"},           {1, "bad_length"},         {2, "bad_crc"},
+                       {3, "bad_sequence"}, {4, "rejected_by_module"}, {5, "not_allowed"},
+                       {6, "bad_request"}};
       m.signals.push_back(status);
       m.signals.push_back(muxed(kParameterChunkIndex, 2, "write_chunk_index"));
       m.signals.push_back(muxed(kParameterModuleError, 3, "module_error"));
       m.signals.push_back(muxed(kParameterLength, 4, "block_length"));
       m.signals.push_back(muxed(kParameterCrc, 4, "block_crc"));
       m.signals.push_back(muxed(kParameterChunkIndex, 5, "read_chunk_index"));
-      for (const SignalSpec& d : kParameterData) m.signals.push_back(muxed(d, 5, std::string("read_") + d.name));
+      for (const SignalSpec& d : kParameterData)
+        m.signals.push_back(muxed(d, 5, std::string("read_") + d.name));
     }
     return m;
   };
@@ -251,7 +313,8 @@ std::string quoted(const std::string& text) {
   return out + "\"";
 }
 
-void write_dbc(std::ostream& os, Profile profile, int joints, const std::vector<WireScales>& scales) {
+void write_dbc(std::ostream& os, Profile profile, int joints,
+               const std::vector<WireScales>& scales) {
   const std::vector<Message> all = messages(profile, joints, scales);
   os << "VERSION \"ltp protocol, generated by ltp-dbc from firmware/protocol; profile "
      << (profile == Profile::fd ? "fd" : "classic") << ", " << joints << " joints\"\n\n";
@@ -267,20 +330,25 @@ void write_dbc(std::ostream& os, Profile profile, int joints, const std::vector<
       if (s.mux == -2) os << " M";
       if (s.mux >= 0) os << " m" << s.mux;
       const double f = factor(s.spec);
-      os << " : " << s.spec.start_bit << "|" << int{s.spec.bit_count} << "@1" << (s.spec.is_signed ? "-" : "+") << " ("
-         << number(f) << ",0) [" << number(static_cast<double>(raw_min(s.spec)) * f) << "|"
-         << number(static_cast<double>(raw_max(s.spec)) * f) << "] " << quoted(s.spec.unit) << " " << m.receivers << "\n";
+      os << " : " << s.spec.start_bit << "|" << int{s.spec.bit_count} << "@1"
+         << (s.spec.is_signed ? "-" : "+") << " (" << number(f) << ",0) ["
+         << number(static_cast<double>(raw_min(s.spec)) * f) << "|"
+         << number(static_cast<double>(raw_max(s.spec)) * f) << "] " << quoted(s.spec.unit) << " "
+         << m.receivers << "\n";
     }
     os << "\n";
   }
   for (const Message& m : all) {
     if (!m.comment.empty()) os << "CM_ BO_ " << m.id << " " << quoted(m.comment) << ";\n";
     for (const Signal& s : m.signals) {
-      if (!s.comment.empty()) os << "CM_ SG_ " << m.id << " " << s.name << " " << quoted(s.comment) << ";\n";
+      if (!s.comment.empty())
+        os << "CM_ SG_ " << m.id << " " << s.name << " " << quoted(s.comment) << ";\n";
     }
   }
-  os << "BA_DEF_ BO_ \"VFrameFormat\" ENUM \"StandardCAN\",\"ExtendedCAN\",\"reserved\",\"J1939PG\",\"reserved\","
-        "\"reserved\",\"reserved\",\"reserved\",\"reserved\",\"reserved\",\"reserved\",\"reserved\",\"reserved\","
+  os << "BA_DEF_ BO_ \"VFrameFormat\" ENUM "
+        "\"StandardCAN\",\"ExtendedCAN\",\"reserved\",\"J1939PG\",\"reserved\","
+        "\"reserved\",\"reserved\",\"reserved\",\"reserved\",\"reserved\",\"reserved\","
+        "\"reserved\",\"reserved\","
         "\"reserved\",\"StandardCAN_FD\",\"ExtendedCAN_FD\";\n";
   os << "BA_DEF_ \"BusType\" STRING ;\n";
   os << "BA_DEF_DEF_ \"VFrameFormat\" \"StandardCAN\";\n";
@@ -300,7 +368,9 @@ void write_dbc(std::ostream& os, Profile profile, int joints, const std::vector<
 }
 
 void print_usage(std::FILE* out) {
-  std::fprintf(out, "usage: ltp-dbc [--profile fd|classic] [--joints 1..14 | --robot CONFIG] [--output FILE]\n       ltp-dbc --help | --version\n");
+  std::fprintf(out,
+               "usage: ltp-dbc [--profile fd|classic] [--joints 1..14 | --robot CONFIG] [--output "
+               "FILE]\n       ltp-dbc --help | --version\n");
 }
 
 int usage(const std::string& message) {
@@ -319,8 +389,10 @@ int main(int argc, char** argv) {
   std::string robot;
   for (int i = 1; i < argc; ++i) {
     const std::string_view option = argv[i];
-    if (const auto status = ltp::cli::standard_option(option, "ltp-dbc", print_usage)) return *status;
-    if (option != "--profile" && option != "--joints" && option != "--output" && option != "--robot") {
+    if (const auto status = ltp::cli::standard_option(option, "ltp-dbc", print_usage))
+      return *status;
+    if (option != "--profile" && option != "--joints" && option != "--output" &&
+        option != "--robot") {
       return usage("unknown option '" + std::string(option) + "'");
     }
     if (i + 1 >= argc) return usage("option '" + std::string(option) + "' needs a value");
@@ -336,7 +408,8 @@ int main(int argc, char** argv) {
     } else if (option == "--joints") {
       char* end = nullptr;
       const long n = std::strtol(value.c_str(), &end, 10);
-      if (end == value.c_str() || *end != '\0' || n < 1 || n > kMaxJoints) return usage("joints must be 1..14, not '" + value + "'");
+      if (end == value.c_str() || *end != '\0' || n < 1 || n > kMaxJoints)
+        return usage("joints must be 1..14, not '" + value + "'");
       joints = static_cast<int>(n);
     } else if (option == "--output") {
       output = value;
@@ -351,12 +424,16 @@ int main(int argc, char** argv) {
     try {
       const ltp::host::LoadedRobot loaded = ltp::host::load_robot(robot);
       joints = loaded.model.actuated_joints();
-      if (joints < 1 || joints > kMaxJoints) return usage(robot + ": " + std::to_string(joints) + " actuated joints, the bus carries 1..14");
+      if (joints < 1 || joints > kMaxJoints)
+        return usage(robot + ": " + std::to_string(joints) +
+                     " actuated joints, the bus carries 1..14");
       const std::vector<WireScales> designed = ltp::host::designed_wire_scales(loaded.model);
       // The DBC's joints are the CAN nodes: joint i of the robot is node can_node_id.
       for (int j = 0; j < joints; ++j) {
         const int node = loaded.model.actuated(j).actuator.can_node_id;
-        if (node < 1 || node > kMaxJoints) return usage(robot + ": joint " + std::to_string(j + 1) + " has can_node_id " + std::to_string(node));
+        if (node < 1 || node > kMaxJoints)
+          return usage(robot + ": joint " + std::to_string(j + 1) + " has can_node_id " +
+                       std::to_string(node));
         scales[static_cast<std::size_t>(node - 1)] = designed[static_cast<std::size_t>(j)];
       }
     } catch (const std::exception& e) {

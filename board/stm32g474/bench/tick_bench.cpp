@@ -26,8 +26,8 @@ namespace proto = ltp::protocol;
 using ltp::fx::Q16;
 
 constexpr uint8_t kJoint = 1;
-constexpr uint8_t kArmJoints = 7;               // one YuMi arm: FD parts 0 (joints 1-5) and 1 (6-7)
-constexpr uint32_t kCycles = 64;              // distinct host cycles, precomputed
+constexpr uint8_t kArmJoints = 7;  // one YuMi arm: FD parts 0 (joints 1-5) and 1 (6-7)
+constexpr uint32_t kCycles = 64;   // distinct host cycles, precomputed
 constexpr uint32_t kTicksPerCycle = 4;
 constexpr uint32_t kMaxFramesPerCycle = 4;
 
@@ -52,24 +52,29 @@ void prepare_cycle(uint32_t cycle, CycleFrames& out) {
   frames[n++] = proto::encode(proto::Profile::fd, proto::Sync{static_cast<uint8_t>(cycle)});
   proto::JointReference refs[kArmJoints];
   for (uint32_t j = 0; j < kArmJoints; ++j) {
-    refs[j].q_ref_rad = Q16::from_raw(static_cast<int32_t>(6554 + 13 * cycle + 100 * j));  // ~0.1 rad, moving
+    refs[j].q_ref_rad =
+        Q16::from_raw(static_cast<int32_t>(6554 + 13 * cycle + 100 * j));  // ~0.1 rad, moving
     refs[j].qd_ref_rad_s = Q16::from_raw(static_cast<int32_t>(655 - 20 * (cycle % 7)));
     refs[j].gravity_torque_nm = Q16::from_real(0.5);
     refs[j].model_torque_nm = Q16::from_real(-0.5);
     refs[j].inertia_kgm2 = ltp::fx::Q<26>::from_real(0.01);
     refs[j].coupled_momentum_nms = ltp::fx::Q24::from_raw(0);
   }
-  n += proto::encode_references(proto::Profile::fd, static_cast<uint8_t>(cycle), refs, kArmJoints, frames + n);
+  n += proto::encode_references(proto::Profile::fd, static_cast<uint8_t>(cycle), refs, kArmJoints,
+                                frames + n);
   out.count = 0;
   for (uint32_t i = 0; i < n && out.count < kMaxFramesPerCycle; ++i) {
-    if (bs::fdcan::encode_tx_element(frames[i], 0, out.elements[out.count]) == bs::fdcan::EncodeStatus::kOk) {
+    if (bs::fdcan::encode_tx_element(frames[i], 0, out.elements[out.count]) ==
+        bs::fdcan::EncodeStatus::kOk) {
       ++out.count;
     }
   }
 }
 
 ltp::node::JointNode* g_node = nullptr;
-ltp::node::JointNode& node() { return *g_node; }
+ltp::node::JointNode& node() {
+  return *g_node;
+}
 
 // One tick of the board, as control_tick() does it, minus the peripheral transfers.
 void board_tick(uint32_t i) {
@@ -129,7 +134,8 @@ int main() {
 
   ltp::board::instruction_counter_start();
   // Whole host cycles (4 ticks, the first with the cycle's frames), averaged.
-  const uint64_t per_tick = ltp::board::instructions_per_call_x100([](uint32_t i) { board_tick(i); }, 8000);
+  const uint64_t per_tick =
+      ltp::board::instructions_per_call_x100([](uint32_t i) { board_tick(i); }, 8000);
 
   // Each tick on its own, the same sequence: frame ticks and quiet ticks apart, and the most
   // expensive of each. Single readings have a 40-instruction resolution (their sums over
@@ -156,23 +162,33 @@ int main() {
     }
   }
   ltp::test::print_bench("board_tick_average_of_host_cycle", per_tick);
-  ltp::test::print_bench("board_tick_with_sync_and_reference_average", frame_sum * 100 / kMeasuredCycles);
+  ltp::test::print_bench("board_tick_with_sync_and_reference_average",
+                         frame_sum * 100 / kMeasuredCycles);
   ltp::test::print_bench("board_tick_with_sync_and_reference_max", frame_max * 100);
-  ltp::test::print_bench("board_tick_without_frames_average", quiet_sum * 100 / (kMeasuredCycles * (kTicksPerCycle - 1)));
+  ltp::test::print_bench("board_tick_without_frames_average",
+                         quiet_sum * 100 / (kMeasuredCycles * (kTicksPerCycle - 1)));
   ltp::test::print_bench("board_tick_without_frames_max", quiet_max * 100);
 
   // The message RAM side alone: one FD reference element decoded, one state frame encoded.
-  ltp::test::print_bench("decode_rx_element_fd_reference", ltp::board::instructions_per_call_x100([](uint32_t i) {
-    const bs::fdcan::RxElement e = bs::fdcan::decode_rx_element(g_cycles[i % kCycles].elements[1]);
-    asm volatile("" : : "r"(e.frame.data[5]) : "memory");
-  }, 2000));
+  ltp::test::print_bench("decode_rx_element_fd_reference",
+                         ltp::board::instructions_per_call_x100(
+                             [](uint32_t i) {
+                               const bs::fdcan::RxElement e =
+                                   bs::fdcan::decode_rx_element(g_cycles[i % kCycles].elements[1]);
+                               asm volatile("" : : "r"(e.frame.data[5]) : "memory");
+                             },
+                             2000));
   proto::JointState state;
   state.joint = kJoint;
   const proto::CanFrame state_frame = proto::encode(proto::Profile::fd, state);
-  ltp::test::print_bench("encode_tx_element_state", ltp::board::instructions_per_call_x100([&](uint32_t i) {
-    bs::fdcan::encode_tx_element(state_frame, static_cast<uint8_t>(i), g_tx_element);
-    asm volatile("" : : "r"(g_tx_element[2]) : "memory");
-  }, 2000));
+  ltp::test::print_bench("encode_tx_element_state",
+                         ltp::board::instructions_per_call_x100(
+                             [&](uint32_t i) {
+                               bs::fdcan::encode_tx_element(state_frame, static_cast<uint8_t>(i),
+                                                            g_tx_element);
+                               asm volatile("" : : "r"(g_tx_element[2]) : "memory");
+                             },
+                             2000));
 
   LTP_CHECK(report, node().module().state().mode == ltp::joint::Mode::kActiveLeadThrough);
   LTP_CHECK(report, node().module().state().fault_flags == 0);
@@ -183,7 +199,8 @@ int main() {
   // the module's constants (JointModule::load_parameters; allowed only in off or safe stop).
   // Measured last: it resets the estimators.
   const ltp::joint::JointParameters parameters = node().module().parameters();
-  LTP_CHECK(report, node().module().request_mode(ltp::joint::Mode::kOff) == ltp::joint::ModeError::kOk);
+  LTP_CHECK(report,
+            node().module().request_mode(ltp::joint::Mode::kOff) == ltp::joint::ModeError::kOk);
   const uint64_t t0 = ltp::board::instructions_now();
   const ltp::joint::ParameterError loaded = node().module().load_parameters(parameters);
   const uint64_t t1 = ltp::board::instructions_now();

@@ -25,12 +25,19 @@ bool store(uint32_t element, int32_t& fifo) {
   const auto action = static_cast<FilterAction>((element >> 27) & 0x7u);
   switch (action) {
     case FilterAction::kStoreFifo0:
-    case FilterAction::kSetPriorityStoreFifo0: fifo = 0; return true;
+    case FilterAction::kSetPriorityStoreFifo0:
+      fifo = 0;
+      return true;
     case FilterAction::kStoreFifo1:
-    case FilterAction::kSetPriorityStoreFifo1: fifo = 1; return true;
-    case FilterAction::kReject: fifo = -1; return true;
+    case FilterAction::kSetPriorityStoreFifo1:
+      fifo = 1;
+      return true;
+    case FilterAction::kReject:
+      fifo = -1;
+      return true;
     case FilterAction::kDisable:
-    case FilterAction::kSetPriority: return false;  // no store decision of its own
+    case FilterAction::kSetPriority:
+      return false;  // no store decision of its own
   }
   return false;
 }
@@ -45,12 +52,13 @@ ConfigStatus plan_fdcan(const FdcanSettings& s, FdcanRegisterPlan& out) {
     return ConfigStatus::kNominalTiming;
   }
   if (s.data_bit_rate_bps < s.nominal_bit_rate_bps ||
-      compute_bit_timing(s.kernel_clock_hz, s.data_bit_rate_bps, s.data_sample_point_permille, kDataLimits,
-                         plan.data) != TimingStatus::kOk) {
+      compute_bit_timing(s.kernel_clock_hz, s.data_bit_rate_bps, s.data_sample_point_permille,
+                         kDataLimits, plan.data) != TimingStatus::kOk) {
     return ConfigStatus::kDataTiming;
   }
   const bool bit_rate_switch = s.data_bit_rate_bps > s.nominal_bit_rate_bps;
-  const bool delay_compensation = bit_rate_switch && s.data_bit_rate_bps > kDelayCompensationAboveBps;
+  const bool delay_compensation =
+      bit_rate_switch && s.data_bit_rate_bps > kDelayCompensationAboveBps;
   plan.nbtp = nbtp_register(plan.nominal);
   plan.dbtp = dbtp_register(plan.data, delay_compensation);
   if (delay_compensation && tdcr_register(plan.data, plan.tdcr) != TimingStatus::kOk) {
@@ -61,7 +69,8 @@ ConfigStatus plan_fdcan(const FdcanSettings& s, FdcanRegisterPlan& out) {
   plan.cccr = kCccrFdoe | (bit_rate_switch ? kCccrBrse : 0u);
 
   const uint32_t joint = s.joint;
-  const uint32_t classic_last = protocol::kIdReferenceClassicBase + protocol::kClassicReferenceChunks - 1;
+  const uint32_t classic_last =
+      protocol::kIdReferenceClassicBase + protocol::kClassicReferenceChunks - 1;
   const uint32_t fd_last = protocol::kIdReferenceFdBase + protocol::kFdReferenceParts - 1;
   // Every id is a protocol constant of at most 11 bits (static_asserts below), so the encoders
   // cannot refuse them.
@@ -75,8 +84,8 @@ ConfigStatus plan_fdcan(const FdcanSettings& s, FdcanRegisterPlan& out) {
                          protocol::kIdParameterRequestBase + joint, plan.standard_filters[1]);
   encode_standard_filter(FilterType::kDual, FilterAction::kStoreFifo0, protocol::kIdSync,
                          protocol::kIdSync, plan.standard_filters[2]);
-  encode_standard_filter(FilterType::kRange, FilterAction::kStoreFifo0, protocol::kIdReferenceFdBase,
-                         fd_last, plan.standard_filters[3]);
+  encode_standard_filter(FilterType::kRange, FilterAction::kStoreFifo0,
+                         protocol::kIdReferenceFdBase, fd_last, plan.standard_filters[3]);
   encode_standard_filter(FilterType::kRange, FilterAction::kStoreFifo0,
                          protocol::kIdReferenceClassicBase, classic_last, plan.standard_filters[4]);
 

@@ -20,8 +20,8 @@ EncodeStatus encode_tx_element(const CanFrame& frame, uint8_t message_marker, Bu
   uint32_t word0 = frame.extended ? (frame.id | kWord0Xtd) : (frame.id << kStandardIdShift);
 
   const uint8_t dlc = dlc_for_length(frame.length);
-  uint32_t word1 = (uint32_t{message_marker} << kTxWord1MessageMarkerShift) |
-                   (uint32_t{dlc} << kWord1DlcShift);
+  uint32_t word1 =
+      (uint32_t{message_marker} << kTxWord1MessageMarkerShift) | (uint32_t{dlc} << kWord1DlcShift);
   if (frame.fd) word1 |= kWord1Fdf;
   if (frame.bit_rate_switch) word1 |= kWord1Brs;
 
@@ -34,7 +34,8 @@ EncodeStatus encode_tx_element(const CanFrame& frame, uint8_t message_marker, Bu
   const uint32_t whole = frame.length / 4u;
   for (uint32_t w = 0; w < whole; ++w) {
     const uint8_t* b = frame.data + 4 * w;
-    out[kDataWordsOffset + w] = uint32_t{b[0]} | (uint32_t{b[1]} << 8) | (uint32_t{b[2]} << 16) | (uint32_t{b[3]} << 24);
+    out[kDataWordsOffset + w] =
+        uint32_t{b[0]} | (uint32_t{b[1]} << 8) | (uint32_t{b[2]} << 16) | (uint32_t{b[3]} << 24);
   }
   for (uint32_t i = 4 * whole; i < frame.length; ++i) {
     out[kDataWordsOffset + i / 4] |= uint32_t{frame.data[i]} << (8 * (i % 4));
@@ -48,7 +49,8 @@ RxElement decode_rx_element(const BufferElement& words) {
   const uint32_t word1 = words[1];
   CanFrame& frame = element.frame;
   frame.extended = (word0 & kWord0Xtd) != 0;
-  frame.id = frame.extended ? (word0 & kMaxExtendedId) : ((word0 >> kStandardIdShift) & kMaxStandardId);
+  frame.id =
+      frame.extended ? (word0 & kMaxExtendedId) : ((word0 >> kStandardIdShift) & kMaxStandardId);
   frame.fd = (word1 & kWord1Fdf) != 0;
   element.remote = !frame.fd && (word0 & kWord0Rtr) != 0;
   frame.bit_rate_switch = frame.fd && (word1 & kWord1Brs) != 0;
@@ -75,8 +77,8 @@ RxElement decode_rx_element(const BufferElement& words) {
 bool encode_standard_filter(FilterType type, FilterAction action, uint32_t id1, uint32_t id2,
                             uint32_t& out) {
   if (id1 > kMaxStandardId || id2 > kMaxStandardId) return false;
-  out = (uint32_t{static_cast<uint8_t>(type)} << 30) | (uint32_t{static_cast<uint8_t>(action)} << 27) |
-        (id1 << 16) | id2;
+  out = (uint32_t{static_cast<uint8_t>(type)} << 30) |
+        (uint32_t{static_cast<uint8_t>(action)} << 27) | (id1 << 16) | id2;
   return true;
 }
 
@@ -93,10 +95,14 @@ bool standard_filter_matches(uint32_t element, uint32_t id) {
   const uint32_t id1 = (element >> 16) & kMaxStandardId;
   const uint32_t id2 = element & kMaxStandardId;
   switch (type) {
-    case FilterType::kRange: return id1 <= id && id <= id2;
-    case FilterType::kDual: return id == id1 || id == id2;
-    case FilterType::kClassic: return (id & id2) == (id1 & id2);
-    case FilterType::kDisabled: return false;
+    case FilterType::kRange:
+      return id1 <= id && id <= id2;
+    case FilterType::kDual:
+      return id == id1 || id == id2;
+    case FilterType::kClassic:
+      return (id & id2) == (id1 & id2);
+    case FilterType::kDisabled:
+      return false;
   }
   return false;
 }

@@ -30,14 +30,16 @@ constexpr bool clock_config_valid() {
   PllConfig pll;
   return pll_for_sysclk(kClockSource, kSourceHz, kSysclkHz, pll) == ClockStatus::kOk;
 }
-static_assert(clock_config_valid(), "LTP_STM32_HSE_HZ: no exact PLL setting for 170 MHz from this crystal");
+static_assert(clock_config_valid(),
+              "LTP_STM32_HSE_HZ: no exact PLL setting for 170 MHz from this crystal");
 
 // ---- joint number of a board without a parameter record (build option LTP_STM32_NODE_ID).
 #ifndef LTP_STM32_NODE_ID
 #define LTP_STM32_NODE_ID 1
 #endif
 inline constexpr uint8_t kDefaultNodeId = LTP_STM32_NODE_ID;
-static_assert(kDefaultNodeId >= 1 && kDefaultNodeId <= 14, "LTP_STM32_NODE_ID: a joint number 1..14");
+static_assert(kDefaultNodeId >= 1 && kDefaultNodeId <= 14,
+              "LTP_STM32_NODE_ID: a joint number 1..14");
 
 // ---- pins (port base, pin number, alternate function) -------------------------------------
 struct Pin {
@@ -45,16 +47,16 @@ struct Pin {
   uint32_t number;
   uint32_t alternate;  // AF number for alternate-function pins
 };
-inline constexpr Pin kCanRx{hw::gpio::kPortA, 11, 9};       // FDCAN1_RX, AF9
-inline constexpr Pin kCanTx{hw::gpio::kPortA, 12, 9};       // FDCAN1_TX, AF9
-inline constexpr Pin kCanStandby{hw::gpio::kPortB, 12, 0};  // transceiver STB: low = normal
-inline constexpr Pin kSpiSck{hw::gpio::kPortA, 5, 5};       // SPI1_SCK, AF5
-inline constexpr Pin kSpiMiso{hw::gpio::kPortA, 6, 5};      // SPI1_MISO, AF5
-inline constexpr Pin kSpiMosi{hw::gpio::kPortA, 7, 5};      // SPI1_MOSI, AF5
-inline constexpr Pin kEncoderCs{hw::gpio::kPortA, 4, 0};    // AS5047P CSn, GPIO
-inline constexpr Pin kCurrentSense{hw::gpio::kPortA, 0, 0}; // ADC1_IN1, analog
+inline constexpr Pin kCanRx{hw::gpio::kPortA, 11, 9};        // FDCAN1_RX, AF9
+inline constexpr Pin kCanTx{hw::gpio::kPortA, 12, 9};        // FDCAN1_TX, AF9
+inline constexpr Pin kCanStandby{hw::gpio::kPortB, 12, 0};   // transceiver STB: low = normal
+inline constexpr Pin kSpiSck{hw::gpio::kPortA, 5, 5};        // SPI1_SCK, AF5
+inline constexpr Pin kSpiMiso{hw::gpio::kPortA, 6, 5};       // SPI1_MISO, AF5
+inline constexpr Pin kSpiMosi{hw::gpio::kPortA, 7, 5};       // SPI1_MOSI, AF5
+inline constexpr Pin kEncoderCs{hw::gpio::kPortA, 4, 0};     // AS5047P CSn, GPIO
+inline constexpr Pin kCurrentSense{hw::gpio::kPortA, 0, 0};  // ADC1_IN1, analog
 inline constexpr uint32_t kCurrentSenseChannel = 1;
-inline constexpr Pin kHealthy{hw::gpio::kPortB, 5, 0};      // fault output: high = healthy
+inline constexpr Pin kHealthy{hw::gpio::kPortB, 5, 0};  // fault output: high = healthy
 // Gate driver enable, held low. PB14 is analog (floating) from reset until main() drives it,
 // so an external pull-down keeps the bridge off through reset; not PB4, whose reset function
 // (NJTRST) has an internal pull-up.

@@ -47,7 +47,8 @@ void clock_init() {
 
   if constexpr (kClockSource == ClockSource::kHse) {
     hw::reg(hw::rcc::kBase, hw::rcc::kCr) |= hw::rcc::kCrHseOn;
-    if (!wait_set(hw::rcc::kBase, hw::rcc::kCr, hw::rcc::kCrHseRdy)) enter_fault(FaultKind::kClockFailure, 0);
+    if (!wait_set(hw::rcc::kBase, hw::rcc::kCr, hw::rcc::kCrHseRdy))
+      enter_fault(FaultKind::kClockFailure, 0);
     // Clock security system: a failing crystal raises the NMI (a fault), never a silent
     // fallback to a clock the CAN bit timing was not computed for.
     hw::reg(hw::rcc::kBase, hw::rcc::kCr) |= hw::rcc::kCrCssOn;
@@ -56,7 +57,8 @@ void clock_init() {
   // PLL (off after reset): program, start, wait for lock.
   hw::reg(hw::rcc::kBase, hw::rcc::kPllcfgr) = pllcfgr_register(kClockSource, kPll);
   hw::reg(hw::rcc::kBase, hw::rcc::kCr) |= hw::rcc::kCrPllOn;
-  if (!wait_set(hw::rcc::kBase, hw::rcc::kCr, hw::rcc::kCrPllRdy)) enter_fault(FaultKind::kClockFailure, 0);
+  if (!wait_set(hw::rcc::kBase, hw::rcc::kCr, hw::rcc::kCrPllRdy))
+    enter_fault(FaultKind::kClockFailure, 0);
 
   // Boost mode sequence.
   auto&& cfgr = hw::reg(hw::rcc::kBase, hw::rcc::kCfgr);
@@ -65,20 +67,21 @@ void clock_init() {
     hw::reg(hw::pwr::kBase, hw::pwr::kCr5) &= ~hw::pwr::kCr5R1Mode;
   }
   auto&& acr = hw::reg(hw::flash::kBase, hw::flash::kAcr);
-  acr = (acr & ~hw::flash::kAcrLatencyMask) | static_cast<uint32_t>(kWaitStates) | hw::flash::kAcrPrften |
-        hw::flash::kAcrIcen | hw::flash::kAcrDcen;
+  acr = (acr & ~hw::flash::kAcrLatencyMask) | static_cast<uint32_t>(kWaitStates) |
+        hw::flash::kAcrPrften | hw::flash::kAcrIcen | hw::flash::kAcrDcen;
   // The new latency must be in effect before the clock rises (RM0440: read it back).
   while ((hw::reg(hw::flash::kBase, hw::flash::kAcr) & hw::flash::kAcrLatencyMask) !=
          static_cast<uint32_t>(kWaitStates)) {
   }
   // APB1 and APB2 at /1 (PPRE fields 0), then SYSCLK from the PLL.
-  cfgr = (cfgr & ~(hw::rcc::kCfgrPpre1Mask | hw::rcc::kCfgrPpre2Mask | hw::rcc::kCfgrSwMask)) | hw::rcc::kCfgrSwPll;
+  cfgr = (cfgr & ~(hw::rcc::kCfgrPpre1Mask | hw::rcc::kCfgrPpre2Mask | hw::rcc::kCfgrSwMask)) |
+         hw::rcc::kCfgrSwPll;
   for (uint32_t i = 0;; ++i) {
     if (((cfgr >> hw::rcc::kCfgrSwsShift) & 0x3u) == hw::rcc::kCfgrSwPll) break;
     if (i == kReadyPolls) enter_fault(FaultKind::kClockFailure, 0);
   }
   delay_cycles(kSysclkHz / 2 / 1'000'000 + 1);  // >= 1 us at HCLK = SYSCLK / 2
-  cfgr &= ~hw::rcc::kCfgrHpreMask;             // AHB /1: HCLK = 170 MHz
+  cfgr &= ~hw::rcc::kCfgrHpreMask;              // AHB /1: HCLK = 170 MHz
 }
 
 void delay_cycles(uint32_t cycles) {

@@ -45,13 +45,18 @@ void handle_nmi(uint32_t pc) {
   enter_fault(FaultKind::kNmi, pc);  // clock security (HSE failure), or ECC in the code: stop
 }
 
-uint32_t flash_ecc_errors_survived() { return g_ecc_errors_survived; }
-
-const FaultRecord* previous_fault() {
-  return g_fault_record.magic == kFaultRecordMagic && g_fault_record.kind != FaultKind::kNone ? &g_fault_record
-                                                                                             : nullptr;
+uint32_t flash_ecc_errors_survived() {
+  return g_ecc_errors_survived;
 }
 
-void clear_previous_fault() { g_fault_record.kind = FaultKind::kNone; }
+const FaultRecord* previous_fault() {
+  return g_fault_record.magic == kFaultRecordMagic && g_fault_record.kind != FaultKind::kNone
+             ? &g_fault_record
+             : nullptr;
+}
+
+void clear_previous_fault() {
+  g_fault_record.kind = FaultKind::kNone;
+}
 
 }  // namespace ltp::board::stm32g474::target

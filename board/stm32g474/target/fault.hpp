@@ -14,8 +14,8 @@ enum class FaultKind : uint32_t {
   kUsageFault,
   kUnexpectedInterrupt,
   kMainReturned,
-  kClockFailure,      // HSE or PLL did not start
-  kConfiguration,     // a peripheral refused the configuration (e.g. FDCAN timing)
+  kClockFailure,   // HSE or PLL did not start
+  kConfiguration,  // a peripheral refused the configuration (e.g. FDCAN timing)
 };
 
 // Kept in .noinit: survives the watchdog reset that follows a fault, so the next boot (or a
@@ -23,10 +23,10 @@ enum class FaultKind : uint32_t {
 struct FaultRecord {
   uint32_t magic;
   FaultKind kind;
-  uint32_t pc;       // the faulting instruction (from the exception frame), 0 if none
-  uint32_t cfsr;     // SCB configurable fault status
-  uint32_t hfsr;     // SCB hard fault status
-  uint32_t count;    // faults since power-on (the record outlives resets, not power loss)
+  uint32_t pc;     // the faulting instruction (from the exception frame), 0 if none
+  uint32_t cfsr;   // SCB configurable fault status
+  uint32_t hfsr;   // SCB hard fault status
+  uint32_t count;  // faults since power-on (the record outlives resets, not power loss)
 };
 inline constexpr uint32_t kFaultRecordMagic = 0x544C5546u;  // "FULT"
 

@@ -17,7 +17,9 @@ FdcanCounters g_counters;
 fdcan::BusOffRecovery g_recovery;
 uint8_t g_message_marker = 0;
 
-decltype(auto) ram_word(uint32_t byte_offset) { return hw::reg(f::kMessageRam, byte_offset); }
+decltype(auto) ram_word(uint32_t byte_offset) {
+  return hw::reg(f::kMessageRam, byte_offset);
+}
 
 // Reads the header words and only the data words the DLC says are there (message RAM
 // accesses are 32-bit; a classic frame costs 4 reads instead of 18).
@@ -26,7 +28,8 @@ fdcan::RxElement read_rx_element(uint32_t offset) {
   words[0] = ram_word(offset);
   words[1] = ram_word(offset + 4);
   const bool fd = (words[1] & fdcan::kWord1Fdf) != 0;
-  const uint32_t used = fdcan::element_words_for_dlc(static_cast<uint8_t>((words[1] >> fdcan::kWord1DlcShift) & 0xFu), fd);
+  const uint32_t used = fdcan::element_words_for_dlc(
+      static_cast<uint8_t>((words[1] >> fdcan::kWord1DlcShift) & 0xFu), fd);
   for (uint32_t i = 2; i < used; ++i) words[i] = ram_word(offset + 4 * i);
   return fdcan::decode_rx_element(words);
 }
@@ -72,7 +75,8 @@ void on_status_interrupt() {
 
 bool fdcan_init(const fdcan::FdcanRegisterPlan& plan) {
   auto&& ccipr = hw::reg(hw::rcc::kBase, hw::rcc::kCcipr);
-  ccipr = (ccipr & ~(0x3u << hw::rcc::kCciprFdcanSelShift)) | (hw::rcc::kFdcanSelPclk1 << hw::rcc::kCciprFdcanSelShift);
+  ccipr = (ccipr & ~(0x3u << hw::rcc::kCciprFdcanSelShift)) |
+          (hw::rcc::kFdcanSelPclk1 << hw::rcc::kCciprFdcanSelShift);
   hw::reg(hw::rcc::kBase, hw::rcc::kApb1enr1) |= hw::rcc::kApb1Fdcan;
   hw::reg(hw::rcc::kBase, hw::rcc::kAhb2enr) |= hw::rcc::kAhb2GpioA | hw::rcc::kAhb2GpioB;
   hw::read_back(hw::rcc::kBase, hw::rcc::kApb1enr1);
@@ -111,7 +115,9 @@ bool fdcan_init(const fdcan::FdcanRegisterPlan& plan) {
   return true;
 }
 
-RxQueue& fdcan_rx_queue() { return g_rx_queue; }
+RxQueue& fdcan_rx_queue() {
+  return g_rx_queue;
+}
 
 bool fdcan_send(const CanFrame& frame) {
   const uint32_t fifo_status = hw::reg(f::kBase, f::kTxfqs);
@@ -140,14 +146,24 @@ void fdcan_poll_bus(uint32_t now_ms) {
   }
 }
 
-const FdcanCounters& fdcan_counters() { return g_counters; }
-const fdcan::BusOffRecovery& fdcan_recovery() { return g_recovery; }
-uint32_t fdcan_error_counters() { return hw::reg(f::kBase, f::kEcr); }
+const FdcanCounters& fdcan_counters() {
+  return g_counters;
+}
+const fdcan::BusOffRecovery& fdcan_recovery() {
+  return g_recovery;
+}
+uint32_t fdcan_error_counters() {
+  return hw::reg(f::kBase, f::kEcr);
+}
 
 }  // namespace ltp::board::stm32g474::target
 
 // Line 0: the receive FIFOs, the control FIFO (1: emergency stop, mode, parameters) first.
-extern "C" void fdcan1_it0_handler() { ltp::board::stm32g474::target::on_receive_interrupt(); }
+extern "C" void fdcan1_it0_handler() {
+  ltp::board::stm32g474::target::on_receive_interrupt();
+}
 
 // Line 1: bus state changes, counted; recovery runs in the main loop (fdcan_poll_bus).
-extern "C" void fdcan1_it1_handler() { ltp::board::stm32g474::target::on_status_interrupt(); }
+extern "C" void fdcan1_it1_handler() {
+  ltp::board::stm32g474::target::on_status_interrupt();
+}

@@ -23,10 +23,10 @@ using RxQueue = SpscQueue<CanFrame, 16>;
 
 struct FdcanCounters {
   uint32_t received = 0;
-  uint32_t fifo_lost = 0;          // the hardware FIFO overflowed (RF0L / RF1L)
-  uint32_t remote_dropped = 0;     // remote frames (filters reject them; counted if seen)
+  uint32_t fifo_lost = 0;       // the hardware FIFO overflowed (RF0L / RF1L)
+  uint32_t remote_dropped = 0;  // remote frames (filters reject them; counted if seen)
   uint32_t transmitted = 0;
-  uint32_t transmit_refused = 0;   // Tx FIFO full or a frame the encoder rejects
+  uint32_t transmit_refused = 0;  // Tx FIFO full or a frame the encoder rejects
   uint32_t error_warning_events = 0;
   uint32_t error_passive_events = 0;
   uint32_t bus_off_events = 0;

@@ -28,7 +28,7 @@ volatile uint32_t g_tick_count = 0;
 BoardParameters g_board{};
 uint16_t g_current_offset = 0;
 uint32_t g_parameter_requests_seen = 0;
-int32_t g_encoder_counts = 0;     // multi-turn, joint side: wraps modulo 2^32 like the module expects
+int32_t g_encoder_counts = 0;  // multi-turn, joint side: wraps modulo 2^32 like the module expects
 uint16_t g_last_angle = 0;
 uint32_t g_encoder_failures_in_a_row = 0;
 bool g_sensors_ok = false;
@@ -37,17 +37,20 @@ bool g_sensors_ok = false;
 // Fewer are bridged with the last good angle (a single corrupted SPI frame is not a fault).
 constexpr uint32_t kEncoderFailureTicks = 4;
 
-int32_t encoder_direction() { return g_board.encoder_reversed != 0 ? -1 : 1; }
+int32_t encoder_direction() {
+  return g_board.encoder_reversed != 0 ? -1 : 1;
+}
 
 }  // namespace
 
-void joint_board_init(const BoardParameters& board, const uint8_t* joint_block, uint16_t joint_block_bytes,
-                      uint16_t current_offset_counts, bool sensors_ok) {
+void joint_board_init(const BoardParameters& board, const uint8_t* joint_block,
+                      uint16_t joint_block_bytes, uint16_t current_offset_counts, bool sensors_ok) {
   g_board = board;
   g_sensors_ok = sensors_ok;
   g_current_offset = current_offset_counts;
-  const auto profile = board.data_bit_rate_bps > board.nominal_bit_rate_bps ? protocol::Profile::fd
-                                                                            : protocol::Profile::classic;
+  const auto profile = board.data_bit_rate_bps > board.nominal_bit_rate_bps
+                           ? protocol::Profile::fd
+                           : protocol::Profile::classic;
   g_node = new (g_node_storage) node::JointNode(board.node_id, profile);
 
   // The joint block from flash if one is stored and loads; else the module's defaults with
@@ -71,14 +74,15 @@ void joint_board_init(const BoardParameters& board, const uint8_t* joint_block, 
   }
 
   // The snapshot the tick compares against: the block now active (not a save trigger).
-  g_snapshot_scratch.bytes = static_cast<uint16_t>(
-      joint::serialize(g_node->module().parameters(), g_snapshot_scratch.block, joint::kParameterBlockBytes));
+  g_snapshot_scratch.bytes = static_cast<uint16_t>(joint::serialize(
+      g_node->module().parameters(), g_snapshot_scratch.block, joint::kParameterBlockBytes));
 
   // The first angle sets the multi-turn count: within half a turn of the zero, so the joint
   // starts at its absolute position.
   const EncoderSample first = encoder_read();
   g_last_angle = first.angle_counts;
-  g_encoder_counts = encoder_direction() * as5047p::wrapped_delta_counts(board.encoder_zero_counts, first.angle_counts);
+  g_encoder_counts = encoder_direction() *
+                     as5047p::wrapped_delta_counts(board.encoder_zero_counts, first.angle_counts);
 }
 
 void control_tick() {
@@ -100,9 +104,10 @@ void control_tick() {
   // 2. The fast signals.
   const EncoderSample encoder = encoder_read();
   if (encoder.angle_valid) {
-    g_encoder_counts = static_cast<int32_t>(static_cast<uint32_t>(g_encoder_counts) +
-                                            static_cast<uint32_t>(encoder_direction() *
-                                                                  as5047p::wrapped_delta_counts(g_last_angle, encoder.angle_counts)));
+    g_encoder_counts = static_cast<int32_t>(
+        static_cast<uint32_t>(g_encoder_counts) +
+        static_cast<uint32_t>(encoder_direction() *
+                              as5047p::wrapped_delta_counts(g_last_angle, encoder.angle_counts)));
     g_last_angle = encoder.angle_counts;
     g_encoder_failures_in_a_row = 0;
   } else {
@@ -117,7 +122,8 @@ void control_tick() {
   uint16_t raw_current = 0;
   fx::Q16 measured_a{};
   if (adc_read(raw_current)) {
-    measured_a = current_a(raw_current, g_current_offset, fx::Q24::from_raw(g_board.amps_per_count_q24));
+    measured_a =
+        current_a(raw_current, g_current_offset, fx::Q24::from_raw(g_board.amps_per_count_q24));
   } else {
     ++g_stats.adc_errors;
   }
@@ -131,7 +137,8 @@ void control_tick() {
 
   // 4. The FOC interface: the q-axis setpoint, clamped again to the board's hardware limit.
   // The bridge stays disabled: this image has no power stage driver (torque_command.hpp).
-  const CurrentCommand clamped = clamp_to_power_stage(command_a, fx::Q16::from_raw(g_board.current_limit_a_q16));
+  const CurrentCommand clamped =
+      clamp_to_power_stage(command_a, fx::Q16::from_raw(g_board.current_limit_a_q16));
   if (clamped.saturated) ++g_stats.current_clamped;
   CurrentSetpoint& setpoint = g_setpoint.begin_write();
   setpoint.iq_a = clamped.iq_a;
@@ -152,7 +159,8 @@ void control_tick() {
   if (requests != g_parameter_requests_seen) {
     JointBlockSnapshot& s = g_snapshot_scratch;  // the block last handed over
     uint8_t* block = g_block_scratch;
-    const auto bytes = static_cast<uint16_t>(joint::serialize(node.module().parameters(), block, joint::kParameterBlockBytes));
+    const auto bytes = static_cast<uint16_t>(
+        joint::serialize(node.module().parameters(), block, joint::kParameterBlockBytes));
     bool changed = bytes != s.bytes;
     for (uint32_t i = 0; i < bytes && !changed; ++i) changed = block[i] != s.block[i];
     if (!changed) {
@@ -169,7 +177,8 @@ void control_tick() {
   }
 
   // 7. The fault output: healthy only with working sensors and no latched stop fault.
-  const bool healthy = g_sensors_ok && !encoder_lost && (node.module().state().fault_flags & joint::fault::kStopMask) == 0;
+  const bool healthy = g_sensors_ok && !encoder_lost &&
+                       (node.module().state().fault_flags & joint::fault::kStopMask) == 0;
   gpio_write(kHealthy, healthy);
 
   g_tick_count = tick;
@@ -179,11 +188,21 @@ void control_tick() {
   if (cycles > g_stats.max_cycles) g_stats.max_cycles = cycles;
 }
 
-uint32_t tick_count() { return g_tick_count; }
-const TickStatistics& tick_statistics() { return g_stats; }
-const DoubleBuffer<CurrentSetpoint>& current_setpoint() { return g_setpoint; }
-SpscQueue<JointBlockSnapshot, 2>& joint_block_snapshots() { return g_snapshots; }
-node::JointNode& joint_node() { return *g_node; }
+uint32_t tick_count() {
+  return g_tick_count;
+}
+const TickStatistics& tick_statistics() {
+  return g_stats;
+}
+const DoubleBuffer<CurrentSetpoint>& current_setpoint() {
+  return g_setpoint;
+}
+SpscQueue<JointBlockSnapshot, 2>& joint_block_snapshots() {
+  return g_snapshots;
+}
+node::JointNode& joint_node() {
+  return *g_node;
+}
 
 }  // namespace ltp::board::stm32g474::target
 

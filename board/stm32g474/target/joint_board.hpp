@@ -28,7 +28,7 @@ namespace ltp::board::stm32g474::target {
 // What the flash holds: the board's own block and the joint module's last written block.
 struct StoredParameters {
   BoardParameters board;
-  uint16_t joint_block_bytes;   // 0: no joint block stored (defaults used)
+  uint16_t joint_block_bytes;  // 0: no joint block stored (defaults used)
   uint8_t joint_block[joint::kParameterBlockBytes];
 };
 
@@ -39,15 +39,15 @@ struct JointBlockSnapshot {
 
 struct TickStatistics {
   uint32_t ticks = 0;
-  uint32_t last_cycles = 0;         // core clocks of the last tick body (DWT)
+  uint32_t last_cycles = 0;  // core clocks of the last tick body (DWT)
   uint32_t max_cycles = 0;
   uint32_t frames_received = 0;
-  uint32_t frames_deferred = 0;     // left in the queue for the next tick (budget reached)
-  uint32_t decode_errors = 0;       // node.receive() verdicts other than ok
-  uint32_t encoder_errors = 0;      // ticks whose angle frame failed (the last good angle used)
+  uint32_t frames_deferred = 0;  // left in the queue for the next tick (budget reached)
+  uint32_t decode_errors = 0;    // node.receive() verdicts other than ok
+  uint32_t encoder_errors = 0;   // ticks whose angle frame failed (the last good angle used)
   uint32_t adc_errors = 0;
-  uint32_t frames_not_sent = 0;     // Tx FIFO full or bus-off
-  uint32_t current_clamped = 0;     // ticks the power stage limit cut the module's command
+  uint32_t frames_not_sent = 0;  // Tx FIFO full or bus-off
+  uint32_t current_clamped = 0;  // ticks the power stage limit cut the module's command
 };
 
 // Frames handed to the node per tick, at most: bounds the tick's time. 6 = two full hardware
@@ -56,8 +56,8 @@ inline constexpr uint32_t kMaxFramesPerTick = 6;
 
 // Set up before the tick starts (main). board.node_id is 1..14. sensors_ok: the start-up
 // checks of the current sense and the encoder passed (else the fault output stays asserted).
-void joint_board_init(const BoardParameters& board, const uint8_t* joint_block, uint16_t joint_block_bytes,
-                      uint16_t current_offset_counts, bool sensors_ok);
+void joint_board_init(const BoardParameters& board, const uint8_t* joint_block,
+                      uint16_t joint_block_bytes, uint16_t current_offset_counts, bool sensors_ok);
 
 // The tick body; tim6_dac_handler() clears the interrupt flag and calls it.
 void control_tick();

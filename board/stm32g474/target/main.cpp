@@ -29,7 +29,8 @@ namespace {
 
 // Layout version of StoredParameters: the board block's version in the high byte. A record of
 // another version or size is not loaded (parameter_store.hpp), the board starts on defaults.
-constexpr uint16_t kStoredParametersVersion = static_cast<uint16_t>((lb::kBoardParametersVersion << 8) | 1u);
+constexpr uint16_t kStoredParametersVersion =
+    static_cast<uint16_t>((lb::kBoardParametersVersion << 8) | 1u);
 
 constexpr uint32_t kOffsetSamples = 256;
 constexpr uint16_t kOffsetMaxDeviationCounts = 200;  // ~5 % of full scale from mid-rail
@@ -54,7 +55,8 @@ void save_joint_block(const t::JointBlockSnapshot& snapshot) {
 }  // namespace
 
 int main() {
-  hw::reg(hw::rcc::kBase, hw::rcc::kAhb2enr) |= hw::rcc::kAhb2GpioA | hw::rcc::kAhb2GpioB | hw::rcc::kAhb2GpioC;
+  hw::reg(hw::rcc::kBase, hw::rcc::kAhb2enr) |=
+      hw::rcc::kAhb2GpioA | hw::rcc::kAhb2GpioB | hw::rcc::kAhb2GpioC;
   hw::read_back(hw::rcc::kBase, hw::rcc::kAhb2enr);
   t::gpio_output(t::kBridgeEnable, false);
   t::gpio_output(t::kHealthy, false);
@@ -72,7 +74,8 @@ int main() {
   t::clock_init();
 
   lb::IwdgConfig watchdog;
-  if (!lb::iwdg_for_timeout(t::kWatchdogMinTimeoutUs, watchdog)) t::enter_fault(t::FaultKind::kConfiguration, 0);
+  if (!lb::iwdg_for_timeout(t::kWatchdogMinTimeoutUs, watchdog))
+    t::enter_fault(t::FaultKind::kConfiguration, 0);
   t::watchdog_start(watchdog);
 
   // Parameters: the stored record if valid and consistent with this board's clocks.
@@ -85,7 +88,8 @@ int main() {
     t::StoredParameters loaded{};
     if (store.load(reinterpret_cast<uint8_t*>(&loaded), static_cast<uint16_t>(sizeof loaded)) ==
             lb::LoadStatus::kLoaded &&
-        lb::validate(loaded.board, t::kFdcanClockHz, t::kTim6ClockHz) == lb::ParameterError::kNone &&
+        lb::validate(loaded.board, t::kFdcanClockHz, t::kTim6ClockHz) ==
+            lb::ParameterError::kNone &&
         loaded.joint_block_bytes <= sizeof loaded.joint_block) {
       g_stored = loaded;
     }
@@ -104,7 +108,8 @@ int main() {
   t::encoder_init();
   t::encoder_read();  // primes the one-frame-late answers
   const t::EncoderSample probe = t::encoder_read();
-  const bool encoder_ok = probe.angle_valid && probe.diagnostics_valid && lb::as5047p::diagnostics_healthy(probe.diaagc);
+  const bool encoder_ok = probe.angle_valid && probe.diagnostics_valid &&
+                          lb::as5047p::diagnostics_healthy(probe.diaagc);
 
   lb::fdcan::FdcanSettings can;
   can.kernel_clock_hz = t::kFdcanClockHz;
@@ -116,8 +121,8 @@ int main() {
     t::enter_fault(t::FaultKind::kConfiguration, 0);
   }
 
-  t::joint_board_init(board, g_stored.joint_block, g_stored.joint_block_bytes, calibration.offset_counts(),
-                      current_sense_ok && encoder_ok);
+  t::joint_board_init(board, g_stored.joint_block, g_stored.joint_block_bytes,
+                      calibration.offset_counts(), current_sense_ok && encoder_ok);
 
   lb::TimerDivider divider;
   if (!lb::timer_divider_for_rate(t::kTim6ClockHz, board.tick_rate_hz, divider)) {

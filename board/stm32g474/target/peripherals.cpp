@@ -7,28 +7,31 @@
 #include "nvic.hpp"
 #include "registers.hpp"
 
-
 namespace ltp::board::stm32g474::target {
 
 namespace {
 
 // A poll that never sees its flag: a hardware fault; the caller reports it, never hangs.
-constexpr uint32_t kSpiPolls = 1'000;   // a 16-bit frame at 5.3 MHz takes ~520 core clocks
-constexpr uint32_t kAdcPolls = 2'000;   // a conversion takes ~100 core clocks
+constexpr uint32_t kSpiPolls = 1'000;  // a 16-bit frame at 5.3 MHz takes ~520 core clocks
+constexpr uint32_t kAdcPolls = 2'000;  // a conversion takes ~100 core clocks
 
 // AS5047P: CSn high time >= 350 ns between frames, and 350 ns from CSn low to the first edge.
 constexpr uint32_t kCsDelayCycles = kSysclkHz / 1'000'000 * 350 / 1000 + 1;
 
-decltype(auto) spi_dr16() { return hw::reg16(hw::spi1::kBase, hw::spi1::kDr); }
+decltype(auto) spi_dr16() {
+  return hw::reg16(hw::spi1::kBase, hw::spi1::kDr);
+}
 
 bool spi_frame(uint16_t command, uint16_t& response) {
   gpio_write(kEncoderCs, false);
   delay_cycles(kCsDelayCycles);
   spi_dr16() = command;
   bool done = false;
-  for (uint32_t i = 0; i < kSpiPolls && !done; ++i) done = (hw::reg(hw::spi1::kBase, hw::spi1::kSr) & hw::spi1::kSrRxne) != 0;
+  for (uint32_t i = 0; i < kSpiPolls && !done; ++i)
+    done = (hw::reg(hw::spi1::kBase, hw::spi1::kSr) & hw::spi1::kSrRxne) != 0;
   if (done) response = static_cast<uint16_t>(spi_dr16());
-  for (uint32_t i = 0; i < kSpiPolls && (hw::reg(hw::spi1::kBase, hw::spi1::kSr) & hw::spi1::kSrBsy) != 0; ++i) {
+  for (uint32_t i = 0;
+       i < kSpiPolls && (hw::reg(hw::spi1::kBase, hw::spi1::kSr) & hw::spi1::kSrBsy) != 0; ++i) {
   }
   gpio_write(kEncoderCs, true);
   delay_cycles(kCsDelayCycles);
@@ -49,8 +52,9 @@ void encoder_init() {
   hw::reg(hw::spi1::kBase, hw::spi1::kCr2) = 15u << hw::spi1::kCr2DsShift;
   // Master, mode 1 (CPOL 0, CPHA 1), f_PCLK2 / 32 = 5.3 MHz (BR = 4; the AS5047P takes 10),
   // software slave select (the CS pin is a GPIO).
-  hw::reg(hw::spi1::kBase, hw::spi1::kCr1) = hw::spi1::kCr1Mstr | hw::spi1::kCr1Cpha | (4u << hw::spi1::kCr1BrShift) |
-                                             hw::spi1::kCr1Ssm | hw::spi1::kCr1Ssi;
+  hw::reg(hw::spi1::kBase, hw::spi1::kCr1) = hw::spi1::kCr1Mstr | hw::spi1::kCr1Cpha |
+                                             (4u << hw::spi1::kCr1BrShift) | hw::spi1::kCr1Ssm |
+                                             hw::spi1::kCr1Ssi;
   hw::reg(hw::spi1::kBase, hw::spi1::kCr1) |= hw::spi1::kCr1Spe;
 }
 
@@ -76,20 +80,23 @@ void adc_init() {
   // Kernel clock selection SYSCLK (CCIPR ADC12SEL = 10), and the conversion clock synchronous
   // from HCLK / 4 = 42.5 MHz (CKMODE = 11; the ADC takes up to 60 MHz).
   auto&& ccipr = hw::reg(hw::rcc::kBase, hw::rcc::kCcipr);
-  ccipr = (ccipr & ~(0x3u << hw::rcc::kCciprAdc12SelShift)) | (hw::rcc::kAdc12SelSysclk << hw::rcc::kCciprAdc12SelShift);
+  ccipr = (ccipr & ~(0x3u << hw::rcc::kCciprAdc12SelShift)) |
+          (hw::rcc::kAdc12SelSysclk << hw::rcc::kCciprAdc12SelShift);
   hw::reg(hw::adc1::kCommon, hw::adc1::kCommonCcr) = 0x3u << hw::adc1::kCcrCkmodeShift;
   auto&& cr = hw::reg(hw::adc1::kBase, hw::adc1::kCr);
   cr &= ~hw::adc1::kCrDeeppwd;
   cr |= hw::adc1::kCrAdvregen;
   delay_cycles(kSysclkHz / 1'000'000 * 20);  // regulator start-up, t_ADCVREG_STUP = 20 us
-  cr |= hw::adc1::kCrAdcal;                   // single-ended calibration
+  cr |= hw::adc1::kCrAdcal;                  // single-ended calibration
   for (uint32_t i = 0; i < 1'000'000 && (cr & hw::adc1::kCrAdcal) != 0; ++i) {
   }
   // ADEN written less than 4 ADC clocks after ADCAL clears is reset by the calibration logic
   // (RM0440, ADC on-off control; ST's HAL sets it again until ADRDY): set it until the ADC
   // reports ready, not once.
   hw::reg(hw::adc1::kBase, hw::adc1::kIsr) = hw::adc1::kIsrAdrdy;
-  for (uint32_t i = 0; i < 1'000'000 && (hw::reg(hw::adc1::kBase, hw::adc1::kIsr) & hw::adc1::kIsrAdrdy) == 0; ++i) {
+  for (uint32_t i = 0;
+       i < 1'000'000 && (hw::reg(hw::adc1::kBase, hw::adc1::kIsr) & hw::adc1::kIsrAdrdy) == 0;
+       ++i) {
     if ((cr & hw::adc1::kCrAden) == 0) cr |= hw::adc1::kCrAden;
   }
   // One conversion of the current channel; overrun keeps the newest sample.
@@ -104,7 +111,8 @@ bool adc_read(uint16_t& raw) {
   hw::reg(hw::adc1::kBase, hw::adc1::kCr) |= hw::adc1::kCrAdstart;
   for (uint32_t i = 0; i < kAdcPolls; ++i) {
     if ((hw::reg(hw::adc1::kBase, hw::adc1::kIsr) & hw::adc1::kIsrEoc) != 0) {
-      raw = static_cast<uint16_t>(hw::reg(hw::adc1::kBase, hw::adc1::kDr) & 0x0FFFu);  // read clears EOC
+      raw = static_cast<uint16_t>(hw::reg(hw::adc1::kBase, hw::adc1::kDr) &
+                                  0x0FFFu);  // read clears EOC
       return true;
     }
   }
@@ -125,16 +133,19 @@ void tick_timer_start(const TimerDivider& divider) {
 }
 
 void watchdog_start(const IwdgConfig& config) {
-  hw::reg(hw::iwdg::kBase, hw::iwdg::kKr) = hw::iwdg::kKeyStart;   // starts the LSI too
+  hw::reg(hw::iwdg::kBase, hw::iwdg::kKr) = hw::iwdg::kKeyStart;  // starts the LSI too
   hw::reg(hw::iwdg::kBase, hw::iwdg::kKr) = hw::iwdg::kKeyAccess;
   hw::reg(hw::iwdg::kBase, hw::iwdg::kPr) = config.prescaler_code;
   hw::reg(hw::iwdg::kBase, hw::iwdg::kRlr) = config.reload;
-  for (uint32_t i = 0; i < 1'000'000 && (hw::reg(hw::iwdg::kBase, hw::iwdg::kSr) & hw::iwdg::kSrBusy) != 0; ++i) {
+  for (uint32_t i = 0;
+       i < 1'000'000 && (hw::reg(hw::iwdg::kBase, hw::iwdg::kSr) & hw::iwdg::kSrBusy) != 0; ++i) {
   }
   hw::reg(hw::iwdg::kBase, hw::iwdg::kKr) = hw::iwdg::kKeyReload;
 }
 
-void watchdog_refresh() { hw::reg(hw::iwdg::kBase, hw::iwdg::kKr) = hw::iwdg::kKeyReload; }
+void watchdog_refresh() {
+  hw::reg(hw::iwdg::kBase, hw::iwdg::kKr) = hw::iwdg::kKeyReload;
+}
 
 // ---- flash ------------------------------------------------------------------------------------
 
@@ -156,11 +167,14 @@ bool flash_unlock() {
     hw::reg(hw::flash::kBase, hw::flash::kKeyr) = hw::flash::kKey1;
     hw::reg(hw::flash::kBase, hw::flash::kKeyr) = hw::flash::kKey2;
   }
-  hw::reg(hw::flash::kBase, hw::flash::kSr) = hw::flash::kSrErrors | hw::flash::kSrEop;  // stale flags
+  hw::reg(hw::flash::kBase, hw::flash::kSr) =
+      hw::flash::kSrErrors | hw::flash::kSrEop;  // stale flags
   return (cr & hw::flash::kCrLock) == 0;
 }
 
-void flash_lock() { hw::reg(hw::flash::kBase, hw::flash::kCr) = hw::flash::kCrLock; }
+void flash_lock() {
+  hw::reg(hw::flash::kBase, hw::flash::kCr) = hw::flash::kCrLock;
+}
 
 bool flash_finish(uint32_t operation_bit) {
   const bool idle = flash_wait_idle();
@@ -179,8 +193,12 @@ bool in_parameter_pages(uint32_t address, uint32_t bytes) {
 
 }  // namespace
 
-uint32_t parameter_page_a() { return flash::kParameterPageA; }
-uint32_t parameter_page_b() { return flash::kParameterPageB; }
+uint32_t parameter_page_a() {
+  return flash::kParameterPageA;
+}
+uint32_t parameter_page_b() {
+  return flash::kParameterPageB;
+}
 
 bool BoardFlash::erase_page(uint32_t page_address) {
   // Only the parameter pages, only in dual-bank mode (2 KiB pages, bank 2 != code bank).
@@ -190,7 +208,8 @@ bool BoardFlash::erase_page(uint32_t page_address) {
   flash::PageAddress where;
   if (!flash::page_of(page_address, where)) return false;
   const uint32_t bank_bit = where.bank == 2 ? hw::flash::kCrBker : 0u;
-  hw::reg(hw::flash::kBase, hw::flash::kCr) = hw::flash::kCrPer | bank_bit | (where.page << hw::flash::kCrPnbShift);
+  hw::reg(hw::flash::kBase, hw::flash::kCr) =
+      hw::flash::kCrPer | bank_bit | (where.page << hw::flash::kCrPnbShift);
   hw::reg(hw::flash::kBase, hw::flash::kCr) |= hw::flash::kCrStrt;
   const bool ok = flash_finish(hw::flash::kCrPer | hw::flash::kCrBker | hw::flash::kCrPnbMask);
   // The data cache may hold the page's old contents: reset it (RM0440, flash data cache).

@@ -16,9 +16,9 @@ namespace ltp::board::stm32g474::target {
 void encoder_init();
 
 struct EncoderSample {
-  uint16_t angle_counts = 0;   // this tick's ANGLECOM, 14 bits
-  uint16_t diaagc = 0;         // the previous tick's DIAAGC
-  bool angle_valid = false;    // parity fine, no error flag, transfer completed
+  uint16_t angle_counts = 0;  // this tick's ANGLECOM, 14 bits
+  uint16_t diaagc = 0;        // the previous tick's DIAAGC
+  bool angle_valid = false;   // parity fine, no error flag, transfer completed
   bool diagnostics_valid = false;
 };
 

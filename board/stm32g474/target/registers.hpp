@@ -21,7 +21,9 @@ void fake_register_write(uintptr_t address, uint32_t value);
 class RegisterRef {
  public:
   explicit RegisterRef(uintptr_t address) : address_(address) {}
-  operator uint32_t() const { return fake_register_read(address_); }  // NOLINT: a register reads as its value
+  operator uint32_t() const {
+    return fake_register_read(address_);
+  }  // NOLINT: a register reads as its value
   RegisterRef& operator=(uint32_t value) {
     fake_register_write(address_, value);
     return *this;
@@ -33,7 +35,9 @@ class RegisterRef {
   uintptr_t address_;
 };
 
-inline RegisterRef reg(uintptr_t base, uint32_t offset) { return RegisterRef(base + offset); }
+inline RegisterRef reg(uintptr_t base, uint32_t offset) {
+  return RegisterRef(base + offset);
+}
 
 // 16-bit accesses (SPI_DR with 16-bit frames) reach the model as their own kind of access.
 uint16_t fake_register_read16(uintptr_t address);
@@ -41,7 +45,9 @@ void fake_register_write16(uintptr_t address, uint16_t value);
 class RegisterRef16 {
  public:
   explicit RegisterRef16(uintptr_t address) : address_(address) {}
-  operator uint16_t() const { return fake_register_read16(address_); }  // NOLINT: reads as its value
+  operator uint16_t() const {
+    return fake_register_read16(address_);
+  }  // NOLINT: reads as its value
   RegisterRef16& operator=(uint16_t value) {
     fake_register_write16(address_, value);
     return *this;
@@ -50,7 +56,9 @@ class RegisterRef16 {
  private:
   uintptr_t address_;
 };
-inline RegisterRef16 reg16(uintptr_t base, uint32_t offset) { return RegisterRef16(base + offset); }
+inline RegisterRef16 reg16(uintptr_t base, uint32_t offset) {
+  return RegisterRef16(base + offset);
+}
 #else
 inline volatile uint32_t& reg(uintptr_t base, uint32_t offset) {
   return *reinterpret_cast<volatile uint32_t*>(base + offset);
@@ -63,7 +71,9 @@ inline volatile uint16_t& reg16(uintptr_t base, uint32_t offset) {
 #endif
 
 // A 32-bit read of any address (a register, or flash memory).
-inline uint32_t read(uintptr_t address) { return reg(address, 0); }
+inline uint32_t read(uintptr_t address) {
+  return reg(address, 0);
+}
 
 // One read of a register whose value is not needed: after enabling a peripheral's clock, a
 // read back makes sure the enable has reached the bus before the peripheral is touched.
@@ -136,10 +146,10 @@ inline constexpr uint32_t kCrCssOn = 1u << 19;
 inline constexpr uint32_t kCrPllOn = 1u << 24;
 inline constexpr uint32_t kCrPllRdy = 1u << 25;
 
-inline constexpr uint32_t kCfgrSwMask = 0x3u;        // SW 1:0
+inline constexpr uint32_t kCfgrSwMask = 0x3u;  // SW 1:0
 inline constexpr uint32_t kCfgrSwPll = 0x3u;
-inline constexpr uint32_t kCfgrSwsShift = 2;         // SWS 3:2
-inline constexpr uint32_t kCfgrHpreMask = 0xFu << 4; // HPRE 7:4
+inline constexpr uint32_t kCfgrSwsShift = 2;          // SWS 3:2
+inline constexpr uint32_t kCfgrHpreMask = 0xFu << 4;  // HPRE 7:4
 inline constexpr uint32_t kCfgrHpreDiv2 = 0x8u << 4;
 inline constexpr uint32_t kCfgrPpre1Mask = 0x7u << 8;
 inline constexpr uint32_t kCfgrPpre2Mask = 0x7u << 11;
@@ -172,10 +182,10 @@ inline constexpr uintptr_t kBase = 0x40007000;
 inline constexpr uint32_t kCr1 = 0x00;
 inline constexpr uint32_t kSr2 = 0x14;
 inline constexpr uint32_t kCr5 = 0x80;
-inline constexpr uint32_t kCr1VosMask = 0x3u << 9;   // VOS 10:9
+inline constexpr uint32_t kCr1VosMask = 0x3u << 9;  // VOS 10:9
 inline constexpr uint32_t kCr1VosRange1 = 0x1u << 9;
 inline constexpr uint32_t kSr2Vosf = 1u << 10;
-inline constexpr uint32_t kCr5R1Mode = 1u << 8;      // 1: range 1 normal, 0: range 1 boost
+inline constexpr uint32_t kCr5R1Mode = 1u << 8;  // 1: range 1 normal, 0: range 1 boost
 }  // namespace pwr
 
 // ---- FLASH --------------------------------------------------------------------
@@ -202,13 +212,13 @@ inline constexpr uint32_t kSrBsy = 1u << 16;
 
 inline constexpr uint32_t kCrPg = 1u << 0;
 inline constexpr uint32_t kCrPer = 1u << 1;
-inline constexpr uint32_t kCrPnbShift = 3;          // PNB 9:3, page number within the bank
+inline constexpr uint32_t kCrPnbShift = 3;  // PNB 9:3, page number within the bank
 inline constexpr uint32_t kCrPnbMask = 0x7Fu << 3;
-inline constexpr uint32_t kCrBker = 1u << 11;       // 1: bank 2
+inline constexpr uint32_t kCrBker = 1u << 11;  // 1: bank 2
 inline constexpr uint32_t kCrStrt = 1u << 16;
 inline constexpr uint32_t kCrLock = 1u << 31;
 
-inline constexpr uint32_t kOptrDbank = 1u << 22;    // 1: dual bank, 2 KiB pages
+inline constexpr uint32_t kOptrDbank = 1u << 22;  // 1: dual bank, 2 KiB pages
 
 // Bank and page layout: ltp/board/stm32g474/flash_layout.hpp (host-tested).
 }  // namespace flash
@@ -243,7 +253,7 @@ inline constexpr uint32_t kCnt = 0x24;
 inline constexpr uint32_t kPsc = 0x28;
 inline constexpr uint32_t kArr = 0x2C;
 inline constexpr uint32_t kCr1Cen = 1u << 0;
-inline constexpr uint32_t kCr1Urs = 1u << 2;   // only counter overflow raises the interrupt
+inline constexpr uint32_t kCr1Urs = 1u << 2;  // only counter overflow raises the interrupt
 inline constexpr uint32_t kCr1Arpe = 1u << 7;
 inline constexpr uint32_t kDierUie = 1u << 0;
 inline constexpr uint32_t kSrUif = 1u << 0;
@@ -260,12 +270,12 @@ inline constexpr uint32_t kDr = 0x0C;
 inline constexpr uint32_t kCr1Cpha = 1u << 0;
 inline constexpr uint32_t kCr1Cpol = 1u << 1;
 inline constexpr uint32_t kCr1Mstr = 1u << 2;
-inline constexpr uint32_t kCr1BrShift = 3;      // BR 5:3: fPCLK / 2^(BR+1)
+inline constexpr uint32_t kCr1BrShift = 3;  // BR 5:3: fPCLK / 2^(BR+1)
 inline constexpr uint32_t kCr1Spe = 1u << 6;
 inline constexpr uint32_t kCr1Ssi = 1u << 8;
 inline constexpr uint32_t kCr1Ssm = 1u << 9;
-inline constexpr uint32_t kCr2DsShift = 8;      // DS 11:8, data size - 1
-inline constexpr uint32_t kCr2Frxth = 1u << 12; // RXNE at 8 bits: off for 16-bit frames
+inline constexpr uint32_t kCr2DsShift = 8;       // DS 11:8, data size - 1
+inline constexpr uint32_t kCr2Frxth = 1u << 12;  // RXNE at 8 bits: off for 16-bit frames
 inline constexpr uint32_t kSrRxne = 1u << 0;
 inline constexpr uint32_t kSrTxe = 1u << 1;
 inline constexpr uint32_t kSrBsy = 1u << 7;
@@ -289,8 +299,8 @@ inline constexpr uint32_t kCrAdstart = 1u << 2;
 inline constexpr uint32_t kCrAdvregen = 1u << 28;
 inline constexpr uint32_t kCrDeeppwd = 1u << 29;
 inline constexpr uint32_t kCrAdcal = 1u << 31;
-inline constexpr uint32_t kCcrCkmodeShift = 16;   // CKMODE 17:16: 11 = HCLK / 4
-inline constexpr uint32_t kSqr1Sq1Shift = 6;      // SQ1 10:6 (L 3:0 = 0: one conversion)
+inline constexpr uint32_t kCcrCkmodeShift = 16;  // CKMODE 17:16: 11 = HCLK / 4
+inline constexpr uint32_t kSqr1Sq1Shift = 6;     // SQ1 10:6 (L 3:0 = 0: one conversion)
 inline constexpr uint32_t kCrAddis = 1u << 1;
 inline constexpr uint32_t kIsrEos = 1u << 3;
 inline constexpr uint32_t kIsrOvr = 1u << 4;
@@ -336,36 +346,36 @@ inline constexpr uint32_t kTxbar = 0x0CC;
 
 inline constexpr uint32_t kCccrInit = 1u << 0;
 inline constexpr uint32_t kCccrCce = 1u << 1;
-inline constexpr uint32_t kCccrDar = 1u << 6;    // no automatic retransmission
-inline constexpr uint32_t kCccrTxp = 1u << 14;   // pause between transmissions
+inline constexpr uint32_t kCccrDar = 1u << 6;   // no automatic retransmission
+inline constexpr uint32_t kCccrTxp = 1u << 14;  // pause between transmissions
 
 inline constexpr uint32_t kPsrLecMask = 0x7u;
 inline constexpr uint32_t kPsrEp = 1u << 5;
 inline constexpr uint32_t kPsrEw = 1u << 6;
 inline constexpr uint32_t kPsrBo = 1u << 7;
 
-inline constexpr uint32_t kIrRf0n = 1u << 0;   // Rx FIFO 0 new message
-inline constexpr uint32_t kIrRf0l = 1u << 2;   // Rx FIFO 0 message lost
-inline constexpr uint32_t kIrTc = 1u << 7;     // transmission completed
-inline constexpr uint32_t kIrEp = 1u << 17;    // error passive changed
-inline constexpr uint32_t kIrEw = 1u << 18;    // warning status changed
-inline constexpr uint32_t kIrBo = 1u << 19;    // bus-off status changed
-inline constexpr uint32_t kIrPea = 1u << 21;   // protocol error, arbitration phase
-inline constexpr uint32_t kEcrTecMask = 0xFFu;     // TEC 7:0
-inline constexpr uint32_t kEcrRecShift = 8;        // REC 14:8
-inline constexpr uint32_t kIrPed = 1u << 22;   // protocol error, data phase
+inline constexpr uint32_t kIrRf0n = 1u << 0;    // Rx FIFO 0 new message
+inline constexpr uint32_t kIrRf0l = 1u << 2;    // Rx FIFO 0 message lost
+inline constexpr uint32_t kIrTc = 1u << 7;      // transmission completed
+inline constexpr uint32_t kIrEp = 1u << 17;     // error passive changed
+inline constexpr uint32_t kIrEw = 1u << 18;     // warning status changed
+inline constexpr uint32_t kIrBo = 1u << 19;     // bus-off status changed
+inline constexpr uint32_t kIrPea = 1u << 21;    // protocol error, arbitration phase
+inline constexpr uint32_t kEcrTecMask = 0xFFu;  // TEC 7:0
+inline constexpr uint32_t kEcrRecShift = 8;     // REC 14:8
+inline constexpr uint32_t kIrPed = 1u << 22;    // protocol error, data phase
 
 // CCCR (FD mode bits), RXGFC, ILS, ILE, TXBC images: fdcan_config.hpp's plan_fdcan()
 // (host-tested) computes them; the driver writes them whole.
 
 inline constexpr uint32_t kRxf1s = 0x098;
 inline constexpr uint32_t kRxf1a = 0x09C;
-inline constexpr uint32_t kIrRf1n = 1u << 3;   // Rx FIFO 1 new message
-inline constexpr uint32_t kIrRf1l = 1u << 5;   // Rx FIFO 1 message lost
-inline constexpr uint32_t kRxf0sFillMask = 0xFu;   // F0FL 3:0
-inline constexpr uint32_t kRxf0sGetShift = 8;      // F0GI 9:8
-inline constexpr uint32_t kTxfqsPutShift = 16;     // TFQPI 17:16
-inline constexpr uint32_t kTxfqsFull = 1u << 21;   // TFQF
+inline constexpr uint32_t kIrRf1n = 1u << 3;      // Rx FIFO 1 new message
+inline constexpr uint32_t kIrRf1l = 1u << 5;      // Rx FIFO 1 message lost
+inline constexpr uint32_t kRxf0sFillMask = 0xFu;  // F0FL 3:0
+inline constexpr uint32_t kRxf0sGetShift = 8;     // F0GI 9:8
+inline constexpr uint32_t kTxfqsPutShift = 16;    // TFQPI 17:16
+inline constexpr uint32_t kTxfqsFull = 1u << 21;  // TFQF
 }  // namespace fdcan1
 
 }  // namespace ltp::board::stm32g474::hw

@@ -43,13 +43,17 @@ namespace {
 
 // Fault entries: find which stack the exception frame is on (EXC_RETURN bit 2) and pass it on.
 #define LTP_FAULT_ENTRY(name, kind)                                                      \
-  extern "C" [[noreturn]] void name##_c(const uint32_t* frame) { fault_from_frame(kind, frame); } \
-  extern "C" __attribute__((naked)) void name() {                                       \
+  extern "C" [[noreturn]] void name##_c(const uint32_t* frame) {                         \
+    fault_from_frame(kind, frame);                                                       \
+  }                                                                                      \
+  extern "C" __attribute__((naked)) void name() {                                        \
     asm volatile("tst lr, #4\n ite eq\n mrseq r0, msp\n mrsne r0, psp\n b " #name "_c"); \
   }
 
 // The NMI may return (a survivable flash ECC error in the parameter pages: fault.hpp).
-extern "C" void nmi_handler_c(const uint32_t* frame) { target::handle_nmi(frame != nullptr ? frame[6] : 0); }
+extern "C" void nmi_handler_c(const uint32_t* frame) {
+  target::handle_nmi(frame != nullptr ? frame[6] : 0);
+}
 extern "C" __attribute__((naked)) void nmi_handler() {
   asm volatile("tst lr, #4\n ite eq\n mrseq r0, msp\n mrsne r0, psp\n b nmi_handler_c");
 }
@@ -97,7 +101,8 @@ constexpr VectorTable make_vector_table() {
   t.entries[12] = unexpected_interrupt;  // DebugMonitor
   t.entries[14] = unexpected_interrupt;  // PendSV
   t.entries[15] = unexpected_interrupt;  // SysTick: not used (time comes from the tick)
-  for (uint32_t irq = 0; irq < hw::irq::kCount; ++irq) t.entries[kSystemEntries + irq] = unexpected_interrupt;
+  for (uint32_t irq = 0; irq < hw::irq::kCount; ++irq)
+    t.entries[kSystemEntries + irq] = unexpected_interrupt;
   t.entries[kSystemEntries + hw::irq::kFdcan1It0] = fdcan1_it0_handler;
   t.entries[kSystemEntries + hw::irq::kFdcan1It1] = fdcan1_it1_handler;
   t.entries[kSystemEntries + hw::irq::kTim6Dac] = tim6_dac_handler;
@@ -123,5 +128,6 @@ constexpr InitialVectors make_initial_vectors(const void* stack_top) {
 }
 }  // namespace
 
-extern "C" __attribute__((section(".vectors"), used))
-constinit const InitialVectors ltp_vector_table = make_initial_vectors(&_stack_top);
+extern "C"
+    __attribute__((section(".vectors"), used)) constinit const InitialVectors ltp_vector_table =
+        make_initial_vectors(&_stack_top);

@@ -6,11 +6,15 @@ namespace {
 
 constexpr int32_t kNoValue = fx::kRawMin;
 
-bool needs_host(Mode m) { return m != Mode::kOff && m != Mode::kSafeStop; }
+bool needs_host(Mode m) {
+  return m != Mode::kOff && m != Mode::kSafeStop;
+}
 bool mode_has_pd(Mode m) {
   return m == Mode::kActiveLeadThrough || m == Mode::kPositionHold || m == Mode::kTrajectoryReplay;
 }
-bool mode_has_dither(Mode m) { return m == Mode::kPassiveLeadThrough || m == Mode::kActiveLeadThrough; }
+bool mode_has_dither(Mode m) {
+  return m == Mode::kPassiveLeadThrough || m == Mode::kActiveLeadThrough;
+}
 
 template <int F>
 bool magnitude_above(Q<F> v, Q<F> bound) {
@@ -26,7 +30,8 @@ JointModule::JointModule() {
 }
 
 ParameterError JointModule::load_parameters(const JointParameters& p) {
-  if (state_.mode != Mode::kOff && state_.mode != Mode::kSafeStop) return ParameterError::kJointActive;
+  if (state_.mode != Mode::kOff && state_.mode != Mode::kSafeStop)
+    return ParameterError::kJointActive;
   const ParameterError error = validate(p);
   if (error != ParameterError::kOk) return error;
   DerivedConstants derived{};
@@ -47,7 +52,8 @@ CommandError JointModule::accept_host_command(const HostCommand& c, uint32_t arr
       c.gravity_torque_nm.raw() == kNoValue || c.inertia_kgm2.raw() == kNoValue ||
       c.coupled_momentum_nms.raw() == kNoValue || c.model_torque_nm.raw() == kNoValue) {
     error = CommandError::kMissingValue;
-  } else if (c.position_ref_rad < params_.position_min_rad || c.position_ref_rad > params_.position_max_rad) {
+  } else if (c.position_ref_rad < params_.position_min_rad ||
+             c.position_ref_rad > params_.position_max_rad) {
     error = CommandError::kPositionOutOfLimits;
   } else if (magnitude_above(c.velocity_ref_rad_s, params_.velocity_limit_rad_s)) {
     error = CommandError::kVelocityOutOfLimits;
@@ -97,7 +103,8 @@ bool JointModule::inside_position_limits(Q24 position) const {
 // Overcurrent and overspeed count in every mode (a joint falling while off is stopped); the
 // soft position limits only in the torque modes, so that a joint beyond them can be re-armed to
 // off and moved back instead of being held in safe stop for ever.
-uint16_t JointModule::limit_faults(Q24 position, Q20 velocity, Q16 current, bool check_position) const {
+uint16_t JointModule::limit_faults(Q24 position, Q20 velocity, Q16 current,
+                                   bool check_position) const {
   uint16_t faults = 0;
   if (magnitude_above(current, params_.current_fault_a)) faults |= fault::kOvercurrent;
   if (magnitude_above(velocity, params_.velocity_limit_rad_s)) faults |= fault::kOverspeed;
@@ -117,24 +124,30 @@ ModeError JointModule::request_mode(Mode mode) {
   }
   if (state_.mode == Mode::kSafeStop) return ModeError::kInSafeStop;
   switch (mode) {
-    case Mode::kOff: state_.mode = mode; return ModeError::kOk;
+    case Mode::kOff:
+      state_.mode = mode;
+      return ModeError::kOk;
     case Mode::kPassiveLeadThrough:
     case Mode::kActiveLeadThrough:
     case Mode::kPositionHold:
     case Mode::kTrajectoryReplay:
       if (!host_fresh()) return ModeError::kNoFreshHostCommand;
-      if (started_ && !inside_position_limits(state_.position_rad)) return ModeError::kOutsidePositionLimits;
+      if (started_ && !inside_position_limits(state_.position_rad))
+        return ModeError::kOutsidePositionLimits;
       state_.mode = mode;
       return ModeError::kOk;
-    case Mode::kSafeStop: break;
+    case Mode::kSafeStop:
+      break;
   }
   return ModeError::kUnknownMode;
 }
 
 ModeError JointModule::rearm() {
-  if (state_.mode != Mode::kSafeStop && state_.mode != Mode::kOff) return ModeError::kNotInSafeStopOrOff;
+  if (state_.mode != Mode::kSafeStop && state_.mode != Mode::kOff)
+    return ModeError::kNotInSafeStopOrOff;
   if (!host_fresh()) return ModeError::kNoFreshHostCommand;
-  if (limit_faults(state_.position_rad, state_.velocity_rad_s, last_measured_current_, false) != 0) {
+  if (limit_faults(state_.position_rad, state_.velocity_rad_s, last_measured_current_, false) !=
+      0) {
     return ModeError::kFaultPersists;
   }
   state_.fault_flags = 0;
@@ -150,9 +163,11 @@ Q16 JointModule::tick(const BoardInputs& in) {
   if (started_) {
     if (in.tick_count - last_tick_count_ != 1u) new_faults |= fault::kTimeBase;
     // Unwrap: the difference of two wrapped counters, modulo 2^32, is the signed step.
-    step_counts = static_cast<int32_t>(static_cast<uint32_t>(in.encoder_counts) - static_cast<uint32_t>(last_encoder_counts_));
+    step_counts = static_cast<int32_t>(static_cast<uint32_t>(in.encoder_counts) -
+                                       static_cast<uint32_t>(last_encoder_counts_));
     encoder_counts_ += step_counts;
-    const uint32_t step_magnitude = step_counts < 0 ? 0u - static_cast<uint32_t>(step_counts) : static_cast<uint32_t>(step_counts);
+    const uint32_t step_magnitude = step_counts < 0 ? 0u - static_cast<uint32_t>(step_counts)
+                                                    : static_cast<uint32_t>(step_counts);
     if (step_magnitude > k_.encoder_step_limit_counts) {
       // Not a motion: the step is left out (the position stays continuous), else the velocity
       // estimate would see it and safe stop's damping would kick the joint against it.
@@ -186,15 +201,17 @@ Q16 JointModule::tick(const BoardInputs& in) {
   // Motion detection with hysteresis: dither off and friction feedforward on once it rotates.
   const Q20 speed = fx::abs(velocity);
   const bool was_moving = (state_.status_flags & status::kMoving) != 0;
-  const bool moving = was_moving ? speed > params_.motion_off_velocity_rad_s : speed > params_.motion_on_velocity_rad_s;
+  const bool moving = was_moving ? speed > params_.motion_off_velocity_rad_s
+                                 : speed > params_.motion_on_velocity_rad_s;
   const bool high_speed = speed > params_.kalman_switch_velocity_rad_s;
 
   // One friction estimate for the feedforward and the observer: the static model, or its
   // presliding extension (which integrates in every mode: the bristle is the joint's mechanical
   // state, not a control term).
-  const FrictionEstimate friction = params_.friction_dynamics == FrictionDynamics::kPresliding
-                                        ? FrictionEstimate{presliding_.update(step_counts, velocity, params_, k_), Q16::zero()}
-                                        : friction_estimate(params_, k_, velocity);
+  const FrictionEstimate friction =
+      params_.friction_dynamics == FrictionDynamics::kPresliding
+          ? FrictionEstimate{presliding_.update(step_counts, velocity, params_, k_), Q16::zero()}
+          : friction_estimate(params_, k_, velocity);
   const bool dither_positive = dither_.step(k_);
 
   // Implements seed 000 eq. (8)-(11) (docs/equations.md).
@@ -204,11 +221,12 @@ Q16 JointModule::tick(const BoardInputs& in) {
   const int64_t momentum_q46 = fx::mul_wide(command_.inertia_kgm2.raw(), velocity.raw()) +
                                int64_t{command_.coupled_momentum_nms.raw()} * (int64_t{1} << 22);
   const Q24 momentum = Q24::from_raw(fx::saturate_i32((momentum_q46 + (int64_t{1} << 21)) >> 22));
-  const Q16 observer_input = Q16::from_raw(fx::saturate_i32(int64_t{motor_torque.raw()} + command_.model_torque_nm.raw() -
-                                                            friction.mean_nm.raw()));
-  const Q16 external_torque = params_.observer == ObserverKind::kKalman
-                                  ? kalman_.update(momentum, observer_input, high_speed, k_)
-                                  : rfob_.update(momentum, observer_input, params_.rfob_cutoff_rad_s, k_);
+  const Q16 observer_input = Q16::from_raw(fx::saturate_i32(
+      int64_t{motor_torque.raw()} + command_.model_torque_nm.raw() - friction.mean_nm.raw()));
+  const Q16 external_torque =
+      params_.observer == ObserverKind::kKalman
+          ? kalman_.update(momentum, observer_input, high_speed, k_)
+          : rfob_.update(momentum, observer_input, params_.rfob_cutoff_rad_s, k_);
 
   // Implements seed 000 eq. (2)-(3) (docs/equations.md).
   // Torque by mode, summed in 64 bits (each term is a Q16: no overflow) and limited once.
@@ -222,20 +240,25 @@ Q16 JointModule::tick(const BoardInputs& in) {
   t.dither_positive = dither_positive;
   Q16 limit = params_.torque_limit_nm;
   if (mode == Mode::kSafeStop) {
-    t.gravity_nm = command_.gravity_torque_nm;  // the last one that agreed with this joint's position
+    t.gravity_nm =
+        command_.gravity_torque_nm;  // the last one that agreed with this joint's position
     t.pd_nm = fx::neg(fx::mul<16>(params_.safe_stop_damping_nms_rad, velocity));
     limit = params_.safe_stop_torque_limit_nm;
   } else if (mode != Mode::kOff) {
     t.gravity_nm = command_.gravity_torque_nm;
-    if (moving) t.friction_feedforward_nm = fx::mul<16>(params_.friction_feedforward_fraction, friction.mean_nm);
+    if (moving)
+      t.friction_feedforward_nm =
+          fx::mul<16>(params_.friction_feedforward_fraction, friction.mean_nm);
     if (!moving && mode_has_dither(mode)) {
       t.dither_nm = dither_positive ? k_.dither_amplitude_nm : fx::neg(k_.dither_amplitude_nm);
     }
     if (mode_has_pd(mode)) {
-      t.pd_nm = pd_torque(params_, command_.position_ref_rad, position, command_.velocity_ref_rad_s, velocity);
+      t.pd_nm = pd_torque(params_, command_.position_ref_rad, position, command_.velocity_ref_rad_s,
+                          velocity);
     }
   }
-  const int64_t torque = int64_t{t.gravity_nm.raw()} + t.friction_feedforward_nm.raw() + t.dither_nm.raw() + t.pd_nm.raw();
+  const int64_t torque = int64_t{t.gravity_nm.raw()} + t.friction_feedforward_nm.raw() +
+                         t.dither_nm.raw() + t.pd_nm.raw();
   uint8_t flags = 0;
   if (moving) flags |= status::kMoving;
   if (t.dither_nm != Q16::zero()) flags |= status::kDitherActive;
@@ -253,7 +276,8 @@ Q16 JointModule::tick(const BoardInputs& in) {
   t.torque_command_nm = Q16::from_raw(torque_raw);
   const Q16 current = Q16::from_raw(k_.amps_per_torque.apply(torque_raw));
   if (magnitude_above(current, params_.current_limit_a)) flags |= status::kCurrentLimited;
-  t.current_command_a = fx::clamp(current, fx::neg(params_.current_limit_a), params_.current_limit_a);
+  t.current_command_a =
+      fx::clamp(current, fx::neg(params_.current_limit_a), params_.current_limit_a);
 
   state_.position_rad = position;
   state_.velocity_rad_s = velocity;

@@ -20,9 +20,12 @@ static_assert(joint::kWireTorqueLsbExponentMin == protocol::kTorqueLsbExponentMi
                   joint::kWireInertiaMinExponentMin == protocol::kInertiaMinExponentMin &&
                   joint::kWireInertiaMinExponentMax == protocol::kInertiaMinExponentMax,
               "the module's wire-scale ranges are the protocol's");
-static_assert(protocol::WireScales{}.torque_lsb_exponent == joint::JointParameters{}.wire_torque_lsb_exponent &&
-                  protocol::WireScales{}.momentum_lsb_exponent == joint::JointParameters{}.wire_momentum_lsb_exponent &&
-                  protocol::WireScales{}.inertia_min_exponent == joint::JointParameters{}.wire_inertia_min_exponent,
+static_assert(protocol::WireScales{}.torque_lsb_exponent ==
+                      joint::JointParameters{}.wire_torque_lsb_exponent &&
+                  protocol::WireScales{}.momentum_lsb_exponent ==
+                      joint::JointParameters{}.wire_momentum_lsb_exponent &&
+                  protocol::WireScales{}.inertia_min_exponent ==
+                      joint::JointParameters{}.wire_inertia_min_exponent,
               "the protocol's default scales are the default block's");
 
 }  // namespace
@@ -37,24 +40,36 @@ protocol::WireScales wire_scales(const joint::JointParameters& p) {
 
 joint::Mode to_joint_mode(protocol::JointMode mode) {
   switch (mode) {
-    case protocol::JointMode::off: return joint::Mode::kOff;
-    case protocol::JointMode::passive_lead_through: return joint::Mode::kPassiveLeadThrough;
-    case protocol::JointMode::active_lead_through: return joint::Mode::kActiveLeadThrough;
-    case protocol::JointMode::position_hold: return joint::Mode::kPositionHold;
-    case protocol::JointMode::trajectory_replay: return joint::Mode::kTrajectoryReplay;
-    case protocol::JointMode::safe_stop: return joint::Mode::kSafeStop;
+    case protocol::JointMode::off:
+      return joint::Mode::kOff;
+    case protocol::JointMode::passive_lead_through:
+      return joint::Mode::kPassiveLeadThrough;
+    case protocol::JointMode::active_lead_through:
+      return joint::Mode::kActiveLeadThrough;
+    case protocol::JointMode::position_hold:
+      return joint::Mode::kPositionHold;
+    case protocol::JointMode::trajectory_replay:
+      return joint::Mode::kTrajectoryReplay;
+    case protocol::JointMode::safe_stop:
+      return joint::Mode::kSafeStop;
   }
   return joint::Mode::kSafeStop;  // unreachable: the decoders admit only the values above
 }
 
 protocol::JointMode to_protocol_mode(joint::Mode mode) {
   switch (mode) {
-    case joint::Mode::kOff: return protocol::JointMode::off;
-    case joint::Mode::kPassiveLeadThrough: return protocol::JointMode::passive_lead_through;
-    case joint::Mode::kActiveLeadThrough: return protocol::JointMode::active_lead_through;
-    case joint::Mode::kPositionHold: return protocol::JointMode::position_hold;
-    case joint::Mode::kTrajectoryReplay: return protocol::JointMode::trajectory_replay;
-    case joint::Mode::kSafeStop: return protocol::JointMode::safe_stop;
+    case joint::Mode::kOff:
+      return protocol::JointMode::off;
+    case joint::Mode::kPassiveLeadThrough:
+      return protocol::JointMode::passive_lead_through;
+    case joint::Mode::kActiveLeadThrough:
+      return protocol::JointMode::active_lead_through;
+    case joint::Mode::kPositionHold:
+      return protocol::JointMode::position_hold;
+    case joint::Mode::kTrajectoryReplay:
+      return protocol::JointMode::trajectory_replay;
+    case joint::Mode::kSafeStop:
+      return protocol::JointMode::safe_stop;
   }
   return protocol::JointMode::safe_stop;
 }
@@ -71,7 +86,8 @@ joint::HostCommand to_host_command(const protocol::JointReference& r, uint8_t se
   return c;
 }
 
-protocol::JointState to_state_frame(uint8_t joint, const joint::JointState& s, uint8_t frame_counter) {
+protocol::JointState to_state_frame(uint8_t joint, const joint::JointState& s,
+                                    uint8_t frame_counter) {
   protocol::JointState m;
   m.joint = joint;
   m.q_rad = fx::convert<16>(s.position_rad);
@@ -88,8 +104,8 @@ protocol::JointState to_state_frame(uint8_t joint, const joint::JointState& s, u
 JointNode::JointNode(uint8_t joint, protocol::Profile profile)
     : profile_(profile),
       link_(joint, profile),
-      parameters_(protocol::ParameterBlockAccess{this, &JointNode::serialize_block, &JointNode::apply_block,
-                                                 &JointNode::write_allowed}) {}
+      parameters_(protocol::ParameterBlockAccess{
+          this, &JointNode::serialize_block, &JointNode::apply_block, &JointNode::write_allowed}) {}
 
 uint16_t JointNode::serialize_block(void* context, uint8_t* out, uint16_t capacity) {
   const auto* self = static_cast<const JointNode*>(context);
@@ -149,14 +165,17 @@ protocol::DecodeStatus JointNode::receive(const protocol::CanFrame& frame, uint3
   const protocol::DecodeStatus status = link_.receive(frame, event);
   if (status != protocol::DecodeStatus::ok) return status;
   switch (event) {
-    case protocol::JointEvent::none: break;
-    case protocol::JointEvent::sync: open_cycle(link_.last_sync_sequence()); break;
+    case protocol::JointEvent::none:
+      break;
+    case protocol::JointEvent::sync:
+      open_cycle(link_.last_sync_sequence());
+      break;
     case protocol::JointEvent::reference: {
       // On FD buses without Syncs the reference part opens the cycle (same sequence as a
       // Sync that came before it: no second state frame).
       open_cycle(link_.reference_sequence());
-      const joint::CommandError error =
-          module_.accept_host_command(to_host_command(link_.reference(), link_.reference_sequence()), board_tick);
+      const joint::CommandError error = module_.accept_host_command(
+          to_host_command(link_.reference(), link_.reference_sequence()), board_tick);
       last_command_error_ = error;
       if (error == joint::CommandError::kOk) {
         ++counters_.references_accepted;
@@ -165,8 +184,12 @@ protocol::DecodeStatus JointNode::receive(const protocol::CanFrame& frame, uint3
       }
       break;
     }
-    case protocol::JointEvent::mode_command: handle_mode_command(link_.mode_command()); break;
-    case protocol::JointEvent::emergency_stop: module_.request_mode(joint::Mode::kSafeStop); break;
+    case protocol::JointEvent::mode_command:
+      handle_mode_command(link_.mode_command());
+      break;
+    case protocol::JointEvent::emergency_stop:
+      module_.request_mode(joint::Mode::kSafeStop);
+      break;
     case protocol::JointEvent::parameter_request: {
       ++counters_.parameter_requests;
       push(protocol::encode(profile_, parameters_.handle(link_.parameter_request())));
@@ -193,7 +216,8 @@ void JointNode::check_current_sensor(Q16 measured_a, Q16 commanded_a) {
   if (shown < frozen_command_min_raw_) frozen_command_min_raw_ = shown;
   if (shown > frozen_command_max_raw_) frozen_command_max_raw_ = shown;
   const int64_t span = int64_t{frozen_command_max_raw_} - frozen_command_min_raw_;
-  if (frozen_current_ticks_ >= kFrozenCurrentTicks && span > module_.parameters().current_limit_a.raw() / kCommandSpanDivisor &&
+  if (frozen_current_ticks_ >= kFrozenCurrentTicks &&
+      span > module_.parameters().current_limit_a.raw() / kCommandSpanDivisor &&
       (module_.state().fault_flags & joint::fault::kCurrentSensor) == 0) {
     module_.latch_fault(joint::fault::kCurrentSensor);
   }
@@ -211,7 +235,9 @@ Q16 JointNode::tick(const joint::BoardInputs& in) {
     report.joint = link_.joint();
     report.fault_flags = s.fault_flags;
     report.mode = to_protocol_mode(s.mode);
-    report.detail_code = (new_flags & joint::fault::kBadHostCommand) != 0 ? static_cast<uint8_t>(last_command_error_) : 0;
+    report.detail_code = (new_flags & joint::fault::kBadHostCommand) != 0
+                             ? static_cast<uint8_t>(last_command_error_)
+                             : 0;
     report.joint_counter = static_cast<uint16_t>(s.joint_counter & 0xFFFFu);
     push(protocol::encode(profile_, report));
     ++counters_.fault_reports_queued;
@@ -219,8 +245,10 @@ Q16 JointNode::tick(const joint::BoardInputs& in) {
   }
   if (state_due_) {
     state_due_ = false;
-    link_.set_wire_scales(wire_scales(module_.parameters()));  // a block loaded since the last frame
-    push(protocol::encode(profile_, to_state_frame(link_.joint(), s, state_frames_sent_), link_.wire_scales()));
+    link_.set_wire_scales(
+        wire_scales(module_.parameters()));  // a block loaded since the last frame
+    push(protocol::encode(profile_, to_state_frame(link_.joint(), s, state_frames_sent_),
+                          link_.wire_scales()));
     ++state_frames_sent_;
     ++counters_.state_frames_queued;
   }

@@ -14,16 +14,24 @@ constexpr uint32_t kFdNominalTailBits = 1 + 1 + 7 + 3;
 
 // SOF through DLC of a classic frame: SOF 1, id 11, RTR, IDE, r0, DLC 4 (standard), or
 // SOF 1, id 11, SRR, IDE, id 18, RTR, r1, r0, DLC 4 (extended).
-constexpr uint32_t classic_header_bits(bool extended) { return extended ? 39u : 19u; }
+constexpr uint32_t classic_header_bits(bool extended) {
+  return extended ? 39u : 19u;
+}
 // FD bits at the nominal rate before the data phase: SOF, id 11, RRS, IDE, FDF, res, BRS
 // (standard) or SOF, id 11, SRR, IDE, id 18, RRS, FDF, res, BRS (extended).
-constexpr uint32_t fd_arbitration_bits(bool extended) { return extended ? 36u : 17u; }
+constexpr uint32_t fd_arbitration_bits(bool extended) {
+  return extended ? 36u : 17u;
+}
 // ESI and DLC, the rest of the FD control field.
 constexpr uint32_t kFdControlBits = 1 + 4;
 
-constexpr uint32_t fd_crc_bits(uint8_t length) { return length <= 16 ? 17u : 21u; }
+constexpr uint32_t fd_crc_bits(uint8_t length) {
+  return length <= 16 ? 17u : 21u;
+}
 // One fixed stuff bit before the stuff count and one after every 4 bits of count and CRC.
-constexpr uint32_t fd_fixed_stuff_bits(uint8_t length) { return length <= 16 ? 6u : 7u; }
+constexpr uint32_t fd_fixed_stuff_bits(uint8_t length) {
+  return length <= 16 ? 6u : 7u;
+}
 
 constexpr uint32_t worst_stuff_bits(uint32_t stuffed_region_bits) {
   return stuffed_region_bits == 0 ? 0 : (stuffed_region_bits - 1) / 4;
@@ -35,7 +43,8 @@ struct BitBuffer {
   uint8_t bits[39 + 8 * kFdMaxLength + kClassicCrcBits] = {};
   uint32_t count = 0;
   void push(uint32_t value, uint32_t width) {
-    for (uint32_t i = width; i > 0; --i) bits[count++] = static_cast<uint8_t>((value >> (i - 1)) & 1u);
+    for (uint32_t i = width; i > 0; --i)
+      bits[count++] = static_cast<uint8_t>((value >> (i - 1)) & 1u);
   }
 };
 
@@ -109,8 +118,8 @@ FrameBits worst_case_frame_bits(bool extended, bool fd, bool bit_rate_switch, ui
   const uint32_t stuff_total = worst_stuff_bits(stuffed);
   const uint32_t stuff_in_arbitration = worst_stuff_bits(arbitration);
   const uint32_t data_phase = kFdControlBits + data_bits + (stuff_total - stuff_in_arbitration) +
-                              kFdStuffCountBits + fd_crc_bits(length) + fd_fixed_stuff_bits(length) +
-                              kFdCrcDelimiterBits;
+                              kFdStuffCountBits + fd_crc_bits(length) +
+                              fd_fixed_stuff_bits(length) + kFdCrcDelimiterBits;
   out.nominal_bits = arbitration + stuff_in_arbitration + kFdNominalTailBits;
   if (bit_rate_switch) {
     out.data_bits = data_phase;
@@ -160,7 +169,8 @@ uint64_t frame_duration_ns(FrameBits bits, BitRates rates) {
     if (count == 0 || rate_bit_s == 0) return 0;
     return (uint64_t{count} * kPsPerS + rate_bit_s - 1) / rate_bit_s;
   };
-  const uint64_t total_ps = part_ps(bits.nominal_bits, rates.nominal_bit_s) + part_ps(bits.data_bits, rates.data_bit_s);
+  const uint64_t total_ps =
+      part_ps(bits.nominal_bits, rates.nominal_bit_s) + part_ps(bits.data_bits, rates.data_bit_s);
   return (total_ps + 999) / 1000;
 }
 

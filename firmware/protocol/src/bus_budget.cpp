@@ -6,11 +6,16 @@ namespace ltp::protocol {
 
 const char* to_string(BudgetError error) {
   switch (error) {
-    case BudgetError::none: return "none";
-    case BudgetError::joint_count: return "joint count must be 1..14";
-    case BudgetError::cycle_rate: return "cycle rate must be 1 Hz .. 100 kHz";
-    case BudgetError::bit_rate: return "bit rates must be 10 kbit/s .. 10 Mbit/s, data rate >= nominal";
-    case BudgetError::sync_required: return "classic buses need the Sync (it starts the reference chunk stream)";
+    case BudgetError::none:
+      return "none";
+    case BudgetError::joint_count:
+      return "joint count must be 1..14";
+    case BudgetError::cycle_rate:
+      return "cycle rate must be 1 Hz .. 100 kHz";
+    case BudgetError::bit_rate:
+      return "bit rates must be 10 kbit/s .. 10 Mbit/s, data rate >= nominal";
+    case BudgetError::sync_required:
+      return "classic buses need the Sync (it starts the reference chunk stream)";
   }
   return "?";
 }
@@ -22,15 +27,19 @@ BudgetError compute_bus_budget(const BusConfig& config, BusBudget& out) {
   constexpr uint32_t kMaxRate = 10'000'000;
   const BitRates& r = config.rates;
   if (r.nominal_bit_s < kMinRate || r.nominal_bit_s > kMaxRate ||
-      (config.profile == Profile::fd && (r.data_bit_s < r.nominal_bit_s || r.data_bit_s > kMaxRate))) {
+      (config.profile == Profile::fd &&
+       (r.data_bit_s < r.nominal_bit_s || r.data_bit_s > kMaxRate))) {
     return BudgetError::bit_rate;
   }
   if (config.profile == Profile::classic && !config.sync_frame) return BudgetError::sync_required;
   BusBudget b;
-  const auto worst_ns = [&](const CanFrame& f) { return frame_duration_ns(worst_case_frame_bits(f), r); };
+  const auto worst_ns = [&](const CanFrame& f) {
+    return frame_duration_ns(worst_case_frame_bits(f), r);
+  };
 
   const CanFrame sync = encode(config.profile, Sync{});
-  b.lines[0] = config.sync_frame ? BudgetLine{"sync", 1, sync.length, worst_ns(sync)} : BudgetLine{"sync", 0, 0, 0};
+  b.lines[0] = config.sync_frame ? BudgetLine{"sync", 1, sync.length, worst_ns(sync)}
+                                 : BudgetLine{"sync", 0, 0, 0};
 
   JointReference references[kMaxJoints] = {};
   CanFrame frames[kClassicReferenceChunks];
@@ -53,7 +62,8 @@ BudgetError compute_bus_budget(const BusConfig& config, BusBudget& out) {
     frames_per_cycle += line.frames;
   }
   b.cycle_period_ns = 1'000'000'000ull / config.cycle_rate_hz;
-  b.load_centipercent = static_cast<uint32_t>((b.cycle_bus_time_ns * 10'000 + b.cycle_period_ns - 1) / b.cycle_period_ns);
+  b.load_centipercent = static_cast<uint32_t>(
+      (b.cycle_bus_time_ns * 10'000 + b.cycle_period_ns - 1) / b.cycle_period_ns);
   b.frames_per_second = frames_per_cycle * config.cycle_rate_hz;
   out = b;
   return BudgetError::none;

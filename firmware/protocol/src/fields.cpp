@@ -71,7 +71,9 @@ int64_t decode_raw(const uint8_t* payload, const SignalSpec& s) {
   return raw;
 }
 
-fx::Q16 decode_q16(const uint8_t* payload, const SignalSpec& s) { return q16_from_raw(s, decode_raw(payload, s)); }
+fx::Q16 decode_q16(const uint8_t* payload, const SignalSpec& s) {
+  return q16_from_raw(s, decode_raw(payload, s));
+}
 
 void encode_uint(uint8_t* payload, const SignalSpec& s, uint32_t value) {
   const uint32_t top = static_cast<uint32_t>(raw_max(s));

@@ -3,7 +3,9 @@
 namespace ltp::protocol {
 namespace {
 
-bool in_block(uint32_t id, uint32_t base, uint32_t count) { return id >= base && id < base + count; }
+bool in_block(uint32_t id, uint32_t base, uint32_t count) {
+  return id >= base && id < base + count;
+}
 
 }  // namespace
 
@@ -37,7 +39,8 @@ DecodeStatus JointLink::receive(const CanFrame& frame, JointEvent& event) {
   } else if (id == kIdModeCommand) {
     ModeCommand m;
     status = decode(frame, m);
-    if (status == DecodeStatus::ok && !mode_command_in_cycle(m.sequence)) status = DecodeStatus::bad_sequence;
+    if (status == DecodeStatus::ok && !mode_command_in_cycle(m.sequence))
+      status = DecodeStatus::bad_sequence;
     if (status == DecodeStatus::ok && (m.joint == 0 || m.joint == joint_)) {
       mode_command_ = m;
       event = JointEvent::mode_command;
@@ -66,7 +69,8 @@ DecodeStatus JointLink::receive(const CanFrame& frame, JointEvent& event) {
         event = JointEvent::parameter_request;
       }
     }
-  } else if (in_block(id, kIdFaultReportBase + 1, kMaxJoints) || in_block(id, kIdStateBase + 1, kMaxJoints) ||
+  } else if (in_block(id, kIdFaultReportBase + 1, kMaxJoints) ||
+             in_block(id, kIdStateBase + 1, kMaxJoints) ||
              in_block(id, kIdParameterResponseBase + 1, kMaxJoints)) {
     // Other joints' traffic.
   } else {
@@ -159,7 +163,8 @@ DecodeStatus HostLink::receive(const CanFrame& frame, HostEvent& event) {
   } else if (in_block(id, kIdStateBase + 1, kMaxJoints)) {
     JointState m;
     status = decode(frame, m, scales_[index(static_cast<uint8_t>(id - kIdStateBase))]);
-    if (status == DecodeStatus::ok && m.joint > joint_count_) status = DecodeStatus::unknown_identifier;
+    if (status == DecodeStatus::ok && m.joint > joint_count_)
+      status = DecodeStatus::unknown_identifier;
     if (status == DecodeStatus::ok) {
       states_[index(m.joint)] = m;
       ++states_received_[index(m.joint)];
@@ -168,7 +173,8 @@ DecodeStatus HostLink::receive(const CanFrame& frame, HostEvent& event) {
   } else if (in_block(id, kIdFaultReportBase + 1, kMaxJoints)) {
     FaultReport m;
     status = decode(frame, m);
-    if (status == DecodeStatus::ok && m.joint > joint_count_) status = DecodeStatus::unknown_identifier;
+    if (status == DecodeStatus::ok && m.joint > joint_count_)
+      status = DecodeStatus::unknown_identifier;
     if (status == DecodeStatus::ok) {
       fault_report_ = m;
       event = HostEvent::fault_report;
@@ -180,7 +186,8 @@ DecodeStatus HostLink::receive(const CanFrame& frame, HostEvent& event) {
       parameter_response_ = m;
       event = HostEvent::parameter_response;
     }
-  } else if (id == kIdModeCommand || id == kIdSync || in_block(id, kIdReferenceFdBase, kFdReferenceParts) ||
+  } else if (id == kIdModeCommand || id == kIdSync ||
+             in_block(id, kIdReferenceFdBase, kFdReferenceParts) ||
              in_block(id, kIdReferenceClassicBase, kClassicReferenceChunks) ||
              in_block(id, kIdParameterRequestBase + 1, kMaxJoints)) {
     // The host's own frames, seen again (loopback or a second host tool on the bus).

@@ -5,19 +5,25 @@
 namespace ltp::protocol {
 namespace {
 
-bool joint_in_range(uint32_t joint) { return joint >= 1 && joint <= kMaxJoints; }
+bool joint_in_range(uint32_t joint) {
+  return joint >= 1 && joint <= kMaxJoints;
+}
 
 // The FD frame length of a part holding `records` records after its two header bytes.
 uint8_t fd_part_length(uint8_t records) {
-  return fd_length_for_payload(static_cast<uint8_t>(kFdReferenceHeaderBytes + records * kReferenceRecordBytes));
+  return fd_length_for_payload(
+      static_cast<uint8_t>(kFdReferenceHeaderBytes + records * kReferenceRecordBytes));
 }
 
 }  // namespace
 
 bool is_valid(const WireScales& w) {
-  return w.torque_lsb_exponent >= kTorqueLsbExponentMin && w.torque_lsb_exponent <= kTorqueLsbExponentMax &&
-         w.momentum_lsb_exponent >= kMomentumLsbExponentMin && w.momentum_lsb_exponent <= kMomentumLsbExponentMax &&
-         w.inertia_min_exponent >= kInertiaMinExponentMin && w.inertia_min_exponent <= kInertiaMinExponentMax;
+  return w.torque_lsb_exponent >= kTorqueLsbExponentMin &&
+         w.torque_lsb_exponent <= kTorqueLsbExponentMax &&
+         w.momentum_lsb_exponent >= kMomentumLsbExponentMin &&
+         w.momentum_lsb_exponent <= kMomentumLsbExponentMax &&
+         w.inertia_min_exponent >= kInertiaMinExponentMin &&
+         w.inertia_min_exponent <= kInertiaMinExponentMax;
 }
 
 // By name, compared as text: the same literal may sit at different addresses in different
@@ -31,7 +37,8 @@ static bool same_name(const char* a, const char* b) {
 }
 
 SignalSpec scaled_signal(const SignalSpec& s, const WireScales& w) {
-  if (same_name(s.name, kRefGravity.name) || same_name(s.name, kRefModelTorque.name) || same_name(s.name, kStateTauExt.name)) {
+  if (same_name(s.name, kRefGravity.name) || same_name(s.name, kRefModelTorque.name) ||
+      same_name(s.name, kStateTauExt.name)) {
     return with_lsb(s, w.torque_lsb_exponent);
   }
   if (same_name(s.name, kStateMotorTorque.name)) return with_lsb(s, motor_torque_lsb_exponent(w));
@@ -44,19 +51,24 @@ SignalSpec scaled_signal(const SignalSpec& s, const WireScales& w) {
 // code inside int32.
 uint32_t inertia_code_raw(int64_t v, int frac_bits, const WireScales& w) {
   if (frac_bits < 26 || frac_bits > 40) return kInertiaNoValueCode;
-  const int unit_shift = w.inertia_min_exponent + frac_bits;  // raw of the smallest value, as a shift
+  const int unit_shift =
+      w.inertia_min_exponent + frac_bits;  // raw of the smallest value, as a shift
   if (v <= (int64_t{1} << unit_shift)) return 0;
   // The octave from the highest set bit: one CLZ instead of a loop.
   const int top_bit = 63 - __builtin_clzll(static_cast<uint64_t>(v));
   uint32_t octave = top_bit - unit_shift > 7 ? 7u : static_cast<uint32_t>(top_bit - unit_shift);
-  const int step_shift = unit_shift + static_cast<int>(octave) - static_cast<int>(kInertiaMantissaBits);
+  const int step_shift =
+      unit_shift + static_cast<int>(octave) - static_cast<int>(kInertiaMantissaBits);
   const int64_t above = v - (int64_t{1} << (unit_shift + static_cast<int>(octave)));
-  int64_t mantissa = step_shift > 0 ? (above + (int64_t{1} << (step_shift - 1))) >> step_shift : above;
+  int64_t mantissa =
+      step_shift > 0 ? (above + (int64_t{1} << (step_shift - 1))) >> step_shift : above;
   if (mantissa >= (int64_t{1} << kInertiaMantissaBits)) {  // rounded up into the next octave
     mantissa = 0;
     ++octave;
   }
-  const uint32_t code = octave >= 8 ? kInertiaNoValueCode : (octave << kInertiaMantissaBits) | static_cast<uint32_t>(mantissa);
+  const uint32_t code = octave >= 8
+                            ? kInertiaNoValueCode
+                            : (octave << kInertiaMantissaBits) | static_cast<uint32_t>(mantissa);
   return code >= kInertiaNoValueCode ? kInertiaNoValueCode - 1 : code;
 }
 
@@ -69,7 +81,8 @@ fx::Q<26> inertia_from_code(uint32_t code, const WireScales& w) {
   if (code >= kInertiaNoValueCode) return fx::Q<26>::from_raw(kNoValueRaw);
   const uint32_t octave = code >> kInertiaMantissaBits;
   const uint32_t mantissa = code & ((1u << kInertiaMantissaBits) - 1u);
-  const int shift = w.inertia_min_exponent + 26 + static_cast<int>(octave) - static_cast<int>(kInertiaMantissaBits);
+  const int shift = w.inertia_min_exponent + 26 + static_cast<int>(octave) -
+                    static_cast<int>(kInertiaMantissaBits);
   const int64_t raw = (int64_t{1 << kInertiaMantissaBits} + mantissa) << shift;
   return fx::Q<26>::from_raw(fx::saturate_i32(raw));
 }
@@ -87,23 +100,40 @@ double inertia_wire_max(const WireScales& w) {
 
 void DecodeErrors::count(DecodeStatus status) {
   switch (status) {
-    case DecodeStatus::ok: break;
-    case DecodeStatus::wrong_length: ++wrong_length; break;
-    case DecodeStatus::unknown_identifier: ++unknown_identifier; break;
-    case DecodeStatus::bad_crc: ++bad_crc; break;
-    case DecodeStatus::bad_sequence: ++bad_sequence; break;
-    case DecodeStatus::out_of_range: ++out_of_range; break;
+    case DecodeStatus::ok:
+      break;
+    case DecodeStatus::wrong_length:
+      ++wrong_length;
+      break;
+    case DecodeStatus::unknown_identifier:
+      ++unknown_identifier;
+      break;
+    case DecodeStatus::bad_crc:
+      ++bad_crc;
+      break;
+    case DecodeStatus::bad_sequence:
+      ++bad_sequence;
+      break;
+    case DecodeStatus::out_of_range:
+      ++out_of_range;
+      break;
   }
 }
 
 const char* to_string(DecodeStatus status) {
   switch (status) {
-    case DecodeStatus::ok: return "ok";
-    case DecodeStatus::wrong_length: return "wrong length";
-    case DecodeStatus::unknown_identifier: return "unknown identifier";
-    case DecodeStatus::bad_crc: return "bad CRC";
-    case DecodeStatus::bad_sequence: return "bad sequence";
-    case DecodeStatus::out_of_range: return "out-of-range value";
+    case DecodeStatus::ok:
+      return "ok";
+    case DecodeStatus::wrong_length:
+      return "wrong length";
+    case DecodeStatus::unknown_identifier:
+      return "unknown identifier";
+    case DecodeStatus::bad_crc:
+      return "bad CRC";
+    case DecodeStatus::bad_sequence:
+      return "bad sequence";
+    case DecodeStatus::out_of_range:
+      return "out-of-range value";
   }
   return "?";
 }
@@ -113,7 +143,8 @@ CanFrame make_frame(Profile profile, uint32_t id, uint8_t length) {
   f.id = id;
   f.fd = profile == Profile::fd;
   f.bit_rate_switch = f.fd;
-  f.length = f.fd ? fd_length_for_payload(length) : (length > kClassicMaxLength ? kClassicMaxLength : length);
+  f.length = f.fd ? fd_length_for_payload(length)
+                  : (length > kClassicMaxLength ? kClassicMaxLength : length);
   return f;
 }
 
@@ -163,8 +194,12 @@ DecodeStatus decode(const CanFrame& f, FaultReport& out) {
 
 // ---- mode command: joint u8, kind u8, mode u8 ------------------------------------------------
 uint8_t mode_command_crc(const uint8_t* payload) {
-  const uint8_t covered[6] = {static_cast<uint8_t>(kModeCommandDataId & 0xFF), static_cast<uint8_t>(kModeCommandDataId >> 8),
-                              payload[0], payload[1], payload[2], payload[3]};
+  const uint8_t covered[6] = {static_cast<uint8_t>(kModeCommandDataId & 0xFF),
+                              static_cast<uint8_t>(kModeCommandDataId >> 8),
+                              payload[0],
+                              payload[1],
+                              payload[2],
+                              payload[3]};
   return crc::crc8_sae_j1850(covered, sizeof covered);
 }
 
@@ -185,7 +220,8 @@ DecodeStatus decode(const CanFrame& f, ModeCommand& out) {
   const uint32_t joint = decode_uint(f.data, kModeJoint);
   const uint32_t kind = decode_uint(f.data, kModeKind);
   const uint32_t mode = decode_uint(f.data, kModeMode);
-  if (joint > kMaxJoints || kind >= kModeCommandKindCount || mode >= kJointModeCount) return DecodeStatus::out_of_range;
+  if (joint > kMaxJoints || kind >= kModeCommandKindCount || mode >= kJointModeCount)
+    return DecodeStatus::out_of_range;
   out.joint = static_cast<uint8_t>(joint);
   out.kind = static_cast<ModeCommandKind>(kind);
   out.mode = static_cast<JointMode>(mode);
@@ -212,7 +248,8 @@ CanFrame encode(Profile profile, const JointState& m, const WireScales& scales) 
   CanFrame f = make_frame(profile, kIdStateBase + m.joint, kStateBytes);
   encode_q16(f.data, kStateQ, m.q_rad);
   encode_q16(f.data, kStateQd, m.qd_rad_s);
-  encode_q16(f.data, with_lsb(kStateMotorTorque, motor_torque_lsb_exponent(scales)), m.motor_torque_nm);
+  encode_q16(f.data, with_lsb(kStateMotorTorque, motor_torque_lsb_exponent(scales)),
+             m.motor_torque_nm);
   encode_q16(f.data, with_lsb(kStateTauExt, scales.torque_lsb_exponent), m.tau_ext_nm);
   encode_uint(f.data, kStateMode, static_cast<uint32_t>(m.mode));
   encode_uint(f.data, kStateFault, m.fault ? 1u : 0u);
@@ -232,7 +269,8 @@ DecodeStatus decode(const CanFrame& f, JointState& out, const WireScales& scales
   s.joint = static_cast<uint8_t>(f.id - kIdStateBase);
   s.q_rad = decode_q16(f.data, kStateQ);
   s.qd_rad_s = decode_q16(f.data, kStateQd);
-  s.motor_torque_nm = decode_q16(f.data, with_lsb(kStateMotorTorque, motor_torque_lsb_exponent(scales)));
+  s.motor_torque_nm =
+      decode_q16(f.data, with_lsb(kStateMotorTorque, motor_torque_lsb_exponent(scales)));
   s.tau_ext_nm = decode_q16(f.data, with_lsb(kStateTauExt, scales.torque_lsb_exponent));
   s.mode = static_cast<JointMode>(mode);
   s.fault = decode_uint(f.data, kStateFault) != 0;
@@ -248,8 +286,10 @@ void encode_reference_record(uint8_t* record, const JointReference& r, const Wir
   encode_q16(record, kRefQd, r.qd_ref_rad_s);
   encode_q16(record, with_lsb(kRefGravity, scales.torque_lsb_exponent), r.gravity_torque_nm);
   encode_q16(record, with_lsb(kRefModelTorque, scales.torque_lsb_exponent), r.model_torque_nm);
-  put_bits(record, kRefInertia.start_bit, kRefInertia.bit_count, inertia_code(r.inertia_kgm2, scales));  // 4095 included
-  encode_fixed(record, with_lsb(kRefCoupledMomentum, scales.momentum_lsb_exponent), r.coupled_momentum_nms);
+  put_bits(record, kRefInertia.start_bit, kRefInertia.bit_count,
+           inertia_code(r.inertia_kgm2, scales));  // 4095 included
+  encode_fixed(record, with_lsb(kRefCoupledMomentum, scales.momentum_lsb_exponent),
+               r.coupled_momentum_nms);
 }
 
 JointReference decode_reference_record(const uint8_t* record, const WireScales& scales) {
@@ -259,7 +299,8 @@ JointReference decode_reference_record(const uint8_t* record, const WireScales& 
   r.gravity_torque_nm = decode_q16(record, with_lsb(kRefGravity, scales.torque_lsb_exponent));
   r.model_torque_nm = decode_q16(record, with_lsb(kRefModelTorque, scales.torque_lsb_exponent));
   r.inertia_kgm2 = inertia_from_code(decode_uint(record, kRefInertia), scales);
-  r.coupled_momentum_nms = decode_fixed<24>(record, with_lsb(kRefCoupledMomentum, scales.momentum_lsb_exponent));
+  r.coupled_momentum_nms =
+      decode_fixed<24>(record, with_lsb(kRefCoupledMomentum, scales.momentum_lsb_exponent));
   return r;
 }
 
@@ -267,18 +308,21 @@ uint8_t encode_references(Profile profile, uint8_t sequence, const JointReferenc
                           uint8_t joint_count, CanFrame* out, const WireScales* scales) {
   if (joint_count < 1 || joint_count > kMaxJoints) return 0;
   const WireScales defaults;
-  const auto scales_of = [&](uint32_t index) -> const WireScales& { return scales ? scales[index] : defaults; };
+  const auto scales_of = [&](uint32_t index) -> const WireScales& {
+    return scales ? scales[index] : defaults;
+  };
   if (profile == Profile::fd) {
     uint8_t parts = 0;
-    for (uint8_t first = 0; first < joint_count; first = static_cast<uint8_t>(first + kReferencesPerFdPart)) {
+    for (uint8_t first = 0; first < joint_count;
+         first = static_cast<uint8_t>(first + kReferencesPerFdPart)) {
       const uint8_t left = static_cast<uint8_t>(joint_count - first);
       const uint8_t records = left < kReferencesPerFdPart ? left : kReferencesPerFdPart;
       CanFrame f = make_frame(profile, kIdReferenceFdBase + parts, fd_part_length(records));
       encode_uint(f.data, kFdReferenceSequence, sequence);
       encode_uint(f.data, kFdReferenceCount, records);
       for (uint8_t r = 0; r < records; ++r) {
-        encode_reference_record(&f.data[kFdReferenceHeaderBytes + r * kReferenceRecordBytes], references[first + r],
-                                scales_of(uint32_t{first} + r));
+        encode_reference_record(&f.data[kFdReferenceHeaderBytes + r * kReferenceRecordBytes],
+                                references[first + r], scales_of(uint32_t{first} + r));
       }
       out[parts++] = f;
     }
@@ -292,15 +336,16 @@ uint8_t encode_references(Profile profile, uint8_t sequence, const JointReferenc
   uint8_t chunks = 0;
   for (uint32_t offset = 0; offset < total; offset += 8) {
     const uint32_t left = total - offset;
-    CanFrame f = make_frame(profile, kIdReferenceClassicBase + chunks, static_cast<uint8_t>(left < 8 ? left : 8));
+    CanFrame f = make_frame(profile, kIdReferenceClassicBase + chunks,
+                            static_cast<uint8_t>(left < 8 ? left : 8));
     for (uint8_t i = 0; i < f.length; ++i) f.data[i] = stream[offset + i];
     out[chunks++] = f;
   }
   return chunks;
 }
 
-DecodeStatus decode_fd_reference(const CanFrame& f, uint8_t joint, uint8_t& sequence, JointReference& out,
-                                 const WireScales& scales) {
+DecodeStatus decode_fd_reference(const CanFrame& f, uint8_t joint, uint8_t& sequence,
+                                 JointReference& out, const WireScales& scales) {
   if (f.extended || f.id < kIdReferenceFdBase || f.id >= kIdReferenceFdBase + kFdReferenceParts) {
     return DecodeStatus::unknown_identifier;
   }
@@ -312,9 +357,11 @@ DecodeStatus decode_fd_reference(const CanFrame& f, uint8_t joint, uint8_t& sequ
   if (f.length != fd_part_length(static_cast<uint8_t>(records))) return DecodeStatus::wrong_length;
   const int index = joint - 1 - part * kReferencesPerFdPart;
   if (index < 0 || index >= kReferencesPerFdPart) return DecodeStatus::unknown_identifier;
-  if (index >= static_cast<int>(records)) return DecodeStatus::out_of_range;  // the host sends fewer joints
+  if (index >= static_cast<int>(records))
+    return DecodeStatus::out_of_range;  // the host sends fewer joints
   sequence = static_cast<uint8_t>(decode_uint(f.data, kFdReferenceSequence));
-  out = decode_reference_record(&f.data[kFdReferenceHeaderBytes + index * kReferenceRecordBytes], scales);
+  out = decode_reference_record(&f.data[kFdReferenceHeaderBytes + index * kReferenceRecordBytes],
+                                scales);
   return DecodeStatus::ok;
 }
 

@@ -3,24 +3,33 @@
 namespace ltp::protocol {
 namespace {
 
-bool joint_in_range(uint32_t joint) { return joint >= 1 && joint <= kMaxJoints; }
-
+bool joint_in_range(uint32_t joint) {
+  return joint >= 1 && joint <= kMaxJoints;
+}
 
 bool op_in_range(uint32_t op) {
-  return op >= static_cast<uint8_t>(ParameterOp::write_begin) && op <= static_cast<uint8_t>(ParameterOp::abort);
+  return op >= static_cast<uint8_t>(ParameterOp::write_begin) &&
+         op <= static_cast<uint8_t>(ParameterOp::abort);
 }
 
 }  // namespace
 
 const char* to_string(ParameterStatus status) {
   switch (status) {
-    case ParameterStatus::ok: return "ok";
-    case ParameterStatus::bad_length: return "bad length";
-    case ParameterStatus::bad_crc: return "bad CRC";
-    case ParameterStatus::bad_sequence: return "bad sequence";
-    case ParameterStatus::rejected_by_module: return "rejected by the joint module";
-    case ParameterStatus::not_allowed: return "not allowed in the joint's mode";
-    case ParameterStatus::bad_request: return "bad request";
+    case ParameterStatus::ok:
+      return "ok";
+    case ParameterStatus::bad_length:
+      return "bad length";
+    case ParameterStatus::bad_crc:
+      return "bad CRC";
+    case ParameterStatus::bad_sequence:
+      return "bad sequence";
+    case ParameterStatus::rejected_by_module:
+      return "rejected by the joint module";
+    case ParameterStatus::not_allowed:
+      return "not allowed in the joint's mode";
+    case ParameterStatus::bad_request:
+      return "bad request";
   }
   return "?";
 }
@@ -33,18 +42,21 @@ CanFrame encode(Profile profile, const ParameterRequest& m) {
     encode_uint(f.data, kParameterCrc, m.block_crc);
   } else {
     encode_uint(f.data, kParameterChunkIndex, m.chunk_index);
-    for (uint8_t i = 0; i < kParameterChunkBytes; ++i) encode_uint(f.data, kParameterData[i], m.data[i]);
+    for (uint8_t i = 0; i < kParameterChunkBytes; ++i)
+      encode_uint(f.data, kParameterData[i], m.data[i]);
   }
   return f;
 }
 
 DecodeStatus decode(const CanFrame& f, ParameterRequest& out) {
-  if (f.extended || f.id < kIdParameterRequestBase || !joint_in_range(f.id - kIdParameterRequestBase)) {
+  if (f.extended || f.id < kIdParameterRequestBase ||
+      !joint_in_range(f.id - kIdParameterRequestBase)) {
     return DecodeStatus::unknown_identifier;
   }
   if (f.length != kParameterFrameBytes) return DecodeStatus::wrong_length;
   const uint32_t op = decode_uint(f.data, kParameterOp);
-  if (!op_in_range(op) || decode_uint(f.data, kParameterStatusSignal) != 0) return DecodeStatus::out_of_range;
+  if (!op_in_range(op) || decode_uint(f.data, kParameterStatusSignal) != 0)
+    return DecodeStatus::out_of_range;
   ParameterRequest r;
   r.joint = static_cast<uint8_t>(f.id - kIdParameterRequestBase);
   r.op = static_cast<ParameterOp>(op);
@@ -53,7 +65,8 @@ DecodeStatus decode(const CanFrame& f, ParameterRequest& out) {
     r.block_crc = decode_uint(f.data, kParameterCrc);
   } else {
     r.chunk_index = static_cast<uint8_t>(decode_uint(f.data, kParameterChunkIndex));
-    for (uint8_t i = 0; i < kParameterChunkBytes; ++i) r.data[i] = static_cast<uint8_t>(decode_uint(f.data, kParameterData[i]));
+    for (uint8_t i = 0; i < kParameterChunkBytes; ++i)
+      r.data[i] = static_cast<uint8_t>(decode_uint(f.data, kParameterData[i]));
   }
   out = r;
   return DecodeStatus::ok;
@@ -68,16 +81,19 @@ CanFrame encode(Profile profile, const ParameterResponse& m) {
     encode_uint(f.data, kParameterCrc, m.block_crc);
   } else if (m.op == ParameterOp::write_commit) {
     // Two's complement in 16 bits: the raw field holds the int16 bit pattern.
-    put_bits(f.data, kParameterModuleError.start_bit, kParameterModuleError.bit_count, static_cast<uint16_t>(m.module_error));
+    put_bits(f.data, kParameterModuleError.start_bit, kParameterModuleError.bit_count,
+             static_cast<uint16_t>(m.module_error));
   } else {
     encode_uint(f.data, kParameterChunkIndex, m.chunk_index);
-    for (uint8_t i = 0; i < kParameterChunkBytes; ++i) encode_uint(f.data, kParameterData[i], m.data[i]);
+    for (uint8_t i = 0; i < kParameterChunkBytes; ++i)
+      encode_uint(f.data, kParameterData[i], m.data[i]);
   }
   return f;
 }
 
 DecodeStatus decode(const CanFrame& f, ParameterResponse& out) {
-  if (f.extended || f.id < kIdParameterResponseBase || !joint_in_range(f.id - kIdParameterResponseBase)) {
+  if (f.extended || f.id < kIdParameterResponseBase ||
+      !joint_in_range(f.id - kIdParameterResponseBase)) {
     return DecodeStatus::unknown_identifier;
   }
   if (f.length != kParameterFrameBytes) return DecodeStatus::wrong_length;
@@ -95,13 +111,15 @@ DecodeStatus decode(const CanFrame& f, ParameterResponse& out) {
     r.module_error = static_cast<int16_t>(decode_uint(f.data, kParameterModuleError));
   } else {
     r.chunk_index = static_cast<uint8_t>(decode_uint(f.data, kParameterChunkIndex));
-    for (uint8_t i = 0; i < kParameterChunkBytes; ++i) r.data[i] = static_cast<uint8_t>(decode_uint(f.data, kParameterData[i]));
+    for (uint8_t i = 0; i < kParameterChunkBytes; ++i)
+      r.data[i] = static_cast<uint8_t>(decode_uint(f.data, kParameterData[i]));
   }
   out = r;
   return DecodeStatus::ok;
 }
 
-ParameterResponse ParameterServer::reply(const ParameterRequest& request, ParameterStatus status) const {
+ParameterResponse ParameterServer::reply(const ParameterRequest& request,
+                                         ParameterStatus status) const {
   ParameterResponse r;
   r.joint = request.joint;
   r.op = request.op;
@@ -137,7 +155,8 @@ ParameterResponse ParameterServer::handle(const ParameterRequest& request) {
         state_ = State::idle;
         return reply(request, ParameterStatus::bad_length);
       }
-      const uint8_t n = left < kParameterChunkBytes ? static_cast<uint8_t>(left) : kParameterChunkBytes;
+      const uint8_t n =
+          left < kParameterChunkBytes ? static_cast<uint8_t>(left) : kParameterChunkBytes;
       for (uint8_t i = 0; i < n; ++i) block_[received_ + i] = request.data[i];
       received_ = static_cast<uint16_t>(received_ + n);
       ++next_chunk_;
@@ -148,9 +167,11 @@ ParameterResponse ParameterServer::handle(const ParameterRequest& request) {
       state_ = State::idle;
       if (received_ != length_) return reply(request, ParameterStatus::bad_length);
       if (crc::crc32(block_, length_) != crc_) return reply(request, ParameterStatus::bad_crc);
-      if (access_.validate_and_apply == nullptr) return reply(request, ParameterStatus::not_allowed);
+      if (access_.validate_and_apply == nullptr)
+        return reply(request, ParameterStatus::not_allowed);
       const int16_t error = access_.validate_and_apply(access_.context, block_, length_);
-      ParameterResponse r = reply(request, error == 0 ? ParameterStatus::ok : ParameterStatus::rejected_by_module);
+      ParameterResponse r =
+          reply(request, error == 0 ? ParameterStatus::ok : ParameterStatus::rejected_by_module);
       r.module_error = error;
       return r;
     }
@@ -175,7 +196,8 @@ ParameterResponse ParameterServer::handle(const ParameterRequest& request) {
       }
       ParameterResponse r = reply(request, ParameterStatus::ok);
       const uint16_t offset = static_cast<uint16_t>(request.chunk_index * kParameterChunkBytes);
-      for (uint8_t i = 0; i < kParameterChunkBytes && offset + i < length_; ++i) r.data[i] = block_[offset + i];
+      for (uint8_t i = 0; i < kParameterChunkBytes && offset + i < length_; ++i)
+        r.data[i] = block_[offset + i];
       return r;
     }
     case ParameterOp::abort:

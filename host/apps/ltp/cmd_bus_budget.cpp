@@ -32,7 +32,8 @@ int usage_error(const std::string& message) {
 }
 
 void print_ns_as_us(uint64_t ns) {
-  std::printf("%8llu.%03llu", static_cast<unsigned long long>(ns / 1000), static_cast<unsigned long long>(ns % 1000));
+  std::printf("%8llu.%03llu", static_cast<unsigned long long>(ns / 1000),
+              static_cast<unsigned long long>(ns % 1000));
 }
 
 int run_bus_budget(ltp::cli::Args args) {
@@ -46,7 +47,8 @@ int run_bus_budget(ltp::cli::Args args) {
       std::printf("%s", kUsage);
       return ltp::cli::kExitOk;
     }
-    if (i + 1 >= args.size()) return usage_error("option '" + std::string(option) + "' needs a value");
+    if (i + 1 >= args.size())
+      return usage_error("option '" + std::string(option) + "' needs a value");
     const std::string_view value = args[++i];
     uint32_t number = 0;
     if (option == "--profile") {
@@ -70,7 +72,8 @@ int run_bus_budget(ltp::cli::Args args) {
       continue;
     }
     if (!parse_u32(value, number)) {
-      return usage_error("'" + std::string(value) + "' is not a non-negative integer (for " + std::string(option) + ")");
+      return usage_error("'" + std::string(value) + "' is not a non-negative integer (for " +
+                         std::string(option) + ")");
     }
     if (option == "--joints") {
       if (number > 255) return usage_error("joint count must be 1..14");
@@ -93,8 +96,8 @@ int run_bus_budget(ltp::cli::Args args) {
   if (error != BudgetError::none) return usage_error(to_string(error));
 
   const bool fd = config.profile == Profile::fd;
-  std::printf("profile %s, %u joints, %u Hz, nominal %u bit/s", fd ? "fd" : "classic", config.joint_count,
-              config.cycle_rate_hz, config.rates.nominal_bit_s);
+  std::printf("profile %s, %u joints, %u Hz, nominal %u bit/s", fd ? "fd" : "classic",
+              config.joint_count, config.cycle_rate_hz, config.rates.nominal_bit_s);
   if (fd) std::printf(", data %u bit/s", config.rates.data_bit_s);
   std::printf(", sync %s", config.sync_frame ? "yes" : "no");
   std::printf("\n\n%-12s %7s %14s %14s\n", "frames", "count", "payload_bytes", "bus_time_us");
@@ -107,11 +110,12 @@ int run_bus_budget(ltp::cli::Args args) {
   print_ns_as_us(budget.cycle_bus_time_ns);
   std::printf(" of ");
   print_ns_as_us(budget.cycle_period_ns);
-  std::printf("\n\nframes_per_second %u\nworst_case_load_percent %u.%02u\n", budget.frames_per_second,
-              budget.load_centipercent / 100, budget.load_centipercent % 100);
+  std::printf("\n\nframes_per_second %u\nworst_case_load_percent %u.%02u\n",
+              budget.frames_per_second, budget.load_centipercent / 100,
+              budget.load_centipercent % 100);
   if (check_load && budget.load_centipercent > max_load_percent * 100) {
-    std::fprintf(stderr, "ltp bus-budget: load %u.%02u %% is above the limit of %u %%\n", budget.load_centipercent / 100,
-                 budget.load_centipercent % 100, max_load_percent);
+    std::fprintf(stderr, "ltp bus-budget: load %u.%02u %% is above the limit of %u %%\n",
+                 budget.load_centipercent / 100, budget.load_centipercent % 100, max_load_percent);
     return ltp::cli::kExitFailure;
   }
   return ltp::cli::kExitOk;
@@ -119,4 +123,5 @@ int run_bus_budget(ltp::cli::Args args) {
 
 }  // namespace
 
-static const ltp::cli::Registration kBusBudget{"bus-budget", "worst-case CAN bus load of the protocol", run_bus_budget};
+static const ltp::cli::Registration kBusBudget{
+    "bus-budget", "worst-case CAN bus load of the protocol", run_bus_budget};

@@ -36,7 +36,8 @@ std::optional<int> parse_timeout_ms(std::string_view text) {
   const std::string s(text);
   char* end = nullptr;
   const double v = std::strtod(s.c_str(), &end);
-  if (s.empty() || end != s.c_str() + s.size() || !std::isfinite(v) || v <= 0.0 || v > kMaxTimeoutS) return std::nullopt;
+  if (s.empty() || end != s.c_str() + s.size() || !std::isfinite(v) || v <= 0.0 || v > kMaxTimeoutS)
+    return std::nullopt;
   return std::max(1, static_cast<int>(std::lround(v * 1000.0)));
 }
 
@@ -67,8 +68,11 @@ bool wants_help(ltp::cli::Args args) {
 
 int usage(const char* text) {
   std::fprintf(stderr, "usage: ltp %s [--socket PATH] [--timeout S]\n", text);
-  std::fprintf(stderr, "  --timeout S: wait up to S seconds (0 < S <= %g) for ltpd's answer (5; 60 for save, list, "
-                       "export, replay)\n", kMaxTimeoutS);
+  std::fprintf(
+      stderr,
+      "  --timeout S: wait up to S seconds (0 < S <= %g) for ltpd's answer (5; 60 for save, list, "
+      "export, replay)\n",
+      kMaxTimeoutS);
   return ltp::cli::kExitUsage;
 }
 
@@ -77,7 +81,8 @@ int usage(const char* text) {
 enum class Kind { control, file };
 
 int send_request(const Parsed& p, const std::string& line, Kind kind) {
-  const int timeout_ms = p.timeout_ms.value_or(kind == Kind::file ? kFileTimeoutMs : kControlTimeoutMs);
+  const int timeout_ms =
+      p.timeout_ms.value_or(kind == Kind::file ? kFileTimeoutMs : kControlTimeoutMs);
   try {
     const ltp::daemon::ControlReply r = ltp::daemon::control_request(p.socket, line, timeout_ms);
     for (const auto& d : r.data_lines) std::printf("%s\n", d.c_str());
@@ -90,8 +95,10 @@ int send_request(const Parsed& p, const std::string& line, Kind kind) {
   } catch (const ltp::daemon::ControlError& e) {
     std::fprintf(stderr, "ltp: %s\n", e.what());
     if (kind == Kind::file && e.timed_out()) {
-      std::fprintf(stderr, "ltp: the request may still finish in ltpd ('ltp status' shows its file_requests); "
-                           "--timeout S waits longer\n");
+      std::fprintf(
+          stderr,
+          "ltp: the request may still finish in ltpd ('ltp status' shows its file_requests); "
+          "--timeout S waits longer\n");
     }
     return kExitNoDaemon;
   }
@@ -105,7 +112,8 @@ std::string join(const std::string& head, const std::vector<std::string>& words)
 
 // A command whose words are checked by `ok(words)` and sent as "<name> words...".
 template <typename Check>
-int simple(ltp::cli::Args args, const char* name, const char* usage_text, Check ok, Kind kind = Kind::control) {
+int simple(ltp::cli::Args args, const char* name, const char* usage_text, Check ok,
+           Kind kind = Kind::control) {
   Parsed p;
   if (wants_help(args) || !take_socket(args, p) || !ok(p.words)) return usage(usage_text);
   for (const auto& w : p.words) {
@@ -119,36 +127,41 @@ int run_status(ltp::cli::Args a) {
 }
 int run_mode(ltp::cli::Args a) {
   return simple(a, "mode", "mode passive|active|hold|off", [](const auto& w) {
-    return w.size() == 1 && (w[0] == "passive" || w[0] == "active" || w[0] == "hold" || w[0] == "off");
+    return w.size() == 1 &&
+           (w[0] == "passive" || w[0] == "active" || w[0] == "hold" || w[0] == "off");
   });
 }
 int run_rearm(ltp::cli::Args a) {
   return simple(a, "rearm", "rearm", [](const auto& w) { return w.empty(); });
 }
 int run_admittance(ltp::cli::Args a) {
-  return simple(a, "admittance", "admittance [NAME VALUE]...", [](const auto& w) { return w.size() % 2 == 0; });
+  return simple(a, "admittance", "admittance [NAME VALUE]...",
+                [](const auto& w) { return w.size() % 2 == 0; });
 }
 int run_teach(ltp::cli::Args a) {
   return simple(a, "teach", "teach start|stop",
                 [](const auto& w) { return w.size() == 1 && (w[0] == "start" || w[0] == "stop"); });
 }
 int run_save(ltp::cli::Args a) {
-  return simple(a, "save", "save NAME", [](const auto& w) { return w.size() == 1; }, Kind::file);
+  return simple(
+      a, "save", "save NAME", [](const auto& w) { return w.size() == 1; }, Kind::file);
 }
 int run_list(ltp::cli::Args a) {
-  return simple(a, "list", "list", [](const auto& w) { return w.empty(); }, Kind::file);
+  return simple(
+      a, "list", "list", [](const auto& w) { return w.empty(); }, Kind::file);
 }
 int run_replay(ltp::cli::Args a) {
   return simple(
-      a, "replay", "replay NAME [--speed F] [--tolerance RAD] [--approach]", [](const auto& w) { return !w.empty(); },
-      Kind::file);
+      a, "replay", "replay NAME [--speed F] [--tolerance RAD] [--approach]",
+      [](const auto& w) { return !w.empty(); }, Kind::file);
 }
 int run_stop(ltp::cli::Args a) {
   return simple(a, "stop", "stop", [](const auto& w) { return w.empty(); });
 }
 int run_params(ltp::cli::Args a) {
   return simple(a, "params", "params [show | diff | push [JOINT]]", [](const auto& w) {
-    return w.empty() || (w.size() == 1 && (w[0] == "show" || w[0] == "diff" || w[0] == "push")) || (w.size() == 2 && w[0] == "push");
+    return w.empty() || (w.size() == 1 && (w[0] == "show" || w[0] == "diff" || w[0] == "push")) ||
+           (w.size() == 2 && w[0] == "push");
   });
 }
 int run_shutdown(ltp::cli::Args a) {
@@ -164,25 +177,36 @@ int run_export(ltp::cli::Args args) {
   // ltpd writes the file into its export folder (its demonstration folder unless started with
   // --exports), by name: it writes nowhere a client names.
   if (p.words[1].find_first_of("/ \t\n") != std::string::npos) {
-    std::fprintf(stderr, "ltp: export: give a file name (FILE.csv), not a path: ltpd writes it into its export folder\n");
+    std::fprintf(stderr,
+                 "ltp: export: give a file name (FILE.csv), not a path: ltpd writes it into its "
+                 "export folder\n");
     return ltp::cli::kExitUsage;
   }
-  return send_request(p, "export " + p.words[0] + " " + p.words[1] + (overwrite ? " --overwrite" : ""), Kind::file);
+  return send_request(
+      p, "export " + p.words[0] + " " + p.words[1] + (overwrite ? " --overwrite" : ""), Kind::file);
 }
 
 }  // namespace
 
-static const ltp::cli::Registration kStatus{"status", "ltpd: arm, joints, teach, cycle timing", run_status};
+static const ltp::cli::Registration kStatus{"status", "ltpd: arm, joints, teach, cycle timing",
+                                            run_status};
 static const ltp::cli::Registration kMode{"mode", "ltpd: passive | active | hold | off", run_mode};
-static const ltp::cli::Registration kRearm{"rearm", "ltpd: leave safe stop once every joint answers", run_rearm};
-static const ltp::cli::Registration kAdmittance{"admittance", "ltpd: show or set admittance parameters", run_admittance};
-static const ltp::cli::Registration kTeach{"teach", "ltpd: start | stop recording a demonstration", run_teach};
-static const ltp::cli::Registration kSave{"save", "ltpd: keep the last recording as NAME", run_save};
+static const ltp::cli::Registration kRearm{
+    "rearm", "ltpd: leave safe stop once every joint answers", run_rearm};
+static const ltp::cli::Registration kAdmittance{
+    "admittance", "ltpd: show or set admittance parameters", run_admittance};
+static const ltp::cli::Registration kTeach{"teach", "ltpd: start | stop recording a demonstration",
+                                           run_teach};
+static const ltp::cli::Registration kSave{"save", "ltpd: keep the last recording as NAME",
+                                          run_save};
 static const ltp::cli::Registration kList{"list", "ltpd: the saved demonstrations", run_list};
-static const ltp::cli::Registration kReplay{"replay", "ltpd: replay NAME [--speed F] [--tolerance RAD] [--approach]", run_replay};
-static const ltp::cli::Registration kStop{"stop", "ltpd: stop recording or replay, hold position", run_stop};
-static const ltp::cli::Registration kExport{"export", "ltpd: export NAME FILE.csv [--overwrite] (into ltpd's export folder)", run_export};
-static const ltp::cli::Registration kParams{"params",
-                                            "ltpd: the boards' parameters against the config's design; push re-sends them",
-                                            run_params};
+static const ltp::cli::Registration kReplay{
+    "replay", "ltpd: replay NAME [--speed F] [--tolerance RAD] [--approach]", run_replay};
+static const ltp::cli::Registration kStop{"stop", "ltpd: stop recording or replay, hold position",
+                                          run_stop};
+static const ltp::cli::Registration kExport{
+    "export", "ltpd: export NAME FILE.csv [--overwrite] (into ltpd's export folder)", run_export};
+static const ltp::cli::Registration kParams{
+    "params", "ltpd: the boards' parameters against the config's design; push re-sends them",
+    run_params};
 static const ltp::cli::Registration kShutdown{"shutdown", "ltpd: stop the daemon", run_shutdown};

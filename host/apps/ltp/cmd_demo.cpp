@@ -29,12 +29,15 @@ std::string implausible(const ltp::teach::Demonstration& d) {
   for (std::size_t k = 0; k < d.samples.size(); ++k) {
     const ltp::teach::Sample& s = d.samples[k];
     if (!std::isfinite(s.time_s) || (k > 0 && s.time_s < d.samples[k - 1].time_s)) {
-      return "sample " + std::to_string(k) + ": time " + std::to_string(s.time_s) + " s is not after the one before";
+      return "sample " + std::to_string(k) + ": time " + std::to_string(s.time_s) +
+             " s is not after the one before";
     }
     for (int j = 0; j < d.info.joint_count; ++j) {
       const auto i = static_cast<std::size_t>(j);
-      if (!std::isfinite(s.q_rad[i]) || !std::isfinite(s.qd_rad_s[i]) || !std::isfinite(s.tau_ext_nm[i])) {
-        return "sample " + std::to_string(k) + ": joint " + std::to_string(j + 1) + " is not finite";
+      if (!std::isfinite(s.q_rad[i]) || !std::isfinite(s.qd_rad_s[i]) ||
+          !std::isfinite(s.tau_ext_nm[i])) {
+        return "sample " + std::to_string(k) + ": joint " + std::to_string(j + 1) +
+               " is not finite";
       }
     }
   }
@@ -59,17 +62,19 @@ int run_demo(ltp::cli::Args args) {
   const std::string damaged = ltp::teach::describe_damage(report);
   const std::string odd = implausible(demo);
   if (verb == "info") {
-    const double duration = demo.samples.size() < 2 ? 0.0 : demo.samples.back().time_s - demo.samples.front().time_s;
-    std::printf("file %s\nrobot %s\njoints %d\nrate_hz %.6g\nsamples %lld\nseconds %.3f\n", file.c_str(),
-                demo.info.robot_name.c_str(), demo.info.joint_count, demo.info.rate_hz, static_cast<long long>(report.records),
-                duration);
+    const double duration =
+        demo.samples.size() < 2 ? 0.0 : demo.samples.back().time_s - demo.samples.front().time_s;
+    std::printf("file %s\nrobot %s\njoints %d\nrate_hz %.6g\nsamples %lld\nseconds %.3f\n",
+                file.c_str(), demo.info.robot_name.c_str(), demo.info.joint_count,
+                demo.info.rate_hz, static_cast<long long>(report.records), duration);
     std::printf("damage %s\n", damaged.empty() ? "none" : damaged.c_str());
     std::printf("implausible %s\n", odd.empty() ? "none" : odd.c_str());
     return ltp::cli::kExitOk;
   }
   if (verb == "check") {
     if (!damaged.empty() || !odd.empty()) {
-      std::fprintf(stderr, "ltp demo check: %s: %s\n", file.c_str(), (!damaged.empty() ? "damaged: " + damaged : odd).c_str());
+      std::fprintf(stderr, "ltp demo check: %s: %s\n", file.c_str(),
+                   (!damaged.empty() ? "damaged: " + damaged : odd).c_str());
       return ltp::cli::kExitFailure;
     }
     std::printf("%s: whole, %lld samples\n", file.c_str(), static_cast<long long>(report.records));
@@ -81,11 +86,14 @@ int run_demo(ltp::cli::Args args) {
     std::fprintf(stderr, "ltp demo export: %s\n", e.what());
     return ltp::cli::kExitFailure;
   }
-  std::printf("%lld samples written to %s\n", static_cast<long long>(report.records), std::string(args[2]).c_str());
-  if (!damaged.empty()) std::fprintf(stderr, "ltp demo export: warning: the file is damaged: %s\n", damaged.c_str());
+  std::printf("%lld samples written to %s\n", static_cast<long long>(report.records),
+              std::string(args[2]).c_str());
+  if (!damaged.empty())
+    std::fprintf(stderr, "ltp demo export: warning: the file is damaged: %s\n", damaged.c_str());
   return ltp::cli::kExitOk;
 }
 
 }  // namespace
 
-static const ltp::cli::Registration kDemo{"demo", "a demonstration file offline: info | check | export FILE [CSV]", run_demo};
+static const ltp::cli::Registration kDemo{
+    "demo", "a demonstration file offline: info | check | export FILE [CSV]", run_demo};

@@ -3,7 +3,8 @@
 // own source file:
 //
 //   namespace { int run_bus_budget(ltp::cli::Args args); }
-//   static const ltp::cli::Registration kBusBudget{"bus-budget", "worst-case CAN bus load", run_bus_budget};
+//   static const ltp::cli::Registration kBusBudget{"bus-budget", "worst-case CAN bus load",
+// run_bus_budget};
 //
 // Exit statuses: 0 success, 1 the operation failed, 2 bad usage (the message says what).
 #pragma once

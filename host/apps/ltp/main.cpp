@@ -36,7 +36,8 @@ int main(int argc, char** argv) {
       return c.run(ltp::cli::Args(args).subspan(1));
     }
   }
-  std::fprintf(stderr, "ltp: unknown command '%.*s'\n\n", static_cast<int>(args[0].size()), args[0].data());
+  std::fprintf(stderr, "ltp: unknown command '%.*s'\n\n", static_cast<int>(args[0].size()),
+               args[0].data());
   print_usage(stderr);
   return ltp::cli::kExitUsage;
 }

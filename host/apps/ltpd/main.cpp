@@ -2,7 +2,8 @@
 // runs the host coordinator on absolute deadlines; controlled through a Unix domain socket by
 // the `ltp` tool (docs/daemon.md).
 //
-//   ltpd --robot FILE --interface IF [--classic] [--rate HZ] [--socket PATH] [--demos DIR] [--exports DIR]
+//   ltpd --robot FILE --interface IF [--classic] [--rate HZ] [--socket PATH] [--demos DIR]
+// [--exports DIR]
 //        [--fifo PRIORITY] [--mlock] [--missing-after CYCLES] [--stats-every S] [--duration S]
 //        [--keep-board-parameters]
 //
@@ -35,25 +36,29 @@
 namespace {
 
 volatile std::sig_atomic_t g_stop = 0;
-void on_signal(int) { g_stop = 1; }
+void on_signal(int) {
+  g_stop = 1;
+}
 
 void usage(std::FILE* out) {
-  std::fprintf(out,
-               "usage: ltpd --robot FILE --interface IF [options]\n"
-               "  --robot FILE          robot config (models/*/*.yaml) or URDF\n"
-               "  --interface IF        SocketCAN interface (can0, vcan0)\n"
-               "  --classic             classic CAN frames (default: CAN FD)\n"
-               "  --rate HZ             host cycle rate (default: the robot config's host cycle)\n"
-               "  --socket PATH         control socket (default %s)\n"
-               "  --demos DIR           demonstration folder (default: the working folder)\n"
-               "  --exports DIR         where `ltp export` writes its CSV files (default: the demonstration folder)\n"
-               "  --fifo PRIORITY       SCHED_FIFO at PRIORITY (1..99; needs CAP_SYS_NICE)\n"
-               "  --mlock               lock memory (needs CAP_IPC_LOCK)\n"
-               "  --missing-after N     cycles without a joint's state before safe stop (default 20)\n"
-               "  --stats-every S       print cycle statistics every S seconds (default 0: at exit)\n"
-               "  --duration S          stop after S seconds (tests)\n"
-               "  --keep-board-parameters  do not check or download the boards' parameter blocks\n",
-               ltp::daemon::default_socket_path().c_str());
+  std::fprintf(
+      out,
+      "usage: ltpd --robot FILE --interface IF [options]\n"
+      "  --robot FILE          robot config (models/*/*.yaml) or URDF\n"
+      "  --interface IF        SocketCAN interface (can0, vcan0)\n"
+      "  --classic             classic CAN frames (default: CAN FD)\n"
+      "  --rate HZ             host cycle rate (default: the robot config's host cycle)\n"
+      "  --socket PATH         control socket (default %s)\n"
+      "  --demos DIR           demonstration folder (default: the working folder)\n"
+      "  --exports DIR         where `ltp export` writes its CSV files (default: the demonstration "
+      "folder)\n"
+      "  --fifo PRIORITY       SCHED_FIFO at PRIORITY (1..99; needs CAP_SYS_NICE)\n"
+      "  --mlock               lock memory (needs CAP_IPC_LOCK)\n"
+      "  --missing-after N     cycles without a joint's state before safe stop (default 20)\n"
+      "  --stats-every S       print cycle statistics every S seconds (default 0: at exit)\n"
+      "  --duration S          stop after S seconds (tests)\n"
+      "  --keep-board-parameters  do not check or download the boards' parameter blocks\n",
+      ltp::daemon::default_socket_path().c_str());
 }
 
 void log_line(const std::string& s) {
@@ -94,10 +99,12 @@ class PortIo final : public ltp::daemon::FrameIo {
   }
   std::string describe() const override {
     const auto& c = port_.counters();
-    std::string s = port_.interface() + (port_.fd() ? " fd" : " classic") + " rx " + std::to_string(c.frames_received) +
-                    " tx " + std::to_string(c.frames_sent) + " tx_queue_full " + std::to_string(c.send_queue_full) +
-                    " error_frames " + std::to_string(c.error_frames) + " rejected " + std::to_string(c.rejected_frames) +
-                    " rx_queue_drops " + std::to_string(c.receive_queue_drops);
+    std::string s = port_.interface() + (port_.fd() ? " fd" : " classic") + " rx " +
+                    std::to_string(c.frames_received) + " tx " + std::to_string(c.frames_sent) +
+                    " tx_queue_full " + std::to_string(c.send_queue_full) + " error_frames " +
+                    std::to_string(c.error_frames) + " rejected " +
+                    std::to_string(c.rejected_frames) + " rx_queue_drops " +
+                    std::to_string(c.receive_queue_drops);
     if (!port_.last_error_frame().empty()) s += " last_error " + port_.last_error_frame();
     return s;
   }
@@ -113,10 +120,12 @@ class PortIo final : public ltp::daemon::FrameIo {
 
 void print_statistics(const ltp::daemon::CycleStatistics& s, uint64_t dropped) {
   std::fprintf(stderr,
-               "ltpd: cycles %llu period_us %.1f deadline_misses %llu latency_us min %.1f mean %.1f max %.1f p99 %.1f "
+               "ltpd: cycles %llu period_us %.1f deadline_misses %llu latency_us min %.1f mean "
+               "%.1f max %.1f p99 %.1f "
                "work_us mean %.1f max %.1f p99 %.1f frames_dropped %llu\n",
-               static_cast<unsigned long long>(s.cycles), s.period_s * 1e6, static_cast<unsigned long long>(s.deadline_misses),
-               s.latency_min_us, s.latency_mean_us, s.latency_max_us, s.latency_p99_us, s.work_mean_us, s.work_max_us,
+               static_cast<unsigned long long>(s.cycles), s.period_s * 1e6,
+               static_cast<unsigned long long>(s.deadline_misses), s.latency_min_us,
+               s.latency_mean_us, s.latency_max_us, s.latency_p99_us, s.work_mean_us, s.work_max_us,
                s.work_p99_us, static_cast<unsigned long long>(dropped));
   std::fflush(stderr);
 }
@@ -124,7 +133,8 @@ void print_statistics(const ltp::daemon::CycleStatistics& s, uint64_t dropped) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string robot_path, interface, socket_path = ltp::daemon::default_socket_path(), demos = ".", exports;
+  std::string robot_path, interface, socket_path = ltp::daemon::default_socket_path(), demos = ".",
+                                     exports;
   bool classic = false, mlock = false, keep_board_parameters = false;
   double rate_hz = 0, stats_every_s = 0, duration_s = 0;
   int fifo = 0, missing_after = 20;
@@ -139,7 +149,8 @@ int main(int argc, char** argv) {
       const auto v = value();
       const auto n = v ? number(*v) : std::nullopt;
       if (!n || *n < lo || *n > hi) {
-        std::fprintf(stderr, "ltpd: %.*s wants a number in [%g, %g]\n", static_cast<int>(a.size()), a.data(), lo, hi);
+        std::fprintf(stderr, "ltpd: %.*s wants a number in [%g, %g]\n", static_cast<int>(a.size()),
+                     a.data(), lo, hi);
         std::exit(2);
       }
       out = *n;
@@ -155,20 +166,35 @@ int main(int argc, char** argv) {
     double d = 0;
     if (const auto status = ltp::cli::standard_option(a, "ltpd", usage)) {
       return *status;
-    } else if (a == "--robot") text(robot_path);
-    else if (a == "--interface") text(interface);
-    else if (a == "--socket") text(socket_path);
-    else if (a == "--demos") text(demos);
-    else if (a == "--exports") text(exports);
-    else if (a == "--classic") classic = true;
-    else if (a == "--mlock") mlock = true;
-    else if (a == "--keep-board-parameters") keep_board_parameters = true;
-    else if (a == "--rate") num(rate_hz, 10, 10000);
-    else if (a == "--stats-every") num(stats_every_s, 0, 86400);
-    else if (a == "--duration") num(duration_s, 0, 1e9);
-    else if (a == "--fifo") { num(d, 1, 99); fifo = static_cast<int>(d); }
-    else if (a == "--missing-after") { num(d, 2, 10000); missing_after = static_cast<int>(d); }
-    else {
+    } else if (a == "--robot")
+      text(robot_path);
+    else if (a == "--interface")
+      text(interface);
+    else if (a == "--socket")
+      text(socket_path);
+    else if (a == "--demos")
+      text(demos);
+    else if (a == "--exports")
+      text(exports);
+    else if (a == "--classic")
+      classic = true;
+    else if (a == "--mlock")
+      mlock = true;
+    else if (a == "--keep-board-parameters")
+      keep_board_parameters = true;
+    else if (a == "--rate")
+      num(rate_hz, 10, 10000);
+    else if (a == "--stats-every")
+      num(stats_every_s, 0, 86400);
+    else if (a == "--duration")
+      num(duration_s, 0, 1e9);
+    else if (a == "--fifo") {
+      num(d, 1, 99);
+      fifo = static_cast<int>(d);
+    } else if (a == "--missing-after") {
+      num(d, 2, 10000);
+      missing_after = static_cast<int>(d);
+    } else {
       std::fprintf(stderr, "ltpd: unknown option '%.*s'\n", static_cast<int>(a.size()), a.data());
       usage(stderr);
       return 2;
@@ -188,7 +214,9 @@ int main(int argc, char** argv) {
     cs.profile = classic ? ltp::protocol::Profile::classic : ltp::protocol::Profile::fd;
     cs.cycle_s = 1.0 / rate_hz;
     cs.missing_after_cycles = missing_after;
-    if (keep_board_parameters) log_line("--keep-board-parameters: the boards' parameter blocks are neither checked nor sent");
+    if (keep_board_parameters)
+      log_line(
+          "--keep-board-parameters: the boards' parameter blocks are neither checked nor sent");
     ltp::daemon::CoordinatorArm arm(robot, cs, !keep_board_parameters);
 
     ltp::can::PortOptions po;
@@ -217,26 +245,29 @@ int main(int argc, char** argv) {
       if (const std::string w = ltp::daemon::lock_memory(); !w.empty()) log_line("warning: " + w);
     }
     if (fifo > 0) {
-      if (const std::string w = ltp::daemon::apply_fifo_priority(fifo); !w.empty()) log_line("warning: " + w);
+      if (const std::string w = ltp::daemon::apply_fifo_priority(fifo); !w.empty())
+        log_line("warning: " + w);
     }
     std::signal(SIGTERM, on_signal);
     std::signal(SIGINT, on_signal);
     std::signal(SIGPIPE, SIG_IGN);
 
-    log_line("robot " + robot.model.name + " (" + std::to_string(arm.joint_count()) + " joints) on " + interface +
-             (classic ? " classic" : " fd") + " at " + std::to_string(rate_hz) + " Hz; control socket " + socket_path);
+    log_line("robot " + robot.model.name + " (" + std::to_string(arm.joint_count()) +
+             " joints) on " + interface + (classic ? " classic" : " fd") + " at " +
+             std::to_string(rate_hz) + " Hz; control socket " + socket_path);
     ltp::daemon::CycleClock clock(static_cast<int64_t>(1e9 / rate_hz + 0.5));
     clock.start();
     // Requests start in this thread between cycles; the file requests' work (save, list,
     // export, replay's read and planning) runs in the daemon's worker thread and is answered
     // by collect() in a later cycle, so no file sits in a cycle.
     // Made once: the loop converts no lambda (and allocates no std::function) per cycle.
-    const ltp::daemon::ControlServer::DeferringHandler handler = [&](ltp::daemon::ControlServer::RequestId id,
-                                                                     std::string_view line) {
-      daemon.set_cycle_statistics(clock.statistics());
-      return daemon.submit(id, line);
-    };
-    const ltp::daemon::Daemon::Answer answer = [&](ltp::daemon::Daemon::RequestId id, std::string response) {
+    const ltp::daemon::ControlServer::DeferringHandler handler =
+        [&](ltp::daemon::ControlServer::RequestId id, std::string_view line) {
+          daemon.set_cycle_statistics(clock.statistics());
+          return daemon.submit(id, line);
+        };
+    const ltp::daemon::Daemon::Answer answer = [&](ltp::daemon::Daemon::RequestId id,
+                                                   std::string response) {
       (void)server.answer(id, response);  // false: that client has gone
     };
     double next_stats_s = stats_every_s;

@@ -18,14 +18,17 @@
 namespace ltp::can {
 namespace {
 
-std::string errno_text(int err) { return std::strerror(err); }
+std::string errno_text(int err) {
+  return std::strerror(err);
+}
 
 }  // namespace
 
 std::size_t to_kernel(const protocol::CanFrame& frame, ::canfd_frame& out) {
   if (!protocol::is_well_formed(frame)) return 0;
   ::canfd_frame k{};
-  k.can_id = frame.extended ? ((frame.id & CAN_EFF_MASK) | CAN_EFF_FLAG) : (frame.id & CAN_SFF_MASK);
+  k.can_id =
+      frame.extended ? ((frame.id & CAN_EFF_MASK) | CAN_EFF_FLAG) : (frame.id & CAN_SFF_MASK);
   k.len = frame.length;
   std::memcpy(k.data, frame.data, frame.length);
   if (frame.fd) {
@@ -65,7 +68,8 @@ std::string describe_error_frame(uint32_t can_id, const uint8_t* data, uint8_t l
   if (cls & CAN_ERR_LOSTARB) add("lost arbitration");
   if (cls & CAN_ERR_CRTL) {
     const uint8_t d1 = length > 1 ? data[1] : 0;
-    if (d1 & (CAN_ERR_CRTL_RX_OVERFLOW | CAN_ERR_CRTL_TX_OVERFLOW)) add("controller buffer overflow");
+    if (d1 & (CAN_ERR_CRTL_RX_OVERFLOW | CAN_ERR_CRTL_TX_OVERFLOW))
+      add("controller buffer overflow");
     if (d1 & (CAN_ERR_CRTL_RX_WARNING | CAN_ERR_CRTL_TX_WARNING)) add("error warning level");
     if (d1 & (CAN_ERR_CRTL_RX_PASSIVE | CAN_ERR_CRTL_TX_PASSIVE)) add("error passive");
     if (d1 == 0) add("controller problem");
@@ -83,7 +87,8 @@ std::string describe_error_frame(uint32_t can_id, const uint8_t* data, uint8_t l
 SocketCanPort::SocketCanPort(const std::string& interface, PortOptions options)
     : interface_(interface), options_(options) {
   if (interface.empty() || interface.size() >= IFNAMSIZ) {
-    throw CanError("bad interface name '" + interface + "' (1 to " + std::to_string(IFNAMSIZ - 1) + " characters)");
+    throw CanError("bad interface name '" + interface + "' (1 to " + std::to_string(IFNAMSIZ - 1) +
+                   " characters)");
   }
   fd_ = ::socket(PF_CAN, SOCK_RAW | SOCK_NONBLOCK | SOCK_CLOEXEC, CAN_RAW);
   if (fd_ < 0) {
@@ -113,11 +118,13 @@ SocketCanPort::SocketCanPort(const std::string& interface, PortOptions options)
   }
   if (::ioctl(fd_, SIOCGIFMTU, &ifr) == 0) {
     if (ifr.ifr_mtu != CAN_MTU && ifr.ifr_mtu != CANFD_MTU) {
-      fail("interface '" + interface + "' is not a CAN interface (MTU " + std::to_string(ifr.ifr_mtu) + ")");
+      fail("interface '" + interface + "' is not a CAN interface (MTU " +
+           std::to_string(ifr.ifr_mtu) + ")");
     }
     if (options.fd && ifr.ifr_mtu != CANFD_MTU) {
-      fail("interface '" + interface + "' is not CAN FD capable (MTU " + std::to_string(ifr.ifr_mtu) +
-           ", CAN FD needs 72: ip link set " + interface + " mtu 72)");
+      fail("interface '" + interface + "' is not CAN FD capable (MTU " +
+           std::to_string(ifr.ifr_mtu) + ", CAN FD needs 72: ip link set " + interface +
+           " mtu 72)");
     }
   }
   if (options.fd) {
@@ -136,14 +143,17 @@ SocketCanPort::SocketCanPort(const std::string& interface, PortOptions options)
     // The kernel reports, with every frame read, how many it dropped on this socket's full
     // receive queue: counted, not silent.
     const int on = 1;
-    if (::setsockopt(fd_, SOL_SOCKET, SO_RXQ_OVFL, &on, sizeof on) < 0) fail("SO_RXQ_OVFL: " + errno_text(errno));
+    if (::setsockopt(fd_, SOL_SOCKET, SO_RXQ_OVFL, &on, sizeof on) < 0)
+      fail("SO_RXQ_OVFL: " + errno_text(errno));
   }
   if (options.timestamps) {
     const int on = 1;
-    if (::setsockopt(fd_, SOL_SOCKET, SO_TIMESTAMPNS, &on, sizeof on) < 0) fail("SO_TIMESTAMPNS: " + errno_text(errno));
+    if (::setsockopt(fd_, SOL_SOCKET, SO_TIMESTAMPNS, &on, sizeof on) < 0)
+      fail("SO_TIMESTAMPNS: " + errno_text(errno));
   }
   const can_err_mask_t err_mask = CAN_ERR_TX_TIMEOUT | CAN_ERR_CRTL | CAN_ERR_PROT | CAN_ERR_TRX |
-                                  CAN_ERR_ACK | CAN_ERR_BUSOFF | CAN_ERR_BUSERROR | CAN_ERR_RESTARTED;
+                                  CAN_ERR_ACK | CAN_ERR_BUSOFF | CAN_ERR_BUSERROR |
+                                  CAN_ERR_RESTARTED;
   if (::setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &err_mask, sizeof err_mask) < 0) {
     fail("CAN_RAW_ERR_FILTER: " + errno_text(errno));
   }
@@ -205,7 +215,8 @@ bool SocketCanPort::receive(protocol::CanFrame& out, int64_t* arrival_realtime_n
         uint32_t dropped = 0;
         std::memcpy(&dropped, CMSG_DATA(c), sizeof dropped);
         counters_.receive_queue_drops = dropped;  // cumulative in the kernel
-      } else if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SO_TIMESTAMPNS && arrival_realtime_ns != nullptr) {
+      } else if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SO_TIMESTAMPNS &&
+                 arrival_realtime_ns != nullptr) {
         timespec ts{};
         std::memcpy(&ts, CMSG_DATA(c), sizeof ts);
         *arrival_realtime_ns = static_cast<int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
@@ -228,13 +239,14 @@ bool SocketCanPort::receive(protocol::CanFrame& out, int64_t* arrival_realtime_n
 
 bool SocketCanPort::send(const protocol::CanFrame& frame) {
   if (frame.fd && !options_.fd) {
-    throw CanError("cannot send an FD frame (id 0x" + std::to_string(frame.id) + ") on classic port '" + interface_ + "'");
+    throw CanError("cannot send an FD frame (id 0x" + std::to_string(frame.id) +
+                   ") on classic port '" + interface_ + "'");
   }
   ::canfd_frame k{};
   const std::size_t bytes = to_kernel(frame, k);
   if (bytes == 0) {
-    throw CanError("frame id " + std::to_string(frame.id) + " length " + std::to_string(frame.length) +
-                   " is not a well-formed CAN frame");
+    throw CanError("frame id " + std::to_string(frame.id) + " length " +
+                   std::to_string(frame.length) + " is not a well-formed CAN frame");
   }
   for (;;) {
     const ssize_t n = ::write(fd_, &k, bytes);

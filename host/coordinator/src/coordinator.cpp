@@ -10,7 +10,9 @@
 namespace ltp::coordinator {
 namespace {
 
-std::size_t u(int i) { return static_cast<std::size_t>(i); }
+std::size_t u(int i) {
+  return static_cast<std::size_t>(i);
+}
 
 // A wire value from a double: non-finite values become "no value" (the joint rejects the
 // command and keeps its previous one rather than acting on garbage); finite ones saturate in
@@ -23,18 +25,26 @@ fx::Q<F> wire(double value) {
   return q.raw() == protocol::kNoValueRaw ? fx::Q<F>::from_raw(protocol::kNoValueRaw + 1) : q;
 }
 
-std::string joint_field(int i, const char* field) { return "joint " + std::to_string(i) + ": " + field; }
+std::string joint_field(int i, const char* field) {
+  return "joint " + std::to_string(i) + ": " + field;
+}
 
 }  // namespace
 
 protocol::JointMode joint_mode_for(HostMode mode) {
   switch (mode) {
-    case HostMode::off: return protocol::JointMode::off;
-    case HostMode::passive: return protocol::JointMode::passive_lead_through;
-    case HostMode::active: return protocol::JointMode::active_lead_through;
-    case HostMode::hold: return protocol::JointMode::position_hold;
-    case HostMode::replay: return protocol::JointMode::trajectory_replay;
-    case HostMode::safe_stop: return protocol::JointMode::safe_stop;
+    case HostMode::off:
+      return protocol::JointMode::off;
+    case HostMode::passive:
+      return protocol::JointMode::passive_lead_through;
+    case HostMode::active:
+      return protocol::JointMode::active_lead_through;
+    case HostMode::hold:
+      return protocol::JointMode::position_hold;
+    case HostMode::replay:
+      return protocol::JointMode::trajectory_replay;
+    case HostMode::safe_stop:
+      return protocol::JointMode::safe_stop;
   }
   return protocol::JointMode::safe_stop;
 }
@@ -54,19 +64,23 @@ void validate(const CoordinatorSettings& settings, const host::Model& model) {
   }
   if (!settings.wire_scales.empty()) {
     if (static_cast<int>(settings.wire_scales.size()) != model.actuated_joints()) {
-      throw CoordinatorError("coordinator settings: wire_scales has " + std::to_string(settings.wire_scales.size()) +
-                             " entries for " + std::to_string(model.actuated_joints()) + " joints");
+      throw CoordinatorError("coordinator settings: wire_scales has " +
+                             std::to_string(settings.wire_scales.size()) + " entries for " +
+                             std::to_string(model.actuated_joints()) + " joints");
     }
     for (std::size_t j = 0; j < settings.wire_scales.size(); ++j) {
       if (!protocol::is_valid(settings.wire_scales[j])) {
-        throw CoordinatorError("coordinator settings: joint " + std::to_string(j) + "'s wire scales are outside the protocol's ranges");
+        throw CoordinatorError("coordinator settings: joint " + std::to_string(j) +
+                               "'s wire scales are outside the protocol's ranges");
       }
     }
   }
   const auto finite_at_least = [](double v, double lo) { return std::isfinite(v) && v >= lo; };
-  if (!finite_at_least(settings.settle_rate_per_s, 0.0) || settings.settle_rate_per_s * settings.cycle_s > 0.5) {
-    throw CoordinatorError("coordinator settings: settle_rate_per_s must be >= 0 and at most 0.5 / cycle_s, got " +
-                           std::to_string(settings.settle_rate_per_s));
+  if (!finite_at_least(settings.settle_rate_per_s, 0.0) ||
+      settings.settle_rate_per_s * settings.cycle_s > 0.5) {
+    throw CoordinatorError(
+        "coordinator settings: settle_rate_per_s must be >= 0 and at most 0.5 / cycle_s, got " +
+        std::to_string(settings.settle_rate_per_s));
   }
   if (!finite_at_least(settings.settle_limit_rad, 0.0) || settings.settle_limit_rad > 0.5) {
     throw CoordinatorError("coordinator settings: settle_limit_rad must be in [0, 0.5] rad, got " +
@@ -81,22 +95,23 @@ void validate(const CoordinatorSettings& settings, const host::Model& model) {
                            std::to_string(settings.settle_still_rad_s));
   }
   if (settings.test_only_inertia_factor != 1.0 && !settings.test_only_allow_unsafe_inertia) {
-    throw CoordinatorError("coordinator settings: test_only_inertia_factor needs test_only_allow_unsafe_inertia");
+    throw CoordinatorError(
+        "coordinator settings: test_only_inertia_factor needs test_only_allow_unsafe_inertia");
   }
   if (!(settings.test_only_inertia_factor > 0.0 && settings.test_only_inertia_factor <= 1.0)) {
     throw CoordinatorError("coordinator settings: test_only_inertia_factor must be in (0, 1]");
   }
   const int n = model.actuated_joints();
   if (n < 1 || n > kMaxJoints) {
-    throw CoordinatorError("robot '" + model.name + "': " + std::to_string(n) + " actuated joints, the bus carries 1.." +
-                           std::to_string(kMaxJoints));
+    throw CoordinatorError("robot '" + model.name + "': " + std::to_string(n) +
+                           " actuated joints, the bus carries 1.." + std::to_string(kMaxJoints));
   }
   std::array<bool, kMaxJoints + 1> used{};
   for (int i = 0; i < n; ++i) {
     const int id = model.actuated(i).actuator.can_node_id;
     if (id < 1 || id > n) {
-      throw CoordinatorError("robot '" + model.name + "': " + joint_field(i, "can_node_id") + " is " +
-                             std::to_string(id) + ", must be in 1.." + std::to_string(n));
+      throw CoordinatorError("robot '" + model.name + "': " + joint_field(i, "can_node_id") +
+                             " is " + std::to_string(id) + ", must be in 1.." + std::to_string(n));
     }
     if (used[u(id)]) {
       throw CoordinatorError("robot '" + model.name + "': " + joint_field(i, "can_node_id") + " " +
@@ -109,14 +124,16 @@ void validate(const CoordinatorSettings& settings, const host::Model& model) {
 namespace {
 CoordinatorSettings completed(CoordinatorSettings s, const host::Model& model) {
   validate(s, model);
-  if (s.admittance.damping_nms_per_rad.size() == 0) s.admittance = host::AdmittanceSettings::defaults_for(model);
+  if (s.admittance.damping_nms_per_rad.size() == 0)
+    s.admittance = host::AdmittanceSettings::defaults_for(model);
   if (s.wire_scales.empty()) {
     // The scales of the blocks the config designs (what ltpd downloads and verifies). A
     // config without drive hardware designs no block: the protocol's defaults.
     try {
       s.wire_scales = host::designed_wire_scales(model);
     } catch (const host::BoardParameterError&) {
-      s.wire_scales.assign(static_cast<std::size_t>(model.actuated_joints()), protocol::WireScales{});
+      s.wire_scales.assign(static_cast<std::size_t>(model.actuated_joints()),
+                           protocol::WireScales{});
     }
   }
   return s;
@@ -133,7 +150,8 @@ Coordinator::Coordinator(const host::LoadedRobot& robot, CoordinatorSettings set
       pending_mode_(HostMode::off) {
   for (int i = 0; i < joint_count_; ++i) {
     node_of_joint_[u(i)] = static_cast<uint8_t>(model_.actuated(i).actuator.can_node_id);
-    const protocol::WireScales scales = settings_.wire_scales.empty() ? protocol::WireScales{} : settings_.wire_scales[u(i)];
+    const protocol::WireScales scales =
+        settings_.wire_scales.empty() ? protocol::WireScales{} : settings_.wire_scales[u(i)];
     scales_by_node_[u(node_of_joint_[u(i)] - 1)] = scales;
     link_.set_wire_scales(node_of_joint_[u(i)], scales);
   }
@@ -161,12 +179,14 @@ protocol::HostEvent Coordinator::receive(const protocol::CanFrame& frame) {
 void Coordinator::set_base_state(const host::VectorX& q_base, const host::VectorX& qd_base) {
   const int nb = model_.base_coordinates;
   if (q_base.size() != nb || qd_base.size() != nb) {
-    throw CoordinatorError("set_base_state: the model has " + std::to_string(nb) + " base coordinates, got " +
-                           std::to_string(q_base.size()) + " and " + std::to_string(qd_base.size()));
+    throw CoordinatorError("set_base_state: the model has " + std::to_string(nb) +
+                           " base coordinates, got " + std::to_string(q_base.size()) + " and " +
+                           std::to_string(qd_base.size()));
   }
   for (int k = 0; k < nb; ++k) {
     if (!std::isfinite(q_base[k]) || !std::isfinite(qd_base[k])) {
-      throw CoordinatorError("set_base_state: base coordinate " + std::to_string(k) + " is not finite");
+      throw CoordinatorError("set_base_state: base coordinate " + std::to_string(k) +
+                             " is not finite");
     }
   }
   q_full_.head(nb) = q_base;
@@ -206,7 +226,8 @@ bool Coordinator::request_rearm() {
 void Coordinator::set_replay_plan(teach::ReplayPlan plan) {
   if (plan.phases.empty()) throw CoordinatorError("set_replay_plan: the plan has no phases");
   if (plan.phases.front().joint_count() != joint_count_) {
-    throw CoordinatorError("set_replay_plan: the plan has " + std::to_string(plan.phases.front().joint_count()) +
+    throw CoordinatorError("set_replay_plan: the plan has " +
+                           std::to_string(plan.phases.front().joint_count()) +
                            " joints, the robot " + std::to_string(joint_count_));
   }
   replay_plan_ = std::move(plan);
@@ -222,7 +243,8 @@ void Coordinator::change_admittance(const host::AdmittanceSettings& settings) {
 }
 
 bool Coordinator::replay_finished() const {
-  return status_.mode == HostMode::replay && replay_plan_ && replay_time_s_ >= replay_plan_->duration_s();
+  return status_.mode == HostMode::replay && replay_plan_ &&
+         replay_time_s_ >= replay_plan_->duration_s();
 }
 
 void Coordinator::queue_mode_command(protocol::ModeCommandKind kind, protocol::JointMode mode) {
@@ -234,7 +256,8 @@ void Coordinator::queue_mode_command(protocol::ModeCommandKind kind, protocol::J
   mode_command_left_ = settings_.mode_command_repeats;
 }
 
-const char* Coordinator::implausible(int i, const protocol::JointState& s, double time_s, double& value) const {
+const char* Coordinator::implausible(int i, const protocol::JointState& s, double time_s,
+                                     double& value) const {
   const JointStatus& js = status_.joints[u(i)];
   const host::JointLimits& l = model_.actuated(i).limits;
   const double q = s.q_rad.to_double();
@@ -249,7 +272,9 @@ const char* Coordinator::implausible(int i, const protocol::JointState& s, doubl
   }
   // The boards stop a joint at 1.5 x its velocity limit; twice the limit is no state of this
   // joint (20 rad/s where the model gives none).
-  const double v_limit = std::isfinite(l.velocity_max_rad_s) && l.velocity_max_rad_s > 0 ? 2.0 * l.velocity_max_rad_s : 20.0;
+  const double v_limit = std::isfinite(l.velocity_max_rad_s) && l.velocity_max_rad_s > 0
+                             ? 2.0 * l.velocity_max_rad_s
+                             : 20.0;
   if (std::abs(qd) > v_limit) {
     value = qd;
     return "velocity beyond twice the joint's limit";
@@ -265,7 +290,9 @@ const char* Coordinator::implausible(int i, const protocol::JointState& s, doubl
   const double q_last = js.state.q_rad.to_double();
   const double qd_last = js.state.qd_rad_s.to_double();
   const double dt = std::max(time_s - accepted_at_s_[u(i)], 0.0) + 2.0 * settings_.cycle_s;
-  const double allowed = (std::max(std::abs(qd), std::abs(qd_last)) + kPlausibleVelocityMarginRadS) * dt + kPlausibleStepRad;
+  const double allowed =
+      (std::max(std::abs(qd), std::abs(qd_last)) + kPlausibleVelocityMarginRadS) * dt +
+      kPlausibleStepRad;
   if (std::abs(q - q_last) > allowed) {
     value = q - q_last;
     return "position jump larger than its velocity allows";
@@ -288,7 +315,8 @@ void Coordinator::keep_joints_in_safe_stop() {
   // first hears it, beside that cycle's references (repeated until confirmed; re-sent at most
   // every missing_after_cycles cycles, so a board that refuses is not flooded).
   if (safe_stop_resend_cooldown_ > 0) --safe_stop_resend_cooldown_;
-  if (!status_.safe_stop || status_.mode != HostMode::safe_stop || safe_stop_resend_cooldown_ > 0) return;
+  if (!status_.safe_stop || status_.mode != HostMode::safe_stop || safe_stop_resend_cooldown_ > 0)
+    return;
   for (int i = 0; i < joint_count_; ++i) {
     const JointStatus& js = status_.joints[u(i)];
     if (js.seen && !js.missing && js.state.mode != protocol::JointMode::safe_stop) {
@@ -353,7 +381,8 @@ void Coordinator::update_ages(double time_s) {
     // stops the arm like a joint in safe stop, and the arm is re-armed only by the user.
     const protocol::JointMode wanted = joint_mode_for(status_.mode);
     if (js.seen && !js.missing && js.state.mode == wanted) confirmed_mode_[u(i)] = true;
-    const bool reset = js.seen && !js.missing && confirmed_mode_[u(i)] && wanted != protocol::JointMode::off &&
+    const bool reset = js.seen && !js.missing && confirmed_mode_[u(i)] &&
+                       wanted != protocol::JointMode::off &&
                        js.state.mode == protocol::JointMode::off;
     if (reset) ++status_.reset_joints;
     // A joint that keeps reporting another mode than the arm's once the mode command is done
@@ -361,7 +390,8 @@ void Coordinator::update_ages(double time_s) {
     // that died (a restarted ltpd finds it so while its watchdog is fed by the new host's
     // references), or one that refused the mode. The arm must not pretend: it stops.
     const bool settled = !mode_command_ && rearm_grace_cycles_ == 0;
-    if (js.seen && !js.missing && settled && js.state.mode != wanted && js.state.mode != protocol::JointMode::safe_stop) {
+    if (js.seen && !js.missing && settled && js.state.mode != wanted &&
+        js.state.mode != protocol::JointMode::safe_stop) {
       ++disagree_cycles_[u(i)];
     } else {
       disagree_cycles_[u(i)] = 0;
@@ -369,9 +399,12 @@ void Coordinator::update_ages(double time_s) {
     const bool disagrees = disagree_cycles_[u(i)] > settings_.mode_command_repeats;
     if (disagrees) ++status_.disagreeing_joints;
     if (rejected) ++status_.implausible_joints;
-    if ((js.seen && !js.missing && (js.state.mode == protocol::JointMode::safe_stop || reset || disagrees)) || rejected) {
+    if ((js.seen && !js.missing &&
+         (js.state.mode == protocol::JointMode::safe_stop || reset || disagrees)) ||
+        rejected) {
       ++stopped;
-      if (status_.first_stopped_joint < 0 && rearm_grace_cycles_ == 0 && !status_.safe_stop) status_.first_stopped_joint = i;
+      if (status_.first_stopped_joint < 0 && rearm_grace_cycles_ == 0 && !status_.safe_stop)
+        status_.first_stopped_joint = i;
     }
   }
   status_.stopped_joints = stopped;
@@ -434,8 +467,8 @@ void Coordinator::apply_settle_offset() {
         settle_sign_[k] = 2;
       } else {
         settle_sign_[k] = static_cast<int8_t>(sign);
-        settle_offset_[i] = std::clamp(settle_offset_[i] + step * error_rad, -settings_.settle_limit_rad,
-                                       settings_.settle_limit_rad);
+        settle_offset_[i] = std::clamp(settle_offset_[i] + step * error_rad,
+                                       -settings_.settle_limit_rad, settings_.settle_limit_rad);
       }
     }
     // Never past a position limit: the joints fault there (their soft limits).
@@ -453,9 +486,12 @@ void Coordinator::compute_references(double time_s) {
       } else {
         arm_inertia_ = data_.M.topLeftCorner(joint_count_, joint_count_);
       }
-      if (settings_.test_only_allow_unsafe_inertia) arm_inertia_ *= settings_.test_only_inertia_factor;
-      const bool analysis = settings_.analysis_only_external_torque && analysis_tau_ext_.size() == joint_count_;
-      admittance_.step(arm_inertia_, analysis ? analysis_tau_ext_ : tau_ext_, settings_.cycle_s, &qd_meas_);
+      if (settings_.test_only_allow_unsafe_inertia)
+        arm_inertia_ *= settings_.test_only_inertia_factor;
+      const bool analysis =
+          settings_.analysis_only_external_torque && analysis_tau_ext_.size() == joint_count_;
+      admittance_.step(arm_inertia_, analysis ? analysis_tau_ext_ : tau_ext_, settings_.cycle_s,
+                       &qd_meas_);
       q_ref_ = admittance_.position_ref_rad();
       qd_ref_ = admittance_.velocity_ref_rad_s();
       break;
@@ -503,7 +539,9 @@ void Coordinator::fill_references() {
     // Rounded once, to the minifloat (from Q40), so the joint gets M_ii within its 0.098 %.
     r.inertia_kgm2 = std::isfinite(t.inertia_kgm2) && t.inertia_kgm2 > 0.0 && t.inertia_kgm2 < 1e6
                          ? protocol::inertia_from_code(
-                               protocol::inertia_code_raw(std::llround(std::ldexp(t.inertia_kgm2, 40)), 40, scales), scales)
+                               protocol::inertia_code_raw(
+                                   std::llround(std::ldexp(t.inertia_kgm2, 40)), 40, scales),
+                               scales)
                          : wire<26>(t.inertia_kgm2);
     r.coupled_momentum_nms = wire<24>(t.coupled_momentum_nms);
     const auto beyond = [](const protocol::SignalSpec& spec, double value) {
@@ -515,12 +553,15 @@ void Coordinator::fill_references() {
     } sent[] = {
         {protocol::kRefQ.name, beyond(protocol::kRefQ, q_ref_[i])},
         {protocol::kRefQd.name, beyond(protocol::kRefQd, qd_ref_[i])},
-        {protocol::kRefGravity.name, beyond(protocol::scaled_signal(protocol::kRefGravity, scales), t.gravity_torque_nm)},
-        {protocol::kRefModelTorque.name, beyond(protocol::scaled_signal(protocol::kRefModelTorque, scales), t.model_torque_nm)},
-        {protocol::kRefInertia.name,
-         t.inertia_kgm2 < protocol::inertia_wire_min(scales) || t.inertia_kgm2 > protocol::inertia_wire_max(scales)},
+        {protocol::kRefGravity.name,
+         beyond(protocol::scaled_signal(protocol::kRefGravity, scales), t.gravity_torque_nm)},
+        {protocol::kRefModelTorque.name,
+         beyond(protocol::scaled_signal(protocol::kRefModelTorque, scales), t.model_torque_nm)},
+        {protocol::kRefInertia.name, t.inertia_kgm2 < protocol::inertia_wire_min(scales) ||
+                                         t.inertia_kgm2 > protocol::inertia_wire_max(scales)},
         {protocol::kRefCoupledMomentum.name,
-         beyond(protocol::scaled_signal(protocol::kRefCoupledMomentum, scales), t.coupled_momentum_nms)}};
+         beyond(protocol::scaled_signal(protocol::kRefCoupledMomentum, scales),
+                t.coupled_momentum_nms)}};
     for (const auto& s : sent) {
       if (s.clipped) {
         ++clipped_values;
@@ -537,8 +578,8 @@ void Coordinator::fill_references() {
 
 std::size_t Coordinator::cycle(double time_s, std::span<protocol::CanFrame> out) {
   if (out.size() < kMaxFramesPerCycle) {
-    throw CoordinatorError("cycle: the output span holds " + std::to_string(out.size()) + " frames, needs " +
-                           std::to_string(kMaxFramesPerCycle));
+    throw CoordinatorError("cycle: the output span holds " + std::to_string(out.size()) +
+                           " frames, needs " + std::to_string(kMaxFramesPerCycle));
   }
   update_ages(time_s);
   read_states();
@@ -581,7 +622,8 @@ std::size_t Coordinator::cycle(double time_s, std::span<protocol::CanFrame> out)
     if (!rearm && confirmed) {
       mode_command_.reset();
     } else {
-      mode_command_->sequence = static_cast<uint8_t>(status_.cycles & 0xFF);  // the Sync that follows
+      mode_command_->sequence =
+          static_cast<uint8_t>(status_.cycles & 0xFF);  // the Sync that follows
       out[count++] = protocol::encode(settings_.profile, *mode_command_);
       if (--mode_command_left_ == 0 || rearm) mode_command_.reset();
     }
@@ -598,7 +640,8 @@ std::size_t Coordinator::cycle(double time_s, std::span<protocol::CanFrame> out)
   // gravity term.
   if (all_seen) {
     count += protocol::encode_references(settings_.profile, sequence, references_.data(),
-                                         static_cast<uint8_t>(joint_count_), &out[count], scales_by_node_.data());
+                                         static_cast<uint8_t>(joint_count_), &out[count],
+                                         scales_by_node_.data());
   }
   status_.sequence = sequence;
   ++status_.cycles;

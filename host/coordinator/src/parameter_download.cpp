@@ -9,7 +9,9 @@
 namespace ltp::coordinator {
 namespace {
 
-std::string joint_name(uint8_t joint) { return "joint " + std::to_string(joint); }
+std::string joint_name(uint8_t joint) {
+  return "joint " + std::to_string(joint);
+}
 
 }  // namespace
 
@@ -46,23 +48,25 @@ double field_value(uint32_t bits) {
 
 }  // namespace
 
-std::vector<FieldDifference> differing_fields(const uint8_t* designed, const uint8_t* board, std::size_t length) {
+std::vector<FieldDifference> differing_fields(const uint8_t* designed, const uint8_t* board,
+                                              std::size_t length) {
   std::vector<FieldDifference> out;
   if (length != joint::kParameterBlockBytes) return out;
   std::size_t index = 0;
-#define LTP_FIELD_DIFFERENCE(name)                                                                          \
-  if (field_bits(designed, index) != field_bits(board, index)) {                                            \
-    using Type = decltype(joint::JointParameters::name);                                                    \
-    out.push_back({#name, field_value<Type>(field_bits(designed, index)), field_value<Type>(field_bits(board, index))}); \
-  }                                                                                                         \
+#define LTP_FIELD_DIFFERENCE(name)                                        \
+  if (field_bits(designed, index) != field_bits(board, index)) {          \
+    using Type = decltype(joint::JointParameters::name);                  \
+    out.push_back({#name, field_value<Type>(field_bits(designed, index)), \
+                   field_value<Type>(field_bits(board, index))});         \
+  }                                                                       \
   ++index;
   LTP_JOINT_PARAMETER_FIELDS(LTP_FIELD_DIFFERENCE)
 #undef LTP_FIELD_DIFFERENCE
   return out;
 }
 
-ParameterDownload::ParameterDownload(uint8_t joint, const joint::JointParameters& block, protocol::Profile profile,
-                                     Start start)
+ParameterDownload::ParameterDownload(uint8_t joint, const joint::JointParameters& block,
+                                     protocol::Profile profile, Start start)
     : joint_(joint), profile_(profile), block_(joint::kParameterBlockBytes) {
   const std::size_t n = joint::serialize(block, block_.data(), block_.size());
   if (n != joint::kParameterBlockBytes) {
@@ -70,7 +74,8 @@ ParameterDownload::ParameterDownload(uint8_t joint, const joint::JointParameters
     return;
   }
   if (joint::validate(block) != joint::ParameterError::kOk) {
-    fail(std::string("the host's own block is invalid at field '") + joint::parameter_error_name(joint::validate(block)) + "'");
+    fail(std::string("the host's own block is invalid at field '") +
+         joint::parameter_error_name(joint::validate(block)) + "'");
     return;
   }
   crc_ = crc::crc32(block_.data(), block_.size());
@@ -126,7 +131,8 @@ void ParameterDownload::on_timeout() {
   const int kept = retries_;
   // A repeated chunk is harmless on the joint side only for reads; a write restarts from begin
   // (the server answers an out-of-order chunk with bad_sequence).
-  if (pending_.op == protocol::ParameterOp::write_chunk || pending_.op == protocol::ParameterOp::write_commit) {
+  if (pending_.op == protocol::ParameterOp::write_chunk ||
+      pending_.op == protocol::ParameterOp::write_commit) {
     send(write_begin());
   } else {
     send(pending_);
@@ -146,7 +152,9 @@ void ParameterDownload::on_response(const protocol::ParameterResponse& r) {
       const auto e = static_cast<joint::ParameterError>(r.module_error);
       fail(std::string("the board refuses the block: ") + joint::parameter_error_name(e));
     } else if (r.status == protocol::ParameterStatus::not_allowed) {
-      fail("the board refuses a new block while it is active (parameters load only in off or safe stop)");
+      fail(
+          "the board refuses a new block while it is active (parameters load only in off or safe "
+          "stop)");
     } else {
       fail(std::string("the transfer failed: ") + protocol::to_string(r.status));
     }
@@ -159,7 +167,9 @@ void ParameterDownload::on_response(const protocol::ParameterResponse& r) {
       wrote_ = true;
       [[fallthrough]];
     case protocol::ParameterOp::write_chunk: {
-      const uint8_t index = r.op == protocol::ParameterOp::write_begin ? 0 : static_cast<uint8_t>(pending_.chunk_index + 1);
+      const uint8_t index = r.op == protocol::ParameterOp::write_begin
+                                ? 0
+                                : static_cast<uint8_t>(pending_.chunk_index + 1);
       if (index < chunks_) {
         next.op = protocol::ParameterOp::write_chunk;
         next.chunk_index = index;
@@ -202,7 +212,8 @@ void ParameterDownload::on_response(const protocol::ParameterResponse& r) {
       return;
     case protocol::ParameterOp::read_chunk: {
       const std::size_t at = std::size_t{r.chunk_index} * protocol::kParameterChunkBytes;
-      for (std::size_t b = 0; b < protocol::kParameterChunkBytes && at + b < read_back_.size(); ++b) {
+      for (std::size_t b = 0; b < protocol::kParameterChunkBytes && at + b < read_back_.size();
+           ++b) {
         read_back_[at + b] = r.data[b];
       }
       const auto count = protocol::parameter_chunk_count(read_back_length_);
@@ -215,17 +226,20 @@ void ParameterDownload::on_response(const protocol::ParameterResponse& r) {
       }
       return;
     }
-    case protocol::ParameterOp::abort: return;
+    case protocol::ParameterOp::abort:
+      return;
   }
 }
 
 void ParameterDownload::finish_read_back() {
-  const std::string field = read_back_.size() == block_.size()
-                                ? first_differing_field(read_back_.data(), block_.data(), block_.size())
-                                : std::string("the block's length (") + std::to_string(read_back_.size()) + " bytes, sent " +
-                                      std::to_string(block_.size()) + ")";
+  const std::string field =
+      read_back_.size() == block_.size()
+          ? first_differing_field(read_back_.data(), block_.data(), block_.size())
+          : std::string("the block's length (") + std::to_string(read_back_.size()) +
+                " bytes, sent " + std::to_string(block_.size()) + ")";
   fail("the board runs a different block than the one written (CRC " + std::to_string(crc_) +
-       " sent); first differing field: " + (field.empty() ? std::string("none (only the CRC differs)") : field));
+       " sent); first differing field: " +
+       (field.empty() ? std::string("none (only the CRC differs)") : field));
 }
 
 }  // namespace ltp::coordinator

@@ -20,17 +20,21 @@ std::string hex(uint32_t v) {
 
 const char* to_string(BoardState state) {
   switch (state) {
-    case BoardState::unchecked: return "unchecked";
-    case BoardState::checking: return "checking";
-    case BoardState::verified: return "verified";
-    case BoardState::failed: return "failed";
+    case BoardState::unchecked:
+      return "unchecked";
+    case BoardState::checking:
+      return "checking";
+    case BoardState::verified:
+      return "verified";
+    case BoardState::failed:
+      return "failed";
   }
   return "?";
 }
 
-BoardConfiguration::BoardConfiguration(const host::Model& model,
-                                       const std::array<uint8_t, coordinator::kMaxJoints>& can_node_of_joint,
-                                       protocol::Profile profile, int answer_timeout_cycles)
+BoardConfiguration::BoardConfiguration(
+    const host::Model& model, const std::array<uint8_t, coordinator::kMaxJoints>& can_node_of_joint,
+    protocol::Profile profile, int answer_timeout_cycles)
     : model_(model),
       node_of_joint_(can_node_of_joint),
       profile_(profile),
@@ -39,7 +43,8 @@ BoardConfiguration::BoardConfiguration(const host::Model& model,
   size_blocks(host::sizing_posture_rad(model));  // throws what the config cannot give
 }
 
-std::vector<joint::JointParameters> BoardConfiguration::blocks_at(const host::VectorX& q_rad) const {
+std::vector<joint::JointParameters> BoardConfiguration::blocks_at(
+    const host::VectorX& q_rad) const {
   // board_parameters() adds the reflected rotor (N^2 J_rotor) itself: the links' M_ii here.
   const host::Model links = host::without_rotor_inertia(model_);
   host::Data data(links);
@@ -50,7 +55,8 @@ std::vector<joint::JointParameters> BoardConfiguration::blocks_at(const host::Ve
   std::vector<joint::JointParameters> blocks;
   for (int j = 0; j < joint_count_; ++j) {
     const int c = model_.base_coordinates + j;
-    blocks.push_back(host::board_parameters(model_, j, host::drive_hardware_from_config(model_, j), data.M(c, c), model_.board));
+    blocks.push_back(host::board_parameters(model_, j, host::drive_hardware_from_config(model_, j),
+                                            data.M(c, c), model_.board));
   }
   return blocks;
 }
@@ -97,9 +103,13 @@ std::string BoardConfiguration::not_ready_reason() const {
     const std::string who = "joint " + std::to_string(j + 1) + " (CAN node " +
                             std::to_string(node_of_joint_[static_cast<std::size_t>(j)]) + ")";
     switch (b.state) {
-      case BoardState::verified: continue;
-      case BoardState::failed: return who + ": its board does not run the designed parameters: " + b.error + " ('ltp params push' to retry)";
-      case BoardState::checking: return who + ": its parameters are being checked; try again in a moment";
+      case BoardState::verified:
+        continue;
+      case BoardState::failed:
+        return who + ": its board does not run the designed parameters: " + b.error +
+               " ('ltp params push' to retry)";
+      case BoardState::checking:
+        return who + ": its parameters are being checked; try again in a moment";
       case BoardState::unchecked:
         return who + ": its parameters are not checked yet (it must answer, in off or safe stop)";
     }
@@ -107,12 +117,15 @@ std::string BoardConfiguration::not_ready_reason() const {
   return "";
 }
 
-std::size_t BoardConfiguration::cycle(const coordinator::CoordinatorStatus& status, std::span<protocol::CanFrame> out, const std::function<void(const std::string&)>& log) {
+std::size_t BoardConfiguration::cycle(const coordinator::CoordinatorStatus& status,
+                                      std::span<protocol::CanFrame> out,
+                                      const std::function<void(const std::string&)>& log) {
   // Entering safe stop: every board is checked again before the arm may be re-armed (one that
   // went missing may have rebooted into its defaults or an old flash record).
   if (status.safe_stop && !was_safe_stop_) {
     for (int j = 0; j < joint_count_; ++j) {
-      if (!downloads_[static_cast<std::size_t>(j)]) boards_[static_cast<std::size_t>(j)].state = BoardState::unchecked;
+      if (!downloads_[static_cast<std::size_t>(j)])
+        boards_[static_cast<std::size_t>(j)].state = BoardState::unchecked;
     }
   }
   was_safe_stop_ = status.safe_stop;
@@ -123,7 +136,8 @@ std::size_t BoardConfiguration::cycle(const coordinator::CoordinatorStatus& stat
     const coordinator::JointStatus& js = status.joints[i];
     BoardStatus& b = boards_[i];
     const bool can_load = js.seen && !js.missing &&
-                          (js.state.mode == protocol::JointMode::off || js.state.mode == protocol::JointMode::safe_stop);
+                          (js.state.mode == protocol::JointMode::off ||
+                           js.state.mode == protocol::JointMode::safe_stop);
     if (js.missing && !downloads_[i]) b.state = BoardState::unchecked;
     if (b.state == BoardState::unchecked && !downloads_[i] && can_load) {
       downloads_[i].emplace(node_of_joint_[i], blocks_[i], profile_,
@@ -142,12 +156,14 @@ std::size_t BoardConfiguration::cycle(const coordinator::CoordinatorStatus& stat
     if (d->finished()) {
       ++b.checks;
       if (d->wrote()) ++b.writes;
-      const std::string who = "joint " + std::to_string(j + 1) + " (CAN node " + std::to_string(node_of_joint_[i]) + ")";
+      const std::string who = "joint " + std::to_string(j + 1) + " (CAN node " +
+                              std::to_string(node_of_joint_[i]) + ")";
       if (d->state() == coordinator::ParameterDownload::State::verified) {
         b.state = BoardState::verified;
         b.error.clear();
         b.board_block.clear();
-        log(who + ": parameters verified (CRC " + hex(d->block_crc()) + (d->wrote() ? ", written" : ", already on the board") + ")");
+        log(who + ": parameters verified (CRC " + hex(d->block_crc()) +
+            (d->wrote() ? ", written" : ", already on the board") + ")");
       } else {
         b.state = BoardState::failed;
         b.error = d->error();

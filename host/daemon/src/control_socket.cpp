@@ -36,7 +36,9 @@ bool someone_listens(const sockaddr_un& addr) {
   return ok;
 }
 
-bool starts_with(std::string_view s, std::string_view p) { return s.substr(0, p.size()) == p; }
+bool starts_with(std::string_view s, std::string_view p) {
+  return s.substr(0, p.size()) == p;
+}
 
 }  // namespace
 
@@ -57,24 +59,32 @@ bool trusted_server(uid_t server_uid, uid_t my_uid, uid_t folder_owner, mode_t f
 }
 
 void prepare_socket_folder(const std::string& socket_path) {
-  const std::string folder = socket_path.substr(0, socket_path.find_last_of('/') == std::string::npos ? 0 : socket_path.find_last_of('/'));
+  const std::string folder = socket_path.substr(
+      0, socket_path.find_last_of('/') == std::string::npos ? 0 : socket_path.find_last_of('/'));
   if (folder.empty()) return;  // the working folder: the user's choice
-  struct stat st{};
+  struct stat st {};
   if (::lstat(folder.c_str(), &st) != 0) {
-    if (errno != ENOENT) throw ControlError("control socket folder '" + folder + "': " + std::strerror(errno));
+    if (errno != ENOENT)
+      throw ControlError("control socket folder '" + folder + "': " + std::strerror(errno));
     if (::mkdir(folder.c_str(), 0700) != 0 && errno != EEXIST) {
-      throw ControlError("cannot create the control socket folder '" + folder + "': " + std::strerror(errno));
+      throw ControlError("cannot create the control socket folder '" + folder +
+                         "': " + std::strerror(errno));
     }
-    if (::lstat(folder.c_str(), &st) != 0) throw ControlError("control socket folder '" + folder + "': " + std::strerror(errno));
+    if (::lstat(folder.c_str(), &st) != 0)
+      throw ControlError("control socket folder '" + folder + "': " + std::strerror(errno));
   }
-  if (!S_ISDIR(st.st_mode)) throw ControlError("control socket folder '" + folder + "' is not a folder (a link?); not using it");
+  if (!S_ISDIR(st.st_mode))
+    throw ControlError("control socket folder '" + folder +
+                       "' is not a folder (a link?); not using it");
   const bool shared = (st.st_mode & (S_IWGRP | S_IWOTH)) != 0;
   if (st.st_uid != ::geteuid() && st.st_uid != 0) {
-    throw ControlError("control socket folder '" + folder + "' belongs to uid " + std::to_string(st.st_uid) +
+    throw ControlError("control socket folder '" + folder + "' belongs to uid " +
+                       std::to_string(st.st_uid) +
                        ", not to this user or root: someone may have taken it first; not using it");
   }
   if (shared && (st.st_mode & S_ISVTX) == 0) {
-    throw ControlError("control socket folder '" + folder + "' is writable by others without the sticky bit: anyone could "
+    throw ControlError("control socket folder '" + folder +
+                       "' is writable by others without the sticky bit: anyone could "
                        "replace the socket; not using it");
   }
 }
@@ -122,18 +132,23 @@ std::vector<std::string> split_words(std::string_view line) {
   return words;
 }
 
-ControlServer::ControlServer(const std::string& path, ControlLimits limits) : path_(path), limits_(limits) {
+ControlServer::ControlServer(const std::string& path, ControlLimits limits)
+    : path_(path), limits_(limits) {
   prepare_socket_folder(path);
-  if (limits_.max_clients < 1 || limits_.requests_per_poll < 1) throw ControlError("control limits: at least one client and one request per poll");
+  if (limits_.max_clients < 1 || limits_.requests_per_poll < 1)
+    throw ControlError("control limits: at least one client and one request per poll");
   const sockaddr_un addr = make_address(path);
-  struct stat st{};
+  struct stat st {};
   if (::lstat(path.c_str(), &st) == 0) {
-    if (!S_ISSOCK(st.st_mode)) throw ControlError("'" + path + "' exists and is not a socket; not replacing it");
+    if (!S_ISSOCK(st.st_mode))
+      throw ControlError("'" + path + "' exists and is not a socket; not replacing it");
     if (st.st_uid != ::geteuid() && st.st_uid != 0) {
-      throw ControlError("'" + path + "' is a socket of uid " + std::to_string(st.st_uid) +
-                         " (not this user): someone took the control socket's name first; not replacing it");
+      throw ControlError(
+          "'" + path + "' is a socket of uid " + std::to_string(st.st_uid) +
+          " (not this user): someone took the control socket's name first; not replacing it");
     }
-    if (someone_listens(addr)) throw ControlError("another ltpd is already running on '" + path + "'");
+    if (someone_listens(addr))
+      throw ControlError("another ltpd is already running on '" + path + "'");
     ::unlink(path.c_str());  // stale: its daemon died
   }
   listen_fd_ = ::socket(AF_UNIX, SOCK_STREAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
@@ -175,9 +190,10 @@ void ControlServer::flush(Client& c) {
 }
 
 int ControlServer::poll(const Handler& handler) {
-  return poll(DeferringHandler([&handler](RequestId, std::string_view line) -> std::optional<std::string> {
-    return handler(line);
-  }));
+  return poll(
+      DeferringHandler([&handler](RequestId, std::string_view line) -> std::optional<std::string> {
+        return handler(line);
+      }));
 }
 
 void ControlServer::accept_new(int64_t now_ns) {
@@ -191,17 +207,20 @@ void ControlServer::accept_new(int64_t now_ns) {
       for (std::size_t i = 0; i < clients_.size(); ++i) {
         const Client& c = clients_[i];
         if (c.closing || c.waiting != 0) continue;
-        if (victim == clients_.size() || c.last_active_ns < clients_[victim].last_active_ns) victim = i;
+        if (victim == clients_.size() || c.last_active_ns < clients_[victim].last_active_ns)
+          victim = i;
       }
       if (victim == clients_.size()) {
-        const std::string busy = response_error("failed", "too many control clients, all busy; try again");
+        const std::string busy =
+            response_error("failed", "too many control clients, all busy; try again");
         (void)::send(fd, busy.data(), busy.size(), MSG_DONTWAIT | MSG_NOSIGNAL);
         ::close(fd);
         ++dropped_.refused;
         continue;
       }
       Client& v = clients_[victim];
-      const std::string bye = response_error("failed", "closed to make room for a new control client");
+      const std::string bye =
+          response_error("failed", "closed to make room for a new control client");
       (void)::send(v.fd, bye.data(), bye.size(), MSG_DONTWAIT | MSG_NOSIGNAL);
       ::close(v.fd);
       clients_.erase(clients_.begin() + static_cast<std::ptrdiff_t>(victim));
@@ -252,7 +271,8 @@ int ControlServer::poll(const DeferringHandler& handler) {
       c.in.erase(0, nl + 1);
       if (!line.empty() && line.back() == '\r') line.pop_back();
       if (line.size() > kMaxLineBytes) {
-        c.out += response_error("usage", "request line longer than " + std::to_string(kMaxLineBytes) + " bytes");
+        c.out += response_error(
+            "usage", "request line longer than " + std::to_string(kMaxLineBytes) + " bytes");
         c.closing = true;
       } else {
         const RequestId id = ++next_id_;
@@ -268,7 +288,8 @@ int ControlServer::poll(const DeferringHandler& handler) {
     }
     const bool has_line = c.in.find('\n') != std::string::npos;
     if (!c.closing && c.waiting == 0 && !has_line && c.in.size() > kMaxLineBytes) {
-      c.out += response_error("usage", "request line longer than " + std::to_string(kMaxLineBytes) + " bytes");
+      c.out += response_error(
+          "usage", "request line longer than " + std::to_string(kMaxLineBytes) + " bytes");
       c.closing = true;
     }
     flush(c);
@@ -281,8 +302,10 @@ int ControlServer::poll(const DeferringHandler& handler) {
     if (c.eof && c.out.empty() && c.waiting == 0 && !has_line) c.closing = true;
     // Idle: nothing received from it and nothing of its answers taken for idle_timeout_ms
     // (a reader that stopped reading counts too), and no deferred answer due.
-    if (!c.closing && c.waiting == 0 && now - c.last_active_ns > limits_.idle_timeout_ms * 1000000) {
-      const std::string bye = response_error("failed", "idle for " + std::to_string(limits_.idle_timeout_ms / 1000) + " s; closed");
+    if (!c.closing && c.waiting == 0 &&
+        now - c.last_active_ns > limits_.idle_timeout_ms * 1000000) {
+      const std::string bye = response_error(
+          "failed", "idle for " + std::to_string(limits_.idle_timeout_ms / 1000) + " s; closed");
       (void)::send(c.fd, bye.data(), bye.size(), MSG_DONTWAIT | MSG_NOSIGNAL);
       c.out.clear();  // what it did not take in all that time, it will not
       c.closing = true;
@@ -298,7 +321,7 @@ bool ControlServer::answer(RequestId id, std::string_view response) {
   for (auto& c : clients_) {
     if (c.waiting != id) continue;
     c.waiting = 0;
-    if (c.closing) return false;  // its socket failed meanwhile
+    if (c.closing) return false;        // its socket failed meanwhile
     c.last_active_ns = monotonic_ns();  // the idle time counts from its answer
     c.out.append(response);
     flush(c);
@@ -327,7 +350,8 @@ void ControlServer::drop_finished() {
   }
 }
 
-ControlReply control_request(const std::string& socket_path, std::string_view request_line, int timeout_ms) {
+ControlReply control_request(const std::string& socket_path, std::string_view request_line,
+                             int timeout_ms) {
   const sockaddr_un addr = make_address(socket_path);
   const int fd = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
   if (fd < 0) throw ControlError(std::string("socket(AF_UNIX): ") + std::strerror(errno));
@@ -337,9 +361,13 @@ ControlReply control_request(const std::string& socket_path, std::string_view re
   } closer{fd};
   if (::connect(fd, reinterpret_cast<const sockaddr*>(&addr), sizeof addr) != 0) {
     const int err = errno;
-    if (err == ENOENT) throw ControlError("ltpd is not running (no control socket at " + socket_path + ")");
-    if (err == ECONNREFUSED) throw ControlError("ltpd is not running (" + socket_path + " refused the connection: a stale socket)");
-    if (err == EACCES) throw ControlError("no permission to use " + socket_path + " (join the daemon's group)");
+    if (err == ENOENT)
+      throw ControlError("ltpd is not running (no control socket at " + socket_path + ")");
+    if (err == ECONNREFUSED)
+      throw ControlError("ltpd is not running (" + socket_path +
+                         " refused the connection: a stale socket)");
+    if (err == EACCES)
+      throw ControlError("no permission to use " + socket_path + " (join the daemon's group)");
     throw ControlError("cannot connect to " + socket_path + ": " + std::strerror(err));
   }
   // Who serves it: not trusted unless it is us, root, or the owner of a folder only it can
@@ -349,13 +377,17 @@ ControlReply control_request(const std::string& socket_path, std::string_view re
   if (::getsockopt(fd, SOL_SOCKET, SO_PEERCRED, &peer, &peer_len) != 0) {
     throw ControlError("cannot tell who serves " + socket_path + ": " + std::strerror(errno));
   }
-  const std::string folder = socket_path.find('/') == std::string::npos ? "." : socket_path.substr(0, socket_path.find_last_of('/'));
-  struct stat folder_st{};
+  const std::string folder = socket_path.find('/') == std::string::npos
+                                 ? "."
+                                 : socket_path.substr(0, socket_path.find_last_of('/'));
+  struct stat folder_st {};
   const bool have_folder = ::stat(folder.empty() ? "/" : folder.c_str(), &folder_st) == 0;
-  if (!trusted_server(peer.uid, ::geteuid(), have_folder ? folder_st.st_uid : static_cast<uid_t>(-1),
+  if (!trusted_server(peer.uid, ::geteuid(),
+                      have_folder ? folder_st.st_uid : static_cast<uid_t>(-1),
                       have_folder ? folder_st.st_mode : 0777)) {
-    throw ControlError("the control socket " + socket_path + " is served by uid " + std::to_string(peer.uid) +
-                       " (pid " + std::to_string(peer.pid) + "), not by you, root or the owner of its folder: not trusting it");
+    throw ControlError("the control socket " + socket_path + " is served by uid " +
+                       std::to_string(peer.uid) + " (pid " + std::to_string(peer.pid) +
+                       "), not by you, root or the owner of its folder: not trusting it");
   }
   std::string request(request_line);
   if (request.find('\n') != std::string::npos) throw ControlError("a request is one line");
@@ -387,13 +419,15 @@ ControlReply control_request(const std::string& socket_path, std::string_view re
         reply.text = sp == std::string::npos ? "" : rest.substr(sp + 1);
         return reply;
       }
-      if (!line.empty() && line[0] == ' ' && (starts_with(line.substr(1), "ok") || starts_with(line.substr(1), "error "))) {
+      if (!line.empty() && line[0] == ' ' &&
+          (starts_with(line.substr(1), "ok") || starts_with(line.substr(1), "error "))) {
         line.erase(0, 1);
       }
       reply.data_lines.push_back(std::move(line));
     }
     const int64_t left_ms = (give_up_ns - monotonic_ns()) / 1000000;
-    if (left_ms <= 0) throw ControlError("ltpd did not answer within " + std::to_string(timeout_ms) + " ms", true);
+    if (left_ms <= 0)
+      throw ControlError("ltpd did not answer within " + std::to_string(timeout_ms) + " ms", true);
     pollfd p{fd, POLLIN, 0};
     const int r = ::poll(&p, 1, static_cast<int>(left_ms));
     if (r < 0 && errno == EINTR) continue;

@@ -1,6 +1,5 @@
 #include "ltp/daemon/coordinator_arm.hpp"
 
-
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
@@ -9,10 +8,13 @@ namespace ltp::daemon {
 namespace {
 
 // The daemon's interface writes at most its own kMaxFramesPerCycle frames per cycle.
-static_assert(coordinator::kMaxFramesPerCycle <= kMaxFramesPerCycle, "ArmControl's frame capacity is below the coordinator's");
+static_assert(coordinator::kMaxFramesPerCycle <= kMaxFramesPerCycle,
+              "ArmControl's frame capacity is below the coordinator's");
 
-coordinator::CoordinatorSettings with_defaults(coordinator::CoordinatorSettings s, const host::Model& model) {
-  if (s.admittance.damping_nms_per_rad.size() == 0) s.admittance = host::AdmittanceSettings::defaults_for(model);
+coordinator::CoordinatorSettings with_defaults(coordinator::CoordinatorSettings s,
+                                               const host::Model& model) {
+  if (s.admittance.damping_nms_per_rad.size() == 0)
+    s.admittance = host::AdmittanceSettings::defaults_for(model);
   return s;
 }
 
@@ -22,16 +24,19 @@ constexpr double kParameterAnswerTimeoutS = 0.25;
 
 std::array<uint8_t, coordinator::kMaxJoints> node_ids(const coordinator::Coordinator& c) {
   std::array<uint8_t, coordinator::kMaxJoints> ids{};
-  for (int j = 0; j < c.joint_count(); ++j) ids[static_cast<std::size_t>(j)] = c.status().joints[static_cast<std::size_t>(j)].can_node_id;
+  for (int j = 0; j < c.joint_count(); ++j)
+    ids[static_cast<std::size_t>(j)] = c.status().joints[static_cast<std::size_t>(j)].can_node_id;
   return ids;
 }
 
 }  // namespace
 
-CoordinatorArm::CoordinatorArm(const host::LoadedRobot& robot, coordinator::CoordinatorSettings settings, bool configure_boards)
+CoordinatorArm::CoordinatorArm(const host::LoadedRobot& robot,
+                               coordinator::CoordinatorSettings settings, bool configure_boards)
     : settings_(with_defaults(std::move(settings), robot.model)), coordinator_(robot, settings_) {
   if (configure_boards) {
-    const int timeout_cycles = static_cast<int>(std::ceil(kParameterAnswerTimeoutS / settings_.cycle_s));
+    const int timeout_cycles =
+        static_cast<int>(std::ceil(kParameterAnswerTimeoutS / settings_.cycle_s));
     boards_.emplace(robot.model, node_ids(coordinator_), settings_.profile, timeout_cycles);
   }
   update_view();
@@ -51,29 +56,35 @@ std::string CoordinatorArm::board_parameters_diff() const {
     char line[240];
     switch (b.state) {
       case BoardState::verified:
-        std::snprintf(line, sizeof line, "joint %d: same as designed (CRC 0x%08x read back)\n", j + 1, static_cast<unsigned>(b.block_crc));
+        std::snprintf(line, sizeof line, "joint %d: same as designed (CRC 0x%08x read back)\n",
+                      j + 1, static_cast<unsigned>(b.block_crc));
         d += line;
         continue;
       case BoardState::unchecked:
       case BoardState::checking:
-        std::snprintf(line, sizeof line, "joint %d: not read yet (%s)\n", j + 1, to_string(b.state));
+        std::snprintf(line, sizeof line, "joint %d: not read yet (%s)\n", j + 1,
+                      to_string(b.state));
         d += line;
         continue;
-      case BoardState::failed: break;
+      case BoardState::failed:
+        break;
     }
     uint8_t designed[joint::kParameterBlockBytes];
     joint::serialize(boards_->block(j), designed, sizeof designed);
     if (b.board_block.size() != sizeof designed) {
-      d += "joint " + std::to_string(j + 1) + ": differs, its block was not read back: " + b.error + "\n";
+      d += "joint " + std::to_string(j + 1) + ": differs, its block was not read back: " + b.error +
+           "\n";
       continue;
     }
-    const auto diffs = coordinator::differing_fields(designed, b.board_block.data(), sizeof designed);
+    const auto diffs =
+        coordinator::differing_fields(designed, b.board_block.data(), sizeof designed);
     if (diffs.empty()) {
       d += "joint " + std::to_string(j + 1) + ": the header differs (format version), no field\n";
       continue;
     }
     for (const coordinator::FieldDifference& f : diffs) {
-      std::snprintf(line, sizeof line, "joint %d: %s designed %.9g board %.9g\n", j + 1, f.field.c_str(), f.designed, f.board);
+      std::snprintf(line, sizeof line, "joint %d: %s designed %.9g board %.9g\n", j + 1,
+                    f.field.c_str(), f.designed, f.board);
       d += line;
     }
   }
@@ -87,14 +98,18 @@ std::string CoordinatorArm::board_parameters_report() const {
   for (int j = 0; j < boards_->joint_count(); ++j) {
     const BoardStatus& b = boards_->status(j);
     char line[200];
-    std::snprintf(line, sizeof line, "joint %d node %d %s designed_crc 0x%08x checks %u writes %u", j + 1,
-                  s.joints[static_cast<std::size_t>(j)].can_node_id, to_string(b.state), static_cast<unsigned>(b.block_crc),
-                  static_cast<unsigned>(b.checks), static_cast<unsigned>(b.writes));
+    std::snprintf(line, sizeof line, "joint %d node %d %s designed_crc 0x%08x checks %u writes %u",
+                  j + 1, s.joints[static_cast<std::size_t>(j)].can_node_id, to_string(b.state),
+                  static_cast<unsigned>(b.block_crc), static_cast<unsigned>(b.checks),
+                  static_cast<unsigned>(b.writes));
     d += line;
     {
       const joint::JointParameters& p = boards_->block(j);
-      std::snprintf(line, sizeof line, " kp_nm_rad %.4g kd_nms_rad %.4g kalman_k2_low_speed_per_s2 %.4g watchdog_us %u", p.kp_nm_rad.to_double(),
-                    p.kd_nms_rad.to_double(), p.kalman_k2_low_speed_per_s2.to_double(), static_cast<unsigned>(p.watchdog_timeout_us));
+      std::snprintf(
+          line, sizeof line,
+          " kp_nm_rad %.4g kd_nms_rad %.4g kalman_k2_low_speed_per_s2 %.4g watchdog_us %u",
+          p.kp_nm_rad.to_double(), p.kd_nms_rad.to_double(),
+          p.kalman_k2_low_speed_per_s2.to_double(), static_cast<unsigned>(p.watchdog_timeout_us));
       d += line;
     }
     if (b.state == BoardState::failed) d += " error " + b.error;
@@ -124,8 +139,10 @@ teach::JointLimits CoordinatorArm::limits() const {
   for (int j = 0; j < l.joint_count; ++j) {
     const double v = m.actuated(j).limits.velocity_max_rad_s;
     l.velocity_rad_s[static_cast<std::size_t>(j)] = std::isfinite(v) && v > 0 ? v : 1.0;
-    l.acceleration_rad_s2[static_cast<std::size_t>(j)] = settings_.admittance.acceleration_limit_rad_s2[j];
-    l.position_min_rad[static_cast<std::size_t>(j)] = m.actuated(j).limits.position_min_rad;  // -inf where none
+    l.acceleration_rad_s2[static_cast<std::size_t>(j)] =
+        settings_.admittance.acceleration_limit_rad_s2[j];
+    l.position_min_rad[static_cast<std::size_t>(j)] =
+        m.actuated(j).limits.position_min_rad;  // -inf where none
     l.position_max_rad[static_cast<std::size_t>(j)] = m.actuated(j).limits.position_max_rad;
   }
   return l;
@@ -136,7 +153,8 @@ std::size_t CoordinatorArm::cycle(double time_s, std::span<protocol::CanFrame> o
   if (boards_) {
     // After the coordinator's frames: a board handles its parameter requests between ticks,
     // and checks run only in off or safe stop.
-    n += boards_->cycle(coordinator_.status(), out.subspan(n), [this](const std::string& line) { log_lines_.push_back(line); });
+    n += boards_->cycle(coordinator_.status(), out.subspan(n),
+                        [this](const std::string& line) { log_lines_.push_back(line); });
   }
   if (hold_after_rearm_) {
     hold_after_rearm_ = false;
@@ -151,7 +169,8 @@ std::size_t CoordinatorArm::cycle(double time_s, std::span<protocol::CanFrame> o
     uint8_t rearm_sequence = 0;
     for (std::size_t i = 0; i < n; ++i) {
       protocol::ModeCommand m;
-      if (out[i].id == protocol::kIdModeCommand && protocol::decode(out[i], m) == protocol::DecodeStatus::ok &&
+      if (out[i].id == protocol::kIdModeCommand &&
+          protocol::decode(out[i], m) == protocol::DecodeStatus::ok &&
           m.kind == protocol::ModeCommandKind::rearm) {
         rearm_sent = true;
         rearm_sequence = m.sequence;
@@ -230,7 +249,8 @@ std::string CoordinatorArm::request_mode(HostMode mode) {
     return boards_->not_ready_reason();
   }
   if (!coordinator_.request_mode(mode)) {
-    return coordinator_.status().safe_stop ? "the arm is in safe stop; 'ltp rearm' first" : "the coordinator refused the mode";
+    return coordinator_.status().safe_stop ? "the arm is in safe stop; 'ltp rearm' first"
+                                           : "the coordinator refused the mode";
   }
   return "";
 }
@@ -239,7 +259,8 @@ std::string CoordinatorArm::request_rearm() {
   // A rearm ends in position hold: only on boards that run their designed parameters.
   if (boards_ && !boards_->ready()) return boards_->not_ready_reason();
   if (!coordinator_.request_rearm()) {
-    return coordinator_.status().missing_joints > 0 ? "a joint still does not answer" : "the arm is not in safe stop";
+    return coordinator_.status().missing_joints > 0 ? "a joint still does not answer"
+                                                    : "the arm is not in safe stop";
   }
   hold_after_rearm_ = true;  // position hold at the measured positions: see cycle()
   update_view();
@@ -273,12 +294,14 @@ std::vector<std::pair<std::string, double>> CoordinatorArm::admittance() const {
     p.emplace_back("damping_nms_per_rad" + s, a.damping_nms_per_rad[j]);
     p.emplace_back("velocity_limit_rad_s" + s, a.velocity_limit_rad_s[j]);
     p.emplace_back("acceleration_limit_rad_s2" + s, a.acceleration_limit_rad_s2[j]);
-    p.emplace_back("torque_deadband_nm" + s, a.torque_deadband_nm.size() == 0 ? 0.0 : a.torque_deadband_nm[j]);
+    p.emplace_back("torque_deadband_nm" + s,
+                   a.torque_deadband_nm.size() == 0 ? 0.0 : a.torque_deadband_nm[j]);
   }
   return p;
 }
 
-std::string CoordinatorArm::set_admittance(const std::vector<std::pair<std::string, double>>& changes) {
+std::string CoordinatorArm::set_admittance(
+    const std::vector<std::pair<std::string, double>>& changes) {
   host::AdmittanceSettings a = settings_.admittance;
   const int n = static_cast<int>(a.damping_nms_per_rad.size());
   if (a.torque_deadband_nm.size() == 0) a.torque_deadband_nm = Eigen::VectorXd::Zero(n);
@@ -286,10 +309,14 @@ std::string CoordinatorArm::set_admittance(const std::vector<std::pair<std::stri
     const std::size_t dot = name.find('.');
     const std::string base = name.substr(0, dot);
     Eigen::VectorXd* vec = nullptr;
-    if (base == "damping_nms_per_rad") vec = &a.damping_nms_per_rad;
-    else if (base == "velocity_limit_rad_s") vec = &a.velocity_limit_rad_s;
-    else if (base == "acceleration_limit_rad_s2") vec = &a.acceleration_limit_rad_s2;
-    else if (base == "torque_deadband_nm") vec = &a.torque_deadband_nm;
+    if (base == "damping_nms_per_rad")
+      vec = &a.damping_nms_per_rad;
+    else if (base == "velocity_limit_rad_s")
+      vec = &a.velocity_limit_rad_s;
+    else if (base == "acceleration_limit_rad_s2")
+      vec = &a.acceleration_limit_rad_s2;
+    else if (base == "torque_deadband_nm")
+      vec = &a.torque_deadband_nm;
     if (vec) {
       if (dot == std::string::npos) {
         vec->setConstant(value);
@@ -303,19 +330,27 @@ std::string CoordinatorArm::set_admittance(const std::vector<std::pair<std::stri
       } catch (const std::exception&) {
         joint = 0;
       }
-      if (joint < 1 || joint > n) return "'" + name + "': no joint " + name.substr(dot + 1) + " (1.." + std::to_string(n) + ")";
+      if (joint < 1 || joint > n)
+        return "'" + name + "': no joint " + name.substr(dot + 1) + " (1.." + std::to_string(n) +
+               ")";
       (*vec)[joint - 1] = value;
       continue;
     }
     if (dot != std::string::npos) return "unknown admittance parameter '" + name + "'";
-    if (name == "inertia_scale") a.inertia_scale = value;
-    else if (name == "wall_width_rad") a.wall_width_rad = value;
-    else if (name == "wall_stiffness_nm_per_rad") a.wall_stiffness_nm_per_rad = value;
-    else if (name == "ramp_time_s") a.ramp_time_s = value;
-    else if (name == "grip_damping_max_factor") a.grip_damping.max_factor = value;
+    if (name == "inertia_scale")
+      a.inertia_scale = value;
+    else if (name == "wall_width_rad")
+      a.wall_width_rad = value;
+    else if (name == "wall_stiffness_nm_per_rad")
+      a.wall_stiffness_nm_per_rad = value;
+    else if (name == "ramp_time_s")
+      a.ramp_time_s = value;
+    else if (name == "grip_damping_max_factor")
+      a.grip_damping.max_factor = value;
     else {
       return "unknown admittance parameter '" + name +
-             "' (inertia_scale, wall_width_rad, wall_stiffness_nm_per_rad, ramp_time_s, grip_damping_max_factor, damping_nms_per_rad[.J], "
+             "' (inertia_scale, wall_width_rad, wall_stiffness_nm_per_rad, ramp_time_s, "
+             "grip_damping_max_factor, damping_nms_per_rad[.J], "
              "velocity_limit_rad_s[.J], acceleration_limit_rad_s2[.J], torque_deadband_nm[.J])";
     }
   }

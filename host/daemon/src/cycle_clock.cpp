@@ -23,9 +23,15 @@ void LatencyHistogram::add(int64_t value_ns) {
   ++count_;
 }
 
-double LatencyHistogram::min_us() const { return count_ ? static_cast<double>(min_ns_) / 1e3 : 0; }
-double LatencyHistogram::max_us() const { return count_ ? static_cast<double>(max_ns_) / 1e3 : 0; }
-double LatencyHistogram::mean_us() const { return count_ ? sum_ns_ / static_cast<double>(count_) / 1e3 : 0; }
+double LatencyHistogram::min_us() const {
+  return count_ ? static_cast<double>(min_ns_) / 1e3 : 0;
+}
+double LatencyHistogram::max_us() const {
+  return count_ ? static_cast<double>(max_ns_) / 1e3 : 0;
+}
+double LatencyHistogram::mean_us() const {
+  return count_ ? sum_ns_ / static_cast<double>(count_) / 1e3 : 0;
+}
 
 double LatencyHistogram::percentile_us(double fraction) const {
   if (count_ == 0) return 0;
@@ -38,7 +44,9 @@ double LatencyHistogram::percentile_us(double fraction) const {
   return max_us();
 }
 
-void LatencyHistogram::reset() { *this = LatencyHistogram{}; }
+void LatencyHistogram::reset() {
+  *this = LatencyHistogram{};
+}
 
 CycleClock::CycleClock(int64_t period_ns) : period_ns_(period_ns) {
   if (period_ns < 10000) throw std::invalid_argument("cycle period below 10 us");

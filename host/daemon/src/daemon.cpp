@@ -5,9 +5,9 @@
 #include <charconv>
 #include <chrono>
 #include <cmath>
-#include <limits>
 #include <cstdarg>
 #include <cstdio>
+#include <limits>
 #include <stdexcept>
 #include <system_error>
 
@@ -32,28 +32,35 @@ __attribute__((format(printf, 1, 2))) std::string format(const char* fmt, ...) {
   va_start(ap, fmt);
   const int n = std::vsnprintf(buf, sizeof buf, fmt, ap);
   va_end(ap);
-  return std::string(buf, static_cast<std::size_t>(std::clamp(n, 0, static_cast<int>(sizeof buf) - 1)));
+  return std::string(buf,
+                     static_cast<std::size_t>(std::clamp(n, 0, static_cast<int>(sizeof buf) - 1)));
 }
 
 const char* joint_mode_name(protocol::JointMode m) {
   switch (m) {
-    case protocol::JointMode::off: return "off";
-    case protocol::JointMode::passive_lead_through: return "passive";
-    case protocol::JointMode::active_lead_through: return "active";
-    case protocol::JointMode::position_hold: return "hold";
-    case protocol::JointMode::trajectory_replay: return "replay";
-    case protocol::JointMode::safe_stop: return "safe_stop";
+    case protocol::JointMode::off:
+      return "off";
+    case protocol::JointMode::passive_lead_through:
+      return "passive";
+    case protocol::JointMode::active_lead_through:
+      return "active";
+    case protocol::JointMode::position_hold:
+      return "hold";
+    case protocol::JointMode::trajectory_replay:
+      return "replay";
+    case protocol::JointMode::safe_stop:
+      return "safe_stop";
   }
   return "?";
 }
-
 
 // Ids handle() gives its own requests: never one of a control server's (which count from 1).
 constexpr uint64_t kInternalIdBit = uint64_t{1} << 63;
 
 // Renames without ever replacing `to` (another process may create it between a check and a
 // plain rename): renameat2(RENAME_NOREPLACE), or on a file system without it, check + rename.
-std::error_code rename_no_replace(const std::filesystem::path& from, const std::filesystem::path& to) {
+std::error_code rename_no_replace(const std::filesystem::path& from,
+                                  const std::filesystem::path& to) {
   if (::renameat2(AT_FDCWD, from.c_str(), AT_FDCWD, to.c_str(), RENAME_NOREPLACE) == 0) return {};
   const int err = errno;
   if (err != EINVAL && err != ENOSYS) return std::error_code(err, std::generic_category());
@@ -75,9 +82,9 @@ struct Daemon::FileJob final : WorkerJob {
   std::string line;           // the request, for the test hook
   const std::function<void(std::string_view)>* hook = nullptr;
   std::filesystem::path dir;
-  std::string name;           // save: the new name; export, replay: the demonstration
+  std::string name;  // save: the new name; export, replay: the demonstration
   std::string csv_path;
-  bool overwrite = false;     // export: replace an existing CSV file
+  bool overwrite = false;  // export: replace an existing CSV file
   // replay
   int joint_count = 0;
   teach::JointArray q_at_request{};
@@ -94,7 +101,9 @@ struct Daemon::FileJob final : WorkerJob {
   std::size_t plan_phases = 0;
   double work_ms = 0;
 
-  std::filesystem::path path_of(std::string_view n) const { return dir / (std::string(n) + ".ltpdemo"); }
+  std::filesystem::path path_of(std::string_view n) const {
+    return dir / (std::string(n) + ".ltpdemo");
+  }
   void run() override;  // never throws: a failure becomes the response
   void save();
   void list();
@@ -111,16 +120,25 @@ void Daemon::FileJob::run() {
   try {
     if (hook && *hook) (*hook)(line);
     switch (kind) {
-      case Kind::save: save(); break;
-      case Kind::list: list(); break;
-      case Kind::export_csv: export_csv(); break;
-      case Kind::replay: replay(); break;
+      case Kind::save:
+        save();
+        break;
+      case Kind::list:
+        list();
+        break;
+      case Kind::export_csv:
+        export_csv();
+        break;
+      case Kind::replay:
+        replay();
+        break;
     }
   } catch (const std::exception& e) {
     plan_ready = false;
     response = response_error("failed", e.what());
   }
-  work_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count();
+  work_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count();
 }
 
 void Daemon::FileJob::save() {
@@ -143,17 +161,20 @@ void Daemon::FileJob::save() {
     return;
   }
   if (ec) {
-    response = response_error("failed", "cannot rename " + from.string() + " to " + to.string() + ": " + ec.message());
+    response = response_error(
+        "failed", "cannot rename " + from.string() + " to " + to.string() + ": " + ec.message());
     return;
   }
   std::string note;
   if (report.damaged_spans > 0) {
     note = " (damaged: " + teach::describe_damage(report) + ")";
   } else if (report.dropped_bytes > 0) {
-    note = format(" (%lld bytes of a torn tail not kept: %s)", static_cast<long long>(report.dropped_bytes),
-                  report.dropped_reason.c_str());
+    note = format(" (%lld bytes of a torn tail not kept: %s)",
+                  static_cast<long long>(report.dropped_bytes), report.dropped_reason.c_str());
   }
-  response = response_ok({}, format("saved '%s': %lld samples", name.c_str(), static_cast<long long>(report.records)) + note);
+  response = response_ok(
+      {}, format("saved '%s': %lld samples", name.c_str(), static_cast<long long>(report.records)) +
+              note);
 }
 
 void Daemon::FileJob::list() {
@@ -168,10 +189,11 @@ void Daemon::FileJob::list() {
     try {
       teach::ReadReport report;
       const teach::Demonstration demo = teach::read_demonstration(f, &report);
-      const double duration = demo.samples.empty() ? 0.0 : demo.samples.back().time_s - demo.samples.front().time_s;
-      d += format("%s joints %d samples %lld seconds %.3f robot %s%s", n.c_str(), demo.info.joint_count,
-                  static_cast<long long>(report.records), duration, demo.info.robot_name.c_str(),
-                  n == kUnsavedName ? " (not saved)" : "");
+      const double duration =
+          demo.samples.empty() ? 0.0 : demo.samples.back().time_s - demo.samples.front().time_s;
+      d += format("%s joints %d samples %lld seconds %.3f robot %s%s", n.c_str(),
+                  demo.info.joint_count, static_cast<long long>(report.records), duration,
+                  demo.info.robot_name.c_str(), n == kUnsavedName ? " (not saved)" : "");
       d += report.damaged_spans > 0 ? " damaged: " + teach::describe_damage(report) + "\n" : "\n";
     } catch (const teach::FileError& e) {
       d += n + " unreadable: " + e.what() + "\n";
@@ -196,8 +218,10 @@ void Daemon::FileJob::export_csv() {
     return;
   }
   // (not format(): its 512-byte buffer would cut a long path)
-  response = response_ok({}, std::to_string(report.records) + " samples written to " + csv_path +
-                                 (report.damaged() ? " (the file is damaged: " + teach::describe_damage(report) + ")" : ""));
+  response = response_ok(
+      {}, std::to_string(report.records) + " samples written to " + csv_path +
+              (report.damaged() ? " (the file is damaged: " + teach::describe_damage(report) + ")"
+                                : ""));
 }
 
 void Daemon::FileJob::replay() {
@@ -212,8 +236,9 @@ void Daemon::FileJob::replay() {
   // The arm moves along what the file says: not along a file with holes, nor along positions
   // no joint can take.
   if (report.damaged_spans > 0) {
-    response = response_error("refused", "'" + name + "' is damaged: " + teach::describe_damage(report) +
-                                             "; not replaying it ('ltp export' shows what is left)");
+    response =
+        response_error("refused", "'" + name + "' is damaged: " + teach::describe_damage(report) +
+                                      "; not replaying it ('ltp export' shows what is left)");
     return;
   }
   for (std::size_t k = 0; k < demo.samples.size(); ++k) {
@@ -221,20 +246,27 @@ void Daemon::FileJob::replay() {
     for (int j = 0; j < demo.info.joint_count && j < teach::kMaxJoints; ++j) {
       const auto i = static_cast<std::size_t>(j);
       const double q = s.q_rad[i];
-      const bool outside = limits.has_position_limits &&
-                           (q < limits.position_min_rad[i] - kReplayLimitMarginRad || q > limits.position_max_rad[i] + kReplayLimitMarginRad);
-      if (!std::isfinite(q) || !std::isfinite(s.qd_rad_s[i]) || !std::isfinite(s.time_s) || outside) {
-        response = response_error("refused", format("'%s' sample %zu: joint %d at %g rad (%g rad/s) is not a position of this arm "
-                                                    "(limits %g..%g); not replaying it",
-                                                    name.c_str(), k, j + 1, q, s.qd_rad_s[i],
-                                                    limits.has_position_limits ? limits.position_min_rad[i] : -std::numeric_limits<double>::infinity(),
-                                                    limits.has_position_limits ? limits.position_max_rad[i] : std::numeric_limits<double>::infinity()));
+      const bool outside =
+          limits.has_position_limits && (q < limits.position_min_rad[i] - kReplayLimitMarginRad ||
+                                         q > limits.position_max_rad[i] + kReplayLimitMarginRad);
+      if (!std::isfinite(q) || !std::isfinite(s.qd_rad_s[i]) || !std::isfinite(s.time_s) ||
+          outside) {
+        response = response_error(
+            "refused",
+            format("'%s' sample %zu: joint %d at %g rad (%g rad/s) is not a position of this arm "
+                   "(limits %g..%g); not replaying it",
+                   name.c_str(), k, j + 1, q, s.qd_rad_s[i],
+                   limits.has_position_limits ? limits.position_min_rad[i]
+                                              : -std::numeric_limits<double>::infinity(),
+                   limits.has_position_limits ? limits.position_max_rad[i]
+                                              : std::numeric_limits<double>::infinity()));
         return;
       }
     }
   }
   if (demo.info.joint_count != joint_count) {
-    response = response_error("refused", format("'%s' has %d joints, the arm %d", name.c_str(), demo.info.joint_count, joint_count));
+    response = response_error("refused", format("'%s' has %d joints, the arm %d", name.c_str(),
+                                                demo.info.joint_count, joint_count));
     return;
   }
   if (demo.samples.size() < 2) {
@@ -245,7 +277,9 @@ void Daemon::FileJob::replay() {
   try {
     plan = teach::plan_replay(q_at_request, points, limits, options);
   } catch (const teach::ReplayError& e) {
-    response = response_error("refused", std::string(e.what()) + (options.approach_first ? "" : " (--approach moves there slowly first)"));
+    response = response_error(
+        "refused", std::string(e.what()) +
+                       (options.approach_first ? "" : " (--approach moves there slowly first)"));
     return;
   }
   waypoints = points.size();
@@ -255,26 +289,30 @@ void Daemon::FileJob::replay() {
   plan_ready = true;
 }
 
-
 bool valid_demo_name(std::string_view name) {
   if (name.empty() || name.size() > 64 || name.front() == '.' || name == kUnsavedName) return false;
   return std::all_of(name.begin(), name.end(), [](char c) {
-    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' || c == '-' || c == '.';
+    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' ||
+           c == '-' || c == '.';
   });
 }
 
 Daemon::Daemon(ArmControl& arm, FrameIo& bus, DaemonSettings settings, Log log)
     : arm_(arm), bus_(bus), settings_(std::move(settings)), log_(std::move(log)) {
   if (!(settings_.rate_hz > 0)) throw std::invalid_argument("rate_hz must be positive");
-  if (!(settings_.waypoint_tolerance_rad > 0)) throw std::invalid_argument("waypoint_tolerance_rad must be positive");
-  if (!(settings_.start_tolerance_rad > 0)) throw std::invalid_argument("start_tolerance_rad must be positive");
+  if (!(settings_.waypoint_tolerance_rad > 0))
+    throw std::invalid_argument("waypoint_tolerance_rad must be positive");
+  if (!(settings_.start_tolerance_rad > 0))
+    throw std::invalid_argument("start_tolerance_rad must be positive");
   if (!(settings_.approach_speed_fraction > 0 && settings_.approach_speed_fraction <= 1)) {
     throw std::invalid_argument("approach_speed_fraction must be in (0, 1]");
   }
-  if (settings_.max_frames_drained_per_cycle < 1) throw std::invalid_argument("max_frames_drained_per_cycle must be >= 1");
+  if (settings_.max_frames_drained_per_cycle < 1)
+    throw std::invalid_argument("max_frames_drained_per_cycle must be >= 1");
   std::error_code ec;
   if (!std::filesystem::is_directory(settings_.demo_dir, ec)) {
-    throw std::invalid_argument("demonstration folder '" + settings_.demo_dir.string() + "' does not exist");
+    throw std::invalid_argument("demonstration folder '" + settings_.demo_dir.string() +
+                                "' does not exist");
   }
   // Room for every teach start that may wait (submit refuses more), reserved once.
   held_.reserve(FileWorker::kMaxJobs);
@@ -322,14 +360,18 @@ void Daemon::cycle(double time_s) {
   if (v.safe_stop && !was_safe_stop_) {
     std::string why = "arm entered safe stop";
     if (v.first_implausible_joint >= 0) {
-      why += format(": joint %d (CAN node %d) sent an implausible state: %s (%.4g); nothing was computed from it",
-                    v.first_implausible_joint + 1, v.joints[static_cast<std::size_t>(v.first_implausible_joint)].can_node_id,
-                    v.first_implausible_reason, v.first_implausible_value);
+      why += format(
+          ": joint %d (CAN node %d) sent an implausible state: %s (%.4g); nothing was computed "
+          "from it",
+          v.first_implausible_joint + 1,
+          v.joints[static_cast<std::size_t>(v.first_implausible_joint)].can_node_id,
+          v.first_implausible_reason, v.first_implausible_value);
     } else if (v.first_missing_joint >= 0) {
       why += format(": joint %d (CAN node %d) stopped answering", v.first_missing_joint + 1,
                     v.joints[static_cast<std::size_t>(v.first_missing_joint)].can_node_id);
     } else if (v.first_stopped_joint >= 0) {
-      why += format(": joint %d stopped by itself (fault, watchdog or reset)", v.first_stopped_joint + 1);
+      why += format(": joint %d stopped by itself (fault, watchdog or reset)",
+                    v.first_stopped_joint + 1);
     }
     log(why + "; 'ltp rearm' once it answers again");
     if (writer_) log(stop_recording("safe stop"));
@@ -352,7 +394,8 @@ void Daemon::cycle(double time_s) {
       // A full disk (or any failed write) ends the recording, not the session: the arm keeps its
       // mode, and what reached the file before the failed write stays readable ("unsaved";
       // the reader drops a torn last record).
-      recording_error_ = std::string(e.what()) + "; the samples written before it are in 'unsaved' ('ltp save NAME')";
+      recording_error_ = std::string(e.what()) +
+                         "; the samples written before it are in 'unsaved' ('ltp save NAME')";
       writer_.reset();
       log("recording stopped: " + recording_error_);
     }
@@ -383,8 +426,10 @@ std::optional<std::string> Daemon::submit(RequestId id, std::string_view request
       return start_file_job(id, std::move(job));
     }
     // A new session truncates "unsaved": not while a file request reads or renames it.
-    if (c == "teach" && w.size() == 2 && w[1] == "start" && (unsaved_users_ > 0 || !held_.empty())) {
-      if (held_.size() >= FileWorker::kMaxJobs) return response_error("failed", "too many requests waiting; try again");
+    if (c == "teach" && w.size() == 2 && w[1] == "start" &&
+        (unsaved_users_ > 0 || !held_.empty())) {
+      if (held_.size() >= FileWorker::kMaxJobs)
+        return response_error("failed", "too many requests waiting; try again");
       held_.emplace_back(id, std::string(request_line));
       return std::nullopt;
     }
@@ -398,13 +443,16 @@ std::string Daemon::run_quick(const std::vector<std::string>& w) {
   if (w.empty()) return response_error("usage", "empty request");
   const std::string& c = w[0];
   try {
-    if (c == "status") return w.size() == 1 ? cmd_status() : response_error("usage", "status takes no arguments");
+    if (c == "status")
+      return w.size() == 1 ? cmd_status() : response_error("usage", "status takes no arguments");
     if (c == "mode") return cmd_mode(w);
-    if (c == "rearm") return w.size() == 1 ? cmd_rearm() : response_error("usage", "rearm takes no arguments");
+    if (c == "rearm")
+      return w.size() == 1 ? cmd_rearm() : response_error("usage", "rearm takes no arguments");
     if (c == "admittance") return cmd_admittance(w);
     if (c == "params") return cmd_params(w);
     if (c == "teach") return cmd_teach(w);
-    if (c == "stop") return w.size() == 1 ? cmd_stop() : response_error("usage", "stop takes no arguments");
+    if (c == "stop")
+      return w.size() == 1 ? cmd_stop() : response_error("usage", "stop takes no arguments");
     if (c == "shutdown") {
       shutdown_ = true;
       return response_ok({}, "shutting down");
@@ -441,8 +489,9 @@ int Daemon::collect(const Answer& answer) {
   while (std::unique_ptr<WorkerJob> done = worker_->take_done()) {
     auto& job = static_cast<FileJob&>(*done);
     if (job.uses_unsaved) --unsaved_users_;
-    std::string response = job.cancelled ? response_error("failed", "ltpd is shutting down; the request did not run")
-                                         : finish_file_job(job);
+    std::string response =
+        job.cancelled ? response_error("failed", "ltpd is shutting down; the request did not run")
+                      : finish_file_job(job);
     answer(job.id, std::move(response));
     ++answered;
   }
@@ -451,8 +500,9 @@ int Daemon::collect(const Answer& answer) {
     // after shutdown began: a save the shutdown cancelled left "unsaved" to keep.
     const bool stopping = worker_->stopped();
     for (std::size_t i = 0; i < held_.size(); ++i) {
-      answer(held_[i].first, stopping ? response_error("failed", "ltpd is shutting down; the request did not run")
-                                      : run_quick(split_words(held_[i].second)));
+      answer(held_[i].first,
+             stopping ? response_error("failed", "ltpd is shutting down; the request did not run")
+                      : run_quick(split_words(held_[i].second)));
       ++answered;
     }
     held_.clear();
@@ -477,25 +527,32 @@ std::string Daemon::finish_file_job(FileJob& job) {
 // It starts only if it still may: the same checks as at the request, and the arm still within
 // the start tolerance of the plan's first point (with --approach: where the arm was).
 std::string Daemon::hand_over_replay(FileJob& job) {
-  if (writer_) return response_error("refused", "a teach session started while the replay was planned");
+  if (writer_)
+    return response_error("refused", "a teach session started while the replay was planned");
   const ArmView& v = arm_.view();
-  if (v.safe_stop) return response_error("refused", "the arm entered safe stop while the replay was planned; 'ltp rearm' first");
+  if (v.safe_stop)
+    return response_error(
+        "refused", "the arm entered safe stop while the replay was planned; 'ltp rearm' first");
   const teach::JointArray start = job.plan.phases.front().sample(0).q_rad;
   for (int j = 0; j < v.joint_count; ++j) {
     const auto& jv = v.joints[static_cast<std::size_t>(j)];
-    if (!jv.seen || jv.missing) return response_error("refused", format("joint %d does not answer", j + 1));
+    if (!jv.seen || jv.missing)
+      return response_error("refused", format("joint %d does not answer", j + 1));
     const double off_rad = std::abs(jv.q_rad - start[static_cast<std::size_t>(j)]);
     if (off_rad > settings_.start_tolerance_rad) {
-      return response_error("refused", format("joint %d moved while the replay was planned: %.4f rad from its start "
-                                              "(tolerance %.4f); ask again", j + 1, off_rad, settings_.start_tolerance_rad));
+      return response_error(
+          "refused", format("joint %d moved while the replay was planned: %.4f rad from its start "
+                            "(tolerance %.4f); ask again",
+                            j + 1, off_rad, settings_.start_tolerance_rad));
     }
   }
   const std::string why = arm_.start_replay(std::move(job.plan));
   if (!why.empty()) return response_error("refused", why);
   replay_name_ = job.name;
-  return response_ok({}, format("replaying '%s': %zu waypoints, %.3f s%s, limit stretch %.3f", job.name.c_str(),
-                                job.waypoints, job.plan_duration_s, job.plan_phases > 1 ? " including the approach" : "",
-                                job.plan_stretch));
+  return response_ok(
+      {}, format("replaying '%s': %zu waypoints, %.3f s%s, limit stretch %.3f", job.name.c_str(),
+                 job.waypoints, job.plan_duration_s,
+                 job.plan_phases > 1 ? " including the approach" : "", job.plan_stretch));
 }
 
 std::string Daemon::handle(std::string_view request_line) {
@@ -515,20 +572,26 @@ std::string Daemon::handle(std::string_view request_line) {
   }
 }
 
-void Daemon::stop_worker() { worker_->stop(); }
+void Daemon::stop_worker() {
+  worker_->stop();
+}
 
-std::size_t Daemon::requests_pending() const { return worker_->in_flight() + held_.size(); }
+std::size_t Daemon::requests_pending() const {
+  return worker_->in_flight() + held_.size();
+}
 
 std::string Daemon::cmd_status() {
   const ArmView& v = arm_.view();
   std::string d;
-  d += format("robot %s joints %d rate_hz %.1f\n", arm_.robot_name().c_str(), v.joint_count, settings_.rate_hz);
+  d += format("robot %s joints %d rate_hz %.1f\n", arm_.robot_name().c_str(), v.joint_count,
+              settings_.rate_hz);
   d += format("mode %s requested %s confirmed %s\n", to_string(v.mode), to_string(v.requested_mode),
               v.mode_confirmed ? "yes" : "no");
   if (v.safe_stop) {
     std::string why = "safe_stop yes";
     if (v.first_missing_joint >= 0) why += format(" missing_joint %d", v.first_missing_joint + 1);
-    if (v.first_implausible_joint >= 0) why += format(" implausible_joint %d", v.first_implausible_joint + 1);
+    if (v.first_implausible_joint >= 0)
+      why += format(" implausible_joint %d", v.first_implausible_joint + 1);
     if (v.first_stopped_joint >= 0) why += format(" stopped_joint %d", v.first_stopped_joint + 1);
     d += why + " (ltp rearm)\n";
   } else {
@@ -536,48 +599,59 @@ std::string Daemon::cmd_status() {
   }
   for (int j = 0; j < v.joint_count; ++j) {
     const auto& jv = v.joints[static_cast<std::size_t>(j)];
-    d += format("joint %d node %d %s q_rad %.5f qd_rad_s %.5f tau_ext_nm %.4f mode %s%s states %u\n", j + 1,
-                jv.can_node_id, !jv.seen ? "never_seen" : (jv.missing ? "missing" : "ok"), jv.q_rad, jv.qd_rad_s,
-                jv.tau_ext_nm, joint_mode_name(jv.mode), jv.fault ? " fault" : "", jv.states_received);
+    d +=
+        format("joint %d node %d %s q_rad %.5f qd_rad_s %.5f tau_ext_nm %.4f mode %s%s states %u\n",
+               j + 1, jv.can_node_id, !jv.seen ? "never_seen" : (jv.missing ? "missing" : "ok"),
+               jv.q_rad, jv.qd_rad_s, jv.tau_ext_nm, joint_mode_name(jv.mode),
+               jv.fault ? " fault" : "", jv.states_received);
   }
   if (writer_) {
-    d += format("teach recording samples %lld seconds %.3f\n", static_cast<long long>(writer_->samples_written()),
-                time_s_ - record_start_s_);
+    d += format("teach recording samples %lld seconds %.3f\n",
+                static_cast<long long>(writer_->samples_written()), time_s_ - record_start_s_);
   } else if (!recording_error_.empty()) {
     d += "teach stopped_by_error " + recording_error_ + "\n";
   } else {
     d += "teach idle\n";
   }
   if (v.mode == HostMode::replay) {
-    d += format("replay %s t_s %.3f of %.3f%s\n", replay_name_.c_str(), v.replay_time_s, v.replay_duration_s,
-                v.replay_finished ? " finished" : "");
+    d += format("replay %s t_s %.3f of %.3f%s\n", replay_name_.c_str(), v.replay_time_s,
+                v.replay_duration_s, v.replay_finished ? " finished" : "");
   }
   d += format("cycles %llu deadline_misses %llu\n", static_cast<unsigned long long>(stats_.cycles),
               static_cast<unsigned long long>(stats_.deadline_misses));
-  d += format("latency_us min %.1f mean %.1f max %.1f p99 %.1f\n", stats_.latency_min_us, stats_.latency_mean_us,
-              stats_.latency_max_us, stats_.latency_p99_us);
-  d += format("work_us mean %.1f max %.1f p99 %.1f\n", stats_.work_mean_us, stats_.work_max_us, stats_.work_p99_us);
+  d += format("latency_us min %.1f mean %.1f max %.1f p99 %.1f\n", stats_.latency_min_us,
+              stats_.latency_mean_us, stats_.latency_max_us, stats_.latency_p99_us);
+  d += format("work_us mean %.1f max %.1f p99 %.1f\n", stats_.work_mean_us, stats_.work_max_us,
+              stats_.work_p99_us);
   d += format("file_requests pending %zu done %llu longest_ms %.1f\n", requests_pending(),
               static_cast<unsigned long long>(file_requests_done_), file_work_longest_ms_);
   d += format("frames received %llu sent %llu dropped %llu decode_errors %llu\n",
-              static_cast<unsigned long long>(frames_received_), static_cast<unsigned long long>(frames_sent_),
-              static_cast<unsigned long long>(frames_dropped_), static_cast<unsigned long long>(v.decode_errors));
+              static_cast<unsigned long long>(frames_received_),
+              static_cast<unsigned long long>(frames_sent_),
+              static_cast<unsigned long long>(frames_dropped_),
+              static_cast<unsigned long long>(v.decode_errors));
   if (v.wire_clipped_total > 0) {
-    d += format("wire_clipped %llu first joint %d %s (a host value beyond its CAN signal's range, saturated)\n",
-                static_cast<unsigned long long>(v.wire_clipped_total), v.first_clipped_joint + 1, v.first_clipped_signal);
+    d += format(
+        "wire_clipped %llu first joint %d %s (a host value beyond its CAN signal's range, "
+        "saturated)\n",
+        static_cast<unsigned long long>(v.wire_clipped_total), v.first_clipped_joint + 1,
+        v.first_clipped_signal);
   } else {
     d += "wire_clipped 0\n";
   }
   if (v.first_implausible_joint >= 0) {
-    d += format("implausible_states %llu first joint %d %s (%.4g)\n", static_cast<unsigned long long>(v.implausible_states),
-                v.first_implausible_joint + 1, v.first_implausible_reason, v.first_implausible_value);
+    d +=
+        format("implausible_states %llu first joint %d %s (%.4g)\n",
+               static_cast<unsigned long long>(v.implausible_states), v.first_implausible_joint + 1,
+               v.first_implausible_reason, v.first_implausible_value);
   } else {
     d += format("implausible_states %llu\n", static_cast<unsigned long long>(v.implausible_states));
   }
   if (v.boards_verified < 0) {
     d += "parameters not_managed\n";
   } else {
-    d += format("parameters verified %d/%d failed %d\n", v.boards_verified, v.joint_count, v.boards_failed);
+    d += format("parameters verified %d/%d failed %d\n", v.boards_verified, v.joint_count,
+                v.boards_failed);
   }
   d += "bus " + bus_.describe();
   return response_ok(d);
@@ -586,11 +660,16 @@ std::string Daemon::cmd_status() {
 std::string Daemon::cmd_mode(const std::vector<std::string>& w) {
   if (w.size() != 2) return response_error("usage", "mode passive|active|hold|off");
   HostMode m;
-  if (w[1] == "passive") m = HostMode::passive;
-  else if (w[1] == "active") m = HostMode::active;
-  else if (w[1] == "hold") m = HostMode::hold;
-  else if (w[1] == "off") m = HostMode::off;
-  else return response_error("usage", "unknown mode '" + w[1] + "' (passive, active, hold, off)");
+  if (w[1] == "passive")
+    m = HostMode::passive;
+  else if (w[1] == "active")
+    m = HostMode::active;
+  else if (w[1] == "hold")
+    m = HostMode::hold;
+  else if (w[1] == "off")
+    m = HostMode::off;
+  else
+    return response_error("usage", "unknown mode '" + w[1] + "' (passive, active, hold, off)");
   if (arm_.view().safe_stop && m != HostMode::off) {
     return response_error("refused", "the arm is in safe stop; 'ltp rearm' first");
   }
@@ -616,38 +695,46 @@ std::string Daemon::cmd_rearm() {
 }
 
 std::string Daemon::cmd_params(const std::vector<std::string>& w) {
-  if (w.size() == 1 || (w.size() == 2 && w[1] == "show")) return response_ok(arm_.board_parameters_report());
+  if (w.size() == 1 || (w.size() == 2 && w[1] == "show"))
+    return response_ok(arm_.board_parameters_report());
   if (w.size() == 2 && w[1] == "diff") return response_ok(arm_.board_parameters_diff());
-  if (w[1] != "push" || w.size() > 3) return response_error("usage", "params [show | diff | push [JOINT]]");
+  if (w[1] != "push" || w.size() > 3)
+    return response_error("usage", "params [show | diff | push [JOINT]]");
   int joint = -1;
   if (w.size() == 3) {
     const auto j = parse_number(w[2]);
     if (!j || *j != static_cast<int>(*j) || *j < 1 || *j > arm_.joint_count()) {
-      return response_error("usage", format("params push: '%s' is not a joint (1..%d)", w[2].c_str(), arm_.joint_count()));
+      return response_error("usage", format("params push: '%s' is not a joint (1..%d)",
+                                            w[2].c_str(), arm_.joint_count()));
     }
     joint = static_cast<int>(*j) - 1;
   }
   const ArmView& v = arm_.view();
   if (!v.safe_stop && v.mode != HostMode::off) {
-    return response_error("refused", "boards take parameters only in off or safe stop: 'ltp mode off' first");
+    return response_error("refused",
+                          "boards take parameters only in off or safe stop: 'ltp mode off' first");
   }
   const std::string why = arm_.push_board_parameters(joint);
   if (!why.empty()) return response_error("refused", why);
-  return response_ok({}, joint < 0 ? "checking every board's parameters ('ltp params' shows the outcome)"
-                                   : format("checking joint %d's parameters ('ltp params' shows the outcome)", joint + 1));
+  return response_ok(
+      {}, joint < 0 ? "checking every board's parameters ('ltp params' shows the outcome)"
+                    : format("checking joint %d's parameters ('ltp params' shows the outcome)",
+                             joint + 1));
 }
 
 std::string Daemon::cmd_admittance(const std::vector<std::string>& w) {
   if (w.size() == 1) {
     std::string d;
-    for (const auto& [name, value] : arm_.admittance()) d += format("%s %.6g\n", name.c_str(), value);
+    for (const auto& [name, value] : arm_.admittance())
+      d += format("%s %.6g\n", name.c_str(), value);
     return response_ok(d);
   }
   if (w.size() % 2 != 1) return response_error("usage", "admittance [NAME VALUE]...");
   std::vector<std::pair<std::string, double>> changes;
   for (std::size_t i = 1; i < w.size(); i += 2) {
     const auto value = parse_number(w[i + 1]);
-    if (!value) return response_error("usage", "admittance " + w[i] + ": '" + w[i + 1] + "' is not a number");
+    if (!value)
+      return response_error("usage", "admittance " + w[i] + ": '" + w[i + 1] + "' is not a number");
     changes.emplace_back(w[i], *value);
   }
   const std::string why = arm_.set_admittance(changes);
@@ -660,8 +747,9 @@ std::string Daemon::stop_recording(const char* why) {
   std::string result;
   try {
     writer_->close();
-    result = format("recording stopped (%s): %lld samples, %.3f s in %s", why, static_cast<long long>(n),
-                    time_s_ - record_start_s_, demo_path(kUnsavedName).c_str());
+    result =
+        format("recording stopped (%s): %lld samples, %.3f s in %s", why, static_cast<long long>(n),
+               time_s_ - record_start_s_, demo_path(kUnsavedName).c_str());
   } catch (const teach::FileError& e) {
     recording_error_ = e.what();
     result = std::string("recording stopped with an error: ") + e.what();
@@ -671,29 +759,33 @@ std::string Daemon::stop_recording(const char* why) {
 }
 
 std::string Daemon::cmd_teach(const std::vector<std::string>& w) {
-  if (w.size() != 2 || (w[1] != "start" && w[1] != "stop")) return response_error("usage", "teach start|stop");
+  if (w.size() != 2 || (w[1] != "start" && w[1] != "stop"))
+    return response_error("usage", "teach start|stop");
   if (w[1] == "stop") {
     if (!writer_) return response_error("refused", "no teach session is recording");
     const int64_t n = writer_->samples_written();
     const double duration_s = time_s_ - record_start_s_;
     recording_error_.clear();
     stop_recording("teach stop");
-    if (!recording_error_.empty()) return response_error("failed", "closing the recording: " + recording_error_);
-    return response_ok({}, format("recorded %lld samples (%.3f s); 'ltp save NAME' keeps it", static_cast<long long>(n),
-                                  duration_s));
+    if (!recording_error_.empty())
+      return response_error("failed", "closing the recording: " + recording_error_);
+    return response_ok({}, format("recorded %lld samples (%.3f s); 'ltp save NAME' keeps it",
+                                  static_cast<long long>(n), duration_s));
   }
   if (writer_) return response_error("refused", "a teach session is already recording");
   const ArmView& v = arm_.view();
   if (v.safe_stop) return response_error("refused", "the arm is in safe stop; 'ltp rearm' first");
   if (v.mode != HostMode::passive && v.mode != HostMode::active) {
-    return response_error("refused", std::string("teaching needs lead-through (mode is ") + to_string(v.mode) +
+    return response_error("refused", std::string("teaching needs lead-through (mode is ") +
+                                         to_string(v.mode) +
                                          "): 'ltp mode passive' or 'ltp mode active' first");
   }
   teach::DemonstrationInfo info;
   info.joint_count = arm_.joint_count();
   info.rate_hz = settings_.rate_hz;
   info.start_unix_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
-                           std::chrono::system_clock::now().time_since_epoch()).count();
+                           std::chrono::system_clock::now().time_since_epoch())
+                           .count();
   info.robot_name = arm_.robot_name().substr(0, 27);
   teach::RecordingOptions options = settings_.recording;
   options.overwrite = true;  // "unsaved" is the scratch recording
@@ -706,9 +798,12 @@ std::string Daemon::cmd_teach(const std::vector<std::string>& w) {
 std::optional<std::string> Daemon::cmd_save(const std::vector<std::string>& w, FileJob& job) {
   if (w.size() != 2) return response_error("usage", "save NAME");
   if (!valid_demo_name(w[1])) {
-    return response_error("usage", "bad name '" + w[1] + "' (1 to 64 of A-Z a-z 0-9 _ . -, not starting with '.', not 'unsaved')");
+    return response_error(
+        "usage", "bad name '" + w[1] +
+                     "' (1 to 64 of A-Z a-z 0-9 _ . -, not starting with '.', not 'unsaved')");
   }
-  if (writer_) return response_error("refused", "a teach session is recording; 'ltp teach stop' first");
+  if (writer_)
+    return response_error("refused", "a teach session is recording; 'ltp teach stop' first");
   job.kind = FileJob::Kind::save;
   job.name = w[1];
   job.uses_unsaved = true;
@@ -716,7 +811,8 @@ std::optional<std::string> Daemon::cmd_save(const std::vector<std::string>& w, F
 }
 
 std::optional<std::string> Daemon::cmd_replay(const std::vector<std::string>& w, FileJob& job) {
-  if (w.size() < 2) return response_error("usage", "replay NAME [--speed F] [--tolerance RAD] [--approach]");
+  if (w.size() < 2)
+    return response_error("usage", "replay NAME [--speed F] [--tolerance RAD] [--approach]");
   teach::ReplayOptions options;
   options.start_tolerance_rad = settings_.start_tolerance_rad;
   options.approach_speed_fraction = settings_.approach_speed_fraction;
@@ -726,31 +822,39 @@ std::optional<std::string> Daemon::cmd_replay(const std::vector<std::string>& w,
       options.approach_first = true;
     } else if (w[i] == "--speed" && i + 1 < w.size()) {
       const auto f = parse_number(w[++i]);
-      if (!f || !(*f > 0) || *f > 10) return response_error("usage", "--speed wants a factor in (0, 10]");
+      if (!f || !(*f > 0) || *f > 10)
+        return response_error("usage", "--speed wants a factor in (0, 10]");
       options.speed_factor = *f;
     } else if (w[i] == "--tolerance" && i + 1 < w.size()) {
       // The waypoints' allowed deviation from the recorded path (the default: the daemon's
       // waypoint_tolerance_rad). A coarser one drops the hand's jitter from the path.
       const auto t = parse_number(w[++i]);
-      if (!t || !(*t >= 0) || *t > 0.1) return response_error("usage", "--tolerance wants radians in [0, 0.1]");
+      if (!t || !(*t >= 0) || *t > 0.1)
+        return response_error("usage", "--tolerance wants radians in [0, 0.1]");
       tolerance_rad = *t;
     } else {
-      return response_error("usage", "replay NAME [--speed F] [--tolerance RAD] [--approach]: unexpected '" + w[i] + "'");
+      return response_error(
+          "usage",
+          "replay NAME [--speed F] [--tolerance RAD] [--approach]: unexpected '" + w[i] + "'");
     }
   }
-  if (w[1] != kUnsavedName && !valid_demo_name(w[1])) return response_error("usage", "bad name '" + w[1] + "'");
-  if (writer_) return response_error("refused", "a teach session is recording; 'ltp teach stop' first");
+  if (w[1] != kUnsavedName && !valid_demo_name(w[1]))
+    return response_error("usage", "bad name '" + w[1] + "'");
+  if (writer_)
+    return response_error("refused", "a teach session is recording; 'ltp teach stop' first");
   const ArmView& v = arm_.view();
   if (v.safe_stop) return response_error("refused", "the arm is in safe stop; 'ltp rearm' first");
   for (int j = 0; j < v.joint_count; ++j) {
     const auto& jv = v.joints[static_cast<std::size_t>(j)];
-    if (!jv.seen || jv.missing) return response_error("refused", format("joint %d does not answer", j + 1));
+    if (!jv.seen || jv.missing)
+      return response_error("refused", format("joint %d does not answer", j + 1));
   }
   job.kind = FileJob::Kind::replay;
   job.name = w[1];
   job.uses_unsaved = w[1] == kUnsavedName;
   job.joint_count = arm_.joint_count();
-  for (int j = 0; j < v.joint_count; ++j) job.q_at_request[static_cast<std::size_t>(j)] = v.joints[static_cast<std::size_t>(j)].q_rad;
+  for (int j = 0; j < v.joint_count; ++j)
+    job.q_at_request[static_cast<std::size_t>(j)] = v.joints[static_cast<std::size_t>(j)].q_rad;
   job.limits = arm_.limits();
   job.options = options;
   job.tolerance_rad = tolerance_rad;
@@ -774,13 +878,18 @@ std::string Daemon::cmd_stop() {
 
 std::optional<std::string> Daemon::cmd_export(const std::vector<std::string>& w, FileJob& job) {
   const bool overwrite = w.size() == 4 && w[3] == "--overwrite";
-  if (w.size() != 3 && !overwrite) return response_error("usage", "export NAME FILE.csv [--overwrite]");
-  if (w[1] != kUnsavedName && !valid_demo_name(w[1])) return response_error("usage", "bad name '" + w[1] + "'");
+  if (w.size() != 3 && !overwrite)
+    return response_error("usage", "export NAME FILE.csv [--overwrite]");
+  if (w[1] != kUnsavedName && !valid_demo_name(w[1]))
+    return response_error("usage", "bad name '" + w[1] + "'");
   // A file name, not a path: ltpd writes into its export folder and nowhere else.
   const std::string& file = w[2];
-  if (file.size() < 5 || file.compare(file.size() - 4, 4, ".csv") != 0 || !valid_demo_name(file.substr(0, file.size() - 4))) {
-    return response_error("usage", "export writes FILE.csv into ltpd's export folder (" + export_dir().string() +
-                                       "): give a file name of A-Z a-z 0-9 _ . - ending in .csv, not a path ('" + file + "')");
+  if (file.size() < 5 || file.compare(file.size() - 4, 4, ".csv") != 0 ||
+      !valid_demo_name(file.substr(0, file.size() - 4))) {
+    return response_error(
+        "usage", "export writes FILE.csv into ltpd's export folder (" + export_dir().string() +
+                     "): give a file name of A-Z a-z 0-9 _ . - ending in .csv, not a path ('" +
+                     file + "')");
   }
   // A recording in progress: what it has so far (its buffer handed to the kernel now, as the
   // cycle does every flush interval anyway).

@@ -7,9 +7,12 @@
 
 namespace ltp::daemon {
 
-FileWorker::FileWorker(int nice_increment) : thread_([this, nice_increment] { loop(nice_increment); }) {}
+FileWorker::FileWorker(int nice_increment)
+    : thread_([this, nice_increment] { loop(nice_increment); }) {}
 
-FileWorker::~FileWorker() { stop(); }
+FileWorker::~FileWorker() {
+  stop();
+}
 
 std::unique_ptr<WorkerJob> FileWorker::submit(std::unique_ptr<WorkerJob> job) {
   if (stopped_ || in_flight_ >= kMaxJobs) return job;

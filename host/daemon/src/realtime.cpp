@@ -9,7 +9,8 @@
 namespace ltp::daemon {
 
 std::string apply_fifo_priority(int priority) {
-  if (priority < 1 || priority > 99) return "SCHED_FIFO priority " + std::to_string(priority) + " is not in 1..99";
+  if (priority < 1 || priority > 99)
+    return "SCHED_FIFO priority " + std::to_string(priority) + " is not in 1..99";
   sched_param p{};
   p.sched_priority = priority;
   if (sched_setscheduler(0, SCHED_FIFO, &p) != 0) {

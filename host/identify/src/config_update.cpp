@@ -38,8 +38,10 @@ std::string number(double v) {
 // Plain string code: GCC 12's std::regex trips -Wmaybe-uninitialized in the sanitizer build.
 bool replace_value(std::string& line, const std::string& key, double value) {
   const std::string pattern = key + ":";
-  for (std::size_t at = line.find(pattern); at != std::string::npos; at = line.find(pattern, at + 1)) {
-    const bool word_start = at == 0 || !(std::isalnum(static_cast<unsigned char>(line[at - 1])) || line[at - 1] == '_');
+  for (std::size_t at = line.find(pattern); at != std::string::npos;
+       at = line.find(pattern, at + 1)) {
+    const bool word_start =
+        at == 0 || !(std::isalnum(static_cast<unsigned char>(line[at - 1])) || line[at - 1] == '_');
     if (!word_start) continue;
     std::size_t begin = at + pattern.size();
     while (begin < line.size() && line[begin] == ' ') ++begin;
@@ -54,8 +56,8 @@ bool replace_value(std::string& line, const std::string& key, double value) {
 
 }  // namespace
 
-std::string update_friction(const std::string& config_text, const std::string& joint_name, const FrictionUpdate& update,
-                            std::vector<ChangedLine>* changes) {
+std::string update_friction(const std::string& config_text, const std::string& joint_name,
+                            const FrictionUpdate& update, std::vector<ChangedLine>* changes) {
   std::vector<std::string> lines = split_lines(config_text);
   const std::string where = "joint '" + joint_name + "': ";
   // The joint's block: its key line under `joints:`, then every line indented deeper.
@@ -63,7 +65,8 @@ std::string update_friction(const std::string& config_text, const std::string& j
   for (std::size_t k = 0; k < lines.size(); ++k) {
     const std::string& l = lines[k];
     const int ind = indentation(l);
-    if (ind > 0 && l.compare(static_cast<std::size_t>(ind), joint_name.size() + 1, joint_name + ":") == 0) {
+    if (ind > 0 &&
+        l.compare(static_cast<std::size_t>(ind), joint_name.size() + 1, joint_name + ":") == 0) {
       key_line = static_cast<int>(k);
       break;
     }
@@ -84,12 +87,14 @@ std::string update_friction(const std::string& config_text, const std::string& j
   std::string line = lines[static_cast<std::size_t>(friction_line)];
   const std::size_t open = line.find('{'), close = line.rfind('}');
   if (open == std::string::npos || close == std::string::npos || close < open) {
-    throw ConfigUpdateError(where + "its friction is not a one-line flow map ({...}); write the values by hand");
+    throw ConfigUpdateError(
+        where + "its friction is not a one-line flow map ({...}); write the values by hand");
   }
   const std::string before = line;
   auto set = [&](const char* key, const std::optional<double>& v) {
     if (!v) return;
-    if (!replace_value(line, key, *v)) throw ConfigUpdateError(where + "its friction line has no '" + key + "' to update");
+    if (!replace_value(line, key, *v))
+      throw ConfigUpdateError(where + "its friction line has no '" + key + "' to update");
   };
   set("coulomb_min_nm", update.coulomb_min_nm);
   set("coulomb_max_nm", update.coulomb_max_nm);

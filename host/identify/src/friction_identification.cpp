@@ -9,9 +9,13 @@
 namespace ltp::identify {
 namespace {
 
-[[noreturn]] void fail(const std::string& what) { throw IdentificationError(what); }
+[[noreturn]] void fail(const std::string& what) {
+  throw IdentificationError(what);
+}
 
-bool finite_positive(double v) { return std::isfinite(v) && v > 0.0; }
+bool finite_positive(double v) {
+  return std::isfinite(v) && v > 0.0;
+}
 
 // A move that starts at rest at `from`, ramps at `accel` to `velocity`, holds it, and ramps
 // down to rest; `distance` is the whole travel (signed like velocity).
@@ -28,7 +32,9 @@ Move make_move(double from, double velocity, double accel, double steady_s, doub
   return m;
 }
 
-double move_end_time(const Move& m) { return m.steady_end_s + m.ramp_s; }
+double move_end_time(const Move& m) {
+  return m.steady_end_s + m.ramp_s;
+}
 
 PlanPoint sample_move(const Move& m, double t) {
   const double a = m.ramp_s > 0.0 ? m.velocity_rad_s / m.ramp_s : 0.0;  // signed acceleration
@@ -39,7 +45,8 @@ PlanPoint sample_move(const Move& m, double t) {
   }
   const double ramp_distance = 0.5 * m.velocity_rad_s * m.ramp_s;
   if (t < m.steady_end_s) {
-    return {m.start_rad + ramp_distance + m.velocity_rad_s * (t - m.steady_start_s), m.velocity_rad_s};
+    return {m.start_rad + ramp_distance + m.velocity_rad_s * (t - m.steady_start_s),
+            m.velocity_rad_s};
   }
   const double end_t = move_end_time(m);
   if (t < end_t) {
@@ -58,29 +65,32 @@ double mean(const std::vector<double>& v) {
 }  // namespace
 
 // Implements seed 000 II-B (docs/equations.md).
-JointPlan plan_joint(int joint, double start_rad, double velocity_limit_rad_s, double acceleration_limit_rad_s2,
-                     const ExperimentSettings& s) {
+JointPlan plan_joint(int joint, double start_rad, double velocity_limit_rad_s,
+                     double acceleration_limit_rad_s2, const ExperimentSettings& s) {
   const std::string where = "joint " + std::to_string(joint + 1) + ": ";
-  if (!(std::isfinite(start_rad) && std::isfinite(s.range_min_rad) && std::isfinite(s.range_max_rad) &&
-        s.range_min_rad < s.range_max_rad)) {
+  if (!(std::isfinite(start_rad) && std::isfinite(s.range_min_rad) &&
+        std::isfinite(s.range_max_rad) && s.range_min_rad < s.range_max_rad)) {
     fail(where + "the identification range must be two finite positions, min < max");
   }
   if (start_rad < s.range_min_rad || start_rad > s.range_max_rad) {
     std::ostringstream m;
-    m << where << "the joint is at " << start_rad << " rad, outside the range [" << s.range_min_rad << ", " << s.range_max_rad
-      << "] rad it may move in";
+    m << where << "the joint is at " << start_rad << " rad, outside the range [" << s.range_min_rad
+      << ", " << s.range_max_rad << "] rad it may move in";
     fail(m.str());
   }
-  if (!finite_positive(s.min_speed_rad_s) || !finite_positive(s.max_speed_rad_s) || s.max_speed_rad_s < s.min_speed_rad_s) {
+  if (!finite_positive(s.min_speed_rad_s) || !finite_positive(s.max_speed_rad_s) ||
+      s.max_speed_rad_s < s.min_speed_rad_s) {
     fail(where + "speeds: min_speed_rad_s and max_speed_rad_s must be > 0 with min <= max");
   }
   if (s.speeds < 2) fail(where + "speeds: at least 2");
   if (!finite_positive(velocity_limit_rad_s) || !finite_positive(acceleration_limit_rad_s2)) {
     fail(where + "the joint's velocity and acceleration limits must be > 0");
   }
-  if (!finite_positive(s.acceleration_rad_s2) || !finite_positive(s.steady_duration_s) || !(s.pause_s >= 0.0) ||
-      !(s.settle_fraction >= 0.0 && s.settle_fraction < 1.0)) {
-    fail(where + "acceleration_rad_s2, steady_duration_s must be > 0, pause_s >= 0, settle_fraction in [0, 1)");
+  if (!finite_positive(s.acceleration_rad_s2) || !finite_positive(s.steady_duration_s) ||
+      !(s.pause_s >= 0.0) || !(s.settle_fraction >= 0.0 && s.settle_fraction < 1.0)) {
+    fail(where +
+         "acceleration_rad_s2, steady_duration_s must be > 0, pause_s >= 0, settle_fraction in [0, "
+         "1)");
   }
   const double top = std::min(s.max_speed_rad_s, s.max_speed_fraction * velocity_limit_rad_s);
   const double bottom = std::min(s.min_speed_rad_s, top);
@@ -107,7 +117,8 @@ JointPlan plan_joint(int joint, double start_rad, double velocity_limit_rad_s, d
     return true;
   };
   for (int k = 0; k < s.speeds; ++k) {
-    const double v = bottom * std::pow(top / bottom, static_cast<double>(k) / static_cast<double>(s.speeds - 1));
+    const double v =
+        bottom * std::pow(top / bottom, static_cast<double>(k) / static_cast<double>(s.speeds - 1));
     // Up and back, then down and back: each direction from both halves of the range.
     const double up_room = s.range_max_rad - q, down_room = q - s.range_min_rad;
     if (up_room >= down_room) {
@@ -118,13 +129,15 @@ JointPlan plan_joint(int joint, double start_rad, double velocity_limit_rad_s, d
   }
   if (plan.moves.empty()) {
     std::ostringstream m;
-    m << where << "the range [" << s.range_min_rad << ", " << s.range_max_rad << "] rad is too short for a "
-      << s.min_steady_duration_s << " s move at " << bottom << " rad/s";
+    m << where << "the range [" << s.range_min_rad << ", " << s.range_max_rad
+      << "] rad is too short for a " << s.min_steady_duration_s << " s move at " << bottom
+      << " rad/s";
     fail(m.str());
   }
   // Back to the start, slowly (the last move may have ended elsewhere).
   if (std::abs(q - start_rad) > 1e-9) {
-    const double v = std::copysign(std::max(bottom, std::min(top, 0.1 * velocity_limit_rad_s)), start_rad - q);
+    const double v =
+        std::copysign(std::max(bottom, std::min(top, 0.1 * velocity_limit_rad_s)), start_rad - q);
     const double ramp_s = std::abs(v) / accel;
     double steady_s = (std::abs(start_rad - q) - std::abs(v) * ramp_s) / std::abs(v);
     double speed = v;
@@ -159,8 +172,10 @@ PlanPoint sample_plan(const JointPlan& plan, double t_s) {
   return {plan.moves.back().end_rad, 0.0};
 }
 
-std::vector<FrictionPoint> friction_points(const JointPlan& plan, const std::vector<Sample>& samples,
-                                           const ExperimentSettings& settings, int* stick_slip_moves) {
+std::vector<FrictionPoint> friction_points(const JointPlan& plan,
+                                           const std::vector<Sample>& samples,
+                                           const ExperimentSettings& settings,
+                                           int* stick_slip_moves) {
   std::vector<FrictionPoint> points;
   int stuck = 0;
   for (const Move& m : plan.moves) {
@@ -173,11 +188,14 @@ std::vector<FrictionPoint> friction_points(const JointPlan& plan, const std::vec
       if (s.time_s < from || s.time_s > m.steady_end_s) continue;
       ++window;
       if (!std::isfinite(s.friction_nm) || !std::isfinite(s.velocity_rad_s)) continue;
-      if (std::abs(s.velocity_rad_s - m.velocity_rad_s) > settings.velocity_tolerance * std::abs(m.velocity_rad_s)) continue;
+      if (std::abs(s.velocity_rad_s - m.velocity_rad_s) >
+          settings.velocity_tolerance * std::abs(m.velocity_rad_s))
+        continue;
       torque.push_back(s.friction_nm);
       velocity.push_back(s.velocity_rad_s);
     }
-    if (window >= 5 && static_cast<double>(torque.size()) < settings.min_sliding_fraction * window) {
+    if (window >= 5 &&
+        static_cast<double>(torque.size()) < settings.min_sliding_fraction * window) {
       ++stuck;
       continue;
     }
@@ -233,7 +251,8 @@ Breakaway breakaway_from_rest(const JointPlan& plan, const std::vector<Sample>& 
 }
 
 StribeckFit fit_stribeck(const std::vector<FrictionPoint>& points) {
-  if (points.size() < 4) fail("Stribeck fit: " + std::to_string(points.size()) + " points, at least 4 needed");
+  if (points.size() < 4)
+    fail("Stribeck fit: " + std::to_string(points.size()) + " points, at least 4 needed");
   double vmin = 1e300, vmax = 0.0;
   for (const FrictionPoint& p : points) {
     vmin = std::min(vmin, std::abs(p.velocity_rad_s));
@@ -276,12 +295,15 @@ StribeckFit fit_stribeck(const std::vector<FrictionPoint>& points) {
 }
 
 // Implements seed 001 2.3 (docs/equations.md).
-CoulombViscousFit fit_coulomb_viscous(const std::vector<FrictionPoint>& points, double min_speed_rad_s) {
+CoulombViscousFit fit_coulomb_viscous(const std::vector<FrictionPoint>& points,
+                                      double min_speed_rad_s) {
   std::vector<const FrictionPoint*> used;
   for (const FrictionPoint& p : points) {
     if (std::abs(p.velocity_rad_s) >= min_speed_rad_s) used.push_back(&p);
   }
-  if (used.size() < 2) fail("Coulomb-viscous fit: fewer than 2 points above " + std::to_string(min_speed_rad_s) + " rad/s");
+  if (used.size() < 2)
+    fail("Coulomb-viscous fit: fewer than 2 points above " + std::to_string(min_speed_rad_s) +
+         " rad/s");
   const int n = static_cast<int>(used.size());
   Eigen::MatrixXd a(n, 2);
   Eigen::VectorXd b(n);
@@ -324,11 +346,12 @@ JointFrictionFit fit_joint(const std::vector<FrictionPoint>& points) {
   f.negative = fit_direction(negative, "negative");
   f.coulomb_max_nm = f.positive.stribeck.coulomb_nm;
   f.coulomb_min_nm = -f.negative.stribeck.coulomb_nm;
-  f.viscous_nms_rad = 0.5 * (f.positive.stribeck.viscous_nms_rad + f.negative.stribeck.viscous_nms_rad);
+  f.viscous_nms_rad =
+      0.5 * (f.positive.stribeck.viscous_nms_rad + f.negative.stribeck.viscous_nms_rad);
   f.coulomb_nm = 0.5 * (f.positive.stribeck.coulomb_nm + f.negative.stribeck.coulomb_nm);
   f.breakaway_nm = 0.5 * (f.positive.stribeck.breakaway_nm + f.negative.stribeck.breakaway_nm);
-  f.stribeck_velocity_rad_s =
-      std::sqrt(f.positive.stribeck.stribeck_velocity_rad_s * f.negative.stribeck.stribeck_velocity_rad_s);
+  f.stribeck_velocity_rad_s = std::sqrt(f.positive.stribeck.stribeck_velocity_rad_s *
+                                        f.negative.stribeck.stribeck_velocity_rad_s);
   return f;
 }
 
@@ -336,14 +359,16 @@ double stribeck_torque_nm(const JointFrictionFit& fit, double velocity_rad_s) {
   const StribeckFit& s = velocity_rad_s >= 0.0 ? fit.positive.stribeck : fit.negative.stribeck;
   const double v = std::abs(velocity_rad_s);
   const double x = v / s.stribeck_velocity_rad_s;
-  const double magnitude = s.coulomb_nm + (s.breakaway_nm - s.coulomb_nm) * std::exp(-x * x) + s.viscous_nms_rad * v;
+  const double magnitude =
+      s.coulomb_nm + (s.breakaway_nm - s.coulomb_nm) * std::exp(-x * x) + s.viscous_nms_rad * v;
   return std::copysign(magnitude, velocity_rad_s);
 }
 
 // Implements seed 000 II-B (docs/equations.md).
-UncertaintyLevels uncertainty_levels(const JointPlan& plan, const std::vector<Sample>& samples, const JointFrictionFit& fit,
-                                     const ExperimentSettings& settings, double switch_velocity_rad_s,
-                                     double sample_period_s) {
+UncertaintyLevels uncertainty_levels(const JointPlan& plan, const std::vector<Sample>& samples,
+                                     const JointFrictionFit& fit,
+                                     const ExperimentSettings& settings,
+                                     double switch_velocity_rad_s, double sample_period_s) {
   if (!finite_positive(sample_period_s)) fail("uncertainty levels: the sample period must be > 0");
   std::vector<std::vector<double>> runs[2];  // [still, moving] residual series, one per move
   for (const Move& m : plan.moves) {
@@ -356,7 +381,8 @@ UncertaintyLevels uncertainty_levels(const JointPlan& plan, const std::vector<Sa
         r.push_back(s.friction_nm - stribeck_torque_nm(fit, m.velocity_rad_s));
       }
     }
-    if (r.size() >= 5) runs[std::abs(m.velocity_rad_s) < switch_velocity_rad_s ? 0 : 1].push_back(std::move(r));
+    if (r.size() >= 5)
+      runs[std::abs(m.velocity_rad_s) < switch_velocity_rad_s ? 0 : 1].push_back(std::move(r));
   }
   UncertaintyLevels out;
   for (int level = 0; level < 2; ++level) {

@@ -27,9 +27,15 @@ constexpr uint32_t kRecordSyncSize = sizeof(uint32_t);  // the sequence number l
 class ByteWriter {
  public:
   explicit ByteWriter(uint8_t* out) : out_(out) {}
-  void u16(uint16_t v) { for (int i = 0; i < 2; ++i) out_[pos_++] = static_cast<uint8_t>(v >> (8 * i)); }
-  void u32(uint32_t v) { for (int i = 0; i < 4; ++i) out_[pos_++] = static_cast<uint8_t>(v >> (8 * i)); }
-  void u64(uint64_t v) { for (int i = 0; i < 8; ++i) out_[pos_++] = static_cast<uint8_t>(v >> (8 * i)); }
+  void u16(uint16_t v) {
+    for (int i = 0; i < 2; ++i) out_[pos_++] = static_cast<uint8_t>(v >> (8 * i));
+  }
+  void u32(uint32_t v) {
+    for (int i = 0; i < 4; ++i) out_[pos_++] = static_cast<uint8_t>(v >> (8 * i));
+  }
+  void u64(uint64_t v) {
+    for (int i = 0; i < 8; ++i) out_[pos_++] = static_cast<uint8_t>(v >> (8 * i));
+  }
   void f64(double v) {
     uint64_t bits;
     std::memcpy(&bits, &v, sizeof bits);
@@ -49,9 +55,21 @@ class ByteWriter {
 class ByteReader {
  public:
   explicit ByteReader(const uint8_t* in) : in_(in) {}
-  uint16_t u16() { uint16_t v = 0; for (int i = 0; i < 2; ++i) v = static_cast<uint16_t>(v | in_[pos_++] << (8 * i)); return v; }
-  uint32_t u32() { uint32_t v = 0; for (int i = 0; i < 4; ++i) v |= uint32_t{in_[pos_++]} << (8 * i); return v; }
-  uint64_t u64() { uint64_t v = 0; for (int i = 0; i < 8; ++i) v |= uint64_t{in_[pos_++]} << (8 * i); return v; }
+  uint16_t u16() {
+    uint16_t v = 0;
+    for (int i = 0; i < 2; ++i) v = static_cast<uint16_t>(v | in_[pos_++] << (8 * i));
+    return v;
+  }
+  uint32_t u32() {
+    uint32_t v = 0;
+    for (int i = 0; i < 4; ++i) v |= uint32_t{in_[pos_++]} << (8 * i);
+    return v;
+  }
+  uint64_t u64() {
+    uint64_t v = 0;
+    for (int i = 0; i < 8; ++i) v |= uint64_t{in_[pos_++]} << (8 * i);
+    return v;
+  }
   double f64() {
     const uint64_t bits = u64();
     double v;
@@ -69,7 +87,9 @@ class ByteReader {
   size_t pos_ = 0;
 };
 
-std::string errno_text() { return std::strerror(errno); }
+std::string errno_text() {
+  return std::strerror(errno);
+}
 
 }  // namespace
 
@@ -86,14 +106,16 @@ RecordingWriter::RecordingWriter(const std::filesystem::path& path, const Demons
   }
   if (!(info.rate_hz > 0)) throw FileError(path.string() + ": rate must be positive");
   if (info.robot_name.size() >= kRobotNameBytes) {
-    throw FileError(path.string() + ": robot name longer than " + std::to_string(kRobotNameBytes - 1) + " bytes");
+    throw FileError(path.string() + ": robot name longer than " +
+                    std::to_string(kRobotNameBytes - 1) + " bytes");
   }
   if (!(options.flush_interval_s > 0 && options.flush_interval_s <= 0.1)) {
     throw FileError(path.string() + ": flush interval must be in (0, 0.1] s");
   }
   // Never through a symbolic link; owner read-write, group read (a demonstration is the
   // operator's data, not the world's).
-  const int flags = O_WRONLY | O_CREAT | O_CLOEXEC | O_NOFOLLOW | (options.overwrite ? O_TRUNC : O_EXCL);
+  const int flags =
+      O_WRONLY | O_CREAT | O_CLOEXEC | O_NOFOLLOW | (options.overwrite ? O_TRUNC : O_EXCL);
   fd_ = ::open(path.c_str(), flags, 0640);
   if (fd_ < 0) throw FileError(path.string() + ": cannot create: " + errno_text());
 
@@ -175,13 +197,16 @@ void RecordingWriter::write_all(const uint8_t* data, size_t size) {
 Demonstration read_demonstration(const std::filesystem::path& path, ReadReport* report) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw FileError(path.string() + ": cannot open");
-  const std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)),
+                                   std::istreambuf_iterator<char>());
   return read_demonstration_bytes(bytes, path, report);
 }
 
-Demonstration read_demonstration_bytes(std::span<const uint8_t> bytes, const std::filesystem::path& path, ReadReport* report) {
+Demonstration read_demonstration_bytes(std::span<const uint8_t> bytes,
+                                       const std::filesystem::path& path, ReadReport* report) {
   if (bytes.size() < kHeaderSizeBytes) {
-    throw FileError(path.string() + ": " + std::to_string(bytes.size()) + " bytes, shorter than the header");
+    throw FileError(path.string() + ": " + std::to_string(bytes.size()) +
+                    " bytes, shorter than the header");
   }
   if (std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0) {
     throw FileError(path.string() + ": not a demonstration file (bad magic)");
@@ -198,16 +223,19 @@ Demonstration read_demonstration_bytes(std::span<const uint8_t> bytes, const std
   h.u32();
   const size_t crc_offset = sizeof kMagic + h.pos();
   const uint32_t stored_crc = h.u32();
-  if (crc::crc32(bytes.data(), crc_offset) != stored_crc) throw FileError(path.string() + ": header CRC mismatch");
+  if (crc::crc32(bytes.data(), crc_offset) != stored_crc)
+    throw FileError(path.string() + ": header CRC mismatch");
   if (version != kVersion) {
-    throw FileError(path.string() + ": format version " + std::to_string(version) + ", this reader knows " +
-                    std::to_string(kVersion));
+    throw FileError(path.string() + ": format version " + std::to_string(version) +
+                    ", this reader knows " + std::to_string(kVersion));
   }
   const int n = demo.info.joint_count;
-  if (n < 1 || n > kMaxJoints) throw FileError(path.string() + ": joint count " + std::to_string(n) + " out of range");
+  if (n < 1 || n > kMaxJoints)
+    throw FileError(path.string() + ": joint count " + std::to_string(n) + " out of range");
 
   if (!(std::isfinite(demo.info.rate_hz) && demo.info.rate_hz > 0)) {
-    throw FileError(path.string() + ": sample rate " + std::to_string(demo.info.rate_hz) + " Hz is not a positive number");
+    throw FileError(path.string() + ": sample rate " + std::to_string(demo.info.rate_hz) +
+                    " Hz is not a positive number");
   }
 
   // Records are fixed-size, CRC-checked and numbered. A damaged one is skipped, counted and
@@ -248,19 +276,24 @@ Demonstration read_demonstration_bytes(std::span<const uint8_t> bytes, const std
     }
     // Damage at this record: its reason is the first one reported; look for the next record
     // that checks out.
-    const std::string why = crc_ok ? "sequence " + std::to_string(sequence) + " where " + std::to_string(next_sequence) + " was due"
+    const std::string why = crc_ok ? "sequence " + std::to_string(sequence) + " where " +
+                                         std::to_string(next_sequence) + " was due"
                                    : std::string("CRC mismatch");
-    if (local.dropped_reason.empty()) local.dropped_reason = "record " + std::to_string(next_sequence) + ": " + why;
+    if (local.dropped_reason.empty())
+      local.dropped_reason = "record " + std::to_string(next_sequence) + ": " + why;
     if (local.first_damaged_record < 0) local.first_damaged_record = next_sequence;
     size_t found = 0;
     for (size_t at = offset + 1; at + size <= bytes.size(); ++at) {
       // The record's number first (4 bytes, little-endian): most offsets fail it, and only the
       // rest pay for decoding and the CRC over the whole record.
       const uint32_t candidate = ByteReader(bytes.data() + at).u32();
-      if (static_cast<int64_t>(candidate) < next_sequence || candidate >= next_sequence + (1u << 24)) continue;
+      if (static_cast<int64_t>(candidate) < next_sequence ||
+          candidate >= next_sequence + (1u << 24))
+        continue;
       Sample t;
       uint32_t seq = 0;
-      if (record_at(at, t, seq) && static_cast<int64_t>(seq) > next_sequence - 1 && seq < next_sequence + (1u << 24)) {
+      if (record_at(at, t, seq) && static_cast<int64_t>(seq) > next_sequence - 1 &&
+          seq < next_sequence + (1u << 24)) {
         found = at;
         break;
       }
@@ -288,12 +321,14 @@ Demonstration read_demonstration_bytes(std::span<const uint8_t> bytes, const std
 std::string describe_damage(const ReadReport& r) {
   std::string s;
   if (r.damaged_spans > 0) {
-    s = std::to_string(r.skipped_records) + " records skipped in " + std::to_string(r.damaged_spans) +
-        (r.damaged_spans == 1 ? " place" : " places") + " from record " + std::to_string(r.first_damaged_record) + " (" +
+    s = std::to_string(r.skipped_records) + " records skipped in " +
+        std::to_string(r.damaged_spans) + (r.damaged_spans == 1 ? " place" : " places") +
+        " from record " + std::to_string(r.first_damaged_record) + " (" +
         std::to_string(r.skipped_bytes) + " bytes; first: " + r.dropped_reason + ")";
   }
   if (r.dropped_bytes > 0) {
-    s += (s.empty() ? "" : "; ") + std::to_string(r.dropped_bytes) + " bytes of a torn tail not read";
+    s += (s.empty() ? "" : "; ") + std::to_string(r.dropped_bytes) +
+         " bytes of a torn tail not read";
     if (r.damaged_spans == 0) s += " (" + r.dropped_reason + ")";
   }
   return s;
@@ -323,7 +358,8 @@ void export_csv(const Demonstration& demo, const std::filesystem::path& csv_path
   if (fd < 0) {
     const int err = errno;
     if (err == EEXIST) throw FileError(csv_path.string() + ": exists (overwrite not asked for)");
-    if (err == ELOOP) throw FileError(csv_path.string() + ": is a symbolic link; not writing through it");
+    if (err == ELOOP)
+      throw FileError(csv_path.string() + ": is a symbolic link; not writing through it");
     throw FileError(csv_path.string() + ": cannot create: " + std::strerror(err));
   }
   std::ostringstream text;
@@ -340,7 +376,8 @@ void export_csv(const Demonstration& demo, const std::filesystem::path& csv_path
     }
     done += static_cast<std::size_t>(n);
   }
-  if (::close(fd) != 0) throw FileError(csv_path.string() + ": write failed: " + std::strerror(errno));
+  if (::close(fd) != 0)
+    throw FileError(csv_path.string() + ": write failed: " + std::strerror(errno));
 }
 
 }  // namespace ltp::teach

@@ -19,7 +19,8 @@ double deviation_from_chord(const Sample& a, const Sample& b, const Sample& s, i
 }
 
 // Iterative Ramer-Douglas-Peucker over [first, last]: marks the samples to keep.
-void mark_kept(const std::vector<Sample>& samples, int n, double tolerance, std::vector<char>& keep) {
+void mark_kept(const std::vector<Sample>& samples, int n, double tolerance,
+               std::vector<char>& keep) {
   std::vector<std::pair<size_t, size_t>> stack{{0, samples.size() - 1}};
   while (!stack.empty()) {
     const auto [first, last] = stack.back();
@@ -58,16 +59,18 @@ std::vector<Waypoint> reduce_to_waypoints(const Demonstration& demo, double tole
   if (samples.size() > 2) mark_kept(samples, demo.info.joint_count, tolerance_rad, keep);
   std::vector<Waypoint> out;
   for (size_t k = 0; k < samples.size(); ++k) {
-    if (keep[k]) out.push_back(Waypoint{samples[k].time_s - samples.front().time_s, samples[k].q_rad});
+    if (keep[k])
+      out.push_back(Waypoint{samples[k].time_s - samples.front().time_s, samples[k].q_rad});
   }
   return out;
 }
 
-ReplayTrajectory::ReplayTrajectory(const std::vector<Waypoint>& waypoints, const JointLimits& limits,
-                                   double speed_factor)
+ReplayTrajectory::ReplayTrajectory(const std::vector<Waypoint>& waypoints,
+                                   const JointLimits& limits, double speed_factor)
     : joint_count_(limits.joint_count) {
   if (waypoints.empty()) throw ReplayError("no waypoints");
-  if (!(speed_factor > 0 && speed_factor <= 10)) throw ReplayError("speed factor must be in (0, 10]");
+  if (!(speed_factor > 0 && speed_factor <= 10))
+    throw ReplayError("speed factor must be in (0, 10]");
   const int n = joint_count_;
   if (n < 1 || n > kMaxJoints) throw ReplayError("joint count out of range");
   for (int j = 0; j < n; ++j) {
@@ -205,8 +208,9 @@ TrajectoryPoint ReplayTrajectory::sample(double t_s) const {
     p.q_rad = q_.back();
     return p;
   }
-  const size_t k =
-      static_cast<size_t>(std::upper_bound(knots_s_.begin(), knots_s_.end(), t_s) - knots_s_.begin()) - 1;
+  const size_t k = static_cast<size_t>(std::upper_bound(knots_s_.begin(), knots_s_.end(), t_s) -
+                                       knots_s_.begin()) -
+                   1;
   const double h = knots_s_[k + 1] - knots_s_[k];
   const double x = t_s - knots_s_[k];
   for (int j = 0; j < joint_count_; ++j) {
@@ -267,7 +271,8 @@ ReplayPlan plan_replay(const JointArray& current_q_rad, const std::vector<Waypoi
       slow.acceleration_rad_s2[j] *= options.approach_speed_fraction;
     }
     // Two points at rest: the constructor stretches the nominal 0.1 s to the slow limits.
-    plan.phases.emplace_back(std::vector<Waypoint>{{0, current_q_rad}, {0.1, waypoints.front().q_rad}}, slow, 1.0);
+    plan.phases.emplace_back(
+        std::vector<Waypoint>{{0, current_q_rad}, {0.1, waypoints.front().q_rad}}, slow, 1.0);
   }
   plan.phases.emplace_back(waypoints, limits, options.speed_factor);
   return plan;

@@ -1,4 +1,5 @@
-// ltp-sim scenario: the default teach demo (run_demo). Shared parts: guided_session.hpp, scenario_output.hpp.
+// ltp-sim scenario: the default teach demo (run_demo). Shared parts: guided_session.hpp,
+// scenario_output.hpp.
 #include <unistd.h>
 
 #include <algorithm>
@@ -16,13 +17,13 @@
 #include <random>
 #include <sstream>
 
+#include "guided_session.hpp"
 #include "ltp/host/dynamics.hpp"
 #include "ltp/host/wrench.hpp"
 #include "ltp/sim/app/estimate_quality.hpp"
 #include "ltp/sim/app/sim_config.hpp"
 #include "ltp/sim/loop/host_rigid_body_model.hpp"
 #include "ltp/teach/recording_file.hpp"
-#include "guided_session.hpp"
 #include "scenario_list.hpp"
 #include "scenario_output.hpp"
 
@@ -39,7 +40,17 @@ namespace {
 ScenarioResult run_demo(const RunOptions& o) {
   const auto start = Clock::now();
   SimConfig config = load(o, "demo.yaml");
-  ScenarioResult r{"demo", "Teach session: the operator guides the " + config.robot.model.name + " arm along its hand path (active lead-through)", {}, {}, {}, {}, {}, 0, 0, cpu_s()};
+  ScenarioResult r{"demo",
+                   "Teach session: the operator guides the " + config.robot.model.name +
+                       " arm along its hand path (active lead-through)",
+                   {},
+                   {},
+                   {},
+                   {},
+                   {},
+                   0,
+                   0,
+                   cpu_s()};
   const int n = config.robot.model.actuated_joints();
   Csv csv(guided_columns(n, false));
   GuidedOptions g;
@@ -51,19 +62,29 @@ ScenarioResult run_demo(const RunOptions& o) {
   const GuidedRun run = guided(config, o, g);
   teach::ReadReport report;
   const teach::Demonstration demo = teach::read_demonstration(*g.record_to, &report);
-  r.metrics.push_back({"joints (firmware nodes)", static_cast<double>(n), "", "4 kHz ticks, plant 10 kHz, host 1 kHz"});
-  r.metrics.push_back({"samples recorded", static_cast<double>(run.recorded), "", g.record_to->filename().string()});
-  r.metrics.push_back({"samples read back", static_cast<double>(report.records), "", report.dropped_reason});
-  r.metrics.push_back({"hand-to-grasp distance RMS", 1e3 * rms(run.follow_error_m), "mm", hand_summary(config)});
+  r.metrics.push_back({"joints (firmware nodes)", static_cast<double>(n), "",
+                       "4 kHz ticks, plant 10 kHz, host 1 kHz"});
+  r.metrics.push_back({"samples recorded", static_cast<double>(run.recorded), "",
+                       g.record_to->filename().string()});
+  r.metrics.push_back(
+      {"samples read back", static_cast<double>(report.records), "", report.dropped_reason});
+  r.metrics.push_back(
+      {"hand-to-grasp distance RMS", 1e3 * rms(run.follow_error_m), "mm", hand_summary(config)});
   r.metrics.push_back({"operator force RMS", rms(run.force_n), "N", ""});
   r.metrics.push_back({"operator force peak", run.peak_force_n, "N", ""});
-  r.metrics.push_back({"grip damping factor, mean", mean(run.grip_factor), "", grip_damping_summary(config)});
+  r.metrics.push_back(
+      {"grip damping factor, mean", mean(run.grip_factor), "", grip_damping_summary(config)});
   r.metrics.push_back({"grip damping factor, peak", max_of(run.grip_factor), "", ""});
-  r.metrics.push_back({"tau_ext estimate error RMS (moving joints)", rms(run.tau_error_moving_nm), "Nm", "host view, at each joint's wire scale"});
+  r.metrics.push_back({"tau_ext estimate error RMS (moving joints)", rms(run.tau_error_moving_nm),
+                       "Nm", "host view, at each joint's wire scale"});
   r.metrics.push_back({"bus load", 100.0 * run.bus_load, "%", "CAN FD 1/5 Mbit/s"});
   r.metrics.push_back({"decode errors", static_cast<double>(run.decode_errors), "", ""});
-  r.metrics.push_back({"safe stop", run.safe_stop ? 1.0 : 0.0, "", run.safe_stop ? "at " + std::to_string(run.safe_stop_s) + " s: " + run.safe_stop_reason : "none"});
-  r.metrics.push_back({"host values clipped to the wire's range", static_cast<double>(run.wire_clipped), "",
+  r.metrics.push_back({"safe stop", run.safe_stop ? 1.0 : 0.0, "",
+                       run.safe_stop
+                           ? "at " + std::to_string(run.safe_stop_s) + " s: " + run.safe_stop_reason
+                           : "none"});
+  r.metrics.push_back({"host values clipped to the wire's range",
+                       static_cast<double>(run.wire_clipped), "",
                        run.first_clipped.empty() ? "none" : run.first_clipped});
   add_estimate_metrics(r, run, config.robot.model, "");
   // What the boards' friction model is worth, and how much it needs to be right: the same run
@@ -81,13 +102,16 @@ ScenarioResult run_demo(const RunOptions& o) {
     variants_simulated_s += vr.duration_s;
     const std::string prefix = label + ": ";
     r.metrics.push_back({prefix + "operator force RMS", rms(vr.force_n), "N", ""});
-    r.metrics.push_back({prefix + "hand-to-grasp distance RMS", 1e3 * rms(vr.follow_error_m), "mm", ""});
+    r.metrics.push_back(
+        {prefix + "hand-to-grasp distance RMS", 1e3 * rms(vr.follow_error_m), "mm", ""});
     if (report_stop) r.metrics.push_back({prefix + "safe stop", vr.safe_stop ? 1.0 : 0.0, "", ""});
-    if (report_stop) r.metrics.push_back({prefix + "grip damping factor, mean", mean(vr.grip_factor), "", ""});
+    if (report_stop)
+      r.metrics.push_back({prefix + "grip damping factor, mean", mean(vr.grip_factor), "", ""});
     add_estimate_summary(r, vr, prefix);
   };
   if (has_presliding(config.robot.model)) {
-    auto friction_variant = [&](const char* label, double stiffness_factor, double excess_factor, bool remove) {
+    auto friction_variant = [&](const char* label, double stiffness_factor, double excess_factor,
+                                bool remove) {
       SimConfig c = config;
       for (host::Joint& joint : c.robot.model.joints) {
         std::optional<host::FrictionModel::Presliding>& pre = joint.actuator.friction.presliding;
@@ -115,7 +139,8 @@ ScenarioResult run_demo(const RunOptions& o) {
     const auto grip_variant = [&](double stiffness_n_m, bool adaptive) {
       SimConfig c = config;
       std::ostringstream label;
-      if (stiffness_n_m != config.plant.hand->stiffness_n_m) label << "grip " << stiffness_n_m << " N/m, ";
+      if (stiffness_n_m != config.plant.hand->stiffness_n_m)
+        label << "grip " << stiffness_n_m << " N/m, ";
       label << (adaptive ? "grip damping on" : "grip damping off (Dtilde fixed)");
       c.plant.hand->stiffness_n_m = stiffness_n_m;
       if (!adaptive) c.settings.coordinator.admittance.grip_damping.max_factor = 1.0;
@@ -134,7 +159,8 @@ ScenarioResult run_demo(const RunOptions& o) {
   const int joints = config.robot.model.actuated_joints();
   const std::string a = std::to_string(std::max(1, joints - 1)), b = std::to_string(joints);
   finish(r, o, csv, "demo: active lead-through, operator force and estimated vs true joint torques",
-         {"hand_force_n", "grasp_x_m,hand_x_m,grasp_y_m,hand_y_m", "tau_true_nm_1,tau_hat_nm_1,tau_true_nm_2,tau_hat_nm_2",
+         {"hand_force_n", "grasp_x_m,hand_x_m,grasp_y_m,hand_y_m",
+          "tau_true_nm_1,tau_hat_nm_1,tau_true_nm_2,tau_hat_nm_2",
           "tau_true_nm_" + a + ",tau_hat_nm_" + a + ",tau_true_nm_" + b + ",tau_hat_nm_" + b},
          start, run.duration_s + variants_simulated_s);
   return r;

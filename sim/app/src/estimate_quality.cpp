@@ -7,7 +7,8 @@
 
 namespace ltp::sim::app {
 
-JointEstimateQuality estimate_quality(const std::vector<double>& tau_true_nm, const std::vector<double>& tau_hat_nm,
+JointEstimateQuality estimate_quality(const std::vector<double>& tau_true_nm,
+                                      const std::vector<double>& tau_hat_nm,
                                       double threshold_fraction) {
   if (tau_true_nm.size() != tau_hat_nm.size()) {
     throw std::invalid_argument("estimate_quality: tau_true and tau_hat have different lengths");

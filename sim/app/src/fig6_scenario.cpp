@@ -1,4 +1,5 @@
-// ltp-sim scenario: seed 000 Fig. 6, active vs passive (run_fig6). Shared parts: guided_session.hpp, scenario_output.hpp.
+// ltp-sim scenario: seed 000 Fig. 6, active vs passive (run_fig6). Shared parts:
+// guided_session.hpp, scenario_output.hpp.
 #include <unistd.h>
 
 #include <algorithm>
@@ -16,13 +17,13 @@
 #include <random>
 #include <sstream>
 
+#include "guided_session.hpp"
 #include "ltp/host/dynamics.hpp"
 #include "ltp/host/wrench.hpp"
 #include "ltp/sim/app/estimate_quality.hpp"
 #include "ltp/sim/app/sim_config.hpp"
 #include "ltp/sim/loop/host_rigid_body_model.hpp"
 #include "ltp/teach/recording_file.hpp"
-#include "guided_session.hpp"
 #include "scenario_list.hpp"
 #include "scenario_output.hpp"
 
@@ -38,7 +39,11 @@ namespace {
 
 ScenarioResult run_fig6(const RunOptions& o) {
   const auto start = Clock::now();
-  ScenarioResult r{"fig6", "Seed 000 Fig. 6: active vs passive lead-through, same hand path", {}, {}, {}, {}, {}, 0, 0, cpu_s()};
+  ScenarioResult r{"fig6", "Seed 000 Fig. 6: active vs passive lead-through, same hand path",
+                   {},     {},
+                   {},     {},
+                   {},     0,
+                   0,      cpu_s()};
   const double duration = o.duration_s.value_or(5.0);
   SimConfig config = load(o, "demo.yaml");
   const int n = config.robot.model.actuated_joints();
@@ -75,7 +80,8 @@ ScenarioResult run_fig6(const RunOptions& o) {
   // admittance): the virtual damping Dtilde either side of the config's value, and the lightest
   // virtual inertia seed 000 allows, Mtilde = M / 2. With true_torque, the admittance is driven
   // by the plant's hand torque J^T F instead of the boards' estimates (analysis only).
-  auto active_ratio_with = [&](double inertia_scale, double damping, const char* name, bool true_torque = false) {
+  auto active_ratio_with = [&](double inertia_scale, double damping, const char* name,
+                               bool true_torque = false) {
     SimConfig c = config;
     c.settings.coordinator.admittance.inertia_scale = inertia_scale;
     c.settings.coordinator.admittance.damping_nms_per_rad.setConstant(damping);
@@ -85,14 +91,19 @@ ScenarioResult run_fig6(const RunOptions& o) {
     return std::pair<double, bool>{rms(run.force_n) / rms(passive.force_n), run.safe_stop};
   };
   const double d0 = config.admittance_damping_nms_per_rad, a0 = config.admittance_inertia_scale;
-  const auto [ratio_low_d, stop_low_d] = active_ratio_with(a0, 0.25 * d0, "fig6 active, Dtilde / 4");
-  const auto [ratio_high_d, stop_high_d] = active_ratio_with(a0, 2.0 * d0, "fig6 active, Dtilde x 2");
-  const auto [ratio_half_m, stop_half_m] = active_ratio_with(0.5, d0, "fig6 active, Mtilde = M / 2");
+  const auto [ratio_low_d, stop_low_d] =
+      active_ratio_with(a0, 0.25 * d0, "fig6 active, Dtilde / 4");
+  const auto [ratio_high_d, stop_high_d] =
+      active_ratio_with(a0, 2.0 * d0, "fig6 active, Dtilde x 2");
+  const auto [ratio_half_m, stop_half_m] =
+      active_ratio_with(0.5, d0, "fig6 active, Mtilde = M / 2");
   // What the admittance itself delivers, and what the estimate costs: the admittance driven by
   // the plant's true hand torque J^T F instead of the boards' estimates (analysis only; no
   // sensor gives this), at the config's Dtilde and at Dtilde x 2.
-  const auto [ratio_true, stop_true] = active_ratio_with(a0, d0, "fig6 active, admittance on the true torque", true);
-  const auto [ratio_true_high_d, stop_true_high_d] = active_ratio_with(a0, 2.0 * d0, "fig6 active, true torque, Dtilde x 2", true);
+  const auto [ratio_true, stop_true] =
+      active_ratio_with(a0, d0, "fig6 active, admittance on the true torque", true);
+  const auto [ratio_true_high_d, stop_true_high_d] =
+      active_ratio_with(a0, 2.0 * d0, "fig6 active, true torque, Dtilde x 2", true);
   // Dtilde / 2 runs the whole guided session (not only the ratio): what it costs the estimate.
   SimConfig half_damping = config;
   half_damping.settings.coordinator.admittance.damping_nms_per_rad.setConstant(0.5 * d0);
@@ -120,19 +131,28 @@ ScenarioResult run_fig6(const RunOptions& o) {
   const double hand_starts_s = 0.5;  // the configured path holds still for the first 0.5 s
   r.metrics.push_back({"operator force RMS, passive", rms(passive.force_n), "N", ""});
   r.metrics.push_back({"operator force RMS, active", rms(active.force_n), "N", ""});
-  r.metrics.push_back({"active / passive force RMS", rms(active.force_n) / rms(passive.force_n), "", "paper: about 0.5"});
+  r.metrics.push_back({"active / passive force RMS", rms(active.force_n) / rms(passive.force_n), "",
+                       "paper: about 0.5"});
   r.metrics.push_back({"operator force peak, passive", passive.peak_force_n, "N", ""});
   r.metrics.push_back({"operator force peak, active", active.peak_force_n, "N", ""});
-  r.metrics.push_back({"onset of motion after the hand starts, passive", 1e3 * (passive.onset_s - hand_starts_s), "ms", "grasp point 5 mm from its start"});
-  r.metrics.push_back({"onset of motion after the hand starts, active", 1e3 * (active.onset_s - hand_starts_s), "ms", ""});
-  r.metrics.push_back({"safe stops", (passive.safe_stop ? 1.0 : 0.0) + (active.safe_stop ? 1.0 : 0.0), "", ""});
+  r.metrics.push_back({"onset of motion after the hand starts, passive",
+                       1e3 * (passive.onset_s - hand_starts_s), "ms",
+                       "grasp point 5 mm from its start"});
+  r.metrics.push_back({"onset of motion after the hand starts, active",
+                       1e3 * (active.onset_s - hand_starts_s), "ms", ""});
+  r.metrics.push_back(
+      {"safe stops", (passive.safe_stop ? 1.0 : 0.0) + (active.safe_stop ? 1.0 : 0.0), "", ""});
   add_estimate_metrics(r, active, config.robot.model, "active: ");
   add_estimate_metrics(r, passive, config.robot.model, "passive: ");
-  r.metrics.push_back({"host model without armature: operator force RMS, passive", rms(passive_na.force_n), "N", "as before 18 Dec"});
-  r.metrics.push_back({"host model without armature: operator force RMS, active", rms(active_na.force_n), "N", ""});
+  r.metrics.push_back({"host model without armature: operator force RMS, passive",
+                       rms(passive_na.force_n), "N", "as before 18 Dec"});
+  r.metrics.push_back(
+      {"host model without armature: operator force RMS, active", rms(active_na.force_n), "N", ""});
   r.metrics.push_back({"host model without armature: active / passive", ratio_na, "", ""});
-  r.metrics.push_back({"no rotors (plant and host): operator force RMS, passive", rms(passive_nr.force_n), "N", "PD sized for the lighter joints"});
-  r.metrics.push_back({"no rotors (plant and host): operator force RMS, active", rms(active_nr.force_n), "N", ""});
+  r.metrics.push_back({"no rotors (plant and host): operator force RMS, passive",
+                       rms(passive_nr.force_n), "N", "PD sized for the lighter joints"});
+  r.metrics.push_back(
+      {"no rotors (plant and host): operator force RMS, active", rms(active_nr.force_n), "N", ""});
   r.metrics.push_back({"no rotors (plant and host): active / passive", ratio_nr, "", ""});
   {
     std::ostringstream d_low, d_high;
@@ -142,32 +162,47 @@ ScenarioResult run_fig6(const RunOptions& o) {
     r.metrics.push_back({d_high.str(), ratio_high_d, "", stop_high_d ? "safe stop" : ""});
     std::ostringstream d_half;
     d_half << "active / passive with Dtilde = " << 0.5 * d0 << " Nm s/rad";
-    r.metrics.push_back({d_half.str(), ratio_half_d, "", active_half_d.safe_stop ? "safe stop" : ""});
-    r.metrics.push_back({"Dtilde / 2: hand-to-grasp distance RMS", 1e3 * rms(active_half_d.follow_error_m), "mm", ""});
+    r.metrics.push_back(
+        {d_half.str(), ratio_half_d, "", active_half_d.safe_stop ? "safe stop" : ""});
+    r.metrics.push_back({"Dtilde / 2: hand-to-grasp distance RMS",
+                         1e3 * rms(active_half_d.follow_error_m), "mm", ""});
     add_estimate_summary(r, active_half_d, "Dtilde / 2: ");
-    r.metrics.push_back({"active / passive with Mtilde = M / 2 (alpha 0.5)", ratio_half_m, "", stop_half_m ? "safe stop" : "seed 000's lower bound"});
-    r.metrics.push_back({"active / passive with eq. (5)'s damping of the measured velocity", rms(active_measured.force_n) / rms(passive.force_n),
-                         "", active_measured.safe_stop ? "safe stop" : "the default damps qd_ref"});
-    r.metrics.push_back({"eq. (5)'s measured-velocity damping: hand-to-grasp distance RMS", 1e3 * rms(active_measured.follow_error_m), "mm",
-                         "active, qd_ref damping: " + std::to_string(1e3 * rms(active.follow_error_m)) + " mm"});
+    r.metrics.push_back({"active / passive with Mtilde = M / 2 (alpha 0.5)", ratio_half_m, "",
+                         stop_half_m ? "safe stop" : "seed 000's lower bound"});
+    r.metrics.push_back({"active / passive with eq. (5)'s damping of the measured velocity",
+                         rms(active_measured.force_n) / rms(passive.force_n), "",
+                         active_measured.safe_stop ? "safe stop" : "the default damps qd_ref"});
+    r.metrics.push_back(
+        {"eq. (5)'s measured-velocity damping: hand-to-grasp distance RMS",
+         1e3 * rms(active_measured.follow_error_m), "mm",
+         "active, qd_ref damping: " + std::to_string(1e3 * rms(active.follow_error_m)) + " mm"});
     add_estimate_summary(r, active_measured, "eq. (5)'s measured-velocity damping: ");
-    r.metrics.push_back({"17-bit motor encoders: active / passive", rms(active_fine.force_n) / rms(passive_fine.force_n), "",
-                         (passive_fine.safe_stop || active_fine.safe_stop) ? "safe stop" : "passive with the same encoders"});
+    r.metrics.push_back({"17-bit motor encoders: active / passive",
+                         rms(active_fine.force_n) / rms(passive_fine.force_n), "",
+                         (passive_fine.safe_stop || active_fine.safe_stop)
+                             ? "safe stop"
+                             : "passive with the same encoders"});
     add_estimate_summary(r, active_fine, "17-bit motor encoders: ");
     std::ostringstream t_cfg, t_high;
     t_cfg << "admittance on the true hand torque, Dtilde = " << d0 << ": active / passive";
     t_high << "admittance on the true hand torque, Dtilde = " << 2.0 * d0 << ": active / passive";
-    r.metrics.push_back({t_cfg.str(), ratio_true, "", stop_true ? "safe stop" : "analysis only: what the admittance delivers"});
+    r.metrics.push_back({t_cfg.str(), ratio_true, "",
+                         stop_true ? "safe stop" : "analysis only: what the admittance delivers"});
     r.metrics.push_back({t_high.str(), ratio_true_high_d, "", stop_true_high_d ? "safe stop" : ""});
   }
-  r.metrics.push_back({"safe stops in the rotor runs", (passive_na.safe_stop ? 1.0 : 0.0) + (active_na.safe_stop ? 1.0 : 0.0) +
-                       (passive_nr.safe_stop ? 1.0 : 0.0) + (active_nr.safe_stop ? 1.0 : 0.0), "", ""});
+  r.metrics.push_back({"safe stops in the rotor runs",
+                       (passive_na.safe_stop ? 1.0 : 0.0) + (active_na.safe_stop ? 1.0 : 0.0) +
+                           (passive_nr.safe_stop ? 1.0 : 0.0) + (active_nr.safe_stop ? 1.0 : 0.0),
+                       "", ""});
   if (ratio > 0.5) {
     std::ostringstream note;
-    note << std::setprecision(3) << "Misses the paper's ratio (active about half of passive): " << ratio
-         << ". The admittance driven by the true hand torque gives " << ratio_true << " at the same Dtilde ("
-         << d0 << " Nm s/rad) and " << ratio_true_high_d << " at " << 2.0 * d0
-         << ": the difference to the measured ratio is what the estimate costs, the rest is the admittance's damping.";
+    note << std::setprecision(3)
+         << "Misses the paper's ratio (active about half of passive): " << ratio
+         << ". The admittance driven by the true hand torque gives " << ratio_true
+         << " at the same Dtilde (" << d0 << " Nm s/rad) and " << ratio_true_high_d << " at "
+         << 2.0 * d0
+         << ": the difference to the measured ratio is what the estimate costs, the rest is the "
+            "admittance's damping.";
     r.notes.push_back(note.str());
   }
   // One CSV with both runs' forces side by side for the plot.
@@ -175,11 +210,14 @@ ScenarioResult run_fig6(const RunOptions& o) {
   passive_csv.write(o.out_dir / "fig6_passive.csv");
   Csv both({"t_s", "force_passive_n", "force_active_n"});
   for (std::size_t k = 0; k < std::min(passive.force_n.size(), active.force_n.size()); ++k) {
-    both.row({static_cast<double>(k) * config.settings.host_cycle_s, passive.force_n[k], active.force_n[k]});
+    both.row({static_cast<double>(k) * config.settings.host_cycle_s, passive.force_n[k],
+              active.force_n[k]});
   }
-  finish(r, o, both, "fig6: operator force, passive vs active lead-through", {"force_passive_n,force_active_n"}, start,
-         passive.duration_s + active.duration_s + passive_na.duration_s + active_na.duration_s + passive_nr.duration_s +
-             active_nr.duration_s + 6.0 * active.duration_s + passive_fine.duration_s + active_fine.duration_s);
+  finish(r, o, both, "fig6: operator force, passive vs active lead-through",
+         {"force_passive_n,force_active_n"}, start,
+         passive.duration_s + active.duration_s + passive_na.duration_s + active_na.duration_s +
+             passive_nr.duration_s + active_nr.duration_s + 6.0 * active.duration_s +
+             passive_fine.duration_s + active_fine.duration_s);
   return r;
 }
 

@@ -17,7 +17,8 @@ using coordinator::HostMode;
 
 SimConfig without_host_armature(SimConfig c) {
   c.robot.model = host::without_rotor_inertia(std::move(c.robot.model));
-  if (c.fixed_base_robot) c.fixed_base_robot->model = host::without_rotor_inertia(std::move(c.fixed_base_robot->model));
+  if (c.fixed_base_robot)
+    c.fixed_base_robot->model = host::without_rotor_inertia(std::move(c.fixed_base_robot->model));
   return c;
 }
 
@@ -34,17 +35,21 @@ SimConfig with_finer_encoders(SimConfig c, int64_t factor) {
   return c;
 }
 
-std::string joint_col(const char* prefix, int j) { return std::string(prefix) + std::to_string(j + 1); }
+std::string joint_col(const char* prefix, int j) {
+  return std::string(prefix) + std::to_string(j + 1);
+}
 
 Eigen::Vector3d grasp_position(const Simulation& sim) {
   const OperatorHandParameters& h = sim.arm().plant().hand()->parameters();
-  return sim.arm().rigid_body_model().point_position_m(h.grasp.link, h.grasp.point_in_link_m, sim.arm().plant().position());
+  return sim.arm().rigid_body_model().point_position_m(h.grasp.link, h.grasp.point_in_link_m,
+                                                       sim.arm().plant().position());
 }
 
 GuidedRun guided(const SimConfig& config, const RunOptions& o, const GuidedOptions& g) {
   Simulation sim(config.robot, config.plant, config.initial_position, config.settings);
   const int n = sim.coordinator().joint_count();
-  if (!sim.coordinator().request_mode(g.mode)) throw ScenarioError("the coordinator refused mode " + std::string(to_string(g.mode)));
+  if (!sim.coordinator().request_mode(g.mode))
+    throw ScenarioError("the coordinator refused mode " + std::string(to_string(g.mode)));
   std::unique_ptr<teach::RecordingWriter> writer;
   if (g.record_to) {
     teach::DemonstrationInfo info;
@@ -60,7 +65,8 @@ GuidedRun guided(const SimConfig& config, const RunOptions& o, const GuidedOptio
   Progress progress(g.name, g.duration_s, o.progress);
   GuidedRun r;
   const Eigen::Vector3d start = grasp_position(sim);
-  std::vector<std::vector<double>> pd(static_cast<std::size_t>(n)), ff(static_cast<std::size_t>(n)), op(static_cast<std::size_t>(n));
+  std::vector<std::vector<double>> pd(static_cast<std::size_t>(n)), ff(static_cast<std::size_t>(n)),
+      op(static_cast<std::size_t>(n));
   r.tau_true_nm.assign(static_cast<std::size_t>(n), {});
   r.tau_hat_nm.assign(static_cast<std::size_t>(n), {});
   while (sim.time_s() < g.duration_s) {
@@ -76,18 +82,21 @@ GuidedRun guided(const SimConfig& config, const RunOptions& o, const GuidedOptio
     r.follow_error_m.push_back((hand - grasp).norm());
     if (std::isnan(r.onset_s) && (grasp - start).norm() > 0.005) r.onset_s = t;
     double wall_f = 0.0;
-    for (std::size_t w = 0; w < plant.parameters().walls.size(); ++w) wall_f += plant.wall_force_n(w).norm();
+    for (std::size_t w = 0; w < plant.parameters().walls.size(); ++w)
+      wall_f += plant.wall_force_n(w).norm();
     r.wall_force_n.push_back(wall_f);
     r.peak_wall_force_n = std::max(r.peak_wall_force_n, wall_f);
     const auto& tau_hat = sim.coordinator().estimated_external_torque_nm();
     const Eigen::VectorXd& tau_true = plant.hand_torque_nm();
     for (int j = 0; j < n; ++j) {
-      if (std::abs(plant.velocity()[j]) > 0.05) r.tau_error_moving_nm.push_back(tau_hat[j] - tau_true[j]);
+      if (std::abs(plant.velocity()[j]) > 0.05)
+        r.tau_error_moving_nm.push_back(tau_hat[j] - tau_true[j]);
       r.tau_true_nm[static_cast<std::size_t>(j)].push_back(tau_true[j]);
       r.tau_hat_nm[static_cast<std::size_t>(j)].push_back(tau_hat[j]);
       const joint::TickTerms& terms = sim.arm().node(static_cast<std::size_t>(j)).module().terms();
       pd[static_cast<std::size_t>(j)].push_back(terms.pd_nm.to_double());
-      ff[static_cast<std::size_t>(j)].push_back(terms.friction_feedforward_nm.to_double() + terms.dither_nm.to_double());
+      ff[static_cast<std::size_t>(j)].push_back(terms.friction_feedforward_nm.to_double() +
+                                                terms.dither_nm.to_double());
       op[static_cast<std::size_t>(j)].push_back(tau_true[j]);
     }
     if (writer && sim.coordinator().status().mode_confirmed) {
@@ -103,16 +112,24 @@ GuidedRun guided(const SimConfig& config, const RunOptions& o, const GuidedOptio
       writer->append(s);
     }
     if (g.csv) {
-      std::vector<double> row = {t, f, grasp.x(), grasp.y(), grasp.z(), hand.x(), hand.y(), hand.z(), wall_f};
+      std::vector<double> row = {t,        f,        grasp.x(), grasp.y(), grasp.z(),
+                                 hand.x(), hand.y(), hand.z(),  wall_f};
       for (int j = 0; j < n; ++j) row.push_back(tau_true[j]);
       for (int j = 0; j < n; ++j) row.push_back(tau_hat[j]);
       // Where the estimate's error comes from: the plant's true friction against the board's
       // model of it (the observer's error is, to first order, their difference, low-passed).
-      for (int j = 0; j < n; ++j) row.push_back(plant.friction_torque_nm()[plant.joint_coordinate(static_cast<std::size_t>(j))]);
+      for (int j = 0; j < n; ++j)
+        row.push_back(
+            plant.friction_torque_nm()[plant.joint_coordinate(static_cast<std::size_t>(j))]);
       for (int j = 0; j < n; ++j) {
-        row.push_back(sim.arm().node(static_cast<std::size_t>(j)).module().terms().friction_mean_nm.to_double());
+        row.push_back(sim.arm()
+                          .node(static_cast<std::size_t>(j))
+                          .module()
+                          .terms()
+                          .friction_mean_nm.to_double());
       }
-      for (int j = 0; j < n; ++j) row.push_back(plant.velocity()[plant.joint_coordinate(static_cast<std::size_t>(j))]);
+      for (int j = 0; j < n; ++j)
+        row.push_back(plant.velocity()[plant.joint_coordinate(static_cast<std::size_t>(j))]);
       if (g.detail_joint >= 0) {
         const std::size_t d = static_cast<std::size_t>(g.detail_joint);
         const joint::TickTerms& terms = sim.arm().node(d).module().terms();
@@ -129,15 +146,20 @@ GuidedRun guided(const SimConfig& config, const RunOptions& o, const GuidedOptio
       r.safe_stop = true;
       r.safe_stop_s = t;
       const int j = st.first_missing_joint >= 0 ? st.first_missing_joint : st.first_stopped_joint;
-      r.safe_stop_reason = std::string(st.first_missing_joint >= 0 ? "missing" : "stopped") + " joint " + std::to_string(j + 1);
+      r.safe_stop_reason = std::string(st.first_missing_joint >= 0 ? "missing" : "stopped") +
+                           " joint " + std::to_string(j + 1);
       if (j >= 0) {
-        r.safe_stop_reason += ", fault flags 0x" +
-            [](unsigned v) { std::ostringstream h; h << std::hex << v; return h.str(); }(sim.arm().node(static_cast<std::size_t>(j)).module().state().fault_flags);
+        r.safe_stop_reason += ", fault flags 0x" + [](unsigned v) {
+          std::ostringstream h;
+          h << std::hex << v;
+          return h.str();
+        }(sim.arm().node(static_cast<std::size_t>(j)).module().state().fault_flags);
       }
     }
     r.wire_clipped = sim.coordinator().status().wire_clipped_total;
     if (r.first_clipped.empty() && st.first_clipped_joint >= 0) {
-      r.first_clipped = "first: joint " + std::to_string(st.first_clipped_joint + 1) + " " + st.first_clipped_signal;
+      r.first_clipped = "first: joint " + std::to_string(st.first_clipped_joint + 1) + " " +
+                        st.first_clipped_signal;
     }
     progress.update(t);
   }
@@ -157,15 +179,17 @@ GuidedRun guided(const SimConfig& config, const RunOptions& o, const GuidedOptio
 }
 
 std::vector<std::string> guided_columns(int n, bool detail) {
-  std::vector<std::string> c = {"t_s", "hand_force_n", "grasp_x_m", "grasp_y_m", "grasp_z_m",
-                                "hand_x_m", "hand_y_m", "hand_z_m", "wall_force_n"};
+  std::vector<std::string> c = {"t_s",      "hand_force_n", "grasp_x_m", "grasp_y_m",   "grasp_z_m",
+                                "hand_x_m", "hand_y_m",     "hand_z_m",  "wall_force_n"};
   for (int j = 0; j < n; ++j) c.push_back(joint_col("tau_true_nm_", j));
   for (int j = 0; j < n; ++j) c.push_back(joint_col("tau_hat_nm_", j));
   for (int j = 0; j < n; ++j) c.push_back(joint_col("friction_true_nm_", j));
   for (int j = 0; j < n; ++j) c.push_back(joint_col("friction_model_nm_", j));
   for (int j = 0; j < n; ++j) c.push_back(joint_col("velocity_true_rad_s_", j));
   if (detail) {
-    for (const char* s : {"qd_ref_rad_s", "qd_rad_s", "pd_torque_nm", "friction_ff_dither_nm", "gravity_nm"}) c.push_back(s);
+    for (const char* s :
+         {"qd_ref_rad_s", "qd_rad_s", "pd_torque_nm", "friction_ff_dither_nm", "gravity_nm"})
+      c.push_back(s);
   }
   return c;
 }
@@ -177,26 +201,35 @@ void add_estimate_summary(ScenarioResult& r, const GuidedRun& run, const std::st
     const JointEstimateQuality q = estimate_quality(run.tau_true_nm[j], run.tau_hat_nm[j]);
     if (!(q.true_rms_nm > kLoadedJointRmsNm)) continue;
     ++loaded;
-    worst_ratio = std::isnan(q.error_ratio) || std::isnan(worst_ratio) ? kNaN : std::max(worst_ratio, q.error_ratio);
-    worst_correlation = std::isnan(q.correlation) || std::isnan(worst_correlation) ? kNaN
-                                                                                   : std::min(worst_correlation, q.correlation);
+    worst_ratio = std::isnan(q.error_ratio) || std::isnan(worst_ratio)
+                      ? kNaN
+                      : std::max(worst_ratio, q.error_ratio);
+    worst_correlation = std::isnan(q.correlation) || std::isnan(worst_correlation)
+                            ? kNaN
+                            : std::min(worst_correlation, q.correlation);
   }
   const std::string over = std::to_string(loaded) + " joints with true RMS above 0.02 Nm";
-  r.metrics.push_back({prefix + "worst estimate error / true RMS", loaded ? worst_ratio : kNaN, "", over});
-  r.metrics.push_back({prefix + "lowest estimate correlation", loaded ? worst_correlation : kNaN, "", over});
+  r.metrics.push_back(
+      {prefix + "worst estimate error / true RMS", loaded ? worst_ratio : kNaN, "", over});
+  r.metrics.push_back(
+      {prefix + "lowest estimate correlation", loaded ? worst_correlation : kNaN, "", over});
 }
 
-void add_estimate_metrics(ScenarioResult& r, const GuidedRun& run, const host::Model& model, const std::string& prefix) {
+void add_estimate_metrics(ScenarioResult& r, const GuidedRun& run, const host::Model& model,
+                          const std::string& prefix) {
   for (std::size_t j = 0; j < run.tau_true_nm.size(); ++j) {
     const JointEstimateQuality q = estimate_quality(run.tau_true_nm[j], run.tau_hat_nm[j]);
-    const std::string joint = prefix + "joint " + std::to_string(j + 1) + " (" + model.actuated(static_cast<int>(j)).name + ") ";
-    r.metrics.push_back({joint + "true torque RMS", q.true_rms_nm, "Nm", "samples above 5 % of the joint's peak"});
+    const std::string joint = prefix + "joint " + std::to_string(j + 1) + " (" +
+                              model.actuated(static_cast<int>(j)).name + ") ";
+    r.metrics.push_back(
+        {joint + "true torque RMS", q.true_rms_nm, "Nm", "samples above 5 % of the joint's peak"});
     // A joint the hand does not load (true torque at rounding level, e.g. an axis through the
     // grasp point) has no estimate quality to score: its ratios would divide by noise.
     if (!(q.true_rms_nm > 1e-6)) continue;
     r.metrics.push_back({joint + "estimate error / true RMS", q.error_ratio, "", ""});
     r.metrics.push_back({joint + "estimate correlation", q.correlation, "", ""});
-    r.metrics.push_back({joint + "estimate slope", q.slope, "", "least squares, tau_hat on tau_true"});
+    r.metrics.push_back(
+        {joint + "estimate slope", q.slope, "", "least squares, tau_hat on tau_true"});
   }
   add_estimate_summary(r, run, prefix);
 }
@@ -219,7 +252,8 @@ std::string grip_damping_summary(const SimConfig& config) {
   const host::AdmittanceSettings& a = config.settings.coordinator.admittance;
   if (a.grip_damping.max_factor <= 1.0) return "off";
   std::ostringstream s;
-  s << "on Dtilde " << a.damping_nms_per_rad[0] << " Nm s/rad, at most x" << a.grip_damping.max_factor;
+  s << "on Dtilde " << a.damping_nms_per_rad[0] << " Nm s/rad, at most x"
+    << a.grip_damping.max_factor;
   return s.str();
 }
 

@@ -40,13 +40,14 @@ std::string joint_col(const char* prefix, int j);
 // Where the operator holds the arm (the hand's grasp point), in the base frame.
 Eigen::Vector3d grasp_position(const Simulation& sim);
 
-// ---- a guided YuMi session (demo, fig5, fig6, wall, soak) ----------------------------------------
+// ---- a guided YuMi session (demo, fig5, fig6, wall, soak)
+// ----------------------------------------
 struct GuidedRun {
-  std::vector<double> force_n;        // |F_hand| per host cycle
-  std::vector<double> follow_error_m; // |hand - grasp|
-  std::vector<double> tau_error_moving_nm;  // estimate - truth on moving joints
+  std::vector<double> force_n;                               // |F_hand| per host cycle
+  std::vector<double> follow_error_m;                        // |hand - grasp|
+  std::vector<double> tau_error_moving_nm;                   // estimate - truth on moving joints
   std::vector<std::vector<double>> tau_true_nm, tau_hat_nm;  // per joint, per host cycle
-  double onset_s = kNaN;               // first time the grasp point is 5 mm from where it started
+  double onset_s = kNaN;  // first time the grasp point is 5 mm from where it started
   double peak_force_n = 0.0;
   // The admittance's grip damping factor on Dtilde (host/grip_damping.hpp), per host cycle.
   std::vector<double> grip_factor;
@@ -86,7 +87,8 @@ inline constexpr double kLoadedJointRmsNm = 0.02;
 // Only the worst-joint figures of the per-joint figures (for variant runs).
 void add_estimate_summary(ScenarioResult& r, const GuidedRun& run, const std::string& prefix);
 
-void add_estimate_metrics(ScenarioResult& r, const GuidedRun& run, const host::Model& model, const std::string& prefix);
+void add_estimate_metrics(ScenarioResult& r, const GuidedRun& run, const host::Model& model,
+                          const std::string& prefix);
 
 bool has_presliding(const host::Model& model);
 

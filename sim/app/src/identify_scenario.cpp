@@ -16,8 +16,8 @@
 #include "ltp/identify/friction_identification.hpp"
 #include "ltp/sim/loop/simulation.hpp"
 #include "ltp/teach/replay.hpp"
-#include "scenario_output.hpp"
 #include "scenario_list.hpp"
+#include "scenario_output.hpp"
 
 namespace ltp::sim::app {
 namespace {
@@ -28,8 +28,10 @@ using coordinator::HostMode;
 // 0.3 rad, inside its limits by 0.05 rad (what a user would confirm for a first run).
 identify::ExperimentSettings settings_for(const host::Joint& joint, double start_rad) {
   identify::ExperimentSettings s;
-  const double lo = std::isfinite(joint.limits.position_min_rad) ? joint.limits.position_min_rad + 0.05 : -1e9;
-  const double hi = std::isfinite(joint.limits.position_max_rad) ? joint.limits.position_max_rad - 0.05 : 1e9;
+  const double lo =
+      std::isfinite(joint.limits.position_min_rad) ? joint.limits.position_min_rad + 0.05 : -1e9;
+  const double hi =
+      std::isfinite(joint.limits.position_max_rad) ? joint.limits.position_max_rad - 0.05 : 1e9;
   s.range_min_rad = std::max(lo, start_rad - 0.3);
   s.range_max_rad = std::min(hi, start_rad + 0.3);
   return s;
@@ -77,33 +79,38 @@ struct JointRun {
 // that joint (the others held where they are), sampling every host cycle.
 // The arm with the identification block at this PD bandwidth, or none when the boards refuse
 // the block (kp out of its range).
-std::unique_ptr<Simulation> identification_arm(const SimConfig& config_in, double bandwidth_rad_s, SimConfig& config,
-                                               std::string& refused) {
+std::unique_ptr<Simulation> identification_arm(const SimConfig& config_in, double bandwidth_rad_s,
+                                               SimConfig& config, std::string& refused) {
   config = identification_config(config_in, bandwidth_rad_s);
   try {
-    return std::make_unique<Simulation>(config.robot, config.plant, config.initial_position, config.settings);
+    return std::make_unique<Simulation>(config.robot, config.plant, config.initial_position,
+                                        config.settings);
   } catch (const std::exception& e) {
     refused = e.what();
     return nullptr;
   }
 }
 
-JointRun run_joint_at(const SimConfig& config_in, int j, double bandwidth_rad_s, bool& refused_block, std::string& refused) {
+JointRun run_joint_at(const SimConfig& config_in, int j, double bandwidth_rad_s,
+                      bool& refused_block, std::string& refused) {
   SimConfig config;
   JointRun run;
   run.pd_bandwidth_rad_s = bandwidth_rad_s;
-  const std::unique_ptr<Simulation> arm = identification_arm(config_in, bandwidth_rad_s, config, refused);
+  const std::unique_ptr<Simulation> arm =
+      identification_arm(config_in, bandwidth_rad_s, config, refused);
   refused_block = !arm;
   if (!arm) return run;
   Simulation& sim = *arm;
   const host::Model& model = config.robot.model;
   const int n = model.actuated_joints();
-  if (!sim.coordinator().request_mode(HostMode::hold)) throw ScenarioError("the coordinator refused hold");
+  if (!sim.coordinator().request_mode(HostMode::hold))
+    throw ScenarioError("the coordinator refused hold");
   sim.run_until(0.5);
   const host::VectorX q0 = sim.coordinator().measured_position_rad();
   const host::Joint& joint = model.actuated(j);
   const identify::ExperimentSettings settings = settings_for(joint, q0[j]);
-  const double velocity_limit = std::isfinite(joint.limits.velocity_max_rad_s) ? joint.limits.velocity_max_rad_s : 2.0;
+  const double velocity_limit =
+      std::isfinite(joint.limits.velocity_max_rad_s) ? joint.limits.velocity_max_rad_s : 2.0;
   run.plan = identify::plan_joint(j, q0[j], velocity_limit, 10.0, settings);
   std::vector<teach::Waypoint> waypoints;
   for (std::size_t k = 0; k < run.plan.waypoint_times_s.size(); ++k) {
@@ -117,13 +124,15 @@ JointRun run_joint_at(const SimConfig& config_in, int j, double bandwidth_rad_s,
   limits.joint_count = n;
   for (int i = 0; i < n; ++i) {
     const host::JointLimits& l = model.actuated(i).limits;
-    limits.velocity_rad_s[static_cast<std::size_t>(i)] = std::isfinite(l.velocity_max_rad_s) ? l.velocity_max_rad_s : 2.0;
+    limits.velocity_rad_s[static_cast<std::size_t>(i)] =
+        std::isfinite(l.velocity_max_rad_s) ? l.velocity_max_rad_s : 2.0;
     limits.acceleration_rad_s2[static_cast<std::size_t>(i)] = 50.0;
   }
   teach::ReplayPlan plan;
   plan.phases.emplace_back(waypoints, limits, 1.0);
   sim.coordinator().set_replay_plan(std::move(plan));
-  if (!sim.coordinator().request_mode(HostMode::replay)) throw ScenarioError("the coordinator refused replay");
+  if (!sim.coordinator().request_mode(HostMode::replay))
+    throw ScenarioError("the coordinator refused replay");
   const double end_s = sim.time_s() + run.plan.duration_s + 2.0;
   while (sim.time_s() < end_s && !sim.coordinator().replay_finished()) {
     sim.run_host_cycle();
@@ -195,7 +204,8 @@ std::string with_top_level_value(const std::string& text, const std::string& key
 
 // `key: relative/path` made absolute against dir (so that a config written elsewhere still
 // finds its URDF, plant and robot).
-std::string absolute_path_line(const std::string& text, const std::string& key, const std::filesystem::path& dir) {
+std::string absolute_path_line(const std::string& text, const std::string& key,
+                               const std::filesystem::path& dir) {
   return with_top_level_value(text, key, [&](const std::string& value) {
     const std::filesystem::path p = value;
     return (p.is_absolute() ? p : std::filesystem::weakly_canonical(dir / p)).string();
@@ -208,8 +218,17 @@ ScenarioResult run_identify(const RunOptions& o) {
   const auto start = Clock::now();
   SimConfig config = load(o, "demo.yaml");
   const host::Model& model = config.robot.model;
-  ScenarioResult r{"identify", "Friction identification of the " + model.name + " arm (issue 15), against the plant's LuGre friction",
-                   {}, {}, {}, {}, {}, 0, 0, cpu_s()};
+  ScenarioResult r{"identify",
+                   "Friction identification of the " + model.name +
+                       " arm (issue 15), against the plant's LuGre friction",
+                   {},
+                   {},
+                   {},
+                   {},
+                   {},
+                   0,
+                   0,
+                   cpu_s()};
   const int n = model.actuated_joints();
   double simulated_s = 0.0;
   double worst_coulomb = 0.0, worst_viscous = 0.0, worst_breakaway = 0.0;
@@ -221,16 +240,23 @@ ScenarioResult run_identify(const RunOptions& o) {
   std::vector<identify::ChangedLine> changes;
   const double nan = kNaN;
   for (int j = 0; j < n; ++j) {
-    const std::optional<LuGreParameters>& truth = config.plant.joints[static_cast<std::size_t>(j)].friction;
+    const std::optional<LuGreParameters>& truth =
+        config.plant.joints[static_cast<std::size_t>(j)].friction;
     if (!truth) continue;
-    const LuGreFriction plant_friction(*truth);  // the truth the fits are scored against, never read by them
+    const LuGreFriction plant_friction(
+        *truth);  // the truth the fits are scored against, never read by them
     const JointRun run = run_joint(config, j);
     simulated_s += run.simulated_s;
-    const std::string prefix = "joint " + std::to_string(j + 1) + " (" + model.actuated(j).name + ") ";
-    r.metrics.push_back({prefix + "points", static_cast<double>(run.points.size()), "", run.safe_stop ? "safe stop" : ""});
-    r.metrics.push_back({prefix + "moves that stuck and slipped (no point)", static_cast<double>(run.stick_slip_moves), "", ""});
-    r.metrics.push_back({prefix + "PD bandwidth during identification", run.pd_bandwidth_rad_s, "rad/s",
-                         "run " + std::to_string(run.pd_tries) + " of 30, 50, 70, 100: the first at which at most " +
+    const std::string prefix =
+        "joint " + std::to_string(j + 1) + " (" + model.actuated(j).name + ") ";
+    r.metrics.push_back({prefix + "points", static_cast<double>(run.points.size()), "",
+                         run.safe_stop ? "safe stop" : ""});
+    r.metrics.push_back({prefix + "moves that stuck and slipped (no point)",
+                         static_cast<double>(run.stick_slip_moves), "", ""});
+    r.metrics.push_back({prefix + "PD bandwidth during identification", run.pd_bandwidth_rad_s,
+                         "rad/s",
+                         "run " + std::to_string(run.pd_tries) +
+                             " of 30, 50, 70, 100: the first at which at most " +
                              std::to_string(kMaxStickSlipMoves) + " moves stuck"});
     identify::JointFrictionFit fit;
     auto add_rows = [&](const identify::JointFrictionFit* fitted) {
@@ -238,8 +264,10 @@ ScenarioResult run_identify(const RunOptions& o) {
         std::vector<double>& row = rows[p.velocity_rad_s];
         row.resize(static_cast<std::size_t>(3 * n), nan);
         row[static_cast<std::size_t>(3 * j)] = p.friction_nm;
-        row[static_cast<std::size_t>(3 * j + 1)] = fitted ? identify::stribeck_torque_nm(*fitted, p.velocity_rad_s) : nan;
-        row[static_cast<std::size_t>(3 * j + 2)] = plant_friction.steady_state_torque_nm(p.velocity_rad_s);
+        row[static_cast<std::size_t>(3 * j + 1)] =
+            fitted ? identify::stribeck_torque_nm(*fitted, p.velocity_rad_s) : nan;
+        row[static_cast<std::size_t>(3 * j + 2)] =
+            plant_friction.steady_state_torque_nm(p.velocity_rad_s);
       }
     };
     try {
@@ -251,10 +279,11 @@ ScenarioResult run_identify(const RunOptions& o) {
       continue;
     }
     const identify::UncertaintyLevels u = identify::uncertainty_levels(
-        run.plan, run.samples, fit, identify::ExperimentSettings{}, model.actuated(j).actuator.observer.moving_threshold_rad_s,
-        config.settings.host_cycle_s);
+        run.plan, run.samples, fit, identify::ExperimentSettings{},
+        model.actuated(j).actuator.observer.moving_threshold_rad_s, config.settings.host_cycle_s);
     const double e_c = fit.coulomb_nm / truth->coulomb_nm - 1.0;
-    const double e_v = truth->viscous_nms_rad > 0.0 ? fit.viscous_nms_rad / truth->viscous_nms_rad - 1.0 : nan;
+    const double e_v =
+        truth->viscous_nms_rad > 0.0 ? fit.viscous_nms_rad / truth->viscous_nms_rad - 1.0 : nan;
     const double breakaway_nm = run.breakaway.positive_moves && run.breakaway.negative_moves
                                     ? 0.5 * (run.breakaway.positive_nm + run.breakaway.negative_nm)
                                     : nan;
@@ -263,27 +292,35 @@ ScenarioResult run_identify(const RunOptions& o) {
     worst_viscous = std::max(worst_viscous, std::abs(e_v));
     worst_breakaway = std::max(worst_breakaway, std::abs(e_b));
     std::ostringstream truth_note;
-    truth_note << "plant: Fc " << truth->coulomb_nm << ", Fs " << truth->stiction_nm << ", viscous " << truth->viscous_nms_rad
-               << ", vs " << truth->stribeck_velocity_rad_s;
+    truth_note << "plant: Fc " << truth->coulomb_nm << ", Fs " << truth->stiction_nm << ", viscous "
+               << truth->viscous_nms_rad << ", vs " << truth->stribeck_velocity_rad_s;
     r.metrics.push_back({prefix + "Coulomb (sliding)", fit.coulomb_nm, "Nm", truth_note.str()});
     r.metrics.push_back({prefix + "Coulomb error", 100.0 * e_c, "%", ""});
     r.metrics.push_back({prefix + "viscous", fit.viscous_nms_rad, "Nm s/rad", ""});
     r.metrics.push_back({prefix + "viscous error", 100.0 * e_v, "%", ""});
     r.metrics.push_back({prefix + "breakaway (from rest, slowest move)", breakaway_nm, "Nm",
-                         "+" + std::to_string(run.breakaway.positive_nm) + " / -" + std::to_string(run.breakaway.negative_nm)});
+                         "+" + std::to_string(run.breakaway.positive_nm) + " / -" +
+                             std::to_string(run.breakaway.negative_nm)});
     r.metrics.push_back({prefix + "breakaway error", 100.0 * e_b, "%", ""});
     r.metrics.push_back({prefix + "breakaway / sliding", breakaway_nm / fit.coulomb_nm, "", ""});
     r.metrics.push_back({prefix + "breakaway of the Stribeck fit", fit.breakaway_nm, "Nm", ""});
     r.metrics.push_back({prefix + "Stribeck velocity", fit.stribeck_velocity_rad_s, "rad/s", ""});
     r.metrics.push_back({prefix + "two-sigmoid coulomb_min / coulomb_max", fit.coulomb_min_nm, "Nm",
                          "coulomb_max " + std::to_string(fit.coulomb_max_nm)});
-    r.metrics.push_back({prefix + "Stribeck fit residual RMS (positive direction)", fit.positive.stribeck.residual_rms_nm, "Nm", ""});
-    r.metrics.push_back({prefix + "Coulomb-viscous (seed 001) Coulomb, positive direction", fit.positive.coulomb_viscous.coulomb_nm, "Nm",
-                         "residual " + std::to_string(fit.positive.coulomb_viscous.residual_rms_nm) + " Nm"});
-    r.metrics.push_back({prefix + "Q_p still (2 sigma^2 tau_c)", u.still.process_noise_nm2_s, "Nm^2 s",
-                         "sigma " + std::to_string(u.still.sigma_nm) + " Nm, tau_c " + std::to_string(u.still.correlation_time_s) + " s"});
-    r.metrics.push_back({prefix + "Q_p moving (2 sigma^2 tau_c)", u.moving.process_noise_nm2_s, "Nm^2 s",
-                         "sigma " + std::to_string(u.moving.sigma_nm) + " Nm, tau_c " + std::to_string(u.moving.correlation_time_s) + " s"});
+    r.metrics.push_back({prefix + "Stribeck fit residual RMS (positive direction)",
+                         fit.positive.stribeck.residual_rms_nm, "Nm", ""});
+    r.metrics.push_back(
+        {prefix + "Coulomb-viscous (seed 001) Coulomb, positive direction",
+         fit.positive.coulomb_viscous.coulomb_nm, "Nm",
+         "residual " + std::to_string(fit.positive.coulomb_viscous.residual_rms_nm) + " Nm"});
+    r.metrics.push_back({prefix + "Q_p still (2 sigma^2 tau_c)", u.still.process_noise_nm2_s,
+                         "Nm^2 s",
+                         "sigma " + std::to_string(u.still.sigma_nm) + " Nm, tau_c " +
+                             std::to_string(u.still.correlation_time_s) + " s"});
+    r.metrics.push_back({prefix + "Q_p moving (2 sigma^2 tau_c)", u.moving.process_noise_nm2_s,
+                         "Nm^2 s",
+                         "sigma " + std::to_string(u.moving.sigma_nm) + " Nm, tau_c " +
+                             std::to_string(u.moving.correlation_time_s) + " s"});
     add_rows(&fit);
     const host::FrictionModel& configured = model.actuated(j).actuator.friction;
     identify::FrictionUpdate update;
@@ -303,34 +340,43 @@ ScenarioResult run_identify(const RunOptions& o) {
       // curvature in the noise (the YuMi wrists: 0.17 rad/s, excess 0.005 Nm against 0.13), and
       // keeps the config's.
       double slowest_point = 1e300;
-      for (const identify::FrictionPoint& p : run.points) slowest_point = std::min(slowest_point, std::abs(p.velocity_rad_s));
-      const double fitted_excess = fit.breakaway_nm - fit.coulomb_nm, measured_excess = breakaway_nm - fit.coulomb_nm;
-      if (slowest_point < fit.stribeck_velocity_rad_s && std::isfinite(measured_excess) && fitted_excess >= 0.5 * measured_excess) {
+      for (const identify::FrictionPoint& p : run.points)
+        slowest_point = std::min(slowest_point, std::abs(p.velocity_rad_s));
+      const double fitted_excess = fit.breakaway_nm - fit.coulomb_nm,
+                   measured_excess = breakaway_nm - fit.coulomb_nm;
+      if (slowest_point < fit.stribeck_velocity_rad_s && std::isfinite(measured_excess) &&
+          fitted_excess >= 0.5 * measured_excess) {
         update.stribeck_velocity_rad_s = fit.stribeck_velocity_rad_s;
       }
     }
     try {
-      identified_text = identify::update_friction(identified_text, model.actuated(j).name, update, &changes);
+      identified_text =
+          identify::update_friction(identified_text, model.actuated(j).name, update, &changes);
     } catch (const identify::ConfigUpdateError& e) {
       r.notes.push_back(prefix + "not written into the config: " + e.what());
     }
   }
   const std::filesystem::path identified_robot = o.out_dir / "identified_robot.yaml";
-  write_text(identified_robot, absolute_path_line(identified_text, "urdf", robot_file.parent_path()));
-  write_text(o.out_dir / "identified_robot.diff", identify::describe_changes(robot_file.string(), changes));
+  write_text(identified_robot,
+             absolute_path_line(identified_text, "urdf", robot_file.parent_path()));
+  write_text(o.out_dir / "identified_robot.diff",
+             identify::describe_changes(robot_file.string(), changes));
   {
     const std::filesystem::path sim_file = config.source;
     std::string sim_text = read_text(sim_file);
     sim_text = absolute_path_line(sim_text, "plant", sim_file.parent_path());
-    sim_text = with_top_level_value(sim_text, "robot",
-                                    [&](const std::string&) { return std::filesystem::absolute(identified_robot).string(); });
+    sim_text = with_top_level_value(sim_text, "robot", [&](const std::string&) {
+      return std::filesystem::absolute(identified_robot).string();
+    });
     write_text(o.out_dir / "identified_sim.yaml", sim_text);
   }
-  r.metrics.push_back({"config lines changed", static_cast<double>(changes.size()), "",
-                       "identified_robot.yaml, identified_robot.diff, identified_sim.yaml in the output folder"});
+  r.metrics.push_back(
+      {"config lines changed", static_cast<double>(changes.size()), "",
+       "identified_robot.yaml, identified_robot.diff, identified_sim.yaml in the output folder"});
   r.metrics.push_back({"worst Coulomb error", 100.0 * worst_coulomb, "%", "issue 15: within 5 %"});
   r.metrics.push_back({"worst viscous error", 100.0 * worst_viscous, "%", "issue 15: within 10 %"});
-  r.metrics.push_back({"worst breakaway error", 100.0 * worst_breakaway, "%", "issue 15: within 10 %"});
+  r.metrics.push_back(
+      {"worst breakaway error", 100.0 * worst_breakaway, "%", "issue 15: within 10 %"});
   std::vector<std::string> columns = {"velocity_rad_s"};
   for (int j = 0; j < n; ++j) {
     const std::string k = std::to_string(j + 1);
@@ -354,8 +400,9 @@ ScenarioResult run_identify(const RunOptions& o) {
     }
     panels.push_back(p);
   }
-  finish(r, o, csv, "identify: friction against velocity, measured, fitted (Stribeck) and the plant (LuGre)", panels, start,
-         simulated_s, "velocity_rad_s");
+  finish(r, o, csv,
+         "identify: friction against velocity, measured, fitted (Stribeck) and the plant (LuGre)",
+         panels, start, simulated_s, "velocity_rad_s");
   return r;
 }
 

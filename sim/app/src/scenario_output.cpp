@@ -1,5 +1,5 @@
-#include <algorithm>
 #include "scenario_output.hpp"
+#include <algorithm>
 
 #include <cmath>
 #include <cstdio>
@@ -28,8 +28,8 @@ void Progress::update(double t_s) {
   if (now - last_ < std::chrono::milliseconds(250)) return;
   last_ = now;
   const double wall = std::chrono::duration<double>(now - start_).count();
-  std::fprintf(stderr, "\r[%s] %6.2f / %.2f s simulated, %5.1fx real time ", name_.c_str(), t_s, duration_s_,
-               wall > 0 ? t_s / wall : 0.0);
+  std::fprintf(stderr, "\r[%s] %6.2f / %.2f s simulated, %5.1fx real time ", name_.c_str(), t_s,
+               duration_s_, wall > 0 ? t_s / wall : 0.0);
   std::fflush(stderr);
   shown_ = true;
 }
@@ -58,18 +58,20 @@ double max_of(const std::vector<double>& v) {
   return m;
 }
 
-void plot(const RunOptions& o, const std::filesystem::path& csv, const std::filesystem::path& png, const std::string& title,
-          const std::vector<std::string>& panels, const std::string& x) {
+void plot(const RunOptions& o, const std::filesystem::path& csv, const std::filesystem::path& png,
+          const std::string& title, const std::vector<std::string>& panels, const std::string& x) {
   if (!o.plot) return;
   const std::filesystem::path script = o.source_dir / "sim/plots/plot.py";
   // Debian's interpreter, which has python3-matplotlib (scripts/setup-deps.sh), before any other.
-  const std::string python = std::filesystem::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
-  std::string cmd = python + " '" + script.string() + "' '" + csv.string() + "' '" + png.string() + "' --x " + x +
-                    " --title '" + title + "'";
+  const std::string python =
+      std::filesystem::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+  std::string cmd = python + " '" + script.string() + "' '" + csv.string() + "' '" + png.string() +
+                    "' --x " + x + " --title '" + title + "'";
   for (const auto& p : panels) cmd += " --panel '" + p + "'";
   cmd += " > /dev/null 2>&1";
   if (std::system(cmd.c_str()) != 0) {
-    std::cerr << "ltp-sim: plotting " << png.string() << " failed (python3 with matplotlib missing?); the CSV is there\n";
+    std::cerr << "ltp-sim: plotting " << png.string()
+              << " failed (python3 with matplotlib missing?); the CSV is there\n";
   }
 }
 
@@ -79,7 +81,9 @@ SimConfig load(const RunOptions& o, const char* default_config) {
   return c;
 }
 
-double cpu_s() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; }
+double cpu_s() {
+  return static_cast<double>(std::clock()) / CLOCKS_PER_SEC;
+}
 
 void finish(ScenarioResult& r, const RunOptions& o, const Csv& csv, const std::string& plot_title,
             const std::vector<std::string>& panels, Clock::time_point start, double simulated_s,
@@ -94,8 +98,9 @@ void finish(ScenarioResult& r, const RunOptions& o, const Csv& csv, const std::s
   r.metrics.push_back({"simulated time", r.simulated_s, "s", ""});
   r.metrics.push_back({"real-time factor (wall clock)", r.real_time_factor(), "x",
                        "wall " + std::to_string(r.wall_s) + " s, logging and recording included"});
-  r.metrics.push_back({"real-time factor (CPU time)", cpu > 0.0 ? r.simulated_s / cpu : 0.0, "x",
-                       "CPU " + std::to_string(cpu) + " s; differs from wall when other jobs share the cores"});
+  r.metrics.push_back(
+      {"real-time factor (CPU time)", cpu > 0.0 ? r.simulated_s / cpu : 0.0, "x",
+       "CPU " + std::to_string(cpu) + " s; differs from wall when other jobs share the cores"});
   r.markdown_path = o.out_dir / (r.name + ".md");
   std::ofstream(r.markdown_path) << markdown_section(r);
 }

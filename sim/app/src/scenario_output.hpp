@@ -33,7 +33,11 @@ class Csv {
 class Progress {
  public:
   Progress(const std::string& name, double duration_s, bool enabled)
-      : name_(name), duration_s_(duration_s), enabled_(enabled), start_(Clock::now()), last_(start_) {}
+      : name_(name),
+        duration_s_(duration_s),
+        enabled_(enabled),
+        start_(Clock::now()),
+        last_(start_) {}
   void update(double t_s);
   ~Progress();
   Progress(const Progress&) = delete;
@@ -50,12 +54,13 @@ class Progress {
 double rms(const std::vector<double>& v);
 double mean(const std::vector<double>& v);    // 0 for an empty vector
 double max_of(const std::vector<double>& v);  // 0 for an empty vector
-double cpu_s();  // the process's CPU time
+double cpu_s();                               // the process's CPU time
 
 // sim/plots/plot.py on the CSV (one panel per comma-separated column list); a missing
 // matplotlib is reported, not fatal: the CSV is there.
-void plot(const RunOptions& o, const std::filesystem::path& csv, const std::filesystem::path& png, const std::string& title,
-          const std::vector<std::string>& panels, const std::string& x = "t_s");
+void plot(const RunOptions& o, const std::filesystem::path& csv, const std::filesystem::path& png,
+          const std::string& title, const std::vector<std::string>& panels,
+          const std::string& x = "t_s");
 
 // The run's config: --config, or sim/config/<default_config>; its plant seeded with --seed.
 SimConfig load(const RunOptions& o, const char* default_config);

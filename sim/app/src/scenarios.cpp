@@ -16,16 +16,37 @@ double ScenarioResult::metric(const std::string& metric_name) const {
 
 const std::vector<Scenario>& scenarios() {
   static const std::vector<Scenario> all = {
-      {"demo", "7-joint YuMi teach session: the hand guides the arm along a square in active lead-through, recorded", 9.0, run_demo},
-      {"fig3", "wrist joint: estimated vs true tau_ext (undetected while sticking, converging once moving)", 4.5, run_fig3},
+      {"demo",
+       "7-joint YuMi teach session: the hand guides the arm along a square in active lead-through, "
+       "recorded",
+       9.0, run_demo},
+      {"fig3",
+       "wrist joint: estimated vs true tau_ext (undetected while sticking, converging once moving)",
+       4.5, run_fig3},
       {"fig4", "wrist joint: operator torque to start it, without and with dither", 6.0, run_fig4},
       {"fig5", "the admittance controller's contribution during a guided motion", 5.0, run_fig5},
-      {"fig6", "active vs passive lead-through on the same hand path: operator force, onset", 5.0, run_fig6},
-      {"wall", "stiff contact in active lead-through: Mtilde = M against 0.3 M (test-only), force fluctuation and growth", 3.0, run_wall},
-      {"energy", "the plant's energy error in free motion (YuMi under gravity, the floating robot), 10 kHz and half step", 10.0, run_energy},
-      {"soak", "an hour of active lead-through with a wandering hand: estimate drift, memory, host cycle work", 3600.0, run_soak},
-      {"fig8", "seed 001 air-floating robot: contact force by the reaction force observer, free-floating vs fixed-base model", 3.0, run_fig8},
-      {"identify", "friction identification joint by joint (constant-velocity moves), against the plant's LuGre friction", 0.0, run_identify},
+      {"fig6", "active vs passive lead-through on the same hand path: operator force, onset", 5.0,
+       run_fig6},
+      {"wall",
+       "stiff contact in active lead-through: Mtilde = M against 0.3 M (test-only), force "
+       "fluctuation and growth",
+       3.0, run_wall},
+      {"energy",
+       "the plant's energy error in free motion (YuMi under gravity, the floating robot), 10 kHz "
+       "and half step",
+       10.0, run_energy},
+      {"soak",
+       "an hour of active lead-through with a wandering hand: estimate drift, memory, host cycle "
+       "work",
+       3600.0, run_soak},
+      {"fig8",
+       "seed 001 air-floating robot: contact force by the reaction force observer, free-floating "
+       "vs fixed-base model",
+       3.0, run_fig8},
+      {"identify",
+       "friction identification joint by joint (constant-velocity moves), against the plant's "
+       "LuGre friction",
+       0.0, run_identify},
   };
   return all;
 }
@@ -57,11 +78,13 @@ std::string markdown_section(const ScenarioResult& r) {
   for (const Metric& m : r.metrics) {
     std::ostringstream v;
     v << std::setprecision(4) << m.value;
-    md << "| " << cell(m.name) << " | " << v.str() << " | " << cell(m.unit) << " | " << cell(m.note) << " |\n";
+    md << "| " << cell(m.name) << " | " << v.str() << " | " << cell(m.unit) << " | " << cell(m.note)
+       << " |\n";
   }
   md << "\n";
   for (const std::string& n : r.notes) md << n << "\n\n";
-  if (!r.png_path.empty()) md << "![" << r.name << "](plots/" << r.png_path.filename().string() << ")\n";
+  if (!r.png_path.empty())
+    md << "![" << r.name << "](plots/" << r.png_path.filename().string() << ")\n";
   md << "<!-- ltp-sim:" << r.name << " end -->\n";
   return md.str();
 }

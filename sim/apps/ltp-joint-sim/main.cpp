@@ -42,9 +42,9 @@
 
 #include <Eigen/Core>
 
-#include "ltp/program_options.hpp"
 #include "ltp/can/socketcan_port.hpp"
 #include "ltp/host/model_loader.hpp"
+#include "ltp/program_options.hpp"
 #include "ltp/protocol/messages.hpp"
 #include "ltp/sim/loop/simulated_arm.hpp"
 #include "ltp/sim/plant/plant_config.hpp"
@@ -55,10 +55,18 @@ volatile std::sig_atomic_t g_stop = 0;
 volatile std::sig_atomic_t g_silence_requested = 0;
 volatile std::sig_atomic_t g_print_requested = 0;
 volatile std::sig_atomic_t g_corrupt_requested = 0;
-void on_signal(int) { g_stop = 1; }
-void on_usr1(int) { g_silence_requested = 1; }
-void on_hup(int) { g_corrupt_requested = 1; }
-void on_usr2(int) { g_print_requested = 1; }
+void on_signal(int) {
+  g_stop = 1;
+}
+void on_usr1(int) {
+  g_silence_requested = 1;
+}
+void on_hup(int) {
+  g_corrupt_requested = 1;
+}
+void on_usr2(int) {
+  g_print_requested = 1;
+}
 
 int64_t now_ns() {
   timespec ts{};
@@ -79,13 +87,18 @@ void sleep_until_ns(int64_t t) {
 }
 
 void print_usage(std::FILE* out) {
-  std::fprintf(out,
-               "usage: ltp-joint-sim --robot FILE --plant FILE --interface IF [--classic] [--initial Q1,..,Qn]\n"
-               "                     [--hand-delay S] [--silence JOINT:FROM_S:UNTIL_S] [--duration S] [--tick-rate HZ]\n"
-               "                     [--silence-on-signal JOINT:SECONDS] [--watchdog-ms MS] [--pd-bandwidth RAD_S]\n"
-               "                     [--corrupt-block-on-signal JOINT]   (SIGHUP: that board flips a bit of its stored kp)\n"
-               "       ltp-joint-sim --robot FILE --plant FILE --bench SECONDS   (speed without a bus)\n"
-               "       ltp-joint-sim --help | --version\n");
+  std::fprintf(
+      out,
+      "usage: ltp-joint-sim --robot FILE --plant FILE --interface IF [--classic] [--initial "
+      "Q1,..,Qn]\n"
+      "                     [--hand-delay S] [--silence JOINT:FROM_S:UNTIL_S] [--duration S] "
+      "[--tick-rate HZ]\n"
+      "                     [--silence-on-signal JOINT:SECONDS] [--watchdog-ms MS] [--pd-bandwidth "
+      "RAD_S]\n"
+      "                     [--corrupt-block-on-signal JOINT]   (SIGHUP: that board flips a bit of "
+      "its stored kp)\n"
+      "       ltp-joint-sim --robot FILE --plant FILE --bench SECONDS   (speed without a bus)\n"
+      "       ltp-joint-sim --help | --version\n");
 }
 
 [[noreturn]] void bad_usage(const std::string& why) {
@@ -134,31 +147,43 @@ int main(int argc, char** argv) {
       if (i + 1 >= argc) bad_usage(a + " wants a value");
       return argv[++i];
     };
-    if (a == "--robot") robot_path = value();
-    else if (a == "--plant") plant_path = value();
-    else if (a == "--interface") interface = value();
-    else if (a == "--classic") classic = true;
-    else if (a == "--initial") initial = value();
-    else if (a == "--hand-delay") hand_delay_s = to_number(value(), "--hand-delay");
-    else if (a == "--duration") duration_s = to_number(value(), "--duration");
-    else if (a == "--tick-rate") tick_rate_hz = to_number(value(), "--tick-rate");
+    if (a == "--robot")
+      robot_path = value();
+    else if (a == "--plant")
+      plant_path = value();
+    else if (a == "--interface")
+      interface = value();
+    else if (a == "--classic")
+      classic = true;
+    else if (a == "--initial")
+      initial = value();
+    else if (a == "--hand-delay")
+      hand_delay_s = to_number(value(), "--hand-delay");
+    else if (a == "--duration")
+      duration_s = to_number(value(), "--duration");
+    else if (a == "--tick-rate")
+      tick_rate_hz = to_number(value(), "--tick-rate");
     else if (a == "--silence") {
       const auto v = split_numbers(value(), ':', "--silence");
-      if (v.size() != 3 || v[0] < 1 || v[2] <= v[1]) bad_usage("--silence wants JOINT:FROM_S:UNTIL_S (joint from 1)");
+      if (v.size() != 3 || v[0] < 1 || v[2] <= v[1])
+        bad_usage("--silence wants JOINT:FROM_S:UNTIL_S (joint from 1)");
       silences.push_back({static_cast<int>(v[0]) - 1, v[1], v[2]});
     } else if (a == "--silence-on-signal") {
       const auto v = split_numbers(value(), ':', "--silence-on-signal");
-      if (v.size() != 2 || v[0] < 1 || v[1] <= 0) bad_usage("--silence-on-signal wants JOINT:SECONDS (joint from 1)");
+      if (v.size() != 2 || v[0] < 1 || v[1] <= 0)
+        bad_usage("--silence-on-signal wants JOINT:SECONDS (joint from 1)");
       on_signal_silence = {static_cast<int>(v[0]) - 1, 0, v[1]};
     } else if (a == "--pd-bandwidth") {
       pd_bandwidth_rad_s = to_number(value(), "--pd-bandwidth");
-      if (!(pd_bandwidth_rad_s > 0 && pd_bandwidth_rad_s <= 200)) bad_usage("--pd-bandwidth wants rad/s in (0, 200]");
+      if (!(pd_bandwidth_rad_s > 0 && pd_bandwidth_rad_s <= 200))
+        bad_usage("--pd-bandwidth wants rad/s in (0, 200]");
     } else if (a == "--corrupt-block-on-signal") {
       corrupt_joint = static_cast<int>(to_number(value(), "--corrupt-block-on-signal")) - 1;
       if (corrupt_joint < 0) bad_usage("--corrupt-block-on-signal wants a joint number from 1");
     } else if (a == "--watchdog-ms") {
       watchdog_ms = to_number(value(), "--watchdog-ms");
-      if (watchdog_ms < 1 || watchdog_ms > 1000) bad_usage("--watchdog-ms wants 1..1000 (what the firmware takes)");
+      if (watchdog_ms < 1 || watchdog_ms > 1000)
+        bad_usage("--watchdog-ms wants 1..1000 (what the firmware takes)");
     } else if (a == "--bench") {
       bench_s = to_number(value(), "--bench");
       if (bench_s <= 0) bad_usage("--bench wants seconds > 0");
@@ -171,7 +196,8 @@ int main(int argc, char** argv) {
   if (robot_path.empty() || plant_path.empty() || (interface.empty() && bench_s == 0)) {
     bad_usage("--robot, --plant and --interface are required");
   }
-  if (hand_delay_s < 0 || duration_s < 0 || (tick_rate_hz != 0 && (tick_rate_hz < 100 || tick_rate_hz > 40000))) {
+  if (hand_delay_s < 0 || duration_s < 0 ||
+      (tick_rate_hz != 0 && (tick_rate_hz < 100 || tick_rate_hz > 40000))) {
     bad_usage("a time or rate is out of range");
   }
 
@@ -189,13 +215,17 @@ int main(int argc, char** argv) {
         bad_usage("--initial has " + std::to_string(v.size()) + " values, the robot " +
                   std::to_string(robot.model.actuated_joints()) + " joints");
       }
-      for (std::size_t j = 0; j < v.size(); ++j) q0[robot.model.base_coordinates + static_cast<int>(j)] = v[j];
+      for (std::size_t j = 0; j < v.size(); ++j)
+        q0[robot.model.base_coordinates + static_cast<int>(j)] = v[j];
     }
     for (const auto& s : silences) {
-      if (s.joint >= robot.model.actuated_joints()) bad_usage("--silence: no joint " + std::to_string(s.joint + 1));
+      if (s.joint >= robot.model.actuated_joints())
+        bad_usage("--silence: no joint " + std::to_string(s.joint + 1));
     }
-    if (on_signal_silence.joint >= robot.model.actuated_joints()) bad_usage("--silence-on-signal: no such joint");
-    if (corrupt_joint >= robot.model.actuated_joints()) bad_usage("--corrupt-block-on-signal: no such joint");
+    if (on_signal_silence.joint >= robot.model.actuated_joints())
+      bad_usage("--silence-on-signal: no such joint");
+    if (corrupt_joint >= robot.model.actuated_joints())
+      bad_usage("--corrupt-block-on-signal: no such joint");
     if (tick_rate_hz == 0) tick_rate_hz = 1.0 / robot.model.board_tick_s;
     ltp::sim::SimulatedArmSettings settings;
     settings.profile = classic ? ltp::protocol::Profile::classic : ltp::protocol::Profile::fd;
@@ -212,7 +242,8 @@ int main(int argc, char** argv) {
       const int64_t b0 = now_ns();
       arm.advance_to(static_cast<uint64_t>(bench_s * 1e9));
       const double wall = static_cast<double>(now_ns() - b0) * 1e-9;
-      std::printf("bench: %.3f s of arm time in %.3f s: %.2fx real time\n", bench_s, wall, bench_s / wall);
+      std::printf("bench: %.3f s of arm time in %.3f s: %.2fx real time\n", bench_s, wall,
+                  bench_s / wall);
       return 0;
     }
     ltp::can::PortOptions po;
@@ -234,21 +265,24 @@ int main(int argc, char** argv) {
     std::signal(SIGUSR1, on_usr1);
     std::signal(SIGHUP, on_hup);
     std::signal(SIGUSR2, on_usr2);
-    std::fprintf(stderr, "ltp-joint-sim: %s, %d joints on %s (%s), boards at %.0f Hz, plant step %.0f us\n",
-                 robot.model.name.c_str(), robot.model.actuated_joints(), interface.c_str(), classic ? "classic" : "fd",
-                 tick_rate_hz, plant.step_s * 1e6);
+    std::fprintf(stderr,
+                 "ltp-joint-sim: %s, %d joints on %s (%s), boards at %.0f Hz, plant step %.0f us\n",
+                 robot.model.name.c_str(), robot.model.actuated_joints(), interface.c_str(),
+                 classic ? "classic" : "fd", tick_rate_hz, plant.step_s * 1e6);
     std::fflush(stderr);
 
     // One pass per board tick (the joints act on frames at their ticks: passing them more
     // often changes nothing, and in the emulated VM every wake-up costs).
-    const int64_t pass_ns = std::max<int64_t>(250000, static_cast<int64_t>(std::llround(1e9 / tick_rate_hz)));
+    const int64_t pass_ns =
+        std::max<int64_t>(250000, static_cast<int64_t>(std::llround(1e9 / tick_rate_hz)));
     const int64_t began = now_ns();
     int64_t start = began;  // the wall time of arm time 0 (moved on by a slip)
     int64_t slipped_ns = 0;
     uint64_t slips = 0;
     int64_t max_lag_ns = 0;
     double max_lag_at_s = 0;  // arm time of the worst lag
-    uint64_t rx = 0, tx = 0, tx_full = 0, silenced = 0, superseded_states = 0, stamps_in_the_future = 0;
+    uint64_t rx = 0, tx = 0, tx_full = 0, silenced = 0, superseded_states = 0,
+             stamps_in_the_future = 0;
     ltp::protocol::CanFrame frame;
     ltp::sim::TimedFrame out;
     // What the joints queued in this pass (their states, parameter answers), sent at its end
@@ -261,7 +295,8 @@ int main(int argc, char** argv) {
       const double now_s = static_cast<double>(arm.now_ns()) * 1e-9;
       while (arm.next_transmit(out)) {
         bool quiet = false;
-        for (const auto& s : silences) quiet = quiet || (out.joint == s.joint && now_s >= s.from_s && now_s < s.until_s);
+        for (const auto& s : silences)
+          quiet = quiet || (out.joint == s.joint && now_s >= s.from_s && now_s < s.until_s);
         if (quiet) {
           ++silenced;
           continue;
@@ -270,7 +305,8 @@ int main(int argc, char** argv) {
       }
     };
     const auto is_state = [](const ltp::protocol::CanFrame& f) {
-      return f.id > ltp::protocol::kIdStateBase && f.id <= ltp::protocol::kIdStateBase + ltp::protocol::kMaxJoints;
+      return f.id > ltp::protocol::kIdStateBase &&
+             f.id <= ltp::protocol::kIdStateBase + ltp::protocol::kMaxJoints;
     };
     const auto send_pending = [&] {
       for (std::size_t k = 0; k < pending.size(); ++k) {
@@ -284,8 +320,10 @@ int main(int argc, char** argv) {
           ++superseded_states;
           continue;
         }
-        if (port.send(pending[k].frame)) ++tx;
-        else ++tx_full;
+        if (port.send(pending[k].frame))
+          ++tx;
+        else
+          ++tx_full;
       }
       pending.clear();
     };
@@ -306,9 +344,12 @@ int main(int argc, char** argv) {
         start += late_ns - pass_ns;
         slipped_ns += late_ns - pass_ns;
         ++slips;
-        if (slips <= 20) {  // each one named (a test's failure is then explained), then only counted
-          std::fprintf(stderr, "ltp-joint-sim: stalled %.1f ms at arm time %.3f s: the arm's time slipped by it\n",
-                       static_cast<double>(late_ns) * 1e-6, static_cast<double>(arm.now_ns()) * 1e-9);
+        if (slips <=
+            20) {  // each one named (a test's failure is then explained), then only counted
+          std::fprintf(
+              stderr,
+              "ltp-joint-sim: stalled %.1f ms at arm time %.3f s: the arm's time slipped by it\n",
+              static_cast<double>(late_ns) * 1e-6, static_cast<double>(arm.now_ns()) * 1e-9);
           std::fflush(stderr);
         }
       }
@@ -335,16 +376,18 @@ int main(int argc, char** argv) {
         }
         arm.deliver(frame);
         ++rx;
-        if (arrival_realtime_ns > 0 && arrival_ns >= pass_began_ns) break;  // the next pass takes the rest
+        if (arrival_realtime_ns > 0 && arrival_ns >= pass_began_ns)
+          break;  // the next pass takes the rest
       }
       const int64_t behind_ns = (now_ns() - start) - static_cast<int64_t>(arm.now_ns());
-      arm.advance_to(arm.now_ns() + static_cast<uint64_t>(std::max(behind_ns / pass_ns * pass_ns, pass_ns)));
+      arm.advance_to(arm.now_ns() +
+                     static_cast<uint64_t>(std::max(behind_ns / pass_ns * pass_ns, pass_ns)));
       const double t_s = static_cast<double>(arm.now_ns()) * 1e-9;
       if (g_silence_requested && on_signal_silence.joint >= 0) {
         g_silence_requested = 0;
         silences.push_back({on_signal_silence.joint, t_s, t_s + on_signal_silence.until_s});
-        std::fprintf(stderr, "ltp-joint-sim: joint %d silent from %.3f s for %.3f s\n", on_signal_silence.joint + 1, t_s,
-                     on_signal_silence.until_s);
+        std::fprintf(stderr, "ltp-joint-sim: joint %d silent from %.3f s for %.3f s\n",
+                     on_signal_silence.joint + 1, t_s, on_signal_silence.until_s);
         std::fflush(stderr);
       }
       if (g_print_requested) {
@@ -358,7 +401,10 @@ int main(int argc, char** argv) {
       if (g_corrupt_requested && corrupt_joint >= 0 && !corrupting) {
         g_corrupt_requested = 0;
         corrupting = true;
-        std::fprintf(stderr, "ltp-joint-sim: joint %d's board now stores kp_nm_rad with its lowest bit flipped\n", corrupt_joint + 1);
+        std::fprintf(
+            stderr,
+            "ltp-joint-sim: joint %d's board now stores kp_nm_rad with its lowest bit flipped\n",
+            corrupt_joint + 1);
         std::fflush(stderr);
       }
       if (corrupting) {
@@ -368,7 +414,8 @@ int main(int argc, char** argv) {
         ltp::joint::JointParameters p = board.module().parameters();
         if (p.kp_nm_rad.raw() != corrupted_kp_raw) {
           p.kp_nm_rad = ltp::fx::Q16::from_raw(p.kp_nm_rad.raw() ^ 1);
-          if (board.module().load_parameters(p) == ltp::joint::ParameterError::kOk) corrupted_kp_raw = p.kp_nm_rad.raw();
+          if (board.module().load_parameters(p) == ltp::joint::ParameterError::kOk)
+            corrupted_kp_raw = p.kp_nm_rad.raw();
         }
       }
       collect();
@@ -380,14 +427,18 @@ int main(int argc, char** argv) {
       sleep_until_ns(start + static_cast<int64_t>(arm.now_ns()));  // behind: at once
     }
     const double wall_s = static_cast<double>(now_ns() - began) * 1e-9;
-    std::fprintf(stderr,
-                 "ltp-joint-sim: ran %.3f s of arm time in %.3f s; max lag %.3f ms (at %.3f s); slipped %.3f s in %llu stalls; frames rx %llu tx %llu "
-                 "tx_queue_full %llu silenced %llu superseded_states %llu stamps_in_the_future %llu\n",
-                 static_cast<double>(arm.now_ns()) * 1e-9, wall_s, static_cast<double>(max_lag_ns) * 1e-6, max_lag_at_s,
-                 static_cast<double>(slipped_ns) * 1e-9, static_cast<unsigned long long>(slips),
-                 static_cast<unsigned long long>(rx), static_cast<unsigned long long>(tx),
-                 static_cast<unsigned long long>(tx_full), static_cast<unsigned long long>(silenced),
-                 static_cast<unsigned long long>(superseded_states), static_cast<unsigned long long>(stamps_in_the_future));
+    std::fprintf(
+        stderr,
+        "ltp-joint-sim: ran %.3f s of arm time in %.3f s; max lag %.3f ms (at %.3f s); slipped "
+        "%.3f s in %llu stalls; frames rx %llu tx %llu "
+        "tx_queue_full %llu silenced %llu superseded_states %llu stamps_in_the_future %llu\n",
+        static_cast<double>(arm.now_ns()) * 1e-9, wall_s, static_cast<double>(max_lag_ns) * 1e-6,
+        max_lag_at_s, static_cast<double>(slipped_ns) * 1e-9,
+        static_cast<unsigned long long>(slips), static_cast<unsigned long long>(rx),
+        static_cast<unsigned long long>(tx), static_cast<unsigned long long>(tx_full),
+        static_cast<unsigned long long>(silenced),
+        static_cast<unsigned long long>(superseded_states),
+        static_cast<unsigned long long>(stamps_in_the_future));
     std::printf("final_q_rad");
     const Eigen::VectorXd& q = arm.plant().position();
     for (int j = robot.model.base_coordinates; j < n; ++j) std::printf(" %.6f", q[j]);

@@ -19,8 +19,9 @@ bool valid_interface(std::string_view name) {
 
 }  // namespace
 
-std::size_t format_candump_line(char* out, std::size_t capacity, uint64_t time_ns, const CanFrame& frame,
-                                bool error_state_indicator, const CandumpOptions& options) {
+std::size_t format_candump_line(char* out, std::size_t capacity, uint64_t time_ns,
+                                const CanFrame& frame, bool error_state_indicator,
+                                const CandumpOptions& options) {
   if (!valid_interface(options.interface_name) || !protocol::is_well_formed(frame)) return 0;
   const uint64_t t_us = (time_ns + options.epoch_offset_ns) / 1000;
   char head[64];
@@ -28,8 +29,8 @@ std::size_t format_candump_line(char* out, std::size_t capacity, uint64_t time_n
                                      static_cast<unsigned long long>(t_us / 1'000'000),
                                      static_cast<unsigned long long>(t_us % 1'000'000));
   if (head_len <= 0) return 0;
-  const std::size_t need = static_cast<std::size_t>(head_len) + options.interface_name.size() + 1 + 8 + 3 +
-                           2u * frame.length + 2;
+  const std::size_t need = static_cast<std::size_t>(head_len) + options.interface_name.size() + 1 +
+                           8 + 3 + 2u * frame.length + 2;
   if (capacity < need) return 0;
   std::size_t n = 0;
   std::memcpy(out, head, static_cast<std::size_t>(head_len));
@@ -56,12 +57,14 @@ std::size_t format_candump_line(char* out, std::size_t capacity, uint64_t time_n
   return n;
 }
 
-std::size_t format_candump_error_line(char* out, std::size_t capacity, uint64_t time_ns, const CandumpOptions& options) {
+std::size_t format_candump_error_line(char* out, std::size_t capacity, uint64_t time_ns,
+                                      const CandumpOptions& options) {
   if (!valid_interface(options.interface_name)) return 0;
   const uint64_t t_us = (time_ns + options.epoch_offset_ns) / 1000;
   const int n = std::snprintf(out, capacity, "(%010llu.%06llu) %s 20000088#0000000800000000\n",
                               static_cast<unsigned long long>(t_us / 1'000'000),
-                              static_cast<unsigned long long>(t_us % 1'000'000), options.interface_name.c_str());
+                              static_cast<unsigned long long>(t_us % 1'000'000),
+                              options.interface_name.c_str());
   if (n <= 0 || static_cast<std::size_t>(n) >= capacity) return 0;
   return static_cast<std::size_t>(n);
 }
@@ -69,12 +72,14 @@ std::size_t format_candump_error_line(char* out, std::size_t capacity, uint64_t 
 CandumpLogWriter::CandumpLogWriter(const std::string& path, CandumpOptions options)
     : options_(std::move(options)), path_(path) {
   if (!valid_interface(options_.interface_name)) {
-    throw std::invalid_argument("candump log '" + path + "': interface_name '" + options_.interface_name +
+    throw std::invalid_argument("candump log '" + path + "': interface_name '" +
+                                options_.interface_name +
                                 "' must be 1..15 characters without blanks, '(', ')' or '#'");
   }
   file_ = std::fopen(path.c_str(), "w");
   if (file_ == nullptr) {
-    throw std::runtime_error("candump log '" + path + "': cannot open for writing: " + std::strerror(errno));
+    throw std::runtime_error("candump log '" + path +
+                             "': cannot open for writing: " + std::strerror(errno));
   }
 }
 
@@ -94,7 +99,8 @@ void CandumpLogWriter::attach_to(VirtualBus& bus) {
 
 void CandumpLogWriter::write(uint64_t time_ns, const CanFrame& frame, bool error_state_indicator) {
   char line[kCandumpLineMax + 32];
-  const std::size_t n = format_candump_line(line, sizeof line, time_ns, frame, error_state_indicator, options_);
+  const std::size_t n =
+      format_candump_line(line, sizeof line, time_ns, frame, error_state_indicator, options_);
   if (n == 0 || std::fwrite(line, 1, n, file_) != n) {
     failed_ = true;
     return;

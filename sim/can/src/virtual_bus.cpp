@@ -14,34 +14,47 @@ constexpr uint32_t kBusOffLimit = 256;        // TEC at or above: bus-off
 constexpr uint32_t kTecPerError = 8;
 constexpr uint32_t kIntermissionBits = 3;
 
-[[noreturn]] void bad(const std::string& what) { throw std::invalid_argument("virtual bus: " + what); }
+[[noreturn]] void bad(const std::string& what) {
+  throw std::invalid_argument("virtual bus: " + what);
+}
 
 bool delivery_later(const auto& a, const auto& b) {
   return a.time_ns != b.time_ns ? a.time_ns > b.time_ns : a.seq > b.seq;
 }
 
 // Descending (key, seq): the next frame to send is at the back.
-bool tx_before(const auto& a, const auto& b) { return a.key != b.key ? a.key > b.key : a.seq > b.seq; }
+bool tx_before(const auto& a, const auto& b) {
+  return a.key != b.key ? a.key > b.key : a.seq > b.seq;
+}
 
 }  // namespace
 
 std::string_view to_string(SendStatus status) {
   switch (status) {
-    case SendStatus::queued: return "queued";
-    case SendStatus::unknown_node: return "unknown node";
-    case SendStatus::malformed_frame: return "malformed frame";
-    case SendStatus::queue_full: return "transmit queue full";
-    case SendStatus::bus_off: return "node is bus-off";
-    case SendStatus::in_the_past: return "time before now";
+    case SendStatus::queued:
+      return "queued";
+    case SendStatus::unknown_node:
+      return "unknown node";
+    case SendStatus::malformed_frame:
+      return "malformed frame";
+    case SendStatus::queue_full:
+      return "transmit queue full";
+    case SendStatus::bus_off:
+      return "node is bus-off";
+    case SendStatus::in_the_past:
+      return "time before now";
   }
   return "?";
 }
 
 std::string_view to_string(ErrorState state) {
   switch (state) {
-    case ErrorState::error_active: return "error-active";
-    case ErrorState::error_passive: return "error-passive";
-    case ErrorState::bus_off: return "bus-off";
+    case ErrorState::error_active:
+      return "error-active";
+    case ErrorState::error_passive:
+      return "error-passive";
+    case ErrorState::bus_off:
+      return "bus-off";
   }
   return "?";
 }
@@ -66,7 +79,8 @@ VirtualBus::VirtualBus(BusSettings settings) : settings_(settings), rng_state_(s
 
 NodeId VirtualBus::attach(std::string name, NodeSettings settings) {
   if (name.empty()) bad("attach: empty node name");
-  if (nodes_.size() >= kMaxNodes) bad("attach '" + name + "': more than " + std::to_string(kMaxNodes) + " nodes");
+  if (nodes_.size() >= kMaxNodes)
+    bad("attach '" + name + "': more than " + std::to_string(kMaxNodes) + " nodes");
   for (const Node& n : nodes_) {
     if (n.name == name) bad("attach '" + name + "': name already attached");
   }
@@ -86,22 +100,29 @@ NodeId VirtualBus::attach(std::string name, NodeSettings settings) {
   node.rx.resize(rx_cap);
   nodes_.push_back(std::move(node));
   // Enough delivery slots for every node to have a few frames on their way without growing.
-  if (deliveries_.capacity() < 4 * nodes_.size() * nodes_.size()) deliveries_.reserve(4 * nodes_.size() * nodes_.size());
+  if (deliveries_.capacity() < 4 * nodes_.size() * nodes_.size())
+    deliveries_.reserve(4 * nodes_.size() * nodes_.size());
   return static_cast<NodeId>(nodes_.size() - 1);
 }
 
 VirtualBus::Node& VirtualBus::node_at(NodeId node) {
-  if (node >= nodes_.size()) throw std::out_of_range("virtual bus: node " + std::to_string(node) + " is not attached");
+  if (node >= nodes_.size())
+    throw std::out_of_range("virtual bus: node " + std::to_string(node) + " is not attached");
   return nodes_[node];
 }
 const VirtualBus::Node& VirtualBus::node_at(NodeId node) const {
-  if (node >= nodes_.size()) throw std::out_of_range("virtual bus: node " + std::to_string(node) + " is not attached");
+  if (node >= nodes_.size())
+    throw std::out_of_range("virtual bus: node " + std::to_string(node) + " is not attached");
   return nodes_[node];
 }
 
-const std::string& VirtualBus::node_name(NodeId node) const { return node_at(node).name; }
+const std::string& VirtualBus::node_name(NodeId node) const {
+  return node_at(node).name;
+}
 
-void VirtualBus::set_rx_filters(NodeId node, std::vector<RxFilter> filters) { node_at(node).filters = std::move(filters); }
+void VirtualBus::set_rx_filters(NodeId node, std::vector<RxFilter> filters) {
+  node_at(node).filters = std::move(filters);
+}
 
 bool VirtualBus::accepts(const Node& node, const CanFrame& frame) {
   if (node.filters.empty()) return true;
@@ -111,14 +132,22 @@ bool VirtualBus::accepts(const Node& node, const CanFrame& frame) {
   }
   return false;
 }
-const NodeStatistics& VirtualBus::node_statistics(NodeId node) const { return node_at(node).stats; }
-std::size_t VirtualBus::rx_pending(NodeId node) const { return node_at(node).rx_count; }
+const NodeStatistics& VirtualBus::node_statistics(NodeId node) const {
+  return node_at(node).stats;
+}
+std::size_t VirtualBus::rx_pending(NodeId node) const {
+  return node_at(node).rx_count;
+}
 std::size_t VirtualBus::tx_pending(NodeId node) const {
   const Node& n = node_at(node);
   return n.tx.size() + n.scheduled.size();
 }
-uint32_t VirtualBus::transmit_error_count(NodeId node) const { return node_at(node).tec; }
-uint32_t VirtualBus::receive_error_count(NodeId node) const { return node_at(node).rec; }
+uint32_t VirtualBus::transmit_error_count(NodeId node) const {
+  return node_at(node).tec;
+}
+uint32_t VirtualBus::receive_error_count(NodeId node) const {
+  return node_at(node).rec;
+}
 
 ErrorState VirtualBus::error_state(NodeId node) const {
   const Node& n = node_at(node);
@@ -137,17 +166,22 @@ uint32_t VirtualBus::arbitration_key(const CanFrame& frame) {
 }
 
 uint64_t VirtualBus::bits_ns(uint32_t nominal_bits) const {
-  return protocol::frame_duration_ns(protocol::FrameBits{nominal_bits, 0},
-                                     protocol::BitRates{settings_.nominal_bit_s, settings_.data_bit_s});
+  return protocol::frame_duration_ns(
+      protocol::FrameBits{nominal_bits, 0},
+      protocol::BitRates{settings_.nominal_bit_s, settings_.data_bit_s});
 }
 
 uint64_t VirtualBus::frame_time_ns(const CanFrame& frame) const {
-  const protocol::FrameBits bits = settings_.stuffing == Stuffing::exact ? protocol::exact_frame_bits(frame)
-                                                                         : protocol::worst_case_frame_bits(frame);
-  return protocol::frame_duration_ns(bits, protocol::BitRates{settings_.nominal_bit_s, settings_.data_bit_s});
+  const protocol::FrameBits bits = settings_.stuffing == Stuffing::exact
+                                       ? protocol::exact_frame_bits(frame)
+                                       : protocol::worst_case_frame_bits(frame);
+  return protocol::frame_duration_ns(
+      bits, protocol::BitRates{settings_.nominal_bit_s, settings_.data_bit_s});
 }
 
-SendStatus VirtualBus::send(NodeId node, const CanFrame& frame) { return send_at(node, frame, now_ns_); }
+SendStatus VirtualBus::send(NodeId node, const CanFrame& frame) {
+  return send_at(node, frame, now_ns_);
+}
 
 SendStatus VirtualBus::send_at(NodeId node, const CanFrame& frame, uint64_t t_ns) {
   if (node >= nodes_.size()) return SendStatus::unknown_node;
@@ -177,9 +211,10 @@ SendStatus VirtualBus::send_at(NodeId node, const CanFrame& frame, uint64_t t_ns
     insert_tx(n, entry);
   } else {
     // Latest first, so the next one due is at the back; equal times keep their call order.
-    const auto pos = std::upper_bound(n.scheduled.begin(), n.scheduled.end(), entry, [](const TxEntry& a, const TxEntry& b) {
-      return a.enqueue_ns != b.enqueue_ns ? a.enqueue_ns > b.enqueue_ns : a.seq > b.seq;
-    });
+    const auto pos = std::upper_bound(
+        n.scheduled.begin(), n.scheduled.end(), entry, [](const TxEntry& a, const TxEntry& b) {
+          return a.enqueue_ns != b.enqueue_ns ? a.enqueue_ns > b.enqueue_ns : a.seq > b.seq;
+        });
     n.scheduled.insert(pos, entry);
   }
   return SendStatus::queued;
@@ -189,15 +224,16 @@ void VirtualBus::insert_tx(Node& n, const TxEntry& entry) {
   if (n.fifo) {
     // Oldest at the back. Frames arrive in time order with rising seq, so the newest goes to
     // the front, except a send() made after a send_at() that became due at the same time.
-    const auto pos = std::upper_bound(n.tx.begin(), n.tx.end(), entry, [](const TxEntry& a, const TxEntry& b) {
-      return a.enqueue_ns != b.enqueue_ns ? a.enqueue_ns > b.enqueue_ns : a.seq > b.seq;
-    });
+    const auto pos =
+        std::upper_bound(n.tx.begin(), n.tx.end(), entry, [](const TxEntry& a, const TxEntry& b) {
+          return a.enqueue_ns != b.enqueue_ns ? a.enqueue_ns > b.enqueue_ns : a.seq > b.seq;
+        });
     n.tx.insert(pos, entry);
     return;
   }
-  const auto pos = std::upper_bound(n.tx.begin(), n.tx.end(), entry, [](const TxEntry& a, const TxEntry& b) {
-    return tx_before(a, b);
-  });
+  const auto pos =
+      std::upper_bound(n.tx.begin(), n.tx.end(), entry,
+                       [](const TxEntry& a, const TxEntry& b) { return tx_before(a, b); });
   n.tx.insert(pos, entry);
 }
 
@@ -263,11 +299,13 @@ uint64_t VirtualBus::next_event_ns() const {
 
 void VirtualBus::advance_to(uint64_t t_ns) {
   if (t_ns < now_ns_) {
-    bad("advance_to(" + std::to_string(t_ns) + " ns): before now (" + std::to_string(now_ns_) + " ns)");
+    bad("advance_to(" + std::to_string(t_ns) + " ns): before now (" + std::to_string(now_ns_) +
+        " ns)");
   }
   for (;;) {
     // Candidate events, in the order they are taken on equal times.
-    const uint64_t completion = in_flight_ ? (in_flight_->corrupt ? in_flight_->error_ns : in_flight_->eof_ns) : kNever;
+    const uint64_t completion =
+        in_flight_ ? (in_flight_->corrupt ? in_flight_->error_ns : in_flight_->eof_ns) : kNever;
     const uint64_t delivery = deliveries_.empty() ? kNever : deliveries_.front().time_ns;
     NodeId recovering = 0;
     const uint64_t recovery = next_recovery_ns(recovering);
@@ -313,7 +351,8 @@ void VirtualBus::count_recovery_until(uint64_t t_ns) {
     const uint64_t from = std::max(gap_start_ns_, n.bus_off_since_ns);
     if (t_ns <= from) continue;
     const uint64_t seen = (t_ns - from) / sequence_ns_;
-    n.recovery_sequences = static_cast<uint32_t>(std::min<uint64_t>(kRecoverySequences, n.recovery_sequences + seen));
+    n.recovery_sequences =
+        static_cast<uint32_t>(std::min<uint64_t>(kRecoverySequences, n.recovery_sequences + seen));
   }
 }
 
@@ -330,10 +369,13 @@ void VirtualBus::start_transmission(uint64_t start_ns) {
       winner = i;
       best_key = head.key;
     } else if (head.key == best_key) {
-      ++stats_.arbitration_ties;  // real CAN: both would win and then collide; here the lower node id wins
+      ++stats_
+            // real CAN: both would win and then collide; here the lower node id wins
+            .arbitration_ties;
     }
   }
-  if (winner == nodes_.size()) throw std::logic_error("virtual bus: no node ready at a pending start");
+  if (winner == nodes_.size())
+    throw std::logic_error("virtual bus: no node ready at a pending start");
   count_recovery_until(start_ns);
 
   Node& sender = nodes_[winner];
@@ -348,10 +390,13 @@ void VirtualBus::start_transmission(uint64_t start_ns) {
   const protocol::FrameBits bits = entry.bits;
   if (flight.corrupt) {
     // Up to and including the ACK delimiter, then the error frame.
-    flight.error_ns = start_ns + protocol::frame_duration_ns({bits.nominal_bits - kTailAfterAckBits, bits.data_bits}, rates);
+    flight.error_ns =
+        start_ns +
+        protocol::frame_duration_ns({bits.nominal_bits - kTailAfterAckBits, bits.data_bits}, rates);
     flight.end_ns = flight.error_ns + error_frame_ns_;
   } else {
-    flight.eof_ns = start_ns + protocol::frame_duration_ns({bits.nominal_bits - kIntermissionBits, bits.data_bits}, rates);
+    flight.eof_ns = start_ns + protocol::frame_duration_ns(
+                                   {bits.nominal_bits - kIntermissionBits, bits.data_bits}, rates);
     flight.end_ns = start_ns + protocol::frame_duration_ns(bits, rates);
   }
 }
@@ -434,7 +479,8 @@ void VirtualBus::complete_transmission() {
     event.start_ns = flight.start_ns;
     event.time_ns = flight.error_ns;
     event.error_passive = flight.error_passive;
-    const auto on_bus = std::find_if(sender.tx.begin(), sender.tx.end(), [&](const TxEntry& e) { return e.seq == flight.seq; });
+    const auto on_bus = std::find_if(sender.tx.begin(), sender.tx.end(),
+                                     [&](const TxEntry& e) { return e.seq == flight.seq; });
     if (flight.aborted || on_bus == sender.tx.end()) {
       emit(event);
       return;
@@ -454,8 +500,10 @@ void VirtualBus::complete_transmission() {
   }
 
   // The frame that was on the bus, wherever frames queued since have put it in the queue.
-  const auto on_bus = std::find_if(sender.tx.begin(), sender.tx.end(), [&](const TxEntry& e) { return e.seq == flight.seq; });
-  if (on_bus == sender.tx.end()) throw std::logic_error("virtual bus: transmitted frame missing from its queue");
+  const auto on_bus = std::find_if(sender.tx.begin(), sender.tx.end(),
+                                   [&](const TxEntry& e) { return e.seq == flight.seq; });
+  if (on_bus == sender.tx.end())
+    throw std::logic_error("virtual bus: transmitted frame missing from its queue");
   TxEntry entry = *on_bus;
   sender.tx.erase(on_bus);
   const uint64_t queueing_ns = flight.start_ns - entry.enqueue_ns;
@@ -500,10 +548,12 @@ void VirtualBus::complete_transmission() {
       r.refs = 0;
       have_record = true;
     }
-    const uint64_t extra = flight.delay_ns + (flight.has_receiver_delay ? flight.receiver_delay_ns[i] : 0);
+    const uint64_t extra =
+        flight.delay_ns + (flight.has_receiver_delay ? flight.receiver_delay_ns[i] : 0);
     if (extra > 0) ++stats_.delays;
     ++records_[record].refs;
-    deliveries_.push_back(Delivery{flight.eof_ns + n.rx_latency_ns + extra, delivery_seq_++, record, static_cast<NodeId>(i)});
+    deliveries_.push_back(Delivery{flight.eof_ns + n.rx_latency_ns + extra, delivery_seq_++, record,
+                                   static_cast<NodeId>(i)});
     std::push_heap(deliveries_.begin(), deliveries_.end(),
                    [](const Delivery& a, const Delivery& b) { return delivery_later(a, b); });
   }
@@ -583,21 +633,27 @@ RuleId VirtualBus::add_fault_rule(const FaultRule& rule) {
   if (!(rule.probability >= 0.0 && rule.probability <= 1.0)) {
     bad(where() + "probability " + std::to_string(rule.probability) + " is outside [0, 1]");
   }
-  if (rule.sender && *rule.sender >= nodes_.size()) bad(where() + "sender " + std::to_string(*rule.sender) + " is not attached");
+  if (rule.sender && *rule.sender >= nodes_.size())
+    bad(where() + "sender " + std::to_string(*rule.sender) + " is not attached");
   if (rule.receiver && *rule.receiver >= nodes_.size()) {
     bad(where() + "receiver " + std::to_string(*rule.receiver) + " is not attached");
   }
   if (rule.receiver && rule.action == FaultAction::corrupt) {
-    bad(where() + "receiver: a CRC error is signalled to every node, a corrupt rule cannot name one receiver");
+    bad(where() +
+        "receiver: a CRC error is signalled to every node, a corrupt rule cannot name one "
+        "receiver");
   }
-  if (rule.action == FaultAction::delay && rule.delay_ns == 0) bad(where() + "delay_ns: a delay rule needs delay_ns > 0");
-  if (rule.action != FaultAction::delay && rule.delay_ns != 0) bad(where() + "delay_ns: only a delay rule takes delay_ns");
+  if (rule.action == FaultAction::delay && rule.delay_ns == 0)
+    bad(where() + "delay_ns: a delay rule needs delay_ns > 0");
+  if (rule.action != FaultAction::delay && rule.delay_ns != 0)
+    bad(where() + "delay_ns: only a delay rule takes delay_ns");
   if (rule.id) {
     const bool ext = rule.extended.value_or(true);
     if (*rule.id > (ext ? protocol::kMaxExtendedId : protocol::kMaxStandardId)) {
       char text[16];
       std::snprintf(text, sizeof text, "%X", static_cast<unsigned>(*rule.id));
-      bad(where() + "id 0x" + text + " is too wide for " + (ext ? "an extended" : "a standard") + " identifier");
+      bad(where() + "id 0x" + text + " is too wide for " + (ext ? "an extended" : "a standard") +
+          " identifier");
     }
   }
   rules_.push_back(Rule{rule, next_rule_id_, {}});
@@ -605,10 +661,14 @@ RuleId VirtualBus::add_fault_rule(const FaultRule& rule) {
 }
 
 void VirtualBus::remove_fault_rule(RuleId rule) {
-  rules_.erase(std::remove_if(rules_.begin(), rules_.end(), [rule](const Rule& r) { return r.id == rule; }), rules_.end());
+  rules_.erase(
+      std::remove_if(rules_.begin(), rules_.end(), [rule](const Rule& r) { return r.id == rule; }),
+      rules_.end());
 }
 
-void VirtualBus::clear_fault_rules() { rules_.clear(); }
+void VirtualBus::clear_fault_rules() {
+  rules_.clear();
+}
 
 RuleCounters VirtualBus::rule_counters(RuleId rule) const {
   for (const Rule& r : rules_) {

@@ -8,7 +8,9 @@
 
 namespace ltp::sim {
 namespace {
-std::size_t u(int i) { return static_cast<std::size_t>(i); }
+std::size_t u(int i) {
+  return static_cast<std::size_t>(i);
+}
 }  // namespace
 
 HostRigidBodyModel::HostRigidBodyModel(host::Model model)
@@ -50,18 +52,22 @@ void HostRigidBodyModel::bias_torque_nm(const Eigen::VectorXd& q, const Eigen::V
   bias = data_.C_qd + data_.G;
 }
 
-Eigen::Vector3d HostRigidBodyModel::point_position_m(int link, const Eigen::Vector3d& point_in_link_m,
+Eigen::Vector3d HostRigidBodyModel::point_position_m(int link,
+                                                     const Eigen::Vector3d& point_in_link_m,
                                                      const Eigen::VectorXd& q) const {
-  if (link < 0 || link >= link_count()) throw std::out_of_range("link " + std::to_string(link) + " does not exist");
+  if (link < 0 || link >= link_count())
+    throw std::out_of_range("link " + std::to_string(link) + " does not exist");
   kinematics(q);
   return data_.rotation[u(link)] * point_in_link_m + data_.position_m[u(link)];
 }
 
-void HostRigidBodyModel::point_jacobian(int link, const Eigen::Vector3d& point_in_link_m, const Eigen::VectorXd& q,
-                                        PointJacobian& jacobian) const {
-  if (link < 0 || link >= link_count()) throw std::out_of_range("link " + std::to_string(link) + " does not exist");
+void HostRigidBodyModel::point_jacobian(int link, const Eigen::Vector3d& point_in_link_m,
+                                        const Eigen::VectorXd& q, PointJacobian& jacobian) const {
+  if (link < 0 || link >= link_count())
+    throw std::out_of_range("link " + std::to_string(link) + " does not exist");
   kinematics(q);
-  const Eigen::Vector3d point = data_.rotation[u(link)] * point_in_link_m + data_.position_m[u(link)];
+  const Eigen::Vector3d point =
+      data_.rotation[u(link)] * point_in_link_m + data_.position_m[u(link)];
   jacobian.setZero();
   // A twist's linear part is the velocity of the point at the world origin, so the velocity
   // of `point` is linear + angular x point.
@@ -71,7 +77,8 @@ void HostRigidBodyModel::point_jacobian(int link, const Eigen::Vector3d& point_i
   }
 }
 
-double HostRigidBodyModel::kinetic_energy_j(const Eigen::VectorXd& q, const Eigen::VectorXd& qd) const {
+double HostRigidBodyModel::kinetic_energy_j(const Eigen::VectorXd& q,
+                                            const Eigen::VectorXd& qd) const {
   kinematics(q);
   qd_ = qd;
   host::velocities(model_, data_, qd_);

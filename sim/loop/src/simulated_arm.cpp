@@ -21,8 +21,8 @@ uint64_t period_ns(double period_s, const char* what) {
 
 // Drives the host's download against one board until it is verified; throws
 // BoardParameterError with the download's reason (naming the joint and the field) otherwise.
-void download_over_can(node::JointNode& board, uint8_t can_id, const joint::JointParameters& block, protocol::Profile profile,
-                       const std::string& where) {
+void download_over_can(node::JointNode& board, uint8_t can_id, const joint::JointParameters& block,
+                       protocol::Profile profile, const std::string& where) {
   coordinator::ParameterDownload download(can_id, block, profile);
   for (uint32_t tick = 0; !download.finished(); ++tick) {
     const std::optional<protocol::CanFrame> request = download.next_request();
@@ -46,30 +46,35 @@ void download_over_can(node::JointNode& board, uint8_t can_id, const joint::Join
 }  // namespace
 
 SimulatedArm::SimulatedArm(const host::Model& model, const PlantParameters& plant,
-                           const Eigen::VectorXd& initial_position, const SimulatedArmSettings& settings)
+                           const Eigen::VectorXd& initial_position,
+                           const SimulatedArmSettings& settings)
     : rigid_body_(std::make_shared<HostRigidBodyModel>(model)) {
   const int n = model.actuated_joints();
   if (plant.free_coordinates != model.base_coordinates) {
-    throw std::invalid_argument("plant free_coordinates = " + std::to_string(plant.free_coordinates) + " but robot '" +
-                                model.name + "' has " + std::to_string(model.base_coordinates) + " base coordinates");
+    throw std::invalid_argument(
+        "plant free_coordinates = " + std::to_string(plant.free_coordinates) + " but robot '" +
+        model.name + "' has " + std::to_string(model.base_coordinates) + " base coordinates");
   }
   if (static_cast<int>(plant.joints.size()) != n) {
-    throw std::invalid_argument("plant has " + std::to_string(plant.joints.size()) + " joints but robot '" + model.name +
-                                "' has " + std::to_string(n) + " actuated joints");
+    throw std::invalid_argument("plant has " + std::to_string(plant.joints.size()) +
+                                " joints but robot '" + model.name + "' has " + std::to_string(n) +
+                                " actuated joints");
   }
   // Plant joints are matched to the robot's by position; a named one must be the same joint
   // (a plant file written for another robot, or with its joints in another order).
   for (int i = 0; i < n; ++i) {
     const std::string& plant_name = plant.joints[static_cast<std::size_t>(i)].name;
     if (!plant_name.empty() && plant_name != model.actuated(i).name) {
-      throw std::invalid_argument("plant joint " + std::to_string(i + 1) + " is named '" + plant_name + "' but robot '" +
-                                  model.name + "' has '" + model.actuated(i).name +
-                                  "' there (plant joints are matched by position, in the robot's actuated order)");
+      throw std::invalid_argument(
+          "plant joint " + std::to_string(i + 1) + " is named '" + plant_name + "' but robot '" +
+          model.name + "' has '" + model.actuated(i).name +
+          "' there (plant joints are matched by position, in the robot's actuated order)");
     }
   }
   if (!settings.board_overrides.empty() && static_cast<int>(settings.board_overrides.size()) != n) {
-    throw std::invalid_argument("board_overrides: " + std::to_string(settings.board_overrides.size()) +
-                                " blocks for " + std::to_string(n) + " joints");
+    throw std::invalid_argument(
+        "board_overrides: " + std::to_string(settings.board_overrides.size()) + " blocks for " +
+        std::to_string(n) + " joints");
   }
   plant_ = std::make_unique<Plant>(rigid_body_, plant, initial_position);
   step_ns_ = period_ns(plant.step_s, "plant step_s");
@@ -85,25 +90,34 @@ SimulatedArm::SimulatedArm(const host::Model& model, const PlantParameters& plan
     const int c = model.base_coordinates + i;
     joint::JointParameters p =
         settings.board_overrides.empty()
-            ? host::board_parameters(model, i, drive_hardware(plant.joints[static_cast<std::size_t>(i)]), mass(c, c), settings.board)
+            ? host::board_parameters(model, i,
+                                     drive_hardware(plant.joints[static_cast<std::size_t>(i)]),
+                                     mass(c, c), settings.board)
             : settings.board_overrides[static_cast<std::size_t>(i)];
     // Where the robot config states the drive hardware, it must be the plant's (the hardware).
     const host::ActuatorConfig& actuator = model.actuated(i).actuator;
     const JointParameters& plant_joint = plant.joints[static_cast<std::size_t>(i)];
-    if (actuator.current_limit_a && *actuator.current_limit_a != plant_joint.motor.current_limit_a) {
-      throw std::invalid_argument("joint " + std::to_string(i) + " (" + model.actuated(i).name + "): the robot config's current_limit_a " +
-                                  std::to_string(*actuator.current_limit_a) + " A is not the plant motor's " +
+    if (actuator.current_limit_a &&
+        *actuator.current_limit_a != plant_joint.motor.current_limit_a) {
+      throw std::invalid_argument("joint " + std::to_string(i) + " (" + model.actuated(i).name +
+                                  "): the robot config's current_limit_a " +
+                                  std::to_string(*actuator.current_limit_a) +
+                                  " A is not the plant motor's " +
                                   std::to_string(plant_joint.motor.current_limit_a) + " A");
     }
-    if (actuator.encoder_counts_per_rev && *actuator.encoder_counts_per_rev != plant_joint.encoder.counts_per_turn) {
+    if (actuator.encoder_counts_per_rev &&
+        *actuator.encoder_counts_per_rev != plant_joint.encoder.counts_per_turn) {
       throw std::invalid_argument("joint " + std::to_string(i) + " (" + model.actuated(i).name +
-                                  "): the robot config's encoder_counts_per_rev " + std::to_string(*actuator.encoder_counts_per_rev) +
-                                  " is not the plant encoder's " + std::to_string(plant_joint.encoder.counts_per_turn));
+                                  "): the robot config's encoder_counts_per_rev " +
+                                  std::to_string(*actuator.encoder_counts_per_rev) +
+                                  " is not the plant encoder's " +
+                                  std::to_string(plant_joint.encoder.counts_per_turn));
     }
     const int id = model.actuated(i).actuator.can_node_id;
     if (id < 1 || id > protocol::kMaxJoints) {
-      throw std::invalid_argument("joint " + std::to_string(i) + ": can_node_id " + std::to_string(id) +
-                                  " is outside 1.." + std::to_string(protocol::kMaxJoints));
+      throw std::invalid_argument("joint " + std::to_string(i) + ": can_node_id " +
+                                  std::to_string(id) + " is outside 1.." +
+                                  std::to_string(protocol::kMaxJoints));
     }
     auto node = std::make_unique<node::JointNode>(static_cast<uint8_t>(id), settings.profile);
     // The block reaches the board as on a robot: the host's parameter download over the CAN
@@ -116,7 +130,8 @@ SimulatedArm::SimulatedArm(const host::Model& model, const PlantParameters& plan
   }
   commanded_current_a_.assign(static_cast<std::size_t>(n), 0.0);
   for (const SimulatedArmSettings::SensorFault& f : settings.sensor_faults) {
-    if (f.joint >= static_cast<std::size_t>(n)) throw std::invalid_argument("sensor_faults: no joint " + std::to_string(f.joint));
+    if (f.joint >= static_cast<std::size_t>(n))
+      throw std::invalid_argument("sensor_faults: no joint " + std::to_string(f.joint));
   }
   sensor_faults_ = settings.sensor_faults;
   stuck_current_counts_.assign(static_cast<std::size_t>(n), std::nullopt);

@@ -23,26 +23,31 @@ Simulation::Simulation(const host::LoadedRobot& robot, const PlantParameters& pl
                        const Eigen::VectorXd& initial_position, SimulationSettings settings)
     : Simulation(robot, robot, plant, initial_position, std::move(settings)) {}
 
-Simulation::Simulation(const host::LoadedRobot& robot, const host::LoadedRobot& host_robot, const PlantParameters& plant,
-                       const Eigen::VectorXd& initial_position, SimulationSettings settings)
+Simulation::Simulation(const host::LoadedRobot& robot, const host::LoadedRobot& host_robot,
+                       const PlantParameters& plant, const Eigen::VectorXd& initial_position,
+                       SimulationSettings settings)
     : settings_(std::move(settings)) {
   if (&host_robot != &robot) {
     const int n = robot.model.actuated_joints();
     if (host_robot.model.actuated_joints() != n) {
       throw std::invalid_argument("host robot '" + host_robot.model.name + "' has " +
-                                  std::to_string(host_robot.model.actuated_joints()) + " actuated joints, robot '" +
-                                  robot.model.name + "' " + std::to_string(n));
+                                  std::to_string(host_robot.model.actuated_joints()) +
+                                  " actuated joints, robot '" + robot.model.name + "' " +
+                                  std::to_string(n));
     }
     for (int i = 0; i < n; ++i) {
-      if (host_robot.model.actuated(i).actuator.can_node_id != robot.model.actuated(i).actuator.can_node_id) {
-        throw std::invalid_argument("host robot joint " + std::to_string(i) + " has CAN node id " +
-                                    std::to_string(host_robot.model.actuated(i).actuator.can_node_id) + ", the robot " +
-                                    std::to_string(robot.model.actuated(i).actuator.can_node_id));
+      if (host_robot.model.actuated(i).actuator.can_node_id !=
+          robot.model.actuated(i).actuator.can_node_id) {
+        throw std::invalid_argument(
+            "host robot joint " + std::to_string(i) + " has CAN node id " +
+            std::to_string(host_robot.model.actuated(i).actuator.can_node_id) + ", the robot " +
+            std::to_string(robot.model.actuated(i).actuator.can_node_id));
       }
     }
   }
   const double host_ns = std::round(settings_.host_cycle_s * 1e9);
-  if (!(host_ns >= 1e4 && host_ns <= 1e8) || std::abs(host_ns - settings_.host_cycle_s * 1e9) > 1e-3) {
+  if (!(host_ns >= 1e4 && host_ns <= 1e8) ||
+      std::abs(host_ns - settings_.host_cycle_s * 1e9) > 1e-3) {
     throw std::invalid_argument("host_cycle_s = " + std::to_string(settings_.host_cycle_s) +
                                 ": must be a whole number of nanoseconds between 10 us and 100 ms");
   }
@@ -66,7 +71,9 @@ Simulation::Simulation(const host::LoadedRobot& robot, const host::LoadedRobot& 
     bus_ = std::make_unique<can::VirtualBus>(settings_.bus);
     host_node_ = bus_->attach("host");
     for (std::size_t j = 0; j < arm_->joint_count(); ++j) {
-      joint_nodes_.push_back(bus_->attach("joint" + std::to_string(robot.model.actuated(static_cast<int>(j)).actuator.can_node_id)));
+      joint_nodes_.push_back(bus_->attach(
+          "joint" +
+          std::to_string(robot.model.actuated(static_cast<int>(j)).actuator.can_node_id)));
     }
   }
   host_frames_.resize(coordinator::kMaxFramesPerCycle);
@@ -124,12 +131,15 @@ void Simulation::grid_step() {
     const auto wall_start = std::chrono::steady_clock::now();
     if (settings_.coordinator.analysis_only_external_torque) {
       host::VectorX tau(coordinator_->joint_count());
-      for (int j = 0; j < tau.size(); ++j) tau[j] = arm_->plant().hand_torque_nm()[arm_->plant().joint_coordinate(static_cast<std::size_t>(j))];
+      for (int j = 0; j < tau.size(); ++j)
+        tau[j] = arm_->plant()
+                     .hand_torque_nm()[arm_->plant().joint_coordinate(static_cast<std::size_t>(j))];
       coordinator_->set_analysis_external_torque(tau);
     }
     const std::size_t n = coordinator_->cycle(static_cast<double>(t) * 1e-9, host_frames_);
-    const auto wall_ns = static_cast<uint64_t>(
-        std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - wall_start).count());
+    const auto wall_ns = static_cast<uint64_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                                   std::chrono::steady_clock::now() - wall_start)
+                                                   .count());
     const uint64_t cpu_ns = thread_cpu_ns() - cpu_start;
     stats_.host_cycle_work_max_ns = std::max(stats_.host_cycle_work_max_ns, cpu_ns);
     stats_.host_cycle_work_total_ns += cpu_ns;
@@ -146,7 +156,8 @@ void Simulation::grid_step() {
   while (arm_->next_transmit(out)) {
     if (bus_) {
       // The bus is at t; the frame was queued at a tick in [t, t + G), i.e. at t on this grid.
-      if (bus_->send(joint_nodes_[static_cast<std::size_t>(out.joint)], out.frame) != can::SendStatus::queued) {
+      if (bus_->send(joint_nodes_[static_cast<std::size_t>(out.joint)], out.frame) !=
+          can::SendStatus::queued) {
         ++stats_.send_rejected;
       }
     } else {

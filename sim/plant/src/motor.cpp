@@ -25,8 +25,8 @@ void validate(const MotorParameters& p) {
   require(std::isfinite(p.current_loop_time_constant_s) && p.current_loop_time_constant_s >= 0.0,
           "current_loop_time_constant_s", p.current_loop_time_constant_s,
           "must be finite and >= 0");
-  require(std::isfinite(p.rotor_inertia_kgm2) && p.rotor_inertia_kgm2 >= 0.0,
-          "rotor_inertia_kgm2", p.rotor_inertia_kgm2, "must be finite and >= 0");
+  require(std::isfinite(p.rotor_inertia_kgm2) && p.rotor_inertia_kgm2 >= 0.0, "rotor_inertia_kgm2",
+          p.rotor_inertia_kgm2, "must be finite and >= 0");
 }
 
 Motor::Motor(const MotorParameters& parameters) : parameters_(parameters) {

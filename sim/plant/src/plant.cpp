@@ -48,10 +48,10 @@ void validate(const PlantParameters& p, const RigidBodyModel& model) {
   validate(p);
   const auto expected = static_cast<std::size_t>(p.free_coordinates) + p.joints.size();
   if (static_cast<std::size_t>(model.coordinate_count()) != expected) {
-    throw std::invalid_argument(
-        "the robot model has " + std::to_string(model.coordinate_count()) +
-        " coordinates but the plant has " + std::to_string(p.free_coordinates) +
-        " free coordinates and " + std::to_string(p.joints.size()) + " joints");
+    throw std::invalid_argument("the robot model has " + std::to_string(model.coordinate_count()) +
+                                " coordinates but the plant has " +
+                                std::to_string(p.free_coordinates) + " free coordinates and " +
+                                std::to_string(p.joints.size()) + " joints");
   }
   auto check_link = [&](int link, const std::string& what) {
     if (link >= model.link_count()) {
@@ -187,16 +187,16 @@ void Plant::step() {
   hand_torque_nm_.setZero();
   hand_force_n_.setZero();
   if (hand_) {
-    hand_force_n_ = hand_linearized_.offset_n -
-                    hand_linearized_.velocity_gain_ns_m * (hand_jacobian_ * v1_);
+    hand_force_n_ =
+        hand_linearized_.offset_n - hand_linearized_.velocity_gain_ns_m * (hand_jacobian_ * v1_);
     hand_torque_nm_.noalias() = hand_jacobian_.transpose() * hand_force_n_;
   }
   wall_torque_nm_.setZero();
   for (WallState& wall : walls_) {
     wall.force_n.setZero();
     if (!wall.active) continue;
-    wall.force_n = wall.linearized.offset_n -
-                   wall.linearized.velocity_gain_ns_m * (wall.jacobian * v1_);
+    wall.force_n =
+        wall.linearized.offset_n - wall.linearized.velocity_gain_ns_m * (wall.jacobian * v1_);
     wall_torque_nm_.noalias() += wall.jacobian.transpose() * wall.force_n;
   }
   friction_torque_nm_.setZero();

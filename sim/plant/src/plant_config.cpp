@@ -46,7 +46,8 @@ class Reader {
                   std::span<const std::string_view> allowed) const {
     // (A key given twice is refused for the whole document first: host::first_duplicate_key.)
     for (const auto& entry : node) {
-      if (!entry.first.IsScalar()) fail(entry.first, "a key in " + what + " must be a plain name, not a list or a map");
+      if (!entry.first.IsScalar())
+        fail(entry.first, "a key in " + what + " must be a plain name, not a list or a map");
       const std::string key = entry.first.as<std::string>();
       if (std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {
         std::string list;
@@ -114,7 +115,8 @@ class Reader {
              ")");
   }
 
-  YAML::Node required(const YAML::Node& map, const std::string& key, const std::string& what) const {
+  YAML::Node required(const YAML::Node& map, const std::string& key,
+                      const std::string& what) const {
     if (!map[key]) fail(map, what + ": key '" + key + "' is missing");
     return map[key];
   }
@@ -123,19 +125,24 @@ class Reader {
   std::string source_;
 };
 
-constexpr std::array<std::string_view, 6> kFrictionKeys = {
-    "bristle_stiffness_nm_rad", "bristle_damping_nms_rad", "viscous_nms_rad",
-    "coulomb_nm",               "stiction_nm",             "stribeck_velocity_rad_s"};
+constexpr std::array<std::string_view, 6> kFrictionKeys = {"bristle_stiffness_nm_rad",
+                                                           "bristle_damping_nms_rad",
+                                                           "viscous_nms_rad",
+                                                           "coulomb_nm",
+                                                           "stiction_nm",
+                                                           "stribeck_velocity_rad_s"};
 constexpr std::array<std::string_view, 5> kMotorKeys = {
     "torque_constant_nm_a", "gear_ratio", "current_limit_a", "current_loop_time_constant_s",
     "rotor_inertia_kgm2"};
-constexpr std::array<std::string_view, 3> kCurrentSensorKeys = {
-    "lsb_a", "noise_stddev_a", "full_scale_counts"};
+constexpr std::array<std::string_view, 3> kCurrentSensorKeys = {"lsb_a", "noise_stddev_a",
+                                                                "full_scale_counts"};
 constexpr std::array<std::string_view, 1> kEncoderKeys = {"counts_per_turn"};
-constexpr std::array<std::string_view, 4> kSectionKeys = {"friction", "motor",
-                                                                  "current_sensor", "encoder"};
+constexpr std::array<std::string_view, 4> kSectionKeys = {"friction", "motor", "current_sensor",
+                                                          "encoder"};
 
-bool is_none(const YAML::Node& node) { return node && node.IsScalar() && node.Scalar() == "none"; }
+bool is_none(const YAML::Node& node) {
+  return node && node.IsScalar() && node.Scalar() == "none";
+}
 
 void check_section(const Reader& r, const YAML::Node& section, const std::string& name,
                    std::span<const std::string_view> keys) {
@@ -163,8 +170,11 @@ JointParameters read_joint(const Reader& r, const YAML::Node& joint, const YAML:
       return r.number(r.joint_key(friction, default_friction, joint, "friction", key),
                       "friction." + key);
     };
-    jp.friction = LuGreParameters{get("bristle_stiffness_nm_rad"), get("bristle_damping_nms_rad"),
-                                  get("viscous_nms_rad"), get("coulomb_nm"), get("stiction_nm"),
+    jp.friction = LuGreParameters{get("bristle_stiffness_nm_rad"),
+                                  get("bristle_damping_nms_rad"),
+                                  get("viscous_nms_rad"),
+                                  get("coulomb_nm"),
+                                  get("stiction_nm"),
                                   get("stribeck_velocity_rad_s")};
   }
 
@@ -174,10 +184,10 @@ JointParameters read_joint(const Reader& r, const YAML::Node& joint, const YAML:
   auto motor_number = [&](const std::string& key) {
     return r.number(r.joint_key(motor, default_motor, joint, "motor", key), "motor." + key);
   };
-  jp.motor = MotorParameters{motor_number("torque_constant_nm_a"), motor_number("gear_ratio"),
-                             motor_number("current_limit_a"),
-                             motor_number("current_loop_time_constant_s"),
-                             motor_number("rotor_inertia_kgm2")};
+  jp.motor =
+      MotorParameters{motor_number("torque_constant_nm_a"), motor_number("gear_ratio"),
+                      motor_number("current_limit_a"), motor_number("current_loop_time_constant_s"),
+                      motor_number("rotor_inertia_kgm2")};
 
   const YAML::Node sensor = section(joint, "current_sensor");
   const YAML::Node default_sensor = section(defaults, "current_sensor");
@@ -220,8 +230,9 @@ AttachmentPoint read_point(const Reader& r, const YAML::Node& node, const std::s
 
 OperatorHandParameters read_hand(const Reader& r, const YAML::Node& node) {
   r.require_map(node, "hand");
-  r.check_keys(node, "hand", {"link", "point_in_link_m", "mode", "stiffness_n_m", "damping_ns_m",
-                              "relative_to_start", "waypoints"});
+  r.check_keys(node, "hand",
+               {"link", "point_in_link_m", "mode", "stiffness_n_m", "damping_ns_m",
+                "relative_to_start", "waypoints"});
   OperatorHandParameters hand;
   hand.grasp = read_point(r, node, "hand");
   const std::string mode = r.required(node, "mode", "hand").as<std::string>();
@@ -244,8 +255,8 @@ OperatorHandParameters read_hand(const Reader& r, const YAML::Node& node) {
   if (!waypoints.IsSequence() || waypoints.size() == 0) {
     r.fail(waypoints, "hand.waypoints must be a non-empty list");
   }
-  const std::string value_key = hand.mode == OperatorHandParameters::Mode::path ? "position_m"
-                                                                                 : "force_n";
+  const std::string value_key =
+      hand.mode == OperatorHandParameters::Mode::path ? "position_m" : "force_n";
   for (std::size_t i = 0; i < waypoints.size(); ++i) {
     const YAML::Node w = waypoints[i];
     const std::string what = "hand.waypoints[" + std::to_string(i) + "]";
@@ -340,7 +351,8 @@ PlantParameters parse_plant_config(std::string_view yaml_text, const std::string
   } catch (const YAML::ParserException& e) {
     throw ConfigError(reader.location(e.mark) + "YAML syntax error: " + e.msg);
   }
-  if (const auto d = host::first_duplicate_key(root)) throw ConfigError(reader.location(d->mark) + d->message);
+  if (const auto d = host::first_duplicate_key(root))
+    throw ConfigError(reader.location(d->mark) + d->message);
   try {
     return read_plant(reader, root);
   } catch (const YAML::Exception& e) {

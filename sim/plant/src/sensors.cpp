@@ -41,8 +41,8 @@ int32_t CurrentSensor::sample_counts(double true_current_a) {
   const double full_scale = static_cast<double>(parameters_.full_scale_counts);
   // Clipping in double before the conversion keeps it defined for any input, NaN included
   // (a NaN current would be the plant's bug; it reads as 0 rather than as undefined behaviour).
-  const double counts = std::clamp(std::round(measured_a / parameters_.lsb_a), -full_scale,
-                                   full_scale);
+  const double counts =
+      std::clamp(std::round(measured_a / parameters_.lsb_a), -full_scale, full_scale);
   return std::isnan(counts) ? 0 : static_cast<int32_t>(counts);
 }
 
@@ -55,8 +55,8 @@ Encoder::Encoder(const EncoderParameters& parameters) : parameters_(parameters) 
 }
 
 EncoderReading Encoder::read(double angle_rad) const {
-  const double counts =
-      std::floor(angle_rad / (2.0 * std::numbers::pi) * static_cast<double>(parameters_.counts_per_turn));
+  const double counts = std::floor(angle_rad / (2.0 * std::numbers::pi) *
+                                   static_cast<double>(parameters_.counts_per_turn));
   // 2^62 leaves headroom below the int64 limit; beyond it the reading is meaningless anyway.
   constexpr double kLimit = 0x1.0p62;
   if (!(std::abs(counts) < kLimit)) {

@@ -35,21 +35,43 @@ int main() {
   // A few instructions of call overhead around the loop, plus the 40-instruction resolution.
   LTP_CHECK(report, measured + 80 >= expected && measured <= expected + 80);
 
-  ltp::test::print_bench("add_q16", instructions_per_call_x100([](uint32_t i) {
-    ltp::test::keep(add(Q16::from_raw(g_a[i % kTable]), Q16::from_raw(g_b[i % kTable])).raw());
-  }, kCalls));
-  ltp::test::print_bench("mul_q16", instructions_per_call_x100([](uint32_t i) {
-    ltp::test::keep(mul(Q16::from_raw(g_a[i % kTable]), Q16::from_raw(g_b[i % kTable])).raw());
-  }, kCalls));
-  ltp::test::print_bench("mul_q24_q16_to_q16", instructions_per_call_x100([](uint32_t i) {
-    ltp::test::keep(mul<16>(Q24::from_raw(g_a[i % kTable]), Q16::from_raw(g_b[i % kTable])).raw());
-  }, kCalls));
-  ltp::test::print_bench("mac_q16_q24_q16", instructions_per_call_x100([](uint32_t i) {
-    ltp::test::keep(mac<16>(Q16::from_raw(g_b[(i + 1) % kTable]), Q24::from_raw(g_a[i % kTable]),
-                 Q16::from_raw(g_b[i % kTable])).raw());
-  }, kCalls));
-  ltp::test::print_bench("convert_q30_to_q16", instructions_per_call_x100([](uint32_t i) {
-    ltp::test::keep(convert<16>(Q30::from_raw(g_a[i % kTable])).raw());
-  }, kCalls));
+  ltp::test::print_bench(
+      "add_q16",
+      instructions_per_call_x100(
+          [](uint32_t i) {
+            ltp::test::keep(
+                add(Q16::from_raw(g_a[i % kTable]), Q16::from_raw(g_b[i % kTable])).raw());
+          },
+          kCalls));
+  ltp::test::print_bench(
+      "mul_q16",
+      instructions_per_call_x100(
+          [](uint32_t i) {
+            ltp::test::keep(
+                mul(Q16::from_raw(g_a[i % kTable]), Q16::from_raw(g_b[i % kTable])).raw());
+          },
+          kCalls));
+  ltp::test::print_bench(
+      "mul_q24_q16_to_q16",
+      instructions_per_call_x100(
+          [](uint32_t i) {
+            ltp::test::keep(
+                mul<16>(Q24::from_raw(g_a[i % kTable]), Q16::from_raw(g_b[i % kTable])).raw());
+          },
+          kCalls));
+  ltp::test::print_bench(
+      "mac_q16_q24_q16",
+      instructions_per_call_x100(
+          [](uint32_t i) {
+            ltp::test::keep(mac<16>(Q16::from_raw(g_b[(i + 1) % kTable]),
+                                    Q24::from_raw(g_a[i % kTable]), Q16::from_raw(g_b[i % kTable]))
+                                .raw());
+          },
+          kCalls));
+  ltp::test::print_bench(
+      "convert_q30_to_q16",
+      instructions_per_call_x100(
+          [](uint32_t i) { ltp::test::keep(convert<16>(Q30::from_raw(g_a[i % kTable])).raw()); },
+          kCalls));
   return report.finish();
 }

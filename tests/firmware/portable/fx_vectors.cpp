@@ -89,11 +89,9 @@ int main() {
   stream(report, "mac_q30_q30_q30", 9, [](int32_t a, int32_t b, int32_t c) {
     return mac<30>(Q30::from_raw(c), Q30::from_raw(a), Q30::from_raw(b)).raw();
   });
-  stream(report, "convert_q30_q16", 10, [](int32_t a, int32_t, int32_t) {
-    return convert<16>(Q30::from_raw(a)).raw();
-  });
-  stream(report, "convert_q16_q24", 11, [](int32_t a, int32_t, int32_t) {
-    return convert<24>(Q16::from_raw(a)).raw();
-  });
+  stream(report, "convert_q30_q16", 10,
+         [](int32_t a, int32_t, int32_t) { return convert<16>(Q30::from_raw(a)).raw(); });
+  stream(report, "convert_q16_q24", 11,
+         [](int32_t a, int32_t, int32_t) { return convert<24>(Q16::from_raw(a)).raw(); });
   return report.finish();
 }

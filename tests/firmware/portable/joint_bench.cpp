@@ -23,8 +23,8 @@ constexpr uint32_t kCalls = 4000;
 int32_t g_raw[kTable];
 // Encoder speed of a full-tick run, in counts per 16 ticks.
 // (default encoder: 1638400 counts per turn, 4 kHz ticks: 1 count per 16 ticks = 9.6e-4 rad/s)
-constexpr int32_t kCreepingCountsPer16 = 5;   // 0.0048 rad/s: still, dither on
-constexpr int32_t kMovingCountsPer16 = 250;   // 0.24 rad/s: moving, friction feedforward on
+constexpr int32_t kCreepingCountsPer16 = 5;  // 0.0048 rad/s: still, dither on
+constexpr int32_t kMovingCountsPer16 = 250;  // 0.24 rad/s: moving, friction feedforward on
 
 HostCommand host_command() {
   HostCommand c;
@@ -39,8 +39,8 @@ HostCommand host_command() {
 
 // Average instructions of JointModule::tick over `batches` batches of kCalls ticks, the host
 // command refreshed between batches (outside the measurement) so the watchdog stays quiet.
-uint64_t full_tick_x100(ltp::test::Report& report, ObserverKind observer, int32_t counts_per_16, uint32_t batches,
-                        FrictionDynamics friction = FrictionDynamics::kStatic) {
+uint64_t full_tick_x100(ltp::test::Report& report, ObserverKind observer, int32_t counts_per_16,
+                        uint32_t batches, FrictionDynamics friction = FrictionDynamics::kStatic) {
   JointParameters p;
   p.observer = observer;
   p.friction_dynamics = friction;
@@ -60,10 +60,14 @@ uint64_t full_tick_x100(ltp::test::Report& report, ObserverKind observer, int32_
   uint64_t sum = 0;
   for (uint32_t b = 0; b < batches; ++b) {
     joint.accept_host_command(host_command(), tick);
-    sum += instructions_per_call_x100([](uint32_t i) {
-      ++n;
-      ltp::test::keep(j->tick({static_cast<int32_t>(n) * speed / 16, Q16::from_raw(g_raw[i % kTable] >> 14), ++tick}).raw());
-    }, kCalls);
+    sum += instructions_per_call_x100(
+        [](uint32_t i) {
+          ++n;
+          ltp::test::keep(j->tick({static_cast<int32_t>(n) * speed / 16,
+                                   Q16::from_raw(g_raw[i % kTable] >> 14), ++tick})
+                              .raw());
+        },
+        kCalls);
   }
   LTP_CHECK(report, joint.state().mode == Mode::kActiveLeadThrough);
   LTP_CHECK(report, joint.state().fault_flags == 0);
@@ -82,23 +86,28 @@ int main() {
   constexpr uint32_t kCalibrationIterations = 100000;
   const uint64_t measured = ltp::board::instruction_counter_calibrate(kCalibrationIterations);
   report.info_value("calibration_measured_instructions", static_cast<int64_t>(measured));
-  LTP_CHECK(report, measured + 80 >= 2 * kCalibrationIterations && measured <= 2 * kCalibrationIterations + 80);
+  LTP_CHECK(report, measured + 80 >= 2 * kCalibrationIterations &&
+                        measured <= 2 * kCalibrationIterations + 80);
 
   // RAM per joint instance (bound 512 B, also a static_assert).
   report.info_value("sizeof_JointModule_bytes", static_cast<int64_t>(sizeof(JointModule)));
 
   // Full ticks.
-  const uint64_t kalman_still = full_tick_x100(report, ObserverKind::kKalman, kCreepingCountsPer16, 4);
-  const uint64_t kalman_moving = full_tick_x100(report, ObserverKind::kKalman, kMovingCountsPer16, 4);
+  const uint64_t kalman_still =
+      full_tick_x100(report, ObserverKind::kKalman, kCreepingCountsPer16, 4);
+  const uint64_t kalman_moving =
+      full_tick_x100(report, ObserverKind::kKalman, kMovingCountsPer16, 4);
   ltp::test::print_bench("tick_kalman_still", kalman_still);
   ltp::test::print_bench("tick_kalman_moving", kalman_moving);
-  ltp::test::print_bench("tick_rfob_still", full_tick_x100(report, ObserverKind::kReactionForce, kCreepingCountsPer16, 4));
-  ltp::test::print_bench("tick_rfob_moving", full_tick_x100(report, ObserverKind::kReactionForce, kMovingCountsPer16, 4));
+  ltp::test::print_bench("tick_rfob_still", full_tick_x100(report, ObserverKind::kReactionForce,
+                                                           kCreepingCountsPer16, 4));
+  ltp::test::print_bench("tick_rfob_moving", full_tick_x100(report, ObserverKind::kReactionForce,
+                                                            kMovingCountsPer16, 4));
   // The observer on the presliding friction model (the bundled robot configs' setting).
-  const uint64_t presliding_still =
-      full_tick_x100(report, ObserverKind::kKalman, kCreepingCountsPer16, 4, FrictionDynamics::kPresliding);
-  const uint64_t presliding_moving =
-      full_tick_x100(report, ObserverKind::kKalman, kMovingCountsPer16, 4, FrictionDynamics::kPresliding);
+  const uint64_t presliding_still = full_tick_x100(
+      report, ObserverKind::kKalman, kCreepingCountsPer16, 4, FrictionDynamics::kPresliding);
+  const uint64_t presliding_moving = full_tick_x100(
+      report, ObserverKind::kKalman, kMovingCountsPer16, 4, FrictionDynamics::kPresliding);
   ltp::test::print_bench("tick_kalman_presliding_still", presliding_still);
   ltp::test::print_bench("tick_kalman_presliding_moving", presliding_moving);
   LTP_CHECK(report, presliding_still <= 600 * 100 && presliding_moving <= 600 * 100);
@@ -114,46 +123,99 @@ int main() {
   static DerivedConstants k;
   LTP_CHECK(report, derive_constants(p, &k));
   static VelocityEstimator velocity;
-  ltp::test::print_bench("velocity_estimate", instructions_per_call_x100([](uint32_t i) {
-    ltp::test::keep(velocity.update(Q24::from_raw(g_raw[i % kTable] >> 8), k, p.tick_rate_hz).raw());
-  }, kCalls));
-  ltp::test::print_bench("friction_two_sigmoid", instructions_per_call_x100([](uint32_t i) {
-    const FrictionEstimate f = two_sigmoid_friction(p, k, Q20::from_raw(g_raw[i % kTable] >> 8));
-    ltp::test::keep(f.mean_nm.raw());
-    ltp::test::keep(f.uncertainty_nm.raw());
-  }, kCalls));
-  ltp::test::print_bench("friction_coulomb_viscous", instructions_per_call_x100([](uint32_t i) {
-    ltp::test::keep(coulomb_viscous_friction(p, k, Q20::from_raw(g_raw[i % kTable] >> 8)).mean_nm.raw());
-  }, kCalls));
+  ltp::test::print_bench(
+      "velocity_estimate",
+      instructions_per_call_x100(
+          [](uint32_t i) {
+            ltp::test::keep(
+                velocity.update(Q24::from_raw(g_raw[i % kTable] >> 8), k, p.tick_rate_hz).raw());
+          },
+          kCalls));
+  ltp::test::print_bench("friction_two_sigmoid",
+                         instructions_per_call_x100(
+                             [](uint32_t i) {
+                               const FrictionEstimate f = two_sigmoid_friction(
+                                   p, k, Q20::from_raw(g_raw[i % kTable] >> 8));
+                               ltp::test::keep(f.mean_nm.raw());
+                               ltp::test::keep(f.uncertainty_nm.raw());
+                             },
+                             kCalls));
+  ltp::test::print_bench(
+      "friction_coulomb_viscous",
+      instructions_per_call_x100(
+          [](uint32_t i) {
+            ltp::test::keep(coulomb_viscous_friction(p, k, Q20::from_raw(g_raw[i % kTable] >> 8))
+                                .mean_nm.raw());
+          },
+          kCalls));
   static PreslidingFriction presliding;
-  ltp::test::print_bench("friction_presliding", instructions_per_call_x100([](uint32_t i) {
-    // A step of -2..+1 counts per tick (creeping, reversing) and a velocity from the table.
-    ltp::test::keep(presliding.update(static_cast<int32_t>(i & 3u) - 2, Q20::from_raw(g_raw[i % kTable] >> 8), p, k).raw());
-  }, kCalls));
+  ltp::test::print_bench(
+      "friction_presliding",
+      instructions_per_call_x100(
+          [](uint32_t i) {
+            // A step of -2..+1 counts per tick (creeping, reversing) and a velocity from the table.
+            ltp::test::keep(presliding
+                                .update(static_cast<int32_t>(i & 3u) - 2,
+                                        Q20::from_raw(g_raw[i % kTable] >> 8), p, k)
+                                .raw());
+          },
+          kCalls));
   static DitherGenerator dither;
   dither.reset(k);
-  ltp::test::print_bench("dither", instructions_per_call_x100([](uint32_t) { ltp::test::keep(dither.step(k)); }, kCalls));
+  ltp::test::print_bench("dither", instructions_per_call_x100(
+                                       [](uint32_t) { ltp::test::keep(dither.step(k)); }, kCalls));
   static KalmanObserver kalman;
-  ltp::test::print_bench("observer_kalman", instructions_per_call_x100([](uint32_t i) {
-    ltp::test::keep(kalman.update(Q24::from_raw(g_raw[i % kTable] >> 10), Q16::from_raw(g_raw[(i + 1) % kTable] >> 12),
-                       (i & 1) != 0, k).raw());
-  }, kCalls));
+  ltp::test::print_bench(
+      "observer_kalman",
+      instructions_per_call_x100(
+          [](uint32_t i) {
+            ltp::test::keep(kalman
+                                .update(Q24::from_raw(g_raw[i % kTable] >> 10),
+                                        Q16::from_raw(g_raw[(i + 1) % kTable] >> 12), (i & 1) != 0,
+                                        k)
+                                .raw());
+          },
+          kCalls));
   static ReactionForceObserver rfob;
-  ltp::test::print_bench("observer_rfob", instructions_per_call_x100([](uint32_t i) {
-    ltp::test::keep(rfob.update(Q24::from_raw(g_raw[i % kTable] >> 10), Q16::from_raw(g_raw[(i + 1) % kTable] >> 12),
-                     p.rfob_cutoff_rad_s, k).raw());
-  }, kCalls));
+  ltp::test::print_bench(
+      "observer_rfob",
+      instructions_per_call_x100(
+          [](uint32_t i) {
+            ltp::test::keep(rfob.update(Q24::from_raw(g_raw[i % kTable] >> 10),
+                                        Q16::from_raw(g_raw[(i + 1) % kTable] >> 12),
+                                        p.rfob_cutoff_rad_s, k)
+                                .raw());
+          },
+          kCalls));
   static ltp::fx::ScaleFactor factor = k.velocity_ki_per_tick2;
-  ltp::test::print_bench("scale_factor_apply_wide", instructions_per_call_x100([](uint32_t i) {
-    const int64_t v = factor.apply_wide(g_raw[i % kTable]);
-    ltp::test::keep(static_cast<int32_t>(v));
-    ltp::test::keep(static_cast<int32_t>(v >> 32));
-  }, kCalls));
-  ltp::test::print_bench("scale_factor_apply", instructions_per_call_x100([](uint32_t i) { ltp::test::keep(factor.apply(g_raw[i % kTable])); }, kCalls));
-  ltp::test::print_bench("sigmoid", instructions_per_call_x100([](uint32_t i) { ltp::test::keep(ltp::fx::sigmoid(Q16::from_raw(g_raw[i % kTable] >> 10)).raw()); }, kCalls));
-  ltp::test::print_bench("pd", instructions_per_call_x100([](uint32_t i) {
-    ltp::test::keep(pd_torque(p, Q24::from_raw(g_raw[i % kTable] >> 6), Q24::from_raw(g_raw[(i + 1) % kTable] >> 6),
-                   Q20::from_raw(g_raw[(i + 2) % kTable] >> 8), Q20::from_raw(g_raw[(i + 3) % kTable] >> 8)).raw());
-  }, kCalls));
+  ltp::test::print_bench("scale_factor_apply_wide",
+                         instructions_per_call_x100(
+                             [](uint32_t i) {
+                               const int64_t v = factor.apply_wide(g_raw[i % kTable]);
+                               ltp::test::keep(static_cast<int32_t>(v));
+                               ltp::test::keep(static_cast<int32_t>(v >> 32));
+                             },
+                             kCalls));
+  ltp::test::print_bench(
+      "scale_factor_apply",
+      instructions_per_call_x100(
+          [](uint32_t i) { ltp::test::keep(factor.apply(g_raw[i % kTable])); }, kCalls));
+  ltp::test::print_bench(
+      "sigmoid",
+      instructions_per_call_x100(
+          [](uint32_t i) {
+            ltp::test::keep(ltp::fx::sigmoid(Q16::from_raw(g_raw[i % kTable] >> 10)).raw());
+          },
+          kCalls));
+  ltp::test::print_bench(
+      "pd", instructions_per_call_x100(
+                [](uint32_t i) {
+                  ltp::test::keep(pd_torque(p, Q24::from_raw(g_raw[i % kTable] >> 6),
+                                            Q24::from_raw(g_raw[(i + 1) % kTable] >> 6),
+                                            Q20::from_raw(g_raw[(i + 2) % kTable] >> 8),
+                                            Q20::from_raw(g_raw[(i + 3) % kTable] >> 8))
+                                      .raw());
+                },
+                kCalls));
   return report.finish();
 }

@@ -37,7 +37,8 @@ void run(Report& report, const Config& c) {
   p.friction_model = c.friction;
   JointModule joint;
   LTP_CHECK(report, joint.load_parameters(p) == ParameterError::kOk);
-  SplitMix64 rng(c.tick_rate_hz * 31u + static_cast<uint32_t>(c.observer) * 7u + static_cast<uint32_t>(c.friction));
+  SplitMix64 rng(c.tick_rate_hz * 31u + static_cast<uint32_t>(c.observer) * 7u +
+                 static_cast<uint32_t>(c.friction));
   Digest digest;
   // Position in counts as a Q16 fixed-point accumulator (counts * 2^16), velocity in counts per
   // tick * 2^16: phases of rest, creep, a triangle-wave velocity and noise.
@@ -63,11 +64,13 @@ void run(Report& report, const Config& c) {
     }
     position_q16 += velocity_q16 + uniform(rng, 1 << 13);
     const auto counts = static_cast<int32_t>(position_q16 >> 16);
-    const Q16 current = Q16::from_raw(uniform(rng, 1 << 15) + ((k % 9973u) == 5000u ? (7 << 16) : 0));
+    const Q16 current =
+        Q16::from_raw(uniform(rng, 1 << 15) + ((k % 9973u) == 5000u ? (7 << 16) : 0));
 
     if (k % host_period == 0 && (k % 37000u) > 1000u) {  // a host lapse (1000 ticks) every 37000
       HostCommand h;
-      h.position_ref_rad = Q24::from_raw(ltp::fx::saturate_i32(int64_t{joint.state().position_rad.raw()} + uniform(rng, 1 << 17)));
+      h.position_ref_rad = Q24::from_raw(
+          ltp::fx::saturate_i32(int64_t{joint.state().position_rad.raw()} + uniform(rng, 1 << 17)));
       h.velocity_ref_rad_s = Q20::from_raw(uniform(rng, 1 << 18));
       h.gravity_torque_nm = Q16::from_raw(uniform(rng, 3 << 16));
       // The values of the Q20/Q16 formats these vectors were made with, in today's Q26/Q24.
@@ -98,7 +101,8 @@ void run(Report& report, const Config& c) {
     digest.add_i32(t.friction_uncertainty_nm.raw());
     digest.add_i32(t.dither_nm.raw());
     digest.add_i32(t.pd_nm.raw());
-    digest.add_u32((uint32_t{static_cast<uint8_t>(s.mode)} << 24) | (uint32_t{s.fault_flags} << 8) | s.status_flags);
+    digest.add_u32((uint32_t{static_cast<uint8_t>(s.mode)} << 24) | (uint32_t{s.fault_flags} << 8) |
+                   s.status_flags);
     modes_seen |= 1u << static_cast<uint8_t>(s.mode);
     faults_seen = static_cast<uint16_t>(faults_seen | s.fault_flags);
     limits_ok = limits_ok && out <= p.current_limit_a && out >= ltp::fx::neg(p.current_limit_a);
@@ -106,7 +110,8 @@ void run(Report& report, const Config& c) {
   LTP_CHECK(report, limits_ok);
   // The script reaches every mode and the watchdog and overcurrent faults.
   LTP_CHECK(report, modes_seen == 0x3Fu);
-  LTP_CHECK(report, (faults_seen & fault::kWatchdog) != 0 && (faults_seen & fault::kOvercurrent) != 0);
+  LTP_CHECK(report,
+            (faults_seen & fault::kWatchdog) != 0 && (faults_seen & fault::kOvercurrent) != 0);
   report.out(c.label, digest);
 }
 
@@ -118,7 +123,8 @@ int main() {
       {"kalman_sigmoid_4k", 4000, ObserverKind::kKalman, FrictionModel::kTwoSigmoid, 80000},
       {"rfob_sigmoid_4k", 4000, ObserverKind::kReactionForce, FrictionModel::kTwoSigmoid, 80000},
       {"kalman_coulomb_1k", 1000, ObserverKind::kKalman, FrictionModel::kCoulombViscous, 40000},
-      {"rfob_coulomb_20k", 20000, ObserverKind::kReactionForce, FrictionModel::kCoulombViscous, 80000},
+      {"rfob_coulomb_20k", 20000, ObserverKind::kReactionForce, FrictionModel::kCoulombViscous,
+       80000},
       {"kalman_none_20k", 20000, ObserverKind::kKalman, FrictionModel::kNone, 80000},
   };
   for (const Config& c : configs) run(report, c);

@@ -57,8 +57,10 @@ JointReference reference_for(ltp::test::SplitMix64& rng) {
   r.qd_ref_rad_s = Q16::from_raw(static_cast<int32_t>(rng.next_u32() % 65536u) - 32768);
   r.gravity_torque_nm = Q16::from_raw(static_cast<int32_t>(rng.next_u32() % 262144u) - 131072);
   r.model_torque_nm = Q16::from_raw(static_cast<int32_t>(rng.next_u32() % 262144u) - 131072);
-  r.inertia_kgm2 = ltp::fx::convert<26>(Q16::from_raw(static_cast<int32_t>(2048 + rng.next_u32() % 8192u)));
-  r.coupled_momentum_nms = ltp::fx::convert<24>(Q16::from_raw(static_cast<int32_t>(rng.next_u32() % 4096u) - 2048));
+  r.inertia_kgm2 =
+      ltp::fx::convert<26>(Q16::from_raw(static_cast<int32_t>(2048 + rng.next_u32() % 8192u)));
+  r.coupled_momentum_nms =
+      ltp::fx::convert<24>(Q16::from_raw(static_cast<int32_t>(rng.next_u32() % 4096u) - 2048));
   return r;
 }
 
@@ -83,7 +85,8 @@ void fill_tables() {
       // Sequences of consecutive table entries differ, so every Sync opens a new cycle.
       const auto sequence = static_cast<uint8_t>(i);
       g_cycle[p][i][0] = encode(profile, Sync{sequence});
-      g_cycle_frames[p][i] = static_cast<uint8_t>(1 + encode_references(profile, sequence, g_refs[i], kJoints, &g_cycle[p][i][1]));
+      g_cycle_frames[p][i] = static_cast<uint8_t>(
+          1 + encode_references(profile, sequence, g_refs[i], kJoints, &g_cycle[p][i][1]));
     }
   }
 }
@@ -91,11 +94,13 @@ void fill_tables() {
 uint64_t state_encode_x100(Profile p) {
   static Profile profile;
   profile = p;
-  return instructions_per_call_x100([](uint32_t i) {
-    const CanFrame f = encode(profile, g_states[i % kTable]);
-    ltp::test::keep(f.data[0]);
-    ltp::test::keep(f.data[7]);
-  }, kCalls);
+  return instructions_per_call_x100(
+      [](uint32_t i) {
+        const CanFrame f = encode(profile, g_states[i % kTable]);
+        ltp::test::keep(f.data[0]);
+        ltp::test::keep(f.data[7]);
+      },
+      kCalls);
 }
 
 uint64_t state_decode_x100(ltp::test::Report& report, uint8_t p) {
@@ -103,12 +108,14 @@ uint64_t state_decode_x100(ltp::test::Report& report, uint8_t p) {
   static uint32_t ok;
   profile = p;
   ok = 0;
-  const uint64_t x100 = instructions_per_call_x100([](uint32_t i) {
-    JointState s;
-    ok += decode(g_state_frames[profile][i % kTable], s) == DecodeStatus::ok ? 1u : 0u;
-    ltp::test::keep(s.q_rad.raw());
-    ltp::test::keep(s.tau_ext_nm.raw());
-  }, kCalls);
+  const uint64_t x100 = instructions_per_call_x100(
+      [](uint32_t i) {
+        JointState s;
+        ok += decode(g_state_frames[profile][i % kTable], s) == DecodeStatus::ok ? 1u : 0u;
+        ltp::test::keep(s.q_rad.raw());
+        ltp::test::keep(s.tau_ext_nm.raw());
+      },
+      kCalls);
   LTP_CHECK(report, ok == kCalls);
   return x100;
 }
@@ -119,10 +126,13 @@ uint64_t references_encode_x100(ltp::test::Report& report, Profile p) {
   static uint32_t count;
   profile = p;
   count = 0;
-  const uint64_t x100 = instructions_per_call_x100([](uint32_t i) {
-    count += encode_references(profile, static_cast<uint8_t>(i), g_refs[i % kTable], kJoints, frames);
-    ltp::test::keep(frames[0].data[2]);
-  }, kCalls);
+  const uint64_t x100 = instructions_per_call_x100(
+      [](uint32_t i) {
+        count += encode_references(profile, static_cast<uint8_t>(i), g_refs[i % kTable], kJoints,
+                                   frames);
+        ltp::test::keep(frames[0].data[2]);
+      },
+      kCalls);
   LTP_CHECK(report, count == kCalls * (p == Profile::fd ? 2u : 10u));
   return x100;
 }
@@ -193,13 +203,17 @@ uint64_t node_receive_cycle_x100(ltp::test::Report& report, uint8_t p) {
   node = p == 1 ? &g_node_fd : &g_node_classic;
   profile = p;
   tick = 0;
-  const uint64_t x100 = instructions_per_call_x100([](uint32_t i) {
-    const uint32_t c = i % kTable;
-    for (uint8_t k = 0; k < g_cycle_frames[profile][c]; ++k) ltp::test::keep(node->receive(g_cycle[profile][c][k], tick));
-    tick += 4;
-  }, kCalls);
+  const uint64_t x100 = instructions_per_call_x100(
+      [](uint32_t i) {
+        const uint32_t c = i % kTable;
+        for (uint8_t k = 0; k < g_cycle_frames[profile][c]; ++k)
+          ltp::test::keep(node->receive(g_cycle[profile][c][k], tick));
+        tick += 4;
+      },
+      kCalls);
   // Every cycle's reference reached the module and was accepted; no frame was rejected.
-  LTP_CHECK(report, node->counters().references_accepted == kCalls && node->counters().references_rejected == 0);
+  LTP_CHECK(report, node->counters().references_accepted == kCalls &&
+                        node->counters().references_rejected == 0);
   LTP_CHECK(report, node->link().errors().total() == 0);
   return x100;
 }
@@ -275,26 +289,31 @@ uint64_t node_host_cycle_active_x100(ltp::test::Report& report) {
   sent = 0;
   // Enter active lead-through: a first cycle (a fresh host command), then the mode command.
   for (uint8_t k = 0; k < g_cycle_frames[1][0]; ++k) node.receive(g_cycle[1][0][k], tick);
-  node.receive(encode(Profile::fd, ModeCommand{kNodeJoint, ModeCommandKind::set_mode, JointMode::active_lead_through,
+  node.receive(encode(Profile::fd, ModeCommand{kNodeJoint, ModeCommandKind::set_mode,
+                                               JointMode::active_lead_through,
                                                node.link().last_sync_sequence()}),
                tick);
   LTP_CHECK(report, node.module().state().mode == ltp::joint::Mode::kActiveLeadThrough);
   constexpr uint32_t kCycles = 2000;
-  const uint64_t x100 = instructions_per_call_x100([](uint32_t i) {
-    const uint32_t c = (i + 1) % kTable;
-    for (uint8_t k = 0; k < g_cycle_frames[1][c]; ++k) ltp::test::keep(node.receive(g_cycle[1][c][k], tick));
-    for (uint32_t t = 0; t < 4; ++t) {
-      ltp::joint::BoardInputs in;
-      in.tick_count = ++tick;
-      in.encoder_counts = static_cast<int32_t>(tick / 16u);  // creeping: 0.005 rad/s, dither on
-      static Q16 last_command{};
-      in.motor_current_a = last_command;  // follows the command (a frozen reading is a stuck sensor)
-      last_command = node.tick(in);
-      ltp::test::keep(last_command.raw());
-    }
-    CanFrame f;
-    while (node.next_transmit(f)) ++sent;
-  }, kCycles);
+  const uint64_t x100 = instructions_per_call_x100(
+      [](uint32_t i) {
+        const uint32_t c = (i + 1) % kTable;
+        for (uint8_t k = 0; k < g_cycle_frames[1][c]; ++k)
+          ltp::test::keep(node.receive(g_cycle[1][c][k], tick));
+        for (uint32_t t = 0; t < 4; ++t) {
+          ltp::joint::BoardInputs in;
+          in.tick_count = ++tick;
+          in.encoder_counts = static_cast<int32_t>(tick / 16u);  // creeping: 0.005 rad/s, dither on
+          static Q16 last_command{};
+          in.motor_current_a =
+              last_command;  // follows the command (a frozen reading is a stuck sensor)
+          last_command = node.tick(in);
+          ltp::test::keep(last_command.raw());
+        }
+        CanFrame f;
+        while (node.next_transmit(f)) ++sent;
+      },
+      kCycles);
   LTP_CHECK(report, sent == kCycles && node.module().state().fault_flags == 0);
   LTP_CHECK(report, node.module().state().mode == ltp::joint::Mode::kActiveLeadThrough);
   return x100;
@@ -309,7 +328,8 @@ int main() {
   constexpr uint32_t kCalibrationIterations = 100000;
   const uint64_t measured = ltp::board::instruction_counter_calibrate(kCalibrationIterations);
   report.info_value("calibration_measured_instructions", static_cast<int64_t>(measured));
-  LTP_CHECK(report, measured + 80 >= 2 * kCalibrationIterations && measured <= 2 * kCalibrationIterations + 80);
+  LTP_CHECK(report, measured + 80 >= 2 * kCalibrationIterations &&
+                        measured <= 2 * kCalibrationIterations + 80);
   report.info_value("sizeof_CanFrame_bytes", static_cast<int64_t>(sizeof(CanFrame)));
   report.info_value("sizeof_JointLink_bytes", static_cast<int64_t>(sizeof(JointLink)));
   report.info_value("sizeof_JointNode_bytes", static_cast<int64_t>(sizeof(ltp::node::JointNode)));
@@ -323,7 +343,8 @@ int main() {
   ltp::test::print_bench("state_decode_classic", state_decode_x100(report, 0));
   ltp::test::print_bench("state_decode_fd", state_decode);
   ltp::test::print_bench("references_encode_7_fd", references_fd);
-  ltp::test::print_bench("references_encode_7_classic", references_encode_x100(report, Profile::classic));
+  ltp::test::print_bench("references_encode_7_classic",
+                         references_encode_x100(report, Profile::classic));
   ltp::test::print_bench("link_receive_fd_part", fd_part);
   // Regression guards on the codec's own figures: measured when written (783, 606, 6135, 882)
   // plus 10 %, so a slowdown of the codec fails this test. The node figures below also contain
@@ -343,19 +364,34 @@ int main() {
 
   // Field building blocks: the state frame's q signal (20 bits signed at bit 0).
   static uint8_t payload[8];
-  ltp::test::print_bench("field_encode_q16_20bit", instructions_per_call_x100([](uint32_t i) {
-    encode_q16(payload, kStateQ, g_states[i % kTable].q_rad);
-    ltp::test::keep(payload[1]);
-  }, kCalls));
-  ltp::test::print_bench("field_decode_q16_20bit", instructions_per_call_x100([](uint32_t i) {
-    ltp::test::keep(decode_q16(g_state_frames[0][i % kTable].data, kStateQ).raw());
-  }, kCalls));
-  ltp::test::print_bench("field_put_bits_20bit", instructions_per_call_x100([](uint32_t i) {
-    put_bits(payload, kStateQ.start_bit, kStateQ.bit_count, static_cast<uint32_t>(g_states[i % kTable].q_rad.raw()));
-    ltp::test::keep(payload[1]);
-  }, kCalls));
-  ltp::test::print_bench("field_get_bits_20bit", instructions_per_call_x100([](uint32_t i) {
-    ltp::test::keep(get_bits(g_state_frames[0][i % kTable].data, kStateQ.start_bit, kStateQ.bit_count));
-  }, kCalls));
+  ltp::test::print_bench("field_encode_q16_20bit", instructions_per_call_x100(
+                                                       [](uint32_t i) {
+                                                         encode_q16(payload, kStateQ,
+                                                                    g_states[i % kTable].q_rad);
+                                                         ltp::test::keep(payload[1]);
+                                                       },
+                                                       kCalls));
+  ltp::test::print_bench(
+      "field_decode_q16_20bit",
+      instructions_per_call_x100(
+          [](uint32_t i) {
+            ltp::test::keep(decode_q16(g_state_frames[0][i % kTable].data, kStateQ).raw());
+          },
+          kCalls));
+  ltp::test::print_bench("field_put_bits_20bit",
+                         instructions_per_call_x100(
+                             [](uint32_t i) {
+                               put_bits(payload, kStateQ.start_bit, kStateQ.bit_count,
+                                        static_cast<uint32_t>(g_states[i % kTable].q_rad.raw()));
+                               ltp::test::keep(payload[1]);
+                             },
+                             kCalls));
+  ltp::test::print_bench("field_get_bits_20bit",
+                         instructions_per_call_x100(
+                             [](uint32_t i) {
+                               ltp::test::keep(get_bits(g_state_frames[0][i % kTable].data,
+                                                        kStateQ.start_bit, kStateQ.bit_count));
+                             },
+                             kCalls));
   return report.finish();
 }

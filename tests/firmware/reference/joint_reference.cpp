@@ -9,18 +9,28 @@ namespace ltp::joint::reference {
 namespace {
 
 template <int F>
-double d(fx::Q<F> v) { return v.to_double(); }
+double d(fx::Q<F> v) {
+  return v.to_double();
+}
 
-double sigmoid(double x) { return 1.0 / (1.0 + std::exp(-x)); }
+double sigmoid(double x) {
+  return 1.0 / (1.0 + std::exp(-x));
+}
 
-bool needs_host(Mode m) { return m != Mode::kOff && m != Mode::kSafeStop; }
-bool has_pd(Mode m) { return m == Mode::kActiveLeadThrough || m == Mode::kPositionHold || m == Mode::kTrajectoryReplay; }
-bool has_dither(Mode m) { return m == Mode::kPassiveLeadThrough || m == Mode::kActiveLeadThrough; }
+bool needs_host(Mode m) {
+  return m != Mode::kOff && m != Mode::kSafeStop;
+}
+bool has_pd(Mode m) {
+  return m == Mode::kActiveLeadThrough || m == Mode::kPositionHold || m == Mode::kTrajectoryReplay;
+}
+bool has_dither(Mode m) {
+  return m == Mode::kPassiveLeadThrough || m == Mode::kActiveLeadThrough;
+}
 
 }  // namespace
 
 Command to_reference(const HostCommand& c) {
-  return {d(c.position_ref_rad), d(c.velocity_ref_rad_s), d(c.gravity_torque_nm),
+  return {d(c.position_ref_rad), d(c.velocity_ref_rad_s),   d(c.gravity_torque_nm),
           d(c.inertia_kgm2),     d(c.coupled_momentum_nms), d(c.model_torque_nm)};
 }
 
@@ -28,7 +38,8 @@ Friction friction(const JointParameters& p, double v) {
   switch (p.friction_model) {
     case FrictionModel::kTwoSigmoid: {
       const double lo = d(p.sigmoid_coulomb_min_nm), hi = d(p.sigmoid_coulomb_max_nm);
-      const double a = d(p.sigmoid_slope_s_rad), b = d(p.sigmoid_width_rad_s), c = d(p.sigmoid_viscous_nms_rad);
+      const double a = d(p.sigmoid_slope_s_rad), b = d(p.sigmoid_width_rad_s),
+                   c = d(p.sigmoid_viscous_nms_rad);
       const double upper = lo + (hi - lo) * sigmoid(a * (v + b)) + c * v;
       const double lower = lo + (hi - lo) * sigmoid(a * (v - b)) + c * v;
       return {(upper + lower) / 2, (upper - lower) / 2};
@@ -37,7 +48,8 @@ Friction friction(const JointParameters& p, double v) {
       const double tc = d(p.coulomb_nm), zone = d(p.coulomb_linear_zone_rad_s);
       return {std::clamp(tc * v / zone, -tc, tc) + d(p.viscous_nms_rad) * v, 0.0};
     }
-    case FrictionModel::kNone: break;
+    case FrictionModel::kNone:
+      break;
   }
   return {0.0, 0.0};
 }
@@ -66,23 +78,31 @@ bool JointReference::host_fresh() const {
 }
 
 void JointReference::request_mode(Mode m) {
-  if (m == Mode::kSafeStop) { enter_safe_stop(); return; }
+  if (m == Mode::kSafeStop) {
+    enter_safe_stop();
+    return;
+  }
   if (mode_ == Mode::kSafeStop) return;
-  if (m == Mode::kOff) { mode_ = m; return; }
-  const bool inside = !started_ || (position_ >= d(p_.position_min_rad) && position_ <= d(p_.position_max_rad));
+  if (m == Mode::kOff) {
+    mode_ = m;
+    return;
+  }
+  const bool inside =
+      !started_ || (position_ >= d(p_.position_min_rad) && position_ <= d(p_.position_max_rad));
   if (host_fresh() && inside) mode_ = m;
 }
 
 void JointReference::rearm() {
-  const bool limit_exceeded =
-      std::fabs(motor_current_) > d(p_.current_fault_a) || std::fabs(velocity_) > d(p_.velocity_limit_rad_s);
+  const bool limit_exceeded = std::fabs(motor_current_) > d(p_.current_fault_a) ||
+                              std::fabs(velocity_) > d(p_.velocity_limit_rad_s);
   if ((mode_ == Mode::kSafeStop || mode_ == Mode::kOff) && host_fresh() && !limit_exceeded) {
     faults_ = 0;
     mode_ = Mode::kOff;
   }
 }
 
-void JointReference::begin_tick(int32_t encoder_counts, double motor_current_a, uint32_t tick_count) {
+void JointReference::begin_tick(int32_t encoder_counts, double motor_current_a,
+                                uint32_t tick_count) {
   uint16_t new_faults = 0;
   if (started_) {
     if (tick_count != last_tick_count_ + 1u) new_faults |= fault::kTimeBase;
@@ -92,7 +112,8 @@ void JointReference::begin_tick(int32_t encoder_counts, double motor_current_a, 
     encoder_counts_ += step;
     step_counts_ = step;
     // A step beyond twice the velocity limit over one tick (+2 counts) is an encoder jump.
-    const double limit_counts = std::ceil(2.0 * d(p_.velocity_limit_rad_s) / (rad_per_count_ * f_)) + 2.0;
+    const double limit_counts =
+        std::ceil(2.0 * d(p_.velocity_limit_rad_s) / (rad_per_count_ * f_)) + 2.0;
     if (std::fabs(static_cast<double>(step)) > limit_counts) {
       new_faults |= fault::kEncoderJump;  // left out: not a motion
       encoder_counts_ -= step;
@@ -124,7 +145,8 @@ void JointReference::begin_tick(int32_t encoder_counts, double motor_current_a, 
 
   if (std::fabs(motor_current_a) > d(p_.current_fault_a)) new_faults |= fault::kOvercurrent;
   if (std::fabs(velocity_) > d(p_.velocity_limit_rad_s)) new_faults |= fault::kOverspeed;
-  if (needs_host(mode_) && (position_ < d(p_.position_min_rad) || position_ > d(p_.position_max_rad))) {
+  if (needs_host(mode_) &&
+      (position_ < d(p_.position_min_rad) || position_ > d(p_.position_max_rad))) {
     new_faults |= fault::kPositionLimit;
   }
   if (needs_host(mode_) && !host_fresh()) new_faults |= fault::kWatchdog;
@@ -132,7 +154,8 @@ void JointReference::begin_tick(int32_t encoder_counts, double motor_current_a, 
   if ((new_faults & fault::kStopMask) != 0) enter_safe_stop();
 
   const double speed = std::fabs(velocity_);
-  decisions_.moving = decisions_.moving ? speed > d(p_.motion_off_velocity_rad_s) : speed > d(p_.motion_on_velocity_rad_s);
+  decisions_.moving = decisions_.moving ? speed > d(p_.motion_off_velocity_rad_s)
+                                        : speed > d(p_.motion_on_velocity_rad_s);
   decisions_.high_speed = speed > d(p_.kalman_switch_velocity_rad_s);
 }
 
@@ -155,14 +178,22 @@ Output JointReference::finish_tick() {
   // model for the feedforward and the observer alike (no uncertainty).
   if (p_.friction_dynamics == FrictionDynamics::kPresliding) {
     const bool sigmoid = p_.friction_model == FrictionModel::kTwoSigmoid;
-    const double half = sigmoid ? (d(p_.sigmoid_coulomb_max_nm) - d(p_.sigmoid_coulomb_min_nm)) / 2 : d(p_.coulomb_nm);
-    const double centre = sigmoid ? (d(p_.sigmoid_coulomb_max_nm) + d(p_.sigmoid_coulomb_min_nm)) / 2 : 0.0;
-    const double excess = std::max(0.0, d(p_.stiction_excess_nm) * (1 - std::fabs(velocity_) / (2 * d(p_.stribeck_velocity_rad_s))));
+    const double half = sigmoid ? (d(p_.sigmoid_coulomb_max_nm) - d(p_.sigmoid_coulomb_min_nm)) / 2
+                                : d(p_.coulomb_nm);
+    const double centre =
+        sigmoid ? (d(p_.sigmoid_coulomb_max_nm) + d(p_.sigmoid_coulomb_min_nm)) / 2 : 0.0;
+    const double excess =
+        std::max(0.0, d(p_.stiction_excess_nm) *
+                          (1 - std::fabs(velocity_) / (2 * d(p_.stribeck_velocity_rad_s))));
     const double s = step_counts_ >= 0 ? 1.0 : -1.0;
     const double target = centre + s * (half + excess);
-    const double travel = d(p_.presliding_stiffness_nm_rad) * std::fabs(static_cast<double>(step_counts_)) * rad_per_count_;
-    bristle_nm_ += std::min(1.0, travel / (half + d(p_.stiction_excess_nm))) * (target - bristle_nm_);
-    fr = Friction{bristle_nm_ + (sigmoid ? d(p_.sigmoid_viscous_nms_rad) : d(p_.viscous_nms_rad)) * velocity_, 0.0};
+    const double travel = d(p_.presliding_stiffness_nm_rad) *
+                          std::fabs(static_cast<double>(step_counts_)) * rad_per_count_;
+    bristle_nm_ +=
+        std::min(1.0, travel / (half + d(p_.stiction_excess_nm))) * (target - bristle_nm_);
+    fr = Friction{
+        bristle_nm_ + (sigmoid ? d(p_.sigmoid_viscous_nms_rad) : d(p_.viscous_nms_rad)) * velocity_,
+        0.0};
     out.friction_mean_nm = fr.mean_nm;
     out.friction_uncertainty_nm = 0.0;
   }
@@ -173,8 +204,10 @@ Output JointReference::finish_tick() {
       kalman_p_ = momentum;
       kalman_tau_ = 0;
     }
-    const double k1 = decisions_.high_speed ? d(p_.kalman_k1_high_speed_per_s) : d(p_.kalman_k1_low_speed_per_s);
-    const double k2 = decisions_.high_speed ? d(p_.kalman_k2_high_speed_per_s2) : d(p_.kalman_k2_low_speed_per_s2);
+    const double k1 =
+        decisions_.high_speed ? d(p_.kalman_k1_high_speed_per_s) : d(p_.kalman_k1_low_speed_per_s);
+    const double k2 = decisions_.high_speed ? d(p_.kalman_k2_high_speed_per_s2)
+                                            : d(p_.kalman_k2_low_speed_per_s2);
     const double e = momentum - kalman_p_;
     kalman_p_ += (input + kalman_tau_) / f_ + k1 / f_ * e;
     kalman_tau_ += k2 / f_ * e;
@@ -197,13 +230,15 @@ Output JointReference::finish_tick() {
     limit = d(p_.safe_stop_torque_limit_nm);
   } else if (mode_ != Mode::kOff) {
     torque = command_.gravity_torque_nm;
-    const double amplitude = d(p_.dither_fraction) * (p_.friction_model == FrictionModel::kTwoSigmoid
-                                                          ? (d(p_.sigmoid_coulomb_max_nm) - d(p_.sigmoid_coulomb_min_nm)) / 2
-                                                      : p_.friction_model == FrictionModel::kCoulombViscous
-                                                          ? d(p_.coulomb_nm)
-                                                          : 0.0);
+    const double amplitude =
+        d(p_.dither_fraction) *
+        (p_.friction_model == FrictionModel::kTwoSigmoid
+             ? (d(p_.sigmoid_coulomb_max_nm) - d(p_.sigmoid_coulomb_min_nm)) / 2
+         : p_.friction_model == FrictionModel::kCoulombViscous ? d(p_.coulomb_nm)
+                                                               : 0.0);
     if (decisions_.moving) torque += d(p_.friction_feedforward_fraction) * fr.mean_nm;
-    if (!decisions_.moving && has_dither(mode_)) torque += out.dither_positive ? amplitude : -amplitude;
+    if (!decisions_.moving && has_dither(mode_))
+      torque += out.dither_positive ? amplitude : -amplitude;
     if (has_pd(mode_)) {
       torque += d(p_.kp_nm_rad) * (command_.position_ref_rad - position_) +
                 d(p_.kd_nms_rad) * (command_.velocity_ref_rad_s - velocity_);
@@ -212,7 +247,8 @@ Output JointReference::finish_tick() {
   out.torque_command_nm = std::clamp(torque, -limit, limit);
   const double current_limit = d(p_.current_limit_a);
   out.current_command_a =
-      std::clamp(out.torque_command_nm / (d(p_.torque_constant_nm_a) * d(p_.gear_ratio)), -current_limit, current_limit);
+      std::clamp(out.torque_command_nm / (d(p_.torque_constant_nm_a) * d(p_.gear_ratio)),
+                 -current_limit, current_limit);
   out.velocity_rad_s = velocity_;
   out.mode = mode_;
   out.fault_flags = faults_;

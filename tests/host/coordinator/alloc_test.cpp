@@ -1,6 +1,7 @@
 // A whole coordinator cycle in active mode (decode states, dynamics, admittance, encode) makes
 // no Eigen allocation. Eigen's guard is an eigen_assert, so this test and the coordinator's
-// code are built without NDEBUG (the asan tree, where this test is registered; see host/CMakeLists.txt).
+// code are built without NDEBUG (the asan tree, where this test is registered; see
+// host/CMakeLists.txt).
 #include <array>
 #include <string>
 
@@ -24,7 +25,8 @@ TEST(CoordinatorAllocation, TheGuardCatchesAnAllocation) {
 }
 
 TEST(CoordinatorAllocation, AnActiveCycleAllocatesNothing) {
-  const host::LoadedRobot robot = host::load_robot(std::string(LTP_MODELS_DIR) + "/yumi_arm/yumi_arm.yaml");
+  const host::LoadedRobot robot =
+      host::load_robot(std::string(LTP_MODELS_DIR) + "/yumi_arm/yumi_arm.yaml");
   Coordinator c(robot, CoordinatorSettings{});
   std::array<protocol::CanFrame, kMaxFramesPerCycle> out{};
   auto states = [&](double tau_nm) {

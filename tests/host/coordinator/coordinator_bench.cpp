@@ -31,7 +31,8 @@ std::string arm_elements(const std::string& urdf, const std::string& prefix) {
   for (const char* key : {"name=\"yumi_", "link=\"yumi_"}) {
     const std::string from = key;
     const std::string to = from.substr(0, from.size() - 5) + prefix + "yumi_";
-    for (std::size_t at = body.find(from); at != std::string::npos; at = body.find(from, at + to.size())) {
+    for (std::size_t at = body.find(from); at != std::string::npos;
+         at = body.find(from, at + to.size())) {
       body.replace(at, from.size(), to);
     }
   }
@@ -42,15 +43,17 @@ host::LoadedRobot robot(int joints) {
   const std::string dir = std::string(LTP_MODELS_DIR) + "/yumi_arm";
   if (joints == 7) return host::load_robot(dir + "/yumi_arm.yaml");
   const std::string urdf = read_file(dir + "/yumi_arm.urdf");
-  const std::string dual = "<?xml version=\"1.0\"?>\n<robot name=\"yumi_dual\">\n<link name=\"body\"/>\n" +
-                           arm_elements(urdf, "l_") + arm_elements(urdf, "r_") +
-                           "<joint name=\"l_mount\" type=\"fixed\"><origin xyz=\"0.05 0.1 0.4\" rpy=\"0.9 0 0\"/>"
-                           "<parent link=\"body\"/><child link=\"l_yumi_base\"/></joint>\n"
-                           "<joint name=\"r_mount\" type=\"fixed\"><origin xyz=\"0.05 -0.1 0.4\" rpy=\"-0.9 0 0\"/>"
-                           "<parent link=\"body\"/><child link=\"r_yumi_base\"/></joint>\n</robot>\n";
+  const std::string dual =
+      "<?xml version=\"1.0\"?>\n<robot name=\"yumi_dual\">\n<link name=\"body\"/>\n" +
+      arm_elements(urdf, "l_") + arm_elements(urdf, "r_") +
+      "<joint name=\"l_mount\" type=\"fixed\"><origin xyz=\"0.05 0.1 0.4\" rpy=\"0.9 0 0\"/>"
+      "<parent link=\"body\"/><child link=\"l_yumi_base\"/></joint>\n"
+      "<joint name=\"r_mount\" type=\"fixed\"><origin xyz=\"0.05 -0.1 0.4\" rpy=\"-0.9 0 0\"/>"
+      "<parent link=\"body\"/><child link=\"r_yumi_base\"/></joint>\n</robot>\n";
   host::LoadedRobot r = host::load_robot_from_urdf_text(dual, "yumi_dual (benchmark)");
   for (int i = 0; i < r.model.actuated_joints(); ++i) {
-    r.model.joints[static_cast<std::size_t>(r.model.base_coordinates + i)].actuator.can_node_id = i + 1;
+    r.model.joints[static_cast<std::size_t>(r.model.base_coordinates + i)].actuator.can_node_id =
+        i + 1;
   }
   return r;
 }
@@ -85,7 +88,8 @@ void HostCycleActive(benchmark::State& state) {
     frames += c.cycle(t, out);
     benchmark::DoNotOptimize(out.data());
   }
-  state.counters["frames_per_cycle"] = benchmark::Counter(static_cast<double>(frames) / static_cast<double>(state.iterations()));
+  state.counters["frames_per_cycle"] =
+      benchmark::Counter(static_cast<double>(frames) / static_cast<double>(state.iterations()));
   state.counters["joints"] = n;
 }
 BENCHMARK(HostCycleActive)->Arg(7)->Arg(14)->Unit(benchmark::kMicrosecond);

@@ -21,7 +21,9 @@ namespace {
 
 using protocol::CanFrame;
 
-host::LoadedRobot yumi() { return host::load_robot(std::string(LTP_MODELS_DIR) + "/yumi_arm/yumi_arm.yaml"); }
+host::LoadedRobot yumi() {
+  return host::load_robot(std::string(LTP_MODELS_DIR) + "/yumi_arm/yumi_arm.yaml");
+}
 
 // Joints as seen from the wire: one JointLink per joint decodes what the host sends, and the
 // test writes the state frames the joints would send.
@@ -53,7 +55,8 @@ struct WireJoints {
         const protocol::DecodeStatus status = link.receive(frames[k], event);
         // A mode command in the very first cycle comes before any Sync: a joint refuses it
         // (nothing to check its sequence against) and takes the coordinator's repeat.
-        if (frames[k].id == protocol::kIdModeCommand && status == protocol::DecodeStatus::bad_sequence) {
+        if (frames[k].id == protocol::kIdModeCommand &&
+            status == protocol::DecodeStatus::bad_sequence) {
           ++refused_mode_commands;
           continue;
         }
@@ -119,7 +122,8 @@ struct Fixture {
 TEST(Coordinator, SendsSyncAndReferencesCarryingTheModelTermsAtTheMeasuredState) {
   Fixture f;
   const std::vector<double> q = {0.3, -0.8, 0.2, 0.9, -0.4, 0.6, 0.1};
-  for (int i = 0; i < 7; ++i) f.joints.q[static_cast<std::size_t>(f.node(i) - 1)] = q[static_cast<std::size_t>(i)];
+  for (int i = 0; i < 7; ++i)
+    f.joints.q[static_cast<std::size_t>(f.node(i) - 1)] = q[static_cast<std::size_t>(i)];
   f.step();
   const std::size_t n = f.step();
   // FD: Sync + two reference parts (5 + 2 joints); no mode command (off is confirmed at once).
@@ -130,7 +134,8 @@ TEST(Coordinator, SendsSyncAndReferencesCarryingTheModelTermsAtTheMeasuredState)
 
   host::Data data(f.robot.model);
   host::VectorX qv(7), qdv = host::VectorX::Zero(7);
-  for (int i = 0; i < 7; ++i) qv[i] = fx::Q16::from_double_saturating(q[static_cast<std::size_t>(i)]).to_double();
+  for (int i = 0; i < 7; ++i)
+    qv[i] = fx::Q16::from_double_saturating(q[static_cast<std::size_t>(i)]).to_double();
   host::cycle_terms(f.robot.model, data, qv, qdv);
   for (int i = 0; i < 7; ++i) {
     const protocol::JointLink& link = f.joints.links[static_cast<std::size_t>(f.node(i) - 1)];
@@ -142,14 +147,22 @@ TEST(Coordinator, SendsSyncAndReferencesCarryingTheModelTermsAtTheMeasuredState)
     const double torque_step_nm = std::ldexp(1.0, w.torque_lsb_exponent);
     EXPECT_NEAR(r.q_ref_rad.to_double(), qv[i], 1.0 / 65536) << i;  // off: q_ref = q
     EXPECT_NEAR(r.qd_ref_rad_s.to_double(), 0.0, 1e-9) << i;
-    EXPECT_NEAR(r.gravity_torque_nm.to_double(), data.cycle[static_cast<std::size_t>(i)].gravity_torque_nm, torque_step_nm / 2 + 1.0 / 65536) << i;
-    EXPECT_NEAR(r.model_torque_nm.to_double(), data.cycle[static_cast<std::size_t>(i)].model_torque_nm, torque_step_nm / 2 + 1.0 / 65536) << i;
+    EXPECT_NEAR(r.gravity_torque_nm.to_double(),
+                data.cycle[static_cast<std::size_t>(i)].gravity_torque_nm,
+                torque_step_nm / 2 + 1.0 / 65536)
+        << i;
+    EXPECT_NEAR(r.model_torque_nm.to_double(),
+                data.cycle[static_cast<std::size_t>(i)].model_torque_nm,
+                torque_step_nm / 2 + 1.0 / 65536)
+        << i;
     const double inertia = data.cycle[static_cast<std::size_t>(i)].inertia_kgm2;
     EXPECT_NEAR(r.inertia_kgm2.to_double(), inertia, inertia * 1e-3) << i;
   }
   // Gravity is not trivially zero at this posture: the test compares something.
   double largest_nm = 0.0;
-  for (int i = 0; i < 7; ++i) largest_nm = std::max(largest_nm, std::abs(data.cycle[static_cast<std::size_t>(i)].gravity_torque_nm));
+  for (int i = 0; i < 7; ++i)
+    largest_nm =
+        std::max(largest_nm, std::abs(data.cycle[static_cast<std::size_t>(i)].gravity_torque_nm));
   EXPECT_GT(largest_nm, 0.1);
 }
 
@@ -174,12 +187,14 @@ const std::vector<double> kPandaStretchedRad = {0.0, 1.57, 0.0, -0.1, 0.0, 1.6, 
 // no block) the wire carries it; at the default block's scales (a 4 Nm wrist: +-8 Nm) the codec
 // saturates it, and the coordinator counts and names it.
 TEST(Coordinator, AValueBeyondTheWiresRangeIsCountedAndNamedNotSilent) {
-  const host::LoadedRobot panda = host::load_robot(std::string(LTP_MODELS_DIR) + "/panda/panda.yaml");
+  const host::LoadedRobot panda =
+      host::load_robot(std::string(LTP_MODELS_DIR) + "/panda/panda.yaml");
   {
     CoordinatorSettings sized_scales;
     for (int i = 0; i < 7; ++i) {
-      sized_scales.wire_scales.push_back(host::wire_scales_for(panda.model.actuated(i).limits.torque_max_nm,
-                                                               host::wire_inertia_at_sizing_posture(panda.model, i)));
+      sized_scales.wire_scales.push_back(
+          host::wire_scales_for(panda.model.actuated(i).limits.torque_max_nm,
+                                host::wire_inertia_at_sizing_posture(panda.model, i)));
     }
     Coordinator sized(panda, sized_scales);
     two_cycles_at(sized, panda.model, kPandaStretchedRad);
@@ -188,7 +203,8 @@ TEST(Coordinator, AValueBeyondTheWiresRangeIsCountedAndNamedNotSilent) {
   // Torque scales of a 4 Nm wrist on every joint (the inertia sized for each: only torques clip).
   CoordinatorSettings wrist_scales;
   for (int i = 0; i < 7; ++i) {
-    wrist_scales.wire_scales.push_back(host::wire_scales_for(4.0, host::wire_inertia_at_sizing_posture(panda.model, i)));
+    wrist_scales.wire_scales.push_back(
+        host::wire_scales_for(4.0, host::wire_inertia_at_sizing_posture(panda.model, i)));
   }
   Coordinator coordinator(panda, wrist_scales);
   two_cycles_at(coordinator, panda.model, kPandaStretchedRad);
@@ -198,12 +214,15 @@ TEST(Coordinator, AValueBeyondTheWiresRangeIsCountedAndNamedNotSilent) {
   // from the model itself; joint 2's -49 Nm is the first.
   host::Data data(panda.model);
   host::VectorX qv(7);
-  for (int i = 0; i < 7; ++i) qv[i] = fx::Q16::from_double_saturating(q[static_cast<std::size_t>(i)]).to_double();
+  for (int i = 0; i < 7; ++i)
+    qv[i] = fx::Q16::from_double_saturating(q[static_cast<std::size_t>(i)]).to_double();
   host::cycle_terms(panda.model, data, qv, host::VectorX::Zero(7));
-  const double range_nm = protocol::signal_max(protocol::scaled_signal(protocol::kRefGravity, wrist_scales.wire_scales[0]));
+  const double range_nm = protocol::signal_max(
+      protocol::scaled_signal(protocol::kRefGravity, wrist_scales.wire_scales[0]));
   int beyond = 0;
   for (int i = 0; i < 7; ++i) {
-    beyond += std::abs(data.cycle[static_cast<std::size_t>(i)].gravity_torque_nm) > range_nm ? 1 : 0;
+    beyond +=
+        std::abs(data.cycle[static_cast<std::size_t>(i)].gravity_torque_nm) > range_nm ? 1 : 0;
     beyond += std::abs(data.cycle[static_cast<std::size_t>(i)].model_torque_nm) > range_nm ? 1 : 0;
   }
   EXPECT_GE(beyond, 2);
@@ -262,7 +281,8 @@ TEST(Coordinator, AJointThatStopsByItselfStopsTheWholeArm) {
   f.joints.modes[4] = protocol::JointMode::safe_stop;  // e.g. its watchdog or a limit
   f.step();
   EXPECT_TRUE(f.coordinator.status().safe_stop);
-  EXPECT_EQ(f.coordinator.status().first_stopped_joint, 4);  // node 5 is model joint 4 on the YuMi arm
+  EXPECT_EQ(f.coordinator.status().first_stopped_joint,
+            4);  // node 5 is model joint 4 on the YuMi arm
 }
 
 TEST(Coordinator, ModeCommandIsRepeatedUntilEveryJointReportsTheMode) {
@@ -333,10 +353,12 @@ TEST(Coordinator, AModeWaitsUntilEveryJointHasReportedItsState) {
 TEST(Coordinator, NoReferenceBeforeEveryJointHasReportedItsState) {
   Fixture f;
   const std::vector<double> q = {0.3, -0.6, 0.2, 0.5, -0.4, 0.6, 0.1};
-  for (int i = 0; i < 7; ++i) f.joints.q[static_cast<std::size_t>(f.node(i) - 1)] = q[static_cast<std::size_t>(i)];
+  for (int i = 0; i < 7; ++i)
+    f.joints.q[static_cast<std::size_t>(f.node(i) - 1)] = q[static_cast<std::size_t>(i)];
   const auto references_in = [&](std::size_t n) {
     int refs = 0;
-    for (std::size_t k = 0; k < n; ++k) refs += (f.frames[k].id & 0x7C0u) == protocol::kIdReferenceFdBase ? 1 : 0;
+    for (std::size_t k = 0; k < n; ++k)
+      refs += (f.frames[k].id & 0x7C0u) == protocol::kIdReferenceFdBase ? 1 : 0;
     return refs;
   };
   // Nobody answers yet (the host started first), then every joint but joint 3.
@@ -346,20 +368,24 @@ TEST(Coordinator, NoReferenceBeforeEveryJointHasReportedItsState) {
     f.joints.hear(f.frames.data(), n);
     EXPECT_EQ(references_in(n), 0) << "cycle " << k << ": references before any joint answered";
   }
-  for (int k = 0; k < 3; ++k) EXPECT_EQ(references_in(f.step(2)), 0) << "references while joint 3 was never heard";
-  for (const protocol::JointLink& link : f.joints.links) EXPECT_FALSE(link.has_reference()) << int(link.joint());
+  for (int k = 0; k < 3; ++k)
+    EXPECT_EQ(references_in(f.step(2)), 0) << "references while joint 3 was never heard";
+  for (const protocol::JointLink& link : f.joints.links)
+    EXPECT_FALSE(link.has_reference()) << int(link.joint());
   // Joint 3 answers: the next cycle's references carry the terms at the measured posture.
   f.step();
   ASSERT_EQ(references_in(f.step()), 2);
   host::Data data(f.robot.model);
   host::VectorX qv(7), qdv = host::VectorX::Zero(7);
-  for (int i = 0; i < 7; ++i) qv[i] = fx::Q16::from_double_saturating(q[static_cast<std::size_t>(i)]).to_double();
+  for (int i = 0; i < 7; ++i)
+    qv[i] = fx::Q16::from_double_saturating(q[static_cast<std::size_t>(i)]).to_double();
   host::cycle_terms(f.robot.model, data, qv, qdv);
   const int shoulder = 1;
   const protocol::JointLink& link = f.joints.links[static_cast<std::size_t>(f.node(shoulder) - 1)];
   const double step_nm = std::ldexp(1.0, f.coordinator.wire_scales(shoulder).torque_lsb_exponent);
   EXPECT_GT(std::abs(data.cycle[shoulder].gravity_torque_nm), 1.0);  // the term the arm hangs on
-  EXPECT_NEAR(link.reference().gravity_torque_nm.to_double(), data.cycle[shoulder].gravity_torque_nm, step_nm);
+  EXPECT_NEAR(link.reference().gravity_torque_nm.to_double(),
+              data.cycle[shoulder].gravity_torque_nm, step_nm);
 }
 
 TEST(Coordinator, HoldKeepsThePositionWhereHoldBegan) {
@@ -371,7 +397,8 @@ TEST(Coordinator, HoldKeepsThePositionWhereHoldBegan) {
   f.joints.q.assign(7, 0.5);  // pushed away
   f.step();
   for (int i = 0; i < 7; ++i) {
-    EXPECT_NEAR(f.joints.links[static_cast<std::size_t>(i)].reference().q_ref_rad.to_double(), 0.25, 1e-4);
+    EXPECT_NEAR(f.joints.links[static_cast<std::size_t>(i)].reference().q_ref_rad.to_double(), 0.25,
+                1e-4);
   }
 }
 
@@ -473,7 +500,10 @@ TEST(Coordinator, ActiveReferencesMoveWithThePush) {
   EXPECT_GT(qd_ref[pushed], 0.01);
   EXPECT_GT(f.coordinator.position_ref_rad()[pushed], 0.0);
   // The reference went out on the wire too.
-  EXPECT_GT(f.joints.links[static_cast<std::size_t>(f.node(pushed) - 1)].reference().qd_ref_rad_s.to_double(), 0.01);
+  EXPECT_GT(f.joints.links[static_cast<std::size_t>(f.node(pushed) - 1)]
+                .reference()
+                .qd_ref_rad_s.to_double(),
+            0.01);
 }
 
 TEST(Coordinator, BadSettingsAndNodeIdsAreNamed) {
@@ -529,19 +559,22 @@ TEST(Coordinator, ImplausibleStatesAreRejectedAndStopTheArm) {
     std::function<void(Fixture&, int)> spoof;
   };
   const std::vector<Case> cases{
-      {"position jump", [](Fixture& f, int node) {
+      {"position jump",
+       [](Fixture& f, int node) {
          WireJoints w(7);
          w.q = f.joints.q;
          w.q[static_cast<std::size_t>(node - 1)] = 1.3;  // a random payload's position
          f.coordinator.receive(w.state_frame(node - 1));
        }},
-      {"velocity beyond", [](Fixture& f, int node) {
+      {"velocity beyond",
+       [](Fixture& f, int node) {
          WireJoints w(7);
          w.q = f.joints.q;
          w.qd.assign(7, 40.0);
          f.coordinator.receive(w.state_frame(node - 1));
        }},
-      {"second transmitter", [](Fixture& f, int node) {
+      {"second transmitter",
+       [](Fixture& f, int node) {
          for (int k = 0; k < 3; ++k) f.coordinator.receive(f.joints.state_frame(node - 1));
        }},
   };
@@ -558,7 +591,8 @@ TEST(Coordinator, ImplausibleStatesAreRejectedAndStopTheArm) {
       }
       return -1;
     }();
-    const double gravity_before = f.coordinator.references()[static_cast<std::size_t>(index)].gravity_torque_nm.to_double();
+    const double gravity_before =
+        f.coordinator.references()[static_cast<std::size_t>(index)].gravity_torque_nm.to_double();
     // One cycle whose newest frame on node 3's identifier is the spoof (after the real states).
     for (int i = 0; i < 7; ++i) f.coordinator.receive(f.joints.state_frame(f.node(i) - 1));
     c.spoof(f, node);
@@ -567,17 +601,22 @@ TEST(Coordinator, ImplausibleStatesAreRejectedAndStopTheArm) {
     const CoordinatorStatus& s = f.coordinator.status();
     EXPECT_TRUE(s.safe_stop) << c.reason;
     EXPECT_EQ(s.first_implausible_joint, index) << c.reason;
-    EXPECT_NE(std::string(s.first_implausible_reason).find(c.reason), std::string::npos) << s.first_implausible_reason;
+    EXPECT_NE(std::string(s.first_implausible_reason).find(c.reason), std::string::npos)
+        << s.first_implausible_reason;
     EXPECT_GE(s.implausible_states_total, 1u);
-    EXPECT_NEAR(f.coordinator.measured_position_rad()[index], 0.3, 1e-4) << c.reason << ": computed from the bad state";
-    EXPECT_NEAR(f.coordinator.references()[static_cast<std::size_t>(index)].gravity_torque_nm.to_double(), gravity_before, 1e-3)
+    EXPECT_NEAR(f.coordinator.measured_position_rad()[index], 0.3, 1e-4)
+        << c.reason << ": computed from the bad state";
+    EXPECT_NEAR(
+        f.coordinator.references()[static_cast<std::size_t>(index)].gravity_torque_nm.to_double(),
+        gravity_before, 1e-3)
         << c.reason;
     // The bad frames stop; the joints answer in safe stop; the user re-arms.
     for (auto& m : f.joints.modes) m = protocol::JointMode::safe_stop;
     for (int k = 0; k < 5; ++k) f.step();
     ASSERT_TRUE(f.coordinator.request_rearm()) << c.reason;
     for (int k = 0; k < 30; ++k) f.step();
-    EXPECT_FALSE(f.coordinator.status().safe_stop) << c.reason << ": " << f.coordinator.status().first_implausible_reason;
+    EXPECT_FALSE(f.coordinator.status().safe_stop)
+        << c.reason << ": " << f.coordinator.status().first_implausible_reason;
   }
 }
 

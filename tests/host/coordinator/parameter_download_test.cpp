@@ -41,7 +41,8 @@ struct Exchange {
   int timeouts = 0;
   int requests = 0;
 };
-Exchange run(ParameterDownload& download, node::JointNode& board, const std::function<bool(int)>& drop = {},
+Exchange run(ParameterDownload& download, node::JointNode& board,
+             const std::function<bool(int)>& drop = {},
              const std::function<void(const protocol::ParameterRequest&)>& before_answer = {}) {
   Exchange x;
   uint32_t tick = 0;
@@ -96,7 +97,8 @@ TEST(ParameterDownload, ABoardRunningADifferentBlockIsNamedWithTheField) {
   });
   ASSERT_EQ(download.state(), ParameterDownload::State::failed);
   EXPECT_NE(download.error().find("joint 2"), std::string::npos) << download.error();
-  EXPECT_NE(download.error().find("first differing field: stiction_excess_nm"), std::string::npos) << download.error();
+  EXPECT_NE(download.error().find("first differing field: stiction_excess_nm"), std::string::npos)
+      << download.error();
 }
 
 TEST(ParameterDownload, AnActiveJointRefusesAndSaysWhy) {
@@ -109,7 +111,8 @@ TEST(ParameterDownload, AnActiveJointRefusesAndSaysWhy) {
   ParameterDownload download(1, designed_block(), protocol::Profile::fd);
   run(download, board);
   ASSERT_EQ(download.state(), ParameterDownload::State::failed);
-  EXPECT_NE(download.error().find("joint 1: the board refuses a new block while it is active"), std::string::npos)
+  EXPECT_NE(download.error().find("joint 1: the board refuses a new block while it is active"),
+            std::string::npos)
       << download.error();
   EXPECT_NE(bytes_of(board.module().parameters()), bytes_of(designed_block()));
 }

@@ -34,11 +34,21 @@ __attribute__((noinline)) void* operator new(std::size_t n) {
   if (void* p = std::malloc(n ? n : 1)) return p;
   throw std::bad_alloc();
 }
-__attribute__((noinline)) void* operator new[](std::size_t n) { return operator new(n); }
-__attribute__((noinline)) void operator delete(void* p) noexcept { std::free(p); }
-__attribute__((noinline)) void operator delete[](void* p) noexcept { std::free(p); }
-__attribute__((noinline)) void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-__attribute__((noinline)) void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+__attribute__((noinline)) void* operator new[](std::size_t n) {
+  return operator new(n);
+}
+__attribute__((noinline)) void operator delete(void* p) noexcept {
+  std::free(p);
+}
+__attribute__((noinline)) void operator delete[](void* p) noexcept {
+  std::free(p);
+}
+__attribute__((noinline)) void operator delete(void* p, std::size_t) noexcept {
+  std::free(p);
+}
+__attribute__((noinline)) void operator delete[](void* p, std::size_t) noexcept {
+  std::free(p);
+}
 
 namespace {
 
@@ -52,7 +62,8 @@ class NullBus final : public ltp::daemon::FrameIo {
 };
 
 TEST(DaemonAllocation, TheCyclePathAllocatesNothingAlsoWithAFileRequestPending) {
-  const auto dir = std::filesystem::temp_directory_path() / ("ltp_alloc_test_" + std::to_string(::getpid()));
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("ltp_alloc_test_" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   std::mutex m;
@@ -72,9 +83,8 @@ TEST(DaemonAllocation, TheCyclePathAllocatesNothingAlsoWithAFileRequestPending) 
   {
     ltp::daemon::Daemon daemon(arm, bus, s);
     ltp::daemon::ControlServer server((dir / "ctl.sock").string());
-    const ltp::daemon::ControlServer::DeferringHandler handler = [&](uint64_t id, std::string_view line) {
-      return daemon.submit(id, line);
-    };
+    const ltp::daemon::ControlServer::DeferringHandler handler =
+        [&](uint64_t id, std::string_view line) { return daemon.submit(id, line); };
     int answers = 0;
     const ltp::daemon::Daemon::Answer answer = [&](uint64_t, std::string) { ++answers; };
     double t = 0;

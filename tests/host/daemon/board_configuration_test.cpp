@@ -7,22 +7,22 @@
 // gets its block again before the user may re-arm.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <cstdio>
 #include <deque>
 #include <filesystem>
 #include <functional>
 #include <memory>
 #include <string>
-#include <unistd.h>
 #include <vector>
 
 #include "ltp/crc/crc32.hpp"
 #include "ltp/daemon/coordinator_arm.hpp"
 #include "ltp/daemon/daemon.hpp"
-#include "memory_bus.hpp"
 #include "ltp/host/model_loader.hpp"
 #include "ltp/node/joint_node.hpp"
 #include "ltp/protocol/parameters.hpp"
+#include "memory_bus.hpp"
 
 namespace {
 
@@ -32,7 +32,9 @@ using ltp::daemon::testing::MemoryBus;
 
 std::size_t field_offset(const char* name) {
   for (std::size_t i = 0; i < ltp::joint::kParameterFieldCount; ++i) {
-    if (std::string(ltp::joint::parameter_error_name(static_cast<ltp::joint::ParameterError>(i + 1))) == name) return 4 + 4 * i;
+    if (std::string(ltp::joint::parameter_error_name(
+            static_cast<ltp::joint::ParameterError>(i + 1))) == name)
+      return 4 + 4 * i;
   }
   ADD_FAILURE() << "no field " << name;
   return 0;
@@ -40,8 +42,8 @@ std::size_t field_offset(const char* name) {
 
 class BoardConfigurationTest : public ::testing::Test {
  protected:
-  static constexpr double kCycleS = 0.004;   // the YuMi config's 250 Hz host
-  static constexpr int kTicksPerCycle = 4;   // boards at its 1 kHz
+  static constexpr double kCycleS = 0.004;  // the YuMi config's 250 Hz host
+  static constexpr int kTicksPerCycle = 4;  // boards at its 1 kHz
 
   void SetUp() override {
     robot = ltp::host::load_robot(std::string(LTP_MODELS_DIR) + "/yumi_arm/yumi_arm.yaml");
@@ -49,14 +51,17 @@ class BoardConfigurationTest : public ::testing::Test {
     cs.cycle_s = kCycleS;
     cs.missing_after_cycles = 5;
     arm = std::make_unique<ltp::daemon::CoordinatorArm>(robot, cs, /*configure_boards=*/true);
-    dir = std::filesystem::temp_directory_path() / ("ltp_board_config_" + std::to_string(::getpid()) + "_" +
-                                                    ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir = std::filesystem::temp_directory_path() /
+          ("ltp_board_config_" + std::to_string(::getpid()) + "_" +
+           ::testing::UnitTest::GetInstance()->current_test_info()->name());
     std::filesystem::create_directories(dir);
     ltp::daemon::DaemonSettings ds;
     ds.demo_dir = dir;
     ds.rate_hz = 1.0 / kCycleS;
-    daemon = std::make_unique<ltp::daemon::Daemon>(*arm, bus, ds, [this](const std::string& s) { logs.push_back(s); });
-    for (uint8_t j = 1; j <= 7; ++j) boards.push_back(std::make_unique<ltp::node::JointNode>(j, ltp::protocol::Profile::fd));
+    daemon = std::make_unique<ltp::daemon::Daemon>(
+        *arm, bus, ds, [this](const std::string& s) { logs.push_back(s); });
+    for (uint8_t j = 1; j <= 7; ++j)
+      boards.push_back(std::make_unique<ltp::node::JointNode>(j, ltp::protocol::Profile::fd));
   }
   void TearDown() override {
     daemon.reset();
@@ -97,7 +102,8 @@ class BoardConfigurationTest : public ::testing::Test {
   bool verified() const { return arm->view().boards_verified == 7; }
   std::vector<uint8_t> running(int joint) const {
     std::vector<uint8_t> b(ltp::joint::kParameterBlockBytes);
-    ltp::joint::serialize(boards[static_cast<std::size_t>(joint)]->module().parameters(), b.data(), b.size());
+    ltp::joint::serialize(boards[static_cast<std::size_t>(joint)]->module().parameters(), b.data(),
+                          b.size());
     return b;
   }
   std::vector<uint8_t> designed(int joint) const {
@@ -118,7 +124,8 @@ class BoardConfigurationTest : public ::testing::Test {
   std::filesystem::path dir;
   std::unique_ptr<ltp::daemon::Daemon> daemon;
   std::vector<std::unique_ptr<ltp::node::JointNode>> boards;
-  std::vector<ltp::fx::Q16> last_command = std::vector<ltp::fx::Q16>(7);  // per board, the measured current next tick
+  std::vector<ltp::fx::Q16> last_command =
+      std::vector<ltp::fx::Q16>(7);  // per board, the measured current next tick
   std::function<void(CanFrame&)> tamper;
   std::vector<std::string> logs;
   double t = 0;
@@ -153,7 +160,11 @@ TEST_F(BoardConfigurationTest, EveryBoardRunsTheDesignedBlockBeforeTheArmIsArmed
 
   const std::string r = daemon->handle("mode active");
   ASSERT_EQ(r.rfind("ok", 0), 0u) << r;
-  EXPECT_TRUE(run_until([&] { return arm->view().mode == ltp::daemon::HostMode::active && arm->view().mode_confirmed; }, 100));
+  EXPECT_TRUE(run_until(
+      [&] {
+        return arm->view().mode == ltp::daemon::HostMode::active && arm->view().mode_confirmed;
+      },
+      100));
 }
 
 TEST_F(BoardConfigurationTest, ABoardThatRunsADifferentBlockIsRefusedWithTheJointAndTheFieldNamed) {
@@ -170,14 +181,17 @@ TEST_F(BoardConfigurationTest, ABoardThatRunsADifferentBlockIsRefusedWithTheJoin
       r.block_crc = ltp::crc::crc32(block.data(), block.size());
     } else if (r.op == ltp::protocol::ParameterOp::write_chunk) {
       const std::size_t first = std::size_t{r.chunk_index} * ltp::protocol::kParameterChunkBytes;
-      for (std::size_t b = 0; b < ltp::protocol::kParameterChunkBytes && first + b < block.size(); ++b) r.data[b] = block[first + b];
+      for (std::size_t b = 0; b < ltp::protocol::kParameterChunkBytes && first + b < block.size();
+           ++b)
+        r.data[b] = block[first + b];
     } else {
       return;
     }
     f = ltp::protocol::encode(ltp::protocol::Profile::fd, r);
   };
-  ASSERT_TRUE(run_until([&] { return arm->view().boards_failed > 0 && arm->view().boards_verified == 6; }))
-      << daemon->handle("params");
+  ASSERT_TRUE(run_until([&] {
+    return arm->view().boards_failed > 0 && arm->view().boards_verified == 6;
+  })) << daemon->handle("params");
   EXPECT_EQ(arm->boards()->status(2).state, ltp::daemon::BoardState::failed);
   const std::string why = daemon->handle("mode hold");
   EXPECT_NE(why.find("error refused"), std::string::npos) << why;
@@ -190,11 +204,13 @@ TEST_F(BoardConfigurationTest, ABoardThatRunsADifferentBlockIsRefusedWithTheJoin
   const std::string diff = daemon->handle("params diff");
   const double designed_kp = arm->boards()->block(2).kp_nm_rad.to_double();
   char expected[160];
-  std::snprintf(expected, sizeof expected, "joint 3: kp_nm_rad designed %.9g board %.9g", designed_kp,
+  std::snprintf(expected, sizeof expected, "joint 3: kp_nm_rad designed %.9g board %.9g",
+                designed_kp,
                 ltp::fx::Q16::from_raw(arm->boards()->block(2).kp_nm_rad.raw() ^ 1).to_double());
   EXPECT_NE(diff.find(expected), std::string::npos) << diff;
   std::size_t joint_lines = 0;
-  for (std::size_t p = 0; (p = diff.find("joint ", p)) != std::string::npos; ++p) joint_lines += p == 0 || diff[p - 1] == '\n';
+  for (std::size_t p = 0; (p = diff.find("joint ", p)) != std::string::npos; ++p)
+    joint_lines += p == 0 || diff[p - 1] == '\n';
   EXPECT_EQ(joint_lines, 7u) << diff;  // one line a joint: one field differs
   EXPECT_NE(diff.find("joint 1: same as designed (CRC 0x"), std::string::npos) << diff;
 
@@ -209,11 +225,14 @@ TEST_F(BoardConfigurationTest, ABoardThatRunsADifferentBlockIsRefusedWithTheJoin
 TEST_F(BoardConfigurationTest, ABoardThatRebootsIsGivenItsBlockAgainBeforeTheArmMayBeReArmed) {
   ASSERT_TRUE(run_until([&] { return verified(); }));
   ASSERT_EQ(daemon->handle("mode hold").rfind("ok", 0), 0u);
-  ASSERT_TRUE(run_until([&] { return arm->view().mode == ltp::daemon::HostMode::hold && arm->view().mode_confirmed; }, 100));
+  ASSERT_TRUE(run_until(
+      [&] { return arm->view().mode == ltp::daemon::HostMode::hold && arm->view().mode_confirmed; },
+      100));
 
   // Joint 2's board resets (power glitch): it comes back at once, in off, with its defaults.
   boards[1] = std::make_unique<ltp::node::JointNode>(2, ltp::protocol::Profile::fd);
-  ASSERT_TRUE(run_until([&] { return arm->view().safe_stop; }, 20)) << "a board that reset did not stop the arm";
+  ASSERT_TRUE(run_until([&] { return arm->view().safe_stop; }, 20))
+      << "a board that reset did not stop the arm";
   EXPECT_EQ(arm->view().first_stopped_joint, 1);
   // Not re-armed on a board that runs its defaults.
   const std::string early = daemon->handle("rearm");

@@ -4,14 +4,14 @@
 
 #include <algorithm>
 #include <atomic>
-#include <cstdio>
-#include <memory>
 #include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <future>
-#include <string>
+#include <memory>
 #include <optional>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -29,7 +29,9 @@ using ltp::daemon::ControlReply;
 using ltp::daemon::ControlServer;
 
 std::string socket_path(const char* tag) {
-  return (std::filesystem::temp_directory_path() / ("ltp_ctl_" + std::to_string(::getpid()) + "_" + tag + ".sock")).string();
+  return (std::filesystem::temp_directory_path() /
+          ("ltp_ctl_" + std::to_string(::getpid()) + "_" + tag + ".sock"))
+      .string();
 }
 
 // Polls the server until the client's future is ready.
@@ -40,7 +42,9 @@ T serve_until(ControlServer& server, std::future<T>& f, const ControlServer::Han
 }
 
 std::string echo(std::string_view line) {
-  if (line == "list") return ltp::daemon::response_ok("ok-looking line\nerror-free line\nerror refused lookalike\nplain", "2 items");
+  if (line == "list")
+    return ltp::daemon::response_ok(
+        "ok-looking line\nerror-free line\nerror refused lookalike\nplain", "2 items");
   if (line == "bad") return ltp::daemon::response_error("refused", "no, because");
   return ltp::daemon::response_ok({}, std::string("got ") + std::string(line));
 }
@@ -48,7 +52,8 @@ std::string echo(std::string_view line) {
 TEST(ControlSocket, RequestAndResponse) {
   const std::string path = socket_path("rr");
   ControlServer server(path);
-  auto f = std::async(std::launch::async, [&] { return ltp::daemon::control_request(path, "mode passive"); });
+  auto f = std::async(std::launch::async,
+                      [&] { return ltp::daemon::control_request(path, "mode passive"); });
   const ControlReply r = serve_until(server, f, echo);
   EXPECT_TRUE(r.ok);
   EXPECT_EQ(r.text, "got mode passive");
@@ -58,7 +63,8 @@ TEST(ControlSocket, RequestAndResponse) {
 TEST(ControlSocket, DataLinesThatLookLikeFinalLinesSurvive) {
   const std::string path = socket_path("data");
   ControlServer server(path);
-  auto f = std::async(std::launch::async, [&] { return ltp::daemon::control_request(path, "list"); });
+  auto f =
+      std::async(std::launch::async, [&] { return ltp::daemon::control_request(path, "list"); });
   const ControlReply r = serve_until(server, f, echo);
   ASSERT_TRUE(r.ok);
   EXPECT_EQ(r.text, "2 items");
@@ -72,7 +78,8 @@ TEST(ControlSocket, DataLinesThatLookLikeFinalLinesSurvive) {
 TEST(ControlSocket, ErrorsCarryTheirKind) {
   const std::string path = socket_path("err");
   ControlServer server(path);
-  auto f = std::async(std::launch::async, [&] { return ltp::daemon::control_request(path, "bad"); });
+  auto f =
+      std::async(std::launch::async, [&] { return ltp::daemon::control_request(path, "bad"); });
   const ControlReply r = serve_until(server, f, echo);
   EXPECT_FALSE(r.ok);
   EXPECT_EQ(r.kind, "refused");
@@ -86,7 +93,9 @@ TEST(ControlSocket, NoDaemonIsReportedClearly) {
     ltp::daemon::control_request(path, "status");
     FAIL() << "no exception";
   } catch (const ControlError& e) {
-    EXPECT_NE(std::string(e.what()).find("ltpd is not running (no control socket at " + path), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("ltpd is not running (no control socket at " + path),
+              std::string::npos)
+        << e.what();
     EXPECT_FALSE(e.timed_out());
   }
 }
@@ -115,7 +124,8 @@ TEST(ControlSocket, StaleSocketIsReplacedLiveOneIsNot) {
     ControlServer second(path);
     FAIL() << "a second server started";
   } catch (const ControlError& e) {
-    EXPECT_NE(std::string(e.what()).find("another ltpd is already running"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("another ltpd is already running"), std::string::npos)
+        << e.what();
   }
   EXPECT_TRUE(std::filesystem::exists(path));  // the refused second left the first's socket alone
 }
@@ -130,7 +140,10 @@ TEST(ControlSocket, RefusesToReplaceANonSocketFile) {
 
 TEST(ControlSocket, SocketFileIsRemovedWithTheServer) {
   const std::string path = socket_path("rm");
-  { ControlServer s(path); EXPECT_TRUE(std::filesystem::exists(path)); }
+  {
+    ControlServer s(path);
+    EXPECT_TRUE(std::filesystem::exists(path));
+  }
   EXPECT_FALSE(std::filesystem::exists(path));
 }
 
@@ -138,7 +151,10 @@ TEST(ControlSocket, OverlongLineIsAnsweredWithAnErrorAndTheClientDropped) {
   const std::string path = socket_path("long");
   ControlServer server(path);
   int handled = 0;
-  auto h = [&](std::string_view l) { ++handled; return echo(l); };
+  auto h = [&](std::string_view l) {
+    ++handled;
+    return echo(l);
+  };
   auto f = std::async(std::launch::async, [&] {
     return ltp::daemon::control_request(path, std::string(ltp::daemon::kMaxLineBytes + 10, 'x'));
   });
@@ -157,7 +173,8 @@ TEST(ControlSocket, SlowDaemonTimesOut) {
     ltp::daemon::control_request(path, "status", 100);
     FAIL() << "no exception";
   } catch (const ControlError& e) {
-    EXPECT_NE(std::string(e.what()).find("did not answer within 100 ms"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("did not answer within 100 ms"), std::string::npos)
+        << e.what();
     EXPECT_TRUE(e.timed_out());
   }
 }
@@ -167,7 +184,9 @@ TEST(ControlSocket, ManyClientsInTurn) {
   ControlServer server(path);
   auto f = std::async(std::launch::async, [&] {
     int good = 0;
-    for (int i = 0; i < 20; ++i) good += ltp::daemon::control_request(path, "n " + std::to_string(i)).text == "got n " + std::to_string(i);
+    for (int i = 0; i < 20; ++i)
+      good += ltp::daemon::control_request(path, "n " + std::to_string(i)).text ==
+              "got n " + std::to_string(i);
     return good;
   });
   EXPECT_EQ(serve_until(server, f, echo), 20);
@@ -180,7 +199,8 @@ TEST(ControlSocket, DeferredAnswerKeepsTheClientsOrderWhileOthersAreServed) {
   ControlServer server(path);
   ControlServer::RequestId slow_id = 0;
   std::vector<std::string> handled;
-  const ControlServer::DeferringHandler h = [&](ControlServer::RequestId id, std::string_view line) -> std::optional<std::string> {
+  const ControlServer::DeferringHandler h =
+      [&](ControlServer::RequestId id, std::string_view line) -> std::optional<std::string> {
     handled.emplace_back(line);
     if (line == "slow") {
       slow_id = id;
@@ -201,7 +221,8 @@ TEST(ControlSocket, DeferredAnswerKeepsTheClientsOrderWhileOthersAreServed) {
   }
   ASSERT_NE(slow_id, 0u);
   EXPECT_EQ(server.deferred(), 1u);
-  auto other = std::async(std::launch::async, [&] { return ltp::daemon::control_request(path, "other"); });
+  auto other =
+      std::async(std::launch::async, [&] { return ltp::daemon::control_request(path, "other"); });
   EXPECT_EQ(serve_until(server, other, echo).text, "got other");  // not held by the first client
   for (int i = 0; i < 20; ++i) server.poll(h);
   EXPECT_EQ(handled, (std::vector<std::string>{"slow"}));  // "after" waits for slow's answer
@@ -227,7 +248,8 @@ TEST(ControlSocket, AClientGoneBeforeItsDeferredAnswerIsDropped) {
   const std::string path = socket_path("gone");
   ControlServer server(path);
   ControlServer::RequestId id = 0;
-  const ControlServer::DeferringHandler h = [&](ControlServer::RequestId i, std::string_view) -> std::optional<std::string> {
+  const ControlServer::DeferringHandler h = [&](ControlServer::RequestId i,
+                                                std::string_view) -> std::optional<std::string> {
     id = i;
     return std::nullopt;
   };
@@ -247,7 +269,8 @@ TEST(ControlSocket, AClientGoneBeforeItsDeferredAnswerIsDropped) {
   for (int i = 0; i < 50 && server.clients() > 0; ++i) server.poll(h);
   EXPECT_EQ(server.clients(), 0u);
   EXPECT_EQ(server.deferred(), 0u);
-  auto again = std::async(std::launch::async, [&] { return ltp::daemon::control_request(path, "next"); });
+  auto again =
+      std::async(std::launch::async, [&] { return ltp::daemon::control_request(path, "next"); });
   EXPECT_EQ(serve_until(server, again, echo).text, "got next");
 }
 
@@ -351,7 +374,8 @@ TEST(ControlSocket, IdleConnectionsCannotLockTheOperatorOut) {
     server.poll(echo);
   }
   ASSERT_EQ(server.clients(), ltp::daemon::ControlLimits{}.max_clients);
-  auto f = std::async(std::launch::async, [&] { return ltp::daemon::control_request(path, "stop"); });
+  auto f =
+      std::async(std::launch::async, [&] { return ltp::daemon::control_request(path, "stop"); });
   const ControlReply r = serve_until(server, f, echo);
   EXPECT_TRUE(r.ok) << r.text;
   EXPECT_EQ(r.text, "got stop");
@@ -382,8 +406,8 @@ TEST(ControlSocket, IdleAndNonReadingClientsTimeOut) {
     server.poll(h);
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
-  EXPECT_EQ(server.clients(), 0u) << "idle " << server.dropped().idle << " overflow " << server.dropped().output_overflow
-                                  << " sent " << sent;
+  EXPECT_EQ(server.clients(), 0u) << "idle " << server.dropped().idle << " overflow "
+                                  << server.dropped().output_overflow << " sent " << sent;
   EXPECT_EQ(server.dropped().idle, 2u);
   const std::string idle_bye = idle.read_available();
   EXPECT_NE(idle_bye.find("idle for"), std::string::npos) << idle_bye;
@@ -397,18 +421,22 @@ TEST(ControlSocket, TheSocketsFolderAndServerAreCheckedAgainstSquatting) {
   ::unsetenv("LTPD_SOCKET");
   ::unsetenv("XDG_RUNTIME_DIR");
   const std::string def = ltp::daemon::default_socket_path();
-  EXPECT_TRUE(def == "/run/ltpd/ltpd.sock" || def == "/tmp/ltpd-" + std::to_string(::geteuid()) + "/ltpd.sock") << def;
+  EXPECT_TRUE(def == "/run/ltpd/ltpd.sock" ||
+              def == "/tmp/ltpd-" + std::to_string(::geteuid()) + "/ltpd.sock")
+      << def;
 
-  const auto base = std::filesystem::temp_directory_path() / ("ltp_squat_" + std::to_string(::getpid()));
+  const auto base =
+      std::filesystem::temp_directory_path() / ("ltp_squat_" + std::to_string(::getpid()));
   std::filesystem::remove_all(base);
   std::filesystem::create_directories(base);
   const auto fresh = base / "mine";
   {
     ControlServer server((fresh / "ltpd.sock").string());
-    struct stat st{};
+    struct stat st {};
     ASSERT_EQ(::stat(fresh.c_str(), &st), 0);
     EXPECT_EQ(st.st_mode & 0777, 0700u);
-    auto f = std::async(std::launch::async, [&] { return ltp::daemon::control_request(server.path(), "status"); });
+    auto f = std::async(std::launch::async,
+                        [&] { return ltp::daemon::control_request(server.path(), "status"); });
     EXPECT_TRUE(serve_until(server, f, echo).ok);  // served by us: trusted
   }
   std::filesystem::create_directories(base / "real");
@@ -432,11 +460,13 @@ TEST(ControlSocket, TheSocketsFolderAndServerAreCheckedAgainstSquatting) {
   EXPECT_TRUE(ltp::daemon::trusted_server(998, 1000, 998, 0755));
   EXPECT_FALSE(ltp::daemon::trusted_server(1001, 1000, 0, 01777)) << "another user in /tmp";
   EXPECT_FALSE(ltp::daemon::trusted_server(998, 1000, 998, 0775)) << "its folder is group-writable";
-  EXPECT_FALSE(ltp::daemon::trusted_server(1001, 0, 1000, 0700)) << "root's client, someone else's daemon";
+  EXPECT_FALSE(ltp::daemon::trusted_server(1001, 0, 1000, 0700))
+      << "root's client, someone else's daemon";
 }
 
 TEST(ControlSocket, SplitWords) {
-  EXPECT_EQ(ltp::daemon::split_words("  replay  a\t--speed 2 "), (std::vector<std::string>{"replay", "a", "--speed", "2"}));
+  EXPECT_EQ(ltp::daemon::split_words("  replay  a\t--speed 2 "),
+            (std::vector<std::string>{"replay", "a", "--speed", "2"}));
   EXPECT_TRUE(ltp::daemon::split_words("   ").empty());
 }
 

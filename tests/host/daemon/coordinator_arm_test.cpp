@@ -4,16 +4,16 @@
 // answering puts the arm into safe stop, and only the user's rearm leaves it.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <deque>
 #include <filesystem>
 #include <string>
-#include <unistd.h>
 
 #include "ltp/daemon/coordinator_arm.hpp"
 #include "ltp/daemon/daemon.hpp"
-#include "memory_bus.hpp"
 #include "ltp/host/model_loader.hpp"
 #include "ltp/protocol/messages.hpp"
+#include "memory_bus.hpp"
 
 namespace {
 
@@ -30,13 +30,15 @@ class CoordinatorArmTest : public ::testing::Test {
     cs.cycle_s = 0.004;
     cs.missing_after_cycles = 5;
     arm = std::make_unique<ltp::daemon::CoordinatorArm>(robot, cs);
-    dir = std::filesystem::temp_directory_path() / ("ltp_coord_arm_" + std::to_string(::getpid()) + "_" +
-                                                    ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir = std::filesystem::temp_directory_path() /
+          ("ltp_coord_arm_" + std::to_string(::getpid()) + "_" +
+           ::testing::UnitTest::GetInstance()->current_test_info()->name());
     std::filesystem::create_directories(dir);
     ltp::daemon::DaemonSettings ds;
     ds.demo_dir = dir;
     ds.rate_hz = 250;
-    daemon = std::make_unique<ltp::daemon::Daemon>(*arm, bus, ds, [this](const std::string& s) { logs.push_back(s); });
+    daemon = std::make_unique<ltp::daemon::Daemon>(
+        *arm, bus, ds, [this](const std::string& s) { logs.push_back(s); });
   }
   void TearDown() override {
     daemon.reset();
@@ -53,7 +55,8 @@ class CoordinatorArmTest : public ::testing::Test {
       for (int copy = t == 0 ? 0 : 1; copy < 2; ++copy) {
         ltp::protocol::JointState s;
         s.joint = static_cast<uint8_t>(j);
-        s.q_rad = ltp::fx::Q16::from_double_saturating((copy == 0 ? -1.0 : 0.1 * stale_sequence_q_scale) * j);
+        s.q_rad = ltp::fx::Q16::from_double_saturating(
+            (copy == 0 ? -1.0 : 0.1 * stale_sequence_q_scale) * j);
         s.mode = joint_mode;
         bus.incoming.push_back(ltp::protocol::encode(ltp::protocol::Profile::fd, s));
       }
@@ -78,7 +81,8 @@ TEST_F(CoordinatorArmTest, NewestStatePerJointReachesTheViewAndFramesGoOut) {
   ASSERT_EQ(v.joint_count, 7);
   for (int j = 0; j < 7; ++j) {
     EXPECT_TRUE(v.joints[static_cast<std::size_t>(j)].seen);
-    EXPECT_NEAR(v.joints[static_cast<std::size_t>(j)].q_rad, 0.1 * (j + 1), 1e-4) << "joint " << j + 1;
+    EXPECT_NEAR(v.joints[static_cast<std::size_t>(j)].q_rad, 0.1 * (j + 1), 1e-4)
+        << "joint " << j + 1;
   }
   bool sync = false, reference = false;
   for (const auto& f : bus.sent) {
@@ -99,7 +103,8 @@ TEST_F(CoordinatorArmTest, AMissingJointStopsTheArmUntilTheUserRearms) {
   EXPECT_TRUE(arm->view().safe_stop);
   EXPECT_EQ(arm->view().first_missing_joint, 2);
   bool logged = false;
-  for (const auto& l : logs) logged = logged || l.find("joint 3 (CAN node 3) stopped answering") != std::string::npos;
+  for (const auto& l : logs)
+    logged = logged || l.find("joint 3 (CAN node 3) stopped answering") != std::string::npos;
   EXPECT_TRUE(logged);
   EXPECT_NE(daemon->handle("rearm").find("error refused"), std::string::npos);  // still missing
   joint_mode = ltp::protocol::JointMode::safe_stop;
@@ -119,8 +124,10 @@ TEST_F(CoordinatorArmTest, AMissingJointStopsTheArmUntilTheUserRearms) {
   for (std::size_t i = 0; i < bus.sent.size(); ++i) {
     const auto& f = bus.sent[i];
     ltp::protocol::ModeCommand m;
-    if (f.id == ltp::protocol::kIdModeCommand && ltp::protocol::decode(f, m) == ltp::protocol::DecodeStatus::ok) {
-      if (m.kind == ltp::protocol::ModeCommandKind::rearm && rearm_at < 0) rearm_at = static_cast<int>(i);
+    if (f.id == ltp::protocol::kIdModeCommand &&
+        ltp::protocol::decode(f, m) == ltp::protocol::DecodeStatus::ok) {
+      if (m.kind == ltp::protocol::ModeCommandKind::rearm && rearm_at < 0)
+        rearm_at = static_cast<int>(i);
       if (m.kind == ltp::protocol::ModeCommandKind::set_mode && m.joint == 0 &&
           m.mode == ltp::protocol::JointMode::position_hold && hold_at < 0) {
         hold_at = static_cast<int>(i);
@@ -130,7 +137,8 @@ TEST_F(CoordinatorArmTest, AMissingJointStopsTheArmUntilTheUserRearms) {
   }
   ASSERT_GE(rearm_at, 0) << "no rearm sent";
   ASSERT_GT(hold_at, rearm_at) << "no position hold after the rearm in the same cycle";
-  EXPECT_GT(hold_at, last_reference_at) << "hold must follow the references (fresh host data for the joint)";
+  EXPECT_GT(hold_at, last_reference_at)
+      << "hold must follow the references (fresh host data for the joint)";
   // The next cycle the coordinator itself is in hold, at the measured positions (0.1 * joint).
   joint_mode = ltp::protocol::JointMode::position_hold;
   cycle();
@@ -150,7 +158,8 @@ TEST_F(CoordinatorArmTest, ARefusedRearmCommandsNoHold) {
   cycle();
   for (const auto& f : bus.sent) {
     ltp::protocol::ModeCommand m;
-    if (f.id == ltp::protocol::kIdModeCommand && ltp::protocol::decode(f, m) == ltp::protocol::DecodeStatus::ok) {
+    if (f.id == ltp::protocol::kIdModeCommand &&
+        ltp::protocol::decode(f, m) == ltp::protocol::DecodeStatus::ok) {
       EXPECT_NE(m.kind, ltp::protocol::ModeCommandKind::rearm);
     }
   }
@@ -163,16 +172,21 @@ TEST_F(CoordinatorArmTest, AdmittanceParametersByName) {
   // alpha below 0.5 is the admittance's own refusal; nothing changes.
   const std::string low = daemon->handle("admittance inertia_scale 0.3");
   EXPECT_NE(low.find("error refused"), std::string::npos) << low;
-  EXPECT_NE(daemon->handle("admittance damping_nms_per_rad.9 1").find("no joint 9"), std::string::npos);
-  EXPECT_NE(daemon->handle("admittance stiffness 1").find("unknown admittance parameter"), std::string::npos);
+  EXPECT_NE(daemon->handle("admittance damping_nms_per_rad.9 1").find("no joint 9"),
+            std::string::npos);
+  EXPECT_NE(daemon->handle("admittance stiffness 1").find("unknown admittance parameter"),
+            std::string::npos);
   EXPECT_NE(daemon->handle("admittance").find("inertia_scale 1\n"), std::string::npos);
-  ASSERT_EQ(daemon->handle("admittance inertia_scale 2 damping_nms_per_rad.2 4").rfind("ok", 0), 0u);
+  ASSERT_EQ(daemon->handle("admittance inertia_scale 2 damping_nms_per_rad.2 4").rfind("ok", 0),
+            0u);
   const std::string after = daemon->handle("admittance");
   EXPECT_NE(after.find("inertia_scale 2\n"), std::string::npos) << after;
   EXPECT_NE(after.find("damping_nms_per_rad.2 4\n"), std::string::npos) << after;
   // The deadband: none by default, all joints at once or one, never negative.
   EXPECT_NE(after.find("torque_deadband_nm.1 0\n"), std::string::npos) << after;
-  ASSERT_EQ(daemon->handle("admittance torque_deadband_nm 0.5 torque_deadband_nm.7 0.1").rfind("ok", 0), 0u);
+  ASSERT_EQ(
+      daemon->handle("admittance torque_deadband_nm 0.5 torque_deadband_nm.7 0.1").rfind("ok", 0),
+      0u);
   const std::string banded = daemon->handle("admittance");
   EXPECT_NE(banded.find("torque_deadband_nm.1 0.5\n"), std::string::npos) << banded;
   EXPECT_NE(banded.find("torque_deadband_nm.7 0.1\n"), std::string::npos) << banded;
@@ -207,8 +221,10 @@ int safe_stop_commands(const std::vector<CanFrame>& sent) {
   int n = 0;
   for (const auto& f : sent) {
     ltp::protocol::ModeCommand m;
-    if (f.id == ltp::protocol::kIdModeCommand && ltp::protocol::decode(f, m) == ltp::protocol::DecodeStatus::ok &&
-        m.kind == ltp::protocol::ModeCommandKind::set_mode && m.mode == ltp::protocol::JointMode::safe_stop) {
+    if (f.id == ltp::protocol::kIdModeCommand &&
+        ltp::protocol::decode(f, m) == ltp::protocol::DecodeStatus::ok &&
+        m.kind == ltp::protocol::ModeCommandKind::set_mode &&
+        m.mode == ltp::protocol::JointMode::safe_stop) {
       ++n;
     }
   }

@@ -31,8 +31,8 @@ TEST(LatencyHistogram, StatisticsOfKnownValues) {
 
 TEST(LatencyHistogram, OverflowAndNegativeValues) {
   LatencyHistogram h;
-  h.add(-5);              // clock skew never gives negative latency: counted as 0
-  h.add(50'000'000);      // 50 ms: beyond the bins
+  h.add(-5);          // clock skew never gives negative latency: counted as 0
+  h.add(50'000'000);  // 50 ms: beyond the bins
   EXPECT_DOUBLE_EQ(h.min_us(), 0.0);
   EXPECT_DOUBLE_EQ(h.max_us(), 50000.0);
   EXPECT_DOUBLE_EQ(h.percentile_us(1.0), 50000.0);
@@ -68,8 +68,8 @@ TEST(CycleClock, NominalTimesAreMultiplesOfThePeriod) {
 TEST(CycleClock, AnOverrunSkipsAndCountsTheMissedDeadlines) {
   CycleClock clock(1'000'000);
   clock.start();
-  clock.wait_next();                // t = 1 ms
-  busy_for_ns(3'500'000);           // work until about 4.5 ms: deadlines 2, 3, 4 ms lost
+  clock.wait_next();       // t = 1 ms
+  busy_for_ns(3'500'000);  // work until about 4.5 ms: deadlines 2, 3, 4 ms lost
   const double t = clock.wait_next();
   const auto s = clock.statistics();
   EXPECT_GE(s.deadline_misses, 3u);

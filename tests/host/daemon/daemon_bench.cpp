@@ -54,7 +54,8 @@ constexpr double kRateHz = 250;
 // realistic number of waypoints) with the torque estimate's noise-like wiggle.
 const std::filesystem::path& recording() {
   static const std::filesystem::path path = [] {
-    g_dir = std::filesystem::temp_directory_path() / ("ltp_daemon_bench_" + std::to_string(::getpid()));
+    g_dir =
+        std::filesystem::temp_directory_path() / ("ltp_daemon_bench_" + std::to_string(::getpid()));
     std::filesystem::create_directories(g_dir);
     const auto p = g_dir / "big.ltpdemo";
     ltp::teach::DemonstrationInfo info;
@@ -76,8 +77,8 @@ const std::filesystem::path& recording() {
       w.append(s);
     }
     w.close();
-    std::printf("recording: %ld samples (%.1f min, %d joints), %.1f MB\n", n, g_recording_minutes, kJoints,
-                static_cast<double>(std::filesystem::file_size(p)) / 1e6);
+    std::printf("recording: %ld samples (%.1f min, %d joints), %.1f MB\n", n, g_recording_minutes,
+                kJoints, static_cast<double>(std::filesystem::file_size(p)) / 1e6);
     return p;
   }();
   return path;
@@ -98,7 +99,8 @@ RunFigures run_session(const std::string& request, bool on_worker) {
   // The arm where the recording starts (replay without --approach needs it there).
   const auto first = ltp::teach::read_demonstration(recording());  // outside the timed loop
   for (int j = 0; j < kJoints; ++j) {
-    arm.mutable_view().joints[static_cast<std::size_t>(j)].q_rad = first.samples.front().q_rad[static_cast<std::size_t>(j)];
+    arm.mutable_view().joints[static_cast<std::size_t>(j)].q_rad =
+        first.samples.front().q_rad[static_cast<std::size_t>(j)];
   }
   NullBus bus;
   ltp::daemon::DaemonSettings s;
@@ -115,7 +117,9 @@ RunFigures run_session(const std::string& request, bool on_worker) {
   const ltp::daemon::Daemon::Answer answer = [&](uint64_t, std::string r) {
     answered = true;
     fig.response = std::move(r);
-    fig.request_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - asked_at).count();
+    fig.request_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - asked_at)
+            .count();
   };
   // No request (the machine's own latency, the baseline): 600 cycles.
   if (request.empty()) {
@@ -128,7 +132,8 @@ RunFigures run_session(const std::string& request, bool on_worker) {
     const auto c0 = std::chrono::steady_clock::now();
     daemon.collect(answer);
     fig.collect_max_us = std::max(
-        fig.collect_max_us, std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - c0).count());
+        fig.collect_max_us,
+        std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - c0).count());
     if (cycle == 10 && !asked) {
       asked = true;
       asked_at = std::chrono::steady_clock::now();
@@ -148,7 +153,8 @@ RunFigures run_session(const std::string& request, bool on_worker) {
   fig.misses = st.deadline_misses;
   fig.latency_max_us = st.latency_max_us;
   fig.cycles = st.cycles;
-  fig.ok = request.empty() || fig.response.rfind("ok", 0) == 0 || fig.response.find("\nok") != std::string::npos;
+  fig.ok = request.empty() || fig.response.rfind("ok", 0) == 0 ||
+           fig.response.find("\nok") != std::string::npos;
   return fig;
 }
 
@@ -178,17 +184,27 @@ void session(benchmark::State& state, const std::string& request, bool on_worker
   std::filesystem::remove(g_dir / "big.csv");
 }
 
-void BM_NoRequest(benchmark::State& state) { session(state, "", true); }
+void BM_NoRequest(benchmark::State& state) {
+  session(state, "", true);
+}
 void BM_ExportInTheCycleThread(benchmark::State& state) {
   session(state, "export big big.csv --overwrite", false);
 }
 void BM_ExportOnTheWorker(benchmark::State& state) {
   session(state, "export big big.csv --overwrite", true);
 }
-void BM_ListInTheCycleThread(benchmark::State& state) { session(state, "list", false); }
-void BM_ListOnTheWorker(benchmark::State& state) { session(state, "list", true); }
-void BM_ReplayInTheCycleThread(benchmark::State& state) { session(state, "replay big", false); }
-void BM_ReplayOnTheWorker(benchmark::State& state) { session(state, "replay big", true); }
+void BM_ListInTheCycleThread(benchmark::State& state) {
+  session(state, "list", false);
+}
+void BM_ListOnTheWorker(benchmark::State& state) {
+  session(state, "list", true);
+}
+void BM_ReplayInTheCycleThread(benchmark::State& state) {
+  session(state, "replay big", false);
+}
+void BM_ReplayOnTheWorker(benchmark::State& state) {
+  session(state, "replay big", true);
+}
 
 BENCHMARK(BM_NoRequest)->Iterations(3)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_ExportInTheCycleThread)->Iterations(3)->Unit(benchmark::kMillisecond)->UseRealTime();

@@ -3,27 +3,27 @@
 // replay refused far from the start, safe stop until the user re-arms.
 #include <gtest/gtest.h>
 
+#include <sys/resource.h>
+#include <sys/stat.h>
+#include <unistd.h>
+#include <csignal>
+#include <cstdio>
 #include <deque>
 #include <filesystem>
 #include <fstream>
 #include <limits>
 #include <string>
-#include <csignal>
-#include <cstdio>
-#include <sys/resource.h>
-#include <sys/stat.h>
-#include <unistd.h>
 
 #include "ltp/daemon/daemon.hpp"
-#include "memory_bus.hpp"
 #include "ltp/teach/recording_file.hpp"
+#include "memory_bus.hpp"
 #include "stand_in_arm.hpp"
 
 namespace {
 
-using ltp::daemon::HostMode;
 using ltp::daemon::Daemon;
 using ltp::daemon::DaemonSettings;
+using ltp::daemon::HostMode;
 using ltp::daemon::testing::StandInArm;
 
 using ltp::daemon::testing::MemoryBus;
@@ -31,13 +31,15 @@ using ltp::daemon::testing::MemoryBus;
 class DaemonTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir = std::filesystem::temp_directory_path() / ("ltp_daemon_test_" + std::to_string(::getpid()) + "_" +
-                                                    ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir = std::filesystem::temp_directory_path() /
+          ("ltp_daemon_test_" + std::to_string(::getpid()) + "_" +
+           ::testing::UnitTest::GetInstance()->current_test_info()->name());
     std::filesystem::remove_all(dir);
     std::filesystem::create_directories(dir);
     settings.demo_dir = dir;
     settings.rate_hz = 250;
-    daemon = std::make_unique<Daemon>(arm, bus, settings, [this](const std::string& s) { logs.push_back(s); });
+    daemon = std::make_unique<Daemon>(arm, bus, settings,
+                                      [this](const std::string& s) { logs.push_back(s); });
   }
   void TearDown() override {
     daemon.reset();
@@ -171,11 +173,13 @@ TEST_F(DaemonTest, TeachRecordsOneSampleEveryCycleAndSaveListExportWork) {
 
   // Files only where they belong: into the export folder, by name, owner rw + group r, never
   // replacing a file unless asked, never through a link.
-  struct stat st{};
+  struct stat st {};
   ASSERT_EQ(::stat(csv.c_str(), &st), 0);
   EXPECT_EQ(st.st_mode & 0777, 0640u);
-  const auto outside = std::filesystem::temp_directory_path() / ("ltp_outside_" + std::to_string(::getpid()) + ".csv");
-  for (const std::string& where : {outside.string(), std::string("../escape.csv"), std::string("sub/x.csv"), std::string("x.txt")}) {
+  const auto outside = std::filesystem::temp_directory_path() /
+                       ("ltp_outside_" + std::to_string(::getpid()) + ".csv");
+  for (const std::string& where : {outside.string(), std::string("../escape.csv"),
+                                   std::string("sub/x.csv"), std::string("x.txt")}) {
     EXPECT_TRUE(error_kind(req("export pick-1 " + where), "usage")) << where;
   }
   EXPECT_FALSE(std::filesystem::exists(outside));
@@ -220,14 +224,16 @@ TEST_F(DaemonTest, AFullDiskEndsTheRecordingKeepsWhatWasWrittenAndLeavesTheArmAl
   EXPECT_NE(status.find("File too large"), std::string::npos) << status;
   EXPECT_NE(status.find("'ltp save NAME'"), std::string::npos) << status;
   bool logged = false;
-  for (const std::string& l : logs) logged = logged || l.find("recording stopped: ") != std::string::npos;
+  for (const std::string& l : logs)
+    logged = logged || l.find("recording stopped: ") != std::string::npos;
   EXPECT_TRUE(logged);
   EXPECT_TRUE(error_kind(req("teach stop"), "refused"));  // nothing recording any more
 
   // What reached the disk is kept and reads back: whole records from the start, in order.
   ASSERT_TRUE(ok(req("save partial")));
   ltp::teach::ReadReport report;
-  const ltp::teach::Demonstration demo = ltp::teach::read_demonstration(daemon->demo_path("partial"), &report);
+  const ltp::teach::Demonstration demo =
+      ltp::teach::read_demonstration(daemon->demo_path("partial"), &report);
   EXPECT_GT(demo.samples.size(), 50u);
   EXPECT_LT(demo.samples.size(), 1000u);
   EXPECT_LE(std::filesystem::file_size(daemon->demo_path("partial")), 16u * 1024u);
@@ -235,8 +241,9 @@ TEST_F(DaemonTest, AFullDiskEndsTheRecordingKeepsWhatWasWrittenAndLeavesTheArmAl
     ASSERT_NEAR(demo.samples[k].q_rad[0], 0.0005 * static_cast<double>(k + 1), 1e-9) << k;
   }
   EXPECT_EQ(report.damaged_spans, 0);
-  std::printf("full disk at 16 kB: %zu of 1000 samples kept (%.3f s), tail dropped: %s\n", demo.samples.size(),
-              demo.samples.back().time_s, report.dropped_reason.empty() ? "none" : report.dropped_reason.c_str());
+  std::printf("full disk at 16 kB: %zu of 1000 samples kept (%.3f s), tail dropped: %s\n",
+              demo.samples.size(), demo.samples.back().time_s,
+              report.dropped_reason.empty() ? "none" : report.dropped_reason.c_str());
   // And recording works again once there is room.
   ASSERT_TRUE(ok(req("teach start")));
   run_cycles(10);
@@ -250,8 +257,10 @@ TEST_F(DaemonTest, SavingRefusesToReplaceADemonstration) {
     run_cycles(10);
     ASSERT_TRUE(ok(req("teach stop")));
     const std::string r = req("save same");
-    if (k == 0) EXPECT_TRUE(ok(r)) << r;
-    else EXPECT_TRUE(error_kind(r, "refused")) << r;
+    if (k == 0)
+      EXPECT_TRUE(ok(r)) << r;
+    else
+      EXPECT_TRUE(error_kind(r, "refused")) << r;
   }
   EXPECT_TRUE(std::filesystem::exists(daemon->demo_path("unsaved")));  // the second is kept
 }
@@ -269,12 +278,16 @@ TEST_F(DaemonTest, ReplayRefusesADamagedOrImplausibleFileAndExportAndListSaySo) 
   const ltp::teach::Demonstration good = ltp::teach::read_demonstration(file);
   {
     std::fstream f(file, std::ios::in | std::ios::out | std::ios::binary);
-    f.seekp(static_cast<std::streamoff>(ltp::teach::kHeaderSizeBytes + 50 * ltp::teach::record_size_bytes(good.info.joint_count) + 30));
+    f.seekp(static_cast<std::streamoff>(ltp::teach::kHeaderSizeBytes +
+                                        50 * ltp::teach::record_size_bytes(good.info.joint_count) +
+                                        30));
     f.put('\x7F');
   }
   const std::string replay = req("replay move --approach");
   EXPECT_TRUE(error_kind(replay, "refused")) << replay;
-  EXPECT_NE(replay.find("is damaged: 1 records skipped in 1 place from record 50"), std::string::npos) << replay;
+  EXPECT_NE(replay.find("is damaged: 1 records skipped in 1 place from record 50"),
+            std::string::npos)
+      << replay;
   EXPECT_NE(arm.view().mode, HostMode::replay);
   const std::string exported = req("export move move.csv");
   EXPECT_TRUE(ok(exported)) << exported;
@@ -331,7 +344,9 @@ TEST_F(DaemonTest, ReplayRefusesFarFromTheStartUnlessAskedToApproach) {
   // A coarser waypoint tolerance keeps fewer waypoints of the same path.
   const std::string coarse = req("replay move --tolerance 0.05");
   ASSERT_TRUE(ok(coarse)) << coarse;
-  const auto waypoints = [](const std::string& reply) { return std::stoi(reply.substr(reply.find("': ") + 3)); };
+  const auto waypoints = [](const std::string& reply) {
+    return std::stoi(reply.substr(reply.find("': ") + 3));
+  };
   EXPECT_LE(waypoints(coarse), waypoints(fine)) << fine << " / " << coarse;
 }
 
@@ -359,7 +374,8 @@ TEST_F(DaemonTest, SafeStopStopsRecordingRefusesModesUntilRearm) {
   EXPECT_FALSE(daemon->recording());
   ASSERT_FALSE(logs.empty());
   bool reported = false;
-  for (const auto& l : logs) reported = reported || l.find("joint 2 (CAN node 2) stopped answering") != std::string::npos;
+  for (const auto& l : logs)
+    reported = reported || l.find("joint 2 (CAN node 2) stopped answering") != std::string::npos;
   EXPECT_TRUE(reported);
   EXPECT_NE(req("status").find("safe_stop yes missing_joint 2"), std::string::npos);
   EXPECT_TRUE(error_kind(req("mode active"), "refused"));

@@ -36,10 +36,10 @@
 namespace {
 
 using namespace std::chrono_literals;
-using ltp::daemon::HostMode;
 using ltp::daemon::Daemon;
 using ltp::daemon::DaemonSettings;
 using ltp::daemon::FileWorker;
+using ltp::daemon::HostMode;
 using ltp::daemon::WorkerJob;
 using ltp::daemon::testing::StandInArm;
 
@@ -141,7 +141,8 @@ TEST(FileWorker, RunsAtALowerPriorityThanItsCreator) {
   const auto got = take(w, 1);
   ASSERT_EQ(got.size(), 1u);
   EXPECT_EQ(static_cast<const NiceJob&>(*got[0]).nice, std::min(mine + 10, 19));
-  EXPECT_EQ(::getpriority(PRIO_PROCESS, static_cast<id_t>(::gettid())), mine);  // the caller's unchanged
+  EXPECT_EQ(::getpriority(PRIO_PROCESS, static_cast<id_t>(::gettid())),
+            mine);  // the caller's unchanged
 }
 
 TEST(FileWorker, AFullQueueGivesTheJobBack) {
@@ -149,7 +150,8 @@ TEST(FileWorker, AFullQueueGivesTheJobBack) {
   gate.close();
   FileWorker w;
   for (std::size_t i = 0; i < FileWorker::kMaxJobs; ++i) {
-    ASSERT_EQ(w.submit(std::make_unique<NoteJob>(static_cast<int>(i), i == 0 ? &gate : nullptr)), nullptr);
+    ASSERT_EQ(w.submit(std::make_unique<NoteJob>(static_cast<int>(i), i == 0 ? &gate : nullptr)),
+              nullptr);
   }
   auto back = w.submit(std::make_unique<NoteJob>(99, nullptr));
   ASSERT_NE(back, nullptr);
@@ -184,7 +186,7 @@ TEST(FileWorker, StopLetsTheRunningJobFinishAndCancelsTheQueued) {
     EXPECT_FALSE(static_cast<const NoteJob&>(*got[i]).ran) << i;
   }
   EXPECT_NE(w.submit(std::make_unique<NoteJob>(5, nullptr)), nullptr);  // refused after stop
-  w.stop();  // again: nothing
+  w.stop();                                                             // again: nothing
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -201,13 +203,16 @@ bool is_ok(const std::string& r) {
   const auto last = r.rfind('\n', r.size() - 2);
   return r.compare(last == std::string::npos ? 0 : last + 1, 2, "ok") == 0;
 }
-bool is_error(const std::string& r, const std::string& kind) { return r.find("error " + kind + " ") != std::string::npos; }
+bool is_error(const std::string& r, const std::string& kind) {
+  return r.find("error " + kind + " ") != std::string::npos;
+}
 
 class DaemonWorkerTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir = std::filesystem::temp_directory_path() / ("ltp_worker_test_" + std::to_string(::getpid()) + "_" +
-                                                    ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir = std::filesystem::temp_directory_path() /
+          ("ltp_worker_test_" + std::to_string(::getpid()) + "_" +
+           ::testing::UnitTest::GetInstance()->current_test_info()->name());
     std::filesystem::remove_all(dir);
     std::filesystem::create_directories(dir);
     settings.demo_dir = dir;
@@ -235,7 +240,8 @@ class DaemonWorkerTest : public ::testing::Test {
     }
   }
   void collect() {
-    daemon->collect([this](Daemon::RequestId id, std::string r) { answers.emplace_back(id, std::move(r)); });
+    daemon->collect(
+        [this](Daemon::RequestId id, std::string r) { answers.emplace_back(id, std::move(r)); });
   }
   // Cycles (collecting) until `n` answers are in; false after 20 s.
   bool cycle_until_answers(std::size_t n) {
@@ -311,9 +317,12 @@ TEST_F(DaemonWorkerTest, FileRequestsGoToTheWorkerQuickOnesDoNot) {
   EXPECT_EQ(answers[0].first, save);
   EXPECT_EQ(answers[1].first, list);
   EXPECT_EQ(answers[2].first, exp);
-  EXPECT_NE(answers[0].second.find("ok saved 'a': 20 samples"), std::string::npos) << answers[0].second;
-  EXPECT_NE(answers[1].second.find("a joints 3 samples 20"), std::string::npos) << answers[1].second;
-  EXPECT_NE(answers[2].second.find("ok 20 samples written to"), std::string::npos) << answers[2].second;
+  EXPECT_NE(answers[0].second.find("ok saved 'a': 20 samples"), std::string::npos)
+      << answers[0].second;
+  EXPECT_NE(answers[1].second.find("a joints 3 samples 20"), std::string::npos)
+      << answers[1].second;
+  EXPECT_NE(answers[2].second.find("ok 20 samples written to"), std::string::npos)
+      << answers[2].second;
   std::lock_guard<std::mutex> lock(hook_m);
   EXPECT_EQ(hook_lines.size(), 3u);
 }
@@ -351,7 +360,8 @@ TEST_F(DaemonWorkerTest, TeachStartWaitsForTheSaveOfTheLastRecording) {
   gate.open();
   ASSERT_TRUE(cycle_until_answers(2));
   EXPECT_EQ(answers[0].first, save);
-  EXPECT_NE(answers[0].second.find("saved 'first': 20 samples"), std::string::npos) << answers[0].second;
+  EXPECT_NE(answers[0].second.find("saved 'first': 20 samples"), std::string::npos)
+      << answers[0].second;
   EXPECT_EQ(answers[1].first, start);
   EXPECT_TRUE(is_ok(answers[1].second)) << answers[1].second;
   EXPECT_TRUE(daemon->recording());
@@ -418,7 +428,8 @@ TEST_F(DaemonWorkerTest, ExportOfTheRecordingInProgressThenANewSession) {
   gate.open();
   ASSERT_TRUE(cycle_until_answers(2));
   EXPECT_EQ(answers[0].first, exp);
-  EXPECT_NE(answers[0].second.find("ok 50 samples written"), std::string::npos) << answers[0].second;
+  EXPECT_NE(answers[0].second.find("ok 50 samples written"), std::string::npos)
+      << answers[0].second;
   EXPECT_EQ(answers[1].first, start);
   EXPECT_TRUE(is_ok(answers[1].second)) << answers[1].second;
   std::ifstream in(csv);
@@ -484,7 +495,8 @@ TEST_F(DaemonReplayTest, RefusedWhenATeachSessionStartedMeanwhile) {
   gate.open();
   ASSERT_TRUE(cycle_until_answers(1));
   EXPECT_TRUE(is_error(answers[0].second, "refused")) << answers[0].second;
-  EXPECT_NE(answers[0].second.find("teach session started"), std::string::npos) << answers[0].second;
+  EXPECT_NE(answers[0].second.find("teach session started"), std::string::npos)
+      << answers[0].second;
   EXPECT_EQ(arm.view().mode, HostMode::passive);
   EXPECT_TRUE(daemon->recording());
 }
@@ -497,7 +509,8 @@ TEST_F(DaemonReplayTest, RefusedWhenTheArmMovedMeanwhile) {
   gate.open();
   ASSERT_TRUE(cycle_until_answers(1));
   EXPECT_TRUE(is_error(answers[0].second, "refused")) << answers[0].second;
-  EXPECT_NE(answers[0].second.find("joint 1 moved while the replay was planned"), std::string::npos) << answers[0].second;
+  EXPECT_NE(answers[0].second.find("joint 1 moved while the replay was planned"), std::string::npos)
+      << answers[0].second;
   EXPECT_NE(arm.view().mode, HostMode::replay);
   // With --approach the plan starts where the arm was at the request: the same check.
   gate.close();
@@ -569,7 +582,8 @@ TEST_F(DaemonWorkerTest, StopWorkerFinishesTheRunningRequestAndAnswersTheQueued)
   EXPECT_EQ(answers[0].first, running);
   EXPECT_TRUE(is_ok(answers[0].second)) << answers[0].second;
   EXPECT_EQ(answers[1].first, queued);
-  EXPECT_NE(answers[1].second.find("error failed ltpd is shutting down"), std::string::npos) << answers[1].second;
+  EXPECT_NE(answers[1].second.find("error failed ltpd is shutting down"), std::string::npos)
+      << answers[1].second;
   EXPECT_FALSE(std::filesystem::exists(dir / "x.csv"));
   const std::string later = quick("list");
   EXPECT_NE(later.find("error failed ltpd is shutting down"), std::string::npos) << later;
@@ -623,21 +637,26 @@ TEST_F(DaemonWorkerTest, HandleKeepsOtherRequestsAnswers) {
   collect();
   ASSERT_EQ(answers.size(), 1u);
   EXPECT_EQ(answers[0].first, theirs);
-  EXPECT_NE(answers[0].second.find("unsaved joints 3 samples 10"), std::string::npos) << answers[0].second;
+  EXPECT_NE(answers[0].second.find("unsaved joints 3 samples 10"), std::string::npos)
+      << answers[0].second;
 }
 
 // ---------------------------------------------------------------------------------------------
 // Over a real control socket, with the deadline clock: what ltpd's loop does.
 
 std::string socket_path(const char* tag) {
-  return (std::filesystem::temp_directory_path() / ("ltp_wrk_" + std::to_string(::getpid()) + "_" + tag + ".sock")).string();
+  return (std::filesystem::temp_directory_path() /
+          ("ltp_wrk_" + std::to_string(::getpid()) + "_" + tag + ".sock"))
+      .string();
 }
 
 // ltpd's loop (host/apps/ltpd/main.cpp) in the test thread: wait for the deadline, cycle,
 // collect, poll; until `done` says so (or 20 s).
 template <typename Done>
-void serve(Daemon& daemon, ltp::daemon::ControlServer& server, ltp::daemon::CycleClock& clock, Done done) {
-  const ltp::daemon::ControlServer::DeferringHandler handler = [&](uint64_t id, std::string_view line) {
+void serve(Daemon& daemon, ltp::daemon::ControlServer& server, ltp::daemon::CycleClock& clock,
+           Done done) {
+  const ltp::daemon::ControlServer::DeferringHandler handler = [&](uint64_t id,
+                                                                   std::string_view line) {
     daemon.set_cycle_statistics(clock.statistics());
     return daemon.submit(id, line);
   };
@@ -701,13 +720,15 @@ TEST_F(DaemonWorkerTest, CyclesKeepTheirDeadlinesWhileAnExportIsPending) {
   const auto st = status.get();  // answered while the export was pending
   ASSERT_TRUE(st.ok);
   bool pending_seen = false;
-  for (const auto& l : st.data_lines) pending_seen = pending_seen || l.rfind("file_requests pending 1", 0) == 0;
+  for (const auto& l : st.data_lines)
+    pending_seen = pending_seen || l.rfind("file_requests pending 1", 0) == 0;
   EXPECT_TRUE(pending_seen);
   const auto stats = clock.statistics();
-  std::printf("[ figure ] %llu cycles at 250 Hz, %d of them while the export was held in the worker; "
-              "cycle work max %.1f us, mean %.1f us; deadline misses %llu\n",
-              static_cast<unsigned long long>(stats.cycles), cycles_since_request.load(), stats.work_max_us,
-              stats.work_mean_us, static_cast<unsigned long long>(stats.deadline_misses));
+  std::printf(
+      "[ figure ] %llu cycles at 250 Hz, %d of them while the export was held in the worker; "
+      "cycle work max %.1f us, mean %.1f us; deadline misses %llu\n",
+      static_cast<unsigned long long>(stats.cycles), cycles_since_request.load(), stats.work_max_us,
+      stats.work_mean_us, static_cast<unsigned long long>(stats.deadline_misses));
 }
 
 // One client sends four requests in one write: the answers come in that order, each complete,
@@ -741,7 +762,8 @@ TEST_F(DaemonWorkerTest, OneClientsAnswersComeInTheOrderOfItsRequests) {
     }
   });
   serve(*daemon, server, clock, [&] { return reader.wait_for(0s) == std::future_status::ready; });
-  ASSERT_EQ(reader.wait_for(0s), std::future_status::ready);  // the server closed after the last answer
+  ASSERT_EQ(reader.wait_for(0s),
+            std::future_status::ready);  // the server closed after the last answer
   ::close(fd);
   std::vector<std::string> finals;
   std::size_t status_line = std::string::npos, first_final = std::string::npos;

@@ -28,7 +28,8 @@ class NullBus final : public ltp::daemon::FrameIo {
 };
 
 TEST(DaemonKill9, RecordingSurvivesAndLosesAtMost100ms) {
-  const auto dir = std::filesystem::temp_directory_path() / ("ltp_kill9_" + std::to_string(::getpid()));
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("ltp_kill9_" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   int ready[2];
@@ -69,7 +70,8 @@ TEST(DaemonKill9, RecordingSurvivesAndLosesAtMost100ms) {
   }
   ::close(ready[1]);
   int64_t started_ns = 0;
-  ASSERT_EQ(::read(ready[0], &started_ns, sizeof started_ns), static_cast<ssize_t>(sizeof started_ns));
+  ASSERT_EQ(::read(ready[0], &started_ns, sizeof started_ns),
+            static_cast<ssize_t>(sizeof started_ns));
   ::close(ready[0]);
   ::usleep(730'000);
   ASSERT_EQ(::kill(child, SIGKILL), 0);
@@ -84,10 +86,12 @@ TEST(DaemonKill9, RecordingSurvivesAndLosesAtMost100ms) {
   const double recorded_s = demo.samples.back().time_s;
   const double alive_s = static_cast<double>(killed_ns - started_ns) * 1e-9;
   const double lost_s = *produced_s - recorded_s;
-  std::printf("kill -9 after %.3f s of recording: %lld samples up to %.3f s kept of %.3f s produced, %.1f ms lost, "
-              "%lld torn bytes dropped\n",
-              alive_s, static_cast<long long>(report.records), recorded_s, *produced_s, lost_s * 1e3,
-              static_cast<long long>(report.dropped_bytes));
+  std::printf(
+      "kill -9 after %.3f s of recording: %lld samples up to %.3f s kept of %.3f s produced, %.1f "
+      "ms lost, "
+      "%lld torn bytes dropped\n",
+      alive_s, static_cast<long long>(report.records), recorded_s, *produced_s, lost_s * 1e3,
+      static_cast<long long>(report.dropped_bytes));
   EXPECT_GE(lost_s, 0.0);
   EXPECT_LE(lost_s, 0.100);
   ::munmap(const_cast<double*>(produced_s), sizeof(double));

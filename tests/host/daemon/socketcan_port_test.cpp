@@ -21,7 +21,8 @@ using ltp::can::from_kernel;
 using ltp::can::to_kernel;
 using ltp::protocol::CanFrame;
 
-CanFrame frame(uint32_t id, uint8_t length, bool fd = false, bool extended = false, bool brs = false) {
+CanFrame frame(uint32_t id, uint8_t length, bool fd = false, bool extended = false,
+               bool brs = false) {
   CanFrame f;
   f.id = id;
   f.length = length;
@@ -76,9 +77,9 @@ TEST(SocketCanConversion, ShortFdFrameStaysFd) {
 
 TEST(SocketCanConversion, MalformedFramesAreRejected) {
   canfd_frame k{};
-  EXPECT_EQ(to_kernel(frame(0x800, 1), k), 0u);               // 12-bit id on a standard frame
-  EXPECT_EQ(to_kernel(frame(0x100, 9), k), 0u);               // 9 bytes classic
-  EXPECT_EQ(to_kernel(frame(0x100, 13, true), k), 0u);        // 13 bytes: no FD DLC
+  EXPECT_EQ(to_kernel(frame(0x800, 1), k), 0u);         // 12-bit id on a standard frame
+  EXPECT_EQ(to_kernel(frame(0x100, 9), k), 0u);         // 9 bytes classic
+  EXPECT_EQ(to_kernel(frame(0x100, 13, true), k), 0u);  // 13 bytes: no FD DLC
   EXPECT_EQ(to_kernel(frame(0x100, 8, false, false, true), k), 0u);  // BRS on classic
 }
 
@@ -97,13 +98,15 @@ TEST(SocketCanConversion, KernelFramesTheProtocolDoesNotUseAreRejected) {
   EXPECT_FALSE(from_kernel(k, CANFD_MTU, out));
   k.len = 8;
   EXPECT_FALSE(from_kernel(k, 10, out));  // a short read
-  expect_same(before, out);  // untouched
+  expect_same(before, out);               // untouched
 }
 
 TEST(SocketCanErrorFrames, DescribedInWords) {
   uint8_t data[8] = {};
   EXPECT_EQ(ltp::can::describe_error_frame(CAN_ERR_FLAG | CAN_ERR_BUSOFF, data, 8), "bus-off");
-  EXPECT_NE(ltp::can::describe_error_frame(CAN_ERR_FLAG | CAN_ERR_ACK, data, 8).find("no acknowledgement"), std::string::npos);
+  EXPECT_NE(ltp::can::describe_error_frame(CAN_ERR_FLAG | CAN_ERR_ACK, data, 8)
+                .find("no acknowledgement"),
+            std::string::npos);
   data[1] = CAN_ERR_CRTL_TX_PASSIVE;
   EXPECT_EQ(ltp::can::describe_error_frame(CAN_ERR_FLAG | CAN_ERR_CRTL, data, 8), "error passive");
   EXPECT_EQ(ltp::can::describe_error_frame(CAN_ERR_FLAG, data, 8), "unclassified error frame");

@@ -24,16 +24,19 @@ namespace {
 constexpr double kCycleS = 0.01;  // the VM test's 100 Hz host cycle
 
 struct StartUp {
-  StartUp() : robot(ltp::host::load_robot(std::string(LTP_MODELS_DIR) + "/yumi_arm/yumi_arm.yaml")) {
+  StartUp()
+      : robot(ltp::host::load_robot(std::string(LTP_MODELS_DIR) + "/yumi_arm/yumi_arm.yaml")) {
     ltp::coordinator::CoordinatorSettings cs;
     cs.cycle_s = kCycleS;
     cs.missing_after_cycles = 25;
     host = std::make_unique<ltp::daemon::CoordinatorArm>(robot, cs, /*configure_boards=*/true);
-    plant = ltp::sim::load_plant_config(std::string(LTP_SOURCE_DIR) + "/tests/vm/daemon_plant.yaml");
+    plant =
+        ltp::sim::load_plant_config(std::string(LTP_SOURCE_DIR) + "/tests/vm/daemon_plant.yaml");
     hand = plant.hand;   // the VM test's: 6 N sideways on the flange for about 1 s
     plant.hand.reset();  // nobody touches the arm, unless a test says so
     q0 = Eigen::VectorXd::Zero(robot.model.coordinates());
-    const double posture[] = {0.0, -0.6, 0.0, 0.5, 0.0, 0.6, 0.0};  // the VM test's; gravity on the shoulder
+    const double posture[] = {0.0, -0.6, 0.0, 0.5,
+                              0.0, 0.6,  0.0};  // the VM test's; gravity on the shoulder
     for (int j = 0; j < 7; ++j) q0[robot.model.base_coordinates + j] = posture[j];
   }
   // The boards are powered now: the arm (plant and firmware) starts at q0.
@@ -51,7 +54,8 @@ struct StartUp {
     const std::size_t n = host->cycle(t_s, out);
     if (arm) {
       for (std::size_t k = 0; k < n; ++k) arm->deliver(out[k]);
-      const uint64_t next_ns = static_cast<uint64_t>(std::llround((t_s + kCycleS) * 1e9)) - arm_start_ns;
+      const uint64_t next_ns =
+          static_cast<uint64_t>(std::llround((t_s + kCycleS) * 1e9)) - arm_start_ns;
       arm->advance_to(next_ns);
       ltp::sim::TimedFrame f;
       while (arm->next_transmit(f)) {
@@ -105,12 +109,14 @@ TEST(DaemonStartUp, BoardsPoweredAfterTheHostHoldTheUnbrakedArmThroughTheDownloa
   }
   ASSERT_LT(cycles, 1000) << "the boards' blocks were never verified";
   ASSERT_GT(cycles, 10) << "nothing was written: the test would not cover the download";
-  EXPECT_LT((s.arm->plant().position() - q_held).cwiseAbs().maxCoeff(), 1e-3) << "through the download (" << cycles * kCycleS << " s)";
+  EXPECT_LT((s.arm->plant().position() - q_held).cwiseAbs().maxCoeff(), 1e-3)
+      << "through the download (" << cycles * kCycleS << " s)";
   for (int k = 0; k < 200; ++k) s.cycle();  // 2 s in hold
   EXPECT_EQ(s.host->view().mode, ltp::daemon::HostMode::hold);
   EXPECT_FALSE(s.host->view().safe_stop);
   EXPECT_LT((s.arm->plant().position() - q_held).cwiseAbs().maxCoeff(), 2e-3) << "in hold";
-  std::printf("fall before the first gravity term %.4f rad; download %.2f s\n", before_gravity_rad, cycles * kCycleS);
+  std::printf("fall before the first gravity term %.4f rad; download %.2f s\n", before_gravity_rad,
+              cycles * kCycleS);
 }
 
 // A board whose states the host has not heard yet (its supply came up late): no board gets a
@@ -127,7 +133,8 @@ TEST(DaemonStartUp, NoBoardGetsAGravityTermUntilEveryJointHasAnswered) {
   for (int k = 0; k < 10; ++k) s.cycle(late);
   for (std::size_t j = 0; j < 7; ++j) {
     EXPECT_EQ(s.arm->node(j).module().terms().gravity_nm.to_double(), 0.0) << "joint " << j + 1;
-    EXPECT_EQ(s.arm->node(j).module().state().mode, ltp::joint::Mode::kSafeStop) << "joint " << j + 1;
+    EXPECT_EQ(s.arm->node(j).module().state().mode, ltp::joint::Mode::kSafeStop)
+        << "joint " << j + 1;
   }
   s.cycle();  // joint 3's state reaches the host
   s.cycle();  // the host's first references, from the states it heard: the boards take them

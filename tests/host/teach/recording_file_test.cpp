@@ -160,8 +160,12 @@ TEST(RecordingFile, LostBytesInTheMiddleResynchroniseOnTheNextRecord) {
     bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
   }
   const std::size_t cut_at = kHeaderSizeBytes + 10 * record_size_bytes(7) + 100;
-  bytes.erase(bytes.begin() + static_cast<std::ptrdiff_t>(cut_at), bytes.begin() + static_cast<std::ptrdiff_t>(cut_at + 37));
-  { std::ofstream(dir / "d.ltpdemo", std::ios::binary | std::ios::trunc).write(bytes.data(), static_cast<std::streamsize>(bytes.size())); }
+  bytes.erase(bytes.begin() + static_cast<std::ptrdiff_t>(cut_at),
+              bytes.begin() + static_cast<std::ptrdiff_t>(cut_at + 37));
+  {
+    std::ofstream(dir / "d.ltpdemo", std::ios::binary | std::ios::trunc)
+        .write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  }
   ReadReport report;
   const Demonstration demo = read_demonstration(dir / "d.ltpdemo", &report);
   EXPECT_EQ(demo.samples.size(), 49u);
@@ -172,7 +176,10 @@ TEST(RecordingFile, LostBytesInTheMiddleResynchroniseOnTheNextRecord) {
 
 TEST(RecordingFile, NotADemonstrationIsAnError) {
   TempDir dir;
-  { std::ofstream(dir / "e.ltpdemo") << "this is a text file, long enough to hold a header of 64 bytes......"; }
+  {
+    std::ofstream(dir / "e.ltpdemo")
+        << "this is a text file, long enough to hold a header of 64 bytes......";
+  }
   EXPECT_THROW(read_demonstration(dir / "e.ltpdemo"), FileError);
   EXPECT_THROW(read_demonstration(dir / "missing.ltpdemo"), FileError);
 }
@@ -247,8 +254,9 @@ TEST(RecordingFile, KillNineMidRecordingLosesAtMost100ms) {
   EXPECT_LE(lost_s, 0.100) << "last on disk " << demo.samples.back().time_s << " s, last appended "
                            << *last_appended_s << " s";
   EXPECT_GT(demo.samples.size(), 100u);
-  std::printf("kill -9 at %.0f ms: %zu samples on disk, the last %.1f ms before the last appended one\n",
-              kill_time_s * 1e3, demo.samples.size(), lost_s * 1e3);
+  std::printf(
+      "kill -9 at %.0f ms: %zu samples on disk, the last %.1f ms before the last appended one\n",
+      kill_time_s * 1e3, demo.samples.size(), lost_s * 1e3);
   ::munmap(const_cast<double*>(last_appended_s), sizeof(double));
 }
 

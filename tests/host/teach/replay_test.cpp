@@ -150,7 +150,8 @@ TEST(ReplayTrajectory, SlowsOnlyTheSegmentsThatBreakALimit) {
   EXPECT_LE(v, 1 + 1e-9);
   EXPECT_LE(a, 1 + 1e-9);
   EXPECT_NEAR(tr.waypoint_time_s(1), std::sqrt(6 * 0.5 / 5.0), 1e-6);
-  EXPECT_NEAR(tr.waypoint_time_s(2) - tr.waypoint_time_s(1), 10.0, 1e-6);  // the last pass may leave 1e-9 of stretch
+  EXPECT_NEAR(tr.waypoint_time_s(2) - tr.waypoint_time_s(1), 10.0,
+              1e-6);  // the last pass may leave 1e-9 of stretch
   EXPECT_NEAR(tr.limit_stretch(), tr.duration_s() / 10.2, 1e-12);
   EXPECT_LT(tr.duration_s(), 10.8);
 }

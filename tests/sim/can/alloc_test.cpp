@@ -15,20 +15,32 @@ std::atomic<uint64_t> g_allocations{0};
 }  // namespace
 
 void* operator new(std::size_t size) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (g_counting.load(std::memory_order_relaxed))
+    g_allocations.fetch_add(1, std::memory_order_relaxed);
   if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
   throw std::bad_alloc();
 }
-void* operator new[](std::size_t size) { return ::operator new(size); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+void* operator new[](std::size_t size) {
+  return ::operator new(size);
+}
+void operator delete(void* p) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p, std::size_t) noexcept {
+  std::free(p);
+}
 
 namespace ltp::sim::can {
 namespace {
 
-uint64_t allocations_in_steady_state(testing::TrafficScenario scenario, bool with_faults, uint64_t& frames_out) {
+uint64_t allocations_in_steady_state(testing::TrafficScenario scenario, bool with_faults,
+                                     uint64_t& frames_out) {
   testing::TrafficRunner runner(scenario);
   if (with_faults) {
     FaultRule drop;
@@ -45,7 +57,8 @@ uint64_t allocations_in_steady_state(testing::TrafficScenario scenario, bool wit
     delay.delay_ns = 250'000;
     runner.bus.add_fault_rule(delay);
   }
-  runner.run_for(200'000'000);  // warm-up: 0.2 s, every identifier seen, pools at their high-water mark
+  runner.run_for(
+      200'000'000);  // warm-up: 0.2 s, every identifier seen, pools at their high-water mark
   const uint64_t frames_before = runner.bus.statistics().frames;
   g_allocations = 0;
   g_counting = true;

@@ -26,8 +26,8 @@ void BM_BusTraffic(benchmark::State& state) {
   }
   const auto frames = static_cast<double>(runner.bus.statistics().frames - frames0);
   state.SetItemsProcessed(static_cast<int64_t>(frames));
-  state.counters["sim_s_per_s"] =
-      benchmark::Counter(static_cast<double>(state.iterations()) * 0.01, benchmark::Counter::kIsRate);
+  state.counters["sim_s_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()) * 0.01,
+                                                     benchmark::Counter::kIsRate);
   state.counters["load"] = runner.bus.statistics().load();
 }
 BENCHMARK(BM_BusTraffic)

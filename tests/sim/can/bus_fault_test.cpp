@@ -137,7 +137,8 @@ TEST(SimCanFaultCorrupt, RepeatedErrorsMakeTheSenderErrorPassiveThenBusOff) {
   ASSERT_EQ(bus.send(bad, frame(0x050)), SendStatus::queued);
   ASSERT_EQ(bus.send(bad, frame(0x051)), SendStatus::queued);
   const CanFrame f = frame(0x050);
-  const uint64_t attempt_ns = bus.frame_time_ns(f) - kTailAfterAckBits * 1000 + kErrorFrameBits * 1000;
+  const uint64_t attempt_ns =
+      bus.frame_time_ns(f) - kTailAfterAckBits * 1000 + kErrorFrameBits * 1000;
   // 15 errors: TEC 120, still error-active.
   bus.advance_to(15 * attempt_ns);
   EXPECT_EQ(bus.transmit_error_count(bad), 120u);
@@ -160,7 +161,8 @@ TEST(SimCanFaultCorrupt, RepeatedErrorsMakeTheSenderErrorPassiveThenBusOff) {
   bool good_went_after_16 = false;
   for (std::size_t i = 0; i < events.size(); ++i) {
     if (events[i].kind == BusEventKind::error_frame) ++error_frames;
-    if (events[i].kind == BusEventKind::frame && ids[i] == 0x700) good_went_after_16 = error_frames == 16;
+    if (events[i].kind == BusEventKind::frame && ids[i] == 0x700)
+      good_went_after_16 = error_frames == 16;
   }
   EXPECT_EQ(error_frames, 32u);
   EXPECT_TRUE(good_went_after_16);
@@ -385,11 +387,13 @@ TEST(SimCanDeterminism, SameSeedSameTraceOtherSeedOtherTrace) {
   for (std::size_t sender = 1; sender < a.seen_by_j0.size(); ++sender) {
     const std::vector<uint8_t>& tags = a.seen_by_j0[sender];
     ASSERT_GE(tags.size(), 399u) << "sender " << sender;
-    for (std::size_t k = 0; k < tags.size(); ++k) EXPECT_EQ(tags[k], static_cast<uint8_t>(k)) << "sender " << sender;
+    for (std::size_t k = 0; k < tags.size(); ++k)
+      EXPECT_EQ(tags[k], static_cast<uint8_t>(k)) << "sender " << sender;
   }
 }
 
-// --- Rule validation -------------------------------------------------------------------------------
+// --- Rule validation
+// -------------------------------------------------------------------------------
 
 TEST(SimCanFaultRules, InvalidRulesAreRejectedWithTheirField) {
   VirtualBus bus;

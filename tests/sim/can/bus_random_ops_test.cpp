@@ -70,7 +70,8 @@ void run_random(uint64_t seed, bool fd_bus) {
     ns.tx_queue_capacity = 1 + r.below(16);
     ns.rx_queue_capacity = 1 + r.below(64);
     ns.receive_own_frames = r.below(5) == 0;
-    if (r.below(4) == 0) ns.rx_filters = {RxFilter{static_cast<uint32_t>(r.below(0x800)), 0x700, false}};
+    if (r.below(4) == 0)
+      ns.rx_filters = {RxFilter{static_cast<uint32_t>(r.below(0x800)), 0x700, false}};
     capacity.push_back(*ns.tx_queue_capacity);
     bus.attach("n" + std::to_string(i), ns);
   }
@@ -102,7 +103,8 @@ void run_random(uint64_t seed, bool fd_bus) {
       }
       case 3: {
         const CanFrame f = random_frame(r, fd_bus);
-        if (bus.send_at(n, f, bus.now_ns() + r.below(500'000)) == SendStatus::queued) queued[n].insert(frame_digest(f));
+        if (bus.send_at(n, f, bus.now_ns() + r.below(500'000)) == SendStatus::queued)
+          queued[n].insert(frame_digest(f));
         break;
       }
       case 4:
@@ -117,7 +119,8 @@ void run_random(uint64_t seed, bool fd_bus) {
           EXPECT_LE(rx.bus_end_ns, rx.time_ns);
           EXPECT_TRUE(protocol::is_well_formed(rx.frame));
           ASSERT_LT(rx.sender, node_count);
-          EXPECT_GT(queued[rx.sender].count(frame_digest(rx.frame)), 0u) << "a frame its sender never queued";
+          EXPECT_GT(queued[rx.sender].count(frame_digest(rx.frame)), 0u)
+              << "a frame its sender never queued";
           last_rx_time[n] = rx.time_ns;
         }
         break;
@@ -128,7 +131,8 @@ void run_random(uint64_t seed, bool fd_bus) {
         rule.probability = static_cast<double>(r.below(101)) / 100.0;
         if (rule.action == FaultAction::delay) rule.delay_ns = 1 + r.below(200'000);
         if (r.below(2)) rule.sender = static_cast<NodeId>(r.below(node_count));
-        if (rule.action != FaultAction::corrupt && r.below(3) == 0) rule.receiver = static_cast<NodeId>(r.below(node_count));
+        if (rule.action != FaultAction::corrupt && r.below(3) == 0)
+          rule.receiver = static_cast<NodeId>(r.below(node_count));
         if (r.below(3) == 0) rule.nth = 1 + r.below(5);
         rule.max_fires = 1 + r.below(40);
         bus.add_fault_rule(rule);
@@ -151,7 +155,8 @@ void run_random(uint64_t seed, bool fd_bus) {
     }
     // Invariants after every operation.
     const BusStatistics& st = bus.statistics();
-    ASSERT_LE(st.busy_ns, st.window_end_ns - st.window_start_ns + slack_ns) << "seed " << seed << " op " << op;
+    ASSERT_LE(st.busy_ns, st.window_end_ns - st.window_start_ns + slack_ns)
+        << "seed " << seed << " op " << op;
     uint64_t sent = 0;
     for (NodeId i = 0; i < node_count; ++i) {
       ASSERT_LE(bus.tx_pending(i), capacity[i]);

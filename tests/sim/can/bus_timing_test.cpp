@@ -43,8 +43,8 @@ struct Bits {
   }
 };
 
-int stuff_count(const std::vector<int>& bits, std::size_t begin, std::size_t end, std::size_t* before = nullptr,
-                std::size_t split = 0) {
+int stuff_count(const std::vector<int>& bits, std::size_t begin, std::size_t end,
+                std::size_t* before = nullptr, std::size_t split = 0) {
   // Sender's rule: after five equal bits in a row insert the complement; the inserted bit
   // counts for the next run.
   int count = 0;
@@ -123,10 +123,11 @@ std::pair<uint32_t, uint32_t> oracle_fd_bits(const CanFrame& f) {
   const int stuff = stuff_count(b.v, 0, b.v.size(), &stuff_before_brs_end, arbitration - 1);
   const uint32_t crc_bits = f.length <= 16 ? 17 : 21;
   const uint32_t fixed_stuff = f.length <= 16 ? 6 : 7;  // before the stuff count, then every 4 bits
-  const uint32_t data_phase = static_cast<uint32_t>(b.v.size() - arbitration) +
-                              static_cast<uint32_t>(stuff) - static_cast<uint32_t>(stuff_before_brs_end) + 4 +
-                              crc_bits + fixed_stuff + 1;
-  const uint32_t nominal = static_cast<uint32_t>(arbitration + stuff_before_brs_end) + 1 + 1 + 7 + 3;
+  const uint32_t data_phase =
+      static_cast<uint32_t>(b.v.size() - arbitration) + static_cast<uint32_t>(stuff) -
+      static_cast<uint32_t>(stuff_before_brs_end) + 4 + crc_bits + fixed_stuff + 1;
+  const uint32_t nominal =
+      static_cast<uint32_t>(arbitration + stuff_before_brs_end) + 1 + 1 + 7 + 3;
   if (f.bit_rate_switch) return {nominal, data_phase};
   return {nominal + data_phase, 0};
 }
@@ -149,16 +150,18 @@ uint64_t single_frame_eof_ns(BusSettings settings, const CanFrame& frame) {
 // --- Single-frame timing ---------------------------------------------------------------------
 
 TEST(SimCanTiming, ClassicFrameTakesItsExactBitLength) {
-  for (const CanFrame& f : {classic(0x123, {0x11, 0x22, 0x33, 0x44, 0x55, 0x66, 0x77, 0x88}),
-                            classic(0x000, {0, 0, 0, 0, 0, 0, 0, 0}), classic(0x7FF, {0xFF, 0xFF}),
-                            classic(0x1ABCDE01, {0xDE, 0xAD, 0xBE, 0xEF}, true), classic(0x555, {})}) {
+  for (const CanFrame& f :
+       {classic(0x123, {0x11, 0x22, 0x33, 0x44, 0x55, 0x66, 0x77, 0x88}),
+        classic(0x000, {0, 0, 0, 0, 0, 0, 0, 0}), classic(0x7FF, {0xFF, 0xFF}),
+        classic(0x1ABCDE01, {0xDE, 0xAD, 0xBE, 0xEF}, true), classic(0x555, {})}) {
     for (uint32_t rate : {125'000u, 500'000u, 1'000'000u}) {
       BusSettings s;
       s.nominal_bit_s = rate;
       const uint32_t bits = oracle_classic_bits(f);
       const uint64_t bit_ns = 1'000'000'000ull / rate;
       // The receiver has the frame at its last EOF bit: the 3-bit intermission follows.
-      EXPECT_EQ(single_frame_eof_ns(s, f), (bits - 3) * bit_ns) << "id " << f.id << " rate " << rate;
+      EXPECT_EQ(single_frame_eof_ns(s, f), (bits - 3) * bit_ns)
+          << "id " << f.id << " rate " << rate;
       VirtualBus bus(s);
       EXPECT_EQ(bus.frame_time_ns(f), bits * bit_ns);
     }
@@ -232,13 +235,15 @@ TEST(SimCanArbitration, SimultaneousSendersGoInIdentifierOrderBackToBack) {
   ASSERT_EQ(bus.send(n4, classic(0x7F0, {5})), SendStatus::queued);
   ASSERT_EQ(bus.send(n1, classic(0x050, {6})), SendStatus::queued);  // its own queue reorders too
   bus.advance_to(5'000'000);
-  const std::vector<uint32_t> expected = {0x050, 0x100, 0x04000000u | 0x80000000u, 0x200, 0x300, 0x7F0};
+  const std::vector<uint32_t> expected = {0x050, 0x100, 0x04000000u | 0x80000000u,
+                                          0x200, 0x300, 0x7F0};
   EXPECT_EQ(ids, expected);
   ASSERT_EQ(events.size(), expected.size());
   uint64_t t = 0;
   for (std::size_t i = 0; i < events.size(); ++i) {
     EXPECT_EQ(events[i].start_ns, t) << "frame starts when the previous one's intermission ends";
-    EXPECT_EQ(events[i].time_ns, t + lengths_ns[i] - 3'000) << "end of frame before the intermission";
+    EXPECT_EQ(events[i].time_ns, t + lengths_ns[i] - 3'000)
+        << "end of frame before the intermission";
     t = events[i].start_ns + lengths_ns[i];
   }
   EXPECT_EQ(bus.rx_pending(host), 6u);
@@ -248,10 +253,14 @@ TEST(SimCanArbitration, SimultaneousSendersGoInIdentifierOrderBackToBack) {
 }
 
 TEST(SimCanArbitration, ArbitrationKeyOrdersStandardBeforeExtendedOfSameBase) {
-  EXPECT_LT(VirtualBus::arbitration_key(classic(0x100, {})), VirtualBus::arbitration_key(classic(0x04000000, {}, true)));
-  EXPECT_LT(VirtualBus::arbitration_key(classic(0x03FFFFFF, {}, true)), VirtualBus::arbitration_key(classic(0x100, {})));
-  EXPECT_LT(VirtualBus::arbitration_key(classic(0x04000000, {}, true)), VirtualBus::arbitration_key(classic(0x04000001, {}, true)));
-  EXPECT_LT(VirtualBus::arbitration_key(classic(0x000, {})), VirtualBus::arbitration_key(classic(0x001, {})));
+  EXPECT_LT(VirtualBus::arbitration_key(classic(0x100, {})),
+            VirtualBus::arbitration_key(classic(0x04000000, {}, true)));
+  EXPECT_LT(VirtualBus::arbitration_key(classic(0x03FFFFFF, {}, true)),
+            VirtualBus::arbitration_key(classic(0x100, {})));
+  EXPECT_LT(VirtualBus::arbitration_key(classic(0x04000000, {}, true)),
+            VirtualBus::arbitration_key(classic(0x04000001, {}, true)));
+  EXPECT_LT(VirtualBus::arbitration_key(classic(0x000, {})),
+            VirtualBus::arbitration_key(classic(0x001, {})));
 }
 
 TEST(SimCanArbitration, FrameQueuedWhileBusIsBusyWaitsAndHighPriorityOvertakes) {
@@ -395,7 +404,9 @@ TEST(SimCanArbitration, SendAtGivesTheSameTraceAsStepwiseSend) {
   std::vector<Item> items;
   for (uint64_t tick = 0; tick < 40; ++tick) {
     for (int n = 0; n < 4; ++n) {
-      if ((tick + static_cast<uint64_t>(n)) % 3 != 0) items.push_back({tick * 250'000 + static_cast<uint64_t>(n) * 7'000, n, 0x200u + static_cast<uint32_t>(n * 16) + static_cast<uint32_t>(tick % 5)});
+      if ((tick + static_cast<uint64_t>(n)) % 3 != 0)
+        items.push_back({tick * 250'000 + static_cast<uint64_t>(n) * 7'000, n,
+                         0x200u + static_cast<uint32_t>(n * 16) + static_cast<uint32_t>(tick % 5)});
     }
   }
   const auto trace = [&](bool ahead) {
@@ -411,10 +422,13 @@ TEST(SimCanArbitration, SendAtGivesTheSameTraceAsStepwiseSend) {
         const Item& it = items[next];
         if (ahead) {
           if (it.t < step_end) break;
-          EXPECT_EQ(bus.send_at(static_cast<NodeId>(it.node), classic(it.id, {uint8_t(next)}), it.t), SendStatus::queued);
+          EXPECT_EQ(
+              bus.send_at(static_cast<NodeId>(it.node), classic(it.id, {uint8_t(next)}), it.t),
+              SendStatus::queued);
         } else {
           bus.advance_to(it.t);
-          EXPECT_EQ(bus.send(static_cast<NodeId>(it.node), classic(it.id, {uint8_t(next)})), SendStatus::queued);
+          EXPECT_EQ(bus.send(static_cast<NodeId>(it.node), classic(it.id, {uint8_t(next)})),
+                    SendStatus::queued);
         }
         ++next;
       }
@@ -482,7 +496,8 @@ TEST(SimCanDelivery, FullReceiveQueueCountsOverflowsAndKeepsOldest) {
   NodeSettings small;
   small.rx_queue_capacity = 3;
   const NodeId b = bus.attach("b", small);
-  for (uint8_t i = 0; i < 5; ++i) ASSERT_EQ(bus.send(a, classic(0x100u + i, {i})), SendStatus::queued);
+  for (uint8_t i = 0; i < 5; ++i)
+    ASSERT_EQ(bus.send(a, classic(0x100u + i, {i})), SendStatus::queued);
   bus.advance_to(2'000'000);
   EXPECT_EQ(bus.rx_pending(b), 3u);
   EXPECT_EQ(bus.node_statistics(b).rx_overflows, 2u);
@@ -498,14 +513,16 @@ TEST(SimCanDelivery, AcceptanceFiltersAndOwnFrames) {
   const NodeId host = bus.attach("host", host_settings);
   NodeSettings joint_settings;
   // Host frames only (0x000-0x0FF), standard format; and one extended identifier.
-  joint_settings.rx_filters = {RxFilter{0x000, 0x700, false}, RxFilter{0x18DA0001, protocol::kMaxExtendedId, true}};
+  joint_settings.rx_filters = {RxFilter{0x000, 0x700, false},
+                               RxFilter{0x18DA0001, protocol::kMaxExtendedId, true}};
   const NodeId j1 = bus.attach("j1", joint_settings);
   const NodeId j2 = bus.attach("j2", joint_settings);
   ASSERT_EQ(bus.send(host, classic(0x080, {1})), SendStatus::queued);
   ASSERT_EQ(bus.send(j1, classic(0x201, {2})), SendStatus::queued);
   ASSERT_EQ(bus.send(host, classic(0x18DA0001, {3}, true)), SendStatus::queued);
   ASSERT_EQ(bus.send(host, classic(0x18DA0002, {4}, true)), SendStatus::queued);
-  ASSERT_EQ(bus.send(host, classic(0x080, {5}, true)), SendStatus::queued);  // extended 0x80: filtered out
+  ASSERT_EQ(bus.send(host, classic(0x080, {5}, true)),
+            SendStatus::queued);  // extended 0x80: filtered out
   bus.advance_to(2'000'000);
   std::vector<uint32_t> j2_ids;
   RxFrame rx;
@@ -544,13 +561,17 @@ TEST(SimCanStatistics, LoadOfPeriodicTrafficIsFrameTimeOverPeriod) {
   for (int i = 0; i < 7; ++i) joints.push_back(bus.attach("joint" + std::to_string(i)));
   const NodeId host = bus.attach("host");
   uint64_t cycle_bus_ns = 0;
-  for (int i = 0; i < 7; ++i) cycle_bus_ns += bus.frame_time_ns(fd(0x100u + static_cast<uint32_t>(i), 16, 0x21));
+  for (int i = 0; i < 7; ++i)
+    cycle_bus_ns += bus.frame_time_ns(fd(0x100u + static_cast<uint32_t>(i), 16, 0x21));
   cycle_bus_ns += bus.frame_time_ns(fd(0x010, 64, 0x05));
   const uint64_t period = 1'000'000;  // 1 kHz
   for (uint64_t cycle = 0; cycle < 100; ++cycle) {
     bus.advance_to(cycle * period);
     ASSERT_EQ(bus.send(host, fd(0x010, 64, 0x05)), SendStatus::queued);
-    for (int i = 0; i < 7; ++i) ASSERT_EQ(bus.send(joints[static_cast<std::size_t>(i)], fd(0x100u + static_cast<uint32_t>(i), 16, 0x21)), SendStatus::queued);
+    for (int i = 0; i < 7; ++i)
+      ASSERT_EQ(bus.send(joints[static_cast<std::size_t>(i)],
+                         fd(0x100u + static_cast<uint32_t>(i), 16, 0x21)),
+                SendStatus::queued);
   }
   bus.advance_to(100 * period);
   const BusStatistics& st = bus.statistics();
@@ -560,7 +581,8 @@ TEST(SimCanStatistics, LoadOfPeriodicTrafficIsFrameTimeOverPeriod) {
   EXPECT_EQ(bus.id_statistics().at(0x010).frames, 100u);
   EXPECT_EQ(bus.id_statistics().at(0x106).frames, 100u);
   // The lowest-priority joint frame waits for the host frame and six joint frames every cycle.
-  EXPECT_EQ(bus.id_statistics().at(0x106).max_queueing_delay_ns, cycle_bus_ns - bus.frame_time_ns(fd(0x106, 16, 0x21)));
+  EXPECT_EQ(bus.id_statistics().at(0x106).max_queueing_delay_ns,
+            cycle_bus_ns - bus.frame_time_ns(fd(0x106, 16, 0x21)));
   bus.reset_statistics();
   EXPECT_EQ(bus.statistics().frames, 0u);
   EXPECT_EQ(bus.statistics().window_start_ns, 100 * period);

@@ -12,7 +12,9 @@
 
 int main(int argc, char** argv) {
   if (argc != 6) {
-    std::fprintf(stderr, "usage: %s <joints 1..63> <cycle Hz> <fd 0|1> <joint filters 0|1> <simulated ms>\n", argv[0]);
+    std::fprintf(
+        stderr, "usage: %s <joints 1..63> <cycle Hz> <fd 0|1> <joint filters 0|1> <simulated ms>\n",
+        argv[0]);
     return 2;
   }
   ltp::sim::can::testing::TrafficScenario s;
@@ -20,7 +22,8 @@ int main(int argc, char** argv) {
   const long hz = std::strtol(argv[2], nullptr, 10);
   const long ms = std::strtol(argv[5], nullptr, 10);
   if (joints < 1 || joints > 63 || hz < 1 || hz > 100'000 || ms < 0) {
-    std::fprintf(stderr, "%s: joints must be 1..63, cycle Hz 1..100000, simulated ms >= 0\n", argv[0]);
+    std::fprintf(stderr, "%s: joints must be 1..63, cycle Hz 1..100000, simulated ms >= 0\n",
+                 argv[0]);
     return 2;
   }
   s.joints = static_cast<int>(joints);

@@ -45,7 +45,8 @@ std::string line_of(uint64_t t_ns, const CanFrame& f, bool esi = false, CandumpO
 TEST(SimCanCandumpFormat, ClassicStandardExtendedAndEmpty) {
   EXPECT_EQ(line_of(1'000'250'999, make(0x123, false, false, false, {0x11, 0x22, 0xAB})),
             "(0000000001.000250) vcan0 123#1122AB\n");
-  EXPECT_EQ(line_of(0, make(0x1ABCDE01, true, false, false, {0xDE, 0xAD})), "(0000000000.000000) vcan0 1ABCDE01#DEAD\n");
+  EXPECT_EQ(line_of(0, make(0x1ABCDE01, true, false, false, {0xDE, 0xAD})),
+            "(0000000000.000000) vcan0 1ABCDE01#DEAD\n");
   EXPECT_EQ(line_of(5, make(0x001, false, false, false, {})), "(0000000000.000000) vcan0 001#\n");
 }
 
@@ -74,14 +75,17 @@ TEST(SimCanCandumpFormat, RejectsBadInterfaceAndSmallBuffer) {
   char buf[16];
   CandumpOptions bad;
   bad.interface_name = "has space";
-  EXPECT_EQ(format_candump_line(buf, sizeof buf, 0, make(1, false, false, false, {}), false, {}), 0u);
+  EXPECT_EQ(format_candump_line(buf, sizeof buf, 0, make(1, false, false, false, {}), false, {}),
+            0u);
   char big[kCandumpLineMax + 32];
-  EXPECT_EQ(format_candump_line(big, sizeof big, 0, make(1, false, false, false, {}), false, bad), 0u);
+  EXPECT_EQ(format_candump_line(big, sizeof big, 0, make(1, false, false, false, {}), false, bad),
+            0u);
   CanFrame malformed = make(1, false, false, false, {});
   malformed.length = 12;
   EXPECT_EQ(format_candump_line(big, sizeof big, 0, malformed, false, {}), 0u);
   EXPECT_THROW(CandumpLogWriter("/nonexistent-dir/x.log"), std::runtime_error);
-  EXPECT_THROW(CandumpLogWriter(std::filesystem::temp_directory_path() / "ltp_bad_iface.log", bad), std::invalid_argument);
+  EXPECT_THROW(CandumpLogWriter(std::filesystem::temp_directory_path() / "ltp_bad_iface.log", bad),
+               std::invalid_argument);
 }
 
 // --- A log written by the bus, read by the tools ---------------------------------------------
@@ -104,7 +108,8 @@ constexpr uint64_t kEpochNs = 1'700'000'000'000'000'000ull;
 // With error_frames the log also has the 16 error frames of j2's corrupted attempts.
 Scenario write_scenario(const std::string& name, bool fdf_flag, bool error_frames) {
   Scenario sc;
-  sc.path = std::filesystem::temp_directory_path() / ("ltp_sim_can_" + name + "_" + std::to_string(::getpid()) + ".log");
+  sc.path = std::filesystem::temp_directory_path() /
+            ("ltp_sim_can_" + name + "_" + std::to_string(::getpid()) + ".log");
   BusSettings s;
   VirtualBus bus(s);
   const NodeId host = bus.attach("host");
@@ -118,8 +123,10 @@ Scenario write_scenario(const std::string& name, bool fdf_flag, bool error_frame
     CandumpLogWriter log(sc.path.string(), o);
     log.attach_to(bus);
     bus.add_observer([&](const BusEvent& e) {
-      if (e.kind == BusEventKind::frame) sc.frames.push_back({(e.time_ns + kEpochNs) / 1000, *e.frame, e.error_passive, false});
-      if (e.kind == BusEventKind::error_frame && error_frames) sc.frames.push_back({(e.time_ns + kEpochNs) / 1000, {}, false, true});
+      if (e.kind == BusEventKind::frame)
+        sc.frames.push_back({(e.time_ns + kEpochNs) / 1000, *e.frame, e.error_passive, false});
+      if (e.kind == BusEventKind::error_frame && error_frames)
+        sc.frames.push_back({(e.time_ns + kEpochNs) / 1000, {}, false, true});
     });
     FaultRule corrupt;
     corrupt.action = FaultAction::corrupt;
@@ -170,7 +177,8 @@ std::string hex_data(const CanFrame& f) {
 
 void check_python_reader(bool fdf_flag, bool error_frames) {
   const std::string python = LTP_PYTHON_CAN;
-  if (python.empty()) GTEST_SKIP() << "no python3 with python-can (Debian python3-can) was found at configure time";
+  if (python.empty())
+    GTEST_SKIP() << "no python3 with python-can (Debian python3-can) was found at configure time";
   const Scenario sc = write_scenario(fdf_flag ? "py_fdf" : "py", fdf_flag, error_frames);
   // Every frame sent got through, and 16 error frames if logged.
   ASSERT_EQ(sc.frames.size(), 20u * 4 + 4 + 3 + 1 + (error_frames ? 16u : 0u));
@@ -182,10 +190,13 @@ void check_python_reader(bool fdf_flag, bool error_frames) {
           "    if m.is_error_frame:\n"
           "        print('%d ERR' % round(m.timestamp * 1e6))\n"
           "        continue\n"
-          "    print('%d %X %d %d %d %d %s' % (round(m.timestamp * 1e6), m.arbitration_id, m.is_extended_id,\n"
-          "          m.is_fd, m.bitrate_switch, m.error_state_indicator, bytes(m.data).hex().upper()))\n";
+          "    print('%d %X %d %d %d %d %s' % (round(m.timestamp * 1e6), m.arbitration_id, "
+          "m.is_extended_id,\n"
+          "          m.is_fd, m.bitrate_switch, m.error_state_indicator, "
+          "bytes(m.data).hex().upper()))\n";
   }
-  const std::string out = run("'" + python + "' '" + script.string() + "' '" + sc.path.string() + "'");
+  const std::string out =
+      run("'" + python + "' '" + script.string() + "' '" + sc.path.string() + "'");
   std::istringstream lines(out);
   std::string line;
   std::size_t i = 0;
@@ -197,9 +208,10 @@ void check_python_reader(bool fdf_flag, bool error_frames) {
     if (e.error_frame) {
       std::snprintf(want, sizeof want, "%llu ERR", static_cast<unsigned long long>(e.time_us));
     } else {
-      std::snprintf(want, sizeof want, "%llu %X %d %d %d %d %s", static_cast<unsigned long long>(e.time_us),
-                    static_cast<unsigned>(e.frame.id), e.frame.extended ? 1 : 0, e.frame.fd ? 1 : 0,
-                    e.frame.bit_rate_switch ? 1 : 0, e.frame.fd && e.esi ? 1 : 0, hex_data(e.frame).c_str());
+      std::snprintf(want, sizeof want, "%llu %X %d %d %d %d %s",
+                    static_cast<unsigned long long>(e.time_us), static_cast<unsigned>(e.frame.id),
+                    e.frame.extended ? 1 : 0, e.frame.fd ? 1 : 0, e.frame.bit_rate_switch ? 1 : 0,
+                    e.frame.fd && e.esi ? 1 : 0, hex_data(e.frame).c_str());
     }
     EXPECT_EQ(line, want) << "frame " << i;
     if (e.esi) ++esi_frames;
@@ -211,8 +223,12 @@ void check_python_reader(bool fdf_flag, bool error_frames) {
   std::filesystem::remove(sc.path);
 }
 
-TEST(SimCanCandumpTools, PythonCanReadsTheLog) { check_python_reader(false, false); }
-TEST(SimCanCandumpTools, PythonCanReadsTheLogWithFdfFlagAndErrorFrames) { check_python_reader(true, true); }
+TEST(SimCanCandumpTools, PythonCanReadsTheLog) {
+  check_python_reader(false, false);
+}
+TEST(SimCanCandumpTools, PythonCanReadsTheLogWithFdfFlagAndErrorFrames) {
+  check_python_reader(true, true);
+}
 
 // log2asc prints, per frame, relative seconds with 6 decimals, then for classic frames
 // "<channel> <id>[x] Rx d <dlc> <bytes...>" and for FD frames
@@ -229,14 +245,16 @@ void check_log2asc(bool fdf_flag, bool error_frames) {
     std::istringstream tok(line);
     std::string first;
     tok >> first;
-    if (first.empty() || first.find('.') == std::string::npos || !std::isdigit(static_cast<unsigned char>(first[0]))) {
+    if (first.empty() || first.find('.') == std::string::npos ||
+        !std::isdigit(static_cast<unsigned char>(first[0]))) {
       continue;  // header lines
     }
     ASSERT_LT(i, sc.frames.size()) << "extra line: " << line;
     const Expected& e = sc.frames[i];
     // Relative time in microseconds, against the first frame.
     const std::size_t dot = first.find('.');
-    const uint64_t rel_us = std::stoull(first.substr(0, dot)) * 1'000'000 + std::stoull(first.substr(dot + 1));
+    const uint64_t rel_us =
+        std::stoull(first.substr(0, dot)) * 1'000'000 + std::stoull(first.substr(dot + 1));
     EXPECT_EQ(rel_us, e.time_us - sc.frames[0].time_us) << line;
     std::string id_text;
     std::vector<std::string> bytes;
@@ -288,8 +306,12 @@ void check_log2asc(bool fdf_flag, bool error_frames) {
   std::filesystem::remove(sc.path);
 }
 
-TEST(SimCanCandumpTools, Log2ascReadsTheLog) { check_log2asc(false, false); }
-TEST(SimCanCandumpTools, Log2ascReadsTheLogWithFdfFlagAndErrorFrames) { check_log2asc(true, true); }
+TEST(SimCanCandumpTools, Log2ascReadsTheLog) {
+  check_log2asc(false, false);
+}
+TEST(SimCanCandumpTools, Log2ascReadsTheLogWithFdfFlagAndErrorFrames) {
+  check_log2asc(true, true);
+}
 
 }  // namespace
 }  // namespace ltp::sim::can

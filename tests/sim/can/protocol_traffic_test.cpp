@@ -36,7 +36,8 @@ Result run_cycles(const protocol::BusConfig& config, Stuffing stuffing, int cycl
   VirtualBus bus(s);
   const NodeId host = bus.attach("host");
   std::vector<NodeId> joints;
-  for (uint8_t j = 1; j <= config.joint_count; ++j) joints.push_back(bus.attach("joint" + std::to_string(j)));
+  for (uint8_t j = 1; j <= config.joint_count; ++j)
+    joints.push_back(bus.attach("joint" + std::to_string(j)));
   const uint64_t period_ns = 1'000'000'000ull / config.cycle_rate_hz;
   Result r;
   for (int c = 0; c < cycles; ++c) {
@@ -44,7 +45,8 @@ Result run_cycles(const protocol::BusConfig& config, Stuffing stuffing, int cycl
     RxFrame rx;
     while (bus.receive(host, rx)) ++r.host_received;
     const uint8_t seq = static_cast<uint8_t>(c);
-    EXPECT_EQ(bus.send(host, protocol::encode(config.profile, protocol::Sync{seq})), SendStatus::queued);
+    EXPECT_EQ(bus.send(host, protocol::encode(config.profile, protocol::Sync{seq})),
+              SendStatus::queued);
     protocol::JointReference refs[protocol::kMaxJoints];
     for (uint8_t j = 0; j < config.joint_count; ++j) {
       const double phase = 0.01 * c + 0.7 * j;
@@ -56,7 +58,8 @@ Result run_cycles(const protocol::BusConfig& config, Stuffing stuffing, int cycl
       refs[j].coupled_momentum_nms = fx::Q24::from_double_saturating(0.05 * std::sin(phase));
     }
     protocol::CanFrame frames[protocol::kClassicReferenceChunks];
-    const uint8_t n = protocol::encode_references(config.profile, seq, refs, config.joint_count, frames);
+    const uint8_t n =
+        protocol::encode_references(config.profile, seq, refs, config.joint_count, frames);
     EXPECT_GT(n, 0);
     for (uint8_t i = 0; i < n; ++i) EXPECT_EQ(bus.send(host, frames[i]), SendStatus::queued);
     for (uint8_t j = 0; j < config.joint_count; ++j) {
@@ -76,7 +79,8 @@ Result run_cycles(const protocol::BusConfig& config, Stuffing stuffing, int cycl
   while (bus.receive(host, rx)) ++r.host_received;
   const BusStatistics& st = bus.statistics();
   r.busy_per_cycle_ns = st.busy_ns / static_cast<uint64_t>(cycles);
-  EXPECT_EQ(st.busy_ns % static_cast<uint64_t>(cycles), 0u) << "worst case: every cycle takes the same time";
+  EXPECT_EQ(st.busy_ns % static_cast<uint64_t>(cycles), 0u)
+      << "worst case: every cycle takes the same time";
   r.max_queueing_ns = st.max_queueing_delay_ns;
   r.frames = st.frames;
   r.load = st.load();
@@ -90,17 +94,21 @@ void check(const protocol::BusConfig& config, double floor) {
   constexpr int kCycles = 50;
   const Result worst = run_cycles(config, Stuffing::worst_case, kCycles);
   EXPECT_EQ(worst.busy_per_cycle_ns, budget.cycle_bus_time_ns);
-  EXPECT_EQ(worst.frames, static_cast<uint64_t>(budget.frames_per_second / config.cycle_rate_hz) * kCycles);
-  EXPECT_LT(worst.max_queueing_ns, budget.cycle_period_ns) << "a cycle's frames all go before the next cycle";
+  EXPECT_EQ(worst.frames,
+            static_cast<uint64_t>(budget.frames_per_second / config.cycle_rate_hz) * kCycles);
+  EXPECT_LT(worst.max_queueing_ns, budget.cycle_period_ns)
+      << "a cycle's frames all go before the next cycle";
   EXPECT_LE(worst.load, floor);
   const Result exact = run_cycles(config, Stuffing::exact, kCycles);
   EXPECT_LT(exact.load, worst.load);
   EXPECT_GT(exact.load, 0.8 * worst.load);
   EXPECT_EQ(exact.host_received, static_cast<uint64_t>(config.joint_count) * kCycles);
-  std::printf("joints %u rate %u Hz %s: budget %.2f %%, bus worst case %.2f %%, exact stuffing %.2f %%, "
-              "max queueing %.1f us\n",
-              unsigned{config.joint_count}, config.cycle_rate_hz, config.profile == Profile::fd ? "FD" : "classic",
-              budget.load_centipercent / 100.0, 100.0 * worst.load, 100.0 * exact.load, exact.max_queueing_ns / 1000.0);
+  std::printf(
+      "joints %u rate %u Hz %s: budget %.2f %%, bus worst case %.2f %%, exact stuffing %.2f %%, "
+      "max queueing %.1f us\n",
+      unsigned{config.joint_count}, config.cycle_rate_hz,
+      config.profile == Profile::fd ? "FD" : "classic", budget.load_centipercent / 100.0,
+      100.0 * worst.load, 100.0 * exact.load, exact.max_queueing_ns / 1000.0);
 }
 
 TEST(SimCanProtocolTraffic, SevenJointsAt1kHzFd) {

@@ -26,11 +26,13 @@ struct TrafficScenario {
 
 class TrafficRunner {
  public:
-  explicit TrafficRunner(TrafficScenario scenario, BusSettings settings = {}) : scenario_(scenario), bus(settings) {
+  explicit TrafficRunner(TrafficScenario scenario, BusSettings settings = {})
+      : scenario_(scenario), bus(settings) {
     host_ = bus.attach("host");
     NodeSettings joint;
     if (scenario.joint_filters) joint.rx_filters = {RxFilter{0x000, 0x600, false}};
-    for (int i = 0; i < scenario.joints; ++i) joints_.push_back(bus.attach("joint" + std::to_string(i + 1), joint));
+    for (int i = 0; i < scenario.joints; ++i)
+      joints_.push_back(bus.attach("joint" + std::to_string(i + 1), joint));
     period_ns_ = 1'000'000'000ull / scenario.cycle_hz;
   }
 
@@ -72,12 +74,15 @@ class TrafficRunner {
     bus.send(host_, frame(0x080, scenario_.fd, 8, c));
     if (scenario_.fd) {
       const int ref_frames = (scenario_.joints + 7) / 8;
-      for (int r = 0; r < ref_frames; ++r) bus.send(host_, frame(0x100u + static_cast<uint32_t>(r), true, 64, c));
+      for (int r = 0; r < ref_frames; ++r)
+        bus.send(host_, frame(0x100u + static_cast<uint32_t>(r), true, 64, c));
     } else {
-      for (int j = 0; j < scenario_.joints; ++j) bus.send(host_, frame(0x100u + static_cast<uint32_t>(j), false, 8, c));
+      for (int j = 0; j < scenario_.joints; ++j)
+        bus.send(host_, frame(0x100u + static_cast<uint32_t>(j), false, 8, c));
     }
     for (std::size_t j = 0; j < joints_.size(); ++j) {
-      bus.send(joints_[j], frame(0x200u + static_cast<uint32_t>(j), scenario_.fd, scenario_.fd ? 16 : 8, c));
+      bus.send(joints_[j],
+               frame(0x200u + static_cast<uint32_t>(j), scenario_.fd, scenario_.fd ? 16 : 8, c));
     }
   }
 

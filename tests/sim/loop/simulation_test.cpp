@@ -1,9 +1,9 @@
 // The firmware in the loop on the YuMi arm: the boards and the host talk over the timed bus,
 // the arm holds itself in passive lead-through and follows the operator's hand, frames have
 // their timing, a silent joint stops the arm, and runs are deterministic.
+#include <algorithm>
 #include <cmath>
 #include <iostream>
-#include <algorithm>
 #include <string>
 #include <vector>
 
@@ -19,12 +19,16 @@ namespace ltp::sim {
 namespace {
 
 struct YumiSetup {
-  host::LoadedRobot robot = host::load_robot(std::string(LTP_MODELS_DIR) + "/yumi_arm/yumi_arm.yaml");
-  PlantParameters plant = load_plant_config(std::string(LTP_SIM_CONFIG_DIR) + "/yumi_arm_plant.yaml");
+  host::LoadedRobot robot =
+      host::load_robot(std::string(LTP_MODELS_DIR) + "/yumi_arm/yumi_arm.yaml");
+  PlantParameters plant =
+      load_plant_config(std::string(LTP_SIM_CONFIG_DIR) + "/yumi_arm_plant.yaml");
   Eigen::VectorXd q0 = (Eigen::VectorXd(7) << 0.0, -0.6, 0.0, 0.5, 0.0, 0.6, 0.0).finished();
 };
 
-Simulation make(const YumiSetup& s, SimulationSettings settings = {}) { return Simulation(s.robot, s.plant, s.q0, settings); }
+Simulation make(const YumiSetup& s, SimulationSettings settings = {}) {
+  return Simulation(s.robot, s.plant, s.q0, settings);
+}
 
 // The rotors are counted once: the plant's motors carry them (its rigid body drops the host
 // config's armature), and the host's model, whose config names the same 2e-7 kg m^2 rotors,
@@ -39,7 +43,8 @@ TEST(SimulationLoop, ThePlantCountsTheRotorsOnceAndTheHostModelHasThem) {
   host::forward_kinematics(s.robot.model, data, s.q0);
   host::mass_matrix(s.robot.model, data);
   for (int i = 0; i < n; ++i) {
-    const double rotor = sim.arm().plant().motor(static_cast<std::size_t>(i)).reflected_inertia_kgm2();
+    const double rotor =
+        sim.arm().plant().motor(static_cast<std::size_t>(i)).reflected_inertia_kgm2();
     EXPECT_NEAR(rotor, 0.002, 1e-12);
     EXPECT_NEAR(data.M(i, i), plant_links(i, i) + rotor, 1e-12) << "joint " << i;
     for (int j = 0; j < n; ++j) {
@@ -92,8 +97,8 @@ TEST(SimulationLoop, ActiveLeadThroughStaysStillWithoutAHand) {
     const double drift = (sim.arm().plant().position() - at_1s).cwiseAbs().maxCoeff();
     Eigen::Index worst = 0;
     (hi - lo).maxCoeff(&worst);
-    std::cout << "active, no hand, host cycle " << cycle_s << " s, 1 to 3 s: widest joint spread " << spread
-              << " rad (joint " << worst + 1 << "), largest drift " << drift << " rad\n";
+    std::cout << "active, no hand, host cycle " << cycle_s << " s, 1 to 3 s: widest joint spread "
+              << spread << " rad (joint " << worst + 1 << "), largest drift " << drift << " rad\n";
     EXPECT_FALSE(sim.coordinator().status().safe_stop);
     // Measured 18 Dec: 0.11 / 0.06 mrad at 1 kHz, 1.4 / 1.4 mrad at 100 Hz (joint 4).
     const double bound_rad = cycle_s < 5e-3 ? 0.001 : 0.005;
@@ -107,11 +112,13 @@ TEST(SimulationLoop, PassiveLeadThroughFollowsTheHand) {
   Simulation sim = make(s);
   ASSERT_TRUE(sim.coordinator().request_mode(coordinator::HostMode::passive));
   sim.run_until(2.5);
-  const Eigen::Vector3d hand = sim.arm().plant().hand()->hand_position_m(sim.arm().plant().time_s());
+  const Eigen::Vector3d hand =
+      sim.arm().plant().hand()->hand_position_m(sim.arm().plant().time_s());
   const Eigen::Vector3d grasp = sim.arm().rigid_body_model().point_position_m(
       6, s.plant.hand->grasp.point_in_link_m, sim.arm().plant().position());
-  std::cout << "passive, hand after 2.5 s: hand " << hand.transpose() << " grasp " << grasp.transpose()
-            << " force " << sim.arm().plant().hand_force_n().transpose() << "\n";
+  std::cout << "passive, hand after 2.5 s: hand " << hand.transpose() << " grasp "
+            << grasp.transpose() << " force " << sim.arm().plant().hand_force_n().transpose()
+            << "\n";
   const double moved = (sim.arm().plant().position() - s.q0).norm();
   EXPECT_GT(moved, 0.05);
   EXPECT_LT((hand - grasp).norm(), 0.05);
@@ -129,7 +136,9 @@ TEST(SimulationLoop, StatesArriveEveryCycleOverTheTimedBus) {
   const coordinator::CoordinatorStatus& st = sim.coordinator().status();
   for (int i = 0; i < 7; ++i) {
     // One state per Sync: every cycle but the last (its states are still on the bus).
-    EXPECT_GE(st.joints[static_cast<std::size_t>(i)].states_received, sim.statistics().host_cycles - 2) << i;
+    EXPECT_GE(st.joints[static_cast<std::size_t>(i)].states_received,
+              sim.statistics().host_cycles - 2)
+        << i;
     EXPECT_LE(st.joints[static_cast<std::size_t>(i)].cycles_since_state, 1) << i;
   }
   EXPECT_EQ(st.decode_errors.total(), 0u);
@@ -138,8 +147,8 @@ TEST(SimulationLoop, StatesArriveEveryCycleOverTheTimedBus) {
   // Per cycle: Sync + 2 FD reference parts + 7 states (+ a few mode commands at the start).
   EXPECT_GE(bus.frames, 10u * (sim.statistics().host_cycles - 1));
   EXPECT_LE(bus.frames, 10u * sim.statistics().host_cycles + 20u);
-  std::cout << "bus load " << 100.0 * bus.load() << " %, max queueing delay " << bus.max_queueing_delay_ns / 1000.0
-            << " us\n";
+  std::cout << "bus load " << 100.0 * bus.load() << " %, max queueing delay "
+            << bus.max_queueing_delay_ns / 1000.0 << " us\n";
   EXPECT_GT(bus.load(), 0.2);
   EXPECT_LT(bus.load(), 0.9);
 }
@@ -156,7 +165,8 @@ TEST(SimulationLoop, AJointWhoseStatesAreLostStopsTheArm) {
   lose.id = protocol::kIdStateBase + 3;  // joint 3's state frames never reach anybody
   sim.bus()->add_fault_rule(lose);
   const double lost_at_s = sim.time_s();
-  while (!sim.coordinator().status().safe_stop && sim.time_s() < lost_at_s + 0.1) sim.run_host_cycle();
+  while (!sim.coordinator().status().safe_stop && sim.time_s() < lost_at_s + 0.1)
+    sim.run_host_cycle();
   const coordinator::CoordinatorStatus& st = sim.coordinator().status();
   ASSERT_TRUE(st.safe_stop);
   EXPECT_EQ(st.first_missing_joint, 2);  // model index of CAN joint 3
@@ -171,8 +181,8 @@ TEST(SimulationLoop, AJointWhoseStatesAreLostStopsTheArm) {
 
 TEST(SimulationLoop, AHostModelWithOtherJointsIsRefused) {
   YumiSetup s;
-  const host::LoadedRobot other =
-      host::load_robot(std::string(LTP_MODELS_DIR) + "/air_floating_planar/air_floating_planar_fixed_base.yaml");
+  const host::LoadedRobot other = host::load_robot(
+      std::string(LTP_MODELS_DIR) + "/air_floating_planar/air_floating_planar_fixed_base.yaml");
   try {
     Simulation sim(s.robot, other, s.plant, s.q0, SimulationSettings{});
     ADD_FAILURE() << "a 3-joint host model was accepted for the 7-joint arm";
@@ -190,7 +200,9 @@ TEST(SimulationLoop, APlantJointNamedForAnotherJointIsRefused) {
     make(s);
     ADD_FAILURE() << "a plant with two joints swapped was accepted";
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("plant joint 3 is named 'yumi_joint_3'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("plant joint 3 is named 'yumi_joint_3'"),
+              std::string::npos)
+        << e.what();
   }
 }
 
@@ -205,7 +217,11 @@ TEST(SimulationLoop, TheSameSeedGivesTheSameRunAndAnotherSeedAnother) {
     Eigen::VectorXd out(14);
     for (int j = 0; j < 7; ++j) {
       out[j] = sim.arm().plant().position()[j];
-      out[7 + j] = sim.arm().node(static_cast<std::size_t>(j)).module().state().external_torque_nm.to_double();
+      out[7 + j] = sim.arm()
+                       .node(static_cast<std::size_t>(j))
+                       .module()
+                       .state()
+                       .external_torque_nm.to_double();
     }
     return out;
   };
@@ -226,7 +242,8 @@ struct BusFaultRun {
   uint64_t error_frames = 0, bus_off_events = 0;
 };
 
-BusFaultRun run_with_bus_fault(can::FaultAction action, double p, bool hand, std::vector<Eigen::VectorXd>* fault_free) {
+BusFaultRun run_with_bus_fault(can::FaultAction action, double p, bool hand,
+                               std::vector<Eigen::VectorXd>* fault_free) {
   YumiSetup s;
   if (!hand) s.plant.hand.reset();
   Simulation sim = make(s);
@@ -247,7 +264,9 @@ BusFaultRun run_with_bus_fault(can::FaultAction action, double p, bool hand, std
     if (hand && p == 0) {
       fault_free->push_back(q);
     } else if (hand) {
-      r.worst_deviation_rad = std::max(r.worst_deviation_rad, (q - (*fault_free)[static_cast<std::size_t>(k - 1)]).cwiseAbs().maxCoeff());
+      r.worst_deviation_rad =
+          std::max(r.worst_deviation_rad,
+                   (q - (*fault_free)[static_cast<std::size_t>(k - 1)]).cwiseAbs().maxCoeff());
     }
     force2 += sim.arm().plant().hand_force_n().squaredNorm();
     ++n;
@@ -255,21 +274,28 @@ BusFaultRun run_with_bus_fault(can::FaultAction action, double p, bool hand, std
       r.stop_s = sim.time_s();
       at_stop = q;
     }
-    if (r.stop_s >= 0) r.moved_after_stop_rad = std::max(r.moved_after_stop_rad, (q - at_stop).cwiseAbs().maxCoeff());
+    if (r.stop_s >= 0)
+      r.moved_after_stop_rad =
+          std::max(r.moved_after_stop_rad, (q - at_stop).cwiseAbs().maxCoeff());
   }
   r.force_rms_n = std::sqrt(force2 / n);
   r.error_frames = sim.bus()->statistics().error_frames;
   r.bus_off_events = sim.bus()->node_statistics(sim.host_node()).bus_off_events;
-  for (std::size_t j = 0; j < 7; ++j) r.bus_off_events += sim.bus()->node_statistics(sim.joint_node(j)).bus_off_events;
-  std::cout << "FAULT " << (action == can::FaultAction::drop ? "lost" : "corrupted") << " frames " << p * 100 << " %"
-            << (hand ? ", hand guiding" : ", no hand") << ": hand force RMS " << r.force_rms_n << " N, worst joint off the fault-free run "
-            << r.worst_deviation_rad << " rad, safe stop " << (r.stop_s < 0 ? std::string("none") : "at " + std::to_string(r.stop_s) + " s")
-            << ", moved after the stop " << r.moved_after_stop_rad << " rad, error frames " << r.error_frames << ", bus-off events "
-            << r.bus_off_events << ", implausible states " << sim.coordinator().status().implausible_states_total << " (first stopped joint "
-            << sim.coordinator().status().first_stopped_joint << ", first missing " << sim.coordinator().status().first_missing_joint
-            << ", joint modes";
-  for (std::size_t j = 0; j < 7; ++j) std::cout << " " << static_cast<int>(sim.arm().node(j).module().state().mode)
-                                                << "/f" << sim.arm().node(j).module().state().fault_flags;
+  for (std::size_t j = 0; j < 7; ++j)
+    r.bus_off_events += sim.bus()->node_statistics(sim.joint_node(j)).bus_off_events;
+  std::cout << "FAULT " << (action == can::FaultAction::drop ? "lost" : "corrupted") << " frames "
+            << p * 100 << " %" << (hand ? ", hand guiding" : ", no hand") << ": hand force RMS "
+            << r.force_rms_n << " N, worst joint off the fault-free run " << r.worst_deviation_rad
+            << " rad, safe stop "
+            << (r.stop_s < 0 ? std::string("none") : "at " + std::to_string(r.stop_s) + " s")
+            << ", moved after the stop " << r.moved_after_stop_rad << " rad, error frames "
+            << r.error_frames << ", bus-off events " << r.bus_off_events << ", implausible states "
+            << sim.coordinator().status().implausible_states_total << " (first stopped joint "
+            << sim.coordinator().status().first_stopped_joint << ", first missing "
+            << sim.coordinator().status().first_missing_joint << ", joint modes";
+  for (std::size_t j = 0; j < 7; ++j)
+    std::cout << " " << static_cast<int>(sim.arm().node(j).module().state().mode) << "/f"
+              << sim.arm().node(j).module().state().fault_flags;
   std::cout << ")\n";
   return r;
 }
@@ -343,16 +369,21 @@ TEST(FaultCampaign, HostStallsOf5_20And100ms) {
         moved = std::max(moved, (sim.arm().plant().position() - before).cwiseAbs().maxCoeff());
       }
       bool joint_stopped = false;
-      for (std::size_t j = 0; j < 7; ++j) joint_stopped = joint_stopped || sim.arm().node(j).module().state().mode == joint::Mode::kSafeStop;
+      for (std::size_t j = 0; j < 7; ++j)
+        joint_stopped =
+            joint_stopped || sim.arm().node(j).module().state().mode == joint::Mode::kSafeStop;
       const auto& st = sim.coordinator().status();
-      std::cout << "FAULT host stall " << stall_s * 1e3 << " ms" << (hand ? ", hand guiding" : ", no hand") << ": arm stopped "
-                << (st.safe_stop ? "yes" : "no") << " (boards " << (joint_stopped ? "in safe stop" : "running")
-                << "), worst joint moved " << moved << " rad in 0.5 s, fastest joint " << worst_speed << " rad/s\n";
+      std::cout << "FAULT host stall " << stall_s * 1e3 << " ms"
+                << (hand ? ", hand guiding" : ", no hand") << ": arm stopped "
+                << (st.safe_stop ? "yes" : "no") << " (boards "
+                << (joint_stopped ? "in safe stop" : "running") << "), worst joint moved " << moved
+                << " rad in 0.5 s, fastest joint " << worst_speed << " rad/s\n";
       if (stall_s < 0.02) {
         EXPECT_FALSE(st.safe_stop) << stall_s;  // shorter than the watchdog: ridden through
       }
       if (stall_s > 0.05) {
-        EXPECT_TRUE(st.safe_stop) << stall_s;  // the boards stopped on their watchdog; the host says so
+        EXPECT_TRUE(st.safe_stop)
+            << stall_s;  // the boards stopped on their watchdog; the host says so
         EXPECT_TRUE(joint_stopped) << stall_s;
         if (!hand) {
           EXPECT_LT(moved, 0.01) << stall_s;  // and the arm stays
@@ -371,7 +402,8 @@ TEST(FaultCampaign, TheHostDiesInTheMiddleOfAReplay) {
   SimulationSettings settings;
   settings.host_stalls.push_back({1.5, 100.0});  // from 1.5 s on, no host cycle at all
   Simulation sim = make(s, settings);
-  ASSERT_TRUE(sim.coordinator().request_mode(coordinator::HostMode::hold));  // not off: the arm would fall
+  ASSERT_TRUE(
+      sim.coordinator().request_mode(coordinator::HostMode::hold));  // not off: the arm would fall
   sim.run_until(0.2);
   // Joints 2 and 4 (the shoulder and the elbow, which carry gravity) move 0.3 rad in 2 s.
   std::vector<teach::Waypoint> waypoints(2);
@@ -400,16 +432,22 @@ TEST(FaultCampaign, TheHostDiesInTheMiddleOfAReplay) {
     sim.run_until(1.5 + 0.005 * k);
     moved = std::max(moved, (sim.arm().plant().position() - at_death).cwiseAbs().maxCoeff());
     bool all_stopped = true;
-    for (std::size_t j = 0; j < 7; ++j) all_stopped = all_stopped && sim.arm().node(j).module().state().mode == joint::Mode::kSafeStop;
-    if (all_stopped && stopped_s < 0) stopped_s = 0.005 * k;  // (time_s() is the host's last cycle: it stopped at 1.5 s)
+    for (std::size_t j = 0; j < 7; ++j)
+      all_stopped =
+          all_stopped && sim.arm().node(j).module().state().mode == joint::Mode::kSafeStop;
+    if (all_stopped && stopped_s < 0)
+      stopped_s = 0.005 * k;  // (time_s() is the host's last cycle: it stopped at 1.5 s)
   }
   const double still_speed = sim.arm().plant().velocity().cwiseAbs().maxCoeff();
-  std::cout << "FAULT host dies mid-replay (arm at " << speed_at_death << " rad/s): every board in safe stop "
-            << (stopped_s < 0 ? std::string("never") : "after " + std::to_string(stopped_s * 1e3) + " ms") << ", worst joint moved "
-            << moved << " rad in the 2 s after, fastest joint at the end " << still_speed << " rad/s\n";
+  std::cout << "FAULT host dies mid-replay (arm at " << speed_at_death
+            << " rad/s): every board in safe stop "
+            << (stopped_s < 0 ? std::string("never")
+                              : "after " + std::to_string(stopped_s * 1e3) + " ms")
+            << ", worst joint moved " << moved << " rad in the 2 s after, fastest joint at the end "
+            << still_speed << " rad/s\n";
   EXPECT_GE(stopped_s, 0.0);
   EXPECT_LT(stopped_s, 0.05);  // the boards' 20 ms watchdog (run_until's 5 ms steps)
-  EXPECT_LT(moved, 0.02);      // coasts on the PD's last reference, then safe stop's damping holds it
+  EXPECT_LT(moved, 0.02);  // coasts on the PD's last reference, then safe stop's damping holds it
   EXPECT_LT(still_speed, 0.005);
 }
 
@@ -422,8 +460,9 @@ TEST(FaultCampaign, AnEncoderJumpAndAStuckCurrentSensor) {
     SimulatedArmSettings::SensorFault fault;
   };
   const double counts_per_rad = 1638400.0 / (2.0 * 3.14159265358979);
-  const std::vector<Case> cases{{"encoder jump 0.05 rad", {1, 1.0, static_cast<int64_t>(0.05 * counts_per_rad), false}},
-                                {"current sensor stuck", {1, 1.0, 0, true}}};
+  const std::vector<Case> cases{
+      {"encoder jump 0.05 rad", {1, 1.0, static_cast<int64_t>(0.05 * counts_per_rad), false}},
+      {"current sensor stuck", {1, 1.0, 0, true}}};
   for (const Case& c : cases) {
     YumiSetup s;
     s.plant.hand.reset();
@@ -446,10 +485,12 @@ TEST(FaultCampaign, AnEncoderJumpAndAStuckCurrentSensor) {
       if (stop_s < 0 && sim.coordinator().status().safe_stop) stop_s = sim.time_s();
     }
     const auto& st = sim.coordinator().status();
-    std::cout << "FAULT " << c.name << " (joint 2): arm stopped " << (stop_s < 0 ? std::string("no") : "at " + std::to_string(stop_s) + " s")
+    std::cout << "FAULT " << c.name << " (joint 2): arm stopped "
+              << (stop_s < 0 ? std::string("no") : "at " + std::to_string(stop_s) + " s")
               << ", implausible states " << st.implausible_states_total << " (first "
-              << (st.first_implausible_joint >= 0 ? st.first_implausible_reason : "none") << "), board fault flags "
-              << sim.arm().node(1).module().state().fault_flags << ", worst joint (" << worst_joint + 1 << ") moved " << moved << " rad in 1 s\n";
+              << (st.first_implausible_joint >= 0 ? st.first_implausible_reason : "none")
+              << "), board fault flags " << sim.arm().node(1).module().state().fault_flags
+              << ", worst joint (" << worst_joint + 1 << ") moved " << moved << " rad in 1 s\n";
     if (c.fault.encoder_jump_counts != 0) {
       // The jump is no motion of the arm: rejected, the arm stopped, and it stays where it was.
       EXPECT_GE(stop_s, 0.0) << c.name;
@@ -458,9 +499,11 @@ TEST(FaultCampaign, AnEncoderJumpAndAStuckCurrentSensor) {
       // The frozen reading while the command moves is a current-sensor fault on joint 2's
       // board: safe stop there, then the whole arm (before the check the arm drifted 0.25 rad
       // in this second: the observer took the frozen current for the motor's torque).
-      EXPECT_NE(sim.arm().node(1).module().state().fault_flags & joint::fault::kCurrentSensor, 0u) << c.name;
+      EXPECT_NE(sim.arm().node(1).module().state().fault_flags & joint::fault::kCurrentSensor, 0u)
+          << c.name;
       EXPECT_GE(stop_s, 0.0) << c.name;
-      EXPECT_LT(stop_s, 1.2) << c.name;  // measured 1.105 s: the command must move by limit / 32 first
+      EXPECT_LT(stop_s, 1.2)
+          << c.name;  // measured 1.105 s: the command must move by limit / 32 first
       EXPECT_LT(moved, 0.01) << c.name;
     }
   }

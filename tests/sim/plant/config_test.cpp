@@ -94,8 +94,8 @@ TEST(PlantConfig, AKeyGivenTwiceIsAnErrorNamingBothLines) {
 }
 
 TEST(PlantConfig, StictionBelowCoulombNamesTheJointAndTheField) {
-  const std::string error = error_of(std::string(kMinimal) +
-                                     "  - name: weak\n    friction: {stiction_nm: 0.5}\n");
+  const std::string error =
+      error_of(std::string(kMinimal) + "  - name: weak\n    friction: {stiction_nm: 0.5}\n");
   EXPECT_THAT(error, StartsWith("arm.yaml:17:"));
   EXPECT_THAT(error, HasSubstr("joint 'weak'"));
   EXPECT_THAT(error, HasSubstr("stiction_nm"));
@@ -128,7 +128,8 @@ TEST(PlantConfig, SyntaxErrorsAndBadScriptsAreReportedWithTheirLine) {
   const std::string error = error_of(backwards);
   EXPECT_THAT(error, StartsWith("arm.yaml:25:"));
   EXPECT_THAT(error, HasSubstr("waypoints[1].time_s must be later"));
-  EXPECT_THAT(error_of(std::string(kMinimal) + "seed: -3\n"), HasSubstr("seed must be a non-negative"));
+  EXPECT_THAT(error_of(std::string(kMinimal) + "seed: -3\n"),
+              HasSubstr("seed must be a non-negative"));
   std::string slow = kMinimal;
   slow.replace(0, 14, "step_s: 1.0");
   EXPECT_THAT(error_of(slow), HasSubstr("step_s = 1.0"));

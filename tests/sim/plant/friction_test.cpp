@@ -26,8 +26,8 @@ TEST(LuGreFriction, SteadySlidingFollowsTheStribeckCurve) {
     for (int i = 0; i < 20000; ++i) friction.step_at_velocity(v, 1e-4);
     const double expected =
         (v > 0 ? 1.0 : -1.0) * (p.coulomb_nm + (p.stiction_nm - p.coulomb_nm) *
-                                                  std::exp(-(v / p.stribeck_velocity_rad_s) *
-                                                           (v / p.stribeck_velocity_rad_s))) +
+                                                   std::exp(-(v / p.stribeck_velocity_rad_s) *
+                                                            (v / p.stribeck_velocity_rad_s))) +
         p.viscous_nms_rad * v;
     EXPECT_NEAR(friction.torque_nm(), expected, 1e-6 * std::abs(expected)) << "v = " << v;
     EXPECT_NEAR(friction.steady_state_torque_nm(v), expected, 1e-12);
@@ -40,8 +40,9 @@ TEST(LuGreFriction, StaysBoundedForStepsFarBeyondTheExplicitLimit) {
   LuGreFriction friction(harmonic_drive_friction());
   for (int i = 0; i < 1000; ++i) {
     friction.step_at_velocity(i % 2 == 0 ? 1.0 : -1.0, 1e-2);
-    EXPECT_LE(std::abs(friction.bristle_deflection_rad()),
-              harmonic_drive_friction().stiction_nm / harmonic_drive_friction().bristle_stiffness_nm_rad);
+    EXPECT_LE(
+        std::abs(friction.bristle_deflection_rad()),
+        harmonic_drive_friction().stiction_nm / harmonic_drive_friction().bristle_stiffness_nm_rad);
   }
 }
 
@@ -150,7 +151,8 @@ TEST(PlantFriction, PresildingBehavesAsABristleSpring) {
     plant.step();
   }
   const double deflection_rad = plant.position()[0];
-  const double loaded_rad = -(f.stiction_nm / f.bristle_stiffness_nm_rad) * std::log(1.0 - push_nm / f.stiction_nm);
+  const double loaded_rad =
+      -(f.stiction_nm / f.bristle_stiffness_nm_rad) * std::log(1.0 - push_nm / f.stiction_nm);
   EXPECT_NEAR(deflection_rad, loaded_rad, 0.03 * loaded_rad);
   // More than the pure spring tau / sigma0 (the plastic part), and at rest on the bristles.
   EXPECT_GT(deflection_rad, 1.05 * push_nm / f.bristle_stiffness_nm_rad);
@@ -160,7 +162,8 @@ TEST(PlantFriction, PresildingBehavesAsABristleSpring) {
     plant.command_current_a(0, ramp * push_nm / torque_per_a);
     plant.step();
   }
-  const double unloaded_rad = (f.stiction_nm / f.bristle_stiffness_nm_rad) * std::log(1.0 + push_nm / f.stiction_nm);
+  const double unloaded_rad =
+      (f.stiction_nm / f.bristle_stiffness_nm_rad) * std::log(1.0 + push_nm / f.stiction_nm);
   const double residual_rad = plant.position()[0];
   EXPECT_NEAR(residual_rad, loaded_rad - unloaded_rad, 0.1 * (loaded_rad - unloaded_rad));
   // Released, it springs back: most of the deflection was elastic.
@@ -181,8 +184,7 @@ TEST(PlantFriction, DitherLowersTheTorqueNeededToStart) {
             << " Nm, dither 20 % of Fs " << dithered.operator_torque_nm << " Nm ("
             << 100.0 * (1.0 - dithered.operator_torque_nm / plain.operator_torque_nm)
             << " % less), dither 50 % of Fs " << strong.operator_torque_nm << " Nm ("
-            << 100.0 * (1.0 - strong.operator_torque_nm / plain.operator_torque_nm)
-            << " % less)\n";
+            << 100.0 * (1.0 - strong.operator_torque_nm / plain.operator_torque_nm) << " % less)\n";
   EXPECT_LT(dithered.operator_torque_nm, 0.9 * plain.operator_torque_nm);
   EXPECT_LT(strong.operator_torque_nm, dithered.operator_torque_nm);
 }

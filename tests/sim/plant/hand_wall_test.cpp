@@ -16,8 +16,8 @@ namespace {
 using test::PlanarChainModel;
 
 TEST(OperatorHand, ScriptIsPiecewiseLinearAndHoldsItsEnds) {
-  const std::vector<TimedVector> script = {{1.0, {0.0, 0.0, 0.0}}, {2.0, {1.0, -2.0, 0.5}},
-                                           {4.0, {1.0, 0.0, 0.5}}};
+  const std::vector<TimedVector> script = {
+      {1.0, {0.0, 0.0, 0.0}}, {2.0, {1.0, -2.0, 0.5}}, {4.0, {1.0, 0.0, 0.5}}};
   ScriptSample s = sample_script(script, 0.0);
   EXPECT_EQ(s.value, Eigen::Vector3d(0.0, 0.0, 0.0));
   EXPECT_EQ(s.rate_per_s, Eigen::Vector3d::Zero());
@@ -73,8 +73,8 @@ TEST(PlantHand, ReportedForceIsTheSpringDamperBetweenHandAndGraspPoint) {
     const Eigen::Vector3d grasp = model->point_position_m(1, model->tip(1), q);
     model->point_jacobian(1, model->tip(1), q, jacobian);
     const Eigen::Vector3d spring_damper =
-        k * (hand_at - grasp) +
-        d * (sample_script(p.hand->waypoints, plant.time_s()).rate_per_s - jacobian * plant.velocity());
+        k * (hand_at - grasp) + d * (sample_script(p.hand->waypoints, plant.time_s()).rate_per_s -
+                                     jacobian * plant.velocity());
     // The step linearises the stretch over one step: agreement to O(h).
     ASSERT_LT((plant.hand_force_n() - spring_damper).norm(), 0.02) << "t = " << plant.time_s();
     largest_force_n = std::max(largest_force_n, plant.hand_force_n().norm());
@@ -83,8 +83,8 @@ TEST(PlantHand, ReportedForceIsTheSpringDamperBetweenHandAndGraspPoint) {
 }
 
 TEST(PlantHand, ArmAtRestOnTheHandCarriesItsGravityThroughTheHand) {
-  auto model = std::make_shared<PlanarChainModel>(std::vector<double>{0.5},
-                                                  std::vector<double>{1.0}, 9.81);
+  auto model =
+      std::make_shared<PlanarChainModel>(std::vector<double>{0.5}, std::vector<double>{1.0}, 9.81);
   PlantParameters p = test::plant_with_joints(1, std::nullopt);
   p.hand = spring_hand(0, model->tip(0), 300.0, 30.0, {{0.0, {0.45, 0.05, 0.0}}}, false);
   Plant plant(model, p, Eigen::VectorXd::Zero(1));
@@ -106,8 +106,8 @@ struct WallRun {
 };
 
 WallRun push_into_wall(double stiffness_n_m, double damping_ns_m, double push_n) {
-  auto model = std::make_shared<PlanarChainModel>(std::vector<double>{0.3},
-                                                  std::vector<double>{1.0}, 0.0);
+  auto model =
+      std::make_shared<PlanarChainModel>(std::vector<double>{0.3}, std::vector<double>{1.0}, 0.0);
   PlantParameters p = test::plant_with_joints(1, std::nullopt);
   OperatorHandParameters hand;
   hand.grasp = AttachmentPoint{0, model->tip(0)};
@@ -128,8 +128,8 @@ WallRun push_into_wall(double stiffness_n_m, double damping_ns_m, double push_n)
   const int total_steps = 20000;
   for (int i = 0; i < total_steps; ++i) {
     plant.step();
-    const double penetration =
-        wall.offset_m - wall.normal.dot(model->point_position_m(0, model->tip(0), plant.position()));
+    const double penetration = wall.offset_m - wall.normal.dot(model->point_position_m(
+                                                   0, model->tip(0), plant.position()));
     run.smallest_normal_force_n =
         std::min(run.smallest_normal_force_n, plant.wall_force_n(0).dot(wall.normal));
     if (penetration > 0.0 || contact_steps > 0) ++contact_steps;
@@ -162,8 +162,8 @@ TEST(PlantWall, StaysStableBeyondTheExplicitStepLimit) {
 TEST(PlantWall, NeverPulls) {
   // A point released 2 mm inside a heavily damped wall is pushed out; a Kelvin-Voigt contact
   // would pull on it as it leaves (c v beats k d); this one must not.
-  auto model = std::make_shared<PlanarChainModel>(std::vector<double>{0.3},
-                                                  std::vector<double>{1.0}, 0.0);
+  auto model =
+      std::make_shared<PlanarChainModel>(std::vector<double>{0.3}, std::vector<double>{1.0}, 0.0);
   PlantParameters p = test::plant_with_joints(1, std::nullopt);
   WallParameters wall;
   wall.contact = AttachmentPoint{0, model->tip(0)};

@@ -166,9 +166,9 @@ TEST(Plant, RejectsBadInputAndKeepsItsState) {
                std::invalid_argument);
   EXPECT_THROW(Plant(model, test::plant_with_joints(2, std::nullopt), Eigen::VectorXd::Zero(3)),
                std::invalid_argument);
-  EXPECT_THROW(Plant(model, test::plant_with_joints(2, std::nullopt),
-                     Eigen::Vector2d(0.0, std::nan(""))),
-               std::invalid_argument);
+  EXPECT_THROW(
+      Plant(model, test::plant_with_joints(2, std::nullopt), Eigen::Vector2d(0.0, std::nan(""))),
+      std::invalid_argument);
   EXPECT_THROW(Plant(nullptr, test::plant_with_joints(2, std::nullopt), Eigen::VectorXd::Zero(2)),
                std::invalid_argument);
   PlantParameters hand_on_missing_link = test::plant_with_joints(2, std::nullopt);

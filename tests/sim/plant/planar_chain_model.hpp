@@ -80,9 +80,9 @@ class PlanarChainModel : public RigidBodyModel {
                                    const Eigen::VectorXd& q) const override {
     const double phi = heading(q, link);
     const double c = std::cos(phi), s = std::sin(phi);
-    return joint_origin(q, link) + Eigen::Vector3d(c * point_in_link_m.x() - s * point_in_link_m.y(),
-                                                   s * point_in_link_m.x() + c * point_in_link_m.y(),
-                                                   point_in_link_m.z());
+    return joint_origin(q, link) +
+           Eigen::Vector3d(c * point_in_link_m.x() - s * point_in_link_m.y(),
+                           s * point_in_link_m.x() + c * point_in_link_m.y(), point_in_link_m.z());
   }
 
   void point_jacobian(int link, const Eigen::Vector3d& point_in_link_m, const Eigen::VectorXd& q,
@@ -105,7 +105,8 @@ class PlanarChainModel : public RigidBodyModel {
   double potential_energy_j(const Eigen::VectorXd& q) const {
     double energy = 0.0;
     for (int k = 0; k < link_count(); ++k) {
-      energy += masses_[static_cast<std::size_t>(k)] * gravity_m_s2_ * point_position_m(k, tip(k), q).y();
+      energy +=
+          masses_[static_cast<std::size_t>(k)] * gravity_m_s2_ * point_position_m(k, tip(k), q).y();
     }
     if (floating_) energy += base_.mass_kg * gravity_m_s2_ * q[1];
     return energy;
@@ -131,7 +132,8 @@ class PlanarChainModel : public RigidBodyModel {
     Eigen::Vector3d o = floating_ ? Eigen::Vector3d(q[0], q[1], 0.0) : Eigen::Vector3d::Zero();
     for (int i = 0; i < link; ++i) {
       const double phi = heading(q, i);
-      o += lengths_[static_cast<std::size_t>(i)] * Eigen::Vector3d(std::cos(phi), std::sin(phi), 0.0);
+      o += lengths_[static_cast<std::size_t>(i)] *
+           Eigen::Vector3d(std::cos(phi), std::sin(phi), 0.0);
     }
     return o;
   }

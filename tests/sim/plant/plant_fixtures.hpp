@@ -31,7 +31,8 @@ inline JointParameters test_joint(std::optional<LuGreParameters> friction) {
   return j;
 }
 
-inline PlantParameters plant_with_joints(std::size_t joints, std::optional<LuGreParameters> friction) {
+inline PlantParameters plant_with_joints(std::size_t joints,
+                                         std::optional<LuGreParameters> friction) {
   PlantParameters p;
   for (std::size_t j = 0; j < joints; ++j) p.joints.push_back(test_joint(friction));
   return p;

@@ -42,8 +42,10 @@ TEST(SimScenarios, TheEstimateIsNearZeroWhileStickingAndFollowsOnceMoving) {
   EXPECT_LT(r.metric("estimate RMS error while moving"), 0.25);
   EXPECT_LT(r.metric("detection latency (motion onset to within 20 %)"), 500.0);
   // The boards' presliding friction sees the push the paper's static model misses.
-  EXPECT_NEAR(r.metric("presliding: estimate while sticking (mean |tau_hat|)"), r.metric("true torque while sticking"), 0.03);
-  EXPECT_LT(r.metric("presliding: estimate RMS error while moving"), r.metric("estimate RMS error while moving"));
+  EXPECT_NEAR(r.metric("presliding: estimate while sticking (mean |tau_hat|)"),
+              r.metric("true torque while sticking"), 0.03);
+  EXPECT_LT(r.metric("presliding: estimate RMS error while moving"),
+            r.metric("estimate RMS error while moving"));
 }
 
 TEST(SimScenarios, TheDemoRecordsItsDemonstrationWithoutASafeStop) {
@@ -79,16 +81,19 @@ TEST(SimScenarios, ASixJointArmWithA150NmShoulderRunsTheDemoWithNothingClipped) 
 TEST(SimScenarios, ThePreslidingModelHalvesTheDemosEstimateError) {
   const ScenarioResult r = find_scenario("demo").run(options("demo_estimate", 4.0));
   const double presliding = r.metric("worst estimate error / true RMS");
-  const double paper = r.metric("static friction model (seed 000): worst estimate error / true RMS");
+  const double paper =
+      r.metric("static friction model (seed 000): worst estimate error / true RMS");
   // The worst joint is the stuck wrist (joint 6, 0.022 Nm of operator torque at Dtilde = 1):
   // 0.76 measured, 0.44 at Dtilde = 2 where the wrist carried 0.038 Nm (docs/results.md).
   EXPECT_LT(presliding, 0.9);
   EXPECT_GT(paper, 1.2);  // 1.84 measured
   EXPECT_LT(presliding, 0.6 * paper);
-  EXPECT_LT(r.metric("operator force RMS"), r.metric("static friction model (seed 000): operator force RMS"));
+  EXPECT_LT(r.metric("operator force RMS"),
+            r.metric("static friction model (seed 000): operator force RMS"));
   // The same run with 17-bit motor encoders: the stuck wrist's presliding friction moves in
   // steps 8 times smaller than at 14 bits (0.038 Nm); the wrist stops being the worst joint.
-  EXPECT_LT(r.metric("17-bit motor encoders: worst estimate error / true RMS"), 0.6 * presliding);  // 0.37 against 0.76 measured
+  EXPECT_LT(r.metric("17-bit motor encoders: worst estimate error / true RMS"),
+            0.6 * presliding);  // 0.37 against 0.76 measured
   EXPECT_EQ(r.metric("17-bit motor encoders: safe stop"), 0.0);
 }
 
@@ -99,7 +104,8 @@ TEST(SimScenarios, ThePreslidingModelHalvesTheDemosEstimateError) {
 TEST(SimScenarios, AFirmGripIsDampedAndARelaxedOneLeftAlone) {
   const ScenarioResult r = find_scenario("demo").run(options("demo_grip", 4.0));
   EXPECT_EQ(r.metric("grip damping factor, peak"), 1.0);
-  EXPECT_EQ(r.metric("operator force RMS"), r.metric("grip damping off (Dtilde fixed): operator force RMS"));
+  EXPECT_EQ(r.metric("operator force RMS"),
+            r.metric("grip damping off (Dtilde fixed): operator force RMS"));
   EXPECT_EQ(r.metric("17-bit motor encoders: grip damping factor, mean"), 1.0);
   EXPECT_LT(r.metric("grip 1000 N/m, grip damping on: operator force RMS"),
             0.9 * r.metric("grip 1000 N/m, grip damping off (Dtilde fixed): operator force RMS"));
@@ -120,7 +126,9 @@ TEST(SimScenarios, ASoakKeepsTheEstimateAndTheMemorySteady) {
   EXPECT_EQ(r.metric("decode errors"), 0.0);
   EXPECT_EQ(r.metric("implausible states"), 0.0);
   EXPECT_GE(r.metric("joints the hand loads (true RMS above 0.02 Nm)"), 4.0);
-  EXPECT_LT(std::abs(r.metric("largest change of a joint's mean estimate error, first to last window")), 0.05);  // 0.011 Nm measured
+  EXPECT_LT(
+      std::abs(r.metric("largest change of a joint's mean estimate error, first to last window")),
+      0.05);  // 0.011 Nm measured
   EXPECT_LT(r.metric("worst error / true RMS, last window"), 1.0);
 #if defined(__SANITIZE_ADDRESS__)
   // AddressSanitizer keeps freed blocks in quarantine: resident memory grows by design there.
@@ -138,9 +146,13 @@ TEST(SimScenarios, ActiveLeadThroughHalvesTheOperatorsForce) {
   const ScenarioResult r = find_scenario("fig6").run(options("fig6", 3.0));
   EXPECT_EQ(r.metric("safe stops"), 0.0);
   EXPECT_LE(r.metric("active / passive force RMS"), 0.5);
-  EXPECT_LT(r.metric("onset of motion after the hand starts, active"), r.metric("onset of motion after the hand starts, passive"));
-  // What the estimate costs against the admittance on the true torque: a tenth of the passive force at most.
-  EXPECT_LT(r.metric("active / passive force RMS") - r.metric("admittance on the true hand torque, Dtilde = 1: active / passive"), 0.1);
+  EXPECT_LT(r.metric("onset of motion after the hand starts, active"),
+            r.metric("onset of motion after the hand starts, passive"));
+  // What the estimate costs against the admittance on the true torque: a tenth of the passive force
+  // at most.
+  EXPECT_LT(r.metric("active / passive force RMS") -
+                r.metric("admittance on the true hand torque, Dtilde = 1: active / passive"),
+            0.1);
 }
 
 // Issue 15: the friction identification on the firmware-in-the-loop wrist bench (one YuMi
@@ -183,7 +195,8 @@ TEST(SimScenarios, Fig8TheFreeFloatingModelEstimatesTheContactForce) {
   // ... and clearly better once the contact turns the base (measured 2.1 x).
   EXPECT_GT(r.metric("diagnostic push along -y: force error RMS, fixed-base"),
             1.5 * r.metric("diagnostic push along -y: force error RMS, free-floating"));
-  // With a softer PD the joints move and the fixed-base model's inertia error shows (measured 1.2 x).
+  // With a softer PD the joints move and the fixed-base model's inertia error shows (measured 1.2
+  // x).
   EXPECT_GT(r.metric("diagnostic PD / 4, push along -x: force error RMS, fixed-base"),
             1.1 * r.metric("diagnostic PD / 4, push along -x: force error RMS, free-floating"));
   // The two models really differ at the seed's posture (joint 1 sees about half the inertia).
@@ -201,7 +214,8 @@ TEST(SimScenarios, ThePlantsEnergyErrorInFreeMotionIsSmallAndFirstOrder) {
     EXPECT_NEAR(r.metric(robot + ": error ratio step / half step"), 2.0, 0.3) << robot;
   }
   // A frictionless free fall whirls the wrist (58 rad/s): measured 0.13 % over 1 s, bound 1 %.
-  EXPECT_LT(r.metric("YuMi arm, falling under gravity: largest energy error / peak kinetic energy"), 1e-2);
+  EXPECT_LT(r.metric("YuMi arm, falling under gravity: largest energy error / peak kinetic energy"),
+            1e-2);
 }
 
 TEST(SimScenarios, ResultsSectionsAreReplacedNotDuplicated) {
@@ -237,19 +251,27 @@ TEST(SimScenarios, BadConfigsNameFileLineAndKey) {
     std::ofstream(dir / name) << text;
     return dir / name;
   };
-  const std::string head = "robot: " + src + "/models/yumi_arm/yumi_arm.yaml\nplant: " + src + "/sim/config/yumi_arm_plant.yaml\n";
+  const std::string head = "robot: " + src + "/models/yumi_arm/yumi_arm.yaml\nplant: " + src +
+                           "/sim/config/yumi_arm_plant.yaml\n";
   struct Case {
     std::string text, expected;
   };
   const Case cases[] = {
-      {head + "initial_position_rad: [0, 0, 0]\n", "bad.yaml:3:"},                          // wrong count
-      {head + "initial_position_rad: [0, 0, 0, 0, 0, 0, 0]\nbus: {profil: fd}\n", "bus.profil: unknown key"},
-      {head + "initial_position_rad: [0, 0, 0, 0, 0, 0, 0]\nhost_cycle_s: fast\n", "host_cycle_s: expected a number"},
-      {head + "initial_position_rad: [0, 0, 0, 0, 0, 0, 0]\nadmittance: {inertia_scale: 0.3}\n", "admittance.inertia_scale"},
+      {head + "initial_position_rad: [0, 0, 0]\n", "bad.yaml:3:"},  // wrong count
+      {head + "initial_position_rad: [0, 0, 0, 0, 0, 0, 0]\nbus: {profil: fd}\n",
+       "bus.profil: unknown key"},
+      {head + "initial_position_rad: [0, 0, 0, 0, 0, 0, 0]\nhost_cycle_s: fast\n",
+       "host_cycle_s: expected a number"},
+      {head + "initial_position_rad: [0, 0, 0, 0, 0, 0, 0]\nadmittance: {inertia_scale: 0.3}\n",
+       "admittance.inertia_scale"},
       {"plant: x.yaml\n", "robot: missing"},
-      {head + "initial_position_rad: [0, 0, 0, 0, 0, 0, 0]\nboard: {kp_nm_rad: 10.0}\n", "kp_nm_rad and kd_nms_rad go together"},
-      {head + "initial_position_rad: [0, 0, 0, 0, 0, 0, 0]\nboard: {kp_nm_rad: -1.0, kd_nms_rad: 1.0}\n", "board.kp_nm_rad"},
-      {head + "initial_position_rad: [0, 0, 0, 0, 0, 0, 0]\nfixed_base_robot: " + src + "/models/yumi_arm/yumi_arm.yaml\n",
+      {head + "initial_position_rad: [0, 0, 0, 0, 0, 0, 0]\nboard: {kp_nm_rad: 10.0}\n",
+       "kp_nm_rad and kd_nms_rad go together"},
+      {head + "initial_position_rad: [0, 0, 0, 0, 0, 0, 0]\nboard: {kp_nm_rad: -1.0, kd_nms_rad: "
+              "1.0}\n",
+       "board.kp_nm_rad"},
+      {head + "initial_position_rad: [0, 0, 0, 0, 0, 0, 0]\nfixed_base_robot: " + src +
+           "/models/yumi_arm/yumi_arm.yaml\n",
        "fixed_base_robot: the robot's base is already fixed"},
   };
   for (const Case& c : cases) {
@@ -264,7 +286,8 @@ TEST(SimScenarios, BadConfigsNameFileLineAndKey) {
 }
 
 int run(const std::string& args) {
-  const int status = std::system((std::string(LTP_SIM_EXE) + " " + args + " > /dev/null 2>&1").c_str());
+  const int status =
+      std::system((std::string(LTP_SIM_EXE) + " " + args + " > /dev/null 2>&1").c_str());
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
@@ -277,13 +300,17 @@ TEST(SimScenarios, TheCommandLineSaysWhatIsWrongWithExitCodes) {
   EXPECT_EQ(run("run nosuch"), 1);
   EXPECT_EQ(run("run demo --config /nonexistent.yaml"), 1);
   // fig8 on a config without the fixed-base comparison model.
-  EXPECT_EQ(run("run fig8 --no-plot --out " + std::string(LTP_TEST_OUT_DIR) + "/fig8-bad --config " + LTP_SOURCE_DIR +
-                "/sim/config/demo.yaml"),
+  EXPECT_EQ(run("run fig8 --no-plot --out " + std::string(LTP_TEST_OUT_DIR) +
+                "/fig8-bad --config " + LTP_SOURCE_DIR + "/sim/config/demo.yaml"),
             1);
   // A run too short to measure its figures (fig4's ramp never starts the wrist in 2 s; the
   // demo's estimate in 1 ms) is a failure, not nan figures with exit 0 (issue 14).
-  EXPECT_EQ(run("run fig4 --duration 2 --no-plot --out " + std::string(LTP_TEST_OUT_DIR) + "/fig4-short"), 1);
-  EXPECT_EQ(run("run demo --duration 0.001 --no-plot --out " + std::string(LTP_TEST_OUT_DIR) + "/demo-short"), 1);
+  EXPECT_EQ(
+      run("run fig4 --duration 2 --no-plot --out " + std::string(LTP_TEST_OUT_DIR) + "/fig4-short"),
+      1);
+  EXPECT_EQ(run("run demo --duration 0.001 --no-plot --out " + std::string(LTP_TEST_OUT_DIR) +
+                "/demo-short"),
+            1);
 }
 
 }  // namespace

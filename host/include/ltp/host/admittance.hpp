@@ -39,9 +39,9 @@
 namespace ltp::host {
 
 struct AdmittanceSettings {
-  double inertia_scale = 1.0;            // alpha in Mtilde = alpha M(q); < 0.5 is rejected
-  Eigen::VectorXd damping_nms_per_rad;   // Dtilde diagonal (size n), >= 0
-  Eigen::VectorXd velocity_limit_rad_s;  // > 0 per joint (size n)
+  double inertia_scale = 1.0;                 // alpha in Mtilde = alpha M(q); < 0.5 is rejected
+  Eigen::VectorXd damping_nms_per_rad;        // Dtilde diagonal (size n), >= 0
+  Eigen::VectorXd velocity_limit_rad_s;       // > 0 per joint (size n)
   Eigen::VectorXd acceleration_limit_rad_s2;  // > 0 per joint (size n)
   // Per joint (size n, or empty: none), >= 0. Not in eq. (5): an estimate of tau_ext within
   // +-deadband drives nothing, a larger one only by its excess. At rest the estimate is not
@@ -79,20 +79,24 @@ void validate(const AdmittanceSettings& s, int joints);
 class AdmittanceController {
  public:
   // n = model.actuated_joints(); the position limits come from the model's joints.
-  AdmittanceController(const Model& model, const AdmittanceSettings& s);  // throws std::invalid_argument naming the bad field
+  AdmittanceController(
+      const Model& model,
+      const AdmittanceSettings& s);  // throws std::invalid_argument naming the bad field
 
   // Refs start at the measured state (and any running ramp completes at once). Throws
   // std::invalid_argument on a size mismatch or non-finite value, changing nothing.
   void reset(const VectorX& q_rad, const VectorX& qd_rad_s);
 
   // One host cycle: qdd_ref = (Mtilde + dt Dtilde + dt^2 K_wall)^-1 (tau_ext_hat - Dtilde qd_ref
-  // + constraint torques), i.e. eq. (5) stepped implicitly in the damping and walls, limited, integrated into q_ref, qd_ref over dt. `inertia` is M(q) of the actuated joints
+  // + constraint torques), i.e. eq. (5) stepped implicitly in the damping and walls, limited,
+  // integrated into q_ref, qd_ref over dt. `inertia` is M(q) of the actuated joints
   // (the caller has it; H_g for a floating base). Throws std::invalid_argument, changing
   // nothing, on wrong sizes, non-finite input, dt <= 0, an inertia whose diagonal is not
   // positive, or one for which Mtilde + dt Dtilde is not positive definite.
   // measured_qd_rad_s: the joints' measured velocities, used (and required) only with
   // damp_measured_velocity.
-  void step(const MatrixX& inertia, const VectorX& tau_ext_hat_nm, double dt_s, const VectorX* measured_qd_rad_s = nullptr);
+  void step(const MatrixX& inertia, const VectorX& tau_ext_hat_nm, double dt_s,
+            const VectorX* measured_qd_rad_s = nullptr);
 
   // Validated (throws std::invalid_argument, changing nothing), then ramped from the values in
   // effect now over s.ramp_time_s.

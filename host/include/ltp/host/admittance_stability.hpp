@@ -40,10 +40,10 @@ struct GripModel {
 
 // One joint's loop, its parameters in joint space.
 struct JointLoop {
-  double inertia_kgm2 = 0.0;          // M_jj at the posture, armature included
-  double grip_stiffness_nm_rad = 0.0; // k_j
-  double grip_damping_nms_rad = 0.0;  // c_j
-  double admittance_inertia_kgm2 = 0.0;  // Mt
+  double inertia_kgm2 = 0.0;                // M_jj at the posture, armature included
+  double grip_stiffness_nm_rad = 0.0;       // k_j
+  double grip_damping_nms_rad = 0.0;        // c_j
+  double admittance_inertia_kgm2 = 0.0;     // Mt
   double admittance_damping_nms_rad = 0.0;  // Dt
   double kp_nm_rad = 0.0, kd_nms_rad = 0.0;
   double observer_k1_per_s = 0.0, observer_k2_per_s2 = 0.0;
@@ -52,7 +52,7 @@ struct JointLoop {
 
 struct LoopMargin {
   std::complex<double> least_damped_pole_per_s;
-  double damping_ratio = 0.0;  // -Re / |s| of that pole; < 0: the loop oscillates and grows
+  double damping_ratio = 0.0;    // -Re / |s| of that pole; < 0: the loop oscillates and grows
   double frequency_rad_s = 0.0;  // |s|
   bool stable = false;
 };
@@ -68,12 +68,13 @@ LoopMargin loop_margin(const JointLoop& loop);
 // point (the deepest link's origin when frame < 0).
 struct LoopSettings {
   double inertia_scale = 1.0;
-  std::vector<double> damping_nms_per_rad;  // per actuated joint
+  std::vector<double> damping_nms_per_rad;    // per actuated joint
   std::vector<double> kp_nm_rad, kd_nms_rad;  // per actuated joint
   double tick_s = 2.5e-4;
   double host_cycle_s = 1e-3;
   GripModel grip;
 };
-std::vector<JointLoop> joint_loops(const Model& model, const VectorX& q, const LoopSettings& settings);
+std::vector<JointLoop> joint_loops(const Model& model, const VectorX& q,
+                                   const LoopSettings& settings);
 
 }  // namespace ltp::host

@@ -31,7 +31,6 @@ struct DriveHardware {
 
 // BoardTuning (the robot config's board section) is defined in model.hpp.
 
-
 class BoardParameterError : public std::invalid_argument {
  public:
   using std::invalid_argument::invalid_argument;
@@ -63,7 +62,7 @@ std::vector<protocol::WireScales> designed_wire_scales(const Model& model);
 // the armature on its diagonal would count it twice).
 // The observer gains are the host's discrete design at tuning.tick_rate_hz. Throws
 // BoardParameterError naming the joint and the field the firmware rejects.
-joint::JointParameters board_parameters(const Model& model, int joint, const DriveHardware& drive, double inertia_kgm2,
-                                        const BoardTuning& tuning);
+joint::JointParameters board_parameters(const Model& model, int joint, const DriveHardware& drive,
+                                        double inertia_kgm2, const BoardTuning& tuning);
 
 }  // namespace ltp::host

@@ -22,48 +22,50 @@
 namespace ltp::host {
 
 using VectorX = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxCoordinates, 1>;
-using MatrixX = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxCoordinates, kMaxCoordinates>;
+using MatrixX =
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxCoordinates, kMaxCoordinates>;
 // Geometric Jacobian: rows vx, vy, vz, wx, wy, wz (linear first), one column per coordinate.
 using Jacobian = Eigen::Matrix<double, 6, Eigen::Dynamic, 0, 6, kMaxCoordinates>;
 
 inline constexpr int kMaxBaseCoordinates = 6;
 inline constexpr int kMaxArmJoints = kMaxCoordinates;
-using BaseMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxBaseCoordinates, kMaxBaseCoordinates>;
+using BaseMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxBaseCoordinates,
+                                 kMaxBaseCoordinates>;
 
 // Per-joint terms the host sends each cycle (the host-to-joint contract, see docs/host.md).
 struct JointCycleTerms {
-  double gravity_torque_nm = 0.0;      // G_i(q)
-  double inertia_kgm2 = 0.0;           // M_ii(q) (H_g,ii for a floating base)
-  double coupled_momentum_nms = 0.0;   // sum_{j != i} M_ij qd_j
-  double model_torque_nm = 0.0;        // the observer's model term, see cycle_terms()
+  double gravity_torque_nm = 0.0;     // G_i(q)
+  double inertia_kgm2 = 0.0;          // M_ii(q) (H_g,ii for a floating base)
+  double coupled_momentum_nms = 0.0;  // sum_{j != i} M_ij qd_j
+  double model_torque_nm = 0.0;       // the observer's model term, see cycle_terms()
 };
 
 struct Data {
   explicit Data(const Model& model);
 
   // Kinematics, world frame (one entry per coordinate).
-  std::array<Matrix3, kMaxCoordinates> rotation;   // joint frame orientation
-  std::array<Vector3, kMaxCoordinates> position_m; // joint frame origin
-  std::array<Twist, kMaxCoordinates> axis;         // S_i: unit motion of coordinate i
+  std::array<Matrix3, kMaxCoordinates> rotation;    // joint frame orientation
+  std::array<Vector3, kMaxCoordinates> position_m;  // joint frame origin
+  std::array<Twist, kMaxCoordinates> axis;          // S_i: unit motion of coordinate i
   std::array<Inertia, kMaxCoordinates> body_inertia;
-  VectorX qd;                                      // as last passed to velocities()
-  std::array<Twist, kMaxCoordinates> velocity;     // twist of body i
-  std::array<Wrench, kMaxCoordinates> momentum;    // I_i v_i
+  VectorX qd;                                    // as last passed to velocities()
+  std::array<Twist, kMaxCoordinates> velocity;   // twist of body i
+  std::array<Wrench, kMaxCoordinates> momentum;  // I_i v_i
   // Subtree sums (backward passes).
   std::array<Inertia, kMaxCoordinates> composite_inertia;
   std::array<Wrench, kMaxCoordinates> subtree_momentum;
 
-  MatrixX M;        // M(q), full symmetric
-  VectorX CT_qd;    // C(q, qd)^T qd
-  VectorX C_qd;     // C(q, qd) qd
-  VectorX G;        // G(q)
-  MatrixX C;        // Coriolis matrix with Mdot = C + C^T
-  Jacobian J;       // of the frame asked for last
+  MatrixX M;      // M(q), full symmetric
+  VectorX CT_qd;  // C(q, qd)^T qd
+  VectorX C_qd;   // C(q, qd) qd
+  VectorX G;      // G(q)
+  MatrixX C;      // Coriolis matrix with Mdot = C + C^T
+  Jacobian J;     // of the frame asked for last
 
   // Floating base (seed 001): b = base coordinates, m = arm joints.
-  MatrixX Hg;       // H_m - H_bm^T H_b^-1 H_bm
-  VectorX cg;       // c_m - H_bm^T H_b^-1 c_b (velocity terms only, no gravity)
-  Jacobian Jg;      // J_m - J_b H_b^-1 H_bm
+  MatrixX Hg;   // H_m - H_bm^T H_b^-1 H_bm
+  VectorX cg;   // c_m - H_bm^T H_b^-1 c_b (velocity terms only, no gravity)
+  Jacobian Jg;  // J_m - J_b H_b^-1 H_bm
 
   std::array<JointCycleTerms, kMaxArmJoints> cycle;  // one per actuated joint
 

@@ -83,19 +83,19 @@ enum class ObserverKind {
 // levels of the friction uncertainty, and the reaction force observer's cut-off.
 struct ObserverDesign {
   ObserverKind kind = ObserverKind::kalman;
-  double process_noise_still = 1.0;    // Q_p [Nm^2 s] below moving_threshold_rad_s
-  double process_noise_moving = 0.1;   // Q_p [Nm^2 s] above it
-  double torque_noise = 10.0;          // Q_tau [Nm^2 / s]: how fast tau_ext may wander
-  double measurement_noise = 1e-4;     // R [(Nm s)^2 s] of the momentum measurement
+  double process_noise_still = 1.0;   // Q_p [Nm^2 s] below moving_threshold_rad_s
+  double process_noise_moving = 0.1;  // Q_p [Nm^2 s] above it
+  double torque_noise = 10.0;         // Q_tau [Nm^2 / s]: how fast tau_ext may wander
+  double measurement_noise = 1e-4;    // R [(Nm s)^2 s] of the momentum measurement
   double moving_threshold_rad_s = 0.02;
-  double cutoff_rad_s = 50.0;          // g of the reaction force observer
+  double cutoff_rad_s = 50.0;  // g of the reaction force observer
 };
 
 // What URDF does not hold about an actuated joint.
 struct ActuatorConfig {
   int can_node_id = 0;
-  double torque_constant_nm_per_a = 0.1;   // motor side
-  double gear_ratio = 100.0;               // motor turns per joint turn
+  double torque_constant_nm_per_a = 0.1;  // motor side
+  double gear_ratio = 100.0;              // motor turns per joint turn
   // The motor's rotor (and first gear stage) inertia about its own axis, motor side. Its
   // reflection N^2 J_rotor, the armature, is added to M's diagonal (see dynamics.hpp): on a
   // 100:1 harmonic drive a 2e-7 kg m^2 rotor reflects 0.002 kg m^2, 20 times a small wrist
@@ -144,7 +144,7 @@ struct Joint {
 // A named frame (every URDF link) rigidly attached to a joint's body.
 struct Frame {
   std::string name;
-  int joint = -1;  // -1: attached to the world (the fixed base's root link)
+  int joint = -1;                          // -1: attached to the world (the fixed base's root link)
   Matrix3 rotation = Matrix3::Identity();  // in the joint's frame
   Vector3 translation_m = Vector3::Zero();
   int depth = 0;  // number of URDF joints (fixed ones included) from the root link
@@ -191,18 +191,20 @@ struct Model {
   std::string name;
   std::string source;  // the file it was loaded from
   BaseKind base = BaseKind::fixed;
-  int base_coordinates = 0;  // 0, 3 or 6: the first coordinates of q
+  int base_coordinates = 0;   // 0, 3 or 6: the first coordinates of q
   std::vector<Joint> joints;  // topological order: parent index < own index
   std::vector<Frame> frames;
   int end_effector_frame = -1;  // the deepest frame (fixed children included)
   Vector3 gravity_m_s2{0.0, 0.0, -9.81};
-  double board_tick_s = 1e-3;       // the joints' control and observer tick
-  double host_cycle_s = 1e-3;       // the host's admittance cycle
-  BoardTuning board;  // a loaded config sets tick_rate_hz = 1 / board_tick_s
+  double board_tick_s = 1e-3;  // the joints' control and observer tick
+  double host_cycle_s = 1e-3;  // the host's admittance cycle
+  BoardTuning board;           // a loaded config sets tick_rate_hz = 1 / board_tick_s
 
   int coordinates() const { return static_cast<int>(joints.size()); }
   int actuated_joints() const { return coordinates() - base_coordinates; }
-  const Joint& actuated(int i) const { return joints[static_cast<std::size_t>(base_coordinates + i)]; }
+  const Joint& actuated(int i) const {
+    return joints[static_cast<std::size_t>(base_coordinates + i)];
+  }
   // Index of the frame called name, or -1.
   int find_frame(const std::string& frame_name) const;
   // True if joint a is joint b or one of its ancestors.

@@ -32,7 +32,8 @@ LoadedRobot load_robot(const std::string& path);
 
 // The same from in-memory text (tests, tools); base_directory resolves the config's `urdf:`.
 LoadedRobot load_robot_from_urdf_text(const std::string& urdf_text, const std::string& source_name);
-LoadedRobot load_robot_from_config_text(const std::string& yaml_text, const std::string& source_name,
+LoadedRobot load_robot_from_config_text(const std::string& yaml_text,
+                                        const std::string& source_name,
                                         const std::string& base_directory);
 
 }  // namespace ltp::host

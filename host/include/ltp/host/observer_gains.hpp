@@ -57,8 +57,8 @@ struct KalmanNoise {
 };
 
 struct KalmanGains {
-  double k1_per_s = 0.0;    // momentum innovation gain
-  double k2_per_s2 = 0.0;   // torque innovation gain
+  double k1_per_s = 0.0;                 // momentum innovation gain
+  double k2_per_s2 = 0.0;                // torque innovation gain
   Matrix2 covariance = Matrix2::Zero();  // P (continuous) or the a-priori P (discrete)
   // Error dynamics: continuous eigenvalues of A - K C [1/s]; for a discrete design the
   // eigenvalues of A_d - L C mapped back by log(z) / T, so both compare directly.
@@ -68,8 +68,8 @@ struct KalmanGains {
 // Throws GainDesignError naming the field if a noise intensity is not finite and > 0.
 void check(const KalmanNoise& noise);
 
-KalmanGains continuous_kalman_gains(const KalmanNoise& noise);              // numerical ARE
-KalmanGains continuous_kalman_gains_closed_form(const KalmanNoise& noise);  // 2-state formula
+KalmanGains continuous_kalman_gains(const KalmanNoise& noise);               // numerical ARE
+KalmanGains continuous_kalman_gains_closed_form(const KalmanNoise& noise);   // 2-state formula
 KalmanGains discrete_kalman_gains(const KalmanNoise& noise, double tick_s);  // DARE at the tick
 
 // Residuals of the Riccati equations for a solution (0 for an exact one), relative to |Q|.
@@ -107,10 +107,12 @@ inline constexpr double kObserverBelowVelocityLoop = 5.0;
 // field for an unusable design.
 // velocity_bandwidth_rad_s: the boards' velocity estimator (default: the config's board
 // section, or default_velocity_bandwidth_rad_s of the tick).
-std::vector<JointObserverDesign> design_observers(const Model& model, std::optional<double> tick_s = std::nullopt,
-                                                  std::optional<double> velocity_bandwidth_rad_s = std::nullopt);
+std::vector<JointObserverDesign> design_observers(
+    const Model& model, std::optional<double> tick_s = std::nullopt,
+    std::optional<double> velocity_bandwidth_rad_s = std::nullopt);
 // The same for one actuated joint.
-JointObserverDesign design_observer(const Model& model, int joint, std::optional<double> tick_s = std::nullopt,
+JointObserverDesign design_observer(const Model& model, int joint,
+                                    std::optional<double> tick_s = std::nullopt,
                                     std::optional<double> velocity_bandwidth_rad_s = std::nullopt);
 
 // The observer fields of a joint's parameter block from a design: tick_rate_hz (1 / tick),
@@ -119,6 +121,7 @@ JointObserverDesign design_observer(const Model& model, int joint, std::optional
 // The block is then validated with the firmware's own joint::validate(). Throws
 // GainDesignError naming the joint and the field if a value does not fit its fixed-point
 // format or the firmware's range.
-joint::JointParameters to_joint_parameters(const JointObserverDesign& design, const joint::JointParameters& base = {});
+joint::JointParameters to_joint_parameters(const JointObserverDesign& design,
+                                           const joint::JointParameters& base = {});
 
 }  // namespace ltp::host

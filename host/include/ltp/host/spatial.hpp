@@ -41,7 +41,9 @@ struct Wrench {
 };
 
 // Power of a wrench on a twist.
-inline double dot(const Twist& t, const Wrench& w) { return t.angular.dot(w.moment) + t.linear.dot(w.force); }
+inline double dot(const Twist& t, const Wrench& w) {
+  return t.angular.dot(w.moment) + t.linear.dot(w.force);
+}
 
 // Motion cross product a x b (the rate of change of twist b carried along by motion a).
 inline Twist cross(const Twist& a, const Twist& b) {
@@ -69,7 +71,9 @@ inline Matrix6 motion_cross_matrix(const Twist& a) {
 }
 
 // 6x6 matrix of f -> a x* f; equal to -motion_cross_matrix(a)^T.
-inline Matrix6 force_cross_matrix(const Twist& a) { return -motion_cross_matrix(a).transpose(); }
+inline Matrix6 force_cross_matrix(const Twist& a) {
+  return -motion_cross_matrix(a).transpose();
+}
 
 // 6x6 matrix of a -> a x* h for a fixed wrench h; skew-symmetric.
 inline Matrix6 force_cross_of_fixed_wrench_matrix(const Wrench& h) {
@@ -83,8 +87,8 @@ inline Matrix6 force_cross_of_fixed_wrench_matrix(const Wrench& h) {
 // Rigid-body (or composite) inertia about the origin.
 struct Inertia {
   double mass_kg = 0.0;
-  Vector3 first_moment_kgm = Vector3::Zero();                 // m c
-  Matrix3 rotational_about_origin_kgm2 = Matrix3::Zero();     // I_com + m (|c|^2 1 - c c^T)
+  Vector3 first_moment_kgm = Vector3::Zero();              // m c
+  Matrix3 rotational_about_origin_kgm2 = Matrix3::Zero();  // I_com + m (|c|^2 1 - c c^T)
 
   // Inertia of a body of mass m, centre of mass c and rotational inertia I_com about the
   // centre of mass, all in world coordinates.
@@ -93,7 +97,8 @@ struct Inertia {
     i.mass_kg = mass_kg;
     i.first_moment_kgm = mass_kg * com_m;
     i.rotational_about_origin_kgm2 =
-        inertia_com_kgm2 + mass_kg * (com_m.squaredNorm() * Matrix3::Identity() - com_m * com_m.transpose());
+        inertia_com_kgm2 +
+        mass_kg * (com_m.squaredNorm() * Matrix3::Identity() - com_m * com_m.transpose());
     return i;
   }
 

@@ -57,8 +57,8 @@ class WrenchEstimator {
   // The same from any 6 x n Jacobian (J or J_g) and torques.
   const Vector6& estimate_from(const Jacobian& jacobian, const VectorX& tau_ext_hat_nm);
 
-  const Vector6& wrench() const { return wrench_; }                    // force [N], moment [Nm]
-  double damping() const { return damping_; }                          // lambda of the last estimate
+  const Vector6& wrench() const { return wrench_; }  // force [N], moment [Nm]
+  double damping() const { return damping_; }        // lambda of the last estimate
   double smallest_singular_value() const { return smallest_singular_value_; }
 
  private:

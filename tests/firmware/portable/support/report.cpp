@@ -4,7 +4,9 @@
 
 namespace ltp::test {
 
-void print(const char* text) { ltp::board::console_write(text); }
+void print(const char* text) {
+  ltp::board::console_write(text);
+}
 
 void print_u64(uint64_t v) {
   char buf[21];
@@ -41,7 +43,8 @@ int32_t SplitMix64::next_raw_log_uniform() {
   const uint64_t r = next_u64();
   const uint32_t selector = static_cast<uint32_t>(r & 0x3Fu);
   if (selector == 0) {
-    constexpr int32_t kExtremes[8] = {0, 1, -1, 2147483647, -2147483647 - 1, 2147483646, -2147483647, 65536};
+    constexpr int32_t kExtremes[8] = {0,          1,           -1,   2147483647, -2147483647 - 1,
+                                      2147483646, -2147483647, 65536};
     return kExtremes[(r >> 6) & 7u];
   }
   const uint32_t width = static_cast<uint32_t>((r >> 8) % 32u);  // magnitude below 2^width

@@ -15,7 +15,9 @@ namespace ltp::crc {
 // crc32_finish() equals the CRC of a followed by b.
 inline constexpr uint32_t kCrc32Init = 0xFFFFFFFFu;
 uint32_t crc32_update(uint32_t state, const uint8_t* bytes, size_t count);
-constexpr uint32_t crc32_finish(uint32_t state) { return state ^ 0xFFFFFFFFu; }
+constexpr uint32_t crc32_finish(uint32_t state) {
+  return state ^ 0xFFFFFFFFu;
+}
 
 inline uint32_t crc32(const uint8_t* bytes, size_t count) {
   return crc32_finish(crc32_update(kCrc32Init, bytes, count));

@@ -114,7 +114,8 @@ class Q {
   static consteval Q from_real(double value) {
     if (!(value == value)) detail::constant_is_nan();
     const double scaled = value * kScale;
-    if (scaled > static_cast<double>(kRawMax) + 0.5 || scaled < static_cast<double>(kRawMin) - 0.5) {
+    if (scaled > static_cast<double>(kRawMax) + 0.5 ||
+        scaled < static_cast<double>(kRawMin) - 0.5) {
       detail::constant_out_of_range_for_q_format();
     }
     return from_raw(saturate_i32(round_half_away(scaled)));
@@ -211,7 +212,8 @@ constexpr Q<Out> mac(Q<Out> acc, Q<A> a, Q<B> b) {
   constexpr int kShift = A + B - Out;
   // acc * 2^kShift and the product are both below 2^62 in magnitude for kShift <= 31, so their
   // sum fits in int64 (worst cases: +-(2^63 - 2^31)).
-  static_assert(kShift >= 0 && kShift <= 31, "mac: product must have 0..31 more fraction bits than acc");
+  static_assert(kShift >= 0 && kShift <= 31,
+                "mac: product must have 0..31 more fraction bits than acc");
   const int64_t product = mul_wide(a.raw(), b.raw());
   const int64_t sum = int64_t{acc.raw()} * (int64_t{1} << kShift) + product;
   return Q<Out>::from_raw(round_shift_saturate(sum, kShift));

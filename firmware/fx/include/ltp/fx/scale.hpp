@@ -84,7 +84,8 @@ class ScaleFactor {
     const auto hi = static_cast<uint32_t>(biased >> 32);
     const uint32_t result_lo = (lo >> shift_) | (hi << (32 - shift_));
     const int32_t result_hi = static_cast<int32_t>(hi) >> shift_;  // arithmetic: the sign stays
-    return static_cast<int64_t>((static_cast<uint64_t>(static_cast<uint32_t>(result_hi)) << 32) | result_lo);
+    return static_cast<int64_t>((static_cast<uint64_t>(static_cast<uint32_t>(result_hi)) << 32) |
+                                result_lo);
   }
 
   // round(x * value), half up, saturated to int32 (for shift >= 32 the result always fits).

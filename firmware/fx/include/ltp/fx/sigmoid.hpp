@@ -33,8 +33,8 @@ consteval double exp_negative(double x) {
   return sum;
 }
 
-inline constexpr int kSigmoidStepBits = 4;    // table step 2^-4
-inline constexpr int kSigmoidPoints = 257;    // x = 0 .. 16
+inline constexpr int kSigmoidStepBits = 4;                        // table step 2^-4
+inline constexpr int kSigmoidPoints = 257;                        // x = 0 .. 16
 inline constexpr int kSigmoidInterpBits = 16 - kSigmoidStepBits;  // Q16 bits below one step
 
 consteval std::array<int32_t, kSigmoidPoints> make_sigmoid_table() {
@@ -66,7 +66,8 @@ constexpr Q30 sigmoid(Q16 x) {
     // (below 2^36) is one 32x32 multiply; the sum stays below 2^30.
     const int32_t step = detail::kSigmoidTable[index + 1] - y0;
     const int64_t half = int64_t{1} << (detail::kSigmoidInterpBits - 1);
-    positive_half = y0 + static_cast<int32_t>((mul_wide(step, fraction) + half) >> detail::kSigmoidInterpBits);
+    positive_half =
+        y0 + static_cast<int32_t>((mul_wide(step, fraction) + half) >> detail::kSigmoidInterpBits);
   }
   return Q30::from_raw(raw < 0 ? kOne - positive_half : positive_half);
 }

@@ -29,7 +29,8 @@ struct FrictionEstimate {
 // Cost-shaped for a 32-bit core: A v once (A B is a derived constant), the two sigmoids from
 // the table, and the mean summed in 64 bits with one rounding.
 // Implements seed 000 eq. (6)-(7) (docs/equations.md).
-inline FrictionEstimate two_sigmoid_friction(const JointParameters& p, const DerivedConstants& k, Q20 velocity) {
+inline FrictionEstimate two_sigmoid_friction(const JointParameters& p, const DerivedConstants& k,
+                                             Q20 velocity) {
   const Q16 a_v = fx::mul<16>(p.sigmoid_slope_s_rad, velocity);
   const Q30 upper = fx::sigmoid(fx::add(a_v, k.sigmoid_slope_width));
   const Q30 lower = fx::sigmoid(fx::sub(a_v, k.sigmoid_slope_width));
@@ -38,31 +39,41 @@ inline FrictionEstimate two_sigmoid_friction(const JointParameters& p, const Der
   // multiply): the sum of two Q30 values in [0, 1] may need 32 bits unsigned, their gap does not.
   const int32_t gap_q30 = upper.raw() - lower.raw();  // = 2 half gap, in [0, 2^30]
   // mean = tau_C,min + delta * mid + c v, summed in Q44 (delta * sum is Q46 of 2 mid delta:
-  // a floor shift by 3 makes it Q44 of mid delta, error below 2^-44). validate()'s ranges keep every
+  // a floor shift by 3 makes it Q44 of mid delta, error below 2^-44). validate()'s ranges keep
+  // every
   // term below 2^62 in magnitude (c <= 100, |v| < 2^11): no overflow.
   const int32_t delta = k.sigmoid_delta_nm.raw();
-  const int64_t delta_sum_q46 = fx::mul_wide(delta, upper.raw()) + fx::mul_wide(delta, lower.raw());  // delta * 2 mid
-  const int64_t mean_q44 = int64_t{p.sigmoid_coulomb_min_nm.raw()} * (int64_t{1} << 28) + (delta_sum_q46 >> 3) +
+  const int64_t delta_sum_q46 =
+      fx::mul_wide(delta, upper.raw()) + fx::mul_wide(delta, lower.raw());  // delta * 2 mid
+  const int64_t mean_q44 = int64_t{p.sigmoid_coulomb_min_nm.raw()} * (int64_t{1} << 28) +
+                           (delta_sum_q46 >> 3) +
                            fx::mul_wide(p.sigmoid_viscous_nms_rad.raw(), velocity.raw());
   const int32_t mean = fx::saturate_i32((mean_q44 + (int64_t{1} << 27)) >> 28);
-  const auto uncertainty = static_cast<int32_t>((fx::mul_wide(delta, gap_q30) + (int64_t{1} << 30)) >> 31);
+  const auto uncertainty =
+      static_cast<int32_t>((fx::mul_wide(delta, gap_q30) + (int64_t{1} << 30)) >> 31);
   return {Q16::from_raw(mean), Q16::from_raw(uncertainty)};
 }
 
 // Implements seed 001 eq. (11)-(12) (docs/equations.md).
-inline FrictionEstimate coulomb_viscous_friction(const JointParameters& p, const DerivedConstants& k, Q20 velocity) {
-  const Q16 coulomb = fx::clamp(Q16::from_raw(k.coulomb_slope.apply(velocity.raw())), fx::neg(p.coulomb_nm), p.coulomb_nm);
+inline FrictionEstimate coulomb_viscous_friction(const JointParameters& p,
+                                                 const DerivedConstants& k, Q20 velocity) {
+  const Q16 coulomb = fx::clamp(Q16::from_raw(k.coulomb_slope.apply(velocity.raw())),
+                                fx::neg(p.coulomb_nm), p.coulomb_nm);
   return {fx::add(coulomb, fx::mul<16>(p.viscous_nms_rad, velocity)), Q16::zero()};
 }
 
 // Always inlined into the tick (GCC otherwise keeps one out-of-line copy: a call, the estimate
 // returned through memory, about 10 instructions more per tick on the M4).
-[[gnu::always_inline]] inline FrictionEstimate friction_estimate(const JointParameters& p, const DerivedConstants& k,
+[[gnu::always_inline]] inline FrictionEstimate friction_estimate(const JointParameters& p,
+                                                                 const DerivedConstants& k,
                                                                  Q20 velocity) {
   switch (p.friction_model) {
-    case FrictionModel::kTwoSigmoid: return two_sigmoid_friction(p, k, velocity);
-    case FrictionModel::kCoulombViscous: return coulomb_viscous_friction(p, k, velocity);
-    case FrictionModel::kNone: break;
+    case FrictionModel::kTwoSigmoid:
+      return two_sigmoid_friction(p, k, velocity);
+    case FrictionModel::kCoulombViscous:
+      return coulomb_viscous_friction(p, k, velocity);
+    case FrictionModel::kNone:
+      break;
   }
   return {Q16::zero(), Q16::zero()};
 }
@@ -100,24 +111,33 @@ class PreslidingFriction {
   // Constant work whatever the step (a step of 0 moves nothing): no value-dependent branch
   // beyond selects. Bounds that make the unsaturated arithmetic safe: |centre| + h + e_0 <= 2
   // torque limits <= 2000 Nm (validate()), inside Q20's +-2048.
-  [[gnu::always_inline]] Q16 update(int32_t step_counts, Q20 velocity, const JointParameters& p, const DerivedConstants& k) {
+  [[gnu::always_inline]] Q16 update(int32_t step_counts, Q20 velocity, const JointParameters& p,
+                                    const DerivedConstants& k) {
     // |step| capped at 2^24 counts (any step that large crosses the band anyway).
-    uint32_t counts = step_counts < 0 ? 0u - static_cast<uint32_t>(step_counts) : static_cast<uint32_t>(step_counts);
+    uint32_t counts = step_counts < 0 ? 0u - static_cast<uint32_t>(step_counts)
+                                      : static_cast<uint32_t>(step_counts);
     counts = counts > (1u << 24) ? (1u << 24) : counts;
     const uint64_t fraction_wide = uint64_t{counts} * k.bristle_approach_q30;  // one UMULL
-    const int32_t fraction_q30 = fraction_wide > (uint64_t{1} << 30) ? (1 << 30) : static_cast<int32_t>(fraction_wide);
+    const int32_t fraction_q30 =
+        fraction_wide > (uint64_t{1} << 30) ? (1 << 30) : static_cast<int32_t>(fraction_wide);
     // Breakaway excess e_0 (1 - |v| / (2 v_s)), none from 2 v_s up.
     const Q20 speed = fx::abs(velocity);
-    const int32_t fade = static_cast<int32_t>((int64_t{speed.raw()} * k.stiction_fade_q8) >> 12);  // < e_0 below 2 v_s
-    const int32_t excess = speed >= k.stiction_fade_end_rad_s ? 0 : p.stiction_excess_nm.raw() - fade;
+    const int32_t fade = static_cast<int32_t>((int64_t{speed.raw()} * k.stiction_fade_q8) >>
+                                              12);  // < e_0 below 2 v_s
+    const int32_t excess =
+        speed >= k.stiction_fade_end_rad_s ? 0 : p.stiction_excess_nm.raw() - fade;
     const int32_t edge = k.coulomb_friction_nm.raw() + excess;  // h + e(v), Q16
     const int32_t target_q20 = (k.sliding_centre_nm.raw() + (step_counts >= 0 ? edge : -edge)) * 16;
-    const int32_t gap = fx::sub(Q20::from_raw(target_q20), Q20::from_raw(torque_q20_)).raw();  // one QSUB
-    const auto move = static_cast<int32_t>((fx::mul_wide(gap, fraction_q30) + (int64_t{1} << 29)) >> 30);
+    const int32_t gap =
+        fx::sub(Q20::from_raw(target_q20), Q20::from_raw(torque_q20_)).raw();  // one QSUB
+    const auto move =
+        static_cast<int32_t>((fx::mul_wide(gap, fraction_q30) + (int64_t{1} << 29)) >> 30);
     torque_q20_ = fx::add(Q20::from_raw(torque_q20_), Q20::from_raw(move)).raw();
     // Q20 bristle + Q24 x Q20 viscous, summed in Q44 and rounded once to Q16.
-    const Q24 viscous = p.friction_model == FrictionModel::kTwoSigmoid ? p.sigmoid_viscous_nms_rad : p.viscous_nms_rad;
-    const int64_t sum_q44 = int64_t{torque_q20_} * (int64_t{1} << 24) + fx::mul_wide(viscous.raw(), velocity.raw());
+    const Q24 viscous = p.friction_model == FrictionModel::kTwoSigmoid ? p.sigmoid_viscous_nms_rad
+                                                                       : p.viscous_nms_rad;
+    const int64_t sum_q44 =
+        int64_t{torque_q20_} * (int64_t{1} << 24) + fx::mul_wide(viscous.raw(), velocity.raw());
     return Q16::from_raw(fx::saturate_i32((sum_q44 + (int64_t{1} << 27)) >> 28));
   }
 

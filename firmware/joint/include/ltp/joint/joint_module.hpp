@@ -28,17 +28,19 @@ enum class Mode : uint8_t {
   kActiveLeadThrough = 2,   // passive + PD on the host's admittance references
   kPositionHold = 3,        // gravity + friction feedforward + PD on references
   kTrajectoryReplay = 4,    // same torque law as hold; references move
-  kSafeStop = 5,            // gravity (agreeing host terms only) minus damping, torque-limited; left only by rearm()
+  kSafeStop =
+      5,  // gravity (agreeing host terms only) minus damping, torque-limited; left only by rearm()
 };
 
 // Latched fault flags (cleared only by rearm()). Every flag but kBadHostCommand puts the joint
 // into safe stop when it is raised.
 namespace fault {
-inline constexpr uint16_t kWatchdog = 1u << 0;        // host data older than the timeout
-inline constexpr uint16_t kTimeBase = 1u << 1;        // board tick counter stalled or jumped
-inline constexpr uint16_t kOvercurrent = 1u << 2;     // measured |current| above current_fault_a
-inline constexpr uint16_t kOverspeed = 1u << 3;       // |velocity| above velocity_limit_rad_s
-inline constexpr uint16_t kPositionLimit = 1u << 4;   // position outside the soft limits in a torque mode
+inline constexpr uint16_t kWatchdog = 1u << 0;     // host data older than the timeout
+inline constexpr uint16_t kTimeBase = 1u << 1;     // board tick counter stalled or jumped
+inline constexpr uint16_t kOvercurrent = 1u << 2;  // measured |current| above current_fault_a
+inline constexpr uint16_t kOverspeed = 1u << 3;    // |velocity| above velocity_limit_rad_s
+inline constexpr uint16_t kPositionLimit =
+    1u << 4;  // position outside the soft limits in a torque mode
 inline constexpr uint16_t kBadHostCommand = 1u << 5;  // a host command was rejected (reported only)
 // The encoder moved more in one tick than twice the velocity limit allows: no motion of the
 // joint does that (a glitched or slipped encoder, a wiring fault). Stops the joint in that
@@ -49,13 +51,13 @@ inline constexpr uint16_t kEncoderJump = 1u << 6;
 // observer would take the frozen value for the motor's torque. Detected outside the tick, by
 // the board's node (node/joint_node.hpp), and latched with latch_fault().
 inline constexpr uint16_t kCurrentSensor = 1u << 7;
-inline constexpr uint16_t kStopMask =
-    kWatchdog | kTimeBase | kOvercurrent | kOverspeed | kPositionLimit | kEncoderJump | kCurrentSensor;
+inline constexpr uint16_t kStopMask = kWatchdog | kTimeBase | kOvercurrent | kOverspeed |
+                                      kPositionLimit | kEncoderJump | kCurrentSensor;
 }  // namespace fault
 
 // Status flags of the last tick (not latched).
 namespace status {
-inline constexpr uint8_t kMoving = 1u << 0;          // velocity above the motion threshold (hysteresis)
+inline constexpr uint8_t kMoving = 1u << 0;  // velocity above the motion threshold (hysteresis)
 inline constexpr uint8_t kDitherActive = 1u << 1;    // dither added this tick
 inline constexpr uint8_t kTorqueLimited = 1u << 2;   // torque command saturated at the limit
 inline constexpr uint8_t kCurrentLimited = 1u << 3;  // current command saturated at the limit
@@ -74,10 +76,10 @@ struct BoardInputs {
 struct HostCommand {
   Q24 position_ref_rad{};
   Q20 velocity_ref_rad_s{};
-  Q16 gravity_torque_nm{};      // G_i(q)
-  Q<26> inertia_kgm2{};         // M_ii(q), > 0 (+-32 kg m^2, step 1.5e-8: a light wrist keeps 0.1 %)
-  Q24 coupled_momentum_nms{};   // sum_{j != i} M_ij qd_j (+-128 N m s, step 6e-8)
-  Q16 model_torque_nm{};        // Kalman: (C^T qd)_i - G_i; RFOB: -(c_g)_i - G_i
+  Q16 gravity_torque_nm{};     // G_i(q)
+  Q<26> inertia_kgm2{};        // M_ii(q), > 0 (+-32 kg m^2, step 1.5e-8: a light wrist keeps 0.1 %)
+  Q24 coupled_momentum_nms{};  // sum_{j != i} M_ij qd_j (+-128 N m s, step 6e-8)
+  Q16 model_torque_nm{};       // Kalman: (C^T qd)_i - G_i; RFOB: -(c_g)_i - G_i
   uint16_t sequence = 0;
 };
 
@@ -109,18 +111,18 @@ struct TickTerms {
   Q16 friction_feedforward_nm{};
   Q16 dither_nm{};
   Q16 pd_nm{};
-  Q16 torque_command_nm{};   // after saturation
-  Q16 current_command_a{};   // after saturation
+  Q16 torque_command_nm{};      // after saturation
+  Q16 current_command_a{};      // after saturation
   bool dither_positive = true;  // level of the free-running dither wave
 };
 
 enum class CommandError : uint8_t {
   kOk = 0,
-  kMissingValue,            // a field holds the "no value" sentinel
-  kPositionOutOfLimits,     // position_ref outside the soft limits
-  kVelocityOutOfLimits,     // |velocity_ref| above the velocity limit
-  kGravityOutOfLimits,      // |gravity| above the torque limit
-  kInertiaNotPositive,      // inertia <= 0
+  kMissingValue,         // a field holds the "no value" sentinel
+  kPositionOutOfLimits,  // position_ref outside the soft limits
+  kVelocityOutOfLimits,  // |velocity_ref| above the velocity limit
+  kGravityOutOfLimits,   // |gravity| above the torque limit
+  kInertiaNotPositive,   // inertia <= 0
 };
 
 enum class ModeError : uint8_t {

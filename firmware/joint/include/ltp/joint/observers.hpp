@@ -36,14 +36,20 @@ class KalmanObserver {
       momentum_ = momentum_nms.raw();
       torque_q20_ = 0;
     }
-    const int32_t error_q24 = fx::sub(momentum_nms, Q24::from_raw(momentum_)).raw();  // one QSUB on the M4
+    const int32_t error_q24 =
+        fx::sub(momentum_nms, Q24::from_raw(momentum_)).raw();  // one QSUB on the M4
     const int32_t drive_q20 = fx::saturate_i32(int64_t{input_torque_nm.raw()} * 16 + torque_q20_);
     const int index = high_speed ? 1 : 0;
-    momentum_ = fx::saturate_i32(int64_t{momentum_} + k.kalman_period.apply(drive_q20) + k.kalman_l1[index].apply(error_q24));
-    torque_q20_ = fx::add(Q20::from_raw(torque_q20_), Q20::from_raw(k.kalman_l2[index].apply(error_q24))).raw();
+    momentum_ = fx::saturate_i32(int64_t{momentum_} + k.kalman_period.apply(drive_q20) +
+                                 k.kalman_l1[index].apply(error_q24));
+    torque_q20_ =
+        fx::add(Q20::from_raw(torque_q20_), Q20::from_raw(k.kalman_l2[index].apply(error_q24)))
+            .raw();
     return estimate();
   }
-  Q16 estimate() const { return Q16::from_raw(static_cast<int32_t>((int64_t{torque_q20_} + 8) >> 4)); }
+  Q16 estimate() const {
+    return Q16::from_raw(static_cast<int32_t>((int64_t{torque_q20_} + 8) >> 4));
+  }
 
  private:
   int32_t momentum_ = 0;    // p_hat, Q24 Nms

@@ -12,7 +12,8 @@
 // velocity step is 1 - (1 + w t) e^(-w t), critically damped: no overshoot, 90 % after
 // 3.89 / w (19 ms), 98 % after 5.83 / w (29 ms). At very low speed, where a count arrives every
 // few hundred ticks, the loop interpolates between counts instead of producing spikes of one
-// count per tick and zeros in between, which is what stiction detection and dither need. Resolution:
+// count per tick and zeros in between, which is what stiction detection and dither need.
+// Resolution:
 // state in Q40 (position) and Q40 rad/tick (velocity), error clamped to +-2 rad (an encoder
 // jump slews the estimate instead of overflowing it).
 #pragma once
@@ -36,21 +37,24 @@ class VelocityEstimator {
       velocity_q40_per_tick_ = 0;
     }
     position_q40_ += velocity_q40_per_tick_;
-    const int32_t error_q30 = fx::saturate_i32((measured_q40 - position_q40_ + (int64_t{1} << 9)) >> 10);
+    const int32_t error_q30 =
+        fx::saturate_i32((measured_q40 - position_q40_ + (int64_t{1} << 9)) >> 10);
     position_q40_ += k.velocity_kp_per_tick.apply_wide(error_q30);
     velocity_q40_per_tick_ += k.velocity_ki_per_tick2.apply_wide(error_q30);
     // Bounds that no physical joint reaches (64 rad per tick), so the products below and the
     // integrations cannot overflow whatever the input does.
     velocity_q40_per_tick_ = clamp64(velocity_q40_per_tick_, kMaxVelocityQ40PerTick);
     position_q40_ = clamp64(position_q40_, kMaxPositionQ40);
-    const int64_t velocity_q20 = (velocity_q40_per_tick_ * int64_t{tick_rate_hz} + (int64_t{1} << 19)) >> 20;
+    const int64_t velocity_q20 =
+        (velocity_q40_per_tick_ * int64_t{tick_rate_hz} + (int64_t{1} << 19)) >> 20;
     return Q20::from_raw(fx::saturate_i32(velocity_q20));
   }
 
  private:
   static constexpr int64_t kMaxVelocityQ40PerTick = int64_t{1} << 46;
   static constexpr int64_t kMaxPositionQ40 = int64_t{1} << 48;  // 256 rad
-  static_assert((kMaxVelocityQ40PerTick >> 32) << 32 == kMaxVelocityQ40PerTick && (kMaxPositionQ40 >> 32) << 32 == kMaxPositionQ40,
+  static_assert((kMaxVelocityQ40PerTick >> 32) << 32 == kMaxVelocityQ40PerTick &&
+                    (kMaxPositionQ40 >> 32) << 32 == kMaxPositionQ40,
                 "clamp64's fast path needs bounds that are multiples of 2^32");
   // bound is a power of two 2^b with b >= 32. Fast path on the high word alone (one add and one
   // compare on a 32-bit core instead of two 64-bit comparisons): high word in [-2^(b-32),
@@ -58,7 +62,8 @@ class VelocityEstimator {
   static constexpr int64_t clamp64(int64_t v, int64_t bound) {
     const auto high_bound = static_cast<uint32_t>(bound >> 32);
     const auto high = static_cast<uint32_t>(static_cast<uint64_t>(v) >> 32);
-    if (high + high_bound < 2 * high_bound) [[likely]] return v;
+    if (high + high_bound < 2 * high_bound) [[likely]]
+      return v;
     return v > bound ? bound : (v < -bound ? -bound : v);
   }
 

@@ -65,7 +65,8 @@ protocol::WireScales wire_scales(const joint::JointParameters& parameters);
 
 // The conversions above, exposed for the tests and the host side's own checks.
 joint::HostCommand to_host_command(const protocol::JointReference& reference, uint8_t sequence);
-protocol::JointState to_state_frame(uint8_t joint, const joint::JointState& state, uint8_t frame_counter);
+protocol::JointState to_state_frame(uint8_t joint, const joint::JointState& state,
+                                    uint8_t frame_counter);
 
 struct NodeCounters {
   uint32_t references_accepted = 0;
@@ -74,7 +75,7 @@ struct NodeCounters {
   uint32_t parameter_requests = 0;
   uint32_t state_frames_queued = 0;
   uint32_t fault_reports_queued = 0;
-  uint32_t transmit_overflows = 0;      // frames dropped because the queue was full
+  uint32_t transmit_overflows = 0;  // frames dropped because the queue was full
 };
 
 class JointNode {
@@ -121,8 +122,9 @@ class JointNode {
   // the same for kFrozenCurrentTicks ticks while the command spans more than the current limit
   // / kCommandSpanDivisor is stuck. A live sensor moves with the command (the current loop is
   // faster than a tick) and with its own noise; a constant command proves nothing.
-  static constexpr uint16_t kFrozenCurrentTicks = 16;   // 4 ms at 4 kHz
-  static constexpr int32_t kCommandSpanDivisor = 32;    // 3 A limit: 94 mA, 48 steps of a 12-bit +-4 A ADC
+  static constexpr uint16_t kFrozenCurrentTicks = 16;  // 4 ms at 4 kHz
+  static constexpr int32_t kCommandSpanDivisor =
+      32;  // 3 A limit: 94 mA, 48 steps of a 12-bit +-4 A ADC
   void check_current_sensor(Q16 measured_a, Q16 commanded_a);
 
   protocol::Profile profile_;
@@ -139,9 +141,9 @@ class JointNode {
   joint::ModeError last_mode_error_ = joint::ModeError::kOk;
   bool state_due_ = false;
   bool have_cycle_ = false;
-  uint8_t cycle_sequence_ = 0;          // sequence of the cycle last answered (Sync or FD part)
-  uint8_t state_frames_sent_ = 0;       // modulo 256; the wire carries it modulo 4
-  uint16_t reported_fault_flags_ = 0;   // flags already sent in a FaultReport
+  uint8_t cycle_sequence_ = 0;         // sequence of the cycle last answered (Sync or FD part)
+  uint8_t state_frames_sent_ = 0;      // modulo 256; the wire carries it modulo 4
+  uint16_t reported_fault_flags_ = 0;  // flags already sent in a FaultReport
   protocol::CanFrame queue_[kTransmitQueueFrames] = {};
   uint8_t queue_head_ = 0;
   uint8_t queue_count_ = 0;

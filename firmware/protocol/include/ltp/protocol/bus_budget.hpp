@@ -25,8 +25,8 @@ struct BusConfig {
 };
 
 struct BudgetLine {
-  const char* what;       // "sync", "references", "state"
-  uint8_t frames = 0;     // per cycle
+  const char* what;           // "sync", "references", "state"
+  uint8_t frames = 0;         // per cycle
   uint8_t payload_bytes = 0;  // of one such frame (the largest, for references)
   uint64_t bus_time_ns = 0;   // of all these frames in one cycle
 };

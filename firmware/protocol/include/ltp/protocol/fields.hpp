@@ -20,12 +20,12 @@ namespace ltp::protocol {
 
 struct SignalSpec {
   const char* name;
-  const char* unit;         // "" for dimensionless
+  const char* unit;  // "" for dimensionless
   uint16_t start_bit;
-  uint8_t bit_count;        // 1..32
+  uint8_t bit_count;  // 1..32
   bool is_signed;
-  int8_t lsb_exponent;      // one raw step is 2^lsb_exponent units
-  bool has_no_value;        // the reserved code means "no value"
+  int8_t lsb_exponent;  // one raw step is 2^lsb_exponent units
+  bool has_no_value;    // the reserved code means "no value"
 };
 
 inline constexpr fx::Q16 kNoValue = fx::Q16::min();
@@ -45,7 +45,8 @@ constexpr int64_t raw_min(const SignalSpec& s) {
   return s.has_no_value ? lowest + 1 : lowest;
 }
 constexpr int64_t raw_max(const SignalSpec& s) {
-  const int64_t highest = s.is_signed ? (int64_t{1} << (s.bit_count - 1)) - 1 : (int64_t{1} << s.bit_count) - 1;
+  const int64_t highest =
+      s.is_signed ? (int64_t{1} << (s.bit_count - 1)) - 1 : (int64_t{1} << s.bit_count) - 1;
   return (!s.is_signed && s.has_no_value) ? highest - 1 : highest;
 }
 // The largest and smallest values a signal carries, in its unit (raw_max / raw_min x its LSB).
@@ -77,14 +78,19 @@ int64_t raw_from_fixed(const SignalSpec& s, int32_t value_raw, int frac_bits);
 // at least 2^-frac_bits and its range fits the format); the reserved code gives kNoValueRaw.
 int32_t fixed_from_raw(const SignalSpec& s, int64_t raw, int frac_bits);
 
-inline int64_t raw_from_q16(const SignalSpec& s, fx::Q16 value) { return raw_from_fixed(s, value.raw(), 16); }
-inline fx::Q16 q16_from_raw(const SignalSpec& s, int64_t raw) { return fx::Q16::from_raw(fixed_from_raw(s, raw, 16)); }
+inline int64_t raw_from_q16(const SignalSpec& s, fx::Q16 value) {
+  return raw_from_fixed(s, value.raw(), 16);
+}
+inline fx::Q16 q16_from_raw(const SignalSpec& s, int64_t raw) {
+  return fx::Q16::from_raw(fixed_from_raw(s, raw, 16));
+}
 
 void encode_q16(uint8_t* payload, const SignalSpec& s, fx::Q16 value);
 fx::Q16 decode_q16(const uint8_t* payload, const SignalSpec& s);
 template <int F>
 void encode_fixed(uint8_t* payload, const SignalSpec& s, fx::Q<F> value) {
-  put_bits(payload, s.start_bit, s.bit_count, static_cast<uint32_t>(raw_from_fixed(s, value.raw(), F)));
+  put_bits(payload, s.start_bit, s.bit_count,
+           static_cast<uint32_t>(raw_from_fixed(s, value.raw(), F)));
 }
 int64_t decode_raw(const uint8_t* payload, const SignalSpec& s);  // sign-extended
 template <int F>

@@ -14,10 +14,10 @@ inline constexpr uint8_t kFdMaxLength = 64;
 
 struct CanFrame {
   uint32_t id = 0;
-  bool extended = false;        // 29-bit identifier
-  bool fd = false;              // CAN FD frame format
-  bool bit_rate_switch = false; // FD only: data phase at the data bit rate
-  uint8_t length = 0;           // data bytes: 0..8 classic; 0..8, 12, 16, 20, 24, 32, 48, 64 FD
+  bool extended = false;         // 29-bit identifier
+  bool fd = false;               // CAN FD frame format
+  bool bit_rate_switch = false;  // FD only: data phase at the data bit rate
+  uint8_t length = 0;            // data bytes: 0..8 classic; 0..8, 12, 16, 20, 24, 32, 48, 64 FD
   uint8_t data[kFdMaxLength] = {};
 };
 
@@ -28,14 +28,22 @@ enum class Profile : uint8_t { classic, fd };
 constexpr int fd_dlc_for_length(uint8_t length) {
   if (length <= 8) return length;
   switch (length) {
-    case 12: return 9;
-    case 16: return 10;
-    case 20: return 11;
-    case 24: return 12;
-    case 32: return 13;
-    case 48: return 14;
-    case 64: return 15;
-    default: return -1;
+    case 12:
+      return 9;
+    case 16:
+      return 10;
+    case 20:
+      return 11;
+    case 24:
+      return 12;
+    case 32:
+      return 13;
+    case 48:
+      return 14;
+    case 64:
+      return 15;
+    default:
+      return -1;
   }
 }
 

@@ -12,7 +12,14 @@
 
 namespace ltp::protocol {
 
-enum class JointEvent : uint8_t { none, sync, reference, mode_command, emergency_stop, parameter_request };
+enum class JointEvent : uint8_t {
+  none,
+  sync,
+  reference,
+  mode_command,
+  emergency_stop,
+  parameter_request
+};
 
 // The cycle on a joint: classic buses need the Sync (it starts the reference chunk stream and
 // carries the sequence). On FD buses each reference part carries the sequence itself, so the
@@ -87,7 +94,9 @@ class HostLink {
   const DecodeErrors& errors() const { return errors_; }
 
  private:
-  static uint8_t index(uint8_t joint) { return joint >= 1 && joint <= kMaxJoints ? static_cast<uint8_t>(joint - 1) : 0; }
+  static uint8_t index(uint8_t joint) {
+    return joint >= 1 && joint <= kMaxJoints ? static_cast<uint8_t>(joint - 1) : 0;
+  }
 
   uint8_t joint_count_;
   DecodeErrors errors_;

@@ -20,17 +20,24 @@ inline constexpr uint8_t kMaxJoints = 14;  // a dual-arm YuMi; joints are number
 
 // ---- identifiers (11-bit; lower wins arbitration) -------------------------------------------
 inline constexpr uint32_t kIdEmergencyStop = 0x000;
-inline constexpr uint32_t kIdFaultReportBase = 0x010;    // + joint (1..14)
+inline constexpr uint32_t kIdFaultReportBase = 0x010;  // + joint (1..14)
 inline constexpr uint32_t kIdModeCommand = 0x040;
-inline constexpr uint32_t kIdSync = 0x080;               // per cycle; also the heartbeat
-inline constexpr uint32_t kIdReferenceFdBase = 0x100;    // + part (0..2), 5 joints each
-inline constexpr uint32_t kIdReferenceClassicBase = 0x110;  // + chunk (0..19)
-inline constexpr uint32_t kIdStateBase = 0x200;          // + joint
+inline constexpr uint32_t kIdSync = 0x080;                   // per cycle; also the heartbeat
+inline constexpr uint32_t kIdReferenceFdBase = 0x100;        // + part (0..2), 5 joints each
+inline constexpr uint32_t kIdReferenceClassicBase = 0x110;   // + chunk (0..19)
+inline constexpr uint32_t kIdStateBase = 0x200;              // + joint
 inline constexpr uint32_t kIdParameterRequestBase = 0x300;   // + joint
 inline constexpr uint32_t kIdParameterResponseBase = 0x380;  // + joint
 
 // ---- decode results ----------------------------------------------------------------------
-enum class DecodeStatus : uint8_t { ok, wrong_length, unknown_identifier, bad_crc, bad_sequence, out_of_range };
+enum class DecodeStatus : uint8_t {
+  ok,
+  wrong_length,
+  unknown_identifier,
+  bad_crc,
+  bad_sequence,
+  out_of_range
+};
 
 // Counts of rejected frames by reason: every receiver keeps one and reports it.
 struct DecodeErrors {
@@ -40,7 +47,9 @@ struct DecodeErrors {
   uint32_t bad_sequence = 0;
   uint32_t out_of_range = 0;
   void count(DecodeStatus status);
-  uint32_t total() const { return wrong_length + unknown_identifier + bad_crc + bad_sequence + out_of_range; }
+  uint32_t total() const {
+    return wrong_length + unknown_identifier + bad_crc + bad_sequence + out_of_range;
+  }
 };
 
 const char* to_string(DecodeStatus status);
@@ -75,9 +84,9 @@ struct EmergencyStop {
 
 struct FaultReport {
   uint8_t joint = 1;
-  uint32_t fault_flags = 0;   // the joint module's flags, bit meanings in docs/firmware.md
+  uint32_t fault_flags = 0;  // the joint module's flags, bit meanings in docs/firmware.md
   JointMode mode = JointMode::off;
-  uint8_t detail_code = 0;    // module-specific detail of the most recent fault
+  uint8_t detail_code = 0;  // module-specific detail of the most recent fault
   uint16_t joint_counter = 0;
 };
 
@@ -107,7 +116,7 @@ struct Sync {
 //   inertia_min_exponent: inertia is a 12-bit minifloat from 2^e to 2^(e+8) kg m^2, relative
 //     step 2^-9 (error <= 0.098 %), sized so that the joint's M_ii lies well inside.
 struct WireScales {
-  int8_t torque_lsb_exponent = -10;   // the default block's 4 Nm wrist: 2^-10 Nm, range +-8 Nm
+  int8_t torque_lsb_exponent = -10;    // the default block's 4 Nm wrist: 2^-10 Nm, range +-8 Nm
   int8_t momentum_lsb_exponent = -18;  // 3.8e-6 N m s, range +-0.031 N m s
   int8_t inertia_min_exponent = -11;   // 4.9e-4 .. 0.125 kg m^2
 };
@@ -117,7 +126,9 @@ inline constexpr int8_t kMomentumLsbExponentMin = -24, kMomentumLsbExponentMax =
 inline constexpr int8_t kInertiaMinExponentMin = -17, kInertiaMinExponentMax = -3;
 bool is_valid(const WireScales& scales);
 // The display-only motor torque's exponent: 2^6 coarser than the other torques (8 bits).
-constexpr int8_t motor_torque_lsb_exponent(const WireScales& w) { return static_cast<int8_t>(w.torque_lsb_exponent + 6); }
+constexpr int8_t motor_torque_lsb_exponent(const WireScales& w) {
+  return static_cast<int8_t>(w.torque_lsb_exponent + 6);
+}
 
 // The per-cycle content for one joint (the contract of docs/architecture.md). "No value"
 // (kNoValueRaw in any format) marks a value the host does not provide this cycle. Momentum and
@@ -127,8 +138,8 @@ struct JointReference {
   fx::Q16 qd_ref_rad_s;
   fx::Q16 gravity_torque_nm;
   fx::Q16 model_torque_nm;
-  fx::Q<26> inertia_kgm2;           // +-32 kg m^2, step 1.5e-8
-  fx::Q24 coupled_momentum_nms;     // +-128 N m s, step 6e-8
+  fx::Q<26> inertia_kgm2;        // +-32 kg m^2, step 1.5e-8
+  fx::Q24 coupled_momentum_nms;  // +-128 N m s, step 6e-8
 };
 
 struct JointState {
@@ -138,9 +149,9 @@ struct JointState {
   fx::Q16 motor_torque_nm;
   fx::Q16 tau_ext_nm;
   JointMode mode = JointMode::off;
-  bool fault = false;            // any fault flag set; the flags themselves in the FaultReport
-  uint8_t sequence_echo = 0;     // last host sequence received, modulo 4
-  uint8_t joint_counter = 0;     // the joint's own cycle counter, modulo 4
+  bool fault = false;         // any fault flag set; the flags themselves in the FaultReport
+  uint8_t sequence_echo = 0;  // last host sequence received, modulo 4
+  uint8_t joint_counter = 0;  // the joint's own cycle counter, modulo 4
 };
 
 // ---- signal tables (codec and DBC generator) ---------------------------------------------------
@@ -155,7 +166,8 @@ inline constexpr SignalSpec kFaultFlags{"fault_flags", "", 0, 32, false, 0, fals
 inline constexpr SignalSpec kFaultMode{"mode", "", 32, 8, false, 0, false};
 inline constexpr SignalSpec kFaultDetail{"detail_code", "", 40, 8, false, 0, false};
 inline constexpr SignalSpec kFaultCounter{"joint_counter", "", 48, 16, false, 0, false};
-inline constexpr SignalSpec kFaultReportSignals[] = {kFaultFlags, kFaultMode, kFaultDetail, kFaultCounter};
+inline constexpr SignalSpec kFaultReportSignals[] = {kFaultFlags, kFaultMode, kFaultDetail,
+                                                     kFaultCounter};
 inline constexpr uint8_t kFaultReportBytes = 8;
 
 inline constexpr SignalSpec kModeJoint{"joint", "", 0, 8, false, 0, false};
@@ -163,7 +175,8 @@ inline constexpr SignalSpec kModeKind{"kind", "", 8, 8, false, 0, false};
 inline constexpr SignalSpec kModeMode{"mode", "", 16, 8, false, 0, false};
 inline constexpr SignalSpec kModeSequence{"sequence", "", 24, 8, false, 0, false};
 inline constexpr SignalSpec kModeCrc{"crc", "", 32, 8, false, 0, false};
-inline constexpr SignalSpec kModeCommandSignals[] = {kModeJoint, kModeKind, kModeMode, kModeSequence, kModeCrc};
+inline constexpr SignalSpec kModeCommandSignals[] = {kModeJoint, kModeKind, kModeMode,
+                                                     kModeSequence, kModeCrc};
 inline constexpr uint8_t kModeCommandBytes = 5;
 // The CRC covers these two bytes (the message's data id, little-endian) and bytes 0..3.
 inline constexpr uint16_t kModeCommandDataId = 0x0040;
@@ -182,11 +195,14 @@ inline constexpr SignalSpec kRefQ{"q_ref", "rad", 0, 20, true, -16, true};
 inline constexpr SignalSpec kRefQd{"qd_ref", "rad/s", 20, 14, true, -10, true};
 inline constexpr SignalSpec kRefGravity{"gravity_torque", "Nm", 34, 14, true, -10, true};
 inline constexpr SignalSpec kRefModelTorque{"model_torque", "Nm", 48, 14, true, -10, true};
-inline constexpr SignalSpec kRefInertia{"inertia", "", 62, 12, false, 0, true};  // the minifloat code
+inline constexpr SignalSpec kRefInertia{"inertia", "", 62,  12,
+                                        false,     0,  true};  // the minifloat code
 inline constexpr SignalSpec kRefInertiaMantissa{"inertia_mantissa", "", 62, 9, false, 0, false};
 inline constexpr SignalSpec kRefInertiaOctave{"inertia_octave", "", 71, 3, false, 0, false};
-inline constexpr SignalSpec kRefCoupledMomentum{"coupled_momentum", "N.m.s", 74, 14, true, -18, true};
-inline constexpr SignalSpec kReferenceSignals[] = {kRefQ, kRefQd, kRefGravity, kRefModelTorque, kRefInertia, kRefCoupledMomentum};
+inline constexpr SignalSpec kRefCoupledMomentum{
+    "coupled_momentum", "N.m.s", 74, 14, true, -18, true};
+inline constexpr SignalSpec kReferenceSignals[] = {
+    kRefQ, kRefQd, kRefGravity, kRefModelTorque, kRefInertia, kRefCoupledMomentum};
 inline constexpr uint32_t kInertiaMantissaBits = 9;
 inline constexpr uint32_t kInertiaNoValueCode = 4095;
 
@@ -199,8 +215,9 @@ inline constexpr SignalSpec kStateMode{"mode", "", 56, 3, false, 0, false};
 inline constexpr SignalSpec kStateFault{"fault", "", 59, 1, false, 0, false};
 inline constexpr SignalSpec kStateSequenceEcho{"sequence_echo", "", 60, 2, false, 0, false};
 inline constexpr SignalSpec kStateJointCounter{"joint_counter", "", 62, 2, false, 0, false};
-inline constexpr SignalSpec kStateSignals[] = {kStateQ, kStateQd, kStateMotorTorque, kStateTauExt,
-                                               kStateMode, kStateFault, kStateSequenceEcho, kStateJointCounter};
+inline constexpr SignalSpec kStateSignals[] = {
+    kStateQ,    kStateQd,    kStateMotorTorque,  kStateTauExt,
+    kStateMode, kStateFault, kStateSequenceEcho, kStateJointCounter};
 
 // FD reference parts: byte 0 the sequence, byte 1 the number of records (1..5), the records.
 inline constexpr uint8_t kFdReferenceHeaderBytes = 2;
@@ -237,7 +254,8 @@ CanFrame encode(Profile profile, const ModeCommand& m);
 CanFrame encode(Profile profile, const Sync& m);
 CanFrame encode(Profile profile, const JointState& m, const WireScales& scales = {});
 
-void encode_reference_record(uint8_t* record, const JointReference& r, const WireScales& scales = {});
+void encode_reference_record(uint8_t* record, const JointReference& r,
+                             const WireScales& scales = {});
 JointReference decode_reference_record(const uint8_t* record, const WireScales& scales = {});
 
 // The reference frames of one cycle for joints 1..joint_count (1..14), written to `out`
@@ -259,7 +277,7 @@ DecodeStatus decode(const CanFrame& f, JointState& out, const WireScales& scales
 // One joint's record from an FD reference part: the part's sequence and the record. A part
 // that does not carry this joint (another part, or fewer records) is rejected with
 // unknown_identifier (other part) or out_of_range (fewer records).
-DecodeStatus decode_fd_reference(const CanFrame& f, uint8_t joint, uint8_t& sequence, JointReference& out,
-                                 const WireScales& scales = {});
+DecodeStatus decode_fd_reference(const CanFrame& f, uint8_t joint, uint8_t& sequence,
+                                 JointReference& out, const WireScales& scales = {});
 
 }  // namespace ltp::protocol

@@ -5,8 +5,10 @@
 // 5-byte chunks in 8-byte frames (the same on classic and FD buses), protects it with a CRC-32
 // (IEEE 802.3) over the whole block, and answers every request with a status:
 //
-//   host -> joint 0x300+j   [op, 0, chunk index, 5 data bytes]     write_begin: [op, 0, len u16, crc u32]
-//   joint -> host 0x380+j   [op, status, chunk index, 5 data bytes] read_begin answer: [op, status, len u16, crc u32]
+//   host -> joint 0x300+j   [op, 0, chunk index, 5 data bytes]     write_begin: [op, 0, len u16,
+// crc u32]
+//   joint -> host 0x380+j   [op, status, chunk index, 5 data bytes] read_begin answer: [op, status,
+// len u16, crc u32]
 //                           write_commit answer: [op, status, module error i16, 0...]
 //
 // A write is begin(length, crc), chunks 0..n-1 in order, commit: the joint checks length and
@@ -28,7 +30,14 @@ inline constexpr uint16_t kMaxParameterBlockBytes = 256;
 inline constexpr uint8_t kParameterChunkBytes = 5;
 inline constexpr uint8_t kParameterFrameBytes = 8;
 
-enum class ParameterOp : uint8_t { write_begin = 1, write_chunk, write_commit, read_begin, read_chunk, abort };
+enum class ParameterOp : uint8_t {
+  write_begin = 1,
+  write_chunk,
+  write_commit,
+  read_begin,
+  read_chunk,
+  abort
+};
 
 enum class ParameterStatus : uint8_t {
   ok,
@@ -47,22 +56,24 @@ const char* to_string(ParameterStatus status);
 // the rest: length and CRC (write_begin request, read_begin response), the module's error
 // (write_commit response), or a chunk index and five data bytes (the other ops).
 inline constexpr SignalSpec kParameterOp{"op", "", 0, 8, false, 0, false};
-inline constexpr SignalSpec kParameterStatusSignal{"status", "", 8, 8, false, 0, false};  // 0 in requests
+inline constexpr SignalSpec kParameterStatusSignal{"status", "", 8,    8,
+                                                   false,    0,  false};  // 0 in requests
 inline constexpr SignalSpec kParameterLength{"block_length", "byte", 16, 16, false, 0, false};
 inline constexpr SignalSpec kParameterCrc{"block_crc", "", 32, 32, false, 0, false};
 inline constexpr SignalSpec kParameterModuleError{"module_error", "", 16, 16, true, 0, false};
 inline constexpr SignalSpec kParameterChunkIndex{"chunk_index", "", 16, 8, false, 0, false};
-inline constexpr SignalSpec kParameterData[] = {
-    {"data0", "", 24, 8, false, 0, false}, {"data1", "", 32, 8, false, 0, false}, {"data2", "", 40, 8, false, 0, false},
-    {"data3", "", 48, 8, false, 0, false}, {"data4", "", 56, 8, false, 0, false}};
-
+inline constexpr SignalSpec kParameterData[] = {{"data0", "", 24, 8, false, 0, false},
+                                                {"data1", "", 32, 8, false, 0, false},
+                                                {"data2", "", 40, 8, false, 0, false},
+                                                {"data3", "", 48, 8, false, 0, false},
+                                                {"data4", "", 56, 8, false, 0, false}};
 
 struct ParameterRequest {
   uint8_t joint = 1;
   ParameterOp op = ParameterOp::abort;
-  uint16_t block_length = 0;  // write_begin
-  uint32_t block_crc = 0;     // write_begin
-  uint8_t chunk_index = 0;    // write_chunk, read_chunk
+  uint16_t block_length = 0;                // write_begin
+  uint32_t block_crc = 0;                   // write_begin
+  uint8_t chunk_index = 0;                  // write_chunk, read_chunk
   uint8_t data[kParameterChunkBytes] = {};  // write_chunk
 };
 
@@ -70,10 +81,10 @@ struct ParameterResponse {
   uint8_t joint = 1;
   ParameterOp op = ParameterOp::abort;
   ParameterStatus status = ParameterStatus::ok;
-  uint16_t block_length = 0;  // read_begin
-  uint32_t block_crc = 0;     // read_begin
-  int16_t module_error = 0;   // write_commit rejected_by_module
-  uint8_t chunk_index = 0;    // write_chunk, read_chunk
+  uint16_t block_length = 0;                // read_begin
+  uint32_t block_crc = 0;                   // read_begin
+  int16_t module_error = 0;                 // write_commit rejected_by_module
+  uint8_t chunk_index = 0;                  // write_chunk, read_chunk
   uint8_t data[kParameterChunkBytes] = {};  // read_chunk
 };
 

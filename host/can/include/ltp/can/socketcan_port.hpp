@@ -41,18 +41,19 @@ bool from_kernel(const ::canfd_frame& in, std::size_t bytes_read, protocol::CanF
 struct PortCounters {
   uint64_t frames_received = 0;
   uint64_t frames_sent = 0;
-  uint64_t send_queue_full = 0;   // send() found the queue full (ENOBUFS / EAGAIN): frame dropped
-  uint64_t error_frames = 0;      // kernel error frames (bus-off, controller, no ack, ...)
-  uint64_t rejected_frames = 0;   // remote frames, FD frames on a classic port, bad lengths
+  uint64_t send_queue_full = 0;  // send() found the queue full (ENOBUFS / EAGAIN): frame dropped
+  uint64_t error_frames = 0;     // kernel error frames (bus-off, controller, no ack, ...)
+  uint64_t rejected_frames = 0;  // remote frames, FD frames on a classic port, bad lengths
   // Frames the kernel dropped because this socket's receive queue was full (SO_RXQ_OVFL: the
   // host did not read fast enough), since the socket was opened.
   uint64_t receive_queue_drops = 0;
 };
 
 struct PortOptions {
-  bool fd = true;             // CAN FD frames (CAN_RAW_FD_FRAMES); false: classic only
-  bool receive_own = false;   // also receive the frames this socket sent (tests)
-  bool timestamps = false;    // the kernel stamps each received frame (SO_TIMESTAMPNS, CLOCK_REALTIME)
+  bool fd = true;            // CAN FD frames (CAN_RAW_FD_FRAMES); false: classic only
+  bool receive_own = false;  // also receive the frames this socket sent (tests)
+  bool timestamps =
+      false;  // the kernel stamps each received frame (SO_TIMESTAMPNS, CLOCK_REALTIME)
 };
 
 struct IdFilter {

@@ -41,7 +41,6 @@
 
 namespace ltp::coordinator {
 
-
 // Protocol mode the joints are commanded into for a host mode.
 protocol::JointMode joint_mode_for(HostMode mode);
 
@@ -67,7 +66,8 @@ struct CoordinatorSettings {
   // the host integrates the position error into an offset added to the reference,
   //   offset += settle_rate_per_s * cycle_s * (q_ref - q), clamped to +-settle_limit_rad,
   // pauses within settle_deadband_rad of the target, and stops for good (until the reference
-  // moves again or the mode changes) once the joint has slipped past it: a stiction joint that breaks
+  // moves again or the mode changes) once the joint has slipped past it: a stiction joint that
+  // breaks
   // free overshoots by about (stiction - Coulomb) / Kp, and integrating on makes it hunt
   // (seen: +-0.017 rad on the simulated YuMi's joint 6). The offset is kept while the
   // reference moves and cleared on every mode change. 0 rate: off.
@@ -108,25 +108,25 @@ inline constexpr std::size_t kMaxFramesPerCycle = 2 + protocol::kClassicReferenc
 
 struct JointStatus {
   uint8_t can_node_id = 0;
-  bool seen = false;              // at least one valid state arrived
-  bool missing = false;           // newest state older than missing_after_cycles
+  bool seen = false;     // at least one valid state arrived
+  bool missing = false;  // newest state older than missing_after_cycles
   int cycles_since_state = 0;
   uint32_t states_received = 0;
   uint32_t implausible_states = 0;  // rejected by the plausibility check
-  protocol::JointState state{};   // the newest accepted
+  protocol::JointState state{};     // the newest accepted
 };
 
 struct CoordinatorStatus {
   HostMode mode = HostMode::off;
   HostMode requested_mode = HostMode::off;  // differs from mode while joints have not followed
   uint64_t cycles = 0;
-  uint8_t sequence = 0;           // of the last cycle sent
+  uint8_t sequence = 0;  // of the last cycle sent
   bool safe_stop = false;
-  int missing_joints = 0;         // how many joints are missing now
-  int first_missing_joint = -1;   // model index of the first joint found missing (since rearm)
-  int faulted_joints = 0;         // joints reporting a fault flag
-  int stopped_joints = 0;         // joints reporting safe stop, or reset (below)
-  int reset_joints = 0;           // joints that confirmed the arm's mode and now report off
+  int missing_joints = 0;        // how many joints are missing now
+  int first_missing_joint = -1;  // model index of the first joint found missing (since rearm)
+  int faulted_joints = 0;        // joints reporting a fault flag
+  int stopped_joints = 0;        // joints reporting safe stop, or reset (below)
+  int reset_joints = 0;          // joints that confirmed the arm's mode and now report off
   // Joints reporting another mode than the arm's for more than mode_command_repeats cycles
   // after the mode command was done (counted in stopped_joints: the arm stops).
   int disagreeing_joints = 0;
@@ -137,8 +137,8 @@ struct CoordinatorStatus {
   int first_implausible_joint = -1;
   const char* first_implausible_reason = "";
   double first_implausible_value = 0.0;
-  int first_stopped_joint = -1;   // model index of the first joint that stopped by itself
-  bool mode_confirmed = false;    // every joint reports the commanded mode
+  int first_stopped_joint = -1;  // model index of the first joint that stopped by itself
+  bool mode_confirmed = false;   // every joint reports the commanded mode
   // Reference values beyond their wire signal's range at the joint's wire scales
   // (protocol::WireScales, docs/protocol.md: gravity and model torque, coupled momentum, q_ref,
   // qd_ref, the inertia's minifloat), saturated by the codec: counted, never silent. This
@@ -162,7 +162,9 @@ class Coordinator {
   // what it was; a parameter response is then in parameter_response() (the coordinator itself
   // does not use them: daemon/board_configuration.hpp does).
   protocol::HostEvent receive(const protocol::CanFrame& frame);
-  const protocol::ParameterResponse& parameter_response() const { return link_.parameter_response(); }
+  const protocol::ParameterResponse& parameter_response() const {
+    return link_.parameter_response();
+  }
 
   // One host cycle at time_s; writes the frames to send into out (capacity at least
   // kMaxFramesPerCycle, else CoordinatorError) and returns how many.
@@ -197,7 +199,9 @@ class Coordinator {
   const host::VectorX& settle_offset_rad() const { return settle_offset_; }
   const std::array<protocol::JointReference, kMaxJoints>& references() const { return references_; }
   // The scales each actuated joint's values travel at.
-  const protocol::WireScales& wire_scales(int joint) const { return settings_.wire_scales.at(static_cast<std::size_t>(joint)); }
+  const protocol::WireScales& wire_scales(int joint) const {
+    return settings_.wire_scales.at(static_cast<std::size_t>(joint));
+  }
   double replay_time_s() const { return replay_time_s_; }
   bool replay_finished() const;
   // The admittance's grip damping (host/grip_damping.hpp): the factor on Dtilde in effect and
@@ -226,13 +230,13 @@ class Coordinator {
   host::Data data_;
   host::AdmittanceController admittance_;
 
-  host::VectorX q_full_, qd_full_;      // base coordinates (given) + measured joints
+  host::VectorX q_full_, qd_full_;  // base coordinates (given) + measured joints
   host::VectorX q_meas_, qd_meas_, tau_ext_, analysis_tau_ext_;
   host::VectorX q_ref_, qd_ref_, q_hold_;
-  host::VectorX settle_offset_;         // added to q_ref_ in hold and replay
+  host::VectorX settle_offset_;  // added to q_ref_ in hold and replay
   // Per joint: 0 not settling, +-1 settling (the error's sign when it began), 2 settled.
   std::array<int8_t, kMaxJoints> settle_sign_{};
-  host::MatrixX arm_inertia_;           // M (or Hg) of the actuated joints
+  host::MatrixX arm_inertia_;  // M (or Hg) of the actuated joints
   std::array<uint32_t, kMaxJoints> received_at_last_cycle_{};
   std::array<protocol::JointReference, kMaxJoints> references_{};
   std::array<protocol::WireScales, kMaxJoints> scales_by_node_{};
@@ -243,10 +247,12 @@ class Coordinator {
   int mode_command_left_ = 0;
   int rearm_grace_cycles_ = 0;
   int safe_stop_resend_cooldown_ = 0;  // cycles until a joint found outside safe stop is told again
-  std::array<bool, kMaxJoints> confirmed_mode_{};  // each joint reported the mode since it was entered
-  std::array<int, kMaxJoints> disagree_cycles_{};   // cycles in another mode than the arm's, settled
+  std::array<bool, kMaxJoints>
+      confirmed_mode_{};  // each joint reported the mode since it was entered
+  std::array<int, kMaxJoints> disagree_cycles_{};  // cycles in another mode than the arm's, settled
   std::array<double, kMaxJoints> accepted_at_s_{};  // host time of each joint's last accepted state
-  std::array<double, kMaxJoints> state_excess_{};  // leaky sum of (states per cycle - 1), see implausible()
+  std::array<double, kMaxJoints>
+      state_excess_{};  // leaky sum of (states per cycle - 1), see implausible()
   std::optional<teach::ReplayPlan> replay_plan_;
   double replay_start_s_ = 0.0;
   double replay_time_s_ = 0.0;

@@ -23,12 +23,18 @@ enum class HostMode : uint8_t {
 // The names the daemon's control protocol and ltp use.
 constexpr const char* to_string(HostMode mode) {
   switch (mode) {
-    case HostMode::off: return "off";
-    case HostMode::passive: return "passive";
-    case HostMode::active: return "active";
-    case HostMode::hold: return "hold";
-    case HostMode::replay: return "replay";
-    case HostMode::safe_stop: return "safe_stop";
+    case HostMode::off:
+      return "off";
+    case HostMode::passive:
+      return "passive";
+    case HostMode::active:
+      return "active";
+    case HostMode::hold:
+      return "hold";
+    case HostMode::replay:
+      return "replay";
+    case HostMode::safe_stop:
+      return "safe_stop";
   }
   return "?";
 }

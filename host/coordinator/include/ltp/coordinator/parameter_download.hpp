@@ -94,6 +94,7 @@ struct FieldDifference {
   double designed = 0.0;
   double board = 0.0;
 };
-std::vector<FieldDifference> differing_fields(const uint8_t* designed, const uint8_t* board, std::size_t length);
+std::vector<FieldDifference> differing_fields(const uint8_t* designed, const uint8_t* board,
+                                              std::size_t length);
 
 }  // namespace ltp::coordinator

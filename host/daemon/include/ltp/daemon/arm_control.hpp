@@ -31,8 +31,8 @@ inline constexpr std::size_t kMaxFramesPerCycle = 24;
 
 struct JointView {
   uint8_t can_node_id = 0;
-  bool seen = false;      // a valid state arrived at least once
-  bool missing = false;   // it stopped answering
+  bool seen = false;     // a valid state arrived at least once
+  bool missing = false;  // it stopped answering
   double q_rad = 0, qd_rad_s = 0, tau_ext_nm = 0;
   protocol::JointMode mode = protocol::JointMode::off;
   bool fault = false;
@@ -51,7 +51,7 @@ struct ArmView {
   int missing_joints = 0;
   std::array<JointView, teach::kMaxJoints> joints{};
   teach::Wrench wrench{};
-  bool wrench_valid = false;     // false: the wrench is not estimated (recorded as zeros)
+  bool wrench_valid = false;  // false: the wrench is not estimated (recorded as zeros)
   double replay_time_s = 0, replay_duration_s = 0;
   bool replay_finished = false;
   uint64_t decode_errors = 0;
@@ -88,15 +88,20 @@ class ArmControl {
   // Parameters of the active lead-through admittance, by name.
   virtual std::vector<std::pair<std::string, double>> admittance() const = 0;
   // All of the changes or none: "" when applied, else why not (an unknown name, a bad value).
-  virtual std::string set_admittance(const std::vector<std::pair<std::string, double>>& changes) = 0;
+  virtual std::string set_admittance(
+      const std::vector<std::pair<std::string, double>>& changes) = 0;
   virtual const ArmView& view() const = 0;
   // The boards' parameters: one line per joint (what each runs against what the config
   // designs), and a new check-and-write of one joint (model index) or all (-1). An arm that
   // does not manage them says so.
-  virtual std::string board_parameters_report() const { return "the boards' parameters are not managed by this arm\n"; }
+  virtual std::string board_parameters_report() const {
+    return "the boards' parameters are not managed by this arm\n";
+  }
   // Field by field, what each board runs against the config's design (`ltp params diff`).
   virtual std::string board_parameters_diff() const { return board_parameters_report(); }
-  virtual std::string push_board_parameters(int /*joint*/) { return "the boards' parameters are not managed by this arm"; }
+  virtual std::string push_board_parameters(int /*joint*/) {
+    return "the boards' parameters are not managed by this arm";
+  }
   // Lines for the daemon's log since the last call (called once per cycle).
   virtual std::vector<std::string> take_log_lines() { return {}; }
 };

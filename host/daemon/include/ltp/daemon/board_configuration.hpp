@@ -45,10 +45,10 @@ const char* to_string(BoardState state);
 
 struct BoardStatus {
   BoardState state = BoardState::unchecked;
-  uint32_t block_crc = 0;   // of the designed block (0 until the blocks are sized)
-  uint32_t checks = 0;      // downloads finished (verified or failed)
-  uint32_t writes = 0;      // of them, the ones that had to write the block
-  std::string error;        // the last failure, naming the joint and the field
+  uint32_t block_crc = 0;            // of the designed block (0 until the blocks are sized)
+  uint32_t checks = 0;               // downloads finished (verified or failed)
+  uint32_t writes = 0;               // of them, the ones that had to write the block
+  std::string error;                 // the last failure, naming the joint and the field
   std::vector<uint8_t> board_block;  // what the board runs, read back when it differed (else empty)
 };
 
@@ -57,7 +57,8 @@ class BoardConfiguration {
   // Throws host::BoardParameterError (naming the joint and the field) when the robot config
   // cannot give a board its block (missing drive hardware, a block the firmware rejects), so
   // that ltpd refuses to start rather than never arm.
-  BoardConfiguration(const host::Model& model, const std::array<uint8_t, coordinator::kMaxJoints>& can_node_of_joint,
+  BoardConfiguration(const host::Model& model,
+                     const std::array<uint8_t, coordinator::kMaxJoints>& can_node_of_joint,
                      protocol::Profile profile, int answer_timeout_cycles);
 
   // A parameter response from the bus (Coordinator::receive said so).
@@ -79,7 +80,9 @@ class BoardConfiguration {
   int joint_count() const { return joint_count_; }
   const BoardStatus& status(int joint) const { return boards_[static_cast<std::size_t>(joint)]; }
   // The designed block.
-  const joint::JointParameters& block(int joint) const { return blocks_[static_cast<std::size_t>(joint)]; }
+  const joint::JointParameters& block(int joint) const {
+    return blocks_[static_cast<std::size_t>(joint)];
+  }
 
  private:
   void size_blocks(const host::VectorX& measured_q_rad);

@@ -12,7 +12,8 @@
 // takes them. A handler may defer a request (file work done by another thread): the response
 // then comes later through answer(), and until it has, the server hands that client's next
 // lines to nobody, so every client gets its responses in the order of its requests while the
-// other clients are served on. A request line longer than kMaxLineBytes is answered with an error and the client
+// other clients are served on. A request line longer than kMaxLineBytes is answered with an error
+// and the client
 // dropped. The client side (the `ltp` tool) connects, sends one request and reads the response
 // with a timeout.
 //
@@ -46,7 +47,8 @@ namespace ltp::daemon {
 
 struct ControlError : std::runtime_error {
   using std::runtime_error::runtime_error;
-  ControlError(const std::string& what, bool timed_out) : std::runtime_error(what), timed_out_(timed_out) {}
+  ControlError(const std::string& what, bool timed_out)
+      : std::runtime_error(what), timed_out_(timed_out) {}
   // The daemon took the request but did not answer in time (it may still carry it out).
   bool timed_out() const { return timed_out_; }
 
@@ -86,7 +88,8 @@ class ControlServer {
   using Handler = std::function<std::string(std::string_view request_line)>;
   using RequestId = uint64_t;  // 1, 2, ... per server, one per request line handed out
   // A complete response now, or nullopt: the handler answers `id` later through answer().
-  using DeferringHandler = std::function<std::optional<std::string>(RequestId id, std::string_view request_line)>;
+  using DeferringHandler =
+      std::function<std::optional<std::string>(RequestId id, std::string_view request_line)>;
 
   // Creates and listens on `path` (mode 0660). A stale socket file (nobody answers on it) is
   // replaced; a live one (another daemon) is not: throws ControlError saying so.
@@ -120,9 +123,9 @@ class ControlServer {
     int fd = -1;
     std::string in;
     std::string out;
-    RequestId waiting = 0;  // a deferred request not answered yet: its later lines wait
-    bool eof = false;       // the client sent all it will
-    bool closing = false;   // drop once `out` is written
+    RequestId waiting = 0;       // a deferred request not answered yet: its later lines wait
+    bool eof = false;            // the client sent all it will
+    bool closing = false;        // drop once `out` is written
     int64_t last_active_ns = 0;  // connected, last sent us something or took some output
   };
   void flush(Client& c);
@@ -149,7 +152,8 @@ struct ControlReply {
 // Sends one request and waits up to timeout_ms for the complete response. Throws ControlError
 // when the daemon cannot be reached ("ltpd is not running (no socket at PATH)", "... refused
 // the connection") or the response is malformed or late (then timed_out() is true).
-ControlReply control_request(const std::string& socket_path, std::string_view request_line, int timeout_ms = 5000);
+ControlReply control_request(const std::string& socket_path, std::string_view request_line,
+                             int timeout_ms = 5000);
 
 // Splits a request line into words (runs of spaces and tabs separate them).
 std::vector<std::string> split_words(std::string_view line);

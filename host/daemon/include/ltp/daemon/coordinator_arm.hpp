@@ -31,7 +31,8 @@ class CoordinatorArm final : public ArmControl {
   // Throws coordinator::CoordinatorError for settings that do not fit the robot, and
   // host::BoardParameterError when configure_boards is asked for and the config cannot give a
   // board its block.
-  CoordinatorArm(const host::LoadedRobot& robot, coordinator::CoordinatorSettings settings, bool configure_boards = false);
+  CoordinatorArm(const host::LoadedRobot& robot, coordinator::CoordinatorSettings settings,
+                 bool configure_boards = false);
 
   int joint_count() const override { return coordinator_.joint_count(); }
   std::string robot_name() const override { return coordinator_.model().name; }

@@ -69,7 +69,7 @@ class CycleClock {
  private:
   int64_t period_ns_;
   int64_t start_ns_ = 0;
-  int64_t deadline_ns_ = 0;   // of the cycle now running
+  int64_t deadline_ns_ = 0;  // of the cycle now running
   int64_t woke_ns_ = 0;
   bool running_ = false;
   uint64_t cycles_ = 0;

@@ -39,9 +39,9 @@ namespace ltp::daemon {
 class FrameIo {
  public:
   virtual ~FrameIo() = default;
-  virtual bool receive(protocol::CanFrame& frame) = 0;  // false: nothing more this cycle
+  virtual bool receive(protocol::CanFrame& frame) = 0;     // false: nothing more this cycle
   virtual bool send(const protocol::CanFrame& frame) = 0;  // false: dropped (queue full)
-  virtual std::string describe() const = 0;  // counters for `status`, one line
+  virtual std::string describe() const = 0;                // counters for `status`, one line
 };
 
 struct DaemonSettings {
@@ -50,11 +50,11 @@ struct DaemonSettings {
   // else: no path, no symbolic link followed, no file replaced unless asked (--overwrite).
   std::filesystem::path export_dir;
   double rate_hz = 1000;
-  double waypoint_tolerance_rad = 0.001;  // replay: max deviation of the waypoints' path
-  double start_tolerance_rad = 0.02;      // replay refuses farther than this from the start
-  double approach_speed_fraction = 0.1;   // --approach: moves there at this share of the limits
-  int max_frames_drained_per_cycle = 512; // bounds one cycle's receive work
-  teach::RecordingOptions recording{};    // flush interval 50 ms by default
+  double waypoint_tolerance_rad = 0.001;   // replay: max deviation of the waypoints' path
+  double start_tolerance_rad = 0.02;       // replay refuses farther than this from the start
+  double approach_speed_fraction = 0.1;    // --approach: moves there at this share of the limits
+  int max_frames_drained_per_cycle = 512;  // bounds one cycle's receive work
+  teach::RecordingOptions recording{};     // flush interval 50 ms by default
   // Tests: called in the worker thread before each file request's work, with its request line
   // (to hold or slow the file work). Empty in ltpd.
   std::function<void(std::string_view request_line)> file_work_hook;
@@ -111,7 +111,9 @@ class Daemon {
   std::string cmd_rearm();
   std::string cmd_admittance(const std::vector<std::string>& w);
   std::string cmd_params(const std::vector<std::string>& w);
-  std::filesystem::path export_dir() const { return settings_.export_dir.empty() ? settings_.demo_dir : settings_.export_dir; }
+  std::filesystem::path export_dir() const {
+    return settings_.export_dir.empty() ? settings_.demo_dir : settings_.export_dir;
+  }
   std::string cmd_teach(const std::vector<std::string>& w);
   std::string cmd_stop();
   std::string stop_recording(const char* why);

@@ -21,8 +21,8 @@ struct FrictionUpdate {
   std::optional<double> coulomb_min_nm, coulomb_max_nm;  // two_sigmoid
   std::optional<double> coulomb_nm;                      // coulomb_viscous
   std::optional<double> viscous_nm_s_rad;
-  std::optional<double> breakaway_nm;                    // presliding
-  std::optional<double> stribeck_velocity_rad_s;         // presliding
+  std::optional<double> breakaway_nm;             // presliding
+  std::optional<double> stribeck_velocity_rad_s;  // presliding
 };
 
 struct ChangedLine {
@@ -33,7 +33,8 @@ struct ChangedLine {
 // The config text with joint `joint_name`'s friction line updated; `changes` (if given) gets
 // the line as it was and as it is. Throws ConfigUpdateError when the joint or its friction line
 // is not found, the line is not a one-line flow map, or a key to update is not on it.
-std::string update_friction(const std::string& config_text, const std::string& joint_name, const FrictionUpdate& update,
+std::string update_friction(const std::string& config_text, const std::string& joint_name,
+                            const FrictionUpdate& update,
                             std::vector<ChangedLine>* changes = nullptr);
 
 // "-   old\n+   new" per changed line, with its line number: what --write shows.

@@ -42,17 +42,17 @@ class IdentificationError : public std::runtime_error {
 // ---- the experiment ---------------------------------------------------------------------------
 
 struct ExperimentSettings {
-  double min_speed_rad_s = 0.005;      // the slowest move (in the linear / Stribeck zone)
-  double max_speed_rad_s = 0.5;        // the fastest (at most the joint's limit x max_speed_fraction)
-  double max_speed_fraction = 0.5;     // of the joint's velocity limit
-  int speeds = 10;                     // logarithmically spaced from min to max
-  double range_min_rad = 0.0;          // the range the joint may move in (user-confirmed)
+  double min_speed_rad_s = 0.005;   // the slowest move (in the linear / Stribeck zone)
+  double max_speed_rad_s = 0.5;     // the fastest (at most the joint's limit x max_speed_fraction)
+  double max_speed_fraction = 0.5;  // of the joint's velocity limit
+  int speeds = 10;                  // logarithmically spaced from min to max
+  double range_min_rad = 0.0;       // the range the joint may move in (user-confirmed)
   double range_max_rad = 0.0;
-  double acceleration_rad_s2 = 2.0;    // of the ramps (at most the joint's limit)
-  double steady_duration_s = 1.5;      // wanted steady time per move (less where the range ends it)
-  double min_steady_duration_s = 0.25; // a move shorter than this at its speed is not planned
-  double pause_s = 0.3;                // at rest between moves
-  double settle_fraction = 0.4;        // of each steady part dropped at its start
+  double acceleration_rad_s2 = 2.0;  // of the ramps (at most the joint's limit)
+  double steady_duration_s = 1.5;    // wanted steady time per move (less where the range ends it)
+  double min_steady_duration_s = 0.25;  // a move shorter than this at its speed is not planned
+  double pause_s = 0.3;                 // at rest between moves
+  double settle_fraction = 0.4;         // of each steady part dropped at its start
   // A steady sample counts only where the measured velocity is within this fraction of the
   // commanded one; a move needs min_sliding_fraction of its samples so (else it stuck and
   // slipped: no point, counted in stick_slip_moves).
@@ -62,14 +62,14 @@ struct ExperimentSettings {
 
 // One constant-velocity move of the plan.
 struct Move {
-  double velocity_rad_s = 0.0;    // signed
-  double start_rad = 0.0;         // position where the ramp begins
-  double end_rad = 0.0;           // position where it is at rest again
-  double ramp_s = 0.0;            // duration of each ramp
-  double start_time_s = 0.0;      // plan time at which the ramp up begins
-  double steady_start_s = 0.0;    // plan time at which the constant velocity begins
-  double steady_end_s = 0.0;      // and ends
-  bool measured = true;           // false: the plan's last move, back to the start
+  double velocity_rad_s = 0.0;  // signed
+  double start_rad = 0.0;       // position where the ramp begins
+  double end_rad = 0.0;         // position where it is at rest again
+  double ramp_s = 0.0;          // duration of each ramp
+  double start_time_s = 0.0;    // plan time at which the ramp up begins
+  double steady_start_s = 0.0;  // plan time at which the constant velocity begins
+  double steady_end_s = 0.0;    // and ends
+  bool measured = true;         // false: the plan's last move, back to the start
 };
 
 // The joint's waypoints (time, position) for the whole plan, starting and ending at rest at
@@ -85,8 +85,8 @@ struct JointPlan {
 
 // Throws IdentificationError naming the field for a range that does not hold the start, a
 // non-positive speed or speed count, or a range too short for even the slowest move.
-JointPlan plan_joint(int joint, double start_rad, double velocity_limit_rad_s, double acceleration_limit_rad_s2,
-                     const ExperimentSettings& settings);
+JointPlan plan_joint(int joint, double start_rad, double velocity_limit_rad_s,
+                     double acceleration_limit_rad_s2, const ExperimentSettings& settings);
 
 // The reference position and velocity of the plan at time t (linear between the ramps, the
 // ramps at constant acceleration); the plan is at rest at its start before 0 and after its end.
@@ -105,18 +105,20 @@ struct Sample {
 };
 
 struct FrictionPoint {
-  double velocity_rad_s = 0.0;   // the move's commanded velocity
+  double velocity_rad_s = 0.0;           // the move's commanded velocity
   double measured_velocity_rad_s = 0.0;  // mean over the steady part
-  double friction_nm = 0.0;      // mean over the steady part
-  double spread_nm = 0.0;        // standard deviation over the steady part
+  double friction_nm = 0.0;              // mean over the steady part
+  double spread_nm = 0.0;                // standard deviation over the steady part
   int samples = 0;
 };
 
 // The points of a plan from its samples (each move's steady part, its first settle_fraction
 // dropped, the samples off the commanded velocity too). Moves with fewer than 5 samples there,
 // or that stuck and slipped, give no point (stick_slip_moves counts the latter).
-std::vector<FrictionPoint> friction_points(const JointPlan& plan, const std::vector<Sample>& samples,
-                                           const ExperimentSettings& settings, int* stick_slip_moves = nullptr);
+std::vector<FrictionPoint> friction_points(const JointPlan& plan,
+                                           const std::vector<Sample>& samples,
+                                           const ExperimentSettings& settings,
+                                           int* stick_slip_moves = nullptr);
 
 // Breakaway from rest: per direction, the moves at the slowest speed at which the joint broke
 // away (moved at half the commanded speed at some point: at the slowest speeds a light joint's
@@ -134,8 +136,8 @@ Breakaway breakaway_from_rest(const JointPlan& plan, const std::vector<Sample>& 
 // ---- the fits -------------------------------------------------------------------------------
 
 struct StribeckFit {
-  double coulomb_nm = 0.0;         // Fc, sliding level
-  double breakaway_nm = 0.0;       // Fs = Fc + the Stribeck excess
+  double coulomb_nm = 0.0;    // Fc, sliding level
+  double breakaway_nm = 0.0;  // Fs = Fc + the Stribeck excess
   double stribeck_velocity_rad_s = 0.0;
   double viscous_nms_rad = 0.0;
   double residual_rms_nm = 0.0;
@@ -170,7 +172,8 @@ struct JointFrictionFit {
 // Throws IdentificationError when a direction has fewer than 4 points or none above the
 // Stribeck zone.
 StribeckFit fit_stribeck(const std::vector<FrictionPoint>& points);
-CoulombViscousFit fit_coulomb_viscous(const std::vector<FrictionPoint>& points, double min_speed_rad_s);
+CoulombViscousFit fit_coulomb_viscous(const std::vector<FrictionPoint>& points,
+                                      double min_speed_rad_s);
 JointFrictionFit fit_joint(const std::vector<FrictionPoint>& points);
 
 // Kalman process noise from the friction's spread (header comment): Q_p = 2 sigma^2 tau_c.
@@ -185,9 +188,10 @@ struct UncertaintyLevels {
 };
 // Residuals of each move's steady samples about fit (evaluated at the sample's velocity),
 // sampled every sample_period_s.
-UncertaintyLevels uncertainty_levels(const JointPlan& plan, const std::vector<Sample>& samples, const JointFrictionFit& fit,
-                                     const ExperimentSettings& settings, double switch_velocity_rad_s,
-                                     double sample_period_s);
+UncertaintyLevels uncertainty_levels(const JointPlan& plan, const std::vector<Sample>& samples,
+                                     const JointFrictionFit& fit,
+                                     const ExperimentSettings& settings,
+                                     double switch_velocity_rad_s, double sample_period_s);
 
 // The fit's mean friction at v (signed, opposing motion positive for v > 0): the Stribeck
 // curve of the direction of v.

@@ -16,18 +16,18 @@ using Wrench = std::array<double, 6>;  // force [N] (x, y, z), then torque [Nm],
 
 // One host cycle. Fixed-size so that recording allocates nothing per cycle.
 struct Sample {
-  double time_s = 0;             // since the start of the recording
-  JointArray q_rad{};            // measured joint positions
-  JointArray qd_rad_s{};         // measured joint velocities
-  JointArray tau_ext_nm{};       // estimated external (operator) joint torques
-  Wrench wrench{};               // estimated end-effector wrench
+  double time_s = 0;        // since the start of the recording
+  JointArray q_rad{};       // measured joint positions
+  JointArray qd_rad_s{};    // measured joint velocities
+  JointArray tau_ext_nm{};  // estimated external (operator) joint torques
+  Wrench wrench{};          // estimated end-effector wrench
 };
 
 struct DemonstrationInfo {
   int joint_count = 0;
-  double rate_hz = 0;            // host cycle rate at which samples were taken
-  int64_t start_unix_ns = 0;     // wall-clock time of the first sample
-  std::string robot_name;        // at most 27 bytes, stored in the file header
+  double rate_hz = 0;         // host cycle rate at which samples were taken
+  int64_t start_unix_ns = 0;  // wall-clock time of the first sample
+  std::string robot_name;     // at most 27 bytes, stored in the file header
 };
 
 struct Demonstration {

@@ -65,12 +65,12 @@ class RecordingWriter {
 };
 
 struct ReadReport {
-  int64_t records = 0;             // good records read
-  int64_t dropped_bytes = 0;       // a torn or corrupt tail, not read
-  std::string dropped_reason;      // the first damage (empty when the file is whole)
+  int64_t records = 0;         // good records read
+  int64_t dropped_bytes = 0;   // a torn or corrupt tail, not read
+  std::string dropped_reason;  // the first damage (empty when the file is whole)
   // Damage inside the file: the reader skipped it and went on at the next good record.
-  int64_t damaged_spans = 0;       // places where records were skipped
-  int64_t skipped_records = 0;     // records lost there (by their numbers)
+  int64_t damaged_spans = 0;    // places where records were skipped
+  int64_t skipped_records = 0;  // records lost there (by their numbers)
   int64_t skipped_bytes = 0;
   int64_t first_damaged_record = -1;
   bool damaged() const { return damaged_spans > 0 || !dropped_reason.empty(); }
@@ -87,13 +87,15 @@ std::string describe_damage(const ReadReport& report);
 Demonstration read_demonstration(const std::filesystem::path& path, ReadReport* report = nullptr);
 // The same from a file's bytes (path names it in messages): what read_demonstration does after
 // reading the file, for tests and the fuzzer.
-Demonstration read_demonstration_bytes(std::span<const uint8_t> bytes, const std::filesystem::path& path,
+Demonstration read_demonstration_bytes(std::span<const uint8_t> bytes,
+                                       const std::filesystem::path& path,
                                        ReadReport* report = nullptr);
 
 // Writes the samples as CSV: time_s, q1..qn, qd1..qn, tau_ext1..tau_extn, fx, fy, fz, tx, ty, tz.
 // Creates csv_path (0640, never through a symbolic link; an existing file is kept unless
 // overwrite) and writes the CSV; FileError says why not.
-void export_csv(const Demonstration& demo, const std::filesystem::path& csv_path, bool overwrite = false);
+void export_csv(const Demonstration& demo, const std::filesystem::path& csv_path,
+                bool overwrite = false);
 void write_csv(const Demonstration& demo, std::ostream& out);
 
 size_t record_size_bytes(int joint_count);

@@ -58,7 +58,8 @@ struct TrajectoryPoint {
 class ReplayTrajectory {
  public:
   // speed_factor: 1 replays at the demonstrated pace, 2 twice as fast (limits permitting).
-  ReplayTrajectory(const std::vector<Waypoint>& waypoints, const JointLimits& limits, double speed_factor);
+  ReplayTrajectory(const std::vector<Waypoint>& waypoints, const JointLimits& limits,
+                   double speed_factor);
 
   double duration_s() const { return knots_s_.back(); }
   // Duration over the demonstrated duration at this speed factor: the slow-down the limits
@@ -73,8 +74,8 @@ class ReplayTrajectory {
  private:
   int joint_count_;
   std::vector<double> knots_s_;
-  std::vector<JointArray> q_;       // positions at the knots
-  std::vector<JointArray> slope_;   // velocities at the knots
+  std::vector<JointArray> q_;      // positions at the knots
+  std::vector<JointArray> slope_;  // velocities at the knots
   double stretch_ = 1;
 };
 

@@ -26,7 +26,8 @@ inline std::optional<DuplicateKey> first_duplicate_key(const YAML::Node& node) {
         const int line = kv.first.Mark().line + 1;
         const auto [at, inserted] = seen.emplace(key, line);
         if (!inserted) {
-          return DuplicateKey{kv.first.Mark(), "key '" + key + "' is given twice (lines " + std::to_string(at->second) + " and " +
+          return DuplicateKey{kv.first.Mark(), "key '" + key + "' is given twice (lines " +
+                                                   std::to_string(at->second) + " and " +
                                                    std::to_string(line) + ")"};
         }
       }

@@ -53,13 +53,13 @@ constexpr uint16_t read_command(uint16_t address) {
 
 enum class FrameStatus : uint8_t {
   kOk,
-  kParityError,    // bit 15 does not make the frame even: corrupted on the wire
-  kEncoderError,   // the encoder reports that the previous command failed
+  kParityError,   // bit 15 does not make the frame even: corrupted on the wire
+  kEncoderError,  // the encoder reports that the previous command failed
 };
 
 struct Response {
   FrameStatus status;
-  uint16_t data;   // bits 13:0
+  uint16_t data;  // bits 13:0
 };
 
 constexpr Response decode_response(uint16_t frame) {
@@ -78,14 +78,16 @@ constexpr bool diagnostics_healthy(uint16_t diaagc) {
 // Signed difference of two angles in counts, the shorter way round: in [-8192, 8191].
 constexpr int32_t wrapped_delta_counts(uint16_t from, uint16_t to) {
   const int32_t d = (static_cast<int32_t>(to) - static_cast<int32_t>(from)) & int32_t{kDataMask};
-  return d >= static_cast<int32_t>(kCountsPerTurn / 2) ? d - static_cast<int32_t>(kCountsPerTurn) : d;
+  return d >= static_cast<int32_t>(kCountsPerTurn / 2) ? d - static_cast<int32_t>(kCountsPerTurn)
+                                                       : d;
 }
 
 // Joint angle [rad] of a raw angle: direction * (raw - zero), wrapped to [-8192, 8191] counts,
 // times 2 pi / 2^14, rounded to Q16. direction is +1 or -1.
 constexpr fx::Q16 joint_angle_rad(uint16_t raw_counts, uint16_t zero_counts, int32_t direction) {
   // 3.8e-4 rad per count in Q30: relative error 1.2e-6, under 0.01 Q16 LSB over half a turn.
-  constexpr fx::Q30 kRadPerCount = fx::Q30::from_real(2.0 * 3.14159265358979323846 / kCountsPerTurn);
+  constexpr fx::Q30 kRadPerCount =
+      fx::Q30::from_real(2.0 * 3.14159265358979323846 / kCountsPerTurn);
   const int32_t counts = direction * wrapped_delta_counts(zero_counts, raw_counts);
   return fx::mul<16, 0, 30>(fx::Q<0>::from_raw(counts), kRadPerCount);
 }

@@ -19,21 +19,26 @@ inline constexpr uint16_t kBoardParametersVersion = 2;
 
 struct BoardParameters {
   uint32_t nominal_bit_rate_bps;
-  uint32_t data_bit_rate_bps;        // CAN FD data phase; equal to nominal: no bit-rate switch
-  uint32_t tick_rate_hz;             // control tick (the joint module's rate)
-  uint16_t encoder_zero_counts;      // raw AS5047P angle at q = 0
-  uint8_t node_id;                   // 1..protocol::kMaxJoints (14): the joint's number on the bus
-  uint8_t encoder_reversed;          // 1: q grows as the raw angle falls
-  int32_t amps_per_count_q24;        // ADC current scale
-  int32_t current_limit_a_q16;       // the power stage's limit: the board clamps the module's
-                                     // current command to it, whatever the joint block says
+  uint32_t data_bit_rate_bps;    // CAN FD data phase; equal to nominal: no bit-rate switch
+  uint32_t tick_rate_hz;         // control tick (the joint module's rate)
+  uint16_t encoder_zero_counts;  // raw AS5047P angle at q = 0
+  uint8_t node_id;               // 1..protocol::kMaxJoints (14): the joint's number on the bus
+  uint8_t encoder_reversed;      // 1: q grows as the raw angle falls
+  int32_t amps_per_count_q24;    // ADC current scale
+  int32_t current_limit_a_q16;   // the power stage's limit: the board clamps the module's
+                                 // current command to it, whatever the joint block says
 };
 
 // Defaults: 1 Mbit/s nominal, 5 Mbit/s data, 4 kHz tick, node 1, a 3.3 V / 2 mOhm / gain-20
 // current sense, 2 A power stage limit.
 constexpr BoardParameters default_board_parameters() {
   return BoardParameters{
-      1'000'000, 5'000'000, 4'000, 0, 1, 0,
+      1'000'000,
+      5'000'000,
+      4'000,
+      0,
+      1,
+      0,
       fx::Q24::from_real(3.3 / 4096.0 / (0.002 * 20.0)).raw(),
       fx::Q16::from_real(2.0).raw(),
   };
@@ -42,23 +47,24 @@ constexpr BoardParameters default_board_parameters() {
 enum class ParameterError : uint8_t {
   kNone,
   kNodeId,
-  kNominalBitRate,   // not exactly reachable from the kernel clock
+  kNominalBitRate,  // not exactly reachable from the kernel clock
   kDataBitRate,
   kTickRate,
-  kCurrentScale,     // a non-positive scale or limit
+  kCurrentScale,  // a non-positive scale or limit
 };
 
 // Checks a block against the board's clocks; the image uses defaults for a block that fails.
-constexpr ParameterError validate(const BoardParameters& p, uint32_t can_clock_hz, uint32_t timer_clock_hz) {
+constexpr ParameterError validate(const BoardParameters& p, uint32_t can_clock_hz,
+                                  uint32_t timer_clock_hz) {
   if (p.node_id < 1 || p.node_id > protocol::kMaxJoints) return ParameterError::kNodeId;
   fdcan::BitTiming timing;
-  if (fdcan::compute_bit_timing(can_clock_hz, p.nominal_bit_rate_bps, 800, fdcan::kNominalLimits, timing) !=
-      fdcan::TimingStatus::kOk) {
+  if (fdcan::compute_bit_timing(can_clock_hz, p.nominal_bit_rate_bps, 800, fdcan::kNominalLimits,
+                                timing) != fdcan::TimingStatus::kOk) {
     return ParameterError::kNominalBitRate;
   }
   if (p.data_bit_rate_bps < p.nominal_bit_rate_bps ||
-      fdcan::compute_bit_timing(can_clock_hz, p.data_bit_rate_bps, 800, fdcan::kDataLimits, timing) !=
-          fdcan::TimingStatus::kOk) {
+      fdcan::compute_bit_timing(can_clock_hz, p.data_bit_rate_bps, 800, fdcan::kDataLimits,
+                                timing) != fdcan::TimingStatus::kOk) {
     return ParameterError::kDataBitRate;
   }
   TimerDivider divider;

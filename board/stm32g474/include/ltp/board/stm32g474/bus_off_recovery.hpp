@@ -47,7 +47,8 @@ class BusOffRecovery {
           ++bus_off_count_;
           // Another bus-off soon after the last restart: the cause persists; back off more.
           if (restarted_ && now_ms - restart_ms_ < policy_.stable_ms) {
-            hold_off_ms_ = hold_off_ms_ * 2 > policy_.max_hold_off_ms ? policy_.max_hold_off_ms : hold_off_ms_ * 2;
+            hold_off_ms_ = hold_off_ms_ * 2 > policy_.max_hold_off_ms ? policy_.max_hold_off_ms
+                                                                      : hold_off_ms_ * 2;
           } else {
             hold_off_ms_ = policy_.initial_hold_off_ms;
           }

@@ -15,7 +15,7 @@
 namespace ltp::board::stm32g474 {
 
 inline constexpr uint32_t kHsi16Hz = 16'000'000;
-inline constexpr uint32_t kHseMinHz = 4'000'000;     // HSE crystal / resonator range
+inline constexpr uint32_t kHseMinHz = 4'000'000;  // HSE crystal / resonator range
 inline constexpr uint32_t kHseMaxHz = 48'000'000;
 inline constexpr uint32_t kPllInputMinHz = 2'660'000;
 inline constexpr uint32_t kPllInputMaxHz = 16'000'000;
@@ -27,9 +27,9 @@ inline constexpr uint32_t kBoostThresholdHz = 150'000'000;  // above: range 1 bo
 enum class ClockSource : uint8_t { kHsi16, kHse };
 
 struct PllConfig {
-  uint32_t m = 0;          // input divider 1..16 (PLLM field holds m - 1)
-  uint32_t n = 0;          // VCO multiplier 8..127 (PLLN field holds n)
-  uint32_t r = 0;          // SYSCLK divider 2, 4, 6 or 8 (PLLR field holds r / 2 - 1)
+  uint32_t m = 0;  // input divider 1..16 (PLLM field holds m - 1)
+  uint32_t n = 0;  // VCO multiplier 8..127 (PLLN field holds n)
+  uint32_t r = 0;  // SYSCLK divider 2, 4, 6 or 8 (PLLR field holds r / 2 - 1)
   uint32_t vco_input_hz = 0;
   uint32_t vco_hz = 0;
   uint32_t sysclk_hz = 0;
@@ -37,9 +37,9 @@ struct PllConfig {
 
 enum class ClockStatus : uint8_t {
   kOk,
-  kSourceOutOfRange,   // HSE outside 4..48 MHz (or HSI16 other than 16 MHz)
-  kSysclkOutOfRange,   // 0 or above 170 MHz
-  kNotExact,           // no M, N, R gives exactly the requested SYSCLK within the ranges
+  kSourceOutOfRange,  // HSE outside 4..48 MHz (or HSI16 other than 16 MHz)
+  kSysclkOutOfRange,  // 0 or above 170 MHz
+  kNotExact,          // no M, N, R gives exactly the requested SYSCLK within the ranges
 };
 
 // The exact PLL setting for `sysclk_hz`. Among exact settings the smallest M wins (highest
@@ -60,7 +60,8 @@ constexpr ClockStatus pll_for_sysclk(ClockSource source, uint32_t source_hz, uin
       if (vco < kVcoMinHz || vco > kVcoMaxHz || vco % input_hz != 0) continue;
       const uint64_t n = vco / input_hz;
       if (n < 8 || n > 127) continue;
-      out = PllConfig{m, static_cast<uint32_t>(n), r, input_hz, static_cast<uint32_t>(vco), sysclk_hz};
+      out = PllConfig{m,        static_cast<uint32_t>(n),   r,
+                      input_hz, static_cast<uint32_t>(vco), sysclk_hz};
       return ClockStatus::kOk;
     }
   }
@@ -85,6 +86,8 @@ constexpr int32_t flash_wait_states(uint32_t hclk_hz, bool boost_mode) {
   return static_cast<int32_t>((hclk_hz - 1) / step_hz);
 }
 
-constexpr bool needs_boost_mode(uint32_t hclk_hz) { return hclk_hz > kBoostThresholdHz; }
+constexpr bool needs_boost_mode(uint32_t hclk_hz) {
+  return hclk_hz > kBoostThresholdHz;
+}
 
 }  // namespace ltp::board::stm32g474

@@ -1,5 +1,6 @@
 // Bit timing of the FDCAN for a kernel clock and bit rate, and its register encoding
-// (RM0440, FDCAN registers: FDCAN_NBTP nominal phase, FDCAN_DBTP data phase, FDCAN_TDCR transmitter delay
+// (RM0440, FDCAN registers: FDCAN_NBTP nominal phase, FDCAN_DBTP data phase, FDCAN_TDCR transmitter
+// delay
 // compensation).
 //
 // A bit is 1 (sync) + tseg1 + tseg2 time quanta of `prescaler` kernel clocks; the sample point
@@ -14,10 +15,10 @@
 namespace ltp::board::stm32g474::fdcan {
 
 struct BitTiming {
-  uint32_t prescaler = 0;   // kernel clocks per time quantum
-  uint32_t tseg1 = 0;       // propagation + phase segment 1, in quanta
-  uint32_t tseg2 = 0;       // phase segment 2, in quanta
-  uint32_t sjw = 0;         // resynchronisation jump width, in quanta (set to tseg2)
+  uint32_t prescaler = 0;  // kernel clocks per time quantum
+  uint32_t tseg1 = 0;      // propagation + phase segment 1, in quanta
+  uint32_t tseg2 = 0;      // phase segment 2, in quanta
+  uint32_t sjw = 0;        // resynchronisation jump width, in quanta (set to tseg2)
   uint32_t quanta_per_bit() const { return 1 + tseg1 + tseg2; }
 };
 
@@ -34,8 +35,8 @@ inline constexpr PhaseLimits kDataLimits{32, 32, 16, 16};
 
 enum class TimingStatus : uint8_t {
   kOk,
-  kNotExact,          // no prescaler divides kernel clock / bit rate into a valid quanta count
-  kBadArgument,       // zero clock or bit rate, sample point outside (50 %, 95 %)
+  kNotExact,     // no prescaler divides kernel clock / bit rate into a valid quanta count
+  kBadArgument,  // zero clock or bit rate, sample point outside (50 %, 95 %)
   kDelayCompensationOutOfRange,  // data phase: TDCO beyond its 7-bit field
 };
 

@@ -24,16 +24,16 @@ namespace ltp::board::stm32g474::fdcan {
 struct FdcanSettings {
   uint32_t kernel_clock_hz = 0;
   uint32_t nominal_bit_rate_bps = 0;
-  uint32_t data_bit_rate_bps = 0;            // > nominal: FD frames with bit-rate switching
+  uint32_t data_bit_rate_bps = 0;  // > nominal: FD frames with bit-rate switching
   uint32_t nominal_sample_point_permille = 800;
-  uint32_t data_sample_point_permille = 800;    // as board_parameters.hpp validate() checks
-  uint8_t joint = 0;                         // 1..protocol::kMaxJoints
+  uint32_t data_sample_point_permille = 800;  // as board_parameters.hpp validate() checks
+  uint8_t joint = 0;                          // 1..protocol::kMaxJoints
 };
 
 inline constexpr uint32_t kJointFilterCount = 5;
 
 struct FdcanRegisterPlan {
-  uint32_t cccr = 0;    // FDOE, BRSE (INIT and CCE are the driver's)
+  uint32_t cccr = 0;  // FDOE, BRSE (INIT and CCE are the driver's)
   uint32_t nbtp = 0;
   uint32_t dbtp = 0;
   uint32_t tdcr = 0;
@@ -41,7 +41,7 @@ struct FdcanRegisterPlan {
   uint32_t ie = 0;
   uint32_t ils = 0;
   uint32_t ile = 0;
-  uint32_t txbc = 0;    // TFQM 0: Tx FIFO (frames leave in the order queued)
+  uint32_t txbc = 0;  // TFQM 0: Tx FIFO (frames leave in the order queued)
   BitTiming nominal{};
   BitTiming data{};
   std::array<uint32_t, kJointFilterCount> standard_filters{};
@@ -49,10 +49,10 @@ struct FdcanRegisterPlan {
 
 enum class ConfigStatus : uint8_t {
   kOk,
-  kBadJoint,            // 0 or above protocol::kMaxJoints
-  kNominalTiming,       // nominal bit rate not exactly reachable from the kernel clock
-  kDataTiming,          // data bit rate not reachable, or below the nominal rate
-  kDelayCompensation,   // TDCO beyond its field at this data timing
+  kBadJoint,           // 0 or above protocol::kMaxJoints
+  kNominalTiming,      // nominal bit rate not exactly reachable from the kernel clock
+  kDataTiming,         // data bit rate not reachable, or below the nominal rate
+  kDelayCompensation,  // TDCO beyond its field at this data timing
 };
 
 // CCCR bits the plan sets (FDOE bit 8: FD operation, BRSE bit 9: bit-rate switching); the

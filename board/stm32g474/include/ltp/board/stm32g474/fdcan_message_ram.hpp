@@ -27,10 +27,13 @@ inline constexpr uint32_t kBufferElementWords = 18;   // 2 header words + 64 dat
 inline constexpr uint32_t kStandardFilterOffset = 0x000;
 inline constexpr uint32_t kExtendedFilterOffset = kStandardFilterOffset + 4 * kStandardFilterCount;
 inline constexpr uint32_t kRxFifo0Offset = kExtendedFilterOffset + 8 * kExtendedFilterCount;
-inline constexpr uint32_t kRxFifo1Offset = kRxFifo0Offset + 4 * kBufferElementWords * kRxFifoElements;
-inline constexpr uint32_t kTxEventOffset = kRxFifo1Offset + 4 * kBufferElementWords * kRxFifoElements;
+inline constexpr uint32_t kRxFifo1Offset =
+    kRxFifo0Offset + 4 * kBufferElementWords * kRxFifoElements;
+inline constexpr uint32_t kTxEventOffset =
+    kRxFifo1Offset + 4 * kBufferElementWords * kRxFifoElements;
 inline constexpr uint32_t kTxBufferOffset = kTxEventOffset + 8 * kTxEventElements;
-inline constexpr uint32_t kInstanceBytes = kTxBufferOffset + 4 * kBufferElementWords * kTxBufferElements;
+inline constexpr uint32_t kInstanceBytes =
+    kTxBufferOffset + 4 * kBufferElementWords * kTxBufferElements;
 
 // The start addresses of RM0440's message RAM figure; the asserts tie the sums to it.
 static_assert(kExtendedFilterOffset == 0x070);
@@ -44,26 +47,26 @@ using BufferElement = std::array<uint32_t, kBufferElementWords>;
 
 // ---- header word bits shared by Rx and Tx elements (word 0 and word 1) ----------------------
 
-inline constexpr uint32_t kWord0Esi = 1u << 31;  // error state indicator
-inline constexpr uint32_t kWord0Xtd = 1u << 30;  // extended identifier
-inline constexpr uint32_t kWord0Rtr = 1u << 29;  // remote frame
-inline constexpr uint32_t kStandardIdShift = 18; // an 11-bit ID sits in bits 28:18
-inline constexpr uint32_t kWord1Fdf = 1u << 21;  // FD format
-inline constexpr uint32_t kWord1Brs = 1u << 20;  // bit rate switch
-inline constexpr uint32_t kWord1DlcShift = 16;   // DLC in bits 19:16
+inline constexpr uint32_t kWord0Esi = 1u << 31;   // error state indicator
+inline constexpr uint32_t kWord0Xtd = 1u << 30;   // extended identifier
+inline constexpr uint32_t kWord0Rtr = 1u << 29;   // remote frame
+inline constexpr uint32_t kStandardIdShift = 18;  // an 11-bit ID sits in bits 28:18
+inline constexpr uint32_t kWord1Fdf = 1u << 21;   // FD format
+inline constexpr uint32_t kWord1Brs = 1u << 20;   // bit rate switch
+inline constexpr uint32_t kWord1DlcShift = 16;    // DLC in bits 19:16
 // Tx word 1 only:
 inline constexpr uint32_t kTxWord1Efc = 1u << 23;  // store a Tx event
 inline constexpr uint32_t kTxWord1MessageMarkerShift = 24;
 // Rx word 1 only:
-inline constexpr uint32_t kRxWord1Anmf = 1u << 31;  // accepted without a matching filter
+inline constexpr uint32_t kRxWord1Anmf = 1u << 31;        // accepted without a matching filter
 inline constexpr uint32_t kRxWord1FilterIndexShift = 24;  // FIDX, bits 30:24
 inline constexpr uint32_t kRxWord1TimestampMask = 0xFFFFu;
 
 enum class EncodeStatus : uint8_t {
   kOk,
-  kIdOutOfRange,          // standard ID above 0x7FF or extended above 0x1FFFFFFF
-  kLengthTooLong,         // more than 8 bytes classic or 64 bytes FD
-  kInvalidFlags,          // BRS without FD
+  kIdOutOfRange,   // standard ID above 0x7FF or extended above 0x1FFFFFFF
+  kLengthTooLong,  // more than 8 bytes classic or 64 bytes FD
+  kInvalidFlags,   // BRS without FD
 };
 
 // Encodes a frame as a Tx buffer element. An FD length between DLC steps is padded with zero
@@ -73,8 +76,8 @@ EncodeStatus encode_tx_element(const CanFrame& frame, uint8_t message_marker, Bu
 
 struct RxElement {
   CanFrame frame;
-  uint16_t timestamp = 0;           // RXTS: TSCV at start of frame
-  uint8_t filter_index = 0;         // FIDX: which filter accepted it (if matched)
+  uint16_t timestamp = 0;                // RXTS: TSCV at start of frame
+  uint8_t filter_index = 0;              // FIDX: which filter accepted it (if matched)
   bool accepted_without_filter = false;  // ANMF
   bool error_passive_sender = false;     // ESI
   bool remote = false;                   // RTR of a classic frame (the protocol uses none)
@@ -100,10 +103,10 @@ constexpr uint32_t element_words_for_dlc(uint8_t dlc, bool fd_format) {
 
 // Filter type, SFT (standard) / EFT (extended).
 enum class FilterType : uint8_t {
-  kRange = 0,        // id1 <= id <= id2 (extended: after the XIDAM mask)
-  kDual = 1,         // id == id1 or id == id2
-  kClassic = 2,      // (id & id2) == (id1 & id2): id1 is the filter, id2 the mask
-  kDisabled = 3,     // standard only; for extended filters value 3 is "range, XIDAM not applied"
+  kRange = 0,     // id1 <= id <= id2 (extended: after the XIDAM mask)
+  kDual = 1,      // id == id1 or id == id2
+  kClassic = 2,   // (id & id2) == (id1 & id2): id1 is the filter, id2 the mask
+  kDisabled = 3,  // standard only; for extended filters value 3 is "range, XIDAM not applied"
 };
 
 // Filter element configuration, SFEC / EFEC.

@@ -26,7 +26,8 @@ struct PageAddress {
 
 // The bank and page of a page's start address; false if not page-aligned or outside flash.
 constexpr bool page_of(uint32_t address, PageAddress& out) {
-  if (address < kBase || address >= kBase + 2 * kBankBytes || (address - kBase) % kPageBytes != 0) return false;
+  if (address < kBase || address >= kBase + 2 * kBankBytes || (address - kBase) % kPageBytes != 0)
+    return false;
   const uint32_t offset = address - kBase;
   out.bank = offset < kBankBytes ? 1u : 2u;
   out.page = (offset % kBankBytes) / kPageBytes;
@@ -51,11 +52,13 @@ inline constexpr uint32_t kEccrSystemFlash = 1u << 22;
 inline constexpr uint32_t kEccrDoubleError = 1u << 31;
 
 constexpr bool ecc_double_error_in_parameter_pages(uint32_t eccr) {
-  if ((eccr & kEccrDoubleError) == 0 || (eccr & kEccrSystemFlash) != 0 || (eccr & kEccrBank2) == 0) return false;
+  if ((eccr & kEccrDoubleError) == 0 || (eccr & kEccrSystemFlash) != 0 || (eccr & kEccrBank2) == 0)
+    return false;
   // Offset within bank 2 (the field is 19 bits wide; in dual-bank mode only the low 18 are
   // within a bank).
   const uint32_t offset = (eccr & kEccrAddressMask) % kBankBytes;
-  return offset >= kParameterPageA - kBank2Base && offset < kParameterPageB + kPageBytes - kBank2Base;
+  return offset >= kParameterPageA - kBank2Base &&
+         offset < kParameterPageB + kPageBytes - kBank2Base;
 }
 
 }  // namespace ltp::board::stm32g474::flash

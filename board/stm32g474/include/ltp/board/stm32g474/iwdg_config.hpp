@@ -34,7 +34,8 @@ constexpr bool iwdg_for_timeout(uint32_t min_timeout_us, IwdgConfig& out) {
     out.prescaler_code = code;
     out.reload = static_cast<uint32_t>(count - 1);
     out.min_timeout_us = static_cast<uint32_t>(count * divider * 1'000'000ull / kLsiMaxHz);
-    out.max_timeout_us = static_cast<uint32_t>((count * divider * 1'000'000ull + kLsiMinHz - 1) / kLsiMinHz);
+    out.max_timeout_us =
+        static_cast<uint32_t>((count * divider * 1'000'000ull + kLsiMinHz - 1) / kLsiMinHz);
     return true;
   }
   return false;

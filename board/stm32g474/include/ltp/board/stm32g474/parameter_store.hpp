@@ -33,14 +33,14 @@ inline constexpr uint32_t kRecordHeaderBytes = 16;
 inline constexpr uint32_t kErasedWord = 0xFFFFFFFFu;
 
 enum class LoadStatus : uint8_t {
-  kLoaded,        // the newest valid record was copied out
-  kNoValidCopy,   // neither page holds a valid record of this version and size: use defaults
+  kLoaded,       // the newest valid record was copied out
+  kNoValidCopy,  // neither page holds a valid record of this version and size: use defaults
 };
 
 enum class SaveStatus : uint8_t {
   kSaved,
-  kTooLarge,      // payload does not fit a page
-  kFlashError,    // erase or program reported an error; the previous record is still intact
+  kTooLarge,    // payload does not fit a page
+  kFlashError,  // erase or program reported an error; the previous record is still intact
 };
 
 template <class Flash>
@@ -81,11 +81,13 @@ class ParameterStore {
     }
     const uint32_t header_word0 = kParameterMagic;
     const uint32_t header_word1 = uint32_t{format_version_} | (uint32_t{bytes} << 16);
-    uint32_t crc = crc::crc32_update(crc::kCrc32Init, reinterpret_cast<const uint8_t*>(&header_word0), 4);
+    uint32_t crc =
+        crc::crc32_update(crc::kCrc32Init, reinterpret_cast<const uint8_t*>(&header_word0), 4);
     crc = crc::crc32_update(crc, reinterpret_cast<const uint8_t*>(&header_word1), 4);
     crc = crc::crc32_update(crc, reinterpret_cast<const uint8_t*>(&generation), 4);
     crc = crc::crc32_finish(crc::crc32_update(crc, payload, bytes));
-    if (!flash_.program_double_word(page, uint64_t{header_word0} | (uint64_t{header_word1} << 32))) {
+    if (!flash_.program_double_word(page,
+                                    uint64_t{header_word0} | (uint64_t{header_word1} << 32))) {
       return SaveStatus::kFlashError;
     }
     if (!flash_.program_double_word(page + 8, uint64_t{generation} | (uint64_t{crc} << 32))) {
@@ -125,7 +127,8 @@ class ParameterStore {
     if (header[0] != kParameterMagic) return false;
     if (header[1] != (uint32_t{format_version_} | (uint32_t{bytes} << 16))) return false;
     if (header[2] == kErasedWord) return false;
-    uint32_t crc = crc::crc32_update(crc::kCrc32Init, reinterpret_cast<const uint8_t*>(header.data()), 12);
+    uint32_t crc =
+        crc::crc32_update(crc::kCrc32Init, reinterpret_cast<const uint8_t*>(header.data()), 12);
     // The payload is checked in chunks: no buffer of page size on the stack.
     std::array<uint8_t, 64> chunk{};
     for (uint32_t offset = 0; offset < bytes; offset += chunk.size()) {

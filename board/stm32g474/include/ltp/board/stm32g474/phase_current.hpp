@@ -29,7 +29,8 @@ class CurrentOffsetCalibration {
   }
   // A mean far from mid-rail means a broken amplifier or a current flowing during calibration.
   bool plausible(uint16_t max_deviation_counts) const {
-    const int32_t deviation = static_cast<int32_t>(offset_counts()) - int32_t{kAdcFullScaleCounts / 2};
+    const int32_t deviation =
+        static_cast<int32_t>(offset_counts()) - int32_t{kAdcFullScaleCounts / 2};
     return samples_ > 0 && (deviation < 0 ? -deviation : deviation) <= max_deviation_counts;
   }
 

@@ -13,7 +13,8 @@ struct TimerDivider {
 
 // The smallest prescaler giving an exact rate (finest resolution of the counter, which the
 // tick's timing checks read). False if no exact 16-bit pair exists.
-constexpr bool timer_divider_for_rate(uint32_t timer_clock_hz, uint32_t rate_hz, TimerDivider& out) {
+constexpr bool timer_divider_for_rate(uint32_t timer_clock_hz, uint32_t rate_hz,
+                                      TimerDivider& out) {
   if (rate_hz == 0 || timer_clock_hz % rate_hz != 0) return false;
   const uint32_t clocks = timer_clock_hz / rate_hz;
   for (uint32_t divide = 1; divide <= 65536; ++divide) {

@@ -28,8 +28,8 @@
 namespace ltp::board::stm32g474 {
 
 struct CurrentSetpoint {
-  fx::Q16 iq_a{};           // q-axis (torque-producing) current
-  fx::Q16 id_a{};           // d-axis current, 0 below base speed
+  fx::Q16 iq_a{};  // q-axis (torque-producing) current
+  fx::Q16 id_a{};  // d-axis current, 0 below base speed
   bool bridge_enabled = false;
 };
 

@@ -13,19 +13,20 @@
 namespace ltp::sim::app {
 
 struct JointEstimateQuality {
-  std::size_t samples = 0;       // samples above the threshold
-  double true_rms_nm = 0.0;      // RMS of tau_true over those samples
-  double error_rms_nm = 0.0;     // RMS of tau_hat - tau_true over those samples
-  double error_ratio = 0.0;      // error_rms / true_rms (NaN with no samples)
-  double correlation = 0.0;      // Pearson correlation of tau_hat with tau_true (NaN if undefined)
-  double slope = 0.0;            // least-squares slope of tau_hat on tau_true (NaN if undefined)
+  std::size_t samples = 0;    // samples above the threshold
+  double true_rms_nm = 0.0;   // RMS of tau_true over those samples
+  double error_rms_nm = 0.0;  // RMS of tau_hat - tau_true over those samples
+  double error_ratio = 0.0;   // error_rms / true_rms (NaN with no samples)
+  double correlation = 0.0;   // Pearson correlation of tau_hat with tau_true (NaN if undefined)
+  double slope = 0.0;         // least-squares slope of tau_hat on tau_true (NaN if undefined)
 };
 
 inline constexpr double kEstimateThresholdFraction = 0.05;
 
 // tau_true and tau_hat: one joint's samples, the same length (throws std::invalid_argument
 // otherwise).
-JointEstimateQuality estimate_quality(const std::vector<double>& tau_true_nm, const std::vector<double>& tau_hat_nm,
+JointEstimateQuality estimate_quality(const std::vector<double>& tau_true_nm,
+                                      const std::vector<double>& tau_hat_nm,
                                       double threshold_fraction = kEstimateThresholdFraction);
 
 }  // namespace ltp::sim::app

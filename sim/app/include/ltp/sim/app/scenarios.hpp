@@ -45,8 +45,8 @@ struct RunOptions {
   std::optional<std::filesystem::path> config;  // ltp-sim config (YAML); default per scenario
   std::optional<double> duration_s;             // default per scenario
   uint64_t seed = 1;
-  bool progress = false;                        // progress line on stderr
-  bool plot = true;                             // run sim/plots/plot.py
+  bool progress = false;                              // progress line on stderr
+  bool plot = true;                                   // run sim/plots/plot.py
   std::filesystem::path source_dir = LTP_SOURCE_DIR;  // configs, models, plot script
 };
 

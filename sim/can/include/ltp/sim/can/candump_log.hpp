@@ -36,11 +36,13 @@ inline constexpr std::size_t kCandumpLineMax = 32 + 16 + 8 + 3 + 128 + 2;
 // Writes one line (with '\n') into out, returns its length, or 0 if out is too small or the
 // interface name is empty, longer than 15 characters or contains a blank. Timestamps are
 // truncated to microseconds, as candump prints them.
-std::size_t format_candump_line(char* out, std::size_t capacity, uint64_t time_ns, const CanFrame& frame,
-                                bool error_state_indicator, const CandumpOptions& options);
+std::size_t format_candump_line(char* out, std::size_t capacity, uint64_t time_ns,
+                                const CanFrame& frame, bool error_state_indicator,
+                                const CandumpOptions& options);
 
 // The error-frame line above, stamped at time_ns; same return convention.
-std::size_t format_candump_error_line(char* out, std::size_t capacity, uint64_t time_ns, const CandumpOptions& options);
+std::size_t format_candump_error_line(char* out, std::size_t capacity, uint64_t time_ns,
+                                      const CandumpOptions& options);
 
 // Appends every frame the bus transmits without error, stamped with its end of frame (what a
 // listen-only candump on the bus would record), to a file; error frames (at the time the

@@ -64,11 +64,11 @@ struct BusSettings {
   uint32_t data_bit_s = 5'000'000;     // data phase rate of FD frames with bit-rate switching
   bool fd = true;                      // the controllers accept CAN FD frames
   Stuffing stuffing = Stuffing::exact;
-  uint64_t rx_latency_ns = 0;          // default of NodeSettings::rx_latency_ns
-  std::size_t tx_queue_capacity = 32;  // default of NodeSettings::tx_queue_capacity
-  std::size_t rx_queue_capacity = 256; // default of NodeSettings::rx_queue_capacity
-  bool auto_bus_off_recovery = true;   // recover after 128 x 11 recessive bits, else by call
-  uint64_t seed = 1;                   // fault-injection probabilities
+  uint64_t rx_latency_ns = 0;           // default of NodeSettings::rx_latency_ns
+  std::size_t tx_queue_capacity = 32;   // default of NodeSettings::tx_queue_capacity
+  std::size_t rx_queue_capacity = 256;  // default of NodeSettings::rx_queue_capacity
+  bool auto_bus_off_recovery = true;    // recover after 128 x 11 recessive bits, else by call
+  uint64_t seed = 1;                    // fault-injection probabilities
 };
 
 // A receive acceptance filter, as a controller's or a CAN_RAW socket's: the node takes a
@@ -87,10 +87,10 @@ enum class TxOrder : uint8_t { priority, fifo };
 
 struct NodeSettings {
   TxOrder tx_order = TxOrder::priority;
-  std::optional<uint64_t> rx_latency_ns;          // end of frame to the node's receive queue
-  std::optional<std::size_t> tx_queue_capacity;   // frames waiting to be sent
-  std::optional<std::size_t> rx_queue_capacity;   // frames received and not yet read
-  std::vector<RxFilter> rx_filters;               // empty: every frame; else any that matches
+  std::optional<uint64_t> rx_latency_ns;         // end of frame to the node's receive queue
+  std::optional<std::size_t> tx_queue_capacity;  // frames waiting to be sent
+  std::optional<std::size_t> rx_queue_capacity;  // frames received and not yet read
+  std::vector<RxFilter> rx_filters;              // empty: every frame; else any that matches
   bool receive_own_frames = false;  // own frames come back once sent (CAN_RAW_RECV_OWN_MSGS)
 };
 
@@ -110,8 +110,8 @@ std::string_view to_string(ErrorState state);
 struct RxFrame {
   CanFrame frame;
   NodeId sender = 0;
-  uint64_t bus_end_ns = 0;   // end of frame on the bus (last EOF bit)
-  uint64_t time_ns = 0;      // when it reached this node's receive queue
+  uint64_t bus_end_ns = 0;  // end of frame on the bus (last EOF bit)
+  uint64_t time_ns = 0;     // when it reached this node's receive queue
 };
 
 enum class FaultAction : uint8_t {
@@ -123,9 +123,9 @@ enum class FaultAction : uint8_t {
 // A fault rule matches a transmission attempt when every condition that is set holds.
 struct FaultRule {
   FaultAction action = FaultAction::drop;
-  std::optional<uint32_t> id;      // (frame.id & id_mask) == (*id & id_mask) ...
+  std::optional<uint32_t> id;  // (frame.id & id_mask) == (*id & id_mask) ...
   uint32_t id_mask = protocol::kMaxExtendedId;
-  std::optional<bool> extended;    // ... and, if set, the identifier's format
+  std::optional<bool> extended;  // ... and, if set, the identifier's format
   std::optional<NodeId> sender;
   std::optional<NodeId> receiver;  // drop and delay only: affect only this receiver
   uint64_t nth = 0;                // 0: every match; n >= 1: only the n-th matching attempt
@@ -141,30 +141,30 @@ struct RuleCounters {
 };
 
 struct NodeStatistics {
-  uint64_t frames_sent = 0;         // transmitted without error
-  uint64_t frames_received = 0;     // placed in the receive queue
-  uint64_t send_rejected = 0;       // send() not queued, for any reason
-  uint64_t tx_errors = 0;           // own frames hit by an error frame
-  uint64_t rx_overflows = 0;        // received frames lost because the receive queue was full
-  uint64_t frames_lost_bus_off = 0; // queued frames discarded on entering bus-off
+  uint64_t frames_sent = 0;          // transmitted without error
+  uint64_t frames_received = 0;      // placed in the receive queue
+  uint64_t send_rejected = 0;        // send() not queued, for any reason
+  uint64_t tx_errors = 0;            // own frames hit by an error frame
+  uint64_t rx_overflows = 0;         // received frames lost because the receive queue was full
+  uint64_t frames_lost_bus_off = 0;  // queued frames discarded on entering bus-off
   uint64_t bus_off_events = 0;
   uint64_t max_queueing_delay_ns = 0;  // send() to start of its successful transmission
 };
 
 struct IdStatistics {
-  uint64_t frames = 0;          // transmitted without error
-  uint64_t error_frames = 0;    // attempts destroyed by an error frame
+  uint64_t frames = 0;        // transmitted without error
+  uint64_t error_frames = 0;  // attempts destroyed by an error frame
   uint64_t max_queueing_delay_ns = 0;
 };
 
 struct BusStatistics {
   uint64_t window_start_ns = 0;
-  uint64_t window_end_ns = 0;   // now
-  uint64_t busy_ns = 0;         // frames and error frames ended in the window, IFS included
-  uint64_t frames = 0;          // transmitted without error
+  uint64_t window_end_ns = 0;  // now
+  uint64_t busy_ns = 0;        // frames and error frames ended in the window, IFS included
+  uint64_t frames = 0;         // transmitted without error
   uint64_t error_frames = 0;
-  uint64_t drops = 0;           // receptions removed by drop rules
-  uint64_t delays = 0;          // receptions delayed by delay rules
+  uint64_t drops = 0;             // receptions removed by drop rules
+  uint64_t delays = 0;            // receptions delayed by delay rules
   uint64_t arbitration_ties = 0;  // same arbitration field from two nodes at once
   uint64_t max_queueing_delay_ns = 0;
   uint64_t total_queueing_delay_ns = 0;  // of the successful transmissions
@@ -179,11 +179,11 @@ enum class BusEventKind : uint8_t { frame, error_frame, bus_off, recovered };
 // What an observer (a logger, a trace) sees, in time order of the bus.
 struct BusEvent {
   BusEventKind kind = BusEventKind::frame;
-  NodeId node = 0;               // the sender, or the node that changed state
-  uint64_t start_ns = 0;         // start of frame (frame, error_frame)
-  uint64_t time_ns = 0;          // end of frame (last EOF bit), error signalled, state change
+  NodeId node = 0;                  // the sender, or the node that changed state
+  uint64_t start_ns = 0;            // start of frame (frame, error_frame)
+  uint64_t time_ns = 0;             // end of frame (last EOF bit), error signalled, state change
   const CanFrame* frame = nullptr;  // frame, error_frame; valid only during the callback
-  bool error_passive = false;    // the sender was error-passive (its frame carries ESI = 1)
+  bool error_passive = false;       // the sender was error-passive (its frame carries ESI = 1)
 };
 
 class VirtualBus {
@@ -273,10 +273,10 @@ class VirtualBus {
     std::vector<RxFilter> filters;
     bool receive_own = false;
     std::size_t tx_capacity = 0;
-    bool fifo = false;        // TxOrder::fifo
-    std::vector<TxEntry> tx;  // sorted, the frame the node offers next at the back
+    bool fifo = false;               // TxOrder::fifo
+    std::vector<TxEntry> tx;         // sorted, the frame the node offers next at the back
     std::vector<TxEntry> scheduled;  // send_at frames not yet due, latest first
-    std::vector<RxFrame> rx;  // ring buffer
+    std::vector<RxFrame> rx;         // ring buffer
     std::size_t rx_head = 0;
     std::size_t rx_count = 0;
     uint32_t tec = 0;
@@ -289,16 +289,16 @@ class VirtualBus {
   };
   struct InFlight {
     NodeId sender = 0;
-    uint64_t seq = 0;         // of the TxEntry on the bus: the sender's queue may change meanwhile
+    uint64_t seq = 0;  // of the TxEntry on the bus: the sender's queue may change meanwhile
     uint64_t start_ns = 0;
-    uint64_t end_ns = 0;      // bus free again (after the intermission)
-    uint64_t eof_ns = 0;      // last bit of end of frame (good frame)
-    uint64_t error_ns = 0;    // error signalled (corrupted frame)
+    uint64_t end_ns = 0;    // bus free again (after the intermission)
+    uint64_t eof_ns = 0;    // last bit of end of frame (good frame)
+    uint64_t error_ns = 0;  // error signalled (corrupted frame)
     bool corrupt = false;
-    bool aborted = false;     // sender forced bus-off mid-frame: no retransmission
+    bool aborted = false;  // sender forced bus-off mid-frame: no retransmission
     bool error_passive = false;
-    uint64_t drop_mask = 0;   // receivers that miss it
-    uint64_t delay_ns = 0;    // for all receivers
+    uint64_t drop_mask = 0;  // receivers that miss it
+    uint64_t delay_ns = 0;   // for all receivers
     uint64_t receiver_delay_ns[kMaxNodes] = {};
     bool has_receiver_delay = false;
   };
@@ -352,7 +352,7 @@ class VirtualBus {
   uint64_t error_frame_ns_ = 0;  // kErrorFrameBits
   uint64_t suspend_ns_ = 0;      // kSuspendTransmissionBits
   uint64_t bus_free_ns_ = 0;
-  uint64_t gap_start_ns_ = 0;  // start of the current run of recessive bits
+  uint64_t gap_start_ns_ = 0;         // start of the current run of recessive bits
   std::vector<Delivery> deliveries_;  // min-heap by (time, seq)
   std::vector<Record> records_;
   std::vector<uint32_t> free_records_;

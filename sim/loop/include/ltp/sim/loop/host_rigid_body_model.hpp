@@ -27,7 +27,8 @@ class HostRigidBodyModel final : public RigidBodyModel {
   int coordinate_count() const override { return model_.coordinates(); }
   int link_count() const override { return model_.coordinates(); }
   void mass_matrix(const Eigen::VectorXd& q, Eigen::MatrixXd& mass) const override;
-  void bias_torque_nm(const Eigen::VectorXd& q, const Eigen::VectorXd& qd, Eigen::VectorXd& bias) const override;
+  void bias_torque_nm(const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
+                      Eigen::VectorXd& bias) const override;
   Eigen::Vector3d point_position_m(int link, const Eigen::Vector3d& point_in_link_m,
                                    const Eigen::VectorXd& q) const override;
   void point_jacobian(int link, const Eigen::Vector3d& point_in_link_m, const Eigen::VectorXd& q,

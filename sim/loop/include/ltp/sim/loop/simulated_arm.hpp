@@ -14,7 +14,8 @@
 // step). A tick that falls inside a plant step (4 kHz ticks on a 10 kHz plant: every other
 // tick) sees the state at the step's start and its command acts from the next step boundary:
 // causal, at the price of up to one plant step (100 us) of extra delay on those ticks. The
-// plant may lag behind now_ns() by less than a step (it never runs past a tick not yet run). Frames delivered at time t reach every node before
+// plant may lag behind now_ns() by less than a step (it never runs past a tick not yet run). Frames
+// delivered at time t reach every node before
 // the ticks at t, stamped with the node's tick counter (the arrival tick the module ages host
 // data by).
 #pragma once
@@ -65,8 +66,8 @@ class SimulatedArm {
   // plant.free_coordinates must equal the model's base coordinates, and plant.joints its
   // actuated joints (BoardParameterError / std::invalid_argument naming what differs).
   // initial_position: all coordinates (base first). CAN joint number: the model's can_node_id.
-  SimulatedArm(const host::Model& model, const PlantParameters& plant, const Eigen::VectorXd& initial_position,
-               const SimulatedArmSettings& settings);
+  SimulatedArm(const host::Model& model, const PlantParameters& plant,
+               const Eigen::VectorXd& initial_position, const SimulatedArmSettings& settings);
 
   // A frame on the bus reaching every joint now.
   void deliver(const protocol::CanFrame& frame);
@@ -87,7 +88,9 @@ class SimulatedArm {
   const HostRigidBodyModel& rigid_body_model() const { return *rigid_body_; }
   const node::JointNode& node(std::size_t joint) const { return *nodes_.at(joint); }
   node::JointNode& node(std::size_t joint) { return *nodes_.at(joint); }
-  const joint::JointParameters& board_parameters_of(std::size_t joint) const { return parameters_.at(joint); }
+  const joint::JointParameters& board_parameters_of(std::size_t joint) const {
+    return parameters_.at(joint);
+  }
   // Current commanded by joint j's board at its last tick [A].
   double commanded_current_a(std::size_t joint) const { return commanded_current_a_.at(joint); }
   uint64_t ticks() const { return tick_index_; }

@@ -35,9 +35,9 @@ namespace ltp::sim {
 struct SimulationSettings {
   double host_cycle_s = 1e-3;
   coordinator::CoordinatorSettings coordinator;  // its cycle_s and profile are set from here
-  SimulatedArmSettings arm;                       // its profile is set from here
+  SimulatedArmSettings arm;                      // its profile is set from here
   protocol::Profile profile = protocol::Profile::fd;
-  can::BusSettings bus;                           // bus.fd follows the profile
+  can::BusSettings bus;  // bus.fd follows the profile
   bool ideal_bus = false;
   // Fault injection: windows [start_s, start_s + duration_s) in which the host stalls (a
   // descheduled ltpd): it neither reads the bus (frames wait in its receive queue) nor runs its
@@ -59,23 +59,24 @@ struct LoopStatistics {
   // frames' reception is not in it): the thread's CPU time, which a real-time thread that is
   // not preempted would need, and the wall clock, which on a shared machine includes being
   // descheduled. Measured, so they vary with the machine; the simulation does not depend on them.
-  uint64_t host_cycle_work_max_ns = 0;         // CPU time
-  uint64_t host_cycle_work_total_ns = 0;       // CPU time
-  uint64_t host_cycles_over_period = 0;        // CPU time longer than the host period: a missed deadline
+  uint64_t host_cycle_work_max_ns = 0;    // CPU time
+  uint64_t host_cycle_work_total_ns = 0;  // CPU time
+  uint64_t host_cycles_over_period = 0;   // CPU time longer than the host period: a missed deadline
   uint64_t host_cycle_wall_max_ns = 0;
   uint64_t host_cycles_wall_over_period = 0;
 };
 
 class Simulation {
  public:
-  Simulation(const host::LoadedRobot& robot, const PlantParameters& plant, const Eigen::VectorXd& initial_position,
-             SimulationSettings settings);
+  Simulation(const host::LoadedRobot& robot, const PlantParameters& plant,
+             const Eigen::VectorXd& initial_position, SimulationSettings settings);
   // The host's coordinator runs host_robot's model instead of the plant's robot (a model error
   // on purpose, e.g. seed 001's fixed-base model of a floating robot). The boards still get
   // their parameters from robot. host_robot must have the same actuated joints with the same
   // CAN node ids (std::invalid_argument otherwise).
-  Simulation(const host::LoadedRobot& robot, const host::LoadedRobot& host_robot, const PlantParameters& plant,
-             const Eigen::VectorXd& initial_position, SimulationSettings settings);
+  Simulation(const host::LoadedRobot& robot, const host::LoadedRobot& host_robot,
+             const PlantParameters& plant, const Eigen::VectorXd& initial_position,
+             SimulationSettings settings);
 
   // Runs up to and including the next host cycle (the coordinator's cycle at time_s()); while
   // the host is stalled (host_stalls), one host period without a cycle.
@@ -115,7 +116,7 @@ class Simulation {
   std::vector<can::NodeId> joint_nodes_;
   uint64_t grid_ns_ = 0;
   uint64_t host_ns_ = 0;
-  uint64_t now_ns_ = 0;          // next grid point to run
+  uint64_t now_ns_ = 0;  // next grid point to run
   uint64_t last_cycle_ns_ = 0;
   bool cycled_ = false;
   std::vector<protocol::CanFrame> host_frames_;

@@ -10,11 +10,11 @@
 namespace ltp::sim {
 
 struct MotorParameters {
-  double torque_constant_nm_a = 0.0;        // kt, motor side
-  double gear_ratio = 1.0;                  // motor turns per joint turn
-  double current_limit_a = 0.0;             // |command| is clamped to this
+  double torque_constant_nm_a = 0.0;          // kt, motor side
+  double gear_ratio = 1.0;                    // motor turns per joint turn
+  double current_limit_a = 0.0;               // |command| is clamped to this
   double current_loop_time_constant_s = 0.0;  // 0: the current follows the command at once
-  double rotor_inertia_kgm2 = 0.0;          // motor side
+  double rotor_inertia_kgm2 = 0.0;            // motor side
 };
 
 // Throws std::invalid_argument naming the offending field.
