@@ -192,7 +192,8 @@ class JointModule {
   TickTerms terms_{};
 };
 
-// RAM per joint instance: the bound.
+// RAM per joint instance: at most 512 bytes, so that a board runs several joints in its RAM
+// budget (docs/firmware.md, footprint).
 static_assert(sizeof(JointModule) <= 512, "a joint module instance must fit in 512 bytes of RAM");
 
 }  // namespace ltp::joint

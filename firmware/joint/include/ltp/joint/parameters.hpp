@@ -47,8 +47,9 @@ enum class ObserverKind : uint32_t {
   kReactionForce = 1,  // seed 001: low-pass filter with pseudo-differentiator
 };
 
-// X-macro of the fields in serialization order: (name, bad-field error). One list, so the
-// struct, the byte form and the error names cannot disagree.
+// X-macro of the fields in serialization order, by name: the struct's byte form, the
+// ParameterError of each field (k_<name>) and the field count are all generated from this one
+// list, so they cannot disagree.
 #define LTP_JOINT_PARAMETER_FIELDS(X) \
   X(tick_rate_hz)                     \
   X(encoder_counts_per_rev)           \
