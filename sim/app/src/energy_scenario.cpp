@@ -57,7 +57,7 @@ EnergyRun free_motion(const host::LoadedRobot& robot, PlantParameters p, const E
   p.step_s = step_s;
   p.hand.reset();
   p.walls.clear();
-  for (JointParameters& j : p.joints) j.friction.reset();
+  for (PlantJoint& j : p.joints) j.friction.reset();
   auto model = std::make_shared<HostRigidBodyModel>(robot.model);
   Plant plant(model, p, q0);
   const int nb = p.free_coordinates;

@@ -23,12 +23,12 @@ SimConfig without_host_armature(SimConfig c) {
 }
 
 SimConfig without_rotors(SimConfig c) {
-  for (JointParameters& j : c.plant.joints) j.motor.rotor_inertia_kgm2 = 0.0;
+  for (PlantJoint& j : c.plant.joints) j.motor.rotor_inertia_kgm2 = 0.0;
   return without_host_armature(std::move(c));
 }
 
 SimConfig with_finer_encoders(SimConfig c, int64_t factor) {
-  for (JointParameters& j : c.plant.joints) j.encoder.counts_per_turn *= factor;
+  for (PlantJoint& j : c.plant.joints) j.encoder.counts_per_turn *= factor;
   for (host::Joint& j : c.robot.model.joints) {
     if (j.actuator.encoder_counts_per_rev) *j.actuator.encoder_counts_per_rev *= factor;
   }

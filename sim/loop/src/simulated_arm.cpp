@@ -96,7 +96,7 @@ SimulatedArm::SimulatedArm(const host::Model& model, const PlantParameters& plan
             : settings.board_overrides[static_cast<std::size_t>(i)];
     // Where the robot config states the drive hardware, it must be the plant's (the hardware).
     const host::ActuatorConfig& actuator = model.actuated(i).actuator;
-    const JointParameters& plant_joint = plant.joints[static_cast<std::size_t>(i)];
+    const PlantJoint& plant_joint = plant.joints[static_cast<std::size_t>(i)];
     if (actuator.current_limit_a &&
         *actuator.current_limit_a != plant_joint.motor.current_limit_a) {
       throw std::invalid_argument("joint " + std::to_string(i) + " (" + model.actuated(i).name +

@@ -88,7 +88,7 @@ Plant::Plant(std::shared_ptr<const RigidBodyModel> model, const PlantParameters&
 
   joints_.reserve(parameters_.joints.size());
   for (std::size_t j = 0; j < parameters_.joints.size(); ++j) {
-    const JointParameters& jp = parameters_.joints[j];
+    const PlantJoint& jp = parameters_.joints[j];
     joints_.push_back(JointState{
         jp.friction ? std::optional<LuGreFriction>(LuGreFriction(*jp.friction)) : std::nullopt,
         Motor(jp.motor),

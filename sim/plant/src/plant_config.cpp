@@ -151,11 +151,11 @@ void check_section(const Reader& r, const YAML::Node& section, const std::string
   r.check_keys(section, name, keys);
 }
 
-JointParameters read_joint(const Reader& r, const YAML::Node& joint, const YAML::Node& defaults,
+PlantJoint read_joint(const Reader& r, const YAML::Node& joint, const YAML::Node& defaults,
                            std::size_t index) {
   r.require_map(joint, "joints[" + std::to_string(index) + "]");
   r.check_keys(joint, "a joint", {"name", "friction", "motor", "current_sensor", "encoder"});
-  JointParameters jp;
+  PlantJoint jp;
   jp.name = joint["name"] ? joint["name"].as<std::string>() : "joint" + std::to_string(index);
 
   auto section = [&](const YAML::Node& map, const std::string& name) -> YAML::Node {

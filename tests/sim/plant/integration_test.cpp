@@ -79,7 +79,7 @@ TEST(PlantEnergy, DoublePendulumFreeSwingKeepsItsEnergyToFirstOrder) {
 PlantParameters noisy_teach_plant(uint64_t seed) {
   PlantParameters p = test::plant_with_joints(2, test::harmonic_drive_friction());
   p.seed = seed;
-  for (JointParameters& j : p.joints) j.current_sensor.noise_stddev_a = 0.01;
+  for (PlantJoint& j : p.joints) j.current_sensor.noise_stddev_a = 0.01;
   OperatorHandParameters hand;
   hand.grasp = AttachmentPoint{1, Eigen::Vector3d(0.3, 0.0, 0.0)};
   hand.stiffness_n_m = 400.0;

@@ -21,8 +21,8 @@ inline LuGreParameters harmonic_drive_friction() {
   return p;
 }
 
-inline JointParameters test_joint(std::optional<LuGreParameters> friction) {
-  JointParameters j;
+inline PlantJoint test_joint(std::optional<LuGreParameters> friction) {
+  PlantJoint j;
   j.name = "test";
   j.friction = friction;
   j.motor = MotorParameters{0.05, 100.0, 5.0, 0.0, 0.0};  // 5 Nm/A at the joint

@@ -13,7 +13,7 @@ using host::BoardParameterError;
 using host::BoardTuning;
 
 // The plant joint's motor and encoder as DriveHardware.
-inline host::DriveHardware drive_hardware(const JointParameters& plant_joint) {
+inline host::DriveHardware drive_hardware(const PlantJoint& plant_joint) {
   host::DriveHardware d;
   d.torque_constant_nm_a = plant_joint.motor.torque_constant_nm_a;
   d.gear_ratio = plant_joint.motor.gear_ratio;

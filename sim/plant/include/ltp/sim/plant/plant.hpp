@@ -41,7 +41,9 @@
 
 namespace ltp::sim {
 
-struct JointParameters {
+// One joint of the true arm: its friction, motor and sensors as the plant simulates them (what
+// the boards estimate and model is theirs: joint::JointParameters, host::Joint).
+struct PlantJoint {
   std::string name;
   std::optional<LuGreParameters> friction;  // none: a frictionless joint
   MotorParameters motor;
@@ -53,7 +55,7 @@ struct PlantParameters {
   double step_s = 1.0e-4;
   uint64_t seed = 1;
   int free_coordinates = 0;
-  std::vector<JointParameters> joints;
+  std::vector<PlantJoint> joints;
   std::optional<OperatorHandParameters> hand;
   std::vector<WallParameters> walls;
 };
