@@ -109,7 +109,7 @@ ScenarioResult run_demo(const RunOptions& o) {
       r.metrics.push_back({prefix + "grip damping factor, mean", mean(vr.grip_factor), "", ""});
     add_estimate_summary(r, vr, prefix);
   };
-  if (has_presliding(config.robot.model)) {
+  if (o.wants_variants("friction") && has_presliding(config.robot.model)) {
     auto friction_variant = [&](const char* label, double stiffness_factor, double excess_factor,
                                 bool remove) {
       SimConfig c = config;
@@ -135,7 +135,7 @@ ScenarioResult run_demo(const RunOptions& o) {
   // Damping that follows the grip (host/grip_damping.hpp): the same path held by a firmer hand,
   // with the grip damping as configured and with Dtilde fixed, and this hand with it off.
   const double max_factor = config.settings.coordinator.admittance.grip_damping.max_factor;
-  if (config.plant.hand && max_factor > 1.0) {
+  if (o.wants_variants("grip") && config.plant.hand && max_factor > 1.0) {
     const auto grip_variant = [&](double stiffness_n_m, bool adaptive) {
       SimConfig c = config;
       std::ostringstream label;
@@ -153,7 +153,7 @@ ScenarioResult run_demo(const RunOptions& o) {
     }
   }
   // What the encoder costs the estimate: the same run with 17-bit motor encoders.
-  run_variant("17-bit motor encoders", with_finer_encoders(config, 8), true);
+  if (o.wants_variants("encoder")) run_variant("17-bit motor encoders", with_finer_encoders(config, 8), true);
   (void)demo;
   // The last panel shows the arm's last two joints, whatever its joint count.
   const int joints = config.robot.model.actuated_joints();

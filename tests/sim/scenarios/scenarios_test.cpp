@@ -49,7 +49,9 @@ TEST(SimScenarios, TheEstimateIsNearZeroWhileStickingAndFollowsOnceMoving) {
 }
 
 TEST(SimScenarios, TheDemoRecordsItsDemonstrationWithoutASafeStop) {
-  const ScenarioResult r = find_scenario("demo").run(options("demo", 2.0));
+  RunOptions o = options("demo", 2.0);
+  o.variant_groups = {"none"};  // the main run only
+  const ScenarioResult r = find_scenario("demo").run(o);
   EXPECT_EQ(r.metric("safe stop"), 0.0);
   EXPECT_GE(r.metric("samples recorded"), 1900.0);
   EXPECT_EQ(r.metric("samples read back"), r.metric("samples recorded"));
@@ -67,6 +69,7 @@ TEST(SimScenarios, TheDemoRecordsItsDemonstrationWithoutASafeStop) {
 TEST(SimScenarios, ASixJointArmWithA150NmShoulderRunsTheDemoWithNothingClipped) {
   RunOptions o = options("demo_cobot6", 4.0);
   o.config = std::filesystem::path(LTP_SOURCE_DIR) / "sim/config/cobot6_demo.yaml";
+  o.variant_groups = {"none"};  // the main run only
   const ScenarioResult r = find_scenario("demo").run(o);
   EXPECT_EQ(r.metric("joints (firmware nodes)"), 6.0);
   EXPECT_EQ(r.metric("host values clipped to the wire's range"), 0.0);
@@ -79,7 +82,9 @@ TEST(SimScenarios, ASixJointArmWithA150NmShoulderRunsTheDemoWithNothingClipped) 
 // The operator-torque estimate on the demo's first 4 s: the boards' presliding friction
 // against seed 000's static model on the same run (docs/results.md has the 9 s figures).
 TEST(SimScenarios, ThePreslidingModelHalvesTheDemosEstimateError) {
-  const ScenarioResult r = find_scenario("demo").run(options("demo_estimate", 4.0));
+  RunOptions o = options("demo_estimate", 4.0);
+  o.variant_groups = {"friction", "encoder"};
+  const ScenarioResult r = find_scenario("demo").run(o);
   const double presliding = r.metric("worst estimate error / true RMS");
   const double paper =
       r.metric("static friction model (seed 000): worst estimate error / true RMS");
@@ -102,7 +107,9 @@ TEST(SimScenarios, ThePreslidingModelHalvesTheDemosEstimateError) {
 // Measured over 4 s: 1000 N/m 3.78 -> 2.98 N, 3000 N/m 11.6 -> 6.8 N (the 9 s figures are in
 // docs/results.md).
 TEST(SimScenarios, AFirmGripIsDampedAndARelaxedOneLeftAlone) {
-  const ScenarioResult r = find_scenario("demo").run(options("demo_grip", 4.0));
+  RunOptions o = options("demo_grip", 4.0);
+  o.variant_groups = {"grip", "encoder"};
+  const ScenarioResult r = find_scenario("demo").run(o);
   EXPECT_EQ(r.metric("grip damping factor, peak"), 1.0);
   EXPECT_EQ(r.metric("operator force RMS"),
             r.metric("grip damping off (Dtilde fixed): operator force RMS"));

@@ -48,6 +48,18 @@ struct RunOptions {
   bool progress = false;                              // progress line on stderr
   bool plot = true;                                   // run sim/plots/plot.py
   std::filesystem::path source_dir = LTP_SOURCE_DIR;  // configs, models, plot script
+  // The demo's variant runs to make, by group ("friction": the presliding model's variants,
+  // "grip": the firmer hands with and without grip damping, "encoder": 17-bit encoders);
+  // empty: all; names that match no group (e.g. {"none"}): the main run only. A test that checks one claim runs only the variants it reads (each variant is a
+  // whole run: under the sanitizers they are most of the suite's time).
+  std::vector<std::string> variant_groups;
+  bool wants_variants(const std::string& group) const {
+    if (variant_groups.empty()) return true;
+    for (const std::string& g : variant_groups) {
+      if (g == group) return true;
+    }
+    return false;
+  }
 };
 
 struct Scenario {
