@@ -127,7 +127,15 @@ TEST(SimScenarios, AFirmGripIsDampedAndARelaxedOneLeftAlone) {
 // lead-through with a wandering hand, no stop, no fault, the estimate's mean error steady from
 // the first window to the last, and the process's memory not growing after the first window.
 TEST(SimScenarios, ASoakKeepsTheEstimateAndTheMemorySteady) {
-  const ScenarioResult r = find_scenario("soak").run(options("soak", 60.0));
+#if defined(__SANITIZE_ADDRESS__)
+  // Under the sanitizers 20 s (10 windows of 2 s; 0.008 Nm of change measured natively): they
+  // check the code the soak runs, which every window takes; the minute's figures are the
+  // native run's (93 s of the ASan tree's time otherwise).
+  const double duration_s = 20.0;
+#else
+  const double duration_s = 60.0;
+#endif
+  const ScenarioResult r = find_scenario("soak").run(options("soak", duration_s));
   EXPECT_EQ(r.metric("safe stop"), 0.0);
   EXPECT_EQ(r.metric("board fault flags at the end (OR over the joints)"), 0.0);
   EXPECT_EQ(r.metric("decode errors"), 0.0);
