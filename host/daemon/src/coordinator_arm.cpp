@@ -222,6 +222,8 @@ void CoordinatorArm::update_view() {
   }
   v.wrench_valid = false;  // the coordinator estimates no end-effector wrench: recorded as zeros
   v.replay_time_s = coordinator_.replay_time_s();
+  v.grip_damping_factor = coordinator_.grip_damping_factor();
+  v.grip_ringing_ratio = coordinator_.grip_ringing_ratio();
   v.replay_duration_s = replay_duration_s_;
   v.replay_finished = coordinator_.replay_finished();
   v.decode_errors = s.decode_errors.total();

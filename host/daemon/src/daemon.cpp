@@ -613,6 +613,9 @@ std::string Daemon::cmd_status() {
   } else {
     d += "teach idle\n";
   }
+  if (v.mode == HostMode::active) {
+    d += format("grip_damping factor %.2f ringing %.2f\n", v.grip_damping_factor, v.grip_ringing_ratio);
+  }
   if (v.mode == HostMode::replay) {
     d += format("replay %s t_s %.3f of %.3f%s\n", replay_name_.c_str(), v.replay_time_s,
                 v.replay_duration_s, v.replay_finished ? " finished" : "");

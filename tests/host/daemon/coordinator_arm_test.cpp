@@ -5,7 +5,9 @@
 #include <gtest/gtest.h>
 
 #include <unistd.h>
+#include <cmath>
 #include <deque>
+#include <numbers>
 #include <filesystem>
 #include <string>
 
@@ -58,6 +60,8 @@ class CoordinatorArmTest : public ::testing::Test {
         s.q_rad = ltp::fx::Q16::from_double_saturating(
             (copy == 0 ? -1.0 : 0.1 * stale_sequence_q_scale) * j);
         s.mode = joint_mode;
+        s.tau_ext_nm = ltp::fx::Q16::from_double_saturating(
+            tau_ext_amplitude_nm * std::sin(2.0 * std::numbers::pi * tau_ext_hz * t));
         bus.incoming.push_back(ltp::protocol::encode(ltp::protocol::Profile::fd, s));
       }
     }
@@ -72,6 +76,7 @@ class CoordinatorArmTest : public ::testing::Test {
   std::unique_ptr<ltp::daemon::Daemon> daemon;
   std::vector<std::string> logs;
   ltp::protocol::JointMode joint_mode = ltp::protocol::JointMode::off;
+  double tau_ext_amplitude_nm = 0.0, tau_ext_hz = 0.0;  // every joint's reported estimate
   double t = 0;
 };
 
@@ -201,6 +206,26 @@ TEST_F(CoordinatorArmTest, AdmittanceParametersByName) {
   EXPECT_NE(daemon->handle("admittance").find("grip_damping_max_factor 3\n"), std::string::npos);
   ASSERT_EQ(daemon->handle("admittance grip_damping_max_factor 1").rfind("ok", 0), 0u);
   EXPECT_NE(daemon->handle("admittance").find("grip_damping_max_factor 1\n"), std::string::npos);
+}
+
+// The grip damping reaches the user: in active lead-through `ltp status` shows the factor on
+// Dtilde, 1 while the estimates are quiet and raised while every joint's estimate rings at 4 Hz.
+TEST_F(CoordinatorArmTest, TheStatusSaysWhenTheGripDampingIsRaised) {
+  for (int i = 0; i < 3; ++i) cycle();
+  ASSERT_EQ(daemon->handle("mode active").rfind("ok", 0), 0u);
+  joint_mode = ltp::protocol::JointMode::active_lead_through;
+  for (int i = 0; i < 50; ++i) cycle();
+  ASSERT_FALSE(arm->view().safe_stop);
+  const std::string quiet = daemon->handle("status");
+  EXPECT_NE(quiet.find("grip_damping factor 1.00 "), std::string::npos) << quiet;
+  tau_ext_amplitude_nm = 0.5;
+  tau_ext_hz = 4.0;
+  for (int i = 0; i < 750; ++i) cycle();  // 3 s at 250 Hz
+  ASSERT_FALSE(arm->view().safe_stop);
+  EXPECT_GT(arm->view().grip_damping_factor, 2.5);
+  const std::string ringing = daemon->handle("status");
+  EXPECT_EQ(ringing.find("grip_damping factor 1.00 "), std::string::npos) << ringing;
+  EXPECT_NE(ringing.find("grip_damping factor "), std::string::npos) << ringing;
 }
 
 TEST_F(CoordinatorArmTest, ReplayLimitsComeFromTheModel) {

@@ -53,6 +53,10 @@ struct ArmView {
   teach::Wrench wrench{};
   bool wrench_valid = false;  // false: the wrench is not estimated (recorded as zeros)
   double replay_time_s = 0, replay_duration_s = 0;
+  // Active lead-through's damping that follows the grip (host/grip_damping.hpp): the factor on
+  // Dtilde in effect and the ringing share it follows (1 and 0 when the arm has none). The
+  // operator feels the arm heavier while it is above 1; `ltp status` says so.
+  double grip_damping_factor = 1.0, grip_ringing_ratio = 0.0;
   bool replay_finished = false;
   uint64_t decode_errors = 0;
   // Host values beyond the wire's range, saturated (coordinator.hpp): since start, and the
