@@ -98,7 +98,7 @@ ScenarioResult run_demo(const RunOptions& o) {
   // One variant: the same guided session with config c, its figures under the label.
   auto run_variant = [&](const std::string& label, const SimConfig& c, bool report_stop) {
     v.name = label.c_str();
-    const GuidedRun vr = guided(c, o, v);
+    GuidedRun vr = guided(c, o, v);
     variants_simulated_s += vr.duration_s;
     const std::string prefix = label + ": ";
     r.metrics.push_back({prefix + "operator force RMS", rms(vr.force_n), "N", ""});
@@ -108,6 +108,7 @@ ScenarioResult run_demo(const RunOptions& o) {
     if (report_stop)
       r.metrics.push_back({prefix + "grip damping factor, mean", mean(vr.grip_factor), "", ""});
     add_estimate_summary(r, vr, prefix);
+    return vr;
   };
   if (o.wants_variants("friction") && has_presliding(config.robot.model)) {
     auto friction_variant = [&](const char* label, double stiffness_factor, double excess_factor,
@@ -144,12 +145,25 @@ ScenarioResult run_demo(const RunOptions& o) {
       label << (adaptive ? "grip damping on" : "grip damping off (Dtilde fixed)");
       c.plant.hand->stiffness_n_m = stiffness_n_m;
       if (!adaptive) c.settings.coordinator.admittance.grip_damping.max_factor = 1.0;
-      run_variant(label.str(), c, true);
+      return run_variant(label.str(), c, true);
     };
     grip_variant(config.plant.hand->stiffness_n_m, false);
     for (const double firm_n_m : {1000.0, 3000.0}) {
-      grip_variant(firm_n_m, true);
-      grip_variant(firm_n_m, false);
+      const GuidedRun on = grip_variant(firm_n_m, true);
+      const GuidedRun off = grip_variant(firm_n_m, false);
+      if (firm_n_m != 1000.0) continue;
+      // demo_grip.csv / .png: the 1000 N/m grip's operator force with and without the grip
+      // damping, and the factor (docs/results.md, "Damping that follows the grip").
+      Csv grip_csv({"t_s", "force_grip_damping_on_n", "force_dtilde_fixed_n", "grip_damping_factor"});
+      const std::size_t cycles = std::min(on.force_n.size(), off.force_n.size());
+      for (std::size_t k = 0; k < cycles; ++k) {
+        grip_csv.row({static_cast<double>(k + 1) * config.settings.host_cycle_s, on.force_n[k],
+                      off.force_n[k], on.grip_factor[k]});
+      }
+      grip_csv.write(o.out_dir / "demo_grip.csv");
+      plot(o, o.out_dir / "demo_grip.csv", o.out_dir / "demo_grip.png",
+           "demo: a 1000 N per m grip, operator force with and without grip damping",
+           {"force_grip_damping_on_n,force_dtilde_fixed_n", "grip_damping_factor"});
     }
   }
   // What the encoder costs the estimate: the same run with 17-bit motor encoders.
