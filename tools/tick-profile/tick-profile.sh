@@ -20,7 +20,9 @@ if ! cmp -s <(arm-none-eabi-objcopy -O binary -j .text "$elf" /dev/stdout) \
 fi
 trace=$(mktemp /tmp/tick-trace.XXXXXX)
 trap 'rm -f "$trace"' EXIT
-# The whole benchmark (about 20 s, a 1 GB trace): its six full-tick cases come first.
+# The whole benchmark (about 20 s, a 1 GB trace): its six full-tick cases come first. The
+# machine and semihosting flags are cmake/LtpTargetTests.cmake's LTP_QEMU_ARGS (keep them alike),
+# plus the trace.
 timeout 120 qemu-system-arm -M mps2-an386 -nographic -monitor none -serial none \
   -semihosting-config enable=on,target=native,chardev=semihost -chardev stdio,id=semihost \
   -icount shift=0 -kernel "$elf" -d exec,nochain,in_asm -D "$trace" > /dev/null || true

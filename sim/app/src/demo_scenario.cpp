@@ -104,9 +104,10 @@ ScenarioResult run_demo(const RunOptions& o) {
     r.metrics.push_back({prefix + "operator force RMS", rms(vr.force_n), "N", ""});
     r.metrics.push_back(
         {prefix + "hand-to-grasp distance RMS", 1e3 * rms(vr.follow_error_m), "mm", ""});
-    if (report_stop) r.metrics.push_back({prefix + "safe stop", vr.safe_stop ? 1.0 : 0.0, "", ""});
-    if (report_stop)
+    if (report_stop) {
+      r.metrics.push_back({prefix + "safe stop", vr.safe_stop ? 1.0 : 0.0, "", ""});
       r.metrics.push_back({prefix + "grip damping factor, mean", mean(vr.grip_factor), "", ""});
+    }
     add_estimate_summary(r, vr, prefix);
     return vr;
   };
