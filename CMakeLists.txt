@@ -47,6 +47,11 @@ if(CMAKE_CROSSCOMPILING)
 else()
   # Host programs (ltp, ltpd, ltp-sim, ...) land in one place: build/<preset>/bin.
   set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+  # The source tree's paths for programs and tests that read its files (ltp/source_tree.hpp).
+  set(LTP_SOURCE_TREE_ROOT ${PROJECT_SOURCE_DIR})
+  configure_file(tools/common/src/source_tree.cpp.in ${CMAKE_BINARY_DIR}/generated/source_tree.cpp @ONLY)
+  add_library(ltp_source_tree STATIC ${CMAKE_BINARY_DIR}/generated/source_tree.cpp)
+  target_include_directories(ltp_source_tree PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/tools/common/include)
   option(LTP_BUILD_TESTS "Build the test suite" ON)
   option(LTP_TARGET_TESTS "Build Cortex-M4 test images and run them under QEMU from ctest" ON)
   option(LTP_VM_TESTS "Run the SocketCAN tests in a QEMU x86-64 VM (tools/can-vm)" ON)

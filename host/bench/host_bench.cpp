@@ -15,13 +15,14 @@
 #include "ltp/host/dynamics.hpp"
 #include "ltp/host/model_loader.hpp"
 #include "ltp/host/wrench.hpp"
+#include "ltp/source_tree.hpp"
 
 namespace {
 
 using namespace ltp::host;
 
 Model load(const char* relative) {
-  return load_robot(std::string(LTP_MODELS_DIR) + "/" + relative).model;
+  return load_robot(std::string(ltp::source_tree::models_dir()) + "/" + relative).model;
 }
 
 // A fixed set of states inside the limits, cycled through so no branch predictor or cache

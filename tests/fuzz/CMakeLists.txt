@@ -45,6 +45,12 @@ endif()
 
 include(ExternalProject)
 set(LTP_FUZZ_BINARY_DIR ${CMAKE_BINARY_DIR}/fuzz)
+# Through ccache like the host trees (top-level CMakeLists.txt): the instrumented loaders were
+# the largest part of a fresh clone's build.
+set(_fuzz_launcher "")
+if(LTP_CCACHE AND LTP_CCACHE_PROGRAM)
+  set(_fuzz_launcher -DCMAKE_CXX_COMPILER_LAUNCHER=${LTP_CCACHE_PROGRAM})
+endif()
 set(_byproducts "")
 foreach(target IN LISTS LTP_FUZZ_TARGETS)
   list(APPEND _byproducts ${LTP_FUZZ_BINARY_DIR}/${target})
@@ -54,6 +60,7 @@ ExternalProject_Add(ltp_fuzz_targets
   BINARY_DIR ${LTP_FUZZ_BINARY_DIR}
   CMAKE_GENERATOR Ninja
   CMAKE_ARGS -DCMAKE_CXX_COMPILER=${LTP_CLANGXX} -DCMAKE_BUILD_TYPE=RelWithDebInfo -DLTP_SOURCE_DIR=${CMAKE_SOURCE_DIR}
+             ${_fuzz_launcher}
   BUILD_ALWAYS ON
   BUILD_BYPRODUCTS ${_byproducts}
   INSTALL_COMMAND ""

@@ -18,17 +18,14 @@
 #include <string>
 
 #include "ltp/host/model_loader.hpp"
+#include "ltp/source_tree.hpp"
 
 namespace {
-
-#ifndef LTP_MODELS_DIR
-#error "LTP_MODELS_DIR must name the models folder"
-#endif
 
 const std::string& original() {
   static const std::string text = [] {
     const std::string path =
-        std::string(LTP_MODELS_DIR) +
+        std::string(ltp::source_tree::models_dir()) +
         (LTP_FUZZ_LOADER == 1 ? "/yumi_arm/yumi_arm.urdf" : "/yumi_arm/yumi_arm.yaml");
     std::ifstream in(path, std::ios::binary);
     std::string t((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -74,7 +71,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     const ltp::host::LoadedRobot r =
         LTP_FUZZ_LOADER == 1 ? ltp::host::load_robot_from_urdf_text(text, "fuzz.urdf")
                              : ltp::host::load_robot_from_config_text(
-                                   text, "fuzz.yaml", std::string(LTP_MODELS_DIR) + "/yumi_arm");
+                                   text, "fuzz.yaml", std::string(ltp::source_tree::models_dir()) + "/yumi_arm");
     check(r.model);
   } catch (const ltp::host::ModelError&) {
     // The loaders' one kind of refusal: fine.

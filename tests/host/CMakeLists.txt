@@ -2,22 +2,19 @@
 # admittance, observer gains, wrench estimation, the per-cycle path without allocation.
 ltp_add_gtest(host_dynamics_test
   SOURCES dynamics_test.cpp
-  LIBS ltp_host ltp_host_kdl_reference
+  LIBS ltp_host ltp_host_kdl_reference ltp_source_tree
   LABELS host)
-target_compile_definitions(host_dynamics_test PRIVATE LTP_MODELS_DIR="${CMAKE_SOURCE_DIR}/models")
 
 ltp_add_gtest(host_admittance_test
   SOURCES admittance_test.cpp
-  LIBS ltp_host
+  LIBS ltp_host ltp_source_tree
   LABELS host)
-target_compile_definitions(host_admittance_test PRIVATE LTP_MODELS_DIR="${CMAKE_SOURCE_DIR}/models")
 
 foreach(name observer_gains wrench wire_scales board_parameters admittance_stability grip_damping)
   ltp_add_gtest(host_${name}_test
     SOURCES ${name}_test.cpp
-    LIBS ltp_host
+    LIBS ltp_host ltp_source_tree
     LABELS host)
-  target_compile_definitions(host_${name}_test PRIVATE LTP_MODELS_DIR="${CMAKE_SOURCE_DIR}/models")
 endforeach()
 
 # The no-allocation test needs Eigen's malloc guard live (an eigen_assert): it runs in the tree
@@ -25,9 +22,8 @@ endforeach()
 if(LTP_ALLOCATION_TESTS)
   ltp_add_gtest(host_no_allocation_test
     SOURCES no_allocation_test.cpp
-    LIBS ltp_host
+    LIBS ltp_host ltp_source_tree
     LABELS host)
-  target_compile_definitions(host_no_allocation_test PRIVATE LTP_MODELS_DIR="${CMAKE_SOURCE_DIR}/models")
 endif()
 
 add_subdirectory(teach)
@@ -44,9 +40,7 @@ ltp_add_gtest(host_friction_identification_test
 if(TARGET ltp)
   ltp_add_gtest(host_cli_model_test
     SOURCES cli_model_test.cpp
-    LIBS ltp_host ltp_host_kdl_reference
+    LIBS ltp_host ltp_host_kdl_reference ltp_source_tree
     LABELS host)
-  target_compile_definitions(host_cli_model_test PRIVATE LTP_MODELS_DIR="${CMAKE_SOURCE_DIR}/models"
-    LTP_CLI="$<TARGET_FILE:ltp>")
-  add_dependencies(host_cli_model_test ltp)
+  ltp_test_paths(host_cli_model_test PROGRAM ltp OUT_DIR ${CMAKE_CURRENT_BINARY_DIR})
 endif()

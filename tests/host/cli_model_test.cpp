@@ -22,6 +22,7 @@
 #include "kdl_chain.hpp"
 #include "ltp/host/board_parameters.hpp"
 #include "ltp/host/observer_gains.hpp"
+#include "ltp/test_paths.hpp"
 #include "test_support.hpp"
 
 namespace ltp::host {
@@ -36,7 +37,7 @@ CliRun run_ltp(const std::string& arguments) {
   // One file per process: ctest runs the cases of this program in parallel.
   const std::string err_file =
       ::testing::TempDir() + "ltp_cli_model_stderr_" + std::to_string(getpid()) + ".txt";
-  const std::string command = std::string(LTP_CLI) + " " + arguments + " 2>" + err_file;
+  const std::string command = std::string(ltp::test_paths::program()) + " " + arguments + " 2>" + err_file;
   CliRun r;
   FILE* pipe = popen(command.c_str(), "r");
   if (!pipe) return r;

@@ -8,11 +8,12 @@
 
 #include "ltp/host/dynamics.hpp"
 #include "ltp/host/model_loader.hpp"
+#include "ltp/source_tree.hpp"
 
 namespace ltp::host::test {
 
 inline std::string model_path(const std::string& relative) {
-  return std::string(LTP_MODELS_DIR) + "/" + relative;
+  return std::string(ltp::source_tree::models_dir()) + "/" + relative;
 }
 
 inline Model load(const std::string& relative) {

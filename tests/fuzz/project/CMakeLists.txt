@@ -71,18 +71,27 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(URDFDOM REQUIRED IMPORTED_TARGET urdfdom)
 find_package(yaml-cpp REQUIRED)
 find_package(Eigen3 REQUIRED NO_MODULE)
+# The loaders are compiled once for both targets (they were compiled per target, 140 s of a
+# fresh clone's build), and the models folder comes from the generated source_tree.cpp rather
+# than a define (ltp/source_tree.hpp says why).
+set(LTP_SOURCE_TREE_ROOT ${LTP_SOURCE_DIR})
+configure_file(${LTP_SOURCE_DIR}/tools/common/src/source_tree.cpp.in
+  ${CMAKE_CURRENT_BINARY_DIR}/generated/source_tree.cpp @ONLY)
+add_library(ltp_fuzz_loaders STATIC ${LTP_SOURCE_DIR}/host/src/model_loader.cpp
+  ${LTP_SOURCE_DIR}/host/src/model.cpp ${CMAKE_CURRENT_BINARY_DIR}/generated/source_tree.cpp)
+target_include_directories(ltp_fuzz_loaders PUBLIC ${LTP_SOURCE_DIR}/host/include ${LTP_SOURCE_DIR}/host/yaml/include
+  ${fw}/fx/include ${fw}/joint/include ${fw}/protocol/include ${LTP_SOURCE_DIR}/tools/common/include)
+target_link_libraries(ltp_fuzz_loaders PUBLIC PkgConfig::URDFDOM yaml-cpp Eigen3::Eigen)
+target_compile_options(ltp_fuzz_loaders PRIVATE ${sanitizers} -fsanitize=fuzzer-no-link)
 foreach(loader 1 2)
   if(loader EQUAL 1)
     set(name fuzz_urdf_loader)
   else()
     set(name fuzz_config_loader)
   endif()
-  add_executable(${name} ${CMAKE_CURRENT_SOURCE_DIR}/../robot_loader_fuzz.cpp
-    ${LTP_SOURCE_DIR}/host/src/model_loader.cpp ${LTP_SOURCE_DIR}/host/src/model.cpp)
-  target_include_directories(${name} PRIVATE ${LTP_SOURCE_DIR}/host/include ${LTP_SOURCE_DIR}/host/yaml/include
-    ${fw}/fx/include ${fw}/joint/include ${fw}/protocol/include)
-  target_link_libraries(${name} PRIVATE PkgConfig::URDFDOM yaml-cpp Eigen3::Eigen)
-  target_compile_definitions(${name} PRIVATE LTP_FUZZ_LOADER=${loader} LTP_MODELS_DIR="${LTP_SOURCE_DIR}/models")
+  add_executable(${name} ${CMAKE_CURRENT_SOURCE_DIR}/../robot_loader_fuzz.cpp)
+  target_link_libraries(${name} PRIVATE ltp_fuzz_loaders)
+  target_compile_definitions(${name} PRIVATE LTP_FUZZ_LOADER=${loader})
   target_compile_options(${name} PRIVATE ${sanitizers} -fsanitize=fuzzer)
   target_link_options(${name} PRIVATE ${sanitizers} -fsanitize=fuzzer)
 endforeach()

@@ -9,6 +9,7 @@
 
 #include "ltp/coordinator/coordinator.hpp"
 #include "ltp/host/model_loader.hpp"
+#include "ltp/source_tree.hpp"
 
 namespace ltp::coordinator {
 namespace {
@@ -26,7 +27,7 @@ TEST(CoordinatorAllocation, TheGuardCatchesAnAllocation) {
 
 TEST(CoordinatorAllocation, AnActiveCycleAllocatesNothing) {
   const host::LoadedRobot robot =
-      host::load_robot(std::string(LTP_MODELS_DIR) + "/yumi_arm/yumi_arm.yaml");
+      host::load_robot(std::string(ltp::source_tree::models_dir()) + "/yumi_arm/yumi_arm.yaml");
   Coordinator c(robot, CoordinatorSettings{});
   std::array<protocol::CanFrame, kMaxFramesPerCycle> out{};
   auto states = [&](double tau_nm) {

@@ -11,6 +11,7 @@
 
 #include "ltp/coordinator/coordinator.hpp"
 #include "ltp/host/model_loader.hpp"
+#include "ltp/source_tree.hpp"
 
 namespace {
 
@@ -40,7 +41,7 @@ std::string arm_elements(const std::string& urdf, const std::string& prefix) {
 }
 
 host::LoadedRobot robot(int joints) {
-  const std::string dir = std::string(LTP_MODELS_DIR) + "/yumi_arm";
+  const std::string dir = std::string(ltp::source_tree::models_dir()) + "/yumi_arm";
   if (joints == 7) return host::load_robot(dir + "/yumi_arm.yaml");
   const std::string urdf = read_file(dir + "/yumi_arm.urdf");
   const std::string dual =

@@ -15,6 +15,7 @@
 #include "ltp/host/board_parameters.hpp"
 #include "ltp/host/model_loader.hpp"
 #include "ltp/protocol/links.hpp"
+#include "ltp/source_tree.hpp"
 
 namespace ltp::coordinator {
 namespace {
@@ -22,7 +23,7 @@ namespace {
 using protocol::CanFrame;
 
 host::LoadedRobot yumi() {
-  return host::load_robot(std::string(LTP_MODELS_DIR) + "/yumi_arm/yumi_arm.yaml");
+  return host::load_robot(std::string(ltp::source_tree::models_dir()) + "/yumi_arm/yumi_arm.yaml");
 }
 
 // Joints as seen from the wire: one JointLink per joint decodes what the host sends, and the
@@ -188,7 +189,7 @@ const std::vector<double> kPandaStretchedRad = {0.0, 1.57, 0.0, -0.1, 0.0, 1.6, 
 // saturates it, and the coordinator counts and names it.
 TEST(Coordinator, AValueBeyondTheWiresRangeIsCountedAndNamedNotSilent) {
   const host::LoadedRobot panda =
-      host::load_robot(std::string(LTP_MODELS_DIR) + "/panda/panda.yaml");
+      host::load_robot(std::string(ltp::source_tree::models_dir()) + "/panda/panda.yaml");
   {
     CoordinatorSettings sized_scales;
     for (int i = 0; i < 7; ++i) {

@@ -10,17 +10,15 @@ ltp_add_gtest(daemon_test
 if(TARGET ltp_daemon_coordinator)
   ltp_add_gtest(daemon_coordinator_test
     SOURCES coordinator_arm_test.cpp
-    LIBS ltp_daemon_coordinator
+    LIBS ltp_daemon_coordinator ltp_source_tree
     LABELS "host;daemon"
     TIMEOUT 60)
-  target_compile_definitions(daemon_coordinator_test PRIVATE LTP_MODELS_DIR="${CMAKE_SOURCE_DIR}/models")
   # ltpd's parameter download against the real joint nodes (the firmware's CAN side).
   ltp_add_gtest(daemon_board_configuration_test
     SOURCES board_configuration_test.cpp
-    LIBS ltp_daemon_coordinator ltp_node
+    LIBS ltp_daemon_coordinator ltp_node ltp_source_tree
     LABELS "host;daemon"
     TIMEOUT 60)
-  target_compile_definitions(daemon_board_configuration_test PRIVATE LTP_MODELS_DIR="${CMAKE_SOURCE_DIR}/models")
 endif()
 
 # The `ltp` client's exit statuses without a daemon (3: not running; 2: bad usage).
@@ -51,9 +49,7 @@ ltp_add_gtest(daemon_alloc_test
 if(TARGET ltp_daemon_coordinator AND TARGET ltp_sim_loop)
   ltp_add_gtest(daemon_start_up_test
     SOURCES start_up_test.cpp
-    LIBS ltp_daemon_coordinator ltp_sim_loop
+    LIBS ltp_daemon_coordinator ltp_sim_loop ltp_source_tree
     LABELS "host;daemon;sim"
     TIMEOUT 60)
-  target_compile_definitions(daemon_start_up_test PRIVATE LTP_MODELS_DIR="${CMAKE_SOURCE_DIR}/models"
-    LTP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 endif()

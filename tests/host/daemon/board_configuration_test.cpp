@@ -22,6 +22,7 @@
 #include "ltp/host/model_loader.hpp"
 #include "ltp/node/joint_node.hpp"
 #include "ltp/protocol/parameters.hpp"
+#include "ltp/source_tree.hpp"
 #include "memory_bus.hpp"
 
 namespace {
@@ -46,7 +47,7 @@ class BoardConfigurationTest : public ::testing::Test {
   static constexpr int kTicksPerCycle = 4;  // boards at its 1 kHz
 
   void SetUp() override {
-    robot = ltp::host::load_robot(std::string(LTP_MODELS_DIR) + "/yumi_arm/yumi_arm.yaml");
+    robot = ltp::host::load_robot(std::string(ltp::source_tree::models_dir()) + "/yumi_arm/yumi_arm.yaml");
     ltp::coordinator::CoordinatorSettings cs;
     cs.cycle_s = kCycleS;
     cs.missing_after_cycles = 5;

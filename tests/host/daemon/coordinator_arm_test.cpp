@@ -15,6 +15,7 @@
 #include "ltp/daemon/daemon.hpp"
 #include "ltp/host/model_loader.hpp"
 #include "ltp/protocol/messages.hpp"
+#include "ltp/source_tree.hpp"
 #include "memory_bus.hpp"
 
 namespace {
@@ -27,7 +28,7 @@ using ltp::daemon::testing::MemoryBus;
 class CoordinatorArmTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    robot = ltp::host::load_robot(std::string(LTP_MODELS_DIR) + "/yumi_arm/yumi_arm.yaml");
+    robot = ltp::host::load_robot(std::string(ltp::source_tree::models_dir()) + "/yumi_arm/yumi_arm.yaml");
     ltp::coordinator::CoordinatorSettings cs;
     cs.cycle_s = 0.004;
     cs.missing_after_cycles = 5;

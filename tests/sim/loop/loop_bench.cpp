@@ -9,6 +9,7 @@
 
 #include "ltp/sim/loop/simulation.hpp"
 #include "ltp/sim/plant/plant_config.hpp"
+#include "ltp/source_tree.hpp"
 
 namespace {
 
@@ -17,9 +18,9 @@ using namespace ltp;
 void DemoLoop(benchmark::State& state) {
   const bool ideal = state.range(0) != 0;
   const host::LoadedRobot robot =
-      host::load_robot(std::string(LTP_MODELS_DIR) + "/yumi_arm/yumi_arm.yaml");
+      host::load_robot(std::string(ltp::source_tree::models_dir()) + "/yumi_arm/yumi_arm.yaml");
   const sim::PlantParameters plant =
-      sim::load_plant_config(std::string(LTP_SIM_CONFIG_DIR) + "/yumi_arm_plant.yaml");
+      sim::load_plant_config(std::string(ltp::source_tree::root()) + "/sim/config" + "/yumi_arm_plant.yaml");
   const Eigen::VectorXd q0 = (Eigen::VectorXd(7) << 0.0, -0.6, 0.0, 0.5, 0.0, 0.6, 0.0).finished();
   sim::SimulationSettings settings;
   settings.ideal_bus = ideal;

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "ltp/sim/plant/plant_config.hpp"
+#include "ltp/source_tree.hpp"
 
 namespace ltp::sim {
 namespace {
@@ -14,7 +15,7 @@ using ::testing::HasSubstr;
 using ::testing::StartsWith;
 
 TEST(PlantConfig, LoadsTheShippedSevenJointExample) {
-  const PlantParameters p = load_plant_config(LTP_PLANT_CONFIG_DIR "/seven_joint_arm.yaml");
+  const PlantParameters p = load_plant_config(std::string(ltp::source_tree::root()) + "/sim/plant/config/seven_joint_arm.yaml");
   ASSERT_EQ(p.joints.size(), 7u);
   EXPECT_DOUBLE_EQ(p.step_s, 1e-4);
   EXPECT_EQ(p.seed, 1u);

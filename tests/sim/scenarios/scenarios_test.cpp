@@ -12,13 +12,15 @@
 
 #include "ltp/sim/app/scenarios.hpp"
 #include "ltp/sim/app/sim_config.hpp"
+#include "ltp/source_tree.hpp"
+#include "ltp/test_paths.hpp"
 
 namespace ltp::sim::app {
 namespace {
 
 RunOptions options(const std::string& name, double duration_s) {
   RunOptions o;
-  o.out_dir = std::filesystem::path(LTP_TEST_OUT_DIR) / name;
+  o.out_dir = std::filesystem::path(ltp::test_paths::out_dir()) / name;
   std::filesystem::create_directories(o.out_dir);
   o.duration_s = duration_s;
   o.plot = false;
@@ -68,7 +70,7 @@ TEST(SimScenarios, TheDemoRecordsItsDemonstrationWithoutASafeStop) {
 // own config: every value fits its joint's wire scale, no safe stop, the arm follows the hand.
 TEST(SimScenarios, ASixJointArmWithA150NmShoulderRunsTheDemoWithNothingClipped) {
   RunOptions o = options("demo_cobot6", 4.0);
-  o.config = std::filesystem::path(LTP_SOURCE_DIR) / "sim/config/cobot6_demo.yaml";
+  o.config = std::filesystem::path(ltp::source_tree::root()) / "sim/config/cobot6_demo.yaml";
   o.variant_groups = {"none"};  // the main run only
   const ScenarioResult r = find_scenario("demo").run(o);
   EXPECT_EQ(r.metric("joints (firmware nodes)"), 6.0);
@@ -176,7 +178,7 @@ TEST(SimScenarios, ActiveLeadThroughHalvesTheOperatorsForce) {
 // 10 %. Measured: -0.21 %, +3.3 %, -3.0 %.
 TEST(SimScenarios, IdentifyFindsTheWristsFriction) {
   RunOptions o = options("identify_wrist", 0.0);
-  o.config = std::filesystem::path(LTP_SOURCE_DIR) / "sim/config/wrist_bench_sim.yaml";
+  o.config = std::filesystem::path(ltp::source_tree::root()) / "sim/config/wrist_bench_sim.yaml";
   const ScenarioResult r = find_scenario("identify").run(o);
   EXPECT_LT(std::abs(r.metric("joint 1 (wrist) Coulomb error")), 5.0);
   EXPECT_LT(std::abs(r.metric("joint 1 (wrist) viscous error")), 10.0);
@@ -234,7 +236,7 @@ TEST(SimScenarios, ThePlantsEnergyErrorInFreeMotionIsSmallAndFirstOrder) {
 }
 
 TEST(SimScenarios, ResultsSectionsAreReplacedNotDuplicated) {
-  const std::filesystem::path file = std::filesystem::path(LTP_TEST_OUT_DIR) / "results.md";
+  const std::filesystem::path file = std::filesystem::path(ltp::test_paths::out_dir()) / "results.md";
   std::ofstream(file) << "# Results\n\nintro\n";
   ScenarioResult r;
   r.name = "x";
@@ -259,9 +261,9 @@ TEST(SimScenarios, APipeInAMetricIsEscapedInItsTableCell) {
 }
 
 TEST(SimScenarios, BadConfigsNameFileLineAndKey) {
-  const std::filesystem::path dir = std::filesystem::path(LTP_TEST_OUT_DIR) / "configs";
+  const std::filesystem::path dir = std::filesystem::path(ltp::test_paths::out_dir()) / "configs";
   std::filesystem::create_directories(dir);
-  const std::string src = LTP_SOURCE_DIR;
+  const std::string src = ltp::source_tree::root();
   auto write = [&](const std::string& name, const std::string& text) {
     std::ofstream(dir / name) << text;
     return dir / name;
@@ -302,7 +304,7 @@ TEST(SimScenarios, BadConfigsNameFileLineAndKey) {
 
 int run(const std::string& args) {
   const int status =
-      std::system((std::string(LTP_SIM_EXE) + " " + args + " > /dev/null 2>&1").c_str());
+      std::system((std::string(ltp::test_paths::program()) + " " + args + " > /dev/null 2>&1").c_str());
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
@@ -315,15 +317,15 @@ TEST(SimScenarios, TheCommandLineSaysWhatIsWrongWithExitCodes) {
   EXPECT_EQ(run("run nosuch"), 1);
   EXPECT_EQ(run("run demo --config /nonexistent.yaml"), 1);
   // fig8 on a config without the fixed-base comparison model.
-  EXPECT_EQ(run("run fig8 --no-plot --out " + std::string(LTP_TEST_OUT_DIR) +
-                "/fig8-bad --config " + LTP_SOURCE_DIR + "/sim/config/demo.yaml"),
+  EXPECT_EQ(run("run fig8 --no-plot --out " + std::string(ltp::test_paths::out_dir()) +
+                "/fig8-bad --config " + ltp::source_tree::root() + "/sim/config/demo.yaml"),
             1);
   // A run too short to measure its figures (fig4's ramp never starts the wrist in 2 s; the
   // demo's estimate in 1 ms) is a failure, not nan figures with exit 0 (issue 14).
   EXPECT_EQ(
-      run("run fig4 --duration 2 --no-plot --out " + std::string(LTP_TEST_OUT_DIR) + "/fig4-short"),
+      run("run fig4 --duration 2 --no-plot --out " + std::string(ltp::test_paths::out_dir()) + "/fig4-short"),
       1);
-  EXPECT_EQ(run("run demo --duration 0.001 --no-plot --out " + std::string(LTP_TEST_OUT_DIR) +
+  EXPECT_EQ(run("run demo --duration 0.001 --no-plot --out " + std::string(ltp::test_paths::out_dir()) +
                 "/demo-short"),
             1);
 }

@@ -11,6 +11,7 @@
 #include <stdexcept>
 #include <string>
 #include <vector>
+#include "ltp/source_tree.hpp"
 
 namespace ltp::sim::app {
 
@@ -47,7 +48,7 @@ struct RunOptions {
   uint64_t seed = 1;
   bool progress = false;                              // progress line on stderr
   bool plot = true;                                   // run sim/plots/plot.py
-  std::filesystem::path source_dir = LTP_SOURCE_DIR;  // configs, models, plot script
+  std::filesystem::path source_dir = ltp::source_tree::root();  // configs, models, plot script
   // The demo's variant runs to make, by group ("friction": the presliding model's variants,
   // "grip": the firmer hands with and without grip damping, "encoder": 17-bit encoders);
   // empty: all; names that match no group (e.g. {"none"}): the main run only. A test that checks one claim runs only the variants it reads (each variant is a
