@@ -160,7 +160,9 @@ TEST(SimScenarios, ASoakKeepsTheEstimateAndTheMemorySteady) {
 // the same admittance on the true hand torque gives 0.40. (Mtilde = M / 2 reads 0.49 .. 0.51
 // over those seeds: not asserted.)
 TEST(SimScenarios, ActiveLeadThroughHalvesTheOperatorsForce) {
-  const ScenarioResult r = find_scenario("fig6").run(options("fig6", 3.0));
+  RunOptions o = options("fig6", 3.0);
+  o.variant_groups = {"true torque"};  // the pair and the two runs on the true torque
+  const ScenarioResult r = find_scenario("fig6").run(o);
   EXPECT_EQ(r.metric("safe stops"), 0.0);
   EXPECT_LE(r.metric("active / passive force RMS"), 0.5);
   EXPECT_LT(r.metric("onset of motion after the hand starts, active"),

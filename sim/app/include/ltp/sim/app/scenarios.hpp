@@ -49,10 +49,12 @@ struct RunOptions {
   bool progress = false;                              // progress line on stderr
   bool plot = true;                                   // run sim/plots/plot.py
   std::filesystem::path source_dir = ltp::source_tree::root();  // configs, models, plot script
-  // The demo's variant runs to make, by group ("friction": the presliding model's variants,
-  // "grip": the firmer hands with and without grip damping, "encoder": 17-bit encoders);
-  // empty: all; names that match no group (e.g. {"none"}): the main run only. A test that checks one claim runs only the variants it reads (each variant is a
-  // whole run: under the sanitizers they are most of the suite's time).
+  // The variant runs to make, by group. demo: "friction" (the presliding model's variants),
+  // "grip" (the firmer hands with and without grip damping), "encoder" (17-bit encoders);
+  // fig6: "rotors", "damping" (Dtilde, Mtilde, eq. (5)), "encoder", "true torque" (the
+  // admittance on the plant's hand torque). Empty: all; names that match no group (e.g.
+  // {"none"}): the main runs only. A test that checks one claim runs only the variants it
+  // reads (each variant is a whole run: under the sanitizers they are most of the suite's time).
   std::vector<std::string> variant_groups;
   bool wants_variants(const std::string& group) const {
     if (variant_groups.empty()) return true;
