@@ -261,7 +261,7 @@ void cycle_terms(const Model& model, Data& data, const VectorX& q, const VectorX
   bool needs_bias = model.base_coordinates > 0;
   for (int i = 0; i < model.actuated_joints(); ++i) {
     needs_bias =
-        needs_bias || model.actuated(i).actuator.observer.kind == ObserverKind::reaction_force;
+        needs_bias || model.actuated(i).actuator.observer.kind == ObserverKind::kReactionForce;
   }
   forward_kinematics(model, data, q);
   velocities(model, data, qd);
@@ -291,7 +291,7 @@ void cycle_terms(const Model& model, Data& data, const VectorX& q, const VectorX
       }
     }
     t.coupled_momentum_nms = coupled;
-    if (model.actuated(i).actuator.observer.kind == ObserverKind::kalman) {
+    if (model.actuated(i).actuator.observer.kind == ObserverKind::kKalman) {
       t.model_torque_nm = data.CT_qd[c] - data.G[c];
     } else {
       t.model_torque_nm = -(floating ? data.cg[i] : data.C_qd[c]) - data.G[c];

@@ -550,9 +550,9 @@ ObserverDesign read_observer(const ConfigReader& r, const YAML::Node& node,
   if (node["kind"]) {
     const std::string kind = r.text(node, "kind", what);
     if (kind == "kalman") {
-      o.kind = ObserverKind::kalman;
+      o.kind = ObserverKind::kKalman;
     } else if (kind == "reaction_force") {
-      o.kind = ObserverKind::reaction_force;
+      o.kind = ObserverKind::kReactionForce;
     } else {
       r.fail(node["kind"], what + ".kind '" + kind + "' is not one of kalman, reaction_force");
     }
@@ -611,7 +611,7 @@ void read_joint(const ConfigReader& r, const YAML::Node& node, Joint& joint) {
 void check_observers_fit_base(const Model& model) {
   for (int i = 0; i < model.actuated_joints(); ++i) {
     const Joint& j = model.actuated(i);
-    if (model.base != BaseKind::fixed && j.actuator.observer.kind == ObserverKind::kalman) {
+    if (model.base != BaseKind::fixed && j.actuator.observer.kind == ObserverKind::kKalman) {
       throw ModelError(
           model.source + ": joint '" + j.name +
           "': the generalized-momentum Kalman observer (seed 000) is derived for a fixed base; "

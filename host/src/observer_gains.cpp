@@ -180,7 +180,7 @@ JointObserverDesign design_observer(const Model& model, int index, std::optional
     if (!(std::isfinite(d.velocity_bandwidth_rad_s) && d.velocity_bandwidth_rad_s > 0.0)) {
       throw GainDesignError("velocity_bandwidth_rad_s must be finite and > 0");
     }
-    if (o.kind == ObserverKind::kalman && o.torque_noise > 0.0 && o.measurement_noise > 0.0) {
+    if (o.kind == ObserverKind::kKalman && o.torque_noise > 0.0 && o.measurement_noise > 0.0) {
       d.configured_natural_frequency_rad_s = std::pow(o.torque_noise / o.measurement_noise, 0.25);
       const double cap_rad_s = d.velocity_bandwidth_rad_s / kObserverBelowVelocityLoop;
       if (d.configured_natural_frequency_rad_s > cap_rad_s) {
@@ -219,8 +219,7 @@ joint::JointParameters to_joint_parameters(const JointObserverDesign& design,
                           " s is not a whole number of ticks per second");
   }
   p.tick_rate_hz = static_cast<uint32_t>(rounded);
-  p.observer = design.kind == ObserverKind::kalman ? joint::ObserverKind::kKalman
-                                                   : joint::ObserverKind::kReactionForce;
+  p.observer = design.kind;
 
   // Each value must fit its format (from_double_saturating would silently saturate).
   auto fits = [&](double v, double lo, double hi, const char* field) {

@@ -170,7 +170,7 @@ TEST(Design, TheObserverStaysFiveTimesBelowTheBoardsVelocityEstimate) {
 TEST(Conversion, QuantizesToTheNearestStepAndKeepsOtherFields) {
   JointObserverDesign d;
   d.joint = "j";
-  d.kind = ObserverKind::reaction_force;
+  d.kind = ObserverKind::kReactionForce;
   d.tick_s = 2.5e-4;
   d.switch_velocity_rad_s = 0.03;
   d.rfob_cutoff_rad_s = 80.0;

@@ -144,7 +144,7 @@ const char* friction_name(FrictionModel::Kind k) {
 }
 
 const char* observer_name(ObserverKind k) {
-  return k == ObserverKind::kalman ? "kalman" : "reaction_force";
+  return k == ObserverKind::kKalman ? "kalman" : "reaction_force";
 }
 
 int run_summary(ltp::cli::Args args) {

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "ltp/host/spatial.hpp"
+#include "ltp/joint/observer_kind.hpp"
 
 namespace ltp::host {
 
@@ -73,16 +74,14 @@ struct FrictionModel {
   double torque_nm(double velocity_rad_s) const;
 };
 
-// Which estimator of tau_ext the joint's board runs.
-enum class ObserverKind {
-  kalman,          // seed 000: Kalman filter on the generalized momentum
-  reaction_force,  // seed 001: reaction force observer (low-pass g / (s + g))
-};
+// Which estimator of tau_ext the joint's board runs: the board's own enum (the value the
+// parameter block carries), not a host copy of it.
+using ObserverKind = joint::ObserverKind;
 
 // Noise intensities of the seed 000 Kalman filter (continuous time), for the two velocity
 // levels of the friction uncertainty, and the reaction force observer's cut-off.
 struct ObserverDesign {
-  ObserverKind kind = ObserverKind::kalman;
+  ObserverKind kind = ObserverKind::kKalman;
   double process_noise_still = 1.0;   // Q_p [Nm^2 s] below moving_threshold_rad_s
   double process_noise_moving = 0.1;  // Q_p [Nm^2 s] above it
   double torque_noise = 10.0;         // Q_tau [Nm^2 / s]: how fast tau_ext may wander

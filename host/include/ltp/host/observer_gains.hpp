@@ -79,7 +79,7 @@ double discrete_riccati_residual(const KalmanNoise& noise, double tick_s, const 
 // The design of one actuated joint.
 struct JointObserverDesign {
   std::string joint;
-  ObserverKind kind = ObserverKind::kalman;
+  ObserverKind kind = ObserverKind::kKalman;
   double tick_s = 1e-3;
   double switch_velocity_rad_s = 0.0;
   // [0] low speed (Q_p = process_noise_still), [1] high speed (Q_p = process_noise_moving).

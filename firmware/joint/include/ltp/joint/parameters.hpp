@@ -18,6 +18,7 @@
 #include <cstdint>
 
 #include "ltp/fx/q.hpp"
+#include "ltp/joint/observer_kind.hpp"
 
 namespace ltp::joint {
 
@@ -40,11 +41,6 @@ enum class FrictionModel : uint32_t {
 enum class FrictionDynamics : uint32_t {
   kStatic = 0,      // the static model's mean (seed 000: zero at rest, whatever holds the joint)
   kPresliding = 1,  // the static model's sliding band with a bristle state (friction.hpp)
-};
-
-enum class ObserverKind : uint32_t {
-  kKalman = 0,         // seed 000: stationary Kalman filter on the generalized momentum
-  kReactionForce = 1,  // seed 001: low-pass filter with pseudo-differentiator
 };
 
 // X-macro of the fields in serialization order, by name: the struct's byte form, the
