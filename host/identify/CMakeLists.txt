@@ -1,6 +1,8 @@
 # Identification on the arm itself (issue 15): the experiment's plan and the fits, independent
 # of what runs the experiment (docs/identification.md).
-add_library(ltp_identify src/friction_identification.cpp src/config_update.cpp)
+add_library(ltp_identify src/friction_identification.cpp src/config_update.cpp
+  src/gravity_identification.cpp)
 target_include_directories(ltp_identify PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(ltp_identify PRIVATE Eigen3::Eigen)
+# The gravity identification evaluates the host's model (Jacobians, frames).
+target_link_libraries(ltp_identify PUBLIC ltp_host PRIVATE Eigen3::Eigen)
 ltp_project_warnings(ltp_identify)

@@ -35,6 +35,10 @@ ltp_add_gtest(host_friction_identification_test
   SOURCES friction_identification_test.cpp
   LIBS ltp_identify
   LABELS host)
+ltp_add_gtest(host_gravity_identification_test
+  SOURCES gravity_identification_test.cpp
+  LIBS ltp_identify ltp_source_tree
+  LABELS host)
 
 # `ltp model` as a program (needs the ltp tool, built in this tree).
 if(TARGET ltp)

@@ -15,5 +15,6 @@ ScenarioResult run_energy(const RunOptions& o);    // energy_scenario.cpp
 ScenarioResult run_soak(const RunOptions& o);      // soak_scenario.cpp
 ScenarioResult run_fig8(const RunOptions& o);      // fig8_scenario.cpp
 ScenarioResult run_identify(const RunOptions& o);  // identify_scenario.cpp
+ScenarioResult run_identify_gravity(const RunOptions& o);  // identify_gravity_scenario.cpp
 
 }  // namespace ltp::sim::app

@@ -47,6 +47,10 @@ const std::vector<Scenario>& scenarios() {
        "friction identification joint by joint (constant-velocity moves), against the plant's "
        "LuGre friction",
        0.0, run_identify},
+      {"identify-gravity",
+       "payload identification: sweeps through postures, a tool at the flange fitted to the "
+       "boards' estimates",
+       0.0, run_identify_gravity},
   };
   return all;
 }

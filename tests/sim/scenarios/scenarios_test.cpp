@@ -189,6 +189,19 @@ TEST(SimScenarios, IdentifyFindsTheWristsFriction) {
   EXPECT_GT(r.metric("joint 1 (wrist) Q_p still (2 sigma^2 tau_c)"), 0.0);
 }
 
+// Issue 15: a 0.5 kg tool at the YuMi's flange, 5 cm out and 2 cm off its axis, which the
+// host's model does not know, found from the boards' estimates during sweeps through 8
+// postures: mass within 10 %, centre of mass within 1 cm. Measured: 0.51 %, 0.11 cm.
+TEST(SimScenarios, IdentifyGravityFindsTheToolAtTheFlange) {
+  RunOptions o = options("identify_gravity", 0.0);
+  o.variant_groups = {"none"};  // the run with the tool only
+  const ScenarioResult r = find_scenario("identify-gravity").run(o);
+  EXPECT_LT(std::abs(r.metric("payload mass error")), 10.0);
+  EXPECT_LT(r.metric("payload centre of mass error"), 1.0);
+  EXPECT_EQ(r.metric("payload found"), 1.0);
+  EXPECT_LT(r.metric("residual RMS after the fit"), 0.5 * r.metric("residual RMS before the fit"));
+}
+
 TEST(SimScenarios, StiffContactStaysBoundedWithMtildeEqualToM) {
   const ScenarioResult r = find_scenario("wall").run(options("wall", 2.0));
   EXPECT_EQ(r.metric("safe stop, Mtilde = M"), 0.0);
