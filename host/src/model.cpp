@@ -1,5 +1,7 @@
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 #include "ltp/host/model.hpp"
 
@@ -77,6 +79,29 @@ double default_velocity_bandwidth_rad_s(uint32_t tick_rate_hz) {
 
 Model without_rotor_inertia(Model model) {
   for (Joint& joint : model.joints) joint.actuator.rotor_inertia_kgm2 = 0.0;
+  return model;
+}
+
+Model with_point_mass(Model model, int frame, double mass_kg, const Vector3& com_m) {
+  if (frame < 0 || frame >= static_cast<int>(model.frames.size()))
+    throw std::invalid_argument("payload: the robot has no frame " + std::to_string(frame));
+  if (!(std::isfinite(mass_kg) && mass_kg > 0.0) || !com_m.allFinite())
+    throw std::invalid_argument("payload: the mass must be positive and finite and the centre of mass finite");
+  const Frame& f = model.frames[static_cast<std::size_t>(frame)];
+  if (f.joint < 0)
+    throw std::invalid_argument("payload: frame '" + f.name + "' is fixed to the world, not carried by the arm");
+  Body& body = model.joints[static_cast<std::size_t>(f.joint)].body;
+  const Vector3 at = f.translation_m + f.rotation * com_m;  // in the body's joint frame
+  const double total = body.mass_kg + mass_kg;
+  const Vector3 com = (body.mass_kg * body.com_m + mass_kg * at) / total;
+  // Parallel axis: the body's inertia moved to the new centre of mass, plus the point mass's.
+  auto shifted = [](double m, const Vector3& d) {
+    return Matrix3(m * (d.squaredNorm() * Matrix3::Identity() - d * d.transpose()));
+  };
+  body.inertia_com_kgm2 =
+      body.inertia_com_kgm2 + shifted(body.mass_kg, body.com_m - com) + shifted(mass_kg, at - com);
+  body.mass_kg = total;
+  body.com_m = com;
   return model;
 }
 

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <set>
+#include <stdexcept>
 #include <sstream>
 
 #include <console_bridge/console.h>
@@ -421,6 +422,45 @@ class ConfigReader {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
+// The config's optional `payload:` (a tool at the flange, as `identify gravity` measures it):
+// {mass_kg, com_m: [x, y, z] in the frame, frame: a URDF link, default the end effector}. Added
+// to the frame's body, so that gravity, the inertias and the boards' blocks include it.
+void read_payload(const ConfigReader& r, const YAML::Node& root, Model& model) {
+  const YAML::Node p = root["payload"];
+  if (!p) return;
+  const std::string what = "payload";
+  r.expect_map(p, what, {"mass_kg", "com_m", "frame"});
+  if (!p["mass_kg"]) r.fail(p, "payload.mass_kg must be given");
+  Payload payload;
+  payload.mass_kg = r.number(p, "mass_kg", 0.0, 1e-6, 1e4, what);
+  if (const YAML::Node c = p["com_m"]) {
+    if (!c.IsSequence() || c.size() != 3) r.fail(c, "payload.com_m must be a list of 3 numbers");
+    for (int k = 0; k < 3; ++k) {
+      double v = 0.0;
+      try {
+        v = c[static_cast<std::size_t>(k)].as<double>();
+      } catch (const YAML::Exception&) {
+        r.fail(c, "payload.com_m must be a list of 3 numbers");
+      }
+      if (!std::isfinite(v) || std::abs(v) > 10.0)
+        r.fail(c, "payload.com_m: each coordinate must be finite and within 10 m");
+      payload.com_m[k] = v;
+    }
+  }
+  payload.frame = model.end_effector_frame;
+  if (p["frame"]) {
+    const std::string name = r.text(p, "frame", what);
+    payload.frame = model.find_frame(name);
+    if (payload.frame < 0) r.fail(p["frame"], "payload.frame '" + name + "' is not a link of the URDF");
+  }
+  try {
+    model = with_point_mass(std::move(model), payload.frame, payload.mass_kg, payload.com_m);
+  } catch (const std::invalid_argument& e) {
+    r.fail(p, e.what());
+  }
+  model.payload = payload;
+}
+
 // The config's optional `board:` section (BoardTuning, model.hpp); the tick comes from
 // board_tick_s, which must be a whole number of hertz.
 void read_board_tuning(const ConfigReader& r, const YAML::Node& root, Model& model) {
@@ -669,7 +709,8 @@ LoadedRobot load_config_text(const std::string& yaml_text, const std::string& so
   if (const auto d = first_duplicate_key(root))
     throw ModelError(source_name + ":" + std::to_string(d->mark.line + 1) + ": " + d->message);
   r.expect_map(root, "the config",
-               {"urdf", "base", "gravity_m_s2", "board_tick_s", "host_cycle_s", "board", "joints"});
+               {"urdf", "base", "gravity_m_s2", "board_tick_s", "host_cycle_s", "board", "joints",
+                "payload"});
   const std::string urdf_name = r.text(root, "urdf", "the config");
   const std::filesystem::path urdf_path = std::filesystem::path(base_directory) / urdf_name;
   BaseKind base = BaseKind::fixed;
@@ -730,6 +771,7 @@ LoadedRobot load_config_text(const std::string& yaml_text, const std::string& so
                                  " is already used by another joint");
     }
   }
+  read_payload(r, root, model);
   check_observers_fit_base(model);
   return LoadedRobot{std::move(model), {}};
 }

@@ -4,11 +4,17 @@
 // firmware-in-the-loop run is SimScenarios.IdentifyGravityFindsTheToolAtTheFlange.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <fstream>
+#include <iterator>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "ltp/host/dynamics.hpp"
+#include "ltp/host/model_loader.hpp"
+#include "ltp/identify/config_update.hpp"
 #include "ltp/identify/gravity_identification.hpp"
 #include "test_support.hpp"
 
@@ -83,7 +89,7 @@ TEST(GravityPlan, AJointWithNoRoomForTheSweepIsNamed) {
 TEST(PayloadFit, FindsAHalfKilogramToolFromTheDynamicsGravity) {
   const host::Model model = host::test::load("yumi_arm/yumi_arm.yaml");
   const int frame = model.end_effector_frame;
-  const host::Model truth = with_payload(model, frame, 0.5, kCom);
+  const host::Model truth = host::with_point_mass(model, frame, 0.5, kCom);
   EXPECT_NEAR(truth.total_mass_kg() - model.total_mass_kg(), 0.5, 1e-12);
   const GravityPlan plan =
       plan_gravity(model, host::VectorX::Zero(model.actuated_joints()), GravityPlanSettings{});
@@ -100,7 +106,7 @@ TEST(PayloadFit, WithNoiseStaysCloseAndWithoutAPayloadSaysSo) {
   const int frame = model.end_effector_frame;
   const GravityPlan plan =
       plan_gravity(model, host::VectorX::Zero(model.actuated_joints()), GravityPlanSettings{});
-  const host::Model truth = with_payload(model, frame, 0.5, kCom);
+  const host::Model truth = host::with_point_mass(model, frame, 0.5, kCom);
   const PayloadFit noisy = fit_payload(model, frame, plan, samples_for(plan, truth, model, 0.01));
   EXPECT_NEAR(noisy.mass_kg, 0.5, 0.02);
   EXPECT_LT((noisy.com_m - kCom).norm(), 0.005);
@@ -123,5 +129,72 @@ TEST(PayloadFit, APostureWithoutSamplesIsRefusedByNumber) {
   }
 }
 
+
+std::string yumi_config_text() {
+  std::ifstream in(host::test::model_path("yumi_arm/yumi_arm.yaml"));
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+host::Model load_text(const std::string& text) {
+  return host::load_robot_from_config_text(text, "payload.yaml", host::test::model_path("yumi_arm"))
+      .model;
+}
+
+// What identify gravity writes (update_payload) the loader reads back as the same tool.
+TEST(ConfigPayload, TheWrittenPayloadLoadsOntoTheFlangeBody) {
+  const host::Model bare = host::test::load("yumi_arm/yumi_arm.yaml");
+  const double com[3] = {0.02, -0.01, 0.05};
+  std::vector<ChangedLine> changes;
+  const std::string text = update_payload(yumi_config_text(), 0.5, com, "yumi_flange", &changes);
+  ASSERT_EQ(changes.size(), 1u);
+  EXPECT_EQ(changes[0].before, "");
+  const host::Model model = load_text(text);
+  ASSERT_TRUE(model.payload.has_value());
+  EXPECT_EQ(model.payload->frame, model.find_frame("yumi_flange"));
+  EXPECT_NEAR(model.total_mass_kg() - bare.total_mass_kg(), 0.5, 1e-12);
+  const host::Model expected = host::with_point_mass(bare, model.find_frame("yumi_flange"), 0.5, kCom);
+  const host::VectorX q = host::VectorX::Constant(model.actuated_joints(), 0.3);
+  host::Data a(model), b(expected);
+  for (auto [m, d] : {std::pair<const host::Model*, host::Data*>{&model, &a}, {&expected, &b}}) {
+    host::forward_kinematics(*m, *d, q);
+    host::mass_matrix(*m, *d);
+    host::gravity(*m, *d);
+  }
+  EXPECT_LT((a.G - b.G).norm(), 1e-12);
+  // Written again: the line is replaced, not added twice.
+  std::vector<ChangedLine> again;
+  const std::string twice = update_payload(text, 0.25, com, "yumi_flange", &again);
+  ASSERT_EQ(again.size(), 1u);
+  EXPECT_NE(again[0].before, "");
+  EXPECT_NEAR(load_text(twice).total_mass_kg() - bare.total_mass_kg(), 0.25, 1e-12);
+}
+
+TEST(ConfigPayload, ABadPayloadIsRefusedWithItsLineAndReason) {
+  const std::string base = yumi_config_text();
+  const int line = static_cast<int>(std::count(base.begin(), base.end(), '\n')) + 1;
+  for (const auto& [payload, reason] : std::vector<std::pair<std::string, std::string>>{
+           {"{mass_kg: -0.5}", "payload.mass_kg = -0.5 is outside"},
+           {"{mass_kg: 0.5, frame: gripper}", "payload.frame 'gripper' is not a link"},
+           {"{mass_kg: 0.5, com_m: [0.1, 0.2]}", "payload.com_m must be a list of 3 numbers"},
+           {"{mass_kg: 0.5, com_m: [0.1, .nan, 0]}", "must be finite"},
+           {"{mass: 0.5}", "unknown key 'mass' in payload"},
+           {"{com_m: [0, 0, 0]}", "payload.mass_kg must be given"},
+           {"{mass_kg: 0.5, frame: world}", "payload"}}) {
+    try {
+      load_text(base + "payload: " + payload + "\n");
+      FAIL() << payload << " loaded";
+    } catch (const host::ModelError& e) {
+      EXPECT_NE(std::string(e.what()).find("payload.yaml:" + std::to_string(line)), std::string::npos)
+          << e.what();
+      EXPECT_NE(std::string(e.what()).find(reason), std::string::npos) << payload << ": " << e.what();
+    }
+  }
+}
+
+TEST(ConfigPayload, AMultiLinePayloadIsNotRewritten) {
+  const double com[3] = {0.0, 0.0, 0.05};
+  const std::string text = yumi_config_text() + "payload:\n  mass_kg: 0.5\n";
+  EXPECT_THROW(update_payload(text, 0.5, com, "yumi_flange"), ConfigUpdateError);
+}
 }  // namespace
 }  // namespace ltp::identify

@@ -110,6 +110,39 @@ std::string update_friction(const std::string& config_text, const std::string& j
   return out;
 }
 
+std::string update_payload(const std::string& config_text, double mass_kg,
+                           const double (&com_m)[3], const std::string& frame,
+                           std::vector<ChangedLine>* changes) {
+  std::vector<std::string> lines = split_lines(config_text);
+  const std::string line = "payload: {mass_kg: " + number(mass_kg) + ", com_m: [" +
+                           number(com_m[0]) + ", " + number(com_m[1]) + ", " + number(com_m[2]) +
+                           "], frame: " + frame + "}  # identified (identify gravity)";
+  int at = -1;
+  for (std::size_t k = 0; k < lines.size(); ++k) {
+    if (lines[k].rfind("payload:", 0) == 0) {
+      at = static_cast<int>(k);
+      break;
+    }
+  }
+  std::string before;
+  if (at >= 0) {
+    before = lines[static_cast<std::size_t>(at)];
+    const std::size_t open = before.find('{'), close = before.rfind('}');
+    if (open == std::string::npos || close == std::string::npos || close < open)
+      throw ConfigUpdateError(
+          "payload: the config's payload is not a one-line flow map ({...}); write the values by "
+          "hand");
+    lines[static_cast<std::size_t>(at)] = line;
+  } else {
+    lines.push_back(line);
+    at = static_cast<int>(lines.size()) - 1;
+  }
+  if (changes && line != before) changes->push_back({at + 1, before, line});
+  std::string out;
+  for (const std::string& l : lines) out += l + "\n";
+  return out;
+}
+
 std::string describe_changes(const std::string& file, const std::vector<ChangedLine>& changes) {
   std::ostringstream s;
   for (const ChangedLine& c : changes) {

@@ -155,26 +155,4 @@ PayloadFit fit_payload(const host::Model& model, int frame, const GravityPlan& p
   return fit;
 }
 
-host::Model with_payload(host::Model model, int frame, double mass_kg, const host::Vector3& com_m) {
-  if (frame < 0 || frame >= static_cast<int>(model.frames.size()))
-    throw GravityIdentificationError("payload: no frame " + std::to_string(frame));
-  if (!(mass_kg > 0.0) || !com_m.allFinite())
-    throw GravityIdentificationError("payload: a positive mass and a finite centre of mass");
-  const host::Frame& f = model.frames[static_cast<std::size_t>(frame)];
-  if (f.joint < 0) throw GravityIdentificationError("payload: the frame is fixed to the world");
-  host::Body& body = model.joints[static_cast<std::size_t>(f.joint)].body;
-  const host::Vector3 at = f.translation_m + f.rotation * com_m;  // in the body's joint frame
-  const double total = body.mass_kg + mass_kg;
-  const host::Vector3 com = (body.mass_kg * body.com_m + mass_kg * at) / total;
-  // Parallel axis: the body's inertia moved to the new centre, plus the point mass's.
-  auto shifted = [](double m, const host::Vector3& d) {
-    return host::Matrix3(m * (d.squaredNorm() * host::Matrix3::Identity() - d * d.transpose()));
-  };
-  body.inertia_com_kgm2 =
-      body.inertia_com_kgm2 + shifted(body.mass_kg, body.com_m - com) + shifted(mass_kg, at - com);
-  body.mass_kg = total;
-  body.com_m = com;
-  return model;
-}
-
 }  // namespace ltp::identify

@@ -4,11 +4,15 @@
 // why sweeps and how the fit works) with its boards' friction models off, and the payload is
 // fitted to their estimates. A second run without a payload shows that the fit then says so.
 #include <cmath>
+#include <filesystem>
+#include <vector>
 #include <memory>
 #include <optional>
 #include <string>
 
 #include "ltp/host/dynamics.hpp"
+#include "ltp/host/model_loader.hpp"
+#include "ltp/identify/config_update.hpp"
 #include "ltp/identify/gravity_identification.hpp"
 #include "ltp/sim/loop/simulation.hpp"
 #include "ltp/teach/replay.hpp"
@@ -124,12 +128,33 @@ ScenarioResult run_identify_gravity(const RunOptions& o) {
   const int frame = model.end_effector_frame;
   if (frame < 0) throw ScenarioError("the robot has no end-effector frame for the payload");
   host::LoadedRobot with_tool = config.robot;
-  with_tool.model = identify::with_payload(with_tool.model, frame, kPayloadMassKg, kPayloadComM);
+  with_tool.model = host::with_point_mass(with_tool.model, frame, kPayloadMassKg, kPayloadComM);
   GravityRun tool = run_gravity(config, with_tool, n);
+  // The robot config with the identified tool written in (identified_robot.yaml in the output
+  // folder, the shipped file untouched), and its diff.
+  const std::string where = model.frames[static_cast<std::size_t>(frame)].name;
+  std::vector<identify::ChangedLine> changes;
+  std::string identified_text;
+  if (tool.fit.payload_found) {
+    const double com[3] = {tool.fit.com_m.x(), tool.fit.com_m.y(), tool.fit.com_m.z()};
+    identified_text = absolute_path_line(
+        identify::update_payload(read_text(model.source), tool.fit.mass_kg, com, where, &changes),
+        "urdf", std::filesystem::path(model.source).parent_path());
+    write_text(o.out_dir / "identified_robot.yaml", identified_text);
+    write_text(o.out_dir / "identified_robot.diff",
+               identify::describe_changes(model.source, changes));
+  }
+  // "verify": the same sweeps with the identified config as the host's model: what the tool
+  // leaves unexplained once the host knows it.
+  std::optional<GravityRun> verified;
+  if (tool.fit.payload_found && o.wants_variants("verify")) {
+    SimConfig identified = config;
+    identified.robot = host::load_robot((o.out_dir / "identified_robot.yaml").string());
+    verified = run_gravity(identified, with_tool, n);
+  }
   // "bare": the same arm without the tool, where the fit should find nothing.
   std::optional<GravityRun> bare;
   if (o.wants_variants("bare")) bare = run_gravity(config, config.robot, n);
-  const std::string where = model.frames[static_cast<std::size_t>(frame)].name;
   r.metrics.push_back({"postures", static_cast<double>(tool.fit.postures_used), "",
                        "swept up and down at each, " + std::to_string(tool.plan.duration_s) +
                            " s of plan"});
@@ -151,6 +176,12 @@ ScenarioResult run_identify_gravity(const RunOptions& o) {
   r.metrics.push_back({"residual RMS before the fit", tool.fit.residual_before_rms_nm, "Nm",
                        "tau_hat, the legs' mean, every posture and joint"});
   r.metrics.push_back({"residual RMS after the fit", tool.fit.residual_after_rms_nm, "Nm", ""});
+  if (verified) {
+    r.metrics.push_back({"with the identified config: mass left", verified->fit.mass_kg, "kg",
+                         "identified_robot.yaml as the host's model, the same tool on the plant"});
+    r.metrics.push_back({"with the identified config: residual RMS",
+                         verified->fit.residual_before_rms_nm, "Nm", ""});
+  }
   if (bare) {
     r.metrics.push_back({"no payload: mass identified", bare->fit.mass_kg, "kg",
                          "one sigma " + std::to_string(bare->fit.mass_std_kg) + " kg"});
@@ -166,7 +197,9 @@ ScenarioResult run_identify_gravity(const RunOptions& o) {
     panels.push_back(p);
   }
   finish(r, o, tool.csv, "identify-gravity: the boards estimates during the sweeps, with the tool",
-         panels, start, tool.simulated_s + (bare ? bare->simulated_s : 0.0));
+         panels, start,
+         tool.simulated_s + (bare ? bare->simulated_s : 0.0) +
+             (verified ? verified->simulated_s : 0.0));
   return r;
 }
 

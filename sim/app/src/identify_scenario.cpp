@@ -172,46 +172,6 @@ JointRun run_joint(const SimConfig& config, int j) {
   return std::move(*last);
 }
 
-std::string read_text(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  if (!in) throw ScenarioError("cannot read " + path.string());
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
-
-void write_text(const std::filesystem::path& path, const std::string& text) {
-  std::ofstream out(path);
-  if (!out || !(out << text)) throw ScenarioError("cannot write " + path.string());
-}
-
-// The value of a top-level `key: value` line replaced by replace(value) (comments after it
-// kept); the text unchanged when there is no such line.
-template <typename F>
-std::string with_top_level_value(const std::string& text, const std::string& key, F replace) {
-  std::size_t line = 0;
-  while (line < text.size()) {
-    const std::size_t end = std::min(text.find('\n', line), text.size());
-    if (text.compare(line, key.size() + 1, key + ":") == 0) {
-      std::size_t begin = line + key.size() + 1;
-      while (begin < end && text[begin] == ' ') ++begin;
-      std::size_t stop = begin;
-      while (stop < end && text[stop] != ' ' && text[stop] != '#') ++stop;
-      return text.substr(0, begin) + replace(text.substr(begin, stop - begin)) + text.substr(stop);
-    }
-    line = end + 1;
-  }
-  return text;
-}
-
-// `key: relative/path` made absolute against dir (so that a config written elsewhere still
-// finds its URDF, plant and robot).
-std::string absolute_path_line(const std::string& text, const std::string& key,
-                               const std::filesystem::path& dir) {
-  return with_top_level_value(text, key, [&](const std::string& value) {
-    const std::filesystem::path p = value;
-    return (p.is_absolute() ? p : std::filesystem::weakly_canonical(dir / p)).string();
-  });
-}
-
 }  // namespace
 
 ScenarioResult run_identify(const RunOptions& o) {

@@ -1,6 +1,6 @@
 #include "scenario_output.hpp"
-#include <algorithm>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -8,6 +8,7 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <iterator>
 
 namespace ltp::sim::app {
 
@@ -103,6 +104,42 @@ void finish(ScenarioResult& r, const RunOptions& o, const Csv& csv, const std::s
        "CPU " + std::to_string(cpu) + " s; differs from wall when other jobs share the cores"});
   r.markdown_path = o.out_dir / (r.name + ".md");
   std::ofstream(r.markdown_path) << markdown_section(r);
+}
+
+std::string read_text(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) throw ScenarioError("cannot read " + path.string());
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+void write_text(const std::filesystem::path& path, const std::string& text) {
+  std::ofstream out(path);
+  if (!out || !(out << text)) throw ScenarioError("cannot write " + path.string());
+}
+
+std::string with_top_level_value(const std::string& text, const std::string& key,
+                                 const std::function<std::string(const std::string&)>& replace) {
+  std::size_t line = 0;
+  while (line < text.size()) {
+    const std::size_t end = std::min(text.find('\n', line), text.size());
+    if (text.compare(line, key.size() + 1, key + ":") == 0) {
+      std::size_t begin = line + key.size() + 1;
+      while (begin < end && text[begin] == ' ') ++begin;
+      std::size_t stop = begin;
+      while (stop < end && text[stop] != ' ' && text[stop] != '#') ++stop;
+      return text.substr(0, begin) + replace(text.substr(begin, stop - begin)) + text.substr(stop);
+    }
+    line = end + 1;
+  }
+  return text;
+}
+
+std::string absolute_path_line(const std::string& text, const std::string& key,
+                               const std::filesystem::path& dir) {
+  return with_top_level_value(text, key, [&](const std::string& value) {
+    const std::filesystem::path p = value;
+    return (p.is_absolute() ? p : std::filesystem::weakly_canonical(dir / p)).string();
+  });
 }
 
 }  // namespace ltp::sim::app

@@ -5,6 +5,7 @@
 
 #include <chrono>
 #include <filesystem>
+#include <functional>
 #include <limits>
 #include <string>
 #include <vector>
@@ -68,5 +69,20 @@ SimConfig load(const RunOptions& o, const char* default_config);
 void finish(ScenarioResult& r, const RunOptions& o, const Csv& csv, const std::string& plot_title,
             const std::vector<std::string>& panels, Clock::time_point start, double simulated_s,
             const std::string& x = "t_s");
+
+// Text files of the identified configs (the identify scenarios). Throw ScenarioError naming
+// the file when it cannot be read or written.
+std::string read_text(const std::filesystem::path& path);
+void write_text(const std::filesystem::path& path, const std::string& text);
+
+// The value of a top-level `key: value` line replaced by replace(value) (comments after it
+// kept); the text unchanged when there is no such line.
+std::string with_top_level_value(const std::string& text, const std::string& key,
+                                 const std::function<std::string(const std::string&)>& replace);
+
+// `key: relative/path` made absolute against dir (so that a config written elsewhere still
+// finds its URDF, plant and robot).
+std::string absolute_path_line(const std::string& text, const std::string& key,
+                               const std::filesystem::path& dir);
 
 }  // namespace ltp::sim::app

@@ -186,6 +186,13 @@ struct BoardTuning {
 // longer falls, docs/results.md "Velocity lag").
 double default_velocity_bandwidth_rad_s(uint32_t tick_rate_hz);
 
+// A tool carried by the arm, as a point mass (what `identify gravity` measures).
+struct Payload {
+  double mass_kg = 0.0;
+  Vector3 com_m = Vector3::Zero();  // in the frame below
+  int frame = -1;                   // index into Model::frames
+};
+
 struct Model {
   std::string name;
   std::string source;  // the file it was loaded from
@@ -198,6 +205,9 @@ struct Model {
   double board_tick_s = 1e-3;  // the joints' control and observer tick
   double host_cycle_s = 1e-3;  // the host's admittance cycle
   BoardTuning board;           // a loaded config sets tick_rate_hz = 1 / board_tick_s
+  // The tool at the flange (the config's `payload:`), already added to its frame's body; kept
+  // to say what was added. Empty: none configured.
+  std::optional<Payload> payload;
 
   int coordinates() const { return static_cast<int>(joints.size()); }
   int actuated_joints() const { return coordinates() - base_coordinates; }
@@ -214,5 +224,11 @@ struct Model {
 // The same model with every rotor inertia set to zero: the links alone (for a plant whose
 // motors carry the rotors, and for measuring what the armature term does).
 Model without_rotor_inertia(Model model);
+
+// The model with a point mass of mass_kg at com_m (in frame `frame`) added to the body that
+// frame is attached to: the body's mass, centre of mass and inertia (parallel axis) change, and
+// every dynamics term follows. Throws std::invalid_argument for a frame fixed to the world, a
+// mass that is not positive and finite or a centre of mass that is not finite.
+Model with_point_mass(Model model, int frame, double mass_kg, const Vector3& com_m);
 
 }  // namespace ltp::host

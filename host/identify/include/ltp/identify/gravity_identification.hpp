@@ -85,8 +85,5 @@ struct PayloadFit {
 PayloadFit fit_payload(const host::Model& model, int frame, const GravityPlan& plan,
                        const std::vector<GravitySample>& samples);
 
-// The model with a point payload of mass_kg at com_m (in `frame`) added to the body that frame
-// is attached to (the simulation's true arm with a tool on it; for tests).
-host::Model with_payload(host::Model model, int frame, double mass_kg, const host::Vector3& com_m);
 
 }  // namespace ltp::identify
