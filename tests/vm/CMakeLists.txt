@@ -28,6 +28,7 @@ set_tests_properties(vm.socketcan_smoke PROPERTIES LABELS "vm" TIMEOUT 300 SKIP_
 if(TARGET ltpd AND TARGET ltp-joint-sim AND TARGET ltp)
   add_test(NAME vm.daemon_vcan
     COMMAND ${LTP_CAN_VM} --work ${LTP_CAN_VM_WORK} --out ${CMAKE_CURRENT_BINARY_DIR}/daemon_vcan --timeout 720
+      --smp 2
       --script ${CMAKE_CURRENT_SOURCE_DIR}/daemon_vcan.sh
       --bin $<TARGET_FILE:ltpd> --bin $<TARGET_FILE:ltp> --bin $<TARGET_FILE:ltp-joint-sim>
       --file ${CMAKE_SOURCE_DIR}/models/yumi_arm/yumi_arm.yaml=/test/models/yumi_arm/yumi_arm.yaml
@@ -35,7 +36,11 @@ if(TARGET ltpd AND TARGET ltp-joint-sim AND TARGET ltp)
       --file ${CMAKE_CURRENT_SOURCE_DIR}/daemon_plant.yaml=/test/daemon_plant.yaml)
   # RUN_SERIAL: the simulated arm in the emulated VM needs most of a host core to keep up with
   # the wall clock; beside the other tests (19 Dec, an ASan build beside it) its joints' states
-  # went missing for 250 ms at a time and the parameter checks restarted 14 times.
+  # went missing for 250 ms at a time and the parameter checks restarted 14 times. Two virtual
+  # processors (--smp 2, multi-threaded TCG on the two host cores the serial test leaves free):
+  # with one, the simulated boards, ltpd and the full candump of step 3 shared one emulated
+  # processor, and on 20 Dec two runs of five saw the boards answer only 84 % and 78 % of the
+  # Syncs in that window (every board alike: the simulator late, its older states superseded).
   set_tests_properties(vm.daemon_vcan PROPERTIES LABELS "vm;daemon" TIMEOUT 750 SKIP_RETURN_CODE 77
     RESOURCE_LOCK can_vm RUN_SERIAL TRUE)
 endif()
