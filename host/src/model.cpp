@@ -86,10 +86,12 @@ Model with_point_mass(Model model, int frame, double mass_kg, const Vector3& com
   if (frame < 0 || frame >= static_cast<int>(model.frames.size()))
     throw std::invalid_argument("payload: the robot has no frame " + std::to_string(frame));
   if (!(std::isfinite(mass_kg) && mass_kg > 0.0) || !com_m.allFinite())
-    throw std::invalid_argument("payload: the mass must be positive and finite and the centre of mass finite");
+    throw std::invalid_argument(
+        "payload: the mass must be positive and finite and the centre of mass finite");
   const Frame& f = model.frames[static_cast<std::size_t>(frame)];
   if (f.joint < 0)
-    throw std::invalid_argument("payload: frame '" + f.name + "' is fixed to the world, not carried by the arm");
+    throw std::invalid_argument("payload: frame '" + f.name +
+                                "' is fixed to the world, not carried by the arm");
   Body& body = model.joints[static_cast<std::size_t>(f.joint)].body;
   const Vector3 at = f.translation_m + f.rotation * com_m;  // in the body's joint frame
   const double total = body.mass_kg + mass_kg;

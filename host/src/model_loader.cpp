@@ -5,8 +5,8 @@
 #include <filesystem>
 #include <fstream>
 #include <set>
-#include <stdexcept>
 #include <sstream>
+#include <stdexcept>
 
 #include <console_bridge/console.h>
 #include <urdf_parser/urdf_parser.h>
@@ -451,7 +451,8 @@ void read_payload(const ConfigReader& r, const YAML::Node& root, Model& model) {
   if (p["frame"]) {
     const std::string name = r.text(p, "frame", what);
     payload.frame = model.find_frame(name);
-    if (payload.frame < 0) r.fail(p["frame"], "payload.frame '" + name + "' is not a link of the URDF");
+    if (payload.frame < 0)
+      r.fail(p["frame"], "payload.frame '" + name + "' is not a link of the URDF");
   }
   try {
     model = with_point_mass(std::move(model), payload.frame, payload.mass_kg, payload.com_m);

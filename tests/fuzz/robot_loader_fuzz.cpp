@@ -69,9 +69,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   text.append(base, offset + removed, std::string::npos);
   try {
     const ltp::host::LoadedRobot r =
-        LTP_FUZZ_LOADER == 1 ? ltp::host::load_robot_from_urdf_text(text, "fuzz.urdf")
-                             : ltp::host::load_robot_from_config_text(
-                                   text, "fuzz.yaml", std::string(ltp::source_tree::models_dir()) + "/yumi_arm");
+        LTP_FUZZ_LOADER == 1
+            ? ltp::host::load_robot_from_urdf_text(text, "fuzz.urdf")
+            : ltp::host::load_robot_from_config_text(
+                  text, "fuzz.yaml", std::string(ltp::source_tree::models_dir()) + "/yumi_arm");
     check(r.model);
   } catch (const ltp::host::ModelError&) {
     // The loaders' one kind of refusal: fine.

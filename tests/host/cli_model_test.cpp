@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <sstream>
 #include <string>
@@ -37,7 +38,8 @@ CliRun run_ltp(const std::string& arguments) {
   // One file per process: ctest runs the cases of this program in parallel.
   const std::string err_file =
       ::testing::TempDir() + "ltp_cli_model_stderr_" + std::to_string(getpid()) + ".txt";
-  const std::string command = std::string(ltp::test_paths::program()) + " " + arguments + " 2>" + err_file;
+  const std::string command =
+      std::string(ltp::test_paths::program()) + " " + arguments + " 2>" + err_file;
   CliRun r;
   FILE* pipe = popen(command.c_str(), "r");
   if (!pipe) return r;
@@ -312,6 +314,27 @@ TEST(CliModel, BadInputGivesClearErrorsAndExitStatuses) {
   EXPECT_NE(r.err.find(broken + ":2: base 'wobbly' is not one of fixed, planar, spatial"),
             std::string::npos)
       << r.err;
+}
+
+// A config with a payload (what identify gravity writes): the summary says what was added.
+TEST(CliModel, TheSummaryNamesTheConfigsPayload) {
+  std::ifstream in(test::model_path("yumi_arm/yumi_arm.yaml"));
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string rel = "urdf: yumi_arm.urdf";
+  ASSERT_NE(text.find(rel), std::string::npos);
+  text.replace(text.find(rel), rel.size(), "urdf: " + test::model_path("yumi_arm/yumi_arm.urdf"));
+  const std::string file =
+      ::testing::TempDir() + "ltp_cli_payload_" + std::to_string(getpid()) + ".yaml";
+  std::ofstream(file) << text << "payload: {mass_kg: 0.5, com_m: [0.02, -0.01, 0.05]}\n";
+  const CliRun r = run_ltp("model summary --robot " + file);
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(
+      r.out.find("payload        0.5000 kg at yumi_flange, centre of mass [0.02, -0.01, 0.05] m"),
+      std::string::npos)
+      << r.out;
+  const CliRun bare =
+      run_ltp("model summary --robot " + test::model_path("yumi_arm/yumi_arm.yaml"));
+  EXPECT_EQ(bare.out.find("payload"), std::string::npos) << bare.out;
 }
 
 // The presliding block: loaded into the model, and refused whole when a value is missing or

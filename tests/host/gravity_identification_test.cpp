@@ -129,7 +129,6 @@ TEST(PayloadFit, APostureWithoutSamplesIsRefusedByNumber) {
   }
 }
 
-
 std::string yumi_config_text() {
   std::ifstream in(host::test::model_path("yumi_arm/yumi_arm.yaml"));
   return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
@@ -152,7 +151,8 @@ TEST(ConfigPayload, TheWrittenPayloadLoadsOntoTheFlangeBody) {
   ASSERT_TRUE(model.payload.has_value());
   EXPECT_EQ(model.payload->frame, model.find_frame("yumi_flange"));
   EXPECT_NEAR(model.total_mass_kg() - bare.total_mass_kg(), 0.5, 1e-12);
-  const host::Model expected = host::with_point_mass(bare, model.find_frame("yumi_flange"), 0.5, kCom);
+  const host::Model expected =
+      host::with_point_mass(bare, model.find_frame("yumi_flange"), 0.5, kCom);
   const host::VectorX q = host::VectorX::Constant(model.actuated_joints(), 0.3);
   host::Data a(model), b(expected);
   for (auto [m, d] : {std::pair<const host::Model*, host::Data*>{&model, &a}, {&expected, &b}}) {
@@ -184,9 +184,11 @@ TEST(ConfigPayload, ABadPayloadIsRefusedWithItsLineAndReason) {
       load_text(base + "payload: " + payload + "\n");
       FAIL() << payload << " loaded";
     } catch (const host::ModelError& e) {
-      EXPECT_NE(std::string(e.what()).find("payload.yaml:" + std::to_string(line)), std::string::npos)
+      EXPECT_NE(std::string(e.what()).find("payload.yaml:" + std::to_string(line)),
+                std::string::npos)
           << e.what();
-      EXPECT_NE(std::string(e.what()).find(reason), std::string::npos) << payload << ": " << e.what();
+      EXPECT_NE(std::string(e.what()).find(reason), std::string::npos)
+          << payload << ": " << e.what();
     }
   }
 }

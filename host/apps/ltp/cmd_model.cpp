@@ -158,6 +158,13 @@ int run_summary(ltp::cli::Args args) {
   std::printf("coordinates    %d (%d base, %d actuated joints)\n", m.coordinates(),
               m.base_coordinates, m.actuated_joints());
   std::printf("total mass     %.4f kg\n", m.total_mass_kg());
+  if (m.payload) {
+    // What identify gravity wrote (or the user): already in the total mass and the dynamics.
+    std::printf("payload        %.4f kg at %s, centre of mass [%g, %g, %g] m (in the total)\n",
+                m.payload->mass_kg,
+                m.frames[static_cast<std::size_t>(m.payload->frame)].name.c_str(),
+                m.payload->com_m.x(), m.payload->com_m.y(), m.payload->com_m.z());
+  }
   std::printf("end effector   %s\n",
               m.frames[static_cast<std::size_t>(m.end_effector_frame)].name.c_str());
   std::printf("gravity        [%g, %g, %g] m/s^2\n", m.gravity_m_s2.x(), m.gravity_m_s2.y(),

@@ -110,9 +110,8 @@ std::string update_friction(const std::string& config_text, const std::string& j
   return out;
 }
 
-std::string update_payload(const std::string& config_text, double mass_kg,
-                           const double (&com_m)[3], const std::string& frame,
-                           std::vector<ChangedLine>* changes) {
+std::string update_payload(const std::string& config_text, double mass_kg, const double (&com_m)[3],
+                           const std::string& frame, std::vector<ChangedLine>* changes) {
   std::vector<std::string> lines = split_lines(config_text);
   const std::string line = "payload: {mass_kg: " + number(mass_kg) + ", com_m: [" +
                            number(com_m[0]) + ", " + number(com_m[1]) + ", " + number(com_m[2]) +

@@ -21,9 +21,8 @@ host::Matrix3 skew(const host::Vector3& v) {
 
 void require_fixed_base(const host::Model& model) {
   if (model.base_coordinates != 0)
-    throw GravityIdentificationError(
-        "gravity identification: the robot '" + model.name +
-        "' has a moving base; only fixed-base arms are identified");
+    throw GravityIdentificationError("gravity identification: the robot '" + model.name +
+                                     "' has a moving base; only fixed-base arms are identified");
 }
 
 }  // namespace
@@ -49,9 +48,9 @@ GravityPlan plan_gravity(const host::Model& model, const host::VectorX& start_ra
     const double max = std::isfinite(l.position_max_rad) ? l.position_max_rad - keep : 1e9;
     if (!(min < max))
       throw GravityIdentificationError(
-          "gravity identification: joint " + std::to_string(j + 1) + " (" +
-          model.actuated(j).name + ") has no room for a sweep of +-" +
-          std::to_string(s.sweep_amplitude_rad) + " rad inside its limits");
+          "gravity identification: joint " + std::to_string(j + 1) + " (" + model.actuated(j).name +
+          ") has no room for a sweep of +-" + std::to_string(s.sweep_amplitude_rad) +
+          " rad inside its limits");
     lo[static_cast<std::size_t>(j)] = min;
     hi[static_cast<std::size_t>(j)] = max;
   }
@@ -150,8 +149,8 @@ PayloadFit fit_payload(const host::Model& model, int frame, const GravityPlan& p
   const Eigen::Matrix4d covariance = sigma2 * (a.transpose() * a).inverse();
   fit.mass_std_kg = std::sqrt(std::max(0.0, covariance(0, 0)));
   fit.payload_found = fit.mass_kg >= 0.01 && fit.mass_kg >= 3.0 * fit.mass_std_kg;
-  fit.com_m = fit.payload_found ? host::Vector3(theta.tail<3>() / fit.mass_kg)
-                                : host::Vector3::Zero();
+  fit.com_m =
+      fit.payload_found ? host::Vector3(theta.tail<3>() / fit.mass_kg) : host::Vector3::Zero();
   return fit;
 }
 

@@ -155,7 +155,8 @@ ScenarioResult run_demo(const RunOptions& o) {
       if (firm_n_m != 1000.0) continue;
       // demo_grip.csv / .png: the 1000 N/m grip's operator force with and without the grip
       // damping, and the factor (docs/results.md, "Damping that follows the grip").
-      Csv grip_csv({"t_s", "force_grip_damping_on_n", "force_dtilde_fixed_n", "grip_damping_factor"});
+      Csv grip_csv(
+          {"t_s", "force_grip_damping_on_n", "force_dtilde_fixed_n", "grip_damping_factor"});
       const std::size_t cycles = std::min(on.force_n.size(), off.force_n.size());
       for (std::size_t k = 0; k < cycles; ++k) {
         grip_csv.row({static_cast<double>(k + 1) * config.settings.host_cycle_s, on.force_n[k],
@@ -168,7 +169,8 @@ ScenarioResult run_demo(const RunOptions& o) {
     }
   }
   // What the encoder costs the estimate: the same run with 17-bit motor encoders.
-  if (o.wants_variants("encoder")) run_variant("17-bit motor encoders", with_finer_encoders(config, 8), true);
+  if (o.wants_variants("encoder"))
+    run_variant("17-bit motor encoders", with_finer_encoders(config, 8), true);
   (void)demo;
   // The last panel shows the arm's last two joints, whatever its joint count.
   const int joints = config.robot.model.actuated_joints();

@@ -109,11 +109,10 @@ ScenarioResult run_fig6(const RunOptions& o) {
                          rms(active_nr.force_n) / rms(passive_nr.force_n), "", ""});
     r.metrics.push_back({"safe stops in the rotor runs",
                          (passive_na.safe_stop ? 1.0 : 0.0) + (active_na.safe_stop ? 1.0 : 0.0) +
-                             (passive_nr.safe_stop ? 1.0 : 0.0) +
-                             (active_nr.safe_stop ? 1.0 : 0.0),
+                             (passive_nr.safe_stop ? 1.0 : 0.0) + (active_nr.safe_stop ? 1.0 : 0.0),
                          "", ""});
-    simulated_s += passive_na.duration_s + active_na.duration_s + passive_nr.duration_s +
-                   active_nr.duration_s;
+    simulated_s +=
+        passive_na.duration_s + active_na.duration_s + passive_nr.duration_s + active_nr.duration_s;
   }
   // The admittance's own parameters, measured the same way (active runs only; passive has no
   // admittance). With true_torque, the admittance is driven by the plant's hand torque J^T F
@@ -208,8 +207,8 @@ ScenarioResult run_fig6(const RunOptions& o) {
       note << std::setprecision(3)
            << "Misses the paper's ratio (active about half of passive): " << ratio
            << ". The admittance driven by the true hand torque gives " << ratio_of(true_torque)
-           << " at the same Dtilde (" << d0 << " Nm s/rad) and " << ratio_of(true_high_d)
-           << " at " << 2.0 * d0
+           << " at the same Dtilde (" << d0 << " Nm s/rad) and " << ratio_of(true_high_d) << " at "
+           << 2.0 * d0
            << ": the difference to the measured ratio is what the estimate costs, the rest is "
               "the admittance's damping.";
       r.notes.push_back(note.str());

@@ -5,10 +5,10 @@
 // fitted to their estimates. A second run without a payload shows that the fit then says so.
 #include <cmath>
 #include <filesystem>
-#include <vector>
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "ltp/host/dynamics.hpp"
 #include "ltp/host/model_loader.hpp"
@@ -42,14 +42,14 @@ struct GravityRun {
 GravityRun run_gravity(SimConfig config, const host::LoadedRobot& plant_robot, int n) {
   // What the boards run during identification: no friction model (the observer's estimate is
   // then the friction and the unknown gravity), no feedforward, no dither; nobody on the arm.
-  for (host::Joint& joint : config.robot.model.joints) joint.actuator.friction = host::FrictionModel{};
+  for (host::Joint& joint : config.robot.model.joints)
+    joint.actuator.friction = host::FrictionModel{};
   config.settings.arm.board.friction_feedforward_fraction = 0.0;
   config.settings.arm.board.dither_fraction = 0.0;
   config.settings.arm.board.pd_bandwidth_rad_s = kPdBandwidthRadS;
   config.plant.hand.reset();
   config.plant.walls.clear();
-  Simulation sim(plant_robot, config.robot, config.plant, config.initial_position,
-                 config.settings);
+  Simulation sim(plant_robot, config.robot, config.plant, config.initial_position, config.settings);
   GravityRun run;
   std::vector<std::string> columns = {"t_s"};
   for (int j = 0; j < n; ++j) columns.push_back("tau_hat_nm_" + std::to_string(j + 1));
@@ -155,24 +155,25 @@ ScenarioResult run_identify_gravity(const RunOptions& o) {
   // "bare": the same arm without the tool, where the fit should find nothing.
   std::optional<GravityRun> bare;
   if (o.wants_variants("bare")) bare = run_gravity(config, config.robot, n);
-  r.metrics.push_back({"postures", static_cast<double>(tool.fit.postures_used), "",
-                       "swept up and down at each, " + std::to_string(tool.plan.duration_s) +
-                           " s of plan"});
+  r.metrics.push_back(
+      {"postures", static_cast<double>(tool.fit.postures_used), "",
+       "swept up and down at each, " + std::to_string(tool.plan.duration_s) + " s of plan"});
   r.metrics.push_back({"payload mass, plant", kPayloadMassKg, "kg", "at frame " + where});
   r.metrics.push_back({"payload mass, identified", tool.fit.mass_kg, "kg",
                        "one sigma " + std::to_string(tool.fit.mass_std_kg) + " kg"});
   r.metrics.push_back({"payload mass error", 100.0 * (tool.fit.mass_kg / kPayloadMassKg - 1.0), "%",
                        "issue 15: within 10 %"});
-  r.metrics.push_back({"payload centre of mass error", 100.0 * (tool.fit.com_m - kPayloadComM).norm(),
-                       "cm", "issue 15: within 1 cm"});
+  r.metrics.push_back({"payload centre of mass error",
+                       100.0 * (tool.fit.com_m - kPayloadComM).norm(), "cm",
+                       "issue 15: within 1 cm"});
   for (int a = 0; a < 3; ++a) {
     const char* axis[] = {"x", "y", "z"};
     r.metrics.push_back({std::string("payload centre of mass ") + axis[a] + ", identified",
                          100.0 * tool.fit.com_m[a], "cm",
                          "plant " + std::to_string(100.0 * kPayloadComM[a]) + " cm"});
   }
-  r.metrics.push_back({"payload found", tool.fit.payload_found ? 1.0 : 0.0, "",
-                       "mass at least 3 sigma and 10 g"});
+  r.metrics.push_back(
+      {"payload found", tool.fit.payload_found ? 1.0 : 0.0, "", "mass at least 3 sigma and 10 g"});
   r.metrics.push_back({"residual RMS before the fit", tool.fit.residual_before_rms_nm, "Nm",
                        "tau_hat, the legs' mean, every posture and joint"});
   r.metrics.push_back({"residual RMS after the fit", tool.fit.residual_after_rms_nm, "Nm", ""});

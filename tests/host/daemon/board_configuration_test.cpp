@@ -47,7 +47,8 @@ class BoardConfigurationTest : public ::testing::Test {
   static constexpr int kTicksPerCycle = 4;  // boards at its 1 kHz
 
   void SetUp() override {
-    robot = ltp::host::load_robot(std::string(ltp::source_tree::models_dir()) + "/yumi_arm/yumi_arm.yaml");
+    robot = ltp::host::load_robot(std::string(ltp::source_tree::models_dir()) +
+                                  "/yumi_arm/yumi_arm.yaml");
     ltp::coordinator::CoordinatorSettings cs;
     cs.cycle_s = kCycleS;
     cs.missing_after_cycles = 5;

@@ -7,8 +7,8 @@
 #include <unistd.h>
 #include <cmath>
 #include <deque>
-#include <numbers>
 #include <filesystem>
+#include <numbers>
 #include <string>
 
 #include "ltp/daemon/coordinator_arm.hpp"
@@ -28,7 +28,8 @@ using ltp::daemon::testing::MemoryBus;
 class CoordinatorArmTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    robot = ltp::host::load_robot(std::string(ltp::source_tree::models_dir()) + "/yumi_arm/yumi_arm.yaml");
+    robot = ltp::host::load_robot(std::string(ltp::source_tree::models_dir()) +
+                                  "/yumi_arm/yumi_arm.yaml");
     ltp::coordinator::CoordinatorSettings cs;
     cs.cycle_s = 0.004;
     cs.missing_after_cycles = 5;

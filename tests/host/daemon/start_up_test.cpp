@@ -26,13 +26,14 @@ constexpr double kCycleS = 0.01;  // the VM test's 100 Hz host cycle
 
 struct StartUp {
   StartUp()
-      : robot(ltp::host::load_robot(std::string(ltp::source_tree::models_dir()) + "/yumi_arm/yumi_arm.yaml")) {
+      : robot(ltp::host::load_robot(std::string(ltp::source_tree::models_dir()) +
+                                    "/yumi_arm/yumi_arm.yaml")) {
     ltp::coordinator::CoordinatorSettings cs;
     cs.cycle_s = kCycleS;
     cs.missing_after_cycles = 25;
     host = std::make_unique<ltp::daemon::CoordinatorArm>(robot, cs, /*configure_boards=*/true);
-    plant =
-        ltp::sim::load_plant_config(std::string(ltp::source_tree::root()) + "/tests/vm/daemon_plant.yaml");
+    plant = ltp::sim::load_plant_config(std::string(ltp::source_tree::root()) +
+                                        "/tests/vm/daemon_plant.yaml");
     hand = plant.hand;   // the VM test's: 6 N sideways on the flange for about 1 s
     plant.hand.reset();  // nobody touches the arm, unless a test says so
     q0 = Eigen::VectorXd::Zero(robot.model.coordinates());

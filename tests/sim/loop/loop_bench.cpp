@@ -19,8 +19,8 @@ void DemoLoop(benchmark::State& state) {
   const bool ideal = state.range(0) != 0;
   const host::LoadedRobot robot =
       host::load_robot(std::string(ltp::source_tree::models_dir()) + "/yumi_arm/yumi_arm.yaml");
-  const sim::PlantParameters plant =
-      sim::load_plant_config(std::string(ltp::source_tree::root()) + "/sim/config" + "/yumi_arm_plant.yaml");
+  const sim::PlantParameters plant = sim::load_plant_config(std::string(ltp::source_tree::root()) +
+                                                            "/sim/config" + "/yumi_arm_plant.yaml");
   const Eigen::VectorXd q0 = (Eigen::VectorXd(7) << 0.0, -0.6, 0.0, 0.5, 0.0, 0.6, 0.0).finished();
   sim::SimulationSettings settings;
   settings.ideal_bus = ideal;

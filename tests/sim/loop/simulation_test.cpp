@@ -22,8 +22,8 @@ namespace {
 struct YumiSetup {
   host::LoadedRobot robot =
       host::load_robot(std::string(ltp::source_tree::models_dir()) + "/yumi_arm/yumi_arm.yaml");
-  PlantParameters plant =
-      load_plant_config(std::string(ltp::source_tree::root()) + "/sim/config" + "/yumi_arm_plant.yaml");
+  PlantParameters plant = load_plant_config(std::string(ltp::source_tree::root()) + "/sim/config" +
+                                            "/yumi_arm_plant.yaml");
   Eigen::VectorXd q0 = (Eigen::VectorXd(7) << 0.0, -0.6, 0.0, 0.5, 0.0, 0.6, 0.0).finished();
 };
 
@@ -182,8 +182,9 @@ TEST(SimulationLoop, AJointWhoseStatesAreLostStopsTheArm) {
 
 TEST(SimulationLoop, AHostModelWithOtherJointsIsRefused) {
   YumiSetup s;
-  const host::LoadedRobot other = host::load_robot(
-      std::string(ltp::source_tree::models_dir()) + "/air_floating_planar/air_floating_planar_fixed_base.yaml");
+  const host::LoadedRobot other =
+      host::load_robot(std::string(ltp::source_tree::models_dir()) +
+                       "/air_floating_planar/air_floating_planar_fixed_base.yaml");
   try {
     Simulation sim(s.robot, other, s.plant, s.q0, SimulationSettings{});
     ADD_FAILURE() << "a 3-joint host model was accepted for the 7-joint arm";

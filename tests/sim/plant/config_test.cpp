@@ -15,7 +15,8 @@ using ::testing::HasSubstr;
 using ::testing::StartsWith;
 
 TEST(PlantConfig, LoadsTheShippedSevenJointExample) {
-  const PlantParameters p = load_plant_config(std::string(ltp::source_tree::root()) + "/sim/plant/config/seven_joint_arm.yaml");
+  const PlantParameters p = load_plant_config(std::string(ltp::source_tree::root()) +
+                                              "/sim/plant/config/seven_joint_arm.yaml");
   ASSERT_EQ(p.joints.size(), 7u);
   EXPECT_DOUBLE_EQ(p.step_s, 1e-4);
   EXPECT_EQ(p.seed, 1u);

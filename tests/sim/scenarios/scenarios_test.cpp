@@ -251,7 +251,8 @@ TEST(SimScenarios, ThePlantsEnergyErrorInFreeMotionIsSmallAndFirstOrder) {
 }
 
 TEST(SimScenarios, ResultsSectionsAreReplacedNotDuplicated) {
-  const std::filesystem::path file = std::filesystem::path(ltp::test_paths::out_dir()) / "results.md";
+  const std::filesystem::path file =
+      std::filesystem::path(ltp::test_paths::out_dir()) / "results.md";
   std::ofstream(file) << "# Results\n\nintro\n";
   ScenarioResult r;
   r.name = "x";
@@ -318,8 +319,8 @@ TEST(SimScenarios, BadConfigsNameFileLineAndKey) {
 }
 
 int run(const std::string& args) {
-  const int status =
-      std::system((std::string(ltp::test_paths::program()) + " " + args + " > /dev/null 2>&1").c_str());
+  const int status = std::system(
+      (std::string(ltp::test_paths::program()) + " " + args + " > /dev/null 2>&1").c_str());
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
@@ -337,11 +338,11 @@ TEST(SimScenarios, TheCommandLineSaysWhatIsWrongWithExitCodes) {
             1);
   // A run too short to measure its figures (fig4's ramp never starts the wrist in 2 s; the
   // demo's estimate in 1 ms) is a failure, not nan figures with exit 0 (issue 14).
-  EXPECT_EQ(
-      run("run fig4 --duration 2 --no-plot --out " + std::string(ltp::test_paths::out_dir()) + "/fig4-short"),
-      1);
-  EXPECT_EQ(run("run demo --duration 0.001 --no-plot --out " + std::string(ltp::test_paths::out_dir()) +
-                "/demo-short"),
+  EXPECT_EQ(run("run fig4 --duration 2 --no-plot --out " + std::string(ltp::test_paths::out_dir()) +
+                "/fig4-short"),
+            1);
+  EXPECT_EQ(run("run demo --duration 0.001 --no-plot --out " +
+                std::string(ltp::test_paths::out_dir()) + "/demo-short"),
             1);
 }
 

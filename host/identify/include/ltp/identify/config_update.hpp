@@ -41,9 +41,8 @@ std::string update_friction(const std::string& config_text, const std::string& j
 // flow map: {mass_kg, com_m, frame}); added as the file's last line when there is none. Throws
 // ConfigUpdateError when a `payload:` entry spans several lines (not rewritten: the user's
 // layout) and changes nothing then.
-std::string update_payload(const std::string& config_text, double mass_kg,
-                           const double (&com_m)[3], const std::string& frame,
-                           std::vector<ChangedLine>* changes = nullptr);
+std::string update_payload(const std::string& config_text, double mass_kg, const double (&com_m)[3],
+                           const std::string& frame, std::vector<ChangedLine>* changes = nullptr);
 
 // "-   old\n+   new" per changed line, with its line number: what --write shows.
 std::string describe_changes(const std::string& file, const std::vector<ChangedLine>& changes);

@@ -64,9 +64,9 @@ GravityPlan plan_gravity(const host::Model& model, const host::VectorX& start_ra
                          const GravityPlanSettings& settings);
 
 struct GravitySample {
-  double time_s = 0.0;            // plan time
-  host::VectorX position_rad;     // measured
-  host::VectorX external_nm;      // the boards' tau_hat
+  double time_s = 0.0;         // plan time
+  host::VectorX position_rad;  // measured
+  host::VectorX external_nm;   // the boards' tau_hat
 };
 
 struct PayloadFit {
@@ -84,6 +84,5 @@ struct PayloadFit {
 // postures do not determine the four unknowns.
 PayloadFit fit_payload(const host::Model& model, int frame, const GravityPlan& plan,
                        const std::vector<GravitySample>& samples);
-
 
 }  // namespace ltp::identify

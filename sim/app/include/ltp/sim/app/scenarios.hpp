@@ -46,8 +46,8 @@ struct RunOptions {
   std::optional<std::filesystem::path> config;  // ltp-sim config (YAML); default per scenario
   std::optional<double> duration_s;             // default per scenario
   uint64_t seed = 1;
-  bool progress = false;                              // progress line on stderr
-  bool plot = true;                                   // run sim/plots/plot.py
+  bool progress = false;                                        // progress line on stderr
+  bool plot = true;                                             // run sim/plots/plot.py
   std::filesystem::path source_dir = ltp::source_tree::root();  // configs, models, plot script
   // The variant runs to make, by group. demo: "friction" (the presliding model's variants),
   // "grip" (the firmer hands with and without grip damping), "encoder" (17-bit encoders);
