@@ -8,8 +8,10 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
+#include "identification_session.hpp"
 #include "ltp/host/dynamics.hpp"
 #include "ltp/host/model_loader.hpp"
 #include "ltp/identify/config_update.hpp"
@@ -39,16 +41,10 @@ struct GravityRun {
   Csv csv{{"t_s"}};
 };
 
-GravityRun run_gravity(SimConfig config, const host::LoadedRobot& plant_robot, int n) {
-  // What the boards run during identification: no friction model (the observer's estimate is
-  // then the friction and the unknown gravity), no feedforward, no dither; nobody on the arm.
-  for (host::Joint& joint : config.robot.model.joints)
-    joint.actuator.friction = host::FrictionModel{};
-  config.settings.arm.board.friction_feedforward_fraction = 0.0;
-  config.settings.arm.board.dither_fraction = 0.0;
-  config.settings.arm.board.pd_bandwidth_rad_s = kPdBandwidthRadS;
-  config.plant.hand.reset();
-  config.plant.walls.clear();
+GravityRun run_gravity(SimConfig config_in, const host::LoadedRobot& plant_robot, int n) {
+  // The identification block: the observers' estimate is then the friction and the gravity the
+  // host's model lacks.
+  const SimConfig config = identification_config(std::move(config_in), kPdBandwidthRadS);
   Simulation sim(plant_robot, config.robot, config.plant, config.initial_position, config.settings);
   GravityRun run;
   std::vector<std::string> columns = {"t_s"};
@@ -67,21 +63,9 @@ GravityRun run_gravity(SimConfig config, const host::LoadedRobot& plant_robot, i
       w.q_rad[static_cast<std::size_t>(i)] = run.plan.waypoint_positions_rad[k][i];
     waypoints.push_back(w);
   }
-  teach::JointLimits limits;
-  limits.joint_count = n;
-  for (int i = 0; i < n; ++i) {
-    const host::JointLimits& l = config.robot.model.actuated(i).limits;
-    limits.velocity_rad_s[static_cast<std::size_t>(i)] =
-        std::isfinite(l.velocity_max_rad_s) ? l.velocity_max_rad_s : 2.0;
-    limits.acceleration_rad_s2[static_cast<std::size_t>(i)] = 50.0;
-  }
-  teach::ReplayPlan plan;
-  plan.phases.emplace_back(waypoints, limits, 1.0);
-  if (std::abs(plan.duration_s() - run.plan.duration_s) > 1e-6)
+  const double replay_s = start_identification_replay(sim, waypoints, config.robot.model);
+  if (std::abs(replay_s - run.plan.duration_s) > 1e-6)
     throw ScenarioError("the replay stretched the gravity plan (a move above the joints' limits)");
-  sim.coordinator().set_replay_plan(std::move(plan));
-  if (!sim.coordinator().request_mode(HostMode::replay))
-    throw ScenarioError("the coordinator refused replay");
   std::vector<identify::GravitySample> samples;
   const double end_s = sim.time_s() + run.plan.duration_s + 2.0;
   while (sim.time_s() < end_s && !sim.coordinator().replay_finished()) {

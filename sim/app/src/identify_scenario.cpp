@@ -11,6 +11,7 @@
 #include <optional>
 #include <sstream>
 
+#include "identification_session.hpp"
 #include "ltp/host/dynamics.hpp"
 #include "ltp/identify/config_update.hpp"
 #include "ltp/identify/friction_identification.hpp"
@@ -37,31 +38,15 @@ identify::ExperimentSettings settings_for(const host::Joint& joint, double start
   return s;
 }
 
-// What the boards run during identification (the block ltpd would download for it): no
-// friction model, so that the momentum observer's estimate is the friction itself at constant
-// velocity (tau_hat = tau_ext - tau_friction, no hand on the arm), computed on the board from
-// the measured current at full resolution (the state frame's motor torque is an 8-bit display
-// value); no feedforward and no dither. The PD: a stiff one lets a light joint slide at the slow
-// speeds instead of sticking and slipping, but biases the estimate of a heavy one (YuMi joint 2
-// at 0.5 rad/s: -1.70 Nm at 100 rad/s, -1.60 at 30, the friction 1.60; docs/identification.md).
-// So each joint starts at 30 rad/s and is stiffened, run again, until at most
-// kMaxStickSlipMoves of its moves stuck and slipped (the three slowest speeds), or it reaches
-// the stiffest bandwidth the boards accept (kp = M w^2 has a ceiling in the firmware).
+// The boards run the identification block (identification_config). The PD: a stiff one lets a
+// light joint slide at the slow speeds instead of sticking and slipping, but biases the
+// estimate of a heavy one (YuMi joint 2 at 0.5 rad/s: -1.70 Nm at 100 rad/s, -1.60 at 30, the
+// friction 1.60; docs/identification.md). So each joint starts at 30 rad/s and is stiffened,
+// run again, until at most kMaxStickSlipMoves of its moves stuck and slipped (the three slowest
+// speeds), or it reaches the stiffest bandwidth the boards accept (kp = M w^2 has a ceiling in
+// the firmware).
 constexpr double kIdentificationPdBandwidthsRadS[] = {30.0, 50.0, 70.0, 100.0};
 constexpr int kMaxStickSlipMoves = 6;
-
-SimConfig identification_config(SimConfig c, double pd_bandwidth_rad_s) {
-  for (host::Joint& joint : c.robot.model.joints) {
-    joint.actuator.friction = host::FrictionModel{};
-  }
-  c.settings.arm.board.friction_feedforward_fraction = 0.0;
-  c.settings.arm.board.dither_fraction = 0.0;
-  c.settings.arm.board.pd_bandwidth_rad_s = pd_bandwidth_rad_s;
-  // Nobody touches the arm while it identifies itself (the demo's plant has a hand on it).
-  c.plant.hand.reset();
-  c.plant.walls.clear();
-  return c;
-}
 
 struct JointRun {
   identify::JointPlan plan;
@@ -120,19 +105,7 @@ JointRun run_joint_at(const SimConfig& config_in, int j, double bandwidth_rad_s,
     w.q_rad[static_cast<std::size_t>(j)] = run.plan.waypoint_positions_rad[k];
     waypoints.push_back(w);
   }
-  teach::JointLimits limits;
-  limits.joint_count = n;
-  for (int i = 0; i < n; ++i) {
-    const host::JointLimits& l = model.actuated(i).limits;
-    limits.velocity_rad_s[static_cast<std::size_t>(i)] =
-        std::isfinite(l.velocity_max_rad_s) ? l.velocity_max_rad_s : 2.0;
-    limits.acceleration_rad_s2[static_cast<std::size_t>(i)] = 50.0;
-  }
-  teach::ReplayPlan plan;
-  plan.phases.emplace_back(waypoints, limits, 1.0);
-  sim.coordinator().set_replay_plan(std::move(plan));
-  if (!sim.coordinator().request_mode(HostMode::replay))
-    throw ScenarioError("the coordinator refused replay");
+  start_identification_replay(sim, waypoints, model);
   const double end_s = sim.time_s() + run.plan.duration_s + 2.0;
   while (sim.time_s() < end_s && !sim.coordinator().replay_finished()) {
     sim.run_host_cycle();
