@@ -53,6 +53,19 @@ double FrictionModel::torque_nm(double velocity_rad_s) const {
   return 0.0;
 }
 
+double FrictionModel::steady_torque_nm(double velocity_rad_s) const {
+  if (!presliding || (kind != Kind::two_sigmoid && kind != Kind::coulomb_viscous))
+    return torque_nm(velocity_rad_s);
+  const double speed = std::abs(velocity_rad_s);
+  const double half_band = sliding_half_band_nm();
+  const double excess_at_rest = presliding->breakaway_nm - half_band;
+  const double fade_end = 2.0 * presliding->stribeck_velocity_rad_s;
+  const double excess = speed >= fade_end ? 0.0 : excess_at_rest * (1.0 - speed / fade_end);
+  const double centre = kind == Kind::two_sigmoid ? 0.5 * (coulomb_max_nm + coulomb_min_nm) : 0.0;
+  return centre + std::copysign(half_band + excess, velocity_rad_s) +
+         viscous_nm_s_rad * velocity_rad_s;
+}
+
 int Model::find_frame(const std::string& frame_name) const {
   for (std::size_t i = 0; i < frames.size(); ++i) {
     if (frames[i].name == frame_name) return static_cast<int>(i);

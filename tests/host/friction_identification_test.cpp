@@ -209,6 +209,39 @@ TEST(FrictionPoints, AMoveThatSticksAndSlipsGivesNoPoint) {
   EXPECT_NEAR(b.positive_nm, 0.49, 0.02);
 }
 
+// ltpd's way (the boards on their designed block): the friction is the board's steady model
+// less its estimate of tau_ext. The steady model of a presliding two-sigmoid board: the band's
+// edge in the direction of motion, the breakaway excess fading linearly to 0 at 2 v_s.
+TEST(FrictionSample, TheDesignedBlocksModelLessTheEstimateIsTheFriction) {
+  host::FrictionModel m;
+  m.kind = host::FrictionModel::Kind::two_sigmoid;
+  m.coulomb_min_nm = -0.3;
+  m.coulomb_max_nm = 0.4;
+  m.viscous_nm_s_rad = 0.1;
+  m.presliding = host::FrictionModel::Presliding{3000.0, 0.5, 0.01};
+  // centre 0.05, half band 0.35, excess 0.15 at rest.
+  EXPECT_NEAR(m.steady_torque_nm(0.005), 0.05 + 0.35 + 0.15 * 0.75 + 0.0005, 1e-12);
+  EXPECT_NEAR(m.steady_torque_nm(-0.005), 0.05 - 0.35 - 0.15 * 0.75 - 0.0005, 1e-12);
+  EXPECT_NEAR(m.steady_torque_nm(0.5), 0.05 + 0.35 + 0.05, 1e-12);
+  m.presliding.reset();
+  EXPECT_DOUBLE_EQ(m.steady_torque_nm(0.5), m.torque_nm(0.5));
+
+  const JointPlan plan = plan_joint(0, 0.0, 3.0, 10.0, range(-0.3, 0.3));
+  const Move& first = plan.moves.front();
+  const double t = 0.5 * (first.steady_start_s + first.steady_end_s);
+  // Identification block (no model on the board): minus the estimate.
+  EXPECT_DOUBLE_EQ(friction_sample(plan, nullptr, t, first.velocity_rad_s, -0.42).friction_nm,
+                   0.42);
+  // Designed block: the model at the measured velocity less the estimate.
+  EXPECT_NEAR(friction_sample(plan, &m, t, 0.2, 0.03).friction_nm, m.steady_torque_nm(0.2) - 0.03,
+              1e-12);
+  // Stuck while the plan moves: the model taken in the plan's direction.
+  EXPECT_NEAR(friction_sample(plan, &m, t, 0.0, 0.03).friction_nm,
+              m.steady_torque_nm(std::copysign(1e-3, first.velocity_rad_s)) - 0.03, 1e-12);
+  // At rest before the plan: no model term.
+  EXPECT_DOUBLE_EQ(friction_sample(plan, &m, -1.0, 0.0, 0.03).friction_nm, -0.03);
+}
+
 TEST(Uncertainty, QpIsTwiceTheVarianceTimesTheCorrelationTime) {
   // Residuals as a first-order autoregression with a 20 ms correlation time, sampled at 1 ms.
   const ExperimentSettings s = range(-0.3, 0.3);

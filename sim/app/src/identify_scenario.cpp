@@ -14,6 +14,7 @@
 #include "identification_session.hpp"
 #include "ltp/host/dynamics.hpp"
 #include "ltp/identify/config_update.hpp"
+#include "ltp/identify/friction_analysis.hpp"
 #include "ltp/identify/friction_identification.hpp"
 #include "ltp/sim/loop/simulation.hpp"
 #include "ltp/teach/replay.hpp"
@@ -51,11 +52,9 @@ constexpr int kMaxStickSlipMoves = 6;
 struct JointRun {
   identify::JointPlan plan;
   std::vector<identify::Sample> samples;
-  std::vector<identify::FrictionPoint> points;
+  identify::FrictionAnalysis analysis;  // what `ltp identify friction` makes of the samples
   double simulated_s = 0.0;
   bool safe_stop = false;
-  int stick_slip_moves = 0;
-  identify::Breakaway breakaway;
   double pd_bandwidth_rad_s = 0.0;
   int pd_tries = 0;  // bandwidths run before this one slid, this one included
 };
@@ -64,9 +63,18 @@ struct JointRun {
 // that joint (the others held where they are), sampling every host cycle.
 // The arm with the identification block at this PD bandwidth, or none when the boards refuse
 // the block (kp out of its range).
+// designed_block: the boards keep the block the config designs (friction model, feedforward,
+// dither, PD), as ltpd's identification runs them; only the hand and the walls are removed.
 std::unique_ptr<Simulation> identification_arm(const SimConfig& config_in, double bandwidth_rad_s,
-                                               SimConfig& config, std::string& refused) {
-  config = identification_config(config_in, bandwidth_rad_s);
+                                               bool designed_block, SimConfig& config,
+                                               std::string& refused) {
+  if (designed_block) {
+    config = config_in;
+    config.plant.hand.reset();
+    config.plant.walls.clear();
+  } else {
+    config = identification_config(config_in, bandwidth_rad_s);
+  }
   try {
     return std::make_unique<Simulation>(config.robot, config.plant, config.initial_position,
                                         config.settings);
@@ -77,12 +85,13 @@ std::unique_ptr<Simulation> identification_arm(const SimConfig& config_in, doubl
 }
 
 JointRun run_joint_at(const SimConfig& config_in, int j, double bandwidth_rad_s,
-                      bool& refused_block, std::string& refused) {
+                      bool designed_block, bool& refused_block, std::string& refused) {
   SimConfig config;
   JointRun run;
-  run.pd_bandwidth_rad_s = bandwidth_rad_s;
+  run.pd_bandwidth_rad_s =
+      designed_block ? config_in.settings.arm.board.pd_bandwidth_rad_s : bandwidth_rad_s;
   const std::unique_ptr<Simulation> arm =
-      identification_arm(config_in, bandwidth_rad_s, config, refused);
+      identification_arm(config_in, bandwidth_rad_s, designed_block, config, refused);
   refused_block = !arm;
   if (!arm) return run;
   Simulation& sim = *arm;
@@ -115,17 +124,17 @@ JointRun run_joint_at(const SimConfig& config_in, int j, double bandwidth_rad_s,
     }
     if (sim.coordinator().status().mode != HostMode::replay) continue;
     const host::VectorX& qd = sim.coordinator().measured_velocity_rad_s();
-    identify::Sample s;
-    s.time_s = sim.coordinator().replay_time_s();
-    s.velocity_rad_s = qd[j];
-    // The board's estimate with no friction model: minus the friction (gravity and the
-    // velocity terms are the host's, in the references the board's observer uses).
-    s.friction_nm = -sim.coordinator().estimated_external_torque_nm()[j];
-    run.samples.push_back(s);
+    // Gravity and the velocity terms are the host's, in the references the board's observer
+    // uses: what is left in its estimate is the friction (less the board's model of it).
+    run.samples.push_back(identify::friction_sample(
+        run.plan, designed_block ? &model.actuated(j).actuator.friction : nullptr,
+        sim.coordinator().replay_time_s(), qd[j],
+        sim.coordinator().estimated_external_torque_nm()[j]));
   }
   run.simulated_s = sim.time_s();
-  run.points = identify::friction_points(run.plan, run.samples, settings, &run.stick_slip_moves);
-  run.breakaway = identify::breakaway_from_rest(run.plan, run.samples);
+  run.analysis = identify::analyse_friction(run.plan, run.samples, settings,
+                                            config_in.robot.model.actuated(j).actuator,
+                                            config.settings.host_cycle_s);
   return run;
 }
 
@@ -134,10 +143,10 @@ JointRun run_joint(const SimConfig& config, int j) {
   std::string refused;
   for (double w : kIdentificationPdBandwidthsRadS) {
     bool refused_block = false;
-    JointRun run = run_joint_at(config, j, w, refused_block, refused);
+    JointRun run = run_joint_at(config, j, w, /*designed_block=*/false, refused_block, refused);
     if (refused_block) break;  // stiffer blocks are refused too
     run.pd_tries = last ? last->pd_tries + 1 : 1;
-    const bool slides = run.stick_slip_moves <= kMaxStickSlipMoves;
+    const bool slides = run.analysis.stick_slip_moves <= kMaxStickSlipMoves;
     last = std::move(run);
     if (slides) break;
   }
@@ -165,6 +174,8 @@ ScenarioResult run_identify(const RunOptions& o) {
   const int n = model.actuated_joints();
   double simulated_s = 0.0;
   double worst_coulomb = 0.0, worst_viscous = 0.0, worst_breakaway = 0.0;
+  double designed_worst_coulomb = 0.0, designed_worst_viscous = 0.0, designed_worst_breakaway = 0.0;
+  int designed_not_identified = 0;
   std::map<double, std::vector<double>> rows;  // velocity -> per joint: measured, fit, truth
   // The robot config with what was identified written in (identified_robot.yaml in the output
   // folder, the shipped file untouched), and an ltp-sim config that runs it (identified_sim.yaml).
@@ -182,18 +193,53 @@ ScenarioResult run_identify(const RunOptions& o) {
     simulated_s += run.simulated_s;
     const std::string prefix =
         "joint " + std::to_string(j + 1) + " (" + model.actuated(j).name + ") ";
-    r.metrics.push_back({prefix + "points", static_cast<double>(run.points.size()), "",
+    // The same plan with the boards on their designed block (ltpd's way: no block swap), the
+    // friction read as the board's model less its estimate of tau_ext.
+    if (o.wants_variants("designed block")) {
+      bool refused_block = false;
+      std::string refused;
+      const JointRun d =
+          run_joint_at(config, j, 0.0, /*designed_block=*/true, refused_block, refused);
+      simulated_s += d.simulated_s;
+      const std::string dp = prefix + "designed block: ";
+      const identify::FrictionAnalysis& da = d.analysis;
+      r.metrics.push_back({dp + "moves that stuck and slipped (no point)",
+                           static_cast<double>(da.stick_slip_moves), "",
+                           d.safe_stop ? "safe stop" : ""});
+      std::string slid;
+      for (const identify::FrictionPoint& p : da.points)
+        slid += (slid.empty() ? "" : " ") + std::to_string(p.velocity_rad_s);
+      r.metrics.push_back(
+          {dp + "points", static_cast<double>(da.points.size()), "", "at " + slid + " rad/s"});
+      if (da.fit) {
+        const double e_c = da.fit->coulomb_nm / truth->coulomb_nm - 1.0;
+        const double e_v = truth->viscous_nms_rad > 0.0
+                               ? da.fit->viscous_nms_rad / truth->viscous_nms_rad - 1.0
+                               : kNaN;
+        const double e_b = da.breakaway_nm / truth->stiction_nm - 1.0;
+        designed_worst_coulomb = std::max(designed_worst_coulomb, std::abs(e_c));
+        designed_worst_viscous = std::max(designed_worst_viscous, std::abs(e_v));
+        designed_worst_breakaway = std::max(designed_worst_breakaway, std::abs(e_b));
+        r.metrics.push_back({dp + "Coulomb error", 100.0 * e_c, "%", ""});
+        r.metrics.push_back({dp + "viscous error", 100.0 * e_v, "%", ""});
+        r.metrics.push_back({dp + "breakaway error", 100.0 * e_b, "%", ""});
+      } else {
+        r.notes.push_back(dp + "not identified: " + da.not_identified);
+        ++designed_not_identified;
+      }
+    }
+    const identify::FrictionAnalysis& a = run.analysis;
+    r.metrics.push_back({prefix + "points", static_cast<double>(a.points.size()), "",
                          run.safe_stop ? "safe stop" : ""});
     r.metrics.push_back({prefix + "moves that stuck and slipped (no point)",
-                         static_cast<double>(run.stick_slip_moves), "", ""});
+                         static_cast<double>(a.stick_slip_moves), "", ""});
     r.metrics.push_back({prefix + "PD bandwidth during identification", run.pd_bandwidth_rad_s,
                          "rad/s",
                          "run " + std::to_string(run.pd_tries) +
                              " of 30, 50, 70, 100: the first at which at most " +
                              std::to_string(kMaxStickSlipMoves) + " moves stuck"});
-    identify::JointFrictionFit fit;
     auto add_rows = [&](const identify::JointFrictionFit* fitted) {
-      for (const identify::FrictionPoint& p : run.points) {
+      for (const identify::FrictionPoint& p : a.points) {
         std::vector<double>& row = rows[p.velocity_rad_s];
         row.resize(static_cast<std::size_t>(3 * n), nan);
         row[static_cast<std::size_t>(3 * j)] = p.friction_nm;
@@ -203,23 +249,18 @@ ScenarioResult run_identify(const RunOptions& o) {
             plant_friction.steady_state_torque_nm(p.velocity_rad_s);
       }
     };
-    try {
-      fit = identify::fit_joint(run.points);
-    } catch (const identify::IdentificationError& e) {
+    if (!a.fit) {
       add_rows(nullptr);
-      r.notes.push_back(prefix + "not identified: " + e.what());
+      r.notes.push_back(prefix + "not identified: " + a.not_identified);
       worst_coulomb = worst_viscous = worst_breakaway = nan;
       continue;
     }
-    const identify::UncertaintyLevels u = identify::uncertainty_levels(
-        run.plan, run.samples, fit, identify::ExperimentSettings{},
-        model.actuated(j).actuator.observer.moving_threshold_rad_s, config.settings.host_cycle_s);
+    const identify::JointFrictionFit& fit = *a.fit;
+    const identify::UncertaintyLevels& u = a.levels;
     const double e_c = fit.coulomb_nm / truth->coulomb_nm - 1.0;
     const double e_v =
         truth->viscous_nms_rad > 0.0 ? fit.viscous_nms_rad / truth->viscous_nms_rad - 1.0 : nan;
-    const double breakaway_nm = run.breakaway.positive_moves && run.breakaway.negative_moves
-                                    ? 0.5 * (run.breakaway.positive_nm + run.breakaway.negative_nm)
-                                    : nan;
+    const double breakaway_nm = a.breakaway_nm;
     const double e_b = breakaway_nm / truth->stiction_nm - 1.0;
     worst_coulomb = std::max(worst_coulomb, std::abs(e_c));
     worst_viscous = std::max(worst_viscous, std::abs(e_v));
@@ -232,8 +273,8 @@ ScenarioResult run_identify(const RunOptions& o) {
     r.metrics.push_back({prefix + "viscous", fit.viscous_nms_rad, "Nm s/rad", ""});
     r.metrics.push_back({prefix + "viscous error", 100.0 * e_v, "%", ""});
     r.metrics.push_back({prefix + "breakaway (from rest, slowest move)", breakaway_nm, "Nm",
-                         "+" + std::to_string(run.breakaway.positive_nm) + " / -" +
-                             std::to_string(run.breakaway.negative_nm)});
+                         "+" + std::to_string(a.breakaway.positive_nm) + " / -" +
+                             std::to_string(a.breakaway.negative_nm)});
     r.metrics.push_back({prefix + "breakaway error", 100.0 * e_b, "%", ""});
     r.metrics.push_back({prefix + "breakaway / sliding", breakaway_nm / fit.coulomb_nm, "", ""});
     r.metrics.push_back({prefix + "breakaway of the Stribeck fit", fit.breakaway_nm, "Nm", ""});
@@ -255,33 +296,7 @@ ScenarioResult run_identify(const RunOptions& o) {
                          "sigma " + std::to_string(u.moving.sigma_nm) + " Nm, tau_c " +
                              std::to_string(u.moving.correlation_time_s) + " s"});
     add_rows(&fit);
-    const host::FrictionModel& configured = model.actuated(j).actuator.friction;
-    identify::FrictionUpdate update;
-    if (configured.kind == host::FrictionModel::Kind::two_sigmoid) {
-      update.coulomb_min_nm = fit.coulomb_min_nm;
-      update.coulomb_max_nm = fit.coulomb_max_nm;
-      update.viscous_nm_s_rad = fit.viscous_nms_rad;
-    } else if (configured.kind == host::FrictionModel::Kind::coulomb_viscous) {
-      update.coulomb_nm = fit.coulomb_nm;
-      update.viscous_nm_s_rad = fit.viscous_nms_rad;
-    }
-    if (configured.presliding) {
-      if (std::isfinite(breakaway_nm)) update.breakaway_nm = breakaway_nm;
-      // The Stribeck velocity only where the sliding points reach into its zone and the fit's
-      // excess over the sliding level agrees with the breakaway measured from rest (at least
-      // half of it): a joint that stuck at the slow speeds has a fitted "zone" that is only
-      // curvature in the noise (the YuMi wrists: 0.17 rad/s, excess 0.005 Nm against 0.13), and
-      // keeps the config's.
-      double slowest_point = 1e300;
-      for (const identify::FrictionPoint& p : run.points)
-        slowest_point = std::min(slowest_point, std::abs(p.velocity_rad_s));
-      const double fitted_excess = fit.breakaway_nm - fit.coulomb_nm,
-                   measured_excess = breakaway_nm - fit.coulomb_nm;
-      if (slowest_point < fit.stribeck_velocity_rad_s && std::isfinite(measured_excess) &&
-          fitted_excess >= 0.5 * measured_excess) {
-        update.stribeck_velocity_rad_s = fit.stribeck_velocity_rad_s;
-      }
-    }
+    const identify::FrictionUpdate& update = a.update;
     try {
       identified_text =
           identify::update_friction(identified_text, model.actuated(j).name, update, &changes);
@@ -310,6 +325,17 @@ ScenarioResult run_identify(const RunOptions& o) {
   r.metrics.push_back({"worst viscous error", 100.0 * worst_viscous, "%", "issue 15: within 10 %"});
   r.metrics.push_back(
       {"worst breakaway error", 100.0 * worst_breakaway, "%", "issue 15: within 10 %"});
+  if (o.wants_variants("designed block")) {
+    r.metrics.push_back({"designed block: joints not identified",
+                         static_cast<double>(designed_not_identified), "",
+                         "the boards on the config's block, as through ltpd: too few points"});
+    r.metrics.push_back({"designed block: worst Coulomb error", 100.0 * designed_worst_coulomb, "%",
+                         "over the joints identified"});
+    r.metrics.push_back(
+        {"designed block: worst viscous error", 100.0 * designed_worst_viscous, "%", ""});
+    r.metrics.push_back(
+        {"designed block: worst breakaway error", 100.0 * designed_worst_breakaway, "%", ""});
+  }
   std::vector<std::string> columns = {"velocity_rad_s"};
   for (int j = 0; j < n; ++j) {
     const std::string k = std::to_string(j + 1);

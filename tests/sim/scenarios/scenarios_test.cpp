@@ -181,6 +181,7 @@ TEST(SimScenarios, ActiveLeadThroughHalvesTheOperatorsForce) {
 TEST(SimScenarios, IdentifyFindsTheWristsFriction) {
   RunOptions o = options("identify_wrist", 0.0);
   o.config = std::filesystem::path(ltp::source_tree::root()) / "sim/config/wrist_bench_sim.yaml";
+  o.variant_groups = {"none"};  // the identification block's run only
   const ScenarioResult r = find_scenario("identify").run(o);
   EXPECT_LT(std::abs(r.metric("joint 1 (wrist) Coulomb error")), 5.0);
   EXPECT_LT(std::abs(r.metric("joint 1 (wrist) viscous error")), 10.0);

@@ -72,6 +72,12 @@ struct FrictionModel {
 
   // Mean friction torque [Nm] at velocity qd (opposing motion is positive for qd > 0).
   double torque_nm(double velocity_rad_s) const;
+  // What a board running this model estimates in steady motion at qd (qd != 0): torque_nm
+  // without presliding; with it, the bristle at the band's edge in the direction of motion
+  // plus the breakaway excess as the boards fade it (linearly, gone at twice the Stribeck
+  // velocity: firmware/joint friction.hpp) plus viscous. The friction identification through
+  // ltpd adds the boards' estimate of tau_ext to this (docs/identification.md).
+  double steady_torque_nm(double velocity_rad_s) const;
 };
 
 // Which estimator of tau_ext the joint's board runs: the board's own enum (the value the

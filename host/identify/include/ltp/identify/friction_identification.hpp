@@ -1,10 +1,7 @@
-// Friction identification on the arm itself (issue 15): the experiment and the fits, apart
-// from whatever runs it (the firmware-in-the-loop simulation today; ltpd on a real bus is not
-// done yet, docs/identification.md).
+// Friction identification on the arm itself (issue 15): the fits of what an experiment
+// (friction_plan.hpp) measured, apart from whatever ran it (the firmware-in-the-loop
+// simulation, or ltpd on a real bus: `ltp identify friction`, docs/identification.md).
 //
-// The experiment (seed 001's constant-velocity test, extended over a logarithmic set of
-// speeds as seed 000's Fig. 2 needs): one joint at a time, the others held, the joint driven
-// position-controlled at constant velocity, in both directions, inside a range the user gives.
 // At constant velocity M qdd = 0 and the joint's own Coriolis term on itself is 0, so the
 // torque the motor gives (measured current x Kt x N) minus the model's G(q) + C(q, qd) qd is
 // the friction torque. Each move's first part (the acceleration and the settling of the PD and
@@ -32,69 +29,10 @@
 #include <string>
 #include <vector>
 
+#include "ltp/host/model.hpp"
+#include "ltp/identify/friction_plan.hpp"
+
 namespace ltp::identify {
-
-class IdentificationError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
-
-// ---- the experiment ---------------------------------------------------------------------------
-
-struct ExperimentSettings {
-  double min_speed_rad_s = 0.005;   // the slowest move (in the linear / Stribeck zone)
-  double max_speed_rad_s = 0.5;     // the fastest (at most the joint's limit x max_speed_fraction)
-  double max_speed_fraction = 0.5;  // of the joint's velocity limit
-  int speeds = 10;                  // logarithmically spaced from min to max
-  double range_min_rad = 0.0;       // the range the joint may move in (user-confirmed)
-  double range_max_rad = 0.0;
-  double acceleration_rad_s2 = 2.0;  // of the ramps (at most the joint's limit)
-  double steady_duration_s = 1.5;    // wanted steady time per move (less where the range ends it)
-  double min_steady_duration_s = 0.25;  // a move shorter than this at its speed is not planned
-  double pause_s = 0.3;                 // at rest between moves
-  double settle_fraction = 0.4;         // of each steady part dropped at its start
-  // A steady sample counts only where the measured velocity is within this fraction of the
-  // commanded one; a move needs min_sliding_fraction of its samples so (else it stuck and
-  // slipped: no point, counted in stick_slip_moves).
-  double velocity_tolerance = 0.25;
-  double min_sliding_fraction = 0.8;
-};
-
-// One constant-velocity move of the plan.
-struct Move {
-  double velocity_rad_s = 0.0;  // signed
-  double start_rad = 0.0;       // position where the ramp begins
-  double end_rad = 0.0;         // position where it is at rest again
-  double ramp_s = 0.0;          // duration of each ramp
-  double start_time_s = 0.0;    // plan time at which the ramp up begins
-  double steady_start_s = 0.0;  // plan time at which the constant velocity begins
-  double steady_end_s = 0.0;    // and ends
-  bool measured = true;         // false: the plan's last move, back to the start
-};
-
-// The joint's waypoints (time, position) for the whole plan, starting and ending at rest at
-// start_rad, and its moves. Forward then back at each speed, slowest first.
-struct JointPlan {
-  int joint = 0;
-  double start_rad = 0.0;
-  std::vector<Move> moves;
-  std::vector<double> waypoint_times_s;
-  std::vector<double> waypoint_positions_rad;
-  double duration_s = 0.0;
-};
-
-// Throws IdentificationError naming the field for a range that does not hold the start, a
-// non-positive speed or speed count, or a range too short for even the slowest move.
-JointPlan plan_joint(int joint, double start_rad, double velocity_limit_rad_s,
-                     double acceleration_limit_rad_s2, const ExperimentSettings& settings);
-
-// The reference position and velocity of the plan at time t (linear between the ramps, the
-// ramps at constant acceleration); the plan is at rest at its start before 0 and after its end.
-struct PlanPoint {
-  double q_rad = 0.0;
-  double qd_rad_s = 0.0;
-};
-PlanPoint sample_plan(const JointPlan& plan, double t_s);
 
 // One sample of the moving joint: plan time, measured velocity, and the friction torque
 // (motor torque minus the model's gravity and velocity terms).
@@ -103,6 +41,18 @@ struct Sample {
   double velocity_rad_s = 0.0;
   double friction_nm = 0.0;
 };
+
+// One sample from what a board reports while the plan runs (plan time, its velocity and its
+// estimate of tau_ext), in one of two ways of running the experiment:
+// - board_model null: the boards run the identification block (no friction model, no
+//   feedforward, no dither), so the estimate of tau_ext is minus the friction itself;
+// - board_model the friction model the board runs (its designed block, as ltpd leaves it):
+//   the board's observer subtracted that model's steady friction, so the friction is
+//   board_model->steady_torque_nm(v) - tau_ext. At rest and below 1 mrad/s the model is taken
+//   in the direction the plan moves (the bristle at its edge that way: what a stuck joint
+//   pushed by its PD shows), 0 where the plan is at rest.
+Sample friction_sample(const JointPlan& plan, const host::FrictionModel* board_model,
+                       double plan_time_s, double velocity_rad_s, double tau_ext_nm);
 
 struct FrictionPoint {
   double velocity_rad_s = 0.0;           // the move's commanded velocity
