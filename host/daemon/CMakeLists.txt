@@ -10,7 +10,7 @@ add_library(ltp_daemon
   src/file_worker.cpp
   src/daemon.cpp)
 target_include_directories(ltp_daemon PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(ltp_daemon PUBLIC ltp_host_mode ltp_teach ltp_protocol Threads::Threads)
+target_link_libraries(ltp_daemon PUBLIC ltp_host_mode ltp_teach ltp_protocol ltp_identify_plan Threads::Threads)
 ltp_project_warnings(ltp_daemon)
 
 # The adapter of the host's Coordinator (host/coordinator) to ArmControl: what ltpd runs.

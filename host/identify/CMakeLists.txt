@@ -9,5 +9,5 @@ add_library(ltp_identify src/friction_identification.cpp src/friction_analysis.c
   src/gravity_identification.cpp)
 target_include_directories(ltp_identify PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # The gravity identification evaluates the host's model (Jacobians, frames).
-target_link_libraries(ltp_identify PUBLIC ltp_host ltp_identify_plan PRIVATE Eigen3::Eigen)
+target_link_libraries(ltp_identify PUBLIC ltp_host ltp_identify_plan ltp_teach PRIVATE Eigen3::Eigen)
 ltp_project_warnings(ltp_identify)

@@ -15,6 +15,7 @@
 
 #include "ltp/daemon/control_socket.hpp"
 #include "ltp/daemon/file_worker.hpp"
+#include "ltp/identify/friction_plan.hpp"
 
 namespace ltp::daemon {
 namespace {
@@ -290,7 +291,9 @@ void Daemon::FileJob::replay() {
 }
 
 bool valid_demo_name(std::string_view name) {
-  if (name.empty() || name.size() > 64 || name.front() == '.' || name == kUnsavedName) return false;
+  if (name.empty() || name.size() > 64 || name.front() == '.' || name == kUnsavedName ||
+      name == kIdentificationName)
+    return false;
   return std::all_of(name.begin(), name.end(), [](char c) {
     return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' ||
            c == '-' || c == '.';
@@ -374,13 +377,17 @@ void Daemon::cycle(double time_s) {
                     v.first_stopped_joint + 1);
     }
     log(why + "; 'ltp rearm' once it answers again");
+    if (identification_.running) end_identification("stopped: " + why);
     if (writer_) log(stop_recording("safe stop"));
   }
   was_safe_stop_ = v.safe_stop;
   // 4. The demonstration, at the host rate.
   if (writer_) {
     teach::Sample s;
-    s.time_s = time_s - record_start_s_;
+    // An identification records the plan's time (the replay's, mapped back through the knots):
+    // what the client reads the samples against.
+    s.time_s = recording_name_ == kIdentificationName ? identification_.plan_time_s(v.replay_time_s)
+                                                      : time_s - record_start_s_;
     for (int j = 0; j < v.joint_count; ++j) {
       const auto& jv = v.joints[static_cast<std::size_t>(j)];
       s.q_rad[static_cast<std::size_t>(j)] = jv.q_rad;
@@ -400,6 +407,7 @@ void Daemon::cycle(double time_s) {
       log("recording stopped: " + recording_error_);
     }
   }
+  if (identification_.running) watch_identification();
 }
 
 std::optional<std::string> Daemon::submit(RequestId id, std::string_view request_line) {
@@ -451,6 +459,7 @@ std::string Daemon::run_quick(const std::vector<std::string>& w) {
     if (c == "admittance") return cmd_admittance(w);
     if (c == "params") return cmd_params(w);
     if (c == "teach") return cmd_teach(w);
+    if (c == "identify") return cmd_identify(w);
     if (c == "stop")
       return w.size() == 1 ? cmd_stop() : response_error("usage", "stop takes no arguments");
     if (c == "shutdown") {
@@ -605,7 +614,7 @@ std::string Daemon::cmd_status() {
                jv.q_rad, jv.qd_rad_s, jv.tau_ext_nm, joint_mode_name(jv.mode),
                jv.fault ? " fault" : "", jv.states_received);
   }
-  if (writer_) {
+  if (writer_ && recording_name_ == kUnsavedName) {
     d += format("teach recording samples %lld seconds %.3f\n",
                 static_cast<long long>(writer_->samples_written()), time_s_ - record_start_s_);
   } else if (!recording_error_.empty()) {
@@ -613,8 +622,10 @@ std::string Daemon::cmd_status() {
   } else {
     d += "teach idle\n";
   }
+  d += identification_status();
   if (v.mode == HostMode::active) {
-    d += format("grip_damping factor %.2f ringing %.2f\n", v.grip_damping_factor, v.grip_ringing_ratio);
+    d += format("grip_damping factor %.2f ringing %.2f\n", v.grip_damping_factor,
+                v.grip_ringing_ratio);
   }
   if (v.mode == HostMode::replay) {
     d += format("replay %s t_s %.3f of %.3f%s\n", replay_name_.c_str(), v.replay_time_s,
@@ -675,6 +686,10 @@ std::string Daemon::cmd_mode(const std::vector<std::string>& w) {
     return response_error("usage", "unknown mode '" + w[1] + "' (passive, active, hold, off)");
   if (arm_.view().safe_stop && m != HostMode::off) {
     return response_error("refused", "the arm is in safe stop; 'ltp rearm' first");
+  }
+  if (identification_.running) {
+    return response_error("refused", format("joint %d is being identified; 'ltp stop' ends it",
+                                            identification_.joint + 1));
   }
   if (writer_ && (m == HostMode::hold || m == HostMode::off)) {
     return response_error("refused", "a teach session is recording; 'ltp teach stop' first");
@@ -752,7 +767,7 @@ std::string Daemon::stop_recording(const char* why) {
     writer_->close();
     result =
         format("recording stopped (%s): %lld samples, %.3f s in %s", why, static_cast<long long>(n),
-               time_s_ - record_start_s_, demo_path(kUnsavedName).c_str());
+               time_s_ - record_start_s_, demo_path(recording_name_).c_str());
   } catch (const teach::FileError& e) {
     recording_error_ = e.what();
     result = std::string("recording stopped with an error: ") + e.what();
@@ -765,7 +780,8 @@ std::string Daemon::cmd_teach(const std::vector<std::string>& w) {
   if (w.size() != 2 || (w[1] != "start" && w[1] != "stop"))
     return response_error("usage", "teach start|stop");
   if (w[1] == "stop") {
-    if (!writer_) return response_error("refused", "no teach session is recording");
+    if (!writer_ || recording_name_ != kUnsavedName)
+      return response_error("refused", "no teach session is recording");
     const int64_t n = writer_->samples_written();
     const double duration_s = time_s_ - record_start_s_;
     recording_error_.clear();
@@ -775,6 +791,8 @@ std::string Daemon::cmd_teach(const std::vector<std::string>& w) {
     return response_ok({}, format("recorded %lld samples (%.3f s); 'ltp save NAME' keeps it",
                                   static_cast<long long>(n), duration_s));
   }
+  if (identification_.running)
+    return response_error("refused", "an identification is running; 'ltp stop' ends it");
   if (writer_) return response_error("refused", "a teach session is already recording");
   const ArmView& v = arm_.view();
   if (v.safe_stop) return response_error("refused", "the arm is in safe stop; 'ltp rearm' first");
@@ -793,6 +811,7 @@ std::string Daemon::cmd_teach(const std::vector<std::string>& w) {
   teach::RecordingOptions options = settings_.recording;
   options.overwrite = true;  // "unsaved" is the scratch recording
   writer_ = std::make_unique<teach::RecordingWriter>(demo_path(kUnsavedName), info, options);
+  recording_name_ = kUnsavedName;
   record_start_s_ = time_s_;
   recording_error_.clear();
   return response_ok({}, "recording into " + demo_path(kUnsavedName).string());
@@ -805,8 +824,7 @@ std::optional<std::string> Daemon::cmd_save(const std::vector<std::string>& w, F
         "usage", "bad name '" + w[1] +
                      "' (1 to 64 of A-Z a-z 0-9 _ . -, not starting with '.', not 'unsaved')");
   }
-  if (writer_)
-    return response_error("refused", "a teach session is recording; 'ltp teach stop' first");
+  if (writer_) return recording_refusal();
   job.kind = FileJob::Kind::save;
   job.name = w[1];
   job.uses_unsaved = true;
@@ -843,8 +861,7 @@ std::optional<std::string> Daemon::cmd_replay(const std::vector<std::string>& w,
   }
   if (w[1] != kUnsavedName && !valid_demo_name(w[1]))
     return response_error("usage", "bad name '" + w[1] + "'");
-  if (writer_)
-    return response_error("refused", "a teach session is recording; 'ltp teach stop' first");
+  if (writer_) return recording_refusal();
   const ArmView& v = arm_.view();
   if (v.safe_stop) return response_error("refused", "the arm is in safe stop; 'ltp rearm' first");
   for (int j = 0; j < v.joint_count; ++j) {
@@ -864,8 +881,256 @@ std::optional<std::string> Daemon::cmd_replay(const std::vector<std::string>& w,
   return std::nullopt;
 }
 
+std::string Daemon::recording_refusal() const {
+  if (identification_.running) {
+    return response_error("refused", format("joint %d is being identified; 'ltp stop' ends it",
+                                            identification_.joint + 1));
+  }
+  return response_error("refused", "a teach session is recording; 'ltp teach stop' first");
+}
+
+// ---- identify ------------------------------------------------------------------------------
+
+namespace {
+constexpr double kDefaultHandThresholdNm = 1.0;
+// The identification range stays this far inside each soft limit (the boards stop a joint at
+// its limit; the PD's tracking error must not reach it).
+constexpr double kIdentificationLimitMarginRad = 0.02;
+constexpr const char* kIdentifyUsage =
+    "identify friction JOINT --range MIN_RAD MAX_RAD [--speeds N] [--min-speed RAD_S] "
+    "[--max-speed RAD_S] [--hand-threshold NM]";
+}  // namespace
+
+std::string Daemon::cmd_identify(const std::vector<std::string>& w) {
+  if (w.size() >= 2 && w[1] == "gravity") {
+    return response_error("refused",
+                          "identify gravity does not run through ltpd yet (the experiment and the "
+                          "fit run in the simulation: ltp-sim run identify-gravity)");
+  }
+  if (w.size() < 3 || w[1] != "friction") return response_error("usage", kIdentifyUsage);
+  const int n = arm_.joint_count();
+  const auto joint_number = parse_number(w[2]);
+  if (!joint_number || *joint_number != static_cast<int>(*joint_number) || *joint_number < 1 ||
+      *joint_number > n) {
+    return response_error("usage",
+                          format("identify: '%s' is not a joint (1..%d)", w[2].c_str(), n));
+  }
+  const int j = static_cast<int>(*joint_number) - 1;
+  identify::PlanRequest request;
+  request.joint = j;
+  double hand_threshold_nm = kDefaultHandThresholdNm;
+  bool have_range = false;
+  for (std::size_t i = 3; i < w.size(); ++i) {
+    auto value = [&]() -> std::optional<double> {  // the option's number, finite
+      if (i + 1 >= w.size()) return std::nullopt;
+      const auto x = parse_number(w[++i]);
+      return x && std::isfinite(*x) ? x : std::nullopt;
+    };
+    if (w[i] == "--range") {
+      const auto lo = value();
+      const auto hi = lo ? value() : std::nullopt;
+      if (!lo || !hi || !(*lo < *hi))
+        return response_error("usage", "--range wants two positions in radians, MIN < MAX");
+      request.settings.range_min_rad = *lo;
+      request.settings.range_max_rad = *hi;
+      have_range = true;
+    } else if (w[i] == "--speeds") {
+      const auto k = value();
+      if (!k || *k != static_cast<int>(*k) || *k < 2 || *k > 40)
+        return response_error("usage", "--speeds wants a whole number in 2..40");
+      request.settings.speeds = static_cast<int>(*k);
+    } else if (w[i] == "--min-speed") {
+      const auto x = value();
+      if (!x || !(*x > 0)) return response_error("usage", "--min-speed wants rad/s > 0");
+      request.settings.min_speed_rad_s = *x;
+    } else if (w[i] == "--max-speed") {
+      const auto x = value();
+      if (!x || !(*x > 0)) return response_error("usage", "--max-speed wants rad/s > 0");
+      request.settings.max_speed_rad_s = *x;
+    } else if (w[i] == "--hand-threshold") {
+      const auto x = value();
+      if (!x || !(*x > 0)) return response_error("usage", "--hand-threshold wants Nm > 0");
+      hand_threshold_nm = *x;
+    } else {
+      return response_error("usage", std::string(kIdentifyUsage) + ": unexpected '" + w[i] + "'");
+    }
+  }
+  // The range is the user's confirmation of where the joint may go: never a default.
+  if (!have_range) return response_error("usage", std::string(kIdentifyUsage) + ": no --range");
+  if (writer_) return recording_refusal();
+  const ArmView& v = arm_.view();
+  if (v.safe_stop) return response_error("refused", "the arm is in safe stop; 'ltp rearm' first");
+  if (v.mode != HostMode::hold || !v.mode_confirmed) {
+    return response_error(
+        "refused", std::string("identification starts from hold (mode is ") + to_string(v.mode) +
+                       (v.mode_confirmed ? "" : ", not confirmed") + "): 'ltp mode hold' first");
+  }
+  for (int i = 0; i < v.joint_count; ++i) {
+    const auto& jv = v.joints[static_cast<std::size_t>(i)];
+    if (!jv.seen || jv.missing)
+      return response_error("refused", format("joint %d does not answer", i + 1));
+  }
+  const teach::JointLimits limits = arm_.limits();
+  const auto ju = static_cast<std::size_t>(j);
+  if (limits.has_position_limits) {
+    const double lo = limits.position_min_rad[ju] + kIdentificationLimitMarginRad;
+    const double hi = limits.position_max_rad[ju] - kIdentificationLimitMarginRad;
+    if (request.settings.range_min_rad < lo || request.settings.range_max_rad > hi) {
+      return response_error(
+          "refused",
+          format("joint %d: the range [%g, %g] rad leaves its limits [%g, %g] less %g rad", j + 1,
+                 request.settings.range_min_rad, request.settings.range_max_rad,
+                 limits.position_min_rad[ju], limits.position_max_rad[ju],
+                 kIdentificationLimitMarginRad));
+    }
+  }
+  request.start_rad = v.joints[ju].q_rad;
+  request.velocity_limit_rad_s = limits.velocity_rad_s[ju];
+  request.acceleration_limit_rad_s2 = limits.acceleration_rad_s2[ju];
+  identify::JointPlan joint_plan;
+  try {
+    joint_plan = request.plan();
+  } catch (const identify::IdentificationError& e) {
+    return response_error("refused", e.what());
+  }
+  // Every joint held where it is, the identified one along its plan.
+  std::vector<teach::Waypoint> waypoints(joint_plan.waypoint_times_s.size());
+  for (std::size_t k = 0; k < waypoints.size(); ++k) {
+    waypoints[k].time_s = joint_plan.waypoint_times_s[k];
+    for (int i = 0; i < v.joint_count; ++i)
+      waypoints[k].q_rad[static_cast<std::size_t>(i)] = v.joints[static_cast<std::size_t>(i)].q_rad;
+    waypoints[k].q_rad[ju] = joint_plan.waypoint_positions_rad[k];
+  }
+  teach::ReplayPlan plan;
+  try {
+    plan.phases.emplace_back(waypoints, limits, 1.0);
+  } catch (const teach::ReplayError& e) {
+    return response_error("refused", format("joint %d: ", j + 1) + e.what());
+  }
+  // The replay may slow a segment that would pass the arm's limits; more than 1 % and the
+  // plan's speeds are not what the joint runs: refused. Below, the recording maps the replay's
+  // time back to the plan's through the knots (what the client reads the samples against).
+  const teach::ReplayTrajectory& trajectory = plan.phases.back();
+  if (trajectory.limit_stretch() > 1.01) {
+    return response_error(
+        "refused", format("joint %d: the plan exceeds the joint's limits (stretch %.3f); lower "
+                          "--max-speed",
+                          j + 1, trajectory.limit_stretch()));
+  }
+  std::vector<double> replay_knots_s(joint_plan.waypoint_times_s.size());
+  for (std::size_t k = 0; k < replay_knots_s.size(); ++k)
+    replay_knots_s[k] = trajectory.waypoint_time_s(k);
+  const double duration_s = plan.duration_s();
+  teach::DemonstrationInfo info;
+  info.joint_count = arm_.joint_count();
+  info.rate_hz = settings_.rate_hz;
+  info.start_unix_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                           std::chrono::system_clock::now().time_since_epoch())
+                           .count();
+  info.robot_name = arm_.robot_name().substr(0, 27);
+  teach::RecordingOptions options = settings_.recording;
+  options.overwrite = true;  // the scratch file of the last identification
+  std::unique_ptr<teach::RecordingWriter> writer;
+  try {
+    writer =
+        std::make_unique<teach::RecordingWriter>(demo_path(kIdentificationName), info, options);
+  } catch (const teach::FileError& e) {
+    return response_error("failed", std::string("cannot record the identification: ") + e.what());
+  }
+  const std::string why = arm_.start_replay(std::move(plan));
+  if (!why.empty()) return response_error("refused", why);  // the writer closes: an empty file
+  writer_ = std::move(writer);
+  recording_name_ = kIdentificationName;
+  record_start_s_ = time_s_;
+  recording_error_.clear();
+  replay_name_ = format("identify-joint-%d", j + 1);
+  identification_ = Identification{};
+  identification_.joint = j;
+  identification_.duration_s = duration_s;
+  identification_.hand_threshold_nm = hand_threshold_nm;
+  identification_.plan_knots_s = joint_plan.waypoint_times_s;
+  identification_.replay_knots_s = std::move(replay_knots_s);
+  identification_.running = true;
+  log(format("identifying joint %d: %zu moves, %.1f s, recording into %s", j + 1,
+             joint_plan.moves.size(), duration_s, demo_path(kIdentificationName).c_str()));
+  return response_ok(request.to_line() + format(" duration_s %.17g\n", duration_s) + "file " +
+                         demo_path(kIdentificationName).string() + "\n",
+                     format("identifying joint %d: %zu moves in %.1f s", j + 1,
+                            joint_plan.moves.size(), duration_s));
+}
+
+double Daemon::Identification::plan_time_s(double replay_time_s) const {
+  const std::vector<double>& a = replay_knots_s;
+  if (a.size() < 2 || replay_time_s <= a.front()) return plan_knots_s.empty() ? 0 : plan_knots_s[0];
+  if (replay_time_s >= a.back()) return plan_knots_s.back();
+  const auto k = static_cast<std::size_t>(std::upper_bound(a.begin(), a.end(), replay_time_s) -
+                                          a.begin());  // a[k - 1] <= t < a[k]
+  const double u = (replay_time_s - a[k - 1]) / (a[k] - a[k - 1]);
+  return plan_knots_s[k - 1] + u * (plan_knots_s[k] - plan_knots_s[k - 1]);
+}
+
+void Daemon::end_identification(const std::string& outcome) {
+  if (writer_ && recording_name_ == kIdentificationName) {
+    identification_.samples = writer_->samples_written();
+    log(stop_recording(outcome.c_str()));
+  }
+  identification_.running = false;
+  identification_.outcome = outcome;
+  log(format("identification of joint %d %s", identification_.joint + 1, outcome.c_str()));
+}
+
+void Daemon::watch_identification() {
+  const ArmView& v = arm_.view();
+  if (!writer_) {  // the recording failed (a full disk): what was written stays
+    end_identification("stopped: the recording failed: " + recording_error_);
+    (void)arm_.request_mode(HostMode::hold);
+    return;
+  }
+  if (v.mode != HostMode::replay) {
+    end_identification(std::string("stopped: the arm left replay (mode ") + to_string(v.mode) +
+                       ")");
+    return;
+  }
+  // A hand on the arm: a held joint's estimate beyond the threshold (the identified joint's
+  // own estimate holds the friction model's error, which is what is being measured).
+  for (int i = 0; i < v.joint_count; ++i) {
+    if (i == identification_.joint) continue;
+    const double tau = v.joints[static_cast<std::size_t>(i)].tau_ext_nm;
+    if (std::abs(tau) > identification_.hand_threshold_nm) {
+      const std::string held = arm_.request_mode(HostMode::hold);
+      end_identification(
+          format("stopped: joint %d's estimate %.3f Nm is beyond %.3f Nm (a hand "
+                 "on the arm?); %s",
+                 i + 1, tau, identification_.hand_threshold_nm,
+                 held.empty() ? "holding" : ("could not hold: " + held).c_str()));
+      return;
+    }
+  }
+  if (v.replay_finished) {
+    const std::string held = arm_.request_mode(HostMode::hold);
+    end_identification(held.empty() ? "finished" : "finished; could not hold: " + held);
+  }
+}
+
+std::string Daemon::identification_status() const {
+  const Identification& id = identification_;
+  if (id.joint < 0) return "identify idle\n";
+  if (id.running) {
+    return format("identify friction joint %d running t_s %.3f of %.3f samples %lld\n",
+                  id.joint + 1, arm_.view().replay_time_s, id.duration_s,
+                  static_cast<long long>(writer_ ? writer_->samples_written() : 0));
+  }
+  return format("identify friction joint %d over samples %lld file %s outcome %s\n", id.joint + 1,
+                static_cast<long long>(id.samples), demo_path(kIdentificationName).c_str(),
+                id.outcome.c_str());
+}
+
 std::string Daemon::cmd_stop() {
   std::string text;
+  if (identification_.running) {
+    end_identification("stopped: ltp stop");
+    text = "identification stopped; ";
+  }
   if (writer_) text = stop_recording("stop") + "; ";
   const ArmView& v = arm_.view();
   if (v.safe_stop) return response_ok({}, text + "the arm is in safe stop");

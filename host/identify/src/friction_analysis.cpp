@@ -3,8 +3,58 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
+
+#include "ltp/host/dynamics.hpp"
 
 namespace ltp::identify {
+
+std::vector<Sample> friction_samples(const JointPlan& plan, const teach::Demonstration& recording,
+                                     const host::FrictionModel& board_model,
+                                     const host::Model* model, double gravity_lag_s) {
+  if (plan.joint < 0 || plan.joint >= recording.info.joint_count)
+    throw IdentificationError("joint " + std::to_string(plan.joint + 1) +
+                              " is not in the recording (" +
+                              std::to_string(recording.info.joint_count) + " joints)");
+  if (model && model->actuated_joints() != recording.info.joint_count)
+    throw IdentificationError("the recording has " + std::to_string(recording.info.joint_count) +
+                              " joints, the robot config " +
+                              std::to_string(model->actuated_joints()));
+  const auto j = static_cast<std::size_t>(plan.joint);
+  std::optional<host::Data> data;
+  host::VectorX q;
+  if (model && gravity_lag_s != 0.0) {
+    data.emplace(*model);
+    q = host::VectorX::Zero(model->coordinates());
+  }
+  // dG_j/dq_j at the recorded posture, by central differences over 1 mrad.
+  auto gravity_slope = [&](const teach::Sample& s) {
+    for (int i = 0; i < model->actuated_joints(); ++i)
+      q[model->base_coordinates + i] = s.q_rad[static_cast<std::size_t>(i)];
+    const int c = model->base_coordinates + plan.joint;
+    constexpr double kStep_rad = 1e-3;
+    double g[2];
+    for (int side = 0; side < 2; ++side) {
+      host::VectorX qs = q;
+      qs[c] += side == 0 ? kStep_rad : -kStep_rad;
+      host::forward_kinematics(*model, *data, qs);
+      host::mass_matrix(*model, *data);
+      host::gravity(*model, *data);
+      g[side] = data->G[c];
+    }
+    return (g[0] - g[1]) / (2.0 * kStep_rad);
+  };
+  std::vector<Sample> out;
+  out.reserve(recording.samples.size());
+  for (const teach::Sample& s : recording.samples) {
+    if (!(s.time_s >= 0.0 && s.time_s <= plan.duration_s)) continue;
+    Sample x = friction_sample(plan, &board_model, s.time_s, s.qd_rad_s[j], s.tau_ext_nm[j]);
+    // The board subtracted G(q - v lag) = G(q) - v lag G': its estimate is short of that.
+    if (data) x.friction_nm -= s.qd_rad_s[j] * gravity_lag_s * gravity_slope(s);
+    out.push_back(x);
+  }
+  return out;
+}
 
 FrictionAnalysis analyse_friction(const JointPlan& plan, const std::vector<Sample>& samples,
                                   const ExperimentSettings& settings,

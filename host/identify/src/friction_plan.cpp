@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <map>
 #include <sstream>
 
 namespace ltp::identify {
@@ -162,6 +165,55 @@ PlanPoint sample_plan(const JointPlan& plan, double t_s) {
     if (t_s < next_start) return sample_move(m, t_s);
   }
   return {plan.moves.back().end_rad, 0.0};
+}
+
+std::string PlanRequest::to_line() const {
+  char b[640];
+  std::snprintf(b, sizeof b,
+                "plan joint %d start_rad %.17g velocity_limit_rad_s %.17g "
+                "acceleration_limit_rad_s2 %.17g min_speed_rad_s %.17g max_speed_rad_s %.17g "
+                "max_speed_fraction %.17g speeds %d range_min_rad %.17g range_max_rad %.17g",
+                joint + 1, start_rad, velocity_limit_rad_s, acceleration_limit_rad_s2,
+                settings.min_speed_rad_s, settings.max_speed_rad_s, settings.max_speed_fraction,
+                settings.speeds, settings.range_min_rad, settings.range_max_rad);
+  return b;
+}
+
+PlanRequest PlanRequest::from_line(const std::string& line) {
+  std::istringstream in(line);
+  std::string word;
+  if (!(in >> word) || word != "plan") fail("not a plan line: '" + line + "'");
+  std::map<std::string, double> values;
+  std::string key, value;
+  while (in >> key) {
+    if (!(in >> value)) fail("plan line: '" + key + "' has no value");
+    char* end = nullptr;
+    const double v = std::strtod(value.c_str(), &end);
+    if (end == value.c_str() || *end != '\0' || !std::isfinite(v))
+      fail("plan line: " + key + " '" + value + "' is not a finite number");
+    values[key] = v;
+  }
+  auto take = [&](const char* k) {
+    const auto it = values.find(k);
+    if (it == values.end()) fail(std::string("plan line: no ") + k);
+    return it->second;
+  };
+  PlanRequest r;
+  const double joint = take("joint");
+  if (joint != static_cast<int>(joint) || joint < 1) fail("plan line: joint must be 1 or more");
+  r.joint = static_cast<int>(joint) - 1;
+  r.start_rad = take("start_rad");
+  r.velocity_limit_rad_s = take("velocity_limit_rad_s");
+  r.acceleration_limit_rad_s2 = take("acceleration_limit_rad_s2");
+  r.settings.min_speed_rad_s = take("min_speed_rad_s");
+  r.settings.max_speed_rad_s = take("max_speed_rad_s");
+  r.settings.max_speed_fraction = take("max_speed_fraction");
+  const double speeds = take("speeds");
+  if (speeds != static_cast<int>(speeds)) fail("plan line: speeds must be a whole number");
+  r.settings.speeds = static_cast<int>(speeds);
+  r.settings.range_min_rad = take("range_min_rad");
+  r.settings.range_max_rad = take("range_max_rad");
+  return r;
 }
 
 }  // namespace ltp::identify

@@ -53,3 +53,13 @@ if(TARGET ltp_daemon_coordinator AND TARGET ltp_sim_loop)
     LABELS "host;daemon;sim"
     TIMEOUT 60)
 endif()
+
+# `identify friction` through the daemon against the simulated arm (firmware and plant), the
+# client's fit of the recording scored against the plant's LuGre friction.
+if(TARGET ltp_daemon_coordinator AND TARGET ltp_sim_loop)
+  ltp_add_gtest(daemon_identify_test
+    SOURCES identify_test.cpp
+    LIBS ltp_daemon_coordinator ltp_identify ltp_sim_loop ltp_source_tree
+    LABELS "host;daemon;sim"
+    TIMEOUT 120)
+endif()

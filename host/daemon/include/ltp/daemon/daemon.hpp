@@ -1,11 +1,17 @@
 // The daemon's logic without its process: one cycle (drain the bus, run the arm's cycle, send,
 // record), the control requests (status, mode, rearm, admittance, teach, save, list, replay,
-// stop, export, shutdown) and the demonstration folder. ltpd (host/apps/ltpd) wraps it in the
+// identify, stop, export, shutdown) and the demonstration folder. ltpd (host/apps/ltpd) wraps it in the
 // deadline loop, the SocketCAN port and the control socket; tests drive it directly.
 //
 // Demonstrations live in one folder: a teach session records into "unsaved.ltpdemo" (replaced
 // by the next session), `save NAME` renames it to NAME.ltpdemo. After a crash (kill -9) the
 // unsaved file is still there, readable up to its last flush, and can still be saved.
+//
+// `identify friction JOINT --range MIN MAX ...` (docs/identification.md) runs one joint's
+// friction experiment (ltp/identify/friction_plan.hpp) from hold as a replay, the boards on
+// their designed block, recording every cycle into "identification.ltpdemo" with the replay's
+// own time; it ends at the plan's end (the arm holds), at `stop`, at a safe stop, or when a
+// held joint's estimate says a hand is on the arm. The client fits the recording.
 //
 // Control requests start between cycles in the cycle's thread, which alone touches the arm and
 // the recording writer. The quick ones (status, mode, rearm, admittance, teach, stop, shutdown)
@@ -61,8 +67,12 @@ struct DaemonSettings {
 };
 
 inline constexpr const char* kUnsavedName = "unsaved";
+// Where `identify` records (replaced by the next identification); like "unsaved", not a name
+// a demonstration can be saved under.
+inline constexpr const char* kIdentificationName = "identification";
 
-// Valid demonstration names: 1..64 of [A-Za-z0-9_.-], not starting with '.', not "unsaved".
+// Valid demonstration names: 1..64 of [A-Za-z0-9_.-], not starting with '.', not "unsaved"
+// nor "identification".
 bool valid_demo_name(std::string_view name);
 
 class FileWorker;
@@ -115,6 +125,12 @@ class Daemon {
     return settings_.export_dir.empty() ? settings_.demo_dir : settings_.export_dir;
   }
   std::string cmd_teach(const std::vector<std::string>& w);
+  std::string cmd_identify(const std::vector<std::string>& w);
+  // Cycle thread, after the sample was recorded: ends an identification that is over.
+  void watch_identification();
+  void end_identification(const std::string& outcome);
+  std::string identification_status() const;
+  std::string recording_refusal() const;  // why a request waits for the recording to end
   std::string cmd_stop();
   std::string stop_recording(const char* why);
   void log(const std::string& s) const;
@@ -142,7 +158,22 @@ class Daemon {
   CycleStatistics stats_{};
 
   std::unique_ptr<teach::RecordingWriter> writer_;
+  const char* recording_name_ = kUnsavedName;  // what writer_ writes: a teach session or identify
   double record_start_s_ = 0;
+  // The identification running or last run (its outcome stays for `status`).
+  struct Identification {
+    int joint = -1;  // model index
+    double duration_s = 0;
+    double hand_threshold_nm = 0;
+    bool running = false;
+    std::string outcome;  // once over: "finished", or "stopped: why"
+    int64_t samples = 0;
+    // The plan's waypoint times and the replay's (the same unless the replay slowed a segment
+    // for the limits): the recording's time is the plan's.
+    std::vector<double> plan_knots_s, replay_knots_s;
+    double plan_time_s(double replay_time_s) const;
+  };
+  Identification identification_;
   std::string recording_error_;
   bool was_safe_stop_ = false;
   std::string replay_name_;

@@ -11,6 +11,7 @@
 #include "ltp/host/model.hpp"
 #include "ltp/identify/config_update.hpp"
 #include "ltp/identify/friction_identification.hpp"
+#include "ltp/teach/demonstration.hpp"
 
 namespace ltp::identify {
 
@@ -24,6 +25,22 @@ struct FrictionAnalysis {
   UncertaintyLevels levels;
   FrictionUpdate update;  // what goes into the config (empty without a fit)
 };
+
+// The plan's samples from what ltpd recorded while it ran it ("identification.ltpdemo": the
+// plan's time, each joint's position, velocity and estimate of tau_ext), the boards on their
+// designed block running board_model (friction_sample). Samples outside the plan's time are
+// dropped.
+//
+// The gravity term a board uses is the host's, computed from a state one host cycle old and
+// applied for the next cycle: on average gravity_lag_s = 1.5 host cycles behind the joint. At
+// constant velocity v that is an error of v * gravity_lag_s * dG_j/dq_j in the board's
+// estimate, odd in v like the friction: without a correction it reads as viscous friction
+// (YuMi joint 2 at -0.6 rad, 100 Hz host: -16 % of the viscous coefficient). With a model
+// (the robot config's) the samples are corrected for it; nullptr: not corrected.
+std::vector<Sample> friction_samples(const JointPlan& plan, const teach::Demonstration& recording,
+                                     const host::FrictionModel& board_model,
+                                     const host::Model* model = nullptr,
+                                     double gravity_lag_s = 0.0);
 
 // configured: the joint's friction in the config (which keys its line has). sample_period_s:
 // the samples' spacing (the host cycle), for the uncertainty levels' correlation time.

@@ -76,4 +76,22 @@ struct PlanPoint {
 };
 PlanPoint sample_plan(const JointPlan& plan, double t_s);
 
+// Everything plan_joint needs, as ltpd plans an identification and answers with it: the
+// client (`ltp identify friction`) rebuilds the same plan from the answer to read the
+// recording against. to_line() writes one line of "key value" pairs ("plan joint 2 start_rad
+// ..."), every number exact (%.17g); from_line() reads it back, and throws
+// IdentificationError naming what is missing or bad.
+struct PlanRequest {
+  int joint = 0;  // model index; the line says joint + 1
+  double start_rad = 0.0;
+  double velocity_limit_rad_s = 0.0;
+  double acceleration_limit_rad_s2 = 0.0;
+  ExperimentSettings settings;
+  std::string to_line() const;
+  static PlanRequest from_line(const std::string& line);
+  JointPlan plan() const {
+    return plan_joint(joint, start_rad, velocity_limit_rad_s, acceleration_limit_rad_s2, settings);
+  }
+};
+
 }  // namespace ltp::identify
