@@ -51,6 +51,17 @@ while time.time() - t < 10:
 else
   echo "skipped: the --timeout checks against a silent daemon need python3"
 fi
+# ltp identify: its own checks first (2), then the config (1), then the daemon (3).
+models=$(dirname "$0")/../../../models
+expect 0 "ltp identify friction --robot CONFIG" identify --help
+expect 2 "--robot CONFIG is required" identify friction --joint 2 --range-deg -50,-20
+expect 2 "--range-deg MIN,MAX is required" identify friction --robot "$models/yumi_arm/yumi_arm.yaml" --joint 2
+expect 2 "MIN < MAX" identify friction --robot "$models/yumi_arm/yumi_arm.yaml" --joint 2 --range-deg -20,-50
+expect 2 "unknown option '--joints'" identify friction --joints 2
+expect 2 "has 7 joints" identify friction --robot "$models/yumi_arm/yumi_arm.yaml" --joint 9 --range-deg -50,-20
+expect 1 "no-such.yaml" identify friction --robot /nonexistent/no-such.yaml --joint 2 --range-deg -50,-20
+expect 1 "not through ltpd yet" identify gravity
+expect 3 "ltpd is not running" identify friction --robot "$models/yumi_arm/yumi_arm.yaml" --joint 2 --range-deg -50,-20 --socket "$sock"
 # The default socket path comes from $LTPD_SOCKET.
 LTPD_SOCKET=$sock
 export LTPD_SOCKET

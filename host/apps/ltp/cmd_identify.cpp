@@ -1,0 +1,479 @@
+// ltp identify friction: one joint's friction measured on the arm through a running ltpd
+// (docs/identification.md), fitted here, written into a report folder and, with --write, into
+// the robot config.
+//
+//   ltp identify friction --robot CONFIG --joint J --range-deg MIN,MAX [--speeds N]
+//       [--min-speed-deg S] [--max-speed-deg S] [--hand-threshold NM] [--out DIR] [--write]
+//       [--socket PATH]
+//
+// ltpd plans the joint's constant-velocity moves from where it holds it and runs them with the
+// boards on their designed block (`identify friction` request); this client shows the progress,
+// sends `stop` on Ctrl-C (the arm holds; what was measured is kept and fitted), then reads the
+// recording ltpd wrote, rebuilds the same plan from ltpd's answer and fits it with the library
+// the simulation scores (host/identify). The report folder gets points.csv, samples.csv,
+// summary.md, identified_robot.yaml and its diff; the config itself changes only with --write.
+//
+// Exit statuses: 0 identified, 1 refused, stopped before a fit or not identified (the report
+// says why), 2 bad usage, 3 ltpd not running or not answering.
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <string_view>
+#include <thread>
+#include <vector>
+
+#include "ltp/command.hpp"
+#include "ltp/daemon/control_socket.hpp"
+#include "ltp/host/model_loader.hpp"
+#include "ltp/identify/config_update.hpp"
+#include "ltp/identify/friction_analysis.hpp"
+#include "ltp/identify/friction_plan.hpp"
+#include "ltp/teach/recording_file.hpp"
+
+namespace {
+
+constexpr int kExitNoDaemon = 3;
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kRadPerDeg = kPi / 180.0;
+
+std::atomic<bool> g_interrupted{false};
+extern "C" void on_sigint(int) {
+  g_interrupted = true;
+}
+
+const char* kUsage =
+    "usage: ltp identify friction --robot CONFIG --joint J --range-deg MIN,MAX [--speeds N]\n"
+    "           [--min-speed-deg S] [--max-speed-deg S] [--hand-threshold NM] [--out DIR]\n"
+    "           [--write] [--socket PATH]\n"
+    "  Measures joint J's friction through the running ltpd: constant-velocity moves in both\n"
+    "  directions at N speeds (10) from MIN-SPEED (0.29 deg/s) to MAX-SPEED (28.6 deg/s, at\n"
+    "  most half the joint's limit), inside MIN..MAX degrees, the joint's position in hold\n"
+    "  among them. The arm must hold (ltp mode hold). Ctrl-C stops the joint in hold and fits\n"
+    "  what was measured. The report goes to DIR (identify-joint-J); the config changes only\n"
+    "  with --write (its comments kept, the diff printed). ltp identify gravity: not through\n"
+    "  ltpd yet (ltp-sim run identify-gravity).\n";
+
+int usage_error(const std::string& why) {
+  std::fprintf(stderr, "ltp identify: %s\n%s", why.c_str(), kUsage);
+  return ltp::cli::kExitUsage;
+}
+
+std::optional<double> number(std::string_view text) {
+  const std::string s(text);
+  char* end = nullptr;
+  const double v = std::strtod(s.c_str(), &end);
+  if (s.empty() || end != s.c_str() + s.size() || !std::isfinite(v)) return std::nullopt;
+  return v;
+}
+
+struct Options {
+  std::string robot;
+  int joint = 0;  // 1-based
+  double range_min_deg = 0, range_max_deg = 0;
+  bool have_range = false;
+  std::optional<int> speeds;
+  std::optional<double> min_speed_deg_s, max_speed_deg_s, hand_threshold_nm;
+  std::string out;
+  bool write = false;
+  std::string socket = ltp::daemon::default_socket_path();
+};
+
+// "" when parsed, else why not.
+std::string parse(ltp::cli::Args args, Options& o) {
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const std::string_view a = args[i];
+    auto value = [&]() -> std::optional<std::string_view> {
+      if (i + 1 >= args.size()) return std::nullopt;
+      return args[++i];
+    };
+    if (a == "--write") {
+      o.write = true;
+      continue;
+    }
+    const auto v = value();
+    if (!v) return std::string(a) + " needs a value";
+    if (a == "--robot") {
+      o.robot = std::string(*v);
+    } else if (a == "--socket") {
+      o.socket = std::string(*v);
+    } else if (a == "--out") {
+      o.out = std::string(*v);
+    } else if (a == "--joint") {
+      const auto j = number(*v);
+      if (!j || *j != std::floor(*j) || *j < 1 || *j > 64)
+        return "--joint wants a joint number (1, 2, ...)";
+      o.joint = static_cast<int>(*j);
+    } else if (a == "--range-deg") {
+      const std::string s(*v);
+      const auto comma = s.find(',');
+      const auto lo = comma == std::string::npos ? std::nullopt : number(s.substr(0, comma));
+      const auto hi = comma == std::string::npos ? std::nullopt : number(s.substr(comma + 1));
+      if (!lo || !hi || !(*lo < *hi)) return "--range-deg wants MIN,MAX in degrees, MIN < MAX";
+      o.range_min_deg = *lo;
+      o.range_max_deg = *hi;
+      o.have_range = true;
+    } else if (a == "--speeds") {
+      const auto k = number(*v);
+      if (!k || *k != std::floor(*k) || *k < 2 || *k > 40) return "--speeds wants 2..40";
+      o.speeds = static_cast<int>(*k);
+    } else if (a == "--min-speed-deg" || a == "--max-speed-deg") {
+      const auto x = number(*v);
+      if (!x || !(*x > 0)) return std::string(a) + " wants deg/s > 0";
+      (a == "--min-speed-deg" ? o.min_speed_deg_s : o.max_speed_deg_s) = *x;
+    } else if (a == "--hand-threshold") {
+      const auto x = number(*v);
+      if (!x || !(*x > 0)) return "--hand-threshold wants Nm > 0";
+      o.hand_threshold_nm = *x;
+    } else {
+      return "unknown option '" + std::string(a) + "'";
+    }
+  }
+  if (o.robot.empty()) return "--robot CONFIG is required (the config ltpd runs)";
+  if (o.joint == 0) return "--joint J is required";
+  if (!o.have_range) return "--range-deg MIN,MAX is required: where the joint may move";
+  if (o.out.empty()) o.out = "identify-joint-" + std::to_string(o.joint);
+  return "";
+}
+
+// The daemon's answer, or nullopt after printing why (status in `exit_status`).
+std::optional<ltp::daemon::ControlReply> ask(const Options& o, const std::string& line,
+                                             int& exit_status) {
+  try {
+    ltp::daemon::ControlReply r = ltp::daemon::control_request(o.socket, line, 5000);
+    if (!r.ok) {
+      std::fprintf(stderr, "ltp identify: %s\n", r.text.c_str());
+      exit_status = r.kind == "usage" ? ltp::cli::kExitUsage : ltp::cli::kExitFailure;
+      return std::nullopt;
+    }
+    return r;
+  } catch (const ltp::daemon::ControlError& e) {
+    std::fprintf(stderr, "ltp identify: %s\n", e.what());
+    exit_status = kExitNoDaemon;
+    return std::nullopt;
+  }
+}
+
+// The data line of a reply that starts with `key` (then a space), or "".
+std::string line_with(const std::vector<std::string>& lines, const std::string& key) {
+  for (const std::string& l : lines) {
+    if (l.rfind(key + " ", 0) == 0) return l;
+  }
+  return "";
+}
+
+// The word after `key` in a line of "key value" words, or "".
+std::string value_after(const std::string& line, const std::string& key) {
+  std::istringstream in(line);
+  std::string w;
+  while (in >> w) {
+    if (w == key) {
+      std::string v;
+      in >> v;
+      return v;
+    }
+  }
+  return "";
+}
+
+void progress(int joint, double t_s, double duration_s) {
+  constexpr int kWidth = 30;
+  const double f = duration_s > 0 ? std::min(1.0, std::max(0.0, t_s / duration_s)) : 0.0;
+  const int done = static_cast<int>(std::lround(f * kWidth));
+  std::fprintf(stderr, "\rjoint %d [%.*s%.*s] %5.1f / %.1f s, %5.1f s left ", joint, done,
+               "##############################", kWidth - done, "..............................",
+               t_s, duration_s, std::max(0.0, duration_s - t_s));
+  std::fflush(stderr);
+}
+
+bool write_file(const std::filesystem::path& path, const std::string& text) {
+  std::ofstream f(path, std::ios::binary | std::ios::trunc);
+  f << text;
+  f.close();
+  return static_cast<bool>(f);
+}
+
+std::string read_file(const std::filesystem::path& path) {
+  std::ifstream f(path, std::ios::binary);
+  std::ostringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+// The config written in place: a temporary file beside it, renamed over it (never a torn file).
+bool replace_file(const std::filesystem::path& path, const std::string& text, std::string& why) {
+  const std::filesystem::path tmp = path.string() + ".ltp-identify.tmp";
+  if (!write_file(tmp, text)) {
+    why = "cannot write " + tmp.string();
+    return false;
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::filesystem::remove(tmp, ec);
+    why = "cannot replace " + path.string() + ": " + ec.message();
+    return false;
+  }
+  return true;
+}
+
+int run_friction(ltp::cli::Args args) {
+  for (auto a : args) {
+    if (a == "--help" || a == "-h") {
+      std::fputs(kUsage, stdout);
+      return ltp::cli::kExitOk;
+    }
+  }
+  Options o;
+  if (const std::string why = parse(args, o); !why.empty()) return usage_error(why);
+  ltp::host::LoadedRobot robot;
+  try {
+    robot = ltp::host::load_robot(o.robot);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "ltp identify: %s\n", e.what());
+    return ltp::cli::kExitFailure;
+  }
+  const ltp::host::Model& model = robot.model;
+  if (o.joint > model.actuated_joints()) {
+    return usage_error("--joint " + std::to_string(o.joint) + ": " + model.name + " has " +
+                       std::to_string(model.actuated_joints()) + " joints");
+  }
+  int status = ltp::cli::kExitOk;
+  // The config must be the one ltpd runs: the fit subtracts its friction model.
+  const auto st = ask(o, "status", status);
+  if (!st) return status;
+  const std::string robot_line = line_with(st->data_lines, "robot");
+  if (value_after(robot_line, "robot") != model.name ||
+      value_after(robot_line, "joints") != std::to_string(model.actuated_joints())) {
+    std::fprintf(stderr,
+                 "ltp identify: ltpd runs '%s', %s describes '%s' with %d joints: give the "
+                 "config ltpd was started with\n",
+                 robot_line.c_str(), o.robot.c_str(), model.name.c_str(), model.actuated_joints());
+    return ltp::cli::kExitFailure;
+  }
+  const auto rate_hz = number(value_after(robot_line, "rate_hz"));
+  if (!rate_hz || !(*rate_hz > 0)) {
+    std::fprintf(stderr, "ltp identify: ltpd's status has no rate: '%s'\n", robot_line.c_str());
+    return ltp::cli::kExitFailure;
+  }
+
+  char request[512];
+  std::snprintf(request, sizeof request, "identify friction %d --range %.17g %.17g", o.joint,
+                o.range_min_deg * kRadPerDeg, o.range_max_deg * kRadPerDeg);
+  std::string line = request;
+  char extra[96];
+  if (o.speeds) line += " --speeds " + std::to_string(*o.speeds);
+  if (o.min_speed_deg_s) {
+    std::snprintf(extra, sizeof extra, " --min-speed %.17g", *o.min_speed_deg_s * kRadPerDeg);
+    line += extra;
+  }
+  if (o.max_speed_deg_s) {
+    std::snprintf(extra, sizeof extra, " --max-speed %.17g", *o.max_speed_deg_s * kRadPerDeg);
+    line += extra;
+  }
+  if (o.hand_threshold_nm) {
+    std::snprintf(extra, sizeof extra, " --hand-threshold %.17g", *o.hand_threshold_nm);
+    line += extra;
+  }
+  // Ctrl-C from here on stops the joint (ltp stop) instead of leaving it running.
+  std::signal(SIGINT, on_sigint);
+  const auto started = ask(o, line, status);
+  if (!started) return status;
+  const std::string plan_line = line_with(started->data_lines, "plan");
+  const std::string file = value_after(line_with(started->data_lines, "file"), "file");
+  ltp::identify::PlanRequest plan_request;
+  ltp::identify::JointPlan plan;
+  try {
+    plan_request = ltp::identify::PlanRequest::from_line(plan_line);
+    plan = plan_request.plan();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "ltp identify: ltpd's plan: %s ('%s'); stopping\n", e.what(),
+                 plan_line.c_str());
+    int ignored = 0;
+    (void)ask(o, "stop", ignored);
+    return ltp::cli::kExitFailure;
+  }
+  std::printf("%s\n", started->text.c_str());
+
+  // Progress until ltpd says it is over (its plan's end, a stop, a safe stop, a hand).
+  std::string outcome;
+  bool stop_sent = false;
+  for (;;) {
+    if (g_interrupted && !stop_sent) {
+      std::fprintf(stderr, "\nltp identify: stopping (the arm holds; what was measured is kept)\n");
+      int ignored = 0;
+      (void)ask(o, "stop", ignored);
+      stop_sent = true;
+    }
+    const auto s = ask(o, "status", status);
+    if (!s) return status;  // ltpd went away: it stopped the arm itself (safe stop on restart)
+    const std::string id = line_with(s->data_lines, "identify");
+    if (id.find(" running ") != std::string::npos) {
+      const auto t = number(value_after(id, "t_s"));
+      progress(o.joint, t.value_or(0.0), plan.duration_s);
+    } else if (id.find(" over ") != std::string::npos) {
+      outcome = id.substr(id.find("outcome ") + 8);
+      break;
+    } else {
+      std::fprintf(stderr, "\nltp identify: ltpd's status has no identification: '%s'\n",
+                   id.c_str());
+      return ltp::cli::kExitFailure;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  }
+  std::fprintf(stderr, "\n");
+  std::printf("joint %d: %s\n", o.joint, outcome.c_str());
+
+  // The recording, against the rebuilt plan.
+  ltp::teach::ReadReport report;
+  ltp::teach::Demonstration recording;
+  try {
+    recording = ltp::teach::read_demonstration(file, &report);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "ltp identify: reading %s: %s\n", file.c_str(), e.what());
+    return ltp::cli::kExitFailure;
+  }
+  if (report.damaged_spans > 0) {
+    std::fprintf(stderr, "ltp identify: %s: %s; fitting the intact records\n", file.c_str(),
+                 ltp::teach::describe_damage(report).c_str());
+  }
+  const int j = o.joint - 1;
+  const ltp::host::ActuatorConfig& actuator = model.actuated(j).actuator;
+  const double cycle_s = 1.0 / *rate_hz;
+  ltp::identify::FrictionAnalysis a;
+  std::vector<ltp::identify::Sample> samples;
+  try {
+    samples =
+        ltp::identify::friction_samples(plan, recording, actuator.friction, &model, 1.5 * cycle_s);
+    a = ltp::identify::analyse_friction(plan, samples, plan_request.settings, actuator, cycle_s);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "ltp identify: joint %d: %s\n", o.joint, e.what());
+    return ltp::cli::kExitFailure;
+  }
+
+  // The report folder.
+  const std::filesystem::path out = o.out;
+  std::error_code ec;
+  std::filesystem::create_directories(out, ec);
+  if (ec) {
+    std::fprintf(stderr, "ltp identify: cannot create %s: %s\n", out.c_str(), ec.message().c_str());
+    return ltp::cli::kExitFailure;
+  }
+  {
+    std::ostringstream csv;
+    csv << "velocity_rad_s,measured_velocity_rad_s,friction_nm,spread_nm,samples,fit_nm,"
+           "model_nm\n";
+    for (const auto& p : a.points) {
+      char row[256];
+      std::snprintf(row, sizeof row, "%.6g,%.6g,%.6g,%.6g,%d,%.6g,%.6g\n", p.velocity_rad_s,
+                    p.measured_velocity_rad_s, p.friction_nm, p.spread_nm, p.samples,
+                    a.fit ? ltp::identify::stribeck_torque_nm(*a.fit, p.velocity_rad_s)
+                          : std::numeric_limits<double>::quiet_NaN(),
+                    actuator.friction.steady_torque_nm(p.velocity_rad_s));
+      csv << row;
+    }
+    write_file(out / "points.csv", csv.str());
+    std::ostringstream sc;
+    sc << "time_s,velocity_rad_s,friction_nm\n";
+    for (const auto& s : samples) {
+      char row[128];
+      std::snprintf(row, sizeof row, "%.4f,%.6g,%.6g\n", s.time_s, s.velocity_rad_s, s.friction_nm);
+      sc << row;
+    }
+    write_file(out / "samples.csv", sc.str());
+  }
+  std::ostringstream md;
+  md << "# Friction of joint " << o.joint << " (" << model.actuated(j).name << ")\n\n";
+  md << "Measured through ltpd, " << outcome << "; " << recording.samples.size() << " samples from "
+     << file << "; " << a.points.size() << " points, " << a.stick_slip_moves
+     << " moves stuck and slipped (no point).\n\n";
+  int exit_status = ltp::cli::kExitOk;
+  std::string config_text = read_file(o.robot);
+  std::vector<ltp::identify::ChangedLine> changes;
+  if (!a.fit) {
+    md << "**Not identified**: " << a.not_identified << "\n";
+    std::fprintf(stderr, "ltp identify: joint %d not identified: %s\n", o.joint,
+                 a.not_identified.c_str());
+    exit_status = ltp::cli::kExitFailure;
+  } else {
+    const auto& f = *a.fit;
+    char b[1024];
+    std::snprintf(b, sizeof b,
+                  "| figure | value |\n| --- | ---: |\n"
+                  "| Coulomb (sliding), both directions | %.4f Nm |\n"
+                  "| viscous | %.4f Nm s/rad |\n"
+                  "| breakaway from rest | %.4f Nm (+%.4f / -%.4f) |\n"
+                  "| breakaway / sliding | %.3f |\n"
+                  "| Stribeck velocity | %.4f rad/s |\n"
+                  "| two-sigmoid coulomb_min / coulomb_max | %.4f / %.4f Nm |\n"
+                  "| Stribeck residual RMS (+ / -) | %.4f / %.4f Nm |\n"
+                  "| seed 001 Coulomb-viscous (+): Coulomb, viscous | %.4f Nm, %.4f Nm s/rad |\n"
+                  "| Q_p still (2 sigma^2 tau_c) | %.3g Nm^2 s |\n"
+                  "| Q_p moving | %.3g Nm^2 s |\n\n",
+                  f.coulomb_nm, f.viscous_nms_rad, a.breakaway_nm, a.breakaway.positive_nm,
+                  a.breakaway.negative_nm, a.breakaway_nm / f.coulomb_nm, f.stribeck_velocity_rad_s,
+                  f.coulomb_min_nm, f.coulomb_max_nm, f.positive.stribeck.residual_rms_nm,
+                  f.negative.stribeck.residual_rms_nm, f.positive.coulomb_viscous.coulomb_nm,
+                  f.positive.coulomb_viscous.viscous_nms_rad, a.levels.still.process_noise_nm2_s,
+                  a.levels.moving.process_noise_nm2_s);
+    md << b;
+    try {
+      config_text =
+          ltp::identify::update_friction(config_text, model.actuated(j).name, a.update, &changes);
+    } catch (const ltp::identify::ConfigUpdateError& e) {
+      md << "Not written into the config: " << e.what() << "\n";
+      std::fprintf(stderr, "ltp identify: not written into the config: %s\n", e.what());
+      exit_status = ltp::cli::kExitFailure;
+    }
+  }
+  const std::string diff = ltp::identify::describe_changes(o.robot, changes);
+  md << "## Config changes\n\n```\n" << diff << "```\n";
+  write_file(out / "summary.md", md.str());
+  if (!changes.empty()) {
+    write_file(out / "identified_robot.yaml", config_text);
+    write_file(out / "identified_robot.diff", diff);
+  }
+  std::printf("%s", diff.c_str());
+  if (o.write && !changes.empty() && exit_status == ltp::cli::kExitOk) {
+    std::string why;
+    if (!replace_file(o.robot, config_text, why)) {
+      std::fprintf(stderr, "ltp identify: %s; the config is unchanged\n", why.c_str());
+      return ltp::cli::kExitFailure;
+    }
+    std::printf("written into %s (restart ltpd to run it)\n", o.robot.c_str());
+  } else if (!changes.empty()) {
+    std::printf("not written: --write writes it into %s\n", o.robot.c_str());
+  }
+  std::printf("report: %s\n", out.c_str());
+  return exit_status;
+}
+
+int run_identify(ltp::cli::Args args) {
+  if (args.empty()) return usage_error("friction or gravity?");
+  if (args[0] == "--help" || args[0] == "-h") {
+    std::fputs(kUsage, stdout);
+    return ltp::cli::kExitOk;
+  }
+  if (args[0] == "friction") return run_friction(args.subspan(1));
+  if (args[0] == "gravity") {
+    std::fprintf(stderr,
+                 "ltp identify gravity: not through ltpd yet; the experiment and the fit run in "
+                 "the simulation (ltp-sim run identify-gravity, docs/identification.md)\n");
+    return ltp::cli::kExitFailure;
+  }
+  return usage_error("unknown experiment '" + std::string(args[0]) + "' (friction, gravity)");
+}
+
+}  // namespace
+
+static const ltp::cli::Registration kIdentify{
+    "identify", "ltpd: measure a joint's friction on the arm, fit it, update the config",
+    run_identify};
