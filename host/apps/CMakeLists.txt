@@ -5,7 +5,7 @@ file(GLOB LTP_CLI_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/
 add_library(ltp_cli_commands OBJECT ltp/command.cpp ${LTP_CLI_COMMAND_SOURCES})
 target_include_directories(ltp_cli_commands PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(ltp_cli_commands PUBLIC ltp_firmware ltp_program_options $<TARGET_NAME_IF_EXISTS:ltp_host>
-  $<TARGET_NAME_IF_EXISTS:ltp_identify>)
+  $<TARGET_NAME_IF_EXISTS:ltp_identify> ltp_source_tree)
 ltp_project_warnings(ltp_cli_commands)
 
 add_executable(ltp ltp/main.cpp)

@@ -11,10 +11,12 @@
 // sends `stop` on Ctrl-C (the arm holds; what was measured is kept and fitted), then reads the
 // recording ltpd wrote, rebuilds the same plan from ltpd's answer and fits it with the library
 // the simulation scores (host/identify). The report folder gets points.csv, samples.csv,
-// summary.md, identified_robot.yaml and its diff; the config itself changes only with --write.
+// curves.csv, friction.png (seed 000 Fig. 2), summary.md, identified_robot.yaml and its diff;
+// the config itself changes only with --write.
 //
 // Exit statuses: 0 identified, 1 refused, stopped before a fit or not identified (the report
 // says why), 2 bad usage, 3 ltpd not running or not answering.
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -37,6 +39,7 @@
 #include "ltp/identify/config_update.hpp"
 #include "ltp/identify/friction_analysis.hpp"
 #include "ltp/identify/friction_plan.hpp"
+#include "ltp/source_tree.hpp"
 #include "ltp/teach/recording_file.hpp"
 
 namespace {
@@ -54,13 +57,15 @@ const char* kUsage =
     "usage: ltp identify friction --robot CONFIG --joint J --range-deg MIN,MAX [--speeds N]\n"
     "           [--min-speed-deg S] [--max-speed-deg S] [--hand-threshold NM] [--out DIR]\n"
     "           [--write] [--socket PATH]\n"
+    "       ltp identify friction --robot CONFIG --refit REPORT_DIR [--out DIR] [--write]\n"
     "  Measures joint J's friction through the running ltpd: constant-velocity moves in both\n"
     "  directions at N speeds (10) from MIN-SPEED (0.29 deg/s) to MAX-SPEED (28.6 deg/s, at\n"
     "  most half the joint's limit), inside MIN..MAX degrees, the joint's position in hold\n"
     "  among them. The arm must hold (ltp mode hold). Ctrl-C stops the joint in hold and fits\n"
     "  what was measured. The report goes to DIR (identify-joint-J); the config changes only\n"
     "  with --write (its comments kept, the diff printed). ltp identify gravity: not through\n"
-    "  ltpd yet (ltp-sim run identify-gravity).\n";
+    "  ltpd yet (ltp-sim run identify-gravity). --refit fits a report's recording\n"
+    "  (identification.ltpdemo, plan.txt) again, without ltpd.\n";
 
 int usage_error(const std::string& why) {
   std::fprintf(stderr, "ltp identify: %s\n%s", why.c_str(), kUsage);
@@ -84,6 +89,7 @@ struct Options {
   std::optional<double> min_speed_deg_s, max_speed_deg_s, hand_threshold_nm;
   std::string out;
   bool write = false;
+  std::string refit;  // a report folder: fit its recording again, without ltpd
   std::string socket = ltp::daemon::default_socket_path();
 };
 
@@ -103,6 +109,8 @@ std::string parse(ltp::cli::Args args, Options& o) {
     if (!v) return std::string(a) + " needs a value";
     if (a == "--robot") {
       o.robot = std::string(*v);
+    } else if (a == "--refit") {
+      o.refit = std::string(*v);
     } else if (a == "--socket") {
       o.socket = std::string(*v);
     } else if (a == "--out") {
@@ -138,6 +146,12 @@ std::string parse(ltp::cli::Args args, Options& o) {
     }
   }
   if (o.robot.empty()) return "--robot CONFIG is required (the config ltpd runs)";
+  if (!o.refit.empty()) {
+    if (o.joint != 0 || o.have_range || o.speeds || o.min_speed_deg_s || o.max_speed_deg_s)
+      return "--refit takes the joint and the plan from the report's plan.txt";
+    if (o.out.empty()) o.out = o.refit;
+    return "";
+  }
   if (o.joint == 0) return "--joint J is required";
   if (!o.have_range) return "--range-deg MIN,MAX is required: where the joint may move";
   if (o.out.empty()) o.out = "identify-joint-" + std::to_string(o.joint);
@@ -225,6 +239,171 @@ bool replace_file(const std::filesystem::path& path, const std::string& text, st
   return true;
 }
 
+// Fits the recording against the plan and writes the report into o.out (and, with --write, the
+// config): run_friction's second half, and all of --refit.
+int fit_and_report(const Options& o, const ltp::host::Model& model,
+                   const ltp::identify::PlanRequest& plan_request, double rate_hz,
+                   const std::filesystem::path& file, const std::string& outcome) {
+  const ltp::identify::JointPlan plan = plan_request.plan();
+  ltp::teach::ReadReport report;
+  ltp::teach::Demonstration recording;
+  try {
+    recording = ltp::teach::read_demonstration(file, &report);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "ltp identify: reading %s: %s\n", file.c_str(), e.what());
+    return ltp::cli::kExitFailure;
+  }
+  if (report.damaged_spans > 0) {
+    std::fprintf(stderr, "ltp identify: %s: %s; fitting the intact records\n", file.c_str(),
+                 ltp::teach::describe_damage(report).c_str());
+  }
+  const int j = o.joint - 1;
+  const ltp::host::ActuatorConfig& actuator = model.actuated(j).actuator;
+  const double cycle_s = 1.0 / rate_hz;
+  ltp::identify::FrictionAnalysis a;
+  std::vector<ltp::identify::Sample> samples;
+  try {
+    samples =
+        ltp::identify::friction_samples(plan, recording, actuator.friction, &model, 1.5 * cycle_s);
+    a = ltp::identify::analyse_friction(plan, samples, plan_request.settings, actuator, cycle_s);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "ltp identify: joint %d: %s\n", o.joint, e.what());
+    return ltp::cli::kExitFailure;
+  }
+
+  const std::filesystem::path out = o.out;
+  {
+    std::ostringstream csv;
+    csv << "velocity_rad_s,measured_velocity_rad_s,friction_nm,spread_nm,samples,fit_nm,"
+           "model_nm\n";
+    for (const auto& p : a.points) {
+      char row[256];
+      std::snprintf(row, sizeof row, "%.6g,%.6g,%.6g,%.6g,%d,%.6g,%.6g\n", p.velocity_rad_s,
+                    p.measured_velocity_rad_s, p.friction_nm, p.spread_nm, p.samples,
+                    a.fit ? ltp::identify::stribeck_torque_nm(*a.fit, p.velocity_rad_s)
+                          : std::numeric_limits<double>::quiet_NaN(),
+                    actuator.friction.steady_torque_nm(p.velocity_rad_s));
+      csv << row;
+    }
+    write_file(out / "points.csv", csv.str());
+    std::ostringstream sc;
+    sc << "time_s,velocity_rad_s,friction_nm\n";
+    for (const auto& s : samples) {
+      char row[128];
+      std::snprintf(row, sizeof row, "%.4f,%.6g,%.6g\n", s.time_s, s.velocity_rad_s, s.friction_nm);
+      sc << row;
+    }
+    write_file(out / "samples.csv", sc.str());
+    // Seed 000 Fig. 2's curves on a symmetric log grid: the fit, the config's model and the
+    // fit +- the uncertainty level's sigma (still below the switch velocity, moving above).
+    std::ostringstream cc;
+    cc << "velocity_rad_s,fit_nm,fit_minus_sigma_nm,fit_plus_sigma_nm,model_nm\n";
+    const double top = plan.moves.empty() ? 1.0 : [&] {
+      double m = 0.0;
+      for (const auto& mv : plan.moves) m = std::max(m, std::abs(mv.velocity_rad_s));
+      return m;
+    }();
+    const double bottom = std::max(1e-4, 0.5 * plan_request.settings.min_speed_rad_s);
+    constexpr int kSteps = 60;
+    for (int side = -1; side <= 1; side += 2) {
+      for (int k = 0; k <= kSteps; ++k) {
+        const int kk = side < 0 ? kSteps - k : k;
+        const double v = side * bottom * std::pow(top / bottom, static_cast<double>(kk) / kSteps);
+        const double fit = a.fit ? ltp::identify::stribeck_torque_nm(*a.fit, v)
+                                 : std::numeric_limits<double>::quiet_NaN();
+        const double sigma = std::abs(v) < actuator.observer.moving_threshold_rad_s
+                                 ? a.levels.still.sigma_nm
+                                 : a.levels.moving.sigma_nm;
+        char row[160];
+        std::snprintf(row, sizeof row, "%.6g,%.6g,%.6g,%.6g,%.6g\n", v, fit, fit - sigma,
+                      fit + sigma, actuator.friction.steady_torque_nm(v));
+        cc << row;
+      }
+    }
+    write_file(out / "curves.csv", cc.str());
+  }
+  std::ostringstream md;
+  md << "# Friction of joint " << o.joint << " (" << model.actuated(j).name << ")\n\n";
+  md << "Measured through ltpd, " << outcome << "; " << recording.samples.size() << " samples from "
+     << file << "; " << a.points.size() << " points, " << a.stick_slip_moves
+     << " moves stuck and slipped (no point).\n\n";
+  int exit_status = ltp::cli::kExitOk;
+  std::string config_text = read_file(o.robot);
+  std::vector<ltp::identify::ChangedLine> changes;
+  if (!a.fit) {
+    md << "**Not identified**: " << a.not_identified << "\n";
+    std::fprintf(stderr, "ltp identify: joint %d not identified: %s\n", o.joint,
+                 a.not_identified.c_str());
+    exit_status = ltp::cli::kExitFailure;
+  } else {
+    const auto& f = *a.fit;
+    char b[1024];
+    std::snprintf(b, sizeof b,
+                  "| figure | value |\n| --- | ---: |\n"
+                  "| Coulomb (sliding), both directions | %.4f Nm |\n"
+                  "| viscous | %.4f Nm s/rad |\n"
+                  "| breakaway from rest | %.4f Nm (+%.4f / -%.4f) |\n"
+                  "| breakaway / sliding | %.3f |\n"
+                  "| Stribeck velocity | %.4f rad/s |\n"
+                  "| two-sigmoid coulomb_min / coulomb_max | %.4f / %.4f Nm |\n"
+                  "| Stribeck residual RMS (+ / -) | %.4f / %.4f Nm |\n"
+                  "| seed 001 Coulomb-viscous (+): Coulomb, viscous | %.4f Nm, %.4f Nm s/rad |\n"
+                  "| Q_p still (2 sigma^2 tau_c) | %.3g Nm^2 s |\n"
+                  "| Q_p moving | %.3g Nm^2 s |\n\n",
+                  f.coulomb_nm, f.viscous_nms_rad, a.breakaway_nm, a.breakaway.positive_nm,
+                  a.breakaway.negative_nm, a.breakaway_nm / f.coulomb_nm, f.stribeck_velocity_rad_s,
+                  f.coulomb_min_nm, f.coulomb_max_nm, f.positive.stribeck.residual_rms_nm,
+                  f.negative.stribeck.residual_rms_nm, f.positive.coulomb_viscous.coulomb_nm,
+                  f.positive.coulomb_viscous.viscous_nms_rad, a.levels.still.process_noise_nm2_s,
+                  a.levels.moving.process_noise_nm2_s);
+    md << b;
+    try {
+      config_text =
+          ltp::identify::update_friction(config_text, model.actuated(j).name, a.update, &changes);
+    } catch (const ltp::identify::ConfigUpdateError& e) {
+      md << "Not written into the config: " << e.what() << "\n";
+      std::fprintf(stderr, "ltp identify: not written into the config: %s\n", e.what());
+      exit_status = ltp::cli::kExitFailure;
+    }
+  }
+  const std::string diff = ltp::identify::describe_changes(o.robot, changes);
+  md << "## Config changes\n\n```\n" << diff << "```\n";
+  write_file(out / "summary.md", md.str());
+  if (!changes.empty()) {
+    write_file(out / "identified_robot.yaml", config_text);
+    write_file(out / "identified_robot.diff", diff);
+  }
+  std::printf("%s", diff.c_str());
+  if (o.write && !changes.empty() && exit_status == ltp::cli::kExitOk) {
+    std::string why;
+    if (!replace_file(o.robot, config_text, why)) {
+      std::fprintf(stderr, "ltp identify: %s; the config is unchanged\n", why.c_str());
+      return ltp::cli::kExitFailure;
+    }
+    std::printf("written into %s (restart ltpd to run it)\n", o.robot.c_str());
+  } else if (!changes.empty()) {
+    std::printf("not written: --write writes it into %s\n", o.robot.c_str());
+  }
+  // friction.png (seed 000 Fig. 2) by the project's plot script, with Debian's python3 and its
+  // matplotlib (scripts/setup-deps.sh); without them the CSV files are the report.
+  {
+    const std::string python =
+        std::filesystem::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+    const std::string script =
+        std::string(ltp::source_tree::root()) + "/tools/identify/plot_friction.py";
+    const std::string title = "joint " + std::to_string(o.joint) + " friction against velocity";
+    const std::string cmd =
+        python + " '" + script + "' '" + out.string() + "' '" + title + "' > /dev/null 2>&1";
+    if (out.string().find('\'') != std::string::npos || std::system(cmd.c_str()) != 0) {
+      std::fprintf(stderr,
+                   "ltp identify: no friction.png (python3 with matplotlib missing?); "
+                   "the CSV files are there\n");
+    }
+  }
+  std::printf("report: %s\n", out.c_str());
+  return exit_status;
+}
+
 int run_friction(ltp::cli::Args args) {
   for (auto a : args) {
     if (a == "--help" || a == "-h") {
@@ -245,6 +424,38 @@ int run_friction(ltp::cli::Args args) {
   if (o.joint > model.actuated_joints()) {
     return usage_error("--joint " + std::to_string(o.joint) + ": " + model.name + " has " +
                        std::to_string(model.actuated_joints()) + " joints");
+  }
+  if (!o.refit.empty()) {
+    const std::filesystem::path dir = o.refit;
+    std::istringstream plan_txt(read_file(dir / "plan.txt"));
+    std::string plan_line, rate_line, outcome_line;
+    std::getline(plan_txt, plan_line);
+    std::getline(plan_txt, rate_line);
+    std::getline(plan_txt, outcome_line);
+    const auto rate_hz = number(value_after(rate_line, "rate_hz"));
+    ltp::identify::PlanRequest request;
+    try {
+      request = ltp::identify::PlanRequest::from_line(plan_line);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "ltp identify: %s: %s\n", (dir / "plan.txt").c_str(), e.what());
+      return ltp::cli::kExitFailure;
+    }
+    if (!rate_hz || !(*rate_hz > 0)) {
+      std::fprintf(stderr, "ltp identify: %s: no rate_hz line\n", (dir / "plan.txt").c_str());
+      return ltp::cli::kExitFailure;
+    }
+    if (request.joint >= model.actuated_joints()) {
+      std::fprintf(stderr, "ltp identify: %s is for joint %d, %s has %d joints\n",
+                   (dir / "plan.txt").c_str(), request.joint + 1, model.name.c_str(),
+                   model.actuated_joints());
+      return ltp::cli::kExitFailure;
+    }
+    o.joint = request.joint + 1;
+    const std::string outcome =
+        outcome_line.rfind("outcome ", 0) == 0 ? outcome_line.substr(8) : "unknown";
+    std::error_code ec;
+    std::filesystem::create_directories(o.out, ec);
+    return fit_and_report(o, model, request, *rate_hz, dir / "identification.ltpdemo", outcome);
   }
   int status = ltp::cli::kExitOk;
   // The config must be the one ltpd runs: the fit subtracts its friction model.
@@ -332,34 +543,7 @@ int run_friction(ltp::cli::Args args) {
   std::fprintf(stderr, "\n");
   std::printf("joint %d: %s\n", o.joint, outcome.c_str());
 
-  // The recording, against the rebuilt plan.
-  ltp::teach::ReadReport report;
-  ltp::teach::Demonstration recording;
-  try {
-    recording = ltp::teach::read_demonstration(file, &report);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "ltp identify: reading %s: %s\n", file.c_str(), e.what());
-    return ltp::cli::kExitFailure;
-  }
-  if (report.damaged_spans > 0) {
-    std::fprintf(stderr, "ltp identify: %s: %s; fitting the intact records\n", file.c_str(),
-                 ltp::teach::describe_damage(report).c_str());
-  }
-  const int j = o.joint - 1;
-  const ltp::host::ActuatorConfig& actuator = model.actuated(j).actuator;
-  const double cycle_s = 1.0 / *rate_hz;
-  ltp::identify::FrictionAnalysis a;
-  std::vector<ltp::identify::Sample> samples;
-  try {
-    samples =
-        ltp::identify::friction_samples(plan, recording, actuator.friction, &model, 1.5 * cycle_s);
-    a = ltp::identify::analyse_friction(plan, samples, plan_request.settings, actuator, cycle_s);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "ltp identify: joint %d: %s\n", o.joint, e.what());
-    return ltp::cli::kExitFailure;
-  }
-
-  // The report folder.
+  // The report keeps its raw data: ltpd's file is replaced by the next identification.
   const std::filesystem::path out = o.out;
   std::error_code ec;
   std::filesystem::create_directories(out, ec);
@@ -367,93 +551,20 @@ int run_friction(ltp::cli::Args args) {
     std::fprintf(stderr, "ltp identify: cannot create %s: %s\n", out.c_str(), ec.message().c_str());
     return ltp::cli::kExitFailure;
   }
-  {
-    std::ostringstream csv;
-    csv << "velocity_rad_s,measured_velocity_rad_s,friction_nm,spread_nm,samples,fit_nm,"
-           "model_nm\n";
-    for (const auto& p : a.points) {
-      char row[256];
-      std::snprintf(row, sizeof row, "%.6g,%.6g,%.6g,%.6g,%d,%.6g,%.6g\n", p.velocity_rad_s,
-                    p.measured_velocity_rad_s, p.friction_nm, p.spread_nm, p.samples,
-                    a.fit ? ltp::identify::stribeck_torque_nm(*a.fit, p.velocity_rad_s)
-                          : std::numeric_limits<double>::quiet_NaN(),
-                    actuator.friction.steady_torque_nm(p.velocity_rad_s));
-      csv << row;
-    }
-    write_file(out / "points.csv", csv.str());
-    std::ostringstream sc;
-    sc << "time_s,velocity_rad_s,friction_nm\n";
-    for (const auto& s : samples) {
-      char row[128];
-      std::snprintf(row, sizeof row, "%.4f,%.6g,%.6g\n", s.time_s, s.velocity_rad_s, s.friction_nm);
-      sc << row;
-    }
-    write_file(out / "samples.csv", sc.str());
+  std::filesystem::copy_file(file, out / "identification.ltpdemo",
+                             std::filesystem::copy_options::overwrite_existing, ec);
+  if (ec) {
+    std::fprintf(stderr, "ltp identify: cannot copy %s into %s: %s\n", file.c_str(), out.c_str(),
+                 ec.message().c_str());
+    return ltp::cli::kExitFailure;
   }
-  std::ostringstream md;
-  md << "# Friction of joint " << o.joint << " (" << model.actuated(j).name << ")\n\n";
-  md << "Measured through ltpd, " << outcome << "; " << recording.samples.size() << " samples from "
-     << file << "; " << a.points.size() << " points, " << a.stick_slip_moves
-     << " moves stuck and slipped (no point).\n\n";
-  int exit_status = ltp::cli::kExitOk;
-  std::string config_text = read_file(o.robot);
-  std::vector<ltp::identify::ChangedLine> changes;
-  if (!a.fit) {
-    md << "**Not identified**: " << a.not_identified << "\n";
-    std::fprintf(stderr, "ltp identify: joint %d not identified: %s\n", o.joint,
-                 a.not_identified.c_str());
-    exit_status = ltp::cli::kExitFailure;
-  } else {
-    const auto& f = *a.fit;
-    char b[1024];
-    std::snprintf(b, sizeof b,
-                  "| figure | value |\n| --- | ---: |\n"
-                  "| Coulomb (sliding), both directions | %.4f Nm |\n"
-                  "| viscous | %.4f Nm s/rad |\n"
-                  "| breakaway from rest | %.4f Nm (+%.4f / -%.4f) |\n"
-                  "| breakaway / sliding | %.3f |\n"
-                  "| Stribeck velocity | %.4f rad/s |\n"
-                  "| two-sigmoid coulomb_min / coulomb_max | %.4f / %.4f Nm |\n"
-                  "| Stribeck residual RMS (+ / -) | %.4f / %.4f Nm |\n"
-                  "| seed 001 Coulomb-viscous (+): Coulomb, viscous | %.4f Nm, %.4f Nm s/rad |\n"
-                  "| Q_p still (2 sigma^2 tau_c) | %.3g Nm^2 s |\n"
-                  "| Q_p moving | %.3g Nm^2 s |\n\n",
-                  f.coulomb_nm, f.viscous_nms_rad, a.breakaway_nm, a.breakaway.positive_nm,
-                  a.breakaway.negative_nm, a.breakaway_nm / f.coulomb_nm, f.stribeck_velocity_rad_s,
-                  f.coulomb_min_nm, f.coulomb_max_nm, f.positive.stribeck.residual_rms_nm,
-                  f.negative.stribeck.residual_rms_nm, f.positive.coulomb_viscous.coulomb_nm,
-                  f.positive.coulomb_viscous.viscous_nms_rad, a.levels.still.process_noise_nm2_s,
-                  a.levels.moving.process_noise_nm2_s);
-    md << b;
-    try {
-      config_text =
-          ltp::identify::update_friction(config_text, model.actuated(j).name, a.update, &changes);
-    } catch (const ltp::identify::ConfigUpdateError& e) {
-      md << "Not written into the config: " << e.what() << "\n";
-      std::fprintf(stderr, "ltp identify: not written into the config: %s\n", e.what());
-      exit_status = ltp::cli::kExitFailure;
-    }
+  char rate_line[64];
+  std::snprintf(rate_line, sizeof rate_line, "rate_hz %.17g\n", *rate_hz);
+  if (!write_file(out / "plan.txt", plan_line + "\n" + rate_line + "outcome " + outcome + "\n")) {
+    std::fprintf(stderr, "ltp identify: cannot write %s\n", (out / "plan.txt").c_str());
+    return ltp::cli::kExitFailure;
   }
-  const std::string diff = ltp::identify::describe_changes(o.robot, changes);
-  md << "## Config changes\n\n```\n" << diff << "```\n";
-  write_file(out / "summary.md", md.str());
-  if (!changes.empty()) {
-    write_file(out / "identified_robot.yaml", config_text);
-    write_file(out / "identified_robot.diff", diff);
-  }
-  std::printf("%s", diff.c_str());
-  if (o.write && !changes.empty() && exit_status == ltp::cli::kExitOk) {
-    std::string why;
-    if (!replace_file(o.robot, config_text, why)) {
-      std::fprintf(stderr, "ltp identify: %s; the config is unchanged\n", why.c_str());
-      return ltp::cli::kExitFailure;
-    }
-    std::printf("written into %s (restart ltpd to run it)\n", o.robot.c_str());
-  } else if (!changes.empty()) {
-    std::printf("not written: --write writes it into %s\n", o.robot.c_str());
-  }
-  std::printf("report: %s\n", out.c_str());
-  return exit_status;
+  return fit_and_report(o, model, plan_request, *rate_hz, out / "identification.ltpdemo", outcome);
 }
 
 int run_identify(ltp::cli::Args args) {

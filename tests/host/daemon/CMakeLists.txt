@@ -62,4 +62,6 @@ if(TARGET ltp_daemon_coordinator AND TARGET ltp_sim_loop)
     LIBS ltp_daemon_coordinator ltp_identify ltp_sim_loop ltp_source_tree
     LABELS "host;daemon;sim"
     TIMEOUT 120)
+  # The client's report (`ltp identify friction --refit`) from the recording the test made.
+  ltp_test_paths(daemon_identify_test PROGRAM ltp OUT_DIR ${CMAKE_CURRENT_BINARY_DIR})
 endif()

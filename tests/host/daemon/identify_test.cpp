@@ -8,8 +8,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <deque>
 #include <filesystem>
+#include <fstream>
 #include <memory>
 #include <optional>
 #include <sstream>
@@ -30,6 +32,7 @@
 #include "ltp/sim/plant/plant_config.hpp"
 #include "ltp/source_tree.hpp"
 #include "ltp/teach/recording_file.hpp"
+#include "ltp/test_paths.hpp"
 
 namespace {
 
@@ -111,7 +114,7 @@ struct Bench {
   ~Bench() {
     daemon.reset();
     std::error_code ec;
-    std::filesystem::remove_all(dir, ec);
+    if (!std::getenv("LTP_KEEP")) std::filesystem::remove_all(dir, ec);
   }
   void cycle() {
     daemon->cycle(t_s);
@@ -212,6 +215,65 @@ TEST(DaemonIdentify, JointTwosFrictionFromTheRecordingMatchesThePlant) {
   EXPECT_LT(std::abs(e_c), 0.05);
   EXPECT_LT(std::abs(e_v), 0.10);
   EXPECT_GE(a.points.size(), 10u);
+
+  // The client's report from this recording (`ltp identify friction --refit`, what the online
+  // command runs once ltpd's plan is over, on the report folder it wrote): the same figures,
+  // and --write changes joint 2's friction line of the config, nothing else.
+  const std::filesystem::path report_dir = b.dir / "report";
+  std::filesystem::create_directories(report_dir);
+  std::filesystem::copy_file(b.dir / "identification.ltpdemo",
+                             report_dir / "identification.ltpdemo");
+  {
+    std::ofstream plan_txt(report_dir / "plan.txt");
+    plan_txt << plan_line << "\nrate_hz 100\noutcome finished\n";
+  }
+  const std::filesystem::path config = b.dir / "robot.yaml";
+  std::string original;
+  {
+    std::ifstream in(std::string(ltp::source_tree::models_dir()) + "/yumi_arm/yumi_arm.yaml");
+    std::ostringstream text;
+    text << in.rdbuf();
+    original = text.str();
+    // The copy names its URDF by absolute path (the config's is relative to its folder).
+    const auto urdf = original.find("urdf: ");
+    ASSERT_NE(urdf, std::string::npos);
+    original.replace(
+        urdf, original.find('\n', urdf) - urdf,
+        "urdf: " + std::string(ltp::source_tree::models_dir()) + "/yumi_arm/yumi_arm.urdf");
+    std::ofstream(config) << original;
+  }
+  const std::string command =
+      std::string(ltp::test_paths::program()) + " identify friction --robot " + config.string() +
+      " --refit " + report_dir.string() + " --write > " + (b.dir / "refit.out").string() + " 2>&1";
+  ASSERT_EQ(std::system(command.c_str()), 0) << command;
+  for (const char* f : {"points.csv", "samples.csv", "curves.csv", "summary.md",
+                        "identified_robot.yaml", "identified_robot.diff"})
+    EXPECT_TRUE(std::filesystem::exists(report_dir / f)) << f;
+  std::ifstream summary(report_dir / "summary.md");
+  std::ostringstream summary_text;
+  summary_text << summary.rdbuf();
+  char coulomb[64];
+  std::snprintf(coulomb, sizeof coulomb, "| %.4f Nm |", a.fit->coulomb_nm);
+  EXPECT_NE(summary_text.str().find(coulomb), std::string::npos) << summary_text.str();
+  std::ifstream written(config);
+  std::vector<std::string> before, after;
+  {
+    std::istringstream in(original);
+    for (std::string l; std::getline(in, l);) before.push_back(l);
+    for (std::string l; std::getline(written, l);) after.push_back(l);
+  }
+  ASSERT_EQ(before.size(), after.size());
+  int changed = 0;
+  for (std::size_t k = 0; k < before.size(); ++k) {
+    if (before[k] == after[k]) continue;
+    ++changed;
+    EXPECT_NE(after[k].find("friction:"), std::string::npos) << after[k];
+  }
+  EXPECT_EQ(changed, 1);
+  // The config written loads, with the identified levels.
+  const ltp::host::LoadedRobot identified = ltp::host::load_robot(config.string());
+  EXPECT_NEAR(identified.model.actuated(1).actuator.friction.coulomb_max_nm, a.fit->coulomb_max_nm,
+              1e-3);
 }
 
 // Bad requests: each refused with its reason, the arm left in hold and nothing recorded.
