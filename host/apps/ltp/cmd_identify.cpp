@@ -325,7 +325,7 @@ int fit_and_report(const Options& o, const ltp::host::Model& model,
   std::ostringstream md;
   md << "# Friction of joint " << o.joint << " (" << model.actuated(j).name << ")\n\n";
   md << "Measured through ltpd, " << outcome << "; " << recording.samples.size() << " samples from "
-     << file << "; " << a.points.size() << " points, " << a.stick_slip_moves
+     << file.string() << "; " << a.points.size() << " points, " << a.stick_slip_moves
      << " moves stuck and slipped (no point).\n\n";
   int exit_status = ltp::cli::kExitOk;
   std::string config_text = read_file(o.robot);
