@@ -41,10 +41,20 @@ struct GravityRun {
   Csv csv{{"t_s"}};
 };
 
-GravityRun run_gravity(SimConfig config_in, const host::LoadedRobot& plant_robot, int n) {
+// designed_block: the boards keep the config's block (ltpd's way, no block swap): the legs'
+// mean then cancels the friction model's error as it cancels the friction.
+GravityRun run_gravity(SimConfig config_in, const host::LoadedRobot& plant_robot, int n,
+                       bool designed_block = false) {
   // The identification block: the observers' estimate is then the friction and the gravity the
   // host's model lacks.
-  const SimConfig config = identification_config(std::move(config_in), kPdBandwidthRadS);
+  SimConfig config;
+  if (designed_block) {
+    config = std::move(config_in);
+    config.plant.hand.reset();
+    config.plant.walls.clear();
+  } else {
+    config = identification_config(std::move(config_in), kPdBandwidthRadS);
+  }
   Simulation sim(plant_robot, config.robot, config.plant, config.initial_position, config.settings);
   GravityRun run;
   std::vector<std::string> columns = {"t_s"};
@@ -139,6 +149,10 @@ ScenarioResult run_identify_gravity(const RunOptions& o) {
   // "bare": the same arm without the tool, where the fit should find nothing.
   std::optional<GravityRun> bare;
   if (o.wants_variants("bare")) bare = run_gravity(config, config.robot, n);
+  // "designed block": the tool's run with the boards on the config's block (through ltpd).
+  std::optional<GravityRun> designed;
+  if (o.wants_variants("designed block"))
+    designed = run_gravity(config, with_tool, n, /*designed_block=*/true);
   r.metrics.push_back(
       {"postures", static_cast<double>(tool.fit.postures_used), "",
        "swept up and down at each, " + std::to_string(tool.plan.duration_s) + " s of plan"});
@@ -167,6 +181,16 @@ ScenarioResult run_identify_gravity(const RunOptions& o) {
     r.metrics.push_back({"with the identified config: residual RMS",
                          verified->fit.residual_before_rms_nm, "Nm", ""});
   }
+  if (designed) {
+    r.metrics.push_back({"designed block: payload mass error",
+                         100.0 * (designed->fit.mass_kg / kPayloadMassKg - 1.0), "%",
+                         "the boards on the config's block, as through ltpd"});
+    r.metrics.push_back({"designed block: payload centre of mass error",
+                         100.0 * (designed->fit.com_m - kPayloadComM).norm(), "cm", ""});
+    r.metrics.push_back({"designed block: residual RMS after the fit",
+                         designed->fit.residual_after_rms_nm, "Nm",
+                         "before " + std::to_string(designed->fit.residual_before_rms_nm)});
+  }
   if (bare) {
     r.metrics.push_back({"no payload: mass identified", bare->fit.mass_kg, "kg",
                          "one sigma " + std::to_string(bare->fit.mass_std_kg) + " kg"});
@@ -184,7 +208,8 @@ ScenarioResult run_identify_gravity(const RunOptions& o) {
   finish(r, o, tool.csv, "identify-gravity: the boards estimates during the sweeps, with the tool",
          panels, start,
          tool.simulated_s + (bare ? bare->simulated_s : 0.0) +
-             (verified ? verified->simulated_s : 0.0));
+             (verified ? verified->simulated_s : 0.0) +
+             (designed ? designed->simulated_s : 0.0));
   return r;
 }
 
