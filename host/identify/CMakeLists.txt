@@ -1,7 +1,7 @@
 # Identification on the arm itself (issue 15): the experiment's plan and the fits, independent
 # of what runs the experiment (docs/identification.md).
 # The plan alone (no model, no Eigen): ltpd plans the experiment with it.
-add_library(ltp_identify_plan src/friction_plan.cpp)
+add_library(ltp_identify_plan src/friction_plan.cpp src/gravity_plan.cpp)
 target_include_directories(ltp_identify_plan PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 ltp_project_warnings(ltp_identify_plan)
 

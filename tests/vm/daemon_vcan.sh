@@ -212,29 +212,27 @@ echo "replay end (plant truth): $TRUE_Q"
 echo "FIGURE replay_end_error_max_joint_rad $ERR (tolerance $TOL_RAD)"
 awk -v e=$ERR -v t=$TOL_RAD 'BEGIN{exit !(e <= t)}' || fail "replay ended $ERR rad from the taught end point"
 
-# 3b. one joint's friction through ltpd (issue 15): `ltp identify friction` on joint 1 (no
-# gravity on it), +-0.25 rad about where the replay left it, 6 speeds from 3 to 20 deg/s;
+# 3b. one joint's friction through ltpd (issue 15): `ltp identify friction --joints 1` (no
+# gravity on it), +-14.3 deg about where the replay left it, 6 speeds from 3 to 20 deg/s;
 # the boards keep their designed block. The client fits what ltpd recorded; --write goes into
 # a copy of the config (joint 1's friction line the only change), the config ltpd runs is
 # untouched. Plant truth: Fc 1.2 Nm, viscous 0.8 Nm s/rad (daemon_plant.yaml).
 ltpx 0 mode hold
 wait_for 10 "mode hold requested hold confirmed yes"
-Q1=$(ltp status --socket $S | awk '/^joint 1 /{print $7}')
-RANGE=$(awk -v q=$Q1 'BEGIN{printf "%.3f,%.3f", (q - 0.25) * 57.29578, (q + 0.25) * 57.29578}')
 cp $M /tmp/yumi_identified.yaml
 M_SUM=$(md5sum < $M)
 T_ID=$(now)
-ltpx 0 identify friction --robot /tmp/yumi_identified.yaml --joint 1 --range-deg $RANGE --speeds 6 \
-  --min-speed-deg 3 --max-speed-deg 20 --out /tmp/identify-joint-1 --write
+ltpx 0 identify friction --robot /tmp/yumi_identified.yaml --joints 1 --around-deg 14.3 --speeds 6 \
+  --min-speed-deg 3 --max-speed-deg 20 --out /tmp/identify --write
 echo "$OUT" | tail -n 8
 [ "$(md5sum < $M)" = "$M_SUM" ] || fail "the config ltpd runs was changed"
 # busybox diff writes the unified form
 CHANGED=$(diff $M /tmp/yumi_identified.yaml | grep -c '^+[^+]')
 [ "$CHANGED" = 1 ] || fail "identify --write changed $CHANGED lines (wanted joint 1's friction line): $(diff $M /tmp/yumi_identified.yaml)"
 diff $M /tmp/yumi_identified.yaml | grep '^+[^+]' | grep -q 'friction:' || fail "the changed line is not a friction line"
-cat /tmp/identify-joint-1/summary.md
-FC=$(awk -F'|' '/Coulomb \(sliding\)/{gsub(/[^0-9.]/, "", $3); print $3}' /tmp/identify-joint-1/summary.md)
-VIS=$(awk -F'|' '$2 ~ /^ viscous / {gsub(/[^0-9.]/, "", $3); print $3}' /tmp/identify-joint-1/summary.md)
+cat /tmp/identify/joint-1/summary.md
+FC=$(awk -F'|' '/Coulomb \(sliding\)/{gsub(/[^0-9.]/, "", $3); print $3}' /tmp/identify/joint-1/summary.md)
+VIS=$(awk -F'|' '$2 ~ /^ viscous / {gsub(/[^0-9.]/, "", $3); print $3}' /tmp/identify/joint-1/summary.md)
 echo "FIGURE identify_joint1_coulomb_nm $FC (plant 1.2) viscous_nms_rad $VIS (plant 0.8) in $(awk -v a=$T_ID -v b=$(now) 'BEGIN{printf "%.1f", b-a}') s"
 awk -v c=$FC 'BEGIN{exit !(c > 1.2 * 0.9 && c < 1.2 * 1.1)}' || fail "identified Coulomb $FC Nm, plant 1.2"
 ltp status --socket $S | grep -q "mode hold requested hold confirmed yes" || fail "the arm does not hold after the identification"

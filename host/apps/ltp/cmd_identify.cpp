@@ -57,6 +57,7 @@ const char* kUsage =
     "usage: ltp identify friction --robot CONFIG --joint J --range-deg MIN,MAX [--speeds N]\n"
     "           [--min-speed-deg S] [--max-speed-deg S] [--hand-threshold NM] [--out DIR]\n"
     "           [--write] [--socket PATH]\n"
+    "       ltp identify friction --robot CONFIG --joints J1,J2,... --around-deg D [...]\n"
     "       ltp identify friction --robot CONFIG --refit REPORT_DIR [--out DIR] [--write]\n"
     "  Measures joint J's friction through the running ltpd: constant-velocity moves in both\n"
     "  directions at N speeds (10) from MIN-SPEED (0.29 deg/s) to MAX-SPEED (28.6 deg/s, at\n"
@@ -64,7 +65,9 @@ const char* kUsage =
     "  among them. The arm must hold (ltp mode hold). Ctrl-C stops the joint in hold and fits\n"
     "  what was measured. The report goes to DIR (identify-joint-J); the config changes only\n"
     "  with --write (its comments kept, the diff printed). ltp identify gravity: not through\n"
-    "  ltpd yet (ltp-sim run identify-gravity). --refit fits a report's recording\n"
+    "  ltpd yet (ltp-sim run identify-gravity). --joints runs several, one after the\n"
+    "  other, each +- D degrees from where it holds (inside its limits), reports in\n"
+    "  DIR/joint-J (DIR: identify). --refit fits a report's recording\n"
     "  (identification.ltpdemo, plan.txt) again, without ltpd.\n";
 
 int usage_error(const std::string& why) {
@@ -82,7 +85,9 @@ std::optional<double> number(std::string_view text) {
 
 struct Options {
   std::string robot;
-  int joint = 0;  // 1-based
+  int joint = 0;            // 1-based
+  std::vector<int> joints;  // --joints: several, each +- around_deg from where it holds
+  double around_deg = 0;
   double range_min_deg = 0, range_max_deg = 0;
   bool have_range = false;
   std::optional<int> speeds;
@@ -120,6 +125,19 @@ std::string parse(ltp::cli::Args args, Options& o) {
       if (!j || *j != std::floor(*j) || *j < 1 || *j > 64)
         return "--joint wants a joint number (1, 2, ...)";
       o.joint = static_cast<int>(*j);
+    } else if (a == "--joints") {
+      std::istringstream list{std::string(*v)};
+      for (std::string item; std::getline(list, item, ',');) {
+        const auto j = number(item);
+        if (!j || *j != std::floor(*j) || *j < 1 || *j > 64)
+          return "--joints wants joint numbers separated by commas (1,3)";
+        o.joints.push_back(static_cast<int>(*j));
+      }
+      if (o.joints.empty()) return "--joints wants joint numbers separated by commas (1,3)";
+    } else if (a == "--around-deg") {
+      const auto d = number(*v);
+      if (!d || !(*d > 0) || *d > 180) return "--around-deg wants degrees in (0, 180]";
+      o.around_deg = *d;
     } else if (a == "--range-deg") {
       const std::string s(*v);
       const auto comma = s.find(',');
@@ -147,12 +165,26 @@ std::string parse(ltp::cli::Args args, Options& o) {
   }
   if (o.robot.empty()) return "--robot CONFIG is required (the config ltpd runs)";
   if (!o.refit.empty()) {
-    if (o.joint != 0 || o.have_range || o.speeds || o.min_speed_deg_s || o.max_speed_deg_s)
+    if (o.joint != 0 || !o.joints.empty() || o.have_range || o.speeds || o.min_speed_deg_s ||
+        o.max_speed_deg_s)
       return "--refit takes the joint and the plan from the report's plan.txt";
     if (o.out.empty()) o.out = o.refit;
     return "";
   }
-  if (o.joint == 0) return "--joint J is required";
+  if (!o.joints.empty()) {
+    if (o.joint != 0 || o.have_range)
+      return "--joints takes --around-deg D (each joint +- D from where it holds), not --joint "
+             "or --range-deg";
+    if (o.around_deg == 0) return "--joints needs --around-deg D: where the joints may move";
+    for (std::size_t k = 0; k < o.joints.size(); ++k)
+      for (std::size_t m = 0; m < k; ++m)
+        if (o.joints[k] == o.joints[m])
+          return "--joints names joint " + std::to_string(o.joints[k]) + " twice";
+    if (o.out.empty()) o.out = "identify";
+    return "";
+  }
+  if (o.around_deg != 0) return "--around-deg goes with --joints (one joint: --range-deg)";
+  if (o.joint == 0) return "--joint J (or --joints J1,J2 --around-deg D) is required";
   if (!o.have_range) return "--range-deg MIN,MAX is required: where the joint may move";
   if (o.out.empty()) o.out = "identify-joint-" + std::to_string(o.joint);
   return "";
@@ -404,78 +436,9 @@ int fit_and_report(const Options& o, const ltp::host::Model& model,
   return exit_status;
 }
 
-int run_friction(ltp::cli::Args args) {
-  for (auto a : args) {
-    if (a == "--help" || a == "-h") {
-      std::fputs(kUsage, stdout);
-      return ltp::cli::kExitOk;
-    }
-  }
-  Options o;
-  if (const std::string why = parse(args, o); !why.empty()) return usage_error(why);
-  ltp::host::LoadedRobot robot;
-  try {
-    robot = ltp::host::load_robot(o.robot);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "ltp identify: %s\n", e.what());
-    return ltp::cli::kExitFailure;
-  }
-  const ltp::host::Model& model = robot.model;
-  if (o.joint > model.actuated_joints()) {
-    return usage_error("--joint " + std::to_string(o.joint) + ": " + model.name + " has " +
-                       std::to_string(model.actuated_joints()) + " joints");
-  }
-  if (!o.refit.empty()) {
-    const std::filesystem::path dir = o.refit;
-    std::istringstream plan_txt(read_file(dir / "plan.txt"));
-    std::string plan_line, rate_line, outcome_line;
-    std::getline(plan_txt, plan_line);
-    std::getline(plan_txt, rate_line);
-    std::getline(plan_txt, outcome_line);
-    const auto rate_hz = number(value_after(rate_line, "rate_hz"));
-    ltp::identify::PlanRequest request;
-    try {
-      request = ltp::identify::PlanRequest::from_line(plan_line);
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "ltp identify: %s: %s\n", (dir / "plan.txt").c_str(), e.what());
-      return ltp::cli::kExitFailure;
-    }
-    if (!rate_hz || !(*rate_hz > 0)) {
-      std::fprintf(stderr, "ltp identify: %s: no rate_hz line\n", (dir / "plan.txt").c_str());
-      return ltp::cli::kExitFailure;
-    }
-    if (request.joint >= model.actuated_joints()) {
-      std::fprintf(stderr, "ltp identify: %s is for joint %d, %s has %d joints\n",
-                   (dir / "plan.txt").c_str(), request.joint + 1, model.name.c_str(),
-                   model.actuated_joints());
-      return ltp::cli::kExitFailure;
-    }
-    o.joint = request.joint + 1;
-    const std::string outcome =
-        outcome_line.rfind("outcome ", 0) == 0 ? outcome_line.substr(8) : "unknown";
-    std::error_code ec;
-    std::filesystem::create_directories(o.out, ec);
-    return fit_and_report(o, model, request, *rate_hz, dir / "identification.ltpdemo", outcome);
-  }
+// One joint's identification through ltpd (o.joint, o.range_*, o.out set), then its fit.
+int identify_one(const Options& o, const ltp::host::Model& model, double rate_hz) {
   int status = ltp::cli::kExitOk;
-  // The config must be the one ltpd runs: the fit subtracts its friction model.
-  const auto st = ask(o, "status", status);
-  if (!st) return status;
-  const std::string robot_line = line_with(st->data_lines, "robot");
-  if (value_after(robot_line, "robot") != model.name ||
-      value_after(robot_line, "joints") != std::to_string(model.actuated_joints())) {
-    std::fprintf(stderr,
-                 "ltp identify: ltpd runs '%s', %s describes '%s' with %d joints: give the "
-                 "config ltpd was started with\n",
-                 robot_line.c_str(), o.robot.c_str(), model.name.c_str(), model.actuated_joints());
-    return ltp::cli::kExitFailure;
-  }
-  const auto rate_hz = number(value_after(robot_line, "rate_hz"));
-  if (!rate_hz || !(*rate_hz > 0)) {
-    std::fprintf(stderr, "ltp identify: ltpd's status has no rate: '%s'\n", robot_line.c_str());
-    return ltp::cli::kExitFailure;
-  }
-
   char request[512];
   std::snprintf(request, sizeof request, "identify friction %d --range %.17g %.17g", o.joint,
                 o.range_min_deg * kRadPerDeg, o.range_max_deg * kRadPerDeg);
@@ -559,12 +522,125 @@ int run_friction(ltp::cli::Args args) {
     return ltp::cli::kExitFailure;
   }
   char rate_line[64];
-  std::snprintf(rate_line, sizeof rate_line, "rate_hz %.17g\n", *rate_hz);
+  std::snprintf(rate_line, sizeof rate_line, "rate_hz %.17g\n", rate_hz);
   if (!write_file(out / "plan.txt", plan_line + "\n" + rate_line + "outcome " + outcome + "\n")) {
     std::fprintf(stderr, "ltp identify: cannot write %s\n", (out / "plan.txt").c_str());
     return ltp::cli::kExitFailure;
   }
-  return fit_and_report(o, model, plan_request, *rate_hz, out / "identification.ltpdemo", outcome);
+  return fit_and_report(o, model, plan_request, rate_hz, out / "identification.ltpdemo", outcome);
+}
+
+int run_friction(ltp::cli::Args args) {
+  for (auto a : args) {
+    if (a == "--help" || a == "-h") {
+      std::fputs(kUsage, stdout);
+      return ltp::cli::kExitOk;
+    }
+  }
+  Options o;
+  if (const std::string why = parse(args, o); !why.empty()) return usage_error(why);
+  ltp::host::LoadedRobot robot;
+  try {
+    robot = ltp::host::load_robot(o.robot);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "ltp identify: %s\n", e.what());
+    return ltp::cli::kExitFailure;
+  }
+  const ltp::host::Model& model = robot.model;
+  for (const int joint : o.joints.empty() ? std::vector<int>{o.joint} : o.joints) {
+    if (joint > model.actuated_joints()) {
+      return usage_error("joint " + std::to_string(joint) + ": " + model.name + " has " +
+                         std::to_string(model.actuated_joints()) + " joints");
+    }
+  }
+  if (!o.refit.empty()) {
+    const std::filesystem::path dir = o.refit;
+    std::istringstream plan_txt(read_file(dir / "plan.txt"));
+    std::string plan_line, rate_line, outcome_line;
+    std::getline(plan_txt, plan_line);
+    std::getline(plan_txt, rate_line);
+    std::getline(plan_txt, outcome_line);
+    const auto rate_hz = number(value_after(rate_line, "rate_hz"));
+    ltp::identify::PlanRequest request;
+    try {
+      request = ltp::identify::PlanRequest::from_line(plan_line);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "ltp identify: %s: %s\n", (dir / "plan.txt").c_str(), e.what());
+      return ltp::cli::kExitFailure;
+    }
+    if (!rate_hz || !(*rate_hz > 0)) {
+      std::fprintf(stderr, "ltp identify: %s: no rate_hz line\n", (dir / "plan.txt").c_str());
+      return ltp::cli::kExitFailure;
+    }
+    if (request.joint >= model.actuated_joints()) {
+      std::fprintf(stderr, "ltp identify: %s is for joint %d, %s has %d joints\n",
+                   (dir / "plan.txt").c_str(), request.joint + 1, model.name.c_str(),
+                   model.actuated_joints());
+      return ltp::cli::kExitFailure;
+    }
+    o.joint = request.joint + 1;
+    const std::string outcome =
+        outcome_line.rfind("outcome ", 0) == 0 ? outcome_line.substr(8) : "unknown";
+    std::error_code ec;
+    std::filesystem::create_directories(o.out, ec);
+    return fit_and_report(o, model, request, *rate_hz, dir / "identification.ltpdemo", outcome);
+  }
+  int status = ltp::cli::kExitOk;
+  // The config must be the one ltpd runs: the fit subtracts its friction model.
+  const auto st = ask(o, "status", status);
+  if (!st) return status;
+  const std::string robot_line = line_with(st->data_lines, "robot");
+  if (value_after(robot_line, "robot") != model.name ||
+      value_after(robot_line, "joints") != std::to_string(model.actuated_joints())) {
+    std::fprintf(stderr,
+                 "ltp identify: ltpd runs '%s', %s describes '%s' with %d joints: give the "
+                 "config ltpd was started with\n",
+                 robot_line.c_str(), o.robot.c_str(), model.name.c_str(), model.actuated_joints());
+    return ltp::cli::kExitFailure;
+  }
+  const auto rate_hz = number(value_after(robot_line, "rate_hz"));
+  if (!rate_hz || !(*rate_hz > 0)) {
+    std::fprintf(stderr, "ltp identify: ltpd's status has no rate: '%s'\n", robot_line.c_str());
+    return ltp::cli::kExitFailure;
+  }
+
+  if (o.joints.empty()) return identify_one(o, model, *rate_hz);
+  // Several joints, one after the other, each from where it holds, +- --around-deg inside its
+  // limits; reports in OUT/joint-J; --write accumulates each joint's line in the config.
+  const std::string base = o.out;
+  int worst = ltp::cli::kExitOk;
+  for (const int joint : o.joints) {
+    if (g_interrupted) break;
+    const auto now = ask(o, "status", status);
+    if (!now) return status;
+    const std::string jl = line_with(now->data_lines, "joint " + std::to_string(joint));
+    const auto q = number(value_after(jl, "q_rad"));
+    if (!q) {
+      std::fprintf(stderr, "ltp identify: joint %d: no position in ltpd's status\n", joint);
+      return ltp::cli::kExitFailure;
+    }
+    const ltp::host::JointLimits& lim = model.actuated(joint - 1).limits;
+    constexpr double kInsideLimitsRad = 0.025;  // ltpd keeps 0.02 rad
+    const double lo =
+        std::max(*q - o.around_deg * kRadPerDeg, lim.position_min_rad + kInsideLimitsRad);
+    const double hi =
+        std::min(*q + o.around_deg * kRadPerDeg, lim.position_max_rad - kInsideLimitsRad);
+    Options one = o;
+    one.joint = joint;
+    one.range_min_deg = lo / kRadPerDeg;
+    one.range_max_deg = hi / kRadPerDeg;
+    one.out = base + "/joint-" + std::to_string(joint);
+    std::printf("joint %d: from %.2f deg, range %.2f .. %.2f deg\n", joint, *q / kRadPerDeg,
+                one.range_min_deg, one.range_max_deg);
+    const int r = identify_one(one, model, *rate_hz);
+    if (r == kExitNoDaemon || r == ltp::cli::kExitUsage) return r;
+    worst = std::max(worst, r);
+  }
+  if (g_interrupted) {
+    std::fprintf(stderr, "ltp identify: interrupted; the joints not reached were not run\n");
+    return ltp::cli::kExitFailure;
+  }
+  return worst;
 }
 
 int run_identify(ltp::cli::Args args) {

@@ -16,6 +16,7 @@
 #include "ltp/daemon/control_socket.hpp"
 #include "ltp/daemon/file_worker.hpp"
 #include "ltp/identify/friction_plan.hpp"
+#include "ltp/identify/gravity_plan.hpp"
 
 namespace ltp::daemon {
 namespace {
@@ -688,8 +689,8 @@ std::string Daemon::cmd_mode(const std::vector<std::string>& w) {
     return response_error("refused", "the arm is in safe stop; 'ltp rearm' first");
   }
   if (identification_.running) {
-    return response_error("refused", format("joint %d is being identified; 'ltp stop' ends it",
-                                            identification_.joint + 1));
+    return response_error("refused",
+                          identification_.subject() + " is being identified; 'ltp stop' ends it");
   }
   if (writer_ && (m == HostMode::hold || m == HostMode::off)) {
     return response_error("refused", "a teach session is recording; 'ltp teach stop' first");
@@ -883,8 +884,8 @@ std::optional<std::string> Daemon::cmd_replay(const std::vector<std::string>& w,
 
 std::string Daemon::recording_refusal() const {
   if (identification_.running) {
-    return response_error("refused", format("joint %d is being identified; 'ltp stop' ends it",
-                                            identification_.joint + 1));
+    return response_error("refused",
+                          identification_.subject() + " is being identified; 'ltp stop' ends it");
   }
   return response_error("refused", "a teach session is recording; 'ltp teach stop' first");
 }
@@ -902,11 +903,7 @@ constexpr const char* kIdentifyUsage =
 }  // namespace
 
 std::string Daemon::cmd_identify(const std::vector<std::string>& w) {
-  if (w.size() >= 2 && w[1] == "gravity") {
-    return response_error("refused",
-                          "identify gravity does not run through ltpd yet (the experiment and the "
-                          "fit run in the simulation: ltp-sim run identify-gravity)");
-  }
+  if (w.size() >= 2 && w[1] == "gravity") return cmd_identify_gravity(w);
   if (w.size() < 3 || w[1] != "friction") return response_error("usage", kIdentifyUsage);
   const int n = arm_.joint_count();
   const auto joint_number = parse_number(w[2]);
@@ -1020,6 +1017,107 @@ std::string Daemon::cmd_identify(const std::vector<std::string>& w) {
   std::vector<double> replay_knots_s(joint_plan.waypoint_times_s.size());
   for (std::size_t k = 0; k < replay_knots_s.size(); ++k)
     replay_knots_s[k] = trajectory.waypoint_time_s(k);
+  const std::string what = format("joint %d: %zu moves", j + 1, joint_plan.moves.size());
+  return start_identification(std::move(plan), joint_plan.waypoint_times_s,
+                              std::move(replay_knots_s), j, hand_threshold_nm, what,
+                              request.to_line());
+}
+
+namespace {
+constexpr double kDefaultGravityHandThresholdNm = 3.0;
+constexpr const char* kIdentifyGravityUsage =
+    "identify gravity [--postures N] [--spread RAD] [--amplitude RAD] [--hand-threshold NM]";
+}  // namespace
+
+// The payload's experiment (ltp/identify/gravity_plan.hpp): every joint through the postures,
+// swept up and down through each; the arm's limits bound the postures, the replay the speeds.
+std::string Daemon::cmd_identify_gravity(const std::vector<std::string>& w) {
+  identify::GravityPlanRequest request;
+  double hand_threshold_nm = kDefaultGravityHandThresholdNm;
+  for (std::size_t i = 2; i < w.size(); ++i) {
+    auto value = [&]() -> std::optional<double> {
+      if (i + 1 >= w.size()) return std::nullopt;
+      return parse_number(w[++i]);
+    };
+    if (w[i] == "--postures") {
+      const auto k = value();
+      if (!k || *k != static_cast<int>(*k) || *k < 2 || *k > 64)
+        return response_error("usage", "--postures wants a whole number in 2..64");
+      request.settings.postures = static_cast<int>(*k);
+    } else if (w[i] == "--spread") {
+      const auto x = value();
+      if (!x || !(*x >= 0) || *x > 1.5)
+        return response_error("usage", "--spread wants radians in [0, 1.5]");
+      request.settings.posture_spread_rad = *x;
+    } else if (w[i] == "--amplitude") {
+      const auto x = value();
+      if (!x || !(*x > 0) || *x > 0.5)
+        return response_error("usage", "--amplitude wants radians in (0, 0.5]");
+      request.settings.sweep_amplitude_rad = *x;
+    } else if (w[i] == "--hand-threshold") {
+      const auto x = value();
+      if (!x || !(*x > 0)) return response_error("usage", "--hand-threshold wants Nm > 0");
+      hand_threshold_nm = *x;
+    } else {
+      return response_error("usage",
+                            std::string(kIdentifyGravityUsage) + ": unexpected '" + w[i] + "'");
+    }
+  }
+  if (writer_) return recording_refusal();
+  const ArmView& v = arm_.view();
+  if (v.safe_stop) return response_error("refused", "the arm is in safe stop; 'ltp rearm' first");
+  if (v.mode != HostMode::hold || !v.mode_confirmed) {
+    return response_error(
+        "refused", std::string("identification starts from hold (mode is ") + to_string(v.mode) +
+                       (v.mode_confirmed ? "" : ", not confirmed") + "): 'ltp mode hold' first");
+  }
+  const teach::JointLimits limits = arm_.limits();
+  const int n = v.joint_count;
+  for (int i = 0; i < n; ++i) {
+    const auto& jv = v.joints[static_cast<std::size_t>(i)];
+    if (!jv.seen || jv.missing)
+      return response_error("refused", format("joint %d does not answer", i + 1));
+    const auto u = static_cast<std::size_t>(i);
+    request.start_rad.push_back(jv.q_rad);
+    request.min_rad.push_back(limits.has_position_limits
+                                  ? limits.position_min_rad[u]
+                                  : -std::numeric_limits<double>::infinity());
+    request.max_rad.push_back(limits.has_position_limits ? limits.position_max_rad[u]
+                                                         : std::numeric_limits<double>::infinity());
+  }
+  identify::GravityPostures postures;
+  try {
+    postures = request.plan();
+  } catch (const identify::GravityIdentificationError& e) {
+    return response_error("refused", e.what());
+  }
+  std::vector<teach::Waypoint> waypoints(postures.waypoint_times_s.size());
+  for (std::size_t k = 0; k < waypoints.size(); ++k) {
+    waypoints[k].time_s = postures.waypoint_times_s[k];
+    for (int i = 0; i < n; ++i)
+      waypoints[k].q_rad[static_cast<std::size_t>(i)] =
+          postures.waypoint_positions_rad[k][static_cast<std::size_t>(i)];
+  }
+  teach::ReplayPlan plan;
+  try {
+    plan.phases.emplace_back(waypoints, limits, 1.0);
+  } catch (const teach::ReplayError& e) {
+    return response_error("refused", std::string("the gravity plan: ") + e.what());
+  }
+  // The legs' means need no constant speed: a plan the limits slow down is run as slowed, the
+  // recording's time mapped back to the plan's through the knots.
+  std::vector<double> replay_knots_s(postures.waypoint_times_s.size());
+  for (std::size_t k = 0; k < replay_knots_s.size(); ++k)
+    replay_knots_s[k] = plan.phases.back().waypoint_time_s(k);
+  const std::string what = format("the payload: %d postures", request.settings.postures);
+  return start_identification(std::move(plan), postures.waypoint_times_s, std::move(replay_knots_s),
+                              -1, hand_threshold_nm, what, request.to_line());
+}
+
+std::string Daemon::start_identification(teach::ReplayPlan plan, std::vector<double> plan_knots_s,
+                                         std::vector<double> replay_knots_s, int joint,
+                                         double hand_threshold_nm, const std::string& what,
+                                         const std::string& plan_line) {
   const double duration_s = plan.duration_s();
   teach::DemonstrationInfo info;
   info.joint_count = arm_.joint_count();
@@ -1043,20 +1141,21 @@ std::string Daemon::cmd_identify(const std::vector<std::string>& w) {
   recording_name_ = kIdentificationName;
   record_start_s_ = time_s_;
   recording_error_.clear();
-  replay_name_ = format("identify-joint-%d", j + 1);
+  replay_name_ = joint >= 0 ? format("identify-joint-%d", joint + 1) : "identify-gravity";
   identification_ = Identification{};
-  identification_.joint = j;
+  identification_.joint = joint;
+  identification_.gravity = joint < 0;
+  identification_.started = true;
   identification_.duration_s = duration_s;
   identification_.hand_threshold_nm = hand_threshold_nm;
-  identification_.plan_knots_s = joint_plan.waypoint_times_s;
+  identification_.plan_knots_s = std::move(plan_knots_s);
   identification_.replay_knots_s = std::move(replay_knots_s);
   identification_.running = true;
-  log(format("identifying joint %d: %zu moves, %.1f s, recording into %s", j + 1,
-             joint_plan.moves.size(), duration_s, demo_path(kIdentificationName).c_str()));
-  return response_ok(request.to_line() + format(" duration_s %.17g\n", duration_s) + "file " +
+  log(format("identifying %s, %.1f s, recording into %s", what.c_str(), duration_s,
+             demo_path(kIdentificationName).c_str()));
+  return response_ok(plan_line + format(" duration_s %.17g\n", duration_s) + "file " +
                          demo_path(kIdentificationName).string() + "\n",
-                     format("identifying joint %d: %zu moves in %.1f s", j + 1,
-                            joint_plan.moves.size(), duration_s));
+                     format("identifying %s in %.1f s", what.c_str(), duration_s));
 }
 
 double Daemon::Identification::plan_time_s(double replay_time_s) const {
@@ -1076,7 +1175,7 @@ void Daemon::end_identification(const std::string& outcome) {
   }
   identification_.running = false;
   identification_.outcome = outcome;
-  log(format("identification of joint %d %s", identification_.joint + 1, outcome.c_str()));
+  log("identification of " + identification_.subject() + " " + outcome);
 }
 
 void Daemon::watch_identification() {
@@ -1094,7 +1193,7 @@ void Daemon::watch_identification() {
   // A hand on the arm: a held joint's estimate beyond the threshold (the identified joint's
   // own estimate holds the friction model's error, which is what is being measured).
   for (int i = 0; i < v.joint_count; ++i) {
-    if (i == identification_.joint) continue;
+    if (!identification_.gravity && i == identification_.joint) continue;
     const double tau = v.joints[static_cast<std::size_t>(i)].tau_ext_nm;
     if (std::abs(tau) > identification_.hand_threshold_nm) {
       const std::string held = arm_.request_mode(HostMode::hold);
@@ -1114,13 +1213,15 @@ void Daemon::watch_identification() {
 
 std::string Daemon::identification_status() const {
   const Identification& id = identification_;
-  if (id.joint < 0) return "identify idle\n";
+  if (!id.started) return "identify idle\n";
+  const std::string kind =
+      id.gravity ? std::string("gravity") : format("friction joint %d", id.joint + 1);
   if (id.running) {
-    return format("identify friction joint %d running t_s %.3f of %.3f samples %lld\n",
-                  id.joint + 1, arm_.view().replay_time_s, id.duration_s,
+    return format("identify %s running t_s %.3f of %.3f samples %lld\n", kind.c_str(),
+                  id.plan_time_s(arm_.view().replay_time_s), id.duration_s,
                   static_cast<long long>(writer_ ? writer_->samples_written() : 0));
   }
-  return format("identify friction joint %d over samples %lld file %s outcome %s\n", id.joint + 1,
+  return format("identify %s over samples %lld file %s outcome %s\n", kind.c_str(),
                 static_cast<long long>(id.samples), demo_path(kIdentificationName).c_str(),
                 id.outcome.c_str());
 }

@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <random>
 
 #include <Eigen/Dense>
 
@@ -27,6 +26,22 @@ void require_fixed_base(const host::Model& model) {
 
 }  // namespace
 
+GravityPlan to_gravity_plan(const GravityPostures& p) {
+  auto vec = [](const std::vector<double>& v) {
+    return host::VectorX(
+        Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size())));
+  };
+  GravityPlan plan;
+  plan.waypoint_times_s = p.waypoint_times_s;
+  for (const auto& q : p.waypoint_positions_rad) plan.waypoint_positions_rad.push_back(vec(q));
+  for (const auto& q : p.postures_rad) plan.postures_rad.push_back(vec(q));
+  plan.up_leg_middle_s = p.up_leg_middle_s;
+  plan.down_leg_middle_s = p.down_leg_middle_s;
+  plan.window_s = p.window_s;
+  plan.duration_s = p.duration_s;
+  return plan;
+}
+
 GravityPlan plan_gravity(const host::Model& model, const host::VectorX& start_rad,
                          const GravityPlanSettings& s) {
   require_fixed_base(model);
@@ -35,56 +50,35 @@ GravityPlan plan_gravity(const host::Model& model, const host::VectorX& start_ra
     throw GravityIdentificationError("gravity identification: the start has " +
                                      std::to_string(start_rad.size()) + " joints, the robot " +
                                      std::to_string(n));
-  if (!(s.postures >= 2 && s.sweep_amplitude_rad > 0.0 && s.sweep_leg_s > 0.0 && s.move_s > 0.0 &&
-        s.posture_spread_rad >= 0.0 && s.limit_margin_rad >= 0.0))
-    throw GravityIdentificationError(
-        "gravity identification: at least 2 postures, and positive sweep, leg and move times");
-  // Each joint's range for the postures' centres: inside the limits by the margin and the sweep.
-  std::vector<double> lo(static_cast<std::size_t>(n)), hi(static_cast<std::size_t>(n));
+  std::vector<double> start(static_cast<std::size_t>(n)), lo(start.size()), hi(start.size());
   for (int j = 0; j < n; ++j) {
-    const host::JointLimits& l = model.actuated(j).limits;
-    const double keep = s.limit_margin_rad + s.sweep_amplitude_rad;
-    const double min = std::isfinite(l.position_min_rad) ? l.position_min_rad + keep : -1e9;
-    const double max = std::isfinite(l.position_max_rad) ? l.position_max_rad - keep : 1e9;
-    if (!(min < max))
-      throw GravityIdentificationError(
-          "gravity identification: joint " + std::to_string(j + 1) + " (" + model.actuated(j).name +
-          ") has no room for a sweep of +-" + std::to_string(s.sweep_amplitude_rad) +
-          " rad inside its limits");
-    lo[static_cast<std::size_t>(j)] = min;
-    hi[static_cast<std::size_t>(j)] = max;
+    const auto u = static_cast<std::size_t>(j);
+    start[u] = start_rad[j];
+    lo[u] = model.actuated(j).limits.position_min_rad;
+    hi[u] = model.actuated(j).limits.position_max_rad;
   }
-  GravityPlan plan;
-  std::mt19937 random(s.seed);
-  std::uniform_real_distribution<double> offset(-s.posture_spread_rad, s.posture_spread_rad);
-  double t = 0.0;
-  plan.waypoint_times_s.push_back(t);
-  plan.waypoint_positions_rad.push_back(start_rad);
-  for (int k = 0; k < s.postures; ++k) {
-    host::VectorX p = start_rad;
-    for (int j = 0; j < n; ++j) {
-      const auto u = static_cast<std::size_t>(j);
-      p[j] = std::clamp(start_rad[j] + (k == 0 ? 0.0 : offset(random)), lo[u], hi[u]);
+  return to_gravity_plan(plan_gravity_postures(start, lo, hi, s));
+}
+
+std::vector<GravitySample> gravity_samples(const teach::Demonstration& recording, int joints) {
+  if (recording.info.joint_count != joints)
+    throw GravityIdentificationError("gravity identification: the recording has " +
+                                     std::to_string(recording.info.joint_count) +
+                                     " joints, the robot " + std::to_string(joints));
+  std::vector<GravitySample> out;
+  out.reserve(recording.samples.size());
+  for (const teach::Sample& r : recording.samples) {
+    GravitySample s;
+    s.time_s = r.time_s;
+    s.position_rad.resize(joints);
+    s.external_nm.resize(joints);
+    for (int j = 0; j < joints; ++j) {
+      s.position_rad[j] = r.q_rad[static_cast<std::size_t>(j)];
+      s.external_nm[j] = r.tau_ext_nm[static_cast<std::size_t>(j)];
     }
-    plan.postures_rad.push_back(p);
-    const host::VectorX below = p.array() - s.sweep_amplitude_rad;
-    const host::VectorX above = p.array() + s.sweep_amplitude_rad;
-    t += s.move_s;
-    plan.waypoint_times_s.push_back(t);
-    plan.waypoint_positions_rad.push_back(below);
-    plan.up_leg_middle_s.push_back(t + 0.5 * s.sweep_leg_s);
-    t += s.sweep_leg_s;
-    plan.waypoint_times_s.push_back(t);
-    plan.waypoint_positions_rad.push_back(above);
-    plan.down_leg_middle_s.push_back(t + 0.5 * s.sweep_leg_s);
-    t += s.sweep_leg_s;
-    plan.waypoint_times_s.push_back(t);
-    plan.waypoint_positions_rad.push_back(below);
+    out.push_back(std::move(s));
   }
-  // The middle third of each leg: the speed is near its top and changes least there.
-  plan.window_s = s.sweep_leg_s / 3.0;
-  plan.duration_s = t;
-  return plan;
+  return out;
 }
 
 PayloadFit fit_payload(const host::Model& model, int frame, const GravityPlan& plan,

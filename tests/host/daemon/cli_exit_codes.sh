@@ -57,9 +57,14 @@ expect 0 "ltp identify friction --robot CONFIG" identify --help
 expect 2 "--robot CONFIG is required" identify friction --joint 2 --range-deg -50,-20
 expect 2 "--range-deg MIN,MAX is required" identify friction --robot "$models/yumi_arm/yumi_arm.yaml" --joint 2
 expect 2 "MIN < MAX" identify friction --robot "$models/yumi_arm/yumi_arm.yaml" --joint 2 --range-deg -20,-50
-expect 2 "unknown option '--joints'" identify friction --joints 2
+expect 2 "unknown option '--joint-list'" identify friction --joint-list 2
 expect 2 "has 7 joints" identify friction --robot "$models/yumi_arm/yumi_arm.yaml" --joint 9 --range-deg -50,-20
 expect 1 "no-such.yaml" identify friction --robot /nonexistent/no-such.yaml --joint 2 --range-deg -50,-20
+expect 2 "--joints needs --around-deg" identify friction --robot "$models/yumi_arm/yumi_arm.yaml" --joints 1,3
+expect 2 "names joint 3 twice" identify friction --robot "$models/yumi_arm/yumi_arm.yaml" --joints 3,3 --around-deg 10
+expect 2 "not --joint or --range-deg" identify friction --robot "$models/yumi_arm/yumi_arm.yaml" --joints 1 --joint 2 --around-deg 10
+expect 2 "goes with --joints" identify friction --robot "$models/yumi_arm/yumi_arm.yaml" --joint 1 --range-deg 1,2 --around-deg 10
+expect 2 "joint 8: yumi_arm has 7 joints" identify friction --robot "$models/yumi_arm/yumi_arm.yaml" --joints 1,8 --around-deg 10
 expect 1 "not through ltpd yet" identify gravity
 expect 3 "ltpd is not running" identify friction --robot "$models/yumi_arm/yumi_arm.yaml" --joint 2 --range-deg -50,-20 --socket "$sock"
 # The default socket path comes from $LTPD_SOCKET.

@@ -24,9 +24,11 @@
 
 #include "ltp/daemon/coordinator_arm.hpp"
 #include "ltp/daemon/daemon.hpp"
+#include "ltp/host/model.hpp"
 #include "ltp/host/model_loader.hpp"
 #include "ltp/identify/friction_analysis.hpp"
 #include "ltp/identify/friction_plan.hpp"
+#include "ltp/identify/gravity_identification.hpp"
 #include "ltp/sim/loop/simulated_arm.hpp"
 #include "ltp/sim/plant/lugre_friction.hpp"
 #include "ltp/sim/plant/plant_config.hpp"
@@ -38,7 +40,8 @@ namespace {
 
 using ltp::daemon::HostMode;
 
-constexpr double kCycleS = 0.01;  // the VM test's 100 Hz host cycle
+constexpr double kCycleS = 0.01;                        // the VM test's 100 Hz host cycle
+const ltp::host::Vector3 kToolComM{0.02, -0.01, 0.05};  // issue 15's tool, as ltp-sim's
 
 // The daemon's bus to the simulated boards: what the daemon sends reaches the boards at once;
 // what they send in a cycle is received by the daemon in the next one.
@@ -80,7 +83,9 @@ bool is_ok(const std::string& response) {
 
 struct Bench {
   // hand_at_s: the VM test's hand pushes the flange from then on (arm time); none by default.
-  explicit Bench(std::optional<double> hand_at_s = std::nullopt)
+  // tool_kg: a point mass that the plant carries at the flange and the robot config does not
+  // know (at kToolComM in the end effector's frame).
+  explicit Bench(std::optional<double> hand_at_s = std::nullopt, double tool_kg = 0.0)
       : robot(ltp::host::load_robot(std::string(ltp::source_tree::models_dir()) +
                                     "/yumi_arm/yumi_arm.yaml")),
         dir(std::filesystem::temp_directory_path() /
@@ -104,7 +109,11 @@ struct Bench {
     for (int j = 0; j < 7; ++j) q0[robot.model.base_coordinates + j] = posture[j];
     ltp::sim::SimulatedArmSettings s;
     s.board = robot.model.board;
-    arm = std::make_unique<ltp::sim::SimulatedArm>(robot.model, plant, q0, s);
+    const ltp::host::Model plant_model =
+        tool_kg > 0 ? ltp::host::with_point_mass(robot.model, robot.model.end_effector_frame,
+                                                 tool_kg, kToolComM)
+                    : robot.model;
+    arm = std::make_unique<ltp::sim::SimulatedArm>(plant_model, plant, q0, s);
     bus = std::make_unique<SimBus>(*arm);
     ltp::daemon::DaemonSettings ds;
     ds.demo_dir = dir;
@@ -190,6 +199,8 @@ TEST(DaemonIdentify, JointTwosFrictionFromTheRecordingMatchesThePlant) {
   const ltp::identify::JointPlan plan = request.plan();
   const std::string over = b.run_identification(plan.duration_s + 5.0);
   EXPECT_NE(over.find("outcome finished"), std::string::npos) << over;
+  EXPECT_EQ(over.find("could not hold"), std::string::npos) << over;
+  b.cycles(5);
   EXPECT_EQ(b.host->view().mode, HostMode::hold);
 
   ltp::teach::ReadReport report;
@@ -295,7 +306,9 @@ TEST(DaemonIdentify, BadRequestsAreRefusedWithTheirReasonAndNothingMoves) {
   refused("identify friction 2 --range -0.9 -0.3 --speeds 1", "2..40");
   refused("identify friction 2 --range -0.9 -0.3 --hand-threshold 0", "Nm > 0");
   refused("identify friction 2 --range -0.9 -0.3 --bogus", "unexpected '--bogus'");
-  refused("identify gravity", "does not run through ltpd yet");
+  refused("identify gravity --postures 1", "2..64");
+  refused("identify gravity --spread 9", "[0, 1.5]");
+  refused("identify gravity --bogus", "unexpected '--bogus'");
   // The range must hold the joint and stay inside its limits.
   refused("identify friction 2 --range -0.2 0.3", "joint 2: the joint is at");
   refused("identify friction 2 --range -9 -0.3", "leaves its limits");
@@ -356,6 +369,41 @@ TEST(DaemonIdentify, AHandOnTheArmStopsItInHold) {
   std::printf("held joints' largest estimate before the push %.3f Nm (threshold 1 Nm); %s\n",
               quiet_max_nm, over.c_str());
   EXPECT_LT(quiet_max_nm, 0.5);
+}
+
+// `identify gravity` through the daemon: the plant carries a 0.5 kg tool at the flange that
+// the config does not know; the client's fit of the recording (gravity_samples, fit_payload)
+// finds it within issue 15's floors (10 % in mass, 1 cm in position), the boards on their
+// designed block. Measured: 0.5018 kg (+0.35 %), 0.17 cm; tau_hat's residual 0.52 -> 0.0075 Nm.
+TEST(DaemonIdentify, TheGravitySweepsFindTheToolAtTheFlange) {
+  Bench b(std::nullopt, 0.5);
+  b.hold();
+  const std::string answer = b.daemon->handle("identify gravity");
+  ASSERT_TRUE(is_ok(answer)) << answer;
+  const ltp::identify::GravityPlanRequest request =
+      ltp::identify::GravityPlanRequest::from_line(Bench::data_line(answer, "gravity_plan"));
+  const ltp::identify::GravityPlan plan = ltp::identify::to_gravity_plan(request.plan());
+  EXPECT_NE(b.daemon->handle("mode active").find("the payload is being identified"),
+            std::string::npos);
+  const std::string over = b.run_identification(plan.duration_s * 1.5 + 5.0);
+  ASSERT_NE(over.find("outcome finished"), std::string::npos) << over;
+  EXPECT_EQ(over.find("could not hold"), std::string::npos) << over;
+  b.cycles(5);  // the hold request takes effect in the arm's next cycle
+  EXPECT_EQ(b.host->view().mode, HostMode::hold);
+  const ltp::teach::Demonstration rec =
+      ltp::teach::read_demonstration(b.dir / "identification.ltpdemo");
+  const ltp::host::Model& model = b.robot.model;
+  const ltp::identify::PayloadFit fit =
+      ltp::identify::fit_payload(model, model.end_effector_frame, plan,
+                                 ltp::identify::gravity_samples(rec, model.actuated_joints()));
+  std::printf(
+      "gravity through the daemon: %.4f kg (%+.2f %%), centre of mass %.2f cm off, "
+      "residual %.4f -> %.4f Nm, %.1f s of plan\n",
+      fit.mass_kg, 100 * (fit.mass_kg / 0.5 - 1), 100 * (fit.com_m - kToolComM).norm(),
+      fit.residual_before_rms_nm, fit.residual_after_rms_nm, plan.duration_s);
+  EXPECT_TRUE(fit.payload_found);
+  EXPECT_LT(std::abs(fit.mass_kg / 0.5 - 1), 0.10);
+  EXPECT_LT((fit.com_m - kToolComM).norm(), 0.01);
 }
 
 }  // namespace

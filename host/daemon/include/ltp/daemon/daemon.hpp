@@ -7,11 +7,12 @@
 // by the next session), `save NAME` renames it to NAME.ltpdemo. After a crash (kill -9) the
 // unsaved file is still there, readable up to its last flush, and can still be saved.
 //
-// `identify friction JOINT --range MIN MAX ...` (docs/identification.md) runs one joint's
-// friction experiment (ltp/identify/friction_plan.hpp) from hold as a replay, the boards on
-// their designed block, recording every cycle into "identification.ltpdemo" with the replay's
-// own time; it ends at the plan's end (the arm holds), at `stop`, at a safe stop, or when a
-// held joint's estimate says a hand is on the arm. The client fits the recording.
+// `identify friction JOINT --range MIN MAX ...` and `identify gravity ...`
+// (docs/identification.md) run one joint's friction experiment (ltp/identify/friction_plan.hpp)
+// or the payload's sweeps through postures (gravity_plan.hpp) from hold as a replay, the boards
+// on their designed block, recording every cycle into "identification.ltpdemo" with the plan's
+// time; it ends at the plan's end (the arm holds), at `stop`, at a safe stop, or when a joint's
+// estimate (a held one's, for friction) says a hand is on the arm. The client fits it.
 //
 // Control requests start between cycles in the cycle's thread, which alone touches the arm and
 // the recording writer. The quick ones (status, mode, rearm, admittance, teach, stop, shutdown)
@@ -126,6 +127,12 @@ class Daemon {
   }
   std::string cmd_teach(const std::vector<std::string>& w);
   std::string cmd_identify(const std::vector<std::string>& w);
+  std::string cmd_identify_gravity(const std::vector<std::string>& w);
+  // Both identifications from here: records into "identification" and hands the plan over.
+  std::string start_identification(teach::ReplayPlan plan, std::vector<double> plan_knots_s,
+                                   std::vector<double> replay_knots_s, int joint,
+                                   double hand_threshold_nm, const std::string& what,
+                                   const std::string& plan_line);
   // Cycle thread, after the sample was recorded: ends an identification that is over.
   void watch_identification();
   void end_identification(const std::string& outcome);
@@ -162,7 +169,9 @@ class Daemon {
   double record_start_s_ = 0;
   // The identification running or last run (its outcome stays for `status`).
   struct Identification {
-    int joint = -1;  // model index
+    bool started = false;  // one has run since ltpd started
+    bool gravity = false;  // the payload's experiment (every joint), else one joint's friction
+    int joint = -1;        // friction: model index
     double duration_s = 0;
     double hand_threshold_nm = 0;
     bool running = false;
@@ -172,6 +181,9 @@ class Daemon {
     // for the limits): the recording's time is the plan's.
     std::vector<double> plan_knots_s, replay_knots_s;
     double plan_time_s(double replay_time_s) const;
+    std::string subject() const {
+      return gravity ? "the payload" : "joint " + std::to_string(joint + 1);
+    }
   };
   Identification identification_;
   std::string recording_error_;

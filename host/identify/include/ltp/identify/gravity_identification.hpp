@@ -1,7 +1,8 @@
 // Gravity and payload identification (issue 15, `identify gravity`): the arm passes through a
 // set of postures, sweeping slowly through each one in both directions, while its boards'
 // observers run with no friction model; the payload at the flange is fitted to what they
-// estimate. Independent of what runs the experiment (ltp-sim today; docs/identification.md).
+// estimate. Independent of what runs the experiment (ltp-sim, or ltpd: `ltp identify gravity`;
+// docs/identification.md). The plan itself: gravity_plan.hpp.
 //
 // Why the sweeps, not holds: held still, a joint's static friction takes any torque up to its
 // breakaway, so what the motors hold says little about gravity. Sliding through the posture at
@@ -24,27 +25,10 @@
 
 #include "ltp/host/dynamics.hpp"
 #include "ltp/host/model.hpp"
+#include "ltp/identify/gravity_plan.hpp"
+#include "ltp/teach/demonstration.hpp"
 
 namespace ltp::identify {
-
-class GravityIdentificationError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
-
-struct GravityPlanSettings {
-  int postures = 8;
-  // Each posture is the start plus an offset of up to this much per joint (pseudo-random,
-  // fixed seed), kept inside the joint's limits by the margin below.
-  double posture_spread_rad = 0.8;
-  double limit_margin_rad = 0.1;
-  // The sweep through a posture: each joint from P - a to P + a and back, one leg each.
-  double sweep_amplitude_rad = 0.1;
-  double sweep_leg_s = 1.5;
-  // From one posture's sweep to the next.
-  double move_s = 2.0;
-  uint32_t seed = 1;
-};
 
 struct GravityPlan {
   // Joint positions of the experiment's waypoints (the first is the start) and their times.
@@ -59,15 +43,23 @@ struct GravityPlan {
   double duration_s = 0.0;
 };
 
-// Throws GravityIdentificationError when a joint's range cannot hold a sweep (names it).
+// plan_gravity_postures with the model's limits (gravity_plan.hpp), in Eigen vectors. Throws
+// GravityIdentificationError when a joint's range cannot hold a sweep (names it).
 GravityPlan plan_gravity(const host::Model& model, const host::VectorX& start_rad,
                          const GravityPlanSettings& settings);
+// The same conversion for a plan rebuilt from ltpd's answer.
+GravityPlan to_gravity_plan(const GravityPostures& postures);
 
 struct GravitySample {
   double time_s = 0.0;         // plan time
   host::VectorX position_rad;  // measured
   host::VectorX external_nm;   // the boards' tau_hat
 };
+
+// The samples of what ltpd recorded during `identify gravity` (the plan's time, every joint's
+// position and estimate of tau_ext). Throws GravityIdentificationError when the recording's
+// joint count is not the robot's.
+std::vector<GravitySample> gravity_samples(const teach::Demonstration& recording, int joints);
 
 struct PayloadFit {
   double mass_kg = 0.0;
