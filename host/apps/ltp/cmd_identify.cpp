@@ -1,6 +1,6 @@
-// ltp identify friction: one joint's friction measured on the arm through a running ltpd
-// (docs/identification.md), fitted here, written into a report folder and, with --write, into
-// the robot config.
+// ltp identify friction | gravity: a joint's friction, or the payload at the flange, measured on
+// the arm through a running ltpd (docs/identification.md), fitted here, written into a report
+// folder and, with --write, into the robot config.
 //
 //   ltp identify friction --robot CONFIG --joint J --range-deg MIN,MAX [--speeds N]
 //       [--min-speed-deg S] [--max-speed-deg S] [--hand-threshold NM] [--out DIR] [--write]
@@ -39,6 +39,7 @@
 #include "ltp/identify/config_update.hpp"
 #include "ltp/identify/friction_analysis.hpp"
 #include "ltp/identify/friction_plan.hpp"
+#include "ltp/identify/gravity_identification.hpp"
 #include "ltp/source_tree.hpp"
 #include "ltp/teach/recording_file.hpp"
 
@@ -64,8 +65,7 @@ const char* kUsage =
     "  most half the joint's limit), inside MIN..MAX degrees, the joint's position in hold\n"
     "  among them. The arm must hold (ltp mode hold). Ctrl-C stops the joint in hold and fits\n"
     "  what was measured. The report goes to DIR (identify-joint-J); the config changes only\n"
-    "  with --write (its comments kept, the diff printed). ltp identify gravity: not through\n"
-    "  ltpd yet (ltp-sim run identify-gravity). --joints runs several, one after the\n"
+    "  with --write (its comments kept, the diff printed). --joints runs several, one after the\n"
     "  other, each +- D degrees from where it holds (inside its limits), reports in\n"
     "  DIR/joint-J (DIR: identify). --refit fits a report's recording\n"
     "  (identification.ltpdemo, plan.txt) again, without ltpd.\n";
@@ -230,11 +230,11 @@ std::string value_after(const std::string& line, const std::string& key) {
   return "";
 }
 
-void progress(int joint, double t_s, double duration_s) {
+void progress(const std::string& label, double t_s, double duration_s) {
   constexpr int kWidth = 30;
   const double f = duration_s > 0 ? std::min(1.0, std::max(0.0, t_s / duration_s)) : 0.0;
   const int done = static_cast<int>(std::lround(f * kWidth));
-  std::fprintf(stderr, "\rjoint %d [%.*s%.*s] %5.1f / %.1f s, %5.1f s left ", joint, done,
+  std::fprintf(stderr, "\r%s [%.*s%.*s] %5.1f / %.1f s, %5.1f s left ", label.c_str(), done,
                "##############################", kWidth - done, "..............................",
                t_s, duration_s, std::max(0.0, duration_s - t_s));
   std::fflush(stderr);
@@ -269,6 +269,62 @@ bool replace_file(const std::filesystem::path& path, const std::string& text, st
     return false;
   }
   return true;
+}
+
+// Progress until ltpd says the identification is over (its plan's end, a stop, a safe stop, a
+// hand; Ctrl-C sends stop), then the report folder with ltpd's recording (which ltpd replaces
+// by the next identification) and plan.txt, for the fit and for --refit. kExitOk or why not.
+int wait_and_keep(const Options& o, const std::string& label, double duration_s,
+                  const std::string& file, const std::string& plan_line, double rate_hz,
+                  std::string& outcome) {
+  int status = ltp::cli::kExitOk;
+  bool stop_sent = false;
+  for (;;) {
+    if (g_interrupted && !stop_sent) {
+      std::fprintf(stderr, "\nltp identify: stopping (the arm holds; what was measured is kept)\n");
+      int ignored = 0;
+      (void)ask(o, "stop", ignored);
+      stop_sent = true;
+    }
+    const auto s = ask(o, "status", status);
+    if (!s) return status;  // ltpd went away: it stopped the arm itself (safe stop on restart)
+    const std::string id = line_with(s->data_lines, "identify");
+    if (id.find(" running ") != std::string::npos) {
+      const auto t = number(value_after(id, "t_s"));
+      progress(label, t.value_or(0.0), duration_s);
+    } else if (id.find(" over ") != std::string::npos) {
+      outcome = id.substr(id.find("outcome ") + 8);
+      break;
+    } else {
+      std::fprintf(stderr, "\nltp identify: ltpd's status has no identification: '%s'\n",
+                   id.c_str());
+      return ltp::cli::kExitFailure;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  }
+  std::fprintf(stderr, "\n");
+  std::printf("%s: %s\n", label.c_str(), outcome.c_str());
+  const std::filesystem::path out = o.out;
+  std::error_code ec;
+  std::filesystem::create_directories(out, ec);
+  if (ec) {
+    std::fprintf(stderr, "ltp identify: cannot create %s: %s\n", out.c_str(), ec.message().c_str());
+    return ltp::cli::kExitFailure;
+  }
+  std::filesystem::copy_file(file, out / "identification.ltpdemo",
+                             std::filesystem::copy_options::overwrite_existing, ec);
+  if (ec) {
+    std::fprintf(stderr, "ltp identify: cannot copy %s into %s: %s\n", file.c_str(), out.c_str(),
+                 ec.message().c_str());
+    return ltp::cli::kExitFailure;
+  }
+  char rate_line[64];
+  std::snprintf(rate_line, sizeof rate_line, "rate_hz %.17g\n", rate_hz);
+  if (!write_file(out / "plan.txt", plan_line + "\n" + rate_line + "outcome " + outcome + "\n")) {
+    std::fprintf(stderr, "ltp identify: cannot write %s\n", (out / "plan.txt").c_str());
+    return ltp::cli::kExitFailure;
+  }
+  return ltp::cli::kExitOk;
 }
 
 // Fits the recording against the plan and writes the report into o.out (and, with --write, the
@@ -436,6 +492,244 @@ int fit_and_report(const Options& o, const ltp::host::Model& model,
   return exit_status;
 }
 
+// ltpd's host rate, after checking that it runs the config given (name, joints): the fits
+// subtract that config's models. nullopt after printing why (status set).
+std::optional<double> daemon_rate_hz(const Options& o, const ltp::host::Model& model, int& status) {
+  const auto st = ask(o, "status", status);
+  if (!st) return std::nullopt;
+  const std::string robot_line = line_with(st->data_lines, "robot");
+  if (value_after(robot_line, "robot") != model.name ||
+      value_after(robot_line, "joints") != std::to_string(model.actuated_joints())) {
+    std::fprintf(stderr,
+                 "ltp identify: ltpd runs '%s', %s describes '%s' with %d joints: give the "
+                 "config ltpd was started with\n",
+                 robot_line.c_str(), o.robot.c_str(), model.name.c_str(), model.actuated_joints());
+    status = ltp::cli::kExitFailure;
+    return std::nullopt;
+  }
+  const auto rate_hz = number(value_after(robot_line, "rate_hz"));
+  if (!rate_hz || !(*rate_hz > 0)) {
+    std::fprintf(stderr, "ltp identify: ltpd's status has no rate: '%s'\n", robot_line.c_str());
+    status = ltp::cli::kExitFailure;
+    return std::nullopt;
+  }
+  return rate_hz;
+}
+
+// ---- gravity ---------------------------------------------------------------------------------
+
+const char* kGravityUsage =
+    "usage: ltp identify gravity --robot CONFIG [--postures N] [--spread-deg D]\n"
+    "           [--amplitude-deg A] [--hand-threshold NM] [--out DIR] [--write] [--socket PATH]\n"
+    "       ltp identify gravity --robot CONFIG --refit REPORT_DIR [--out DIR] [--write]\n"
+    "  Fits a payload at the flange (mass, centre of mass) through the running ltpd: every\n"
+    "  joint moves to N postures (8) within +-D degrees (45.8) of where the arm holds, inside\n"
+    "  its limits, and is swept +-A degrees (5.7) up and down through each. The arm must\n"
+    "  hold (ltp mode hold); it moves as a whole: clear its workspace. Ctrl-C stops it in\n"
+    "  hold. The report goes to DIR (identify-gravity); the config's payload: line changes\n"
+    "  only with --write, and only when the fit finds a payload (3 sigma and 10 g).\n";
+
+// Fits the gravity recording and writes the report (and, with --write, the payload line).
+int fit_payload_and_report(const Options& o, const ltp::host::Model& model,
+                           const ltp::identify::GravityPlanRequest& request,
+                           const std::filesystem::path& file, const std::string& outcome) {
+  const int frame = model.end_effector_frame;
+  if (frame < 0) {
+    std::fprintf(stderr, "ltp identify: %s has no end-effector frame for a payload\n",
+                 model.name.c_str());
+    return ltp::cli::kExitFailure;
+  }
+  ltp::identify::PayloadFit fit;
+  std::size_t samples = 0;
+  try {
+    const ltp::identify::GravityPlan plan = ltp::identify::to_gravity_plan(request.plan());
+    const ltp::teach::Demonstration recording = ltp::teach::read_demonstration(file);
+    samples = recording.samples.size();
+    fit = ltp::identify::fit_payload(
+        model, frame, plan, ltp::identify::gravity_samples(recording, model.actuated_joints()));
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "ltp identify: the payload: %s\n", e.what());
+    return ltp::cli::kExitFailure;
+  }
+  const std::string where = model.frames[static_cast<std::size_t>(frame)].name;
+  std::ostringstream md;
+  char b[1024];
+  std::snprintf(b, sizeof b,
+                "# Payload at %s\n\nMeasured through ltpd, %s; %zu samples, %d postures.\n\n"
+                "| figure | value |\n| --- | ---: |\n"
+                "| mass | %.4f kg (one sigma %.4f kg) |\n"
+                "| centre of mass in %s | %.2f, %.2f, %.2f cm |\n"
+                "| payload found (3 sigma and 10 g) | %s |\n"
+                "| tau_hat residual before / after the fit | %.4f / %.4f Nm |\n\n",
+                where.c_str(), outcome.c_str(), samples, fit.postures_used, fit.mass_kg,
+                fit.mass_std_kg, where.c_str(), 100 * fit.com_m.x(), 100 * fit.com_m.y(),
+                100 * fit.com_m.z(), fit.payload_found ? "yes" : "no", fit.residual_before_rms_nm,
+                fit.residual_after_rms_nm);
+  md << b;
+  std::printf("%s", b);
+  std::vector<ltp::identify::ChangedLine> changes;
+  std::string text = read_file(o.robot);
+  int exit_status = ltp::cli::kExitOk;
+  if (fit.payload_found) {
+    const double com[3] = {fit.com_m.x(), fit.com_m.y(), fit.com_m.z()};
+    try {
+      text = ltp::identify::update_payload(text, fit.mass_kg, com, where, &changes);
+    } catch (const ltp::identify::ConfigUpdateError& e) {
+      md << "Not written into the config: " << e.what() << "\n";
+      std::fprintf(stderr, "ltp identify: not written into the config: %s\n", e.what());
+      exit_status = ltp::cli::kExitFailure;
+    }
+  } else {
+    md << "No payload found: the config is left as it is.\n";
+  }
+  const std::string diff = ltp::identify::describe_changes(o.robot, changes);
+  md << "## Config changes\n\n```\n" << diff << "```\n";
+  const std::filesystem::path out = o.out;
+  write_file(out / "summary.md", md.str());
+  if (!changes.empty()) {
+    write_file(out / "identified_robot.yaml", text);
+    write_file(out / "identified_robot.diff", diff);
+  }
+  std::printf("%s", diff.c_str());
+  if (o.write && !changes.empty() && exit_status == ltp::cli::kExitOk) {
+    std::string why;
+    if (!replace_file(o.robot, text, why)) {
+      std::fprintf(stderr, "ltp identify: %s; the config is unchanged\n", why.c_str());
+      return ltp::cli::kExitFailure;
+    }
+    std::printf("written into %s (restart ltpd to run it)\n", o.robot.c_str());
+  } else if (!changes.empty()) {
+    std::printf("not written: --write writes it into %s\n", o.robot.c_str());
+  }
+  std::printf("report: %s\n", out.c_str());
+  return exit_status;
+}
+
+int run_gravity(ltp::cli::Args args) {
+  Options o;
+  std::optional<int> postures;
+  std::optional<double> spread_deg, amplitude_deg;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const std::string_view a = args[i];
+    if (a == "--help" || a == "-h") {
+      std::fputs(kGravityUsage, stdout);
+      return ltp::cli::kExitOk;
+    }
+    if (a == "--write") {
+      o.write = true;
+      continue;
+    }
+    if (i + 1 >= args.size()) {
+      std::fprintf(stderr, "ltp identify gravity: %.*s needs a value\n%s",
+                   static_cast<int>(a.size()), a.data(), kGravityUsage);
+      return ltp::cli::kExitUsage;
+    }
+    const std::string_view v = args[++i];
+    const auto x = number(v);
+    auto bad = [&](const char* why) {
+      std::fprintf(stderr, "ltp identify gravity: %s\n%s", why, kGravityUsage);
+      return ltp::cli::kExitUsage;
+    };
+    if (a == "--robot") {
+      o.robot = std::string(v);
+    } else if (a == "--out") {
+      o.out = std::string(v);
+    } else if (a == "--socket") {
+      o.socket = std::string(v);
+    } else if (a == "--refit") {
+      o.refit = std::string(v);
+    } else if (a == "--postures") {
+      if (!x || *x != std::floor(*x) || *x < 2 || *x > 64) return bad("--postures wants 2..64");
+      postures = static_cast<int>(*x);
+    } else if (a == "--spread-deg") {
+      if (!x || !(*x >= 0) || *x > 85) return bad("--spread-deg wants degrees in [0, 85]");
+      spread_deg = *x;
+    } else if (a == "--amplitude-deg") {
+      if (!x || !(*x > 0) || *x > 28) return bad("--amplitude-deg wants degrees in (0, 28]");
+      amplitude_deg = *x;
+    } else if (a == "--hand-threshold") {
+      if (!x || !(*x > 0)) return bad("--hand-threshold wants Nm > 0");
+      o.hand_threshold_nm = *x;
+    } else {
+      const std::string why = "unknown option '" + std::string(a) + "'";
+      return bad(why.c_str());
+    }
+  }
+  if (o.robot.empty()) {
+    std::fprintf(stderr, "ltp identify gravity: --robot CONFIG is required\n%s", kGravityUsage);
+    return ltp::cli::kExitUsage;
+  }
+  if (o.out.empty()) o.out = o.refit.empty() ? "identify-gravity" : o.refit;
+  ltp::host::LoadedRobot robot;
+  try {
+    robot = ltp::host::load_robot(o.robot);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "ltp identify: %s\n", e.what());
+    return ltp::cli::kExitFailure;
+  }
+  const ltp::host::Model& model = robot.model;
+  if (!o.refit.empty()) {
+    std::istringstream plan_txt(read_file(std::filesystem::path(o.refit) / "plan.txt"));
+    std::string plan_line, rate_line, outcome_line;
+    std::getline(plan_txt, plan_line);
+    std::getline(plan_txt, rate_line);
+    std::getline(plan_txt, outcome_line);
+    ltp::identify::GravityPlanRequest request;
+    try {
+      request = ltp::identify::GravityPlanRequest::from_line(plan_line);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "ltp identify: %s/plan.txt: %s\n", o.refit.c_str(), e.what());
+      return ltp::cli::kExitFailure;
+    }
+    std::error_code ec;
+    std::filesystem::create_directories(o.out, ec);
+    return fit_payload_and_report(
+        o, model, request, std::filesystem::path(o.refit) / "identification.ltpdemo",
+        outcome_line.rfind("outcome ", 0) == 0 ? outcome_line.substr(8) : "unknown");
+  }
+  int status = ltp::cli::kExitOk;
+  const std::optional<double> rate_hz = daemon_rate_hz(o, model, status);
+  if (!rate_hz) return status;
+  std::string line = "identify gravity";
+  char extra[96];
+  if (postures) line += " --postures " + std::to_string(*postures);
+  if (spread_deg) {
+    std::snprintf(extra, sizeof extra, " --spread %.17g", *spread_deg * kRadPerDeg);
+    line += extra;
+  }
+  if (amplitude_deg) {
+    std::snprintf(extra, sizeof extra, " --amplitude %.17g", *amplitude_deg * kRadPerDeg);
+    line += extra;
+  }
+  if (o.hand_threshold_nm) {
+    std::snprintf(extra, sizeof extra, " --hand-threshold %.17g", *o.hand_threshold_nm);
+    line += extra;
+  }
+  std::signal(SIGINT, on_sigint);
+  const auto started = ask(o, line, status);
+  if (!started) return status;
+  const std::string plan_line = line_with(started->data_lines, "gravity_plan");
+  const std::string file = value_after(line_with(started->data_lines, "file"), "file");
+  ltp::identify::GravityPlanRequest request;
+  double duration_s = 0;
+  try {
+    request = ltp::identify::GravityPlanRequest::from_line(plan_line);
+    duration_s = request.plan().duration_s;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "ltp identify: ltpd's plan: %s; stopping\n", e.what());
+    int ignored = 0;
+    (void)ask(o, "stop", ignored);
+    return ltp::cli::kExitFailure;
+  }
+  std::printf("%s\n", started->text.c_str());
+  std::string outcome;
+  if (const int r = wait_and_keep(o, "payload", duration_s, file, plan_line, *rate_hz, outcome);
+      r != ltp::cli::kExitOk)
+    return r;
+  return fit_payload_and_report(o, model, request,
+                                std::filesystem::path(o.out) / "identification.ltpdemo", outcome);
+}
+
 // One joint's identification through ltpd (o.joint, o.range_*, o.out set), then its fit.
 int identify_one(const Options& o, const ltp::host::Model& model, double rate_hz) {
   int status = ltp::cli::kExitOk;
@@ -477,56 +771,12 @@ int identify_one(const Options& o, const ltp::host::Model& model, double rate_hz
   }
   std::printf("%s\n", started->text.c_str());
 
-  // Progress until ltpd says it is over (its plan's end, a stop, a safe stop, a hand).
   std::string outcome;
-  bool stop_sent = false;
-  for (;;) {
-    if (g_interrupted && !stop_sent) {
-      std::fprintf(stderr, "\nltp identify: stopping (the arm holds; what was measured is kept)\n");
-      int ignored = 0;
-      (void)ask(o, "stop", ignored);
-      stop_sent = true;
-    }
-    const auto s = ask(o, "status", status);
-    if (!s) return status;  // ltpd went away: it stopped the arm itself (safe stop on restart)
-    const std::string id = line_with(s->data_lines, "identify");
-    if (id.find(" running ") != std::string::npos) {
-      const auto t = number(value_after(id, "t_s"));
-      progress(o.joint, t.value_or(0.0), plan.duration_s);
-    } else if (id.find(" over ") != std::string::npos) {
-      outcome = id.substr(id.find("outcome ") + 8);
-      break;
-    } else {
-      std::fprintf(stderr, "\nltp identify: ltpd's status has no identification: '%s'\n",
-                   id.c_str());
-      return ltp::cli::kExitFailure;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(500));
-  }
-  std::fprintf(stderr, "\n");
-  std::printf("joint %d: %s\n", o.joint, outcome.c_str());
-
-  // The report keeps its raw data: ltpd's file is replaced by the next identification.
+  if (const int r = wait_and_keep(o, "joint " + std::to_string(o.joint), plan.duration_s, file,
+                                  plan_line, rate_hz, outcome);
+      r != ltp::cli::kExitOk)
+    return r;
   const std::filesystem::path out = o.out;
-  std::error_code ec;
-  std::filesystem::create_directories(out, ec);
-  if (ec) {
-    std::fprintf(stderr, "ltp identify: cannot create %s: %s\n", out.c_str(), ec.message().c_str());
-    return ltp::cli::kExitFailure;
-  }
-  std::filesystem::copy_file(file, out / "identification.ltpdemo",
-                             std::filesystem::copy_options::overwrite_existing, ec);
-  if (ec) {
-    std::fprintf(stderr, "ltp identify: cannot copy %s into %s: %s\n", file.c_str(), out.c_str(),
-                 ec.message().c_str());
-    return ltp::cli::kExitFailure;
-  }
-  char rate_line[64];
-  std::snprintf(rate_line, sizeof rate_line, "rate_hz %.17g\n", rate_hz);
-  if (!write_file(out / "plan.txt", plan_line + "\n" + rate_line + "outcome " + outcome + "\n")) {
-    std::fprintf(stderr, "ltp identify: cannot write %s\n", (out / "plan.txt").c_str());
-    return ltp::cli::kExitFailure;
-  }
   return fit_and_report(o, model, plan_request, rate_hz, out / "identification.ltpdemo", outcome);
 }
 
@@ -586,24 +836,8 @@ int run_friction(ltp::cli::Args args) {
     return fit_and_report(o, model, request, *rate_hz, dir / "identification.ltpdemo", outcome);
   }
   int status = ltp::cli::kExitOk;
-  // The config must be the one ltpd runs: the fit subtracts its friction model.
-  const auto st = ask(o, "status", status);
-  if (!st) return status;
-  const std::string robot_line = line_with(st->data_lines, "robot");
-  if (value_after(robot_line, "robot") != model.name ||
-      value_after(robot_line, "joints") != std::to_string(model.actuated_joints())) {
-    std::fprintf(stderr,
-                 "ltp identify: ltpd runs '%s', %s describes '%s' with %d joints: give the "
-                 "config ltpd was started with\n",
-                 robot_line.c_str(), o.robot.c_str(), model.name.c_str(), model.actuated_joints());
-    return ltp::cli::kExitFailure;
-  }
-  const auto rate_hz = number(value_after(robot_line, "rate_hz"));
-  if (!rate_hz || !(*rate_hz > 0)) {
-    std::fprintf(stderr, "ltp identify: ltpd's status has no rate: '%s'\n", robot_line.c_str());
-    return ltp::cli::kExitFailure;
-  }
-
+  const std::optional<double> rate_hz = daemon_rate_hz(o, model, status);
+  if (!rate_hz) return status;
   if (o.joints.empty()) return identify_one(o, model, *rate_hz);
   // Several joints, one after the other, each from where it holds, +- --around-deg inside its
   // limits; reports in OUT/joint-J; --write accumulates each joint's line in the config.
@@ -650,17 +884,12 @@ int run_identify(ltp::cli::Args args) {
     return ltp::cli::kExitOk;
   }
   if (args[0] == "friction") return run_friction(args.subspan(1));
-  if (args[0] == "gravity") {
-    std::fprintf(stderr,
-                 "ltp identify gravity: not through ltpd yet; the experiment and the fit run in "
-                 "the simulation (ltp-sim run identify-gravity, docs/identification.md)\n");
-    return ltp::cli::kExitFailure;
-  }
+  if (args[0] == "gravity") return run_gravity(args.subspan(1));
   return usage_error("unknown experiment '" + std::string(args[0]) + "' (friction, gravity)");
 }
 
 }  // namespace
 
 static const ltp::cli::Registration kIdentify{
-    "identify", "ltpd: measure a joint's friction on the arm, fit it, update the config",
+    "identify", "ltpd: measure friction or the payload on the arm, fit it, update the config",
     run_identify};

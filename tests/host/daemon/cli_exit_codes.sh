@@ -65,7 +65,10 @@ expect 2 "names joint 3 twice" identify friction --robot "$models/yumi_arm/yumi_
 expect 2 "not --joint or --range-deg" identify friction --robot "$models/yumi_arm/yumi_arm.yaml" --joints 1 --joint 2 --around-deg 10
 expect 2 "goes with --joints" identify friction --robot "$models/yumi_arm/yumi_arm.yaml" --joint 1 --range-deg 1,2 --around-deg 10
 expect 2 "joint 8: yumi_arm has 7 joints" identify friction --robot "$models/yumi_arm/yumi_arm.yaml" --joints 1,8 --around-deg 10
-expect 1 "not through ltpd yet" identify gravity
+expect 2 "--robot CONFIG is required" identify gravity
+expect 0 "ltp identify gravity --robot CONFIG" identify gravity --help
+expect 2 "--postures wants 2..64" identify gravity --robot "$models/yumi_arm/yumi_arm.yaml" --postures 1
+expect 3 "ltpd is not running" identify gravity --robot "$models/yumi_arm/yumi_arm.yaml" --socket "$sock"
 expect 3 "ltpd is not running" identify friction --robot "$models/yumi_arm/yumi_arm.yaml" --joint 2 --range-deg -50,-20 --socket "$sock"
 # The default socket path comes from $LTPD_SOCKET.
 LTPD_SOCKET=$sock

@@ -158,6 +158,20 @@ struct Bench {
     }
     return status_line("identify");
   }
+  // The shipped YuMi config with its URDF named by absolute path, at `path`; its text.
+  static std::string write_config_copy(const std::filesystem::path& path) {
+    std::ifstream in(std::string(ltp::source_tree::models_dir()) + "/yumi_arm/yumi_arm.yaml");
+    std::ostringstream text;
+    text << in.rdbuf();
+    std::string config = text.str();
+    const auto urdf = config.find("urdf: ");
+    if (urdf == std::string::npos) throw std::runtime_error("no urdf: line in yumi_arm.yaml");
+    config.replace(
+        urdf, config.find('\n', urdf) - urdf,
+        "urdf: " + std::string(ltp::source_tree::models_dir()) + "/yumi_arm/yumi_arm.urdf");
+    std::ofstream(path) << config;
+    return config;
+  }
   static std::string data_line(const std::string& response, const std::string& key) {
     std::istringstream in(response);
     std::string line;
@@ -239,20 +253,7 @@ TEST(DaemonIdentify, JointTwosFrictionFromTheRecordingMatchesThePlant) {
     plan_txt << plan_line << "\nrate_hz 100\noutcome finished\n";
   }
   const std::filesystem::path config = b.dir / "robot.yaml";
-  std::string original;
-  {
-    std::ifstream in(std::string(ltp::source_tree::models_dir()) + "/yumi_arm/yumi_arm.yaml");
-    std::ostringstream text;
-    text << in.rdbuf();
-    original = text.str();
-    // The copy names its URDF by absolute path (the config's is relative to its folder).
-    const auto urdf = original.find("urdf: ");
-    ASSERT_NE(urdf, std::string::npos);
-    original.replace(
-        urdf, original.find('\n', urdf) - urdf,
-        "urdf: " + std::string(ltp::source_tree::models_dir()) + "/yumi_arm/yumi_arm.urdf");
-    std::ofstream(config) << original;
-  }
+  const std::string original = Bench::write_config_copy(config);
   const std::string command =
       std::string(ltp::test_paths::program()) + " identify friction --robot " + config.string() +
       " --refit " + report_dir.string() + " --write > " + (b.dir / "refit.out").string() + " 2>&1";
@@ -404,6 +405,25 @@ TEST(DaemonIdentify, TheGravitySweepsFindTheToolAtTheFlange) {
   EXPECT_TRUE(fit.payload_found);
   EXPECT_LT(std::abs(fit.mass_kg / 0.5 - 1), 0.10);
   EXPECT_LT((fit.com_m - kToolComM).norm(), 0.01);
+
+  // The client's report and --write from this recording (`ltp identify gravity --refit`): the
+  // config gets one payload line, and loads with the tool.
+  const std::filesystem::path report_dir = b.dir / "report";
+  std::filesystem::create_directories(report_dir);
+  std::filesystem::copy_file(b.dir / "identification.ltpdemo",
+                             report_dir / "identification.ltpdemo");
+  std::ofstream(report_dir / "plan.txt")
+      << Bench::data_line(answer, "gravity_plan") << "\nrate_hz 100\noutcome finished\n";
+  const std::filesystem::path config = b.dir / "robot.yaml";
+  Bench::write_config_copy(config);
+  const std::string command =
+      std::string(ltp::test_paths::program()) + " identify gravity --robot " + config.string() +
+      " --refit " + report_dir.string() + " --write > " + (b.dir / "refit.out").string() + " 2>&1";
+  ASSERT_EQ(std::system(command.c_str()), 0) << command;
+  EXPECT_TRUE(std::filesystem::exists(report_dir / "summary.md"));
+  const ltp::host::LoadedRobot identified = ltp::host::load_robot(config.string());
+  ASSERT_TRUE(identified.model.payload.has_value());
+  EXPECT_NEAR(identified.model.payload->mass_kg, fit.mass_kg, 1e-3);
 }
 
 }  // namespace
