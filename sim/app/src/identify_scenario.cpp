@@ -65,6 +65,8 @@ struct JointRun {
 // the block (kp out of its range).
 // designed_block: the boards keep the block the config designs (friction model, feedforward,
 // dither, PD), as ltpd's identification runs them; only the hand and the walls are removed.
+// With bandwidth_rad_s > 0 the config's board tuning asks for that PD (an ltpd started with a
+// config for the identification: the same models, a stiffer position loop).
 std::unique_ptr<Simulation> identification_arm(const SimConfig& config_in, double bandwidth_rad_s,
                                                bool designed_block, SimConfig& config,
                                                std::string& refused) {
@@ -72,6 +74,7 @@ std::unique_ptr<Simulation> identification_arm(const SimConfig& config_in, doubl
     config = config_in;
     config.plant.hand.reset();
     config.plant.walls.clear();
+    if (bandwidth_rad_s > 0) config.settings.arm.board.pd_bandwidth_rad_s = bandwidth_rad_s;
   } else {
     config = identification_config(config_in, bandwidth_rad_s);
   }
@@ -88,8 +91,9 @@ JointRun run_joint_at(const SimConfig& config_in, int j, double bandwidth_rad_s,
                       bool designed_block, bool& refused_block, std::string& refused) {
   SimConfig config;
   JointRun run;
-  run.pd_bandwidth_rad_s =
-      designed_block ? config_in.settings.arm.board.pd_bandwidth_rad_s : bandwidth_rad_s;
+  run.pd_bandwidth_rad_s = designed_block && bandwidth_rad_s <= 0
+                               ? config_in.settings.arm.board.pd_bandwidth_rad_s
+                               : bandwidth_rad_s;
   const std::unique_ptr<Simulation> arm =
       identification_arm(config_in, bandwidth_rad_s, designed_block, config, refused);
   refused_block = !arm;
@@ -175,7 +179,7 @@ ScenarioResult run_identify(const RunOptions& o) {
   double simulated_s = 0.0;
   double worst_coulomb = 0.0, worst_viscous = 0.0, worst_breakaway = 0.0;
   double designed_worst_coulomb = 0.0, designed_worst_viscous = 0.0, designed_worst_breakaway = 0.0;
-  int designed_not_identified = 0;
+  int designed_not_identified = 0, designed_stiffened = 0;
   std::map<double, std::vector<double>> rows;  // velocity -> per joint: measured, fit, truth
   // The robot config with what was identified written in (identified_robot.yaml in the output
   // folder, the shipped file untouched), and an ltp-sim config that runs it (identified_sim.yaml).
@@ -198,10 +202,21 @@ ScenarioResult run_identify(const RunOptions& o) {
     if (o.wants_variants("designed block")) {
       bool refused_block = false;
       std::string refused;
-      const JointRun d =
-          run_joint_at(config, j, 0.0, /*designed_block=*/true, refused_block, refused);
+      JointRun d = run_joint_at(config, j, 0.0, /*designed_block=*/true, refused_block, refused);
       simulated_s += d.simulated_s;
-      const std::string dp = prefix + "designed block: ";
+      std::string dp = prefix + "designed block: ";
+      // A joint that sticks and slips at the config's PD: again with the stiffest PD the
+      // identification block uses, in the config's tuning (what a user starts ltpd with).
+      if (!d.analysis.fit) {
+        r.metrics.push_back({dp + "points at the config's PD",
+                             static_cast<double>(d.analysis.points.size()), "",
+                             std::to_string(d.analysis.stick_slip_moves) + " moves stuck"});
+        d = run_joint_at(config, j, kIdentificationPdBandwidthsRadS[3], /*designed_block=*/true,
+                         refused_block, refused);
+        simulated_s += d.simulated_s;
+        dp = prefix + "designed block, PD 100 rad/s in the config: ";
+        ++designed_stiffened;
+      }
       const identify::FrictionAnalysis& da = d.analysis;
       r.metrics.push_back({dp + "moves that stuck and slipped (no point)",
                            static_cast<double>(da.stick_slip_moves), "",
@@ -326,6 +341,9 @@ ScenarioResult run_identify(const RunOptions& o) {
   r.metrics.push_back(
       {"worst breakaway error", 100.0 * worst_breakaway, "%", "issue 15: within 10 %"});
   if (o.wants_variants("designed block")) {
+    r.metrics.push_back({"designed block: joints run again with a 100 rad/s PD in the config",
+                         static_cast<double>(designed_stiffened), "",
+                         "those that stuck and slipped at the config's PD"});
     r.metrics.push_back({"designed block: joints not identified",
                          static_cast<double>(designed_not_identified), "",
                          "the boards on the config's block, as through ltpd: too few points"});
