@@ -211,10 +211,17 @@ ScenarioResult run_identify(const RunOptions& o) {
         r.metrics.push_back({dp + "points at the config's PD",
                              static_cast<double>(d.analysis.points.size()), "",
                              std::to_string(d.analysis.stick_slip_moves) + " moves stuck"});
-        d = run_joint_at(config, j, kIdentificationPdBandwidthsRadS[3], /*designed_block=*/true,
-                         refused_block, refused);
-        simulated_s += d.simulated_s;
-        dp = prefix + "designed block, PD 100 rad/s in the config: ";
+        // The stiffest the boards accept (kp = M w^2 has a ceiling in the firmware).
+        for (int k = 3; k >= 1; --k) {
+          d = run_joint_at(config, j, kIdentificationPdBandwidthsRadS[k], /*designed_block=*/true,
+                           refused_block, refused);
+          simulated_s += d.simulated_s;
+          if (!refused_block) break;
+        }
+        dp = prefix + "designed block, PD " +
+             std::to_string(static_cast<int>(d.pd_bandwidth_rad_s)) + " rad/s in the config: ";
+        if (refused_block)
+          d.analysis.not_identified = "the boards refuse the stiffer PD: " + refused;
         ++designed_stiffened;
       }
       const identify::FrictionAnalysis& da = d.analysis;
@@ -341,9 +348,10 @@ ScenarioResult run_identify(const RunOptions& o) {
   r.metrics.push_back(
       {"worst breakaway error", 100.0 * worst_breakaway, "%", "issue 15: within 10 %"});
   if (o.wants_variants("designed block")) {
-    r.metrics.push_back({"designed block: joints run again with a 100 rad/s PD in the config",
+    r.metrics.push_back({"designed block: joints run again with a stiffer PD in the config",
                          static_cast<double>(designed_stiffened), "",
-                         "those that stuck and slipped at the config's PD"});
+                         "those that stuck and slipped at the config's PD: 100 rad/s, or the "
+                         "stiffest the boards accept"});
     r.metrics.push_back({"designed block: joints not identified",
                          static_cast<double>(designed_not_identified), "",
                          "the boards on the config's block, as through ltpd: too few points"});
