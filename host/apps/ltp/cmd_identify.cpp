@@ -445,6 +445,7 @@ int fit_and_report(const Options& o, const ltp::host::Model& model,
                   f.positive.coulomb_viscous.viscous_nms_rad, a.levels.still.process_noise_nm2_s,
                   a.levels.moving.process_noise_nm2_s);
     md << b;
+    std::printf("%s", b);
     try {
       config_text =
           ltp::identify::update_friction(config_text, model.actuated(j).name, a.update, &changes);

@@ -195,7 +195,10 @@ void Daemon::FileJob::list() {
           demo.samples.empty() ? 0.0 : demo.samples.back().time_s - demo.samples.front().time_s;
       d += format("%s joints %d samples %lld seconds %.3f robot %s%s", n.c_str(),
                   demo.info.joint_count, static_cast<long long>(report.records), duration,
-                  demo.info.robot_name.c_str(), n == kUnsavedName ? " (not saved)" : "");
+                  demo.info.robot_name.c_str(),
+                  n == kUnsavedName          ? " (not saved)"
+                  : n == kIdentificationName ? " (the last identification; ltp identify keeps it)"
+                                             : "");
       d += report.damaged_spans > 0 ? " damaged: " + teach::describe_damage(report) + "\n" : "\n";
     } catch (const teach::FileError& e) {
       d += n + " unreadable: " + e.what() + "\n";

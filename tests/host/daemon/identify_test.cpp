@@ -240,6 +240,9 @@ TEST(DaemonIdentify, JointTwosFrictionFromTheRecordingMatchesThePlant) {
   EXPECT_LT(std::abs(e_c), 0.05);
   EXPECT_LT(std::abs(e_v), 0.10);
   EXPECT_GE(a.points.size(), 10u);
+  // `ltp list` names the file for what it is.
+  EXPECT_NE(b.daemon->handle("list").find("identification joints 7"), std::string::npos);
+  EXPECT_NE(b.daemon->handle("list").find("(the last identification"), std::string::npos);
 
   // The client's report from this recording (`ltp identify friction --refit`, what the online
   // command runs once ltpd's plan is over, on the report folder it wrote): the same figures,
