@@ -352,7 +352,7 @@ int fit_and_report(const Options& o, const ltp::host::Model& model,
   std::vector<ltp::identify::Sample> samples;
   try {
     samples =
-        ltp::identify::friction_samples(plan, recording, actuator.friction, &model, 1.5 * cycle_s);
+        ltp::identify::friction_samples(plan, recording, actuator, &model, 1.5 * cycle_s);
     a = ltp::identify::analyse_friction(plan, samples, plan_request.settings, actuator, cycle_s);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "ltp identify: joint %d: %s\n", o.joint, e.what());

@@ -10,8 +10,8 @@
 namespace ltp::identify {
 
 std::vector<Sample> friction_samples(const JointPlan& plan, const teach::Demonstration& recording,
-                                     const host::FrictionModel& board_model,
-                                     const host::Model* model, double gravity_lag_s) {
+                                     const host::ActuatorConfig& board, const host::Model* model,
+                                     double gravity_lag_s) {
   if (plan.joint < 0 || plan.joint >= recording.info.joint_count)
     throw IdentificationError("joint " + std::to_string(plan.joint + 1) +
                               " is not in the recording (" +
@@ -46,9 +46,10 @@ std::vector<Sample> friction_samples(const JointPlan& plan, const teach::Demonst
   };
   std::vector<Sample> out;
   out.reserve(recording.samples.size());
+  DesignedBlockSampler sampler(plan, board);
   for (const teach::Sample& s : recording.samples) {
     if (!(s.time_s >= 0.0 && s.time_s <= plan.duration_s)) continue;
-    Sample x = friction_sample(plan, &board_model, s.time_s, s.qd_rad_s[j], s.tau_ext_nm[j]);
+    Sample x = sampler.sample(s.time_s, s.q_rad[j], s.qd_rad_s[j], s.tau_ext_nm[j]);
     // The board subtracted G(q - v lag) = G(q) - v lag G': its estimate is short of that.
     if (data) x.friction_nm -= s.qd_rad_s[j] * gravity_lag_s * gravity_slope(s);
     out.push_back(x);

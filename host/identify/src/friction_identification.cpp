@@ -45,6 +45,54 @@ Sample friction_sample(const JointPlan& plan, const host::FrictionModel* board_m
   return s;
 }
 
+DesignedBlockSampler::DesignedBlockSampler(const JointPlan& plan,
+                                           const host::ActuatorConfig& actuator)
+    : plan_(plan), model_(actuator.friction) {
+  const auto& m = model_;
+  if (!m.presliding || !actuator.encoder_counts_per_rev || *actuator.encoder_counts_per_rev <= 0 ||
+      (m.kind != host::FrictionModel::Kind::two_sigmoid &&
+       m.kind != host::FrictionModel::Kind::coulomb_viscous))
+    return;
+  constexpr double kTwoPi = 6.283185307179586;
+  counts_per_rad_ = static_cast<double>(*actuator.encoder_counts_per_rev) / kTwoPi;
+  half_band_nm_ = m.sliding_half_band_nm();
+  excess_nm_ = m.presliding->breakaway_nm - half_band_nm_;
+  fade_end_rad_s_ = 2.0 * m.presliding->stribeck_velocity_rad_s;
+  centre_nm_ = m.kind == host::FrictionModel::Kind::two_sigmoid
+                   ? 0.5 * (m.coulomb_max_nm + m.coulomb_min_nm)
+                   : 0.0;
+  const double reach = half_band_nm_ + excess_nm_;
+  if (reach > 0.0)
+    fraction_per_count_ = std::min(1.0, m.presliding->stiffness_nm_rad / counts_per_rad_ / reach);
+  bristle_nm_ = centre_nm_;
+}
+
+Sample DesignedBlockSampler::sample(double plan_time_s, double position_rad, double velocity_rad_s,
+                                    double tau_ext_nm) {
+  if (!follows_bristle())
+    return friction_sample(plan_, &model_, plan_time_s, velocity_rad_s, tau_ext_nm);
+  const double counts = std::round(position_rad * counts_per_rad_);
+  if (!started_) {
+    started_ = true;
+    last_counts_ = counts;
+  }
+  const double step = counts - last_counts_;
+  last_counts_ = counts;
+  if (step != 0.0) {
+    const double speed = std::abs(velocity_rad_s);
+    const double excess =
+        speed >= fade_end_rad_s_ ? 0.0 : excess_nm_ * (1.0 - speed / fade_end_rad_s_);
+    const double target = centre_nm_ + std::copysign(half_band_nm_ + excess, step);
+    const double moved = 1.0 - std::pow(1.0 - fraction_per_count_, std::abs(step));
+    bristle_nm_ += moved * (target - bristle_nm_);
+  }
+  Sample s;
+  s.time_s = plan_time_s;
+  s.velocity_rad_s = velocity_rad_s;
+  s.friction_nm = bristle_nm_ + model_.viscous_nm_s_rad * velocity_rad_s - tau_ext_nm;
+  return s;
+}
+
 std::vector<FrictionPoint> friction_points(const JointPlan& plan,
                                            const std::vector<Sample>& samples,
                                            const ExperimentSettings& settings,

@@ -118,6 +118,8 @@ JointRun run_joint_at(const SimConfig& config_in, int j, double bandwidth_rad_s,
     w.q_rad[static_cast<std::size_t>(j)] = run.plan.waypoint_positions_rad[k];
     waypoints.push_back(w);
   }
+  std::optional<identify::DesignedBlockSampler> designed;
+  if (designed_block) designed.emplace(run.plan, model.actuated(j).actuator);
   start_identification_replay(sim, waypoints, model);
   const double end_s = sim.time_s() + run.plan.duration_s + 2.0;
   while (sim.time_s() < end_s && !sim.coordinator().replay_finished()) {
@@ -130,10 +132,11 @@ JointRun run_joint_at(const SimConfig& config_in, int j, double bandwidth_rad_s,
     const host::VectorX& qd = sim.coordinator().measured_velocity_rad_s();
     // Gravity and the velocity terms are the host's, in the references the board's observer
     // uses: what is left in its estimate is the friction (less the board's model of it).
-    run.samples.push_back(identify::friction_sample(
-        run.plan, designed_block ? &model.actuated(j).actuator.friction : nullptr,
-        sim.coordinator().replay_time_s(), qd[j],
-        sim.coordinator().estimated_external_torque_nm()[j]));
+    const double t = sim.coordinator().replay_time_s();
+    const double tau = sim.coordinator().estimated_external_torque_nm()[j];
+    run.samples.push_back(
+        designed ? designed->sample(t, sim.coordinator().measured_position_rad()[j], qd[j], tau)
+                 : identify::friction_sample(run.plan, nullptr, t, qd[j], tau));
   }
   run.simulated_s = sim.time_s();
   run.analysis = identify::analyse_friction(run.plan, run.samples, settings,

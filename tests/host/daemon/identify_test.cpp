@@ -224,7 +224,7 @@ TEST(DaemonIdentify, JointTwosFrictionFromTheRecordingMatchesThePlant) {
   EXPECT_GT(rec.samples.size(), static_cast<std::size_t>(0.9 * plan.duration_s / kCycleS));
   const ltp::host::ActuatorConfig& actuator = b.robot.model.actuated(request.joint).actuator;
   const std::vector<ltp::identify::Sample> samples =
-      ltp::identify::friction_samples(plan, rec, actuator.friction, &b.robot.model, 1.5 * kCycleS);
+      ltp::identify::friction_samples(plan, rec, actuator, &b.robot.model, 1.5 * kCycleS);
   const ltp::identify::FrictionAnalysis a =
       ltp::identify::analyse_friction(plan, samples, request.settings, actuator, kCycleS);
   ASSERT_TRUE(a.fit) << a.not_identified;

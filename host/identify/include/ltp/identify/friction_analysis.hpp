@@ -28,8 +28,8 @@ struct FrictionAnalysis {
 
 // The plan's samples from what ltpd recorded while it ran it ("identification.ltpdemo": the
 // plan's time, each joint's position, velocity and estimate of tau_ext), the boards on their
-// designed block running board_model (friction_sample). Samples outside the plan's time are
-// dropped.
+// designed block, the joint's board configured as `board` (DesignedBlockSampler). Samples
+// outside the plan's time are dropped.
 //
 // The gravity term a board uses is the host's, computed from a state one host cycle old and
 // applied for the next cycle: on average gravity_lag_s = 1.5 host cycles behind the joint. At
@@ -38,7 +38,7 @@ struct FrictionAnalysis {
 // (YuMi joint 2 at -0.6 rad, 100 Hz host: -16 % of the viscous coefficient). With a model
 // (the robot config's) the samples are corrected for it; nullptr: not corrected.
 std::vector<Sample> friction_samples(const JointPlan& plan, const teach::Demonstration& recording,
-                                     const host::FrictionModel& board_model,
+                                     const host::ActuatorConfig& board,
                                      const host::Model* model = nullptr,
                                      double gravity_lag_s = 0.0);
 

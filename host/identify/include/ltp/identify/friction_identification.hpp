@@ -54,6 +54,33 @@ struct Sample {
 Sample friction_sample(const JointPlan& plan, const host::FrictionModel* board_model,
                        double plan_time_s, double velocity_rad_s, double tau_ext_nm);
 
+// friction_sample for a board with a presliding model, whose estimate while a joint sticks is
+// its bristle, not the band's edge: the bristle followed from the joint's positions as the
+// board follows it from its encoder (firmware/joint friction.hpp, PreslidingFriction: each
+// count moves it a fraction sigma0 2 pi / cpr / (h + e_0) of the way to the band's edge in the
+// count's direction; over a host cycle's counts, all one way, 1 - (1 - k)^counts of it), the
+// friction then the bristle plus viscous less the estimate of tau_ext. Needs the config's
+// presliding parameters and encoder_counts_per_rev; without them it is friction_sample. The
+// bristle starts at the band's centre (its value in hold is not known) and is right from the
+// first move's sliding on.
+class DesignedBlockSampler {
+ public:
+  DesignedBlockSampler(const JointPlan& plan, const host::ActuatorConfig& actuator);
+  // Samples in time order.
+  Sample sample(double plan_time_s, double position_rad, double velocity_rad_s, double tau_ext_nm);
+  bool follows_bristle() const { return fraction_per_count_ > 0.0; }
+
+ private:
+  const JointPlan& plan_;
+  host::FrictionModel model_;
+  double counts_per_rad_ = 0.0;
+  double fraction_per_count_ = 0.0;  // 0: no presliding model to follow
+  double centre_nm_ = 0.0, half_band_nm_ = 0.0, excess_nm_ = 0.0, fade_end_rad_s_ = 0.0;
+  double bristle_nm_ = 0.0;
+  double last_counts_ = 0.0;
+  bool started_ = false;
+};
+
 struct FrictionPoint {
   double velocity_rad_s = 0.0;           // the move's commanded velocity
   double measured_velocity_rad_s = 0.0;  // mean over the steady part
