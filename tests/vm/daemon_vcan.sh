@@ -10,6 +10,7 @@
 #      the plant's true joint positions end within TOL_RAD of the taught end point (after
 #      SETTLE_S of hold at the end: the host's settling offset, coordinator.hpp);
 #   3b. `ltp identify friction` measures joint 1 through ltpd and writes a copy of the config;
+#   3c. `ltp identify gravity` finds no payload on the bare arm and leaves the config alone;
 #   4. a joint stops answering: safe stop, reported; it comes back: still stopped, modes refused,
 #      until `ltp rearm`; random states on joint 3's identifier stop the arm, spoofed "all
 #      joints off" commands (old form, bad CRC, random) are refused by the boards and the arm
@@ -236,6 +237,15 @@ VIS=$(awk -F'|' '$2 ~ /^ viscous / {gsub(/[^0-9.]/, "", $3); print $3}' /tmp/ide
 echo "FIGURE identify_joint1_coulomb_nm $FC (plant 1.2) viscous_nms_rad $VIS (plant 0.8) in $(awk -v a=$T_ID -v b=$(now) 'BEGIN{printf "%.1f", b-a}') s"
 awk -v c=$FC 'BEGIN{exit !(c > 1.2 * 0.9 && c < 1.2 * 1.1)}' || fail "identified Coulomb $FC Nm, plant 1.2"
 ltp status --socket $S | grep -q "mode hold requested hold confirmed yes" || fail "the arm does not hold after the identification"
+# 3c. `ltp identify gravity` through ltpd: 3 postures within +-10 deg, swept +-5.7 deg; the
+# plant carries no tool, so the fit must find none and --write must leave the config as it is.
+GSUM=$(md5sum < /tmp/yumi_identified.yaml)
+ltpx 0 identify gravity --robot /tmp/yumi_identified.yaml --postures 3 --spread-deg 10 --out /tmp/identify-gravity --write
+echo "$OUT" | grep -E '^\| (mass|payload found|tau_hat)'
+grep -q '| payload found (3 sigma and 10 g) | no |' /tmp/identify-gravity/summary.md || fail "a payload was found on the bare arm: $(cat /tmp/identify-gravity/summary.md)"
+[ "$(md5sum < /tmp/yumi_identified.yaml)" = "$GSUM" ] || fail "identify gravity --write changed the config without a payload"
+echo "FIGURE identify_gravity_bare_mass_kg $(awk -F'|' '$2 ~ /^ mass / {print $3}' /tmp/identify-gravity/summary.md)"
+ltp status --socket $S | grep -q "mode hold requested hold confirmed yes" || fail "the arm does not hold after the gravity identification"
 
 # 4. a joint stops answering for 0.5 s
 ltpx 0 mode hold
