@@ -271,6 +271,34 @@ bool replace_file(const std::filesystem::path& path, const std::string& text, st
   return true;
 }
 
+// The report's end, both experiments alike: the config's diff into summary.md (then written),
+// identified_robot.yaml and .diff when something changed, the diff printed, and with --write
+// (and no failure so far) the config replaced. exit_status, or kExitFailure when the
+// replacement failed (the config is then unchanged).
+int write_changes(const Options& o, const std::filesystem::path& out, std::ostringstream& md,
+                  const std::string& config_text,
+                  const std::vector<ltp::identify::ChangedLine>& changes, int exit_status) {
+  const std::string diff = ltp::identify::describe_changes(o.robot, changes);
+  md << "## Config changes\n\n```\n" << diff << "```\n";
+  write_file(out / "summary.md", md.str());
+  if (!changes.empty()) {
+    write_file(out / "identified_robot.yaml", config_text);
+    write_file(out / "identified_robot.diff", diff);
+  }
+  std::printf("%s", diff.c_str());
+  if (o.write && !changes.empty() && exit_status == ltp::cli::kExitOk) {
+    std::string why;
+    if (!replace_file(o.robot, config_text, why)) {
+      std::fprintf(stderr, "ltp identify: %s; the config is unchanged\n", why.c_str());
+      return ltp::cli::kExitFailure;
+    }
+    std::printf("written into %s (restart ltpd to run it)\n", o.robot.c_str());
+  } else if (!changes.empty()) {
+    std::printf("not written: --write writes it into %s\n", o.robot.c_str());
+  }
+  return exit_status;
+}
+
 // Progress until ltpd says the identification is over (its plan's end, a stop, a safe stop, a
 // hand; Ctrl-C sends stop), then the report folder with ltpd's recording (which ltpd replaces
 // by the next identification) and plan.txt, for the fit and for --refit. kExitOk or why not.
@@ -351,8 +379,7 @@ int fit_and_report(const Options& o, const ltp::host::Model& model,
   ltp::identify::FrictionAnalysis a;
   std::vector<ltp::identify::Sample> samples;
   try {
-    samples =
-        ltp::identify::friction_samples(plan, recording, actuator, &model, 1.5 * cycle_s);
+    samples = ltp::identify::friction_samples(plan, recording, actuator, &model, 1.5 * cycle_s);
     a = ltp::identify::analyse_friction(plan, samples, plan_request.settings, actuator, cycle_s);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "ltp identify: joint %d: %s\n", o.joint, e.what());
@@ -455,24 +482,9 @@ int fit_and_report(const Options& o, const ltp::host::Model& model,
       exit_status = ltp::cli::kExitFailure;
     }
   }
-  const std::string diff = ltp::identify::describe_changes(o.robot, changes);
-  md << "## Config changes\n\n```\n" << diff << "```\n";
-  write_file(out / "summary.md", md.str());
-  if (!changes.empty()) {
-    write_file(out / "identified_robot.yaml", config_text);
-    write_file(out / "identified_robot.diff", diff);
-  }
-  std::printf("%s", diff.c_str());
-  if (o.write && !changes.empty() && exit_status == ltp::cli::kExitOk) {
-    std::string why;
-    if (!replace_file(o.robot, config_text, why)) {
-      std::fprintf(stderr, "ltp identify: %s; the config is unchanged\n", why.c_str());
-      return ltp::cli::kExitFailure;
-    }
-    std::printf("written into %s (restart ltpd to run it)\n", o.robot.c_str());
-  } else if (!changes.empty()) {
-    std::printf("not written: --write writes it into %s\n", o.robot.c_str());
-  }
+  // A failed replacement ends here (as before the plot); otherwise the status is unchanged.
+  if (const int w = write_changes(o, out, md, config_text, changes, exit_status); w != exit_status)
+    return w;
   // friction.png (seed 000 Fig. 2) by the project's plot script, with Debian's python3 and its
   // matplotlib (scripts/setup-deps.sh); without them the CSV files are the report.
   {
@@ -583,27 +595,10 @@ int fit_payload_and_report(const Options& o, const ltp::host::Model& model,
   } else {
     md << "No payload found: the config is left as it is.\n";
   }
-  const std::string diff = ltp::identify::describe_changes(o.robot, changes);
-  md << "## Config changes\n\n```\n" << diff << "```\n";
   const std::filesystem::path out = o.out;
-  write_file(out / "summary.md", md.str());
-  if (!changes.empty()) {
-    write_file(out / "identified_robot.yaml", text);
-    write_file(out / "identified_robot.diff", diff);
-  }
-  std::printf("%s", diff.c_str());
-  if (o.write && !changes.empty() && exit_status == ltp::cli::kExitOk) {
-    std::string why;
-    if (!replace_file(o.robot, text, why)) {
-      std::fprintf(stderr, "ltp identify: %s; the config is unchanged\n", why.c_str());
-      return ltp::cli::kExitFailure;
-    }
-    std::printf("written into %s (restart ltpd to run it)\n", o.robot.c_str());
-  } else if (!changes.empty()) {
-    std::printf("not written: --write writes it into %s\n", o.robot.c_str());
-  }
+  const int written = write_changes(o, out, md, text, changes, exit_status);
   std::printf("report: %s\n", out.c_str());
-  return exit_status;
+  return written;
 }
 
 int run_gravity(ltp::cli::Args args) {

@@ -905,6 +905,25 @@ constexpr const char* kIdentifyUsage =
     "[--max-speed RAD_S] [--hand-threshold NM]";
 }  // namespace
 
+// Why an identification may not start now (both experiments): a recording running, a safe
+// stop, not holding (confirmed), a joint that does not answer; nullopt when it may.
+std::optional<std::string> Daemon::identification_refusal() const {
+  if (writer_) return recording_refusal();
+  const ArmView& v = arm_.view();
+  if (v.safe_stop) return response_error("refused", "the arm is in safe stop; 'ltp rearm' first");
+  if (v.mode != HostMode::hold || !v.mode_confirmed) {
+    return response_error(
+        "refused", std::string("identification starts from hold (mode is ") + to_string(v.mode) +
+                       (v.mode_confirmed ? "" : ", not confirmed") + "): 'ltp mode hold' first");
+  }
+  for (int i = 0; i < v.joint_count; ++i) {
+    const auto& jv = v.joints[static_cast<std::size_t>(i)];
+    if (!jv.seen || jv.missing)
+      return response_error("refused", format("joint %d does not answer", i + 1));
+  }
+  return std::nullopt;
+}
+
 std::string Daemon::cmd_identify(const std::vector<std::string>& w) {
   if (w.size() >= 2 && w[1] == "gravity") return cmd_identify_gravity(w);
   if (w.size() < 3 || w[1] != "friction") return response_error("usage", kIdentifyUsage);
@@ -957,19 +976,8 @@ std::string Daemon::cmd_identify(const std::vector<std::string>& w) {
   }
   // The range is the user's confirmation of where the joint may go: never a default.
   if (!have_range) return response_error("usage", std::string(kIdentifyUsage) + ": no --range");
-  if (writer_) return recording_refusal();
+  if (auto refusal = identification_refusal()) return std::move(*refusal);
   const ArmView& v = arm_.view();
-  if (v.safe_stop) return response_error("refused", "the arm is in safe stop; 'ltp rearm' first");
-  if (v.mode != HostMode::hold || !v.mode_confirmed) {
-    return response_error(
-        "refused", std::string("identification starts from hold (mode is ") + to_string(v.mode) +
-                       (v.mode_confirmed ? "" : ", not confirmed") + "): 'ltp mode hold' first");
-  }
-  for (int i = 0; i < v.joint_count; ++i) {
-    const auto& jv = v.joints[static_cast<std::size_t>(i)];
-    if (!jv.seen || jv.missing)
-      return response_error("refused", format("joint %d does not answer", i + 1));
-  }
   const teach::JointLimits limits = arm_.limits();
   const auto ju = static_cast<std::size_t>(j);
   if (limits.has_position_limits) {
@@ -1066,20 +1074,12 @@ std::string Daemon::cmd_identify_gravity(const std::vector<std::string>& w) {
                             std::string(kIdentifyGravityUsage) + ": unexpected '" + w[i] + "'");
     }
   }
-  if (writer_) return recording_refusal();
+  if (auto refusal = identification_refusal()) return std::move(*refusal);
   const ArmView& v = arm_.view();
-  if (v.safe_stop) return response_error("refused", "the arm is in safe stop; 'ltp rearm' first");
-  if (v.mode != HostMode::hold || !v.mode_confirmed) {
-    return response_error(
-        "refused", std::string("identification starts from hold (mode is ") + to_string(v.mode) +
-                       (v.mode_confirmed ? "" : ", not confirmed") + "): 'ltp mode hold' first");
-  }
   const teach::JointLimits limits = arm_.limits();
   const int n = v.joint_count;
   for (int i = 0; i < n; ++i) {
     const auto& jv = v.joints[static_cast<std::size_t>(i)];
-    if (!jv.seen || jv.missing)
-      return response_error("refused", format("joint %d does not answer", i + 1));
     const auto u = static_cast<std::size_t>(i);
     request.start_rad.push_back(jv.q_rad);
     request.min_rad.push_back(limits.has_position_limits

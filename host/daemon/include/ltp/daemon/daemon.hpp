@@ -137,7 +137,9 @@ class Daemon {
   void watch_identification();
   void end_identification(const std::string& outcome);
   std::string identification_status() const;
-  std::string recording_refusal() const;  // why a request waits for the recording to end
+  std::string recording_refusal() const;
+  std::optional<std::string> identification_refusal()
+      const;  // why a request waits for the recording to end
   std::string cmd_stop();
   std::string stop_recording(const char* why);
   void log(const std::string& s) const;
